@@ -1,0 +1,2 @@
+//! The `nswrist` binary.
+fn main() {}

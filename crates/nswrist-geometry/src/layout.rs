@@ -1,0 +1,310 @@
+//! The joint layout of the two SPU limbs and its validation.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::GeometryError;
+
+/// The smallest distance, in metres, of a joint from O and between the two joints of one body.
+pub const MIN_JOINT_DISTANCE: f64 = 1e-4;
+
+/// The largest condition number of D⁻¹N (eqs. 10–11) accepted at the home orientation.
+pub const MAX_HOME_CONDITION: f64 = 1e6;
+
+/// A validated joint layout of the nS-2SPU wrist, in metres.
+///
+/// - `A_i` (base joint of limb i) is fixed in the base frame.
+/// - `B_i` (platform joint of limb i) is fixed in the platform frame, so in the base
+///   frame it is R·B_i.
+/// - The limb length is d_i = |R·B_i − A_i| (eq. 5).
+///
+/// In the paper's notation c_i = |A_i|, a_i = A_i / c_i, e_i = |B_i|, b_i = B_i / e_i.
+///
+/// A `Geometry` that exists is valid: finite, every joint away from O, the two joints of
+/// each body apart, both limbs of non-zero length and D⁻¹N well conditioned at home.
+///
+/// ```
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default();
+/// // At home both limbs are √(0.05² + 0.35²) ≈ 0.3536 m long.
+/// let d = (g.platform_joint(0) - g.base_joint(0)).norm();
+/// assert!((d - 0.3536).abs() < 1e-4);
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GeometrySpec", into = "GeometrySpec")]
+pub struct Geometry {
+    base_joints: [Vector3<f64>; 2],
+    platform_joints: [Vector3<f64>; 2],
+}
+
+/// The file form of a [`Geometry`]: a TOML table, lengths in metres.
+///
+/// ```toml
+/// base_joints = [[0.1414, 0.1414, -0.3], [0.1414, -0.1414, -0.3]]
+/// platform_joints = [[0.106, 0.106, 0.05], [0.106, -0.106, 0.05]]
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// A_1 and A_2 in the base frame, m.
+    pub base_joints: [[f64; 3]; 2],
+    /// B_1 and B_2 in the platform frame, m.
+    pub platform_joints: [[f64; 3]; 2],
+}
+
+impl Default for Geometry {
+    /// The project's default layout (design notes): φ1 = +45°, φ2 = −45°,
+    /// A_i = (0.20 cos φ_i, 0.20 sin φ_i, −0.30), B_i = (0.15 cos φ_i, 0.15 sin φ_i, +0.05).
+    fn default() -> Self {
+        let joint = |r: f64, phi: f64, z: f64| Vector3::new(r * phi.cos(), r * phi.sin(), z);
+        let phi = std::f64::consts::FRAC_PI_4;
+        Self {
+            base_joints: [joint(0.20, phi, -0.30), joint(0.20, -phi, -0.30)],
+            platform_joints: [joint(0.15, phi, 0.05), joint(0.15, -phi, 0.05)],
+        }
+    }
+}
+
+impl Geometry {
+    /// Validate a layout: `base` are A_1, A_2 (base frame), `platform` are B_1, B_2
+    /// (platform frame), all in metres.
+    ///
+    /// # Errors
+    /// [`GeometryError::NonFinite`], [`GeometryError::JointAtCentre`],
+    /// [`GeometryError::CoincidentJoints`], [`GeometryError::DegenerateLimb`] or
+    /// [`GeometryError::SingularAtHome`], each naming the field at fault.
+    pub fn new(
+        base: [Vector3<f64>; 2],
+        platform: [Vector3<f64>; 2],
+    ) -> Result<Self, GeometryError> {
+        for (name, joints) in [("base_joints", &base), ("platform_joints", &platform)] {
+            for (i, p) in joints.iter().enumerate() {
+                if let Some(j) = p.iter().position(|x| !x.is_finite()) {
+                    return Err(GeometryError::NonFinite {
+                        field: format!("{name}[{i}][{j}]"),
+                    });
+                }
+                let radius = p.norm();
+                if radius < MIN_JOINT_DISTANCE {
+                    return Err(GeometryError::JointAtCentre {
+                        field: format!("{name}[{i}]"),
+                        radius,
+                        min: MIN_JOINT_DISTANCE,
+                    });
+                }
+            }
+            let distance = (joints[0] - joints[1]).norm();
+            if distance < MIN_JOINT_DISTANCE {
+                return Err(GeometryError::CoincidentJoints {
+                    field: name,
+                    distance,
+                    min: MIN_JOINT_DISTANCE,
+                });
+            }
+        }
+        for i in 0..2 {
+            let length = (platform[i] - base[i]).norm();
+            if length < MIN_JOINT_DISTANCE {
+                return Err(GeometryError::DegenerateLimb {
+                    limb: i + 1,
+                    length,
+                });
+            }
+        }
+        let geometry = Self {
+            base_joints: base,
+            platform_joints: platform,
+        };
+        let condition = geometry.home_condition();
+        if condition.is_nan() || condition > MAX_HOME_CONDITION {
+            return Err(GeometryError::SingularAtHome {
+                condition,
+                max: MAX_HOME_CONDITION,
+            });
+        }
+        Ok(geometry)
+    }
+
+    /// Parse and validate a TOML table with keys `base_joints` and `platform_joints`.
+    ///
+    /// # Errors
+    /// [`GeometryError::Parse`] (with line and column) for malformed TOML, a missing or
+    /// unknown key or a wrong type; the validation errors of [`Geometry::new`] otherwise.
+    pub fn from_toml_str(text: &str) -> Result<Self, GeometryError> {
+        let spec: GeometrySpec =
+            toml::from_str(text).map_err(|e| GeometryError::Parse(e.to_string()))?;
+        Self::try_from(spec)
+    }
+
+    /// The TOML form of this geometry, which [`Geometry::from_toml_str`] reads back exactly.
+    pub fn to_toml_string(&self) -> String {
+        // Serialising two arrays of floats cannot fail.
+        toml::to_string(&GeometrySpec::from(self.clone())).unwrap_or_default()
+    }
+
+    /// Base joint A_i (i = 0 or 1) in the base frame, m.
+    ///
+    /// # Panics
+    /// If `i > 1`.
+    pub fn base_joint(&self, i: usize) -> Vector3<f64> {
+        self.base_joints[i]
+    }
+
+    /// Platform joint B_i (i = 0 or 1) in the platform frame, m.
+    ///
+    /// # Panics
+    /// If `i > 1`.
+    pub fn platform_joint(&self, i: usize) -> Vector3<f64> {
+        self.platform_joints[i]
+    }
+
+    /// Both base joints A_1, A_2, m.
+    pub fn base_joints(&self) -> &[Vector3<f64>; 2] {
+        &self.base_joints
+    }
+
+    /// Both platform joints B_1, B_2 (platform frame), m.
+    pub fn platform_joints(&self) -> &[Vector3<f64>; 2] {
+        &self.platform_joints
+    }
+
+    /// The 2-norm condition number of D⁻¹N at R = I, used to refuse singular layouts.
+    ///
+    /// Row i of N is (A_i × B_i)ᵀ = c_i e_i (a_i × b_i)ᵀ (eq. 11), the third row k_bᵀ.
+    /// The kinematics crate owns the general Jacobian; this is the home case only.
+    fn home_condition(&self) -> f64 {
+        let r = Rotation3::identity();
+        let mut m = Matrix3::zeros();
+        for i in 0..2 {
+            let b = r * self.platform_joints[i];
+            let d = (b - self.base_joints[i]).norm();
+            let row = self.base_joints[i].cross(&b) / d;
+            m.row_mut(i).copy_from(&row.transpose());
+        }
+        m[(2, 2)] = 1.0;
+        let sv = m.singular_values();
+        let (max, min) = (sv.max(), sv.min());
+        if min > 0.0 { max / min } else { f64::INFINITY }
+    }
+}
+
+impl TryFrom<GeometrySpec> for Geometry {
+    type Error = GeometryError;
+
+    fn try_from(spec: GeometrySpec) -> Result<Self, Self::Error> {
+        let v = |a: [f64; 3]| Vector3::from(a);
+        Self::new(
+            [v(spec.base_joints[0]), v(spec.base_joints[1])],
+            [v(spec.platform_joints[0]), v(spec.platform_joints[1])],
+        )
+    }
+}
+
+impl From<Geometry> for GeometrySpec {
+    fn from(g: Geometry) -> Self {
+        let a = |p: Vector3<f64>| [p.x, p.y, p.z];
+        Self {
+            base_joints: [a(g.base_joints[0]), a(g.base_joints[1])],
+            platform_joints: [a(g.platform_joints[0]), a(g.platform_joints[1])],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DEFAULT_TOML: &str = "base_joints = [[0.1414213562373095, 0.1414213562373095, -0.3], \
+        [0.1414213562373095, -0.1414213562373095, -0.3]]\n\
+        platform_joints = [[0.10606601717798213, 0.10606601717798213, 0.05], \
+        [0.10606601717798213, -0.10606601717798213, 0.05]]\n";
+
+    fn with(edit: impl FnOnce(&mut GeometrySpec)) -> Result<Geometry, GeometryError> {
+        let mut spec = GeometrySpec::from(Geometry::default());
+        edit(&mut spec);
+        Geometry::try_from(spec)
+    }
+
+    #[test]
+    fn default_matches_design_notes() {
+        let g = Geometry::default();
+        let h = (0.05f64.powi(2) + 0.35f64.powi(2)).sqrt();
+        for i in 0..2 {
+            assert!(((g.platform_joint(i) - g.base_joint(i)).norm() - h).abs() < 1e-15);
+            assert!((g.base_joint(i).xy().norm() - 0.20).abs() < 1e-15);
+            assert!((g.platform_joint(i).xy().norm() - 0.15).abs() < 1e-15);
+        }
+        // x_b bisects ∠A1 O A2.
+        assert!((g.base_joint(0).y + g.base_joint(1).y).abs() < 1e-15);
+    }
+
+    #[test]
+    fn toml_round_trip() {
+        let g = Geometry::from_toml_str(DEFAULT_TOML).unwrap();
+        assert!((g.base_joint(1) - Geometry::default().base_joint(1)).norm() < 1e-15);
+        let again = Geometry::from_toml_str(&g.to_toml_string()).unwrap();
+        assert_eq!(again, g);
+    }
+
+    #[test]
+    fn refuses_non_finite() {
+        let e = with(|s| s.platform_joints[1][2] = f64::NAN).unwrap_err();
+        assert_eq!(
+            e,
+            GeometryError::NonFinite {
+                field: "platform_joints[1][2]".into()
+            }
+        );
+    }
+
+    #[test]
+    fn refuses_joint_at_centre() {
+        let e = with(|s| s.base_joints[0] = [0.0, 0.0, 0.0]).unwrap_err();
+        assert!(
+            matches!(e, GeometryError::JointAtCentre { ref field, .. } if field == "base_joints[0]")
+        );
+    }
+
+    #[test]
+    fn refuses_coincident_joints() {
+        let e = with(|s| s.platform_joints[1] = s.platform_joints[0]).unwrap_err();
+        assert!(matches!(
+            e,
+            GeometryError::CoincidentJoints {
+                field: "platform_joints",
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn refuses_zero_length_limb() {
+        let e = with(|s| s.platform_joints[1] = s.base_joints[1]).unwrap_err();
+        assert!(matches!(e, GeometryError::DegenerateLimb { limb: 2, .. }));
+    }
+
+    #[test]
+    fn refuses_layout_singular_at_home() {
+        // Both limbs in one vertical plane through O: A_i × B_i are parallel, so the two
+        // limb rows of N are dependent.
+        let e = with(|s| {
+            s.base_joints = [[0.2, 0.0, -0.3], [-0.2, 0.0, -0.3]];
+            s.platform_joints = [[0.15, 0.0, 0.05], [-0.15, 0.0, 0.05]];
+        })
+        .unwrap_err();
+        assert!(matches!(e, GeometryError::SingularAtHome { .. }), "{e}");
+    }
+
+    #[test]
+    fn parse_errors_name_key_and_line() {
+        let e = Geometry::from_toml_str("base_joints = [[1,2,3],[4,5,6]]\nplatfrom_joints = 3\n")
+            .unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("platfrom_joints") && msg.contains("line 2"),
+            "{msg}"
+        );
+        let e = Geometry::from_toml_str("base_joints = [[1,2,3]]\n").unwrap_err();
+        assert!(matches!(e, GeometryError::Parse(_)));
+    }
+}

@@ -1,0 +1,32 @@
+//! Geometry of the nS-2SPU underactuated parallel wrist: joint layout, frames and the
+//! fixed XYZ Euler convention.
+//!
+//! The wrist is a platform on a passive sphere at O, steered by two prismatic (SPU)
+//! limbs. A roller on the sphere forbids rotation about the base z axis.
+//! This crate says *where things are*; the kinematics crate says how they move.
+//!
+//! # Invariants
+//! - A [`Geometry`] that exists is valid (finite, non-degenerate, non-singular at home);
+//!   a [`WorkspaceBound`] that exists lies in (0, π/2).
+//! - SI units: metres and radians.
+//! - No IO and no heap allocation outside construction and parsing.
+//!
+//! # Design decision
+//! Joints are stored as points A_i, B_i rather than as the paper's (c_i, a_i, e_i, b_i):
+//! the products c_i a_i = A_i and e_i b_i = B_i are all the equations ever use, and one
+//! vector per joint cannot fall out of sync with its norm.
+//!
+//! # Contents
+//! - [`Euler::rotation`]: R = Rz(γ) Ry(β) Rx(α) (eq. 1).
+//! - [`Euler::from_rotation`]: eq. 8 with the + root (errata).
+//! - [`Geometry`]: the layout, its default and its TOML form ([`GeometrySpec`]).
+//! - [`WorkspaceBound`]: |α|, |β| ≤ c (eq. 21).
+#![deny(missing_docs)]
+
+mod error;
+mod euler;
+mod layout;
+
+pub use error::GeometryError;
+pub use euler::{Euler, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
+pub use layout::{Geometry, GeometrySpec, MAX_HOME_CONDITION, MIN_JOINT_DISTANCE};
