@@ -1,2 +1,80 @@
-//! Placeholder of the `nswrist-kinematics` layer; see ARCHITECTURE.md.
+//! Kinematics of the nS-2SPU underactuated parallel wrist: limb lengths from an
+//! orientation, the Jacobian between angular velocity and limb rates, and sensorless
+//! incremental forward kinematics that tracks the orientation from the two limb
+//! lengths alone.
+//!
+//! The nonholonomic spherical joint forbids rotation about the base z axis
+//! (k_bᵀ ω = 0, ω in the base frame), so two lengths cannot fix an orientation, but they
+//! do fix each small horizontal *increment*: from a known start, the orientation is
+//! followed sample by sample.
+//!
+//! # Invariants
+//! - No heap allocation in IK, the Jacobian or a forward-kinematics step: only nalgebra
+//!   fixed-size types, on success and on error alike (the benchmarks count allocations).
+//! - Forward-kinematics increments are horizontal: φ = (φx, φy, 0) in the base frame,
+//!   plus, for [`FkMethod::Magnus`], only the small vertical Magnus term.
+//! - On any error an [`Estimator`] keeps its last good estimate, unchanged; nothing panics.
+//! - SI units: metres, radians, seconds. Limbs are numbered 1 and 2 in errors.
+//!
+//! # Design decision
+//! The increment is multiplied on the **left**, R(k) = exp(\[φ\]×) R(k−1), and solved as
+//! a 2×2 Newton problem in (φx, φy) with an analytic Jacobian, rather than the paper's
+//! three screw unknowns with the constraint s_x² + s_y² = 1. The constraint acts on ω in
+//! the base frame, so the left (base-frame) increment is the one that is horizontal; and
+//! two unknowns for two lengths need neither a constraint nor a Lagrange multiplier, so a
+//! step is a closed-form 2×2 solve and no SVD (≈ 130 ns, no allocation; see BENCHMARKS.md).
+//!
+//! # Algorithms
+//! - [`limb_lengths`]: inverse kinematics d_i = |R B_i − A_i| (eq. 5).
+//! - [`Jacobian`]: N and D (eqs. 9–11); [`Jacobian::limb_rates`] (eq. 9),
+//!   [`Jacobian::angular_velocity`] (eq. 10) and the singularity measure
+//!   [`Jacobian::condition`] = cond₂(D⁻¹N).
+//! - [`Estimator`]: incremental forward kinematics (eqs. 6–7 with the errata), by
+//!   [`FkMethod::Screw`] (the paper's, drift ∝ T²) or [`FkMethod::Magnus`] (drift ∝ T³).
+//! - [`orientation_error`]: the angle between two orientations, to judge an estimate.
+//! - Errors: [`KinematicsError`], wrapping [`nswrist_geometry::GeometryError`].
 #![deny(missing_docs)]
+
+mod error;
+mod fk;
+mod ik;
+mod jacobian;
+mod linalg;
+
+pub use error::KinematicsError;
+pub use fk::{
+    Estimator, EstimatorOptions, FkMethod, FkStep, MAX_ITERATIONS_LIMIT, orientation_error,
+};
+pub use ik::limb_lengths;
+pub use jacobian::{Jacobian, MAX_CONDITION};
+
+#[cfg(test)]
+pub(crate) mod test_support {
+    use nalgebra::Rotation3;
+    use nswrist_geometry::{Euler, Geometry};
+
+    use crate::Jacobian;
+
+    /// det of the horizontal 2×2 block of N at a pose.
+    pub fn horizontal_det(g: &Geometry, r: &Rotation3<f64>) -> f64 {
+        let n = *Jacobian::at(g, r).n();
+        n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)]
+    }
+
+    /// A pose of `g` where the horizontal block of N is singular to round-off, found by
+    /// bisection in α on β = γ = 0 between α = 1.5 (det < 0, as at home) and α = 1.75
+    /// (det > 0) for the default geometry. Outside the workspace, but reachable.
+    pub fn singular_rotation(g: &Geometry) -> Rotation3<f64> {
+        let at = |a: f64| horizontal_det(g, &Euler::new(a, 0.0, 0.0).rotation());
+        let (mut lo, mut hi) = (1.5, 1.75);
+        assert!(
+            at(lo) < 0.0 && at(hi) > 0.0,
+            "no sign change for this geometry"
+        );
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if at(mid) < 0.0 { lo = mid } else { hi = mid }
+        }
+        Euler::new(lo, 0.0, 0.0).rotation()
+    }
+}

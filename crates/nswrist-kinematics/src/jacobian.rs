@@ -1,0 +1,292 @@
+//! The Jacobian N and D of eqs. 9–11: limb rates from angular velocity and back.
+
+use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
+use nswrist_geometry::Geometry;
+
+use crate::KinematicsError;
+use crate::linalg::solve2;
+
+/// Above this 2-norm condition number a 2×2 solve (the horizontal block of D⁻¹N in
+/// [`Jacobian::angular_velocity`], the Newton matrix in [`Estimator::update`](crate::Estimator::update))
+/// is refused as singular.
+///
+/// With the default length tolerance of 1e-14 m it bounds the angle error of a solve
+/// near 1e-6 rad.
+/// The default geometry stays under about 45 over |α|, |β|, |γ| ≤ 1 rad.
+pub const MAX_CONDITION: f64 = 1e8;
+
+/// The Jacobian of the wrist at one orientation (eqs. 9–11).
+///
+/// N ω = D λ̇, with
+///
+/// ```text
+///     ┌ c₁e₁ (a₁ × b₁)ᵀ ┐   ┌ (A₁ × R B₁)ᵀ ┐
+/// N = │ c₂e₂ (a₂ × b₂)ᵀ │ = │ (A₂ × R B₂)ᵀ │ ,  D = diag(d₁, d₂, 1),  λ̇ = (ḋ₁, ḋ₂, 0)ᵀ,
+///     └       k_bᵀ      ┘   └    (0 0 1)   ┘
+/// ```
+///
+/// where b_i is expressed in the base frame at the current pose, b_i = R ᵖb_i (errata).
+/// Row 3 is the nonholonomic constraint k_bᵀ ω = 0. ω is in the base frame, rad/s;
+/// rows 1–2 of N are in m², lengths in m.
+///
+/// No heap allocation, on success or on error.
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector3};
+/// use nswrist_geometry::Geometry;
+/// use nswrist_kinematics::Jacobian;
+///
+/// let j = Jacobian::at(&Geometry::default(), &Rotation3::identity());
+/// // At home a tilt about x_b at 1 rad/s lengthens limb 1 and shortens limb 2 at
+/// // (A_i × B_i)ₓ / d_i = ±(0.2·0.05 + 0.3·0.15)·sin 45° / 0.3536 ≈ ±0.110 m/s.
+/// let rates = j.limb_rates(&Vector3::new(1.0, 0.0, 0.0));
+/// assert!((rates[0] - 0.110).abs() < 1e-3 && (rates[1] + rates[0]).abs() < 1e-15);
+/// // …and the condition number of D⁻¹N is modest there.
+/// assert!(j.condition() < 10.0);
+/// ```
+///
+/// Reference: eqs. 9–11.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jacobian {
+    /// N of eq. 11; rows 1–2 in m², row 3 dimensionless.
+    n: Matrix3<f64>,
+    /// (d₁, d₂), m.
+    lengths: Vector2<f64>,
+}
+
+impl Jacobian {
+    /// N and D at orientation `rotation`.
+    ///
+    /// Row i of N is (A_i × R B_i)ᵀ = c_i e_i (a_i × b_i)ᵀ with b_i in the base frame;
+    /// d_i = |R B_i − A_i| (eq. 5).
+    ///
+    /// Reference: eqs. 5 and 11.
+    #[inline]
+    pub fn at(geometry: &Geometry, rotation: &Rotation3<f64>) -> Self {
+        let mut n = Matrix3::zeros();
+        let mut lengths = Vector2::zeros();
+        for i in 0..2 {
+            let a = geometry.base_joint(i);
+            let p = rotation * geometry.platform_joint(i);
+            lengths[i] = (p - a).norm();
+            n.row_mut(i).copy_from(&a.cross(&p).transpose());
+        }
+        n[(2, 2)] = 1.0;
+        Self { n, lengths }
+    }
+
+    /// N of eq. 11 (rows 1–2 in m²).
+    pub fn n(&self) -> &Matrix3<f64> {
+        &self.n
+    }
+
+    /// D = diag(d₁, d₂, 1) of eq. 10 (m, m, 1).
+    pub fn d(&self) -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(self.lengths[0], self.lengths[1], 1.0))
+    }
+
+    /// The limb lengths (d₁, d₂) at this pose, m.
+    pub fn lengths(&self) -> Vector2<f64> {
+        self.lengths
+    }
+
+    /// The limb rates ḋ_i = (N ω)_i / d_i in m/s, for ω in the base frame in rad/s.
+    ///
+    /// This holds for any ω; an admissible ω has ω_z = 0.
+    ///
+    /// Reference: eq. 9, d_i ḋ_i = c_i e_i (a_i × b_i)ᵀ ω.
+    #[inline]
+    pub fn limb_rates(&self, omega: &Vector3<f64>) -> Vector2<f64> {
+        Vector2::new(
+            self.n.row(0).transpose().dot(omega) / self.lengths[0],
+            self.n.row(1).transpose().dot(omega) / self.lengths[1],
+        )
+    }
+
+    /// The angular velocity ω (base frame, rad/s) that produces `limb_rates` (m/s) under
+    /// the nonholonomic constraint: the solution of N ω = D λ̇ (eq. 10).
+    ///
+    /// Row 3 gives ω_z = 0, so rows 1–2 reduce to a 2×2 system in (ω_x, ω_y), solved
+    /// in closed form after scaling by D⁻¹.
+    ///
+    /// # Errors
+    /// [`KinematicsError::NonFiniteRate`] for a NaN or infinite rate, and
+    /// [`KinematicsError::SingularJacobian`] when the 2×2 block of D⁻¹N has a condition
+    /// number above [`MAX_CONDITION`].
+    ///
+    /// Reference: eq. 10.
+    #[inline]
+    pub fn angular_velocity(
+        &self,
+        limb_rates: &Vector2<f64>,
+    ) -> Result<Vector3<f64>, KinematicsError> {
+        if let Some(i) = limb_rates.iter().position(|r| !r.is_finite()) {
+            return Err(KinematicsError::NonFiniteRate { limb: i + 1 });
+        }
+        let m = self.horizontal_block();
+        let w = solve2(&m, limb_rates, MAX_CONDITION)
+            .map_err(|condition| KinematicsError::SingularJacobian { condition })?;
+        Ok(Vector3::new(w[0], w[1], 0.0))
+    }
+
+    /// The 2-norm condition number of D⁻¹N, a measure of distance to a singularity
+    /// (infinite at one). Computed by nalgebra's fixed-size 3×3 SVD.
+    ///
+    /// Reference: eqs. 10–11.
+    pub fn condition(&self) -> f64 {
+        let scaled = Matrix3::from_diagonal(&Vector3::new(
+            1.0 / self.lengths[0],
+            1.0 / self.lengths[1],
+            1.0,
+        )) * self.n;
+        let sv = scaled.singular_values();
+        let (max, min) = (sv.max(), sv.min());
+        if min > 0.0 {
+            max / min
+        } else if max.is_finite() {
+            f64::INFINITY
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// Rows 1–2, columns 1–2 of D⁻¹N: the map (ω_x, ω_y) ↦ (ḋ₁, ḋ₂) when ω_z = 0.
+    fn horizontal_block(&self) -> Matrix2<f64> {
+        Matrix2::new(
+            self.n[(0, 0)] / self.lengths[0],
+            self.n[(0, 1)] / self.lengths[0],
+            self.n[(1, 0)] / self.lengths[1],
+            self.n[(1, 1)] / self.lengths[1],
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::limb_lengths;
+    use nswrist_geometry::Euler;
+    use proptest::prelude::*;
+
+    fn pose() -> impl Strategy<Value = Euler> {
+        (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64).prop_map(|(a, b, g)| Euler::new(a, b, g))
+    }
+
+    fn unit_ball() -> impl Strategy<Value = Vector3<f64>> {
+        (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    /// d_i ḋ_i along ω by a central difference of eq. 5 over R(h) = exp(h \[ω\]×) R.
+    fn fd_d_ddot(geo: &Geometry, r: &Rotation3<f64>, omega: &Vector3<f64>) -> Vector2<f64> {
+        let h = 1e-5;
+        let plus = limb_lengths(geo, &(Rotation3::new(omega * h) * r));
+        let minus = limb_lengths(geo, &(Rotation3::new(-omega * h) * r));
+        let d = limb_lengths(geo, r);
+        (plus - minus).component_mul(&d) / (2.0 * h)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        #[test]
+        fn n_matches_central_difference_of_ik(q in pose(), omega in unit_ball()) {
+            // Any ω, not only horizontal ones: eq. 9 is plain rigid-body kinematics.
+            let geo = Geometry::default();
+            let r = q.rotation();
+            let j = Jacobian::at(&geo, &r);
+            let analytic = (j.n() * omega).xy();
+            let fd = fd_d_ddot(&geo, &r, &omega);
+            // Truncation h²/6 · |d³(d²/2)/dh³| ≲ 1e-12, round-off ε·d²/h ≈ 3e-12 (m²/s).
+            prop_assert!((analytic - fd).abs().max() < 1e-10, "{analytic} vs {fd}");
+            // ḋ_i = (Nω)_i / d_i agrees with the same difference.
+            let rates = j.limb_rates(&omega).component_mul(&j.lengths());
+            prop_assert!((rates - fd).abs().max() < 1e-10);
+        }
+
+        #[test]
+        fn angular_velocity_inverts_limb_rates(q in pose(), w in unit_ball()) {
+            let geo = Geometry::default();
+            let j = Jacobian::at(&geo, &q.rotation());
+            let omega = Vector3::new(w.x, w.y, 0.0);
+            let back = j.angular_velocity(&j.limb_rates(&omega)).unwrap();
+            // cond ≤ 45 in the workspace: ~45 ε relative.
+            prop_assert!((back - omega).norm() < 1e-13, "{back} vs {omega}");
+            prop_assert_eq!(back.z, 0.0);
+            // And N ω = D λ̇ with λ̇ = (ḋ₁, ḋ₂, 0).
+            let rates = j.limb_rates(&omega);
+            let lambda = Vector3::new(rates[0], rates[1], 0.0);
+            prop_assert!((j.n() * back - j.d() * lambda).norm() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn printed_platform_frame_b_fails_the_difference() {
+        // Reading b_i in the platform frame (row (A_i × B_i)ᵀ, no R) agrees at home only.
+        let geo = Geometry::default();
+        let r = Euler::new(0.4, -0.3, 0.6).rotation();
+        let omega = Vector3::new(0.3, -0.8, 0.0);
+        let fd = fd_d_ddot(&geo, &r, &omega);
+        let printed = Vector2::new(
+            geo.base_joint(0).cross(&geo.platform_joint(0)).dot(&omega),
+            geo.base_joint(1).cross(&geo.platform_joint(1)).dot(&omega),
+        );
+        let corrected = (Jacobian::at(&geo, &r).n() * omega).xy();
+        assert!((corrected - fd).abs().max() < 1e-10);
+        assert!((printed - fd).abs().max() > 1e-3, "{printed} vs {fd}");
+    }
+
+    #[test]
+    fn condition_over_workspace_is_as_designed() {
+        // Design notes: cond(D⁻¹N) stays under about 45 over |α|, |β|, |γ| ≤ 1.
+        let geo = Geometry::default();
+        let n = 12;
+        let grid = |k: i32| -1.0 + 2.0 * f64::from(k) / f64::from(n);
+        let mut worst: f64 = 0.0;
+        for i in 0..=n {
+            for j in 0..=n {
+                for k in 0..=n {
+                    let r = Euler::new(grid(i), grid(j), grid(k)).rotation();
+                    worst = worst.max(Jacobian::at(&geo, &r).condition());
+                }
+            }
+        }
+        assert!(worst > 1.0 && worst < 45.0, "worst condition {worst}");
+    }
+
+    #[test]
+    fn condition_matches_closed_form_at_home() {
+        // At home the two limb rows are (±s, ∓s, 0)/d and (−s, −s, 0)/d: orthogonal and of
+        // equal norm, so D⁻¹N = diag-like with singular values √2 s/d, √2 s/d and 1.
+        let geo = Geometry::default();
+        let j = Jacobian::at(&geo, &Rotation3::identity());
+        let row = j.n().row(0).norm() / j.lengths()[0];
+        let expected = if row > 1.0 { row } else { 1.0 / row };
+        assert!((j.condition() - expected).abs() < 1e-12 * expected);
+    }
+
+    #[test]
+    fn non_finite_rates_are_refused() {
+        let j = Jacobian::at(&Geometry::default(), &Rotation3::identity());
+        assert_eq!(
+            j.angular_velocity(&Vector2::new(0.1, f64::NAN)),
+            Err(KinematicsError::NonFiniteRate { limb: 2 })
+        );
+        assert_eq!(
+            j.angular_velocity(&Vector2::new(f64::INFINITY, 0.0)),
+            Err(KinematicsError::NonFiniteRate { limb: 1 })
+        );
+    }
+
+    #[test]
+    fn singular_pose_is_refused() {
+        let geo = Geometry::default();
+        let r = crate::test_support::singular_rotation(&geo);
+        let j = Jacobian::at(&geo, &r);
+        assert!(j.condition() > 1e10, "condition {}", j.condition());
+        match j.angular_velocity(&Vector2::new(0.01, 0.0)) {
+            Err(KinematicsError::SingularJacobian { condition }) => {
+                assert!(condition > MAX_CONDITION)
+            }
+            other => panic!("expected SingularJacobian, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,202 @@
+//! Small fixed-size helpers: the SO(3) exponential and its left Jacobian, and a 2×2 solve
+//! with a condition check. Everything is on the stack.
+
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+
+/// Below this θ² (θ < 0.01 rad) the coefficients use their Taylor series, whose first
+/// dropped term is below θ⁸/9! ≈ 3e-22.
+const TAYLOR_THETA_SQUARED: f64 = 1e-4;
+
+/// The scalar coefficients of exp(\[φ\]×) and of the left Jacobian J_l(φ), θ = |φ|:
+/// a = sin θ / θ, b = (1 − cos θ) / θ², c = (θ − sin θ) / θ³.
+///
+/// exp(\[φ\]×) = I + a \[φ\]× + b \[φ\]×², J_l(φ) = I + b \[φ\]× + c \[φ\]×².
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct So3Coefficients {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl So3Coefficients {
+    /// The coefficients at φ (rad). Small angles (the usual case) need no sin or cos.
+    #[inline]
+    pub fn new(phi: &Vector3<f64>) -> Self {
+        let t2 = phi.norm_squared();
+        if t2 < TAYLOR_THETA_SQUARED {
+            Self {
+                a: 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0)),
+                b: 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))),
+                c: (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))) / 6.0,
+            }
+        } else {
+            // Half-angle forms: sin θ = 2 s c and 1 − cos θ = 2 s² with (s, c) at θ/2, so b
+            // has no cancellation. c = (1 − a)/θ² loses a few digits, but only c θ² enters
+            // J_l, so the absolute error stays at a few ulp.
+            let t = t2.sqrt();
+            let (s, co) = (0.5 * t).sin_cos();
+            let a = 2.0 * s * co / t;
+            Self {
+                a,
+                b: 2.0 * s * s / t2,
+                c: (1.0 - a) / t2,
+            }
+        }
+    }
+
+    /// exp(\[φ\]×) · v (Rodrigues).
+    #[inline]
+    pub fn exp_apply(&self, phi: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+        let pv = phi.cross(v);
+        v + pv * self.a + phi.cross(&pv) * self.b
+    }
+
+    /// exp(\[φ\]×) as a matrix (Rodrigues).
+    #[inline]
+    pub fn exp_matrix(&self, phi: &Vector3<f64>) -> Matrix3<f64> {
+        let k = phi.cross_matrix();
+        Matrix3::identity() + k * self.a + k * k * self.b
+    }
+
+    /// J_l(φ)ᵀ · v = v − b φ × v + c φ × (φ × v).
+    #[inline]
+    pub fn left_jacobian_transpose_apply(
+        &self,
+        phi: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let pv = phi.cross(v);
+        v - pv * self.b + phi.cross(&pv) * self.c
+    }
+}
+
+/// The 2-norm condition number σ_max / σ_min of a 2×2 matrix, in closed form
+/// (σ₁² + σ₂² = ‖M‖_F², σ₁σ₂ = |det M|). Infinite when singular, NaN when not finite.
+#[inline]
+pub(crate) fn condition2(m: &Matrix2<f64>) -> f64 {
+    let f = m.norm_squared();
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    let det = det.abs();
+    if det == 0.0 {
+        return if f.is_finite() {
+            f64::INFINITY
+        } else {
+            f64::NAN
+        };
+    }
+    // σ₁ + σ₂ = √(F + 2|det|), σ₁ − σ₂ = √(F − 2|det|); σ₁/σ₂ = σ₁² / |det|.
+    let sigma1 = 0.5 * ((f + 2.0 * det).sqrt() + (f - 2.0 * det).max(0.0).sqrt());
+    sigma1 * sigma1 / det
+}
+
+/// Solve M x = r for a 2×2 M by the adjugate, refusing (with the condition number) when
+/// cond(M) exceeds `max_condition` or is not a number.
+#[inline]
+pub(crate) fn solve2(
+    m: &Matrix2<f64>,
+    r: &Vector2<f64>,
+    max_condition: f64,
+) -> Result<Vector2<f64>, f64> {
+    let condition = condition2(m);
+    if condition.is_nan() || condition > max_condition {
+        return Err(condition);
+    }
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    Ok(Vector2::new(
+        (m[(1, 1)] * r[0] - m[(0, 1)] * r[1]) / det,
+        (m[(0, 0)] * r[1] - m[(1, 0)] * r[0]) / det,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+    use proptest::prelude::*;
+
+    fn vec3() -> impl Strategy<Value = Vector3<f64>> {
+        (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        #[test]
+        fn exp_matches_nalgebra_on_both_branches(
+            dir in vec3(), scale in prop_oneof![1e-9..1e-3f64, 1e-3..0.02f64, 0.02..2.0f64]
+        ) {
+            prop_assume!(dir.norm() > 1e-3);
+            let phi = dir.normalize() * scale;
+            let k = So3Coefficients::new(&phi);
+            let reference = Rotation3::new(phi);
+            let diff = (k.exp_matrix(&phi) - reference.matrix()).abs().max();
+            prop_assert!(diff < 2e-16 * 4.0, "diff {diff} at θ = {scale}");
+            let v = Vector3::new(0.1, -0.2, 0.3);
+            prop_assert!((k.exp_apply(&phi, &v) - reference * v).norm() < 1e-16 * 4.0);
+        }
+
+        #[test]
+        fn left_jacobian_matches_finite_difference(
+            dir in vec3(), scale in prop_oneof![1e-6..0.01f64, 0.01..1.5f64], delta in vec3()
+        ) {
+            // exp(φ + h δ) ≈ exp(h J_l(φ) δ) exp(φ), so
+            // d/dh exp([φ + h δ]×) v = (J_l δ) × (exp([φ]×) v).
+            prop_assume!(dir.norm() > 1e-3);
+            let phi = dir.normalize() * scale;
+            let v = Vector3::new(0.15, 0.1, 0.05);
+            let h = 1e-6;
+            let at = |x: &Vector3<f64>| So3Coefficients::new(x).exp_apply(x, &v);
+            let fd = (at(&(phi + delta * h)) - at(&(phi - delta * h))) / (2.0 * h);
+            let k = So3Coefficients::new(&phi);
+            // J_l δ from J_lᵀ: (J_l δ)_j = δ · (J_lᵀ e_j).
+            let jl_delta = Vector3::from_fn(|j, _| {
+                delta.dot(&k.left_jacobian_transpose_apply(&phi, &Vector3::ith(j, 1.0)))
+            });
+            let analytic = jl_delta.cross(&k.exp_apply(&phi, &v));
+            // Central difference: truncation ~h²·|v| ≈ 1e-13, round-off ~ε|v|/h ≈ 4e-11.
+            prop_assert!((fd - analytic).norm() < 2e-10, "{fd} vs {analytic}");
+        }
+    }
+
+    #[test]
+    fn taylor_and_closed_form_agree_at_the_switch() {
+        let below = Vector3::new(0.0099999, 0.0, 0.0);
+        let above = Vector3::new(0.0100001, 0.0, 0.0);
+        for phi in [below, above] {
+            let k = So3Coefficients::new(&phi);
+            let t: f64 = phi.norm();
+            assert!((k.a - t.sin() / t).abs() < 1e-16);
+            assert!((k.b - 2.0 * (0.5 * t).sin().powi(2) / (t * t)).abs() < 1e-14);
+            assert!((k.c - (t - t.sin()) / t.powi(3)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn condition2_matches_svd() {
+        for m in [
+            Matrix2::new(1.0, 2.0, 3.0, 4.0),
+            Matrix2::new(0.0389, -0.0389, -0.0389, -0.0389),
+            Matrix2::new(1.0, 1.0, 1.0, 1.0 + 1e-6),
+            Matrix2::new(-2.0, 0.5, 0.1, 3.0),
+        ] {
+            let sv = m.singular_values();
+            let expected = sv.max() / sv.min();
+            let got = condition2(&m);
+            assert!(
+                (got - expected).abs() <= 1e-7 * expected,
+                "{got} vs {expected}"
+            );
+        }
+        assert_eq!(condition2(&Matrix2::new(1.0, 2.0, 2.0, 4.0)), f64::INFINITY);
+        assert!(condition2(&Matrix2::new(f64::NAN, 0.0, 0.0, 1.0)).is_nan());
+    }
+
+    #[test]
+    fn solve2_solves_and_refuses() {
+        let m = Matrix2::new(1.0, 2.0, 3.0, 4.0);
+        let x = Vector2::new(0.3, -0.7);
+        let got = solve2(&m, &(m * x), 1e8).unwrap();
+        assert!((got - x).norm() < 1e-15);
+        assert!(solve2(&Matrix2::new(1.0, 2.0, 2.0, 4.0), &x, 1e8).is_err());
+        assert!(solve2(&Matrix2::new(f64::NAN, 0.0, 0.0, 1.0), &x, 1e8).is_err());
+    }
+}
