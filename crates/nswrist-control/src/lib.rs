@@ -1,2 +1,124 @@
-//! Placeholder of the `nswrist-control` layer; see ARCHITECTURE.md for what it will own.
+//! Chain-form controllers of the nS-2SPU wrist: the σ-process (Section V-A) and the
+//! hierarchical sliding mode of the Theorem (Section V-B), with the errata applied, plus a
+//! chattering-reduced variant (Remark 2) and a multi-pass extension beyond the paper.
+//!
+//! Every controller implements [`Controller`]: it takes the estimated absolute orientation
+//! q = (α, β, γ) and returns chain-form inputs u = (u1, u2) for one sample; the caller turns
+//! them into v1 = u1, v2 = u2 / cos β ([`nswrist_model::ChainInput::to_euler_input`]).
+//! This crate integrates nothing.
+//!
+//! # Invariants
+//! - Every controller regulates to an arbitrary goal through the error coordinates
+//!   e = [`ChainGoal::error`](nswrist_model::ChainGoal::error)(z) (Remark 1); the workspace
+//!   bound c applies to the *absolute* α and β, never to their errors.
+//! - A controller that exists has valid parameters: gains positive and finite,
+//!   0 < c < π/2 (a [`WorkspaceBound`](nswrist_geometry::WorkspaceBound)), 0 < |z2*| ≤ sin c,
+//!   ε > 0, Ts > 0, poles negative, real and distinct, and the sampled loop no faster than
+//!   the sample (k·Ts < 1 and the like). Refusals are [`ControlError`]s naming the parameter.
+//! - Start-dependent checks (eq. 24, the bound on the start) happen in
+//!   [`Controller::start`]; `control` calls it itself on first use if the caller did not.
+//! - Nothing in a controller step allocates; controllers are `Copy` and `Send`.
+//! - SI units: rad, s; u1 in rad/s, u2 in 1/s.
+//!
+//! # Design decision
+//! Stage transitions of the sliding-mode family are *latched and forward only*. The paper's
+//! "z2 = z2*" and "z2 = 0" are exact equalities that a sampled, chattering loop never meets;
+//! they count as reached inside one sample of travel (|s| ≤ k3·Ts, resp. k4·Ts; φ for the
+//! boundary layer) or when s changes sign between samples. Re-evaluating the sets Ω1–Ω3
+//! each sample instead would let chattering bounce the controller between stages and u1
+//! between −k1·z2*·e3 and 0.
+//!
+//! # Laws
+//! - [`Discontinuous`] (eqs. 19–20, **corrected** ẇ2 = k·w2 − k·w3):
+//!   u1 = −k·e1, u2 = −K1·e3/e1 − K2·e2 with K2 = k − (p1 + p2), K1 = −p1·p2/k − K2.
+//!   Domain: e1(0) ≠ 0 (refused otherwise, [`ControlError::SigmaUndefinedAtStart`]) and
+//!   |z2d + e3(0)/e1(0)| < 1. Guarantee: exponential convergence without disturbance;
+//!   a disturbance on β̇ stays in β. Below |e1| < [`E1_FLOOR`] the w2 term is dropped.
+//! - [`HierarchicalSmc`] (eqs. 21–24, Theorem, with the errata's magnitudes
+//!   Ω1 = {|z3| < ε}, Ω3 = {z2 = 0, |z3| < ε}):
+//!   ```text
+//!   u1 = −k1·z2*·e3 in S2,  −k2·e1 in S4,  0 in S1, S3          (eq. 22)
+//!   u2 = −k3·sign(e2 − z2*) in S1–S2,  −k4·sign(e2) in S3–S4    (eq. 23)
+//!   ```
+//!   In S2, e3(t) = e3(0)·exp(−k1·z2*²·t) (errata; the paper prints exp(−k1·z2*·t)) and α ends
+//!   at α_d + e1(0) − e3(0)/z2*. Domain: [`check_single_pass`] (eq. 24 and |z2d + z2*| ≤ sin c).
+//!   Guarantee: |α|, |β| ≤ c, e → (0, 0, O(ε)), robust to a disturbance on β̇ below k3, k4.
+//!   [`Z2Star::Auto`] picks z2* with [`auto_z2_star`].
+//! - [`BoundaryLayerSmc`] (Remark 2): sign(s) → sat(s/φ). Continuous u2; a disturbance
+//!   |d| ≤ D < k leaves a residual |s| ≤ φ·D/k instead of being rejected exactly.
+//! - [`MultiPassSmc`] (beyond the paper): sweeps α across the bound at e2 = ±z2*, each
+//!   removing up to 2(c − m)·z2* from |e3|, until one pass of the Theorem fits.
+//!   Domain: every start and goal in |α|, |β| ≤ c (goal |β_d| < c − m).
+//!
+//! # Measured (tests in `tests/`, ZOH at Ts = 1 ms, RK4, d(t) = 0.2·sin t on β̇, 20 s)
+//! - Discontinuous, paper start (1, 0.5, 0.1): |α|, |γ| < 1e-3 at 20 s; β keeps oscillating
+//!   within ±0.0707 rad; |w2| decays at −1.00 /s (the slowest pole).
+//! - Hierarchical, z2* = 0.2: β within 0.01 of asin 0.2 after 0.277 s; S2 / S3 / S4 begin at
+//!   0.287 / 6.042 / 6.236 s; end |α| ≈ 5e-13, |β| ≈ 8.5e-4, |γ| ≈ 9.6e-4; max |α|, |β| = 1
+//!   (the start). S2 matches the corrected closed form to 0.2 %.
+//! - Auto z2* on the paper's start: z2* = 0.597; the ε-band |e3| < ε (entry to S3) is reached
+//!   at 0.761 s instead of 6.042 s (×7.9), and |α|, |β| ≤ 2e-3, |γ| ≤ 2ε hold for good from
+//!   4.49 s instead of 9.00 s (×2.0), max |α|, |β| = 1 (the start).
+//! - Boundary layer: β residual max 0.0040 (φ = 0.02) and 0.0100 (φ = 0.05) = φ·D/k; the
+//!   largest step of u2 between samples 2e-4 (sign(): 2.0).
+//! - Multi-pass: all 250 starts of the grid α, β ∈ {0, ±0.5, ±0.95}, γ ∈ {0, ±0.5, ±1},
+//!   to the goals 0 and (0.3, −0.2, 0.4) — 40 of them with no single-pass z2* — converge
+//!   within 7.6 s with max |α|, |β| = 0.956 ≤ c = 1; the errata's (0, 0, 0.9) takes one sweep
+//!   (two with |z2*| ≤ 0.2).
+//!
+//! ```
+//! use nswrist_control::{Controller, HierarchicalSmc, SmcParams, Z2Star};
+//! use nswrist_geometry::Euler;
+//! let params = SmcParams { z2_star: Z2Star::Auto, ..SmcParams::default() };
+//! let mut c = HierarchicalSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+//! c.start(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+//! assert!((c.z2_star().unwrap() - 0.597).abs() < 0.01);
+//! ```
 #![deny(missing_docs)]
+
+mod controller;
+mod discontinuous;
+mod error;
+mod multipass;
+mod smc;
+mod z2star;
+
+pub use controller::{Controller, ControllerStatus};
+pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
+pub use error::ControlError;
+pub use multipass::{MultiPassParams, MultiPassSmc};
+pub use smc::{
+    AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
+    SmcParams, Stage, auto_z2_star, check_single_pass,
+};
+pub use z2star::Z2Star;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The simulator holds `Box<dyn Controller + Send>`.
+    #[test]
+    fn every_controller_is_an_object_safe_send_controller() {
+        fn boxed<C: Controller + Send + 'static>(c: C) -> Box<dyn Controller + Send> {
+            Box::new(c)
+        }
+        let g = nswrist_geometry::Euler::ZERO;
+        let all = [
+            boxed(Discontinuous::new(g, DiscontinuousParams::default(), 1e-3).unwrap()),
+            boxed(HierarchicalSmc::new(g, SmcParams::default(), 1e-3).unwrap()),
+            boxed(BoundaryLayerSmc::new(g, BoundaryLayerParams::default(), 1e-3).unwrap()),
+            boxed(MultiPassSmc::new(g, MultiPassParams::default(), 1e-3).unwrap()),
+        ];
+        let names: Vec<_> = all.iter().map(|c| c.name()).collect();
+        assert_eq!(
+            names,
+            [
+                "discontinuous",
+                "hierarchical-smc",
+                "boundary-layer-smc",
+                "multi-pass-smc"
+            ]
+        );
+    }
+}

@@ -1,0 +1,53 @@
+//! The sampled-controller interface.
+
+use nswrist_geometry::Euler;
+use nswrist_model::ChainInput;
+
+use crate::ControlError;
+
+/// A controller run at a fixed sample period: one required method, defaults for the rest.
+///
+/// The trait is object safe; the simulator holds `Box<dyn Controller + Send>`.
+/// A controller never integrates anything: the caller owns the state and the clock.
+///
+/// ```
+/// use nswrist_control::{Controller, Discontinuous, DiscontinuousParams};
+/// use nswrist_geometry::Euler;
+/// let mut c: Box<dyn Controller + Send> = Box::new(
+///     Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap(),
+/// );
+/// let q0 = Euler::new(1.0, 0.5, 0.1);
+/// c.start(0.0, &q0).unwrap();
+/// let u = c.control(0.0, &q0).unwrap();
+/// assert!((u.u1 - -0.5).abs() < 1e-15); // u1 = −k·e1 with k = 0.5
+/// ```
+pub trait Controller {
+    /// Inputs (u1, u2) in chain form for the estimated absolute orientation `q` at time `t` (s).
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError>;
+
+    /// Called once before a run with the start; validates feasibility (eq. 24 etc.), latches
+    /// start-dependent choices (auto z2*). Default: Ok(()).
+    fn start(&mut self, t0: f64, q0: &Euler) -> Result<(), ControlError> {
+        let _ = (t0, q0);
+        Ok(())
+    }
+
+    /// Short status the simulator records each sample. Default: ControllerStatus::default().
+    fn status(&self) -> ControllerStatus {
+        ControllerStatus::default()
+    }
+
+    /// Human name, e.g. "hierarchical-smc".
+    fn name(&self) -> &'static str {
+        "controller"
+    }
+}
+
+/// What a controller reports after each sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerStatus {
+    /// The current stage (S1..S4 of the Theorem as 1..4), if the controller has stages.
+    pub stage: Option<u8>,
+    /// The current sliding variable s, if the controller slides.
+    pub sliding: Option<f64>,
+}

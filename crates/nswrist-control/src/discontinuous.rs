@@ -1,0 +1,175 @@
+//! The discontinuous (σ-process) controller of Section V-A, on the corrected eq. 20.
+
+use nswrist_geometry::Euler;
+use nswrist_model::{ChainGoal, ChainInput, ChainState, SigmaState};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{positive, sampled};
+use crate::{ControlError, Controller, ControllerStatus};
+
+/// Below this |e1| (rad) the σ-coordinate w2 = e3/e1 is treated as undefined.
+///
+/// e1 decays as exp(−k·t) and never reaches 0 in exact arithmetic, and in sampled use
+/// e3 = w2·e1 decays at least as fast, so w2 stays bounded. Only once |e1| is down at
+/// round-off level (1e-12 rad, after about 55 s at k = 0.5 from e1 = 1) is the
+/// quotient noise; the controller then drops the w2 term ("frozen", stage 2).
+pub const E1_FLOOR: f64 = 1e-12;
+
+/// Parameters of [`Discontinuous`], as in a scenario file (keys `k`, `poles`).
+///
+/// Defaults: the paper's k = 0.5 and this project's poles (−1, −2) (errata).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DiscontinuousParams {
+    /// Gain of u1 = −k·e1, 1/s.
+    pub k: f64,
+    /// Closed-loop poles (1/s) of the (w2, w3) subsystem: negative, real, distinct.
+    pub poles: [f64; 2],
+}
+
+impl Default for DiscontinuousParams {
+    fn default() -> Self {
+        Self {
+            k: 0.5,
+            poles: [-1.0, -2.0],
+        }
+    }
+}
+
+/// The σ-process controller, regulating to a goal through the error coordinates e:
+///
+/// ```text
+/// u1 = −k·e1
+/// u2 = −K1·w2 − K2·w3,   w2 = e3/e1, w3 = e2
+/// K2 = k − (p1 + p2),    K1 = −p1·p2/k − K2
+/// ```
+///
+/// Under u1 = −k·e1 the corrected eq. 20 gives ẇ2 = k·(w2 − w3), ẇ3 = u2: the matrix
+/// [[k, −k], [−K1, −K2]] has trace k − K2 = p1 + p2 and determinant −k·(K1 + K2) = p1·p2.
+///
+/// **Domain.** e1(0) ≠ 0 ([`ControlError::SigmaUndefinedAtStart`] otherwise: the
+/// controller refuses rather than moving α off the goal first, because e1 then never
+/// crosses zero and the run would depend on an arbitrary kick). And |z2d + e3(0)/e1(0)| < 1:
+/// w2 can only decay once w3 = e2 has passed w2(0), which needs sin β = z2d + e2 beyond
+/// z2d + w2(0) — a necessary condition checked at [`Controller::start`].
+///
+/// **Guarantee.** With no disturbance, e → 0 exponentially (e1 at rate k, w at the poles).
+/// Not robust: a disturbance on β̇ stays in β (the paper's Fig. 2).
+///
+/// Reference: eqs. 19–20 (corrected), Section V-A.
+#[derive(Clone, Copy, Debug)]
+pub struct Discontinuous {
+    goal: ChainGoal,
+    k: f64,
+    gains: [f64; 2],
+    frozen: bool,
+    started: bool,
+}
+
+impl Discontinuous {
+    /// A controller to the absolute orientation `goal`, run at sample period `ts` (s).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for k or Ts not positive and finite, poles not
+    /// negative, finite and distinct, k·Ts ≥ 1 or |p|·Ts ≥ 1; a model error for a goal with
+    /// |β| ≥ π/2.
+    pub fn new(goal: Euler, params: DiscontinuousParams, ts: f64) -> Result<Self, ControlError> {
+        let k = positive("k", params.k)?;
+        let ts = positive("ts", ts)?;
+        let [p1, p2] = params.poles;
+        for (parameter, p) in [("poles[0]", p1), ("poles[1]", p2)] {
+            if !(p.is_finite() && p < 0.0) {
+                return Err(ControlError::InvalidParameter {
+                    parameter,
+                    value: p,
+                    reason: "a pole must be negative, real and finite",
+                });
+            }
+            sampled(parameter, -p, ts, "|pole|·Ts must be below 1")?;
+        }
+        if p1 == p2 {
+            return Err(ControlError::InvalidParameter {
+                parameter: "poles",
+                value: p1,
+                reason: "the two poles must be distinct",
+            });
+        }
+        sampled("k", k, ts, "k·Ts must be below 1")?;
+        let k2 = k - (p1 + p2);
+        let k1 = -p1 * p2 / k - k2;
+        Ok(Self {
+            goal: ChainGoal::new(&goal)?,
+            k,
+            gains: [k1, k2],
+            frozen: false,
+            started: false,
+        })
+    }
+
+    /// The state-feedback gains [K1, K2] of u2 = −K1·w2 − K2·w3.
+    pub const fn gains(&self) -> [f64; 2] {
+        self.gains
+    }
+
+    /// True once |e1| < [`E1_FLOOR`] and the w2 term is dropped.
+    pub const fn is_frozen(&self) -> bool {
+        self.frozen
+    }
+
+    fn error(&self, q: &Euler) -> Result<ChainState, ControlError> {
+        Ok(self.goal.error(&ChainState::from_euler(q)?))
+    }
+}
+
+impl Controller for Discontinuous {
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, q)?;
+        }
+        let e = self.error(q)?;
+        let [k1, k2] = self.gains;
+        let u1 = -self.k * e.z1;
+        if e.z1.abs() < E1_FLOOR {
+            self.frozen = true;
+            return Ok(ChainInput::new(u1, -k2 * e.z2));
+        }
+        let w = SigmaState::from_chain(&e)?;
+        Ok(ChainInput::new(u1, -k1 * w.w2 - k2 * w.w3))
+    }
+
+    /// Refuses e1(0) = 0 (unless the start is already at the goal) and starts that
+    /// would need |sin β| ≥ 1 (see the type's docs).
+    fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
+        let e = self.error(q0)?;
+        self.frozen = false;
+        if e.z1.abs() < E1_FLOOR {
+            if e.max_abs() < E1_FLOOR {
+                self.started = true;
+                return Ok(());
+            }
+            return Err(ControlError::SigmaUndefinedAtStart { e1: e.z1 });
+        }
+        let needed = self.goal.chain().z2 + e.z3 / e.z1;
+        if needed.abs() >= 1.0 {
+            return Err(ControlError::Infeasible {
+                quantity: "sin(beta) the sigma-process must pass, z2d + e3(0)/e1(0)",
+                value: needed,
+                limit: 1.0,
+            });
+        }
+        self.started = true;
+        Ok(())
+    }
+
+    /// Stage 1 while the σ-process runs, 2 once frozen; no sliding variable.
+    fn status(&self) -> ControllerStatus {
+        ControllerStatus {
+            stage: Some(if self.frozen { 2 } else { 1 }),
+            sliding: None,
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "discontinuous"
+    }
+}

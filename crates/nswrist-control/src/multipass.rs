@@ -1,0 +1,270 @@
+//! Multi-pass hierarchical sliding mode (beyond the paper): sweeps of α at z2 = ±z2* for
+//! starts that no single z2* can bring home inside the bound.
+
+use nswrist_geometry::Euler;
+use nswrist_model::{ChainGoal, ChainInput, ChainState};
+use serde::{Deserialize, Serialize};
+
+use crate::smc::{Gains, Switch, check_in_bound, reached, search_z2_star, sign};
+use crate::{ControlError, Controller, ControllerStatus, SmcParams, Stage, Z2Star};
+
+/// Parameters of [`MultiPassSmc`]: those of [`SmcParams`] and the planning `margin`.
+///
+/// `z2_star` here caps |z2*| (its sign is chosen per pass); `"auto"` caps it at sin c only.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MultiPassParams {
+    /// Workspace bound c, rad, in (0, π/2).
+    pub c: f64,
+    /// Cap on |z2*| during sweeps and the final pass, or auto (cap sin c).
+    pub z2_star: Z2Star,
+    /// S2 / sweep gain of u1 = −k1·z2*·e3, 1/s.
+    pub k1: f64,
+    /// S4 gain, 1/s.
+    pub k2: f64,
+    /// Switching gain of u2 in S1–S2, 1/s.
+    pub k3: f64,
+    /// Switching gain of u2 in S3–S4, 1/s.
+    pub k4: f64,
+    /// Radius of the |e3| band that ends S2, rad.
+    pub epsilon: f64,
+    /// Plans keep |α|, |β| ≤ c − margin (rad), leaving room for one sample of overshoot
+    /// at the end of a sweep and for chattering. Default 0.05, in (0, c).
+    pub margin: f64,
+}
+
+impl Default for MultiPassParams {
+    fn default() -> Self {
+        let p = SmcParams {
+            z2_star: Z2Star::Auto,
+            ..SmcParams::default()
+        };
+        Self {
+            c: p.c,
+            z2_star: p.z2_star,
+            k1: p.k1,
+            k2: p.k2,
+            k3: p.k3,
+            k4: p.k4,
+            epsilon: p.epsilon,
+            margin: 0.05,
+        }
+    }
+}
+
+/// One sweep: α travels toward `edge` (absolute, rad) in direction `dir` (±1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Sweep {
+    edge: f64,
+    dir: f64,
+}
+
+/// Hierarchical sliding mode in several passes.
+///
+/// In S2, α and e3 move together: Δe3 = e2·Δα. With e2 held at ±z2* (|z2d ± z2*| ≤
+/// sin(c − m)), one sweep of α across the inner interval [−(c − m), c − m] removes up to
+/// 2(c − m)·z2* from |e3|. The controller plans at the start and at the end of each sweep:
+///
+/// 1. if |e3| < ε: S3 → S4 as the Theorem;
+/// 2. else if one pass is feasible within the inner bounds (the search of
+///    [`auto_z2_star`](crate::auto_z2_star), |z2*| ≤ cap): that pass S1 → S4;
+/// 3. else a sweep: for each sign σ of e2 = σ·z2m, α must move in direction
+///    d = −σ·sign(e3) to shrink |e3|; it takes the σ with the largest
+///    z2m·(distance to the edge d·(c − m)), runs S1 (e2 → σ·z2m, u1 = 0) then the S2 law
+///    u1 = −k1·e2*·e3 until α reaches the edge, and plans again.
+///
+/// Each sweep but the first covers the whole inner interval, so the number of sweeps is
+/// at most about |e3(0)| / (2(c − m)·z2m) + 1. Stages only move forward within a pass;
+/// a new pass starts at S1. β stays between the levels asin(z2d ± z2m), α within
+/// c − m plus one sample of travel (|u1|·Ts) at a sweep's end.
+///
+/// **Domain.** Start and goal in |α|, |β| ≤ c; at least one sign σ with
+/// sin(c − m) − σ·z2d > 0 (any goal with |β_d| < c − m). **Guarantee.** Every such start is
+/// brought to the goal (|e3| to about ε) without leaving |α|, |β| ≤ c, robust as
+/// [`HierarchicalSmc`](crate::HierarchicalSmc) to a disturbance on β̇ below k3, k4.
+///
+/// Reference: beyond the paper; built on eqs. 22–24 and the errata.
+#[derive(Clone, Copy, Debug)]
+pub struct MultiPassSmc {
+    goal: ChainGoal,
+    gains: Gains,
+    ts: f64,
+    cap: f64,
+    margin: f64,
+    stage: Stage,
+    target: f64,
+    sweep: Option<Sweep>,
+    sweeps: u32,
+    started: bool,
+    prev_s: f64,
+    s: f64,
+}
+
+impl MultiPassSmc {
+    /// A controller to `goal`, run at sample period `ts` (s).
+    ///
+    /// # Errors
+    /// As [`HierarchicalSmc::new`](crate::HierarchicalSmc::new), and `margin` outside (0, c).
+    pub fn new(goal: Euler, params: MultiPassParams, ts: f64) -> Result<Self, ControlError> {
+        let gains = Gains::new(&SmcParams {
+            c: params.c,
+            z2_star: params.z2_star,
+            k1: params.k1,
+            k2: params.k2,
+            k3: params.k3,
+            k4: params.k4,
+            epsilon: params.epsilon,
+        })?;
+        let ts = gains.check_sampled(ts)?;
+        let c = gains.c.value();
+        let cap = gains
+            .check_z2_star(params.z2_star)?
+            .map_or(c.sin(), f64::abs);
+        let margin = params.margin;
+        if !(margin.is_finite() && margin > 0.0 && margin < c) {
+            return Err(ControlError::InvalidParameter {
+                parameter: "margin",
+                value: margin,
+                reason: "must lie in (0, c)",
+            });
+        }
+        check_in_bound(gains.c, &goal, "goal alpha", "goal beta")?;
+        Ok(Self {
+            goal: ChainGoal::new(&goal)?,
+            gains,
+            ts,
+            cap,
+            margin,
+            stage: Stage::S1,
+            target: 0.0,
+            sweep: None,
+            sweeps: 0,
+            started: false,
+            prev_s: f64::NAN,
+            s: f64::NAN,
+        })
+    }
+
+    /// The current stage of the current pass.
+    pub fn stage(&self) -> Stage {
+        self.stage
+    }
+
+    /// Sweeps begun so far (0 when a single pass sufficed).
+    pub fn sweeps(&self) -> u32 {
+        self.sweeps
+    }
+
+    /// True while the current pass is a sweep (not the final pass).
+    pub fn is_sweeping(&self) -> bool {
+        self.sweep.is_some()
+    }
+
+    /// Choose the next pass from the error coordinates `e`.
+    fn plan(&mut self, e: &ChainState) -> Result<(), ControlError> {
+        let zd = self.goal.chain();
+        let inner = self.gains.c.value() - self.margin;
+        let sin_inner = inner.sin();
+        self.prev_s = f64::NAN;
+        if e.z3.abs() < self.gains.epsilon {
+            self.sweep = None;
+            self.stage = Stage::S3;
+            return Ok(());
+        }
+        if let Some(plan) = search_z2_star(e, &zd, self.cap, sin_inner, inner, &self.gains) {
+            self.sweep = None;
+            self.target = plan.z2_star;
+            self.stage = Stage::S1;
+            return Ok(());
+        }
+        let alpha = zd.z1 + e.z1;
+        let mut best: Option<(f64, f64, Sweep)> = None;
+        for sigma in [1.0, -1.0] {
+            let level = self.cap.min(sin_inner - sigma * zd.z2);
+            let dir = -sigma * sign(e.z3);
+            let edge = dir * inner;
+            let potential = level * (edge - alpha) * dir;
+            if level > 0.0 && potential > best.map_or(0.0, |b| b.0) {
+                best = Some((potential, sigma * level, Sweep { edge, dir }));
+            }
+        }
+        match best {
+            Some((potential, target, sweep)) if potential > 1e-9 => {
+                self.sweep = Some(sweep);
+                self.target = target;
+                self.stage = Stage::S1;
+                self.sweeps += 1;
+                Ok(())
+            }
+            _ => Err(ControlError::NoSinglePass {
+                e1: e.z1,
+                e3: e.z3,
+                c: self.gains.c.value(),
+            }),
+        }
+    }
+}
+
+impl Controller for MultiPassSmc {
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, q)?;
+        }
+        let e = self.goal.error(&ChainState::from_euler(q)?);
+        let g = self.gains;
+        let sw = Switch::Sign;
+        // At most a handful of transitions per sample (a re-plan ends in S1 or S3).
+        for _ in 0..8 {
+            match self.stage {
+                Stage::S1 | Stage::S2 if e.z3.abs() < g.epsilon => {
+                    self.stage = Stage::S3;
+                    self.sweep = None;
+                    self.prev_s = f64::NAN;
+                }
+                Stage::S1 if reached(e.z2 - self.target, self.prev_s, sw.band(g.k3, self.ts)) => {
+                    self.stage = Stage::S2;
+                }
+                Stage::S2 => match self.sweep {
+                    Some(s) if s.dir * (self.goal.chain().z1 + e.z1 - s.edge) >= 0.0 => {
+                        self.plan(&e)?;
+                    }
+                    _ => break,
+                },
+                Stage::S3 if reached(e.z2, self.prev_s, sw.band(g.k4, self.ts)) => {
+                    self.stage = Stage::S4;
+                }
+                _ => break,
+            }
+        }
+        let (u1, s, k) = match self.stage {
+            Stage::S1 => (0.0, e.z2 - self.target, g.k3),
+            Stage::S2 => (-g.k1 * self.target * e.z3, e.z2 - self.target, g.k3),
+            Stage::S3 => (0.0, e.z2, g.k4),
+            Stage::S4 => (-g.k2 * e.z1, e.z2, g.k4),
+        };
+        self.prev_s = s;
+        self.s = s;
+        Ok(ChainInput::new(u1, -k * sw.apply(s)))
+    }
+
+    /// Checks the start bound and plans the first pass.
+    fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
+        check_in_bound(self.gains.c, q0, "start alpha", "start beta")?;
+        let e = self.goal.error(&ChainState::from_euler(q0)?);
+        self.sweeps = 0;
+        self.plan(&e)?;
+        self.started = true;
+        Ok(())
+    }
+
+    fn status(&self) -> ControllerStatus {
+        ControllerStatus {
+            stage: Some(self.stage.number()),
+            sliding: self.s.is_finite().then_some(self.s),
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "multi-pass-smc"
+    }
+}

@@ -1,0 +1,641 @@
+//! The hierarchical sliding-mode controller of the Theorem (eqs. 21–24), its boundary-layer
+//! variant (Remark 2), the feasibility helper and the automatic z2*.
+
+use nswrist_geometry::{Euler, WorkspaceBound};
+use nswrist_model::{ChainGoal, ChainInput, ChainState};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{positive, sampled};
+use crate::{ControlError, Controller, ControllerStatus, Z2Star};
+
+/// The automatic z2* keeps this fraction of c as margin: |α_final| ≤ 0.95·c and
+/// |β| ≤ 0.95·c during S2, so chattering and disturbances cannot push past c.
+pub const AUTO_MARGIN_FRACTION: f64 = 0.05;
+
+/// Candidates per sign in the grid search of [`auto_z2_star`].
+const AUTO_GRID: usize = 1000;
+
+/// A stage of the Theorem's proof.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    /// S1: u1 = 0, u2 = −k3·sign(e2 − z2*) until e2 = z2*.
+    S1 = 1,
+    /// S2: u1 = −k1·z2*·e3, u2 = −k3·sign(e2 − z2*) until |e3| < ε.
+    S2 = 2,
+    /// S3: u1 = 0, u2 = −k4·sign(e2) until e2 = 0.
+    S3 = 3,
+    /// S4: u1 = −k2·e1, u2 = −k4·sign(e2); final.
+    S4 = 4,
+}
+
+impl Stage {
+    /// 1, 2, 3 or 4.
+    pub const fn number(self) -> u8 {
+        self as u8
+    }
+}
+
+/// Parameters of [`HierarchicalSmc`], as in a scenario file.
+///
+/// Defaults: the paper's c = 1, z2* = 0.2, k1 = 20, k2 = 2, k3 = k4 = 1 and this project's
+/// ε = 1e-3 (errata).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SmcParams {
+    /// Workspace bound c of |α|, |β| ≤ c (eq. 21), rad, in (0, π/2).
+    pub c: f64,
+    /// The level of sin β during S2, or auto.
+    pub z2_star: Z2Star,
+    /// S2 gain of u1 = −k1·z2*·e3, 1/s.
+    pub k1: f64,
+    /// S4 gain of u1 = −k2·e1, 1/s.
+    pub k2: f64,
+    /// Switching gain of u2 in S1–S2, 1/s; must exceed the disturbance bound.
+    pub k3: f64,
+    /// Switching gain of u2 in S3–S4, 1/s; must exceed the disturbance bound.
+    pub k4: f64,
+    /// Radius ε of the band |e3| < ε that ends S2, rad.
+    pub epsilon: f64,
+}
+
+impl Default for SmcParams {
+    fn default() -> Self {
+        Self {
+            c: 1.0,
+            z2_star: Z2Star::default(),
+            k1: 20.0,
+            k2: 2.0,
+            k3: 1.0,
+            k4: 1.0,
+            epsilon: 1e-3,
+        }
+    }
+}
+
+/// Parameters of [`BoundaryLayerSmc`]: those of [`SmcParams`] and the layer width `phi`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoundaryLayerParams {
+    /// Workspace bound c, rad, in (0, π/2).
+    pub c: f64,
+    /// The level of sin β during S2, or auto.
+    pub z2_star: Z2Star,
+    /// S2 gain, 1/s.
+    pub k1: f64,
+    /// S4 gain, 1/s.
+    pub k2: f64,
+    /// Gain of u2 in S1–S2, 1/s.
+    pub k3: f64,
+    /// Gain of u2 in S3–S4, 1/s.
+    pub k4: f64,
+    /// Radius of the |e3| band that ends S2, rad.
+    pub epsilon: f64,
+    /// Boundary-layer width φ of sat(s/φ), dimensionless (a width in sin β). Default 0.01.
+    pub phi: f64,
+}
+
+impl Default for BoundaryLayerParams {
+    fn default() -> Self {
+        let p = SmcParams::default();
+        Self {
+            c: p.c,
+            z2_star: p.z2_star,
+            k1: p.k1,
+            k2: p.k2,
+            k3: p.k3,
+            k4: p.k4,
+            epsilon: p.epsilon,
+            phi: 0.01,
+        }
+    }
+}
+
+/// Validated gains shared by the SMC family.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Gains {
+    pub(crate) c: WorkspaceBound,
+    pub(crate) k1: f64,
+    pub(crate) k2: f64,
+    pub(crate) k3: f64,
+    pub(crate) k4: f64,
+    pub(crate) epsilon: f64,
+}
+
+impl Gains {
+    pub(crate) fn new(p: &SmcParams) -> Result<Self, ControlError> {
+        let c = WorkspaceBound::new(p.c).map_err(|_| ControlError::InvalidParameter {
+            parameter: "c",
+            value: p.c,
+            reason: "must lie in (0, π/2)",
+        })?;
+        Ok(Self {
+            c,
+            k1: positive("k1", p.k1)?,
+            k2: positive("k2", p.k2)?,
+            k3: positive("k3", p.k3)?,
+            k4: positive("k4", p.k4)?,
+            epsilon: positive("epsilon", p.epsilon)?,
+        })
+    }
+
+    /// Checks that need the sample period.
+    pub(crate) fn check_sampled(&self, ts: f64) -> Result<f64, ControlError> {
+        let ts = positive("ts", ts)?;
+        let s = self.c.value().sin();
+        sampled(
+            "k1",
+            self.k1 * s * s,
+            ts,
+            "k1·sin²c·Ts must be below 1 for the sampled S2 decay",
+        )?;
+        sampled("k2", self.k2, ts, "k2·Ts must be below 1")?;
+        Ok(ts)
+    }
+
+    /// The validated fixed z2*, or nothing for auto.
+    pub(crate) fn check_z2_star(&self, z: Z2Star) -> Result<Option<f64>, ControlError> {
+        match z {
+            Z2Star::Auto => Ok(None),
+            Z2Star::Value(v) => {
+                check_z2_value(self.c, v)?;
+                Ok(Some(v))
+            }
+        }
+    }
+}
+
+fn check_z2_value(c: WorkspaceBound, v: f64) -> Result<(), ControlError> {
+    if v.is_finite() && v != 0.0 && v.abs() <= c.value().sin() {
+        Ok(())
+    } else {
+        Err(ControlError::InvalidParameter {
+            parameter: "z2_star",
+            value: v,
+            reason: "must satisfy 0 < |z2_star| <= sin c",
+        })
+    }
+}
+
+/// `Infeasible` unless |α|, |β| ≤ c.
+pub(crate) fn check_in_bound(
+    c: WorkspaceBound,
+    q: &Euler,
+    alpha: &'static str,
+    beta: &'static str,
+) -> Result<(), ControlError> {
+    let cv = c.value();
+    for (quantity, value) in [(alpha, q.alpha), (beta, q.beta)] {
+        if value.is_nan() || value.abs() > cv {
+            return Err(ControlError::Infeasible {
+                quantity,
+                value,
+                limit: cv,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The sign function with sign(0) = 0.
+pub(crate) fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// How u2 switches: sign(s) (the Theorem) or sat(s/φ) (Remark 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Switch {
+    Sign,
+    Saturation { phi: f64 },
+}
+
+impl Switch {
+    pub(crate) fn apply(self, s: f64) -> f64 {
+        match self {
+            Self::Sign => sign(s),
+            Self::Saturation { phi } => (s / phi).clamp(-1.0, 1.0),
+        }
+    }
+
+    /// Half-width of the band in which "s = 0" counts as reached: one sample of travel at
+    /// the gain, k·Ts, widened to φ for the boundary layer (inside it s approaches 0 only
+    /// exponentially, and under a disturbance only to a residual below φ).
+    pub(crate) fn band(self, gain: f64, ts: f64) -> f64 {
+        match self {
+            Self::Sign => gain * ts,
+            Self::Saturation { phi } => (gain * ts).max(phi),
+        }
+    }
+}
+
+/// "s = 0 reached": inside the band, or s changed sign since the previous sample.
+pub(crate) fn reached(s: f64, prev: f64, band: f64) -> bool {
+    s.abs() <= band || (prev.is_finite() && s * prev <= 0.0)
+}
+
+/// What [`check_single_pass`] and [`auto_z2_star`] predict for one pass S1 → S4.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SinglePassPlan {
+    /// The level z2* of e2 during S2.
+    pub z2_star: f64,
+    /// The absolute sin β during S2, z2d + z2*.
+    pub sin_beta_s2: f64,
+    /// The absolute α at the end of S2, α_d + e1(0) − e3(0)/z2* (eq. 24), rad.
+    pub alpha_final: f64,
+}
+
+/// Estimated time (s) of one pass without disturbance, the cost [`auto_z2_star`] minimises:
+/// |z2* − e2(0)|/k3 + ln(|e3(0)|/ε)/(k1·z2*²) + |z2*|/k4 + ln(|e1 after S2|/ε)/k2
+/// (each log term clamped at 0).
+pub(crate) fn estimated_time(z: f64, e: &ChainState, g: &Gains) -> f64 {
+    let log_ratio = |x: f64| (x.abs() / g.epsilon).ln().max(0.0);
+    let e1_final = e.z1 - e.z3 / z;
+    (z - e.z2).abs() / g.k3
+        + log_ratio(e.z3) / (g.k1 * z * z)
+        + z.abs() / g.k4
+        + log_ratio(e1_final) / g.k2
+}
+
+/// The fastest z2* with 0 < |z2*| ≤ `cap`, |z2d + z2*| ≤ `sin_beta_max` and
+/// |α_d + e1 − e3/z2*| ≤ `alpha_max`, by grid search; `None` if there is none.
+pub(crate) fn search_z2_star(
+    e: &ChainState,
+    zd: &ChainState,
+    cap: f64,
+    sin_beta_max: f64,
+    alpha_max: f64,
+    g: &Gains,
+) -> Option<SinglePassPlan> {
+    let mut best: Option<(SinglePassPlan, f64)> = None;
+    for sgn in [1.0, -1.0] {
+        for i in 1..=AUTO_GRID {
+            let z = sgn * cap * i as f64 / AUTO_GRID as f64;
+            let sin_beta_s2 = zd.z2 + z;
+            let alpha_final = zd.z1 + e.z1 - e.z3 / z;
+            if sin_beta_s2.abs() > sin_beta_max || alpha_final.abs() > alpha_max {
+                continue;
+            }
+            let t = estimated_time(z, e, g);
+            if best.is_none_or(|(_, tb)| t < tb) {
+                let plan = SinglePassPlan {
+                    z2_star: z,
+                    sin_beta_s2,
+                    alpha_final,
+                };
+                best = Some((plan, t));
+            }
+        }
+    }
+    best.map(|(plan, _)| plan)
+}
+
+/// Check that one pass S1 → S4 with the given z2* keeps |α|, |β| ≤ c from `start` to `goal`.
+///
+/// Checks, in this order, each as an error naming what fails:
+/// - 0 < |z2*| ≤ sin c ([`ControlError::InvalidParameter`] `z2_star`);
+/// - the start and the goal lie in |α|, |β| ≤ c (`start alpha`, `goal beta`, …);
+/// - the absolute sin β during S2, z2d + z2*, has magnitude ≤ sin c;
+/// - the absolute α at the end of S2, α_d + e1(0) − e3(0)/z2*, has magnitude ≤ c (eq. 24
+///   in error coordinates with the absolute bound).
+///
+/// These suffice: β moves monotonically between its start, asin(z2d + z2*) and β_d, and α
+/// monotonically from α(0) to the end of S2 (e3 never changes sign in S2) and then to α_d.
+///
+/// ```
+/// use nswrist_control::check_single_pass;
+/// use nswrist_geometry::{Euler, WorkspaceBound};
+/// let c = WorkspaceBound::new(1.0).unwrap();
+/// let plan = check_single_pass(c, 0.2, &Euler::ZERO, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+/// assert!((plan.alpha_final - 0.5).abs() < 1e-12); // 1 − 0.1/0.2
+/// // The errata's start (0, 0, 0.9) has no feasible single pass at z2* = 0.5:
+/// assert!(check_single_pass(c, 0.5, &Euler::ZERO, &Euler::new(0.0, 0.0, 0.9)).is_err());
+/// ```
+///
+/// # Errors
+/// As listed, and model errors for |β| ≥ π/2.
+///
+/// Reference: eqs. 21, 24.
+pub fn check_single_pass(
+    c: WorkspaceBound,
+    z2_star: f64,
+    goal: &Euler,
+    start: &Euler,
+) -> Result<SinglePassPlan, ControlError> {
+    check_z2_value(c, z2_star)?;
+    check_in_bound(c, start, "start alpha", "start beta")?;
+    check_in_bound(c, goal, "goal alpha", "goal beta")?;
+    let g = ChainGoal::new(goal)?;
+    let e = g.error(&ChainState::from_euler(start)?);
+    let zd = g.chain();
+    let sin_c = c.value().sin();
+    let sin_beta_s2 = zd.z2 + z2_star;
+    if sin_beta_s2.abs() > sin_c {
+        return Err(ControlError::Infeasible {
+            quantity: "sin(beta) during S2, z2d + z2_star",
+            value: sin_beta_s2,
+            limit: sin_c,
+        });
+    }
+    let alpha_final = zd.z1 + e.z1 - e.z3 / z2_star;
+    if alpha_final.abs() > c.value() {
+        return Err(ControlError::Infeasible {
+            quantity: "final alpha of S2 (eq. 24), alpha_d + e1(0) - e3(0)/z2_star",
+            value: alpha_final,
+            limit: c.value(),
+        });
+    }
+    Ok(SinglePassPlan {
+        z2_star,
+        sin_beta_s2,
+        alpha_final,
+    })
+}
+
+/// The automatic z2* (`z2_star = "auto"`): the feasible z2* of least estimated time,
+/// with the margin [`AUTO_MARGIN_FRACTION`].
+///
+/// The estimate, without disturbance, is the sum of the stage durations
+/// |z2* − e2(0)|/k3 + ln(|e3(0)|/ε)/(k1·z2*²) + |z2*|/k4 + ln(|α_final − α_d|/ε)/k2
+/// (log terms clamped at 0), minimised over a grid of 1000 values of each sign.
+///
+/// Candidates are 0 < |z2*| ≤ sin c of both signs with |z2d + z2*| ≤ sin(0.95·c) and
+/// |α_d + e1(0) − e3(0)/z2*| ≤ 0.95·c. Larger |z2*| makes S2 faster (rate k1·z2*²) but
+/// costs S1/S3 travel |z2*|/k3, |z2*|/k4 and a longer S4; the sign decides on which side
+/// α's excursion goes. `params.z2_star` is ignored.
+///
+/// ```
+/// use nswrist_control::{auto_z2_star, SmcParams};
+/// use nswrist_geometry::Euler;
+/// let plan = auto_z2_star(&SmcParams::default(), &Euler::ZERO, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+/// assert!(plan.z2_star > 0.5 && plan.z2_star < 0.7);
+/// ```
+///
+/// # Errors
+/// Invalid gains or bound; a start or goal outside |α|, |β| ≤ c; and
+/// [`ControlError::NoSinglePass`] when no z2* qualifies.
+pub fn auto_z2_star(
+    params: &SmcParams,
+    goal: &Euler,
+    start: &Euler,
+) -> Result<SinglePassPlan, ControlError> {
+    let g = Gains::new(params)?;
+    check_in_bound(g.c, start, "start alpha", "start beta")?;
+    check_in_bound(g.c, goal, "goal alpha", "goal beta")?;
+    let cg = ChainGoal::new(goal)?;
+    let e = cg.error(&ChainState::from_euler(start)?);
+    auto_plan(&g, &cg, &e)
+}
+
+fn auto_plan(g: &Gains, goal: &ChainGoal, e: &ChainState) -> Result<SinglePassPlan, ControlError> {
+    let c = g.c.value();
+    let inner = c * (1.0 - AUTO_MARGIN_FRACTION);
+    search_z2_star(e, &goal.chain(), c.sin(), inner.sin(), inner, g).ok_or(
+        ControlError::NoSinglePass {
+            e1: e.z1,
+            e3: e.z3,
+            c,
+        },
+    )
+}
+
+/// The stage machine shared by [`HierarchicalSmc`] and [`BoundaryLayerSmc`].
+#[derive(Clone, Copy, Debug)]
+struct Hierarchy {
+    goal_q: Euler,
+    goal: ChainGoal,
+    gains: Gains,
+    ts: f64,
+    z2_config: Option<f64>,
+    switch: Switch,
+    z2_star: Option<f64>,
+    stage: Stage,
+    started: bool,
+    prev_s: f64,
+    s: f64,
+}
+
+impl Hierarchy {
+    fn new(goal: Euler, p: &SmcParams, switch: Switch, ts: f64) -> Result<Self, ControlError> {
+        let gains = Gains::new(p)?;
+        let ts = gains.check_sampled(ts)?;
+        let z2_config = gains.check_z2_star(p.z2_star)?;
+        check_in_bound(gains.c, &goal, "goal alpha", "goal beta")?;
+        Ok(Self {
+            goal_q: goal,
+            goal: ChainGoal::new(&goal)?,
+            gains,
+            ts,
+            z2_config,
+            switch,
+            z2_star: z2_config,
+            stage: Stage::S1,
+            started: false,
+            prev_s: f64::NAN,
+            s: f64::NAN,
+        })
+    }
+
+    fn start(&mut self, q0: &Euler) -> Result<(), ControlError> {
+        check_in_bound(self.gains.c, q0, "start alpha", "start beta")?;
+        let e = self.goal.error(&ChainState::from_euler(q0)?);
+        self.prev_s = f64::NAN;
+        if e.z3.abs() < self.gains.epsilon {
+            // Already in Ω1: the Theorem goes straight to S3, S2 is never used.
+            self.z2_star = self.z2_config;
+            self.stage = Stage::S3;
+        } else {
+            let plan = match self.z2_config {
+                Some(v) => check_single_pass(self.gains.c, v, &self.goal_q, q0)?,
+                None => auto_plan(&self.gains, &self.goal, &e)?,
+            };
+            self.z2_star = Some(plan.z2_star);
+            self.stage = Stage::S1;
+        }
+        self.started = true;
+        Ok(())
+    }
+
+    fn control(&mut self, q: &Euler) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(q)?;
+        }
+        let e = self.goal.error(&ChainState::from_euler(q)?);
+        let g = self.gains;
+        let z2s = self.z2_star.unwrap_or(0.0);
+        // Stages only move forward; several may pass in one sample.
+        loop {
+            match self.stage {
+                Stage::S1 | Stage::S2 if e.z3.abs() < g.epsilon => {
+                    self.stage = Stage::S3;
+                    self.prev_s = f64::NAN;
+                }
+                Stage::S1 if reached(e.z2 - z2s, self.prev_s, self.switch.band(g.k3, self.ts)) => {
+                    self.stage = Stage::S2;
+                }
+                Stage::S3 if reached(e.z2, self.prev_s, self.switch.band(g.k4, self.ts)) => {
+                    self.stage = Stage::S4;
+                }
+                _ => break,
+            }
+        }
+        let (u1, s, k) = match self.stage {
+            Stage::S1 => (0.0, e.z2 - z2s, g.k3),
+            Stage::S2 => (-g.k1 * z2s * e.z3, e.z2 - z2s, g.k3),
+            Stage::S3 => (0.0, e.z2, g.k4),
+            Stage::S4 => (-g.k2 * e.z1, e.z2, g.k4),
+        };
+        self.prev_s = s;
+        self.s = s;
+        Ok(ChainInput::new(u1, -k * self.switch.apply(s)))
+    }
+
+    fn status(&self) -> ControllerStatus {
+        ControllerStatus {
+            stage: Some(self.stage.number()),
+            sliding: self.s.is_finite().then_some(self.s),
+        }
+    }
+}
+
+/// The hierarchical sliding-mode controller of the Theorem, in error coordinates about a goal.
+///
+/// ```text
+/// S1: u1 = 0,            u2 = −k3·sign(e2 − z2*)   until e2 = z2*
+/// S2: u1 = −k1·z2*·e3,   u2 = −k3·sign(e2 − z2*)   until |e3| < ε   (Ω1)
+/// S3: u1 = 0,            u2 = −k4·sign(e2)         until e2 = 0     (Ω3)
+/// S4: u1 = −k2·e1,       u2 = −k4·sign(e2)         final
+/// ```
+///
+/// In S2, ė3 = z2*·u1 = −k1·z2*²·e3, so e3(t) = e3(0)·exp(−k1·z2*²·t) (errata; the paper
+/// prints exp(−k1·z2*·t)) and α ends at α_d + e1(0) − e3(0)/z2* (eq. 24).
+///
+/// **Sampled use.** "e2 = z2*" and "e2 = 0" count as reached inside a band of one sample
+/// of travel, |s| ≤ k3·Ts (k4·Ts), or when s changes sign between two samples (which
+/// catches a disturbed step across the band). Stages only move forward; a chattering s
+/// never sends the controller back. If |e3(0)| < ε the controller starts in S3.
+///
+/// **Domain.** Start and goal in |α|, |β| ≤ c, and z2* feasible ([`check_single_pass`]),
+/// checked at [`Controller::start`]. **Guarantee.** |α|, |β| ≤ c throughout (up to one
+/// sample of chattering in β), e2 → 0 and e1 → 0, |e3| ends at about ε; robust to a
+/// disturbance on β̇ smaller than k3 and k4 (times cos β).
+///
+/// Reference: eqs. 21–24 (Theorem), errata.
+#[derive(Clone, Copy, Debug)]
+pub struct HierarchicalSmc(Hierarchy);
+
+impl HierarchicalSmc {
+    /// A controller to the absolute orientation `goal`, run at sample period `ts` (s).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the parameter: gains, ε or Ts not
+    /// positive and finite, c outside (0, π/2), z2* outside 0 < |z2*| ≤ sin c,
+    /// k1·sin²c·Ts ≥ 1 or k2·Ts ≥ 1; [`ControlError::Infeasible`] for a goal outside c.
+    pub fn new(goal: Euler, params: SmcParams, ts: f64) -> Result<Self, ControlError> {
+        Ok(Self(Hierarchy::new(goal, &params, Switch::Sign, ts)?))
+    }
+
+    /// The current stage.
+    pub fn stage(&self) -> Stage {
+        self.0.stage
+    }
+
+    /// The z2* in use (latched at the start for auto; `None` before it, or when the start
+    /// skipped S2 under auto).
+    pub fn z2_star(&self) -> Option<f64> {
+        self.0.z2_star
+    }
+}
+
+impl Controller for HierarchicalSmc {
+    fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        self.0.control(q)
+    }
+
+    /// Checks the start and goal bounds and z2* ([`check_single_pass`]), picks auto z2*.
+    fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
+        self.0.start(q0)
+    }
+
+    /// Stage 1–4 and the sliding variable s (e2 − z2* in S1–S2, e2 in S3–S4).
+    fn status(&self) -> ControllerStatus {
+        self.0.status()
+    }
+
+    fn name(&self) -> &'static str {
+        "hierarchical-smc"
+    }
+}
+
+/// The hierarchical sliding mode with sign(s) replaced by sat(s/φ) (Remark 2).
+///
+/// Same stages as [`HierarchicalSmc`]; u2 = −k3·sat((e2 − z2*)/φ) and −k4·sat(e2/φ).
+/// "s = 0" counts as reached at |s| ≤ max(k·Ts, φ).
+///
+/// **What it gives up.** Inside the layer u2 is a linear feedback of gain k/φ, so a
+/// disturbance d on ż2 (|d| ≤ D < k) is no longer rejected exactly: s settles to a residual
+/// |s| ≤ φ·D/k (< φ) instead of one sample of chattering. That residual enters ė3 = e2·u1
+/// during S4, so the final |e3| can exceed ε by about φ·(D/k)·|e1 at S4|, and β keeps an
+/// offset of about φ·D/k under a persistent disturbance. In exchange u2 is continuous (no
+/// chattering). With D > k neither variant holds its sliding surface.
+///
+/// Reference: Remark 2.
+#[derive(Clone, Copy, Debug)]
+pub struct BoundaryLayerSmc(Hierarchy);
+
+impl BoundaryLayerSmc {
+    /// A controller to `goal`, run at sample period `ts` (s).
+    ///
+    /// # Errors
+    /// As [`HierarchicalSmc::new`], and `phi` not positive and finite.
+    pub fn new(goal: Euler, params: BoundaryLayerParams, ts: f64) -> Result<Self, ControlError> {
+        let phi = positive("phi", params.phi)?;
+        let p = SmcParams {
+            c: params.c,
+            z2_star: params.z2_star,
+            k1: params.k1,
+            k2: params.k2,
+            k3: params.k3,
+            k4: params.k4,
+            epsilon: params.epsilon,
+        };
+        Ok(Self(Hierarchy::new(
+            goal,
+            &p,
+            Switch::Saturation { phi },
+            ts,
+        )?))
+    }
+
+    /// The current stage.
+    pub fn stage(&self) -> Stage {
+        self.0.stage
+    }
+
+    /// The z2* in use, as [`HierarchicalSmc::z2_star`].
+    pub fn z2_star(&self) -> Option<f64> {
+        self.0.z2_star
+    }
+}
+
+impl Controller for BoundaryLayerSmc {
+    fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        self.0.control(q)
+    }
+
+    fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
+        self.0.start(q0)
+    }
+
+    fn status(&self) -> ControllerStatus {
+        self.0.status()
+    }
+
+    fn name(&self) -> &'static str {
+        "boundary-layer-smc"
+    }
+}

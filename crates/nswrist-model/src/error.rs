@@ -1,0 +1,43 @@
+//! The one error type of the model layer.
+
+/// Why a coordinate change of the model layer was refused.
+///
+/// Every variant names the field at fault; none carries a formatted string.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// A value is NaN or infinite.
+    #[error("`{field}` is not a finite number")]
+    NonFinite {
+        /// The offending field, e.g. `alpha` or `u2`.
+        field: &'static str,
+    },
+    /// |β| ≥ π/2: the chain form (eq. 17) needs cos β > 0.
+    #[error(
+        "`{field}` = {value} rad is outside (-π/2, π/2), where the chain form (eq. 17) is defined"
+    )]
+    BetaOutOfChart {
+        /// The offending field, usually `beta`.
+        field: &'static str,
+        /// The refused angle, rad.
+        value: f64,
+    },
+    /// |z2| ≥ 1: no β in (−π/2, π/2) has sin β = z2.
+    #[error("`{field}` = {value} is outside (-1, 1), the range of sin β on (-π/2, π/2)")]
+    Z2OutOfChart {
+        /// The offending field, usually `z2`.
+        field: &'static str,
+        /// The refused value.
+        value: f64,
+    },
+    /// The σ-process (eq. 19) divides by z1 (or e1): it is undefined at zero.
+    #[error(
+        "`{field}` = {value}: the σ-process coordinate w2 = z3/z1 (eq. 19) is undefined at zero"
+    )]
+    SigmaSingular {
+        /// The offending field, `z1`.
+        field: &'static str,
+        /// The refused value.
+        value: f64,
+    },
+}

@@ -1,0 +1,167 @@
+//! Euler kinematics of the nonholonomic wrist (eqs. 12–16).
+
+use nalgebra::{Matrix3, Matrix3x2, RowVector3, Vector2, Vector3};
+use nswrist_geometry::Euler;
+use serde::{Deserialize, Serialize};
+
+/// The two free inputs (v1, v2) of the Euler kinematics (eq. 16), rad/s.
+///
+/// α̇ = v1, β̇ = v2, γ̇ = sin β · v1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EulerInput {
+    /// α̇, rad/s.
+    pub v1: f64,
+    /// β̇, rad/s.
+    pub v2: f64,
+}
+
+impl EulerInput {
+    /// Inputs (v1, v2) in rad/s.
+    pub const fn new(v1: f64, v2: f64) -> Self {
+        Self { v1, v2 }
+    }
+
+    /// As a column vector [v1, v2]ᵀ.
+    pub fn to_vector(self) -> Vector2<f64> {
+        Vector2::new(self.v1, self.v2)
+    }
+}
+
+/// The matrix E of ω = E·[α̇, β̇, γ̇]ᵀ (eqs. 12–13), ω in the base frame.
+///
+/// ```text
+///     ⎡ cβ cγ  −sγ  0 ⎤
+/// E = ⎢ cβ sγ   cγ  0 ⎥
+///     ⎣ −sβ     0   1 ⎦
+/// ```
+///
+/// Reference: eq. 13.
+pub fn angular_velocity_matrix(q: &Euler) -> Matrix3<f64> {
+    let (sb, cb) = q.beta.sin_cos();
+    let (sg, cg) = q.gamma.sin_cos();
+    #[rustfmt::skip]
+    let e = Matrix3::new(
+        cb * cg, -sg, 0.0,
+        cb * sg,  cg, 0.0,
+        -sb,     0.0, 1.0,
+    );
+    e
+}
+
+/// The nonholonomic constraint k_bᵀ ω = 0 as a row acting on the Euler rates:
+/// [−sin β, 0, 1] (the third row of E).
+///
+/// Reference: eq. 14.
+pub fn constraint_row(q: &Euler) -> RowVector3<f64> {
+    RowVector3::new(-q.beta.sin(), 0.0, 1.0)
+}
+
+/// A basis G of the null space of [`constraint_row`]: q̇ = G·v for every admissible q̇.
+///
+/// ```text
+///     ⎡ 1    0 ⎤
+/// G = ⎢ 0    1 ⎥
+///     ⎣ sβ   0 ⎦
+/// ```
+///
+/// Reference: eq. 15.
+pub fn null_space(q: &Euler) -> Matrix3x2<f64> {
+    let sb = q.beta.sin();
+    #[rustfmt::skip]
+    let g = Matrix3x2::new(
+        1.0, 0.0,
+        0.0, 1.0,
+        sb,  0.0,
+    );
+    g
+}
+
+/// The Euler rates [α̇, β̇, γ̇] = G·v = [v1, v2, sin β · v1], rad/s.
+///
+/// Reference: eq. 16.
+pub fn euler_rates(q: &Euler, v: EulerInput) -> Vector3<f64> {
+    Vector3::new(v.v1, v.v2, q.beta.sin() * v.v1)
+}
+
+/// The angular velocity of the platform in the base frame, ω = E·G·v, rad/s.
+///
+/// Its z component is zero: that is the constraint.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{angular_velocity, EulerInput};
+/// let w = angular_velocity(&Euler::new(0.3, -0.2, 0.4), EulerInput::new(0.5, -1.0));
+/// assert!(w.z.abs() < 1e-15);
+/// ```
+///
+/// Reference: eqs. 12, 15.
+pub fn angular_velocity(q: &Euler, v: EulerInput) -> Vector3<f64> {
+    angular_velocity_matrix(q) * euler_rates(q, v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// ω from a central finite difference of eq. 1: Ṙ Rᵀ = [ω]×.
+    fn omega_by_finite_difference(q: &Euler, rates: &Vector3<f64>) -> Vector3<f64> {
+        let h = 1e-6;
+        let at = |s: f64| {
+            Euler::new(
+                q.alpha + s * rates.x,
+                q.beta + s * rates.y,
+                q.gamma + s * rates.z,
+            )
+            .rotation()
+            .into_inner()
+        };
+        let r_dot = (at(h) - at(-h)) / (2.0 * h);
+        let w = r_dot * q.rotation().into_inner().transpose();
+        Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)])
+    }
+
+    proptest! {
+        #[test]
+        fn e_matches_finite_difference_of_eq1(
+            a in -3.0..3.0f64, b in -1.5..1.5f64, g in -3.0..3.0f64,
+            da in -2.0..2.0f64, db in -2.0..2.0f64, dg in -2.0..2.0f64,
+        ) {
+            let q = Euler::new(a, b, g);
+            let rates = Vector3::new(da, db, dg);
+            let fd = omega_by_finite_difference(&q, &rates);
+            let e = angular_velocity_matrix(&q) * rates;
+            prop_assert!((fd - e).norm() < 1e-8, "fd {fd} vs E q̇ {e}");
+        }
+
+        #[test]
+        fn g_spans_the_null_space_of_the_constraint(
+            a in -3.0..3.0f64, b in -1.5..1.5f64, g in -3.0..3.0f64,
+            v1 in -2.0..2.0f64, v2 in -2.0..2.0f64,
+        ) {
+            let q = Euler::new(a, b, g);
+            let gm = null_space(&q);
+            // Both columns satisfy the constraint ...
+            prop_assert!((constraint_row(&q) * gm).norm() < 1e-15);
+            // ... and are independent (rank 2), so they span the 2-D null space.
+            let top = gm.fixed_rows::<2>(0).determinant();
+            prop_assert!((top - 1.0).abs() < 1e-15);
+            // The constraint row is the third row of E (k_bᵀ ω).
+            let e = angular_velocity_matrix(&q);
+            prop_assert!((e.row(2) - constraint_row(&q)).norm() < 1e-15);
+            // ω = E G v has no base z component, and eq. 16 is G v.
+            let v = EulerInput::new(v1, v2);
+            prop_assert!(angular_velocity(&q, v).z.abs() < 1e-14);
+            prop_assert!((euler_rates(&q, v) - gm * v.to_vector()).norm() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn a_rate_outside_the_null_space_turns_about_base_z() {
+        // Pure γ̇ at β = 0 violates the constraint: ω has a z component.
+        let q = Euler::new(0.1, 0.0, 0.2);
+        let w = angular_velocity_matrix(&q) * Vector3::new(0.0, 0.0, 1.0);
+        assert!((w.z - 1.0).abs() < 1e-15);
+        assert!((constraint_row(&q) * Vector3::new(0.0, 0.0, 1.0))[0] > 0.5);
+    }
+}
