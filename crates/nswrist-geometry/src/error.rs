@@ -51,8 +51,13 @@ pub enum GeometryError {
         max: f64,
     },
     /// A geometry file or table could not be parsed.
-    #[error("geometry: {0}")]
-    Parse(String),
+    #[error("{}{message}", line.map(|l| format!("line {l}: ")).unwrap_or_default())]
+    Parse {
+        /// The 1-based line of the fault, when known.
+        line: Option<usize>,
+        /// What is wrong, e.g. "missing field `platform_joints`".
+        message: String,
+    },
     /// Euler extraction (eq. 8) at |β| = π/2, where α and γ are not defined.
     #[error("`beta` is at ±π/2 (cos β = {cos_beta:e}): α and γ are undefined there")]
     GimbalLock {

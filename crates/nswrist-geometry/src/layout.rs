@@ -131,8 +131,12 @@ impl Geometry {
     /// [`GeometryError::Parse`] (with line and column) for malformed TOML, a missing or
     /// unknown key or a wrong type; the validation errors of [`Geometry::new`] otherwise.
     pub fn from_toml_str(text: &str) -> Result<Self, GeometryError> {
-        let spec: GeometrySpec =
-            toml::from_str(text).map_err(|e| GeometryError::Parse(e.to_string()))?;
+        let spec: GeometrySpec = toml::from_str(text).map_err(|e| GeometryError::Parse {
+            line: e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
+            message: e.message().trim().to_string(),
+        })?;
         Self::try_from(spec)
     }
 
@@ -305,6 +309,10 @@ mod tests {
             "{msg}"
         );
         let e = Geometry::from_toml_str("base_joints = [[1,2,3]]\n").unwrap_err();
-        assert!(matches!(e, GeometryError::Parse(_)));
+        assert!(
+            matches!(e, GeometryError::Parse { line: Some(1), .. }),
+            "{e}"
+        );
+        assert_eq!(e.to_string().lines().count(), 1, "{e}");
     }
 }

@@ -4,7 +4,7 @@ use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::Geometry;
 
 use crate::KinematicsError;
-use crate::linalg::solve2;
+use crate::linalg::condition2;
 
 /// Above this 2-norm condition number a 2×2 solve (the horizontal block of D⁻¹N in
 /// [`Jacobian::angular_velocity`], the Newton matrix in [`Estimator::update`](crate::Estimator::update))
@@ -123,10 +123,21 @@ impl Jacobian {
         if let Some(i) = limb_rates.iter().position(|r| !r.is_finite()) {
             return Err(KinematicsError::NonFiniteRate { limb: i + 1 });
         }
-        let m = self.horizontal_block();
-        let w = solve2(&m, limb_rates, MAX_CONDITION)
-            .map_err(|condition| KinematicsError::SingularJacobian { condition })?;
-        Ok(Vector3::new(w[0], w[1], 0.0))
+        // The refusal is judged on the scaled block D⁻¹N (the measure of eq. 10), but the
+        // solve uses N itself with right-hand side D·ḋ: the same ω without a division by
+        // the lengths on the data path, which the simulator's RK4 stages wait on.
+        let condition = condition2(&self.horizontal_block());
+        if condition.is_nan() || condition > MAX_CONDITION {
+            return Err(KinematicsError::SingularJacobian { condition });
+        }
+        let n = &self.n;
+        let r = limb_rates.component_mul(&self.lengths);
+        let det = n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)];
+        Ok(Vector3::new(
+            (n[(1, 1)] * r[0] - n[(0, 1)] * r[1]) / det,
+            (n[(0, 0)] * r[1] - n[(1, 0)] * r[0]) / det,
+            0.0,
+        ))
     }
 
     /// The 2-norm condition number of D⁻¹N, a measure of distance to a singularity

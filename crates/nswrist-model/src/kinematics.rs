@@ -99,6 +99,37 @@ pub fn angular_velocity(q: &Euler, v: EulerInput) -> Vector3<f64> {
     angular_velocity_matrix(q) * euler_rates(q, v)
 }
 
+/// The exact motion of eq. 16 over `dt` seconds with v held: the arc
+///
+/// α(dt) = α + v1·dt, β(dt) = β + v2·dt,
+/// γ(dt) = γ + v1·∫₀^dt sin(β + v2 s) ds = γ + v1·dt·sin(β + v2·dt/2)·sinc(v2·dt/2),
+///
+/// with sinc x = sin x / x, which stays exact as v2 → 0.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{EulerInput, flow};
+/// // v2 = 0: β fixed, so γ̇ = sin β · v1 is constant.
+/// let q = flow(&Euler::new(0.0, 0.5, 0.0), EulerInput::new(1.0, 0.0), 2.0);
+/// assert!((q.gamma - 2.0 * 0.5f64.sin()).abs() < 1e-15);
+/// ```
+///
+/// Reference: eq. 16, integrated in closed form.
+pub fn flow(q: &Euler, v: EulerInput, dt: f64) -> Euler {
+    let half = 0.5 * v.v2 * dt;
+    let sinc = if half.abs() < 1e-4 {
+        // Taylor: the next term, x⁴/120, is below 1e-18.
+        1.0 - half * half / 6.0
+    } else {
+        half.sin() / half
+    };
+    Euler::new(
+        q.alpha + v.v1 * dt,
+        q.beta + v.v2 * dt,
+        q.gamma + v.v1 * dt * (q.beta + half).sin() * sinc,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,5 +194,37 @@ mod tests {
         let w = angular_velocity_matrix(&q) * Vector3::new(0.0, 0.0, 1.0);
         assert!((w.z - 1.0).abs() < 1e-15);
         assert!((constraint_row(&q) * Vector3::new(0.0, 0.0, 1.0))[0] > 0.5);
+    }
+
+    #[test]
+    fn flow_matches_the_cosine_form_and_a_fine_rk4() {
+        let q = Euler::new(0.3, -0.4, 0.2);
+        for v in [
+            EulerInput::new(0.7, 0.5),
+            EulerInput::new(-0.3, 1e-9),
+            EulerInput::new(0.2, 0.0),
+        ] {
+            let dt = 0.8;
+            let got = flow(&q, v, dt);
+            if v.v2.abs() > 1e-3 {
+                // γ = γ0 − (v1 / v2)(cos(β0 + v2 dt) − cos β0).
+                let want = q.gamma - v.v1 / v.v2 * ((q.beta + v.v2 * dt).cos() - q.beta.cos());
+                assert!((got.gamma - want).abs() < 1e-14, "{} vs {want}", got.gamma);
+            }
+            // An independent check: RK4 of eq. 16 with 1000 steps.
+            let n = 1000;
+            let h = dt / n as f64;
+            let mut x = Vector3::new(q.alpha, q.beta, q.gamma);
+            let f = |x: &Vector3<f64>| euler_rates(&Euler::new(x[0], x[1], x[2]), v);
+            for _ in 0..n {
+                let k1 = f(&x);
+                let k2 = f(&(x + k1 * (h / 2.0)));
+                let k3 = f(&(x + k2 * (h / 2.0)));
+                let k4 = f(&(x + k3 * h));
+                x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            }
+            let err = (Vector3::new(got.alpha, got.beta, got.gamma) - x).amax();
+            assert!(err < 1e-13, "flow vs rk4: {err}");
+        }
     }
 }

@@ -28,7 +28,7 @@
 //! - [`constraint_row`]: k_bᵀ ω = [−sβ, 0, 1]·q̇ = 0 (eq. 14).
 //! - [`null_space`]: G = [[1, 0], [0, 1], [sβ, 0]] (eq. 15);
 //!   [`euler_rates`]: α̇ = v1, β̇ = v2, γ̇ = sβ·v1 (eq. 16);
-//!   [`angular_velocity`]: ω = E·G·v.
+//!   [`angular_velocity`]: ω = E·G·v; [`flow`]: the exact arc of eq. 16 with v held.
 //! - [`ChainState::from_euler`] / [`ChainState::to_euler`]: z = (α, sin β, γ) (eq. 17);
 //!   [`ChainInput::from_euler_input`] / [`ChainInput::to_euler_input`]: u1 = v1,
 //!   u2 = cos β·v2, back v2 = u2 / cos β (eq. 17); [`ChainState::derivative`]:
@@ -62,6 +62,7 @@ pub use chain::{ChainInput, ChainState};
 pub use error::ModelError;
 pub use goal::ChainGoal;
 pub use kinematics::{
-    EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, null_space,
+    EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
+    null_space,
 };
 pub use sigma::SigmaState;
