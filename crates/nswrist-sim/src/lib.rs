@@ -1,2 +1,61 @@
-//! Placeholder of the `nswrist-sim` layer; see ARCHITECTURE.md for what it will own.
+//! Sampled-data closed-loop simulation of the nS-2SPU wrist: plants, disturbances,
+//! sensors, actuators, scenarios, traces and metrics.
+//!
+//! A [`Scenario`] (one TOML document) says what to run; a [`Simulation`] runs it.
+//! At each sample t = k·Ts the controller reads its estimate and sets (u1, u2), held
+//! constant until the next sample (zero-order hold); the plant is integrated in between by
+//! fixed-step classical RK4, `substeps` steps per sample.
+//!
+//! Two plants:
+//! - `chain`: the paper's model, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β · v1 (eq. 16 with the
+//!   disturbance of Section VI); the controller reads the true state.
+//! - `robot`: the real loop. The controller's inputs become limb-rate commands at the
+//!   *estimated* pose: either the tangent ḋ = D⁻¹N·ω with ω = E·G·v (eqs. 10–15), or
+//!   (the default) its secant over one sample, see [`RateCommand`]; limited by the
+//!   actuators' speed and stroke; the platform turns by the ω that solves N ω = D λ̇ at
+//!   the *true* pose, plus the disturbance; the sensors return the limb lengths only
+//!   (optionally noisy and quantised), and the incremental FK (eqs. 6–7) turns them into
+//!   the estimate the controller reads.
+//!
+//! # Invariants
+//! - Deterministic: the same scenario gives the same bytes; every random stream is seeded
+//!   from the scenario.
+//! - A step allocates nothing: the trace is pre-sized before the loop.
+//! - A failure during a run is not an error but a [`StopReason`]; errors ([`SimError`])
+//!   are for scenarios refused before the run.
+//!
+//! # Design decision
+//! The robot plant's state is the rotation matrix, integrated as Ṙ = [ω]×R: the RK4
+//! stages then need no trigonometry and no Euler chart, and the Euler angles are computed
+//! only once per sample, where the controller needs them.
+//!
+//! # Contents
+//! - [`Scenario`], [`BUILTIN`]: the file format and the built-in runs.
+//! - [`Simulation`], [`Step`], [`StopReason`], [`RunSummary`]: the loop.
+//! - [`ChainPlant`], [`RobotPlant`]: the plants; [`Disturbance`], [`Sensor`],
+//!   [`Actuators`]: the rest of the loop.
+//! - [`Metrics`], [`Trace`]: what a run leaves.
 #![deny(missing_docs)]
+
+mod build;
+mod devices;
+mod disturbance;
+mod error;
+mod metrics;
+mod plant;
+mod run;
+mod scenario;
+mod trace;
+
+pub use build::build_controller;
+pub use devices::{ActuatorSpec, Actuators, FkChoice, RateCommand, Saturation, Sensor, SensorSpec};
+pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
+pub use error::SimError;
+pub use metrics::{CONVERGENCE_BAND, Metrics, StageEntry};
+pub use plant::{ChainPlant, RobotPlant};
+pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};
+pub use scenario::{
+    BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, MAX_SAMPLES, MAX_SUBSTEPS,
+    PlantKind, Pose, Scenario,
+};
+pub use trace::{Trace, TraceRow};

@@ -1,0 +1,48 @@
+//! Parsing of command-line values shared by the subcommands.
+
+use std::path::Path;
+
+use anyhow::{Context, bail};
+use nswrist_geometry::{Euler, Geometry};
+
+/// Parse `A,B,C` into three finite numbers; used by clap for `--euler` and friends.
+pub fn triple(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers like 1.0,0.5,0.1, got `{s}`"
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (slot, p) in out.iter_mut().zip(&parts) {
+        let v: f64 = p.parse().map_err(|_| format!("`{p}` is not a number"))?;
+        if !v.is_finite() {
+            return Err(format!("`{p}` is not a finite number"));
+        }
+        *slot = v;
+    }
+    Ok(out)
+}
+
+/// Euler angles (radians) from a parsed triple.
+pub fn euler(a: [f64; 3]) -> Euler {
+    Euler::from_array(a)
+}
+
+/// The geometry of `--geometry FILE`, or the default layout.
+pub fn geometry(path: Option<&Path>) -> anyhow::Result<Geometry> {
+    let Some(path) = path else {
+        return Ok(Geometry::default());
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read geometry file {}", path.display()))?;
+    Geometry::from_toml_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// Refuse a pose outside |β| < π/2, where eq. 8 and the chain form are undefined.
+pub fn check_beta(q: &Euler, flag: &str) -> anyhow::Result<()> {
+    if q.beta.abs() >= std::f64::consts::FRAC_PI_2 {
+        bail!("{flag}: beta = {} is outside |beta| < pi/2", q.beta);
+    }
+    Ok(())
+}

@@ -1,0 +1,191 @@
+//! `nswrist fk`: sensorless incremental forward kinematics (eqs. 6–7) over a limb-length
+//! record.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use nalgebra::Vector2;
+use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+use serde::Serialize;
+
+use crate::{args, output};
+
+/// The largest mismatch, in metres, accepted between the first row of the record and the
+/// lengths of `--initial`.
+const START_TOLERANCE: f64 = 1e-4;
+
+/// Flags of `nswrist fk`.
+#[derive(Debug, clap::Args)]
+pub struct FkArgs {
+    /// Known start orientation alpha,beta,gamma in radians.
+    #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
+    initial: [f64; 3],
+    /// CSV with columns `t,d1,d2` (s, m, m; others are ignored); the first row holds the
+    /// lengths at `--initial`.
+    #[arg(long)]
+    lengths: PathBuf,
+    /// `screw` (the paper's, drift ~T²) or `magnus` (with the vertical Magnus term, ~T³).
+    #[arg(long, default_value = "magnus")]
+    method: FkMethod,
+    /// Geometry file (TOML); default layout otherwise.
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write `t,alpha,beta,gamma` for every sample to this CSV file.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Serialize)]
+struct FkReport {
+    method: String,
+    samples: usize,
+    /// Final estimate (alpha, beta, gamma), rad.
+    #[serde(rename = "final")]
+    final_euler: [f64; 3],
+    t_final: f64,
+    /// Most Newton iterations any sample needed.
+    max_iterations: usize,
+}
+
+/// One parsed row of the length record.
+struct Sample {
+    line: u64,
+    t: f64,
+    lengths: Vector2<f64>,
+}
+
+fn read_record(path: &Path) -> anyhow::Result<Vec<Sample>> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot read length record {}", path.display()))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(file);
+    let name = path.display();
+    let headers = reader
+        .headers()
+        .with_context(|| format!("{name}:1: cannot read the header"))?
+        .clone();
+    // Columns are found by name, so a `nswrist simulate` robot trace is a valid record.
+    let mut columns = [0usize; 3];
+    for (slot, key) in columns.iter_mut().zip(["t", "d1", "d2"]) {
+        *slot = headers.iter().position(|h| h == key).ok_or_else(|| {
+            anyhow!(
+                "{name}:1: the header must name the columns `t,d1,d2`, found `{}`",
+                headers.iter().collect::<Vec<_>>().join(",")
+            )
+        })?;
+    }
+    let mut samples: Vec<Sample> = Vec::new();
+    for row in reader.records() {
+        let row = row.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            anyhow!("{name}:{line}: {e}")
+        })?;
+        let line = row.position().map_or(0, |p| p.line());
+        let mut values = [0.0; 3];
+        for (j, key) in ["t", "d1", "d2"].iter().enumerate() {
+            let field = row.get(columns[j]).unwrap_or_default();
+            let v: f64 = field
+                .parse()
+                .map_err(|_| anyhow!("{name}:{line}: `{key}` is not a number: `{field}`"))?;
+            if !v.is_finite() {
+                bail!("{name}:{line}: `{key}` is not finite: `{field}`");
+            }
+            values[j] = v;
+        }
+        let [t, d1, d2] = values;
+        if d1 <= 0.0 || d2 <= 0.0 {
+            bail!("{name}:{line}: limb lengths must be positive, found d1 = {d1}, d2 = {d2}");
+        }
+        if let Some(prev) = samples.last() {
+            if t <= prev.t {
+                bail!(
+                    "{name}:{line}: `t` = {t} does not increase (previous {})",
+                    prev.t
+                );
+            }
+        }
+        samples.push(Sample {
+            line,
+            t,
+            lengths: Vector2::new(d1, d2),
+        });
+    }
+    if samples.is_empty() {
+        bail!("{name}: no samples after the header");
+    }
+    Ok(samples)
+}
+
+/// Run `nswrist fk`.
+pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
+    let geometry = args::geometry(a.geometry.as_deref())?;
+    let q0 = args::euler(a.initial);
+    args::check_beta(&q0, "--initial")?;
+    let samples = read_record(&a.lengths)?;
+    let name = a.lengths.display();
+
+    let r0 = q0.rotation();
+    let start = limb_lengths(&geometry, &r0);
+    let mismatch = (samples[0].lengths - start).abs().max();
+    if mismatch > START_TOLERANCE {
+        Err(anyhow!(
+            "{name}:{}: the first row's lengths ({}, {}) differ by {mismatch:.3e} m from those of --initial ({:.6}, {:.6}); the first row must be the initial pose",
+            samples[0].line,
+            samples[0].lengths[0],
+            samples[0].lengths[1],
+            start[0],
+            start[1]
+        ))?;
+    }
+
+    let mut estimator = Estimator::new(geometry, r0, a.method, EstimatorOptions::default())?;
+    let mut rows = Vec::with_capacity(samples.len());
+    rows.push((samples[0].t, q0));
+    for s in &samples[1..] {
+        estimator
+            .update(&s.lengths)
+            .with_context(|| format!("{name}:{}: forward kinematics failed", s.line))?;
+        let q = estimator
+            .euler()
+            .with_context(|| format!("{name}:{}", s.line))?;
+        rows.push((s.t, q));
+    }
+    let (t_final, q_final) = rows[rows.len() - 1];
+
+    if let Some(out) = &a.out {
+        let mut text = String::with_capacity(rows.len() * 64);
+        text.push_str("t,alpha,beta,gamma\n");
+        for (t, q) in &rows {
+            text.push_str(&format!("{t},{},{},{}\n", q.alpha, q.beta, q.gamma));
+        }
+        output::write_atomic(out, text.as_bytes())?;
+    }
+
+    let report = FkReport {
+        method: a.method.to_string(),
+        samples: samples.len(),
+        final_euler: q_final.to_array(),
+        t_final,
+        max_iterations: estimator.max_iterations_used(),
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{} samples, method {}, at most {} Newton iterations per sample",
+            report.samples, report.method, report.max_iterations
+        );
+        println!(
+            "final orientation at t = {t_final} s: alpha = {:.12}, beta = {:.12}, gamma = {:.12} rad",
+            q_final.alpha, q_final.beta, q_final.gamma
+        );
+        if let Some(out) = &a.out {
+            println!("wrote {}", out.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,99 @@
+//! `nswrist ik`: limb lengths (eq. 5), Jacobian N (eq. 11) and cond(D⁻¹N) at a pose.
+
+use std::path::PathBuf;
+
+use nalgebra::{Vector2, Vector3};
+use nswrist_kinematics::{Jacobian, limb_lengths};
+use serde::Serialize;
+
+use crate::args;
+
+/// Flags of `nswrist ik`.
+#[derive(Debug, clap::Args)]
+pub struct IkArgs {
+    /// Orientation as fixed XYZ Euler angles alpha,beta,gamma in radians.
+    #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
+    euler: [f64; 3],
+    /// Angular velocity wx,wy,wz in rad/s (base frame): also print the limb rates (eq. 9).
+    #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
+    omega: Option<[f64; 3]>,
+    /// Geometry file (TOML with `base_joints` and `platform_joints`); default layout otherwise.
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct IkReport {
+    euler: [f64; 3],
+    /// Limb lengths d1, d2 in metres (eq. 5).
+    lengths: [f64; 2],
+    /// Rows of N (eq. 11).
+    #[serde(rename = "N")]
+    n: [[f64; 3]; 3],
+    /// Diagonal of D = diag(d1, d2, 1).
+    #[serde(rename = "D")]
+    d: [f64; 3],
+    /// 2-norm condition number of D⁻¹N.
+    condition: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    omega: Option<[f64; 3]>,
+    /// ḋ1, ḋ2 in m/s for `omega` (eq. 9).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limb_rates: Option<[f64; 2]>,
+}
+
+/// Run `nswrist ik`.
+pub fn run(a: &IkArgs) -> Result<(), crate::Failure> {
+    let geometry = args::geometry(a.geometry.as_deref())?;
+    let q = args::euler(a.euler);
+    args::check_beta(&q, "--euler")?;
+    let r = q.rotation();
+    let lengths: Vector2<f64> = limb_lengths(&geometry, &r);
+    let jac = Jacobian::at(&geometry, &r);
+    let n = jac.n();
+    let limb_rates = a
+        .omega
+        .map(|w| jac.limb_rates(&Vector3::from(w)))
+        .map(|v| [v[0], v[1]]);
+    let report = IkReport {
+        euler: a.euler,
+        lengths: [lengths[0], lengths[1]],
+        n: [0, 1, 2].map(|i| [n[(i, 0)], n[(i, 1)], n[(i, 2)]]),
+        d: [lengths[0], lengths[1], 1.0],
+        condition: jac.condition(),
+        omega: a.omega,
+        limb_rates,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "pose (alpha, beta, gamma) = ({}, {}, {}) rad",
+            q.alpha, q.beta, q.gamma
+        );
+        println!(
+            "limb lengths: d1 = {:.9} m, d2 = {:.9} m",
+            report.lengths[0], report.lengths[1]
+        );
+        println!("Jacobian N (eq. 11):");
+        for row in &report.n {
+            println!("  [{:>13.6e} {:>13.6e} {:>13.6e}]", row[0], row[1], row[2]);
+        }
+        println!("condition number of D^-1 N: {:.3}", report.condition);
+        if let Some(r) = report.limb_rates {
+            println!(
+                "limb rates: d1_dot = {:.9e} m/s, d2_dot = {:.9e} m/s",
+                r[0], r[1]
+            );
+            if a.omega.is_some_and(|w| w[2] != 0.0) {
+                eprintln!(
+                    "nswrist: warning: omega_z != 0 violates the nonholonomic constraint k_b^T omega = 0"
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,315 @@
+//! The robot plant's limb sensors and actuators.
+
+use nalgebra::Vector2;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+use crate::disturbance::unit;
+
+/// Which incremental FK the robot plant's estimator runs (`[sensor] fk`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FkChoice {
+    /// The paper's method, drift ~T².
+    Screw,
+    /// With the vertical Magnus term, drift ~T³ on smooth motion.
+    ///
+    /// The term assumes ω varies smoothly across samples. Under held limb rates, which
+    /// jump at every sample, it is no better than screw: on `robot-smc` the largest
+    /// estimate error was 4.0e-7 rad with magnus and 1.0e-7 rad with screw (2026-12-14).
+    #[default]
+    Magnus,
+}
+
+impl From<FkChoice> for nswrist_kinematics::FkMethod {
+    fn from(c: FkChoice) -> Self {
+        match c {
+            FkChoice::Screw => Self::Screw,
+            FkChoice::Magnus => Self::Magnus,
+        }
+    }
+}
+
+/// The file form of the limb sensors (`[sensor]`, robot plant only).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSpec {
+    /// The forward-kinematics method that turns lengths into the estimate.
+    pub fk: FkChoice,
+    /// Resolution of the length readings, m (0: none).
+    pub quantization: f64,
+    /// Standard deviation of additive Gaussian reading noise, m (0: none).
+    pub noise_std: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        Self {
+            fk: FkChoice::Magnus,
+            quantization: 0.0,
+            noise_std: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+/// Limb-length sensors: true length, plus seeded Gaussian noise, then quantised.
+#[derive(Clone, Debug)]
+pub struct Sensor {
+    quantization: f64,
+    noise_std: f64,
+    rng: ChaCha8Rng,
+}
+
+impl Sensor {
+    /// Validate a spec.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming `sensor.quantization` or `sensor.noise_std`
+    /// when negative or not finite.
+    pub fn new(spec: &SensorSpec) -> Result<Self, SimError> {
+        for (name, v) in [
+            ("sensor.quantization", spec.quantization),
+            ("sensor.noise_std", spec.noise_std),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::InvalidParameter {
+                    parameter: name.into(),
+                    value: v,
+                    reason: "must be finite and not negative",
+                });
+            }
+        }
+        Ok(Self {
+            quantization: spec.quantization,
+            noise_std: spec.noise_std,
+            rng: ChaCha8Rng::seed_from_u64(spec.seed),
+        })
+    }
+
+    /// The reading of the true lengths `d`, m.
+    pub fn read(&mut self, d: &Vector2<f64>) -> Vector2<f64> {
+        let mut r = *d;
+        if self.noise_std > 0.0 {
+            // Box–Muller: one pair of normals per reading of both limbs.
+            let u1 = 1.0 - unit(&mut self.rng); // in (0, 1], so ln is finite
+            let u2 = unit(&mut self.rng);
+            let radius = (-2.0 * u1.ln()).sqrt() * self.noise_std;
+            let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+            r += Vector2::new(radius * c, radius * s);
+        }
+        if self.quantization > 0.0 {
+            r = r.map(|x| (x / self.quantization).round() * self.quantization);
+        }
+        r
+    }
+}
+
+/// How the robot loop turns the held inputs v into the limb rates held over a sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RateCommand {
+    /// The secant over one sample: ḋ = (IK(q̂ ⊕ arc) − IK(q̂)) / Ts, where the arc is the
+    /// exact motion of eq. 16 with v held ([`nswrist_model::flow`]). The limbs then end
+    /// each sample where the chain model would put them.
+    #[default]
+    Exact,
+    /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v at the estimate (eqs. 10–15). It differs
+    /// from the secant by O(Ts), so the robot drifts from the chain model by O(Ts).
+    Jacobian,
+}
+
+/// The file form of the actuators (`[actuator]`, robot plant only).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorSpec {
+    /// Shortest and longest limb length, m.
+    pub stroke: [f64; 2],
+    /// Largest limb speed |ḋ_i|, m/s.
+    pub max_speed: f64,
+    /// How the limb-rate command is formed.
+    pub command: RateCommand,
+}
+
+impl Default for ActuatorSpec {
+    /// A stroke of 0.15–0.60 m covers |α|, |β|, |γ| ≤ 1 rad on the default geometry
+    /// (0.20–0.52 m); 1 m/s is well above what the paper's gains command.
+    fn default() -> Self {
+        Self {
+            stroke: [0.15, 0.60],
+            max_speed: 1.0,
+            command: RateCommand::Exact,
+        }
+    }
+}
+
+/// What the actuator limits did to one command.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Saturation {
+    /// The speed limit scaled the command down.
+    pub speed: bool,
+    /// A stroke end cut the command of at least one limb.
+    pub stroke: bool,
+}
+
+impl Saturation {
+    /// True when any limit acted.
+    pub fn any(self) -> bool {
+        self.speed || self.stroke
+    }
+}
+
+/// Prismatic actuators with a stroke and a speed limit, driven by rate commands held for
+/// one sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Actuators {
+    stroke: [f64; 2],
+    max_speed: f64,
+}
+
+impl Actuators {
+    /// Validate a spec.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming `actuator.stroke` (need 0 < min < max, finite)
+    /// or `actuator.max_speed` (need > 0).
+    pub fn new(spec: &ActuatorSpec) -> Result<Self, SimError> {
+        let [lo, hi] = spec.stroke;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
+            return Err(SimError::InvalidParameter {
+                parameter: "actuator.stroke".into(),
+                value: if lo > 0.0 { hi } else { lo },
+                reason: "must be [min, max] with 0 < min < max",
+            });
+        }
+        if !(spec.max_speed.is_finite() && spec.max_speed > 0.0) {
+            return Err(SimError::InvalidParameter {
+                parameter: "actuator.max_speed".into(),
+                value: spec.max_speed,
+                reason: "must be finite and positive",
+            });
+        }
+        Ok(Self {
+            stroke: spec.stroke,
+            max_speed: spec.max_speed,
+        })
+    }
+
+    /// The stroke [min, max], m.
+    pub fn stroke(&self) -> [f64; 2] {
+        self.stroke
+    }
+
+    /// True when both lengths lie within the stroke.
+    pub fn within_stroke(&self, d: &Vector2<f64>) -> bool {
+        d.iter()
+            .all(|&x| x >= self.stroke[0] - 1e-12 && x <= self.stroke[1] + 1e-12)
+    }
+
+    /// Limit a rate command `rate` (m/s) given the current lengths `d` (m) and the hold
+    /// time `ts` (s).
+    ///
+    /// The speed limit scales both limbs by one factor, so the direction of ω (which is
+    /// linear in the limb rates) is kept and the platform stays on its nonholonomic path.
+    /// The stroke limit then cuts each limb so that it stops at its stroke end within the
+    /// sample.
+    pub fn limit(
+        &self,
+        d: &Vector2<f64>,
+        rate: &Vector2<f64>,
+        ts: f64,
+    ) -> (Vector2<f64>, Saturation) {
+        let mut sat = Saturation::default();
+        let mut r = *rate;
+        let peak = r.amax();
+        if peak > self.max_speed {
+            r *= self.max_speed / peak;
+            sat.speed = true;
+        }
+        for i in 0..2 {
+            let next = d[i] + r[i] * ts;
+            if next > self.stroke[1] {
+                r[i] = ((self.stroke[1] - d[i]) / ts).max(0.0);
+                sat.stroke = true;
+            } else if next < self.stroke[0] {
+                r[i] = ((self.stroke[0] - d[i]) / ts).min(0.0);
+                sat.stroke = true;
+            }
+        }
+        (r, sat)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantization_and_noise() {
+        let mut s = Sensor::new(&SensorSpec {
+            quantization: 1e-6,
+            noise_std: 0.0,
+            ..SensorSpec::default()
+        })
+        .unwrap();
+        let r = s.read(&Vector2::new(0.3536004, 0.2));
+        assert!((r[0] - 0.353600).abs() < 1e-15);
+
+        let spec = SensorSpec {
+            noise_std: 1e-5,
+            seed: 3,
+            ..SensorSpec::default()
+        };
+        let mut a = Sensor::new(&spec).unwrap();
+        let mut b = Sensor::new(&spec).unwrap();
+        let n = 20_000;
+        let (mut sum, mut sum2) = (0.0, 0.0);
+        for _ in 0..n {
+            let ra = a.read(&Vector2::new(0.3, 0.3));
+            assert_eq!(ra, b.read(&Vector2::new(0.3, 0.3)));
+            for e in (ra - Vector2::new(0.3, 0.3)).iter() {
+                sum += e;
+                sum2 += e * e;
+            }
+        }
+        let std = (sum2 / (2 * n) as f64).sqrt();
+        assert!((std - 1e-5).abs() < 3e-7, "std {std}");
+        assert!((sum / (2 * n) as f64).abs() < 3e-7);
+    }
+
+    #[test]
+    fn speed_limit_keeps_direction_and_stroke_stops_limbs() {
+        let act = Actuators::new(&ActuatorSpec {
+            stroke: [0.2, 0.5],
+            max_speed: 0.1,
+            ..ActuatorSpec::default()
+        })
+        .unwrap();
+        let (r, sat) = act.limit(&Vector2::new(0.3, 0.3), &Vector2::new(0.4, -0.2), 1e-3);
+        assert!(sat.speed && !sat.stroke);
+        assert!((r - Vector2::new(0.1, -0.05)).norm() < 1e-15);
+        let (r, sat) = act.limit(&Vector2::new(0.49995, 0.3), &Vector2::new(0.1, 0.0), 1e-3);
+        assert!(sat.stroke);
+        assert!((0.49995 + r[0] * 1e-3 - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn refuses_bad_specs() {
+        let e = Actuators::new(&ActuatorSpec {
+            stroke: [0.5, 0.2],
+            ..ActuatorSpec::default()
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("actuator.stroke"));
+        let e = Sensor::new(&SensorSpec {
+            noise_std: -1.0,
+            ..SensorSpec::default()
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("sensor.noise_std"));
+    }
+}

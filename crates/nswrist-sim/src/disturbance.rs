@@ -1,0 +1,256 @@
+//! Disturbances on v2: β̇ = v2 + d(t) (design notes; the paper's Section VI).
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// Number of sinusoids summed by the `random` disturbance.
+pub const RANDOM_COMPONENTS: usize = 8;
+
+/// The file form of a disturbance (`[disturbance]` table, keyed by `kind`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum DisturbanceSpec {
+    /// d(t) = 0.
+    #[default]
+    None,
+    /// d(t) = amplitude · sin(frequency · t + phase); rad/s, rad/s, rad.
+    Sine {
+        /// Amplitude, rad/s.
+        amplitude: f64,
+        /// Angular frequency, rad/s.
+        frequency: f64,
+        /// Phase, rad.
+        #[serde(default)]
+        phase: f64,
+    },
+    /// d(t) = value, rad/s.
+    Constant {
+        /// The constant value, rad/s.
+        value: f64,
+    },
+    /// A seeded, bounded, band-limited signal: a sum of [`RANDOM_COMPONENTS`] sinusoids
+    /// with random frequencies in (0, bandwidth], random phases and weights whose
+    /// magnitudes add up to `amplitude`, so |d(t)| ≤ amplitude for all t.
+    Random {
+        /// The bound on |d(t)|, rad/s.
+        amplitude: f64,
+        /// The highest frequency present, rad/s.
+        bandwidth: f64,
+        /// Seed of the signal.
+        seed: u64,
+    },
+}
+
+/// A disturbance ready to evaluate: d(t) in rad/s on β̇.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Disturbance {
+    /// (weight, angular frequency, phase) of each sinusoid, plus a constant offset.
+    components: [(f64, f64, f64); RANDOM_COMPONENTS],
+    count: usize,
+    offset: f64,
+    bound: f64,
+}
+
+impl Disturbance {
+    /// Validate a spec and build the signal.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a non-finite or negative amplitude, a non-finite
+    /// frequency or phase, or a non-positive bandwidth.
+    pub fn new(spec: &DisturbanceSpec) -> Result<Self, SimError> {
+        let mut d = Self {
+            components: [(0.0, 0.0, 0.0); RANDOM_COMPONENTS],
+            count: 0,
+            offset: 0.0,
+            bound: 0.0,
+        };
+        match *spec {
+            DisturbanceSpec::None => {}
+            DisturbanceSpec::Sine {
+                amplitude,
+                frequency,
+                phase,
+            } => {
+                check_amplitude(amplitude)?;
+                finite("disturbance.frequency", frequency)?;
+                finite("disturbance.phase", phase)?;
+                d.components[0] = (amplitude, frequency, phase);
+                d.count = 1;
+                d.bound = amplitude;
+            }
+            DisturbanceSpec::Constant { value } => {
+                finite("disturbance.value", value)?;
+                d.offset = value;
+                d.bound = value.abs();
+            }
+            DisturbanceSpec::Random {
+                amplitude,
+                bandwidth,
+                seed,
+            } => {
+                check_amplitude(amplitude)?;
+                if !(bandwidth.is_finite() && bandwidth > 0.0) {
+                    return Err(SimError::InvalidParameter {
+                        parameter: "disturbance.bandwidth".into(),
+                        value: bandwidth,
+                        reason: "must be finite and positive",
+                    });
+                }
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let mut weights = [0.0; RANDOM_COMPONENTS];
+                for w in &mut weights {
+                    *w = 0.1 + unit(&mut rng);
+                }
+                let total: f64 = weights.iter().sum();
+                for (c, w) in d.components.iter_mut().zip(weights) {
+                    let frequency = bandwidth * (1.0 - unit(&mut rng)); // in (0, bandwidth]
+                    let phase = std::f64::consts::TAU * unit(&mut rng);
+                    *c = (amplitude * w / total, frequency, phase);
+                }
+                d.count = RANDOM_COMPONENTS;
+                d.bound = amplitude;
+            }
+        }
+        Ok(d)
+    }
+
+    /// d(t) in rad/s.
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        let mut d = self.offset;
+        for &(a, w, p) in &self.components[..self.count] {
+            d += a * (w * t + p).sin();
+        }
+        d
+    }
+
+    /// Fill `out[j]` with d(t0 + j·step) for every j, rad/s.
+    ///
+    /// One `sin_cos` pair per sinusoid, then exact angle-addition steps: over the few
+    /// points of one sample the round-off stays at a few ulps, and each call starts afresh
+    /// from t0, so nothing accumulates along a run.
+    #[inline]
+    pub fn fill(&self, t0: f64, step: f64, out: &mut [f64]) {
+        out.fill(self.offset);
+        for &(a, w, p) in &self.components[..self.count] {
+            let (mut s, mut c) = (w * t0 + p).sin_cos();
+            let (sd, cd) = (w * step).sin_cos();
+            for d in out.iter_mut() {
+                *d += a * s;
+                (s, c) = (s * cd + c * sd, c * cd - s * sd);
+            }
+        }
+    }
+
+    /// A bound on |d(t)| over all t, rad/s.
+    pub fn bound(&self) -> f64 {
+        self.bound
+    }
+}
+
+fn check_amplitude(a: f64) -> Result<(), SimError> {
+    if a.is_finite() && a >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            parameter: "disturbance.amplitude".into(),
+            value: a,
+            reason: "must be finite and not negative",
+        })
+    }
+}
+
+fn finite(parameter: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            parameter: parameter.into(),
+            value: v,
+            reason: "must be finite",
+        })
+    }
+}
+
+/// A uniform number in [0, 1) with 53 random bits.
+pub(crate) fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_matches_formula() {
+        let d = Disturbance::new(&DisturbanceSpec::Sine {
+            amplitude: 0.2,
+            frequency: 1.0,
+            phase: 0.3,
+        })
+        .unwrap();
+        for t in [0.0, 0.7, 13.1] {
+            assert!((d.at(t) - 0.2 * (t + 0.3).sin()).abs() < 1e-16);
+        }
+    }
+
+    #[test]
+    fn fill_matches_pointwise_evaluation() {
+        let d = Disturbance::new(&DisturbanceSpec::Random {
+            amplitude: 0.3,
+            bandwidth: 5.0,
+            seed: 11,
+        })
+        .unwrap();
+        let mut out = [0.0; 9];
+        d.fill(13.7, 1.25e-4, &mut out);
+        for (j, v) in out.iter().enumerate() {
+            assert!((v - d.at(13.7 + j as f64 * 1.25e-4)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn random_is_bounded_seeded_and_band_limited() {
+        let spec = DisturbanceSpec::Random {
+            amplitude: 0.3,
+            bandwidth: 2.0,
+            seed: 7,
+        };
+        let a = Disturbance::new(&spec).unwrap();
+        let b = Disturbance::new(&spec).unwrap();
+        assert_eq!(a, b);
+        let other = Disturbance::new(&DisturbanceSpec::Random {
+            amplitude: 0.3,
+            bandwidth: 2.0,
+            seed: 8,
+        })
+        .unwrap();
+        assert!((a.at(1.0) - other.at(1.0)).abs() > 1e-6);
+        let peak = (0..100_000)
+            .map(|k| a.at(k as f64 * 1e-3).abs())
+            .fold(0.0, f64::max);
+        assert!(peak <= 0.3 && peak > 0.05, "peak {peak}");
+        assert!(a.components.iter().all(|c| c.1 > 0.0 && c.1 <= 2.0));
+    }
+
+    #[test]
+    fn refuses_bad_values() {
+        let e = Disturbance::new(&DisturbanceSpec::Sine {
+            amplitude: -1.0,
+            frequency: 1.0,
+            phase: 0.0,
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("disturbance.amplitude"), "{e}");
+        let e = Disturbance::new(&DisturbanceSpec::Random {
+            amplitude: 0.1,
+            bandwidth: 0.0,
+            seed: 1,
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("disturbance.bandwidth"), "{e}");
+    }
+}

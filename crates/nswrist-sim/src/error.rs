@@ -1,0 +1,71 @@
+//! The one error type of the simulator layer.
+
+use nswrist_control::ControlError;
+use nswrist_geometry::GeometryError;
+use nswrist_kinematics::KinematicsError;
+use nswrist_model::ModelError;
+
+/// Why a scenario was refused or a run could not be set up.
+///
+/// Errors *during* a run are not errors: they end the run with a
+/// [`StopReason`](crate::StopReason).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A scenario file (or a `--set` override) is malformed.
+    #[error("{origin}{}: {}{message}", line.map(|l| format!(":{l}")).unwrap_or_default(), key.as_ref().map(|k| format!("key `{k}`: ")).unwrap_or_default())]
+    Scenario {
+        /// The file name or scenario name.
+        origin: String,
+        /// The 1-based line of the fault, when known.
+        line: Option<usize>,
+        /// The dotted key at fault, when known, e.g. `controller.k1`.
+        key: Option<String>,
+        /// What is wrong.
+        message: String,
+    },
+    /// No built-in scenario has this name.
+    #[error("no built-in scenario `{name}` (and no such file); built-in: {known}")]
+    UnknownScenario {
+        /// The name asked for.
+        name: String,
+        /// The names that exist, comma-separated.
+        known: String,
+    },
+    /// A numeric parameter of the scenario is out of range.
+    #[error("`{parameter}` = {value}: {reason}")]
+    InvalidParameter {
+        /// The dotted key, e.g. `sample_time`.
+        parameter: String,
+        /// The refused value.
+        value: f64,
+        /// The rule it breaks.
+        reason: &'static str,
+    },
+    /// The start or goal lies outside |α|, |β| ≤ c.
+    #[error(
+        "`{which}.euler` = [{alpha}, {beta}, ..] is outside the workspace |alpha|, |beta| <= {bound}"
+    )]
+    OutsideWorkspace {
+        /// `initial` or `goal`.
+        which: &'static str,
+        /// Its α, rad.
+        alpha: f64,
+        /// Its β, rad.
+        beta: f64,
+        /// The bound c, rad.
+        bound: f64,
+    },
+    /// From the geometry layer.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// From the kinematics layer.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// From the model layer.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// From the control layer (invalid gains, infeasible z2*, …).
+    #[error("controller: {0}")]
+    Control(#[from] ControlError),
+}

@@ -1,0 +1,134 @@
+//! Figures of merit of a run, accumulated while it runs (no pass over the trace).
+
+use serde::Serialize;
+
+/// The band that defines `time_to_converge`, rad.
+pub const CONVERGENCE_BAND: f64 = 0.01;
+
+/// The moment a controller entered a stage.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StageEntry {
+    /// The stage number (1 to 4 for the hierarchical law).
+    pub stage: u8,
+    /// Entry time, s.
+    pub t: f64,
+}
+
+/// Metrics of one run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Metrics {
+    /// The first time after which every |error| of (α, β, γ) stays within
+    /// [`CONVERGENCE_BAND`] (the sample after the last one outside it), s; `None` when the
+    /// run ends outside the band.
+    pub time_to_converge: Option<f64>,
+    /// max |α| over the run, rad.
+    pub max_abs_alpha: f64,
+    /// max |β| over the run, rad.
+    pub max_abs_beta: f64,
+    /// ∫ (|v1| + |v2|) dt over the applied inputs, rad.
+    pub control_effort: f64,
+    /// Sign changes of v2 per second.
+    pub chattering: f64,
+    /// Robot plant: the largest angle between estimate and truth, rad.
+    pub max_estimate_error: Option<f64>,
+    /// Robot plant: time during which an actuator limit acted, s.
+    pub saturation_time: Option<f64>,
+    /// Robot plant: shortest and longest true limb length seen, m.
+    pub limb_length_range: Option<[f64; 2]>,
+    /// Stage entry times, in order.
+    pub stages: Vec<StageEntry>,
+}
+
+/// Streaming accumulator behind [`Metrics`].
+#[derive(Clone, Debug)]
+pub(crate) struct MetricsAccumulator {
+    pub metrics: Metrics,
+    last_outside: Option<f64>,
+    ended_outside: bool,
+    last_v2_sign: f64,
+    sign_changes: u64,
+    last_stage: u8,
+    ts: f64,
+}
+
+impl MetricsAccumulator {
+    pub fn new(ts: f64, robot: bool) -> Self {
+        let mut metrics = Metrics::default();
+        if robot {
+            metrics.max_estimate_error = Some(0.0);
+            metrics.saturation_time = Some(0.0);
+            metrics.limb_length_range = Some([f64::INFINITY, f64::NEG_INFINITY]);
+        }
+        metrics.stages.reserve(16);
+        Self {
+            metrics,
+            last_outside: None,
+            ended_outside: false,
+            last_v2_sign: 0.0,
+            sign_changes: 0,
+            last_stage: 0,
+            ts,
+        }
+    }
+
+    /// Record the state at sample time `t` with its largest |error|.
+    pub fn observe_state(&mut self, t: f64, euler: &[f64; 3], max_error: f64) {
+        let m = &mut self.metrics;
+        m.max_abs_alpha = m.max_abs_alpha.max(euler[0].abs());
+        m.max_abs_beta = m.max_abs_beta.max(euler[1].abs());
+        self.ended_outside = max_error > CONVERGENCE_BAND;
+        if self.ended_outside {
+            self.last_outside = Some(t);
+        }
+    }
+
+    /// Record the inputs applied over one sample.
+    pub fn observe_inputs(&mut self, v: [f64; 2]) {
+        self.metrics.control_effort += (v[0].abs() + v[1].abs()) * self.ts;
+        if v[1] != 0.0 {
+            let s = v[1].signum();
+            if self.last_v2_sign != 0.0 && s != self.last_v2_sign {
+                self.sign_changes += 1;
+            }
+            self.last_v2_sign = s;
+        }
+    }
+
+    pub fn observe_stage(&mut self, t: f64, stage: u8) {
+        if stage != self.last_stage {
+            self.metrics.stages.push(StageEntry { stage, t });
+            self.last_stage = stage;
+        }
+    }
+
+    pub fn observe_robot(&mut self, estimate_error: f64, saturated: bool, lengths: [f64; 2]) {
+        let m = &mut self.metrics;
+        if let Some(e) = &mut m.max_estimate_error {
+            *e = e.max(estimate_error);
+        }
+        if saturated {
+            if let Some(s) = &mut m.saturation_time {
+                *s += self.ts;
+            }
+        }
+        if let Some(r) = &mut m.limb_length_range {
+            r[0] = r[0].min(lengths[0].min(lengths[1]));
+            r[1] = r[1].max(lengths[0].max(lengths[1]));
+        }
+    }
+
+    /// Close the accounting at the end time `t_end` of the run.
+    pub fn finish(mut self, t_end: f64) -> Metrics {
+        self.metrics.time_to_converge = if self.ended_outside {
+            None
+        } else {
+            Some(self.last_outside.map_or(0.0, |t| t + self.ts))
+        };
+        self.metrics.chattering = if t_end > 0.0 {
+            self.sign_changes as f64 / t_end
+        } else {
+            0.0
+        };
+        self.metrics
+    }
+}

@@ -1,0 +1,143 @@
+//! The two plants, integrated between samples by fixed-step classical RK4 with the inputs
+//! held (zero-order hold).
+
+use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+use nswrist_geometry::{Euler, Geometry};
+use nswrist_kinematics::Jacobian;
+
+use crate::SimError;
+use crate::disturbance::Disturbance;
+use crate::scenario::MAX_SUBSTEPS;
+
+/// d(t) at the RK4 stage times of one sample: t + j·h/2 for j = 0 ..= 2·substeps.
+#[inline]
+fn stage_disturbances(
+    disturbance: &Disturbance,
+    t: f64,
+    h: f64,
+    substeps: usize,
+    out: &mut [f64; 2 * MAX_SUBSTEPS + 1],
+) -> usize {
+    let n = 2 * substeps.min(MAX_SUBSTEPS) + 1;
+    disturbance.fill(t, 0.5 * h, &mut out[..n]);
+    n
+}
+
+/// The paper's model: Euler kinematics (eq. 16) with the disturbance on v2,
+/// α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β · v1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainPlant {
+    /// The true orientation.
+    pub q: Euler,
+}
+
+impl ChainPlant {
+    #[inline]
+    fn rate(q: &[f64; 3], v: [f64; 2], d: f64) -> [f64; 3] {
+        [v[0], v[1] + d, q[1].sin() * v[0]]
+    }
+
+    /// Advance by `substeps` (at most [`MAX_SUBSTEPS`]) RK4 steps of `h` seconds from
+    /// time `t` with `v` = (v1, v2) held.
+    pub fn advance(
+        &mut self,
+        t: f64,
+        h: f64,
+        substeps: usize,
+        v: [f64; 2],
+        disturbance: &Disturbance,
+    ) {
+        let mut q = self.q.to_array();
+        let add = |q: &[f64; 3], k: &[f64; 3], s: f64| {
+            [q[0] + s * k[0], q[1] + s * k[1], q[2] + s * k[2]]
+        };
+        let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
+        let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
+        for j in 0..substeps {
+            let (d0, dm, d1) = (d[2 * j], d[2 * j + 1], d[2 * j + 2]);
+            let k1 = Self::rate(&q, v, d0);
+            let k2 = Self::rate(&add(&q, &k1, 0.5 * h), v, dm);
+            let k3 = Self::rate(&add(&q, &k2, 0.5 * h), v, dm);
+            let k4 = Self::rate(&add(&q, &k3, h), v, d1);
+            for i in 0..3 {
+                q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        self.q = Euler::from_array(q);
+    }
+}
+
+/// The real wrist: the platform turns by the ω that the held limb rates produce,
+/// N(R) ω = D λ̇ (eq. 10), plus the disturbance on v2, ω_d = d(t)·(−sin γ, cos γ, 0)
+/// (that is E·G·(0, d), eqs. 13 and 15).
+///
+/// The state is the rotation matrix itself, integrated as Ṙ = [ω]×R, so no Euler
+/// singularity or trigonometry enters the RK4 stages.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotPlant {
+    /// The true geometry of the wrist.
+    pub geometry: Geometry,
+    /// The true orientation.
+    pub rotation: Rotation3<f64>,
+}
+
+impl RobotPlant {
+    fn rate(
+        geometry: &Geometry,
+        r: &Matrix3<f64>,
+        limb_rates: &Vector2<f64>,
+        d: f64,
+    ) -> Result<Matrix3<f64>, SimError> {
+        let rot = Rotation3::from_matrix_unchecked(*r);
+        let mut omega = Jacobian::at(geometry, &rot).angular_velocity(limb_rates)?;
+        if d != 0.0 {
+            // cos β · (cos γ, sin γ) = (r11, r21), and cos β > 0 in the workspace.
+            // A plain square root: no overflow is possible for entries of a rotation.
+            let h = (r[(0, 0)] * r[(0, 0)] + r[(1, 0)] * r[(1, 0)]).sqrt();
+            if h > 0.0 {
+                omega += Vector3::new(-r[(1, 0)], r[(0, 0)], 0.0) * (d / h);
+            }
+        }
+        // [ω]×R column by column, using ω_z = 0 (eq. 10, third row): 12 products, not 27.
+        let (wx, wy) = (omega.x, omega.y);
+        let mut rate = Matrix3::zeros();
+        for j in 0..3 {
+            let c = r.column(j);
+            rate[(0, j)] = wy * c[2];
+            rate[(1, j)] = -wx * c[2];
+            rate[(2, j)] = wx * c[1] - wy * c[0];
+        }
+        Ok(rate)
+    }
+
+    /// Advance by `substeps` (at most [`MAX_SUBSTEPS`]) RK4 steps of `h` seconds from
+    /// time `t` with the limb rates (m/s) held, then restore orthonormality.
+    ///
+    /// # Errors
+    /// A singular Jacobian on the way, as [`SimError::Kinematics`].
+    pub fn advance(
+        &mut self,
+        t: f64,
+        h: f64,
+        substeps: usize,
+        limb_rates: &Vector2<f64>,
+        disturbance: &Disturbance,
+    ) -> Result<(), SimError> {
+        let g = &self.geometry;
+        let mut r = self.rotation.into_inner();
+        let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
+        let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
+        for j in 0..substeps {
+            let (d0, dm, d1) = (d[2 * j], d[2 * j + 1], d[2 * j + 2]);
+            let k1 = Self::rate(g, &r, limb_rates, d0)?;
+            let k2 = Self::rate(g, &(r + k1 * (0.5 * h)), limb_rates, dm)?;
+            let k3 = Self::rate(g, &(r + k2 * (0.5 * h)), limb_rates, dm)?;
+            let k4 = Self::rate(g, &(r + k3 * h), limb_rates, d1)?;
+            r += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        }
+        // One Newton–Schulz step towards the nearest rotation: R ← R (3I − RᵀR) / 2.
+        r = r * (Matrix3::identity() * 3.0 - r.transpose() * r) * 0.5;
+        self.rotation = Rotation3::from_matrix_unchecked(r);
+        Ok(())
+    }
+}

@@ -1,0 +1,274 @@
+//! Built-in scenarios end to end: the paper's claims, snapshots, determinism, refusals.
+#![allow(clippy::unwrap_used)]
+
+use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, StopReason, Trace};
+
+fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
+    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+    let overrides: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let scenario = Scenario::from_toml_str(text, name, &overrides).unwrap();
+    Simulation::new(&scenario, true).unwrap().run()
+}
+
+/// Round to `digits` significant digits, so snapshots hold summaries, not float dumps;
+/// anything below 1e-9 (round-off, not behaviour) snaps to zero.
+fn round(x: f64, digits: i32) -> f64 {
+    if x.abs() < 1e-9 || !x.is_finite() {
+        return if x.is_finite() { 0.0 } else { x };
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
+#[derive(serde::Serialize)]
+struct Snapshot {
+    stop_reason: StopReason,
+    t_end: f64,
+    samples: usize,
+    final_euler: [f64; 3],
+    time_to_converge: Option<f64>,
+    max_abs_alpha: f64,
+    max_abs_beta: f64,
+    control_effort: f64,
+    chattering: f64,
+    max_estimate_error: Option<f64>,
+    limb_length_range: Option<[f64; 2]>,
+    stages: Vec<(u8, f64)>,
+    /// (t, α, β, γ, v1, v2, stage) at fixed times.
+    trace: Vec<[f64; 7]>,
+}
+
+fn snapshot(s: &RunSummary, trace: &Trace) -> Snapshot {
+    let r3 = |x: f64| round(x, 4);
+    Snapshot {
+        stop_reason: s.stop_reason,
+        t_end: s.t_end,
+        samples: s.samples,
+        // Final values are near zero: absolute rounding to 1e-6 rad.
+        final_euler: s.final_state.euler.map(|x| (x * 1e6).round() / 1e6 + 0.0),
+        time_to_converge: s.metrics.time_to_converge.map(r3),
+        max_abs_alpha: r3(s.metrics.max_abs_alpha),
+        max_abs_beta: r3(s.metrics.max_abs_beta),
+        control_effort: r3(s.metrics.control_effort),
+        chattering: r3(s.metrics.chattering),
+        max_estimate_error: s.metrics.max_estimate_error.map(|e| round(e, 2)),
+        limb_length_range: s.metrics.limb_length_range.map(|r| r.map(r3)),
+        stages: s
+            .metrics
+            .stages
+            .iter()
+            .map(|e| (e.stage, r3(e.t)))
+            .collect(),
+        trace: [0.0, 0.25, 0.5, 1.0, 2.0, 5.0, 7.0, 10.0, 20.0]
+            .iter()
+            .filter_map(|&t| trace.at(t))
+            .map(|r| {
+                [
+                    r3(r.t),
+                    r3(r.euler[0]),
+                    r3(r.euler[1]),
+                    r3(r.euler[2]),
+                    r3(r.v[0]),
+                    r3(r.v[1]),
+                    f64::from(r.stage),
+                ]
+            })
+            .collect(),
+    }
+}
+
+#[test]
+fn builtin_summaries_snapshot() {
+    for (name, _, _) in BUILTIN {
+        let (s, trace) = run(name, &[]);
+        insta::assert_yaml_snapshot!(*name, snapshot(&s, &trace));
+    }
+}
+
+#[test]
+fn paper_smc_meets_the_papers_claims() {
+    let (s, trace) = run("paper-smc", &[]);
+    assert_eq!(s.stop_reason, StopReason::DurationReached);
+    // β reaches asin 0.2 ± 0.01 within 0.5 s.
+    let target = 0.2f64.asin();
+    let reached = trace
+        .rows
+        .iter()
+        .find(|r| (r.euler[1] - target).abs() <= 0.01)
+        .unwrap();
+    assert!(reached.t <= 0.5, "beta reached asin 0.2 at {}", reached.t);
+    let [a, b, g] = s.final_state.euler;
+    assert!(
+        a.abs() <= 2e-3 && b.abs() <= 2e-3 && g.abs() <= 2e-3,
+        "{a} {b} {g}"
+    );
+    assert!(s.metrics.max_abs_alpha <= 1.0 && s.metrics.max_abs_beta <= 1.0);
+    let stages: Vec<u8> = s.metrics.stages.iter().map(|e| e.stage).collect();
+    assert_eq!(stages, [1, 2, 3, 4]);
+}
+
+#[test]
+fn paper_discontinuous_leaves_beta_oscillating() {
+    let (s, trace) = run("paper-discontinuous", &[]);
+    let [a, _, g] = s.final_state.euler;
+    assert!(a.abs() < 1e-3 && g.abs() < 1e-3, "{a} {g}");
+    let late: Vec<f64> = trace
+        .rows
+        .iter()
+        .filter(|r| r.t > 12.0)
+        .map(|r| r.euler[1])
+        .collect();
+    let amplitude = late.iter().fold(0.0f64, |m, b| m.max(b.abs()));
+    // The disturbance enters β's channel and the σ-process cannot reject it (Section VI).
+    assert!(
+        (0.03..0.15).contains(&amplitude),
+        "beta amplitude {amplitude}"
+    );
+    assert!(s.metrics.time_to_converge.is_none());
+}
+
+#[test]
+fn robot_smc_tracks_with_a_tiny_estimate_error_and_inside_the_stroke() {
+    let (s, _) = run("robot-smc", &[]);
+    assert_eq!(s.stop_reason, StopReason::DurationReached);
+    let e = s.metrics.max_estimate_error.unwrap();
+    assert!(e < 1e-6, "estimate error {e}");
+    let [a, b, g] = s.final_state.euler;
+    assert!(
+        a.abs() <= 2e-3 && b.abs() <= 2e-3 && g.abs() <= 2e-3,
+        "{a} {b} {g}"
+    );
+    let [lo, hi] = s.metrics.limb_length_range.unwrap();
+    assert!(lo >= 0.15 && hi <= 0.60, "limbs {lo}..{hi}");
+}
+
+#[test]
+fn robot_and_chain_plants_agree_on_a_smooth_run() {
+    let smooth = [
+        ("disturbance.kind", "none"),
+        ("initial.euler", "[0.5, 0.2, 0.1]"),
+        ("duration", "10.0"),
+    ];
+    let (_, chain) = run("paper-discontinuous", &smooth);
+    let mut robot_overrides = smooth.to_vec();
+    robot_overrides.push(("plant", "robot"));
+    let (_, robot) = run("paper-discontinuous", &robot_overrides);
+    assert_eq!(chain.rows.len(), robot.rows.len());
+    let diff = chain
+        .rows
+        .iter()
+        .zip(&robot.rows)
+        .flat_map(|(c, r)| (0..3).map(move |i| (c.euler[i] - r.euler[i]).abs()))
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-6, "chain and robot differ by {diff} rad");
+}
+
+#[test]
+fn the_same_scenario_gives_the_same_bytes() {
+    let bytes = || {
+        let (s, trace) = run(
+            "robot-smc",
+            &[("sensor.noise_std", "1e-6"), ("sensor.seed", "5")],
+        );
+        let mut out = Vec::new();
+        trace.write_csv(&mut out).unwrap();
+        out.extend(serde_json::to_vec(&s).unwrap());
+        out
+    };
+    assert_eq!(bytes(), bytes());
+}
+
+#[test]
+fn auto_z2_star_converges_faster_than_the_papers_choice() {
+    let (paper, _) = run("paper-smc", &[]);
+    let (auto, _) = run("auto-smc", &[]);
+    let s3 = |s: &RunSummary| s.metrics.stages.iter().find(|e| e.stage == 3).unwrap().t;
+    assert!(
+        2.0 * s3(&auto) <= s3(&paper),
+        "{} vs {}",
+        s3(&auto),
+        s3(&paper)
+    );
+    assert!(auto.metrics.max_abs_alpha <= 1.0 && auto.metrics.max_abs_beta <= 1.0);
+}
+
+fn refusal(text: &str) -> SimError {
+    match Scenario::from_toml_str(text, "bad.toml", &[]) {
+        Err(e) => e,
+        Ok(s) => Simulation::new(&s, false).unwrap_err(),
+    }
+}
+
+fn paper_text() -> String {
+    BUILTIN[0].2.to_string()
+}
+
+#[test]
+fn bad_files_are_refused_with_line_and_key() {
+    let text = paper_text().replace("k2 = 2.0", "k2 = 2.0\nk9 = 1.0");
+    let msg = refusal(&text).to_string();
+    assert!(msg.starts_with("bad.toml:"), "{msg}");
+    assert!(msg.contains("k9"), "{msg}");
+
+    let text = paper_text().replace("sample_time = 1e-3", "sample_time = \"fast\"");
+    let e = refusal(&text);
+    let SimError::Scenario { line, key, .. } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(*line, Some(5));
+    assert_eq!(key.as_deref(), Some("sample_time"), "{e}");
+
+    let text = paper_text().replace("k1 = 20.0", "k1 = -20.0");
+    let msg = refusal(&text).to_string();
+    assert!(msg.contains("k1"), "{msg}");
+
+    let text = paper_text().replace("duration = 20.0", "duration = 0.0");
+    assert!(refusal(&text).to_string().contains("duration"));
+}
+
+#[test]
+fn starts_outside_the_workspace_or_infeasible_are_refused_before_the_run() {
+    let text = paper_text().replace("euler = [1.0, 0.5, 0.1]", "euler = [1.2, 0.5, 0.1]");
+    assert!(matches!(
+        refusal(&text),
+        SimError::OutsideWorkspace {
+            which: "initial",
+            ..
+        }
+    ));
+    // From (0, 0, 0.9) no single z2* exists (errata): the single-pass law refuses.
+    let text = paper_text().replace("euler = [1.0, 0.5, 0.1]", "euler = [0.0, 0.0, 0.9]");
+    assert!(
+        matches!(refusal(&text), SimError::Control(_)),
+        "{}",
+        refusal(&text)
+    );
+}
+
+#[test]
+fn overrides_apply_and_name_themselves_on_error() {
+    let (s, _) = run(
+        "paper-smc",
+        &[("controller.z2_star", "auto"), ("duration", "2.0")],
+    );
+    assert!((s.t_end - 2.0).abs() < 1e-12);
+    let e = Scenario::from_toml_str(
+        &paper_text(),
+        "paper-smc",
+        &[("controller.k7".to_string(), "1".to_string())],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("--set controller.k7=1"), "{e}");
+}
+
+#[test]
+fn resolved_scenario_round_trips() {
+    let s = Scenario::builtin("robot-smc").unwrap();
+    let sim = Simulation::new(&s, false).unwrap();
+    let text = sim.resolved_scenario().to_toml_string().unwrap();
+    let back = Scenario::from_toml_str(&text, "resolved", &[]).unwrap();
+    assert_eq!(&back, sim.resolved_scenario());
+}
