@@ -1,10 +1,21 @@
-//! Project chores for nswrist, run as `cargo xtask <task>`.
+//! Project chores for nswrist, run as `cargo xtask <task>` (alias in `.cargo/config.toml`).
 //!
 //! The heavy work of a task runs in a release build of the real `nswrist` binary, never
-//! inside this debug-built helper.
+//! inside this debug-built helper, which has no dependencies of its own.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
+use std::process::{Command, ExitCode};
+
+const USAGE: &str = "usage: cargo xtask <task> [args]
+
+tasks:
+  validate [--samples N] [--seed S] [--out DIR] [--quick] [--scenario NAME|FILE]
+           [--shard I/N] [--fault wrong-z2-sign]
+                          Monte Carlo validation of every claim; writes report.json,
+                          report.md and figures into DIR (default out/validate).
+                          Exit code 0 when every check passes, 1 when one fails.
+  validate merge DIR... [--out DIR]
+                          Merge the partial results of --shard runs into one report.";
 
 /// The workspace root, found from this crate's manifest directory.
 fn project_root() -> PathBuf {
@@ -12,21 +23,66 @@ fn project_root() -> PathBuf {
     dir.parent().map(PathBuf::from).unwrap_or(dir)
 }
 
-fn main() -> ExitCode {
-    let task = std::env::args().nth(1);
-    match task.as_deref() {
-        Some("validate") => {
-            eprintln!(
-                "xtask validate: the Monte Carlo validation is not built yet (issue 5); \
-                 the test suite in {} is the current validation",
-                project_root().display()
-            );
+/// Build the release `nswrist` binary and return its path.
+fn release_binary() -> Result<PathBuf, String> {
+    let root = project_root();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(&cargo)
+        .args([
+            "build",
+            "--release",
+            "--package",
+            "nswrist-cli",
+            "--bin",
+            "nswrist",
+        ])
+        .current_dir(&root)
+        .status()
+        .map_err(|e| format!("cannot run {cargo}: {e}"))?;
+    if !status.success() {
+        return Err("building the release nswrist binary failed".into());
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .map(|t| if t.is_absolute() { t } else { root.join(t) })
+        .unwrap_or_else(|| root.join("target"));
+    Ok(target
+        .join("release")
+        .join(format!("nswrist{}", std::env::consts::EXE_SUFFIX)))
+}
+
+fn validate(args: &[String]) -> ExitCode {
+    let binary = match release_binary() {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("xtask: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match Command::new(&binary)
+        .arg("validate")
+        .args(args)
+        .current_dir(project_root())
+        .status()
+    {
+        Ok(status) => ExitCode::from(status.code().map_or(2, |c| c.clamp(0, 255) as u8)),
+        Err(e) => {
+            eprintln!("xtask: cannot run {}: {e}", binary.display());
             ExitCode::from(2)
         }
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("validate") => validate(&args[1..]),
+        Some("-h" | "--help" | "help") => {
+            println!("{USAGE}");
+            ExitCode::SUCCESS
+        }
         _ => {
-            eprintln!(
-                "usage: cargo xtask <task>\n\ntasks:\n  validate   Monte Carlo validation (not built yet)"
-            );
+            eprintln!("{USAGE}");
             ExitCode::from(2)
         }
     }

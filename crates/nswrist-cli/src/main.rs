@@ -12,7 +12,9 @@ mod fk;
 mod ik;
 mod output;
 mod plot;
+mod plot_validate;
 mod simulate;
+mod validate;
 
 use std::process::ExitCode;
 
@@ -37,6 +39,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios,
+    /// Monte Carlo validation of every claim, with a report (see `cargo xtask validate`).
+    Validate(validate::ValidateArgs),
 }
 
 /// An error the binary reports, with the exit code it maps to.
@@ -44,6 +48,8 @@ enum Command {
 enum Failure {
     /// Bad input: exit code 2.
     Input(anyhow::Error),
+    /// A check the command ran failed: exit code 1.
+    Check(String),
 }
 
 impl<E: Into<anyhow::Error>> From<E> for Failure {
@@ -61,6 +67,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             simulate::list();
             Ok(())
         }
+        Command::Validate(a) => validate::run(&a),
     }
 }
 
@@ -83,6 +90,10 @@ fn main() -> ExitCode {
             // `{:#}` joins the cause chain into one line.
             eprintln!("nswrist: error: {e:#}");
             ExitCode::from(2)
+        }
+        Err(Failure::Check(what)) => {
+            eprintln!("nswrist: {what}");
+            ExitCode::from(1)
         }
     }
 }

@@ -1,0 +1,261 @@
+//! Accumulators whose merge is exact, so a report does not depend on how trials were
+//! split over threads or shards.
+
+use serde::{Deserialize, Serialize};
+
+/// The quantum of [`ExactSum`]: values are summed as integer multiples of 1e-15.
+const QUANTUM: f64 = 1e-15;
+
+/// A sum of f64 values, each rounded to a multiple of 1e-15 and added as an integer, so
+/// that any order of addition gives the same bits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ExactSum(i128);
+
+impl ExactSum {
+    /// Add one value (|x| < 1.7e23).
+    pub fn add(&mut self, x: f64) {
+        self.0 += (x / QUANTUM).round() as i128;
+    }
+
+    /// Add another sum.
+    pub fn merge(&mut self, other: &Self) {
+        self.0 += other.0;
+    }
+
+    /// The sum as f64.
+    pub fn value(&self) -> f64 {
+        self.0 as f64 * QUANTUM
+    }
+}
+
+impl Serialize for ExactSum {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.0.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for ExactSum {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map(Self).map_err(serde::de::Error::custom)
+    }
+}
+
+/// Count, extremes and exact sum of a figure over trials; non-finite values are counted
+/// apart and kept out of the rest.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    /// Finite values seen.
+    pub count: u64,
+    /// NaN or infinite values seen.
+    pub non_finite: u64,
+    /// Smallest finite value (+∞ when none; `null` in JSON).
+    #[serde(
+        serialize_with = "finite_or_null",
+        deserialize_with = "null_is_pos_inf"
+    )]
+    pub min: f64,
+    /// Largest finite value (−∞ when none; `null` in JSON).
+    #[serde(
+        serialize_with = "finite_or_null",
+        deserialize_with = "null_is_neg_inf"
+    )]
+    pub max: f64,
+    /// Exact sum of the finite values.
+    pub sum: ExactSum,
+}
+
+fn finite_or_null<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if x.is_finite() {
+        s.serialize_f64(*x)
+    } else {
+        s.serialize_none()
+    }
+}
+
+fn null_is_pos_inf<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+}
+
+fn null_is_neg_inf<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
+}
+
+impl Default for Stat {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            non_finite: 0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            sum: ExactSum::default(),
+        }
+    }
+}
+
+impl Stat {
+    /// One value.
+    pub fn of(x: f64) -> Self {
+        let mut s = Self::default();
+        s.push(x);
+        s
+    }
+
+    /// Record a value.
+    pub fn push(&mut self, x: f64) {
+        if x.is_finite() {
+            self.count += 1;
+            self.min = self.min.min(x);
+            self.max = self.max.max(x);
+            self.sum.add(x);
+        } else {
+            self.non_finite += 1;
+        }
+    }
+
+    /// Merge another accumulator.
+    pub fn merge(&mut self, o: &Self) {
+        self.count += o.count;
+        self.non_finite += o.non_finite;
+        self.min = self.min.min(o.min);
+        self.max = self.max.max(o.max);
+        self.sum.merge(&o.sum);
+    }
+
+    /// The mean of the finite values (NaN when none).
+    pub fn mean(&self) -> f64 {
+        if self.count == 0 {
+            f64::NAN
+        } else {
+            self.sum.value() / self.count as f64
+        }
+    }
+
+    /// As JSON: count, mean, min, max (null where undefined).
+    pub fn to_json(&self) -> serde_json::Value {
+        let f = |x: f64| {
+            if x.is_finite() {
+                serde_json::json!(x)
+            } else {
+                serde_json::Value::Null
+            }
+        };
+        serde_json::json!({
+            "count": self.count,
+            "non_finite": self.non_finite,
+            "mean": f(self.mean()),
+            "min": f(self.min),
+            "max": f(self.max),
+        })
+    }
+}
+
+/// A histogram with fixed, equal bins over [lo, hi); values outside land in the end bins.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Histogram {
+    /// Lower edge.
+    pub lo: f64,
+    /// Upper edge.
+    pub hi: f64,
+    /// Counts per bin.
+    pub bins: Vec<u64>,
+}
+
+impl Histogram {
+    /// `n` equal bins over [lo, hi).
+    pub fn new(lo: f64, hi: f64, n: usize) -> Self {
+        Self {
+            lo,
+            hi,
+            bins: vec![0; n],
+        }
+    }
+
+    /// Record a finite value.
+    pub fn push(&mut self, x: f64) {
+        if !x.is_finite() || self.bins.is_empty() {
+            return;
+        }
+        let n = self.bins.len();
+        let i = ((x - self.lo) / (self.hi - self.lo) * n as f64).floor();
+        let i = if i < 0.0 { 0 } else { (i as usize).min(n - 1) };
+        self.bins[i] += 1;
+    }
+
+    /// Merge a histogram of the same layout (others are ignored).
+    pub fn merge(&mut self, o: &Self) {
+        if o.bins.len() == self.bins.len() {
+            for (a, b) in self.bins.iter_mut().zip(&o.bins) {
+                *a += b;
+            }
+        }
+    }
+
+    /// The value below which a fraction `q` of the counts lies (bin upper edges).
+    pub fn quantile(&self, q: f64) -> Option<f64> {
+        let total: u64 = self.bins.iter().sum();
+        if total == 0 {
+            return None;
+        }
+        let target = (q * total as f64).ceil().max(1.0) as u64;
+        let width = (self.hi - self.lo) / self.bins.len() as f64;
+        let mut seen = 0;
+        for (i, b) in self.bins.iter().enumerate() {
+            seen += b;
+            if seen >= target {
+                return Some(self.lo + width * (i + 1) as f64);
+            }
+        }
+        Some(self.hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_sum_ignores_order() {
+        let xs = [0.1, 1e-9, 3.3, -2.7, 1e7, 0.30000000000000004];
+        let mut a = ExactSum::default();
+        let mut b = ExactSum::default();
+        for x in xs {
+            a.add(x);
+        }
+        for x in xs.iter().rev() {
+            b.add(*x);
+        }
+        assert_eq!(a, b);
+        assert!((a.value() - xs.iter().sum::<f64>()).abs() < 1e-8);
+        let json = serde_json::to_string(&a).unwrap();
+        assert_eq!(serde_json::from_str::<ExactSum>(&json).unwrap(), a);
+    }
+
+    #[test]
+    fn stat_and_histogram() {
+        let mut s = Stat::default();
+        for x in [1.0, 3.0, f64::NAN, 2.0] {
+            s.push(x);
+        }
+        assert_eq!((s.count, s.non_finite, s.min, s.max), (3, 1, 1.0, 3.0));
+        assert!((s.mean() - 2.0).abs() < 1e-12);
+        let mut h = Histogram::new(0.0, 10.0, 10);
+        for x in [0.5, 1.5, 1.6, 9.9, 42.0, -1.0] {
+            h.push(x);
+        }
+        assert_eq!(h.bins[0], 2);
+        assert_eq!(h.bins[1], 2);
+        assert_eq!(h.bins[9], 2);
+        assert_eq!(h.quantile(0.5), Some(2.0));
+    }
+
+    #[test]
+    fn empty_stat_round_trips_through_json() {
+        let s = Stat::default();
+        let back: Stat = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+        let one = Stat::of(2.5);
+        let back: Stat = serde_json::from_str(&serde_json::to_string(&one).unwrap()).unwrap();
+        assert_eq!(back, one);
+    }
+}
