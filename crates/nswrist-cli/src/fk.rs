@@ -20,8 +20,9 @@ pub struct FkArgs {
     /// Known start orientation alpha,beta,gamma in radians.
     #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
     initial: [f64; 3],
-    /// CSV with columns `t,d1,d2` (s, m, m; others are ignored); the first row holds the
-    /// lengths at `--initial`.
+    /// CSV with columns `t,d1,d2` (s, m, m; others are ignored): limb readings, which are
+    /// the true lengths minus the geometry's `length_offsets`; the first row holds the
+    /// readings at `--initial`.
     #[arg(long)]
     lengths: PathBuf,
     /// `screw` (the paper's, drift ~T²) or `magnus` (with the vertical Magnus term, ~T³).
@@ -129,11 +130,13 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let name = a.lengths.display();
 
     let r0 = q0.rotation();
-    let start = limb_lengths(&geometry, &r0);
+    // The record holds readings: true length − encoder offset (geometry `length_offsets`).
+    let offsets = geometry.length_offsets();
+    let start = limb_lengths(&geometry, &r0) - Vector2::new(offsets[0], offsets[1]);
     let mismatch = (samples[0].lengths - start).abs().max();
     if mismatch > START_TOLERANCE {
         Err(anyhow!(
-            "{name}:{}: the first row's lengths ({}, {}) differ by {mismatch:.3e} m from those of --initial ({:.6}, {:.6}); the first row must be the initial pose",
+            "{name}:{}: the first row's readings ({}, {}) differ by {mismatch:.3e} m from the readings at --initial ({:.6}, {:.6}); the first row must be the initial pose",
             samples[0].line,
             samples[0].lengths[0],
             samples[0].lengths[1],

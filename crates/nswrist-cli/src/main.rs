@@ -8,9 +8,11 @@
 //! - 2: bad input (flags, files, values), with a message naming what is wrong.
 
 mod args;
+mod calibrate;
 mod fk;
 mod ik;
 mod output;
+mod plan;
 mod plot;
 mod plot_validate;
 mod simulate;
@@ -37,8 +39,14 @@ enum Command {
     /// Run a closed-loop scenario (the paper's sliding-mode run by default) and write its
     /// trace, summary, resolved scenario and figures.
     Simulate(simulate::SimulateArgs),
+    /// Plan a feasible rest-to-rest motion between two orientations in a given time and
+    /// write plan.csv (with the limb rates that replay it) and plan.svg.
+    Plan(plan::PlanArgs),
     /// List the built-in scenarios.
     Scenarios,
+    /// Kinematic calibration: fit the joints and encoder offsets to measured poses and
+    /// readings, report how well each parameter is identified, write the geometry.
+    Calibrate(calibrate::CalibrateArgs),
     /// Monte Carlo validation of every claim, with a report (see `cargo xtask validate`).
     Validate(validate::ValidateArgs),
 }
@@ -63,6 +71,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Ik(a) => ik::run(&a),
         Command::Fk(a) => fk::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Calibrate(a) => calibrate::run(&a),
+        Command::Plan(a) => plan::run(&a),
         Command::Scenarios => {
             simulate::list();
             Ok(())

@@ -252,3 +252,67 @@ pub fn inputs_svg(summary: &RunSummary, trace: &Trace) -> Result<String, String>
     }
     Ok(svg)
 }
+
+/// The curves of a planned motion (`nswrist plan`), each as (t, value) points.
+pub struct PlanFigure {
+    /// Title of the top panel.
+    pub title: String,
+    /// Length of the time axis, s.
+    pub duration: f64,
+    /// α, β, γ, rad.
+    pub angles: [Vec<(f64, f64)>; 3],
+    /// v1, v2, rad/s.
+    pub rates: [Vec<(f64, f64)>; 2],
+    /// d1, d2, m.
+    pub limbs: [Vec<(f64, f64)>; 2],
+}
+
+/// The plan figure: α, β, γ; v1, v2; and the limb lengths d1, d2 against time.
+pub fn plan_svg(f: &PlanFigure) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, 3 * PANEL_HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (top, rest) = root.split_vertically(PANEL_HEIGHT);
+        let (middle, bottom) = rest.split_vertically(PANEL_HEIGHT);
+        let series = |labels: &[&'static str], data: &[Vec<(f64, f64)>]| -> Vec<Series<'static>> {
+            labels
+                .iter()
+                .zip(data)
+                .enumerate()
+                .map(|(i, (label, points))| Series {
+                    label,
+                    points: points.clone(),
+                    color: COLORS[i % COLORS.len()],
+                    dashed: false,
+                })
+                .collect()
+        };
+        panel(
+            &top,
+            &f.title,
+            "angle [rad]",
+            f.duration,
+            &series(&["alpha", "beta", "gamma"], &f.angles),
+            &[],
+        )?;
+        panel(
+            &middle,
+            "",
+            "rate [rad/s]",
+            f.duration,
+            &series(&["v1", "v2"], &f.rates),
+            &[],
+        )?;
+        panel(
+            &bottom,
+            "",
+            "limb length [m]",
+            f.duration,
+            &series(&["d1", "d2"], &f.limbs),
+            &[],
+        )?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}

@@ -463,3 +463,58 @@ fn bench_and_scenarios_list() {
         assert!(text.contains(name), "{name} not listed");
     }
 }
+
+#[test]
+fn fk_reads_encoder_readings_through_the_geometry_offsets() {
+    let dir = scratch("fk-offsets");
+    let record = dir.join("true.csv");
+    let truth = smooth_record(&record, [0.1, 0.2, -0.1], 1.0, 1e-3);
+    // Readings = true length − offset.
+    let offsets = [0.001, -0.0005];
+    let text = std::fs::read_to_string(&record).unwrap();
+    let mut readings = String::from("t,d1,d2\n");
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        readings.push_str(&format!(
+            "{},{},{}\n",
+            v[0],
+            v[1] - offsets[0],
+            v[2] - offsets[1]
+        ));
+    }
+    let readings_file = dir.join("readings.csv");
+    std::fs::write(&readings_file, readings).unwrap();
+    let geometry = dir.join("offsets.toml");
+    std::fs::write(
+        &geometry,
+        format!(
+            "{}length_offsets = [{}, {}]\n",
+            Geometry::default().to_toml_string(),
+            offsets[0],
+            offsets[1]
+        ),
+    )
+    .unwrap();
+    let v = json(&nswrist(&[
+        "fk",
+        "--initial",
+        "0.1,0.2,-0.1",
+        "--lengths",
+        readings_file.to_str().unwrap(),
+        "--geometry",
+        geometry.to_str().unwrap(),
+        "--json",
+    ]));
+    let fin: Vec<f64> = (0..3).map(|i| v["final"][i].as_f64().unwrap()).collect();
+    let err = angle_between([fin[0], fin[1], fin[2]], *truth.last().unwrap());
+    assert!(err < 1e-9, "final error {err:e}");
+    // Without the offsets the same readings are refused at the first row.
+    let out = nswrist(&[
+        "fk",
+        "--initial",
+        "0.1,0.2,-0.1",
+        "--lengths",
+        readings_file.to_str().unwrap(),
+    ]);
+    assert_bad_input(&out, "first row");
+}

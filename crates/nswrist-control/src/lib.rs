@@ -1,6 +1,7 @@
 //! Chain-form controllers of the nS-2SPU wrist: the σ-process (Section V-A) and the
 //! hierarchical sliding mode of the Theorem (Section V-B), with the errata applied, plus a
-//! chattering-reduced variant (Remark 2) and a multi-pass extension beyond the paper.
+//! chattering-reduced variant (Remark 2), a multi-pass extension beyond the paper, and the
+//! tracking of a planned reference (`nswrist-plan`).
 //!
 //! Every controller implements [`Controller`]: it takes the estimated absolute orientation
 //! q = (α, β, γ) and returns chain-form inputs u = (u1, u2) for one sample; the caller turns
@@ -49,6 +50,16 @@
 //! - [`MultiPassSmc`] (beyond the paper): sweeps α across the bound at e2 = ±z2*, each
 //!   removing up to 2(c − m)·z2* from |e3|, until one pass of the Theorem fits.
 //!   Domain: every start and goal in |α|, |β| ≤ c (goal |β_d| < c − m).
+//! - [`Tracking`] (beyond the paper; Jiang & Nijmeijer, Automatica 1997 / IEEE TAC 1999):
+//!   follows a [`nswrist_plan::Plan`] with e = z − z_r,
+//!   ```text
+//!   u1 = u1r − k1·e1,   s = e2 + k3·u1r·e3
+//!   u2 = u2r − k3·(u̇1r·e3 + u1r·ė3) − u1r·e3 − k2·s − ki·∫s dt
+//!   ```
+//!   Guarantee: e1 → 0 exponentially; (e3, s) → 0 globally exponentially when u1r is
+//!   persistently exciting; on a rest-to-rest plan s decays at k2 and e3 by
+//!   exp(−k3·∫u1r² dt). The integral rejects a constant disturbance on β̇ and leaves
+//!   |s| ≤ D·ω/|ki − ω² + j·k2·ω| for D·sin ωt. Well defined at u1r = 0 (no division).
 //!
 //! # Measured (tests in `tests/`, ZOH at Ts = 1 ms, RK4, d(t) = 0.2·sin t on β̇, 20 s)
 //! - Discontinuous, paper start (1, 0.5, 0.1): |α|, |γ| < 1e-3 at 20 s; β keeps oscillating
@@ -65,6 +76,11 @@
 //!   to the goals 0 and (0.3, −0.2, 0.4) — 40 of them with no single-pass z2* — converge
 //!   within 7.6 s with max |α|, |β| = 0.956 ≤ c = 1; the errata's (0, 0, 0.9) takes one sweep
 //!   (two with |z2*| ≤ 0.2).
+//! - Tracking, paper start to home planned in T = 6 s: |error| at T = 2.1e-4 rad (β), worst
+//!   distance to the reference 2.2e-4 rad, v2 changes sign once, as v2r does; without the
+//!   integral term the worst distance is 2.7e-3 rad. Without disturbance 3e-9 rad at T and
+//!   1.4e-7 rad at worst (the zero-order hold, made third order by the mid-sample
+//!   feedforward).
 //!
 //! ```
 //! use nswrist_control::{Controller, HierarchicalSmc, SmcParams, Z2Star};
@@ -81,6 +97,7 @@ mod discontinuous;
 mod error;
 mod multipass;
 mod smc;
+mod tracking;
 mod z2star;
 
 pub use controller::{Controller, ControllerStatus};
@@ -91,6 +108,7 @@ pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
     SmcParams, Stage, auto_z2_star, check_single_pass,
 };
+pub use tracking::{Tracking, TrackingParams};
 pub use z2star::Z2Star;
 
 #[cfg(test)]
@@ -109,6 +127,22 @@ mod tests {
             boxed(HierarchicalSmc::new(g, SmcParams::default(), 1e-3).unwrap()),
             boxed(BoundaryLayerSmc::new(g, BoundaryLayerParams::default(), 1e-3).unwrap()),
             boxed(MultiPassSmc::new(g, MultiPassParams::default(), 1e-3).unwrap()),
+            boxed(
+                Tracking::new(
+                    nswrist_plan::PlanSpec {
+                        duration: 6.0,
+                        c: 1.0,
+                        v1_max: 1.0,
+                        v2_max: 1.0,
+                        margin: nswrist_plan::DEFAULT_MARGIN,
+                    }
+                    .plan(&nswrist_geometry::Euler::new(1.0, 0.5, 0.1), &g)
+                    .unwrap(),
+                    TrackingParams::default(),
+                    1e-3,
+                )
+                .unwrap(),
+            ),
         ];
         let names: Vec<_> = all.iter().map(|c| c.name()).collect();
         assert_eq!(
@@ -117,7 +151,8 @@ mod tests {
                 "discontinuous",
                 "hierarchical-smc",
                 "boundary-layer-smc",
-                "multi-pass-smc"
+                "multi-pass-smc",
+                "tracking"
             ]
         );
     }

@@ -22,6 +22,16 @@ pub enum GeometryError {
         /// The smallest distance accepted, in metres.
         min: f64,
     },
+    /// A limb-length offset too large to be an encoder zero error.
+    #[error("`{field}` = {value} m is too large: |offset| must be below {max} m")]
+    OffsetTooLarge {
+        /// The offending field, `length_offsets[0]` or `length_offsets[1]`.
+        field: String,
+        /// The refused offset, m.
+        value: f64,
+        /// The bound on |offset|, m.
+        max: f64,
+    },
     /// The two joints of one body coincide, so the two limbs act alike.
     #[error("the two `{field}` are {distance:e} m apart; they must be at least {min:e} m apart")]
     CoincidentJoints {

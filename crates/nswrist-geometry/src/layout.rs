@@ -11,6 +11,10 @@ pub const MIN_JOINT_DISTANCE: f64 = 1e-4;
 /// The largest condition number of D⁻¹N (eqs. 10–11) accepted at the home orientation.
 pub const MAX_HOME_CONDITION: f64 = 1e6;
 
+/// The largest |o_i| accepted for a limb-length offset, m: an encoder zero that is off by
+/// more than 10 cm is a wrong file, not a calibration.
+pub const MAX_LENGTH_OFFSET: f64 = 0.1;
+
 /// A validated joint layout of the nS-2SPU wrist, in metres.
 ///
 /// - `A_i` (base joint of limb i) is fixed in the base frame.
@@ -22,6 +26,11 @@ pub const MAX_HOME_CONDITION: f64 = 1e6;
 ///
 /// A `Geometry` that exists is valid: finite, every joint away from O, the two joints of
 /// each body apart, both limbs of non-zero length and D⁻¹N well conditioned at home.
+///
+/// It also carries the limb-length offsets o_i of the encoders (m, default 0, each
+/// |o_i| < [`MAX_LENGTH_OFFSET`]): the true length of limb i is its reading plus o_i.
+/// The offsets never enter d_i = |R·B_i − A_i|; only code that turns *readings* into
+/// lengths (the estimator of the kinematics crate) adds them.
 ///
 /// ```
 /// use nswrist_geometry::Geometry;
@@ -35,6 +44,8 @@ pub const MAX_HOME_CONDITION: f64 = 1e6;
 pub struct Geometry {
     base_joints: [Vector3<f64>; 2],
     platform_joints: [Vector3<f64>; 2],
+    /// o_1, o_2: true length = reading + o_i, m.
+    length_offsets: [f64; 2],
 }
 
 /// The file form of a [`Geometry`]: a TOML table, lengths in metres.
@@ -42,6 +53,7 @@ pub struct Geometry {
 /// ```toml
 /// base_joints = [[0.1414, 0.1414, -0.3], [0.1414, -0.1414, -0.3]]
 /// platform_joints = [[0.106, 0.106, 0.05], [0.106, -0.106, 0.05]]
+/// length_offsets = [0.001, -0.0005]   # optional, default [0, 0]
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -50,6 +62,14 @@ pub struct GeometrySpec {
     pub base_joints: [[f64; 3]; 2],
     /// B_1 and B_2 in the platform frame, m.
     pub platform_joints: [[f64; 3]; 2],
+    /// o_1, o_2: true limb length = reading + o_i, m. Optional in a file (default
+    /// [0, 0]) and not written when both are zero.
+    #[serde(default, skip_serializing_if = "is_zero_pair")]
+    pub length_offsets: [f64; 2],
+}
+
+fn is_zero_pair(o: &[f64; 2]) -> bool {
+    o[0] == 0.0 && o[1] == 0.0
 }
 
 impl Default for Geometry {
@@ -61,13 +81,15 @@ impl Default for Geometry {
         Self {
             base_joints: [joint(0.20, phi, -0.30), joint(0.20, -phi, -0.30)],
             platform_joints: [joint(0.15, phi, 0.05), joint(0.15, -phi, 0.05)],
+            length_offsets: [0.0; 2],
         }
     }
 }
 
 impl Geometry {
     /// Validate a layout: `base` are A_1, A_2 (base frame), `platform` are B_1, B_2
-    /// (platform frame), all in metres.
+    /// (platform frame), all in metres. The length offsets are zero; see
+    /// [`Geometry::with_length_offsets`].
     ///
     /// # Errors
     /// [`GeometryError::NonFinite`], [`GeometryError::JointAtCentre`],
@@ -114,6 +136,7 @@ impl Geometry {
         let geometry = Self {
             base_joints: base,
             platform_joints: platform,
+            length_offsets: [0.0; 2],
         };
         let condition = geometry.home_condition();
         if condition.is_nan() || condition > MAX_HOME_CONDITION {
@@ -125,7 +148,40 @@ impl Geometry {
         Ok(geometry)
     }
 
-    /// Parse and validate a TOML table with keys `base_joints` and `platform_joints`.
+    /// The same layout with limb-length offsets `offsets` = [o_1, o_2], m: the true length
+    /// of limb i is its reading plus o_i.
+    ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// let g = Geometry::default().with_length_offsets([1e-3, -2e-3]).unwrap();
+    /// assert_eq!(g.length_offsets(), [1e-3, -2e-3]);
+    /// assert!(Geometry::default().with_length_offsets([0.0, 0.2]).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`GeometryError::NonFinite`] or [`GeometryError::OffsetTooLarge`] naming
+    /// `length_offsets[i]` (|o_i| must be below [`MAX_LENGTH_OFFSET`]).
+    pub fn with_length_offsets(mut self, offsets: [f64; 2]) -> Result<Self, GeometryError> {
+        for (i, &o) in offsets.iter().enumerate() {
+            if !o.is_finite() {
+                return Err(GeometryError::NonFinite {
+                    field: format!("length_offsets[{i}]"),
+                });
+            }
+            if o.abs() >= MAX_LENGTH_OFFSET {
+                return Err(GeometryError::OffsetTooLarge {
+                    field: format!("length_offsets[{i}]"),
+                    value: o,
+                    max: MAX_LENGTH_OFFSET,
+                });
+            }
+        }
+        self.length_offsets = offsets;
+        Ok(self)
+    }
+
+    /// Parse and validate a TOML table with keys `base_joints`, `platform_joints` and the
+    /// optional `length_offsets`.
     ///
     /// # Errors
     /// [`GeometryError::Parse`] (with line and column) for malformed TOML, a missing or
@@ -172,6 +228,11 @@ impl Geometry {
         &self.platform_joints
     }
 
+    /// The limb-length offsets [o_1, o_2], m: true length = reading + o_i.
+    pub fn length_offsets(&self) -> [f64; 2] {
+        self.length_offsets
+    }
+
     /// The 2-norm condition number of D⁻¹N at R = I, used to refuse singular layouts.
     ///
     /// Row i of N is (A_i × B_i)ᵀ = c_i e_i (a_i × b_i)ᵀ (eq. 11), the third row k_bᵀ.
@@ -200,7 +261,8 @@ impl TryFrom<GeometrySpec> for Geometry {
         Self::new(
             [v(spec.base_joints[0]), v(spec.base_joints[1])],
             [v(spec.platform_joints[0]), v(spec.platform_joints[1])],
-        )
+        )?
+        .with_length_offsets(spec.length_offsets)
     }
 }
 
@@ -210,6 +272,7 @@ impl From<Geometry> for GeometrySpec {
         Self {
             base_joints: [a(g.base_joints[0]), a(g.base_joints[1])],
             platform_joints: [a(g.platform_joints[0]), a(g.platform_joints[1])],
+            length_offsets: g.length_offsets,
         }
     }
 }
@@ -297,6 +360,36 @@ mod tests {
         })
         .unwrap_err();
         assert!(matches!(e, GeometryError::SingularAtHome { .. }), "{e}");
+    }
+
+    #[test]
+    fn length_offsets_default_round_trip_and_are_validated() {
+        assert_eq!(Geometry::default().length_offsets(), [0.0, 0.0]);
+        // Zero offsets are not written, so older files and outputs are unchanged.
+        assert!(
+            !Geometry::default()
+                .to_toml_string()
+                .contains("length_offsets")
+        );
+        let text = format!("{DEFAULT_TOML}length_offsets = [0.001, -0.0025]\n");
+        let g = Geometry::from_toml_str(&text).unwrap();
+        assert_eq!(g.length_offsets(), [0.001, -0.0025]);
+        assert_eq!(Geometry::from_toml_str(&g.to_toml_string()).unwrap(), g);
+        let e = with(|s| s.length_offsets = [0.0, 0.1]).unwrap_err();
+        assert!(
+            matches!(e, GeometryError::OffsetTooLarge { ref field, .. } if field == "length_offsets[1]"),
+            "{e}"
+        );
+        let e = with(|s| s.length_offsets = [f64::INFINITY, 0.0]).unwrap_err();
+        assert_eq!(
+            e,
+            GeometryError::NonFinite {
+                field: "length_offsets[0]".into()
+            }
+        );
+        let e = Geometry::from_toml_str(&format!("{DEFAULT_TOML}length_offsets = [0.5, 0]\n"))
+            .unwrap_err();
+        assert!(e.to_string().contains("length_offsets[0]"), "{e}");
     }
 
     #[test]

@@ -19,7 +19,8 @@
 //! # Contents
 //! - [`Euler::rotation`]: R = Rz(γ) Ry(β) Rx(α) (eq. 1).
 //! - [`Euler::from_rotation`]: eq. 8 with the + root (errata).
-//! - [`Geometry`]: the layout, its default and its TOML form ([`GeometrySpec`]).
+//! - [`Geometry`]: the layout, its default and its TOML form ([`GeometrySpec`]), with the
+//!   encoders' limb-length offsets ([`Geometry::length_offsets`]).
 //! - [`WorkspaceBound`]: |α|, |β| ≤ c (eq. 21).
 #![deny(missing_docs)]
 
@@ -29,4 +30,6 @@ mod layout;
 
 pub use error::GeometryError;
 pub use euler::{Euler, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
-pub use layout::{Geometry, GeometrySpec, MAX_HOME_CONDITION, MIN_JOINT_DISTANCE};
+pub use layout::{
+    Geometry, GeometrySpec, MAX_HOME_CONDITION, MAX_LENGTH_OFFSET, MIN_JOINT_DISTANCE,
+};

@@ -256,7 +256,13 @@ impl Estimator {
         })
     }
 
-    /// Take one sample of the limb lengths (d₁, d₂), m, and advance the estimate.
+    /// Take one sample of the limb **readings** (m), and advance the estimate.
+    ///
+    /// The lengths solved for are d_i = reading_i + o_i, with o_i the
+    /// [length offsets](Geometry::length_offsets) of the estimator's own geometry (zero
+    /// unless the geometry file sets them, e.g. after `nswrist calibrate`). So a reading is
+    /// what the encoder says, while [`limb_lengths`](crate::limb_lengths) stays the true
+    /// geometric length |R·B_i − A_i|.
     ///
     /// # Errors
     /// All leave the estimator unchanged:
@@ -270,8 +276,10 @@ impl Estimator {
     /// - [`KinematicsError::NotConverged`] after `max_iterations` iterations.
     ///
     /// Reference: eqs. 6–7 (errata).
-    pub fn update(&mut self, lengths: &Vector2<f64>) -> Result<FkStep, KinematicsError> {
-        let (trial, iterations) = self.solve(lengths)?;
+    pub fn update(&mut self, readings: &Vector2<f64>) -> Result<FkStep, KinematicsError> {
+        let [o1, o2] = self.geometry.length_offsets();
+        let lengths = readings + Vector2::new(o1, o2);
+        let (trial, iterations) = self.solve(&lengths)?;
         let rotation = trial.coefficients.exp_matrix(&trial.phi) * self.rotation.matrix();
         self.rotation = Rotation3::from_matrix_unchecked(orthonormalized(&rotation));
         self.increment = trial.phi;
@@ -688,6 +696,34 @@ mod tests {
             .abs()
             .max();
         assert!(before > 1e-8 && after < 1e-15, "{before} → {after}");
+    }
+
+    #[test]
+    fn readings_are_lengths_minus_the_offsets_of_the_geometry() {
+        let g = Geometry::default();
+        let offset = g.clone().with_length_offsets([2e-3, -1e-3]).unwrap();
+        let options = EstimatorOptions::default();
+        let r0 = Rotation3::identity();
+        let mut plain = Estimator::new(g.clone(), r0, FkMethod::Magnus, options).unwrap();
+        let mut shifted = Estimator::new(offset, r0, FkMethod::Magnus, options).unwrap();
+        for k in 1..=50 {
+            let truth = Euler::new(0.004 * f64::from(k), -0.002 * f64::from(k), 0.0).rotation();
+            let d = limb_lengths(&g, &truth);
+            plain.update(&d).unwrap();
+            shifted.update(&(d - Vector2::new(2e-3, -1e-3))).unwrap();
+        }
+        assert!(orientation_error(plain.rotation(), shifted.rotation()) < 1e-12);
+        // Fed the true lengths as readings, the offset estimator sees lengths 2 mm and
+        // -1 mm off and so a different orientation.
+        let mut wrong = Estimator::new(
+            g.clone().with_length_offsets([2e-3, -1e-3]).unwrap(),
+            r0,
+            FkMethod::Magnus,
+            options,
+        )
+        .unwrap();
+        wrong.update(&limb_lengths(&g, &r0)).unwrap();
+        assert!(orientation_error(wrong.rotation(), &r0) > 1e-3);
     }
 
     #[test]

@@ -15,6 +15,9 @@
 //!   plus, for [`FkMethod::Magnus`], only the small vertical Magnus term.
 //! - On any error an [`Estimator`] keeps its last good estimate, unchanged; nothing panics.
 //! - SI units: metres, radians, seconds. Limbs are numbered 1 and 2 in errors.
+//! - [`limb_lengths`] is the true geometric length |R B_i − A_i|; an [`Estimator`] takes
+//!   sensor *readings* and adds the length offsets o_i of its own geometry
+//!   ([`nswrist_geometry::Geometry::length_offsets`]): d_i = reading_i + o_i.
 //!
 //! # Design decision
 //! The increment is multiplied on the **left**, R(k) = exp(\[φ\]×) R(k−1), and solved as

@@ -228,16 +228,18 @@ impl Simulation {
             });
         }
         let disturbance = Disturbance::new(&s.disturbance)?;
-        let mut controller = build_controller(&s.controller, goal, s.sample_time)?;
+        let mut controller = build_controller(s)?;
         controller.start(0.0, &initial)?;
 
         let geometry = s.geometry.clone().unwrap_or_default();
+        // The wrist as built; the estimator and controller only know `geometry`.
+        let true_geometry = s.true_geometry.clone().unwrap_or_else(|| geometry.clone());
         let robot = s.plant == PlantKind::Robot;
         let plant = if robot {
             let r0 = initial.rotation();
             Loop::Robot(Box::new(RobotLoop {
                 plant: RobotPlant {
-                    geometry: geometry.clone(),
+                    geometry: true_geometry,
                     rotation: r0,
                 },
                 estimator: Estimator::new(
@@ -357,7 +359,10 @@ impl Simulation {
             Loop::Robot(r) => {
                 let lengths = limb_lengths(&r.plant.geometry, &r.plant.rotation);
                 row.lengths = [lengths[0], lengths[1]];
-                let reading = r.sensor.read(&lengths);
+                // The encoder reads the true length less its zero offset; the estimator
+                // adds the offsets of the model geometry back.
+                let [o1, o2] = r.plant.geometry.length_offsets();
+                let reading = r.sensor.read(&(lengths - Vector2::new(o1, o2)));
                 let updated = if self.k == 0 {
                     Ok(())
                 } else {

@@ -77,6 +77,9 @@ pub enum ControllerSpec {
     MultiPassSmc(nswrist_control::MultiPassParams),
     /// Sliding mode with a boundary layer (Remark 2).
     BoundaryLayerSmc(nswrist_control::BoundaryLayerParams),
+    /// Tracking of the planned reference of the `[plan]` table (Jiang–Nijmeijer
+    /// backstepping with integral action).
+    Tracking(nswrist_control::TrackingParams),
 }
 
 impl ControllerSpec {
@@ -87,6 +90,7 @@ impl ControllerSpec {
             Self::HierarchicalSmc(_) => "hierarchical-smc",
             Self::MultiPassSmc(_) => "multi-pass-smc",
             Self::BoundaryLayerSmc(_) => "boundary-layer-smc",
+            Self::Tracking(_) => "tracking",
         }
     }
 }
@@ -119,6 +123,10 @@ pub struct Scenario {
     pub goal: Pose,
     /// The control law and its parameters.
     pub controller: ControllerSpec,
+    /// The planned motion from `[initial]` to `[goal]` that a `tracking` controller follows
+    /// (duration and limits); only with `controller.kind = "tracking"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan: Option<nswrist_plan::PlanSpec>,
     /// The disturbance on v2.
     #[serde(default)]
     pub disturbance: DisturbanceSpec,
@@ -128,6 +136,11 @@ pub struct Scenario {
     /// The wrist layout (the default geometry when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geometry: Option<Geometry>,
+    /// Robot plant: the wrist as built, when it differs from `[geometry]` (what the
+    /// estimator and controller believe). The plant moves with these joints and the
+    /// sensor reads true length − these `length_offsets`. Absent: the same as `geometry`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub true_geometry: Option<Geometry>,
     /// Limb sensors (robot plant).
     #[serde(default)]
     pub sensor: SensorSpec,
@@ -171,6 +184,21 @@ pub const BUILTIN: &[(&str, &str, &str)] = &[
         "boundary-layer-smc",
         "paper-smc with sign() replaced by a boundary layer (Remark 2): no chattering",
         include_str!("../scenarios/boundary-layer-smc.toml"),
+    ),
+    (
+        "plan-track",
+        "a planned 6 s motion from (1, 0.5, 0.1) to home, tracked under 0.2 sin t: no chattering",
+        include_str!("../scenarios/plan-track.toml"),
+    ),
+    (
+        "robot-plan-track",
+        "plan-track on the robot plant: limb actuators, length sensors, magnus FK",
+        include_str!("../scenarios/robot-plan-track.toml"),
+    ),
+    (
+        "robot-smc-miscalibrated",
+        "robot-smc on a wrist built with joints a few mm off and 1 mm encoder offsets",
+        include_str!("../scenarios/robot-smc-miscalibrated.toml"),
     ),
 ];
 
@@ -259,6 +287,7 @@ impl Scenario {
             ControllerSpec::HierarchicalSmc(p) => p.c,
             ControllerSpec::MultiPassSmc(p) => p.c,
             ControllerSpec::BoundaryLayerSmc(p) => p.c,
+            ControllerSpec::Tracking(_) => self.plan.map_or(DEFAULT_WORKSPACE_BOUND, |p| p.c),
         })
     }
 }
@@ -309,6 +338,7 @@ fn controller_error(origin: &str, text: &str) -> Option<SimError> {
         "boundary-layer-smc" => {
             toml::from_str::<nswrist_control::BoundaryLayerParams>(&standalone).err()
         }
+        "tracking" => toml::from_str::<nswrist_control::TrackingParams>(&standalone).err(),
         _ => None,
     }?;
     let key = match located_error(origin, &standalone, &error) {

@@ -1,0 +1,116 @@
+//! The one error type of the calibration layer.
+
+use nswrist_geometry::GeometryError;
+
+/// Why a calibration was refused or failed.
+///
+/// Every variant names the row (0-based index into the measurements), the field or the
+/// parameter at fault. Limbs are numbered 1 and 2.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CalibError {
+    /// Fewer measured poses than the fit needs.
+    #[error("{found} measured poses are too few: the 14 parameters need at least {min}")]
+    TooFewPoses {
+        /// The number of poses given.
+        found: usize,
+        /// The fewest accepted ([`MIN_POSES`](crate::MIN_POSES)).
+        min: usize,
+    },
+    /// A pose angle or a reading is NaN or infinite.
+    #[error("row {row}: `{field}` is not a finite number")]
+    NonFinite {
+        /// The 0-based row.
+        row: usize,
+        /// `alpha`, `beta`, `gamma`, `d1` or `d2`.
+        field: &'static str,
+    },
+    /// A pose with |α| or |β| beyond the workspace bound.
+    #[error(
+        "row {row}: the pose (alpha = {alpha}, beta = {beta}) is outside the workspace |alpha|, |beta| <= {bound} rad"
+    )]
+    OutsideWorkspace {
+        /// The 0-based row.
+        row: usize,
+        /// α of the pose, rad.
+        alpha: f64,
+        /// β of the pose, rad.
+        beta: f64,
+        /// The bound in force, rad.
+        bound: f64,
+    },
+    /// A reading so far from what the nominal geometry predicts at its pose that it
+    /// cannot be a small calibration error (swapped columns, wrong units, wrong pose).
+    #[error(
+        "row {row}: `d{limb}` is {residual:e} m from the nominal geometry's length (at most {max} m accepted)"
+    )]
+    ImplausibleReading {
+        /// The 0-based row.
+        row: usize,
+        /// The limb, 1 or 2.
+        limb: usize,
+        /// |R·B − A| − (reading + o) at the nominal geometry, m.
+        residual: f64,
+        /// The option `max_nominal_residual`, m.
+        max: f64,
+    },
+    /// A pose at which a limb of the current fit has (almost) zero length, so the
+    /// residual has no derivative.
+    #[error("row {row}: limb {limb} has zero length at this pose")]
+    DegenerateLimb {
+        /// The 0-based row.
+        row: usize,
+        /// The limb, 1 or 2.
+        limb: usize,
+    },
+    /// A [`CalibOptions`](crate::CalibOptions) field out of range.
+    #[error("option `{option}` = {value} is invalid: it must be {expected}")]
+    InvalidOption {
+        /// The field name.
+        option: &'static str,
+        /// The refused value.
+        value: f64,
+        /// What is accepted.
+        expected: &'static str,
+    },
+    /// The fit moved a parameter further from the nominal geometry than a calibration
+    /// can plausibly correct: the data do not fit this wrist (or fit a mirror solution).
+    #[error(
+        "the fit diverged: `{parameter}` moved {change:e} m from nominal (at most {max} m accepted)"
+    )]
+    Diverged {
+        /// The parameter, e.g. `base_joints[1][2]`.
+        parameter: &'static str,
+        /// Its distance from the nominal value, m.
+        change: f64,
+        /// The option `max_correction`, m.
+        max: f64,
+    },
+    /// The iteration limit was reached before the step fell below the tolerance.
+    #[error("the fit did not converge in {iterations} iterations (rms residual {rms:e} m)")]
+    NotConverged {
+        /// Iterations performed.
+        iterations: usize,
+        /// The rms residual at the last iterate, m.
+        rms: f64,
+    },
+    /// The SVD of the stacked Jacobian did not converge (non-finite entries).
+    #[error("the SVD of the stacked Jacobian did not converge")]
+    Decomposition,
+    /// The fitted layout is not a valid geometry (e.g. an offset beyond the bound).
+    #[error("the fitted geometry is invalid: {0}")]
+    Geometry(#[from] GeometryError),
+}
+
+impl CalibError {
+    /// The 0-based measurement row the error is about, if any (a CLI maps it to a line).
+    pub fn row(&self) -> Option<usize> {
+        match self {
+            Self::NonFinite { row, .. }
+            | Self::OutsideWorkspace { row, .. }
+            | Self::ImplausibleReading { row, .. }
+            | Self::DegenerateLimb { row, .. } => Some(*row),
+            _ => None,
+        }
+    }
+}

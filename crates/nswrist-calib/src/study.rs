@@ -1,0 +1,224 @@
+//! Seeded synthetic data and the recovery study (issue 7, for `cargo xtask validate`).
+
+use nswrist_geometry::{Euler, Geometry};
+use nswrist_kinematics::limb_lengths;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use serde::Serialize;
+
+use crate::model::{Measurement, PARAMETERS, geometry, parameters};
+use crate::{CalibError, CalibOptions, calibrate};
+
+/// Measurement noise of synthetic data.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Noise {
+    /// Standard deviation of each limb reading, m.
+    pub reading_std: f64,
+    /// Standard deviation of each measured Euler angle, rad.
+    pub angle_std: f64,
+}
+
+impl Noise {
+    /// The issue's measurement noise: 1e-5 m on readings, 1e-4 rad on angles.
+    pub const ISSUE: Self = Self {
+        reading_std: 1e-5,
+        angle_std: 1e-4,
+    };
+}
+
+/// A box of poses, uniform in each Euler angle: centre ± half-width, rad.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PoseBox {
+    /// (α, β, γ) at the centre, rad.
+    pub centre: [f64; 3],
+    /// Half-widths in (α, β, γ), rad.
+    pub half_width: [f64; 3],
+}
+
+impl PoseBox {
+    /// The design workspace: |α|, |β|, |γ| ≤ 1 rad.
+    pub const WORKSPACE: Self = Self {
+        centre: [0.0; 3],
+        half_width: [1.0; 3],
+    };
+}
+
+/// A seeded stream: ChaCha8 seeded with `seed`, on stream `stream`.
+struct Stream(ChaCha8Rng);
+
+impl Stream {
+    fn new(seed: u64, stream: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(stream);
+        Self(rng)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in [−h, h].
+    fn symmetric(&mut self, h: f64) -> f64 {
+        h * (2.0 * self.unit() - 1.0)
+    }
+
+    /// A standard normal (Box–Muller, one of the pair).
+    fn normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.unit(); // in (0, 1]: ln is finite
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// `count` measurements of the wrist `truth`: true poses uniform in `poses`; the measured
+/// pose is the true one plus N(0, angle_std²) per angle, and the reading of limb i is
+/// |R·B_i − A_i| − o_i + N(0, reading_std²). Deterministic in (`seed`, `stream`).
+pub fn synthetic_data(
+    truth: &Geometry,
+    poses: &PoseBox,
+    count: usize,
+    noise: Noise,
+    seed: u64,
+    stream: u64,
+) -> Vec<Measurement> {
+    let mut rng = Stream::new(seed, stream);
+    let [o1, o2] = truth.length_offsets();
+    (0..count)
+        .map(|_| {
+            let q: [f64; 3] =
+                std::array::from_fn(|j| poses.centre[j] + rng.symmetric(poses.half_width[j]));
+            let d = limb_lengths(truth, &Euler::from_array(q).rotation());
+            let measured = q.map(|x| x + noise.angle_std * rng.normal());
+            Measurement {
+                euler: Euler::from_array(measured),
+                readings: [
+                    d[0] - o1 + noise.reading_std * rng.normal(),
+                    d[1] - o2 + noise.reading_std * rng.normal(),
+                ],
+            }
+        })
+        .collect()
+}
+
+/// `nominal` with every joint coordinate moved uniformly within ±`joint` m and every
+/// length offset drawn uniformly within ±`offset` m. Deterministic in (`seed`, `stream`).
+///
+/// # Errors
+/// The validation errors of the geometry, as [`CalibError::Geometry`].
+pub fn perturbed_geometry(
+    nominal: &Geometry,
+    joint: f64,
+    offset: f64,
+    seed: u64,
+    stream: u64,
+) -> Result<Geometry, CalibError> {
+    let mut rng = Stream::new(seed, stream);
+    let mut p = parameters(nominal);
+    for (j, x) in p.iter_mut().enumerate() {
+        *x += rng.symmetric(if j < 12 { joint } else { offset });
+    }
+    Ok(geometry(&p)?)
+}
+
+/// The number of poses of a [`recovery_trial`].
+pub const TRIAL_POSES: usize = 300;
+/// The joint perturbation of a [`recovery_trial`], ± m.
+pub const TRIAL_JOINT_ERROR: f64 = 4e-3;
+/// The offset perturbation of a [`recovery_trial`], ± m.
+pub const TRIAL_OFFSET_ERROR: f64 = 1e-3;
+
+/// The outcome of one [`recovery_trial`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecoveryTrial {
+    /// The study seed.
+    pub seed: u64,
+    /// The trial number (the ChaCha stream).
+    pub trial: u64,
+    /// The noise of the data.
+    pub noise: Noise,
+    /// Fitted − true, per parameter (order of [`PARAMETER_NAMES`](crate::PARAMETER_NAMES)), m.
+    pub errors: Vec<f64>,
+    /// (fitted − true) / std, per parameter: about N(0, 1) when the reported std is right.
+    pub normalized_errors: Vec<f64>,
+    /// max |fitted − true|, m.
+    pub max_abs_error: f64,
+    /// max |normalized error|.
+    pub max_normalized_error: f64,
+    /// The fit's rms residual, m.
+    pub rms_residual: f64,
+    /// The rms residual at the nominal (default) geometry, m.
+    pub rms_residual_nominal: f64,
+    /// The condition number of the Jacobian at the solution.
+    pub condition: f64,
+    /// The number of weak directions reported (0 expected: the poses are spread).
+    pub warnings: usize,
+    /// Levenberg–Marquardt iterations.
+    pub iterations: usize,
+}
+
+/// One seeded calibration trial: draw a wrist around the default geometry (joints
+/// ±[`TRIAL_JOINT_ERROR`], offsets ±[`TRIAL_OFFSET_ERROR`], uniform), measure
+/// [`TRIAL_POSES`] poses uniform over [`PoseBox::WORKSPACE`] with `noise`, calibrate
+/// from the default geometry, and compare. Every draw comes from ChaCha8 seeded with
+/// `seed` on stream `2·trial` (geometry) and `2·trial + 1` (data), so a trial is the
+/// same on every machine and independent of the others.
+///
+/// ```
+/// use nswrist_calib::{Noise, recovery_trial};
+/// let t = recovery_trial(7, 0, Noise::ISSUE).unwrap();
+/// // Joints 4 mm off: millimetres of rms residual before, about the noise after.
+/// assert!(t.rms_residual_nominal > 1e-3 && t.rms_residual < 3e-5);
+/// assert!(t.max_abs_error < 2e-4 && t.warnings == 0);
+/// ```
+///
+/// # Errors
+/// A [`CalibError`] if the fit fails (not expected for any seed).
+pub fn recovery_trial(seed: u64, trial: u64, noise: Noise) -> Result<RecoveryTrial, CalibError> {
+    let nominal = Geometry::default();
+    let stream = trial.wrapping_mul(2);
+    let truth = perturbed_geometry(
+        &nominal,
+        TRIAL_JOINT_ERROR,
+        TRIAL_OFFSET_ERROR,
+        seed,
+        stream,
+    )?;
+    let data = synthetic_data(
+        &truth,
+        &PoseBox::WORKSPACE,
+        TRIAL_POSES,
+        noise,
+        seed,
+        stream.wrapping_add(1),
+    );
+    let fit = calibrate(&nominal, &data, &CalibOptions::default())?;
+    let true_p = parameters(&truth);
+    let errors: Vec<f64> = fit
+        .parameters
+        .iter()
+        .zip(&true_p)
+        .map(|(a, b)| a - b)
+        .collect();
+    let normalized_errors: Vec<f64> = errors
+        .iter()
+        .zip(&fit.identifiability.std)
+        .map(|(e, s)| e / s)
+        .collect();
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    debug_assert_eq!(errors.len(), PARAMETERS);
+    Ok(RecoveryTrial {
+        seed,
+        trial,
+        noise,
+        max_abs_error: max_abs(&errors),
+        max_normalized_error: max_abs(&normalized_errors),
+        errors,
+        normalized_errors,
+        rms_residual: fit.rms_residual,
+        rms_residual_nominal: fit.rms_residual_nominal,
+        condition: fit.identifiability.condition,
+        warnings: fit.identifiability.warnings.len(),
+        iterations: fit.iterations,
+    })
+}

@@ -1,0 +1,216 @@
+//! `nswrist calibrate` end to end: a generated CSV in a temp dir, JSON, the geometry file
+//! it writes, identifiability warnings and refusals.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use nswrist_calib::{Measurement, Noise, PoseBox, parameters, perturbed_geometry, synthetic_data};
+use nswrist_geometry::Geometry;
+
+fn nswrist(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nswrist"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nswrist-calib-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write_csv(path: &Path, data: &[Measurement]) {
+    let mut text = String::from("alpha,beta,gamma,d1,d2\n");
+    for m in data {
+        let q = m.euler;
+        text.push_str(&format!(
+            "{},{},{},{},{}\n",
+            q.alpha, q.beta, q.gamma, m.readings[0], m.readings[1]
+        ));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn assert_bad_input(out: &Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "not one line: {stderr}"
+    );
+    assert!(stderr.contains(needle), "`{needle}` not in: {stderr}");
+}
+
+/// The issue's acceptance: 300 poses of a wrist whose joints are about 4 mm off, reading
+/// noise 1e-5 m, angle noise 1e-4 rad.
+#[test]
+fn recovers_a_wrist_4_mm_off_and_writes_a_geometry_the_other_commands_accept() {
+    let dir = scratch("recover");
+    let truth = perturbed_geometry(&Geometry::default(), 4e-3, 1e-3, 77, 0).unwrap();
+    let data = synthetic_data(&truth, &PoseBox::WORKSPACE, 300, Noise::ISSUE, 77, 1);
+    let csv = dir.join("poses.csv");
+    write_csv(&csv, &data);
+    let fitted = dir.join("fitted.toml");
+    let out = nswrist(&[
+        "calibrate",
+        "--data",
+        s(&csv),
+        "--json",
+        "--out",
+        s(&fitted),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+
+    let mut got = Vec::new();
+    for key in ["base_joints", "platform_joints"] {
+        for joint in v[key].as_array().unwrap() {
+            got.extend(
+                joint
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap()),
+            );
+        }
+    }
+    got.extend(
+        v["length_offsets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap()),
+    );
+    let want = parameters(&truth);
+    assert_eq!(got.len(), 14);
+    for j in 0..14 {
+        assert!(
+            (got[j] - want[j]).abs() < 2e-4,
+            "parameter {j}: {} vs {}",
+            got[j],
+            want[j]
+        );
+    }
+    let before = v["rms_residual_nominal"].as_f64().unwrap();
+    let after = v["rms_residual"].as_f64().unwrap();
+    assert!(before > 1e-3, "{before}");
+    assert!(after < 2.5e-5, "{after}");
+    assert_eq!(v["singular_values"].as_array().unwrap().len(), 14);
+    assert!(v["std"]["length_offsets[1]"].as_f64().unwrap() < 1e-4);
+    assert_eq!(v["warnings"], serde_json::json!([]));
+
+    // The file round-trips, offsets included, and `ik` takes it.
+    let g = Geometry::from_toml_str(&std::fs::read_to_string(&fitted).unwrap()).unwrap();
+    assert!((g.length_offsets()[0] - truth.length_offsets()[0]).abs() < 2e-4);
+    let ik = nswrist(&["ik", "--euler", "0,0,0", "--geometry", s(&fitted), "--json"]);
+    assert!(
+        ik.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ik.stderr)
+    );
+    // Text mode names every parameter.
+    let text = nswrist(&["calibrate", "--data", s(&csv)]);
+    let stdout = String::from_utf8_lossy(&text.stdout);
+    assert!(stdout.contains("length_offsets[1]") && stdout.contains("well identified"));
+}
+
+#[test]
+fn a_small_patch_is_flagged_in_json_and_on_stderr() {
+    let dir = scratch("patch");
+    let truth = perturbed_geometry(&Geometry::default(), 4e-3, 1e-3, 8, 0).unwrap();
+    let patch = PoseBox {
+        centre: [0.2, -0.1, 0.3],
+        half_width: [0.05; 3],
+    };
+    let data = synthetic_data(&truth, &patch, 100, Noise::ISSUE, 8, 1);
+    let csv = dir.join("patch.csv");
+    write_csv(&csv, &data);
+    let out = nswrist(&["calibrate", "--data", s(&csv), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings = v["warnings"].as_array().unwrap();
+    assert!(!warnings.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), warnings.len(), "{stderr}");
+    assert!(
+        stderr.contains("warning: the data cannot separate") && stderr.contains("length_offsets")
+    );
+}
+
+#[test]
+fn bad_rows_name_the_file_and_line() {
+    let dir = scratch("bad");
+    let data = synthetic_data(
+        &Geometry::default(),
+        &PoseBox::WORKSPACE,
+        20,
+        Noise::ISSUE,
+        1,
+        0,
+    );
+    let csv = dir.join("d.csv");
+    write_csv(&csv, &data);
+    let good = std::fs::read_to_string(&csv).unwrap();
+    let mut lines: Vec<String> = good.lines().map(String::from).collect();
+
+    let edit = |lines: &[String], name: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+        path
+    };
+    let mut bad = lines.clone();
+    bad[3] = "0.1,0.2,zero,0.35,0.35".into();
+    let p = edit(&bad, "nan.csv");
+    assert_bad_input(
+        &nswrist(&["calibrate", "--data", s(&p)]),
+        "nan.csv:4: `gamma` is not a number",
+    );
+
+    let mut bad = lines.clone();
+    bad[5] = "0.1,1.56,0,0.35,0.35".into();
+    let p = edit(&bad, "outside.csv");
+    assert_bad_input(
+        &nswrist(&["calibrate", "--data", s(&p)]),
+        "outside.csv:6: the pose",
+    );
+
+    let mut bad = lines.clone();
+    bad[0] = "alpha,beta,gamma,d1,length2".into();
+    let p = edit(&bad, "header.csv");
+    assert_bad_input(
+        &nswrist(&["calibrate", "--data", s(&p)]),
+        "header.csv:1: the header",
+    );
+
+    lines.truncate(5);
+    let p = edit(&lines, "few.csv");
+    assert_bad_input(
+        &nswrist(&["calibrate", "--data", s(&p)]),
+        "4 measured poses are too few",
+    );
+
+    let out = nswrist(&["calibrate", "--data", s(&dir.join("missing.csv"))]);
+    assert_bad_input(&out, "cannot read measurement file");
+    assert!(!dir.join("never.toml").exists());
+}

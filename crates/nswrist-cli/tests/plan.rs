@@ -1,0 +1,171 @@
+//! `nswrist plan` end to end: the file, its replay on the robot plant, refusals.
+#![allow(clippy::unwrap_used)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use nalgebra::Vector2;
+use nswrist_geometry::{Euler, Geometry};
+use nswrist_sim::{Disturbance, DisturbanceSpec, RobotPlant};
+
+fn nswrist(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nswrist"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nswrist-plan-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// plan.csv as a header and rows of numbers.
+fn read_csv(dir: &std::path::Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(dir.join("plan.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The acceptance: hold each row's d1_dot, d2_dot for its millisecond on the robot
+/// plant from the start, with no disturbance, and end within 1e-3 rad of the goal.
+#[test]
+fn plan_csv_replays_open_loop_on_the_robot_plant() {
+    let dir = scratch("replay");
+    let out = nswrist(&[
+        "plan",
+        "--from",
+        "1,0.5,0.1",
+        "--to",
+        "0,0,0",
+        "--time",
+        "6",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = read_csv(&dir);
+    assert_eq!(header, "t,alpha,beta,gamma,v1,v2,d1,d2,d1_dot,d2_dot");
+    assert_eq!(rows.len(), 6001);
+    assert!(dir.join("plan.svg").is_file());
+
+    let mut plant = RobotPlant {
+        geometry: Geometry::default(),
+        rotation: Euler::new(1.0, 0.5, 0.1).rotation(),
+    };
+    let none = Disturbance::new(&DisturbanceSpec::default()).unwrap();
+    let mut worst_path = 0.0f64;
+    for w in rows.windows(2) {
+        let (row, next) = (&w[0], &w[1]);
+        let h = next[0] - row[0];
+        plant
+            .advance(row[0], h / 4.0, 4, &Vector2::new(row[8], row[9]), &none)
+            .unwrap();
+        // The replayed pose stays on the planned one at every row.
+        let q = Euler::from_rotation(&plant.rotation).unwrap();
+        let e = (q.alpha - next[1])
+            .abs()
+            .max((q.beta - next[2]).abs())
+            .max((q.gamma - next[3]).abs());
+        worst_path = worst_path.max(e);
+    }
+    let end = Euler::from_rotation(&plant.rotation).unwrap();
+    let err = end.alpha.abs().max(end.beta.abs()).max(end.gamma.abs());
+    eprintln!("replay: end error {err:e} rad, worst path error {worst_path:e} rad");
+    assert!(err <= 1e-3, "replay ends {err} rad from the goal");
+    // In fact far closer: the secant rates leave only an O(h²) path error.
+    assert!(err <= 1e-6 && worst_path <= 1e-6, "{err} {worst_path}");
+}
+
+#[test]
+fn rows_follow_the_rate_and_the_ends_are_the_given_orientations_at_rest() {
+    let dir = scratch("rate");
+    let out = nswrist(&[
+        "plan",
+        "--from",
+        "0,0.5,0",
+        "--to",
+        "0.2,-0.1,0.3",
+        "--time",
+        "5",
+        "--rate",
+        "100",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["rows"], 501);
+    let (_, rows) = read_csv(&dir);
+    assert_eq!(rows.len(), 501);
+    let (first, last) = (&rows[0], &rows[500]);
+    assert_eq!(&first[..6], &[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]);
+    assert_eq!(last[0], 5.0);
+    for (x, y) in last[1..4].iter().zip([0.2, -0.1, 0.3]) {
+        assert!((x - y).abs() < 1e-15, "{x} vs {y}");
+    }
+    assert_eq!(&last[4..6], &[0.0, 0.0]);
+    assert_eq!(&last[8..10], &[0.0, 0.0]);
+    // Limits hold on every row (|v| ≤ 1 rad/s, |alpha|, |beta| ≤ 1 rad by default).
+    for r in &rows {
+        assert!(r[1].abs() <= 1.0 && r[2].abs() <= 1.0 && r[4].abs() <= 1.0 && r[5].abs() <= 1.0);
+    }
+}
+
+#[test]
+fn infeasible_times_exit_2_with_the_shortest_duration_and_write_nothing() {
+    let dir = scratch("short");
+    let target = dir.join("out");
+    let out = nswrist(&[
+        "plan",
+        "--from",
+        "1,0.5,0.1",
+        "--to",
+        "0,0,0",
+        "--time",
+        "1",
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("shortest feasible duration is 1.875"),
+        "{stderr}"
+    );
+    assert!(!target.exists());
+
+    for (args, needle) in [
+        (vec!["--time", "6", "--v2-max", "0"], "v2_max"),
+        (vec!["--time", "6", "--c", "2"], "`c`"),
+        (vec!["--time", "-1"], "--time"),
+        (vec!["--time", "6", "--rate", "0"], "--rate"),
+    ] {
+        let mut all = vec!["plan", "--from", "1,0.5,0.1", "--to", "0,0,0"];
+        all.extend(args);
+        let out = nswrist(&all);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(needle), "`{needle}` not in {stderr}");
+    }
+    let out = nswrist(&["plan", "--from", "0,1.2,0", "--to", "0,0,0", "--time", "6"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("start orientation"), "{stderr}");
+}

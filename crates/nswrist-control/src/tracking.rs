@@ -1,0 +1,202 @@
+//! Tracking of a planned reference: backstepping on the chain-form error dynamics
+//! (Jiang & Nijmeijer) with integral action against the disturbance on β̇.
+
+use nswrist_geometry::Euler;
+use nswrist_model::{ChainInput, ChainState};
+use nswrist_plan::Plan;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{positive, sampled};
+use crate::{ControlError, Controller, ControllerStatus};
+
+/// Parameters of [`Tracking`], as in a scenario's `[controller]` table with
+/// `kind = "tracking"` (keys `k1`, `k2`, `k3`, `ki`, `integral_limit`).
+///
+/// Defaults: k1 = 5 /s, k2 = 60 /s, k3 = 20 s, ki = 900 /s² (the (s, ∫s) loop has a double
+/// pole at −30 /s), integral_limit = 1 /s.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackingParams {
+    /// Gain of u1 = u1r − k1·e1, 1/s.
+    pub k1: f64,
+    /// Gain of the surface s in u2, 1/s.
+    pub k2: f64,
+    /// Backstepping gain of s = e2 + k3·u1r·e3, s (e3 decays at the rate k3·u1r²).
+    pub k3: f64,
+    /// Integral gain on s, 1/s²; zero turns the integral action off.
+    pub ki: f64,
+    /// Bound on |ki·∫s dt| (anti-windup), 1/s.
+    pub integral_limit: f64,
+}
+
+impl Default for TrackingParams {
+    fn default() -> Self {
+        Self {
+            k1: 5.0,
+            k2: 60.0,
+            k3: 20.0,
+            ki: 900.0,
+            integral_limit: 1.0,
+        }
+    }
+}
+
+/// A tracking controller for a [`Plan`]: it reads the reference at t − t0 (t0 is the time
+/// given to [`Controller::start`]) and drives the errors
+///
+/// ```text
+/// e1 = z1 − z1r,  e2 = z2 − z2r,  e3 = z3 − z3r
+/// ė1 = u1 − u1r,  ė2 = u2 − u2r + cos β·d,  ė3 = z2·u1 − z2r·u1r = u1r·e2 + z2·(u1 − u1r)
+/// ```
+///
+/// with the backstepping law of Jiang & Nijmeijer:
+///
+/// ```text
+/// u1 = u1r − k1·e1
+/// s  = e2 + k3·u1r·e3                                   (e2 = −k3·u1r·e3 is the virtual law)
+/// u2 = u2r − k3·(u̇1r·e3 + u1r·ė3) − u1r·e3 − k2·s − ki·∫s dt
+/// ```
+///
+/// With V = (e3² + s²)/2 and no disturbance (ki = 0),
+/// V̇ = −k3·u1r²·e3² − k2·s² − k1·z2·e1·e3, and e1 = e1(0)·exp(−k1·t).
+///
+/// **Guarantee.** e1 → 0 exponentially, for any start. If u1r is persistently exciting
+/// (∫ₜ^{t+δ} u1r² ≥ μ > 0 for all t), (e3, s) → 0 globally and exponentially: the result of
+/// Jiang & Nijmeijer (1999, Theorem 1) for the chained form. A rest-to-rest plan is not
+/// persistently exciting: s still decays at the rate k2, but e3 only by the factor
+/// exp(−k3·∫ u1r² dt) over the plan, and is then held. The integral term makes (s, ∫s) a
+/// stable second-order loop (p² + k2·p + ki) driven by cos β·d, so a constant disturbance
+/// is rejected exactly and d = D·sin ωt leaves |s| ≤ D·ω / |ki − ω² + j·k2·ω|.
+///
+/// **Not guaranteed:** the workspace bound during the transient from a start off the
+/// plan. The virtual law e2 = −k3·u1r·e3 moves sin β away from the reference by k3·u1r·e3
+/// (0.3 for e3 = 0.05 rad at u1r = 0.3 rad/s, k3 = 20); started on the plan, the errors
+/// stay at the disturbance residual and the plan's margin absorbs them.
+///
+/// **At u1r = 0** (the ends and the junctions of a plan's sweeps, where u̇1r = 0 as well)
+/// the law needs no switch: every e3 term is weighted by u1r or u̇1r, so it reduces
+/// continuously to the regulator of (e1, e2) with e3 held, all a smooth feedback can do at
+/// an instant of rest (Brockett's condition). No division anywhere.
+///
+/// Reference: Z.-P. Jiang, H. Nijmeijer, "Tracking control of mobile robots: a case study
+/// in backstepping", Automatica 33(7), 1997; "A recursive technique for tracking control of
+/// nonholonomic systems in chained form", IEEE TAC 44(2), 1999. Chain form: eqs. 17–18.
+#[derive(Clone, Copy, Debug)]
+pub struct Tracking {
+    plan: Plan,
+    p: TrackingParams,
+    ts: f64,
+    t0: f64,
+    integral: f64,
+    last_s: f64,
+    started: bool,
+}
+
+impl Tracking {
+    /// A controller tracking `plan`, run at sample period `ts` (s).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a gain or Ts not positive and finite
+    /// (ki ≥ 0), k1·Ts, k2·Ts, √ki·Ts or k3·max(u1r)²·Ts not below 1.
+    pub fn new(plan: Plan, params: TrackingParams, ts: f64) -> Result<Self, ControlError> {
+        let ts = positive("ts", ts)?;
+        let k1 = positive("k1", params.k1)?;
+        let k2 = positive("k2", params.k2)?;
+        let k3 = positive("k3", params.k3)?;
+        positive("integral_limit", params.integral_limit)?;
+        if !(params.ki.is_finite() && params.ki >= 0.0) {
+            return Err(ControlError::InvalidParameter {
+                parameter: "ki",
+                value: params.ki,
+                reason: "must be finite and not negative",
+            });
+        }
+        sampled("k1", k1, ts, "k1·Ts must be below 1")?;
+        sampled("k2", k2, ts, "k2·Ts must be below 1")?;
+        sampled("ki", params.ki.sqrt(), ts, "√ki·Ts must be below 1")?;
+        let u1_peak = plan.peaks().v1;
+        sampled(
+            "k3",
+            k3 * u1_peak * u1_peak,
+            ts,
+            "k3·max(u1r)²·Ts must be below 1 for the sampled e3 decay",
+        )?;
+        Ok(Self {
+            plan,
+            p: params,
+            ts,
+            t0: 0.0,
+            integral: 0.0,
+            last_s: 0.0,
+            started: false,
+        })
+    }
+
+    /// The plan being tracked.
+    pub const fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The surface s = e2 + k3·u1r·e3 at the last sample.
+    pub const fn surface(&self) -> f64 {
+        self.last_s
+    }
+}
+
+impl Controller for Tracking {
+    fn start(&mut self, t0: f64, q0: &Euler) -> Result<(), ControlError> {
+        ChainState::from_euler(q0)?;
+        if !t0.is_finite() {
+            return Err(ControlError::InvalidParameter {
+                parameter: "t0",
+                value: t0,
+                reason: "must be finite",
+            });
+        }
+        self.t0 = t0;
+        self.integral = 0.0;
+        self.last_s = 0.0;
+        self.started = true;
+        Ok(())
+    }
+
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, q)?;
+        }
+        let z = ChainState::from_euler(q)?;
+        let r = self.plan.sample(t - self.t0);
+        let (zr, ur, ur_dot) = (r.z, r.u, r.u_dot);
+        // The input is held over [t, t + Ts): feed forward the reference at mid-sample,
+        // whose hold matches ∫ u_r over the sample to O(Ts³) instead of O(Ts²).
+        let mid = self.plan.sample(t - self.t0 + 0.5 * self.ts).u;
+        let p = &self.p;
+        let e1 = z.z1 - zr.z1;
+        let e2 = z.z2 - zr.z2;
+        let e3 = z.z3 - zr.z3;
+        let u1 = mid.u1 - p.k1 * e1;
+        let s = e2 + p.k3 * ur.u1 * e3;
+        let e3_dot = z.z2 * u1 - zr.z2 * ur.u1;
+        let integral = p.ki * self.integral;
+        let u2 =
+            mid.u2 - p.k3 * (ur_dot.u1 * e3 + ur.u1 * e3_dot) - ur.u1 * e3 - p.k2 * s - integral;
+        // Integrate s, keeping |ki·∫s| within the limit (anti-windup).
+        if p.ki > 0.0 {
+            let bound = p.integral_limit / p.ki;
+            self.integral = (self.integral + s * self.ts).clamp(-bound, bound);
+        }
+        self.last_s = s;
+        Ok(ChainInput::new(u1, u2))
+    }
+
+    fn status(&self) -> ControllerStatus {
+        ControllerStatus {
+            stage: None,
+            sliding: Some(self.last_s),
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "tracking"
+    }
+}

@@ -1,0 +1,66 @@
+//! The one error type of the planning layer.
+
+use nswrist_model::ModelError;
+
+/// Why a plan was refused.
+///
+/// Every variant names the parameter or the quantity at fault; none carries a formatted
+/// string.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// A limit or a duration outside its valid range.
+    #[error("`{parameter}` = {value}: {reason}")]
+    InvalidParameter {
+        /// The scenario-file key of the parameter, e.g. `v1_max` or `duration`.
+        parameter: &'static str,
+        /// The refused value.
+        value: f64,
+        /// What the value must satisfy.
+        reason: &'static str,
+    },
+    /// The start or the goal lies outside |α|, |β| ≤ c (or is not finite).
+    #[error(
+        "the {which} orientation (alpha = {alpha}, beta = {beta}) is outside the workspace |alpha|, |beta| <= c = {c}"
+    )]
+    OutsideWorkspace {
+        /// `start` or `goal`.
+        which: &'static str,
+        /// Its α, rad.
+        alpha: f64,
+        /// Its β, rad.
+        beta: f64,
+        /// The bound c, rad.
+        c: f64,
+    },
+    /// No path of the planner's family keeps |β| ≤ c: γ must change by more than
+    /// [`MAX_SWEEPS`](crate::MAX_SWEEPS) sweeps of α across the workspace can produce.
+    #[error(
+        "no path with at most {sweeps} sweeps of alpha keeps |beta| <= c = {c} while gamma changes by {delta_gamma} rad"
+    )]
+    NoPath {
+        /// The change of γ asked for, rad.
+        delta_gamma: f64,
+        /// The bound c, rad.
+        c: f64,
+        /// The largest number of sweeps tried.
+        sweeps: usize,
+    },
+    /// The path exists but cannot be run in the asked time within the rate limits.
+    #[error(
+        "`duration` = {duration} s is too short for v1_max = {v1_max} rad/s, v2_max = {v2_max} rad/s: the shortest feasible duration is {shortest} s"
+    )]
+    TooShort {
+        /// The duration asked for, s.
+        duration: f64,
+        /// The shortest duration the planner found for this start and goal, s.
+        shortest: f64,
+        /// The limit on |v1| = |α̇|, rad/s.
+        v1_max: f64,
+        /// The limit on |v2| = |β̇|, rad/s.
+        v2_max: f64,
+    },
+    /// A coordinate change of the model layer failed.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}

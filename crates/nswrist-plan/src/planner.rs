@@ -1,0 +1,412 @@
+//! The search for a feasible path and its time scaling.
+
+use nswrist_geometry::Euler;
+use nswrist_model::ChainState;
+use serde::{Deserialize, Serialize};
+
+use crate::PlanError;
+use crate::plan::{MAX_SWEEPS, Plan, PlanPeaks, Sweep};
+
+/// Grid of via α (per unit of the interval [−c, c]) in the two-sweep search.
+const VIA_ALPHA_GRID: usize = 40;
+/// Grid of via sin β in [−sin c, sin c] in the two-sweep search.
+const VIA_Z2_GRID: usize = 20;
+/// Grid of the reversal amplitude A in the many-sweep search.
+const AMPLITUDE_GRID: usize = 10;
+/// Samples of τ per sweep while ranking candidates.
+const COARSE_SAMPLES: usize = 48;
+/// Samples of τ per sweep (then golden-section refined) for the chosen plan.
+const FINE_SAMPLES: usize = 2048;
+/// Sweeps shorter than this (rad) are not considered: their slope sin β = dγ/dα explodes.
+const MIN_SWEEP: f64 = 1e-3;
+/// Start and goal closer than this in every chain coordinate need no motion.
+const SAME_POSE: f64 = 1e-12;
+
+/// The limits a plan respects, as in a `[plan]` table (keys `c`, `v1_max`, `v2_max`).
+///
+/// Defaults: c = 1 rad (the paper's), |v1|, |v2| ≤ 1 rad/s.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanLimits {
+    /// Workspace bound c of |α|, |β| ≤ c along the whole path (eq. 21), rad, in (0, π/2).
+    pub c: f64,
+    /// Limit on |v1| = |α̇|, rad/s.
+    pub v1_max: f64,
+    /// Limit on |v2| = |β̇|, rad/s.
+    pub v2_max: f64,
+    /// Room kept for the tracking error, rad, in [0, c): the path stays within
+    /// |α|, |β| ≤ c − margin except where the start or the goal itself lies closer to c
+    /// (the paper's start has α = c): a sweep never passes its own end values there.
+    pub margin: f64,
+}
+
+impl Default for PlanLimits {
+    fn default() -> Self {
+        Self {
+            c: 1.0,
+            v1_max: 1.0,
+            v2_max: 1.0,
+            margin: DEFAULT_MARGIN,
+        }
+    }
+}
+
+/// The default [`PlanLimits::margin`], rad: fifty times the tracking error of the paper's
+/// disturbance (2e-4 rad) and far above the zero-order-hold lag of α (≈ 1e-5 rad).
+pub const DEFAULT_MARGIN: f64 = 0.01;
+
+/// A `[plan]` table of a scenario: the duration and the limits. The start and the goal are
+/// the scenario's `[initial]` and `[goal]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanSpec {
+    /// The planned duration T, s.
+    pub duration: f64,
+    /// Workspace bound c, rad (default 1).
+    #[serde(default = "default_c")]
+    pub c: f64,
+    /// Limit on |v1|, rad/s (default 1).
+    #[serde(default = "default_rate")]
+    pub v1_max: f64,
+    /// Limit on |v2|, rad/s (default 1).
+    #[serde(default = "default_rate")]
+    pub v2_max: f64,
+    /// Room kept inside c for the tracking error, rad (default [`DEFAULT_MARGIN`]).
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+}
+
+fn default_margin() -> f64 {
+    DEFAULT_MARGIN
+}
+
+fn default_c() -> f64 {
+    PlanLimits::default().c
+}
+
+fn default_rate() -> f64 {
+    1.0
+}
+
+impl PlanSpec {
+    /// The limits of this table.
+    pub const fn limits(&self) -> PlanLimits {
+        PlanLimits {
+            c: self.c,
+            v1_max: self.v1_max,
+            v2_max: self.v2_max,
+            margin: self.margin,
+        }
+    }
+
+    /// Plan from `start` to `goal` in `duration` under these limits.
+    ///
+    /// # Errors
+    /// As [`Planner::new`] and [`Planner::plan`].
+    pub fn plan(&self, start: &Euler, goal: &Euler) -> Result<Plan, PlanError> {
+        Planner::new(self.limits())?.plan(start, goal, self.duration)
+    }
+}
+
+/// A validated set of limits and the path search.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{PlanLimits, Planner};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// let end = plan.sample(6.0);
+/// assert!(end.euler.alpha.abs() < 1e-15 && end.v.v2 == 0.0);
+/// // α never passes the start's |α| = c = 1.
+/// assert!(plan.peaks().alpha <= 1.0);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Planner {
+    limits: PlanLimits,
+}
+
+/// The knots of a candidate path: (α, sin β, γ) at each junction, with u = 0 there.
+#[derive(Clone, Copy, Debug)]
+struct Knots {
+    k: [(f64, f64, f64); MAX_SWEEPS + 1],
+    n: usize,
+}
+
+impl Knots {
+    fn new(points: &[(f64, f64, f64)]) -> Self {
+        let mut k = [(0.0, 0.0, 0.0); MAX_SWEEPS + 1];
+        let n = points.len().min(MAX_SWEEPS + 1);
+        k[..n].copy_from_slice(&points[..n]);
+        Self { k, n }
+    }
+
+    fn sweeps(&self) -> impl Iterator<Item = Sweep> + '_ {
+        self.k[..self.n].windows(2).map(|w| {
+            let (a0, s0, g0) = w[0];
+            let (a1, s1, g1) = w[1];
+            Sweep::hermite(a0, a1 - a0, (g0, s0), (g1, s1))
+        })
+    }
+}
+
+impl Planner {
+    /// Validate the limits.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidParameter`] naming `c` (outside (0, π/2)), `v1_max` or `v2_max`
+    /// (not positive and finite).
+    pub fn new(limits: PlanLimits) -> Result<Self, PlanError> {
+        let c = limits.c;
+        if !(c.is_finite() && c > 0.0 && c < std::f64::consts::FRAC_PI_2) {
+            return Err(PlanError::InvalidParameter {
+                parameter: "c",
+                value: c,
+                reason: "must lie in (0, π/2)",
+            });
+        }
+        let m = limits.margin;
+        if !(m.is_finite() && m >= 0.0 && m < c) {
+            return Err(PlanError::InvalidParameter {
+                parameter: "margin",
+                value: m,
+                reason: "must lie in [0, c)",
+            });
+        }
+        for (parameter, value) in [("v1_max", limits.v1_max), ("v2_max", limits.v2_max)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(PlanError::InvalidParameter {
+                    parameter,
+                    value,
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+        Ok(Self { limits })
+    }
+
+    /// The limits.
+    pub const fn limits(&self) -> &PlanLimits {
+        &self.limits
+    }
+
+    /// The shortest duration (s) of the planner's path from `start` to `goal` under the
+    /// limits; 0 when start = goal.
+    ///
+    /// # Errors
+    /// As [`Self::plan`], without [`PlanError::TooShort`].
+    pub fn shortest_duration(&self, start: &Euler, goal: &Euler) -> Result<f64, PlanError> {
+        let (zs, zg) = self.endpoints(start, goal)?;
+        Ok(self
+            .best(zs, zg)?
+            .map_or(0.0, |(knots, _)| self.timed(&knots).2))
+    }
+
+    /// A rest-to-rest plan from `start` to `goal` in `duration` seconds.
+    ///
+    /// # Errors
+    /// - [`PlanError::InvalidParameter`] (`duration`) for a duration not positive and finite;
+    /// - [`PlanError::OutsideWorkspace`] for a start or goal outside |α|, |β| ≤ c;
+    /// - [`PlanError::NoPath`] when no path of the family keeps |β| ≤ c;
+    /// - [`PlanError::TooShort`] with the shortest feasible duration when the rate limits
+    ///   cannot be met in `duration`.
+    pub fn plan(&self, start: &Euler, goal: &Euler, duration: f64) -> Result<Plan, PlanError> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(PlanError::InvalidParameter {
+                parameter: "duration",
+                value: duration,
+                reason: "must be positive and finite",
+            });
+        }
+        let (zs, zg) = self.endpoints(start, goal)?;
+        let mut plan = Plan {
+            start: zs,
+            goal: zg,
+            duration,
+            shortest: 0.0,
+            limits: self.limits,
+            sweeps: [Sweep::default(); MAX_SWEEPS],
+            count: 0,
+            peaks: PlanPeaks::default(),
+        };
+        let Some((knots, _)) = self.best(zs, zg)? else {
+            plan.measure(FINE_SAMPLES);
+            return Ok(plan);
+        };
+        // Each sweep gets the same multiple of its own shortest time, so every rate scales
+        // by shortest / duration.
+        let (sweeps, count, shortest) = self.timed(&knots);
+        plan.sweeps = sweeps;
+        plan.count = count;
+        if duration < shortest {
+            return Err(PlanError::TooShort {
+                duration,
+                shortest,
+                v1_max: self.limits.v1_max,
+                v2_max: self.limits.v2_max,
+            });
+        }
+        let scale = duration / shortest;
+        let mut t0 = 0.0;
+        for s in &mut plan.sweeps[..plan.count] {
+            s.t0 = t0;
+            s.duration *= scale;
+            t0 += s.duration;
+        }
+        plan.shortest = shortest;
+        plan.measure(FINE_SAMPLES);
+        Ok(plan)
+    }
+
+    /// The sweeps of `knots`, each lasting its own shortest (fine) duration, and their sum.
+    fn timed(&self, knots: &Knots) -> ([Sweep; MAX_SWEEPS], usize, f64) {
+        let mut sweeps = [Sweep::default(); MAX_SWEEPS];
+        let mut shortest = 0.0;
+        let mut count = 0;
+        for (slot, s) in sweeps.iter_mut().zip(knots.sweeps()) {
+            *slot = s;
+            slot.duration = s.shortest(&self.limits, FINE_SAMPLES);
+            shortest += slot.duration;
+            count += 1;
+        }
+        (sweeps, count, shortest)
+    }
+
+    fn endpoints(
+        &self,
+        start: &Euler,
+        goal: &Euler,
+    ) -> Result<(ChainState, ChainState), PlanError> {
+        let c = self.limits.c;
+        for (which, q) in [("start", start), ("goal", goal)] {
+            if !q.is_finite() || q.alpha.abs() > c || q.beta.abs() > c {
+                return Err(PlanError::OutsideWorkspace {
+                    which,
+                    alpha: q.alpha,
+                    beta: q.beta,
+                    c,
+                });
+            }
+        }
+        Ok((
+            ChainState::from_euler(start)?,
+            ChainState::from_euler(goal)?,
+        ))
+    }
+
+    /// Feasible in the workspace: every knot |α| ≤ c, every sweep long enough and
+    /// max |sin β| ≤ sin c. Returns the (coarse) shortest duration.
+    fn cost(&self, knots: &Knots) -> Option<f64> {
+        let inner = self.limits.c - self.limits.margin;
+        let n = knots.n;
+        if knots.k[1..n - 1].iter().any(|k| k.0.abs() > inner) {
+            return None;
+        }
+        let s_inner = inner.sin();
+        let mut total = 0.0;
+        for s in knots.sweeps() {
+            // NaN fails both tests and is refused too.
+            let long_enough = s.delta.abs() >= MIN_SWEEP;
+            let ends = s.z2_at(0.0).abs().max(s.z2_at(1.0).abs());
+            let in_bound = s.peak_z2() <= s_inner.max(ends);
+            if !long_enough || !in_bound {
+                return None;
+            }
+            total += s.shortest(&self.limits, COARSE_SAMPLES);
+        }
+        Some(total)
+    }
+
+    /// The fastest candidate: the direct sweep, two sweeps through a via point on a grid,
+    /// else 3 to [`MAX_SWEEPS`] sweeps reversing at ±A. `None` when start = goal.
+    fn best(&self, zs: ChainState, zg: ChainState) -> Result<Option<(Knots, f64)>, PlanError> {
+        let d = [zs.z1 - zg.z1, zs.z2 - zg.z2, zs.z3 - zg.z3];
+        if d.iter().all(|x| x.abs() <= SAME_POSE) {
+            return Ok(None);
+        }
+        let c = self.limits.c;
+        let inner = c - self.limits.margin;
+        let s_max = inner.sin();
+        let a = (zs.z1, zs.z2, zs.z3);
+        let b = (zg.z1, zg.z2, zg.z3);
+        let mut best: Option<(Knots, f64)> = None;
+        let consider = |knots: Knots, best: &mut Option<(Knots, f64)>| {
+            if let Some(cost) = self.cost(&knots) {
+                if best.as_ref().is_none_or(|(_, t)| cost < *t) {
+                    *best = Some((knots, cost));
+                }
+            }
+        };
+        // One sweep.
+        consider(Knots::new(&[a, b]), &mut best);
+        // Two sweeps through (α1, z2_1, γ1): α1 and z2_1 on a grid, γ1 minimising the peak
+        // |sin β| (a convex function of γ1: golden section).
+        for i in 0..=VIA_ALPHA_GRID {
+            let a1 = -inner + 2.0 * inner * i as f64 / VIA_ALPHA_GRID as f64;
+            if (a1 - a.0).abs() < MIN_SWEEP || (a1 - b.0).abs() < MIN_SWEEP {
+                continue;
+            }
+            for j in 0..=VIA_Z2_GRID {
+                let s1 = -s_max + 2.0 * s_max * j as f64 / VIA_Z2_GRID as f64;
+                let g1 = best_via_gamma(a, b, a1, s1);
+                consider(Knots::new(&[a, (a1, s1, g1), b]), &mut best);
+            }
+        }
+        if best.is_some() {
+            return Ok(best);
+        }
+        // Several sweeps between −A and +A, sin β = 0 at the reversals, γ shared among the
+        // sweeps in proportion to their length.
+        for n in 3..=MAX_SWEEPS {
+            for i in 1..=AMPLITUDE_GRID {
+                let amp = inner * i as f64 / AMPLITUDE_GRID as f64;
+                for first in [-1.0, 1.0] {
+                    let mut pts = [(0.0, 0.0, 0.0); MAX_SWEEPS + 1];
+                    pts[0] = a;
+                    pts[n] = b;
+                    for (k, p) in pts.iter_mut().enumerate().take(n).skip(1) {
+                        let sign = if k % 2 == 1 { first } else { -first };
+                        *p = (sign * amp, 0.0, 0.0);
+                    }
+                    let length: f64 = pts[..=n].windows(2).map(|w| (w[1].0 - w[0].0).abs()).sum();
+                    let mut run = 0.0;
+                    for k in 1..n {
+                        run += (pts[k].0 - pts[k - 1].0).abs();
+                        pts[k].2 = a.2 + (b.2 - a.2) * run / length;
+                    }
+                    consider(Knots::new(&pts[..=n]), &mut best);
+                }
+            }
+            if best.is_some() {
+                return Ok(best);
+            }
+        }
+        Err(PlanError::NoPath {
+            delta_gamma: b.2 - a.2,
+            c,
+            sweeps: MAX_SWEEPS,
+        })
+    }
+}
+
+/// The γ at the via point (α1, z2_1) that minimises max |sin β| over both sweeps.
+fn best_via_gamma(a: (f64, f64, f64), b: (f64, f64, f64), a1: f64, s1: f64) -> f64 {
+    let peak = |g1: f64| {
+        let first = Sweep::hermite(a.0, a1 - a.0, (a.2, a.1), (g1, s1));
+        let second = Sweep::hermite(a1, b.0 - a1, (g1, s1), (b.2, b.1));
+        first.peak_z2().max(second.peak_z2())
+    };
+    let span = (a1 - a.0).abs() + (b.0 - a1).abs();
+    let centre = a.2 + (b.2 - a.2) * (a1 - a.0).abs() / span;
+    let half = 2.0 * span + (b.2 - a.2).abs();
+    let (mut lo, mut hi) = (centre - half, centre + half);
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..60 {
+        let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+        if peak(x1) <= peak(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    0.5 * (lo + hi)
+}
