@@ -81,6 +81,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
 }
 
+/// The cause chain of `e` on one line, each cause once: a layer's message may already
+/// quote the error it wraps.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line.replace('\n', " ")
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -97,8 +114,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
-            // `{:#}` joins the cause chain into one line.
-            eprintln!("nswrist: error: {e:#}");
+            eprintln!("nswrist: error: {}", one_line(&e));
             ExitCode::from(2)
         }
         Err(Failure::Check(what)) => {

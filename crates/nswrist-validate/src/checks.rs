@@ -861,3 +861,368 @@ pub fn map_cell(cfg: &Config, side: usize, index: usize) -> MapCell {
 pub(crate) fn geometry_of(base: &Scenario) -> Geometry {
     base.geometry.clone().unwrap_or_default()
 }
+
+// ---------------------------------------------------------------- tracking
+
+/// The fixed plan time the `tracking` check tries first, s.
+pub const TRACKING_TIME: f64 = 6.0;
+
+/// The most sign changes of v2 per second a tracked run may show.
+pub const TRACKING_MAX_SIGN_CHANGES: f64 = 2.0;
+
+/// `tracking`: plans between random start/goal pairs, tracked under the disturbance, and
+/// compared with the multi-pass regulator on the same pairs.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrackingAcc {
+    /// Pairs drawn.
+    pub trials: u64,
+    /// Pairs with a plan within [`TRACKING_TIME`].
+    pub found_in_time: u64,
+    /// Pairs with any plan (the shortest time exists).
+    pub found: u64,
+    /// Tracked runs within 1e-3 rad of the goal at T, inside the bounds, v2 smooth
+    /// (at most [`TRACKING_MAX_SIGN_CHANGES`] sign changes per second).
+    pub passed: u64,
+    /// Runs that left the bounds.
+    pub left_workspace: u64,
+    /// max |error| at T, rad.
+    pub error_at_t: Stat,
+    /// Shortest plan time, s.
+    pub shortest_time: Stat,
+    /// Plan time used, s.
+    pub plan_time: Stat,
+    /// Sign changes of v2 of the run minus those of the reference v2r.
+    pub extra_sign_changes: Stat,
+    /// Tracking: ∫(|v1| + |v2|) dt, rad.
+    pub effort: Stat,
+    /// Tracking: sign changes of v2 per second.
+    pub chattering: Stat,
+    /// Regulator (multi-pass SMC) on the same pair: time to the 0.01 rad band, s.
+    pub regulator_time: Stat,
+    /// Regulator: effort, rad.
+    pub regulator_effort: Stat,
+    /// Regulator: sign changes of v2 per second.
+    pub regulator_chattering: Stat,
+    /// Pairs where the tracked plan reached the goal band before the regulator.
+    pub faster_than_regulator: u64,
+    /// The first failing trial.
+    pub first_failure: FirstFailure,
+}
+
+impl TrackingAcc {
+    /// Merge another accumulator.
+    pub fn merge(&mut self, o: &Self) {
+        self.trials += o.trials;
+        self.found_in_time += o.found_in_time;
+        self.found += o.found;
+        self.passed += o.passed;
+        self.left_workspace += o.left_workspace;
+        self.error_at_t.merge(&o.error_at_t);
+        self.shortest_time.merge(&o.shortest_time);
+        self.plan_time.merge(&o.plan_time);
+        self.extra_sign_changes.merge(&o.extra_sign_changes);
+        self.effort.merge(&o.effort);
+        self.chattering.merge(&o.chattering);
+        self.regulator_time.merge(&o.regulator_time);
+        self.regulator_effort.merge(&o.regulator_effort);
+        self.regulator_chattering.merge(&o.regulator_chattering);
+        self.faster_than_regulator += o.faster_than_regulator;
+        self.first_failure.merge(&o.first_failure);
+    }
+}
+
+/// Sign changes of the reference v2r sampled at the scenario's sample period.
+fn reference_sign_changes(plan: &nswrist_plan::Plan, ts: f64) -> u64 {
+    let n = (plan.duration() / ts).round() as u64;
+    let (mut last, mut changes) = (0.0f64, 0);
+    for k in 0..=n {
+        let v2 = plan.sample(k as f64 * ts).v.v2;
+        if v2.abs() > 1e-9 {
+            if last != 0.0 && v2.signum() != last {
+                changes += 1;
+            }
+            last = v2.signum();
+        }
+    }
+    changes
+}
+
+/// One `tracking` trial: start and goal uniform in |α|, |β| ≤ 0.95, |γ| ≤ 1; plan in
+/// [`TRACKING_TIME`] s if feasible, else in 1.5 × the shortest time; track it on the chain
+/// plant under d = 0.2 sin t; then the multi-pass regulator on the same pair.
+pub fn tracking_trial(cfg: &Config, index: u64, d: &mut Draw) -> TrackingAcc {
+    let mut acc = TrackingAcc {
+        trials: 1,
+        ..TrackingAcc::default()
+    };
+    let Ok(base) = Scenario::builtin("plan-track") else {
+        return acc;
+    };
+    let Some(spec) = base.plan else {
+        return acc;
+    };
+    let draw = |d: &mut Draw| [d.symmetric(0.95), d.symmetric(0.95), d.symmetric(1.0)];
+    let (a, b) = (draw(d), draw(d));
+    let (qa, qb) = (Euler::from_array(a), Euler::from_array(b));
+    let Ok(planner) = nswrist_plan::Planner::new(spec.limits()) else {
+        return acc;
+    };
+    let shortest = match planner.shortest_duration(&qa, &qb) {
+        Ok(t) => t,
+        Err(e) => {
+            acc.first_failure
+                .set(index, format!("no plan {a:?} -> {b:?}: {e}"));
+            return acc;
+        }
+    };
+    acc.found = 1;
+    acc.shortest_time.push(shortest);
+    let t_plan = if shortest <= TRACKING_TIME {
+        acc.found_in_time = 1;
+        TRACKING_TIME
+    } else {
+        (1.5 * shortest).max(3.0)
+    };
+    acc.plan_time.push(t_plan);
+    let Ok(plan) = planner.plan(&qa, &qb, t_plan) else {
+        acc.first_failure
+            .set(index, format!("plan {a:?} -> {b:?} in {t_plan} s refused"));
+        return acc;
+    };
+    let mut s = base.clone();
+    s.initial = Pose { euler: a };
+    s.goal = Pose { euler: b };
+    s.duration = t_plan;
+    s.plan = Some(nswrist_plan::PlanSpec {
+        duration: t_plan,
+        ..spec
+    });
+    let run = match Simulation::new(&s, false) {
+        Ok(sim) => sim.run().0,
+        Err(e) => {
+            acc.first_failure.set(index, format!("{a:?} -> {b:?}: {e}"));
+            return acc;
+        }
+    };
+    let error = run
+        .final_state
+        .error
+        .iter()
+        .fold(0.0f64, |m, e| m.max(e.abs()));
+    acc.error_at_t.push(error);
+    let m = &run.metrics;
+    let changes = (m.chattering * run.t_end).round();
+    let extra = changes - reference_sign_changes(&plan, s.sample_time) as f64;
+    acc.extra_sign_changes.push(extra);
+    acc.effort.push(m.control_effort);
+    acc.chattering.push(m.chattering);
+    let inside = run.stop_reason != StopReason::LeftWorkspace;
+    if !inside {
+        acc.left_workspace = 1;
+    }
+    // Smooth, not sliding: the v2 of a tracked run changes sign only where the reference
+    // or the disturbance it rejects does, a few times a second at most (the sliding-mode
+    // law switches about 850 times a second).
+    if error <= 1e-3
+        && inside
+        && m.chattering <= TRACKING_MAX_SIGN_CHANGES
+        && run.stop_reason == StopReason::DurationReached
+    {
+        acc.passed = 1;
+    } else {
+        acc.first_failure.set(
+            index,
+            format!(
+                "{a:?} -> {b:?} in {t_plan} s: {} with error {error:e} at T, {extra} extra v2 sign changes",
+                run.stop_reason.as_str()
+            ),
+        );
+    }
+    // The regulator on the same pair, same disturbance.
+    let p = smc_params(&cfg.base);
+    let mut r = regulation_scenario(
+        cfg,
+        a,
+        ControllerSpec::MultiPassSmc(MultiPassParams {
+            c: p.c,
+            k1: p.k1,
+            k2: p.k2,
+            k3: p.k3,
+            k4: p.k4,
+            epsilon: p.epsilon,
+            ..MultiPassParams::default()
+        }),
+    );
+    r.goal = Pose { euler: b };
+    r.disturbance = base.disturbance.clone();
+    r.duration = 30.0;
+    if let Ok(sim) = Simulation::new(&r, false) {
+        let reg = sim.run().0;
+        let t_reg = reg.metrics.time_to_converge.unwrap_or(f64::INFINITY);
+        acc.regulator_time.push(t_reg);
+        acc.regulator_effort.push(reg.metrics.control_effort);
+        acc.regulator_chattering.push(reg.metrics.chattering);
+        if m.time_to_converge.unwrap_or(f64::INFINITY) < t_reg {
+            acc.faster_than_regulator = 1;
+        }
+    }
+    acc
+}
+
+// ---------------------------------------------------------------- calibration
+
+/// `calibration`: random miscalibrated wrists, 300 noisy poses each, the fit against the
+/// truth in units of its own standard deviations, and the closed loop before and after.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationAcc {
+    /// Wrists drawn.
+    pub trials: u64,
+    /// Fits that failed.
+    pub failed_fits: u64,
+    /// Fits with a weak-direction warning (none expected: the poses are spread).
+    pub warned: u64,
+    /// max over parameters of |fit − true| / std.
+    pub max_normalized_error: Stat,
+    /// max over parameters of |fit − true|, m.
+    pub max_abs_error: Stat,
+    /// rms residual at the nominal geometry, m.
+    pub rms_before: Stat,
+    /// rms residual after the fit, m.
+    pub rms_after: Stat,
+    /// Closed loop (robot-smc-miscalibrated): final max |error| with the nominal geometry, rad.
+    pub closed_loop_before: Stat,
+    /// The same with the calibrated geometry, rad.
+    pub closed_loop_after: Stat,
+    /// Closed loop: largest estimate error with the nominal geometry, rad.
+    pub estimate_error_before: Stat,
+    /// The same with the calibrated geometry, rad.
+    pub estimate_error_after: Stat,
+    /// Trials whose calibrated run ended at least 10× closer to the goal.
+    pub ten_times_closer: u64,
+    /// The first failing trial.
+    pub first_failure: FirstFailure,
+}
+
+impl CalibrationAcc {
+    /// Merge another accumulator.
+    pub fn merge(&mut self, o: &Self) {
+        self.trials += o.trials;
+        self.failed_fits += o.failed_fits;
+        self.warned += o.warned;
+        self.max_normalized_error.merge(&o.max_normalized_error);
+        self.max_abs_error.merge(&o.max_abs_error);
+        self.rms_before.merge(&o.rms_before);
+        self.rms_after.merge(&o.rms_after);
+        self.closed_loop_before.merge(&o.closed_loop_before);
+        self.closed_loop_after.merge(&o.closed_loop_after);
+        self.estimate_error_before.merge(&o.estimate_error_before);
+        self.estimate_error_after.merge(&o.estimate_error_after);
+        self.ten_times_closer += o.ten_times_closer;
+        self.first_failure.merge(&o.first_failure);
+    }
+}
+
+/// One `calibration` trial: joints ±4 mm and offsets ±1 mm off the nominal layout, reading
+/// noise in [2e-6, 2e-5] m and angle noise in [2e-5, 2e-4] rad, 300 poses over the
+/// workspace; then `robot-smc-miscalibrated` on that wrist with the nominal and with the
+/// fitted geometry.
+pub fn calibration_trial(_cfg: &Config, index: u64, d: &mut Draw) -> CalibrationAcc {
+    use nswrist_calib::{
+        CalibOptions, Noise, PoseBox, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, TRIAL_POSES,
+        calibrate, parameters, perturbed_geometry, synthetic_data,
+    };
+    let mut acc = CalibrationAcc {
+        trials: 1,
+        ..CalibrationAcc::default()
+    };
+    let seed = d.word();
+    let noise = Noise {
+        reading_std: d.uniform(2e-6, 2e-5),
+        angle_std: d.uniform(2e-5, 2e-4),
+    };
+    let nominal = Geometry::default();
+    let truth = match perturbed_geometry(&nominal, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, seed, 0) {
+        Ok(g) => g,
+        Err(e) => {
+            acc.failed_fits = 1;
+            acc.first_failure
+                .set(index, format!("perturbed geometry: {e}"));
+            return acc;
+        }
+    };
+    let data = synthetic_data(&truth, &PoseBox::WORKSPACE, TRIAL_POSES, noise, seed, 1);
+    let fit = match calibrate(&nominal, &data, &CalibOptions::default()) {
+        Ok(f) => f,
+        Err(e) => {
+            acc.failed_fits = 1;
+            acc.first_failure.set(index, format!("fit failed: {e}"));
+            return acc;
+        }
+    };
+    let true_p = parameters(&truth);
+    let (mut worst_n, mut worst_abs) = (0.0f64, 0.0f64);
+    for ((f, t), s) in fit
+        .parameters
+        .iter()
+        .zip(&true_p)
+        .zip(&fit.identifiability.std)
+    {
+        worst_abs = worst_abs.max((f - t).abs());
+        worst_n = worst_n.max((f - t).abs() / s);
+    }
+    acc.max_normalized_error.push(worst_n);
+    acc.max_abs_error.push(worst_abs);
+    acc.rms_before.push(fit.rms_residual_nominal);
+    acc.rms_after.push(fit.rms_residual);
+    if !fit.identifiability.warnings.is_empty() {
+        acc.warned = 1;
+    }
+    let Ok(base) = Scenario::builtin("robot-smc-miscalibrated") else {
+        return acc;
+    };
+    let mut closed = [f64::NAN; 2];
+    let mut estimate = [f64::NAN; 2];
+    for (i, believed) in [nominal, fit.geometry.clone()].into_iter().enumerate() {
+        let mut s = base.clone();
+        s.true_geometry = Some(truth.clone());
+        s.geometry = Some(believed);
+        match Simulation::new(&s, false) {
+            Ok(sim) => {
+                let run = sim.run().0;
+                closed[i] = run
+                    .final_state
+                    .error
+                    .iter()
+                    .fold(0.0f64, |m, e| m.max(e.abs()));
+                estimate[i] = run.metrics.max_estimate_error.unwrap_or(f64::NAN);
+            }
+            Err(e) => acc
+                .first_failure
+                .set(index, format!("closed loop refused: {e}")),
+        }
+    }
+    acc.closed_loop_before.push(closed[0]);
+    acc.closed_loop_after.push(closed[1]);
+    acc.estimate_error_before.push(estimate[0]);
+    acc.estimate_error_after.push(estimate[1]);
+    if closed[1] * 10.0 <= closed[0] {
+        acc.ten_times_closer = 1;
+    }
+    if worst_n > CALIBRATION_MAX_SIGMAS || closed[1].is_nan() || closed[1] > CALIBRATION_CLOSED_LOOP
+    {
+        acc.first_failure.set(
+            index,
+            format!(
+                "worst parameter {worst_n:.2} std off ({worst_abs:e} m); closed loop {:e} -> {:e} rad",
+                closed[0], closed[1]
+            ),
+        );
+    }
+    acc
+}
+
+/// The most standard deviations a fitted parameter may lie from the truth.
+pub const CALIBRATION_MAX_SIGMAS: f64 = 5.0;
+
+/// The largest final error of the calibrated closed loop, rad.
+pub const CALIBRATION_CLOSED_LOOP: f64 = 2e-3;

@@ -40,17 +40,19 @@ use serde_json::{Value, json};
 use nswrist_geometry::Geometry;
 use nswrist_sim::{Scenario, Simulation};
 
-use checks::{DriftAcc, KinematicsAcc, MapAcc, RegulationAcc};
+use checks::{CalibrationAcc, DriftAcc, KinematicsAcc, MapAcc, RegulationAcc, TrackingAcc};
 use stats::Stat;
 
 /// The checks, in report order.
-pub const CHECKS: [&str; 8] = [
+pub const CHECKS: [&str; 10] = [
     "kinematics",
     "fk-drift",
     "smc-theorem",
     "multi-pass",
     "discontinuous",
     "robot-loop",
+    "tracking",
+    "calibration",
     "determinism",
     "throughput",
 ];
@@ -178,6 +180,8 @@ impl Config {
             "smc-theorem" => s,
             "multi-pass" | "discontinuous" => (s / 2).max(4),
             "robot-loop" => (s / 20).max(4),
+            "tracking" => (s / 2).max(4),
+            "calibration" => (s / 100).max(4),
             _ => 0,
         }
     }
@@ -222,6 +226,10 @@ pub struct Partial {
     pub discontinuous: RegulationAcc,
     /// `robot-loop`.
     pub robot: RegulationAcc,
+    /// `tracking`.
+    pub tracking: TrackingAcc,
+    /// `calibration`.
+    pub calibration: CalibrationAcc,
     /// `determinism` (run by shard 0).
     pub determinism: Option<Determinism>,
     /// `throughput` (run by shard 0).
@@ -242,9 +250,9 @@ pub struct Determinism {
 pub struct Throughput {
     /// Runs of the paper scenario timed on each pool.
     pub trials: u64,
-    /// Seconds on one thread.
+    /// Seconds on one thread (best of three).
     pub seconds_1: f64,
-    /// Seconds on two threads.
+    /// Seconds on two threads (best of three).
     pub seconds_2: f64,
 }
 
@@ -373,18 +381,24 @@ fn run_throughput(cfg: &Config) -> Result<Throughput, ValidateError> {
     let scenario = Scenario::builtin("paper-smc")?;
     // Validate once, so the timed loop measures runs, not parsing.
     Simulation::new(&scenario, false)?;
-    let trials = if cfg.quick { 32 } else { 400 };
+    let trials = if cfg.quick { 32 } else { 300 };
+    // The best of three timings per pool: the machine is shared, and other load only
+    // ever adds time.
     let time = |threads: usize| -> Result<f64, ValidateError> {
         let p = pool(threads)?;
-        let start = Instant::now();
-        p.install(|| {
-            (0..trials).into_par_iter().for_each(|_| {
-                if let Ok(sim) = Simulation::new(&scenario, false) {
-                    std::hint::black_box(sim.run());
-                }
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let start = Instant::now();
+            p.install(|| {
+                (0..trials).into_par_iter().for_each(|_| {
+                    if let Ok(sim) = Simulation::new(&scenario, false) {
+                        std::hint::black_box(sim.run());
+                    }
+                });
             });
-        });
-        Ok(start.elapsed().as_secs_f64())
+            best = best.min(start.elapsed().as_secs_f64());
+        }
+        Ok(best)
     };
     let seconds_1 = time(1)?;
     let seconds_2 = time(2)?;
@@ -456,6 +470,24 @@ pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateErro
         RegulationAcc::merge,
         progress,
     );
+    let tracking = drive(
+        cfg,
+        "tracking",
+        6,
+        cfg.trials("tracking"),
+        checks::tracking_trial,
+        TrackingAcc::merge,
+        progress,
+    );
+    let calibration = drive(
+        cfg,
+        "calibration",
+        7,
+        cfg.trials("calibration"),
+        checks::calibration_trial,
+        CalibrationAcc::merge,
+        progress,
+    );
     let first = cfg.shard.index == 0;
     let determinism = if first {
         Some(run_determinism(cfg)?)
@@ -482,6 +514,8 @@ pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateErro
         multi_pass,
         discontinuous,
         robot,
+        tracking,
+        calibration,
         determinism,
         throughput,
     })
@@ -531,6 +565,8 @@ pub fn merge(parts: &[Partial]) -> Result<Partial, ValidateError> {
         total.multi_pass.merge(&p.multi_pass);
         total.discontinuous.merge(&p.discontinuous);
         total.robot.merge(&p.robot);
+        total.tracking.merge(&p.tracking);
+        total.calibration.merge(&p.calibration);
         total.determinism = total.determinism.take().or(p.determinism.clone());
         total.throughput = total.throughput.take().or(p.throughput.clone());
     }
@@ -744,6 +780,66 @@ pub fn report(p: &Partial) -> Report {
             "estimate error <= 1e-3 rad; every limb inside its stroke".into(),
         ],
         first_failure: first_failure(&r.first_failure),
+    });
+    let tr = &p.tracking;
+    sections.push(Section {
+        name: "tracking",
+        passed: tr.found > 0 && tr.passed == tr.found && tr.left_workspace == 0,
+        judged: true,
+        trials: tr.trials,
+        figures: json!({
+            "plans_found_share": share(tr.found, tr.trials),
+            "plans_found_within_6s_share": share(tr.found_in_time, tr.trials),
+            "tracked_within_1e-3": tr.passed,
+            "left_workspace": tr.left_workspace,
+            "error_at_T": tr.error_at_t.to_json(),
+            "shortest_time": tr.shortest_time.to_json(),
+            "plan_time": tr.plan_time.to_json(),
+            "extra_v2_sign_changes": tr.extra_sign_changes.to_json(),
+            "tracking_effort": tr.effort.to_json(),
+            "tracking_chattering": tr.chattering.to_json(),
+            "regulator_time_to_converge": tr.regulator_time.to_json(),
+            "regulator_effort": tr.regulator_effort.to_json(),
+            "regulator_chattering": tr.regulator_chattering.to_json(),
+            "faster_than_regulator_share": share(tr.faster_than_regulator, tr.found),
+        }),
+        thresholds: vec![
+            "start and goal |alpha|, |beta| <= 0.95, |gamma| <= 1; plan in 6 s, else in 1.5 x the shortest time; chain plant, d = 0.2 sin t".into(),
+            format!("every found plan is tracked to <= 1e-3 rad at T inside the bounds, v2 changing sign at most {} times a second", checks::TRACKING_MAX_SIGN_CHANGES),
+            "regulator for comparison: multi-pass SMC on the same pair".into(),
+        ],
+        first_failure: first_failure(&tr.first_failure),
+    });
+    let ca = &p.calibration;
+    sections.push(Section {
+        name: "calibration",
+        passed: ca.trials > 0
+            && ca.failed_fits == 0
+            && ca.max_normalized_error.count == ca.trials
+            && ca.max_normalized_error.max <= checks::CALIBRATION_MAX_SIGMAS
+            && ca.closed_loop_after.count == ca.trials
+            && ca.closed_loop_after.max <= checks::CALIBRATION_CLOSED_LOOP,
+        judged: true,
+        trials: ca.trials,
+        figures: json!({
+            "failed_fits": ca.failed_fits,
+            "fits_with_warnings": ca.warned,
+            "max_normalized_error": ca.max_normalized_error.to_json(),
+            "max_abs_error_m": ca.max_abs_error.to_json(),
+            "rms_residual_before_m": ca.rms_before.to_json(),
+            "rms_residual_after_m": ca.rms_after.to_json(),
+            "closed_loop_error_nominal": ca.closed_loop_before.to_json(),
+            "closed_loop_error_calibrated": ca.closed_loop_after.to_json(),
+            "estimate_error_nominal": ca.estimate_error_before.to_json(),
+            "estimate_error_calibrated": ca.estimate_error_after.to_json(),
+            "ten_times_closer_share": share(ca.ten_times_closer, ca.trials),
+        }),
+        thresholds: vec![
+            "joints +-4 mm and offsets +-1 mm off; 300 poses; reading noise 2e-6..2e-5 m, angle noise 2e-5..2e-4 rad".into(),
+            format!("every parameter within {} of its own standard deviations of the truth", checks::CALIBRATION_MAX_SIGMAS),
+            format!("robot-smc-miscalibrated with the fitted geometry ends within {} rad of the goal", checks::CALIBRATION_CLOSED_LOOP),
+        ],
+        first_failure: first_failure(&ca.first_failure),
     });
     let det = p.determinism.as_ref();
     sections.push(Section {
