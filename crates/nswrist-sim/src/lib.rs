@@ -17,6 +17,11 @@
 //!   (optionally noisy and quantised), and the incremental FK (eqs. 6–7) turns them into
 //!   the estimate the controller reads.
 //!
+//! The controller is any law of `nswrist-control`, including `tracking` of a
+//! `nswrist-plan` reference given by the scenario's `[plan]` table. On the robot plant a
+//! scenario may give a `[true_geometry]`: the wrist as built, which moves the platform and
+//! feeds the sensors, while the estimator and the controller only know `[geometry]`.
+//!
 //! # Invariants
 //! - Deterministic: the same scenario gives the same bytes; every random stream is seeded
 //!   from the scenario.
@@ -25,7 +30,7 @@
 //!   are for scenarios refused before the run.
 //!
 //! # Design decision
-//! The robot plant's state is the rotation matrix, integrated as Ṙ = [ω]×R: the RK4
+//! The robot plant's state is the rotation matrix, integrated as Ṙ = \[ω\]×R: the RK4
 //! stages then need no trigonometry and no Euler chart, and the Euler angles are computed
 //! only once per sample, where the controller needs them.
 //!

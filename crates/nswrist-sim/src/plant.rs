@@ -71,7 +71,7 @@ impl ChainPlant {
 /// N(R) ω = D λ̇ (eq. 10), plus the disturbance on v2, ω_d = d(t)·(−sin γ, cos γ, 0)
 /// (that is E·G·(0, d), eqs. 13 and 15).
 ///
-/// The state is the rotation matrix itself, integrated as Ṙ = [ω]×R, so no Euler
+/// The state is the rotation matrix itself, integrated as Ṙ = \[ω\]×R, so no Euler
 /// singularity or trigonometry enters the RK4 stages.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotPlant {
