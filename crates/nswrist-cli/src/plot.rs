@@ -103,7 +103,9 @@ fn panel(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(e)?;
-    for &(stage, t) in stages {
+    for (i, &(stage, t)) in stages.iter().enumerate() {
+        // Alternate label heights, so that close stage switches stay readable.
+        let label_y = hi - (i % 2) as f64 * 0.06 * (hi - lo);
         let gray = RGBColor(150, 150, 150);
         chart
             .draw_series(DashedLineSeries::new(
@@ -116,7 +118,7 @@ fn panel(
         chart
             .draw_series(std::iter::once(Text::new(
                 format!("S{stage}"),
-                (t, hi),
+                (t, label_y),
                 ("sans-serif", 12).into_font().color(&gray),
             )))
             .map_err(e)?;

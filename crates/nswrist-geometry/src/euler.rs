@@ -87,7 +87,9 @@ impl Euler {
                 field: "rotation".into(),
             });
         }
-        let cos_beta = m[(0, 0)].hypot(m[(1, 0)]);
+        // A plain square root: entries of a rotation cannot overflow, and `hypot` costs
+        // several times more in the simulator's sample loop.
+        let cos_beta = (m[(0, 0)] * m[(0, 0)] + m[(1, 0)] * m[(1, 0)]).sqrt();
         if cos_beta <= GIMBAL_LOCK_COS_BETA {
             return Err(GeometryError::GimbalLock { cos_beta });
         }

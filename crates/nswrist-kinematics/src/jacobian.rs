@@ -126,9 +126,10 @@ impl Jacobian {
         // The refusal is judged on the scaled block D⁻¹N (the measure of eq. 10), but the
         // solve uses N itself with right-hand side D·ḋ: the same ω without a division by
         // the lengths on the data path, which the simulator's RK4 stages wait on.
-        let condition = condition2(&self.horizontal_block());
-        if condition.is_nan() || condition > MAX_CONDITION {
-            return Err(KinematicsError::SingularJacobian { condition });
+        if self.exceeds_condition(MAX_CONDITION) {
+            return Err(KinematicsError::SingularJacobian {
+                condition: condition2(&self.horizontal_block()),
+            });
         }
         let n = &self.n;
         let r = limb_rates.component_mul(&self.lengths);
@@ -162,6 +163,22 @@ impl Jacobian {
     }
 
     /// Rows 1–2, columns 1–2 of D⁻¹N: the map (ω_x, ω_y) ↦ (ḋ₁, ḋ₂) when ω_z = 0.
+    /// Whether cond₂ of the horizontal block of D⁻¹N exceeds `max` (or is not finite),
+    /// by the test of [`exceeds_condition`] with every division cleared: rows n_i / d_i
+    /// give ‖·‖_F² = |n₁|²/d₁² + |n₂|²/d₂² and |det| = |det n| / (d₁d₂), so multiply
+    /// through by d₁²d₂².
+    #[inline]
+    fn exceeds_condition(&self, max: f64) -> bool {
+        let n = &self.n;
+        let (d1, d2) = (self.lengths[0], self.lengths[1]);
+        let r1 = n[(0, 0)] * n[(0, 0)] + n[(0, 1)] * n[(0, 1)];
+        let r2 = n[(1, 0)] * n[(1, 0)] + n[(1, 1)] * n[(1, 1)];
+        let det = (n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)]).abs();
+        let f = r1 * d2 * d2 + r2 * d1 * d1;
+        // Written so that NaN refuses.
+        !(f.is_finite() && f <= (max + 1.0 / max) * det * d1 * d2)
+    }
+
     fn horizontal_block(&self) -> Matrix2<f64> {
         Matrix2::new(
             self.n[(0, 0)] / self.lengths[0],
@@ -175,6 +192,26 @@ impl Jacobian {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_division_free_condition_test_agrees_with_the_block() {
+        let g = Geometry::default();
+        for q in [
+            nswrist_geometry::Euler::new(0.3, -0.2, 0.4),
+            nswrist_geometry::Euler::new(1.4, 0.0, 0.0),
+            nswrist_geometry::Euler::new(-0.9, 0.95, -1.0),
+        ] {
+            let j = Jacobian::at(&g, &q.rotation());
+            let cond = condition2(&j.horizontal_block());
+            for max in [2.0, 5.0, 10.0, 30.0, 1e3] {
+                assert_eq!(j.exceeds_condition(max), cond > max, "{q:?} {cond} {max}");
+                assert_eq!(
+                    j.exceeds_condition(max),
+                    crate::linalg::exceeds_condition(&j.horizontal_block(), max)
+                );
+            }
+        }
+    }
     use crate::limb_lengths;
     use nswrist_geometry::Euler;
     use proptest::prelude::*;

@@ -89,6 +89,18 @@ pub(crate) fn condition2(m: &Matrix2<f64>) -> f64 {
     sigma1 * sigma1 / det
 }
 
+/// Whether cond₂(M) of a 2×2 M exceeds `max_condition` (≥ 1), or M is not finite, without
+/// a square root or a division: with σ₁σ₂ = |det M| and σ₁² + σ₂² = ‖M‖_F²,
+/// cond + 1/cond = ‖M‖_F² / |det M|, and x + 1/x grows for x ≥ 1, so
+/// cond > κ ⟺ ‖M‖_F² > (κ + 1/κ)·|det M|.
+#[inline]
+pub(crate) fn exceeds_condition(m: &Matrix2<f64>, max_condition: f64) -> bool {
+    let f = m.norm_squared();
+    let det = (m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)]).abs();
+    // Written so that NaN refuses.
+    !(f.is_finite() && f <= (max_condition + 1.0 / max_condition) * det)
+}
+
 /// Solve M x = r for a 2×2 M by the adjugate, refusing (with the condition number) when
 /// cond(M) exceeds `max_condition` or is not a number.
 #[inline]
@@ -97,9 +109,8 @@ pub(crate) fn solve2(
     r: &Vector2<f64>,
     max_condition: f64,
 ) -> Result<Vector2<f64>, f64> {
-    let condition = condition2(m);
-    if condition.is_nan() || condition > max_condition {
-        return Err(condition);
+    if exceeds_condition(m, max_condition) {
+        return Err(condition2(m));
     }
     let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
     Ok(Vector2::new(
@@ -188,6 +199,28 @@ mod tests {
         }
         assert_eq!(condition2(&Matrix2::new(1.0, 2.0, 2.0, 4.0)), f64::INFINITY);
         assert!(condition2(&Matrix2::new(f64::NAN, 0.0, 0.0, 1.0)).is_nan());
+    }
+
+    #[test]
+    fn the_cheap_condition_test_agrees_with_the_svd() {
+        for m in [
+            Matrix2::new(1.0, 2.0, 3.0, 4.0),
+            Matrix2::new(0.0389, -0.0389, -0.0389, -0.0389),
+            Matrix2::new(1.0, 1.0, 1.0, 1.0 + 1e-6),
+            Matrix2::new(-2.0, 0.5, 0.1, 3.0),
+            Matrix2::new(1.0, 0.0, 0.0, 1e-9),
+        ] {
+            let sv = m.singular_values();
+            let cond = sv.max() / sv.min();
+            for max in [1.5, 10.0, 1e3, 1e8] {
+                assert_eq!(exceeds_condition(&m, max), cond > max, "{m:?} {cond} {max}");
+            }
+        }
+        assert!(exceeds_condition(
+            &Matrix2::new(f64::NAN, 0.0, 0.0, 1.0),
+            1e8
+        ));
+        assert!(exceeds_condition(&Matrix2::new(1.0, 2.0, 2.0, 4.0), 1e8));
     }
 
     #[test]
