@@ -518,3 +518,62 @@ fn fk_reads_encoder_readings_through_the_geometry_offsets() {
     ]);
     assert_bad_input(&out, "first row");
 }
+
+#[test]
+fn the_committed_calibration_fixture_recovers_its_documented_wrist() {
+    // tests/data/make-calibration-poses.py documents the true layout of the fixture.
+    let data = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/calibration-poses.csv"
+    );
+    let v = json(&nswrist(&["calibrate", "--data", data, "--json"]));
+    let phi = std::f64::consts::FRAC_PI_4;
+    let base = [
+        [
+            0.20 * phi.cos() + 0.003,
+            0.20 * phi.sin() - 0.002,
+            -0.30 + 0.004,
+        ],
+        [
+            0.20 * phi.cos() - 0.004,
+            -0.20 * phi.sin() + 0.001,
+            -0.30 - 0.003,
+        ],
+    ];
+    let platform = [
+        [
+            0.15 * phi.cos() + 0.002,
+            0.15 * phi.sin() + 0.003,
+            0.05 - 0.001,
+        ],
+        [
+            0.15 * phi.cos() - 0.001,
+            -0.15 * phi.sin() - 0.004,
+            0.05 + 0.002,
+        ],
+    ];
+    for i in 0..2 {
+        for k in 0..3 {
+            let a = v["base_joints"][i][k].as_f64().unwrap();
+            let b = v["platform_joints"][i][k].as_f64().unwrap();
+            assert!(
+                (a - base[i][k]).abs() < 2e-4,
+                "A{}[{k}] {a} vs {}",
+                i + 1,
+                base[i][k]
+            );
+            assert!(
+                (b - platform[i][k]).abs() < 2e-4,
+                "B{}[{k}] {b} vs {}",
+                i + 1,
+                platform[i][k]
+            );
+        }
+    }
+    for (i, o) in [0.0012, -0.0008].iter().enumerate() {
+        assert!((v["length_offsets"][i].as_f64().unwrap() - o).abs() < 2e-4);
+    }
+    assert!(v["rms_residual"].as_f64().unwrap() < 3e-5);
+    assert!(v["rms_residual_nominal"].as_f64().unwrap() > 1e-3);
+    assert_eq!(v["warnings"], serde_json::json!([]));
+}
