@@ -2,25 +2,14 @@
 //! it writes, identifiability warnings and refusals.
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{assert_bad_input, nswrist, scratch};
+
+use std::path::Path;
 
 use nswrist_calib::{Measurement, Noise, PoseBox, parameters, perturbed_geometry, synthetic_data};
 use nswrist_geometry::Geometry;
-
-fn nswrist(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_nswrist"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("nswrist-calib-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn write_csv(path: &Path, data: &[Measurement]) {
     let mut text = String::from("alpha,beta,gamma,d1,d2\n");
@@ -36,17 +25,6 @@ fn write_csv(path: &Path, data: &[Measurement]) {
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
-}
-
-fn assert_bad_input(out: &Output, needle: &str) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(
-        stderr.trim_end().lines().count(),
-        1,
-        "not one line: {stderr}"
-    );
-    assert!(stderr.contains(needle), "`{needle}` not in: {stderr}");
 }
 
 /// The acceptance: 300 poses of a wrist whose joints are about 4 mm off, reading

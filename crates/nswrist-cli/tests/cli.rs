@@ -1,49 +1,15 @@
 //! The `nswrist` binary end to end: numbers against independent models, files, exit codes.
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{assert_bad_input, json, nswrist, scratch};
+
+use std::path::Path;
 
 use nalgebra::{Rotation3, Vector3};
 use nswrist_geometry::{Euler, Geometry};
 use nswrist_kinematics::limb_lengths;
-
-fn nswrist(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_nswrist"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-/// A fresh, empty directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("nswrist-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-/// Bad input: exit code 2 and exactly one line on stderr, containing `needle`.
-fn assert_bad_input(out: &Output, needle: &str) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(
-        stderr.trim_end().lines().count(),
-        1,
-        "not one line: {stderr}"
-    );
-    assert!(stderr.contains(needle), "`{needle}` not in: {stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-}
 
 /// An independent model of eqs. 1, 4 and 11 in plain arrays, in the paper's notation:
 /// c_i, a_i for the base joint, e_i, b_i for the platform joint.

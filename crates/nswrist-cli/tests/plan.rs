@@ -1,26 +1,13 @@
 //! `nswrist plan` end to end: the file, its replay on the robot plant, refusals.
 #![allow(clippy::unwrap_used)]
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+
+use common::{nswrist, scratch};
 
 use nalgebra::Vector2;
 use nswrist_geometry::{Euler, Geometry};
 use nswrist_sim::{Disturbance, DisturbanceSpec, RobotPlant};
-
-fn nswrist(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_nswrist"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("nswrist-plan-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// plan.csv as a header and rows of numbers.
 fn read_csv(dir: &std::path::Path) -> (String, Vec<Vec<f64>>) {

@@ -35,10 +35,20 @@ pub struct MultiPassParams {
 
 impl Default for MultiPassParams {
     fn default() -> Self {
-        let p = SmcParams {
-            z2_star: Z2Star::Auto,
-            ..SmcParams::default()
-        };
+        Self::from_single_pass(
+            SmcParams {
+                z2_star: Z2Star::Auto,
+                ..SmcParams::default()
+            },
+            0.05,
+        )
+    }
+}
+
+impl MultiPassParams {
+    /// The gains of a single-pass law, swept with `margin` (rad) kept clear of c; its
+    /// `z2_star` caps |z2*| (or `auto`).
+    pub fn from_single_pass(p: SmcParams, margin: f64) -> Self {
         Self {
             c: p.c,
             z2_star: p.z2_star,
@@ -47,7 +57,20 @@ impl Default for MultiPassParams {
             k3: p.k3,
             k4: p.k4,
             epsilon: p.epsilon,
-            margin: 0.05,
+            margin,
+        }
+    }
+
+    /// The gains of one pass (the Theorem's law with this `z2_star`).
+    pub fn single_pass(&self) -> SmcParams {
+        SmcParams {
+            c: self.c,
+            z2_star: self.z2_star,
+            k1: self.k1,
+            k2: self.k2,
+            k3: self.k3,
+            k4: self.k4,
+            epsilon: self.epsilon,
         }
     }
 }

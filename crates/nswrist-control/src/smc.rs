@@ -96,16 +96,37 @@ pub struct BoundaryLayerParams {
 
 impl Default for BoundaryLayerParams {
     fn default() -> Self {
-        let p = SmcParams::default();
-        Self {
-            c: p.c,
-            z2_star: p.z2_star,
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            k4: p.k4,
-            epsilon: p.epsilon,
-            phi: 0.01,
+        SmcParams::default().with_boundary_layer(0.01)
+    }
+}
+
+impl SmcParams {
+    /// The same gains with sign(s) replaced by sat(s/φ), φ > 0.
+    pub fn with_boundary_layer(self, phi: f64) -> BoundaryLayerParams {
+        BoundaryLayerParams {
+            c: self.c,
+            z2_star: self.z2_star,
+            k1: self.k1,
+            k2: self.k2,
+            k3: self.k3,
+            k4: self.k4,
+            epsilon: self.epsilon,
+            phi,
+        }
+    }
+}
+
+impl BoundaryLayerParams {
+    /// The same gains with the hard switch sign(s) (the Theorem's law).
+    pub fn without_boundary_layer(self) -> SmcParams {
+        SmcParams {
+            c: self.c,
+            z2_star: self.z2_star,
+            k1: self.k1,
+            k2: self.k2,
+            k3: self.k3,
+            k4: self.k4,
+            epsilon: self.epsilon,
         }
     }
 }

@@ -497,25 +497,23 @@ pub fn smc_params(base: &Scenario) -> SmcParams {
     match &base.controller {
         ControllerSpec::HierarchicalSmc(p) => *p,
         ControllerSpec::MultiPassSmc(p) => SmcParams {
-            c: p.c,
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            k4: p.k4,
-            epsilon: p.epsilon,
-            ..SmcParams::default()
+            z2_star: SmcParams::default().z2_star,
+            ..p.single_pass()
         },
-        ControllerSpec::BoundaryLayerSmc(p) => SmcParams {
-            c: p.c,
-            z2_star: p.z2_star,
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            k4: p.k4,
-            epsilon: p.epsilon,
-        },
+        ControllerSpec::BoundaryLayerSmc(p) => p.without_boundary_layer(),
         _ => SmcParams::default(),
     }
+}
+
+/// The multi-pass law with the base gains, `auto` z2* and the default margin.
+fn multi_pass_params(p: &SmcParams) -> MultiPassParams {
+    MultiPassParams::from_single_pass(
+        SmcParams {
+            z2_star: Z2Star::Auto,
+            ..*p
+        },
+        MultiPassParams::default().margin,
+    )
 }
 
 /// The paper's |z2*| of the base scenario (0.2 unless it names a number).
@@ -617,15 +615,7 @@ pub fn multi_pass_trial(cfg: &Config, index: u64, d: &mut Draw) -> RegulationAcc
         trials: 1,
         ..RegulationAcc::default()
     };
-    let params = MultiPassParams {
-        c: p.c,
-        k1: p.k1,
-        k2: p.k2,
-        k3: p.k3,
-        k4: p.k4,
-        epsilon: p.epsilon,
-        ..MultiPassParams::default()
-    };
+    let params = multi_pass_params(&p);
     let mut s = regulation_scenario(cfg, start, ControllerSpec::MultiPassSmc(params));
     s.disturbance = disturbance;
     s.duration = s.duration.max(30.0);
@@ -1040,19 +1030,7 @@ pub fn tracking_trial(cfg: &Config, index: u64, d: &mut Draw) -> TrackingAcc {
     }
     // The regulator on the same pair, same disturbance.
     let p = smc_params(&cfg.base);
-    let mut r = regulation_scenario(
-        cfg,
-        a,
-        ControllerSpec::MultiPassSmc(MultiPassParams {
-            c: p.c,
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            k4: p.k4,
-            epsilon: p.epsilon,
-            ..MultiPassParams::default()
-        }),
-    );
+    let mut r = regulation_scenario(cfg, a, ControllerSpec::MultiPassSmc(multi_pass_params(&p)));
     r.goal = Pose { euler: b };
     r.disturbance = base.disturbance.clone();
     r.duration = 30.0;

@@ -181,7 +181,7 @@ impl Config {
             "multi-pass" | "discontinuous" => (s / 2).max(4),
             "robot-loop" => (s / 20).max(4),
             "tracking" => (s / 2).max(4),
-            "calibration" => (s / 100).max(4),
+            "calibration" => (s / 100).max(2),
             _ => 0,
         }
     }
