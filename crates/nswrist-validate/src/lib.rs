@@ -250,9 +250,9 @@ pub struct Determinism {
 pub struct Throughput {
     /// Runs of the paper scenario timed on each pool.
     pub trials: u64,
-    /// Seconds on one thread (best of three).
+    /// Seconds on one thread (best of three in full mode).
     pub seconds_1: f64,
-    /// Seconds on two threads (best of three).
+    /// Seconds on two threads (best of three in full mode).
     pub seconds_2: f64,
 }
 
@@ -381,13 +381,14 @@ fn run_throughput(cfg: &Config) -> Result<Throughput, ValidateError> {
     let scenario = Scenario::builtin("paper-smc")?;
     // Validate once, so the timed loop measures runs, not parsing.
     Simulation::new(&scenario, false)?;
-    let trials = if cfg.quick { 32 } else { 300 };
-    // The best of three timings per pool: the machine is shared, and other load only
-    // ever adds time.
+    // Quick mode only reports throughput (it is not judged there), so one short timing.
+    let (trials, repetitions) = if cfg.quick { (16, 1) } else { (300, 3) };
+    // The best of three timings per pool (full mode): the machine is shared, and other
+    // load only ever adds time.
     let time = |threads: usize| -> Result<f64, ValidateError> {
         let p = pool(threads)?;
         let mut best = f64::INFINITY;
-        for _ in 0..3 {
+        for _ in 0..repetitions {
             let start = Instant::now();
             p.install(|| {
                 (0..trials).into_par_iter().for_each(|_| {
