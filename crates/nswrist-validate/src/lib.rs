@@ -234,6 +234,8 @@ pub struct Partial {
     pub determinism: Option<Determinism>,
     /// `throughput` (run by shard 0).
     pub throughput: Option<Throughput>,
+    /// The built-in `plan-track` against `paper-smc` from the paper's start (shard 0).
+    pub plan_vs_regulator: Option<PlanVsRegulator>,
 }
 
 /// The result of the `determinism` check.
@@ -243,6 +245,40 @@ pub struct Determinism {
     pub trials: u64,
     /// Whether 1 and 2 threads gave the same bytes.
     pub identical: bool,
+}
+
+/// The built-in `plan-track` run (planned in 6 s, tracked under 0.2 sin t) against the
+/// paper's sliding-mode regulator `paper-smc`, both from (1, 0.5, 0.1) to home.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanVsRegulator {
+    /// plan-track: max |error| at the planned time T, rad.
+    pub tracking_error_at_t: f64,
+    /// plan-track: time to the 0.01 rad band, s.
+    pub tracking_time: Option<f64>,
+    /// plan-track: sign changes of v2 per second.
+    pub tracking_chattering: f64,
+    /// paper-smc: time to the 0.01 rad band, s.
+    pub regulator_time: Option<f64>,
+    /// paper-smc: sign changes of v2 per second.
+    pub regulator_chattering: f64,
+}
+
+fn run_plan_vs_regulator() -> Result<PlanVsRegulator, ValidateError> {
+    let run = |name: &str| -> Result<nswrist_sim::RunSummary, ValidateError> {
+        Ok(Simulation::new(&Scenario::builtin(name)?, false)?.run().0)
+    };
+    let (track, reg) = (run("plan-track")?, run("paper-smc")?);
+    Ok(PlanVsRegulator {
+        tracking_error_at_t: track
+            .final_state
+            .error
+            .iter()
+            .fold(0.0f64, |m, e| m.max(e.abs())),
+        tracking_time: track.metrics.time_to_converge,
+        tracking_chattering: track.metrics.chattering,
+        regulator_time: reg.metrics.time_to_converge,
+        regulator_chattering: reg.metrics.chattering,
+    })
 }
 
 /// The result of the `throughput` check (wall clock: varies between runs).
@@ -495,6 +531,11 @@ pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateErro
     } else {
         None
     };
+    let plan_vs_regulator = if first {
+        Some(run_plan_vs_regulator()?)
+    } else {
+        None
+    };
     let throughput = if first && cfg.timing {
         Some(run_throughput(cfg)?)
     } else {
@@ -519,6 +560,7 @@ pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateErro
         calibration,
         determinism,
         throughput,
+        plan_vs_regulator,
     })
 }
 
@@ -570,6 +612,10 @@ pub fn merge(parts: &[Partial]) -> Result<Partial, ValidateError> {
         total.calibration.merge(&p.calibration);
         total.determinism = total.determinism.take().or(p.determinism.clone());
         total.throughput = total.throughput.take().or(p.throughput.clone());
+        total.plan_vs_regulator = total
+            .plan_vs_regulator
+            .take()
+            .or(p.plan_vs_regulator.clone());
     }
     total.shards.sort_unstable();
     Ok(total)
@@ -783,9 +829,17 @@ pub fn report(p: &Partial) -> Report {
         first_failure: first_failure(&r.first_failure),
     });
     let tr = &p.tracking;
+    let pvr = p.plan_vs_regulator.as_ref();
+    let plan_beats_paper = pvr.is_some_and(|v| {
+        v.tracking_error_at_t <= 1e-3
+            && v.tracking_chattering <= checks::TRACKING_MAX_SIGN_CHANGES
+            && v.tracking_time
+                .zip(v.regulator_time)
+                .is_some_and(|(a, b)| a < b)
+    });
     sections.push(Section {
         name: "tracking",
-        passed: tr.found > 0 && tr.passed == tr.found && tr.left_workspace == 0,
+        passed: tr.found > 0 && tr.passed == tr.found && tr.left_workspace == 0 && plan_beats_paper,
         judged: true,
         trials: tr.trials,
         figures: json!({
@@ -803,11 +857,13 @@ pub fn report(p: &Partial) -> Report {
             "regulator_effort": tr.regulator_effort.to_json(),
             "regulator_chattering": tr.regulator_chattering.to_json(),
             "faster_than_regulator_share": share(tr.faster_than_regulator, tr.found),
+            "plan_track_vs_paper_smc": pvr,
         }),
         thresholds: vec![
             "start and goal |alpha|, |beta| <= 0.95, |gamma| <= 1; plan in 6 s, else in 1.5 x the shortest time; chain plant, d = 0.2 sin t".into(),
             format!("every found plan is tracked to <= 1e-3 rad at T inside the bounds, v2 changing sign at most {} times a second", checks::TRACKING_MAX_SIGN_CHANGES),
             "regulator for comparison: multi-pass SMC on the same pair".into(),
+            "plan-track (6 s plan from the paper's start) reaches the 0.01 rad band before paper-smc, within 1e-3 rad at T and without chattering".into(),
         ],
         first_failure: first_failure(&tr.first_failure),
     });
