@@ -63,16 +63,46 @@ impl Jacobian {
     /// Reference: eqs. 5 and 11.
     #[inline]
     pub fn at(geometry: &Geometry, rotation: &Rotation3<f64>) -> Self {
+        let (n, limbs) = Self::rows(geometry, rotation);
+        Self {
+            n,
+            lengths: Vector2::new(limbs[0].norm(), limbs[1].norm()),
+        }
+    }
+
+    /// N at `rotation`, with D from limb lengths the caller already knows there, m.
+    ///
+    /// For callers that carry the lengths along, such as a plant driven by held limb
+    /// rates, whose lengths are exactly d_i(τ) = d_i(0) + ḋ_i·τ: eq. 5 is not evaluated,
+    /// which saves its two square roots. The caller answers for `lengths` being
+    /// |R·B_i − A_i|; [`Jacobian::at`] computes them.
+    ///
+    /// Reference: eq. 11.
+    #[inline]
+    pub fn with_lengths(
+        geometry: &Geometry,
+        rotation: &Rotation3<f64>,
+        lengths: Vector2<f64>,
+    ) -> Self {
+        Self {
+            n: Self::rows(geometry, rotation).0,
+            lengths,
+        }
+    }
+
+    /// N (eq. 11) and the limb vectors R·B_i − A_i.
+    #[inline]
+    fn rows(geometry: &Geometry, rotation: &Rotation3<f64>) -> (Matrix3<f64>, [Vector3<f64>; 2]) {
         let mut n = Matrix3::zeros();
-        let mut lengths = Vector2::zeros();
-        for i in 0..2 {
+        let mut limbs = [Vector3::zeros(); 2];
+        for (i, limb) in limbs.iter_mut().enumerate() {
             let a = geometry.base_joint(i);
             let p = rotation * geometry.platform_joint(i);
-            lengths[i] = (p - a).norm();
+            *limb = p - a;
             n.row_mut(i).copy_from(&a.cross(&p).transpose());
         }
         n[(2, 2)] = 1.0;
-        Self { n, lengths }
+        (n, limbs)
     }
 
     /// N of eq. 11 (rows 1–2 in m²).
@@ -192,6 +222,17 @@ impl Jacobian {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn with_lengths_given_the_ik_lengths_is_at() {
+        let g = Geometry::default();
+        let r = nswrist_geometry::Euler::new(0.3, -0.2, 0.4).rotation();
+        let j = Jacobian::at(&g, &r);
+        assert_eq!(
+            Jacobian::with_lengths(&g, &r, crate::limb_lengths(&g, &r)),
+            j
+        );
+    }
 
     #[test]
     fn the_division_free_condition_test_agrees_with_the_block() {

@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::{Euler, Geometry};
-use nswrist_kinematics::Jacobian;
+use nswrist_kinematics::{Jacobian, limb_lengths};
 
 use crate::SimError;
 use crate::disturbance::Disturbance;
@@ -82,14 +82,17 @@ pub struct RobotPlant {
 }
 
 impl RobotPlant {
+    /// Ṙ at the stage state `r`, whose limb lengths are `lengths`, m.
     fn rate(
         geometry: &Geometry,
         r: &Matrix3<f64>,
+        lengths: Vector2<f64>,
         limb_rates: &Vector2<f64>,
         d: f64,
     ) -> Result<Matrix3<f64>, SimError> {
         let rot = Rotation3::from_matrix_unchecked(*r);
-        let mut omega = Jacobian::at(geometry, &rot).angular_velocity(limb_rates)?;
+        let mut omega =
+            Jacobian::with_lengths(geometry, &rot, lengths).angular_velocity(limb_rates)?;
         if d != 0.0 {
             // cos β · (cos γ, sin γ) = (r11, r21), and cos β > 0 in the workspace.
             // A plain square root: no overflow is possible for entries of a rotation.
@@ -127,12 +130,18 @@ impl RobotPlant {
         let mut r = self.rotation.into_inner();
         let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
         let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
+        // With the rates held, the limb lengths are exactly d(τ) = d(0) + ḋ·τ: the stages
+        // take them from there rather than from eq. 5 (which would cost two square roots
+        // a stage). The ODE is the same on its exact solution, and RK4 keeps its order.
+        let start = limb_lengths(g, &self.rotation);
+        let at = |tau: f64| start + limb_rates * tau;
         for j in 0..substeps {
             let (d0, dm, d1) = (d[2 * j], d[2 * j + 1], d[2 * j + 2]);
-            let k1 = Self::rate(g, &r, limb_rates, d0)?;
-            let k2 = Self::rate(g, &(r + k1 * (0.5 * h)), limb_rates, dm)?;
-            let k3 = Self::rate(g, &(r + k2 * (0.5 * h)), limb_rates, dm)?;
-            let k4 = Self::rate(g, &(r + k3 * h), limb_rates, d1)?;
+            let tau = j as f64 * h;
+            let k1 = Self::rate(g, &r, at(tau), limb_rates, d0)?;
+            let k2 = Self::rate(g, &(r + k1 * (0.5 * h)), at(tau + 0.5 * h), limb_rates, dm)?;
+            let k3 = Self::rate(g, &(r + k2 * (0.5 * h)), at(tau + 0.5 * h), limb_rates, dm)?;
+            let k4 = Self::rate(g, &(r + k3 * h), at(tau + h), limb_rates, d1)?;
             r += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         }
         // One Newton–Schulz step towards the nearest rotation: R ← R (3I − RᵀR) / 2.
