@@ -116,3 +116,37 @@ fn robot_plant_disturbance_enters_beta() {
         "{got:?}"
     );
 }
+
+#[test]
+fn robot_plant_rk4_is_fourth_order_with_held_rates() {
+    let g = Geometry::default();
+    let q0 = Euler::new(0.3, -0.2, 0.4);
+    let rates = Vector2::new(0.05, -0.03);
+    let d = Disturbance::new(&DisturbanceSpec::Sine {
+        amplitude: 0.2,
+        frequency: 3.0,
+        phase: 0.1,
+    })
+    .unwrap();
+    // One sample of 0.4 s split into n RK4 substeps.
+    let end = |n: usize| {
+        let mut p = RobotPlant {
+            geometry: g.clone(),
+            rotation: q0.rotation(),
+        };
+        p.advance(0.0, 0.4 / n as f64, n, &rates, &d).unwrap();
+        p.rotation
+    };
+    let reference = end(64);
+    let errors: Vec<f64> = [2, 4, 8]
+        .iter()
+        .map(|&n| nswrist_kinematics::orientation_error(&end(n), &reference))
+        .collect();
+    for w in errors.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(
+            (12.0..20.0).contains(&ratio),
+            "errors {errors:?}, ratio {ratio}"
+        );
+    }
+}
