@@ -971,7 +971,7 @@ impl Report {
                 s.name,
                 verdict,
                 s.trials,
-                s.thresholds.join("; ")
+                s.thresholds.join("; ").replace('|', "\\|")
             ));
         }
         for s in &self.sections {
