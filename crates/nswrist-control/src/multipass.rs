@@ -129,15 +129,7 @@ impl MultiPassSmc {
     /// # Errors
     /// As [`HierarchicalSmc::new`](crate::HierarchicalSmc::new), and `margin` outside (0, c).
     pub fn new(goal: Euler, params: MultiPassParams, ts: f64) -> Result<Self, ControlError> {
-        let gains = Gains::new(&SmcParams {
-            c: params.c,
-            z2_star: params.z2_star,
-            k1: params.k1,
-            k2: params.k2,
-            k3: params.k3,
-            k4: params.k4,
-            epsilon: params.epsilon,
-        })?;
+        let gains = Gains::new(&params.single_pass())?;
         let ts = gains.check_sampled(ts)?;
         let c = gains.c.value();
         let cap = gains

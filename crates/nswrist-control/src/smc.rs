@@ -615,18 +615,9 @@ impl BoundaryLayerSmc {
     /// As [`HierarchicalSmc::new`], and `phi` not positive and finite.
     pub fn new(goal: Euler, params: BoundaryLayerParams, ts: f64) -> Result<Self, ControlError> {
         let phi = positive("phi", params.phi)?;
-        let p = SmcParams {
-            c: params.c,
-            z2_star: params.z2_star,
-            k1: params.k1,
-            k2: params.k2,
-            k3: params.k3,
-            k4: params.k4,
-            epsilon: params.epsilon,
-        };
         Ok(Self(Hierarchy::new(
             goal,
-            &p,
+            &params.without_boundary_layer(),
             Switch::Saturation { phi },
             ts,
         )?))
