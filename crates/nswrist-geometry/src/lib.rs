@@ -22,14 +22,17 @@
 //! - [`Geometry`]: the layout, its default and its TOML form ([`GeometrySpec`]), with the
 //!   encoders' limb-length offsets ([`Geometry::length_offsets`]).
 //! - [`WorkspaceBound`]: |α|, |β| ≤ c (eq. 21).
+//! - [`Sig`]: numbers in messages, at most six significant digits.
 #![deny(missing_docs)]
 
 mod error;
 mod euler;
+mod fmt;
 mod layout;
 
 pub use error::GeometryError;
 pub use euler::{Euler, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
+pub use fmt::Sig;
 pub use layout::{
     Geometry, GeometrySpec, MAX_HOME_CONDITION, MAX_LENGTH_OFFSET, MIN_JOINT_DISTANCE,
 };
