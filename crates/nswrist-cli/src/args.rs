@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::{Context, bail};
-use nswrist_geometry::{Euler, Geometry};
+use nswrist_geometry::{Euler, Geometry, Sig};
 
 /// Parse `A,B,C` into three finite numbers; used by clap for `--euler` and friends.
 pub fn triple(s: &str) -> Result<[f64; 3], String> {
@@ -15,9 +15,11 @@ pub fn triple(s: &str) -> Result<[f64; 3], String> {
     }
     let mut out = [0.0; 3];
     for (slot, p) in out.iter_mut().zip(&parts) {
-        let v: f64 = p.parse().map_err(|_| format!("`{p}` is not a number"))?;
+        let v: f64 = p
+            .parse()
+            .map_err(|_| format!("`{}` is not a number", short(p)))?;
         if !v.is_finite() {
-            return Err(format!("`{p}` is not a finite number"));
+            return Err(format!("`{}` is not a finite number", short(p)));
         }
         *slot = v;
     }
@@ -42,7 +44,16 @@ pub fn geometry(path: Option<&Path>) -> anyhow::Result<Geometry> {
 /// Refuse a pose outside |β| < π/2, where eq. 8 and the chain form are undefined.
 pub fn check_beta(q: &Euler, flag: &str) -> anyhow::Result<()> {
     if q.beta.abs() >= std::f64::consts::FRAC_PI_2 {
-        bail!("{flag}: beta = {} is outside |beta| < pi/2", q.beta);
+        bail!("{flag}: beta = {} is outside |beta| < pi/2", Sig(q.beta));
     }
     Ok(())
+}
+
+/// At most 40 characters of a user's text, for a message.
+pub fn short(text: &str) -> String {
+    if text.chars().count() <= 40 {
+        text.to_string()
+    } else {
+        format!("{}...", text.chars().take(40).collect::<String>())
+    }
 }

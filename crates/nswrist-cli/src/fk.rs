@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use nalgebra::Vector2;
+use nswrist_geometry::Sig;
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 use serde::Serialize;
 
@@ -89,23 +90,34 @@ fn read_record(path: &Path) -> anyhow::Result<Vec<Sample>> {
         let mut values = [0.0; 3];
         for (j, key) in ["t", "d1", "d2"].iter().enumerate() {
             let field = row.get(columns[j]).unwrap_or_default();
-            let v: f64 = field
-                .parse()
-                .map_err(|_| anyhow!("{name}:{line}: `{key}` is not a number: `{field}`"))?;
+            let v: f64 = field.parse().map_err(|_| {
+                anyhow!(
+                    "{name}:{line}: `{key}` is not a number: `{}`",
+                    args::short(field)
+                )
+            })?;
             if !v.is_finite() {
-                bail!("{name}:{line}: `{key}` is not finite: `{field}`");
+                bail!(
+                    "{name}:{line}: `{key}` is not finite: `{}`",
+                    args::short(field)
+                );
             }
             values[j] = v;
         }
         let [t, d1, d2] = values;
         if d1 <= 0.0 || d2 <= 0.0 {
-            bail!("{name}:{line}: limb lengths must be positive, found d1 = {d1}, d2 = {d2}");
+            bail!(
+                "{name}:{line}: limb lengths must be positive, found d1 = {}, d2 = {}",
+                Sig(d1),
+                Sig(d2)
+            );
         }
         if let Some(prev) = samples.last() {
             if t <= prev.t {
                 bail!(
-                    "{name}:{line}: `t` = {t} does not increase (previous {})",
-                    prev.t
+                    "{name}:{line}: `t` = {} does not increase (previous {})",
+                    Sig(t),
+                    Sig(prev.t)
                 );
             }
         }
@@ -136,12 +148,13 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let mismatch = (samples[0].lengths - start).abs().max();
     if mismatch > START_TOLERANCE {
         Err(anyhow!(
-            "{name}:{}: the first row's readings ({}, {}) differ by {mismatch:.3e} m from the readings at --initial ({:.6}, {:.6}); the first row must be the initial pose",
+            "{name}:{}: the first row's readings ({}, {}) differ by {} m from the readings at --initial ({}, {}); the first row must be the initial pose",
             samples[0].line,
-            samples[0].lengths[0],
-            samples[0].lengths[1],
-            start[0],
-            start[1]
+            Sig(samples[0].lengths[0]),
+            Sig(samples[0].lengths[1]),
+            Sig(mismatch),
+            Sig(start[0]),
+            Sig(start[1])
         ))?;
     }
 
@@ -160,12 +173,19 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let (t_final, q_final) = rows[rows.len() - 1];
 
     if let Some(out) = &a.out {
-        let mut text = String::with_capacity(rows.len() * 64);
-        text.push_str("t,alpha,beta,gamma\n");
-        for (t, q) in &rows {
-            text.push_str(&format!("{t},{},{},{}\n", q.alpha, q.beta, q.gamma));
-        }
-        output::write_atomic(out, text.as_bytes())?;
+        let mut file = output::OutputFile::create(out)?;
+        let mut csv = csv::Writer::from_writer(file.writer());
+        let written = (|| -> csv::Result<()> {
+            csv.write_record(["t", "alpha", "beta", "gamma"])?;
+            for (t, q) in &rows {
+                csv.serialize((t, q.alpha, q.beta, q.gamma))?;
+            }
+            csv.flush()?;
+            Ok(())
+        })();
+        drop(csv);
+        written.map_err(|e| file.error(std::io::Error::other(e)))?;
+        file.commit()?;
     }
 
     let report = FkReport {

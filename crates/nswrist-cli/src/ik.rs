@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
+use anyhow::bail;
 use nalgebra::{Vector2, Vector3};
+use nswrist_geometry::Sig;
 use nswrist_kinematics::{Jacobian, limb_lengths};
 use serde::Serialize;
 
@@ -15,6 +17,7 @@ pub struct IkArgs {
     #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
     euler: [f64; 3],
     /// Angular velocity wx,wy,wz in rad/s (base frame): also print the limb rates (eq. 9).
+    /// The roller forbids spin about the base z axis (k_b^T omega = 0), so wz must be 0.
     #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
     omega: Option<[f64; 3]>,
     /// Geometry file (TOML with `base_joints` and `platform_joints`); default layout otherwise.
@@ -47,9 +50,21 @@ struct IkReport {
 
 /// Run `nswrist ik`.
 pub fn run(a: &IkArgs) -> Result<(), crate::Failure> {
+    Ok(run_checked(a)?)
+}
+
+fn run_checked(a: &IkArgs) -> anyhow::Result<()> {
     let geometry = args::geometry(a.geometry.as_deref())?;
     let q = args::euler(a.euler);
     args::check_beta(&q, "--euler")?;
+    if let Some(w) = a.omega {
+        if w[2] != 0.0 {
+            bail!(
+                "--omega: omega_z = {} rad/s breaks the nonholonomic constraint k_b^T omega = 0 (the roller forbids rotation about the base z axis); give wx,wy,0",
+                Sig(w[2])
+            );
+        }
+    }
     let r = q.rotation();
     let lengths: Vector2<f64> = limb_lengths(&geometry, &r);
     let jac = Jacobian::at(&geometry, &r);
@@ -72,7 +87,9 @@ pub fn run(a: &IkArgs) -> Result<(), crate::Failure> {
     } else {
         println!(
             "pose (alpha, beta, gamma) = ({}, {}, {}) rad",
-            q.alpha, q.beta, q.gamma
+            Sig(q.alpha),
+            Sig(q.beta),
+            Sig(q.gamma)
         );
         println!(
             "limb lengths: d1 = {:.9} m, d2 = {:.9} m",
@@ -88,11 +105,6 @@ pub fn run(a: &IkArgs) -> Result<(), crate::Failure> {
                 "limb rates: d1_dot = {:.9e} m/s, d2_dot = {:.9e} m/s",
                 r[0], r[1]
             );
-            if a.omega.is_some_and(|w| w[2] != 0.0) {
-                eprintln!(
-                    "nswrist: warning: omega_z != 0 violates the nonholonomic constraint k_b^T omega = 0"
-                );
-            }
         }
     }
     Ok(())

@@ -4,8 +4,11 @@
 //! It holds no algorithm. Library errors come up typed; this binary alone turns them
 //! into one line on stderr and an exit code:
 //! - 0: success;
-//! - 1: a check the command ran failed;
-//! - 2: bad input (flags, files, values), with a message naming what is wrong.
+//! - 1: a run that could not complete or a check that failed (a write the file system
+//!   refused, a failed validation, an unidentifiable calibration);
+//! - 2: bad input (flags, files, values, unsafe output paths), with a message naming what
+//!   is wrong, and where: the file and line, or the `--set`;
+//! - 130 or 143: interrupted by SIGINT or SIGTERM; the files in progress are removed.
 
 mod args;
 mod calibrate;
@@ -30,31 +33,41 @@ struct Cli {
     command: Command,
 }
 
+// Every subcommand takes negative numbers as values (`--c -1`), so that they are refused
+// on their merits rather than as unknown flags.
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Inverse kinematics: limb lengths, Jacobian N (eq. 11) and its conditioning at a pose.
+    #[command(allow_negative_numbers = true)]
     Ik(ik::IkArgs),
     /// Sensorless forward kinematics: integrate a limb-length record into orientations.
+    #[command(allow_negative_numbers = true)]
     Fk(fk::FkArgs),
     /// Run a closed-loop scenario (the paper's sliding-mode run by default) and write its
     /// trace, summary, resolved scenario and figures.
+    #[command(allow_negative_numbers = true)]
     Simulate(simulate::SimulateArgs),
     /// Plan a feasible rest-to-rest motion between two orientations in a given time and
     /// write plan.csv (with the limb rates that replay it) and plan.svg.
+    #[command(allow_negative_numbers = true)]
     Plan(plan::PlanArgs),
-    /// List the built-in scenarios.
-    Scenarios,
+    /// List the built-in scenarios, print one (`--show NAME`), or list every scenario key
+    /// with its unit, default and range (`--keys`).
+    Scenarios(simulate::ScenariosArgs),
     /// Kinematic calibration: fit the joints and encoder offsets to measured poses and
     /// readings, report how well each parameter is identified, write the geometry.
+    #[command(allow_negative_numbers = true)]
     Calibrate(calibrate::CalibrateArgs),
     /// Monte Carlo validation of every claim, with a report (see `cargo xtask validate`).
+    #[command(allow_negative_numbers = true)]
     Validate(validate::ValidateArgs),
 }
 
 /// An error the binary reports, with the exit code it maps to.
 #[derive(Debug)]
 enum Failure {
-    /// Bad input: exit code 2.
+    /// Bad input: exit code 2; or, when its cause is a failed write
+    /// ([`output::OutputError::Io`]), a run that could not complete: exit code 1.
     Input(anyhow::Error),
     /// A check the command ran failed: exit code 1.
     Check(String),
@@ -73,10 +86,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Calibrate(a) => calibrate::run(&a),
         Command::Plan(a) => plan::run(&a),
-        Command::Scenarios => {
-            simulate::list();
-            Ok(())
-        }
+        Command::Scenarios(a) => simulate::scenarios(&a),
         Command::Validate(a) => validate::run(&a),
     }
 }
@@ -98,24 +108,54 @@ fn one_line(e: &anyhow::Error) -> String {
     line.replace('\n', " ")
 }
 
+/// 1 when `e` is a failure of the run itself (a write the file system refused), 2 when it
+/// is bad input.
+fn exit_code(e: &anyhow::Error) -> u8 {
+    let io = e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<output::OutputError>(),
+            Some(output::OutputError::Io { .. })
+        )
+    });
+    if io { 1 } else { 2 }
+}
+
+/// clap's message on one line: the error and its list of what is missing or allowed,
+/// without the usage block and the help hint.
+fn usage_line(e: &clap::Error) -> String {
+    let text = e.to_string();
+    let mut parts: Vec<&str> = Vec::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with("For more information") {
+            continue;
+        }
+        if line.starts_with("Usage:") {
+            break;
+        }
+        parts.push(line.trim_start_matches("error: "));
+    }
+    parts.join(" ")
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         // Help and version go to stdout with exit code 0.
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
-            // Usage errors: clap's first line names the flag and the problem.
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("error: invalid arguments");
-            eprintln!("nswrist: {first} (see `nswrist --help`)");
+            eprintln!("nswrist: error: {} (see `nswrist --help`)", usage_line(&e));
             return ExitCode::from(2);
         }
     };
+    if let Err(e) = output::install_signal_handlers() {
+        eprintln!("nswrist: warning: cannot install signal handlers: {e}");
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
             eprintln!("nswrist: error: {}", one_line(&e));
-            ExitCode::from(2)
+            ExitCode::from(exit_code(&e))
         }
         Err(Failure::Check(what)) => {
             eprintln!("nswrist: {what}");

@@ -3,10 +3,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, anyhow};
-use nswrist_sim::{BUILTIN, RunSummary, Scenario, Simulation, Trace};
+use anyhow::{Context, anyhow, bail};
+use nswrist_geometry::Sig;
+use nswrist_sim::{
+    BUILTIN, KEYS, RunSummary, Scenario, ScenarioSource, SimError, Simulation, StopReason, Trace,
+    TraceRow, TraceWriter,
+};
 
-use crate::{Failure, output, plot};
+use crate::output::{self, OutputFile};
+use crate::{Failure, args, plot};
 
 /// Flags of `nswrist simulate`.
 #[derive(Debug, clap::Args)]
@@ -17,15 +22,40 @@ pub struct SimulateArgs {
     /// Output directory (default `out/<scenario-name>/`).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Override a scenario key, e.g. `--set controller.z2_star=auto` (repeatable).
+    /// Override a scenario key, e.g. `--set controller.z2_star=auto` (repeatable; see
+    /// `nswrist scenarios --keys`). Setting `controller.kind` or `disturbance.kind`
+    /// switches to that kind's defaults, with the other `--set`s applied on top.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
     overrides: Vec<(String, String)>,
+    /// The wrist layout (a geometry TOML file, e.g. one written by `nswrist calibrate`):
+    /// replaces the scenario's `[geometry]`, which the estimator and controller use.
+    #[arg(long, value_name = "FILE")]
+    geometry: Option<PathBuf>,
+    /// The wrist as built (robot plant): replaces the scenario's `[true_geometry]`.
+    #[arg(long, value_name = "FILE")]
+    true_geometry: Option<PathBuf>,
+    /// Rows of trace.csv per second of simulated time (default: every sample). The
+    /// summary and figures still see every sample; the last sample is always written.
+    #[arg(long, value_name = "HZ", value_parser = parse_rate)]
+    trace_rate: Option<f64>,
     /// Run the scenario N times without writing files and print the median wall time.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = parse_count)]
     bench: Option<usize>,
     /// Print the summary (or the benchmark) as JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// Flags of `nswrist scenarios`.
+#[derive(Debug, clap::Args)]
+pub struct ScenariosArgs {
+    /// Print the resolved TOML of this scenario (a built-in name or a file): every key
+    /// explicit, ready to copy into a file.
+    #[arg(long, value_name = "NAME", conflicts_with = "keys")]
+    show: Option<String>,
+    /// List every scenario key with its unit, default and range.
+    #[arg(long)]
+    keys: bool,
 }
 
 fn parse_override(s: &str) -> Result<(String, String), String> {
@@ -39,70 +69,156 @@ fn parse_override(s: &str) -> Result<(String, String), String> {
     Ok((k.to_string(), v.trim().to_string()))
 }
 
+fn parse_rate(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{} rows per second: must be positive and finite",
+            Sig(v)
+        ))
+    }
+}
+
+fn parse_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<i64>() {
+        Ok(n) if n >= 1 => usize::try_from(n).map_err(|_| format!("{n} is too large")),
+        Ok(n) => Err(format!("{n}: N must be at least 1")),
+        Err(_) => Err(format!("`{s}` is not a whole number")),
+    }
+}
+
 /// Load a scenario by built-in name or file path, with overrides applied.
 pub fn load(spec: &str, overrides: &[(String, String)]) -> anyhow::Result<Scenario> {
+    load_located(spec, overrides).map(|(s, _)| s)
+}
+
+/// [`load`], with the source that places later errors at their line or `--set`.
+pub fn load_located(
+    spec: &str,
+    overrides: &[(String, String)],
+) -> anyhow::Result<(Scenario, ScenarioSource)> {
     let path = Path::new(spec);
+    if path.is_dir() {
+        bail!("--scenario {spec} is a directory, not a scenario file");
+    }
     if path.is_file() {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read scenario file {}", path.display()))?;
-        return Ok(Scenario::from_toml_str(
+        return Ok(Scenario::parse(
             &text,
             &path.display().to_string(),
             overrides,
         )?);
     }
     if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
-        return Ok(Scenario::from_toml_str(text, spec, overrides)?);
+        return Ok(Scenario::parse(text, spec, overrides)?);
     }
     if spec.ends_with(".toml") || spec.contains('/') {
-        return Err(anyhow!("scenario file {spec} does not exist"));
+        bail!("scenario file {spec} does not exist");
     }
-    Ok(Scenario::builtin(spec)?)
+    let known: Vec<&str> = BUILTIN.iter().map(|(n, _, _)| *n).collect();
+    Err(SimError::UnknownScenario {
+        name: spec.into(),
+        known: known.join(", "),
+    }
+    .into())
 }
+
+/// The scenario of `a`, with `--geometry` and `--true-geometry` applied.
+fn scenario_of(a: &SimulateArgs) -> anyhow::Result<(Scenario, ScenarioSource)> {
+    let (mut scenario, source) = load_located(&a.scenario, &a.overrides)?;
+    if let Some(path) = &a.geometry {
+        scenario.geometry = Some(args::geometry(Some(path))?);
+    }
+    if let Some(path) = &a.true_geometry {
+        scenario.true_geometry = Some(args::geometry(Some(path))?);
+    }
+    Ok((scenario, source))
+}
+
+/// The files `simulate` writes.
+const OUTPUTS: [&str; 5] = [
+    "trace.csv",
+    "summary.json",
+    "scenario.toml",
+    "states.svg",
+    "inputs.svg",
+];
 
 /// Run `nswrist simulate`.
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
-    let scenario = load(&a.scenario, &a.overrides)?;
+    let (scenario, source) = scenario_of(a)?;
     // Validate everything before the first file is touched.
-    let sim = Simulation::new(&scenario, a.bench.is_none())?;
+    let sim = Simulation::new(&scenario, false).map_err(|e| source.locate(e))?;
 
     if let Some(n) = a.bench {
-        if n == 0 {
-            Err(anyhow!("--bench: N must be at least 1"))?;
-        }
-        drop(sim);
-        let mut times = Vec::with_capacity(n);
-        for _ in 0..n {
-            let sim = Simulation::new(&scenario, false)?;
-            let start = Instant::now();
-            let (summary, _) = sim.run();
-            times.push(start.elapsed().as_secs_f64());
-            std::hint::black_box(summary);
-        }
-        times.sort_by(f64::total_cmp);
-        let median = if n % 2 == 1 {
-            times[n / 2]
-        } else {
-            0.5 * (times[n / 2 - 1] + times[n / 2])
-        };
-        if a.json {
-            println!(
-                "{}",
-                serde_json::json!({ "runs": n, "median_s": median, "scenario": scenario.name })
-            );
-        } else {
-            println!("{}: {n} runs, median {median:.6} s per run", scenario.name);
-        }
-        return Ok(());
+        return bench(&scenario, n, a.json);
     }
 
-    let resolved = sim.resolved_scenario().to_toml_string()?;
-    let (summary, trace) = sim.run();
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    write_outputs(&dir, &summary, &trace, &resolved)?;
+    output::prepare_dir(&dir, &OUTPUTS)?;
+    let resolved = sim.resolved_scenario().to_toml_string()?;
+    let stride = a.trace_rate.map_or(1, |hz| {
+        // Rows every `stride` samples; a rate above the sample rate keeps every sample.
+        ((1.0 / (hz * scenario.sample_time)).round() as usize).max(1)
+    });
+
+    let mut trace_file = OutputFile::create(&dir.join("trace.csv"))?;
+    let columns = sim.columns();
+    let mut writer =
+        TraceWriter::new(trace_file.writer(), columns).map_err(|e| trace_file_error(&dir, e))?;
+    let mut figures = PlotRows::new(sim.samples(), columns.robot, columns.staged);
+    let mut last: Option<(TraceRow, bool)> = None;
+    let mut k = 0usize;
+    let summary = sim.run_with(|row| {
+        figures.push(row);
+        let keep = k % stride == 0;
+        if keep {
+            writer.write(row)?;
+        }
+        last = Some((*row, keep));
+        k += 1;
+        Ok::<(), std::io::Error>(())
+    });
+    let summary = match summary {
+        Ok(s) => s,
+        Err(e) => return Err(trace_file_error(&dir, e).into()),
+    };
+    if let Some((row, false)) = last {
+        writer.write(&row).map_err(|e| trace_file_error(&dir, e))?;
+    }
+    writer.finish().map_err(|e| trace_file_error(&dir, e))?;
+
+    let trace = figures.into_trace();
+    let mut json = serde_json::to_string_pretty(&summary)?;
+    json.push('\n');
+    let states =
+        plot::states_svg(&summary, &trace).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
+    let inputs =
+        plot::inputs_svg(&summary, &trace).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
+    // Every file is complete under its temporary name before the first rename.
+    let mut staged = vec![trace_file];
+    for (name, bytes) in [
+        ("summary.json", json.as_bytes()),
+        ("scenario.toml", resolved.as_bytes()),
+        ("states.svg", states.as_bytes()),
+        ("inputs.svg", inputs.as_bytes()),
+    ] {
+        let mut file = OutputFile::create(&dir.join(name))?;
+        std::io::Write::write_all(file.writer(), bytes).map_err(|e| file.error(e))?;
+        staged.push(file);
+    }
+    for file in staged {
+        file.commit()?;
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -111,31 +227,71 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn write_outputs(
-    dir: &Path,
-    summary: &RunSummary,
-    trace: &Trace,
-    resolved: &str,
-) -> anyhow::Result<()> {
-    // Render everything in memory first, so a failure leaves no partial set behind.
-    let mut csv = Vec::with_capacity(trace.rows.len() * 200);
-    trace
-        .write_csv(&mut csv)
-        .context("cannot format trace.csv")?;
-    let mut json = serde_json::to_string_pretty(summary)?;
-    json.push('\n');
-    let states =
-        plot::states_svg(summary, trace).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
-    let inputs =
-        plot::inputs_svg(summary, trace).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
-    for (name, bytes) in [
-        ("trace.csv", csv.as_slice()),
-        ("summary.json", json.as_bytes()),
-        ("scenario.toml", resolved.as_bytes()),
-        ("states.svg", states.as_bytes()),
-        ("inputs.svg", inputs.as_bytes()),
-    ] {
-        output::write_atomic(&dir.join(name), bytes)?;
+fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {
+    output::OutputError::Io {
+        path: dir.join("trace.csv"),
+        source: e,
+    }
+}
+
+/// The rows the figures are drawn from: every sample of a run up to [`PlotRows::MAX`]
+/// samples, evenly thinned beyond, so memory stays bounded whatever the duration.
+struct PlotRows {
+    trace: Trace,
+    stride: usize,
+    k: usize,
+}
+
+impl PlotRows {
+    const MAX: usize = 50_000;
+
+    fn new(samples: usize, robot: bool, staged: bool) -> Self {
+        let stride = samples.div_ceil(Self::MAX).max(1);
+        Self {
+            trace: Trace {
+                rows: Vec::with_capacity((samples / stride + 2).min(Self::MAX + 2)),
+                robot,
+                staged,
+            },
+            stride,
+            k: 0,
+        }
+    }
+
+    fn push(&mut self, row: &TraceRow) {
+        if self.k % self.stride == 0 {
+            self.trace.rows.push(*row);
+        }
+        self.k += 1;
+    }
+
+    fn into_trace(self) -> Trace {
+        self.trace
+    }
+}
+
+fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
+    let mut times = Vec::with_capacity(n);
+    for _ in 0..n {
+        let sim = Simulation::new(scenario, false)?;
+        let start = Instant::now();
+        let (summary, _) = sim.run();
+        times.push(start.elapsed().as_secs_f64());
+        std::hint::black_box(summary);
+    }
+    times.sort_by(f64::total_cmp);
+    let median = if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        0.5 * (times[n / 2 - 1] + times[n / 2])
+    };
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({ "runs": n, "median_s": median, "scenario": scenario.name })
+        );
+    } else {
+        println!("{}: {n} runs, median {median:.6} s per run", scenario.name);
     }
     Ok(())
 }
@@ -151,14 +307,23 @@ fn print_summary(s: &RunSummary, dir: &Path) {
             .unwrap_or_default(),
         s.controller
     );
-    print!("stopped: {} at t = {} s", s.stop_reason.as_str(), s.t_end);
+    print!(
+        "stopped: {} at t = {} s",
+        s.stop_reason.as_str(),
+        Sig(s.t_end)
+    );
     match &s.stop_detail {
         Some(d) => println!(" ({d})"),
         None => println!(),
     }
+    let band = Sig(s.convergence_tolerance);
     match s.metrics.time_to_converge {
-        Some(t) => println!("time to converge (0.01 rad band): {t:.3} s"),
-        None => println!("time to converge (0.01 rad band): not converged"),
+        Some(t) => println!("time to converge ({band} rad band): {t:.3} s"),
+        None if s.stop_reason == StopReason::Converged => {
+            // Cannot happen: the stop rule and time_to_converge share one definition.
+            println!("time to converge ({band} rad band): converged at the end")
+        }
+        None => println!("time to converge ({band} rad band): not converged"),
     }
     println!(
         "final (alpha, beta, gamma): ({:.3e}, {:.3e}, {:.3e}) rad",
@@ -183,16 +348,30 @@ fn print_summary(s: &RunSummary, dir: &Path) {
             .collect();
         println!("stages: {}", stages.join(", "));
     }
-    println!(
-        "wrote {}/{{trace.csv, summary.json, scenario.toml, states.svg, inputs.svg}}",
-        dir.display()
-    );
+    println!("wrote {}/{{{}}}", dir.display(), OUTPUTS.join(", "));
 }
 
-/// Run `nswrist scenarios`: list the built-in scenarios.
-pub fn list() {
+/// Run `nswrist scenarios`.
+pub fn scenarios(a: &ScenariosArgs) -> Result<(), Failure> {
+    if a.keys {
+        let width = KEYS.iter().map(|k| k.key.len()).max().unwrap_or(0);
+        for k in KEYS {
+            println!(
+                "{:width$}  {:8}  default {:14}  {}. {}",
+                k.key, k.unit, k.default, k.range, k.about
+            );
+        }
+        return Ok(());
+    }
+    if let Some(spec) = &a.show {
+        let (scenario, source) = load_located(spec, &[])?;
+        let sim = Simulation::new(&scenario, false).map_err(|e| source.locate(e))?;
+        print!("{}", sim.resolved_scenario().to_toml_string()?);
+        return Ok(());
+    }
     let width = BUILTIN.iter().map(|(n, _, _)| n.len()).max().unwrap_or(0);
     for (name, about, _) in BUILTIN {
         println!("{name:width$}  {about}");
     }
+    Ok(())
 }

@@ -5,6 +5,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 
+use nswrist_geometry::Sig;
+
 use crate::SimError;
 use crate::disturbance::unit;
 
@@ -91,8 +93,24 @@ impl Sensor {
         })
     }
 
-    /// The reading of the true lengths `d`, m.
-    pub fn read(&mut self, d: &Vector2<f64>) -> Vector2<f64> {
+    /// The true limb lengths of `wrist` at `rotation` (eq. 5), m, and what the encoders
+    /// read: the true length less its zero offset, plus noise, quantised. The estimator
+    /// adds the offsets of its model geometry back.
+    pub fn read(
+        &mut self,
+        wrist: &nswrist_geometry::Geometry,
+        rotation: &nalgebra::Rotation3<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let lengths = nswrist_kinematics::limb_lengths(wrist, rotation);
+        let [o1, o2] = wrist.length_offsets();
+        (
+            lengths,
+            self.read_lengths(&(lengths - Vector2::new(o1, o2))),
+        )
+    }
+
+    /// The reading of the lengths `d` the encoders see, m: plus noise, quantised.
+    pub fn read_lengths(&mut self, d: &Vector2<f64>) -> Vector2<f64> {
         let mut r = *d;
         if self.noise_std > 0.0 {
             // Box–Muller: one pair of normals per reading of both limbs.
@@ -121,6 +139,30 @@ pub enum RateCommand {
     /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v at the estimate (eqs. 10–15). It differs
     /// from the secant by O(Ts), so the robot drifts from the chain model by O(Ts).
     Jacobian,
+}
+
+impl RateCommand {
+    /// The limb rates, m/s, that carry the estimate (`rotation`, `euler`) along the held
+    /// Euler rates `v` for one sample of `ts` seconds, on the `model` geometry.
+    pub fn limb_rates(
+        self,
+        model: &nswrist_geometry::Geometry,
+        rotation: &nalgebra::Rotation3<f64>,
+        euler: &nswrist_geometry::Euler,
+        v: nswrist_model::EulerInput,
+        ts: f64,
+    ) -> Vector2<f64> {
+        use nswrist_kinematics::{Jacobian, limb_lengths};
+        match self {
+            Self::Exact => {
+                let target = nswrist_model::flow(euler, v, ts).rotation();
+                (limb_lengths(model, &target) - limb_lengths(model, rotation)) / ts
+            }
+            Self::Jacobian => {
+                Jacobian::at(model, rotation).limb_rates(&nswrist_model::angular_velocity(euler, v))
+            }
+        }
+    }
 }
 
 /// The file form of the actuators (`[actuator]`, robot plant only).
@@ -180,10 +222,10 @@ impl Actuators {
     pub fn new(spec: &ActuatorSpec) -> Result<Self, SimError> {
         let [lo, hi] = spec.stroke;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
-            return Err(SimError::InvalidParameter {
+            return Err(SimError::InvalidSetting {
                 parameter: "actuator.stroke".into(),
-                value: if lo > 0.0 { hi } else { lo },
-                reason: "must be [min, max] with 0 < min < max",
+                value: format!("[{}, {}]", Sig(lo), Sig(hi)),
+                reason: "must be [min, max] with 0 < min < max, m".into(),
             });
         }
         if !(spec.max_speed.is_finite() && spec.max_speed > 0.0) {
@@ -256,7 +298,7 @@ mod tests {
             ..SensorSpec::default()
         })
         .unwrap();
-        let r = s.read(&Vector2::new(0.3536004, 0.2));
+        let r = s.read_lengths(&Vector2::new(0.3536004, 0.2));
         assert!((r[0] - 0.353600).abs() < 1e-15);
 
         let spec = SensorSpec {
@@ -269,8 +311,8 @@ mod tests {
         let n = 20_000;
         let (mut sum, mut sum2) = (0.0, 0.0);
         for _ in 0..n {
-            let ra = a.read(&Vector2::new(0.3, 0.3));
-            assert_eq!(ra, b.read(&Vector2::new(0.3, 0.3)));
+            let ra = a.read_lengths(&Vector2::new(0.3, 0.3));
+            assert_eq!(ra, b.read_lengths(&Vector2::new(0.3, 0.3)));
             for e in (ra - Vector2::new(0.3, 0.3)).iter() {
                 sum += e;
                 sum2 += e * e;

@@ -44,6 +44,31 @@ pub enum DisturbanceSpec {
     },
 }
 
+impl DisturbanceSpec {
+    /// Every `kind`.
+    pub const KINDS: [&'static str; 4] = ["none", "sine", "constant", "random"];
+
+    /// The disturbance of `kind` with its defaults: the paper's bound 0.2 rad/s, at
+    /// 1 rad/s for the sine and a 5 rad/s bandwidth for the random signal.
+    pub fn default_for(kind: &str) -> Option<Self> {
+        Some(match kind {
+            "none" => Self::None,
+            "sine" => Self::Sine {
+                amplitude: 0.2,
+                frequency: 1.0,
+                phase: 0.0,
+            },
+            "constant" => Self::Constant { value: 0.2 },
+            "random" => Self::Random {
+                amplitude: 0.2,
+                bandwidth: 5.0,
+                seed: 0,
+            },
+            _ => return None,
+        })
+    }
+}
+
 /// A disturbance ready to evaluate: d(t) in rad/s on β̇.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disturbance {

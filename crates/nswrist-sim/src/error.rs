@@ -1,7 +1,7 @@
 //! The one error type of the simulator layer.
 
 use nswrist_control::ControlError;
-use nswrist_geometry::GeometryError;
+use nswrist_geometry::{GeometryError, Sig};
 use nswrist_kinematics::KinematicsError;
 use nswrist_model::ModelError;
 
@@ -24,6 +24,17 @@ pub enum SimError {
         /// What is wrong.
         message: String,
     },
+    /// An error about a value, with the place it came from (`file:line` or a `--set`).
+    #[error("{origin}{}: {source}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Located {
+        /// The file name, scenario name, or `--set key=value`.
+        origin: String,
+        /// The 1-based line, for a file.
+        line: Option<usize>,
+        /// What is wrong.
+        #[source]
+        source: Box<SimError>,
+    },
     /// No built-in scenario has this name.
     #[error("no built-in scenario `{name}` (and no such file); built-in: {known}")]
     UnknownScenario {
@@ -33,7 +44,7 @@ pub enum SimError {
         known: String,
     },
     /// A numeric parameter of the scenario is out of range.
-    #[error("`{parameter}` = {value}: {reason}")]
+    #[error("`{parameter}` = {}: {reason}", Sig(*value))]
     InvalidParameter {
         /// The dotted key, e.g. `sample_time`.
         parameter: String,
@@ -42,9 +53,20 @@ pub enum SimError {
         /// The rule it breaks.
         reason: &'static str,
     },
+    /// A setting of the scenario is refused; the value as the user wrote it (a pair, a
+    /// list, a name).
+    #[error("`{parameter}` = {value}: {reason}")]
+    InvalidSetting {
+        /// The dotted key, e.g. `actuator.stroke`.
+        parameter: String,
+        /// The refused value, in short form.
+        value: String,
+        /// The rule it breaks.
+        reason: String,
+    },
     /// The start or goal lies outside |α|, |β| ≤ c.
     #[error(
-        "`{which}.euler` = [{alpha}, {beta}, ..] is outside the workspace |alpha|, |beta| <= {bound}"
+        "`{which}.euler` = [{}, {}, ..] is outside the workspace |alpha|, |beta| <= {}", Sig(*alpha), Sig(*beta), Sig(*bound)
     )]
     OutsideWorkspace {
         /// `initial` or `goal`.
@@ -68,4 +90,24 @@ pub enum SimError {
     /// From the control layer (invalid gains, infeasible z2*, …).
     #[error("controller: {0}")]
     Control(#[from] ControlError),
+}
+
+impl SimError {
+    /// The dotted scenario key this error is about, when it is about one.
+    pub fn key(&self) -> Option<String> {
+        match self {
+            Self::Scenario { key, .. } => key.clone(),
+            Self::Located { source, .. } => source.key(),
+            Self::InvalidParameter { parameter, .. } | Self::InvalidSetting { parameter, .. } => {
+                Some(parameter.clone())
+            }
+            Self::OutsideWorkspace { which, .. } => Some(format!("{which}.euler")),
+            Self::Control(ControlError::InvalidParameter { parameter, .. }) => {
+                Some(format!("controller.{parameter}"))
+            }
+            Self::Control(_) => Some("controller".into()),
+            Self::Geometry(_) => Some("geometry".into()),
+            _ => None,
+        }
+    }
 }

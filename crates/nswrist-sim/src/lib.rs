@@ -46,21 +46,25 @@ mod build;
 mod devices;
 mod disturbance;
 mod error;
+mod keys;
 mod metrics;
 mod plant;
 mod run;
 mod scenario;
+mod source;
 mod trace;
 
 pub use build::build_controller;
 pub use devices::{ActuatorSpec, Actuators, FkChoice, RateCommand, Saturation, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::SimError;
-pub use metrics::{CONVERGENCE_BAND, Metrics, StageEntry};
+pub use keys::{KEYS, KeyDoc};
+pub use metrics::{Metrics, StageEntry};
 pub use plant::{ChainPlant, RobotPlant};
 pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};
 pub use scenario::{
-    BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, MAX_SAMPLES, MAX_SUBSTEPS,
-    PlantKind, Pose, Scenario,
+    BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, MAX_NAME_LEN, MAX_SAMPLES,
+    MAX_SUBSTEPS, PlantKind, Pose, Scenario,
 };
-pub use trace::{Trace, TraceRow};
+pub use source::ScenarioSource;
+pub use trace::{Trace, TraceColumns, TraceRow, TraceWriter};

@@ -2,9 +2,6 @@
 
 use serde::Serialize;
 
-/// The band that defines `time_to_converge`, rad.
-pub const CONVERGENCE_BAND: f64 = 0.01;
-
 /// The moment a controller entered a stage.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct StageEntry {
@@ -17,9 +14,9 @@ pub struct StageEntry {
 /// Metrics of one run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Metrics {
-    /// The first time after which every |error| of (α, β, γ) stays within
-    /// [`CONVERGENCE_BAND`] (the sample after the last one outside it), s; `None` when the
-    /// run ends outside the band.
+    /// The first time after which every |error| of (α, β, γ) stays within the band
+    /// `convergence.tolerance` (the sample after the last one outside it), s; `None` when
+    /// the run ends outside the band.
     pub time_to_converge: Option<f64>,
     /// max |α| over the run, rad.
     pub max_abs_alpha: f64,
@@ -49,10 +46,12 @@ pub(crate) struct MetricsAccumulator {
     sign_changes: u64,
     last_stage: u8,
     ts: f64,
+    band: f64,
 }
 
 impl MetricsAccumulator {
-    pub fn new(ts: f64, robot: bool) -> Self {
+    /// `band` is the convergence tolerance, rad.
+    pub fn new(ts: f64, band: f64, robot: bool) -> Self {
         let mut metrics = Metrics::default();
         if robot {
             metrics.max_estimate_error = Some(0.0);
@@ -68,6 +67,7 @@ impl MetricsAccumulator {
             sign_changes: 0,
             last_stage: 0,
             ts,
+            band,
         }
     }
 
@@ -76,7 +76,7 @@ impl MetricsAccumulator {
         let m = &mut self.metrics;
         m.max_abs_alpha = m.max_abs_alpha.max(euler[0].abs());
         m.max_abs_beta = m.max_abs_beta.max(euler[1].abs());
-        self.ended_outside = max_error > CONVERGENCE_BAND;
+        self.ended_outside = !within_band(max_error, self.band);
         if self.ended_outside {
             self.last_outside = Some(t);
         }
@@ -131,4 +131,10 @@ impl MetricsAccumulator {
         };
         self.metrics
     }
+}
+
+/// The one definition of "converged" at a sample: every |error| strictly below the band.
+/// `time_to_converge` and the stop rule both use it, so a run cannot report both.
+pub(crate) fn within_band(max_error: f64, band: f64) -> bool {
+    max_error < band
 }

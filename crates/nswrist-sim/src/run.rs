@@ -4,18 +4,20 @@ use nalgebra::Vector2;
 use serde::Serialize;
 
 use nswrist_control::Controller;
-use nswrist_geometry::{Euler, Geometry, WorkspaceBound};
-use nswrist_kinematics::{Estimator, EstimatorOptions, Jacobian, limb_lengths, orientation_error};
-use nswrist_model::{ChainInput, ChainState, angular_velocity, flow};
+use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
+use nswrist_kinematics::{
+    Estimator, EstimatorOptions, KinematicsError, limb_lengths, orientation_error,
+};
+use nswrist_model::{ChainInput, EulerInput};
 
 use crate::SimError;
 use crate::build::build_controller;
 use crate::devices::{Actuators, RateCommand, Sensor};
 use crate::disturbance::Disturbance;
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::{Metrics, MetricsAccumulator, within_band};
 use crate::plant::{ChainPlant, RobotPlant};
-use crate::scenario::{MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario};
-use crate::trace::{Trace, TraceRow};
+use crate::scenario::{ControllerSpec, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario};
+use crate::trace::{Trace, TraceColumns, TraceRow};
 
 /// How far, in rad, |α| or |β| may pass the bound c before the run counts as having
 /// left the workspace: round-off and the O(Ts³) path error of the robot loop, not motion.
@@ -81,6 +83,8 @@ pub struct RunSummary {
     pub t_end: f64,
     /// Samples taken.
     pub samples: usize,
+    /// The band of `time_to_converge` and of the stop rule (`convergence.tolerance`), rad.
+    pub convergence_tolerance: f64,
     /// The final state.
     #[serde(rename = "final")]
     pub final_state: FinalState,
@@ -100,44 +104,146 @@ pub struct FinalState {
     pub estimate: Option<[f64; 3]>,
 }
 
-/// The part of the loop that depends on the plant.
+/// The plant and, on the robot, the blocks between it and the controller. This is the
+/// one place where the two plant kinds differ.
 #[derive(Debug)]
-enum Loop {
+enum Plant {
+    /// The paper's model: the controller reads the true state and drives v directly.
     Chain(ChainPlant),
-    Robot(Box<RobotLoop>),
+    /// The real wrist with its sensors, estimator, rate command and actuators.
+    Robot(Box<Robot>),
 }
 
 #[derive(Debug)]
-struct RobotLoop {
-    plant: RobotPlant,
-    estimator: Estimator,
+struct Robot {
+    wrist: RobotPlant,
     sensor: Sensor,
+    estimator: Estimator,
+    command: RateCommand,
     actuators: Actuators,
     /// The geometry the estimator and controller believe in.
     model: Geometry,
-    command: RateCommand,
+    /// The limb rates held over the current sample, m/s.
     limb_rates: Vector2<f64>,
+}
+
+/// What the actuation of one sample did (robot plant).
+#[derive(Clone, Copy, Debug)]
+struct Actuation {
+    estimate_error: f64,
+    saturated: bool,
+}
+
+impl Plant {
+    /// The true orientation now.
+    fn truth(&self) -> Euler {
+        match self {
+            Self::Chain(p) => p.q,
+            Self::Robot(r) => Euler::from_rotation(&r.wrist.rotation).unwrap_or(Euler::new(
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+            )),
+        }
+    }
+
+    /// Sensor → estimator: the orientation the controller reads at sample `k`.
+    fn measure(&mut self, k: usize, row: &mut TraceRow) -> Result<Euler, KinematicsError> {
+        match self {
+            Self::Chain(p) => Ok(p.q),
+            Self::Robot(r) => {
+                let (lengths, readings) = r.sensor.read(&r.wrist.geometry, &r.wrist.rotation);
+                row.lengths = lengths.into();
+                // The first sample is the known start: nothing to integrate yet.
+                if k > 0 {
+                    r.estimator.update(&readings)?;
+                }
+                let estimate = r.estimator.euler()?;
+                row.estimate = estimate.to_array();
+                Ok(estimate)
+            }
+        }
+    }
+
+    /// Rate command → actuators: what is held over the next sample.
+    fn actuate(
+        &mut self,
+        estimate: &Euler,
+        v: EulerInput,
+        ts: f64,
+        row: &mut TraceRow,
+    ) -> Option<Actuation> {
+        match self {
+            Self::Chain(_) => None,
+            Self::Robot(r) => {
+                // Everything up to the limits uses the estimate and the model geometry:
+                // all the controller knows.
+                let r_est = *r.estimator.rotation();
+                let command = r.command.limb_rates(&r.model, &r_est, estimate, v, ts);
+                let (rates, saturation) = r.actuators.limit(&row.lengths.into(), &command, ts);
+                r.limb_rates = rates;
+                row.limb_rates = rates.into();
+                Some(Actuation {
+                    estimate_error: orientation_error(&r_est, &r.wrist.rotation),
+                    saturated: saturation.any(),
+                })
+            }
+        }
+    }
+
+    /// Integrate over [t, t + Ts] with the inputs held.
+    fn advance(
+        &mut self,
+        t: f64,
+        hold: &Hold,
+        v: EulerInput,
+        disturbance: &Disturbance,
+    ) -> Result<(), SimError> {
+        match self {
+            Self::Chain(p) => {
+                p.advance(t, hold.h, hold.substeps, [v.v1, v.v2], disturbance);
+                Ok(())
+            }
+            Self::Robot(r) => {
+                let rates = r.limb_rates;
+                r.wrist
+                    .advance(t, hold.h, hold.substeps, &rates, disturbance)
+            }
+        }
+    }
+}
+
+/// The integration of one sample: `substeps` RK4 steps of `h` seconds.
+#[derive(Clone, Copy, Debug)]
+struct Hold {
+    h: f64,
+    substeps: usize,
 }
 
 /// A sampled-data closed loop, built from a validated [`Scenario`].
 ///
-/// At each sample k·Ts the controller reads its estimate and sets (u1, u2), held until
-/// the next sample; the plant is integrated in between by `substeps` RK4 steps.
+/// At each sample t = k·Ts the controller reads its estimate and sets (u1, u2); the
+/// Euler rates v = (v1, v2) of eq. 17 at that estimate (chain plant), or the limb rates
+/// commanded from them (robot plant), are held until the next sample, and the plant is
+/// integrated in between by `substeps` RK4 steps.
 pub struct Simulation {
     scenario: Scenario,
     ts: f64,
-    h: f64,
-    substeps: usize,
+    hold: Hold,
     samples: usize,
     bound: f64,
     goal: Euler,
     controller: Box<dyn Controller + Send>,
     disturbance: Disturbance,
-    plant: Loop,
+    plant: Plant,
     k: usize,
     metrics: MetricsAccumulator,
     converged_since: Option<f64>,
-    trace: Option<Trace>,
+    record: bool,
+    columns: TraceColumns,
+    /// The row of the last sample taken, and whether the last call of `step` took one.
+    row: TraceRow,
+    fresh_row: bool,
     stopped: Option<(StopReason, Option<String>)>,
     last_estimate: Option<Euler>,
 }
@@ -164,14 +270,28 @@ fn positive(parameter: &str, v: f64) -> Result<(), SimError> {
     }
 }
 
+/// The key whose value sets the workspace bound: `workspace_bound` when given, else the
+/// controller's (or the plan's) `c`.
+fn bound_key(s: &Scenario) -> &'static str {
+    match (&s.workspace_bound, &s.controller) {
+        (Some(_), _) => "workspace_bound",
+        (None, ControllerSpec::Discontinuous(_)) => "workspace_bound",
+        (None, ControllerSpec::Tracking(_)) if s.plan.is_some() => "plan.c",
+        (None, ControllerSpec::Tracking(_)) => "workspace_bound",
+        (None, _) => "controller.c",
+    }
+}
+
 impl Simulation {
     /// Validate a scenario and set up its loop, refusing before the run a start or goal
-    /// outside the workspace, an infeasible controller and any bad parameter.
+    /// outside the workspace, an infeasible controller and any bad parameter. Every table
+    /// is validated, whatever the plant: a chain run refuses a bad `[sensor]` too.
     ///
-    /// `record` chooses whether a [`Trace`] is kept (pre-sized to the whole run).
+    /// `record` chooses whether [`Simulation::run`] keeps the rows in a [`Trace`]; to
+    /// stream them instead, use [`Simulation::run_with`].
     ///
     /// # Errors
-    /// [`SimError`] naming the parameter at fault.
+    /// [`SimError`] naming the key at fault ([`SimError::key`]).
     pub fn new(scenario: &Scenario, record: bool) -> Result<Self, SimError> {
         let s = scenario;
         positive("duration", s.duration)?;
@@ -185,29 +305,33 @@ impl Simulation {
         }
         let ratio = s.duration / s.sample_time;
         if ratio > MAX_SAMPLES {
-            return Err(SimError::InvalidParameter {
-                parameter: "sample_time".into(),
-                value: s.sample_time,
-                reason: "gives more than 1e8 samples over `duration`",
+            return Err(SimError::InvalidSetting {
+                parameter: "duration".into(),
+                value: Sig(s.duration).to_string(),
+                reason: format!(
+                    "with sample_time = {} s it gives {} samples; at most {} are run",
+                    Sig(s.sample_time),
+                    Sig(ratio),
+                    Sig(MAX_SAMPLES)
+                ),
             });
         }
         // Tolerate round-off in duration / sample_time (20 / 1e-3 = 19999.999…).
         let samples = (ratio + 1e-9).floor() as usize;
-        let bound = WorkspaceBound::new(s.effective_workspace_bound()).map_err(|_| {
-            SimError::InvalidParameter {
-                parameter: "workspace_bound".into(),
-                value: s.effective_workspace_bound(),
-                reason: "must lie in (0, pi/2)",
-            }
+        let c = s.effective_workspace_bound();
+        let bound = WorkspaceBound::new(c).map_err(|_| SimError::InvalidParameter {
+            parameter: bound_key(s).into(),
+            value: c,
+            reason: "the workspace bound must lie in (0, pi/2)",
         })?;
         let initial = s.initial.to_euler();
         let goal = s.goal.to_euler();
         for (which, q) in [("initial", initial), ("goal", goal)] {
             if !q.is_finite() {
-                return Err(SimError::InvalidParameter {
+                return Err(SimError::InvalidSetting {
                     parameter: format!("{which}.euler"),
-                    value: f64::NAN,
-                    reason: "must be finite",
+                    value: format!("[{}, {}, {}]", Sig(q.alpha), Sig(q.beta), Sig(q.gamma)),
+                    reason: "must be finite".into(),
                 });
             }
             if !bound.contains(&q) {
@@ -228,6 +352,8 @@ impl Simulation {
             });
         }
         let disturbance = Disturbance::new(&s.disturbance)?;
+        let sensor = Sensor::new(&s.sensor)?;
+        let actuators = Actuators::new(&s.actuator)?;
         let mut controller = build_controller(s)?;
         controller.start(0.0, &initial)?;
 
@@ -237,53 +363,52 @@ impl Simulation {
         let robot = s.plant == PlantKind::Robot;
         let plant = if robot {
             let r0 = initial.rotation();
-            Loop::Robot(Box::new(RobotLoop {
-                plant: RobotPlant {
+            let d0 = limb_lengths(&true_geometry, &r0);
+            if !actuators.within_stroke(&d0) {
+                let [lo, hi] = actuators.stroke();
+                return Err(SimError::InvalidSetting {
+                    parameter: "actuator.stroke".into(),
+                    value: format!("[{}, {}]", Sig(lo), Sig(hi)),
+                    reason: format!(
+                        "does not contain the limb lengths [{}, {}] m of the initial pose",
+                        Sig(d0[0]),
+                        Sig(d0[1])
+                    ),
+                });
+            }
+            Plant::Robot(Box::new(Robot {
+                wrist: RobotPlant {
                     geometry: true_geometry,
                     rotation: r0,
                 },
+                sensor,
                 estimator: Estimator::new(
                     geometry.clone(),
                     r0,
                     s.sensor.fk.into(),
                     EstimatorOptions::default(),
                 )?,
-                sensor: Sensor::new(&s.sensor)?,
-                actuators: Actuators::new(&s.actuator)?,
-                model: geometry.clone(),
                 command: s.actuator.command,
+                actuators,
+                model: geometry.clone(),
                 limb_rates: Vector2::zeros(),
             }))
         } else {
-            Loop::Chain(ChainPlant { q: initial })
+            Plant::Chain(ChainPlant { q: initial })
         };
-        if let Loop::Robot(r) = &plant {
-            let d0 = limb_lengths(&r.plant.geometry, &r.plant.rotation);
-            if !r.actuators.within_stroke(&d0) {
-                return Err(SimError::InvalidParameter {
-                    parameter: "actuator.stroke".into(),
-                    value: if d0[0] < r.actuators.stroke()[0] || d0[0] > r.actuators.stroke()[1] {
-                        d0[0]
-                    } else {
-                        d0[1]
-                    },
-                    reason: "does not contain the limb lengths of the initial pose",
-                });
-            }
-        }
         let mut resolved = s.clone();
         resolved.geometry = Some(geometry);
-        let staged = controller.status().stage.is_some();
-        let trace = record.then(|| Trace {
-            rows: Vec::with_capacity(samples + 1),
+        let columns = TraceColumns {
             robot,
-            staged,
-        });
+            staged: controller.status().stage.is_some(),
+        };
         Ok(Self {
             scenario: resolved,
             ts: s.sample_time,
-            h: s.sample_time / s.substeps as f64,
-            substeps: s.substeps,
+            hold: Hold {
+                h: s.sample_time / s.substeps as f64,
+                substeps: s.substeps,
+            },
             samples,
             bound: bound.value(),
             goal,
@@ -291,9 +416,12 @@ impl Simulation {
             disturbance,
             plant,
             k: 0,
-            metrics: MetricsAccumulator::new(s.sample_time, robot),
+            metrics: MetricsAccumulator::new(s.sample_time, s.convergence.tolerance, robot),
             converged_since: None,
-            trace,
+            record,
+            columns,
+            row: TraceRow::default(),
+            fresh_row: false,
             stopped: None,
             last_estimate: None,
         })
@@ -309,16 +437,25 @@ impl Simulation {
         self.k
     }
 
+    /// The number of samples after t = 0 that a run to `duration` takes.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The columns this run's trace rows carry.
+    pub fn columns(&self) -> TraceColumns {
+        self.columns
+    }
+
     /// The true orientation now.
     pub fn true_orientation(&self) -> Euler {
-        match &self.plant {
-            Loop::Chain(p) => p.q,
-            Loop::Robot(r) => Euler::from_rotation(&r.plant.rotation).unwrap_or(Euler::new(
-                f64::NAN,
-                f64::NAN,
-                f64::NAN,
-            )),
-        }
+        self.plant.truth()
+    }
+
+    /// The row of the last sample taken, if the last [`Simulation::step`] took one
+    /// (every call does, until the run has stopped).
+    pub fn last_row(&self) -> Option<&TraceRow> {
+        self.fresh_row.then_some(&self.row)
     }
 
     fn stop(&mut self, reason: StopReason, detail: Option<String>) -> Step {
@@ -326,186 +463,159 @@ impl Simulation {
         Step::Stopped(reason)
     }
 
-    /// Take the sample at t = k·Ts: measure, control, record, then integrate to (k+1)·Ts.
+    /// Take the sample at t = k·Ts, in the order of the block diagram: truth, sensor and
+    /// estimator, controller, rate command and actuators, then the plant over [t, t + Ts].
     pub fn step(&mut self) -> Step {
+        self.fresh_row = false;
         if let Some((reason, _)) = self.stopped {
             return Step::Stopped(reason);
         }
+        self.fresh_row = true;
         let t = self.k as f64 * self.ts;
-        let truth = self.true_orientation();
-        let mut row = TraceRow {
-            t,
-            euler: truth.to_array(),
-            ..TraceRow::default()
-        };
+        let truth = self.plant.truth();
+        self.row = TraceRow::at(t, &truth);
         if !truth.is_finite() {
-            self.record(row);
-            return self.stop(StopReason::NonFinite, Some(format!("at t = {t} s")));
+            return self.stop(StopReason::NonFinite, Some(format!("at t = {} s", Sig(t))));
         }
-        let err = [
-            truth.alpha - self.goal.alpha,
-            truth.beta - self.goal.beta,
-            truth.gamma - self.goal.gamma,
-        ];
-        let max_error = err.iter().fold(0.0f64, |m, e| m.max(e.abs()));
-        self.metrics.observe_state(t, &row.euler, max_error);
-        if let Ok(z) = ChainState::from_euler(&truth) {
-            row.z = z.to_array();
-        }
+        let max_error = self.goal_error(&truth);
+        self.metrics.observe_state(t, &self.row.euler, max_error);
 
-        // Measurement: the true state (chain), or lengths through the sensorless FK (robot).
-        let measured = match &mut self.plant {
-            Loop::Chain(p) => Ok(p.q),
-            Loop::Robot(r) => {
-                let lengths = limb_lengths(&r.plant.geometry, &r.plant.rotation);
-                row.lengths = [lengths[0], lengths[1]];
-                // The encoder reads the true length less its zero offset; the estimator
-                // adds the offsets of the model geometry back.
-                let [o1, o2] = r.plant.geometry.length_offsets();
-                let reading = r.sensor.read(&(lengths - Vector2::new(o1, o2)));
-                let updated = if self.k == 0 {
-                    Ok(())
-                } else {
-                    r.estimator.update(&reading).map(|_| ())
-                };
-                updated
-                    .and_then(|()| r.estimator.euler())
-                    .map_err(|e| e.to_string())
-            }
-        };
-        let estimate = match measured {
+        let estimate = match self.plant.measure(self.k, &mut self.row) {
             Ok(q) => q,
-            Err(e) => {
-                self.record(row);
-                return self.stop(
-                    StopReason::EstimatorFailed,
-                    Some(format!("at t = {t} s: {e}")),
-                );
-            }
+            Err(e) => return self.stop_at(t, StopReason::EstimatorFailed, &e),
         };
         self.last_estimate = Some(estimate);
-        row.estimate = estimate.to_array();
-
-        let limit = self.bound + WORKSPACE_TOLERANCE;
-        if truth.alpha.abs() > limit || truth.beta.abs() > limit {
-            self.record(row);
-            return self.stop(
-                StopReason::LeftWorkspace,
-                Some(format!(
-                    "at t = {t} s: alpha = {}, beta = {} (bound {})",
-                    truth.alpha, truth.beta, self.bound
-                )),
+        if self.left_workspace(&truth) {
+            let detail = format!(
+                "alpha = {}, beta = {} (bound {})",
+                Sig(truth.alpha),
+                Sig(truth.beta),
+                Sig(self.bound)
             );
+            return self.stop_at(t, StopReason::LeftWorkspace, &detail);
         }
 
-        // Control.
-        let control = self
-            .controller
-            .control(t, &estimate)
-            .map_err(|e| e.to_string())
-            .and_then(|u: ChainInput| {
-                u.to_euler_input(estimate.beta)
-                    .map(|v| (u, v))
-                    .map_err(|e| e.to_string())
-            });
-        let (u, v) = match control {
+        let (u, v) = match self.control(t, &estimate) {
             Ok(uv) => uv,
-            Err(e) => {
-                self.record(row);
-                return self.stop(
-                    StopReason::ControllerFailed,
-                    Some(format!("at t = {t} s: {e}")),
-                );
-            }
+            Err(e) => return self.stop_at(t, StopReason::ControllerFailed, &e),
         };
-        let status = self.controller.status();
-        row.stage = status.stage.unwrap_or(0);
-        self.metrics.observe_stage(t, row.stage);
-        row.u = [u.u1, u.u2];
-        row.v = [v.v1, v.v2];
-        row.disturbance = self.disturbance.at(t);
-
-        if let Loop::Robot(r) = &mut self.plant {
-            // Everything here uses the estimate and the model geometry: all the
-            // controller knows.
-            let r_est = *r.estimator.rotation();
-            let command = match r.command {
-                RateCommand::Exact => {
-                    let target = flow(&estimate, v, self.ts).rotation();
-                    (limb_lengths(&r.model, &target) - limb_lengths(&r.model, &r_est)) / self.ts
-                }
-                RateCommand::Jacobian => {
-                    Jacobian::at(&r.model, &r_est).limb_rates(&angular_velocity(&estimate, v))
-                }
-            };
-            let lengths = Vector2::new(row.lengths[0], row.lengths[1]);
-            let (rates, saturation) = r.actuators.limit(&lengths, &command, self.ts);
-            r.limb_rates = rates;
-            row.limb_rates = [rates[0], rates[1]];
-            let est_error = orientation_error(&r_est, &r.plant.rotation);
+        self.row.set_inputs(u, v, self.disturbance.at(t));
+        self.metrics.observe_stage(t, self.row.stage);
+        if let Some(a) = self.plant.actuate(&estimate, v, self.ts, &mut self.row) {
+            let lengths = self.row.lengths;
             self.metrics
-                .observe_robot(est_error, saturation.any(), row.lengths);
-        }
-        self.record(row);
-
-        if max_error < self.scenario.convergence.tolerance {
-            let since = *self.converged_since.get_or_insert(t);
-            if self.scenario.convergence.stop && t - since >= self.scenario.convergence.hold {
-                return self.stop(StopReason::Converged, None);
-            }
-        } else {
-            self.converged_since = None;
-        }
-        if self.k >= self.samples {
-            return self.stop(StopReason::DurationReached, None);
+                .observe_robot(a.estimate_error, a.saturated, lengths);
         }
 
-        // Integrate the plant over [t, t + Ts] with the inputs held.
-        self.metrics.observe_inputs(row.v);
-        match &mut self.plant {
-            Loop::Chain(p) => p.advance(t, self.h, self.substeps, row.v, &self.disturbance),
-            Loop::Robot(r) => {
-                let rates = r.limb_rates;
-                if let Err(e) = r
-                    .plant
-                    .advance(t, self.h, self.substeps, &rates, &self.disturbance)
-                {
-                    return self.stop(StopReason::NonFinite, Some(format!("at t = {t} s: {e}")));
-                }
-            }
+        if let Some(reason) = self.finished(t, max_error) {
+            return self.stop(reason, None);
+        }
+        self.metrics.observe_inputs([v.v1, v.v2]);
+        if let Err(e) = self.plant.advance(t, &self.hold, v, &self.disturbance) {
+            return self.stop_at(t, StopReason::NonFinite, &e);
         }
         self.k += 1;
         Step::Advanced
     }
 
-    fn record(&mut self, row: TraceRow) {
-        if let Some(trace) = &mut self.trace {
-            trace.rows.push(row);
+    fn stop_at(&mut self, t: f64, reason: StopReason, detail: &dyn std::fmt::Display) -> Step {
+        self.stop(reason, Some(format!("at t = {} s: {detail}", Sig(t))))
+    }
+
+    /// The largest |error| of (α, β, γ) from the goal, rad.
+    fn goal_error(&self, q: &Euler) -> f64 {
+        (q.alpha - self.goal.alpha)
+            .abs()
+            .max((q.beta - self.goal.beta).abs())
+            .max((q.gamma - self.goal.gamma).abs())
+    }
+
+    fn left_workspace(&self, q: &Euler) -> bool {
+        let limit = self.bound + WORKSPACE_TOLERANCE;
+        q.alpha.abs() > limit || q.beta.abs() > limit
+    }
+
+    /// The controller's (u1, u2) at the estimate, and the Euler rates v of eq. 17.
+    fn control(&mut self, t: f64, estimate: &Euler) -> Result<(ChainInput, EulerInput), String> {
+        let u = self
+            .controller
+            .control(t, estimate)
+            .map_err(|e| e.to_string())?;
+        let v = u.to_euler_input(estimate.beta).map_err(|e| e.to_string())?;
+        self.row.stage = self.controller.status().stage.unwrap_or(0);
+        Ok((u, v))
+    }
+
+    /// Whether the run ends at this sample: converged (with `convergence.stop`) or at the
+    /// end of `duration`.
+    fn finished(&mut self, t: f64, max_error: f64) -> Option<StopReason> {
+        let convergence = self.scenario.convergence;
+        if within_band(max_error, convergence.tolerance) {
+            let since = *self.converged_since.get_or_insert(t);
+            if convergence.stop && t - since >= convergence.hold {
+                return Some(StopReason::Converged);
+            }
+        } else {
+            self.converged_since = None;
+        }
+        (self.k >= self.samples).then_some(StopReason::DurationReached)
+    }
+
+    /// Run to the end and return the summary and the trace (empty unless `record`).
+    pub fn run(self) -> (RunSummary, Trace) {
+        let mut trace = Trace {
+            rows: Vec::new(),
+            robot: self.columns.robot,
+            staged: self.columns.staged,
+        };
+        if self.record {
+            trace.rows.reserve_exact(self.samples + 1);
+        }
+        let record = self.record;
+        let summary = self.run_with(|row| {
+            if record {
+                trace.rows.push(*row);
+            }
+            Ok::<(), std::convert::Infallible>(())
+        });
+        let Ok(summary) = summary;
+        (summary, trace)
+    }
+
+    /// Run to the end, handing every row to `sink` as it is taken, and return the summary.
+    /// Memory does not depend on the duration.
+    ///
+    /// # Errors
+    /// The first error of `sink`, which ends the run there.
+    pub fn run_with<E>(
+        mut self,
+        mut sink: impl FnMut(&TraceRow) -> Result<(), E>,
+    ) -> Result<RunSummary, E> {
+        loop {
+            let step = self.step();
+            if let Some(row) = self.last_row() {
+                sink(row)?;
+            }
+            if let Step::Stopped(_) = step {
+                return Ok(self.finish());
+            }
         }
     }
 
-    /// Run to the end and return the summary and the trace (empty when not recorded).
-    pub fn run(mut self) -> (RunSummary, Trace) {
-        while self.step() == Step::Advanced {}
-        self.finish()
-    }
-
-    /// The summary of a stopped run, and its trace.
-    fn finish(self) -> (RunSummary, Trace) {
+    /// The summary of a stopped run.
+    fn finish(self) -> RunSummary {
         let (stop_reason, stop_detail) = self
             .stopped
             .clone()
             .unwrap_or((StopReason::DurationReached, None));
         let t_end = self.k as f64 * self.ts;
-        let truth = self.true_orientation();
-        let euler = truth.to_array();
+        let truth = self.plant.truth();
         let error = [
-            euler[0] - self.goal.alpha,
-            euler[1] - self.goal.beta,
-            euler[2] - self.goal.gamma,
+            truth.alpha - self.goal.alpha,
+            truth.beta - self.goal.beta,
+            truth.gamma - self.goal.gamma,
         ];
-        let robot = matches!(self.plant, Loop::Robot(_));
-        let summary = RunSummary {
+        RunSummary {
             scenario: self.scenario.name.clone(),
             plant: self.scenario.plant,
             controller: self.scenario.controller.kind().to_string(),
@@ -513,17 +623,17 @@ impl Simulation {
             stop_detail,
             t_end,
             samples: self.k + 1,
+            convergence_tolerance: self.scenario.convergence.tolerance,
             final_state: FinalState {
-                euler,
+                euler: truth.to_array(),
                 error,
-                estimate: if robot {
+                estimate: if self.columns.robot {
                     self.last_estimate.map(Euler::to_array)
                 } else {
                     None
                 },
             },
             metrics: self.metrics.finish(t_end),
-        };
-        (summary, self.trace.unwrap_or_default())
+        }
     }
 }

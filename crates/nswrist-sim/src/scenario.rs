@@ -7,6 +7,7 @@ use nswrist_geometry::{Euler, Geometry};
 use crate::SimError;
 use crate::devices::{ActuatorSpec, SensorSpec};
 use crate::disturbance::DisturbanceSpec;
+use crate::source::{ScenarioSource, key_at, key_spans, syntax_error};
 
 /// The largest number of RK4 substeps per sample accepted.
 pub const MAX_SUBSTEPS: usize = 64;
@@ -47,7 +48,9 @@ impl Pose {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConvergenceSpec {
-    /// Every |error| of (α, β, γ) below this counts as converged, rad.
+    /// Every |error| of (α, β, γ) below this counts as converged, rad: the band of
+    /// `time_to_converge` and of the stop rule alike. The default 0.01 rad is the band the
+    /// paper's figures compare on.
     pub tolerance: f64,
     /// For at least this long, s.
     pub hold: f64,
@@ -58,7 +61,7 @@ pub struct ConvergenceSpec {
 impl Default for ConvergenceSpec {
     fn default() -> Self {
         Self {
-            tolerance: 2e-3,
+            tolerance: 1e-2,
             hold: 1.0,
             stop: false,
         }
@@ -83,6 +86,41 @@ pub enum ControllerSpec {
 }
 
 impl ControllerSpec {
+    /// Every `kind`, in the order of the docs.
+    pub const KINDS: [&'static str; 5] = [
+        "discontinuous",
+        "hierarchical-smc",
+        "multi-pass-smc",
+        "boundary-layer-smc",
+        "tracking",
+    ];
+
+    /// The controller of `kind` with its default parameters.
+    pub fn default_for(kind: &str) -> Option<Self> {
+        Some(match kind {
+            "discontinuous" => Self::Discontinuous(Default::default()),
+            "hierarchical-smc" => Self::HierarchicalSmc(Default::default()),
+            "multi-pass-smc" => Self::MultiPassSmc(Default::default()),
+            "boundary-layer-smc" => Self::BoundaryLayerSmc(Default::default()),
+            "tracking" => Self::Tracking(Default::default()),
+            _ => return None,
+        })
+    }
+
+    /// The error of reading `params` (a TOML table without `kind`) as the parameters of
+    /// `kind`, or `None` when they are fine or the kind is unknown.
+    fn check_params(kind: &str, params: &str) -> Option<toml::de::Error> {
+        use nswrist_control as c;
+        match kind {
+            "discontinuous" => toml::from_str::<c::DiscontinuousParams>(params).err(),
+            "hierarchical-smc" => toml::from_str::<c::SmcParams>(params).err(),
+            "multi-pass-smc" => toml::from_str::<c::MultiPassParams>(params).err(),
+            "boundary-layer-smc" => toml::from_str::<c::BoundaryLayerParams>(params).err(),
+            "tracking" => toml::from_str::<c::TrackingParams>(params).err(),
+            _ => None,
+        }
+    }
+
     /// The `kind` key of this controller.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -221,48 +259,86 @@ impl Scenario {
         Self::from_toml_str(text, name, &[])
     }
 
-    /// Parse a scenario from TOML text, then apply `overrides` (`key.path`, `value`), each
-    /// value read as a TOML value or else as a string (`controller.z2_star=auto`).
-    ///
-    /// `origin` (a file name) prefixes every message.
+    /// Parse a scenario from TOML text, then apply `overrides` (see [`Scenario::parse`]).
     ///
     /// # Errors
-    /// [`SimError::Scenario`] with the line and the dotted key when the file is at fault,
-    /// or naming the `--set` override.
+    /// As [`Scenario::parse`].
     pub fn from_toml_str(
         text: &str,
         origin: &str,
         overrides: &[(String, String)],
     ) -> Result<Self, SimError> {
-        let parsed: Self = toml::from_str(text).map_err(|e| {
-            controller_error(origin, text).unwrap_or_else(|| located_error(origin, text, &e))
-        })?;
-        if overrides.is_empty() {
-            return Ok(parsed);
-        }
-        let mut table: toml::Table =
-            toml::from_str(text).map_err(|e| located_error(origin, text, &e))?;
-        for (key, value) in overrides {
-            set_dotted(&mut table, key, parse_value(value)).map_err(|message| {
-                SimError::Scenario {
-                    origin: origin.into(),
+        Self::parse(text, origin, overrides).map(|(s, _)| s)
+    }
+
+    /// Parse a scenario from TOML text read from `origin` (a file name or a built-in
+    /// scenario name), then apply `overrides` (`key.path`, `value`), each value read as a
+    /// TOML value or else as a string (`controller.z2_star=auto`).
+    ///
+    /// Setting `controller.kind` or `disturbance.kind` to another kind replaces that
+    /// table by the new kind's defaults; the other overrides then apply on top.
+    ///
+    /// The returned [`ScenarioSource`] places any later error (from
+    /// [`Simulation::new`](crate::Simulation::new)) at its line or override.
+    ///
+    /// # Errors
+    /// [`SimError::Scenario`] with the line and the dotted key when the file is at fault,
+    /// or naming the `--set` override.
+    pub fn parse(
+        text: &str,
+        origin: &str,
+        overrides: &[(String, String)],
+    ) -> Result<(Self, ScenarioSource), SimError> {
+        let source = ScenarioSource::new(origin, text, overrides)?;
+        let scenario = if overrides.is_empty() {
+            deserialize_located(text, &source)?
+        } else {
+            let mut table: toml::Table =
+                toml::from_str(text).map_err(|e| syntax_error(origin, text, &e))?;
+            // Kinds first, so that the other overrides apply to the new kind's table.
+            let (kinds, rest): (Vec<_>, Vec<_>) = overrides
+                .iter()
+                .partition(|(k, _)| KIND_KEYS.contains(&k.as_str()));
+            for (key, value) in kinds.into_iter().chain(rest) {
+                apply_override(&mut table, key, value).map_err(|message| SimError::Scenario {
+                    origin: format!("--set {key}={value}"),
                     line: None,
                     key: Some(key.clone()),
                     message,
-                }
+                })?;
+            }
+            let merged = toml::to_string(&table).map_err(|e| SimError::Scenario {
+                origin: origin.into(),
+                line: None,
+                key: None,
+                message: e.to_string(),
             })?;
+            deserialize_located(&merged, &source)?
+        };
+        scenario.check_name().map_err(|e| source.locate(e))?;
+        Ok((scenario, source))
+    }
+
+    /// Refuse a name that is not a safe folder name: it becomes `out/<name>/`.
+    fn check_name(&self) -> Result<(), SimError> {
+        let n = &self.name;
+        let ok = !n.is_empty()
+            && n.len() <= MAX_NAME_LEN
+            && !n.starts_with('.')
+            && n.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'));
+        if ok {
+            Ok(())
+        } else {
+            let shown: String = n.chars().take(MAX_NAME_LEN + 1).collect();
+            Err(SimError::InvalidSetting {
+                parameter: "name".into(),
+                value: format!("{shown:?}"),
+                reason: format!(
+                    "a name is 1 to {MAX_NAME_LEN} characters of A-Z a-z 0-9 . _ - and does not start with a dot"
+                ),
+            })
         }
-        let described = overrides
-            .iter()
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect::<Vec<_>>()
-            .join(" ");
-        Self::deserialize(table).map_err(|e| SimError::Scenario {
-            origin: format!("{origin} with --set {described}"),
-            line: None,
-            key: None,
-            message: e.message().to_string(),
-        })
     }
 
     /// The TOML text of this scenario, which [`Scenario::from_toml_str`] reads back to an
@@ -292,12 +368,56 @@ impl Scenario {
     }
 }
 
+/// The keys whose override switches a table to another kind's defaults.
+const KIND_KEYS: [&str; 2] = ["controller.kind", "disturbance.kind"];
+
+/// The longest scenario name accepted.
+pub const MAX_NAME_LEN: usize = 64;
+
 /// Read a `--set` value: a TOML value if it parses as one, else a plain string.
 fn parse_value(text: &str) -> toml::Value {
     toml::from_str::<toml::Table>(&format!("v = {text}"))
         .ok()
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(text.to_string()))
+}
+
+/// Apply one `--set key=value` to the document.
+fn apply_override(table: &mut toml::Table, key: &str, value: &str) -> Result<(), String> {
+    let value = parse_value(value);
+    if KIND_KEYS.contains(&key) {
+        let (section, _) = key.split_once('.').unwrap_or((key, ""));
+        let kind = value
+            .as_str()
+            .ok_or_else(|| "a kind is a name, e.g. \"sine\"".to_string())?;
+        let current = table
+            .get(section)
+            .and_then(|t| t.get("kind"))
+            .and_then(toml::Value::as_str);
+        if current != Some(kind) {
+            table.insert(
+                section.into(),
+                toml::Value::Table(default_table(section, kind)?),
+            );
+        }
+        return Ok(());
+    }
+    set_dotted(table, key, value)
+}
+
+/// The table of `kind`'s defaults for the `section` (`controller` or `disturbance`).
+fn default_table(section: &str, kind: &str) -> Result<toml::Table, String> {
+    let value = match section {
+        "controller" => ControllerSpec::default_for(kind).map(toml::Table::try_from),
+        _ => DisturbanceSpec::default_for(kind).map(toml::Table::try_from),
+    };
+    let known = match section {
+        "controller" => ControllerSpec::KINDS.join(", "),
+        _ => DisturbanceSpec::KINDS.join(", "),
+    };
+    value
+        .ok_or_else(|| format!("unknown {section} kind `{kind}`; known: {known}"))?
+        .map_err(|e| e.to_string())
 }
 
 fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
@@ -319,100 +439,61 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<
     Ok(())
 }
 
-/// The precise error of a bad `[controller]` table, or `None` when that table is fine.
-///
-/// Serde buffers an internally tagged enum, so a bad value inside `[controller]` is
-/// reported against the whole table. Deserialising the table again as the parameter
-/// struct its `kind` names recovers the key, whose line is then found in `text`.
-fn controller_error(origin: &str, text: &str) -> Option<SimError> {
+/// Deserialise `text` (the file, or the file with the overrides merged in) and place any
+/// error at the key it is about: its line in the file, or its `--set`.
+fn deserialize_located(text: &str, source: &ScenarioSource) -> Result<Scenario, SimError> {
+    let error = match toml::from_str::<Scenario>(text) {
+        Ok(s) => return Ok(s),
+        Err(e) => e,
+    };
+    let spans = key_spans(text).unwrap_or_default();
+    let mut key = error
+        .span()
+        .and_then(|s| key_at(text, &spans, s.start))
+        .map(str::to_string);
+    let mut message = error.message().trim().to_string();
+    // Serde buffers the internally tagged `[controller]` table, so its errors point at the
+    // whole table: deserialise it again as the parameters of its kind to find the key.
+    if key.as_deref() == Some("controller") || key.as_deref() == Some("controller.kind") {
+        if let Some((inner_key, inner_message)) = controller_error(text) {
+            key = Some(format!("controller.{inner_key}"));
+            message = inner_message;
+        }
+    }
+    let (origin, line) = match key.as_deref().and_then(|k| source.override_of(k)) {
+        Some((k, v)) => (format!("--set {k}={v}"), None),
+        None => (
+            source.origin().to_string(),
+            key.as_deref().and_then(|k| source.line_of(k)),
+        ),
+    };
+    Err(SimError::Scenario {
+        origin,
+        line,
+        key,
+        message,
+    })
+}
+
+/// The key and message of the error inside a bad `[controller]` table, if its kind is
+/// known and its parameters are at fault.
+fn controller_error(text: &str) -> Option<(String, String)> {
     let table: toml::Table = toml::from_str(text).ok()?;
     let mut section = table.get("controller")?.as_table()?.clone();
     let kind = section.remove("kind")?.as_str()?.to_string();
     let standalone = toml::to_string(&section).ok()?;
-    let error = match kind.as_str() {
-        "discontinuous" => {
-            toml::from_str::<nswrist_control::DiscontinuousParams>(&standalone).err()
-        }
-        "hierarchical-smc" => toml::from_str::<nswrist_control::SmcParams>(&standalone).err(),
-        "multi-pass-smc" => toml::from_str::<nswrist_control::MultiPassParams>(&standalone).err(),
-        "boundary-layer-smc" => {
-            toml::from_str::<nswrist_control::BoundaryLayerParams>(&standalone).err()
-        }
-        "tracking" => toml::from_str::<nswrist_control::TrackingParams>(&standalone).err(),
-        _ => None,
-    }?;
-    let key = match located_error(origin, &standalone, &error) {
-        SimError::Scenario { key: Some(k), .. } => Some(k),
-        _ => None,
-    };
-    // The line of that key inside the `[controller]` table of the original text.
-    let mut in_section = false;
-    let mut line = None;
-    for (i, l) in text.lines().enumerate() {
-        let l = l.trim();
-        if l.starts_with('[') {
-            in_section = l == "[controller]";
-        } else if in_section {
-            let name = l.split_once('=').map(|(k, _)| k.trim());
-            if name.is_some() && name == key.as_deref() {
-                line = Some(i + 1);
-            }
-        }
-    }
-    Some(SimError::Scenario {
-        origin: origin.into(),
-        line,
-        key: key.map(|k| format!("controller.{k}")),
-        message: error.message().trim().to_string(),
-    })
+    let error = ControllerSpec::check_params(&kind, &standalone)?;
+    let spans = key_spans(&standalone).ok()?;
+    let key = error
+        .span()
+        .and_then(|s| key_at(&standalone, &spans, s.start))
+        .map(str::to_string)
+        .or_else(|| unknown_field(error.message()))?;
+    Some((key, error.message().trim().to_string()))
 }
 
-/// Turn a TOML error into one line with the line number and the dotted key.
-fn located_error(origin: &str, text: &str, e: &toml::de::Error) -> SimError {
-    let Some(span) = e.span() else {
-        return SimError::Scenario {
-            origin: origin.into(),
-            line: None,
-            key: None,
-            message: e.message().to_string(),
-        };
-    };
-    let before = &text[..span.start.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let line_text = text.lines().nth(line - 1).unwrap_or_default();
-    let table = before
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('[') && !l.starts_with("[["))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
-    let header = line_text.trim();
-    if header.starts_with('[') {
-        // The error is about a whole table: name the table.
-        let name = header
-            .trim_matches(|c| c == '[' || c == ']')
-            .trim()
-            .to_string();
-        return SimError::Scenario {
-            origin: origin.into(),
-            line: Some(line),
-            key: Some(name),
-            message: e.message().trim().to_string(),
-        };
-    }
-    let key = line_text
-        .split_once('=')
-        .map(|(k, _)| k.trim().trim_matches('"').to_string())
-        .filter(|k| !k.is_empty() && !k.starts_with('['))
-        .map(|k| match &table {
-            Some(t) if !line_text.trim_start().starts_with('[') => format!("{t}.{k}"),
-            _ => k,
-        })
-        .or(table);
-    SimError::Scenario {
-        origin: origin.into(),
-        line: Some(line),
-        key,
-        message: e.message().trim().to_string(),
-    }
+/// The field named by serde's "unknown field `x`" message.
+fn unknown_field(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    Some(rest[..rest.find('`')?].to_string())
 }

@@ -1,4 +1,10 @@
-//! The per-sample record of a run.
+//! The per-sample record of a run, and its CSV form.
+//!
+//! A run hands its rows to a sink as it goes ([`Simulation::run_with`]), so a trace can be
+//! streamed to disk by a [`TraceWriter`] in memory that does not depend on the duration.
+//! [`Trace`] keeps the rows in memory, for tests and short runs.
+//!
+//! [`Simulation::run_with`]: crate::Simulation::run_with
 
 use std::io::Write;
 
@@ -12,9 +18,9 @@ pub struct TraceRow {
     pub euler: [f64; 3],
     /// Chain state z = (α, sin β, γ) of the true orientation.
     pub z: [f64; 3],
-    /// Inputs (v1, v2), rad/s.
+    /// Inputs (v1, v2) held over [t, t + Ts), rad/s.
     pub v: [f64; 2],
-    /// Chain inputs (u1, u2).
+    /// Chain inputs (u1, u2) = (v1, cos β̂ · v2) at the estimate β̂ (eq. 17).
     pub u: [f64; 2],
     /// The disturbance d(t) on v2, rad/s.
     pub disturbance: f64,
@@ -28,7 +34,83 @@ pub struct TraceRow {
     pub stage: u8,
 }
 
-/// A run's rows, pre-sized before the loop so that recording never reallocates.
+impl TraceRow {
+    /// The row of sample time `t` with the true orientation `truth` and its chain state
+    /// (zero where β is outside the chart); the rest is filled as the sample goes on.
+    pub fn at(t: f64, truth: &nswrist_geometry::Euler) -> Self {
+        let z = nswrist_model::ChainState::from_euler(truth)
+            .map(|z| z.to_array())
+            .unwrap_or_default();
+        Self {
+            t,
+            euler: truth.to_array(),
+            z,
+            ..Self::default()
+        }
+    }
+
+    /// Record the inputs held over this sample and the disturbance at its start.
+    pub fn set_inputs(
+        &mut self,
+        u: nswrist_model::ChainInput,
+        v: nswrist_model::EulerInput,
+        disturbance: f64,
+    ) {
+        self.u = [u.u1, u.u2];
+        self.v = [v.v1, v.v2];
+        self.disturbance = disturbance;
+    }
+}
+
+/// Which optional column groups a trace carries.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraceColumns {
+    /// The robot columns (limb lengths and rates, estimate).
+    pub robot: bool,
+    /// The controller's stage.
+    pub staged: bool,
+}
+
+impl TraceColumns {
+    /// The CSV column names, in order.
+    pub fn names(self) -> impl Iterator<Item = &'static str> {
+        const BASE: [&str; 12] = [
+            "t",
+            "alpha",
+            "beta",
+            "gamma",
+            "z1",
+            "z2",
+            "z3",
+            "v1",
+            "v2",
+            "u1",
+            "u2",
+            "disturbance",
+        ];
+        const ROBOT: [&str; 7] = [
+            "d1",
+            "d2",
+            "d1_dot",
+            "d2_dot",
+            "alpha_est",
+            "beta_est",
+            "gamma_est",
+        ];
+        let robot: &[&str] = if self.robot { &ROBOT } else { &[] };
+        let stage: &[&str] = if self.staged { &["stage"] } else { &[] };
+        BASE.into_iter()
+            .chain(robot.iter().copied())
+            .chain(stage.iter().copied())
+    }
+
+    /// The CSV header line, without the line end.
+    pub fn header(self) -> String {
+        self.names().collect::<Vec<_>>().join(",")
+    }
+}
+
+/// A run's rows, kept in memory.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
     /// The rows, one per sample.
@@ -40,66 +122,187 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// The CSV header for this trace.
-    pub fn header(&self) -> String {
-        let mut h = String::from("t,alpha,beta,gamma,z1,z2,z3,v1,v2,u1,u2,disturbance");
-        if self.robot {
-            h.push_str(",d1,d2,d1_dot,d2_dot,alpha_est,beta_est,gamma_est");
+    /// The column groups of this trace.
+    pub fn columns(&self) -> TraceColumns {
+        TraceColumns {
+            robot: self.robot,
+            staged: self.staged,
         }
-        if self.staged {
-            h.push_str(",stage");
-        }
-        h
     }
 
-    /// Write the trace as CSV, one row per sample, every number in its shortest exact
-    /// decimal form (so equal runs give equal bytes).
+    /// The CSV header for this trace.
+    pub fn header(&self) -> String {
+        self.columns().header()
+    }
+
+    /// Write the trace as CSV (see [`TraceWriter`]).
     ///
     /// # Errors
     /// Whatever the writer returns.
-    pub fn write_csv<W: Write>(&self, mut w: W) -> std::io::Result<()> {
-        writeln!(w, "{}", self.header())?;
+    pub fn write_csv<W: Write>(&self, w: W) -> std::io::Result<()> {
+        let mut out = TraceWriter::new(w, self.columns())?;
         for r in &self.rows {
-            write!(
-                w,
-                "{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.t,
-                r.euler[0],
-                r.euler[1],
-                r.euler[2],
-                r.z[0],
-                r.z[1],
-                r.z[2],
-                r.v[0],
-                r.v[1],
-                r.u[0],
-                r.u[1],
-                r.disturbance
-            )?;
-            if self.robot {
-                write!(
-                    w,
-                    ",{},{},{},{},{},{},{}",
-                    r.lengths[0],
-                    r.lengths[1],
-                    r.limb_rates[0],
-                    r.limb_rates[1],
-                    r.estimate[0],
-                    r.estimate[1],
-                    r.estimate[2]
-                )?;
-            }
-            if self.staged {
-                write!(w, ",{}", r.stage)?;
-            }
-            writeln!(w)?;
+            out.write(r)?;
         }
-        Ok(())
+        out.finish().map(drop)
     }
 
     /// The row at time `t` (the last row with row.t ≤ t).
     pub fn at(&self, t: f64) -> Option<&TraceRow> {
         let i = self.rows.partition_point(|r| r.t <= t + 1e-12);
         i.checked_sub(1).map(|i| &self.rows[i])
+    }
+}
+
+/// Writes trace rows as CSV, one line per row, as they come.
+///
+/// Every number is printed in its shortest form that reads back to the same `f64`
+/// (the `ryu` algorithm, through `csv`), in exponent notation where that is shorter: a
+/// decaying 4.94e-320 takes 9 bytes, not 330. Equal runs give equal bytes.
+#[derive(Debug)]
+pub struct TraceWriter<W: Write> {
+    csv: csv::Writer<W>,
+    columns: TraceColumns,
+    rows: u64,
+}
+
+impl<W: Write> TraceWriter<W> {
+    /// Start a trace on `w` (buffer it yourself if it is a file: `csv` buffers too, but
+    /// only one record's worth) and write the header.
+    ///
+    /// # Errors
+    /// Whatever the writer returns.
+    pub fn new(w: W, columns: TraceColumns) -> std::io::Result<Self> {
+        let mut csv = csv::WriterBuilder::new()
+            .buffer_capacity(1 << 16)
+            .from_writer(w);
+        csv.write_record(columns.names()).map_err(into_io)?;
+        Ok(Self {
+            csv,
+            columns,
+            rows: 0,
+        })
+    }
+
+    /// Append one row.
+    ///
+    /// # Errors
+    /// Whatever the writer returns.
+    pub fn write(&mut self, r: &TraceRow) -> std::io::Result<()> {
+        let base = [
+            r.t,
+            r.euler[0],
+            r.euler[1],
+            r.euler[2],
+            r.z[0],
+            r.z[1],
+            r.z[2],
+            r.v[0],
+            r.v[1],
+            r.u[0],
+            r.u[1],
+            r.disturbance,
+        ];
+        let robot = [
+            r.lengths[0],
+            r.lengths[1],
+            r.limb_rates[0],
+            r.limb_rates[1],
+            r.estimate[0],
+            r.estimate[1],
+            r.estimate[2],
+        ];
+        let mut buffer = ryu::Buffer::new();
+        for x in base {
+            self.csv.write_field(buffer.format(x)).map_err(into_io)?;
+        }
+        if self.columns.robot {
+            for x in robot {
+                self.csv.write_field(buffer.format(x)).map_err(into_io)?;
+            }
+        }
+        if self.columns.staged {
+            let mut digits = itoa::Buffer::new();
+            self.csv
+                .write_field(digits.format(r.stage))
+                .map_err(into_io)?;
+        }
+        self.csv.write_record(None::<&[u8]>).map_err(into_io)?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// The number of rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Flush and return the writer.
+    ///
+    /// # Errors
+    /// Whatever the writer returns when flushed.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.csv
+            .into_inner()
+            .map_err(|e| std::io::Error::new(e.error().kind(), e.error().to_string()))
+    }
+}
+
+fn into_io(e: csv::Error) -> std::io::Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => io,
+        other => std::io::Error::other(format!("{other:?}")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shortest_round_trip_numbers() {
+        let row = TraceRow {
+            t: 0.001,
+            euler: [4.94e-320, -1.0 / 3.0, 1e21],
+            z: [0.0, -0.0, 20.0],
+            ..TraceRow::default()
+        };
+        let mut trace = Trace {
+            rows: vec![row],
+            robot: false,
+            staged: true,
+        };
+        trace.rows[0].stage = 3;
+        let mut bytes = Vec::new();
+        trace.write_csv(&mut bytes).unwrap();
+        let text = String::from_utf8(bytes).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap(), trace.header());
+        let fields: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(fields.len(), 13);
+        assert_eq!(fields[1], "4.94e-320");
+        assert_eq!(fields[12], "3");
+        for (field, want) in fields.iter().zip([0.001f64, 4.94e-320, -1.0 / 3.0, 1e21]) {
+            assert_eq!(field.parse::<f64>().unwrap().to_bits(), want.to_bits());
+        }
+        assert_eq!(
+            fields[5].parse::<f64>().unwrap().to_bits(),
+            (-0.0f64).to_bits()
+        );
+    }
+
+    #[test]
+    fn header_matches_fields() {
+        for robot in [false, true] {
+            for staged in [false, true] {
+                let columns = TraceColumns { robot, staged };
+                let mut w = TraceWriter::new(Vec::new(), columns).unwrap();
+                w.write(&TraceRow::default()).unwrap();
+                let text = String::from_utf8(w.finish().unwrap()).unwrap();
+                let counts: Vec<usize> = text.lines().map(|l| l.split(',').count()).collect();
+                assert_eq!(counts[0], counts[1]);
+                assert_eq!(counts[0], 12 + 7 * usize::from(robot) + usize::from(staged));
+            }
+        }
     }
 }

@@ -1,0 +1,430 @@
+//! Trustworthy output (issue 10): streaming traces, safe files, signals, errors that name
+//! the real fault, exit codes, and one convergence definition. One test per behaviour.
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{assert_bad_input, json, nswrist, scratch};
+
+fn out_dir(dir: &std::path::Path) -> String {
+    dir.to_str().unwrap().to_string()
+}
+
+/// Exit code 1 and one line on stderr containing `needle`.
+fn assert_run_failure(out: &std::process::Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "not one line: {stderr}"
+    );
+    assert!(stderr.contains(needle), "`{needle}` not in: {stderr}");
+}
+
+#[test]
+fn trace_numbers_are_shortest_round_trip_and_rows_short() {
+    let dir = scratch("ryu");
+    let o = nswrist(&["simulate", "--set", "duration=30", "--out", &out_dir(&dir)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let rows = text.lines().count() - 1;
+    assert_eq!(rows, 30_001);
+    // The decaying states reach subnormal values late in the run; each must still be a
+    // short exponent form, not a 330-digit decimal.
+    let longest = text.split([',', '\n']).map(str::len).max().unwrap();
+    assert!(longest <= 24, "a field of {longest} characters");
+    let per_row = text.len() as f64 / rows as f64;
+    assert!(per_row <= 300.0, "{per_row} bytes a row");
+    for field in text.lines().nth(20_000).unwrap().split(',') {
+        let x: f64 = field.parse().unwrap();
+        assert_eq!(x.to_string().parse::<f64>().unwrap().to_bits(), x.to_bits());
+    }
+}
+
+#[test]
+fn trace_rate_thins_rows_but_keeps_the_summary() {
+    let dir = scratch("rate");
+    let (full, thin) = (dir.join("full"), dir.join("thin"));
+    let s_full = json(&nswrist(&[
+        "simulate",
+        "--set",
+        "duration=5",
+        "--out",
+        &out_dir(&full),
+        "--json",
+    ]));
+    let s_thin = json(&nswrist(&[
+        "simulate",
+        "--set",
+        "duration=5",
+        "--trace-rate",
+        "100",
+        "--out",
+        &out_dir(&thin),
+        "--json",
+    ]));
+    assert_eq!(s_full, s_thin, "the summary sees every sample either way");
+    let text = std::fs::read_to_string(thin.join("trace.csv")).unwrap();
+    let times: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(times.len(), 501);
+    assert!((times[1] - 0.01).abs() < 1e-12);
+    assert!(
+        (times.last().unwrap() - 5.0).abs() < 1e-12,
+        "the last sample is written"
+    );
+    assert_bad_input(
+        &nswrist(&[
+            "simulate",
+            "--trace-rate",
+            "-3",
+            "--out",
+            &out_dir(&dir.join("x")),
+        ]),
+        "--trace-rate",
+    );
+    assert!(!dir.join("x").exists());
+}
+
+#[test]
+fn sigterm_while_writing_leaves_no_temporary_file() {
+    let dir = scratch("sigterm");
+    let child = Command::new(env!("CARGO_BIN_EXE_nswrist"))
+        .args([
+            "simulate",
+            "--set",
+            "duration=2000",
+            "--out",
+            &out_dir(&dir),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the trace is being written.
+    let start = Instant::now();
+    let tmp_exists = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".tmp"))
+    };
+    while !tmp_exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no temporary file appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(143));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("SIGTERM") && stderr.contains("trace.csv"),
+        "{stderr}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[test]
+fn unsafe_targets_are_refused_and_left_untouched() {
+    let dir = scratch("targets");
+    // A symlink as --out, and a symlink, a FIFO and a device as output files.
+    let real = dir.join("real");
+    std::fs::create_dir_all(&real).unwrap();
+    let link = dir.join("link");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    assert_bad_input(
+        &nswrist(&["simulate", "--set", "duration=1", "--out", &out_dir(&link)]),
+        "symbolic link",
+    );
+    assert_eq!(std::fs::read_dir(&real).unwrap().count(), 0);
+
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "keep").unwrap();
+    std::os::unix::fs::symlink(&victim, out.join("summary.json")).unwrap();
+    assert_bad_input(
+        &nswrist(&["simulate", "--set", "duration=1", "--out", &out_dir(&out)]),
+        "summary.json",
+    );
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        1,
+        "nothing else written"
+    );
+
+    let fifo = dir.join("fifo.csv");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let record = dir.join("lengths.csv");
+    std::fs::write(
+        &record,
+        "t,d1,d2\n0,0.3535533905932738,0.3535533905932738\n",
+    )
+    .unwrap();
+    let fk = |target: &str| {
+        nswrist(&[
+            "fk",
+            "--initial",
+            "0,0,0",
+            "--lengths",
+            record.to_str().unwrap(),
+            "--out",
+            target,
+        ])
+    };
+    assert_bad_input(&fk(fifo.to_str().unwrap()), "a FIFO");
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    assert_bad_input(&fk("/dev/full"), "a device");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata("/dev/full")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+}
+
+#[test]
+fn scenario_names_are_safe_folder_names() {
+    let dir = scratch("names");
+    for bad in ["../e", "/tmp/x", ".hidden", "a b", &"n".repeat(65)] {
+        let o = Command::new(env!("CARGO_BIN_EXE_nswrist"))
+            .current_dir(&dir)
+            .args([
+                "simulate",
+                "--set",
+                &format!("name={bad}"),
+                "--set",
+                "duration=1",
+            ])
+            .output()
+            .unwrap();
+        assert_bad_input(&o, "`name`");
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    let o = Command::new(env!("CARGO_BIN_EXE_nswrist"))
+        .current_dir(&dir)
+        .args(["simulate", "--set", "name=ok-1.2_x", "--set", "duration=1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("out/ok-1.2_x/trace.csv").is_file());
+}
+
+#[test]
+fn errors_blame_the_key_and_value_the_user_gave() {
+    let cases: [(&[&str], &str); 7] = [
+        (
+            &["simulate", "--set", "duration=1e12"],
+            "--set duration=1e12: `duration` = 1e+12",
+        ),
+        (
+            &["simulate", "--set", "controller.c=0"],
+            "`controller.c` = 0",
+        ),
+        (
+            &[
+                "simulate",
+                "--scenario",
+                "robot-smc",
+                "--set",
+                "actuator.stroke=[0.6,0.15]",
+            ],
+            "`actuator.stroke` = [0.6, 0.15]",
+        ),
+        (
+            &[
+                "simulate",
+                "--scenario",
+                "robot-smc",
+                "--set",
+                "actuator.stroke=[0.15,0.3]",
+            ],
+            "`actuator.stroke` = [0.15, 0.3]: does not contain the limb lengths [0.",
+        ),
+        (&["ik", "--euler", "0,1e308,0"], "beta = 1e+308"),
+        (&["simulate", "--scenario", "/tmp"], "is a directory"),
+        (
+            &[
+                "simulate",
+                "--set",
+                "controller.kind=hierarchical-smc",
+                "--set",
+                "controller.k9=1",
+            ],
+            "--set controller.k9=1",
+        ),
+    ];
+    for (args, needle) in cases {
+        let o = nswrist(args);
+        assert_bad_input(&o, needle);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !stderr
+                .split(|c: char| !c.is_ascii_digit())
+                .any(|d| d.len() > 8),
+            "a long number in: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn errors_found_after_parsing_name_file_and_line() {
+    let dir = scratch("lines");
+    let paper = include_str!("../../nswrist-sim/scenarios/paper-smc.toml");
+    let file = dir.join("s.toml");
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    for (from, to, key) in [
+        ("duration = 20.0", "duration = nan", "duration"),
+        ("k2 = 2.0", "k2 = -2.0", "k2"),
+        ("amplitude = 0.2", "amplitude = -0.2", "amplitude"),
+    ] {
+        let text = paper.replace(from, to);
+        std::fs::write(&file, &text).unwrap();
+        let o = nswrist(&[
+            "simulate",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--out",
+            &out_dir(&dir.join("o")),
+        ]);
+        let line = line_of(&text, to);
+        assert_bad_input(&o, &format!("s.toml:{line}:"));
+        assert_bad_input(&o, key);
+    }
+    assert!(!dir.join("o").exists());
+}
+
+#[test]
+fn clap_keeps_its_list_and_takes_negative_numbers() {
+    let o = nswrist(&["ik"]);
+    assert_bad_input(&o, "--euler");
+    assert_bad_input(&o, "required arguments were not provided");
+    for (args, needle) in [
+        (
+            &[
+                "plan",
+                "--from",
+                "1,0.5,0.1",
+                "--to",
+                "0,0,0",
+                "--time",
+                "6",
+                "--c",
+                "-1",
+            ][..],
+            "-1",
+        ),
+        (&["simulate", "--bench", "-1"][..], "--bench"),
+        (
+            &["ik", "--euler", "0,0,0", "--omega", "-1,0,1"][..],
+            "omega_z = 1",
+        ),
+    ] {
+        let o = nswrist(args);
+        assert_bad_input(&o, needle);
+        assert!(!String::from_utf8_lossy(&o.stderr).contains("unexpected argument"));
+    }
+}
+
+#[test]
+fn io_failures_exit_1() {
+    // /proc refuses new files: the run cannot complete, which is not bad input. (A
+    // read-only directory would not do: the tests may run as root.)
+    let o = nswrist(&[
+        "simulate",
+        "--set",
+        "duration=1",
+        "--out",
+        "/proc/self/nswrist-test",
+    ]);
+    assert_run_failure(&o, "cannot write /proc/self/nswrist-test");
+}
+
+#[test]
+fn tables_are_validated_whatever_the_plant() {
+    for set in [
+        "sensor.noise_std=-1",
+        "sensor.quantization=nan",
+        "actuator.stroke=[0.6,0.15]",
+        "actuator.max_speed=0",
+    ] {
+        let key = set.split('=').next().unwrap();
+        assert_bad_input(&nswrist(&["simulate", "--set", set, "--bench", "1"]), key);
+    }
+}
+
+#[test]
+fn one_convergence_definition() {
+    let dir = scratch("converge");
+    let args = [
+        "simulate",
+        "--set",
+        "convergence.stop=true",
+        "--set",
+        "convergence.tolerance=0.1",
+        "--out",
+        &out_dir(&dir),
+    ];
+    let o = nswrist(&args);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("stopped: converged"), "{text}");
+    assert!(text.contains("time to converge (0.1 rad band): "), "{text}");
+    assert!(!text.contains("not converged"), "{text}");
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let s = json(&nswrist(&with_json));
+    assert_eq!(s["convergence_tolerance"], 0.1);
+    let t = s["time_to_converge"].as_f64().unwrap();
+    let t_end = s["t_end"].as_f64().unwrap();
+    // Stopped after holding the band for convergence.hold = 1 s since entering it.
+    assert!(
+        (t_end - t - 1.0).abs() < 1.5e-3,
+        "t_end {t_end}, converged at {t}"
+    );
+    // The default band is 0.01 rad, the one the paper's figures compare on.
+    let d = json(&nswrist(&[
+        "simulate",
+        "--set",
+        "duration=10",
+        "--out",
+        &out_dir(&dir),
+        "--json",
+    ]));
+    assert_eq!(d["convergence_tolerance"], 0.01);
+}

@@ -1,0 +1,454 @@
+//! Every key a scenario file (or `--set`) takes, with its unit, default and range:
+//! what `nswrist scenarios --keys` prints. A test holds this list equal to the keys the
+//! file format really has.
+
+/// One scenario key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KeyDoc {
+    /// The dotted key, e.g. `controller.k1`.
+    pub key: &'static str,
+    /// Its unit (`-` when it has none).
+    pub unit: &'static str,
+    /// Its default (`required` when it has none).
+    pub default: &'static str,
+    /// The values accepted.
+    pub range: &'static str,
+    /// What it does, and which kinds read it.
+    pub about: &'static str,
+}
+
+const fn key(
+    key: &'static str,
+    unit: &'static str,
+    default: &'static str,
+    range: &'static str,
+    about: &'static str,
+) -> KeyDoc {
+    KeyDoc {
+        key,
+        unit,
+        default,
+        range,
+        about,
+    }
+}
+
+/// Every scenario key, table by table.
+pub const KEYS: &[KeyDoc] = &[
+    key(
+        "name",
+        "-",
+        "required",
+        "1-64 of A-Z a-z 0-9 . _ -, not starting with a dot",
+        "Name of the run; the default output folder is out/<name>/",
+    ),
+    key(
+        "duration",
+        "s",
+        "required",
+        "> 0, at most 1e8 samples",
+        "Length of the run",
+    ),
+    key(
+        "sample_time",
+        "s",
+        "required",
+        "> 0",
+        "Sample period Ts of the controller",
+    ),
+    key(
+        "substeps",
+        "-",
+        "4",
+        "1 to 64",
+        "RK4 steps of the plant per sample",
+    ),
+    key(
+        "plant",
+        "-",
+        "chain",
+        "chain | robot",
+        "The paper's model, or limb actuators, length sensors and sensorless FK",
+    ),
+    key(
+        "workspace_bound",
+        "rad",
+        "controller.c",
+        "(0, pi/2)",
+        "|alpha|, |beta| above it end the run (default: the controller's or plan's c, else 1.5)",
+    ),
+    key(
+        "initial.euler",
+        "rad",
+        "required",
+        "finite, inside the workspace",
+        "Start (alpha, beta, gamma)",
+    ),
+    key(
+        "goal.euler",
+        "rad",
+        "[0, 0, 0]",
+        "finite, inside the workspace",
+        "Goal (alpha, beta, gamma)",
+    ),
+    key(
+        "controller.kind",
+        "-",
+        "required",
+        "discontinuous | hierarchical-smc | multi-pass-smc | boundary-layer-smc | tracking",
+        "The control law; --set switches to its defaults",
+    ),
+    key(
+        "controller.k",
+        "1/s",
+        "0.5",
+        "> 0",
+        "discontinuous: gain of u1 = -k e1 (eq. 19)",
+    ),
+    key(
+        "controller.poles",
+        "1/s",
+        "[-1, -2]",
+        "negative, real, distinct",
+        "discontinuous: poles of the (w2, w3) loop (eq. 20, corrected)",
+    ),
+    key(
+        "controller.c",
+        "rad",
+        "1",
+        "(0, pi/2)",
+        "sliding-mode laws: workspace bound |alpha|, |beta| <= c (eq. 21)",
+    ),
+    key(
+        "controller.z2_star",
+        "-",
+        "0.2",
+        "|z2*| <= sin c, or \"auto\"",
+        "sliding-mode laws: level of sin(beta) during S2 (multi-pass: its cap)",
+    ),
+    key(
+        "controller.k1",
+        "1/s",
+        "20 (tracking 5)",
+        "> 0",
+        "sliding-mode laws: S2 gain of u1 = -k1 z2* e3; tracking: gain of u1",
+    ),
+    key(
+        "controller.k2",
+        "1/s",
+        "2 (tracking 60)",
+        "> 0",
+        "sliding-mode laws: S4 gain of u1 = -k2 e1; tracking: gain of the surface s",
+    ),
+    key(
+        "controller.k3",
+        "1/s (tracking s)",
+        "1 (tracking 20)",
+        "> 0; sliding modes: above the disturbance bound",
+        "sliding-mode laws: switching gain of u2 in S1-S2; tracking: backstepping gain",
+    ),
+    key(
+        "controller.k4",
+        "1/s",
+        "1",
+        "> 0, above the disturbance bound",
+        "sliding-mode laws: switching gain of u2 in S3-S4",
+    ),
+    key(
+        "controller.epsilon",
+        "rad",
+        "0.001",
+        "> 0",
+        "sliding-mode laws: the |e3| < epsilon band that ends S2",
+    ),
+    key(
+        "controller.phi",
+        "-",
+        "0.01",
+        "> 0",
+        "boundary-layer-smc: width of sat(s/phi) (Remark 2)",
+    ),
+    key(
+        "controller.margin",
+        "rad",
+        "0.05",
+        "(0, c)",
+        "multi-pass-smc: room kept inside c by the sweeps",
+    ),
+    key(
+        "controller.ki",
+        "1/s^2",
+        "900",
+        ">= 0",
+        "tracking: integral gain on s",
+    ),
+    key(
+        "controller.integral_limit",
+        "1/s",
+        "1",
+        "> 0",
+        "tracking: bound on |ki * integral of s| (anti-windup)",
+    ),
+    key(
+        "plan.duration",
+        "s",
+        "required",
+        "> 0, at least the shortest feasible",
+        "tracking: duration of the planned motion",
+    ),
+    key(
+        "plan.c",
+        "rad",
+        "1",
+        "(0, pi/2)",
+        "tracking: workspace bound of the plan",
+    ),
+    key(
+        "plan.v1_max",
+        "rad/s",
+        "1",
+        "> 0",
+        "tracking: limit on |v1| along the plan",
+    ),
+    key(
+        "plan.v2_max",
+        "rad/s",
+        "1",
+        "> 0",
+        "tracking: limit on |v2| along the plan",
+    ),
+    key(
+        "plan.margin",
+        "rad",
+        "0.01",
+        "[0, c)",
+        "tracking: room kept inside c for the tracking error",
+    ),
+    key(
+        "disturbance.kind",
+        "-",
+        "none",
+        "none | sine | constant | random",
+        "Disturbance on v2 (beta' = v2 + d(t)); --set switches to its defaults",
+    ),
+    key(
+        "disturbance.amplitude",
+        "rad/s",
+        "0.2",
+        ">= 0",
+        "sine, random: bound on |d(t)|",
+    ),
+    key(
+        "disturbance.frequency",
+        "rad/s",
+        "1",
+        "finite",
+        "sine: angular frequency of d(t) = amplitude sin(frequency t + phase)",
+    ),
+    key("disturbance.phase", "rad", "0", "finite", "sine: phase"),
+    key(
+        "disturbance.value",
+        "rad/s",
+        "0.2",
+        "finite",
+        "constant: d(t) = value",
+    ),
+    key(
+        "disturbance.bandwidth",
+        "rad/s",
+        "5",
+        "> 0",
+        "random: highest angular frequency of the sum of sinusoids",
+    ),
+    key(
+        "disturbance.seed",
+        "-",
+        "0",
+        "0 to 2^64 - 1",
+        "random: seed of the signal",
+    ),
+    key(
+        "convergence.tolerance",
+        "rad",
+        "0.01",
+        "> 0",
+        "Band of time_to_converge and of the stop rule: every |error| below it",
+    ),
+    key(
+        "convergence.hold",
+        "s",
+        "1",
+        ">= 0",
+        "How long inside the band before the stop rule ends the run",
+    ),
+    key(
+        "convergence.stop",
+        "-",
+        "false",
+        "true | false",
+        "End the run once converged",
+    ),
+    key(
+        "geometry.base_joints",
+        "m",
+        "default layout",
+        "two points, finite, apart",
+        "Base joints A1, A2 (base frame); exactly two",
+    ),
+    key(
+        "geometry.platform_joints",
+        "m",
+        "default layout",
+        "two points, finite, apart",
+        "Platform joints B1, B2 (platform frame); exactly two",
+    ),
+    key(
+        "geometry.length_offsets",
+        "m",
+        "[0, 0]",
+        "|offset| below the bound",
+        "Encoder zero offsets: reading = true length - offset",
+    ),
+    key(
+        "true_geometry.base_joints",
+        "m",
+        "= geometry",
+        "as geometry",
+        "robot: the wrist as built, which only the plant sees",
+    ),
+    key(
+        "true_geometry.platform_joints",
+        "m",
+        "= geometry",
+        "as geometry",
+        "robot: the wrist as built",
+    ),
+    key(
+        "true_geometry.length_offsets",
+        "m",
+        "= geometry",
+        "as geometry",
+        "robot: the encoders as built",
+    ),
+    key(
+        "sensor.fk",
+        "-",
+        "magnus",
+        "screw | magnus",
+        "Forward kinematics that turns readings into the estimate (eqs. 6-7)",
+    ),
+    key(
+        "sensor.quantization",
+        "m",
+        "0",
+        ">= 0, finite",
+        "Resolution of the length readings (0: none); checked on every plant",
+    ),
+    key(
+        "sensor.noise_std",
+        "m",
+        "0",
+        ">= 0, finite",
+        "Standard deviation of Gaussian reading noise; checked on every plant",
+    ),
+    key(
+        "sensor.seed",
+        "-",
+        "0",
+        "0 to 2^64 - 1",
+        "Seed of the noise stream",
+    ),
+    key(
+        "actuator.stroke",
+        "m",
+        "[0.15, 0.6]",
+        "[min, max], 0 < min < max",
+        "Limb stroke; checked on every plant",
+    ),
+    key(
+        "actuator.max_speed",
+        "m/s",
+        "1",
+        "> 0",
+        "Limb speed limit; checked on every plant",
+    ),
+    key(
+        "actuator.command",
+        "-",
+        "exact",
+        "exact | jacobian",
+        "Limb-rate command: the secant over one sample, or the tangent",
+    ),
+];
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+
+    use super::KEYS;
+    use crate::{BUILTIN, ControllerSpec, DisturbanceSpec, Scenario, Simulation};
+
+    fn leaves(prefix: &str, value: &toml::Value, out: &mut BTreeSet<String>) {
+        match value {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    leaves(&key, v, out);
+                }
+            }
+            _ => {
+                out.insert(prefix.to_string());
+            }
+        }
+    }
+
+    /// Every key the file format writes, over every built-in scenario and every kind.
+    fn format_keys() -> BTreeSet<String> {
+        let mut out = BTreeSet::new();
+        let mut add = |s: &Scenario| {
+            let mut resolved = Simulation::new(s, false)
+                .map_or_else(|_| s.clone(), |sim| sim.resolved_scenario().clone());
+            // The optional keys, which are written only when set.
+            resolved.workspace_bound = Some(1.0);
+            resolved.geometry = resolved
+                .geometry
+                .map(|g| g.with_length_offsets([1e-3, -1e-3]).unwrap());
+            resolved.true_geometry = resolved.geometry.clone();
+            let value: toml::Value = toml::Value::try_from(&resolved).unwrap();
+            leaves("", &value, &mut out);
+        };
+        for (_, _, text) in BUILTIN {
+            let base = Scenario::from_toml_str(text, "builtin", &[]).unwrap();
+            add(&base);
+            for kind in ControllerSpec::KINDS {
+                let mut s = base.clone();
+                s.controller = ControllerSpec::default_for(kind).unwrap();
+                add(&s);
+            }
+            for kind in DisturbanceSpec::KINDS {
+                let mut s = base.clone();
+                s.disturbance = DisturbanceSpec::default_for(kind).unwrap();
+                add(&s);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_list_is_the_format() {
+        let documented: BTreeSet<String> = KEYS.iter().map(|k| k.key.to_string()).collect();
+        assert_eq!(documented.len(), KEYS.len(), "a key is listed twice");
+        let real = format_keys();
+        let missing: Vec<_> = real.difference(&documented).collect();
+        let extra: Vec<_> = documented.difference(&real).collect();
+        assert!(missing.is_empty(), "keys not documented: {missing:?}");
+        assert!(
+            extra.is_empty(),
+            "documented keys that do not exist: {extra:?}"
+        );
+    }
+}

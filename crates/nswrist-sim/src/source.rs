@@ -1,0 +1,210 @@
+//! Where each key of a scenario came from, so that every error names the file and line
+//! (or the `--set`) of the value at fault, found after parsing as well as during it.
+//!
+//! Locations come from the spans of `toml`'s own parser ([`toml::de::DeTable`]).
+
+use std::ops::Range;
+
+use crate::SimError;
+
+/// The origin of every key of one parsed scenario: a line of its text, or an override.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ScenarioSource {
+    origin: String,
+    /// (dotted key, 1-based line) of every key of the text.
+    lines: Vec<(String, usize)>,
+    /// The `--set` overrides applied on top, in order.
+    overrides: Vec<(String, String)>,
+}
+
+impl ScenarioSource {
+    /// The source of `text` (read from `origin`, a file name or a built-in scenario name),
+    /// with `overrides` applied on top.
+    ///
+    /// # Errors
+    /// [`SimError::Scenario`] at the line of a TOML syntax error.
+    pub(crate) fn new(
+        origin: &str,
+        text: &str,
+        overrides: &[(String, String)],
+    ) -> Result<Self, SimError> {
+        let keys = key_spans(text).map_err(|e| syntax_error(origin, text, &e))?;
+        Ok(Self {
+            origin: origin.into(),
+            lines: keys
+                .into_iter()
+                .map(|k| (k.key, line_at(text, k.span.start)))
+                .collect(),
+            overrides: overrides.to_vec(),
+        })
+    }
+
+    /// The file or scenario name.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// The line of `key` in the text, or of its nearest enclosing table.
+    pub fn line_of(&self, key: &str) -> Option<usize> {
+        let mut k = key;
+        loop {
+            if let Some((_, line)) = self.lines.iter().find(|(name, _)| name == k) {
+                return Some(*line);
+            }
+            k = &k[..k.rfind(['.', '['])?];
+        }
+    }
+
+    /// The override that set `key` (or a table holding it), if any: the last one wins.
+    pub fn override_of(&self, key: &str) -> Option<&(String, String)> {
+        self.overrides.iter().rev().find(|(k, _)| {
+            key == k
+                || key
+                    .strip_prefix(k.as_str())
+                    .is_some_and(|rest| rest.starts_with(['.', '[']))
+        })
+    }
+
+    /// `e` with the place of the value at fault: `--set key=value` when an override set
+    /// it, else `file:line`. Errors that already carry a place, or name no key, are
+    /// returned as they are.
+    pub fn locate(&self, e: SimError) -> SimError {
+        if matches!(e, SimError::Scenario { .. } | SimError::Located { .. }) {
+            return e;
+        }
+        let Some(key) = e.key() else { return e };
+        let (origin, line) = match self.override_of(&key) {
+            Some((k, v)) => (format!("--set {k}={v}"), None),
+            None => (self.origin.clone(), self.line_of(&key)),
+        };
+        SimError::Located {
+            origin,
+            line,
+            source: Box::new(e),
+        }
+    }
+}
+
+/// One key of a TOML text and the span from its name to the end of its value.
+#[derive(Clone, Debug)]
+pub(crate) struct KeySpan {
+    pub key: String,
+    pub span: Range<usize>,
+}
+
+/// Every key of `text`, dotted (`controller.k1`), with its span, in document order.
+pub(crate) fn key_spans(text: &str) -> Result<Vec<KeySpan>, toml::de::Error> {
+    let table = toml::de::DeTable::parse(text)?;
+    let mut out = Vec::new();
+    walk("", table.get_ref(), &mut out);
+    out.sort_by_key(|k| k.span.start);
+    Ok(out)
+}
+
+fn walk(prefix: &str, table: &toml::de::DeTable<'_>, out: &mut Vec<KeySpan>) {
+    for (k, v) in table.iter() {
+        let key = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        let span = k.span().start..v.span().end.max(k.span().end);
+        if let toml::de::DeValue::Table(inner) = v.get_ref() {
+            walk(&key, inner, out);
+        }
+        out.push(KeySpan { key, span });
+    }
+}
+
+/// The innermost key of `text` whose span contains byte `at`; for an error on a table
+/// header (`[controller]`, whose key starts after the bracket), that table.
+pub(crate) fn key_at<'a>(text: &str, spans: &'a [KeySpan], at: usize) -> Option<&'a str> {
+    let inside = spans
+        .iter()
+        .filter(|k| k.span.contains(&at) || k.span.start == at)
+        .max_by_key(|k| k.key.len());
+    let line = line_at(text, at);
+    let on_header = || {
+        spans
+            .iter()
+            .filter(|k| k.span.start >= at && line_at(text, k.span.start) == line)
+            .min_by_key(|k| k.span.start)
+    };
+    inside.or_else(on_header).map(|k| k.key.as_str())
+}
+
+/// The 1-based line of byte `at` of `text`.
+pub(crate) fn line_at(text: &str, at: usize) -> usize {
+    text.as_bytes()[..at.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// A TOML syntax error at its line.
+pub(crate) fn syntax_error(origin: &str, text: &str, e: &toml::de::Error) -> SimError {
+    SimError::Scenario {
+        origin: origin.into(),
+        line: e.span().map(|s| line_at(text, s.start)),
+        key: None,
+        message: e.message().trim().to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str = "name = \"x\"\nduration = 1.0\n\n[controller]\nkind = \"a\"\nk1 = 2\n[initial]\neuler = [1, 2,\n 3]\n";
+
+    #[test]
+    fn keys_and_lines() {
+        let s = ScenarioSource::new("f.toml", TEXT, &[]).unwrap();
+        assert_eq!(s.line_of("duration"), Some(2));
+        assert_eq!(s.line_of("controller.k1"), Some(6));
+        assert_eq!(s.line_of("controller"), Some(4));
+        assert_eq!(s.line_of("initial.euler"), Some(8));
+        // A key the file does not hold is placed at its table.
+        assert_eq!(s.line_of("controller.k9"), Some(4));
+        assert_eq!(s.line_of("sensor.seed"), None);
+    }
+
+    #[test]
+    fn innermost_key_at_a_byte() {
+        let spans = key_spans(TEXT).unwrap();
+        let at = TEXT.find("2\n[initial]").unwrap();
+        assert_eq!(key_at(TEXT, &spans, at), Some("controller.k1"));
+        let at = TEXT.find(" 3]").unwrap();
+        assert_eq!(key_at(TEXT, &spans, at), Some("initial.euler"));
+        let at = TEXT.find("[controller]").unwrap();
+        assert_eq!(key_at(TEXT, &spans, at), Some("controller"));
+    }
+
+    #[test]
+    fn overrides_win_over_lines() {
+        let s =
+            ScenarioSource::new("f.toml", TEXT, &[("controller.k1".into(), "-1".into())]).unwrap();
+        let e = s.locate(SimError::InvalidParameter {
+            parameter: "controller.k1".into(),
+            value: -1.0,
+            reason: "must be positive",
+        });
+        assert_eq!(
+            e.to_string(),
+            "--set controller.k1=-1: `controller.k1` = -1: must be positive"
+        );
+        let e = s.locate(SimError::InvalidParameter {
+            parameter: "duration".into(),
+            value: f64::NAN,
+            reason: "must be finite",
+        });
+        assert_eq!(e.to_string(), "f.toml:2: `duration` = NaN: must be finite");
+    }
+
+    #[test]
+    fn syntax_errors_have_lines() {
+        let e = ScenarioSource::new("f.toml", "a = 1\nb = = 2\n", &[]).unwrap_err();
+        assert!(e.to_string().starts_with("f.toml:2:"), "{e}");
+    }
+}
