@@ -9,6 +9,7 @@
 
 mod args;
 mod calibrate;
+mod figures;
 mod fk;
 mod ik;
 mod output;

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, anyhow};
 use nswrist_sim::{BUILTIN, RunSummary, Scenario, Simulation, Trace};
 
-use crate::{Failure, output, plot};
+use crate::{Failure, figures, output, plot};
 
 /// Flags of `nswrist simulate`.
 #[derive(Debug, clap::Args)]
@@ -97,12 +97,18 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     }
 
     let resolved = sim.resolved_scenario().to_toml_string()?;
+    let sim_scenario = sim.resolved_scenario().clone();
+    let sim_scenario = &sim_scenario;
     let (summary, trace) = sim.run();
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    write_outputs(&dir, &summary, &trace, &resolved)?;
+    let mut data = figures::FigureData::new(figure_setup(sim_scenario));
+    for row in &trace.rows {
+        data.push(row);
+    }
+    write_outputs(&dir, &summary, &trace, &data, &resolved)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -115,6 +121,7 @@ fn write_outputs(
     dir: &Path,
     summary: &RunSummary,
     trace: &Trace,
+    data: &figures::FigureData,
     resolved: &str,
 ) -> anyhow::Result<()> {
     // Render everything in memory first, so a failure leaves no partial set behind.
@@ -125,16 +132,24 @@ fn write_outputs(
     let mut json = serde_json::to_string_pretty(summary)?;
     json.push('\n');
     let states =
-        plot::states_svg(summary, trace).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
+        plot::states_svg(summary, data).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
     let inputs =
-        plot::inputs_svg(summary, trace).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
+        plot::inputs_svg(summary, data).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
+    let robot = if data.setup().robot {
+        Some(plot::robot_svg(summary, data).map_err(|e| anyhow!("cannot draw robot.svg: {e}"))?)
+    } else {
+        None
+    };
     for (name, bytes) in [
         ("trace.csv", csv.as_slice()),
         ("summary.json", json.as_bytes()),
         ("scenario.toml", resolved.as_bytes()),
         ("states.svg", states.as_bytes()),
         ("inputs.svg", inputs.as_bytes()),
-    ] {
+    ]
+    .into_iter()
+    .chain(robot.as_ref().map(|r| ("robot.svg", r.as_bytes())))
+    {
         output::write_atomic(&dir.join(name), bytes)?;
     }
     Ok(())
@@ -184,9 +199,37 @@ fn print_summary(s: &RunSummary, dir: &Path) {
         println!("stages: {}", stages.join(", "));
     }
     println!(
-        "wrote {}/{{trace.csv, summary.json, scenario.toml, states.svg, inputs.svg}}",
-        dir.display()
+        "wrote {}/{{trace.csv, summary.json, scenario.toml, states.svg, inputs.svg{}}}",
+        dir.display(),
+        if s.metrics.max_estimate_error.is_some() {
+            ", robot.svg"
+        } else {
+            ""
+        }
     );
+}
+
+/// What the figures of a run need from its (resolved) scenario: the robot columns and
+/// stroke, the goal, the band, and the plan of a tracking run.
+pub fn figure_setup(s: &Scenario) -> figures::FigureSetup {
+    let robot = s.plant == nswrist_sim::PlantKind::Robot;
+    let goal = s.goal.to_euler();
+    let reference = s.plan.and_then(|spec| {
+        let plan = spec.plan(&s.initial.to_euler(), &goal).ok()?;
+        let f: figures::Reference = Box::new(move |t| {
+            let e = plan.sample(t).euler;
+            [e.alpha, e.beta, e.gamma]
+        });
+        Some(f)
+    });
+    figures::FigureSetup {
+        sample_time: s.sample_time,
+        robot,
+        stroke: robot.then_some(s.actuator.stroke),
+        goal: [goal.alpha, goal.beta, goal.gamma],
+        convergence_band: nswrist_sim::CONVERGENCE_BAND,
+        reference,
+    }
 }
 
 /// Run `nswrist scenarios`: list the built-in scenarios.
