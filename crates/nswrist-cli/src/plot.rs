@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::figures::{Binned, FigureData, Signal, moving_average};
+use crate::figures::{Binned, Column, FigureData, Signal, moving_average};
 use nswrist_sim::RunSummary;
 
 const WIDTH: u32 = 960;
@@ -42,7 +42,8 @@ fn darker(c: RGBColor) -> RGBColor {
     RGBColor(c.0 / 2, c.1 / 2, c.2 / 2)
 }
 
-/// A number in at most about six characters: `0.25`, `12`, `1e-3`, never `-0`.
+/// A number with two significant digits (whole numbers below 10 000 in full): `0.25`,
+/// `12`, `1e-3`, never `-0`.
 pub fn short_number(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
@@ -52,7 +53,7 @@ pub fn short_number(x: f64) -> String {
     }
     let a = x.abs();
     let s = if (0.01..10_000.0).contains(&a) {
-        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
+        let digits = (1 - a.log10().floor() as i32).max(0) as usize;
         trim(&format!("{x:.digits$}"))
     } else {
         let s = format!("{x:.1e}");
@@ -304,10 +305,31 @@ fn draw_panel(
     let (width, height) = (width as i32, height as i32);
     let plot_x = (PLOT_LEFT, width - MARGIN_RIGHT as i32);
 
+    // Series that switch fast: per-column envelope and the half-width of the moving
+    // average (about 1 % of the plot), named in the legend.
+    let columns = (plot_x.1 - plot_x.0).max(1) as usize;
+    let envelopes: Vec<Option<(Vec<Column>, usize)>> = p
+        .curves
+        .iter()
+        .map(|c| {
+            c.data.chatters().then(|| {
+                let cols = c.data.columns(columns);
+                let half = (cols.len() / 200).max(2);
+                (cols, half)
+            })
+        })
+        .collect();
     let labels: Vec<String> = p
         .curves
         .iter()
-        .map(|c| c.label.clone())
+        .zip(&envelopes)
+        .map(|(c, e)| match e {
+            Some((cols, half)) => {
+                let window = t_end * (2 * half + 1) as f64 / cols.len().max(1) as f64;
+                format!("{} (range; mean over {} s)", c.label, short_number(window))
+            }
+            None => c.label.clone(),
+        })
         .chain(p.levels.iter().map(|l| l.1.clone()))
         .collect();
     let (legend, legend_rows) = legend_layout(&labels, width);
@@ -331,7 +353,7 @@ fn draw_panel(
     for (i, (x, row)) in legend.iter().enumerate() {
         let y = legend_top + 18 * row + 9;
         let (color, look, band) = match p.curves.get(i) {
-            Some(c) => (c.color, c.look, c.data.chatters()),
+            Some(c) => (c.color, c.look, envelopes[i].is_some()),
             None => (GRAY, Look::Dashed, false),
         };
         if band {
@@ -458,10 +480,9 @@ fn draw_panel(
             ))
             .map_err(to_err)?;
     }
-    let columns = (plot_x.1 - plot_x.0).max(1) as usize;
-    for c in &p.curves {
-        if c.data.chatters() {
-            let cols = c.data.columns(columns);
+    // Bands first, then the lines on top of every band.
+    for (c, cols) in p.curves.iter().zip(&envelopes) {
+        if let Some((cols, _)) = cols {
             let mut band: Vec<(f64, f64)> = cols.iter().map(|k| (k.t, map(k.max))).collect();
             band.extend(cols.iter().rev().map(|k| (k.t, map(k.min))));
             chart
@@ -470,20 +491,15 @@ fn draw_panel(
                     c.color.mix(0.25).filled(),
                 )))
                 .map_err(to_err)?;
-            let mean: Vec<(f64, f64)> = moving_average(&cols, (cols.len() / 200).max(2))
-                .into_iter()
-                .map(|(t, v)| (t, map(v)))
-                .collect();
-            draw_line(&mut chart, mean, c.color, c.look, dashed)?;
-        } else {
-            let pts: Vec<(f64, f64)> = c
-                .data
-                .line()
-                .into_iter()
-                .map(|(t, v)| (t, map(v)))
-                .collect();
-            draw_line(&mut chart, pts, c.color, c.look, dashed)?;
         }
+    }
+    for (c, cols) in p.curves.iter().zip(&envelopes) {
+        let pts: Vec<(f64, f64)> = match cols {
+            Some((cols, half)) => moving_average(cols, *half),
+            None => c.data.line(),
+        };
+        let pts = pts.into_iter().map(|(t, v)| (t, map(v))).collect();
+        draw_line(&mut chart, pts, c.color, c.look, dashed)?;
     }
     Ok(())
 }
@@ -629,19 +645,12 @@ pub fn states_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
 /// are drawn as their min/max envelope with their moving average.
 pub fn inputs_svg(summary: &RunSummary, data: &FigureData) -> Result<String, String> {
     let stages = stage_marks(summary);
-    let label = |name: &str, s: Signal| {
-        if data.series(s).chatters() {
-            format!("{name} (range, mean)")
-        } else {
-            name.to_string()
-        }
-    };
     let panels = [
         Panel {
             title: format!("{}: inputs ({})", summary.scenario, summary.controller),
             y_desc: "v1 [rad/s]",
             curves: vec![Curve::new(
-                label("v1", Signal::V1),
+                "v1",
                 data.series(Signal::V1),
                 COLORS[0],
                 Look::Solid,
@@ -654,14 +663,9 @@ pub fn inputs_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
             title: String::new(),
             y_desc: "v2, d [rad/s]",
             curves: vec![
+                Curve::new("v2", data.series(Signal::V2), COLORS[1], Look::Solid),
                 Curve::new(
-                    label("v2", Signal::V2),
-                    data.series(Signal::V2),
-                    COLORS[1],
-                    Look::Solid,
-                ),
-                Curve::new(
-                    label("disturbance d(t)", Signal::Disturbance),
+                    "disturbance d(t)",
                     data.series(Signal::Disturbance),
                     GRAY,
                     Look::Dashed,
@@ -680,15 +684,8 @@ pub fn inputs_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
 pub fn robot_svg(summary: &RunSummary, data: &FigureData) -> Result<String, String> {
     let stages = stage_marks(summary);
     let stroke = data.setup().stroke;
-    let curve = |name: &str, s: Signal, i: usize| {
-        let d = data.series(s);
-        let label = if d.chatters() {
-            format!("{name} (range, mean)")
-        } else {
-            name.to_string()
-        };
-        Curve::new(label, d, COLORS[i], Look::Solid)
-    };
+    let curve =
+        |name: &str, s: Signal, i: usize| Curve::new(name, data.series(s), COLORS[i], Look::Solid);
     let panels = [
         Panel {
             title: format!("{}: robot ({})", summary.scenario, summary.controller),
@@ -792,6 +789,111 @@ pub fn plan_svg(f: &PlanFigure) -> Result<String, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::figures::FigureSetup;
+    use nswrist_sim::{FinalState, Metrics, PlantKind, StageEntry, StopReason, TraceRow};
+
+    /// A summary with many close stages, for figures of synthetic data.
+    fn summary(t_end: f64) -> RunSummary {
+        RunSummary {
+            scenario: "synthetic".into(),
+            plant: PlantKind::Robot,
+            controller: "hierarchical-smc".into(),
+            stop_reason: StopReason::DurationReached,
+            stop_detail: None,
+            t_end,
+            samples: 0,
+            final_state: FinalState {
+                euler: [0.0; 3],
+                error: [0.0; 3],
+                estimate: None,
+            },
+            metrics: Metrics {
+                stages: [(1, 0.0), (2, 0.3), (3, 60.0), (4, 60.1)]
+                    .iter()
+                    .map(|&(stage, t)| StageEntry { stage, t })
+                    .collect(),
+                ..Metrics::default()
+            },
+        }
+    }
+
+    /// Noise in [-1, 1) from a fixed xorshift: no dependency, same bytes every run.
+    struct Noise(u64);
+    impl Noise {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// The worst case for size: a 2000 s robot tracking run at 1 kHz where every column
+    /// chatters or wiggles, the plan included.
+    fn long_run() -> FigureData {
+        let mut data = FigureData::new(FigureSetup {
+            sample_time: 1e-3,
+            robot: true,
+            stroke: Some([0.15, 0.6]),
+            goal: [0.0; 3],
+            convergence_band: 0.01,
+            reference: Some(Box::new(|t: f64| {
+                [(3.0 * t).sin(), 0.5 * (7.0 * t).cos(), 0.1 * (t * t).sin()]
+            })),
+        });
+        let mut noise = Noise(0x9e37_79b9_7f4a_7c15);
+        for k in 0..2_000_001u64 {
+            let t = k as f64 * 1e-3;
+            let mut n = || noise.next();
+            let row = TraceRow {
+                t,
+                euler: [(3.0 * t).sin() + 0.01 * n(), 0.5 * n(), (-t).exp() * n()],
+                v: [n(), if k % 2 == 0 { 1.0 } else { -1.0 }],
+                disturbance: 0.2 * t.sin() + 0.05 * n(),
+                lengths: [0.35 + 0.1 * n(), 0.35 + 0.1 * (t * 5.0).sin()],
+                limb_rates: [n(), 1e-3 * n()],
+                estimate: [n(), n(), n()],
+                stage: 1 + (k % 4) as u8,
+                ..TraceRow::default()
+            };
+            data.push(&row);
+        }
+        data
+    }
+
+    #[test]
+    fn figures_of_a_2000_s_run_stay_under_1_mb() {
+        let start = std::time::Instant::now();
+        let data = long_run();
+        let pushed = start.elapsed();
+        let s = summary(2000.0);
+        for (name, svg) in [
+            ("states", states_svg(&s, &data).unwrap()),
+            ("inputs", inputs_svg(&s, &data).unwrap()),
+            ("robot", robot_svg(&s, &data).unwrap()),
+        ] {
+            assert!(svg.len() <= 1_000_000, "{name}.svg is {} bytes", svg.len());
+            assert!(
+                svg.ends_with("</svg>\n") || svg.ends_with("</svg>"),
+                "{name}"
+            );
+            assert!(
+                !svg.contains(">-0<") && !svg.contains(">-0.0"),
+                "{name}: -0 label"
+            );
+            eprintln!("{name}.svg: {} bytes", svg.len());
+            // To look at them: NSWRIST_FIGURE_DIR=/tmp/x cargo test -p nswrist-cli under_1_mb
+            if let Some(dir) = std::env::var_os("NSWRIST_FIGURE_DIR") {
+                std::fs::write(std::path::Path::new(&dir).join(format!("{name}.svg")), &svg)
+                    .unwrap();
+            }
+        }
+        eprintln!(
+            "2e6 rows pushed in {:.2} s, all figures in {:.2} s",
+            pushed.as_secs_f64(),
+            start.elapsed().as_secs_f64()
+        );
+    }
 
     #[test]
     fn tick_labels_never_read_minus_zero() {
@@ -825,7 +927,8 @@ mod tests {
         assert_eq!(short_number(0.01), "0.01");
         assert_eq!(short_number(0.6), "0.6");
         assert_eq!(short_number(0.15), "0.15");
-        assert_eq!(short_number(0.123456), "0.123");
+        assert_eq!(short_number(0.123456), "0.12");
+        assert_eq!(short_number(0.224), "0.22");
         assert_eq!(short_number(-0.0), "0");
         assert_eq!(short_number(2e-4), "2e-4");
         assert_eq!(short_number(1234.6), "1235");
