@@ -13,7 +13,7 @@
 
 use nswrist_geometry::Euler;
 use nswrist_kinematics::orientation_error;
-use nswrist_sim::TraceRow;
+use nswrist_sim::{CONVERGENCE_BAND, PlantKind, Scenario, TraceRow};
 
 /// Most bins per series: about one per pixel column of a figure. Even, so bins merge in
 /// pairs.
@@ -38,6 +38,33 @@ pub struct FigureSetup {
     pub reference: Option<Reference>,
 }
 
+impl FigureSetup {
+    /// The setup of a (resolved) scenario's run: robot columns and stroke on the robot
+    /// plant, the goal, [`CONVERGENCE_BAND`], and the plan of a tracking run (planned
+    /// again here from `[plan]`, `[initial]` and `[goal]`, as the controller does).
+    pub fn from_scenario(s: &Scenario) -> Self {
+        let robot = s.plant == PlantKind::Robot;
+        let goal = s.goal.to_euler();
+        let reference = s.plan.and_then(|spec| {
+            // A plan that cannot be made has already stopped `Simulation::new`.
+            let plan = spec.plan(&s.initial.to_euler(), &goal).ok()?;
+            let f: Reference = Box::new(move |t| {
+                let e = plan.sample(t).euler;
+                [e.alpha, e.beta, e.gamma]
+            });
+            Some(f)
+        });
+        Self {
+            sample_time: s.sample_time,
+            robot,
+            stroke: robot.then_some(s.actuator.stroke),
+            goal: [goal.alpha, goal.beta, goal.gamma],
+            convergence_band: CONVERGENCE_BAND,
+            reference,
+        }
+    }
+}
+
 /// The series a run's figures can show.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Signal {
@@ -55,12 +82,6 @@ pub enum Signal {
     Disturbance,
     /// max |q_i − goal_i|, rad.
     GoalError,
-    /// Robot: the estimated α, rad.
-    EstAlpha,
-    /// Robot: the estimated β, rad.
-    EstBeta,
-    /// Robot: the estimated γ, rad.
-    EstGamma,
     /// Robot: the angle of the rotation between estimate and truth, rad.
     EstimateError,
     /// Robot: limb length d1, m.
@@ -81,7 +102,7 @@ pub enum Signal {
     TrackingError,
 }
 
-const SIGNALS: usize = 19;
+const SIGNALS: usize = 16;
 
 /// One bin: the samples with sample index in [i·2^level, (i+1)·2^level).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -378,9 +399,6 @@ impl FigureData {
         put(Signal::Disturbance, row.disturbance);
         put(Signal::GoalError, max_abs_difference(&q, &self.setup.goal));
         if self.setup.robot {
-            put(Signal::EstAlpha, row.estimate[0]);
-            put(Signal::EstBeta, row.estimate[1]);
-            put(Signal::EstGamma, row.estimate[2]);
             let rotation = |e: [f64; 3]| {
                 Euler {
                     alpha: e[0],

@@ -152,7 +152,9 @@ impl plotters::coord::ranged1d::Ranged for Axis {
 
 impl plotters::coord::ranged1d::ValueFormatter<f64> for Axis {
     fn format_ext(&self, v: &f64) -> String {
-        if self.log {
+        if self.log && self.step == 0.0 {
+            short_number(10f64.powf(*v))
+        } else if self.log {
             match v.round() as i32 {
                 0 => "1".into(),
                 1 => "10".into(),
@@ -409,11 +411,19 @@ fn draw_panel(
     let (y_step, y_ticks) = if p.log {
         let span = (hi - lo).round() as i64;
         let every = (span / 7 + 1).max(1);
-        let ticks = (lo as i64..=hi as i64)
-            .filter(|k| (k - lo as i64) % every == 0)
-            .map(|k| k as f64)
+        let decades = (lo as i64..=hi as i64).filter(|k| (k - lo as i64) % every == 0);
+        // Over one or two decades, 2 and 5 times each power of ten as well (step 0 marks
+        // such an axis for the labels).
+        let (marks, step): (&[f64], f64) = if span <= 2 {
+            (&[1.0, 2.0, 5.0], 0.0)
+        } else {
+            (&[1.0], 1.0)
+        };
+        let ticks = decades
+            .flat_map(|k| marks.iter().map(move |m| k as f64 + m.log10()))
+            .filter(|v| *v <= hi + 1e-9)
             .collect();
-        (1.0, ticks)
+        (step, ticks)
     } else {
         nice_ticks(lo, hi, 6)
     };
@@ -859,6 +869,39 @@ mod tests {
             data.push(&row);
         }
         data
+    }
+
+    #[test]
+    fn figures_of_a_run_without_rows_or_with_nan_rows_still_draw() {
+        let setup = || FigureSetup {
+            sample_time: 1e-3,
+            robot: true,
+            stroke: Some([0.15, 0.6]),
+            goal: [0.0; 3],
+            convergence_band: 0.01,
+            reference: None,
+        };
+        let empty = FigureData::new(setup());
+        let mut nan = FigureData::new(setup());
+        for k in 0..3 {
+            nan.push(&TraceRow {
+                t: k as f64 * 1e-3,
+                euler: [f64::NAN; 3],
+                v: [f64::INFINITY, f64::NAN],
+                ..TraceRow::default()
+            });
+        }
+        for data in [empty, nan] {
+            let s = summary(0.0);
+            for svg in [
+                states_svg(&s, &data).unwrap(),
+                inputs_svg(&s, &data).unwrap(),
+                robot_svg(&s, &data).unwrap(),
+            ] {
+                assert!(svg.contains("</svg>"));
+                assert!(!svg.contains("NaN") && !svg.contains("inf"));
+            }
+        }
     }
 
     #[test]

@@ -97,14 +97,13 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     }
 
     let resolved = sim.resolved_scenario().to_toml_string()?;
-    let sim_scenario = sim.resolved_scenario().clone();
-    let sim_scenario = &sim_scenario;
+    let mut data =
+        figures::FigureData::new(figures::FigureSetup::from_scenario(sim.resolved_scenario()));
     let (summary, trace) = sim.run();
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let mut data = figures::FigureData::new(figure_setup(sim_scenario));
     for row in &trace.rows {
         data.push(row);
     }
@@ -207,29 +206,6 @@ fn print_summary(s: &RunSummary, dir: &Path) {
             ""
         }
     );
-}
-
-/// What the figures of a run need from its (resolved) scenario: the robot columns and
-/// stroke, the goal, the band, and the plan of a tracking run.
-pub fn figure_setup(s: &Scenario) -> figures::FigureSetup {
-    let robot = s.plant == nswrist_sim::PlantKind::Robot;
-    let goal = s.goal.to_euler();
-    let reference = s.plan.and_then(|spec| {
-        let plan = spec.plan(&s.initial.to_euler(), &goal).ok()?;
-        let f: figures::Reference = Box::new(move |t| {
-            let e = plan.sample(t).euler;
-            [e.alpha, e.beta, e.gamma]
-        });
-        Some(f)
-    });
-    figures::FigureSetup {
-        sample_time: s.sample_time,
-        robot,
-        stroke: robot.then_some(s.actuator.stroke),
-        goal: [goal.alpha, goal.beta, goal.gamma],
-        convergence_band: nswrist_sim::CONVERGENCE_BAND,
-        reference,
-    }
 }
 
 /// Run `nswrist scenarios`: list the built-in scenarios.
