@@ -470,10 +470,17 @@ impl FigureData {
     }
 }
 
+/// max_i |a_i − b_i|; NaN when any difference is NaN (so the sample is left out rather than
+/// drawn as 0).
 fn max_abs_difference(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+        let d = (x - y).abs();
+        if d.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(d)
+        }
+    })
 }
 
 #[cfg(test)]
@@ -561,6 +568,17 @@ mod tests {
         let bins = f.series(Signal::Alpha).bins().len();
         assert!((MAX_BINS / 2..=MAX_BINS).contains(&bins), "{bins}");
         assert_eq!(f.rows(), 2_000_001);
+    }
+
+    #[test]
+    fn a_nan_state_is_left_out_of_the_goal_error() {
+        let mut f = FigureData::new(setup(1.0, 2.0));
+        f.push(&row(0.0, 0.5));
+        f.push(&row(1.0, f64::NAN));
+        let s = f.series(Signal::GoalError);
+        assert_eq!(s.bins()[0].count, 1);
+        assert_eq!(s.bins()[0].max.1, 0.5);
+        assert_eq!(s.bins().len(), 1);
     }
 
     #[test]
