@@ -233,13 +233,14 @@ impl Binned {
         (self.range.0 <= self.range.1).then_some(self.range)
     }
 
-    /// Whether the series switches fast: it travels more than 50 times its range, and has
+    /// Whether the series switches fast: it travels more than 200 times its range (100 full
+    /// swings, one per ~9 pixel columns of a figure: too dense for a line to show), and has
     /// more samples than bins (otherwise a plain line shows every switch).
     pub fn chatters(&self) -> bool {
         let samples: u64 = self.bins.iter().map(|b| b.count).sum();
         match self.range() {
             Some((lo, hi)) => {
-                samples > self.bins.len() as u64 && self.total_variation > 50.0 * (hi - lo)
+                samples > self.bins.len() as u64 && self.total_variation > 200.0 * (hi - lo)
             }
             None => false,
         }
@@ -615,5 +616,20 @@ mod tests {
         assert!(f.series(Signal::V2).chatters());
         assert!(!f.series(Signal::V1).chatters());
         assert!(!f.series(Signal::Alpha).chatters());
+        // 0.2 sin t: as a line over 300 s (48 periods), as a band over 2000 s (318).
+        for (duration, band) in [(300.0, false), (2000.0, true)] {
+            let mut f = FigureData::new(setup(1e-2, duration));
+            for k in 0..=(duration * 100.0) as usize {
+                let t = k as f64 * 1e-2;
+                let mut r = row(t, 0.0);
+                r.disturbance = 0.2 * t.sin();
+                f.push(&r);
+            }
+            assert_eq!(
+                f.series(Signal::Disturbance).chatters(),
+                band,
+                "{duration} s"
+            );
+        }
     }
 }

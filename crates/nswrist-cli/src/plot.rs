@@ -308,7 +308,7 @@ fn draw_panel(
     let plot_x = (PLOT_LEFT, width - MARGIN_RIGHT as i32);
 
     // Series that switch fast: per-column envelope and the half-width of the moving
-    // average (about 1 % of the plot), named in the legend.
+    // average (three columns, a few pixels), named in the legend.
     let columns = (plot_x.1 - plot_x.0).max(1) as usize;
     let envelopes: Vec<Option<(Vec<Column>, usize)>> = p
         .curves
@@ -316,7 +316,7 @@ fn draw_panel(
         .map(|c| {
             c.data.chatters().then(|| {
                 let cols = c.data.columns(columns);
-                let half = (cols.len() / 200).max(2);
+                let half = 1;
                 (cols, half)
             })
         })
