@@ -12,6 +12,7 @@
 
 mod args;
 mod calibrate;
+mod figures;
 mod fk;
 mod ik;
 mod output;

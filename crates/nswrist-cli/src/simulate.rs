@@ -6,10 +6,11 @@ use std::time::Instant;
 use anyhow::{Context, anyhow, bail};
 use nswrist_geometry::Sig;
 use nswrist_sim::{
-    BUILTIN, KEYS, RunSummary, Scenario, ScenarioSource, SimError, Simulation, StopReason, Trace,
-    TraceRow, TraceWriter,
+    BUILTIN, KEYS, PlantKind, RunSummary, Scenario, ScenarioSource, SimError, Simulation,
+    StopReason, TraceRow, TraceWriter,
 };
 
+use crate::figures::{FigureData, FigureSetup};
 use crate::output::{self, OutputFile};
 use crate::{Failure, args, plot};
 
@@ -141,7 +142,7 @@ fn scenario_of(a: &SimulateArgs) -> anyhow::Result<(Scenario, ScenarioSource)> {
     Ok((scenario, source))
 }
 
-/// The files `simulate` writes.
+/// The files `simulate` writes; robot runs also write [`ROBOT_OUTPUT`].
 const OUTPUTS: [&str; 5] = [
     "trace.csv",
     "summary.json",
@@ -149,6 +150,9 @@ const OUTPUTS: [&str; 5] = [
     "states.svg",
     "inputs.svg",
 ];
+
+/// The estimate error and limbs of a robot run.
+const ROBOT_OUTPUT: &str = "robot.svg";
 
 /// Run `nswrist simulate`.
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
@@ -164,7 +168,13 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    output::prepare_dir(&dir, &OUTPUTS)?;
+    let robot = scenario.plant == PlantKind::Robot;
+    let names: Vec<&str> = OUTPUTS
+        .iter()
+        .copied()
+        .chain(robot.then_some(ROBOT_OUTPUT))
+        .collect();
+    output::prepare_dir(&dir, &names)?;
     let resolved = sim.resolved_scenario().to_toml_string()?;
     let stride = a.trace_rate.map_or(1, |hz| {
         // Rows every `stride` samples; a rate above the sample rate keeps every sample.
@@ -175,7 +185,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let columns = sim.columns();
     let mut writer =
         TraceWriter::new(trace_file.writer(), columns).map_err(|e| trace_file_error(&dir, e))?;
-    let mut figures = PlotRows::new(sim.samples(), columns.robot, columns.staged);
+    let mut figures = FigureData::new(FigureSetup::from_scenario(sim.resolved_scenario()));
     let mut last: Option<(TraceRow, bool)> = None;
     let mut k = 0usize;
     let summary = sim.run_with(|row| {
@@ -197,21 +207,32 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     }
     writer.finish().map_err(|e| trace_file_error(&dir, e))?;
 
-    let trace = figures.into_trace();
     let mut json = serde_json::to_string_pretty(&summary)?;
     json.push('\n');
     let states =
-        plot::states_svg(&summary, &trace).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
+        plot::states_svg(&summary, &figures).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
     let inputs =
-        plot::inputs_svg(&summary, &trace).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
+        plot::inputs_svg(&summary, &figures).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
+    let robot_figure = if robot {
+        Some(
+            plot::robot_svg(&summary, &figures)
+                .map_err(|e| anyhow!("cannot draw robot.svg: {e}"))?,
+        )
+    } else {
+        None
+    };
     // Every file is complete under its temporary name before the first rename.
     let mut staged = vec![trace_file];
-    for (name, bytes) in [
+    let rendered = [
         ("summary.json", json.as_bytes()),
         ("scenario.toml", resolved.as_bytes()),
         ("states.svg", states.as_bytes()),
         ("inputs.svg", inputs.as_bytes()),
-    ] {
+    ];
+    let robot_rendered = robot_figure
+        .as_ref()
+        .map(|svg| (ROBOT_OUTPUT, svg.as_bytes()));
+    for (name, bytes) in rendered.into_iter().chain(robot_rendered) {
         let mut file = OutputFile::create(&dir.join(name))?;
         std::io::Write::write_all(file.writer(), bytes).map_err(|e| file.error(e))?;
         staged.push(file);
@@ -222,7 +243,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        print_summary(&summary, &dir);
+        print_summary(&summary, &dir, &names);
     }
     Ok(())
 }
@@ -231,42 +252,6 @@ fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {
     output::OutputError::Io {
         path: dir.join("trace.csv"),
         source: e,
-    }
-}
-
-/// The rows the figures are drawn from: every sample of a run up to [`PlotRows::MAX`]
-/// samples, evenly thinned beyond, so memory stays bounded whatever the duration.
-struct PlotRows {
-    trace: Trace,
-    stride: usize,
-    k: usize,
-}
-
-impl PlotRows {
-    const MAX: usize = 50_000;
-
-    fn new(samples: usize, robot: bool, staged: bool) -> Self {
-        let stride = samples.div_ceil(Self::MAX).max(1);
-        Self {
-            trace: Trace {
-                rows: Vec::with_capacity((samples / stride + 2).min(Self::MAX + 2)),
-                robot,
-                staged,
-            },
-            stride,
-            k: 0,
-        }
-    }
-
-    fn push(&mut self, row: &TraceRow) {
-        if self.k % self.stride == 0 {
-            self.trace.rows.push(*row);
-        }
-        self.k += 1;
-    }
-
-    fn into_trace(self) -> Trace {
-        self.trace
     }
 }
 
@@ -296,7 +281,7 @@ fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
     Ok(())
 }
 
-fn print_summary(s: &RunSummary, dir: &Path) {
+fn print_summary(s: &RunSummary, dir: &Path, files: &[&str]) {
     let f = s.final_state.euler;
     println!(
         "scenario {} ({} plant, {})",
@@ -348,7 +333,7 @@ fn print_summary(s: &RunSummary, dir: &Path) {
             .collect();
         println!("stages: {}", stages.join(", "));
     }
-    println!("wrote {}/{{{}}}", dir.display(), OUTPUTS.join(", "));
+    println!("wrote {}/{{{}}}", dir.display(), files.join(", "));
 }
 
 /// Run `nswrist scenarios`.
