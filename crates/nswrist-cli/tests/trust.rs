@@ -428,3 +428,193 @@ fn one_convergence_definition() {
     ]));
     assert_eq!(d["convergence_tolerance"], 0.01);
 }
+
+#[test]
+fn parse_errors_name_the_key_and_its_place() {
+    let dir = scratch("parse");
+    let paper = include_str!("../../nswrist-sim/scenarios/paper-smc.toml");
+    let file = dir.join("p.toml");
+    let cases = [
+        (
+            paper.replace("euler = [1.0, 0.5, 0.1]\n", ""),
+            "p.toml:9: key `initial.euler`: missing field",
+        ),
+        (
+            paper.replace("kind = \"sine\"", "kind = \"sinus\""),
+            "key `disturbance.kind`: unknown variant `sinus`",
+        ),
+        (
+            paper.replace("frequency = 1.0", "frequency = 1.0\nfoo = 2"),
+            "key `disturbance.foo`: unknown field",
+        ),
+        (
+            paper.replace("k1 = 20.0", "k1 = 20.0\nfoo = 2"),
+            "key `controller.foo`: unknown field",
+        ),
+        (
+            paper.replace("k3 = 1.0", "k3 = \"x\""),
+            "key `controller.k3`: invalid type",
+        ),
+    ];
+    for (text, needle) in cases {
+        std::fs::write(&file, &text).unwrap();
+        let o = nswrist(&[
+            "simulate",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--bench",
+            "1",
+        ]);
+        assert_bad_input(&o, needle);
+        let line: usize = String::from_utf8_lossy(&o.stderr)
+            .split("p.toml:")
+            .nth(1)
+            .and_then(|r| r.split(':').next()?.parse().ok())
+            .unwrap_or_else(|| panic!("no line for {needle}"));
+        let key = needle
+            .split('`')
+            .nth(1)
+            .unwrap()
+            .rsplit('.')
+            .next()
+            .unwrap();
+        let at = text.lines().nth(line - 1).unwrap();
+        assert!(
+            at.starts_with(key)
+                || at.starts_with(&format!(
+                    "[{}",
+                    needle.split('`').nth(1).unwrap().split('.').next().unwrap()
+                )),
+            "line {line} is `{at}` for {needle}"
+        );
+    }
+    for (sets, needle) in [
+        (
+            &["controller.kind=discontinuous", "controller.c=1"][..],
+            "--set controller.c=1: key `controller.c`: unknown field",
+        ),
+        (
+            &["disturbance.amplitude=x"][..],
+            "--set disturbance.amplitude=x: key `disturbance.amplitude`",
+        ),
+        (
+            &["disturbance.kind=none", "disturbance.amplitude=1"][..],
+            "--set disturbance.amplitude=1",
+        ),
+        (
+            &["disturbance.kind=wind"][..],
+            "unknown disturbance kind `wind`",
+        ),
+    ] {
+        let mut args = vec!["simulate", "--bench", "1"];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        assert_bad_input(&nswrist(&args), needle);
+    }
+    // A kind switch keeps working with the new kind's defaults and the other overrides.
+    let s = json(&nswrist(&[
+        "simulate",
+        "--set",
+        "controller.kind=discontinuous",
+        "--set",
+        "controller.k=0.8",
+        "--set",
+        "duration=2",
+        "--out",
+        &out_dir(&dir.join("o")),
+        "--json",
+    ]));
+    assert_eq!(s["controller"], "discontinuous");
+}
+
+#[test]
+fn scenarios_show_and_keys() {
+    let shown = nswrist(&["scenarios", "--show", "robot-smc"]);
+    assert!(shown.status.success());
+    let text = String::from_utf8_lossy(&shown.stdout).to_string();
+    assert!(
+        text.contains("name = \"robot-smc\"") && text.contains("[geometry]"),
+        "{text}"
+    );
+    // What --show prints is a scenario that runs to the same summary.
+    let dir = scratch("show");
+    let file = dir.join("shown.toml");
+    std::fs::write(&file, &text).unwrap();
+    let a = json(&nswrist(&[
+        "simulate",
+        "--scenario",
+        "robot-smc",
+        "--set",
+        "duration=1",
+        "--out",
+        &out_dir(&dir.join("a")),
+        "--json",
+    ]));
+    let b = json(&nswrist(&[
+        "simulate",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--set",
+        "duration=1",
+        "--out",
+        &out_dir(&dir.join("b")),
+        "--json",
+    ]));
+    assert_eq!(a["final"], b["final"]);
+    let keys = nswrist(&["scenarios", "--keys"]);
+    let keys = String::from_utf8_lossy(&keys.stdout).to_string();
+    for k in [
+        "controller.z2_star",
+        "disturbance.frequency",
+        "actuator.stroke",
+        "convergence.tolerance",
+    ] {
+        assert!(keys.lines().any(|l| l.starts_with(k)), "{k} not listed");
+    }
+    assert!(
+        keys.lines()
+            .any(|l| l.starts_with("disturbance.frequency") && l.contains("rad/s"))
+    );
+    assert_bad_input(&nswrist(&["scenarios", "--show", "nope"]), "paper-smc");
+}
+
+#[test]
+fn geometry_files_replace_the_scenario_tables() {
+    let dir = scratch("geom");
+    let g = dir.join("g.toml");
+    std::fs::write(
+        &g,
+        "base_joints = [[0.21, 0.2, -0.3], [0.2, -0.2, -0.3]]\nplatform_joints = [[0.1, 0.1, 0.05], [0.1, -0.1, 0.05]]\n",
+    )
+    .unwrap();
+    let o = dir.join("o");
+    let s = json(&nswrist(&[
+        "simulate",
+        "--scenario",
+        "robot-smc",
+        "--set",
+        "duration=1",
+        "--true-geometry",
+        g.to_str().unwrap(),
+        "--out",
+        &out_dir(&o),
+        "--json",
+    ]));
+    let plain = json(&nswrist(&[
+        "simulate",
+        "--scenario",
+        "robot-smc",
+        "--set",
+        "duration=1",
+        "--out",
+        &out_dir(&o),
+        "--json",
+    ]));
+    assert_ne!(
+        s["max_estimate_error"], plain["max_estimate_error"],
+        "the wrist as built moved"
+    );
+    let written = std::fs::read_to_string(o.join("scenario.toml")).unwrap();
+    assert!(written.contains("[geometry]"));
+}

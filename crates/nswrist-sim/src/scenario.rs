@@ -443,7 +443,13 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<
 /// error at the key it is about: its line in the file, or its `--set`.
 fn deserialize_located(text: &str, source: &ScenarioSource) -> Result<Scenario, SimError> {
     let error = match toml::from_str::<Scenario>(text) {
-        Ok(s) => return Ok(s),
+        // Serde ignores extra keys beside a unit variant (`kind = "none"`): refuse them.
+        Ok(s) => match tagged_table_error(text, "disturbance") {
+            None => return Ok(s),
+            Some((k, message)) => {
+                return Err(located(source, Some(format!("disturbance.{k}")), message));
+            }
+        },
         Err(e) => e,
     };
     let spans = key_spans(text).unwrap_or_default();
@@ -452,14 +458,32 @@ fn deserialize_located(text: &str, source: &ScenarioSource) -> Result<Scenario, 
         .and_then(|s| key_at(text, &spans, s.start))
         .map(str::to_string);
     let mut message = error.message().trim().to_string();
-    // Serde buffers the internally tagged `[controller]` table, so its errors point at the
-    // whole table: deserialise it again as the parameters of its kind to find the key.
-    if key.as_deref() == Some("controller") || key.as_deref() == Some("controller.kind") {
-        if let Some((inner_key, inner_message)) = controller_error(text) {
-            key = Some(format!("controller.{inner_key}"));
-            message = inner_message;
-        }
+    let section = key
+        .as_deref()
+        .map(|k| k.split('.').next().unwrap_or(k).to_string());
+    // Serde buffers the internally tagged `[controller]` and `[disturbance]` tables, so
+    // their errors point at the whole table: read the table again as the fields of its
+    // kind to find the key.
+    let inner = match section.as_deref() {
+        Some(s @ ("controller" | "disturbance")) => tagged_table_error(text, s),
+        _ => None,
+    };
+    if let Some((inner_key, inner_message)) = inner {
+        key = section.map(|s| format!("{s}.{inner_key}"));
+        message = inner_message;
+    } else if let Some(field) = named_field(&message) {
+        // A missing or unknown field is reported at its table: name the field in it.
+        let is_table = |k: &str| spans.iter().any(|s| s.key == k && s.table);
+        key = Some(match key {
+            Some(t) if is_table(&t) => format!("{t}.{field}"),
+            _ => field,
+        });
     }
+    Err(located(source, key, message))
+}
+
+/// A scenario error at the place of `key`: its `--set`, or its line in the file.
+fn located(source: &ScenarioSource, key: Option<String>, message: String) -> SimError {
     let (origin, line) = match key.as_deref().and_then(|k| source.override_of(k)) {
         Some((k, v)) => (format!("--set {k}={v}"), None),
         None => (
@@ -467,33 +491,76 @@ fn deserialize_located(text: &str, source: &ScenarioSource) -> Result<Scenario, 
             key.as_deref().and_then(|k| source.line_of(k)),
         ),
     };
-    Err(SimError::Scenario {
+    SimError::Scenario {
         origin,
         line,
         key,
         message,
-    })
+    }
 }
 
-/// The key and message of the error inside a bad `[controller]` table, if its kind is
-/// known and its parameters are at fault.
-fn controller_error(text: &str) -> Option<(String, String)> {
+/// The key and message of the error inside a bad `[controller]` or `[disturbance]`
+/// table, if its kind is known and its fields are at fault.
+fn tagged_table_error(text: &str, section: &str) -> Option<(String, String)> {
     let table: toml::Table = toml::from_str(text).ok()?;
-    let mut section = table.get("controller")?.as_table()?.clone();
-    let kind = section.remove("kind")?.as_str()?.to_string();
-    let standalone = toml::to_string(&section).ok()?;
-    let error = ControllerSpec::check_params(&kind, &standalone)?;
+    let mut fields = table.get(section)?.as_table()?.clone();
+    let kind = fields.remove("kind")?.as_str()?.to_string();
+    let standalone = toml::to_string(&fields).ok()?;
+    let error = match section {
+        "controller" => ControllerSpec::check_params(&kind, &standalone),
+        _ => disturbance_fields_error(&kind, &standalone),
+    }?;
     let spans = key_spans(&standalone).ok()?;
     let key = error
         .span()
         .and_then(|s| key_at(&standalone, &spans, s.start))
         .map(str::to_string)
-        .or_else(|| unknown_field(error.message()))?;
+        .or_else(|| named_field(error.message()))?;
     Some((key, error.message().trim().to_string()))
 }
 
-/// The field named by serde's "unknown field `x`" message.
-fn unknown_field(message: &str) -> Option<String> {
-    let rest = message.strip_prefix("unknown field `")?;
+/// The error of reading `fields` as those of the disturbance `kind`: the variants of
+/// [`DisturbanceSpec`] as plain structs, which serde can locate.
+fn disturbance_fields_error(kind: &str, fields: &str) -> Option<toml::de::Error> {
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Nothing {}
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Sine {
+        amplitude: f64,
+        frequency: f64,
+        #[serde(default)]
+        phase: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Constant {
+        value: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Random {
+        amplitude: f64,
+        bandwidth: f64,
+        seed: u64,
+    }
+    match kind {
+        "none" => toml::from_str::<Nothing>(fields).err(),
+        "sine" => toml::from_str::<Sine>(fields).err(),
+        "constant" => toml::from_str::<Constant>(fields).err(),
+        "random" => toml::from_str::<Random>(fields).err(),
+        _ => None,
+    }
+}
+
+/// The field named by serde's "unknown field `x`" or "missing field `x`" message.
+fn named_field(message: &str) -> Option<String> {
+    let rest = message
+        .strip_prefix("unknown field `")
+        .or_else(|| message.strip_prefix("missing field `"))?;
     Some(rest[..rest.find('`')?].to_string())
 }

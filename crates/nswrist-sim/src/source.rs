@@ -90,6 +90,8 @@ impl ScenarioSource {
 pub(crate) struct KeySpan {
     pub key: String,
     pub span: Range<usize>,
+    /// Whether its value is a table.
+    pub table: bool,
 }
 
 /// Every key of `text`, dotted (`controller.k1`), with its span, in document order.
@@ -109,10 +111,13 @@ fn walk(prefix: &str, table: &toml::de::DeTable<'_>, out: &mut Vec<KeySpan>) {
             format!("{prefix}.{}", k.get_ref())
         };
         let span = k.span().start..v.span().end.max(k.span().end);
-        if let toml::de::DeValue::Table(inner) = v.get_ref() {
+        let table = if let toml::de::DeValue::Table(inner) = v.get_ref() {
             walk(&key, inner, out);
-        }
-        out.push(KeySpan { key, span });
+            true
+        } else {
+            false
+        };
+        out.push(KeySpan { key, span, table });
     }
 }
 
