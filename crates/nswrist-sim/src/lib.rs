@@ -2,9 +2,17 @@
 //! sensors, actuators, scenarios, traces and metrics.
 //!
 //! A [`Scenario`] (one TOML document) says what to run; a [`Simulation`] runs it.
-//! At each sample t = k·Ts the controller reads its estimate and sets (u1, u2), held
-//! constant until the next sample (zero-order hold); the plant is integrated in between by
-//! fixed-step classical RK4, `substeps` steps per sample.
+//! At each sample t = k·Ts the controller reads its estimate and sets (u1, u2); the Euler
+//! rates v = (v1, v2) = (u1, u2 / cos β̂) of eq. 17 at that estimate (chain plant), or the
+//! limb rates commanded from them (robot plant), are held until the next sample
+//! (zero-order hold on v, not on u: u2 = cos β · v2 drifts with β inside a sample); the
+//! plant is integrated in between by fixed-step classical RK4, `substeps` steps per sample.
+//!
+//! The loop is a chain of blocks in the order of the block diagram:
+//! truth → [`Sensor`] (IK, encoder offsets, noise, quantisation) → estimator (the
+//! incremental FK) → controller → [`RateCommand`] → [`Actuators`] (stroke, speed) →
+//! plant ([`ChainPlant`] or [`RobotPlant`]). On the chain plant the controller reads the
+//! truth and drives v directly.
 //!
 //! Two plants:
 //! - `chain`: the paper's model, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β · v1 (eq. 16 with the
@@ -25,9 +33,13 @@
 //! # Invariants
 //! - Deterministic: the same scenario gives the same bytes; every random stream is seeded
 //!   from the scenario.
-//! - A step allocates nothing: the trace is pre-sized before the loop.
+//! - A step allocates nothing (a test counts); rows stream to the caller
+//!   ([`Simulation::run_with`], [`TraceWriter`]), so memory does not depend on the
+//!   duration.
 //! - A failure during a run is not an error but a [`StopReason`]; errors ([`SimError`])
-//!   are for scenarios refused before the run.
+//!   are for scenarios refused before the run, and each names its key
+//!   ([`SimError::key`]), placed at its file line or `--set` by [`ScenarioSource`].
+//! - Every table is validated whatever the plant; a scenario `name` is a safe folder name.
 //!
 //! # Design decision
 //! The robot plant's state is the rotation matrix, integrated as Ṙ = \[ω\]×R: the RK4
@@ -39,7 +51,8 @@
 //! - [`Simulation`], [`Step`], [`StopReason`], [`RunSummary`]: the loop.
 //! - [`ChainPlant`], [`RobotPlant`]: the plants; [`Disturbance`], [`Sensor`],
 //!   [`Actuators`]: the rest of the loop.
-//! - [`Metrics`], [`Trace`]: what a run leaves.
+//! - [`Metrics`], [`Trace`], [`TraceWriter`]: what a run leaves.
+//! - [`KEYS`]: every scenario key with its unit, default and range.
 #![deny(missing_docs)]
 
 mod build;
