@@ -1,10 +1,11 @@
-//! The figures of `nswrist validate`: convergence-time histograms, the (α, γ) start map
-//! of the paper's law, and the FK drift against the sample period.
+//! The figures of `nswrist validate`, drawn from the series the checks contribute
+//! ([`nswrist_validate::plots`]): histograms, log-log bands and grids, one SVG per figure.
 
+use plotters::coord::combinators::{BindKeyPoints, IntoLogRange};
 use plotters::prelude::*;
 
-use nswrist_validate::Partial;
-use nswrist_validate::checks::DRIFT_PERIODS;
+use nswrist_geometry::Sig;
+use nswrist_validate::check::{Band, CellValue, Figure, Plot};
 
 const COLORS: [RGBColor; 4] = [
     RGBColor(0x1f, 0x77, 0xb4),
@@ -17,46 +18,78 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-/// Histogram of the time to the 0.01 rad band, one curve per controller.
-pub fn convergence_histogram_svg(p: &Partial) -> Result<String, String> {
-    let series = [
-        ("hierarchical SMC (smc-theorem)", &p.smc.time_histogram),
-        ("multi-pass SMC", &p.multi_pass.time_histogram),
-        ("discontinuous", &p.discontinuous.time_histogram),
-        ("robot loop", &p.robot.time_histogram),
-    ];
-    let top = series
+/// A tick label: at most six significant digits, and never "-0".
+fn tick(x: f64) -> String {
+    if x.abs() < 1e-12 {
+        "0".into()
+    } else {
+        Sig(x).to_string()
+    }
+}
+
+/// Draw one figure from its series (all of one kind).
+pub fn figure_svg(figure: &Figure, series: &[Plot]) -> Result<String, String> {
+    match series.first() {
+        Some(Plot::Histogram { .. }) => histograms(figure, series),
+        Some(Plot::LogLog { .. }) => log_log(figure, series),
+        Some(Plot::Grid { .. }) => grid(figure, series),
+        None => Err(format!("{}: no series", figure.file)),
+    }
+}
+
+/// Step outlines of histograms of one layout, counts as integers.
+fn histograms(figure: &Figure, series: &[Plot]) -> Result<String, String> {
+    let hists: Vec<(&str, &nswrist_validate::stats::Histogram)> = series
         .iter()
-        .flat_map(|(_, h)| h.bins.iter().map(|&b| b as f64))
-        .fold(1.0, f64::max);
+        .filter_map(|p| match p {
+            Plot::Histogram {
+                label, histogram, ..
+            } if !histogram.bins.is_empty() => Some((*label, histogram)),
+            _ => None,
+        })
+        .collect();
+    let (lo, hi) = hists
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, h)| {
+            (a.min(h.lo), b.max(h.hi))
+        });
+    let (lo, hi) = if lo < hi { (lo, hi) } else { (0.0, 1.0) };
+    let top = hists
+        .iter()
+        .flat_map(|(_, h)| h.bins.iter().copied())
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    // Head room for the legend above the highest bin.
+    let y_max = top + top / 3 + 1;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (960, 420)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption("Time to converge (0.01 rad band)", ("sans-serif", 18))
+            .caption(figure.title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(56)
-            .build_cartesian_2d(0.0..20.0, 0.0..top * 1.1)
+            .build_cartesian_2d(lo..hi, 0u64..y_max)
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc("time to converge [s]")
-            .y_desc("trials")
+            .x_desc(figure.x_label)
+            .y_desc(figure.y_label)
+            .x_label_formatter(&|x| tick(*x))
             .draw()
             .map_err(err)?;
-        for (i, (label, h)) in series.iter().enumerate() {
+        for (i, (label, h)) in hists.iter().enumerate() {
             let width = (h.hi - h.lo) / h.bins.len() as f64;
-            // A step outline of the histogram.
-            let mut pts = vec![(h.lo, 0.0)];
+            let mut pts = vec![(h.lo, 0u64)];
             for (j, &b) in h.bins.iter().enumerate() {
                 let x0 = h.lo + j as f64 * width;
-                pts.push((x0, b as f64));
-                pts.push((x0 + width, b as f64));
+                pts.push((x0, b));
+                pts.push((x0 + width, b));
             }
-            pts.push((h.hi, 0.0));
-            let color = COLORS[i];
+            pts.push((h.hi, 0));
+            let color = COLORS[i % COLORS.len()];
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(err)?
@@ -67,6 +100,7 @@ pub fn convergence_histogram_svg(p: &Partial) -> Result<String, String> {
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .border_style(BLACK)
             .background_style(WHITE.mix(0.85))
             .draw()
@@ -76,9 +110,122 @@ pub fn convergence_histogram_svg(p: &Partial) -> Result<String, String> {
     Ok(svg)
 }
 
-/// A viridis-like colour for a convergence time: dark blue at 0 s, green at 6 s, yellow
-/// at 12 s and beyond.
-fn time_color(t: f64) -> RGBColor {
+/// Log-log bands: the central values joined, min–max bars, and a dashed reference slope
+/// through the smallest x. Ticks at the points' abscissae and at every decade.
+fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
+    let bands: Vec<(&str, &[Band], f64)> = series
+        .iter()
+        .filter_map(|p| match p {
+            Plot::LogLog {
+                label,
+                points,
+                reference_order,
+                ..
+            } => Some((*label, points.as_slice(), *reference_order)),
+            _ => None,
+        })
+        .collect();
+    let all = || bands.iter().flat_map(|(_, b, _)| b.iter());
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    let mut xs: Vec<f64> = all().map(|b| b.x).filter(|&x| positive(x)).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let (y_lo, y_hi) = all()
+        .flat_map(|b| [b.min, b.max])
+        .filter(|&y| positive(y))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), y| {
+            (a.min(y), c.max(y))
+        });
+    let (y_lo, y_hi) = if y_lo <= y_hi {
+        (y_lo, y_hi)
+    } else {
+        (1e-12, 1e-3)
+    };
+    let (x_lo, x_hi) = match (xs.first(), xs.last()) {
+        (Some(&a), Some(&b)) => (a / 1.25, b * 1.25),
+        _ => (1e-3, 1e-1),
+    };
+    // Whole decades around the data.
+    let (d_lo, d_hi) = (y_lo.log10().floor() as i32, y_hi.log10().ceil() as i32);
+    let decades: Vec<f64> = (d_lo..=d_hi).map(|d| 10f64.powi(d)).collect();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(figure.title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (x_lo..x_hi).log_scale().with_key_points(xs.clone()),
+                (10f64.powi(d_lo)..10f64.powi(d_hi))
+                    .log_scale()
+                    .with_key_points(decades),
+            )
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(figure.x_label)
+            .y_desc(figure.y_label)
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| format!("1e{}", y.log10().round() as i32))
+            .draw()
+            .map_err(err)?;
+        let grey = RGBColor(120, 120, 120);
+        for (i, (label, points, order)) in bands.iter().enumerate() {
+            let color = COLORS[i % COLORS.len()];
+            let ok: Vec<&Band> = points
+                .iter()
+                .filter(|b| positive(b.x) && positive(b.mid))
+                .collect();
+            for b in &ok {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(b.x, b.min.max(f64::MIN_POSITIVE)), (b.x, b.max)],
+                        color.mix(0.5).stroke_width(1),
+                    )))
+                    .map_err(err)?;
+            }
+            let mid: Vec<(f64, f64)> = ok.iter().map(|b| (b.x, b.mid)).collect();
+            chart
+                .draw_series(LineSeries::new(mid.clone(), color.stroke_width(2)))
+                .map_err(err)?
+                .label(format!("{label} (geometric mean, min-max)"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(mid.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .map_err(err)?;
+            // The reference slope through the point of smallest x, over the data's x.
+            if let Some(&(x0, y0)) = mid.iter().min_by(|a, b| a.0.total_cmp(&b.0)) {
+                let x1 = mid.iter().map(|p| p.0).fold(x0, f64::max);
+                let line: Vec<(f64, f64)> = [x0, x1]
+                    .iter()
+                    .map(|&x| (x, y0 * (x / x0).powf(*order)))
+                    .collect();
+                chart
+                    .draw_series(DashedLineSeries::new(line, 5, 5, grey.stroke_width(1)))
+                    .map_err(err)?
+                    .label(format!("slope T^{order}"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.85))
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// A viridis-like colour for a value: dark blue at 0, green at 6, yellow at 12 and beyond.
+fn value_color(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),
@@ -94,53 +241,56 @@ fn time_color(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// The (α, γ) start plane at β = 0: grey where eq. 24 admits no z2* of the paper's
-/// magnitude, red where a feasible run failed, and a viridis-like scale of convergence time.
-pub fn start_map_svg(p: &Partial) -> Result<String, String> {
-    let cells: Vec<_> = p.smc_map.cells.iter().flatten().collect();
-    let side = p.smc_map.side.max(2);
-    let (amax, gmax) = cells.iter().fold((1e-9f64, 1e-9f64), |(a, g), c| {
-        (a.max(c.alpha.abs()), g.max(c.gamma.abs()))
+/// A grid of cells: grey where infeasible, red where failed, else a viridis-like scale.
+fn grid(figure: &Figure, series: &[Plot]) -> Result<String, String> {
+    let mut cells = Vec::new();
+    let (mut dx, mut dy) = (1e-9f64, 1e-9f64);
+    for p in series {
+        if let Plot::Grid {
+            dx: w,
+            dy: h,
+            cells: c,
+            ..
+        } = p
+        {
+            (dx, dy) = (dx.max(*w), dy.max(*h));
+            cells.extend(c.iter().copied());
+        }
+    }
+    let (xmax, ymax) = cells.iter().fold((1e-9f64, 1e-9f64), |(a, g), c| {
+        (a.max(c.0.abs()), g.max(c.1.abs()))
     });
-    let (da, dg) = (
-        2.0 * amax / (side - 1) as f64,
-        2.0 * gmax / (side - 1) as f64,
-    );
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 680)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "Paper's law (|z2*| = 0.2), beta(0) = 0, d = 0.2 sin t. Grey: eq. 24 infeasible; red: failed; colour: time to converge (purple 0 s, green 6 s, yellow >= 12 s)",
-                ("sans-serif", 12),
-            )
+            .caption(figure.title, ("sans-serif", 12))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(56)
             .build_cartesian_2d(
-                (-amax - da / 2.0)..(amax + da / 2.0),
-                (-gmax - dg / 2.0)..(gmax + dg / 2.0),
+                (-xmax - dx / 2.0)..(xmax + dx / 2.0),
+                (-ymax - dy / 2.0)..(ymax + dy / 2.0),
             )
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc("alpha(0) [rad]")
-            .y_desc("gamma(0) [rad]")
+            .x_desc(figure.x_label)
+            .y_desc(figure.y_label)
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| tick(*y))
             .draw()
             .map_err(err)?;
         chart
-            .draw_series(cells.iter().map(|c| {
-                let color = match (c.feasible, c.converged, c.time) {
-                    (false, _, _) => RGBColor(225, 225, 225),
-                    (true, false, _) => RGBColor(220, 30, 30),
-                    (true, true, t) => time_color(t.unwrap_or(20.0)),
+            .draw_series(cells.iter().map(|&(x, y, v)| {
+                let color = match v {
+                    CellValue::Infeasible => RGBColor(225, 225, 225),
+                    CellValue::Failed => RGBColor(220, 30, 30),
+                    CellValue::Value(t) => value_color(t),
                 };
                 Rectangle::new(
-                    [
-                        (c.alpha - da / 2.0, c.gamma - dg / 2.0),
-                        (c.alpha + da / 2.0, c.gamma + dg / 2.0),
-                    ],
+                    [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
                     color.filled(),
                 )
             }))
@@ -150,110 +300,15 @@ pub fn start_map_svg(p: &Partial) -> Result<String, String> {
     Ok(svg)
 }
 
-/// FK drift against the sample period on log axes, geometric means over the trials with
-/// their min–max range, and reference slopes T² and T³.
-pub fn fk_drift_svg(p: &Partial) -> Result<String, String> {
-    let f = &p.fk_drift;
-    let series = [
-        ("screw", &f.log_error_screw),
-        ("magnus", &f.log_error_magnus),
-    ];
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for (_, logs) in &series {
-        for s in logs.iter() {
-            if s.count > 0 {
-                lo = lo.min(s.min.exp());
-                hi = hi.max(s.max.exp());
-            }
-        }
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_never_read_minus_zero() {
+        assert_eq!(tick(-0.0), "0");
+        assert_eq!(tick(-1e-17), "0");
+        assert_eq!(tick(0.30000000000000004), "0.3");
+        assert_eq!(tick(-0.5), "-0.5");
     }
-    if !lo.is_finite() {
-        (lo, hi) = (1e-12, 1e-3);
-    }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "FK drift after 4 s against the sample period",
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d((0.004..0.025).log_scale(), (lo / 3.0..hi * 3.0).log_scale())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("sample period T [s]")
-            .y_desc("final orientation error [rad]")
-            .y_label_formatter(&|y| format!("{y:.0e}"))
-            .draw()
-            .map_err(err)?;
-        for (i, (label, logs)) in series.iter().enumerate() {
-            let color = COLORS[i];
-            let mean: Vec<(f64, f64)> = DRIFT_PERIODS
-                .iter()
-                .zip(logs.iter())
-                .filter(|(_, s)| s.count > 0)
-                .map(|(t, s)| (*t, s.mean().exp()))
-                .collect();
-            for (t, s) in DRIFT_PERIODS
-                .iter()
-                .zip(logs.iter())
-                .filter(|(_, s)| s.count > 0)
-            {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(*t, s.min.exp()), (*t, s.max.exp())],
-                        color.mix(0.5).stroke_width(1),
-                    )))
-                    .map_err(err)?;
-            }
-            chart
-                .draw_series(LineSeries::new(mean.clone(), color.stroke_width(2)))
-                .map_err(err)?
-                .label(format!("{label} (geometric mean, min-max)"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-            chart
-                .draw_series(
-                    mean.iter()
-                        .map(|&(t, e)| Circle::new((t, e), 4, color.filled())),
-                )
-                .map_err(err)?;
-            // A reference slope through the finest point: T² for screw, T³ for magnus.
-            if let Some(&(t0, e0)) = mean.last() {
-                let order = if i == 0 { 2.0 } else { 3.0 };
-                let line: Vec<(f64, f64)> = [t0, 0.02]
-                    .iter()
-                    .map(|&t| (t, e0 * (t / t0).powf(order)))
-                    .collect();
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        line,
-                        5,
-                        5,
-                        RGBColor(120, 120, 120).stroke_width(1),
-                    ))
-                    .map_err(err)?
-                    .label(format!("slope T^{order}"))
-                    .legend(|(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(120, 120, 120))
-                    });
-            }
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.85))
-            .draw()
-            .map_err(err)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
 }

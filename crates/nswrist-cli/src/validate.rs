@@ -1,9 +1,14 @@
 //! `nswrist validate`: the Monte Carlo validation (run by `cargo xtask validate`).
 
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
+use nswrist_geometry::Sig;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
 use crate::{Failure, output, plot_validate as plot, simulate};
@@ -57,16 +62,83 @@ enum Action {
     },
 }
 
-fn progress_bar() -> ProgressBar {
-    // Silent in CI and when stderr is not a terminal (indicatif hides itself there).
-    if std::env::var_os("CI").is_some() {
-        return ProgressBar::hidden();
+/// The environment variable that sets the interval of the plain progress line, in
+/// seconds (default 10; used by the tests to see the line in a short run).
+pub const PROGRESS_INTERVAL_VAR: &str = "NSWRIST_PROGRESS_INTERVAL";
+
+/// Progress over the whole run: an indicatif bar with ETA on a terminal, else a plain
+/// line on stderr at most every [`PROGRESS_INTERVAL_VAR`] seconds.
+struct Progress {
+    total: u64,
+    start: Instant,
+    /// Trials done per check (checks run one after another).
+    done: Mutex<(BTreeMap<String, u64>, Instant)>,
+    bar: Option<ProgressBar>,
+    interval: Duration,
+}
+
+impl Progress {
+    fn new(total: u64) -> Self {
+        let terminal = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
+        let bar = terminal.then(|| {
+            let bar = ProgressBar::new(total);
+            if let Ok(style) = ProgressStyle::with_template(
+                "{msg:>14} [{bar:40}] {pos}/{len} trials ({elapsed} elapsed, ETA {eta})",
+            ) {
+                bar.set_style(style.progress_chars("=> "));
+            }
+            bar
+        });
+        let interval = std::env::var(PROGRESS_INTERVAL_VAR)
+            .ok()
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .filter(|s| s.is_finite() && *s >= 0.0)
+            .map_or(Duration::from_secs(10), Duration::from_secs_f64);
+        let start = Instant::now();
+        Self {
+            total,
+            start,
+            done: Mutex::new((BTreeMap::new(), start)),
+            bar,
+            interval,
+        }
     }
-    let bar = ProgressBar::new(0);
-    if let Ok(style) = ProgressStyle::with_template("{msg:>14} [{bar:40}] {pos}/{len} ({eta})") {
-        bar.set_style(style.progress_chars("=> "));
+
+    fn update(&self, check: &str, done: u64) {
+        let Ok(mut state) = self.done.lock() else {
+            return;
+        };
+        state.0.insert(check.to_string(), done);
+        let sum: u64 = state.0.values().sum();
+        if let Some(bar) = &self.bar {
+            bar.set_message(check.to_string());
+            bar.set_position(sum);
+            return;
+        }
+        let now = Instant::now();
+        if now.duration_since(state.1) < self.interval {
+            return;
+        }
+        state.1 = now;
+        let elapsed = now.duration_since(self.start).as_secs_f64();
+        let eta = if sum == 0 {
+            "unknown".to_string()
+        } else {
+            let left = elapsed * (self.total.saturating_sub(sum)) as f64 / sum as f64;
+            format!("{}s", left.round())
+        };
+        eprintln!(
+            "validate: {sum}/{} trials ({check}), {}s elapsed, ETA {eta}",
+            self.total,
+            elapsed.round()
+        );
     }
-    bar
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// Run `nswrist validate`.
@@ -90,14 +162,10 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
     if let Some(s) = &a.shard {
         cfg.shard = Shard::parse(s)?;
     }
-    let bar = progress_bar();
-    let progress = |check: &str, done: u64, total: u64| {
-        bar.set_message(check.to_string());
-        bar.set_length(total);
-        bar.set_position(done);
-    };
+    let bar = Progress::new(nswrist_validate::total_trials(&cfg));
+    let progress = |check: &str, done: u64, _total: u64| bar.update(check, done);
     let partial = nswrist_validate::run(&cfg, &progress)?;
-    bar.finish_and_clear();
+    bar.finish();
     if cfg.shard != Shard::WHOLE {
         let name = format!("partial-{}-of-{}.json", cfg.shard.index, cfg.shard.count);
         let path = a.out.join(name);
@@ -165,41 +233,47 @@ fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
     let mut json = serde_json::to_string_pretty(&report)?;
     json.push('\n');
     let md = report.to_markdown();
-    let times = plot::convergence_histogram_svg(partial)
-        .map_err(|e| anyhow!("cannot draw convergence-time.svg: {e}"))?;
-    let map =
-        plot::start_map_svg(partial).map_err(|e| anyhow!("cannot draw start-map.svg: {e}"))?;
-    let drift =
-        plot::fk_drift_svg(partial).map_err(|e| anyhow!("cannot draw fk-drift.svg: {e}"))?;
-    for (name, bytes) in [
-        ("report.json", json.as_bytes()),
-        ("report.md", md.as_bytes()),
-        ("convergence-time.svg", times.as_bytes()),
-        ("start-map.svg", map.as_bytes()),
-        ("fk-drift.svg", drift.as_bytes()),
-    ] {
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("report.json".into(), json.into_bytes()),
+        ("report.md".into(), md.into_bytes()),
+    ];
+    for (figure, series) in nswrist_validate::plots(partial) {
+        let svg = plot::figure_svg(&figure, &series)
+            .map_err(|e| anyhow!("cannot draw {}: {e}", figure.file))?;
+        files.push((figure.file.into(), svg.into_bytes()));
+    }
+    for (name, bytes) in &files {
         output::write_atomic(&out.join(name), bytes)?;
     }
     for s in &report.sections {
         let verdict = match (s.passed, s.judged) {
-            (true, _) => "pass",
+            (true, true) => "pass",
             (false, true) => "FAIL",
-            (false, false) => "below target (not judged)",
+            (true, false) => "reported (not judged)",
+            (false, false) => "not run (not judged)",
         };
         println!("{:<14} {:<26} {} trials", s.name, verdict, s.trials);
-        if !s.passed {
+        if s.judged && !s.passed {
             if let Some(f) = &s.first_failure {
                 println!("{:<14} first failure: {f}", "");
             }
         }
+        if !s.judged {
+            if let Some(t) = s.figures["trials_per_second_2_threads"].as_f64() {
+                println!(
+                    "{:<14} {} trials/s on 2 threads (wall clock)",
+                    "",
+                    Sig(t.round())
+                );
+            }
+        }
     }
-    if let Some(t) = report.trials_per_second {
-        println!("throughput: {t:.0} trials/s on 2 threads (paper-smc)");
-    }
+    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     println!(
-        "{} — wrote {}/{{report.json, report.md, convergence-time.svg, start-map.svg, fk-drift.svg}}",
+        "{} — wrote {}/{{{}}}",
         if report.passed { "PASSED" } else { "FAILED" },
-        out.display()
+        out.display(),
+        names.join(", ")
     );
     if report.passed {
         Ok(())

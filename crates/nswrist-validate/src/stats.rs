@@ -1,5 +1,10 @@
 //! Accumulators whose merge is exact, so a report does not depend on how trials were
 //! split over threads or shards.
+//!
+//! Every accumulator merges through one trait, [`Merge`]: counts add, [`Stat`]s and
+//! [`Histogram`]s merge exactly, [`FirstFailure`] keeps the smallest trial index, and
+//! the [`accumulator!`](crate::accumulator) macro derives the merge of a struct from the
+//! merges of its fields.
 
 use serde::{Deserialize, Serialize};
 
@@ -150,8 +155,139 @@ impl Stat {
     }
 }
 
+/// Accumulators that fold together exactly: any grouping and order of merges gives the
+/// same value.
+pub trait Merge {
+    /// Fold `other` into `self`.
+    fn merge(&mut self, other: &Self);
+}
+
+impl Merge for u64 {
+    fn merge(&mut self, other: &Self) {
+        *self += other;
+    }
+}
+
+impl Merge for Stat {
+    fn merge(&mut self, other: &Self) {
+        Stat::merge(self, other);
+    }
+}
+
+impl Merge for Histogram {
+    fn merge(&mut self, other: &Self) {
+        Histogram::merge(self, other);
+    }
+}
+
+impl<T: Merge, const N: usize> Merge for [T; N] {
+    fn merge(&mut self, other: &Self) {
+        for (a, b) in self.iter_mut().zip(other) {
+            a.merge(b);
+        }
+    }
+}
+
+/// A result that only one trial produces (a fixed run of the check): the first one seen.
+impl<T: Clone> Merge for Option<T> {
+    fn merge(&mut self, other: &Self) {
+        if self.is_none() {
+            self.clone_from(other);
+        }
+    }
+}
+
+/// Results keyed by trial index (each index is run by exactly one shard).
+impl<K: Ord + Clone, V: Clone> Merge for std::collections::BTreeMap<K, V> {
+    fn merge(&mut self, other: &Self) {
+        for (k, v) in other {
+            self.entry(k.clone()).or_insert_with(|| v.clone());
+        }
+    }
+}
+
+/// The first failing trial (smallest index, so the merge is order-independent).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FirstFailure(pub Option<(u64, String)>);
+
+impl FirstFailure {
+    /// Record that trial `index` failed, and why.
+    pub fn set(&mut self, index: u64, why: String) {
+        if self.0.as_ref().is_none_or(|(i, _)| index < *i) {
+            self.0 = Some((index, why));
+        }
+    }
+
+    /// As report text: `trial I: why`.
+    pub fn text(&self) -> Option<String> {
+        self.0.as_ref().map(|(i, w)| format!("trial {i}: {w}"))
+    }
+}
+
+impl Merge for FirstFailure {
+    fn merge(&mut self, other: &Self) {
+        if let Some((i, w)) = &other.0 {
+            self.set(*i, w.clone());
+        }
+    }
+}
+
+/// Define an accumulator struct whose [`Merge`] merges every field and whose `Default`
+/// takes the given initial values (`field: Type = expr`), else each field's default.
+///
+/// ```
+/// nswrist_validate::accumulator! {
+///     /// Example.
+///     pub struct Acc {
+///         /// Trials.
+///         pub trials: u64,
+///         /// Times.
+///         pub times: nswrist_validate::stats::Histogram =
+///             nswrist_validate::stats::Histogram::new(0.0, 1.0, 4),
+///     }
+/// }
+/// use nswrist_validate::stats::Merge;
+/// let mut a = Acc { trials: 1, ..Acc::default() };
+/// a.times.push(0.3);
+/// a.merge(&a.clone());
+/// assert_eq!((a.trials, a.times.bins[1]), (2, 2));
+/// ```
+#[macro_export]
+macro_rules! accumulator {
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident {
+            $(
+                $(#[$fmeta:meta])*
+                $fvis:vis $field:ident : $ty:ty $(= $init:expr)?
+            ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+        $vis struct $name {
+            $( $(#[$fmeta])* $fvis $field: $ty, )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $crate::accumulator!(@init $ty $(, $init)?), )* }
+            }
+        }
+
+        impl $crate::stats::Merge for $name {
+            fn merge(&mut self, other: &Self) {
+                $( $crate::stats::Merge::merge(&mut self.$field, &other.$field); )*
+            }
+        }
+    };
+    (@init $ty:ty) => { <$ty as Default>::default() };
+    (@init $ty:ty, $init:expr) => { $init };
+}
+
 /// A histogram with fixed, equal bins over [lo, hi); values outside land in the end bins.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The default has no bins and takes the layout of the first histogram merged into it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Histogram {
     /// Lower edge.
     pub lo: f64,
@@ -182,9 +318,12 @@ impl Histogram {
         self.bins[i] += 1;
     }
 
-    /// Merge a histogram of the same layout (others are ignored).
+    /// Merge a histogram of the same layout (an empty one takes the other's layout;
+    /// other layouts are ignored).
     pub fn merge(&mut self, o: &Self) {
-        if o.bins.len() == self.bins.len() {
+        if self.bins.is_empty() {
+            self.clone_from(o);
+        } else if o.bins.len() == self.bins.len() {
             for (a, b) in self.bins.iter_mut().zip(&o.bins) {
                 *a += b;
             }

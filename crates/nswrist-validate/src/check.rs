@@ -1,0 +1,254 @@
+//! The [`Check`] trait, typed thresholds, and the figures a check contributes.
+//!
+//! A check is a unit struct implementing [`Check`]; the registry
+//! ([`crate::checks::REGISTRY`]) lists them in report order, and a check's position there
+//! is its stream id. The driver sees checks through [`Entry`], which erases the
+//! accumulator type to JSON so that partial results of any check can be stored, merged and
+//! judged alike.
+
+use std::fmt;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use nswrist_geometry::Sig;
+
+use crate::stats::{Histogram, Merge};
+use crate::trial::Stream;
+use crate::{Config, Section, ValidateError};
+
+/// One claim, judged over seeded trials.
+pub trait Check: Sync {
+    /// What the trials fold into; its merge is exact, so the result does not depend on
+    /// how the trials were split.
+    type Acc: Merge + Default + Clone + Send + Serialize + DeserializeOwned;
+
+    /// The check's name in the report (kebab-case).
+    const NAME: &'static str;
+
+    /// How many trials it runs for this configuration (its sample count, quick mode,
+    /// map side). Trials beyond the random ones may be fixed runs that ignore their
+    /// stream.
+    fn trials(&self, cfg: &Config) -> u64;
+
+    /// Trial `index`, drawing only from `rng`, its own stream.
+    fn trial(&self, cfg: &Config, index: u64, rng: &mut Stream) -> Self::Acc;
+
+    /// The report section of the merged accumulator.
+    fn judge(&self, acc: &Self::Acc) -> Section;
+
+    /// The figures' series this check contributes (none by default).
+    fn plots(&self, _acc: &Self::Acc) -> Vec<Plot> {
+        Vec::new()
+    }
+}
+
+/// A [`Check`] with its accumulator as JSON: what the registry holds.
+pub trait Entry: Sync {
+    /// [`Check::NAME`].
+    fn name(&self) -> &'static str;
+    /// [`Check::trials`].
+    fn trials(&self, cfg: &Config) -> u64;
+    /// Run the first `n` trials owned by `cfg`'s shard under stream id `id`.
+    ///
+    /// # Errors
+    /// [`ValidateError::Mismatch`] if the accumulator cannot be stored as JSON.
+    fn run(
+        &self,
+        cfg: &Config,
+        id: u64,
+        n: u64,
+        progress: crate::Progress<'_>,
+    ) -> Result<Value, ValidateError>;
+    /// Merge two stored accumulators.
+    ///
+    /// # Errors
+    /// [`ValidateError::Mismatch`] if either is not this check's accumulator.
+    fn merge(&self, a: &Value, b: &Value) -> Result<Value, ValidateError>;
+    /// Judge a stored accumulator (a failed section if it cannot be read).
+    fn judge(&self, acc: &Value) -> Section;
+    /// The figures' series of a stored accumulator.
+    fn plots(&self, acc: &Value) -> Vec<Plot>;
+}
+
+fn load<C: Check>(v: &Value) -> Result<C::Acc, ValidateError> {
+    C::Acc::deserialize(v)
+        .map_err(|e| ValidateError::Mismatch(format!("`{}` result: {e}", C::NAME)))
+}
+
+fn store<C: Check>(acc: &C::Acc) -> Result<Value, ValidateError> {
+    serde_json::to_value(acc)
+        .map_err(|e| ValidateError::Mismatch(format!("`{}` result: {e}", C::NAME)))
+}
+
+use serde::Deserialize as _;
+
+impl<C: Check> Entry for C {
+    fn name(&self) -> &'static str {
+        C::NAME
+    }
+    fn trials(&self, cfg: &Config) -> u64 {
+        Check::trials(self, cfg)
+    }
+    fn run(
+        &self,
+        cfg: &Config,
+        id: u64,
+        n: u64,
+        progress: crate::Progress<'_>,
+    ) -> Result<Value, ValidateError> {
+        store::<C>(&crate::drive(self, cfg, id, n, progress))
+    }
+    fn merge(&self, a: &Value, b: &Value) -> Result<Value, ValidateError> {
+        let mut total = load::<C>(a)?;
+        total.merge(&load::<C>(b)?);
+        store::<C>(&total)
+    }
+    fn judge(&self, acc: &Value) -> Section {
+        match load::<C>(acc) {
+            Ok(a) => Check::judge(self, &a),
+            Err(e) => Section {
+                name: C::NAME,
+                passed: false,
+                judged: true,
+                trials: 0,
+                figures: Value::Null,
+                thresholds: Vec::new(),
+                first_failure: Some(e.to_string()),
+            },
+        }
+    }
+    fn plots(&self, acc: &Value) -> Vec<Plot> {
+        load::<C>(acc).map_or_else(|_| Vec::new(), |a| Check::plots(self, &a))
+    }
+}
+
+// ---------------------------------------------------------------- thresholds
+
+/// An upper limit: a figure passes when it is at most the limit (NaN never passes).
+/// The judge calls [`AtMost::admits`] and the report's text prints the same value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AtMost(pub f64);
+
+impl AtMost {
+    /// Whether `x` is within the limit.
+    pub fn admits(self, x: f64) -> bool {
+        x <= self.0
+    }
+}
+
+impl fmt::Display for AtMost {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", Sig(self.0))
+    }
+}
+
+/// A closed interval a figure must lie in (NaN never does).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Within(pub f64, pub f64);
+
+impl Within {
+    /// Whether `x` lies in the interval.
+    pub fn admits(self, x: f64) -> bool {
+        (self.0..=self.1).contains(&x)
+    }
+}
+
+impl fmt::Display for Within {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{}, {}]", Sig(self.0), Sig(self.1))
+    }
+}
+
+/// Three angles as `(a, b, c)` with at most six significant digits.
+pub fn angles(q: [f64; 3]) -> String {
+    format!("({}, {}, {})", Sig(q[0]), Sig(q[1]), Sig(q[2]))
+}
+
+// ---------------------------------------------------------------- figures
+
+/// A figure of the report: its file and labels. Series that name the same file are drawn
+/// together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Figure {
+    /// The SVG file name, e.g. `convergence-time.svg`.
+    pub file: &'static str,
+    /// The caption.
+    pub title: &'static str,
+    /// The x axis label.
+    pub x_label: &'static str,
+    /// The y axis label.
+    pub y_label: &'static str,
+}
+
+/// A point on log-log axes with the range of the trials around it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Band {
+    /// Abscissa.
+    pub x: f64,
+    /// The central value (e.g. a geometric mean).
+    pub mid: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+/// What one cell of a grid figure shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CellValue {
+    /// Outside the law's domain.
+    Infeasible,
+    /// The run failed.
+    Failed,
+    /// The run succeeded, with this value (e.g. a time to converge, s).
+    Value(f64),
+}
+
+/// One series of a figure.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Plot {
+    /// A histogram, drawn as a step outline with the others of its figure.
+    Histogram {
+        /// The figure.
+        figure: Figure,
+        /// The legend entry.
+        label: &'static str,
+        /// The counts.
+        histogram: Histogram,
+    },
+    /// Points on log-log axes with their ranges, and a reference slope through the last.
+    LogLog {
+        /// The figure.
+        figure: Figure,
+        /// The legend entry.
+        label: &'static str,
+        /// The points.
+        points: Vec<Band>,
+        /// The order of the reference slope x^order.
+        reference_order: f64,
+    },
+    /// A grid of cells of width `dx` and height `dy` centred on (x, y).
+    Grid {
+        /// The figure.
+        figure: Figure,
+        /// Cell width.
+        dx: f64,
+        /// Cell height.
+        dy: f64,
+        /// (x, y, value) of each cell run.
+        cells: Vec<(f64, f64, CellValue)>,
+    },
+}
+
+impl Plot {
+    /// The figure this series belongs to.
+    pub fn figure(&self) -> &Figure {
+        match self {
+            Self::Histogram { figure, .. }
+            | Self::LogLog { figure, .. }
+            | Self::Grid { figure, .. } => figure,
+        }
+    }
+}

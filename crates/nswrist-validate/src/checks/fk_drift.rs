@@ -1,0 +1,217 @@
+//! `fk-drift`: the final FK error of both methods against the sample period, and the
+//! fitted order (screw second order, magnus third).
+
+use serde_json::{Value, json};
+
+use nswrist_geometry::Euler;
+use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths, orientation_error};
+
+use super::regulation::geometry_of;
+use crate::check::{Band, Check, Figure, Plot, Within};
+use crate::ode::rk4_step;
+use crate::stats::{FirstFailure, Stat};
+use crate::trial::{self, Stream};
+use crate::{Config, Section, accumulator};
+
+/// Sample periods of the check, s.
+pub const DRIFT_PERIODS: [f64; 3] = [0.02, 0.01, 0.005];
+/// The mean fitted order the screw method must show.
+pub const ORDER_SCREW: Within = Within(1.8, 2.2);
+/// The mean fitted order the magnus method must show.
+pub const ORDER_MAGNUS: Within = Within(2.6, 3.4);
+
+/// The figure of the drift against the sample period.
+pub const DRIFT_FIGURE: Figure = Figure {
+    file: "fk-drift.svg",
+    title: "FK drift after 4 s against the sample period",
+    x_label: "sample period T [s]",
+    y_label: "final orientation error [rad]",
+};
+
+/// The check.
+#[derive(Clone, Copy, Debug)]
+pub struct FkDrift;
+
+accumulator! {
+    /// Fitted orders and final errors per period.
+    pub struct DriftAcc {
+        /// Trials run.
+        pub trials: u64,
+        /// Fitted order of the screw method (slope of log error against log T).
+        pub order_screw: Stat,
+        /// Fitted order of the magnus method.
+        pub order_magnus: Stat,
+        /// ln(final error) per period of [`DRIFT_PERIODS`], screw.
+        pub log_error_screw: [Stat; 3],
+        /// ln(final error) per period of [`DRIFT_PERIODS`], magnus.
+        pub log_error_magnus: [Stat; 3],
+        /// Trials in which an FK step was refused.
+        pub refused: u64,
+        /// The first failing trial.
+        pub first_failure: FirstFailure,
+    }
+}
+
+/// Least-squares slope of y against x.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+fn order_ok(s: &Stat, range: Within) -> bool {
+    s.count > 0 && s.non_finite == 0 && range.admits(s.mean())
+}
+
+impl Check for FkDrift {
+    type Acc = DriftAcc;
+    const NAME: &'static str = "fk-drift";
+
+    fn trials(&self, cfg: &Config) -> u64 {
+        (cfg.samples / 50).max(6)
+    }
+
+    /// A random smooth nonholonomic motion of 4 s, its truth by RK4 at h = 1e-4 s, and
+    /// both FK methods fed its exact lengths at the three sample periods.
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> DriftAcc {
+        let g = geometry_of(&cfg.base);
+        let q0 = [
+            trial::symmetric(d, 0.5),
+            trial::symmetric(d, 0.5),
+            trial::symmetric(d, 1.0),
+        ];
+        let mut wave = || {
+            (
+                trial::uniform(d, 0.1, 0.4),
+                trial::uniform(d, 0.3, 1.5),
+                trial::uniform(d, 0.0, 6.3),
+            )
+        };
+        let (a1, w1, p1) = wave();
+        let (a2, w2, p2) = wave();
+        let rate = |t: f64, x: &[f64; 3]| {
+            let v1 = a1 * (w1 * t + p1).sin();
+            [v1, a2 * (w2 * t + p2).cos(), x[1].sin() * v1]
+        };
+        let duration = 4.0;
+        // The truth at every multiple of the finest period.
+        let finest = DRIFT_PERIODS[2];
+        let per = (finest / 1e-4).round() as usize;
+        let h = finest / per as f64;
+        let n = (duration / finest).round() as usize;
+        let mut x = q0;
+        let mut truth = Vec::with_capacity(n + 1);
+        truth.push(x);
+        for k in 0..n {
+            for j in 0..per {
+                x = rk4_step(rate, (k * per + j) as f64 * h, &x, h);
+            }
+            truth.push(x);
+        }
+        let mut acc = DriftAcc {
+            trials: 1,
+            ..DriftAcc::default()
+        };
+        let last = Euler::from_array(truth[n]).rotation();
+        let start = Euler::from_array(q0).rotation();
+        // ln(final error) at each period, or why a step was refused.
+        let final_errors = |method: FkMethod| -> Result<[f64; 3], String> {
+            let mut out = [0.0; 3];
+            for (slot, &period) in out.iter_mut().zip(&DRIFT_PERIODS) {
+                let stride = (period / finest).round() as usize;
+                let mut est = Estimator::new(g.clone(), start, method, EstimatorOptions::default())
+                    .map_err(|e| e.to_string())?;
+                for k in (stride..=n).step_by(stride) {
+                    let r = Euler::from_array(truth[k]).rotation();
+                    est.update(&limb_lengths(&g, &r))
+                        .map_err(|e| format!("{method} refused a step at T = {period} s: {e}"))?;
+                }
+                *slot = orientation_error(est.rotation(), &last).max(1e-300).ln();
+            }
+            Ok(out)
+        };
+        let log_t = DRIFT_PERIODS.map(f64::ln);
+        for method in [FkMethod::Screw, FkMethod::Magnus] {
+            match final_errors(method) {
+                Ok(log_e) => {
+                    let (orders, logs) = match method {
+                        FkMethod::Screw => (&mut acc.order_screw, &mut acc.log_error_screw),
+                        _ => (&mut acc.order_magnus, &mut acc.log_error_magnus),
+                    };
+                    orders.push(slope(&log_t, &log_e));
+                    for (s, e) in logs.iter_mut().zip(log_e) {
+                        s.push(e);
+                    }
+                }
+                Err(why) => {
+                    acc.refused += 1;
+                    acc.first_failure.set(index, why);
+                }
+            }
+        }
+        acc
+    }
+
+    fn judge(&self, f: &DriftAcc) -> Section {
+        let geo = |logs: &[Stat; 3]| -> Vec<Value> {
+            DRIFT_PERIODS
+                .iter()
+                .zip(logs)
+                .map(|(t, s)| json!({"period": t, "geometric_mean_error": s.mean().exp(), "min": s.min.exp(), "max": s.max.exp()}))
+                .collect()
+        };
+        Section {
+            name: Self::NAME,
+            passed: f.refused == 0
+                && order_ok(&f.order_screw, ORDER_SCREW)
+                && order_ok(&f.order_magnus, ORDER_MAGNUS),
+            judged: true,
+            trials: f.trials,
+            figures: json!({
+                "order_screw": f.order_screw.to_json(),
+                "order_magnus": f.order_magnus.to_json(),
+                "screw": geo(&f.log_error_screw),
+                "magnus": geo(&f.log_error_magnus),
+                "refused": f.refused,
+            }),
+            thresholds: vec![
+                format!("mean fitted order of screw in {ORDER_SCREW}"),
+                format!("mean fitted order of magnus in {ORDER_MAGNUS}"),
+                "no FK step refused".into(),
+            ],
+            first_failure: f.first_failure.text(),
+        }
+    }
+
+    fn plots(&self, f: &DriftAcc) -> Vec<Plot> {
+        let series = |logs: &[Stat; 3]| -> Vec<Band> {
+            DRIFT_PERIODS
+                .iter()
+                .zip(logs)
+                .filter(|(_, s)| s.count > 0)
+                .map(|(&x, s)| Band {
+                    x,
+                    mid: s.mean().exp(),
+                    min: s.min.exp(),
+                    max: s.max.exp(),
+                })
+                .collect()
+        };
+        vec![
+            Plot::LogLog {
+                figure: DRIFT_FIGURE,
+                label: "screw",
+                points: series(&f.log_error_screw),
+                reference_order: 2.0,
+            },
+            Plot::LogLog {
+                figure: DRIFT_FIGURE,
+                label: "magnus",
+                points: series(&f.log_error_magnus),
+                reference_order: 3.0,
+            },
+        ]
+    }
+}

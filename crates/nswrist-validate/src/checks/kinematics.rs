@@ -1,0 +1,131 @@
+//! `kinematics`: IK then one FK step round trips, and the Jacobian N (eq. 11) against a
+//! central difference of the inverse kinematics (eq. 5).
+
+use nalgebra::{Rotation3, Vector2, Vector3};
+use serde_json::json;
+
+use nswrist_geometry::{Euler, Sig};
+use nswrist_kinematics::{
+    Estimator, EstimatorOptions, FkMethod, Jacobian, limb_lengths, orientation_error,
+};
+
+use super::regulation::{geometry_of, smc_params};
+use crate::check::{AtMost, Check, angles};
+use crate::stats::{FirstFailure, Stat};
+use crate::trial::{self, Stream};
+use crate::{Config, Section, accumulator};
+
+/// The largest orientation error after IK then one FK step, rad.
+pub const FK_ROUND_TRIP: AtMost = AtMost(1e-10);
+/// The largest relative error of N against the central difference.
+pub const JACOBIAN_RELATIVE: AtMost = AtMost(1e-6);
+
+/// The check.
+#[derive(Clone, Copy, Debug)]
+pub struct Kinematics;
+
+accumulator! {
+    /// IK/FK round trips and Jacobian errors.
+    pub struct KinematicsAcc {
+        /// Trials run.
+        pub trials: u64,
+        /// Angle between the FK estimate and the true pose after one step, rad.
+        pub fk_error: Stat,
+        /// max_i |ḋ_i(N) − ḋ_i(central difference)| / max(|ḋ|, 1e-3), relative.
+        pub jacobian_error: Stat,
+        /// Trials whose FK step was refused.
+        pub fk_refused: u64,
+        /// cond(D⁻¹N) at the drawn poses.
+        pub condition: Stat,
+        /// The first failing trial.
+        pub first_failure: FirstFailure,
+    }
+}
+
+impl Check for Kinematics {
+    type Acc = KinematicsAcc;
+    const NAME: &'static str = "kinematics";
+
+    fn trials(&self, cfg: &Config) -> u64 {
+        5 * cfg.samples
+    }
+
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> KinematicsAcc {
+        let g = geometry_of(&cfg.base);
+        let c = smc_params(&cfg.base).c;
+        // The design workspace of the default geometry (design notes): |α|, |β| ≤ c, |γ| ≤ 1.
+        let q0 = Euler::new(
+            trial::symmetric(d, c),
+            trial::symmetric(d, c),
+            trial::symmetric(d, 1.0),
+        );
+        let r0 = q0.rotation();
+        let axis = trial::uniform(d, 0.0, std::f64::consts::TAU);
+        let angle = trial::uniform(d, 1e-5, 0.05);
+        let phi = Vector3::new(axis.cos(), axis.sin(), 0.0) * angle;
+        let r1 = Rotation3::new(phi) * r0;
+        let mut acc = KinematicsAcc {
+            trials: 1,
+            ..KinematicsAcc::default()
+        };
+        match Estimator::new(g.clone(), r0, FkMethod::Screw, EstimatorOptions::default())
+            .and_then(|mut e| e.update(&limb_lengths(&g, &r1)).map(|_| e))
+        {
+            Ok(e) => {
+                let err = orientation_error(e.rotation(), &r1);
+                acc.fk_error.push(err);
+                if !FK_ROUND_TRIP.admits(err) {
+                    acc.first_failure.set(
+                        index,
+                        format!("FK error {} rad at {}", Sig(err), angles(q0.to_array())),
+                    );
+                }
+            }
+            Err(e) => {
+                acc.fk_refused += 1;
+                acc.first_failure.set(
+                    index,
+                    format!("FK refused at {}: {e}", angles(q0.to_array())),
+                );
+            }
+        }
+        // N against a central difference of eq. 5 along a horizontal ω.
+        let w = Vector3::new(trial::symmetric(d, 1.0), trial::symmetric(d, 1.0), 0.0);
+        let h = 1e-6;
+        let jac = Jacobian::at(&g, &r0);
+        let analytic = jac.limb_rates(&w);
+        let plus = limb_lengths(&g, &(Rotation3::new(w * h) * r0));
+        let minus = limb_lengths(&g, &(Rotation3::new(w * -h) * r0));
+        let numeric: Vector2<f64> = (plus - minus) / (2.0 * h);
+        let scale = analytic.amax().max(1e-3);
+        acc.jacobian_error.push((analytic - numeric).amax() / scale);
+        acc.condition.push(jac.condition());
+        acc
+    }
+
+    fn judge(&self, k: &KinematicsAcc) -> Section {
+        Section {
+            name: Self::NAME,
+            passed: k.trials > 0
+                && k.fk_refused == 0
+                && FK_ROUND_TRIP.admits(k.fk_error.max)
+                && JACOBIAN_RELATIVE.admits(k.jacobian_error.max),
+            judged: true,
+            trials: k.trials,
+            figures: json!({
+                "fk_round_trip_error": k.fk_error.to_json(),
+                "jacobian_relative_error": k.jacobian_error.to_json(),
+                "fk_refused": k.fk_refused,
+                "condition_D_inv_N": k.condition.to_json(),
+            }),
+            thresholds: vec![
+                format!("IK then one FK step recovers the pose to <= {FK_ROUND_TRIP} rad"),
+                format!(
+                    "N agrees with a central difference of IK to <= {JACOBIAN_RELATIVE} (relative)"
+                ),
+                "no FK step refused".into(),
+            ],
+            first_failure: k.first_failure.text(),
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! `multi-pass`: the multi-pass sliding-mode law (beyond the paper) from random starts
+//! with |γ| up to 1, where the single pass of eq. 24 is often infeasible.
+
+use nswrist_sim::ControllerSpec;
+
+use super::regulation::{
+    CONVERGENCE_FIGURE, RegulationAcc, draw_disturbance, draw_start, multi_pass_params, regulate,
+    regulation_scenario, smc_convergence, smc_params,
+};
+use super::smc_theorem::DISTURBANCE_SHARE;
+use crate::check::{Check, Plot};
+use crate::trial::Stream;
+use crate::{Config, Section};
+
+/// The shortest run of a multi-pass trial, s.
+pub const MIN_DURATION: f64 = 30.0;
+
+/// The check.
+#[derive(Clone, Copy, Debug)]
+pub struct MultiPass;
+
+impl Check for MultiPass {
+    type Acc = RegulationAcc;
+    const NAME: &'static str = "multi-pass";
+
+    fn trials(&self, cfg: &Config) -> u64 {
+        (cfg.samples / 2).max(4)
+    }
+
+    /// A random start with |α|, |β| ≤ 0.95c, |γ| ≤ 1, a random disturbance below
+    /// 0.8 min(k3, k4).
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> RegulationAcc {
+        let p = smc_params(&cfg.base);
+        let start = draw_start(d, p.c, 1.0);
+        let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
+        let mut acc = RegulationAcc::one();
+        let params = multi_pass_params(&p);
+        let mut s = regulation_scenario(cfg, start, ControllerSpec::MultiPassSmc(params));
+        s.disturbance = disturbance;
+        s.duration = s.duration.max(MIN_DURATION);
+        let (convergence, criterion) = smc_convergence(&p);
+        s.convergence = convergence;
+        regulate(&mut acc, index, &s, criterion, None);
+        acc
+    }
+
+    fn judge(&self, m: &RegulationAcc) -> Section {
+        Section {
+            name: Self::NAME,
+            passed: m.ran() > 0 && m.converged == m.trials && m.left_workspace == 0,
+            judged: true,
+            trials: m.trials,
+            figures: m.figures(),
+            thresholds: vec![
+                format!(
+                    "starts |alpha|, |beta| <= 0.95c, |gamma| <= 1; disturbances below {DISTURBANCE_SHARE} min(k3, k4)"
+                ),
+                "100% converge within |alpha|, |beta| <= c".into(),
+            ],
+            first_failure: m.first_failure.text(),
+        }
+    }
+
+    fn plots(&self, m: &RegulationAcc) -> Vec<Plot> {
+        vec![Plot::Histogram {
+            figure: CONVERGENCE_FIGURE,
+            label: "multi-pass SMC",
+            histogram: m.time_histogram.clone(),
+        }]
+    }
+}

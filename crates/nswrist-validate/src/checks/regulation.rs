@@ -1,0 +1,314 @@
+//! What the regulation checks (`smc-theorem`, `multi-pass`, `discontinuous`,
+//! `robot-loop`) share: the accumulator of a regulation run, how a run is judged, and the
+//! scenarios and gains they start from.
+
+use serde_json::{Value, json};
+
+use nswrist_control::{MultiPassParams, SmcParams, Z2Star, check_single_pass};
+use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
+use nswrist_sim::{
+    ControllerSpec, ConvergenceSpec, DisturbanceSpec, PlantKind, Pose, RunSummary, Scenario,
+    Simulation, Step, StopReason,
+};
+
+use crate::check::{Figure, angles};
+use crate::stats::{FirstFailure, Histogram, Stat};
+use crate::trial::{self, Stream};
+use crate::{Config, accumulator};
+
+/// The figure of the convergence-time histograms of the regulation checks.
+pub const CONVERGENCE_FIGURE: Figure = Figure {
+    file: "convergence-time.svg",
+    title: "Time to converge (0.01 rad band)",
+    x_label: "time to converge [s]",
+    y_label: "trials",
+};
+
+/// Bins of the convergence-time histograms: 0–20 s in 0.5 s steps.
+fn time_histogram() -> Histogram {
+    Histogram::new(0.0, 20.0, 40)
+}
+
+accumulator! {
+    /// What every regulation run leaves.
+    pub struct RegulationAcc {
+        /// Starts drawn.
+        pub trials: u64,
+        /// Starts outside the law's domain (not run).
+        pub infeasible: u64,
+        /// Runs that met the convergence criterion within the bounds.
+        pub converged: u64,
+        /// Runs that ended outside |α|, |β| ≤ c.
+        pub left_workspace: u64,
+        /// max |α| and max |β| over each run, rad.
+        pub max_abs_alpha: Stat,
+        /// See `max_abs_alpha`.
+        pub max_abs_beta: Stat,
+        /// Time to the 0.01 rad band, s.
+        pub time_to_converge: Stat,
+        /// Its histogram.
+        pub time_histogram: Histogram = time_histogram(),
+        /// The largest final |error| of the angles the criterion looks at, rad.
+        pub final_error: Stat,
+        /// ∫(|v1| + |v2|) dt, rad.
+        pub effort: Stat,
+        /// Sign changes of v2 per second.
+        pub chattering: Stat,
+        /// The first failing trial.
+        pub first_failure: FirstFailure,
+    }
+}
+
+impl RegulationAcc {
+    /// One drawn start.
+    pub fn one() -> Self {
+        Self {
+            trials: 1,
+            ..Self::default()
+        }
+    }
+
+    /// Runs that were attempted.
+    pub fn ran(&self) -> u64 {
+        self.trials - self.infeasible
+    }
+
+    /// The figures every regulation section reports.
+    pub fn figures(&self) -> Value {
+        json!({
+            "ran": self.ran(),
+            "infeasible": self.infeasible,
+            "converged": self.converged,
+            "converged_share": share(self.converged, self.ran()),
+            "left_workspace": self.left_workspace,
+            "max_abs_alpha": self.max_abs_alpha.to_json(),
+            "max_abs_beta": self.max_abs_beta.to_json(),
+            "time_to_converge": self.time_to_converge.to_json(),
+            "time_to_converge_median": self.time_histogram.quantile(0.5),
+            "time_to_converge_p95": self.time_histogram.quantile(0.95),
+            "final_error": self.final_error.to_json(),
+            "control_effort": self.effort.to_json(),
+            "chattering": self.chattering.to_json(),
+        })
+    }
+}
+
+/// a / b, 0 when b = 0.
+pub fn share(a: u64, b: u64) -> f64 {
+    if b == 0 { 0.0 } else { a as f64 / b as f64 }
+}
+
+/// A bounded disturbance below `bound` (rad/s on β̇): a sine or a band-limited random
+/// signal, with random amplitude, frequency and phase.
+pub fn draw_disturbance(d: &mut Stream, bound: f64) -> DisturbanceSpec {
+    let amplitude = trial::uniform(d, 0.0, bound);
+    if trial::coin(d) {
+        DisturbanceSpec::Sine {
+            amplitude,
+            frequency: trial::uniform(d, 0.2, 3.0),
+            phase: trial::uniform(d, 0.0, std::f64::consts::TAU),
+        }
+    } else {
+        DisturbanceSpec::Random {
+            amplitude,
+            bandwidth: trial::uniform(d, 0.5, 5.0),
+            seed: trial::seed(d),
+        }
+    }
+}
+
+/// How a regulation run is judged: the errors must end within these bounds, rad.
+#[derive(Clone, Copy, Debug)]
+pub struct Criterion {
+    /// Bound on the final |α error|.
+    pub alpha: f64,
+    /// Bound on the final |β error|, if judged.
+    pub beta: Option<f64>,
+    /// Bound on the final |γ error|.
+    pub gamma: f64,
+}
+
+/// Whether the run's limbs stayed inside the actuator stroke (true on the chain plant).
+pub fn stroke_ok(scenario: &Scenario, s: &RunSummary) -> bool {
+    s.metrics.limb_length_range.is_none_or(|[lo, hi]| {
+        let [smin, smax] = scenario.actuator.stroke;
+        lo >= smin - 1e-9 && hi <= smax + 1e-9
+    })
+}
+
+/// Run one scenario and fold its summary into `acc` under `criterion`; with
+/// `residual_from`, also the max |β| after that time. `None` if the scenario was refused.
+pub fn regulate(
+    acc: &mut RegulationAcc,
+    index: u64,
+    scenario: &Scenario,
+    criterion: Criterion,
+    residual_from: Option<f64>,
+) -> Option<(RunSummary, Option<f64>)> {
+    let sim = match Simulation::new(scenario, false) {
+        Ok(s) => s,
+        Err(e) => {
+            acc.first_failure.set(
+                index,
+                format!("start {} refused: {e}", angles(scenario.initial.euler)),
+            );
+            return None;
+        }
+    };
+    let (summary, residual) = match residual_from {
+        None => (sim.run().0, None),
+        Some(t0) => run_tracking_beta(sim, t0, scenario.sample_time),
+    };
+    fold_summary(acc, index, scenario, &summary, criterion);
+    Some((summary, residual))
+}
+
+/// Run to the end while recording max |β| after `t0`.
+fn run_tracking_beta(mut sim: Simulation, t0: f64, ts: f64) -> (RunSummary, Option<f64>) {
+    let mut residual = 0.0f64;
+    while sim.step() == Step::Advanced {
+        if sim.sample_index() as f64 * ts >= t0 {
+            residual = residual.max(sim.true_orientation().beta.abs());
+        }
+    }
+    let (summary, _) = sim.run();
+    (summary, Some(residual))
+}
+
+fn fold_summary(
+    acc: &mut RegulationAcc,
+    index: u64,
+    scenario: &Scenario,
+    s: &RunSummary,
+    criterion: Criterion,
+) {
+    let m = &s.metrics;
+    acc.max_abs_alpha.push(m.max_abs_alpha);
+    acc.max_abs_beta.push(m.max_abs_beta);
+    acc.effort.push(m.control_effort);
+    acc.chattering.push(m.chattering);
+    if let Some(t) = m.time_to_converge {
+        acc.time_to_converge.push(t);
+        acc.time_histogram.push(t);
+    }
+    let [ea, eb, eg] = s.final_state.error.map(f64::abs);
+    let mut worst = ea.max(eg);
+    let mut ok = ea <= criterion.alpha && eg <= criterion.gamma;
+    if let Some(b) = criterion.beta {
+        worst = worst.max(eb);
+        ok &= eb <= b;
+    }
+    acc.final_error.push(worst);
+    let c = scenario.effective_workspace_bound();
+    let inside = s.stop_reason != StopReason::LeftWorkspace
+        && m.max_abs_alpha <= c + nswrist_sim::WORKSPACE_TOLERANCE
+        && m.max_abs_beta <= c + nswrist_sim::WORKSPACE_TOLERANCE;
+    if !inside {
+        acc.left_workspace += 1;
+    }
+    let failed_stop = matches!(
+        s.stop_reason,
+        StopReason::EstimatorFailed | StopReason::ControllerFailed | StopReason::NonFinite
+    );
+    if ok && inside && stroke_ok(scenario, s) && !failed_stop {
+        acc.converged += 1;
+    } else {
+        acc.first_failure.set(
+            index,
+            format!(
+                "start {}: {} at t = {} s, final error {}, max |alpha| {}, max |beta| {}",
+                angles(scenario.initial.euler),
+                s.stop_reason.as_str(),
+                Sig(s.t_end),
+                angles(s.final_state.error),
+                Sig(m.max_abs_alpha),
+                Sig(m.max_abs_beta)
+            ),
+        );
+    }
+}
+
+/// The geometry a validation runs on.
+pub fn geometry_of(base: &Scenario) -> Geometry {
+    base.geometry.clone().unwrap_or_default()
+}
+
+/// The sliding-mode gains of the base scenario (the paper's when it has none).
+pub fn smc_params(base: &Scenario) -> SmcParams {
+    match &base.controller {
+        ControllerSpec::HierarchicalSmc(p) => *p,
+        ControllerSpec::MultiPassSmc(p) => SmcParams {
+            z2_star: SmcParams::default().z2_star,
+            ..p.single_pass()
+        },
+        ControllerSpec::BoundaryLayerSmc(p) => p.without_boundary_layer(),
+        _ => SmcParams::default(),
+    }
+}
+
+/// The multi-pass law with the base gains, `auto` z2* and the default margin.
+pub fn multi_pass_params(p: &SmcParams) -> MultiPassParams {
+    MultiPassParams::from_single_pass(
+        SmcParams {
+            z2_star: Z2Star::Auto,
+            ..*p
+        },
+        MultiPassParams::default().margin,
+    )
+}
+
+/// The paper's |z2*| of the base scenario (0.2 unless it names a number).
+fn paper_z2(p: &SmcParams) -> f64 {
+    match p.z2_star {
+        Z2Star::Value(z) => z.abs(),
+        Z2Star::Auto => 0.2,
+    }
+}
+
+/// The base scenario on the chain plant from `start` under `controller`, with no
+/// workspace stop.
+pub fn regulation_scenario(cfg: &Config, start: [f64; 3], controller: ControllerSpec) -> Scenario {
+    let mut s = cfg.base.clone();
+    s.name = "validate".into();
+    s.plant = PlantKind::Chain;
+    s.initial = Pose { euler: start };
+    s.controller = controller;
+    s.workspace_bound = None;
+    s
+}
+
+/// The convergence test of the sliding-mode laws and its criterion:
+/// final |errors| ≤ max(2e-3, 2ε).
+pub fn smc_convergence(p: &SmcParams) -> (ConvergenceSpec, Criterion) {
+    let tolerance = (2.0 * p.epsilon).max(2e-3);
+    (
+        ConvergenceSpec {
+            tolerance,
+            hold: 0.5,
+            stop: true,
+        },
+        Criterion {
+            alpha: tolerance,
+            beta: Some(tolerance),
+            gamma: tolerance,
+        },
+    )
+}
+
+/// The sign of ±|z2*| that satisfies eq. 24 from `start`, if any.
+pub fn paper_z2_for(p: &SmcParams, goal: &Euler, start: &Euler) -> Option<f64> {
+    let c = WorkspaceBound::new(p.c).ok()?;
+    let z = paper_z2(p);
+    [z, -z]
+        .into_iter()
+        .find(|&s| check_single_pass(c, s, goal, start).is_ok())
+}
+
+/// A start with |α|, |β| ≤ 0.95c and |γ| ≤ `gamma`.
+pub fn draw_start(d: &mut Stream, c: f64, gamma: f64) -> [f64; 3] {
+    [
+        trial::symmetric(d, 0.95 * c),
+        trial::symmetric(d, 0.95 * c),
+        trial::symmetric(d, gamma),
+    ]
+}

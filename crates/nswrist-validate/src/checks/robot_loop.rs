@@ -1,0 +1,154 @@
+//! `robot-loop`: the paper's law closing the loop through the sensorless FK on the robot
+//! plant, with quantised, noisy limb readings.
+
+use serde_json::json;
+
+use nswrist_control::{SmcParams, Z2Star};
+use nswrist_geometry::{Euler, Sig};
+use nswrist_sim::{ControllerSpec, FkChoice, PlantKind, SensorSpec};
+
+use super::regulation::{
+    CONVERGENCE_FIGURE, RegulationAcc, draw_disturbance, draw_start, paper_z2_for, regulate,
+    regulation_scenario, smc_convergence, smc_params, stroke_ok,
+};
+use super::smc_theorem::DISTURBANCE_SHARE;
+use crate::check::{AtMost, Check, Plot};
+use crate::stats::Stat;
+use crate::trial::{self, Stream};
+use crate::{Config, Section, accumulator};
+
+/// The largest estimate error of the sensorless FK over a run, rad; also the margin the
+/// convergence band gets on top of the chain plant's.
+pub const ESTIMATE_ERROR: AtMost = AtMost(1e-3);
+/// Limb-length quantisation of the sensor, m.
+pub const QUANTIZATION: f64 = 1e-6;
+/// Standard deviation of the limb reading noise, m.
+pub const NOISE_STD: f64 = 1e-7;
+
+/// The check.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotLoop;
+
+accumulator! {
+    /// The runs, the estimate errors and the limb lengths.
+    pub struct RobotAcc {
+        /// The runs.
+        pub run: RegulationAcc,
+        /// Largest estimate error of each run, rad.
+        pub estimate_error: Stat,
+        /// Shortest limb length of each run, m.
+        pub limb_min: Stat,
+        /// Longest limb length of each run, m.
+        pub limb_max: Stat,
+        /// Runs whose limbs left the stroke.
+        pub outside_stroke: u64,
+    }
+}
+
+impl Check for RobotLoop {
+    type Acc = RobotAcc;
+    const NAME: &'static str = "robot-loop";
+
+    fn trials(&self, cfg: &Config) -> u64 {
+        (cfg.samples / 20).max(4)
+    }
+
+    /// A start drawn as for `smc-theorem` until the paper's law is feasible from it, run
+    /// on the robot plant with magnus FK, 1 µm quantisation and 1e-7 m reading noise.
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> RobotAcc {
+        let p = smc_params(&cfg.base);
+        let goal = cfg.base.goal.to_euler();
+        let mut acc = RobotAcc {
+            run: RegulationAcc::one(),
+            ..RobotAcc::default()
+        };
+        // Draw until the start is feasible for the paper's law: every trial runs the loop.
+        let found = (0..256).find_map(|_| {
+            let start = draw_start(d, p.c, 0.5);
+            paper_z2_for(&p, &goal, &Euler::from_array(start)).map(|z| (start, z))
+        });
+        let Some((start, z)) = found else {
+            acc.run.infeasible = 1;
+            return acc;
+        };
+        let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
+        let seed = trial::seed(d);
+        let mut s = regulation_scenario(
+            cfg,
+            start,
+            ControllerSpec::HierarchicalSmc(SmcParams {
+                z2_star: Z2Star::Value(z),
+                ..p
+            }),
+        );
+        s.plant = PlantKind::Robot;
+        s.disturbance = disturbance;
+        s.sensor = SensorSpec {
+            fk: FkChoice::Magnus,
+            quantization: QUANTIZATION,
+            noise_std: NOISE_STD,
+            seed,
+        };
+        let (convergence, mut criterion) = smc_convergence(&p);
+        s.convergence = convergence;
+        // The estimate error (≈1e-5 rad from 1 µm steps) adds to the ε-band.
+        let margin = ESTIMATE_ERROR.0;
+        criterion.alpha += margin;
+        criterion.beta = criterion.beta.map(|b| b + margin);
+        criterion.gamma += margin;
+        s.convergence.tolerance += margin;
+        if let Some((summary, _)) = regulate(&mut acc.run, index, &s, criterion, None) {
+            let m = &summary.metrics;
+            if let Some(e) = m.max_estimate_error {
+                acc.estimate_error.push(e);
+            }
+            if let Some([lo, hi]) = m.limb_length_range {
+                acc.limb_min.push(lo);
+                acc.limb_max.push(hi);
+            }
+            if !stroke_ok(&s, &summary) {
+                acc.outside_stroke += 1;
+            }
+        }
+        acc
+    }
+
+    fn judge(&self, a: &RobotAcc) -> Section {
+        let r = &a.run;
+        let mut fig = r.figures();
+        fig["max_estimate_error"] = a.estimate_error.to_json();
+        fig["limb_min"] = a.limb_min.to_json();
+        fig["limb_max"] = a.limb_max.to_json();
+        fig["outside_stroke"] = json!(a.outside_stroke);
+        Section {
+            name: Self::NAME,
+            passed: r.ran() > 0
+                && r.converged == r.ran()
+                && a.outside_stroke == 0
+                && ESTIMATE_ERROR.admits(a.estimate_error.max),
+            judged: true,
+            trials: r.trials,
+            figures: fig,
+            thresholds: vec![
+                format!(
+                    "robot plant, magnus FK, {} m quantisation, {} m noise; smc-theorem draws",
+                    Sig(QUANTIZATION),
+                    Sig(NOISE_STD)
+                ),
+                format!(
+                    "100% of the feasible starts converge (final |errors| <= max(2e-3, 2 epsilon) + {ESTIMATE_ERROR})"
+                ),
+                format!("estimate error <= {ESTIMATE_ERROR} rad; every limb inside its stroke"),
+            ],
+            first_failure: r.first_failure.text(),
+        }
+    }
+
+    fn plots(&self, a: &RobotAcc) -> Vec<Plot> {
+        vec![Plot::Histogram {
+            figure: CONVERGENCE_FIGURE,
+            label: "robot loop",
+            histogram: a.run.time_histogram.clone(),
+        }]
+    }
+}
