@@ -8,6 +8,7 @@
 //! - 2: bad input (flags, files, values), with a message naming what is wrong.
 
 mod args;
+mod bench;
 mod calibrate;
 mod fk;
 mod ik;
@@ -49,6 +50,9 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Monte Carlo validation of every claim, with a report (see `cargo xtask validate`).
     Validate(validate::ValidateArgs),
+    /// Wall-clock timings: scenario runs, a robot sample, FK and controller steps, Monte
+    /// Carlo trials/s on 1 and 2 threads (medians; never judged).
+    Bench(bench::BenchArgs),
 }
 
 /// An error the binary reports, with the exit code it maps to.
@@ -78,6 +82,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Validate(a) => validate::run(&a),
+        Command::Bench(a) => bench::run(&a),
     }
 }
 

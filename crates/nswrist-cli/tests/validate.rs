@@ -1,5 +1,6 @@
 //! `nswrist validate` end to end: byte-identical reports on 1 and 2 threads, shards that
-//! merge to the whole, and a broken controller that fails by name.
+//! merge to the whole, a broken controller that fails by name, the plain progress line off
+//! a terminal, and `nswrist bench`.
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -144,4 +145,90 @@ fn bad_flags_exit_2() {
             "{args:?}"
         );
     }
+}
+
+#[test]
+fn off_a_terminal_progress_is_a_plain_line_with_done_total_and_eta() {
+    let dir = scratch("progress");
+    let mut args = SMALL.to_vec();
+    args.extend(["3", "--out", dir.to_str().unwrap()]);
+    // The interval (10 s by default) set to 0 s: a line at every progress report.
+    let o = Command::new(env!("CARGO_BIN_EXE_nswrist"))
+        .arg("validate")
+        .args(&args)
+        .env("RAYON_NUM_THREADS", "2")
+        .env("NSWRIST_PROGRESS_INTERVAL", "0")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("validate: "))
+        .collect();
+    assert!(lines.len() > 3, "{stderr}");
+    // "validate: D/T trials (check), Es elapsed, ETA Xs" with D <= T, T the same throughout.
+    let mut totals = Vec::new();
+    for l in &lines {
+        let counts = l["validate: ".len()..].split(' ').next().unwrap();
+        let (d, t) = counts.split_once('/').unwrap();
+        let (d, t): (u64, u64) = (d.parse().unwrap(), t.parse().unwrap());
+        assert!(d <= t, "{l}");
+        assert!(l.contains(" ETA "), "{l}");
+        totals.push(t);
+    }
+    assert!(totals.windows(2).all(|w| w[0] == w[1]), "{stderr}");
+    // The last line of a finished run counts every trial but possibly the last check's.
+    let last = lines.last().unwrap();
+    assert!(
+        last.contains("throughput") || last.contains("determinism"),
+        "{last}"
+    );
+}
+
+#[test]
+fn bench_prints_json_and_a_table() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_nswrist"))
+            .arg("bench")
+            .args(args)
+            .env("RAYON_NUM_THREADS", "2")
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--quick", "--repeats", "1", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["repeats"], 1);
+    let names: Vec<&str> = v["measurements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            assert_eq!(m["timings"].as_array().unwrap().len(), 1);
+            assert!(m["median_seconds"].as_f64().unwrap() > 0.0, "{m}");
+            m["name"].as_str().unwrap()
+        })
+        .collect();
+    for needle in [
+        "run paper-smc",
+        "robot-smc sample",
+        "FK step (screw)",
+        "FK step (magnus)",
+        "controller step",
+        "Monte Carlo trials, 1 thread",
+        "Monte Carlo trials, 2 threads",
+    ] {
+        assert!(
+            names.iter().any(|n| n.starts_with(needle)),
+            "{needle}: {names:?}"
+        );
+    }
+    assert!(v["speedup_1_to_2_threads"].as_f64().unwrap() > 0.0);
+    let o = run(&["--quick", "--repeats", "3"]);
+    assert!(o.status.success());
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.starts_with("median of 3 timings"), "{table}");
+    assert!(table.contains("speed-up from 1 to 2 threads"), "{table}");
+    assert_eq!(run(&["--repeats", "0"]).status.code(), Some(2));
 }

@@ -1,0 +1,266 @@
+//! `nswrist bench`: wall-clock timings of the built-in scenario runs, one robot-loop
+//! sample, one FK step, one controller step, and the Monte Carlo throughput on one and two
+//! threads. Each figure is the median of `--repeats` timings. Nothing here is judged: a
+//! busy machine gives slower figures, never a failure (`validate` judges only claims
+//! about the wrist).
+
+use std::time::Instant;
+
+use anyhow::{Context, anyhow};
+use nalgebra::{Rotation3, Vector2, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use nswrist_control::{Controller, HierarchicalSmc, SmcParams};
+use nswrist_geometry::{Euler, Geometry, Sig};
+use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+use nswrist_sim::{BUILTIN, Scenario, Simulation};
+
+use crate::Failure;
+
+/// Flags of `nswrist bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Print the results as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Timings per figure; each figure is their median.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    repeats: u32,
+    /// Short timings (few runs and steps per timing): quick but noisy.
+    #[arg(long)]
+    quick: bool,
+}
+
+/// One timed figure.
+#[derive(Debug, Serialize)]
+struct Measurement {
+    /// What was timed.
+    name: String,
+    /// What one operation is.
+    unit: &'static str,
+    /// Operations per timing.
+    operations: u64,
+    /// Median over the timings of the seconds per operation.
+    median_seconds: f64,
+    /// 1 / median_seconds.
+    per_second: f64,
+    /// Every timing, seconds per operation.
+    timings: Vec<f64>,
+}
+
+/// The whole result.
+#[derive(Debug, Serialize)]
+struct Bench {
+    /// Timings per figure.
+    repeats: u32,
+    /// Threads available to the process.
+    threads: usize,
+    /// The figures.
+    measurements: Vec<Measurement>,
+    /// Speed-up of the Monte Carlo throughput from one to two threads.
+    speedup_1_to_2_threads: f64,
+}
+
+fn median(xs: &[f64]) -> f64 {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Time `repeats` runs of `one` (which performs `operations` operations and returns the
+/// seconds they took).
+fn measure(
+    name: impl Into<String>,
+    unit: &'static str,
+    operations: u64,
+    repeats: u32,
+    mut one: impl FnMut() -> anyhow::Result<f64>,
+) -> anyhow::Result<Measurement> {
+    let mut timings = Vec::with_capacity(repeats as usize);
+    for _ in 0..repeats {
+        timings.push(one()? / operations as f64);
+    }
+    let m = median(&timings);
+    Ok(Measurement {
+        name: name.into(),
+        unit,
+        operations,
+        median_seconds: m,
+        per_second: 1.0 / m,
+        timings,
+    })
+}
+
+fn seconds_of(f: impl FnOnce()) -> f64 {
+    let start = Instant::now();
+    f();
+    start.elapsed().as_secs_f64()
+}
+
+/// A long robot-smc run advanced past its start, for timing single samples.
+fn robot_sim() -> anyhow::Result<Simulation> {
+    let text = BUILTIN
+        .iter()
+        .find(|b| b.0 == "robot-smc")
+        .map(|b| b.2)
+        .ok_or_else(|| anyhow!("no built-in robot-smc"))?;
+    let overrides = [("duration".to_string(), "1e4".to_string())];
+    let scenario = Scenario::from_toml_str(text, "robot-smc", &overrides)?;
+    let mut sim = Simulation::new(&scenario, false)?;
+    for _ in 0..1000 {
+        sim.step();
+    }
+    Ok(sim)
+}
+
+/// Limb lengths of a smooth motion sampled at 1 kHz, and its starting rotation.
+fn smooth_motion(g: &Geometry, n: usize) -> (Rotation3<f64>, Vec<Vector2<f64>>) {
+    let period = 1e-3;
+    let start = Euler::new(0.3, -0.2, 0.4).rotation();
+    let mut truth = start;
+    let lengths = (0..n)
+        .map(|k| {
+            let t = (k as f64 + 0.5) * period;
+            let omega = Vector3::new(0.3 * (0.7 * t).sin(), 0.2 * (1.1 * t).cos(), 0.0);
+            truth = Rotation3::new(omega * period) * truth;
+            limb_lengths(g, &truth)
+        })
+        .collect();
+    (start, lengths)
+}
+
+fn pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot build a thread pool")
+}
+
+fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
+    let r = a.repeats;
+    let (steps, runs) = if a.quick { (200, 8) } else { (5000, 200) };
+    let mut out = Vec::new();
+    for (name, _, _) in BUILTIN {
+        let scenario = Scenario::builtin(name)?;
+        Simulation::new(&scenario, false)?;
+        out.push(measure(format!("run {name}"), "run", 1, r, || {
+            let sim = Simulation::new(&scenario, false)?;
+            Ok(seconds_of(|| {
+                std::hint::black_box(sim.run());
+            }))
+        })?);
+    }
+    let mut sim = robot_sim()?;
+    out.push(measure("robot-smc sample", "sample", steps, r, || {
+        Ok(seconds_of(|| {
+            for _ in 0..steps {
+                std::hint::black_box(sim.step());
+            }
+        }))
+    })?);
+    let g = Geometry::default();
+    let (start, lengths) = smooth_motion(&g, steps as usize);
+    for method in FkMethod::ALL {
+        out.push(measure(
+            format!("FK step ({method})"),
+            "step",
+            steps,
+            r,
+            || {
+                let mut est =
+                    Estimator::new(g.clone(), start, method, EstimatorOptions::default())?;
+                let t = Instant::now();
+                for l in &lengths {
+                    std::hint::black_box(est.update(l)?);
+                }
+                Ok(t.elapsed().as_secs_f64())
+            },
+        )?);
+    }
+    let poses: Vec<Euler> = (0..steps)
+        .map(|k| {
+            let s = k as f64 / steps as f64;
+            Euler::new(0.8 * (1.0 - s), 0.3 * (1.0 - s), 0.2 * (1.0 - s))
+        })
+        .collect();
+    out.push(measure(
+        "controller step (hierarchical SMC)",
+        "step",
+        steps,
+        r,
+        || {
+            let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3)?;
+            let t = Instant::now();
+            for (k, q) in poses.iter().enumerate() {
+                // An error (a start outside eq. 24's domain) is a result to time too.
+                let _ = std::hint::black_box(c.control(k as f64 * 1e-3, q));
+            }
+            Ok(t.elapsed().as_secs_f64())
+        },
+    )?);
+    let scenario = Scenario::builtin("paper-smc")?;
+    let mut per_thread = [0.0; 2];
+    for (slot, threads) in per_thread.iter_mut().zip([1, 2]) {
+        let p = pool(threads)?;
+        let m = measure(
+            format!(
+                "Monte Carlo trials, {threads} thread{}",
+                if threads == 1 { "" } else { "s" }
+            ),
+            "paper-smc run",
+            runs,
+            r,
+            || {
+                Ok(seconds_of(|| {
+                    p.install(|| {
+                        (0..runs).into_par_iter().for_each(|_| {
+                            if let Ok(sim) = Simulation::new(&scenario, false) {
+                                std::hint::black_box(sim.run());
+                            }
+                        });
+                    });
+                }))
+            },
+        )?;
+        *slot = m.median_seconds;
+        out.push(m);
+    }
+    Ok(Bench {
+        repeats: r,
+        threads: rayon::current_num_threads(),
+        measurements: out,
+        speedup_1_to_2_threads: per_thread[0] / per_thread[1],
+    })
+}
+
+/// Run `nswrist bench`.
+pub fn run(a: &BenchArgs) -> Result<(), Failure> {
+    let b = bench(a)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&b)?);
+        return Ok(());
+    }
+    println!("median of {} timings per figure (wall clock)", b.repeats);
+    println!("{:<40} {:>14}  {:<24}", "figure", "per operation", "rate");
+    for m in &b.measurements {
+        println!(
+            "{:<40} {:>12} s  {:<24}",
+            m.name,
+            Sig(m.median_seconds).to_string(),
+            format!("{} {}/s", Sig(m.per_second.round()), m.unit)
+        );
+    }
+    println!(
+        "speed-up from 1 to 2 threads: {}",
+        Sig((b.speedup_1_to_2_threads * 100.0).round() / 100.0)
+    );
+    Ok(())
+}
