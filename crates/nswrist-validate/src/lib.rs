@@ -34,9 +34,10 @@
 //!
 //! # Adding a check
 //! Write `checks/<name>.rs` with a unit struct implementing [`Check`] (its accumulator
-//! declared with [`accumulator!`], its thresholds as constants), and append it to
-//! [`checks::REGISTRY`] (plus its `mod` line). Appending keeps the stream ids, hence the
-//! results, of every other check.
+//! declared with [`accumulator!`], its thresholds as constants), and append
+//! `<name>::<Struct>,` to the `registry!` list in `checks/mod.rs` (that one line also
+//! declares the module). Appending keeps the stream ids, hence the results, of every
+//! other check; the report, the merge and the figures need no other change.
 //!
 //! # Contents
 //! - [`Config`], [`run`], [`merge`], [`report`], [`plots`]: the driver.

@@ -2,35 +2,36 @@
 //!
 //! A check's position in [`REGISTRY`] is its stream id (trial `i` of the check at position
 //! `k` draws from [`crate::trial::stream`]`(seed, k, i)`) and its place in the report, so
-//! a new check goes at the end. The regulation checks share [`regulation`].
+//! a new check goes at the end of the `registry!` list, which also declares its module.
+//! The regulation checks share [`regulation`].
 
-pub mod calibration;
-pub mod determinism;
-pub mod discontinuous;
-pub mod fk_drift;
-pub mod kinematics;
-pub mod multi_pass;
 pub mod regulation;
-pub mod robot_loop;
-pub mod smc_theorem;
-pub mod throughput;
-pub mod tracking;
 
 use crate::check::Entry;
 
-/// Every check, in report order; the position is the stream id.
-pub static REGISTRY: [&dyn Entry; 10] = [
-    &kinematics::Kinematics,
-    &fk_drift::FkDrift,
-    &smc_theorem::SmcTheorem,
-    &multi_pass::MultiPass,
-    &discontinuous::Discontinuous,
-    &robot_loop::RobotLoop,
-    &tracking::Tracking,
-    &calibration::Calibration,
-    &determinism::Determinism,
-    &throughput::Throughput,
-];
+/// Declares each check's module and lists it in [`REGISTRY`], from one line per check.
+macro_rules! registry {
+    ($($module:ident :: $check:ident),* $(,)?) => {
+        $(pub mod $module;)*
+
+        /// Every check, in report order; the position is the stream id.
+        pub static REGISTRY: &[&dyn Entry] = &[$(&$module::$check),*];
+    };
+}
+
+// Append new checks at the end: the position is the stream id of a check's trials.
+registry! {
+    kinematics::Kinematics,
+    fk_drift::FkDrift,
+    smc_theorem::SmcTheorem,
+    multi_pass::MultiPass,
+    discontinuous::Discontinuous,
+    robot_loop::RobotLoop,
+    tracking::Tracking,
+    calibration::Calibration,
+    determinism::Determinism,
+    throughput::Throughput,
+}
 
 /// The registry entry of a check and its stream id.
 pub fn find(name: &str) -> Option<(u64, &'static dyn Entry)> {

@@ -277,10 +277,14 @@ pub fn regulation_scenario(cfg: &Config, start: [f64; 3], controller: Controller
     s
 }
 
+/// The smallest convergence band of the sliding-mode laws, rad (the band is
+/// max(this, 2ε)).
+pub const SMC_BAND_FLOOR: f64 = 2e-3;
+
 /// The convergence test of the sliding-mode laws and its criterion:
-/// final |errors| ≤ max(2e-3, 2ε).
+/// final |errors| ≤ max([`SMC_BAND_FLOOR`], 2ε).
 pub fn smc_convergence(p: &SmcParams) -> (ConvergenceSpec, Criterion) {
-    let tolerance = (2.0 * p.epsilon).max(2e-3);
+    let tolerance = (2.0 * p.epsilon).max(SMC_BAND_FLOOR);
     (
         ConvergenceSpec {
             tolerance,

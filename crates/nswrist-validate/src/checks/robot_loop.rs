@@ -8,8 +8,8 @@ use nswrist_geometry::{Euler, Sig};
 use nswrist_sim::{ControllerSpec, FkChoice, PlantKind, SensorSpec};
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, draw_disturbance, draw_start, paper_z2_for, regulate,
-    regulation_scenario, smc_convergence, smc_params, stroke_ok,
+    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
+    regulate, regulation_scenario, smc_convergence, smc_params, stroke_ok,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
 use crate::check::{AtMost, Check, Plot};
@@ -136,7 +136,8 @@ impl Check for RobotLoop {
                     Sig(NOISE_STD)
                 ),
                 format!(
-                    "100% of the feasible starts converge (final |errors| <= max(2e-3, 2 epsilon) + {ESTIMATE_ERROR})"
+                    "100% of the feasible starts converge (final |errors| <= max({}, 2 epsilon) + {ESTIMATE_ERROR})",
+                    Sig(SMC_BAND_FLOOR)
                 ),
                 format!("estimate error <= {ESTIMATE_ERROR} rad; every limb inside its stroke"),
             ],

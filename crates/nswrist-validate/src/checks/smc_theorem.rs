@@ -6,12 +6,12 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use nswrist_control::{SmcParams, Z2Star, auto_z2_star};
-use nswrist_geometry::Euler;
+use nswrist_geometry::{Euler, Sig};
 use nswrist_sim::{ControllerSpec, DisturbanceSpec};
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, draw_disturbance, draw_start, paper_z2_for, regulate,
-    regulation_scenario, share, smc_convergence, smc_params,
+    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
+    regulate, regulation_scenario, share, smc_convergence, smc_params,
 };
 use crate::check::{CellValue, Check, Figure, Plot};
 use crate::trial::Stream;
@@ -108,8 +108,13 @@ impl Check for SmcTheorem {
             trials: s.trials,
             figures: fig,
             thresholds: vec![
-                format!("starts |alpha|, |beta| <= 0.95c, |gamma| <= 0.5; disturbances below {DISTURBANCE_SHARE} min(k3, k4)"),
-                "100% of the starts where eq. 24 is feasible converge (final |errors| <= max(2e-3, 2 epsilon)), and every feasible cell of the start map".into(),
+                format!(
+                    "starts |alpha|, |beta| <= 0.95c, |gamma| <= 0.5; disturbances below {DISTURBANCE_SHARE} min(k3, k4)"
+                ),
+                format!(
+                    "100% of the starts where eq. 24 is feasible converge (final |errors| <= max({}, 2 epsilon)), and every feasible cell of the start map",
+                    Sig(SMC_BAND_FLOOR)
+                ),
                 "|alpha|, |beta| <= c throughout".into(),
             ],
             first_failure: s.first_failure.text(),
