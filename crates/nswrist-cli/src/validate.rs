@@ -108,7 +108,9 @@ impl Progress {
         let Ok(mut state) = self.done.lock() else {
             return;
         };
-        state.0.insert(check.to_string(), done);
+        // Chunks finish out of order: keep the largest count.
+        let count = state.0.entry(check.to_string()).or_insert(0);
+        *count = (*count).max(done);
         let sum: u64 = state.0.values().sum();
         if let Some(bar) = &self.bar {
             bar.set_message(check.to_string());

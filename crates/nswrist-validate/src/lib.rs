@@ -211,7 +211,8 @@ pub struct Partial {
     pub results: Vec<CheckResult>,
 }
 
-/// Progress: (check, trials done, trials in all).
+/// Progress: (check, trials done, trials in all), called from the worker threads after
+/// each chunk (so possibly out of order: keep the largest count).
 pub type Progress<'a> = &'a (dyn Fn(&str, u64, u64) + Sync);
 
 /// Run the first `n` trials owned by the shard, in parallel, folding exactly.
@@ -223,7 +224,9 @@ pub(crate) fn drive<C: Check>(
     progress: Progress<'_>,
 ) -> C::Acc {
     use stats::Merge;
+    use std::sync::atomic::{AtomicU64, Ordering};
     let mut total = C::Acc::default();
+    let done = AtomicU64::new(0);
     let mut start = 0;
     progress(C::NAME, 0, n);
     while start < n {
@@ -240,13 +243,18 @@ pub(crate) fn drive<C: Check>(
                     let mut rng = trial::stream(cfg.seed, id, i);
                     acc.merge(&check.trial(cfg, i, &mut rng));
                 }
+                // Progress per chunk, so long batches still report (the count only).
+                progress(
+                    C::NAME,
+                    done.fetch_add(b - a, Ordering::Relaxed) + (b - a),
+                    n,
+                );
                 acc
             })
             .collect();
         for p in &parts {
             total.merge(p);
         }
-        progress(C::NAME, end, n);
         start = end;
     }
     total
