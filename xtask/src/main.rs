@@ -15,7 +15,11 @@ tasks:
                           report.md and figures into DIR (default out/validate).
                           Exit code 0 when every check passes, 1 when one fails.
   validate merge DIR... [--out DIR]
-                          Merge the partial results of --shard runs into one report.";
+                          Merge the partial results of --shard runs into one report.
+  bench [--json] [--repeats N] [--quick]
+                          Wall-clock timings (medians of N, default 5): scenario runs,
+                          a robot sample, FK and controller steps, Monte Carlo
+                          trials/s on 1 and 2 threads. Printed, never judged.";
 
 /// The workspace root, found from this crate's manifest directory.
 fn project_root() -> PathBuf {
@@ -51,7 +55,8 @@ fn release_binary() -> Result<PathBuf, String> {
         .join(format!("nswrist{}", std::env::consts::EXE_SUFFIX)))
 }
 
-fn validate(args: &[String]) -> ExitCode {
+/// Build the release binary and run `nswrist <command> <args>`, passing its exit code on.
+fn run_release(command: &str, args: &[String]) -> ExitCode {
     let binary = match release_binary() {
         Ok(b) => b,
         Err(e) => {
@@ -60,7 +65,7 @@ fn validate(args: &[String]) -> ExitCode {
         }
     };
     match Command::new(&binary)
-        .arg("validate")
+        .arg(command)
         .args(args)
         .current_dir(project_root())
         .status()
@@ -76,7 +81,7 @@ fn validate(args: &[String]) -> ExitCode {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
-        Some("validate") => validate(&args[1..]),
+        Some(command @ ("validate" | "bench")) => run_release(command, &args[1..]),
         Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             ExitCode::SUCCESS
