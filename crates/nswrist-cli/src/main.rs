@@ -11,6 +11,7 @@
 //! - 130 or 143: interrupted by SIGINT or SIGTERM; the files in progress are removed.
 
 mod args;
+mod bench;
 mod calibrate;
 mod figures;
 mod fk;
@@ -62,6 +63,9 @@ enum Command {
     /// Monte Carlo validation of every claim, with a report (see `cargo xtask validate`).
     #[command(allow_negative_numbers = true)]
     Validate(validate::ValidateArgs),
+    /// Wall-clock timings: scenario runs, a robot sample, FK and controller steps, Monte
+    /// Carlo trials/s on 1 and 2 threads (medians; never judged).
+    Bench(bench::BenchArgs),
 }
 
 /// An error the binary reports, with the exit code it maps to.
@@ -89,6 +93,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Plan(a) => plan::run(&a),
         Command::Scenarios(a) => simulate::scenarios(&a),
         Command::Validate(a) => validate::run(&a),
+        Command::Bench(a) => bench::run(&a),
     }
 }
 
