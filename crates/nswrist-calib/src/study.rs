@@ -2,8 +2,9 @@
 
 use nswrist_geometry::{Euler, Geometry};
 use nswrist_kinematics::limb_lengths;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_distr::StandardNormal;
 use serde::Serialize;
 
 use crate::model::{Measurement, PARAMETERS, geometry, parameters};
@@ -43,32 +44,24 @@ impl PoseBox {
     };
 }
 
-/// A seeded stream: ChaCha8 seeded with `seed`, on stream `stream`.
-struct Stream(ChaCha8Rng);
+/// The ChaCha8 generator of one (seed, stream) pair: every draw of the crate comes from
+/// one of these, through `rand` and `rand_distr`.
+fn stream_rng(seed: u64, stream: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(stream);
+    rng
+}
 
-impl Stream {
-    fn new(seed: u64, stream: u64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        rng.set_stream(stream);
-        Self(rng)
-    }
+/// Uniform in [c − h, c + h) from one standard uniform draw (never panics, whatever h).
+fn uniform_around(rng: &mut ChaCha8Rng, centre: f64, half_width: f64) -> f64 {
+    let u: f64 = rng.random();
+    centre + half_width * (2.0 * u - 1.0)
+}
 
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in [−h, h].
-    fn symmetric(&mut self, h: f64) -> f64 {
-        h * (2.0 * self.unit() - 1.0)
-    }
-
-    /// A standard normal (Box–Muller, one of the pair).
-    fn normal(&mut self) -> f64 {
-        let u1 = 1.0 - self.unit(); // in (0, 1]: ln is finite
-        let u2 = self.unit();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
+/// N(0, std²).
+fn gaussian(rng: &mut ChaCha8Rng, std: f64) -> f64 {
+    let z: f64 = rng.sample(StandardNormal);
+    std * z
 }
 
 /// `count` measurements of the wrist `truth`: true poses uniform in `poses`; the measured
@@ -82,19 +75,20 @@ pub fn synthetic_data(
     seed: u64,
     stream: u64,
 ) -> Vec<Measurement> {
-    let mut rng = Stream::new(seed, stream);
+    let mut rng = stream_rng(seed, stream);
     let [o1, o2] = truth.length_offsets();
     (0..count)
         .map(|_| {
-            let q: [f64; 3] =
-                std::array::from_fn(|j| poses.centre[j] + rng.symmetric(poses.half_width[j]));
+            let q: [f64; 3] = std::array::from_fn(|j| {
+                uniform_around(&mut rng, poses.centre[j], poses.half_width[j])
+            });
             let d = limb_lengths(truth, &Euler::from_array(q).rotation());
-            let measured = q.map(|x| x + noise.angle_std * rng.normal());
+            let measured = q.map(|x| x + gaussian(&mut rng, noise.angle_std));
             Measurement {
                 euler: Euler::from_array(measured),
                 readings: [
-                    d[0] - o1 + noise.reading_std * rng.normal(),
-                    d[1] - o2 + noise.reading_std * rng.normal(),
+                    d[0] - o1 + gaussian(&mut rng, noise.reading_std),
+                    d[1] - o2 + gaussian(&mut rng, noise.reading_std),
                 ],
             }
         })
@@ -113,10 +107,10 @@ pub fn perturbed_geometry(
     seed: u64,
     stream: u64,
 ) -> Result<Geometry, CalibError> {
-    let mut rng = Stream::new(seed, stream);
+    let mut rng = stream_rng(seed, stream);
     let mut p = parameters(nominal);
     for (j, x) in p.iter_mut().enumerate() {
-        *x += rng.symmetric(if j < 12 { joint } else { offset });
+        *x = uniform_around(&mut rng, *x, if j < 12 { joint } else { offset });
     }
     Ok(geometry(&p)?)
 }
