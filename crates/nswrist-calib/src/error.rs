@@ -1,6 +1,8 @@
 //! The one error type of the calibration layer.
 
-use nswrist_geometry::GeometryError;
+use nswrist_geometry::{GeometryError, Sig};
+
+use crate::Unidentified;
 
 /// Why a calibration was refused or failed.
 ///
@@ -27,7 +29,10 @@ pub enum CalibError {
     },
     /// A pose with |α| or |β| beyond the workspace bound.
     #[error(
-        "row {row}: the pose (alpha = {alpha}, beta = {beta}) is outside the workspace |alpha|, |beta| <= {bound} rad"
+        "row {row}: the pose (alpha = {}, beta = {}) is outside the workspace |alpha|, |beta| <= {} rad",
+        Sig(*.alpha),
+        Sig(*.beta),
+        Sig(*.bound)
     )]
     OutsideWorkspace {
         /// The 0-based row.
@@ -42,7 +47,9 @@ pub enum CalibError {
     /// A reading so far from what the nominal geometry predicts at its pose that it
     /// cannot be a small calibration error (swapped columns, wrong units, wrong pose).
     #[error(
-        "row {row}: `d{limb}` is {residual:e} m from the nominal geometry's length (at most {max} m accepted)"
+        "row {row}: `d{limb}` is {} m from the nominal geometry's length (at most {} m accepted)",
+        Sig(*.residual),
+        Sig(*.max)
     )]
     ImplausibleReading {
         /// The 0-based row.
@@ -64,7 +71,7 @@ pub enum CalibError {
         limb: usize,
     },
     /// A [`CalibOptions`](crate::CalibOptions) field out of range.
-    #[error("option `{option}` = {value} is invalid: it must be {expected}")]
+    #[error("option `{option}` = {} is invalid: it must be {expected}", Sig(*.value))]
     InvalidOption {
         /// The field name.
         option: &'static str,
@@ -76,7 +83,9 @@ pub enum CalibError {
     /// The fit moved a parameter further from the nominal geometry than a calibration
     /// can plausibly correct: the data do not fit this wrist (or fit a mirror solution).
     #[error(
-        "the fit diverged: `{parameter}` moved {change:e} m from nominal (at most {max} m accepted)"
+        "the fit diverged: `{parameter}` moved {} m from nominal (at most {} m accepted)",
+        Sig(*.change),
+        Sig(*.max)
     )]
     Diverged {
         /// The parameter, e.g. `base_joints[1][2]`.
@@ -87,7 +96,10 @@ pub enum CalibError {
         max: f64,
     },
     /// The iteration limit was reached before the step fell below the tolerance.
-    #[error("the fit did not converge in {iterations} iterations (rms residual {rms:e} m)")]
+    #[error(
+        "the fit did not converge in {iterations} iterations (rms residual {} m)",
+        Sig(*.rms)
+    )]
     NotConverged {
         /// Iterations performed.
         iterations: usize,
@@ -97,6 +109,21 @@ pub enum CalibError {
     /// The SVD of the stacked Jacobian did not converge (non-finite entries).
     #[error("the SVD of the stacked Jacobian did not converge")]
     Decomposition,
+    /// The data do not identify every parameter: the stacked Jacobian is numerically
+    /// rank deficient (some direction of the parameter space was held at its nominal
+    /// value), or a parameter's standard deviation exceeds
+    /// [`CalibOptions::max_std`](crate::CalibOptions::max_std). Returned by
+    /// [`Calibration::identified`](crate::Calibration::identified).
+    #[error("{}", not_identifiable(*.rank, .unidentified, *.max_std))]
+    NotIdentifiable {
+        /// The numerical rank of the stacked Jacobian: the number of parameter
+        /// combinations the fit estimated, out of 14.
+        rank: usize,
+        /// The parameters whose std exceeds `max_std`, in parameter order.
+        unidentified: Vec<Unidentified>,
+        /// The option `max_std`, m.
+        max_std: f64,
+    },
     /// The fitted layout is not a valid geometry (e.g. an offset beyond the bound).
     #[error("the fitted geometry is invalid: {0}")]
     Geometry(#[from] GeometryError),
@@ -113,4 +140,28 @@ impl CalibError {
             _ => None,
         }
     }
+}
+
+/// The message of [`CalibError::NotIdentifiable`].
+fn not_identifiable(rank: usize, unidentified: &[Unidentified], max_std: f64) -> String {
+    let mut text = String::from("the data do not identify every parameter");
+    if rank < crate::PARAMETERS {
+        text.push_str(&format!(
+            ": the Jacobian is rank deficient (rank {rank} of {}: {} parameter combinations \
+             are not estimated)",
+            crate::PARAMETERS,
+            crate::PARAMETERS - rank
+        ));
+    }
+    if !unidentified.is_empty() {
+        text.push_str(if rank < crate::PARAMETERS { "; " } else { ": " });
+        text.push_str(&format!(
+            "{} parameters have a std above {} m: ",
+            unidentified.len(),
+            Sig(max_std)
+        ));
+        let list: Vec<String> = unidentified.iter().map(ToString::to_string).collect();
+        text.push_str(&list.join(", "));
+    }
+    text
 }

@@ -1,7 +1,8 @@
 //! Levenberg–Marquardt on the stacked residuals, and the identifiability report.
 
-use faer::Mat;
-use nswrist_geometry::Geometry;
+use faer::linalg::solvers::{SolveLstsq, Svd};
+use faer::{Mat, MatRef};
+use nswrist_geometry::{Geometry, Sig};
 use serde::Serialize;
 
 use crate::CalibError;
@@ -26,8 +27,9 @@ pub struct CalibOptions {
     pub step_tolerance: f64,
     /// Poses with |α| or |β| above this are refused, rad; in (0, π/2). Default 1.5 rad.
     pub workspace_bound: f64,
-    /// Warn about every singular direction with σ_max/σ_k above this; finite, > 1.
-    /// Default 1e3 (see the crate docs for the measured spectra that set it).
+    /// The truncation κ: singular directions with σ_max/σ_k above this are not estimated
+    /// (held at nominal) and count against the rank; finite, > 1. Default 1e3 (see the
+    /// crate docs for the measured spectra that set it).
     pub max_condition: f64,
     /// The farthest any parameter may move from the nominal geometry, m; in (0, 0.1].
     /// Default 0.05 m.
@@ -35,6 +37,9 @@ pub struct CalibOptions {
     /// Refuse a reading more than this from the nominal geometry's prediction, m;
     /// finite, > 0. Default 0.05 m.
     pub max_nominal_residual: f64,
+    /// A parameter whose standard deviation exceeds this is not identified, m; finite,
+    /// > 0. Default 1e-4 m.
+    pub max_std: f64,
 }
 
 impl Default for CalibOptions {
@@ -46,6 +51,7 @@ impl Default for CalibOptions {
             max_condition: 1e3,
             max_correction: 0.05,
             max_nominal_residual: 0.05,
+            max_std: 1e-4,
         }
     }
 }
@@ -98,6 +104,9 @@ impl CalibOptions {
                 "finite and > 0 (metres)",
             );
         }
+        if !(self.max_std.is_finite() && self.max_std > 0.0) {
+            return bad("max_std", self.max_std, "finite and > 0 (metres)");
+        }
         Ok(())
     }
 }
@@ -122,7 +131,7 @@ pub struct WeakDirection {
     pub singular_value: f64,
     /// σ_max / σ_k.
     pub condition: f64,
-    /// The standard deviation of the fit along v_k, s/σ_k, m.
+    /// The standard deviation the data leave along v_k, s/σ_k, m.
     pub std: f64,
     /// The largest components of v_k, largest first, covering at least 90 % of it.
     pub components: Vec<Component>,
@@ -137,10 +146,28 @@ impl std::fmt::Display for WeakDirection {
         }
         write!(
             f,
-            ": singular value {:.3e}, {:.3e} times below the largest (std along it {:.3e} m); \
-             measure poses spread over more of the workspace",
-            self.singular_value, self.condition, self.std
+            ": singular value {}, {} times below the largest (std along it {} m); \
+             held at nominal; measure poses spread over more of the workspace",
+            Sig(self.singular_value),
+            Sig(self.condition),
+            Sig(self.std)
         )
+    }
+}
+
+/// A parameter the data do not identify: its std exceeds
+/// [`CalibOptions::max_std`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Unidentified {
+    /// The parameter, as in [`PARAMETER_NAMES`].
+    pub parameter: &'static str,
+    /// Its standard deviation, m (infinite along an exactly null direction).
+    pub std: f64,
+}
+
+impl std::fmt::Display for Unidentified {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} (std {} m)", self.parameter, Sig(self.std))
     }
 }
 
@@ -149,15 +176,35 @@ impl std::fmt::Display for WeakDirection {
 pub struct Identifiability {
     /// σ_1 ≥ … ≥ σ_14 of the stacked Jacobian (dimensionless).
     pub singular_values: Vec<f64>,
-    /// σ_1 / σ_14 (infinite when rank-deficient).
+    /// σ_1 / σ_14 (infinite when σ_14 = 0).
     pub condition: f64,
-    /// The residual standard deviation s = √(SSR / (2N − 14)), m.
+    /// The numerical rank: the number of singular values with σ_k ≥ σ_1/κ (κ =
+    /// [`CalibOptions::max_condition`]) and σ_k > σ_1·2N·ε, i.e. the parameter
+    /// combinations the fit estimated; the other 14 − rank were held at nominal.
+    pub rank: usize,
+    /// The residual degrees of freedom 2N − rank.
+    pub dof: usize,
+    /// The residual standard deviation s = √(SSR / (2N − rank)), m.
     pub sigma: f64,
+    /// The covariance of the parameters (order of [`PARAMETER_NAMES`]), m²:
+    /// s² V Σ⁻² Vᵀ over the directions with σ_k > 0.
+    pub covariance: Vec<[f64; PARAMETERS]>,
     /// The standard deviation of each parameter (order of [`PARAMETER_NAMES`]), m:
-    /// √diag(s² V Σ⁻² Vᵀ) (infinite along an exactly null direction).
+    /// √diag(covariance) (infinite along an exactly null direction).
     pub std: Vec<f64>,
-    /// The weak directions, weakest first; empty when every parameter is well identified.
+    /// The limit the std were held to ([`CalibOptions::max_std`]), m.
+    pub max_std: f64,
+    /// The parameters whose std exceeds `max_std`, in parameter order.
+    pub unidentified: Vec<Unidentified>,
+    /// The weak directions (held at nominal), weakest first; there are 14 − rank.
     pub warnings: Vec<WeakDirection>,
+}
+
+impl Identifiability {
+    /// Every parameter identified: full rank and every std at most `max_std`.
+    pub fn is_identified(&self) -> bool {
+        self.rank == PARAMETERS && self.unidentified.is_empty()
+    }
 }
 
 /// The result of [`calibrate`].
@@ -175,6 +222,28 @@ pub struct Calibration {
     pub rms_residual_nominal: f64,
     /// The identifiability report.
     pub identifiability: Identifiability,
+}
+
+impl Calibration {
+    /// The calibration if every parameter is identified
+    /// ([`Identifiability::is_identified`]), so that a caller cannot use a fit the data do
+    /// not support by accident.
+    ///
+    /// # Errors
+    /// [`CalibError::NotIdentifiable`] with the rank and the parameters whose std exceeds
+    /// the limit.
+    pub fn identified(self) -> Result<Self, CalibError> {
+        let id = &self.identifiability;
+        if id.is_identified() {
+            Ok(self)
+        } else {
+            Err(CalibError::NotIdentifiable {
+                rank: id.rank,
+                unidentified: id.unidentified.clone(),
+                max_std: id.max_std,
+            })
+        }
+    }
 }
 
 fn sum_squares(r: &[f64]) -> f64 {
@@ -236,21 +305,89 @@ fn validate_data(
     Ok(())
 }
 
-/// The thin SVD of the stacked Jacobian at `p`.
-fn svd(
-    p: &[f64; PARAMETERS],
-    data: &[Measurement],
-) -> Result<faer::linalg::solvers::Svd<f64>, CalibError> {
+/// The stacked Jacobian at `p`, 2N × 14 (faer).
+fn stacked_jacobian(p: &[f64; PARAMETERS], data: &[Measurement]) -> Result<Mat<f64>, CalibError> {
     let rows = jacobian(p, data).map_err(|(row, limb)| CalibError::DegenerateLimb { row, limb })?;
-    let j = Mat::from_fn(rows.len(), PARAMETERS, |r, c| rows[r][c]);
+    Ok(Mat::from_fn(rows.len(), PARAMETERS, |r, c| rows[r][c]))
+}
+
+/// The thin SVD J = U Σ Vᵀ (faer), σ_1 ≥ … ≥ σ_14.
+fn thin_svd(j: MatRef<'_, f64>) -> Result<Svd<f64>, CalibError> {
     j.thin_svd().map_err(|_| CalibError::Decomposition)
 }
 
+/// The number of singular directions the fit estimates: σ_k ≥ σ_1/κ, and above the
+/// round-off floor σ_1·m·ε of a numerically zero singular value (m rows).
+fn numerical_rank(s: &[f64], rows: usize, max_condition: f64) -> usize {
+    let s_max = s.first().copied().unwrap_or(0.0);
+    let floor = (s_max / max_condition).max(s_max * rows as f64 * f64::EPSILON);
+    s.iter().filter(|&&x| x > 0.0 && x >= floor).count()
+}
+
+/// The singular values of an SVD, largest first.
+fn singular_values(svd: &Svd<f64>) -> Vec<f64> {
+    let s = svd.S().column_vector();
+    (0..s.nrows()).map(|k| s[k]).collect()
+}
+
+/// One Levenberg–Marquardt step by QR: the minimiser of
+/// ‖J Q y + r‖² + λ‖y‖², Δp = Q y, from a Householder QR of the stacked
+/// (m + q) × q matrix [J Q; √λ I] against [−r; 0]. Q (14 × q, orthonormal columns) spans
+/// the estimated directions; `None` means all of them (Q = I).
+pub(crate) fn lm_step_qr(
+    j: MatRef<'_, f64>,
+    r: &[f64],
+    basis: Option<MatRef<'_, f64>>,
+    lambda: f64,
+) -> [f64; PARAMETERS] {
+    let jq = match basis {
+        Some(q) => j * q,
+        None => j.to_owned(),
+    };
+    let (m, q) = (jq.nrows(), jq.ncols());
+    let damping = lambda.sqrt();
+    let stacked = Mat::from_fn(m + q, q, |row, col| {
+        if row < m {
+            jq[(row, col)]
+        } else if row - m == col {
+            damping
+        } else {
+            0.0
+        }
+    });
+    let rhs = Mat::from_fn(m + q, 1, |row, _| if row < m { -r[row] } else { 0.0 });
+    let y = stacked.qr().solve_lstsq(&rhs);
+    let mut step = [0.0; PARAMETERS];
+    match basis {
+        Some(basis) => {
+            let dp = basis * &y;
+            for (k, x) in step.iter_mut().enumerate() {
+                *x = dp[(k, 0)];
+            }
+        }
+        None => {
+            for (k, x) in step.iter_mut().enumerate() {
+                *x = y[(k, 0)];
+            }
+        }
+    }
+    step
+}
+
+/// The estimated subspace of an SVD: `None` at full rank, else the first `rank` right
+/// singular vectors.
+fn estimated_basis(svd: &Svd<f64>, rank: usize) -> Option<Mat<f64>> {
+    (rank < PARAMETERS).then(|| svd.V().subcols(0, rank).to_owned())
+}
+
 /// Fit the 14 parameters (A_1, A_2, B_1, B_2, o_1, o_2) to measured poses and readings,
-/// starting from `nominal`, by Levenberg–Marquardt with the analytic Jacobian and a thin
-/// SVD of the stacked Jacobian (faer) at every iteration; then report identifiability.
+/// starting from `nominal`, by Levenberg–Marquardt with the analytic Jacobian, each step
+/// by QR of the stacked, damped Jacobian; then report identifiability from its SVD
+/// (all dense linear algebra in faer).
 ///
-/// See the [crate docs](crate) for the model, the step and the covariance.
+/// See the [crate docs](crate) for the model, the step and the covariance. The result
+/// may leave parameters unidentified ([`Identifiability::is_identified`]); use
+/// [`Calibration::identified`] to refuse such a fit.
 ///
 /// # Errors
 /// - before the fit: [`CalibError::InvalidOption`], [`CalibError::TooFewPoses`],
@@ -269,90 +406,88 @@ pub fn calibrate(
     let p0 = parameters(nominal);
     let mut p = p0;
     let mut r = residuals(&p, data);
+    let rows = r.len();
     let rms_residual_nominal = rms(&r);
     let mut cost = sum_squares(&r);
-    let mut lambda: Option<f64> = None;
     let mut iterations = 0;
-    let mut converged = false;
-    while iterations < options.max_iterations {
-        iterations += 1;
-        let svd = svd(&p, data)?;
-        let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
-        let s_max = s[0];
-        // g = Uᵀ r, the residual in the singular basis.
-        let g: Vec<f64> = (0..PARAMETERS)
-            .map(|k| (0..r.len()).map(|row| u[(row, k)] * r[row]).sum())
-            .collect();
-        let mut lam = *lambda.get_or_insert(1e-6 * s_max * s_max);
-        let mut accepted = None;
-        // Raise λ until the step lowers the cost (at most 1e12 times the start).
-        for _ in 0..40 {
-            // Δp = −Σ_k v_k σ_k g_k / (σ_k² + λ), over the identifiable directions only
-            // (σ_k ≥ σ_max / max_condition): the data say nothing along the others, so
-            // the fit leaves them at the nominal geometry instead of fitting noise.
-            let mut step = [0.0; PARAMETERS];
-            for k in 0..PARAMETERS {
-                if s[k] * options.max_condition < s_max {
-                    continue;
+    // The estimated subspace is chosen from the SVD where a pass starts; if the SVD at its
+    // solution has another rank, the fit runs again from there in the new subspace.
+    let mut svd = thin_svd(stacked_jacobian(&p, data)?.as_ref())?;
+    let mut rank = numerical_rank(&singular_values(&svd), rows, options.max_condition);
+    for _pass in 0..3 {
+        let basis = estimated_basis(&svd, rank);
+        let s_max = singular_values(&svd)[0];
+        let mut lambda = 1e-6 * s_max * s_max;
+        let mut converged = false;
+        while iterations < options.max_iterations {
+            iterations += 1;
+            let j = stacked_jacobian(&p, data)?;
+            let mut lam = lambda;
+            let mut accepted = None;
+            // Raise λ until the step lowers the cost (at most 1e12 times the start).
+            for _ in 0..40 {
+                let step = lm_step_qr(j.as_ref(), &r, basis.as_ref().map(Mat::as_ref), lam);
+                let mut trial = p;
+                for (x, d) in trial.iter_mut().zip(&step) {
+                    *x += d;
                 }
-                let w = s[k] * g[k] / (s[k] * s[k] + lam);
-                for (j, x) in step.iter_mut().enumerate() {
-                    *x -= v[(j, k)] * w;
+                let r_trial = residuals(&trial, data);
+                let c_trial = sum_squares(&r_trial);
+                if c_trial.is_finite() && c_trial <= cost {
+                    accepted = Some((trial, r_trial, c_trial, step));
+                    break;
+                }
+                lam *= 10.0;
+            }
+            let Some((trial, r_trial, c_trial, step)) = accepted else {
+                // No step lowers the cost: a minimum to round-off if the gradient
+                // (J Q)ᵀ r in the estimated subspace vanishes against |J|·|r|.
+                let jq = match &basis {
+                    Some(q) => &j * q,
+                    None => j.clone(),
+                };
+                let rc = Mat::from_fn(rows, 1, |row, _| r[row]);
+                let grad = (jq.transpose() * &rc).norm_l2();
+                converged = grad <= 1e-8 * j.norm_l2() * cost.sqrt();
+                break;
+            };
+            lambda = (lam / 10.0).max(1e-12 * s_max * s_max);
+            for (j, (&x, &x0)) in trial.iter().zip(&p0).enumerate() {
+                let change = (x - x0).abs();
+                if change > options.max_correction {
+                    return Err(CalibError::Diverged {
+                        parameter: PARAMETER_NAMES[j],
+                        change,
+                        max: options.max_correction,
+                    });
                 }
             }
-            let mut trial = p;
-            for (x, d) in trial.iter_mut().zip(&step) {
-                *x += d;
-            }
-            let r_trial = residuals(&trial, data);
-            let c_trial = sum_squares(&r_trial);
-            if c_trial.is_finite() && c_trial <= cost {
-                accepted = Some((trial, r_trial, c_trial, step));
+            p = trial;
+            r = r_trial;
+            let decrease = cost - c_trial;
+            cost = c_trial;
+            let largest = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            // Converged: the step is below the tolerance, or the cost no longer falls by
+            // a meaningful fraction (a flat valley along a weak direction, at noise level).
+            if largest <= options.step_tolerance || decrease <= 1e-10 * cost {
+                converged = true;
                 break;
             }
-            lam *= 10.0;
         }
-        let Some((trial, r_trial, c_trial, step)) = accepted else {
-            // No step lowers the cost: a minimum to round-off if the gradient Jᵀr = VΣg
-            // vanishes against |J|·|r|.
-            let grad: f64 = (0..PARAMETERS)
-                .map(|k| (s[k] * g[k]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let scale: f64 = (0..PARAMETERS).map(|k| s[k] * s[k]).sum::<f64>().sqrt() * cost.sqrt();
-            converged = grad <= 1e-8 * scale;
-            break;
-        };
-        lambda = Some((lam / 10.0).max(1e-12 * s_max * s_max));
-        for (j, (&x, &x0)) in trial.iter().zip(&p0).enumerate() {
-            let change = (x - x0).abs();
-            if change > options.max_correction {
-                return Err(CalibError::Diverged {
-                    parameter: PARAMETER_NAMES[j],
-                    change,
-                    max: options.max_correction,
-                });
-            }
+        if !converged {
+            return Err(CalibError::NotConverged {
+                iterations,
+                rms: rms(&r),
+            });
         }
-        p = trial;
-        r = r_trial;
-        let decrease = cost - c_trial;
-        cost = c_trial;
-        let largest = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        // Converged: the step is below the tolerance, or the cost no longer falls by a
-        // meaningful fraction (a flat valley along a weak direction, at noise level).
-        if largest <= options.step_tolerance || decrease <= 1e-10 * cost {
-            converged = true;
+        svd = thin_svd(stacked_jacobian(&p, data)?.as_ref())?;
+        let final_rank = numerical_rank(&singular_values(&svd), rows, options.max_condition);
+        if final_rank == rank {
             break;
         }
+        rank = final_rank;
     }
-    if !converged {
-        return Err(CalibError::NotConverged {
-            iterations,
-            rms: rms(&r),
-        });
-    }
-    let identifiability = identifiability(&p, data, cost, options)?;
+    let identifiability = identifiability(&svd, rows, cost, options);
     Ok(Calibration {
         geometry: geometry(&p)?,
         parameters: p.to_vec(),
@@ -363,47 +498,60 @@ pub fn calibrate(
     })
 }
 
-/// The SVD report at the solution `p` with residual sum of squares `ssr`.
+/// The report from the SVD of the stacked Jacobian (`rows` rows) at the solution, with
+/// residual sum of squares `ssr`.
 fn identifiability(
-    p: &[f64; PARAMETERS],
-    data: &[Measurement],
+    svd: &Svd<f64>,
+    rows: usize,
     ssr: f64,
     options: &CalibOptions,
-) -> Result<Identifiability, CalibError> {
-    let svd = svd(p, data)?;
-    let (s, v) = (svd.S().column_vector(), svd.V());
-    let singular_values: Vec<f64> = (0..PARAMETERS).map(|k| s[k]).collect();
-    let s_max = singular_values[0];
-    let s_min = singular_values[PARAMETERS - 1];
+) -> Identifiability {
+    let v = svd.V();
+    let s = singular_values(svd);
+    let s_max = s[0];
+    let s_min = s[PARAMETERS - 1];
     let condition = if s_min > 0.0 {
         s_max / s_min
     } else {
         f64::INFINITY
     };
-    let dof = (2 * data.len()).saturating_sub(PARAMETERS).max(1);
+    let rank = numerical_rank(&s, rows, options.max_condition);
+    // Only the `rank` estimated combinations use up degrees of freedom.
+    let dof = rows - rank;
     let sigma = (ssr / dof as f64).sqrt();
-    // cov = s² V Σ⁻² Vᵀ: std_j = s √(Σ_k v_jk² / σ_k²).
-    let std = (0..PARAMETERS)
+    // cov = s² V Σ⁻² Vᵀ = W Wᵀ with W = s V Σ⁻¹, over the directions with σ_k > 0.
+    let w = Mat::from_fn(PARAMETERS, PARAMETERS, |j, k| {
+        if s[k] > 0.0 {
+            sigma * v[(j, k)] / s[k]
+        } else {
+            0.0
+        }
+    });
+    let cov = &w * w.transpose();
+    let covariance: Vec<[f64; PARAMETERS]> = (0..PARAMETERS)
+        .map(|i| std::array::from_fn(|j| cov[(i, j)]))
+        .collect();
+    let std: Vec<f64> = (0..PARAMETERS)
         .map(|j| {
-            let var: f64 = (0..PARAMETERS)
-                .map(|k| {
-                    let w = v[(j, k)];
-                    if w == 0.0 { 0.0 } else { w * w / (s[k] * s[k]) }
-                })
-                .sum();
-            sigma * var.sqrt()
+            let null = (0..PARAMETERS).any(|k| s[k] == 0.0 && v[(j, k)] != 0.0);
+            if null {
+                f64::INFINITY
+            } else {
+                cov[(j, j)].max(0.0).sqrt()
+            }
+        })
+        .collect();
+    let unidentified = std
+        .iter()
+        .enumerate()
+        .filter(|(_, x)| x.is_nan() || **x > options.max_std)
+        .map(|(j, &x)| Unidentified {
+            parameter: PARAMETER_NAMES[j],
+            std: x,
         })
         .collect();
     let mut warnings = Vec::new();
-    for k in (0..PARAMETERS).rev() {
-        let ratio = if s[k] > 0.0 {
-            s_max / s[k]
-        } else {
-            f64::INFINITY
-        };
-        if ratio <= options.max_condition {
-            continue;
-        }
+    for k in (rank..PARAMETERS).rev() {
         let mut order: Vec<usize> = (0..PARAMETERS).collect();
         order.sort_by(|&a, &b| v[(b, k)].abs().total_cmp(&v[(a, k)].abs()));
         let mut covered = 0.0;
@@ -420,7 +568,11 @@ fn identifiability(
         }
         warnings.push(WeakDirection {
             singular_value: s[k],
-            condition: ratio,
+            condition: if s[k] > 0.0 {
+                s_max / s[k]
+            } else {
+                f64::INFINITY
+            },
             std: if s[k] > 0.0 {
                 sigma / s[k]
             } else {
@@ -429,11 +581,139 @@ fn identifiability(
             components,
         });
     }
-    Ok(Identifiability {
-        singular_values,
+    Identifiability {
+        singular_values: s,
         condition,
+        rank,
+        dof,
         sigma,
+        covariance,
         std,
+        max_std: options.max_std,
+        unidentified,
         warnings,
-    })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Noise, PoseBox, perturbed_geometry, synthetic_data};
+
+    /// The step of the previous implementation, from the SVD: Δp = −Σ_k v_k σ_k g_k /
+    /// (σ_k² + λ) over the estimated directions, g = Uᵀ r (the normal equations
+    /// (JᵀJ + λI)Δp = −Jᵀr solved in the singular basis).
+    fn lm_step_svd(j: MatRef<'_, f64>, r: &[f64], rank: usize, lambda: f64) -> [f64; PARAMETERS] {
+        let svd = j.thin_svd().unwrap();
+        let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
+        let mut step = [0.0; PARAMETERS];
+        for k in 0..rank {
+            let g: f64 = (0..r.len()).map(|row| u[(row, k)] * r[row]).sum();
+            let w = s[k] * g / (s[k] * s[k] + lambda);
+            for (jj, x) in step.iter_mut().enumerate() {
+                *x -= v[(jj, k)] * w;
+            }
+        }
+        step
+    }
+
+    /// The normal equations (JᵀJ + λI)Δp = −Jᵀr, solved by Cholesky-free Gaussian
+    /// elimination (nalgebra LU): a third, independent method.
+    fn lm_step_normal(j: MatRef<'_, f64>, r: &[f64], lambda: f64) -> [f64; PARAMETERS] {
+        let jn = nalgebra::DMatrix::from_fn(j.nrows(), j.ncols(), |a, b| j[(a, b)]);
+        let rn = nalgebra::DVector::from_column_slice(r);
+        let a = jn.transpose() * &jn + nalgebra::DMatrix::identity(PARAMETERS, PARAMETERS) * lambda;
+        let b = -(jn.transpose() * rn);
+        let x = a.lu().solve(&b).unwrap();
+        std::array::from_fn(|k| x[k])
+    }
+
+    fn problem(poses: &PoseBox, count: usize) -> (Mat<f64>, Vec<f64>) {
+        let nominal = Geometry::default();
+        let truth = perturbed_geometry(&nominal, 4e-3, 1e-3, 21, 0).unwrap();
+        let data = synthetic_data(&truth, poses, count, Noise::ISSUE, 21, 1);
+        let p = parameters(&nominal);
+        (stacked_jacobian(&p, &data).unwrap(), residuals(&p, &data))
+    }
+
+    fn max_rel_diff(a: &[f64; PARAMETERS], b: &[f64; PARAMETERS]) -> f64 {
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+            / scale
+    }
+
+    #[test]
+    fn the_qr_step_equals_the_svd_and_normal_equation_steps_on_a_well_conditioned_problem() {
+        let (j, r) = problem(&PoseBox::WORKSPACE, 60);
+        let s = singular_values(&j.thin_svd().unwrap());
+        assert!(s[0] / s[PARAMETERS - 1] < 300.0, "{s:?}");
+        let s2 = s[0] * s[0];
+        for lambda in [0.0, 1e-8 * s2, 1e-6 * s2, 1e-2 * s2, s2] {
+            let qr = lm_step_qr(j.as_ref(), &r, None, lambda);
+            let svd = lm_step_svd(j.as_ref(), &r, PARAMETERS, lambda);
+            let normal = lm_step_normal(j.as_ref(), &r, lambda);
+            // cond ≈ 130: the normal equations lose cond² ε ≈ 4e-12; QR and SVD ≈ cond ε.
+            assert!(
+                max_rel_diff(&qr, &svd) < 1e-12,
+                "λ = {lambda}: {qr:?} vs {svd:?}"
+            );
+            assert!(
+                max_rel_diff(&qr, &normal) < 1e-9,
+                "λ = {lambda}: {qr:?} vs {normal:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_qr_step_in_the_estimated_subspace_equals_the_truncated_svd_step() {
+        // A small patch: several singular values fall below σ_1/1e3.
+        let patch = PoseBox {
+            centre: [0.3, 0.2, 0.1],
+            half_width: [0.05; 3],
+        };
+        let (j, r) = problem(&patch, 100);
+        let svd = j.thin_svd().unwrap();
+        let s = singular_values(&svd);
+        let rank = numerical_rank(&s, j.nrows(), 1e3);
+        assert!(rank < PARAMETERS, "{s:?}");
+        let basis = estimated_basis(&svd, rank).unwrap();
+        for lambda in [0.0, 1e-6 * s[0] * s[0], 1e-2 * s[0] * s[0]] {
+            let qr = lm_step_qr(j.as_ref(), &r, Some(basis.as_ref()), lambda);
+            let truncated = lm_step_svd(j.as_ref(), &r, rank, lambda);
+            assert!(
+                max_rel_diff(&qr, &truncated) < 1e-10,
+                "λ = {lambda}: {qr:?} vs {truncated:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_covariance_is_the_inverse_of_the_normal_matrix_times_s2() {
+        let nominal = Geometry::default();
+        let truth = perturbed_geometry(&nominal, 4e-3, 1e-3, 4, 0).unwrap();
+        let data = synthetic_data(&truth, &PoseBox::WORKSPACE, 50, Noise::ISSUE, 4, 1);
+        let fit = calibrate(&nominal, &data, &CalibOptions::default()).unwrap();
+        let id = &fit.identifiability;
+        assert_eq!((id.rank, id.dof), (PARAMETERS, 100 - PARAMETERS));
+        let p: [f64; PARAMETERS] = std::array::from_fn(|k| fit.parameters[k]);
+        // s² = SSR/(2N − 14) and cov = s²(JᵀJ)⁻¹, by nalgebra's inverse.
+        let ssr = sum_squares(&residuals(&p, &data));
+        let s2 = ssr / (2 * data.len() - PARAMETERS) as f64;
+        assert!((id.sigma * id.sigma / s2 - 1.0).abs() < 1e-12);
+        let j = stacked_jacobian(&p, &data).unwrap();
+        let jn = nalgebra::DMatrix::from_fn(j.nrows(), j.ncols(), |a, b| j[(a, b)]);
+        let inv = (jn.transpose() * jn).try_inverse().unwrap() * s2;
+        for a in 0..PARAMETERS {
+            for b in 0..PARAMETERS {
+                let scale = (inv[(a, a)] * inv[(b, b)]).sqrt();
+                assert!(
+                    (id.covariance[a][b] - inv[(a, b)]).abs() < 1e-9 * scale,
+                    "{a},{b}"
+                );
+            }
+            assert!((id.std[a] - inv[(a, a)].sqrt()).abs() < 1e-9 * id.std[a]);
+        }
+    }
 }
