@@ -311,9 +311,114 @@ fn stacked_jacobian(p: &[f64; PARAMETERS], data: &[Measurement]) -> Result<Mat<f
     Ok(Mat::from_fn(rows.len(), PARAMETERS, |r, c| rows[r][c]))
 }
 
-/// The thin SVD J = U Σ Vᵀ (faer), σ_1 ≥ … ≥ σ_14.
-fn thin_svd(j: MatRef<'_, f64>) -> Result<Svd<f64>, CalibError> {
-    j.thin_svd().map_err(|_| CalibError::Decomposition)
+/// The stacked least-squares problem min ‖J Δp + r‖² reduced by one Householder QR of
+/// the augmented 2N × 15 matrix [J r] = Q [R c; 0 ρ]: then ‖J Δp + r‖² = ‖R Δp + c‖² + ρ²,
+/// and J has the singular values and right singular vectors of the 14 × 14 R.
+#[derive(Debug)]
+pub(crate) struct Reduced {
+    /// R, upper triangular, 14 × 14.
+    r: Mat<f64>,
+    /// c = the first 14 entries of Qᵀ r, 14 × 1.
+    c: Mat<f64>,
+}
+
+/// The SVD of the triangle, R = U Σ Vᵀ: Σ and V are those of J (faer).
+#[derive(Debug)]
+pub(crate) struct Spectrum(Svd<f64>);
+
+impl Spectrum {
+    /// σ_1 ≥ … ≥ σ_14 of J.
+    pub(crate) fn singular_values(&self) -> Vec<f64> {
+        let s = self.0.S().column_vector();
+        (0..PARAMETERS).map(|k| s[k]).collect()
+    }
+
+    /// The right singular vectors of J, as columns.
+    fn v(&self) -> MatRef<'_, f64> {
+        self.0.V()
+    }
+
+    /// The estimated subspace for `rank`: `None` at full rank, else the first `rank`
+    /// right singular vectors.
+    pub(crate) fn basis(&self, rank: usize) -> Option<Mat<f64>> {
+        (rank < PARAMETERS).then(|| self.v().subcols(0, rank).to_owned())
+    }
+}
+
+impl Reduced {
+    /// Factor [J r] (faer QR).
+    pub(crate) fn new(j: MatRef<'_, f64>, r: &[f64]) -> Self {
+        let m = j.nrows();
+        let augmented = Mat::from_fn(m, PARAMETERS + 1, |row, col| {
+            if col < PARAMETERS {
+                j[(row, col)]
+            } else {
+                r[row]
+            }
+        });
+        let qr = augmented.qr();
+        // The thin R has min(m, 15) rows: m ≥ 16 (MIN_POSES), so 15.
+        let full = qr.thin_R();
+        let upper = Mat::from_fn(PARAMETERS, PARAMETERS, |a, b| {
+            if a <= b { full[(a, b)] } else { 0.0 }
+        });
+        let c = Mat::from_fn(PARAMETERS, 1, |a, _| full[(a, PARAMETERS)]);
+        Self { r: upper, c }
+    }
+
+    /// The SVD of R (faer).
+    pub(crate) fn spectrum(&self) -> Result<Spectrum, CalibError> {
+        self.r
+            .thin_svd()
+            .map(Spectrum)
+            .map_err(|_| CalibError::Decomposition)
+    }
+
+    /// The gradient Qᵀ Jᵀ r = Qᵀ Rᵀ c in the estimated subspace, relative to ‖J‖·‖r‖
+    /// (`cost` = ‖r‖²).
+    fn relative_gradient(&self, basis: Option<MatRef<'_, f64>>, cost: f64) -> f64 {
+        let g = self.r.transpose() * &self.c;
+        let g = match basis {
+            Some(q) => q.transpose() * &g,
+            None => g,
+        };
+        g.norm_l2() / (self.r.norm_l2() * cost.sqrt())
+    }
+
+    /// One Levenberg–Marquardt step by QR: the minimiser of ‖J Q y + r‖² + λ‖y‖²,
+    /// Δp = Q y, i.e. of ‖R Q y + c‖² + λ‖y‖², from a Householder QR of the stacked
+    /// (14 + q) × q matrix [R Q; √λ I] against [−c; 0]. Q (14 × q, orthonormal columns)
+    /// spans the estimated directions; `None` means all of them (Q = I).
+    pub(crate) fn step(&self, basis: Option<MatRef<'_, f64>>, lambda: f64) -> [f64; PARAMETERS] {
+        let rq = match basis {
+            Some(q) => &self.r * q,
+            None => self.r.clone(),
+        };
+        let q = rq.ncols();
+        let damping = lambda.sqrt();
+        let stacked = Mat::from_fn(PARAMETERS + q, q, |row, col| {
+            if row < PARAMETERS {
+                rq[(row, col)]
+            } else if row - PARAMETERS == col {
+                damping
+            } else {
+                0.0
+            }
+        });
+        let rhs = Mat::from_fn(PARAMETERS + q, 1, |row, _| {
+            if row < PARAMETERS {
+                -self.c[(row, 0)]
+            } else {
+                0.0
+            }
+        });
+        let y = stacked.qr().solve_lstsq(&rhs);
+        let dp = match basis {
+            Some(basis) => basis * &y,
+            None => y,
+        };
+        std::array::from_fn(|k| dp[(k, 0)])
+    }
 }
 
 /// The number of singular directions the fit estimates: σ_k ≥ σ_1/κ, and above the
@@ -324,66 +429,11 @@ fn numerical_rank(s: &[f64], rows: usize, max_condition: f64) -> usize {
     s.iter().filter(|&&x| x > 0.0 && x >= floor).count()
 }
 
-/// The singular values of an SVD, largest first.
-fn singular_values(svd: &Svd<f64>) -> Vec<f64> {
-    let s = svd.S().column_vector();
-    (0..s.nrows()).map(|k| s[k]).collect()
-}
-
-/// One Levenberg–Marquardt step by QR: the minimiser of
-/// ‖J Q y + r‖² + λ‖y‖², Δp = Q y, from a Householder QR of the stacked
-/// (m + q) × q matrix [J Q; √λ I] against [−r; 0]. Q (14 × q, orthonormal columns) spans
-/// the estimated directions; `None` means all of them (Q = I).
-pub(crate) fn lm_step_qr(
-    j: MatRef<'_, f64>,
-    r: &[f64],
-    basis: Option<MatRef<'_, f64>>,
-    lambda: f64,
-) -> [f64; PARAMETERS] {
-    let jq = match basis {
-        Some(q) => j * q,
-        None => j.to_owned(),
-    };
-    let (m, q) = (jq.nrows(), jq.ncols());
-    let damping = lambda.sqrt();
-    let stacked = Mat::from_fn(m + q, q, |row, col| {
-        if row < m {
-            jq[(row, col)]
-        } else if row - m == col {
-            damping
-        } else {
-            0.0
-        }
-    });
-    let rhs = Mat::from_fn(m + q, 1, |row, _| if row < m { -r[row] } else { 0.0 });
-    let y = stacked.qr().solve_lstsq(&rhs);
-    let mut step = [0.0; PARAMETERS];
-    match basis {
-        Some(basis) => {
-            let dp = basis * &y;
-            for (k, x) in step.iter_mut().enumerate() {
-                *x = dp[(k, 0)];
-            }
-        }
-        None => {
-            for (k, x) in step.iter_mut().enumerate() {
-                *x = y[(k, 0)];
-            }
-        }
-    }
-    step
-}
-
-/// The estimated subspace of an SVD: `None` at full rank, else the first `rank` right
-/// singular vectors.
-fn estimated_basis(svd: &Svd<f64>, rank: usize) -> Option<Mat<f64>> {
-    (rank < PARAMETERS).then(|| svd.V().subcols(0, rank).to_owned())
-}
-
 /// Fit the 14 parameters (A_1, A_2, B_1, B_2, o_1, o_2) to measured poses and readings,
-/// starting from `nominal`, by Levenberg–Marquardt with the analytic Jacobian, each step
-/// by QR of the stacked, damped Jacobian; then report identifiability from its SVD
-/// (all dense linear algebra in faer).
+/// starting from `nominal`, by Levenberg–Marquardt with the analytic Jacobian: at each
+/// iterate one QR of the stacked Jacobian and each damped step by QR of its 14 × 14
+/// triangle; the estimated directions, the identifiability report and the covariance
+/// come from the SVD of that triangle (all dense linear algebra in faer).
 ///
 /// See the [crate docs](crate) for the model, the step and the covariance. The result
 /// may leave parameters unidentified ([`Identifiability::is_identified`]); use
@@ -410,23 +460,33 @@ pub fn calibrate(
     let rms_residual_nominal = rms(&r);
     let mut cost = sum_squares(&r);
     let mut iterations = 0;
-    // The estimated subspace is chosen from the SVD where a pass starts; if the SVD at its
-    // solution has another rank, the fit runs again from there in the new subspace.
-    let mut svd = thin_svd(stacked_jacobian(&p, data)?.as_ref())?;
-    let mut rank = numerical_rank(&singular_values(&svd), rows, options.max_condition);
-    for _pass in 0..3 {
-        let basis = estimated_basis(&svd, rank);
-        let s_max = singular_values(&svd)[0];
+    // The estimated subspace comes from the SVD where a pass starts (J changes little
+    // over a fit); if the SVD at the pass's solution has another rank, the fit goes on
+    // from there in the new subspace.
+    let mut spectrum = Reduced::new(stacked_jacobian(&p, data)?.as_ref(), &r).spectrum()?;
+    let mut rank = numerical_rank(&spectrum.singular_values(), rows, options.max_condition);
+    let mut pass = 0;
+    loop {
+        pass += 1;
+        let basis = spectrum.basis(rank);
+        let basis = basis.as_ref().map(Mat::as_ref);
+        let s_max = spectrum.singular_values()[0];
         let mut lambda = 1e-6 * s_max * s_max;
         let mut converged = false;
         while iterations < options.max_iterations {
             iterations += 1;
-            let j = stacked_jacobian(&p, data)?;
+            let reduced = Reduced::new(stacked_jacobian(&p, data)?.as_ref(), &r);
+            let gradient = reduced.relative_gradient(basis, cost);
+            // Stationary to round-off already: no step can lower the cost measurably.
+            if gradient <= 1e-10 {
+                converged = true;
+                break;
+            }
             let mut lam = lambda;
             let mut accepted = None;
             // Raise λ until the step lowers the cost (at most 1e12 times the start).
             for _ in 0..40 {
-                let step = lm_step_qr(j.as_ref(), &r, basis.as_ref().map(Mat::as_ref), lam);
+                let step = reduced.step(basis, lam);
                 let mut trial = p;
                 for (x, d) in trial.iter_mut().zip(&step) {
                     *x += d;
@@ -440,15 +500,8 @@ pub fn calibrate(
                 lam *= 10.0;
             }
             let Some((trial, r_trial, c_trial, step)) = accepted else {
-                // No step lowers the cost: a minimum to round-off if the gradient
-                // (J Q)ᵀ r in the estimated subspace vanishes against |J|·|r|.
-                let jq = match &basis {
-                    Some(q) => &j * q,
-                    None => j.clone(),
-                };
-                let rc = Mat::from_fn(rows, 1, |row, _| r[row]);
-                let grad = (jq.transpose() * &rc).norm_l2();
-                converged = grad <= 1e-8 * j.norm_l2() * cost.sqrt();
+                // No step lowers the cost: a minimum to round-off if the gradient is small.
+                converged = gradient <= 1e-8;
                 break;
             };
             lambda = (lam / 10.0).max(1e-12 * s_max * s_max);
@@ -480,14 +533,14 @@ pub fn calibrate(
                 rms: rms(&r),
             });
         }
-        svd = thin_svd(stacked_jacobian(&p, data)?.as_ref())?;
-        let final_rank = numerical_rank(&singular_values(&svd), rows, options.max_condition);
-        if final_rank == rank {
+        spectrum = Reduced::new(stacked_jacobian(&p, data)?.as_ref(), &r).spectrum()?;
+        let final_rank = numerical_rank(&spectrum.singular_values(), rows, options.max_condition);
+        if final_rank == rank || pass == 3 {
             break;
         }
         rank = final_rank;
     }
-    let identifiability = identifiability(&svd, rows, cost, options);
+    let identifiability = identifiability(&spectrum, rows, cost, options);
     Ok(Calibration {
         geometry: geometry(&p)?,
         parameters: p.to_vec(),
@@ -498,16 +551,16 @@ pub fn calibrate(
     })
 }
 
-/// The report from the SVD of the stacked Jacobian (`rows` rows) at the solution, with
-/// residual sum of squares `ssr`.
+/// The report from the factors of the stacked Jacobian (`rows` rows) at the solution,
+/// with residual sum of squares `ssr`.
 fn identifiability(
-    svd: &Svd<f64>,
+    spectrum: &Spectrum,
     rows: usize,
     ssr: f64,
     options: &CalibOptions,
 ) -> Identifiability {
-    let v = svd.V();
-    let s = singular_values(svd);
+    let v = spectrum.v();
+    let s = spectrum.singular_values();
     let s_max = s[0];
     let s_min = s[PARAMETERS - 1];
     let condition = if s_min > 0.0 {
@@ -647,11 +700,17 @@ mod tests {
     #[test]
     fn the_qr_step_equals_the_svd_and_normal_equation_steps_on_a_well_conditioned_problem() {
         let (j, r) = problem(&PoseBox::WORKSPACE, 60);
-        let s = singular_values(&j.thin_svd().unwrap());
+        let reduced = Reduced::new(j.as_ref(), &r);
+        let s = reduced.spectrum().unwrap().singular_values();
+        // The triangle has the singular values of J.
+        let direct = j.thin_svd().unwrap();
+        for (k, x) in s.iter().enumerate() {
+            assert!((x / direct.S().column_vector()[k] - 1.0).abs() < 1e-12);
+        }
         assert!(s[0] / s[PARAMETERS - 1] < 300.0, "{s:?}");
         let s2 = s[0] * s[0];
         for lambda in [0.0, 1e-8 * s2, 1e-6 * s2, 1e-2 * s2, s2] {
-            let qr = lm_step_qr(j.as_ref(), &r, None, lambda);
+            let qr = reduced.step(None, lambda);
             let svd = lm_step_svd(j.as_ref(), &r, PARAMETERS, lambda);
             let normal = lm_step_normal(j.as_ref(), &r, lambda);
             // cond ≈ 130: the normal equations lose cond² ε ≈ 4e-12; QR and SVD ≈ cond ε.
@@ -674,13 +733,14 @@ mod tests {
             half_width: [0.05; 3],
         };
         let (j, r) = problem(&patch, 100);
-        let svd = j.thin_svd().unwrap();
-        let s = singular_values(&svd);
+        let reduced = Reduced::new(j.as_ref(), &r);
+        let spectrum = reduced.spectrum().unwrap();
+        let s = spectrum.singular_values();
         let rank = numerical_rank(&s, j.nrows(), 1e3);
         assert!(rank < PARAMETERS, "{s:?}");
-        let basis = estimated_basis(&svd, rank).unwrap();
+        let basis = spectrum.basis(rank).unwrap();
         for lambda in [0.0, 1e-6 * s[0] * s[0], 1e-2 * s[0] * s[0]] {
-            let qr = lm_step_qr(j.as_ref(), &r, Some(basis.as_ref()), lambda);
+            let qr = reduced.step(Some(basis.as_ref()), lambda);
             let truncated = lm_step_svd(j.as_ref(), &r, rank, lambda);
             assert!(
                 max_rel_diff(&qr, &truncated) < 1e-10,
