@@ -2,7 +2,8 @@
 """Write calibration-poses.csv: 300 poses of a wrist built 3-4 mm off the default layout,
 with encoder offsets of about 1 mm, measured with 1e-4 rad angle noise and 1e-5 m
 reading noise (seeded). `nswrist calibrate --data tests/data/calibration-poses.csv`
-should recover the layout below to about 1e-4 m.
+should recover the layout below to about 1e-4 m. Also writes calibration-8-poses.csv
+and calibration-one-pose.csv, two data sets that do not identify every parameter.
 
 True layout (m): the default of the design notes plus
   dA1 = (+0.003, -0.002, +0.004), dA2 = (-0.004, +0.001, -0.003),
@@ -46,5 +47,17 @@ for _ in range(300):
     measured = [x + rng.gauss(0, 1e-4) for x in q]
     rows.append(",".join(f"{x:.9f}" for x in measured + readings))
 
-with open(__file__.replace("make-calibration-poses.py", "calibration-poses.csv"), "w") as f:
-    f.write("\n".join(rows) + "\n")
+
+
+def write(name, lines):
+    with open(__file__.replace("make-calibration-poses.py", name), "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+write("calibration-poses.csv", rows)
+# Data that cannot identify the 14 parameters; `nswrist calibrate` must refuse them
+# (exit 1, no geometry written) unless --force:
+# the first 8 poses only (2 residual degrees of freedom: the offsets' std is ~1e-3 m),
+write("calibration-8-poses.csv", rows[:9])
+# and 300 readings of one and the same pose (the Jacobian has rank 2).
+write("calibration-one-pose.csv", rows[:1] + [rows[1]] * 300)
