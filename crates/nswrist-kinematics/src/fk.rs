@@ -10,7 +10,7 @@ use nswrist_geometry::{Euler, Geometry};
 use crate::KinematicsError;
 use crate::ik::length_range;
 use crate::jacobian::MAX_CONDITION;
-use crate::linalg::{So3Coefficients, solve2};
+use crate::linalg::{So3Coefficients, orthonormalized, solve2};
 
 /// The largest `max_iterations` accepted by [`Estimator::new`].
 pub const MAX_ITERATIONS_LIMIT: usize = 1000;
@@ -464,14 +464,6 @@ impl Estimator {
             }
         }
     }
-}
-
-/// One step of the Newton iteration for the polar factor, R ← R (3I − RᵀR) / 2, which
-/// removes the round-off that products of rotations accumulate (error ε ↦ O(ε²)).
-#[inline]
-fn orthonormalized(r: &Matrix3<f64>) -> Matrix3<f64> {
-    let gram = r.tr_mul(r);
-    r * (Matrix3::identity() * 3.0 - gram) * 0.5
 }
 
 /// The angle, rad, of the rotation R_a R_bᵀ between two orientations: the error measure

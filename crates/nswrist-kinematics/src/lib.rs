@@ -35,6 +35,7 @@
 //! - [`Estimator`]: incremental forward kinematics (eqs. 6–7 with the errata), by
 //!   [`FkMethod::Screw`] (the paper's, drift ∝ T²) or [`FkMethod::Magnus`] (drift ∝ T³).
 //! - [`orientation_error`]: the angle between two orientations, to judge an estimate.
+//! - [`orthonormalized`]: one Newton step to the nearest rotation, R (3I − RᵀR) / 2.
 //! - Errors: [`KinematicsError`], wrapping [`nswrist_geometry::GeometryError`].
 #![deny(missing_docs)]
 
@@ -50,6 +51,7 @@ pub use fk::{
 };
 pub use ik::limb_lengths;
 pub use jacobian::{Jacobian, MAX_CONDITION};
+pub use linalg::orthonormalized;
 
 #[cfg(test)]
 pub(crate) mod test_support {

@@ -3,6 +3,26 @@
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
+/// One Newton step towards the polar factor (the nearest rotation), R ← R (3I − RᵀR) / 2.
+///
+/// It removes the round-off that products and integrated sums of rotations accumulate:
+/// a matrix with RᵀR = I + E comes back with an error O(|E|²). The project's one
+/// re-orthonormalisation, used by the estimator after each increment and by the
+/// simulator's robot plant after each sample.
+///
+/// ```
+/// use nalgebra::{Matrix3, Rotation3, Vector3};
+/// use nswrist_kinematics::orthonormalized;
+/// let r = Rotation3::new(Vector3::new(0.3, -0.2, 0.1)).into_inner() * (1.0 + 1e-6);
+/// let fixed = orthonormalized(&r);
+/// assert!((fixed.transpose() * fixed - Matrix3::identity()).amax() < 1e-11);
+/// ```
+#[inline]
+pub fn orthonormalized(r: &Matrix3<f64>) -> Matrix3<f64> {
+    let gram = r.tr_mul(r);
+    r * (Matrix3::identity() * 3.0 - gram) * 0.5
+}
+
 /// Below this θ² (θ < 0.01 rad) the coefficients use their Taylor series, whose first
 /// dropped term is below θ⁸/9! ≈ 3e-22.
 const TAYLOR_THETA_SQUARED: f64 = 1e-4;

@@ -56,6 +56,7 @@ mod chain;
 mod error;
 mod goal;
 mod kinematics;
+mod rk4;
 mod sigma;
 
 pub use chain::{ChainInput, ChainState};
@@ -65,4 +66,5 @@ pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
     null_space,
 };
+pub use rk4::{RkStage, rk4_step, try_rk4_step};
 pub use sigma::SigmaState;

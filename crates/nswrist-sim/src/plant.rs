@@ -1,9 +1,10 @@
-//! The two plants, integrated between samples by fixed-step classical RK4 with the inputs
-//! held (zero-order hold).
+//! The two plants, integrated between samples by the fixed-step classical RK4 of
+//! `nswrist-model` ([`nswrist_model::rk4_step`]) with the inputs held (zero-order hold).
 
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::{Euler, Geometry};
-use nswrist_kinematics::{Jacobian, limb_lengths};
+use nswrist_kinematics::{Jacobian, limb_lengths, orthonormalized};
+use nswrist_model::{rk4_step, try_rk4_step};
 
 use crate::SimError;
 use crate::disturbance::Disturbance;
@@ -33,8 +34,8 @@ pub struct ChainPlant {
 
 impl ChainPlant {
     #[inline]
-    fn rate(q: &[f64; 3], v: [f64; 2], d: f64) -> [f64; 3] {
-        [v[0], v[1] + d, q[1].sin() * v[0]]
+    fn rate(q: &Vector3<f64>, v: [f64; 2], d: f64) -> Vector3<f64> {
+        Vector3::new(v[0], v[1] + d, q[1].sin() * v[0])
     }
 
     /// Advance by `substeps` (at most [`MAX_SUBSTEPS`]) RK4 steps of `h` seconds from
@@ -47,23 +48,16 @@ impl ChainPlant {
         v: [f64; 2],
         disturbance: &Disturbance,
     ) {
-        let mut q = self.q.to_array();
-        let add = |q: &[f64; 3], k: &[f64; 3], s: f64| {
-            [q[0] + s * k[0], q[1] + s * k[1], q[2] + s * k[2]]
-        };
+        let mut q = Vector3::from(self.q.to_array());
         let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
         let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
         for j in 0..substeps {
-            let (d0, dm, d1) = (d[2 * j], d[2 * j + 1], d[2 * j + 2]);
-            let k1 = Self::rate(&q, v, d0);
-            let k2 = Self::rate(&add(&q, &k1, 0.5 * h), v, dm);
-            let k3 = Self::rate(&add(&q, &k2, 0.5 * h), v, dm);
-            let k4 = Self::rate(&add(&q, &k3, h), v, d1);
-            for i in 0..3 {
-                q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
+            // The stage times are t + (2j + half_steps)·h/2; d was tabulated there.
+            q = rk4_step(q, 0.0, h, |stage, q| {
+                Self::rate(q, v, d[2 * j + stage.half_steps])
+            });
         }
-        self.q = Euler::from_array(q);
+        self.q = Euler::new(q[0], q[1], q[2]);
     }
 }
 
@@ -136,16 +130,18 @@ impl RobotPlant {
         let start = limb_lengths(g, &self.rotation);
         let at = |tau: f64| start + limb_rates * tau;
         for j in 0..substeps {
-            let (d0, dm, d1) = (d[2 * j], d[2 * j + 1], d[2 * j + 2]);
             let tau = j as f64 * h;
-            let k1 = Self::rate(g, &r, at(tau), limb_rates, d0)?;
-            let k2 = Self::rate(g, &(r + k1 * (0.5 * h)), at(tau + 0.5 * h), limb_rates, dm)?;
-            let k3 = Self::rate(g, &(r + k2 * (0.5 * h)), at(tau + 0.5 * h), limb_rates, dm)?;
-            let k4 = Self::rate(g, &(r + k3 * h), at(tau + h), limb_rates, d1)?;
-            r += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            r = try_rk4_step(r, tau, h, |stage, r| {
+                Self::rate(
+                    g,
+                    r,
+                    at(stage.time),
+                    limb_rates,
+                    d[2 * j + stage.half_steps],
+                )
+            })?;
         }
-        // One Newton–Schulz step towards the nearest rotation: R ← R (3I − RᵀR) / 2.
-        r = r * (Matrix3::identity() * 3.0 - r.transpose() * r) * 0.5;
+        r = orthonormalized(&r);
         self.rotation = Rotation3::from_matrix_unchecked(r);
         Ok(())
     }
