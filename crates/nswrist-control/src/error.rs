@@ -58,9 +58,6 @@ pub enum ControlError {
     /// A geometry-layer value was refused.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
-    /// The reference of the tracking controller could not be planned.
-    #[error(transparent)]
-    Plan(#[from] nswrist_plan::PlanError),
 }
 
 /// `value` if it is finite and positive, else [`ControlError::InvalidParameter`].

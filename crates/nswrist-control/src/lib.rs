@@ -1,7 +1,8 @@
 //! Chain-form controllers of the nS-2SPU wrist: the σ-process (Section V-A) and the
 //! hierarchical sliding mode of the Theorem (Section V-B), with the errata applied, plus a
 //! chattering-reduced variant (Remark 2), a multi-pass extension beyond the paper, and the
-//! tracking of a planned reference (`nswrist-plan`).
+//! tracking of a reference trajectory ([`nswrist_model::ChainReference`], which the planner
+//! `nswrist-plan` implements; this crate does not depend on it).
 //!
 //! Every controller implements [`Controller`]: it takes the estimated absolute orientation
 //! q = (α, β, γ) and returns chain-form inputs u = (u1, u2) for one sample; the caller turns
@@ -51,7 +52,7 @@
 //!   removing up to 2(c − m)·z2* from |e3|, until one pass of the Theorem fits.
 //!   Domain: every start and goal in |α|, |β| ≤ c (goal |β_d| < c − m).
 //! - [`Tracking`] (beyond the paper; Jiang & Nijmeijer, Automatica 1997 / IEEE TAC 1999):
-//!   follows a [`nswrist_plan::Plan`] with e = z − z_r,
+//!   follows any [`ChainReference`](nswrist_model::ChainReference) with e = z − z_r,
 //!   ```text
 //!   u1 = u1r − k1·e1,   s = e2 + k3·u1r·e3
 //!   u2 = u2r − k3·(u̇1r·e3 + u1r·ė3) − u1r·e3 − k2·s − ki·∫s dt
@@ -113,7 +114,23 @@ pub use z2star::Z2Star;
 
 #[cfg(test)]
 mod tests {
+    use nswrist_model::{ChainReference, ReferencePoint};
+
     use super::*;
+
+    /// A reference at rest at home.
+    #[derive(Clone, Copy, Debug)]
+    struct AtRest;
+
+    impl ChainReference for AtRest {
+        fn at(&self, _t: f64) -> ReferencePoint {
+            ReferencePoint::default()
+        }
+
+        fn peak_u1(&self) -> f64 {
+            0.0
+        }
+    }
 
     /// The simulator holds `Box<dyn Controller + Send>`.
     #[test]
@@ -127,22 +144,7 @@ mod tests {
             boxed(HierarchicalSmc::new(g, SmcParams::default(), 1e-3).unwrap()),
             boxed(BoundaryLayerSmc::new(g, BoundaryLayerParams::default(), 1e-3).unwrap()),
             boxed(MultiPassSmc::new(g, MultiPassParams::default(), 1e-3).unwrap()),
-            boxed(
-                Tracking::new(
-                    nswrist_plan::PlanSpec {
-                        duration: 6.0,
-                        c: 1.0,
-                        v1_max: 1.0,
-                        v2_max: 1.0,
-                        margin: nswrist_plan::DEFAULT_MARGIN,
-                    }
-                    .plan(&nswrist_geometry::Euler::new(1.0, 0.5, 0.1), &g)
-                    .unwrap(),
-                    TrackingParams::default(),
-                    1e-3,
-                )
-                .unwrap(),
-            ),
+            boxed(Tracking::new(AtRest, TrackingParams::default(), 1e-3).unwrap()),
         ];
         let names: Vec<_> = all.iter().map(|c| c.name()).collect();
         assert_eq!(

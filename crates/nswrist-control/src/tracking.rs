@@ -2,8 +2,7 @@
 //! (Jiang & Nijmeijer) with integral action against the disturbance on β̇.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainInput, ChainState};
-use nswrist_plan::Plan;
+use nswrist_model::{ChainInput, ChainReference, ChainState};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, sampled};
@@ -41,7 +40,8 @@ impl Default for TrackingParams {
     }
 }
 
-/// A tracking controller for a [`Plan`]: it reads the reference at t − t0 (t0 is the time
+/// A tracking controller for a reference trajectory (any [`ChainReference`], such as a
+/// plan of `nswrist-plan`): it reads the reference at t − t0 (t0 is the time
 /// given to [`Controller::start`]) and drives the errors
 ///
 /// ```text
@@ -82,8 +82,8 @@ impl Default for TrackingParams {
 /// in backstepping", Automatica 33(7), 1997; "A recursive technique for tracking control of
 /// nonholonomic systems in chained form", IEEE TAC 44(2), 1999. Chain form: eqs. 17–18.
 #[derive(Clone, Copy, Debug)]
-pub struct Tracking {
-    plan: Plan,
+pub struct Tracking<R> {
+    reference: R,
     p: TrackingParams,
     ts: f64,
     t0: f64,
@@ -92,13 +92,13 @@ pub struct Tracking {
     started: bool,
 }
 
-impl Tracking {
-    /// A controller tracking `plan`, run at sample period `ts` (s).
+impl<R: ChainReference> Tracking<R> {
+    /// A controller tracking `reference`, run at sample period `ts` (s).
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`] for a gain or Ts not positive and finite
     /// (ki ≥ 0), k1·Ts, k2·Ts, √ki·Ts or k3·max(u1r)²·Ts not below 1.
-    pub fn new(plan: Plan, params: TrackingParams, ts: f64) -> Result<Self, ControlError> {
+    pub fn new(reference: R, params: TrackingParams, ts: f64) -> Result<Self, ControlError> {
         let ts = positive("ts", ts)?;
         let k1 = positive("k1", params.k1)?;
         let k2 = positive("k2", params.k2)?;
@@ -114,7 +114,7 @@ impl Tracking {
         sampled("k1", k1, ts, "k1·Ts must be below 1")?;
         sampled("k2", k2, ts, "k2·Ts must be below 1")?;
         sampled("ki", params.ki.sqrt(), ts, "√ki·Ts must be below 1")?;
-        let u1_peak = plan.peaks().v1;
+        let u1_peak = reference.peak_u1();
         sampled(
             "k3",
             k3 * u1_peak * u1_peak,
@@ -122,7 +122,7 @@ impl Tracking {
             "k3·max(u1r)²·Ts must be below 1 for the sampled e3 decay",
         )?;
         Ok(Self {
-            plan,
+            reference,
             p: params,
             ts,
             t0: 0.0,
@@ -132,9 +132,9 @@ impl Tracking {
         })
     }
 
-    /// The plan being tracked.
-    pub const fn plan(&self) -> &Plan {
-        &self.plan
+    /// The reference being tracked.
+    pub const fn reference(&self) -> &R {
+        &self.reference
     }
 
     /// The surface s = e2 + k3·u1r·e3 at the last sample.
@@ -143,7 +143,7 @@ impl Tracking {
     }
 }
 
-impl Controller for Tracking {
+impl<R: ChainReference> Controller for Tracking<R> {
     fn start(&mut self, t0: f64, q0: &Euler) -> Result<(), ControlError> {
         ChainState::from_euler(q0)?;
         if !t0.is_finite() {
@@ -165,11 +165,11 @@ impl Controller for Tracking {
             self.start(t, q)?;
         }
         let z = ChainState::from_euler(q)?;
-        let r = self.plan.sample(t - self.t0);
+        let r = self.reference.at(t - self.t0);
         let (zr, ur, ur_dot) = (r.z, r.u, r.u_dot);
         // The input is held over [t, t + Ts): feed forward the reference at mid-sample,
         // whose hold matches ∫ u_r over the sample to O(Ts³) instead of O(Ts²).
-        let mid = self.plan.sample(t - self.t0 + 0.5 * self.ts).u;
+        let mid = self.reference.at(t - self.t0 + 0.5 * self.ts).u;
         let p = &self.p;
         let e1 = z.z1 - zr.z1;
         let e2 = z.z2 - zr.z2;

@@ -39,6 +39,10 @@
 //!   k·w1 − k·w2 is wrong, and a test shows it).
 //! - [`ChainGoal`]: e1 = z1 − z1d, e2 = z2 − z2d, e3 = z3 − z3d − z2d·(z1 − z1d) and back
 //!   (Remark 1); e obeys the chain form again.
+//! - [`ChainReference`]: a reference trajectory z_r(t), u_r(t), u̇_r(t) in chain form,
+//!   provided by the planner and followed by the tracking controller.
+//! - [`rk4_step`] / [`try_rk4_step`]: the project's one fixed-step integrator, classical
+//!   RK4 on any fixed-size state, with the stage time given to the right-hand side.
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -56,6 +60,7 @@ mod chain;
 mod error;
 mod goal;
 mod kinematics;
+mod reference;
 mod rk4;
 mod sigma;
 
@@ -66,5 +71,6 @@ pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
     null_space,
 };
+pub use reference::{ChainReference, ReferencePoint};
 pub use rk4::{RkStage, rk4_step, try_rk4_step};
 pub use sigma::SigmaState;

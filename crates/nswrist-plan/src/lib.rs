@@ -72,6 +72,7 @@
 mod error;
 mod plan;
 mod planner;
+mod reference;
 
 pub use error::PlanError;
 pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference, Sweep};

@@ -1,8 +1,7 @@
 //! From a controller table (and, for tracking, a plan table) to a running controller.
 
 use nswrist_control::{
-    BoundaryLayerSmc, ControlError, Controller, Discontinuous, HierarchicalSmc, MultiPassSmc,
-    Tracking,
+    BoundaryLayerSmc, Controller, Discontinuous, HierarchicalSmc, MultiPassSmc, Tracking,
 };
 
 use crate::SimError;
@@ -13,9 +12,9 @@ use crate::scenario::{ControllerSpec, Scenario};
 /// a `tracking` controller first plans its reference from the `[plan]` table.
 ///
 /// # Errors
-/// - [`SimError::Control`] naming the invalid parameter, or wrapping the
-///   [`PlanError`](nswrist_plan::PlanError) of a plan that cannot be made (too short a
-///   `plan.duration` reports the shortest feasible one);
+/// - [`SimError::Control`] naming the invalid parameter;
+/// - [`SimError::Plan`] for a plan that cannot be made (too short a `plan.duration`
+///   reports the shortest feasible one);
 /// - [`SimError::InvalidParameter`] (`plan`) for a `tracking` controller without a
 ///   `[plan]` table, or a `[plan]` table beside another controller.
 pub fn build_controller(scenario: &Scenario) -> Result<Box<dyn Controller + Send>, SimError> {
@@ -40,9 +39,8 @@ pub fn build_controller(scenario: &Scenario) -> Result<Box<dyn Controller + Send
                 value: f64::NAN,
                 reason: "controller.kind = \"tracking\" needs a [plan] table with a duration",
             })?;
-            let plan = spec
-                .plan(&scenario.initial.to_euler(), &goal)
-                .map_err(ControlError::from)?;
+            // The plan is made here and handed to the tracking law as its reference.
+            let plan = spec.plan(&scenario.initial.to_euler(), &goal)?;
             Box::new(Tracking::new(plan, *p, ts)?)
         }
     })

@@ -68,4 +68,7 @@ pub enum SimError {
     /// From the control layer (invalid gains, infeasible z2*, …).
     #[error("controller: {0}")]
     Control(#[from] ControlError),
+    /// The `[plan]` of a tracking controller cannot be made.
+    #[error("plan: {0}")]
+    Plan(#[from] nswrist_plan::PlanError),
 }

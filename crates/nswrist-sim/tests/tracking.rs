@@ -115,7 +115,9 @@ fn refusal(name: &str, overrides: &[(&str, &str)]) -> SimError {
 fn plans_that_cannot_be_run_are_refused_before_the_run() {
     // |v1| ≤ 1 rad/s and Δα = 1 rad need 15/8 s.
     let e = refusal("plan-track", &[("plan.duration", "1.0")]);
-    assert!(matches!(e, SimError::Control(_)), "{e}");
+    // A planning failure is the plan's, not the controller's.
+    assert!(matches!(e, SimError::Plan(_)), "{e}");
+    assert!(e.to_string().starts_with("plan: "), "{e}");
     assert!(
         e.to_string()
             .contains("shortest feasible duration is 1.875"),
