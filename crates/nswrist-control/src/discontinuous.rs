@@ -170,6 +170,6 @@ impl Controller for Discontinuous {
     }
 
     fn name(&self) -> &'static str {
-        "discontinuous"
+        crate::names::DISCONTINUOUS
     }
 }

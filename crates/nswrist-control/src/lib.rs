@@ -97,6 +97,8 @@ mod controller;
 mod discontinuous;
 mod error;
 mod multipass;
+pub mod names;
+mod params;
 mod smc;
 mod tracking;
 mod z2star;
@@ -157,5 +159,6 @@ mod tests {
                 "tracking"
             ]
         );
+        assert_eq!(names, names::ALL);
     }
 }

@@ -3,31 +3,18 @@
 
 use nswrist_geometry::Euler;
 use nswrist_model::{ChainGoal, ChainInput, ChainState};
-use serde::{Deserialize, Serialize};
 
 use crate::smc::{Gains, Switch, check_in_bound, reached, search_z2_star, sign};
 use crate::{ControlError, Controller, ControllerStatus, SmcParams, Stage, Z2Star};
 
-/// Parameters of [`MultiPassSmc`]: those of [`SmcParams`] and the planning `margin`.
+/// Parameters of [`MultiPassSmc`]: the gains of [`SmcParams`] and the planning `margin`.
 ///
-/// `z2_star` here caps |z2*| (its sign is chosen per pass); `"auto"` caps it at sin c only.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// `gains.z2_star` here caps |z2*| (its sign is chosen per pass); `"auto"` caps it at
+/// sin c only. In a file the keys are flat, as for [`SmcParams`].
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MultiPassParams {
-    /// Workspace bound c, rad, in (0, π/2).
-    pub c: f64,
-    /// Cap on |z2*| during sweeps and the final pass, or auto (cap sin c).
-    pub z2_star: Z2Star,
-    /// S2 / sweep gain of u1 = −k1·z2*·e3, 1/s.
-    pub k1: f64,
-    /// S4 gain, 1/s.
-    pub k2: f64,
-    /// Switching gain of u2 in S1–S2, 1/s.
-    pub k3: f64,
-    /// Switching gain of u2 in S3–S4, 1/s.
-    pub k4: f64,
-    /// Radius of the |e3| band that ends S2, rad.
-    pub epsilon: f64,
+    /// The gains; `z2_star` is the cap on |z2*| during sweeps and the final pass.
+    pub gains: SmcParams,
     /// Plans keep |α|, |β| ≤ c − margin (rad), leaving room for one sample of overshoot
     /// at the end of a sweep and for chattering. Default 0.05, in (0, c).
     pub margin: f64,
@@ -49,29 +36,12 @@ impl MultiPassParams {
     /// The gains of a single-pass law, swept with `margin` (rad) kept clear of c; its
     /// `z2_star` caps |z2*| (or `auto`).
     pub fn from_single_pass(p: SmcParams, margin: f64) -> Self {
-        Self {
-            c: p.c,
-            z2_star: p.z2_star,
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            k4: p.k4,
-            epsilon: p.epsilon,
-            margin,
-        }
+        Self { gains: p, margin }
     }
 
     /// The gains of one pass (the Theorem's law with this `z2_star`).
     pub fn single_pass(&self) -> SmcParams {
-        SmcParams {
-            c: self.c,
-            z2_star: self.z2_star,
-            k1: self.k1,
-            k2: self.k2,
-            k3: self.k3,
-            k4: self.k4,
-            epsilon: self.epsilon,
-        }
+        self.gains
     }
 }
 
@@ -133,7 +103,7 @@ impl MultiPassSmc {
         let ts = gains.check_sampled(ts)?;
         let c = gains.c.value();
         let cap = gains
-            .check_z2_star(params.z2_star)?
+            .check_z2_star(params.gains.z2_star)?
             .map_or(c.sin(), f64::abs);
         let margin = params.margin;
         if !(margin.is_finite() && margin > 0.0 && margin < c) {
@@ -280,6 +250,6 @@ impl Controller for MultiPassSmc {
     }
 
     fn name(&self) -> &'static str {
-        "multi-pass-smc"
+        crate::names::MULTI_PASS_SMC
     }
 }

@@ -3,7 +3,7 @@
 
 use nswrist_geometry::{Euler, WorkspaceBound};
 use nswrist_model::{ChainGoal, ChainInput, ChainState};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::error::{positive, sampled};
 use crate::{ControlError, Controller, ControllerStatus, Z2Star};
@@ -35,12 +35,17 @@ impl Stage {
     }
 }
 
-/// Parameters of [`HierarchicalSmc`], as in a scenario file.
+/// Parameters of [`HierarchicalSmc`], as in a scenario file: the seven gains of the
+/// sliding-mode family, which [`BoundaryLayerParams`] and
+/// [`MultiPassParams`](crate::MultiPassParams) compose.
+///
+/// In a file the keys are flat (`c`, `z2_star`, `k1`, `k2`, `k3`, `k4`, `epsilon`, and
+/// `phi` or `margin` for the variants); absent keys take their defaults and unknown keys
+/// are refused.
 ///
 /// Defaults: the paper's c = 1, z2* = 0.2, k1 = 20, k2 = 2, k3 = k4 = 1 and this project's
 /// ε = 1e-3 (errata).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmcParams {
     /// Workspace bound c of |α|, |β| ≤ c (eq. 21), rad, in (0, π/2).
     pub c: f64,
@@ -72,24 +77,11 @@ impl Default for SmcParams {
     }
 }
 
-/// Parameters of [`BoundaryLayerSmc`]: those of [`SmcParams`] and the layer width `phi`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// Parameters of [`BoundaryLayerSmc`]: the gains of [`SmcParams`] and the layer width `phi`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoundaryLayerParams {
-    /// Workspace bound c, rad, in (0, π/2).
-    pub c: f64,
-    /// The level of sin β during S2, or auto.
-    pub z2_star: Z2Star,
-    /// S2 gain, 1/s.
-    pub k1: f64,
-    /// S4 gain, 1/s.
-    pub k2: f64,
-    /// Gain of u2 in S1–S2, 1/s.
-    pub k3: f64,
-    /// Gain of u2 in S3–S4, 1/s.
-    pub k4: f64,
-    /// Radius of the |e3| band that ends S2, rad.
-    pub epsilon: f64,
+    /// The gains of the Theorem's law (flat keys in a file).
+    pub gains: SmcParams,
     /// Boundary-layer width φ of sat(s/φ), dimensionless (a width in sin β). Default 0.01.
     pub phi: f64,
 }
@@ -103,31 +95,14 @@ impl Default for BoundaryLayerParams {
 impl SmcParams {
     /// The same gains with sign(s) replaced by sat(s/φ), φ > 0.
     pub fn with_boundary_layer(self, phi: f64) -> BoundaryLayerParams {
-        BoundaryLayerParams {
-            c: self.c,
-            z2_star: self.z2_star,
-            k1: self.k1,
-            k2: self.k2,
-            k3: self.k3,
-            k4: self.k4,
-            epsilon: self.epsilon,
-            phi,
-        }
+        BoundaryLayerParams { gains: self, phi }
     }
 }
 
 impl BoundaryLayerParams {
     /// The same gains with the hard switch sign(s) (the Theorem's law).
     pub fn without_boundary_layer(self) -> SmcParams {
-        SmcParams {
-            c: self.c,
-            z2_star: self.z2_star,
-            k1: self.k1,
-            k2: self.k2,
-            k3: self.k3,
-            k4: self.k4,
-            epsilon: self.epsilon,
-        }
+        self.gains
     }
 }
 
@@ -588,7 +563,7 @@ impl Controller for HierarchicalSmc {
     }
 
     fn name(&self) -> &'static str {
-        "hierarchical-smc"
+        crate::names::HIERARCHICAL_SMC
     }
 }
 
@@ -648,6 +623,6 @@ impl Controller for BoundaryLayerSmc {
     }
 
     fn name(&self) -> &'static str {
-        "boundary-layer-smc"
+        crate::names::BOUNDARY_LAYER_SMC
     }
 }

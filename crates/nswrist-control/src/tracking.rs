@@ -197,6 +197,6 @@ impl<R: ChainReference> Controller for Tracking<R> {
     }
 
     fn name(&self) -> &'static str {
-        "tracking"
+        crate::names::TRACKING
     }
 }

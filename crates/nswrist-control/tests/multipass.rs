@@ -137,10 +137,8 @@ fn margin_is_validated() {
 #[test]
 fn a_small_cap_takes_several_alternating_sweeps() {
     // |z2*| ≤ 0.2: one sweep across [−0.95, 0.95] removes at most 0.38 from |e3|.
-    let params = MultiPassParams {
-        z2_star: Z2Star::Value(0.2),
-        ..Default::default()
-    };
+    let mut params = MultiPassParams::default();
+    params.gains.z2_star = Z2Star::Value(0.2);
     let mut c = MultiPassSmc::new(Euler::ZERO, params, TS).unwrap();
     let q0 = Euler::new(0.0, 0.0, 0.9);
     let (trace, end) = run(&mut c, q0, 30.0, &paper_disturbance).unwrap();

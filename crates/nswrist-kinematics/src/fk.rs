@@ -28,6 +28,11 @@ pub const MAX_ITERATIONS_LIMIT: usize = 1000;
 /// assert!("euler".parse::<FkMethod>().is_err());
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum FkMethod {
     /// The paper's screw reading: φ = (φx, φy, 0). Drift ∝ T² along a smooth motion.
     ///
@@ -35,6 +40,10 @@ pub enum FkMethod {
     Screw,
     /// Adds the vertical Magnus term φz = −(φ(k−1) × φ(k))_z / 12, where φ(k−1) is the
     /// previous accepted increment. Drift ∝ T³; same cost per step. The default.
+    ///
+    /// The term assumes ω varies smoothly across samples. Under held limb rates, which
+    /// jump at every sample, it is no better than screw: on the simulator's `robot-smc`
+    /// the largest estimate error was 4.0e-7 rad with magnus and 1.0e-7 rad with screw.
     ///
     /// Reference: eqs. 6–7 and the errata (Incremental FK).
     #[default]

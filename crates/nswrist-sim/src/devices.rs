@@ -1,6 +1,7 @@
 //! The robot plant's limb sensors and actuators.
 
 use nalgebra::Vector2;
+use nswrist_kinematics::FkMethod;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -8,36 +9,13 @@ use serde::{Deserialize, Serialize};
 use crate::SimError;
 use crate::disturbance::unit;
 
-/// Which incremental FK the robot plant's estimator runs (`[sensor] fk`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FkChoice {
-    /// The paper's method, drift ~T².
-    Screw,
-    /// With the vertical Magnus term, drift ~T³ on smooth motion.
-    ///
-    /// The term assumes ω varies smoothly across samples. Under held limb rates, which
-    /// jump at every sample, it is no better than screw: on `robot-smc` the largest
-    /// estimate error was 4.0e-7 rad with magnus and 1.0e-7 rad with screw (2026-12-14).
-    #[default]
-    Magnus,
-}
-
-impl From<FkChoice> for nswrist_kinematics::FkMethod {
-    fn from(c: FkChoice) -> Self {
-        match c {
-            FkChoice::Screw => Self::Screw,
-            FkChoice::Magnus => Self::Magnus,
-        }
-    }
-}
-
 /// The file form of the limb sensors (`[sensor]`, robot plant only).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorSpec {
-    /// The forward-kinematics method that turns lengths into the estimate.
-    pub fk: FkChoice,
+    /// The forward-kinematics method that turns lengths into the estimate (`screw` or
+    /// `magnus`, the default).
+    pub fk: FkMethod,
     /// Resolution of the length readings, m (0: none).
     pub quantization: f64,
     /// Standard deviation of additive Gaussian reading noise, m (0: none).
@@ -49,7 +27,7 @@ pub struct SensorSpec {
 impl Default for SensorSpec {
     fn default() -> Self {
         Self {
-            fk: FkChoice::Magnus,
+            fk: FkMethod::Magnus,
             quantization: 0.0,
             noise_std: 0.0,
             seed: 0,

@@ -53,7 +53,7 @@ mod scenario;
 mod trace;
 
 pub use build::build_controller;
-pub use devices::{ActuatorSpec, Actuators, FkChoice, RateCommand, Saturation, Sensor, SensorSpec};
+pub use devices::{ActuatorSpec, Actuators, RateCommand, Saturation, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::SimError;
 pub use metrics::{CONVERGENCE_BAND, Metrics, StageEntry};

@@ -245,7 +245,7 @@ impl Simulation {
                 estimator: Estimator::new(
                     geometry.clone(),
                     r0,
-                    s.sensor.fk.into(),
+                    s.sensor.fk,
                     EstimatorOptions::default(),
                 )?,
                 sensor: Sensor::new(&s.sensor)?,

@@ -83,14 +83,16 @@ pub enum ControllerSpec {
 }
 
 impl ControllerSpec {
-    /// The `kind` key of this controller.
+    /// The `kind` key of this controller, from [`nswrist_control::names`] (a test checks
+    /// that serde writes the same).
     pub fn kind(&self) -> &'static str {
+        use nswrist_control::names;
         match self {
-            Self::Discontinuous(_) => "discontinuous",
-            Self::HierarchicalSmc(_) => "hierarchical-smc",
-            Self::MultiPassSmc(_) => "multi-pass-smc",
-            Self::BoundaryLayerSmc(_) => "boundary-layer-smc",
-            Self::Tracking(_) => "tracking",
+            Self::Discontinuous(_) => names::DISCONTINUOUS,
+            Self::HierarchicalSmc(_) => names::HIERARCHICAL_SMC,
+            Self::MultiPassSmc(_) => names::MULTI_PASS_SMC,
+            Self::BoundaryLayerSmc(_) => names::BOUNDARY_LAYER_SMC,
+            Self::Tracking(_) => names::TRACKING,
         }
     }
 }
@@ -285,8 +287,8 @@ impl Scenario {
         self.workspace_bound.unwrap_or(match &self.controller {
             ControllerSpec::Discontinuous(_) => DEFAULT_WORKSPACE_BOUND,
             ControllerSpec::HierarchicalSmc(p) => p.c,
-            ControllerSpec::MultiPassSmc(p) => p.c,
-            ControllerSpec::BoundaryLayerSmc(p) => p.c,
+            ControllerSpec::MultiPassSmc(p) => p.gains.c,
+            ControllerSpec::BoundaryLayerSmc(p) => p.gains.c,
             ControllerSpec::Tracking(_) => self.plan.map_or(DEFAULT_WORKSPACE_BOUND, |p| p.c),
         })
     }
@@ -329,17 +331,24 @@ fn controller_error(origin: &str, text: &str) -> Option<SimError> {
     let mut section = table.get("controller")?.as_table()?.clone();
     let kind = section.remove("kind")?.as_str()?.to_string();
     let standalone = toml::to_string(&section).ok()?;
-    let error = match kind.as_str() {
-        "discontinuous" => {
-            toml::from_str::<nswrist_control::DiscontinuousParams>(&standalone).err()
+    let error = {
+        use nswrist_control::names;
+        match kind.as_str() {
+            names::DISCONTINUOUS => {
+                toml::from_str::<nswrist_control::DiscontinuousParams>(&standalone).err()
+            }
+            names::HIERARCHICAL_SMC => {
+                toml::from_str::<nswrist_control::SmcParams>(&standalone).err()
+            }
+            names::MULTI_PASS_SMC => {
+                toml::from_str::<nswrist_control::MultiPassParams>(&standalone).err()
+            }
+            names::BOUNDARY_LAYER_SMC => {
+                toml::from_str::<nswrist_control::BoundaryLayerParams>(&standalone).err()
+            }
+            names::TRACKING => toml::from_str::<nswrist_control::TrackingParams>(&standalone).err(),
+            _ => None,
         }
-        "hierarchical-smc" => toml::from_str::<nswrist_control::SmcParams>(&standalone).err(),
-        "multi-pass-smc" => toml::from_str::<nswrist_control::MultiPassParams>(&standalone).err(),
-        "boundary-layer-smc" => {
-            toml::from_str::<nswrist_control::BoundaryLayerParams>(&standalone).err()
-        }
-        "tracking" => toml::from_str::<nswrist_control::TrackingParams>(&standalone).err(),
-        _ => None,
     }?;
     let key = match located_error(origin, &standalone, &error) {
         SimError::Scenario { key: Some(k), .. } => Some(k),

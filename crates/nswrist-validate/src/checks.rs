@@ -12,8 +12,8 @@ use nswrist_kinematics::{
 };
 use nswrist_model::{ChainGoal, ChainState};
 use nswrist_sim::{
-    ControllerSpec, ConvergenceSpec, DisturbanceSpec, FkChoice, PlantKind, Pose, RunSummary,
-    Scenario, SensorSpec, Simulation, Step, StopReason,
+    ControllerSpec, ConvergenceSpec, DisturbanceSpec, PlantKind, Pose, RunSummary, Scenario,
+    SensorSpec, Simulation, Step, StopReason,
 };
 
 use crate::stats::{Histogram, Stat};
@@ -746,7 +746,7 @@ pub fn robot_trial(cfg: &Config, index: u64, d: &mut Draw) -> RegulationAcc {
     s.plant = PlantKind::Robot;
     s.disturbance = disturbance;
     s.sensor = SensorSpec {
-        fk: FkChoice::Magnus,
+        fk: nswrist_kinematics::FkMethod::Magnus,
         quantization: 1e-6,
         noise_std: 1e-7,
         seed,

@@ -1,0 +1,264 @@
+//! The file form of the sliding-mode family's parameters: one list of the seven gain keys,
+//! shared by [`SmcParams`], [`BoundaryLayerParams`] and [`MultiPassParams`].
+//!
+//! Each law's table is flat in a scenario file (`k1 = 20`, `phi = 0.01` side by side).
+//! `#[serde(flatten)]` would give that, but it cannot be combined with
+//! `deny_unknown_fields`, so a misspelt key would be silently ignored. The visitor here
+//! reads the flat table into the composed structs and still refuses unknown keys, and
+//! needs no allocation.
+
+use core::fmt;
+use core::marker::PhantomData;
+
+use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
+use serde::ser::SerializeStruct;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::{BoundaryLayerParams, MultiPassParams, SmcParams};
+
+/// The seven gain keys of [`SmcParams`], in file order.
+const GAIN_KEYS: [&str; 7] = ["c", "z2_star", "k1", "k2", "k3", "k4", "epsilon"];
+
+/// A law whose file table is the seven gains plus at most one key of its own.
+trait GainTable: Default {
+    /// The struct name, for serde.
+    const NAME: &'static str;
+    /// Every accepted key (the gains, then the law's own).
+    const KEYS: &'static [&'static str];
+    /// The law's own key, if any.
+    const EXTRA: Option<&'static str>;
+    /// The composed gains.
+    fn gains_mut(&mut self) -> &mut SmcParams;
+    /// The composed gains.
+    fn gains(&self) -> &SmcParams;
+    /// The value of the law's own key.
+    fn extra(&self) -> f64 {
+        0.0
+    }
+    /// Set the law's own key.
+    fn set_extra(&mut self, _value: f64) {}
+}
+
+impl GainTable for SmcParams {
+    const NAME: &'static str = "SmcParams";
+    const KEYS: &'static [&'static str] = &GAIN_KEYS;
+    const EXTRA: Option<&'static str> = None;
+    fn gains_mut(&mut self) -> &mut SmcParams {
+        self
+    }
+    fn gains(&self) -> &SmcParams {
+        self
+    }
+}
+
+impl GainTable for BoundaryLayerParams {
+    const NAME: &'static str = "BoundaryLayerParams";
+    const KEYS: &'static [&'static str] =
+        &["c", "z2_star", "k1", "k2", "k3", "k4", "epsilon", "phi"];
+    const EXTRA: Option<&'static str> = Some("phi");
+    fn gains_mut(&mut self) -> &mut SmcParams {
+        &mut self.gains
+    }
+    fn gains(&self) -> &SmcParams {
+        &self.gains
+    }
+    fn extra(&self) -> f64 {
+        self.phi
+    }
+    fn set_extra(&mut self, value: f64) {
+        self.phi = value;
+    }
+}
+
+impl GainTable for MultiPassParams {
+    const NAME: &'static str = "MultiPassParams";
+    const KEYS: &'static [&'static str] =
+        &["c", "z2_star", "k1", "k2", "k3", "k4", "epsilon", "margin"];
+    const EXTRA: Option<&'static str> = Some("margin");
+    fn gains_mut(&mut self) -> &mut SmcParams {
+        &mut self.gains
+    }
+    fn gains(&self) -> &SmcParams {
+        &self.gains
+    }
+    fn extra(&self) -> f64 {
+        self.margin
+    }
+    fn set_extra(&mut self, value: f64) {
+        self.margin = value;
+    }
+}
+
+/// A key of a gain table: the index of a gain in [`GAIN_KEYS`], or the law's own key.
+enum Key {
+    Gain(usize),
+    Extra,
+}
+
+struct KeySeed<T>(PhantomData<T>);
+
+impl<'de, T: GainTable> DeserializeSeed<'de> for KeySeed<T> {
+    type Value = Key;
+
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Key, D::Error> {
+        d.deserialize_identifier(self)
+    }
+}
+
+impl<T: GainTable> Visitor<'_> for KeySeed<T> {
+    type Value = Key;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a parameter name")
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Key, E> {
+        if let Some(i) = GAIN_KEYS.iter().position(|k| *k == v) {
+            Ok(Key::Gain(i))
+        } else if T::EXTRA == Some(v) {
+            Ok(Key::Extra)
+        } else {
+            Err(E::unknown_field(v, T::KEYS))
+        }
+    }
+}
+
+struct TableVisitor<T>(PhantomData<T>);
+
+impl<'de, T: GainTable> Visitor<'de> for TableVisitor<T> {
+    type Value = T;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "a table of controller parameters ({})", T::NAME)
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<T, A::Error> {
+        // Absent keys keep the law's defaults, as `#[serde(default)]` would.
+        let mut table = T::default();
+        let mut seen = [false; 8];
+        while let Some(key) = map.next_key_seed(KeySeed::<T>(PhantomData))? {
+            let (slot, name) = match key {
+                Key::Gain(i) => (i, GAIN_KEYS[i]),
+                Key::Extra => (7, T::EXTRA.unwrap_or_default()),
+            };
+            if seen[slot] {
+                return Err(de::Error::duplicate_field(name));
+            }
+            seen[slot] = true;
+            let g = table.gains_mut();
+            match key {
+                Key::Gain(0) => g.c = map.next_value()?,
+                Key::Gain(1) => g.z2_star = map.next_value()?,
+                Key::Gain(2) => g.k1 = map.next_value()?,
+                Key::Gain(3) => g.k2 = map.next_value()?,
+                Key::Gain(4) => g.k3 = map.next_value()?,
+                Key::Gain(5) => g.k4 = map.next_value()?,
+                Key::Gain(_) => g.epsilon = map.next_value()?,
+                Key::Extra => {
+                    let v = map.next_value()?;
+                    table.set_extra(v);
+                }
+            }
+        }
+        Ok(table)
+    }
+}
+
+fn deserialize_table<'de, T: GainTable, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {
+    d.deserialize_struct(T::NAME, T::KEYS, TableVisitor::<T>(PhantomData))
+}
+
+fn serialize_table<T: GainTable, S: Serializer>(t: &T, s: S) -> Result<S::Ok, S::Error> {
+    let g = t.gains();
+    let mut st = s.serialize_struct(T::NAME, T::KEYS.len())?;
+    st.serialize_field(GAIN_KEYS[0], &g.c)?;
+    st.serialize_field(GAIN_KEYS[1], &g.z2_star)?;
+    st.serialize_field(GAIN_KEYS[2], &g.k1)?;
+    st.serialize_field(GAIN_KEYS[3], &g.k2)?;
+    st.serialize_field(GAIN_KEYS[4], &g.k3)?;
+    st.serialize_field(GAIN_KEYS[5], &g.k4)?;
+    st.serialize_field(GAIN_KEYS[6], &g.epsilon)?;
+    if let Some(extra) = T::EXTRA {
+        st.serialize_field(extra, &t.extra())?;
+    }
+    st.end()
+}
+
+macro_rules! gain_table_serde {
+    ($($t:ty),*) => {$(
+        impl Serialize for $t {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                serialize_table(self, s)
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $t {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                deserialize_table(d)
+            }
+        }
+    )*};
+}
+
+gain_table_serde!(SmcParams, BoundaryLayerParams, MultiPassParams);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Z2Star;
+
+    #[test]
+    fn flat_keys_fill_the_composed_structs_and_absent_keys_default() {
+        let p: BoundaryLayerParams = toml::from_str("k1 = 10\nphi = 0.02\n").unwrap();
+        assert_eq!(p.gains.k1, 10.0);
+        assert_eq!(p.phi, 0.02);
+        assert_eq!(p.gains.k2, SmcParams::default().k2);
+        let p: MultiPassParams = toml::from_str("margin = 0.1\nz2_star = 0.3").unwrap();
+        assert_eq!(p.margin, 0.1);
+        assert_eq!(p.gains.z2_star, Z2Star::Value(0.3));
+        // The multi-pass default caps z2* automatically.
+        let p: MultiPassParams = toml::from_str("").unwrap();
+        assert_eq!(p, MultiPassParams::default());
+    }
+
+    #[test]
+    fn unknown_and_foreign_keys_are_refused_by_name() {
+        let e = toml::from_str::<SmcParams>("k5 = 1\n").unwrap_err();
+        assert!(e.message().contains("unknown field `k5`"), "{e}");
+        // `phi` belongs to the boundary layer, `margin` to the multi-pass law.
+        let e = toml::from_str::<SmcParams>("phi = 0.1\n").unwrap_err();
+        assert!(e.message().contains("unknown field `phi`"), "{e}");
+        let e = toml::from_str::<BoundaryLayerParams>("margin = 0.1\n").unwrap_err();
+        assert!(e.message().contains("unknown field `margin`"), "{e}");
+        assert!(e.message().contains("`phi`"), "{e}");
+        let e = toml::from_str::<MultiPassParams>("phi = 0.1\n").unwrap_err();
+        assert!(e.message().contains("unknown field `phi`"), "{e}");
+    }
+
+    #[test]
+    fn wrong_types_are_refused() {
+        assert!(toml::from_str::<SmcParams>("k1 = \"fast\"\n").is_err());
+        assert!(toml::from_str::<BoundaryLayerParams>("phi = [1]\n").is_err());
+    }
+
+    #[test]
+    fn round_trip_writes_flat_keys() {
+        let mut p = MultiPassParams::default();
+        p.gains.k3 = 1.5;
+        p.margin = 0.07;
+        let text = toml::to_string(&p).unwrap();
+        assert!(
+            text.contains("margin = 0.07") && text.contains("k3 = 1.5"),
+            "{text}"
+        );
+        assert!(!text.contains("gains"), "{text}");
+        assert_eq!(toml::from_str::<MultiPassParams>(&text).unwrap(), p);
+        let b = SmcParams::default().with_boundary_layer(0.03);
+        let text = toml::to_string(&b).unwrap();
+        assert_eq!(toml::from_str::<BoundaryLayerParams>(&text).unwrap(), b);
+        let s = SmcParams::default();
+        let text = toml::to_string(&s).unwrap();
+        assert_eq!(toml::from_str::<SmcParams>(&text).unwrap(), s);
+        assert_eq!(text.lines().count(), 7, "{text}");
+    }
+}

@@ -1,0 +1,46 @@
+//! The simulator's use of the core crates' shared pieces: controller names, the FK method
+//! in scenario files.
+#![allow(clippy::unwrap_used)]
+
+use nswrist_control::names;
+use nswrist_kinematics::FkMethod;
+use nswrist_sim::{BUILTIN, ControllerSpec, Scenario};
+
+/// serde's `kind` tag, the simulator's `kind()` and the controllers' `name()` agree.
+#[test]
+fn controller_kinds_are_the_control_crate_names() {
+    let mut seen = Vec::new();
+    for (name, _, _) in BUILTIN {
+        let s = Scenario::builtin(name).unwrap();
+        let text = s.to_toml_string().unwrap();
+        let table: toml::Table = toml::from_str(&text).unwrap();
+        let tag = table["controller"]["kind"].as_str().unwrap().to_string();
+        assert_eq!(tag, s.controller.kind(), "{name}");
+        let controller = nswrist_sim::build_controller(&s).unwrap();
+        assert_eq!(controller.name(), s.controller.kind(), "{name}");
+        seen.push(tag);
+    }
+    for name in names::ALL {
+        assert!(seen.iter().any(|s| s == name), "no built-in uses {name}");
+    }
+    // A kind that is no controller is refused by name.
+    let text = BUILTIN[0].2.replace("hierarchical-smc", "sliding");
+    let e = Scenario::from_toml_str(&text, "bad.toml", &[]).unwrap_err();
+    assert!(e.to_string().contains("sliding"), "{e}");
+    let _ = ControllerSpec::Tracking(Default::default()).kind();
+}
+
+#[test]
+fn sensor_fk_is_the_kinematics_method() {
+    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    for m in FkMethod::ALL {
+        let s = Scenario::from_toml_str(text, "robot", &[("sensor.fk".into(), m.name().into())])
+            .unwrap();
+        assert_eq!(s.sensor.fk, m);
+        let back = Scenario::from_toml_str(&s.to_toml_string().unwrap(), "back", &[]).unwrap();
+        assert_eq!(back.sensor.fk, m);
+    }
+    let e = Scenario::from_toml_str(text, "robot", &[("sensor.fk".into(), "euler".into())])
+        .unwrap_err();
+    assert!(e.to_string().contains("euler"), "{e}");
+}
