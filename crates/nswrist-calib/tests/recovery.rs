@@ -47,7 +47,11 @@ fn recovers_every_parameter_within_0_2_mm_and_the_residual_falls_to_the_noise() 
     assert!(fit.identifiability.warnings.is_empty());
     assert!(fit.identifiability.condition < 300.0);
     // The fitted geometry is the one in the file form, offsets included.
-    let again = Geometry::from_toml_str(&fit.geometry.to_toml_string()).unwrap();
+    let again = nswrist_sim::geometry_from_toml_str(
+        &nswrist_sim::geometry_to_toml_string(&fit.geometry),
+        "fit",
+    )
+    .unwrap();
     assert_eq!(parameters(&again).to_vec(), fit.parameters);
 }
 

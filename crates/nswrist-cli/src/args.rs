@@ -36,7 +36,10 @@ pub fn geometry(path: Option<&Path>) -> anyhow::Result<Geometry> {
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read geometry file {}", path.display()))?;
-    Geometry::from_toml_str(&text).with_context(|| format!("{}", path.display()))
+    Ok(nswrist_sim::geometry_from_toml_str(
+        &text,
+        &path.display().to_string(),
+    )?)
 }
 
 /// Refuse a pose outside |β| < π/2, where eq. 8 and the chain form are undefined.

@@ -160,7 +160,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), crate::Failure> {
             data.len(),
             fit.rms_residual,
             fit.rms_residual_nominal,
-            g.to_toml_string()
+            nswrist_sim::geometry_to_toml_string(g)
         );
         output::write_atomic(out, text.as_bytes())?;
     }

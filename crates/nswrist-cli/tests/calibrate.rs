@@ -95,7 +95,9 @@ fn recovers_a_wrist_4_mm_off_and_writes_a_geometry_the_other_commands_accept() {
     assert_eq!(v["warnings"], serde_json::json!([]));
 
     // The file round-trips, offsets included, and `ik` takes it.
-    let g = Geometry::from_toml_str(&std::fs::read_to_string(&fitted).unwrap()).unwrap();
+    let g =
+        nswrist_sim::geometry_from_toml_str(&std::fs::read_to_string(&fitted).unwrap(), "fitted")
+            .unwrap();
     assert!((g.length_offsets()[0] - truth.length_offsets()[0]).abs() < 2e-4);
     let ik = nswrist(&["ik", "--euler", "0,0,0", "--geometry", s(&fitted), "--json"]);
     assert!(

@@ -455,7 +455,7 @@ fn fk_reads_encoder_readings_through_the_geometry_offsets() {
         &geometry,
         format!(
             "{}length_offsets = [{}, {}]\n",
-            Geometry::default().to_toml_string(),
+            nswrist_sim::geometry_to_toml_string(&Geometry::default()),
             offsets[0],
             offsets[1]
         ),

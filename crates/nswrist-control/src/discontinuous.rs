@@ -75,7 +75,7 @@ impl Discontinuous {
     /// |β| ≥ π/2.
     pub fn new(goal: Euler, params: DiscontinuousParams, ts: f64) -> Result<Self, ControlError> {
         let k = positive("k", params.k)?;
-        let ts = positive("ts", ts)?;
+        let ts = positive("sample_time", ts)?;
         let [p1, p2] = params.poles;
         for (parameter, p) in [("poles[0]", p1), ("poles[1]", p2)] {
             if !(p.is_finite() && p < 0.0) {
@@ -85,7 +85,14 @@ impl Discontinuous {
                     reason: "a pole must be negative, real and finite",
                 });
             }
-            sampled(parameter, -p, ts, "|pole|·Ts must be below 1")?;
+            sampled(
+                parameter,
+                p,
+                -p,
+                ts,
+                "|pole|*sample_time",
+                "the sampled (w2, w3) loop",
+            )?;
         }
         if p1 == p2 {
             return Err(ControlError::InvalidParameter {
@@ -94,7 +101,7 @@ impl Discontinuous {
                 reason: "the two poles must be distinct",
             });
         }
-        sampled("k", k, ts, "k·Ts must be below 1")?;
+        sampled("k", k, k, ts, "k*sample_time", "the sampled decay of e1")?;
         let k2 = k - (p1 + p2);
         let k1 = -p1 * p2 / k - k2;
         Ok(Self {

@@ -1,6 +1,6 @@
 //! The one error type of the control layer.
 
-use nswrist_geometry::GeometryError;
+use nswrist_geometry::{GeometryError, Sig};
 use nswrist_model::ModelError;
 
 /// Why a controller was refused at construction, at its start, or at a step.
@@ -10,7 +10,7 @@ use nswrist_model::ModelError;
 #[non_exhaustive]
 pub enum ControlError {
     /// A gain, bound or period outside its valid range (checked on construction).
-    #[error("`{parameter}` = {value}: {reason}")]
+    #[error("`{parameter}` = {}: {reason}", Sig(*value))]
     InvalidParameter {
         /// The scenario-file key of the parameter, e.g. `k1` or `poles[0]`.
         parameter: &'static str,
@@ -20,7 +20,7 @@ pub enum ControlError {
         reason: &'static str,
     },
     /// A start, goal or planned excursion would leave the workspace (eq. 21, eq. 24).
-    #[error("{quantity} = {value} exceeds the limit {limit} in magnitude")]
+    #[error("{quantity} = {} exceeds the limit {} in magnitude", Sig(*value), Sig(*limit))]
     Infeasible {
         /// What would be out of bounds, e.g. `final alpha of S2 (eq. 24)`.
         quantity: &'static str,
@@ -33,7 +33,7 @@ pub enum ControlError {
     /// (errata: e.g. z1(0) = 0, z3(0) = 0.9, c = 1). [`MultiPassSmc`](crate::MultiPassSmc)
     /// reaches such starts.
     #[error(
-        "no single z2* keeps |alpha|, |beta| <= c = {c} from e1 = {e1}, e3 = {e3} (eq. 24); use the multi-pass controller"
+        "no single z2* keeps |alpha|, |beta| <= c = {} from e1 = {}, e3 = {} (eq. 24); use the multi-pass controller", Sig(*c), Sig(*e1), Sig(*e3)
     )]
     NoSinglePass {
         /// Error coordinate e1 = α − α_d at the start, rad.
@@ -46,11 +46,32 @@ pub enum ControlError {
     /// The σ-process (eq. 19) needs e1(0) ≠ 0: with α(0) = α_d it is undefined, and
     /// under u1 = −k·e1 e1 never leaves zero.
     #[error(
-        "e1 = alpha - alpha_goal = {e1} at the start: the sigma-process (eq. 19) is undefined there"
+        "e1 = alpha - alpha_goal = {} at the start: the sigma-process (eq. 19) is undefined there", Sig(*e1)
     )]
     SigmaUndefinedAtStart {
         /// Error coordinate e1 at the start, rad.
         e1: f64,
+    },
+    /// A gain too large for the sample period: the continuous design no longer describes
+    /// the sampled loop. Names the key and the value the user gave, with the product that
+    /// must stay below 1.
+    #[error(
+        "`{parameter}` = {}: {product} = {} must be below 1 at sample_time = {} s ({reason})",
+        Sig(*value), Sig(*product_value), Sig(*sample_time)
+    )]
+    TooFastForSampleTime {
+        /// The scenario-file key of the parameter, e.g. `k1` or `poles[0]`.
+        parameter: &'static str,
+        /// The value given for it.
+        value: f64,
+        /// The product checked, e.g. `k1*sin^2(c)*sample_time`.
+        product: &'static str,
+        /// Its value.
+        product_value: f64,
+        /// The sample period Ts, s.
+        sample_time: f64,
+        /// Why it must stay below 1.
+        reason: &'static str,
     },
     /// A coordinate change of the model layer failed (e.g. |β| ≥ π/2).
     #[error(transparent)]
@@ -58,6 +79,18 @@ pub enum ControlError {
     /// A geometry-layer value was refused.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+}
+
+impl ControlError {
+    /// The scenario-file key at fault, for [`ControlError::InvalidParameter`] and
+    /// [`ControlError::TooFastForSampleTime`].
+    pub fn parameter(&self) -> Option<&'static str> {
+        match self {
+            Self::InvalidParameter { parameter, .. }
+            | Self::TooFastForSampleTime { parameter, .. } => Some(parameter),
+            _ => None,
+        }
+    }
 }
 
 /// `value` if it is finite and positive, else [`ControlError::InvalidParameter`].
@@ -73,19 +106,26 @@ pub(crate) fn positive(parameter: &'static str, value: f64) -> Result<f64, Contr
     }
 }
 
-/// Refuse `value · ts ≥ 1`: the continuous design no longer describes the sampled loop.
+/// Refuse `rate · ts ≥ 1`, where `rate` is derived from `value`, the parameter's value as
+/// given: the continuous design no longer describes the sampled loop.
 pub(crate) fn sampled(
     parameter: &'static str,
+    value: f64,
     rate: f64,
     ts: f64,
+    product: &'static str,
     reason: &'static str,
 ) -> Result<(), ControlError> {
-    if rate * ts < 1.0 {
+    let product_value = rate * ts;
+    if product_value < 1.0 {
         Ok(())
     } else {
-        Err(ControlError::InvalidParameter {
+        Err(ControlError::TooFastForSampleTime {
             parameter,
-            value: rate,
+            value,
+            product,
+            product_value,
+            sample_time: ts,
             reason,
         })
     }

@@ -19,7 +19,8 @@
 //!   the sample (k·Ts < 1 and the like). Refusals are [`ControlError`]s naming the parameter.
 //! - Start-dependent checks (eq. 24, the bound on the start) happen in
 //!   [`Controller::start`]; `control` calls it itself on first use if the caller did not.
-//! - Nothing in a controller step allocates; controllers are `Copy` and `Send`.
+//! - Nothing in a controller step allocates; controllers are `Copy` and `Send`. With
+//!   default features off the crate is `#![no_std]` without an allocator.
 //! - SI units: rad, s; u1 in rad/s, u2 in 1/s.
 //!
 //! # Design decision
@@ -91,6 +92,7 @@
 //! c.start(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
 //! assert!((c.z2_star().unwrap() - 0.597).abs() < 0.01);
 //! ```
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
 mod controller;

@@ -3,6 +3,8 @@
 
 use nswrist_geometry::Euler;
 use nswrist_model::{ChainGoal, ChainInput, ChainState};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::smc::{Gains, Switch, check_in_bound, reached, search_z2_star, sign};
 use crate::{ControlError, Controller, ControllerStatus, SmcParams, Stage, Z2Star};

@@ -3,6 +3,8 @@
 
 use nswrist_geometry::{Euler, WorkspaceBound};
 use nswrist_model::{ChainGoal, ChainInput, ChainState};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 use serde::Serialize;
 
 use crate::error::{positive, sampled};
@@ -136,15 +138,24 @@ impl Gains {
 
     /// Checks that need the sample period.
     pub(crate) fn check_sampled(&self, ts: f64) -> Result<f64, ControlError> {
-        let ts = positive("ts", ts)?;
+        let ts = positive("sample_time", ts)?;
         let s = self.c.value().sin();
         sampled(
             "k1",
+            self.k1,
             self.k1 * s * s,
             ts,
-            "k1·sin²c·Ts must be below 1 for the sampled S2 decay",
+            "k1*sin^2(c)*sample_time",
+            "the sampled S2 decay",
         )?;
-        sampled("k2", self.k2, ts, "k2·Ts must be below 1")?;
+        sampled(
+            "k2",
+            self.k2,
+            self.k2,
+            ts,
+            "k2*sample_time",
+            "the sampled S4 decay",
+        )?;
         Ok(ts)
     }
 

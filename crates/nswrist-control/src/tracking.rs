@@ -3,6 +3,8 @@
 
 use nswrist_geometry::Euler;
 use nswrist_model::{ChainInput, ChainReference, ChainState};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, sampled};
@@ -99,7 +101,7 @@ impl<R: ChainReference> Tracking<R> {
     /// [`ControlError::InvalidParameter`] for a gain or Ts not positive and finite
     /// (ki ≥ 0), k1·Ts, k2·Ts, √ki·Ts or k3·max(u1r)²·Ts not below 1.
     pub fn new(reference: R, params: TrackingParams, ts: f64) -> Result<Self, ControlError> {
-        let ts = positive("ts", ts)?;
+        let ts = positive("sample_time", ts)?;
         let k1 = positive("k1", params.k1)?;
         let k2 = positive("k2", params.k2)?;
         let k3 = positive("k3", params.k3)?;
@@ -111,15 +113,24 @@ impl<R: ChainReference> Tracking<R> {
                 reason: "must be finite and not negative",
             });
         }
-        sampled("k1", k1, ts, "k1·Ts must be below 1")?;
-        sampled("k2", k2, ts, "k2·Ts must be below 1")?;
-        sampled("ki", params.ki.sqrt(), ts, "√ki·Ts must be below 1")?;
+        sampled("k1", k1, k1, ts, "k1*sample_time", "the sampled e1 decay")?;
+        sampled("k2", k2, k2, ts, "k2*sample_time", "the sampled s decay")?;
+        sampled(
+            "ki",
+            params.ki,
+            params.ki.sqrt(),
+            ts,
+            "sqrt(ki)*sample_time",
+            "the sampled (s, integral) loop",
+        )?;
         let u1_peak = reference.peak_u1();
         sampled(
             "k3",
+            k3,
             k3 * u1_peak * u1_peak,
             ts,
-            "k3·max(u1r)²·Ts must be below 1 for the sampled e3 decay",
+            "k3*max(u1r)^2*sample_time",
+            "the sampled e3 decay",
         )?;
         Ok(Self {
             reference,

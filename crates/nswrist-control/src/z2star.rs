@@ -47,7 +47,7 @@ struct Z2StarVisitor;
 impl Visitor<'_> for Z2StarVisitor {
     type Value = Z2Star;
 
-    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str("a number or the string \"auto\"")
     }
 

@@ -167,7 +167,7 @@ fn invalid_parameters_are_refused_by_name() {
             TS,
             "poles",
         ),
-        (DiscontinuousParams::default(), 0.0, "ts"),
+        (DiscontinuousParams::default(), 0.0, "sample_time"),
         (
             DiscontinuousParams {
                 poles: [-1.0, -2000.0],
@@ -179,8 +179,8 @@ fn invalid_parameters_are_refused_by_name() {
     ];
     for (p, ts, name) in cases {
         match Discontinuous::new(goal, p, ts) {
-            Err(ControlError::InvalidParameter { parameter, .. }) => assert_eq!(parameter, name),
-            other => panic!("{name}: expected InvalidParameter, got {other:?}"),
+            Err(e) => assert_eq!(e.parameter(), Some(name), "{e}"),
+            Ok(_) => panic!("{name}: expected a refusal"),
         }
     }
 }

@@ -263,15 +263,24 @@ fn invalid_parameters_are_refused_by_name() {
         ),
         (SmcParams { k4: -0.1, ..d }, TS, "k4"),
         (SmcParams { epsilon: 0.0, ..d }, TS, "epsilon"),
-        (d, -1e-3, "ts"),
+        (d, -1e-3, "sample_time"),
         (d, 0.1, "k1"), // k1·sin²c·Ts = 1.42 ≥ 1
     ];
     for (p, ts, name) in cases {
         match HierarchicalSmc::new(Euler::ZERO, p, ts) {
-            Err(ControlError::InvalidParameter { parameter, .. }) => assert_eq!(parameter, name),
-            other => panic!("{name}: expected InvalidParameter, got {other:?}"),
+            Err(e) => assert_eq!(e.parameter(), Some(name), "{e}"),
+            Ok(_) => panic!("{name}: expected a refusal"),
         }
     }
+    // The key and the value the user gave, then the derived product.
+    let e = HierarchicalSmc::new(Euler::ZERO, d, 0.1).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`k1` = 20: k1*sin^2(c)*sample_time = 1.41615 must be below 1 at sample_time = 0.1 s \
+         (the sampled S2 decay)"
+    );
+    let e = HierarchicalSmc::new(Euler::ZERO, SmcParams { k2: 1e308, ..d }, TS).unwrap_err();
+    assert!(e.to_string().starts_with("`k2` = 1e+308: "), "{e}");
     assert!(matches!(
         HierarchicalSmc::new(Euler::new(1.2, 0.0, 0.0), d, TS),
         Err(ControlError::Infeasible {

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{PAPER_START, TS, none, paper_disturbance, run};
-use nswrist_control::{ControlError, Controller, Tracking, TrackingParams};
+use nswrist_control::{Controller, Tracking, TrackingParams};
 use nswrist_geometry::Euler;
 use nswrist_plan::{Plan, PlanLimits, Planner};
 
@@ -204,8 +204,8 @@ fn bad_gains_are_refused_naming_the_parameter() {
         ),
     ] {
         match Tracking::new(p, params, TS) {
-            Err(ControlError::InvalidParameter { parameter, .. }) => assert_eq!(parameter, name),
-            other => panic!("{name}: {other:?}"),
+            Err(e) => assert_eq!(e.parameter(), Some(name), "{e}"),
+            Ok(_) => panic!("{name}: expected a refusal"),
         }
     }
     let mut c = Tracking::new(p, d, TS).unwrap();

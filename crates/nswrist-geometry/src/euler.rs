@@ -2,7 +2,9 @@
 //! workspace bound |α|, |β| ≤ c (eq. 21).
 
 use nalgebra::{Matrix3, Rotation3};
-use serde::{Deserialize, Serialize};
+
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::GeometryError;
 
@@ -19,7 +21,8 @@ pub const GIMBAL_LOCK_COS_BETA: f64 = 1e-9;
 /// let back = Euler::from_rotation(&q.rotation()).unwrap();
 /// assert!((back.beta - -0.2).abs() < 1e-15);
 /// ```
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Euler {
     /// Rotation about the base x axis, rad.
     pub alpha: f64,
@@ -84,7 +87,7 @@ impl Euler {
         let m = r.matrix();
         if m.iter().any(|x| !x.is_finite()) {
             return Err(GeometryError::NonFinite {
-                field: "rotation".into(),
+                field: crate::Field::key("rotation"),
             });
         }
         // A plain square root: entries of a rotation cannot overflow, and `hypot` costs
@@ -111,7 +114,8 @@ impl Euler {
 /// assert!(c.contains(&Euler::new(1.0, 0.5, 3.0)));
 /// assert!(WorkspaceBound::new(2.0).is_err());
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct WorkspaceBound(f64);
 
 impl WorkspaceBound {
@@ -120,7 +124,7 @@ impl WorkspaceBound {
     /// # Errors
     /// [`GeometryError::InvalidBound`] naming `c`.
     pub fn new(c: f64) -> Result<Self, GeometryError> {
-        if c.is_finite() && c > 0.0 && c < std::f64::consts::FRAC_PI_2 {
+        if c.is_finite() && c > 0.0 && c < core::f64::consts::FRAC_PI_2 {
             Ok(Self(c))
         } else {
             Err(GeometryError::InvalidBound {
@@ -141,9 +145,10 @@ impl WorkspaceBound {
     }
 }
 
-impl<'de> Deserialize<'de> for WorkspaceBound {
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for WorkspaceBound {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let c = f64::deserialize(d)?;
+        let c = <f64 as serde::Deserialize>::deserialize(d)?;
         Self::new(c).map_err(serde::de::Error::custom)
     }
 }

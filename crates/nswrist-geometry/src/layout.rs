@@ -1,9 +1,11 @@
 //! The joint layout of the two SPU limbs and its validation.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use serde::{Deserialize, Serialize};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::GeometryError;
+use crate::error::Field;
 
 /// The smallest distance, in metres, of a joint from O and between the two joints of one body.
 pub const MIN_JOINT_DISTANCE: f64 = 1e-4;
@@ -39,8 +41,12 @@ pub const MAX_LENGTH_OFFSET: f64 = 0.1;
 /// let d = (g.platform_joint(0) - g.base_joint(0)).norm();
 /// assert!((d - 0.3536).abs() < 1e-4);
 /// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "GeometrySpec", into = "GeometrySpec")]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "GeometrySpec", into = "GeometrySpec")
+)]
 pub struct Geometry {
     base_joints: [Vector3<f64>; 2],
     platform_joints: [Vector3<f64>; 2],
@@ -48,15 +54,20 @@ pub struct Geometry {
     length_offsets: [f64; 2],
 }
 
-/// The file form of a [`Geometry`]: a TOML table, lengths in metres.
+/// The plain-data form of a [`Geometry`], lengths in metres: what a geometry file holds
+/// (the simulator reads and writes it as TOML).
 ///
 /// ```toml
 /// base_joints = [[0.1414, 0.1414, -0.3], [0.1414, -0.1414, -0.3]]
 /// platform_joints = [[0.106, 0.106, 0.05], [0.106, -0.106, 0.05]]
 /// length_offsets = [0.001, -0.0005]   # optional, default [0, 0]
 /// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct GeometrySpec {
     /// A_1 and A_2 in the base frame, m.
     pub base_joints: [[f64; 3]; 2],
@@ -64,10 +75,14 @@ pub struct GeometrySpec {
     pub platform_joints: [[f64; 3]; 2],
     /// o_1, o_2: true limb length = reading + o_i, m. Optional in a file (default
     /// [0, 0]) and not written when both are zero.
-    #[serde(default, skip_serializing_if = "is_zero_pair")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "is_zero_pair")
+    )]
     pub length_offsets: [f64; 2],
 }
 
+#[cfg(feature = "serde")]
 fn is_zero_pair(o: &[f64; 2]) -> bool {
     o[0] == 0.0 && o[1] == 0.0
 }
@@ -77,7 +92,7 @@ impl Default for Geometry {
     /// A_i = (0.20 cos φ_i, 0.20 sin φ_i, −0.30), B_i = (0.15 cos φ_i, 0.15 sin φ_i, +0.05).
     fn default() -> Self {
         let joint = |r: f64, phi: f64, z: f64| Vector3::new(r * phi.cos(), r * phi.sin(), z);
-        let phi = std::f64::consts::FRAC_PI_4;
+        let phi = core::f64::consts::FRAC_PI_4;
         Self {
             base_joints: [joint(0.20, phi, -0.30), joint(0.20, -phi, -0.30)],
             platform_joints: [joint(0.15, phi, 0.05), joint(0.15, -phi, 0.05)],
@@ -103,13 +118,13 @@ impl Geometry {
             for (i, p) in joints.iter().enumerate() {
                 if let Some(j) = p.iter().position(|x| !x.is_finite()) {
                     return Err(GeometryError::NonFinite {
-                        field: format!("{name}[{i}][{j}]"),
+                        field: Field::coordinate(name, i, j),
                     });
                 }
                 let radius = p.norm();
                 if radius < MIN_JOINT_DISTANCE {
                     return Err(GeometryError::JointAtCentre {
-                        field: format!("{name}[{i}]"),
+                        field: Field::element(name, i),
                         radius,
                         min: MIN_JOINT_DISTANCE,
                     });
@@ -165,12 +180,12 @@ impl Geometry {
         for (i, &o) in offsets.iter().enumerate() {
             if !o.is_finite() {
                 return Err(GeometryError::NonFinite {
-                    field: format!("length_offsets[{i}]"),
+                    field: Field::element("length_offsets", i),
                 });
             }
             if o.abs() >= MAX_LENGTH_OFFSET {
                 return Err(GeometryError::OffsetTooLarge {
-                    field: format!("length_offsets[{i}]"),
+                    field: Field::element("length_offsets", i),
                     value: o,
                     max: MAX_LENGTH_OFFSET,
                 });
@@ -178,28 +193,6 @@ impl Geometry {
         }
         self.length_offsets = offsets;
         Ok(self)
-    }
-
-    /// Parse and validate a TOML table with keys `base_joints`, `platform_joints` and the
-    /// optional `length_offsets`.
-    ///
-    /// # Errors
-    /// [`GeometryError::Parse`] (with line and column) for malformed TOML, a missing or
-    /// unknown key or a wrong type; the validation errors of [`Geometry::new`] otherwise.
-    pub fn from_toml_str(text: &str) -> Result<Self, GeometryError> {
-        let spec: GeometrySpec = toml::from_str(text).map_err(|e| GeometryError::Parse {
-            line: e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
-            message: e.message().trim().to_string(),
-        })?;
-        Self::try_from(spec)
-    }
-
-    /// The TOML form of this geometry, which [`Geometry::from_toml_str`] reads back exactly.
-    pub fn to_toml_string(&self) -> String {
-        // Serialising two arrays of floats cannot fail.
-        toml::to_string(&GeometrySpec::from(self.clone())).unwrap_or_default()
     }
 
     /// Base joint A_i (i = 0 or 1) in the base frame, m.
@@ -281,11 +274,6 @@ impl From<Geometry> for GeometrySpec {
 mod tests {
     use super::*;
 
-    const DEFAULT_TOML: &str = "base_joints = [[0.1414213562373095, 0.1414213562373095, -0.3], \
-        [0.1414213562373095, -0.1414213562373095, -0.3]]\n\
-        platform_joints = [[0.10606601717798213, 0.10606601717798213, 0.05], \
-        [0.10606601717798213, -0.10606601717798213, 0.05]]\n";
-
     fn with(edit: impl FnOnce(&mut GeometrySpec)) -> Result<Geometry, GeometryError> {
         let mut spec = GeometrySpec::from(Geometry::default());
         edit(&mut spec);
@@ -306,21 +294,15 @@ mod tests {
     }
 
     #[test]
-    fn toml_round_trip() {
-        let g = Geometry::from_toml_str(DEFAULT_TOML).unwrap();
-        assert!((g.base_joint(1) - Geometry::default().base_joint(1)).norm() < 1e-15);
-        let again = Geometry::from_toml_str(&g.to_toml_string()).unwrap();
-        assert_eq!(again, g);
-    }
-
-    #[test]
     fn refuses_non_finite() {
         let e = with(|s| s.platform_joints[1][2] = f64::NAN).unwrap_err();
+        assert!(
+            matches!(e, GeometryError::NonFinite { field } if field == Field::coordinate("platform_joints", 1, 2)),
+            "{e}"
+        );
         assert_eq!(
-            e,
-            GeometryError::NonFinite {
-                field: "platform_joints[1][2]".into()
-            }
+            e.to_string(),
+            "`platform_joints[1][2]` is not a finite number"
         );
     }
 
@@ -328,7 +310,7 @@ mod tests {
     fn refuses_joint_at_centre() {
         let e = with(|s| s.base_joints[0] = [0.0, 0.0, 0.0]).unwrap_err();
         assert!(
-            matches!(e, GeometryError::JointAtCentre { ref field, .. } if field == "base_joints[0]")
+            matches!(e, GeometryError::JointAtCentre { field, .. } if field == Field::element("base_joints", 0))
         );
     }
 
@@ -363,49 +345,21 @@ mod tests {
     }
 
     #[test]
-    fn length_offsets_default_round_trip_and_are_validated() {
+    fn length_offsets_default_and_are_validated() {
         assert_eq!(Geometry::default().length_offsets(), [0.0, 0.0]);
-        // Zero offsets are not written, so older files and outputs are unchanged.
-        assert!(
-            !Geometry::default()
-                .to_toml_string()
-                .contains("length_offsets")
-        );
-        let text = format!("{DEFAULT_TOML}length_offsets = [0.001, -0.0025]\n");
-        let g = Geometry::from_toml_str(&text).unwrap();
+        let g = with(|s| s.length_offsets = [0.001, -0.0025]).unwrap();
         assert_eq!(g.length_offsets(), [0.001, -0.0025]);
-        assert_eq!(Geometry::from_toml_str(&g.to_toml_string()).unwrap(), g);
+        assert_eq!(
+            Geometry::try_from(GeometrySpec::from(g.clone())).unwrap(),
+            g
+        );
         let e = with(|s| s.length_offsets = [0.0, 0.1]).unwrap_err();
         assert!(
-            matches!(e, GeometryError::OffsetTooLarge { ref field, .. } if field == "length_offsets[1]"),
+            matches!(e, GeometryError::OffsetTooLarge { field, .. } if field == Field::element("length_offsets", 1)),
             "{e}"
         );
+        assert!(e.to_string().contains("`length_offsets[1]` = 0.1 m"), "{e}");
         let e = with(|s| s.length_offsets = [f64::INFINITY, 0.0]).unwrap_err();
-        assert_eq!(
-            e,
-            GeometryError::NonFinite {
-                field: "length_offsets[0]".into()
-            }
-        );
-        let e = Geometry::from_toml_str(&format!("{DEFAULT_TOML}length_offsets = [0.5, 0]\n"))
-            .unwrap_err();
-        assert!(e.to_string().contains("length_offsets[0]"), "{e}");
-    }
-
-    #[test]
-    fn parse_errors_name_key_and_line() {
-        let e = Geometry::from_toml_str("base_joints = [[1,2,3],[4,5,6]]\nplatfrom_joints = 3\n")
-            .unwrap_err();
-        let msg = e.to_string();
-        assert!(
-            msg.contains("platfrom_joints") && msg.contains("line 2"),
-            "{msg}"
-        );
-        let e = Geometry::from_toml_str("base_joints = [[1,2,3]]\n").unwrap_err();
-        assert!(
-            matches!(e, GeometryError::Parse { line: Some(1), .. }),
-            "{e}"
-        );
-        assert_eq!(e.to_string().lines().count(), 1, "{e}");
+        assert_eq!(e.to_string(), "`length_offsets[0]` is not a finite number");
     }
 }

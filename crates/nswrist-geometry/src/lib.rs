@@ -9,7 +9,8 @@
 //! - A [`Geometry`] that exists is valid (finite, non-degenerate, non-singular at home);
 //!   a [`WorkspaceBound`] that exists lies in (0, π/2).
 //! - SI units: metres and radians.
-//! - No IO and no heap allocation outside construction and parsing.
+//! - No IO and no heap allocation: with default features off the crate is `#![no_std]`
+//!   and needs no allocator (float functions then come from `libm`).
 //!
 //! # Design decision
 //! Joints are stored as points A_i, B_i rather than as the paper's (c_i, a_i, e_i, b_i):
@@ -19,10 +20,13 @@
 //! # Contents
 //! - [`Euler::rotation`]: R = Rz(γ) Ry(β) Rx(α) (eq. 1).
 //! - [`Euler::from_rotation`]: eq. 8 with the + root (errata).
-//! - [`Geometry`]: the layout, its default and its TOML form ([`GeometrySpec`]), with the
-//!   encoders' limb-length offsets ([`Geometry::length_offsets`]).
+//! - [`Geometry`]: the layout, its default and its plain-data form ([`GeometrySpec`]),
+//!   with the encoders' limb-length offsets ([`Geometry::length_offsets`]). With the
+//!   `serde` feature these derive `Serialize`/`Deserialize`; reading and writing geometry
+//!   *files* (TOML) is the simulator's job (`nswrist_sim::geometry_from_toml_str`).
 //! - [`WorkspaceBound`]: |α|, |β| ≤ c (eq. 21).
 //! - [`Sig`]: numbers in messages, at most six significant digits.
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
 mod error;
@@ -30,7 +34,7 @@ mod euler;
 mod fmt;
 mod layout;
 
-pub use error::GeometryError;
+pub use error::{Field, GeometryError};
 pub use euler::{Euler, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
 pub use fmt::Sig;
 pub use layout::{

@@ -1,6 +1,6 @@
 //! The one error type of the kinematics layer.
 
-use nswrist_geometry::GeometryError;
+use nswrist_geometry::{GeometryError, Sig};
 
 /// Why a kinematic computation or a forward-kinematics update was refused.
 ///
@@ -32,7 +32,7 @@ pub enum KinematicsError {
 
     /// A limb length that no orientation at all can produce: d_i must lie in
     /// [ | |A_i| − |B_i| |, |A_i| + |B_i| ] (triangle O A_i B_i, eq. 2).
-    #[error("limb {limb} cannot be {length} m long: every orientation gives {min} to {max} m")]
+    #[error("limb {limb} cannot be {} m long: every orientation gives {} to {} m", Sig(*length), Sig(*min), Sig(*max))]
     Unreachable {
         /// The limb number, 1 or 2.
         limb: usize,
@@ -48,7 +48,7 @@ pub enum KinematicsError {
     /// nearby orientation reaches them (a jump in the readings, or a sample period too
     /// long for the motion).
     #[error(
-        "the increment needed is {angle:e} rad, more than `max_increment` = {max:e} rad per sample"
+        "the increment needed is {} rad, more than `max_increment` = {} rad per sample", Sig(*angle), Sig(*max)
     )]
     IncrementTooLarge {
         /// The angle |φ| of the increment Newton reached, rad.
@@ -58,7 +58,7 @@ pub enum KinematicsError {
     },
 
     /// Newton's method did not bring the length residual under the tolerance.
-    #[error("Newton did not converge in {iterations} iterations (length residual {residual:e} m)")]
+    #[error("Newton did not converge in {iterations} iterations (length residual {} m)", Sig(*residual))]
     NotConverged {
         /// The number of Newton iterations performed.
         iterations: usize,
@@ -68,7 +68,7 @@ pub enum KinematicsError {
 
     /// The matrix to invert is singular or nearly so: the two limbs no longer
     /// determine the horizontal rotation.
-    #[error("the Jacobian is singular: condition number {condition:e}")]
+    #[error("the Jacobian is singular: condition number {}", Sig(*condition))]
     SingularJacobian {
         /// The 2-norm condition number of the 2×2 matrix that was to be inverted
         /// (infinite when exactly singular).
@@ -76,7 +76,7 @@ pub enum KinematicsError {
     },
 
     /// An [`EstimatorOptions`](crate::EstimatorOptions) field out of range.
-    #[error("option `{option}` = {value} is invalid: it must be {expected}")]
+    #[error("option `{option}` = {} is invalid: it must be {expected}", Sig(*value))]
     InvalidOption {
         /// The field name, e.g. `max_increment`.
         option: &'static str,
@@ -87,16 +87,17 @@ pub enum KinematicsError {
     },
 
     /// A starting rotation that is not finite or not orthonormal.
-    #[error("the initial rotation is not a rotation: max |RᵀR − I| = {deviation:e}")]
+    #[error("the initial rotation is not a rotation: max |RᵀR − I| = {}", Sig(*deviation))]
     InvalidRotation {
         /// The largest entry of |RᵀR − I| (NaN when not finite).
         deviation: f64,
     },
 
-    /// A forward-kinematics method name that is not known.
+    /// A forward-kinematics method name that is not known (parsing needs `std`).
+    #[cfg(feature = "std")]
     #[error("unknown forward-kinematics method `{found}`: expected `screw` or `magnus`")]
     UnknownMethod {
         /// The refused name.
-        found: String,
+        found: std::string::String,
     },
 }

@@ -1,8 +1,12 @@
 //! Incremental (sensorless) forward kinematics: the orientation from a known start and
 //! the stream of limb lengths (eqs. 6–7 as corrected by the errata).
 
-use std::fmt;
-use std::str::FromStr;
+use core::fmt;
+#[cfg(feature = "std")]
+use core::str::FromStr;
+
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::{Euler, Geometry};
@@ -69,6 +73,7 @@ impl fmt::Display for FkMethod {
     }
 }
 
+#[cfg(feature = "std")]
 impl FromStr for FkMethod {
     type Err = KinematicsError;
 
@@ -135,7 +140,7 @@ impl EstimatorOptions {
                 expected: "finite and > 0 (metres)",
             });
         }
-        if !(self.max_increment > 0.0 && self.max_increment < std::f64::consts::FRAC_PI_2) {
+        if !(self.max_increment > 0.0 && self.max_increment < core::f64::consts::FRAC_PI_2) {
             return Err(KinematicsError::InvalidOption {
                 option: "max_increment",
                 value: self.max_increment,

@@ -11,6 +11,8 @@
 //! # Invariants
 //! - No heap allocation in IK, the Jacobian or a forward-kinematics step: only nalgebra
 //!   fixed-size types, on success and on error alike (the benchmarks count allocations).
+//!   With default features off the crate is `#![no_std]` without an allocator (float
+//!   functions from `libm`); only parsing an [`FkMethod`] from a string needs `std`.
 //! - Forward-kinematics increments are horizontal: φ = (φx, φy, 0) in the base frame,
 //!   plus, for [`FkMethod::Magnus`], only the small vertical Magnus term.
 //! - On any error an [`Estimator`] keeps its last good estimate, unchanged; nothing panics.
@@ -37,6 +39,7 @@
 //! - [`orientation_error`]: the angle between two orientations, to judge an estimate.
 //! - [`orthonormalized`]: one Newton step to the nearest rotation, R (3I − RᵀR) / 2.
 //! - Errors: [`KinematicsError`], wrapping [`nswrist_geometry::GeometryError`].
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
 mod error;

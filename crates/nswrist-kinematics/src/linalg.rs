@@ -2,6 +2,8 @@
 //! with a condition check. Everything is on the stack.
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// One Newton step towards the polar factor (the nearest rotation), R ← R (3I − RᵀR) / 2.
 ///

@@ -1,6 +1,8 @@
 //! The chain form (eqs. 17–18) and the maps to and from the Euler kinematics.
 
 use nswrist_geometry::Euler;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 use serde::{Deserialize, Serialize};
 
 use crate::{EulerInput, ModelError};
@@ -64,7 +66,7 @@ impl ChainInput {
 
 /// cos β, refusing |β| ≥ π/2 (where cos β ≤ 0 or u2 / cos β blows up) and NaN.
 fn cos_beta_checked(beta: f64) -> Result<f64, ModelError> {
-    if beta.is_finite() && beta.abs() < std::f64::consts::FRAC_PI_2 {
+    if beta.is_finite() && beta.abs() < core::f64::consts::FRAC_PI_2 {
         let cb = beta.cos();
         if cb > 0.0 {
             return Ok(cb);

@@ -1,5 +1,7 @@
 //! The one error type of the model layer.
 
+use nswrist_geometry::Sig;
+
 /// Why a coordinate change of the model layer was refused.
 ///
 /// Every variant names the field at fault; none carries a formatted string.
@@ -14,7 +16,7 @@ pub enum ModelError {
     },
     /// |β| ≥ π/2: the chain form (eq. 17) needs cos β > 0.
     #[error(
-        "`{field}` = {value} rad is outside (-π/2, π/2), where the chain form (eq. 17) is defined"
+        "`{field}` = {} rad is outside (-π/2, π/2), where the chain form (eq. 17) is defined", Sig(*value)
     )]
     BetaOutOfChart {
         /// The offending field, usually `beta`.
@@ -23,7 +25,7 @@ pub enum ModelError {
         value: f64,
     },
     /// |z2| ≥ 1: no β in (−π/2, π/2) has sin β = z2.
-    #[error("`{field}` = {value} is outside (-1, 1), the range of sin β on (-π/2, π/2)")]
+    #[error("`{field}` = {} is outside (-1, 1), the range of sin β on (-π/2, π/2)", Sig(*value))]
     Z2OutOfChart {
         /// The offending field, usually `z2`.
         field: &'static str,
@@ -32,7 +34,7 @@ pub enum ModelError {
     },
     /// The σ-process (eq. 19) divides by z1 (or e1): it is undefined at zero.
     #[error(
-        "`{field}` = {value}: the σ-process coordinate w2 = z3/z1 (eq. 19) is undefined at zero"
+        "`{field}` = {}: the σ-process coordinate w2 = z3/z1 (eq. 19) is undefined at zero", Sig(*value)
     )]
     SigmaSingular {
         /// The offending field, `z1`.

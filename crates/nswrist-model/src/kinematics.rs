@@ -2,6 +2,8 @@
 
 use nalgebra::{Matrix3, Matrix3x2, RowVector3, Vector2, Vector3};
 use nswrist_geometry::Euler;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 use serde::{Deserialize, Serialize};
 
 /// The two free inputs (v1, v2) of the Euler kinematics (eq. 16), rad/s.

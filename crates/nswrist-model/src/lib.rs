@@ -11,7 +11,8 @@
 //! - SI units: radians, seconds; inputs in rad/s (v, u1) or 1/s (u2).
 //! - The chain form is defined only for |β| < π/2 (|z2| < 1); every map that needs it
 //!   refuses the outside with a [`ModelError`] naming the field, never a NaN.
-//! - No heap allocation; every type is `Copy`.
+//! - No heap allocation; every type is `Copy`. With default features off the crate is
+//!   `#![no_std]` without an allocator (float functions from `libm`).
 //!
 //! # Design decision
 //! Error coordinates about a goal are returned as a plain [`ChainState`], not a new type:
@@ -54,6 +55,7 @@
 //! // ż3 = z2·u1 = γ̇ = sin β·v1.
 //! assert!((z.derivative(u).z3 - 0.5f64.sin() * 0.2).abs() < 1e-15);
 //! ```
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
 mod chain;

@@ -35,7 +35,8 @@
 //! only once per sample, where the controller needs them.
 //!
 //! # Contents
-//! - [`Scenario`], [`BUILTIN`]: the file format and the built-in runs.
+//! - [`Scenario`], [`BUILTIN`]: the file format and the built-in runs;
+//!   [`geometry_from_toml_str`], [`geometry_to_toml_string`]: geometry files.
 //! - [`Simulation`], [`Step`], [`StopReason`], [`RunSummary`]: the loop.
 //! - [`ChainPlant`], [`RobotPlant`]: the plants; [`Disturbance`], [`Sensor`],
 //!   [`Actuators`]: the rest of the loop.
@@ -46,6 +47,7 @@ mod build;
 mod devices;
 mod disturbance;
 mod error;
+mod geometry_file;
 mod metrics;
 mod plant;
 mod run;
@@ -56,6 +58,7 @@ pub use build::build_controller;
 pub use devices::{ActuatorSpec, Actuators, RateCommand, Saturation, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::SimError;
+pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use metrics::{CONVERGENCE_BAND, Metrics, StageEntry};
 pub use plant::{ChainPlant, RobotPlant};
 pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};

@@ -136,12 +136,20 @@ pub struct Scenario {
     #[serde(default)]
     pub convergence: ConvergenceSpec,
     /// The wrist layout (the default geometry when absent).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "crate::geometry_file::deserialize_optional",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub geometry: Option<Geometry>,
     /// Robot plant: the wrist as built, when it differs from `[geometry]` (what the
     /// estimator and controller believe). The plant moves with these joints and the
     /// sensor reads true length − these `length_offsets`. Absent: the same as `geometry`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "crate::geometry_file::deserialize_optional",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub true_geometry: Option<Geometry>,
     /// Limb sensors (robot plant).
     #[serde(default)]
