@@ -101,6 +101,7 @@ mod error;
 mod multipass;
 pub mod names;
 mod params;
+mod rate;
 mod smc;
 mod tracking;
 mod z2star;
@@ -109,6 +110,7 @@ pub use controller::{Controller, ControllerStatus};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use error::ControlError;
 pub use multipass::{MultiPassParams, MultiPassSmc};
+pub use rate::RateCommand;
 pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
     SmcParams, Stage, auto_z2_star, check_single_pass,

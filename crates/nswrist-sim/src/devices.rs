@@ -1,6 +1,7 @@
 //! The robot plant's limb sensors and actuators.
 
 use nalgebra::Vector2;
+use nswrist_control::RateCommand;
 use nswrist_kinematics::FkMethod;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -85,20 +86,6 @@ impl Sensor {
         }
         r
     }
-}
-
-/// How the robot loop turns the held inputs v into the limb rates held over a sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RateCommand {
-    /// The secant over one sample: ḋ = (IK(q̂ ⊕ arc) − IK(q̂)) / Ts, where the arc is the
-    /// exact motion of eq. 16 with v held ([`nswrist_model::flow`]). The limbs then end
-    /// each sample where the chain model would put them.
-    #[default]
-    Exact,
-    /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v at the estimate (eqs. 10–15). It differs
-    /// from the secant by O(Ts), so the robot drifts from the chain model by O(Ts).
-    Jacobian,
 }
 
 /// The file form of the actuators (`[actuator]`, robot plant only).

@@ -55,11 +55,12 @@ mod scenario;
 mod trace;
 
 pub use build::build_controller;
-pub use devices::{ActuatorSpec, Actuators, RateCommand, Saturation, Sensor, SensorSpec};
+pub use devices::{ActuatorSpec, Actuators, Saturation, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::SimError;
 pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use metrics::{CONVERGENCE_BAND, Metrics, StageEntry};
+pub use nswrist_control::RateCommand;
 pub use plant::{ChainPlant, RobotPlant};
 pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};
 pub use scenario::{

@@ -5,17 +5,18 @@ use serde::Serialize;
 
 use nswrist_control::Controller;
 use nswrist_geometry::{Euler, Geometry, WorkspaceBound};
-use nswrist_kinematics::{Estimator, EstimatorOptions, Jacobian, limb_lengths, orientation_error};
-use nswrist_model::{ChainInput, ChainState, angular_velocity, flow};
+use nswrist_kinematics::{Estimator, EstimatorOptions, limb_lengths, orientation_error};
+use nswrist_model::{ChainInput, ChainState};
 
 use crate::SimError;
 use crate::build::build_controller;
-use crate::devices::{Actuators, RateCommand, Sensor};
+use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plant::{ChainPlant, RobotPlant};
 use crate::scenario::{MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario};
 use crate::trace::{Trace, TraceRow};
+use nswrist_control::RateCommand;
 
 /// How far, in rad, |α| or |β| may pass the bound c before the run counts as having
 /// left the workspace: round-off and the O(Ts³) path error of the robot loop, not motion.
@@ -429,15 +430,9 @@ impl Simulation {
             // Everything here uses the estimate and the model geometry: all the
             // controller knows.
             let r_est = *r.estimator.rotation();
-            let command = match r.command {
-                RateCommand::Exact => {
-                    let target = flow(&estimate, v, self.ts).rotation();
-                    (limb_lengths(&r.model, &target) - limb_lengths(&r.model, &r_est)) / self.ts
-                }
-                RateCommand::Jacobian => {
-                    Jacobian::at(&r.model, &r_est).limb_rates(&angular_velocity(&estimate, v))
-                }
-            };
+            let command = r
+                .command
+                .limb_rates(&r.model, &r_est, &estimate, v, self.ts);
             let lengths = Vector2::new(row.lengths[0], row.lengths[1]);
             let (rates, saturation) = r.actuators.limit(&lengths, &command, self.ts);
             r.limb_rates = rates;
