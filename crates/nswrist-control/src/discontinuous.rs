@@ -180,3 +180,25 @@ impl Controller for Discontinuous {
         crate::names::DISCONTINUOUS
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Below |e1| < E1_FLOOR the w2 term is dropped and u2 = −K2·e2 stabilises β: the
+    /// sign matters (with +K2·e2, β would run away).
+    #[test]
+    fn frozen_branch_feeds_back_minus_k2_e2() {
+        let mut c = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+        c.start(0.0, &Euler::new(0.5, 0.1, 0.05)).unwrap();
+        let [_, k2] = c.gains();
+        assert!(k2 > 0.0);
+        for beta in [0.2, -0.3] {
+            let u = c.control(1.0, &Euler::new(1e-13, beta, 0.0)).unwrap();
+            assert!(c.is_frozen());
+            let want = -k2 * beta.sin();
+            assert!((u.u2 - want).abs() < 1e-15, "{} vs {want}", u.u2);
+            assert!(u.u2 * beta < 0.0);
+        }
+    }
+}

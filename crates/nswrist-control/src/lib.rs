@@ -63,6 +63,13 @@
 //!   exp(−k3·∫u1r² dt). The integral rejects a constant disturbance on β̇ and leaves
 //!   |s| ≤ D·ω/|ki − ω² + j·k2·ω| for D·sin ωt. Well defined at u1r = 0 (no division).
 //!
+//! - [`RateCommand`]: v → limb rates ḋ for the robot, the secant through the held arc
+//!   ([`nswrist_model::flow`], eqs. 5 and 16) or the tangent D⁻¹N·E·G·v (eqs. 9–15);
+//!   with the estimator of `nswrist-kinematics` it closes the robot-side cycle
+//!   readings → FK → controller → rates, which builds without std
+//!   (`examples/robot_cycle.rs`).
+//! - [`names`]: the one spelling of each controller's name.
+//!
 //! # Measured (tests in `tests/`, ZOH at Ts = 1 ms, RK4, d(t) = 0.2·sin t on β̇, 20 s)
 //! - Discontinuous, paper start (1, 0.5, 0.1): |α|, |γ| < 1e-3 at 20 s; β keeps oscillating
 //!   within ±0.0707 rad; |w2| decays at −1.00 /s (the slowest pole).

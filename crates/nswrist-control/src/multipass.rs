@@ -255,3 +255,60 @@ impl Controller for MultiPassSmc {
         crate::names::MULTI_PASS_SMC
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #[cfg(not(feature = "std"))]
+    use num_traits::Float as _;
+
+    use super::*;
+
+    fn error_of(q: &Euler) -> ChainState {
+        ChainGoal::new(&Euler::ZERO)
+            .unwrap()
+            .error(&ChainState::from_euler(q).unwrap())
+    }
+
+    /// In S2, u1 = −k1·z2*·e3 (eq. 22): the gain multiplies by the level, it does not
+    /// divide by it.
+    #[test]
+    fn s2_law_is_minus_k1_times_level_times_e3() {
+        let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+        let q0 = Euler::new(0.5, 0.0, 0.3);
+        c.start(0.0, &q0).unwrap();
+        let level = c.target;
+        assert!(level.abs() > 0.05 && level.abs() < 0.95, "{level}");
+        // At sin β = z2* the S1 surface is reached: the law of S2 applies.
+        let q = Euler::new(0.5, level.asin(), 0.3);
+        let u = c.control(0.0, &q).unwrap();
+        assert_eq!(c.stage(), Stage::S2);
+        let want = -20.0 * level * error_of(&q).z3;
+        assert!((u.u1 - want).abs() < 1e-12, "{} vs {want}", u.u1);
+    }
+
+    /// The sweep goes where it removes most of |e3|: with e2 held at ±level, α travelling
+    /// from α(0) to the edge removes level·|edge − α(0)| (Δe3 = e2·Δα). From (±0.3, 0, 0.9)
+    /// with |z2*| ≤ 0.2 no single pass fits; the far edge (travel 1.25, not 0.65) wins,
+    /// and its sign of e2 is the one that shrinks e3 moving that way.
+    #[test]
+    fn the_sweep_takes_the_longer_travel_with_the_sign_that_shrinks_e3() {
+        let mut params = MultiPassParams::default();
+        params.gains.z2_star = Z2Star::Value(0.2);
+        let inner = 1.0 - params.margin;
+        for (alpha0, edge) in [(0.3, -inner), (-0.3, inner)] {
+            let mut c = MultiPassSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+            c.start(0.0, &Euler::new(alpha0, 0.0, 0.9)).unwrap();
+            let sweep = c.sweep.expect("a sweep, not a single pass");
+            assert_eq!(c.sweeps(), 1);
+            assert!(
+                (sweep.edge - edge).abs() < 1e-15,
+                "{alpha0}: edge {}",
+                sweep.edge
+            );
+            assert_eq!(sweep.dir, edge.signum());
+            // e3 = 0.9 > 0 shrinks as α moves by dir only if e2·dir < 0.
+            assert!((c.target.abs() - 0.2).abs() < 1e-15);
+            assert!(c.target * sweep.dir < 0.0, "{alpha0}: target {}", c.target);
+        }
+    }
+}
