@@ -44,3 +44,20 @@ fn sensor_fk_is_the_kinematics_method() {
         .unwrap_err();
     assert!(e.to_string().contains("euler"), "{e}");
 }
+
+/// A scenario's `[geometry]` goes through the geometry file's count checks.
+#[test]
+fn scenario_geometry_with_three_joints_is_refused_by_key() {
+    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let g = nswrist_sim::geometry_to_toml_string(&nswrist_geometry::Geometry::default());
+    let ok = format!("{text}\n[geometry]\n{g}");
+    assert!(Scenario::from_toml_str(&ok, "ok.toml", &[]).is_ok());
+    let three = g.replacen("]]", "], [0.1, 0.1, -0.3]]", 1);
+    let e = Scenario::from_toml_str(&format!("{text}\n[geometry]\n{three}"), "bad.toml", &[])
+        .unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("base_joints") && msg.contains("found 3"),
+        "{msg}"
+    );
+}
