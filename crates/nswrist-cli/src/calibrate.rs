@@ -241,7 +241,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             data.len(),
             Sig(fit.rms_residual),
             Sig(fit.rms_residual_nominal),
-            g.to_toml_string()
+            nswrist_sim::geometry_to_toml_string(g)
         );
         output::write_atomic(out, text.as_bytes())?;
         if !a.json {

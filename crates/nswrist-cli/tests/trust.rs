@@ -246,10 +246,14 @@ fn scenario_names_are_safe_folder_names() {
 
 #[test]
 fn errors_blame_the_key_and_value_the_user_gave() {
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["simulate", "--set", "duration=1e12"],
             "--set duration=1e12: `duration` = 1e+12",
+        ),
+        (
+            &["simulate", "--set", "sample_time=100"],
+            "controller: `k1` = 20: k1*sin^2(c)*sample_time = 1416.15 must be below 1 at sample_time = 100 s",
         ),
         (
             &["simulate", "--set", "controller.c=0"],
@@ -617,4 +621,20 @@ fn geometry_files_replace_the_scenario_tables() {
     );
     let written = std::fs::read_to_string(o.join("scenario.toml")).unwrap();
     assert!(written.contains("[geometry]"));
+    let three = dir.join("three.toml");
+    std::fs::write(
+        &three,
+        "base_joints = [[0.14, 0.14, -0.3], [0.14, -0.14, -0.3], [0, 0.2, -0.3]]\nplatform_joints = [[0.1, 0.1, 0.05], [0.1, -0.1, 0.05]]\n",
+    )
+    .unwrap();
+    assert_bad_input(
+        &nswrist(&[
+            "simulate",
+            "--geometry",
+            three.to_str().unwrap(),
+            "--bench",
+            "1",
+        ]),
+        "three.toml",
+    );
 }

@@ -75,7 +75,7 @@ impl Discontinuous {
     /// |β| ≥ π/2.
     pub fn new(goal: Euler, params: DiscontinuousParams, ts: f64) -> Result<Self, ControlError> {
         let k = positive("k", params.k)?;
-        let ts = positive("ts", ts)?;
+        let ts = positive("sample_time", ts)?;
         let [p1, p2] = params.poles;
         for (parameter, p) in [("poles[0]", p1), ("poles[1]", p2)] {
             if !(p.is_finite() && p < 0.0) {
@@ -85,7 +85,14 @@ impl Discontinuous {
                     reason: "a pole must be negative, real and finite",
                 });
             }
-            sampled(parameter, -p, ts, "|pole|·Ts must be below 1")?;
+            sampled(
+                parameter,
+                p,
+                -p,
+                ts,
+                "|pole|*sample_time",
+                "the sampled (w2, w3) loop",
+            )?;
         }
         if p1 == p2 {
             return Err(ControlError::InvalidParameter {
@@ -94,7 +101,7 @@ impl Discontinuous {
                 reason: "the two poles must be distinct",
             });
         }
-        sampled("k", k, ts, "k·Ts must be below 1")?;
+        sampled("k", k, k, ts, "k*sample_time", "the sampled decay of e1")?;
         let k2 = k - (p1 + p2);
         let k1 = -p1 * p2 / k - k2;
         Ok(Self {
@@ -170,6 +177,28 @@ impl Controller for Discontinuous {
     }
 
     fn name(&self) -> &'static str {
-        "discontinuous"
+        crate::names::DISCONTINUOUS
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Below |e1| < E1_FLOOR the w2 term is dropped and u2 = −K2·e2 stabilises β: the
+    /// sign matters (with +K2·e2, β would run away).
+    #[test]
+    fn frozen_branch_feeds_back_minus_k2_e2() {
+        let mut c = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+        c.start(0.0, &Euler::new(0.5, 0.1, 0.05)).unwrap();
+        let [_, k2] = c.gains();
+        assert!(k2 > 0.0);
+        for beta in [0.2, -0.3] {
+            let u = c.control(1.0, &Euler::new(1e-13, beta, 0.0)).unwrap();
+            assert!(c.is_frozen());
+            let want = -k2 * beta.sin();
+            assert!((u.u2 - want).abs() < 1e-15, "{} vs {want}", u.u2);
+            assert!(u.u2 * beta < 0.0);
+        }
     }
 }

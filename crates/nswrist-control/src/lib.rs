@@ -1,7 +1,8 @@
 //! Chain-form controllers of the nS-2SPU wrist: the σ-process (Section V-A) and the
 //! hierarchical sliding mode of the Theorem (Section V-B), with the errata applied, plus a
 //! chattering-reduced variant (Remark 2), a multi-pass extension beyond the paper, and the
-//! tracking of a planned reference (`nswrist-plan`).
+//! tracking of a reference trajectory ([`nswrist_model::ChainReference`], which the planner
+//! `nswrist-plan` implements; this crate does not depend on it).
 //!
 //! Every controller implements [`Controller`]: it takes the estimated absolute orientation
 //! q = (α, β, γ) and returns chain-form inputs u = (u1, u2) for one sample; the caller turns
@@ -18,7 +19,8 @@
 //!   the sample (k·Ts < 1 and the like). Refusals are [`ControlError`]s naming the parameter.
 //! - Start-dependent checks (eq. 24, the bound on the start) happen in
 //!   [`Controller::start`]; `control` calls it itself on first use if the caller did not.
-//! - Nothing in a controller step allocates; controllers are `Copy` and `Send`.
+//! - Nothing in a controller step allocates; controllers are `Copy` and `Send`. With
+//!   default features off the crate is `#![no_std]` without an allocator.
 //! - SI units: rad, s; u1 in rad/s, u2 in 1/s.
 //!
 //! # Design decision
@@ -51,7 +53,7 @@
 //!   removing up to 2(c − m)·z2* from |e3|, until one pass of the Theorem fits.
 //!   Domain: every start and goal in |α|, |β| ≤ c (goal |β_d| < c − m).
 //! - [`Tracking`] (beyond the paper; Jiang & Nijmeijer, Automatica 1997 / IEEE TAC 1999):
-//!   follows a [`nswrist_plan::Plan`] with e = z − z_r,
+//!   follows any [`ChainReference`](nswrist_model::ChainReference) with e = z − z_r,
 //!   ```text
 //!   u1 = u1r − k1·e1,   s = e2 + k3·u1r·e3
 //!   u2 = u2r − k3·(u̇1r·e3 + u1r·ė3) − u1r·e3 − k2·s − ki·∫s dt
@@ -60,6 +62,13 @@
 //!   persistently exciting; on a rest-to-rest plan s decays at k2 and e3 by
 //!   exp(−k3·∫u1r² dt). The integral rejects a constant disturbance on β̇ and leaves
 //!   |s| ≤ D·ω/|ki − ω² + j·k2·ω| for D·sin ωt. Well defined at u1r = 0 (no division).
+//!
+//! - [`RateCommand`]: v → limb rates ḋ for the robot, the secant through the held arc
+//!   ([`nswrist_model::flow`], eqs. 5 and 16) or the tangent D⁻¹N·E·G·v (eqs. 9–15);
+//!   with the estimator of `nswrist-kinematics` it closes the robot-side cycle
+//!   readings → FK → controller → rates, which builds without std
+//!   (`examples/robot_cycle.rs`).
+//! - [`names`]: the one spelling of each controller's name.
 //!
 //! # Measured (tests in `tests/`, ZOH at Ts = 1 ms, RK4, d(t) = 0.2·sin t on β̇, 20 s)
 //! - Discontinuous, paper start (1, 0.5, 0.1): |α|, |γ| < 1e-3 at 20 s; β keeps oscillating
@@ -90,12 +99,16 @@
 //! c.start(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
 //! assert!((c.z2_star().unwrap() - 0.597).abs() < 0.01);
 //! ```
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
 mod controller;
 mod discontinuous;
 mod error;
 mod multipass;
+pub mod names;
+mod params;
+mod rate;
 mod smc;
 mod tracking;
 mod z2star;
@@ -104,6 +117,7 @@ pub use controller::{Controller, ControllerStatus};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use error::ControlError;
 pub use multipass::{MultiPassParams, MultiPassSmc};
+pub use rate::RateCommand;
 pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
     SmcParams, Stage, auto_z2_star, check_single_pass,
@@ -113,7 +127,23 @@ pub use z2star::Z2Star;
 
 #[cfg(test)]
 mod tests {
+    use nswrist_model::{ChainReference, ReferencePoint};
+
     use super::*;
+
+    /// A reference at rest at home.
+    #[derive(Clone, Copy, Debug)]
+    struct AtRest;
+
+    impl ChainReference for AtRest {
+        fn at(&self, _t: f64) -> ReferencePoint {
+            ReferencePoint::default()
+        }
+
+        fn peak_u1(&self) -> f64 {
+            0.0
+        }
+    }
 
     /// The simulator holds `Box<dyn Controller + Send>`.
     #[test]
@@ -127,22 +157,7 @@ mod tests {
             boxed(HierarchicalSmc::new(g, SmcParams::default(), 1e-3).unwrap()),
             boxed(BoundaryLayerSmc::new(g, BoundaryLayerParams::default(), 1e-3).unwrap()),
             boxed(MultiPassSmc::new(g, MultiPassParams::default(), 1e-3).unwrap()),
-            boxed(
-                Tracking::new(
-                    nswrist_plan::PlanSpec {
-                        duration: 6.0,
-                        c: 1.0,
-                        v1_max: 1.0,
-                        v2_max: 1.0,
-                        margin: nswrist_plan::DEFAULT_MARGIN,
-                    }
-                    .plan(&nswrist_geometry::Euler::new(1.0, 0.5, 0.1), &g)
-                    .unwrap(),
-                    TrackingParams::default(),
-                    1e-3,
-                )
-                .unwrap(),
-            ),
+            boxed(Tracking::new(AtRest, TrackingParams::default(), 1e-3).unwrap()),
         ];
         let names: Vec<_> = all.iter().map(|c| c.name()).collect();
         assert_eq!(
@@ -155,5 +170,6 @@ mod tests {
                 "tracking"
             ]
         );
+        assert_eq!(names, names::ALL);
     }
 }

@@ -3,31 +3,20 @@
 
 use nswrist_geometry::Euler;
 use nswrist_model::{ChainGoal, ChainInput, ChainState};
-use serde::{Deserialize, Serialize};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::smc::{Gains, Switch, check_in_bound, reached, search_z2_star, sign};
 use crate::{ControlError, Controller, ControllerStatus, SmcParams, Stage, Z2Star};
 
-/// Parameters of [`MultiPassSmc`]: those of [`SmcParams`] and the planning `margin`.
+/// Parameters of [`MultiPassSmc`]: the gains of [`SmcParams`] and the planning `margin`.
 ///
-/// `z2_star` here caps |z2*| (its sign is chosen per pass); `"auto"` caps it at sin c only.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// `gains.z2_star` here caps |z2*| (its sign is chosen per pass); `"auto"` caps it at
+/// sin c only. In a file the keys are flat, as for [`SmcParams`].
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MultiPassParams {
-    /// Workspace bound c, rad, in (0, π/2).
-    pub c: f64,
-    /// Cap on |z2*| during sweeps and the final pass, or auto (cap sin c).
-    pub z2_star: Z2Star,
-    /// S2 / sweep gain of u1 = −k1·z2*·e3, 1/s.
-    pub k1: f64,
-    /// S4 gain, 1/s.
-    pub k2: f64,
-    /// Switching gain of u2 in S1–S2, 1/s.
-    pub k3: f64,
-    /// Switching gain of u2 in S3–S4, 1/s.
-    pub k4: f64,
-    /// Radius of the |e3| band that ends S2, rad.
-    pub epsilon: f64,
+    /// The gains; `z2_star` is the cap on |z2*| during sweeps and the final pass.
+    pub gains: SmcParams,
     /// Plans keep |α|, |β| ≤ c − margin (rad), leaving room for one sample of overshoot
     /// at the end of a sweep and for chattering. Default 0.05, in (0, c).
     pub margin: f64,
@@ -49,29 +38,12 @@ impl MultiPassParams {
     /// The gains of a single-pass law, swept with `margin` (rad) kept clear of c; its
     /// `z2_star` caps |z2*| (or `auto`).
     pub fn from_single_pass(p: SmcParams, margin: f64) -> Self {
-        Self {
-            c: p.c,
-            z2_star: p.z2_star,
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            k4: p.k4,
-            epsilon: p.epsilon,
-            margin,
-        }
+        Self { gains: p, margin }
     }
 
     /// The gains of one pass (the Theorem's law with this `z2_star`).
     pub fn single_pass(&self) -> SmcParams {
-        SmcParams {
-            c: self.c,
-            z2_star: self.z2_star,
-            k1: self.k1,
-            k2: self.k2,
-            k3: self.k3,
-            k4: self.k4,
-            epsilon: self.epsilon,
-        }
+        self.gains
     }
 }
 
@@ -133,7 +105,7 @@ impl MultiPassSmc {
         let ts = gains.check_sampled(ts)?;
         let c = gains.c.value();
         let cap = gains
-            .check_z2_star(params.z2_star)?
+            .check_z2_star(params.gains.z2_star)?
             .map_or(c.sin(), f64::abs);
         let margin = params.margin;
         if !(margin.is_finite() && margin > 0.0 && margin < c) {
@@ -280,6 +252,63 @@ impl Controller for MultiPassSmc {
     }
 
     fn name(&self) -> &'static str {
-        "multi-pass-smc"
+        crate::names::MULTI_PASS_SMC
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[cfg(not(feature = "std"))]
+    use num_traits::Float as _;
+
+    use super::*;
+
+    fn error_of(q: &Euler) -> ChainState {
+        ChainGoal::new(&Euler::ZERO)
+            .unwrap()
+            .error(&ChainState::from_euler(q).unwrap())
+    }
+
+    /// In S2, u1 = −k1·z2*·e3 (eq. 22): the gain multiplies by the level, it does not
+    /// divide by it.
+    #[test]
+    fn s2_law_is_minus_k1_times_level_times_e3() {
+        let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+        let q0 = Euler::new(0.5, 0.0, 0.3);
+        c.start(0.0, &q0).unwrap();
+        let level = c.target;
+        assert!(level.abs() > 0.05 && level.abs() < 0.95, "{level}");
+        // At sin β = z2* the S1 surface is reached: the law of S2 applies.
+        let q = Euler::new(0.5, level.asin(), 0.3);
+        let u = c.control(0.0, &q).unwrap();
+        assert_eq!(c.stage(), Stage::S2);
+        let want = -20.0 * level * error_of(&q).z3;
+        assert!((u.u1 - want).abs() < 1e-12, "{} vs {want}", u.u1);
+    }
+
+    /// The sweep goes where it removes most of |e3|: with e2 held at ±level, α travelling
+    /// from α(0) to the edge removes level·|edge − α(0)| (Δe3 = e2·Δα). From (±0.3, 0, 0.9)
+    /// with |z2*| ≤ 0.2 no single pass fits; the far edge (travel 1.25, not 0.65) wins,
+    /// and its sign of e2 is the one that shrinks e3 moving that way.
+    #[test]
+    fn the_sweep_takes_the_longer_travel_with_the_sign_that_shrinks_e3() {
+        let mut params = MultiPassParams::default();
+        params.gains.z2_star = Z2Star::Value(0.2);
+        let inner = 1.0 - params.margin;
+        for (alpha0, edge) in [(0.3, -inner), (-0.3, inner)] {
+            let mut c = MultiPassSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+            c.start(0.0, &Euler::new(alpha0, 0.0, 0.9)).unwrap();
+            let sweep = c.sweep.expect("a sweep, not a single pass");
+            assert_eq!(c.sweeps(), 1);
+            assert!(
+                (sweep.edge - edge).abs() < 1e-15,
+                "{alpha0}: edge {}",
+                sweep.edge
+            );
+            assert_eq!(sweep.dir, edge.signum());
+            // e3 = 0.9 > 0 shrinks as α moves by dir only if e2·dir < 0.
+            assert!((c.target.abs() - 0.2).abs() < 1e-15);
+            assert!(c.target * sweep.dir < 0.0, "{alpha0}: target {}", c.target);
+        }
     }
 }

@@ -1,8 +1,12 @@
 //! Incremental (sensorless) forward kinematics: the orientation from a known start and
 //! the stream of limb lengths (eqs. 6–7 as corrected by the errata).
 
-use std::fmt;
-use std::str::FromStr;
+use core::fmt;
+#[cfg(feature = "std")]
+use core::str::FromStr;
+
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::{Euler, Geometry};
@@ -10,7 +14,7 @@ use nswrist_geometry::{Euler, Geometry};
 use crate::KinematicsError;
 use crate::ik::length_range;
 use crate::jacobian::MAX_CONDITION;
-use crate::linalg::{So3Coefficients, solve2};
+use crate::linalg::{So3Coefficients, orthonormalized, solve2};
 
 /// The largest `max_iterations` accepted by [`Estimator::new`].
 pub const MAX_ITERATIONS_LIMIT: usize = 1000;
@@ -28,6 +32,11 @@ pub const MAX_ITERATIONS_LIMIT: usize = 1000;
 /// assert!("euler".parse::<FkMethod>().is_err());
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum FkMethod {
     /// The paper's screw reading: φ = (φx, φy, 0). Drift ∝ T² along a smooth motion.
     ///
@@ -35,6 +44,10 @@ pub enum FkMethod {
     Screw,
     /// Adds the vertical Magnus term φz = −(φ(k−1) × φ(k))_z / 12, where φ(k−1) is the
     /// previous accepted increment. Drift ∝ T³; same cost per step. The default.
+    ///
+    /// The term assumes ω varies smoothly across samples. Under held limb rates, which
+    /// jump at every sample, it is no better than screw: on the simulator's `robot-smc`
+    /// the largest estimate error was 4.0e-7 rad with magnus and 1.0e-7 rad with screw.
     ///
     /// Reference: eqs. 6–7 and the errata (Incremental FK).
     #[default]
@@ -60,6 +73,7 @@ impl fmt::Display for FkMethod {
     }
 }
 
+#[cfg(feature = "std")]
 impl FromStr for FkMethod {
     type Err = KinematicsError;
 
@@ -126,7 +140,7 @@ impl EstimatorOptions {
                 expected: "finite and > 0 (metres)",
             });
         }
-        if !(self.max_increment > 0.0 && self.max_increment < std::f64::consts::FRAC_PI_2) {
+        if !(self.max_increment > 0.0 && self.max_increment < core::f64::consts::FRAC_PI_2) {
             return Err(KinematicsError::InvalidOption {
                 option: "max_increment",
                 value: self.max_increment,
@@ -464,14 +478,6 @@ impl Estimator {
             }
         }
     }
-}
-
-/// One step of the Newton iteration for the polar factor, R ← R (3I − RᵀR) / 2, which
-/// removes the round-off that products of rotations accumulate (error ε ↦ O(ε²)).
-#[inline]
-fn orthonormalized(r: &Matrix3<f64>) -> Matrix3<f64> {
-    let gram = r.tr_mul(r);
-    r * (Matrix3::identity() * 3.0 - gram) * 0.5
 }
 
 /// The angle, rad, of the rotation R_a R_bᵀ between two orientations: the error measure

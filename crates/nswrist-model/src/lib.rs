@@ -11,7 +11,8 @@
 //! - SI units: radians, seconds; inputs in rad/s (v, u1) or 1/s (u2).
 //! - The chain form is defined only for |β| < π/2 (|z2| < 1); every map that needs it
 //!   refuses the outside with a [`ModelError`] naming the field, never a NaN.
-//! - No heap allocation; every type is `Copy`.
+//! - No heap allocation; every type is `Copy`. With default features off the crate is
+//!   `#![no_std]` without an allocator (float functions from `libm`).
 //!
 //! # Design decision
 //! Error coordinates about a goal are returned as a plain [`ChainState`], not a new type:
@@ -39,6 +40,10 @@
 //!   k·w1 − k·w2 is wrong, and a test shows it).
 //! - [`ChainGoal`]: e1 = z1 − z1d, e2 = z2 − z2d, e3 = z3 − z3d − z2d·(z1 − z1d) and back
 //!   (Remark 1); e obeys the chain form again.
+//! - [`ChainReference`]: a reference trajectory z_r(t), u_r(t), u̇_r(t) in chain form,
+//!   provided by the planner and followed by the tracking controller.
+//! - [`rk4_step`] / [`try_rk4_step`]: the project's one fixed-step integrator, classical
+//!   RK4 on any fixed-size state, with the stage time given to the right-hand side.
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -50,12 +55,15 @@
 //! // ż3 = z2·u1 = γ̇ = sin β·v1.
 //! assert!((z.derivative(u).z3 - 0.5f64.sin() * 0.2).abs() < 1e-15);
 //! ```
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
 mod chain;
 mod error;
 mod goal;
 mod kinematics;
+mod reference;
+mod rk4;
 mod sigma;
 
 pub use chain::{ChainInput, ChainState};
@@ -65,4 +73,6 @@ pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
     null_space,
 };
+pub use reference::{ChainReference, ReferencePoint};
+pub use rk4::{RkStage, rk4_step, try_rk4_step};
 pub use sigma::SigmaState;

@@ -1,6 +1,8 @@
 //! The robot plant's limb sensors and actuators.
 
 use nalgebra::Vector2;
+use nswrist_control::RateCommand;
+use nswrist_kinematics::FkMethod;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -10,36 +12,13 @@ use nswrist_geometry::Sig;
 use crate::SimError;
 use crate::disturbance::unit;
 
-/// Which incremental FK the robot plant's estimator runs (`[sensor] fk`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FkChoice {
-    /// The paper's method, drift ~T².
-    Screw,
-    /// With the vertical Magnus term, drift ~T³ on smooth motion.
-    ///
-    /// The term assumes ω varies smoothly across samples. Under held limb rates, which
-    /// jump at every sample, it is no better than screw: on `robot-smc` the largest
-    /// estimate error was 4.0e-7 rad with magnus and 1.0e-7 rad with screw (2026-12-14).
-    #[default]
-    Magnus,
-}
-
-impl From<FkChoice> for nswrist_kinematics::FkMethod {
-    fn from(c: FkChoice) -> Self {
-        match c {
-            FkChoice::Screw => Self::Screw,
-            FkChoice::Magnus => Self::Magnus,
-        }
-    }
-}
-
 /// The file form of the limb sensors (`[sensor]`, robot plant only).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorSpec {
-    /// The forward-kinematics method that turns lengths into the estimate.
-    pub fk: FkChoice,
+    /// The forward-kinematics method that turns lengths into the estimate (`screw` or
+    /// `magnus`, the default).
+    pub fk: FkMethod,
     /// Resolution of the length readings, m (0: none).
     pub quantization: f64,
     /// Standard deviation of additive Gaussian reading noise, m (0: none).
@@ -51,7 +30,7 @@ pub struct SensorSpec {
 impl Default for SensorSpec {
     fn default() -> Self {
         Self {
-            fk: FkChoice::Magnus,
+            fk: FkMethod::Magnus,
             quantization: 0.0,
             noise_std: 0.0,
             seed: 0,
@@ -124,44 +103,6 @@ impl Sensor {
             r = r.map(|x| (x / self.quantization).round() * self.quantization);
         }
         r
-    }
-}
-
-/// How the robot loop turns the held inputs v into the limb rates held over a sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RateCommand {
-    /// The secant over one sample: ḋ = (IK(q̂ ⊕ arc) − IK(q̂)) / Ts, where the arc is the
-    /// exact motion of eq. 16 with v held ([`nswrist_model::flow`]). The limbs then end
-    /// each sample where the chain model would put them.
-    #[default]
-    Exact,
-    /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v at the estimate (eqs. 10–15). It differs
-    /// from the secant by O(Ts), so the robot drifts from the chain model by O(Ts).
-    Jacobian,
-}
-
-impl RateCommand {
-    /// The limb rates, m/s, that carry the estimate (`rotation`, `euler`) along the held
-    /// Euler rates `v` for one sample of `ts` seconds, on the `model` geometry.
-    pub fn limb_rates(
-        self,
-        model: &nswrist_geometry::Geometry,
-        rotation: &nalgebra::Rotation3<f64>,
-        euler: &nswrist_geometry::Euler,
-        v: nswrist_model::EulerInput,
-        ts: f64,
-    ) -> Vector2<f64> {
-        use nswrist_kinematics::{Jacobian, limb_lengths};
-        match self {
-            Self::Exact => {
-                let target = nswrist_model::flow(euler, v, ts).rotation();
-                (limb_lengths(model, &target) - limb_lengths(model, rotation)) / ts
-            }
-            Self::Jacobian => {
-                Jacobian::at(model, rotation).limb_rates(&nswrist_model::angular_velocity(euler, v))
-            }
-        }
     }
 }
 

@@ -90,6 +90,9 @@ pub enum SimError {
     /// From the control layer (invalid gains, infeasible z2*, …).
     #[error("controller: {0}")]
     Control(#[from] ControlError),
+    /// The `[plan]` of a tracking controller cannot be made.
+    #[error("plan: {0}")]
+    Plan(#[from] nswrist_plan::PlanError),
 }
 
 impl SimError {
@@ -102,11 +105,12 @@ impl SimError {
                 Some(parameter.clone())
             }
             Self::OutsideWorkspace { which, .. } => Some(format!("{which}.euler")),
-            Self::Control(ControlError::InvalidParameter { parameter, .. }) => {
-                Some(format!("controller.{parameter}"))
-            }
-            Self::Control(_) => Some("controller".into()),
+            Self::Control(e) => Some(
+                e.parameter()
+                    .map_or_else(|| "controller".into(), |p| format!("controller.{p}")),
+            ),
             Self::Geometry(_) => Some("geometry".into()),
+            Self::Plan(_) => Some("plan".into()),
             _ => None,
         }
     }

@@ -47,7 +47,8 @@
 //! only once per sample, where the controller needs them.
 //!
 //! # Contents
-//! - [`Scenario`], [`BUILTIN`]: the file format and the built-in runs.
+//! - [`Scenario`], [`BUILTIN`]: the file format and the built-in runs;
+//!   [`geometry_from_toml_str`], [`geometry_to_toml_string`]: geometry files.
 //! - [`Simulation`], [`Step`], [`StopReason`], [`RunSummary`]: the loop.
 //! - [`ChainPlant`], [`RobotPlant`]: the plants; [`Disturbance`], [`Sensor`],
 //!   [`Actuators`]: the rest of the loop.
@@ -59,6 +60,7 @@ mod build;
 mod devices;
 mod disturbance;
 mod error;
+mod geometry_file;
 mod keys;
 mod metrics;
 mod plant;
@@ -68,11 +70,13 @@ mod source;
 mod trace;
 
 pub use build::build_controller;
-pub use devices::{ActuatorSpec, Actuators, FkChoice, RateCommand, Saturation, Sensor, SensorSpec};
+pub use devices::{ActuatorSpec, Actuators, Saturation, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::SimError;
+pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{Metrics, StageEntry};
+pub use nswrist_control::RateCommand;
 pub use plant::{ChainPlant, RobotPlant};
 pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};
 pub use scenario::{

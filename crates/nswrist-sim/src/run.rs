@@ -12,12 +12,13 @@ use nswrist_model::{ChainInput, EulerInput};
 
 use crate::SimError;
 use crate::build::build_controller;
-use crate::devices::{Actuators, RateCommand, Sensor};
+use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, MetricsAccumulator, within_band};
 use crate::plant::{ChainPlant, RobotPlant};
 use crate::scenario::{ControllerSpec, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario};
 use crate::trace::{Trace, TraceColumns, TraceRow};
+use nswrist_control::RateCommand;
 
 /// How far, in rad, |α| or |β| may pass the bound c before the run counts as having
 /// left the workspace: round-off and the O(Ts³) path error of the robot loop, not motion.
@@ -385,7 +386,7 @@ impl Simulation {
                 estimator: Estimator::new(
                     geometry.clone(),
                     r0,
-                    s.sensor.fk.into(),
+                    s.sensor.fk,
                     EstimatorOptions::default(),
                 )?,
                 command: s.actuator.command,

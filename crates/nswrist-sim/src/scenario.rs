@@ -87,22 +87,17 @@ pub enum ControllerSpec {
 
 impl ControllerSpec {
     /// Every `kind`, in the order of the docs.
-    pub const KINDS: [&'static str; 5] = [
-        "discontinuous",
-        "hierarchical-smc",
-        "multi-pass-smc",
-        "boundary-layer-smc",
-        "tracking",
-    ];
+    pub const KINDS: [&'static str; 5] = nswrist_control::names::ALL;
 
     /// The controller of `kind` with its default parameters.
     pub fn default_for(kind: &str) -> Option<Self> {
+        use nswrist_control::names;
         Some(match kind {
-            "discontinuous" => Self::Discontinuous(Default::default()),
-            "hierarchical-smc" => Self::HierarchicalSmc(Default::default()),
-            "multi-pass-smc" => Self::MultiPassSmc(Default::default()),
-            "boundary-layer-smc" => Self::BoundaryLayerSmc(Default::default()),
-            "tracking" => Self::Tracking(Default::default()),
+            names::DISCONTINUOUS => Self::Discontinuous(Default::default()),
+            names::HIERARCHICAL_SMC => Self::HierarchicalSmc(Default::default()),
+            names::MULTI_PASS_SMC => Self::MultiPassSmc(Default::default()),
+            names::BOUNDARY_LAYER_SMC => Self::BoundaryLayerSmc(Default::default()),
+            names::TRACKING => Self::Tracking(Default::default()),
             _ => return None,
         })
     }
@@ -110,25 +105,26 @@ impl ControllerSpec {
     /// The error of reading `params` (a TOML table without `kind`) as the parameters of
     /// `kind`, or `None` when they are fine or the kind is unknown.
     fn check_params(kind: &str, params: &str) -> Option<toml::de::Error> {
-        use nswrist_control as c;
+        use nswrist_control::{self as c, names};
         match kind {
-            "discontinuous" => toml::from_str::<c::DiscontinuousParams>(params).err(),
-            "hierarchical-smc" => toml::from_str::<c::SmcParams>(params).err(),
-            "multi-pass-smc" => toml::from_str::<c::MultiPassParams>(params).err(),
-            "boundary-layer-smc" => toml::from_str::<c::BoundaryLayerParams>(params).err(),
-            "tracking" => toml::from_str::<c::TrackingParams>(params).err(),
+            names::DISCONTINUOUS => toml::from_str::<c::DiscontinuousParams>(params).err(),
+            names::HIERARCHICAL_SMC => toml::from_str::<c::SmcParams>(params).err(),
+            names::MULTI_PASS_SMC => toml::from_str::<c::MultiPassParams>(params).err(),
+            names::BOUNDARY_LAYER_SMC => toml::from_str::<c::BoundaryLayerParams>(params).err(),
+            names::TRACKING => toml::from_str::<c::TrackingParams>(params).err(),
             _ => None,
         }
     }
 
     /// The `kind` key of this controller.
     pub fn kind(&self) -> &'static str {
+        use nswrist_control::names;
         match self {
-            Self::Discontinuous(_) => "discontinuous",
-            Self::HierarchicalSmc(_) => "hierarchical-smc",
-            Self::MultiPassSmc(_) => "multi-pass-smc",
-            Self::BoundaryLayerSmc(_) => "boundary-layer-smc",
-            Self::Tracking(_) => "tracking",
+            Self::Discontinuous(_) => names::DISCONTINUOUS,
+            Self::HierarchicalSmc(_) => names::HIERARCHICAL_SMC,
+            Self::MultiPassSmc(_) => names::MULTI_PASS_SMC,
+            Self::BoundaryLayerSmc(_) => names::BOUNDARY_LAYER_SMC,
+            Self::Tracking(_) => names::TRACKING,
         }
     }
 }
@@ -172,12 +168,20 @@ pub struct Scenario {
     #[serde(default)]
     pub convergence: ConvergenceSpec,
     /// The wrist layout (the default geometry when absent).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "crate::geometry_file::deserialize_optional",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub geometry: Option<Geometry>,
     /// Robot plant: the wrist as built, when it differs from `[geometry]` (what the
     /// estimator and controller believe). The plant moves with these joints and the
     /// sensor reads true length − these `length_offsets`. Absent: the same as `geometry`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "crate::geometry_file::deserialize_optional",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub true_geometry: Option<Geometry>,
     /// Limb sensors (robot plant).
     #[serde(default)]
@@ -361,8 +365,8 @@ impl Scenario {
         self.workspace_bound.unwrap_or(match &self.controller {
             ControllerSpec::Discontinuous(_) => DEFAULT_WORKSPACE_BOUND,
             ControllerSpec::HierarchicalSmc(p) => p.c,
-            ControllerSpec::MultiPassSmc(p) => p.c,
-            ControllerSpec::BoundaryLayerSmc(p) => p.c,
+            ControllerSpec::MultiPassSmc(p) => p.gains.c,
+            ControllerSpec::BoundaryLayerSmc(p) => p.gains.c,
             ControllerSpec::Tracking(_) => self.plan.map_or(DEFAULT_WORKSPACE_BOUND, |p| p.c),
         })
     }

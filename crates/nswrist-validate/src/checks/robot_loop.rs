@@ -5,7 +5,8 @@ use serde_json::json;
 
 use nswrist_control::{SmcParams, Z2Star};
 use nswrist_geometry::{Euler, Sig};
-use nswrist_sim::{ControllerSpec, FkChoice, PlantKind, SensorSpec};
+use nswrist_kinematics::FkMethod;
+use nswrist_sim::{ControllerSpec, PlantKind, SensorSpec};
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
@@ -84,7 +85,7 @@ impl Check for RobotLoop {
         s.plant = PlantKind::Robot;
         s.disturbance = disturbance;
         s.sensor = SensorSpec {
-            fk: FkChoice::Magnus,
+            fk: FkMethod::Magnus,
             quantization: QUANTIZATION,
             noise_std: NOISE_STD,
             seed,
