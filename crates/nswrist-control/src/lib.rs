@@ -135,6 +135,9 @@ mod tests {
                         v1_max: 1.0,
                         v2_max: 1.0,
                         margin: nswrist_plan::DEFAULT_MARGIN,
+                        a1_max: nswrist_plan::DEFAULT_ACCEL,
+                        a2_max: nswrist_plan::DEFAULT_ACCEL,
+                        objective: nswrist_plan::Objective::Feasible,
                     }
                     .plan(&nswrist_geometry::Euler::new(1.0, 0.5, 0.1), &g)
                     .unwrap(),

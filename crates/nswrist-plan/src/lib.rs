@@ -70,9 +70,16 @@
 #![deny(missing_docs)]
 
 mod error;
+mod nelder_mead;
+mod optimal;
 mod plan;
 mod planner;
+mod sweep;
+mod trial;
 
 pub use error::PlanError;
-pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference, Sweep};
-pub use planner::{DEFAULT_MARGIN, PlanLimits, PlanSpec, Planner};
+pub use optimal::{Basis, MAX_PATH_BASIS, MAX_SPEED_BASIS, Objective};
+pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference};
+pub use planner::{DEFAULT_ACCEL, DEFAULT_MARGIN, PlanLimits, PlanSpec, Planner};
+pub use sweep::{PATH_LEN, SPEED_LEN, Sweep};
+pub use trial::{LIMIT_TOLERANCE, PlanningOutcome, Replay, limit_ratio, planning_trial, replay};

@@ -4,8 +4,9 @@ use nswrist_geometry::Euler;
 use nswrist_model::ChainState;
 use serde::{Deserialize, Serialize};
 
-use crate::PlanError;
-use crate::plan::{MAX_SWEEPS, Plan, PlanPeaks, Sweep};
+use crate::plan::{MAX_SWEEPS, Plan, PlanPeaks};
+use crate::sweep::Sweep;
+use crate::{Objective, PlanError};
 
 /// Grid of via α (per unit of the interval [−c, c]) in the two-sweep search.
 const VIA_ALPHA_GRID: usize = 40;
@@ -22,9 +23,10 @@ const MIN_SWEEP: f64 = 1e-3;
 /// Start and goal closer than this in every chain coordinate need no motion.
 const SAME_POSE: f64 = 1e-12;
 
-/// The limits a plan respects, as in a `[plan]` table (keys `c`, `v1_max`, `v2_max`).
+/// The limits a plan respects, as in a `[plan]` table (keys `c`, `v1_max`, `v2_max`,
+/// `a1_max`, `a2_max`, `margin`).
 ///
-/// Defaults: c = 1 rad (the paper's), |v1|, |v2| ≤ 1 rad/s.
+/// Defaults: c = 1 rad (the paper's), |v1|, |v2| ≤ 1 rad/s, |v̇1|, |v̇2| ≤ 10 rad/s².
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlanLimits {
@@ -34,6 +36,10 @@ pub struct PlanLimits {
     pub v1_max: f64,
     /// Limit on |v2| = |β̇|, rad/s.
     pub v2_max: f64,
+    /// Limit on |v̇1| = |α̈|, rad/s².
+    pub a1_max: f64,
+    /// Limit on |v̇2| = |β̈|, rad/s².
+    pub a2_max: f64,
     /// Room kept for the tracking error, rad, in [0, c): the path stays within
     /// |α|, |β| ≤ c − margin except where the start or the goal itself lies closer to c
     /// (the paper's start has α = c): a sweep never passes its own end values there.
@@ -46,6 +52,8 @@ impl Default for PlanLimits {
             c: 1.0,
             v1_max: 1.0,
             v2_max: 1.0,
+            a1_max: DEFAULT_ACCEL,
+            a2_max: DEFAULT_ACCEL,
             margin: DEFAULT_MARGIN,
         }
     }
@@ -55,8 +63,11 @@ impl Default for PlanLimits {
 /// disturbance (2e-4 rad) and far above the zero-order-hold lag of α (≈ 1e-5 rad).
 pub const DEFAULT_MARGIN: f64 = 0.01;
 
-/// A `[plan]` table of a scenario: the duration and the limits. The start and the goal are
-/// the scenario's `[initial]` and `[goal]`.
+/// The default [`PlanLimits::a1_max`] and [`PlanLimits::a2_max`], rad/s².
+pub const DEFAULT_ACCEL: f64 = 10.0;
+
+/// A `[plan]` table of a scenario: the duration, the limits and the objective. The start and
+/// the goal are the scenario's `[initial]` and `[goal]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanSpec {
@@ -74,6 +85,21 @@ pub struct PlanSpec {
     /// Room kept inside c for the tracking error, rad (default [`DEFAULT_MARGIN`]).
     #[serde(default = "default_margin")]
     pub margin: f64,
+    /// Limit on |v̇1|, rad/s² (default [`DEFAULT_ACCEL`]).
+    #[serde(default = "default_accel")]
+    pub a1_max: f64,
+    /// Limit on |v̇2|, rad/s² (default [`DEFAULT_ACCEL`]).
+    #[serde(default = "default_accel")]
+    pub a2_max: f64,
+    /// What the plan optimises (default [`Objective::Feasible`], today's planner, so that
+    /// existing scenarios keep their results). For [`Objective::Time`] the plan's own
+    /// duration replaces `duration`.
+    #[serde(default)]
+    pub objective: Objective,
+}
+
+fn default_accel() -> f64 {
+    DEFAULT_ACCEL
 }
 
 fn default_margin() -> f64 {
@@ -95,16 +121,18 @@ impl PlanSpec {
             c: self.c,
             v1_max: self.v1_max,
             v2_max: self.v2_max,
+            a1_max: self.a1_max,
+            a2_max: self.a2_max,
             margin: self.margin,
         }
     }
 
-    /// Plan from `start` to `goal` in `duration` under these limits.
+    /// Plan from `start` to `goal` in `duration` under these limits, for the objective.
     ///
     /// # Errors
-    /// As [`Planner::new`] and [`Planner::plan`].
+    /// As [`Planner::new`] and [`Planner::solve`].
     pub fn plan(&self, start: &Euler, goal: &Euler) -> Result<Plan, PlanError> {
-        Planner::new(self.limits())?.plan(start, goal, self.duration)
+        Planner::new(self.limits())?.solve(start, goal, self.duration, self.objective)
     }
 }
 
@@ -153,8 +181,8 @@ impl Planner {
     /// Validate the limits.
     ///
     /// # Errors
-    /// [`PlanError::InvalidParameter`] naming `c` (outside (0, π/2)), `v1_max` or `v2_max`
-    /// (not positive and finite).
+    /// [`PlanError::InvalidParameter`] naming `c` (outside (0, π/2)), `margin` (outside
+    /// [0, c)), `v1_max`, `v2_max`, `a1_max` or `a2_max` (not positive and finite).
     pub fn new(limits: PlanLimits) -> Result<Self, PlanError> {
         let c = limits.c;
         if !(c.is_finite() && c > 0.0 && c < std::f64::consts::FRAC_PI_2) {
@@ -172,7 +200,12 @@ impl Planner {
                 reason: "must lie in [0, c)",
             });
         }
-        for (parameter, value) in [("v1_max", limits.v1_max), ("v2_max", limits.v2_max)] {
+        for (parameter, value) in [
+            ("v1_max", limits.v1_max),
+            ("v2_max", limits.v2_max),
+            ("a1_max", limits.a1_max),
+            ("a2_max", limits.a2_max),
+        ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(PlanError::InvalidParameter {
                     parameter,
@@ -227,6 +260,10 @@ impl Planner {
             sweeps: [Sweep::default(); MAX_SWEEPS],
             count: 0,
             peaks: PlanPeaks::default(),
+            objective: Objective::Feasible,
+            iterations: 0,
+            lower_bound: lower_bound(&self.limits, zs, zg),
+            energy: 0.0,
         };
         let Some((knots, _)) = self.best(zs, zg)? else {
             plan.measure(FINE_SAMPLES);
@@ -271,7 +308,7 @@ impl Planner {
         (sweeps, count, shortest)
     }
 
-    fn endpoints(
+    pub(crate) fn endpoints(
         &self,
         start: &Euler,
         goal: &Euler,
@@ -409,4 +446,23 @@ fn best_via_gamma(a: (f64, f64, f64), b: (f64, f64, f64), a1: f64, s1: f64) -> f
         }
     }
     0.5 * (lo + hi)
+}
+
+/// The shortest rest-to-rest motion over `distance` of one coordinate with rate ≤ `v` and
+/// acceleration ≤ `a`: bang-bang when the rate limit is never reached, else a trapezoid.
+pub(crate) fn rest_to_rest_time(distance: f64, v: f64, a: f64) -> f64 {
+    let d = distance.abs();
+    if d * a <= v * v {
+        2.0 * (d / a).sqrt()
+    } else {
+        d / v + v / a
+    }
+}
+
+/// A lower bound on the duration of any motion from `zs` to `zg` under the limits: α alone
+/// and β alone must each make their change within their rate and acceleration limits.
+pub(crate) fn lower_bound(limits: &PlanLimits, zs: ChainState, zg: ChainState) -> f64 {
+    let alpha = rest_to_rest_time(zg.z1 - zs.z1, limits.v1_max, limits.a1_max);
+    let beta = rest_to_rest_time(zg.z2.asin() - zs.z2.asin(), limits.v2_max, limits.a2_max);
+    alpha.max(beta)
 }

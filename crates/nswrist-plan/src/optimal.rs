@@ -1,0 +1,405 @@
+//! Optimal plans: the feasible plan's sweeps reshaped by a Nelder–Mead search over the
+//! coefficients of the path g and of the time scaling, for least energy or least time.
+
+use nswrist_geometry::Euler;
+use serde::{Deserialize, Serialize};
+
+use crate::nelder_mead::{NelderMead, Report};
+use crate::plan::{ENERGY_PANELS, Plan};
+use crate::sweep::{PATH_LEN, SPEED_LEN, Sweep};
+use crate::{PlanError, PlanLimits, Planner};
+
+/// What a plan optimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// Today's planner: the fastest plan of a fixed family (quintic time scaling, cubic
+    /// path), stretched to the duration. Optimises nothing; the initial guess of the others.
+    #[default]
+    Feasible,
+    /// Least ∫₀ᵀ (v1² + v2²) dt for the given duration.
+    Energy,
+    /// Least duration under the rate and acceleration limits.
+    Time,
+}
+
+impl Objective {
+    /// The name used in files and on the command line.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Feasible => "feasible",
+            Self::Energy => "energy",
+            Self::Time => "time",
+        }
+    }
+}
+
+/// The most path basis functions a [`Basis`] may ask for.
+pub const MAX_PATH_BASIS: usize = PATH_LEN - 4;
+/// The most speed basis functions a [`Basis`] may ask for.
+pub const MAX_SPEED_BASIS: usize = SPEED_LEN - 1;
+
+/// The size of the search space of each sweep.
+///
+/// The path is g = (cubic Hermite of the feasible plan) + Δ·x²(1 − x)²·Σₖ θₖ·Lₖ(2x − 1)
+/// over `path` shifted Legendre polynomials Lₖ, which keeps g and g' at both ends; the speed
+/// polynomial is P ∝ 1 + Σⱼ θⱼ·Lⱼ(2τ − 1), j = 1..=`speed`; the ramp width r is one more
+/// unknown. The default comes from the refinement study in the crate docs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Basis {
+    /// Path basis functions, 0..=[`MAX_PATH_BASIS`].
+    pub path: usize,
+    /// Speed basis functions, 0..=[`MAX_SPEED_BASIS`].
+    pub speed: usize,
+}
+
+impl Default for Basis {
+    fn default() -> Self {
+        Self { path: 3, speed: 3 }
+    }
+}
+
+/// Grid intervals per piece of a sweep while optimising (then golden-section refined).
+const SEARCH_SAMPLES: usize = 32;
+/// Gauss–Legendre panels per piece while optimising.
+const SEARCH_PANELS: usize = 4;
+/// Grid intervals per piece for the final check of the limits.
+pub(crate) const CHECK_SAMPLES: usize = 2048;
+/// Relative slack on a limit: rounding of a peak that the feasible plan meets with equality.
+pub(crate) const LIMIT_SLACK: f64 = 1e-9;
+/// Relative distance from a limit inside which the energy search is penalised.
+const SEARCH_TIGHTEN: f64 = 1e-4;
+/// The smallest ramp width r.
+const MIN_RAMP: f64 = 1e-3;
+/// Nelder–Mead iterations per sweep at most.
+const MAX_ITERATIONS: usize = 4000;
+
+/// x²(1 − x)²·Lₖ(2x − 1) and Lⱼ(2τ − 1) in monomials, lowest first.
+fn legendre<const N: usize>(count: usize, bubble: bool) -> [[f64; N]; 10] {
+    let mut out = [[0.0; N]; 10];
+    // Shifted Legendre: L0 = 1, L1 = 2x − 1, (n + 1)L_{n+1} = (2n + 1)(2x − 1)Lₙ − n·L_{n−1}.
+    let mut prev = [0.0; N];
+    let mut cur = [0.0; N];
+    cur[0] = 1.0;
+    let mut all = [[0.0; N]; 10];
+    for (n, slot) in all.iter_mut().enumerate().take(count.min(10)) {
+        *slot = cur;
+        let mut next = [0.0; N];
+        let nf = n as f64;
+        for k in 0..N {
+            let mut v = -(2.0 * nf + 1.0) * cur[k] - nf * prev[k];
+            if k > 0 {
+                v += 2.0 * (2.0 * nf + 1.0) * cur[k - 1];
+            }
+            next[k] = v / (nf + 1.0);
+        }
+        prev = cur;
+        cur = next;
+    }
+    for (o, l) in out.iter_mut().zip(all.iter()).take(count.min(10)) {
+        if bubble {
+            // Times x² − 2x³ + x⁴.
+            for k in 0..N {
+                let mut v = 0.0;
+                if k >= 2 {
+                    v += l[k - 2];
+                }
+                if k >= 3 {
+                    v -= 2.0 * l[k - 3];
+                }
+                if k >= 4 {
+                    v += l[k - 4];
+                }
+                o[k] = v;
+            }
+        } else {
+            *o = *l;
+        }
+    }
+    out
+}
+
+/// One sweep's search: the shape θ ↦ sweep, and its objective.
+struct SweepSearch<'a> {
+    base: Sweep,
+    basis: Basis,
+    limits: &'a PlanLimits,
+    path: [[f64; PATH_LEN]; 10],
+    speed: [[f64; SPEED_LEN]; 10],
+    bound_alpha: f64,
+    bound_beta: f64,
+    /// The sweep's duration for [`Objective::Energy`]; `None` for [`Objective::Time`].
+    duration: Option<f64>,
+    /// The feasible sweep's unit energy, the penalty near a limit.
+    penalty: f64,
+}
+
+impl SweepSearch<'_> {
+    fn dimension(&self) -> usize {
+        self.basis.path + 1 + self.basis.speed
+    }
+
+    /// θ = (path coefficients, r, speed coefficients); the feasible sweep is
+    /// (0, ½, 0).
+    fn start(&self) -> ([f64; 17], [f64; 17]) {
+        let mut x = [0.0; 17];
+        let mut step = [0.0; 17];
+        let (p, s) = (self.basis.path, self.basis.speed);
+        step[..p].fill(0.05);
+        x[p] = 0.5;
+        step[p] = -0.15;
+        step[p + 1..=p + s].fill(0.2);
+        (x, step)
+    }
+
+    fn shape(&self, theta: &[f64]) -> Option<Sweep> {
+        let (p, s) = (self.basis.path, self.basis.speed);
+        let r = theta[p];
+        if !(MIN_RAMP..=0.5).contains(&r) {
+            return None;
+        }
+        let mut sweep = self.base;
+        sweep.ramp = r;
+        for (k, th) in theta[..p].iter().enumerate() {
+            for (c, b) in sweep.coeffs.iter_mut().zip(self.path[k]) {
+                *c += self.base.delta * th * b;
+            }
+        }
+        let mut speed = [0.0; SPEED_LEN];
+        speed[0] = 1.0;
+        for (j, th) in theta[p + 1..=p + s].iter().enumerate() {
+            for (c, b) in speed.iter_mut().zip(self.speed[j + 1]) {
+                *c += th * b;
+            }
+        }
+        sweep.speed = speed;
+        let n = sweep.rate_integral();
+        if !(n.is_finite() && n > 1e-9) {
+            return None;
+        }
+        for c in &mut sweep.speed {
+            *c /= n;
+        }
+        Some(sweep)
+    }
+
+    /// The shortest duration of `sweep` under the rate and acceleration limits, from its
+    /// unit-time peaks; `None` outside the workspace bounds.
+    fn shortest(&self, peaks: &[f64; 6]) -> Option<f64> {
+        let [alpha, beta, v1, v2, a1, a2] = *peaks;
+        let ok = alpha <= self.bound_alpha * (1.0 + LIMIT_SLACK)
+            && beta <= self.bound_beta * (1.0 + LIMIT_SLACK);
+        let l = self.limits;
+        let t = (v1 / l.v1_max)
+            .max(v2 / l.v2_max)
+            .max((a1 / l.a1_max).sqrt())
+            .max((a2 / l.a2_max).sqrt());
+        (ok && t.is_finite()).then_some(t)
+    }
+
+    /// The value to minimise: unit energy (at the fixed duration, within the limits) or the
+    /// shortest duration; +∞ when infeasible.
+    fn cost(&self, theta: &[f64], samples: usize, panels: usize) -> f64 {
+        let Some(sweep) = self.shape(theta) else {
+            return f64::INFINITY;
+        };
+        let Some(shortest) = self.shortest(&sweep.unit_peaks(samples, false)) else {
+            return f64::INFINITY;
+        };
+        match self.duration {
+            Some(t) if shortest <= t * (1.0 + LIMIT_SLACK) => {
+                let e = sweep.unit_energy(panels);
+                // Within SEARCH_TIGHTEN of a limit (where the feasible start may sit) a
+                // shape costs twice the start's energy, so the search moves strictly inside
+                // the limits, where the sampled peaks cannot hide a violation.
+                let e = if shortest > t * (1.0 - SEARCH_TIGHTEN) {
+                    e + self.penalty
+                } else {
+                    e
+                };
+                if e.is_finite() { e } else { f64::INFINITY }
+            }
+            Some(_) => f64::INFINITY,
+            None => shortest,
+        }
+    }
+}
+
+impl Planner {
+    /// A rest-to-rest plan for `objective`, with the default [`Basis`].
+    ///
+    /// `duration` is the planned duration for [`Objective::Feasible`] and
+    /// [`Objective::Energy`]; [`Objective::Time`] finds its own (and ignores it, beyond
+    /// validating it).
+    ///
+    /// # Errors
+    /// As [`Self::plan`]: for [`Objective::Energy`], [`PlanError::TooShort`] when `duration`
+    /// is below the feasible plan's shortest duration (its initial guess).
+    pub fn solve(
+        &self,
+        start: &Euler,
+        goal: &Euler,
+        duration: f64,
+        objective: Objective,
+    ) -> Result<Plan, PlanError> {
+        self.solve_with(start, goal, duration, objective, Basis::default())
+    }
+
+    /// [`Self::solve`] with a chosen basis (for the refinement study).
+    ///
+    /// # Errors
+    /// As [`Self::solve`]; [`PlanError::InvalidParameter`] naming `basis.path` or
+    /// `basis.speed` beyond [`MAX_PATH_BASIS`], [`MAX_SPEED_BASIS`].
+    pub fn solve_with(
+        &self,
+        start: &Euler,
+        goal: &Euler,
+        duration: f64,
+        objective: Objective,
+        basis: Basis,
+    ) -> Result<Plan, PlanError> {
+        for (parameter, value, max) in [
+            ("basis.path", basis.path, MAX_PATH_BASIS),
+            ("basis.speed", basis.speed, MAX_SPEED_BASIS),
+        ] {
+            if value > max {
+                return Err(PlanError::InvalidParameter {
+                    parameter,
+                    value: value as f64,
+                    reason: "too many basis functions",
+                });
+            }
+        }
+        let base = match objective {
+            Objective::Feasible | Objective::Energy => self.plan(start, goal, duration)?,
+            Objective::Time => {
+                if !(duration.is_finite() && duration > 0.0) {
+                    return Err(PlanError::InvalidParameter {
+                        parameter: "duration",
+                        value: duration,
+                        reason: "must be positive and finite",
+                    });
+                }
+                let shortest = self.shortest_duration(start, goal)?;
+                if shortest <= 0.0 {
+                    let mut plan = self.plan(start, goal, duration)?;
+                    plan.objective = Objective::Time;
+                    return Ok(plan);
+                }
+                self.plan(start, goal, shortest)?
+            }
+        };
+        if objective == Objective::Feasible || base.count == 0 {
+            let mut plan = base;
+            plan.objective = objective;
+            return Ok(plan);
+        }
+        Ok(self.optimise(&base, objective, basis))
+    }
+
+    /// Reshape every sweep of `base` for `objective`; a sweep keeps its feasible shape
+    /// unless the optimum beats it and meets every limit on the dense check.
+    fn optimise(&self, base: &Plan, objective: Objective, basis: Basis) -> Plan {
+        let limits = self.limits();
+        let inner = limits.c - limits.margin;
+        let mut plan = *base;
+        plan.objective = objective;
+        let mut iterations = 0;
+        let mut shortest = 0.0;
+        for s in &mut plan.sweeps[..plan.count] {
+            let alpha_ends = s.alpha0.abs().max((s.alpha0 + s.delta).abs());
+            let beta_ends = s.z2_at(0.0).asin().abs().max(s.z2_at(1.0).asin().abs());
+            let search = SweepSearch {
+                base: *s,
+                basis,
+                limits,
+                path: legendre(basis.path, true),
+                speed: legendre(basis.speed + 1, false),
+                bound_alpha: inner.max(alpha_ends),
+                bound_beta: inner.max(beta_ends),
+                duration: (objective == Objective::Energy).then_some(s.duration),
+                penalty: s.unit_energy(SEARCH_PANELS),
+            };
+            let n = search.dimension();
+            let (x0, step) = search.start();
+            let f = |th: &[f64]| search.cost(th, SEARCH_SAMPLES, SEARCH_PANELS);
+            let Report { x, iterations: it } =
+                NelderMead::new(MAX_ITERATIONS).minimise(&x0[..n], &step[..n], f);
+            iterations += it;
+            let base_shortest = search
+                .shortest(&s.unit_peaks(CHECK_SAMPLES, true))
+                .unwrap_or(s.duration);
+            let mut chosen = (*s, base_shortest);
+            if let Some(candidate) = search.shape(&x[..n]) {
+                if let Some(t) = search.shortest(&candidate.unit_peaks(CHECK_SAMPLES, true)) {
+                    let better = match search.duration {
+                        Some(d) => {
+                            t <= d * (1.0 + LIMIT_SLACK)
+                                && candidate.unit_energy(ENERGY_PANELS)
+                                    < s.unit_energy(ENERGY_PANELS)
+                        }
+                        None => t < base_shortest,
+                    };
+                    if better {
+                        chosen = (candidate, t);
+                    }
+                }
+            }
+            let (mut sweep, t) = chosen;
+            sweep.duration = match objective {
+                Objective::Time => t,
+                _ => s.duration,
+            };
+            shortest += t;
+            *s = sweep;
+        }
+        let mut t0 = 0.0;
+        for s in &mut plan.sweeps[..plan.count] {
+            s.t0 = t0;
+            t0 += s.duration;
+        }
+        if objective == Objective::Time {
+            plan.duration = t0;
+        }
+        plan.shortest = shortest;
+        plan.iterations = iterations;
+        plan.measure(CHECK_SAMPLES);
+        plan
+    }
+}
+
+/// Evaluate a polynomial basis function (for tests).
+#[cfg(test)]
+fn eval<const N: usize>(c: &[f64; N], x: f64) -> f64 {
+    crate::sweep::poly(c, x)[0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::poly;
+
+    #[test]
+    fn shifted_legendre_polynomials_are_orthogonal_and_the_bubbles_vanish_at_the_ends() {
+        let l: [[f64; SPEED_LEN]; 10] = legendre(6, false);
+        for i in 0..6 {
+            for j in 0..6 {
+                let ip = crate::sweep::gauss(0.0, 1.0, |x| eval(&l[i], x) * eval(&l[j], x));
+                let expect = if i == j {
+                    1.0 / (2.0 * i as f64 + 1.0)
+                } else {
+                    0.0
+                };
+                assert!((ip - expect).abs() < 1e-13, "{i} {j}: {ip}");
+            }
+        }
+        let b: [[f64; PATH_LEN]; 10] = legendre(MAX_PATH_BASIS, true);
+        for row in b.iter().take(MAX_PATH_BASIS) {
+            for x in [0.0, 1.0] {
+                let [v, d, _, _] = poly(row, x);
+                assert!(v.abs() < 1e-14 && d.abs() < 1e-12, "{v} {d}");
+            }
+        }
+    }
+}

@@ -1,0 +1,216 @@
+//! Checks of a plan that do not trust its construction: a replay through the Euler
+//! kinematics by an independent integrator, a dense resampling of every limit, and the
+//! planning trial of the validation that compares the objectives on one start and goal.
+
+use nswrist_geometry::Euler;
+use serde::Serialize;
+
+use crate::{Objective, Plan, PlanError, PlanLimits, Planner};
+
+/// Relative slack on a limit in [`limit_ratio`] judgements: the rounding of a peak met with
+/// equality (a time-optimal plan runs at its limits).
+pub const LIMIT_TOLERANCE: f64 = 1e-9;
+
+/// How far a replay of a plan's rates drifts from the plan's own pose.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Replay {
+    /// max over the steps of |(α, β, γ)_replayed − (α, β, γ)_plan|∞, rad.
+    pub max_error: f64,
+    /// The same at t = T, rad.
+    pub end_error: f64,
+    /// RK4 steps taken.
+    pub steps: usize,
+}
+
+/// Replay `plan`: integrate α̇ = v1(t), β̇ = v2(t), γ̇ = sin β · v1(t) (eq. 16) from the start
+/// with the classical RK4 in `steps` steps over [0, T], feeding the plan's v(t) at each
+/// stage, and compare the replayed pose with the plan's at every step.
+///
+/// A plan that meets the nonholonomic constraint exactly leaves only the integrator's
+/// O(h⁴) error; one that does not drifts in γ. Allocates nothing.
+pub fn replay(plan: &Plan, steps: usize) -> Replay {
+    let steps = steps.max(1);
+    let t_end = plan.duration();
+    let h = t_end / steps as f64;
+    let rhs = |t: f64, q: [f64; 3]| {
+        let v = plan.sample(t).v;
+        [v.v1, v.v2, q[1].sin() * v.v1]
+    };
+    let s = plan.sample(0.0).euler;
+    let mut q = [s.alpha, s.beta, s.gamma];
+    let mut out = Replay {
+        steps,
+        ..Replay::default()
+    };
+    for k in 0..steps {
+        let t = h * k as f64;
+        let k1 = rhs(t, q);
+        let k2 = rhs(t + 0.5 * h, add(q, k1, 0.5 * h));
+        let k3 = rhs(t + 0.5 * h, add(q, k2, 0.5 * h));
+        let k4 = rhs(t + h, add(q, k3, h));
+        for i in 0..3 {
+            q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        let p = plan
+            .sample(if k + 1 == steps { t_end } else { t + h })
+            .euler;
+        let e = (q[0] - p.alpha)
+            .abs()
+            .max((q[1] - p.beta).abs())
+            .max((q[2] - p.gamma).abs());
+        out.max_error = out.max_error.max(e);
+        if k + 1 == steps {
+            out.end_error = e;
+        }
+    }
+    out
+}
+
+fn add(q: [f64; 3], k: [f64; 3], h: f64) -> [f64; 3] {
+    [q[0] + h * k[0], q[1] + h * k[1], q[2] + h * k[2]]
+}
+
+/// The largest of |α|/bound_α, |β|/bound_β, |v1|/v1_max, |v2|/v2_max, |v̇1|/a1_max,
+/// |v̇2|/a2_max over `samples` + 1 uniform instants of [0, T] of `plan.sample` (not the
+/// plan's own peaks). The bounds of |α|, |β| are c − margin, or the start's and the goal's
+/// own values where those are larger. ≤ 1 + [`LIMIT_TOLERANCE`] when every limit holds.
+pub fn limit_ratio(plan: &Plan, samples: usize) -> f64 {
+    let l = plan.limits();
+    let inner = l.c - l.margin;
+    let (s, g) = (plan.sample(0.0).euler, plan.sample(plan.duration()).euler);
+    let bound_alpha = inner.max(s.alpha.abs()).max(g.alpha.abs());
+    let bound_beta = inner.max(s.beta.abs()).max(g.beta.abs());
+    let samples = samples.max(1);
+    let mut worst = 0.0f64;
+    for k in 0..=samples {
+        let r = plan.sample(plan.duration() * k as f64 / samples as f64);
+        let ratios = [
+            r.euler.alpha.abs() / bound_alpha,
+            r.euler.beta.abs() / bound_beta,
+            r.v.v1.abs() / l.v1_max,
+            r.v.v2.abs() / l.v2_max,
+            r.v_dot.v1.abs() / l.a1_max,
+            r.v_dot.v2.abs() / l.a2_max,
+        ];
+        for x in ratios {
+            // NaN makes the ratio NaN, which fails every `<=` judgement.
+            worst = if x.is_nan() { f64::NAN } else { worst.max(x) };
+        }
+    }
+    worst
+}
+
+/// RK4 steps per second of plan in [`planning_trial`] (at least 2000 per plan).
+const REPLAY_RATE: f64 = 4000.0;
+/// Resampled instants per second of plan in [`planning_trial`] (at least 20000 per plan).
+const RESAMPLE_RATE: f64 = 20_000.0;
+
+/// The three objectives on one start and goal, judged by [`replay`] and [`limit_ratio`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PlanningOutcome {
+    /// The feasible plan's shortest duration T*, s.
+    pub feasible_shortest: f64,
+    /// The duration of the feasible and the energy plan, `stretch`·T*, s.
+    pub duration: f64,
+    /// ∫ (v1² + v2²) dt of the feasible plan, rad²/s.
+    pub feasible_energy: f64,
+    /// ∫ (v1² + v2²) dt of the energy plan, rad²/s.
+    pub energy: f64,
+    /// energy / feasible_energy (≤ 1: the energy plan starts from the feasible one).
+    pub energy_ratio: f64,
+    /// The time plan's duration, s.
+    pub time_duration: f64,
+    /// The lower bound on any duration, s.
+    pub lower_bound: f64,
+    /// time_duration / lower_bound (≥ 1).
+    pub time_ratio: f64,
+    /// Worst replay error of the energy plan, rad.
+    pub energy_replay: f64,
+    /// Worst replay error of the time plan, rad.
+    pub time_replay: f64,
+    /// [`limit_ratio`] of the energy plan.
+    pub energy_limit_ratio: f64,
+    /// [`limit_ratio`] of the time plan.
+    pub time_limit_ratio: f64,
+    /// [`limit_ratio`] of the feasible plan.
+    pub feasible_limit_ratio: f64,
+    /// Optimiser iterations of the energy and of the time plan.
+    pub iterations: [usize; 2],
+}
+
+impl PlanningOutcome {
+    /// Every judgement of the validation: the energy plan uses no more energy than the
+    /// feasible plan at the same duration, the time plan is no longer than T* (and no
+    /// shorter than the lower bound), both replay within `replay_tolerance` rad, and every
+    /// limit holds on the dense resampling of all three plans.
+    pub fn passes(&self, replay_tolerance: f64) -> bool {
+        let limits_hold = [
+            self.energy_limit_ratio,
+            self.time_limit_ratio,
+            self.feasible_limit_ratio,
+        ]
+        .iter()
+        .all(|r| *r <= 1.0 + LIMIT_TOLERANCE);
+        self.energy <= self.feasible_energy
+            && self.time_duration <= self.feasible_shortest
+            && self.time_duration >= self.lower_bound
+            && self.energy_replay <= replay_tolerance
+            && self.time_replay <= replay_tolerance
+            && limits_hold
+    }
+}
+
+/// The planning trial of the validation: from `start` to `goal` under `limits`, the feasible
+/// plan's T*, the feasible and the energy plan at `stretch`·T* (`stretch` ≥ 1), and the time
+/// plan; each replayed and resampled. Deterministic: no randomness, the caller draws the
+/// start and the goal.
+///
+/// # Errors
+/// [`PlanError::InvalidParameter`] naming `stretch` (not ≥ 1 and finite) and as
+/// [`Planner::new`] and [`Planner::solve`]. A start equal to the goal has no motion to
+/// judge: refused as [`PlanError::InvalidParameter`] naming `goal`.
+pub fn planning_trial(
+    start: &Euler,
+    goal: &Euler,
+    limits: PlanLimits,
+    stretch: f64,
+) -> Result<PlanningOutcome, PlanError> {
+    if !(stretch.is_finite() && stretch >= 1.0) {
+        return Err(PlanError::InvalidParameter {
+            parameter: "stretch",
+            value: stretch,
+            reason: "must be at least 1 and finite",
+        });
+    }
+    let planner = Planner::new(limits)?;
+    let shortest = planner.shortest_duration(start, goal)?;
+    if shortest <= 0.0 {
+        return Err(PlanError::InvalidParameter {
+            parameter: "goal",
+            value: 0.0,
+            reason: "equals the start: no motion to plan",
+        });
+    }
+    let duration = stretch * shortest;
+    let feasible = planner.solve(start, goal, duration, Objective::Feasible)?;
+    let energy = planner.solve(start, goal, duration, Objective::Energy)?;
+    let time = planner.solve(start, goal, duration, Objective::Time)?;
+    let steps = |p: &Plan| ((p.duration() * REPLAY_RATE).ceil() as usize).max(2000);
+    let samples = |p: &Plan| ((p.duration() * RESAMPLE_RATE).ceil() as usize).max(20_000);
+    Ok(PlanningOutcome {
+        feasible_shortest: shortest,
+        duration,
+        feasible_energy: feasible.energy(),
+        energy: energy.energy(),
+        energy_ratio: energy.energy() / feasible.energy(),
+        time_duration: time.duration(),
+        lower_bound: time.lower_bound_duration(),
+        time_ratio: time.duration() / time.lower_bound_duration(),
+        energy_replay: replay(&energy, steps(&energy)).max_error,
+        time_replay: replay(&time, steps(&time)).max_error,
+        energy_limit_ratio: limit_ratio(&energy, samples(&energy)),
+        time_limit_ratio: limit_ratio(&time, samples(&time)),
+        feasible_limit_ratio: limit_ratio(&feasible, samples(&feasible)),
+        iterations: [energy.iterations(), time.iterations()],
+    })
+}

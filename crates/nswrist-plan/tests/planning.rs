@@ -1,0 +1,63 @@
+//! The validation's planning judgements over deterministic pseudo-random starts and goals:
+//! energy plans never use more energy than the feasible plan at its duration, time plans are
+//! never longer than its T*, every plan replays through the Euler kinematics to 1e-9 rad and
+//! meets every limit on a dense resampling.
+#![allow(clippy::unwrap_used)]
+
+use nswrist_geometry::Euler;
+use nswrist_plan::{PlanLimits, planning_trial};
+
+/// SplitMix64: a fixed, seeded stream of uniform numbers in [−1, 1).
+struct Stream(u64);
+
+impl Stream {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    fn pose(&mut self) -> Euler {
+        Euler::new(0.95 * self.next(), 0.95 * self.next(), self.next())
+    }
+}
+
+/// Pairs in the trial (each solves three plans).
+const PAIRS: usize = 200;
+
+#[test]
+fn every_pair_passes_every_planning_judgement() {
+    let mut rng = Stream(0x5eed_0015);
+    let limits = PlanLimits::default();
+    let (mut energy_ratio, mut time_ratio) = (Vec::new(), Vec::new());
+    let mut worst_replay = 0.0f64;
+    let mut worst_limit = 0.0f64;
+    for i in 0..PAIRS {
+        let (a, b) = (rng.pose(), rng.pose());
+        // Half the pairs at the feasible plan's T*, half with room to spare.
+        let stretch = if i % 2 == 0 { 1.0 } else { 1.5 };
+        let o = planning_trial(&a, &b, limits, stretch).unwrap();
+        assert!(o.passes(1e-9), "pair {i}: {a:?} -> {b:?}: {o:#?}");
+        energy_ratio.push(o.energy_ratio);
+        time_ratio.push(o.time_ratio);
+        worst_replay = worst_replay.max(o.energy_replay).max(o.time_replay);
+        worst_limit = worst_limit
+            .max(o.energy_limit_ratio)
+            .max(o.time_limit_ratio)
+            .max(o.feasible_limit_ratio);
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    eprintln!(
+        "{PAIRS} pairs: energy ratio mean {:.4} max {:.4}; time / lower bound mean {:.4} max {:.4}; worst replay {worst_replay:e} rad; worst limit ratio {worst_limit:.12}",
+        mean(&energy_ratio),
+        max(&energy_ratio),
+        mean(&time_ratio),
+        max(&time_ratio),
+    );
+    // The optimisation does improve on the feasible family on average.
+    assert!(mean(&energy_ratio) < 0.9, "{}", mean(&energy_ratio));
+}
