@@ -1,6 +1,6 @@
-//! `nswrist plan`: a feasible rest-to-rest reference between two orientations, sampled to
-//! `plan.csv` with the limb lengths and the limb rates that replay it, and drawn to
-//! `plan.svg`.
+//! `nswrist plan`: a rest-to-rest reference between two orientations -- feasible, least
+//! energy or least time -- sampled to `plan.csv` with the limb lengths and the limb rates
+//! that replay it, summarised in `plan.json`, and drawn to `plan.svg`.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -8,13 +8,41 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail};
 use nalgebra::Vector2;
 use nswrist_kinematics::limb_lengths;
-use nswrist_plan::{PlanLimits, Planner};
+use nswrist_plan::{Objective, PlanLimits, Planner, limit_ratio, replay};
 use serde::Serialize;
+
+use nswrist_geometry::Sig;
 
 use crate::{args, output, plot};
 
 /// The largest number of rows written.
 const MAX_ROWS: f64 = 1e7;
+
+/// What `--objective` optimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ObjectiveArg {
+    /// The fastest plan of the fixed family, stretched to --time (optimises nothing).
+    Feasible,
+    /// Least integral of v1^2 + v2^2 over --time.
+    Energy,
+    /// Least duration under the rate and acceleration limits (--time not needed).
+    Time,
+}
+
+impl From<ObjectiveArg> for Objective {
+    fn from(o: ObjectiveArg) -> Self {
+        match o {
+            ObjectiveArg::Feasible => Self::Feasible,
+            ObjectiveArg::Energy => Self::Energy,
+            ObjectiveArg::Time => Self::Time,
+        }
+    }
+}
+
+/// RK4 steps per second of plan in the replay check (at least 2000).
+const REPLAY_RATE: f64 = 4000.0;
+/// Resampled instants per second of plan in the limit check (at least 20000).
+const RESAMPLE_RATE: f64 = 20_000.0;
 
 /// Flags of `nswrist plan`.
 #[derive(Debug, clap::Args)]
@@ -25,9 +53,12 @@ pub struct PlanArgs {
     /// Goal orientation alpha,beta,gamma in radians.
     #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
     to: [f64; 3],
-    /// Duration of the motion, s.
+    /// Duration of the motion, s (required unless --objective time).
     #[arg(long, allow_negative_numbers = true)]
-    time: f64,
+    time: Option<f64>,
+    /// What the plan optimises.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Energy)]
+    objective: ObjectiveArg,
     /// Output directory (default `out/plan/`).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -46,6 +77,12 @@ pub struct PlanArgs {
     /// Limit on |v2| = |beta rate|, rad/s.
     #[arg(long, default_value_t = PlanLimits::default().v2_max)]
     v2_max: f64,
+    /// Limit on |v1 rate| = |alpha acceleration|, rad/s^2.
+    #[arg(long, default_value_t = PlanLimits::default().a1_max)]
+    a1_max: f64,
+    /// Limit on |v2 rate| = |beta acceleration|, rad/s^2.
+    #[arg(long, default_value_t = PlanLimits::default().a2_max)]
+    a2_max: f64,
     /// Room kept inside c for the tracking error, rad.
     #[arg(long, default_value_t = PlanLimits::default().margin)]
     margin: f64,
@@ -58,15 +95,24 @@ pub struct PlanArgs {
 struct PlanReport {
     from: [f64; 3],
     to: [f64; 3],
+    objective: &'static str,
     duration: f64,
+    energy: f64,
     shortest_duration: f64,
+    lower_bound_duration: f64,
+    iterations: usize,
+    replay_residual: f64,
+    limit_ratio: f64,
     sweeps: usize,
     limits: PlanLimits,
     max_abs_alpha: f64,
     max_abs_beta: f64,
     max_abs_v1: f64,
     max_abs_v2: f64,
+    max_abs_a1: f64,
+    max_abs_a2: f64,
     limb_length_range: [f64; 2],
+    max_abs_limb_rate: f64,
     rows: usize,
     dir: String,
 }
@@ -83,13 +129,17 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
             a.rate
         );
     }
-    if !(a.time.is_finite() && a.time > 0.0) {
-        bail!("--time: {} must be a positive number of seconds", a.time);
-    }
-    if a.time * a.rate > MAX_ROWS {
+    let objective = Objective::from(a.objective);
+    let asked = match (a.time, objective) {
+        (Some(t), _) => t,
+        // The time objective finds its own duration; any valid one stands in.
+        (None, Objective::Time) => 1.0,
+        (None, _) => bail!("--time is required for --objective {}", objective.name()),
+    };
+    if !(asked.is_finite() && asked > 0.0) {
         bail!(
-            "--time x --rate = {} rows is more than 1e7",
-            a.time * a.rate
+            "--time: {} must be a positive number of seconds",
+            Sig(asked)
         );
     }
     let geometry = args::geometry(a.geometry.as_deref())?;
@@ -97,22 +147,32 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         c: a.c,
         v1_max: a.v1_max,
         v2_max: a.v2_max,
+        a1_max: a.a1_max,
+        a2_max: a.a2_max,
         margin: a.margin,
     };
     let planner = Planner::new(limits)?;
-    let plan = planner.plan(&args::euler(a.from), &args::euler(a.to), a.time)?;
+    let plan = planner.solve(&args::euler(a.from), &args::euler(a.to), asked, objective)?;
+    let time = plan.duration();
+    if time * a.rate > MAX_ROWS {
+        bail!(
+            "--time x --rate = {} rows is more than 1e7",
+            Sig(time * a.rate)
+        );
+    }
 
     // Rows at k·h up to the first one at or past T (the plan rests at the goal after T).
     let h = 1.0 / a.rate;
-    let n = (a.time * a.rate - 1e-9).ceil().max(0.0) as usize;
+    let n = (time * a.rate - 1e-9).ceil().max(0.0) as usize;
     let samples: Vec<_> = (0..=n).map(|k| plan.sample(k as f64 / a.rate)).collect();
     let lengths: Vec<Vector2<f64>> = samples
         .iter()
         .map(|r| limb_lengths(&geometry, &r.euler.rotation()))
         .collect();
     let mut csv = String::with_capacity((n + 2) * 160);
-    csv.push_str("t,alpha,beta,gamma,v1,v2,d1,d2,d1_dot,d2_dot\n");
+    csv.push_str("t,alpha,beta,gamma,v1,v2,d1,d2,d1_dot,d2_dot,v1_dot,v2_dot\n");
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut limb_rate = 0.0f64;
     for (k, (r, d)) in samples.iter().zip(&lengths).enumerate() {
         // The rates to hold until the next row: the secant of the limb lengths, so a
         // rate-commanded actuator ends every row on the plan's lengths.
@@ -120,9 +180,10 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
             .get(k + 1)
             .map_or(Vector2::zeros(), |next| (next - d) * a.rate);
         range = [range[0].min(d.min()), range[1].max(d.max())];
+        limb_rate = limb_rate.max(rate.amax());
         writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             k as f64 / a.rate,
             r.euler.alpha,
             r.euler.beta,
@@ -132,16 +193,25 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
             d[0],
             d[1],
             rate[0],
-            rate[1]
+            rate[1],
+            r.v_dot.v1,
+            r.v_dot.v2
         )?;
     }
     let column = |f: &dyn Fn(usize) -> f64| (0..=n).map(|k| (k as f64 / a.rate, f(k))).collect();
     let figure = plot::PlanFigure {
         title: format!(
-            "plan ({}, {}, {}) -> ({}, {}, {}) in {} s",
-            a.from[0], a.from[1], a.from[2], a.to[0], a.to[1], a.to[2], a.time
+            "{} plan ({}, {}, {}) -> ({}, {}, {}) in {} s",
+            objective.name(),
+            a.from[0],
+            a.from[1],
+            a.from[2],
+            a.to[0],
+            a.to[1],
+            a.to[2],
+            Sig(time)
         ),
-        duration: (n as f64 * h).max(a.time),
+        duration: (n as f64 * h).max(time),
         angles: [
             column(&|k| samples[k].euler.alpha),
             column(&|k| samples[k].euler.beta),
@@ -160,38 +230,76 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
     output::write_atomic(&dir.join("plan.svg"), svg.as_bytes())?;
 
     let p = plan.peaks();
+    let steps = ((time * REPLAY_RATE).ceil() as usize).max(2000);
+    let samples_dense = ((time * RESAMPLE_RATE).ceil() as usize).max(20_000);
     let report = PlanReport {
         from: a.from,
         to: a.to,
-        duration: plan.duration(),
+        objective: objective.name(),
+        duration: time,
+        energy: plan.energy(),
         shortest_duration: plan.shortest_duration(),
+        lower_bound_duration: plan.lower_bound_duration(),
+        iterations: plan.iterations(),
+        replay_residual: replay(&plan, steps).max_error,
+        limit_ratio: limit_ratio(&plan, samples_dense),
         sweeps: plan.sweeps().len(),
         limits,
         max_abs_alpha: p.alpha,
         max_abs_beta: p.beta,
         max_abs_v1: p.v1,
         max_abs_v2: p.v2,
+        max_abs_a1: p.a1,
+        max_abs_a2: p.a2,
         limb_length_range: range,
+        max_abs_limb_rate: limb_rate,
         rows: n + 1,
         dir: dir.display().to_string(),
     };
+    let json = serde_json::to_string_pretty(&report)?;
+    output::write_atomic(&dir.join("plan.json"), json.as_bytes())?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        println!("{json}");
     } else {
         println!(
-            "plan ({}, {}, {}) -> ({}, {}, {}) rad in {} s: {} sweep(s) of alpha",
-            a.from[0], a.from[1], a.from[2], a.to[0], a.to[1], a.to[2], a.time, report.sweeps
+            "{} plan ({}, {}, {}) -> ({}, {}, {}) rad in {} s: {} sweep(s) of alpha, {} iterations",
+            report.objective,
+            a.from[0],
+            a.from[1],
+            a.from[2],
+            a.to[0],
+            a.to[1],
+            a.to[2],
+            Sig(time),
+            report.sweeps,
+            report.iterations
         );
         println!(
-            "shortest feasible duration {:.4} s for |v1| <= {} rad/s, |v2| <= {} rad/s, |alpha|, |beta| <= {} rad",
-            report.shortest_duration, limits.v1_max, limits.v2_max, limits.c
+            "energy int(v1^2 + v2^2) dt = {} rad^2/s; shortest duration of this path {} s, lower bound {} s",
+            Sig(report.energy),
+            Sig(report.shortest_duration),
+            Sig(report.lower_bound_duration)
         );
         println!(
-            "max |alpha| = {:.4} rad, max |beta| = {:.4} rad, max |v1| = {:.4} rad/s, max |v2| = {:.4} rad/s, limbs {:.4}..{:.4} m",
-            p.alpha, p.beta, p.v1, p.v2, range[0], range[1]
+            "limits |v1| <= {} rad/s, |v2| <= {} rad/s, |v1'| <= {} rad/s^2, |v2'| <= {} rad/s^2, |alpha|, |beta| <= {} rad",
+            Sig(limits.v1_max),
+            Sig(limits.v2_max),
+            Sig(limits.a1_max),
+            Sig(limits.a2_max),
+            Sig(limits.c)
         );
         println!(
-            "wrote {}/{{plan.csv ({} rows), plan.svg}}",
+            "max |alpha| = {:.4} rad, max |beta| = {:.4} rad, max |v1| = {:.4} rad/s, max |v2| = {:.4} rad/s, max |v1'| = {:.4}, max |v2'| = {:.4} rad/s^2, limbs {:.4}..{:.4} m",
+            p.alpha, p.beta, p.v1, p.v2, p.a1, p.a2, range[0], range[1]
+        );
+        println!(
+            "replayed through alpha' = v1, beta' = v2, gamma' = sin(beta) v1 (RK4, {steps} steps): max deviation {} rad; worst limit ratio on {} samples {}",
+            Sig(report.replay_residual),
+            samples_dense + 1,
+            Sig(report.limit_ratio)
+        );
+        println!(
+            "wrote {}/{{plan.csv ({} rows), plan.json, plan.svg}}",
             dir.display(),
             report.rows
         );

@@ -42,7 +42,10 @@ fn plan_csv_replays_open_loop_on_the_robot_plant() {
         String::from_utf8_lossy(&out.stderr)
     );
     let (header, rows) = read_csv(&dir);
-    assert_eq!(header, "t,alpha,beta,gamma,v1,v2,d1,d2,d1_dot,d2_dot");
+    assert_eq!(
+        header,
+        "t,alpha,beta,gamma,v1,v2,d1,d2,d1_dot,d2_dot,v1_dot,v2_dot"
+    );
     assert_eq!(rows.len(), 6001);
     assert!(dir.join("plan.svg").is_file());
 
@@ -155,4 +158,98 @@ fn infeasible_times_exit_2_with_the_shortest_duration_and_write_nothing() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("start orientation"), "{stderr}");
+}
+
+/// The acceptance on the paper's move: the energy plan in 6 s beats python-control's
+/// energy-optimised flatsys plan (0.2626) and the feasible plan (0.3398); the time plan beats
+/// the feasible T* = 1.875 s. Both replay to 1e-9 rad and meet every limit, on the report's
+/// dense check and on plan.csv's own rows (finite differences of v for the accelerations).
+#[test]
+fn energy_and_time_objectives_beat_the_feasible_plan_on_the_paper_move() {
+    let run = |objective: &str, extra: &[&str]| {
+        let dir = scratch(objective);
+        let mut args = vec![
+            "plan",
+            "--from",
+            "1,0.5,0.1",
+            "--to",
+            "0,0,0",
+            "--objective",
+            objective,
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend(extra);
+        let out = nswrist(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+        assert_eq!(report, file);
+        (report, read_csv(&dir).1)
+    };
+    let (feasible, _) = run("feasible", &["--time", "6"]);
+    let (energy, rows) = run("energy", &["--time", "6"]);
+    let (time, time_rows) = run("time", &[]);
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    eprintln!(
+        "energy: feasible {} -> energy plan {}; time: {} s (lower bound {} s)",
+        f(&feasible, "energy"),
+        f(&energy, "energy"),
+        f(&time, "duration"),
+        f(&time, "lower_bound_duration")
+    );
+    assert_eq!(energy["objective"], "energy");
+    assert!((f(&feasible, "energy") - 0.3398).abs() < 1e-4);
+    assert!(f(&energy, "energy") <= 0.2626);
+    assert!(f(&energy, "iterations") > 0.0);
+    assert!(f(&time, "duration") < 1.875);
+    assert!(f(&time, "duration") >= f(&time, "lower_bound_duration"));
+    assert!((f(&time, "lower_bound_duration") - 1.1).abs() < 1e-12);
+    for r in [&feasible, &energy, &time] {
+        assert!(f(r, "replay_residual") <= 1e-9, "{r}");
+        assert!(f(r, "limit_ratio") <= 1.0 + 1e-9, "{r}");
+    }
+    // Integrate the energy from the rows (trapezoid) as an independent check.
+    let mut e = 0.0;
+    for w in rows.windows(2) {
+        let h = w[1][0] - w[0][0];
+        e += 0.5 * h * (w[0][4].powi(2) + w[0][5].powi(2) + w[1][4].powi(2) + w[1][5].powi(2));
+    }
+    assert!((e - f(&energy, "energy")).abs() < 1e-5, "{e}");
+    for rows in [&rows, &time_rows] {
+        for r in rows.iter() {
+            assert!(r[1].abs() <= 1.0 && r[2].abs() <= 1.0);
+            assert!(r[4].abs() <= 1.0 + 1e-9 && r[5].abs() <= 1.0 + 1e-9);
+            assert!(r[10].abs() <= 10.0 + 1e-8 && r[11].abs() <= 10.0 + 1e-8);
+        }
+        let last = rows.last().unwrap();
+        assert!(last[1].abs() < 1e-12 && last[2].abs() < 1e-12 && last[3].abs() < 1e-12);
+    }
+}
+
+#[test]
+fn the_time_objective_needs_no_time_but_the_others_do() {
+    let out = nswrist(&["plan", "--from", "1,0.5,0.1", "--to", "0,0,0"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--time is required"), "{stderr}");
+    let out = nswrist(&[
+        "plan",
+        "--from",
+        "1,0.5,0.1",
+        "--to",
+        "0,0,0",
+        "--time",
+        "6",
+        "--a2-max=-3",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("a2_max"), "{stderr}");
 }

@@ -1,5 +1,6 @@
 //! The one error type of the planning layer.
 
+use nswrist_geometry::Sig;
 use nswrist_model::ModelError;
 
 /// Why a plan was refused.
@@ -10,7 +11,7 @@ use nswrist_model::ModelError;
 #[non_exhaustive]
 pub enum PlanError {
     /// A limit or a duration outside its valid range.
-    #[error("`{parameter}` = {value}: {reason}")]
+    #[error("`{parameter}` = {}: {reason}", Sig(*.value))]
     InvalidParameter {
         /// The scenario-file key of the parameter, e.g. `v1_max` or `duration`.
         parameter: &'static str,
@@ -21,7 +22,8 @@ pub enum PlanError {
     },
     /// The start or the goal lies outside |α|, |β| ≤ c (or is not finite).
     #[error(
-        "the {which} orientation (alpha = {alpha}, beta = {beta}) is outside the workspace |alpha|, |beta| <= c = {c}"
+        "the {which} orientation (alpha = {}, beta = {}) is outside the workspace |alpha|, |beta| <= c = {}",
+        Sig(*.alpha), Sig(*.beta), Sig(*.c)
     )]
     OutsideWorkspace {
         /// `start` or `goal`.
@@ -36,7 +38,8 @@ pub enum PlanError {
     /// No path of the planner's family keeps |β| ≤ c: γ must change by more than
     /// [`MAX_SWEEPS`](crate::MAX_SWEEPS) sweeps of α across the workspace can produce.
     #[error(
-        "no path with at most {sweeps} sweeps of alpha keeps |beta| <= c = {c} while gamma changes by {delta_gamma} rad"
+        "no path with at most {sweeps} sweeps of alpha keeps |beta| <= c = {} while gamma changes by {} rad",
+        Sig(*.c), Sig(*.delta_gamma)
     )]
     NoPath {
         /// The change of γ asked for, rad.
@@ -48,7 +51,8 @@ pub enum PlanError {
     },
     /// The path exists but cannot be run in the asked time within the rate limits.
     #[error(
-        "`duration` = {duration} s is too short for v1_max = {v1_max} rad/s, v2_max = {v2_max} rad/s: the shortest feasible duration is {shortest} s"
+        "`duration` = {} s is too short for v1_max = {} rad/s, v2_max = {} rad/s, a1_max = {} rad/s^2, a2_max = {} rad/s^2: the shortest feasible duration is {} s",
+        Sig(*.duration), Sig(*.v1_max), Sig(*.v2_max), Sig(*.a1_max), Sig(*.a2_max), Sig(*.shortest)
     )]
     TooShort {
         /// The duration asked for, s.
@@ -59,6 +63,10 @@ pub enum PlanError {
         v1_max: f64,
         /// The limit on |v2| = |β̇|, rad/s.
         v2_max: f64,
+        /// The limit on |v̇1|, rad/s².
+        a1_max: f64,
+        /// The limit on |v̇2|, rad/s².
+        a2_max: f64,
     },
     /// A coordinate change of the model layer failed.
     #[error(transparent)]

@@ -280,6 +280,8 @@ impl Planner {
                 shortest,
                 v1_max: self.limits.v1_max,
                 v2_max: self.limits.v2_max,
+                a1_max: self.limits.a1_max,
+                a2_max: self.limits.a2_max,
             });
         }
         let scale = duration / shortest;
