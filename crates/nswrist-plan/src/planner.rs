@@ -310,6 +310,13 @@ impl Planner {
         (sweeps, count, shortest)
     }
 
+    /// The α terms of the shortest duration of a quintic sweep of |Δα| = `delta`.
+    fn alpha_time(&self, delta: f64) -> f64 {
+        use crate::sweep::{QUINTIC_PEAK_ACCEL, QUINTIC_PEAK_RATE};
+        (delta * QUINTIC_PEAK_RATE / self.limits.v1_max)
+            .max((delta * QUINTIC_PEAK_ACCEL / self.limits.a1_max).sqrt())
+    }
+
     pub(crate) fn endpoints(
         &self,
         start: &Euler,
@@ -368,7 +375,26 @@ impl Planner {
         let a = (zs.z1, zs.z2, zs.z3);
         let b = (zg.z1, zg.z2, zg.z3);
         let mut best: Option<(Knots, f64)> = None;
+        // The α part of a candidate's duration, a lower bound of its cost: a candidate whose
+        // bound is no shorter than the best so far cannot win (the search keeps the first
+        // of equals), so it is skipped unevaluated.
+        let alpha_bound = |knots: &[f64]| -> f64 {
+            knots
+                .windows(2)
+                .map(|w| self.alpha_time((w[1] - w[0]).abs()))
+                .sum()
+        };
+        let beaten = |bound: f64, best: &Option<(Knots, f64)>| {
+            best.as_ref().is_some_and(|(_, t)| bound >= *t)
+        };
         let consider = |knots: Knots, best: &mut Option<(Knots, f64)>| {
+            let mut alphas = [0.0; MAX_SWEEPS + 1];
+            for (x, k) in alphas.iter_mut().zip(&knots.k[..knots.n]) {
+                *x = k.0;
+            }
+            if beaten(alpha_bound(&alphas[..knots.n]), best) {
+                return;
+            }
             if let Some(cost) = self.cost(&knots) {
                 if best.as_ref().is_none_or(|(_, t)| cost < *t) {
                     *best = Some((knots, cost));
@@ -382,6 +408,9 @@ impl Planner {
         for i in 0..=VIA_ALPHA_GRID {
             let a1 = -inner + 2.0 * inner * i as f64 / VIA_ALPHA_GRID as f64;
             if (a1 - a.0).abs() < MIN_SWEEP || (a1 - b.0).abs() < MIN_SWEEP {
+                continue;
+            }
+            if beaten(alpha_bound(&[a.0, a1, b.0]), &best) {
                 continue;
             }
             for j in 0..=VIA_Z2_GRID {

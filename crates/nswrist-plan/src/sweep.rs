@@ -26,6 +26,22 @@ const GL_WEIGHTS: [f64; 4] = [
     0.101_228_536_290_376_3,
 ];
 
+/// Nodes and weights of the 4-point Gauss–Legendre rule on [−1, 1] (exact to degree 7).
+const GL4: [(f64, f64); 2] = [
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_8),
+];
+
+/// ∫ₐᵇ f by the 4-point Gauss–Legendre rule: exact for polynomials of degree ≤ 7.
+pub(crate) fn gauss4(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut sum = 0.0;
+    for (x, w) in GL4 {
+        sum += w * (f(m - h * x) + f(m + h * x));
+    }
+    sum * h
+}
+
 /// ∫ₐᵇ f by the 8-point Gauss–Legendre rule: exact for polynomials of degree ≤ 15.
 pub(crate) fn gauss(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
     let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
@@ -177,23 +193,32 @@ impl Sweep {
         self.window(tau)[0] * poly(&self.speed, tau)[0]
     }
 
-    /// ∫₀¹ W·P dτ, exact to rounding (each piece of W·P is a polynomial of degree ≤ 12).
+    /// ∫ₐᵇ W·P dτ within one piece of W, exact to rounding: W·P is a polynomial of degree
+    /// 4 + deg P there, so the 4-point rule serves deg P ≤ 3 and the 8-point one the rest.
+    fn rate_between(&self, a: f64, b: f64) -> f64 {
+        let f = |t: f64| self.raw_rate(t);
+        if self.speed[4..].iter().all(|&p| p == 0.0) {
+            gauss4(a, b, f)
+        } else {
+            gauss(a, b, f)
+        }
+    }
+
+    /// ∫₀¹ W·P dτ, exact to rounding.
     pub(crate) fn rate_integral(&self) -> f64 {
         let r = self.ramp;
-        let f = |t: f64| self.raw_rate(t);
-        gauss(0.0, r, f) + gauss(r, 1.0 - r, f) + gauss(1.0 - r, 1.0, f)
+        self.rate_between(0.0, r) + self.rate_between(r, 1.0 - r) + self.rate_between(1.0 - r, 1.0)
     }
 
     /// x(τ), dx/dτ, d²x/dτ², in closed form (exact quadrature of the polynomial pieces).
     pub(crate) fn scaling(&self, tau: f64) -> [f64; 3] {
         let r = self.ramp;
-        let f = |t: f64| self.raw_rate(t);
         let x = if tau <= r {
-            gauss(0.0, tau, f)
+            self.rate_between(0.0, tau)
         } else if tau <= 1.0 - r {
-            gauss(0.0, r, f) + gauss(r, tau, f)
+            self.rate_between(0.0, r) + self.rate_between(r, tau)
         } else {
-            1.0 - gauss(tau, 1.0, f)
+            1.0 - self.rate_between(tau, 1.0)
         };
         let [w, dw] = self.window(tau);
         let [p, dp, _, _] = poly(&self.speed, tau);
@@ -413,6 +438,18 @@ mod tests {
     }
 
     #[test]
+    fn gauss4_is_exact_to_degree_seven() {
+        for k in 0..=7 {
+            let exact = (2f64.powi(k + 1) - 0.5f64.powi(k + 1)) / f64::from(k + 1);
+            let got = gauss4(0.5, 2.0, |x| x.powi(k));
+            assert!(
+                (got - exact).abs() <= 1e-14 * exact,
+                "x^{k}: {got} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
     fn poly_derivatives_match_finite_differences() {
         let c = [0.3, -1.2, 0.7, 2.0, -0.4, 0.1];
         let h = 1e-4;
@@ -445,29 +482,36 @@ mod tests {
 
     #[test]
     fn a_short_ramp_scaling_integrates_its_rate() {
-        let mut s = Sweep {
-            ramp: 0.07,
-            ..Sweep::default()
-        };
-        s.speed[..3].copy_from_slice(&[1.0, 0.4, -0.3]);
-        let n = s.rate_integral();
-        for p in &mut s.speed {
-            *p /= n;
+        // Degree 2 (the 4-point rule) and degree 6 (the 8-point rule).
+        for coeffs in [
+            &[1.0, 0.4, -0.3][..],
+            &[1.0, 0.4, -0.3, 0.2, 0.5, -0.6, 0.3][..],
+        ] {
+            let mut s = Sweep {
+                ramp: 0.07,
+                ..Sweep::default()
+            };
+            s.speed = [0.0; SPEED_LEN];
+            s.speed[..coeffs.len()].copy_from_slice(coeffs);
+            let n = s.rate_integral();
+            for p in &mut s.speed {
+                *p /= n;
+            }
+            // Truncation h²·x'''/6 with x''' ~ 8/r² stays below 1e-9.
+            let h = 1e-6;
+            for i in 0..200 {
+                // Off the joints of the pieces, where the third derivative jumps.
+                let tau = (f64::from(i) + 0.5) / 200.0;
+                let [_, xd, xdd] = s.scaling(tau);
+                let fd1 = (s.scaling(tau + h)[0] - s.scaling(tau - h)[0]) / (2.0 * h);
+                let fd2 = (s.scaling(tau + h)[1] - s.scaling(tau - h)[1]) / (2.0 * h);
+                assert!((xd - fd1).abs() < 1e-8, "{tau}: {xd} {fd1}");
+                assert!((xdd - fd2).abs() < 1e-5, "{tau}: {xdd} {fd2}");
+            }
+            let [x1, xd1, xdd1] = s.scaling(1.0);
+            assert!((x1 - 1.0).abs() < 1e-15 && xd1 == 0.0 && xdd1 == 0.0);
+            let [x0, xd0, xdd0] = s.scaling(0.0);
+            assert!(x0 == 0.0 && xd0 == 0.0 && xdd0 == 0.0);
         }
-        // Truncation h²·x'''/6 with x''' ~ 8/r² stays below 1e-9.
-        let h = 1e-6;
-        for i in 0..200 {
-            // Off the joints of the pieces, where the third derivative jumps.
-            let tau = (f64::from(i) + 0.5) / 200.0;
-            let [_, xd, xdd] = s.scaling(tau);
-            let fd1 = (s.scaling(tau + h)[0] - s.scaling(tau - h)[0]) / (2.0 * h);
-            let fd2 = (s.scaling(tau + h)[1] - s.scaling(tau - h)[1]) / (2.0 * h);
-            assert!((xd - fd1).abs() < 1e-8, "{tau}: {xd} {fd1}");
-            assert!((xdd - fd2).abs() < 1e-5, "{tau}: {xdd} {fd2}");
-        }
-        let [x1, xd1, xdd1] = s.scaling(1.0);
-        assert!((x1 - 1.0).abs() < 1e-15 && xd1 == 0.0 && xdd1 == 0.0);
-        let [x0, xd0, xdd0] = s.scaling(0.0);
-        assert!(x0 == 0.0 && xd0 == 0.0 && xdd0 == 0.0);
     }
 }
