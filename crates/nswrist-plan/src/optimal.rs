@@ -5,7 +5,7 @@ use nswrist_geometry::Euler;
 use serde::{Deserialize, Serialize};
 
 use crate::nelder_mead::{NelderMead, Report};
-use crate::plan::{ENERGY_PANELS, Plan};
+use crate::plan::{ENERGY_PANELS, MAX_SWEEPS, Plan};
 use crate::sweep::{PATH_LEN, SPEED_LEN, Sweep};
 use crate::{PlanError, PlanLimits, Planner};
 
@@ -120,6 +120,11 @@ fn legendre<const N: usize>(count: usize, bubble: bool) -> [[f64; N]; 10] {
     out
 }
 
+/// The most unknowns of one sweep's shape: path, ramp and speed coefficients.
+const UNKNOWNS: usize = MAX_PATH_BASIS + 1 + MAX_SPEED_BASIS;
+/// The unknowns of each sweep's shape.
+type Shapes = [[f64; UNKNOWNS]; MAX_SWEEPS];
+
 /// One sweep's search: the shape θ ↦ sweep, and its objective.
 struct SweepSearch<'a> {
     base: Sweep,
@@ -142,9 +147,9 @@ impl SweepSearch<'_> {
 
     /// θ = (path coefficients, r, speed coefficients); the feasible sweep is
     /// (0, ½, 0).
-    fn start(&self) -> ([f64; 17], [f64; 17]) {
-        let mut x = [0.0; 17];
-        let mut step = [0.0; 17];
+    fn start(&self) -> ([f64; UNKNOWNS], [f64; UNKNOWNS]) {
+        let mut x = [0.0; UNKNOWNS];
+        let mut step = [0.0; UNKNOWNS];
         let (p, s) = (self.basis.path, self.basis.speed);
         step[..p].fill(0.05);
         x[p] = 0.5;
@@ -272,7 +277,13 @@ impl Planner {
             }
         }
         let base = match objective {
-            Objective::Feasible | Objective::Energy => self.plan(start, goal, duration)?,
+            Objective::Feasible => self.plan(start, goal, duration)?,
+            Objective::Energy => match self.plan(start, goal, duration) {
+                Err(PlanError::TooShort { .. }) => {
+                    return self.energy_from_time(start, goal, duration, basis);
+                }
+                other => other?,
+            },
             Objective::Time => {
                 if !(duration.is_finite() && duration > 0.0) {
                     return Err(PlanError::InvalidParameter {
@@ -295,19 +306,63 @@ impl Planner {
             plan.objective = objective;
             return Ok(plan);
         }
-        Ok(self.optimise(&base, objective, basis))
+        Ok(self.optimise(&base, objective, basis, None).0)
     }
 
-    /// Reshape every sweep of `base` for `objective`; a sweep keeps its feasible shape
-    /// unless the optimum beats it and meets every limit on the dense check.
-    fn optimise(&self, base: &Plan, objective: Objective, basis: Basis) -> Plan {
+    /// Least energy in a `duration` shorter than the feasible plan's T*: start from the
+    /// least-time plan's shapes, stretched to `duration`.
+    fn energy_from_time(
+        &self,
+        start: &Euler,
+        goal: &Euler,
+        duration: f64,
+        basis: Basis,
+    ) -> Result<Plan, PlanError> {
+        let shortest = self.shortest_duration(start, goal)?;
+        let feasible = self.plan(start, goal, shortest)?;
+        let (time, shapes) = self.optimise(&feasible, Objective::Time, basis, None);
+        if duration < time.duration {
+            let l = self.limits();
+            return Err(PlanError::TooShort {
+                duration,
+                shortest: time.duration,
+                v1_max: l.v1_max,
+                v2_max: l.v2_max,
+                a1_max: l.a1_max,
+                a2_max: l.a2_max,
+            });
+        }
+        // The feasible knots, each sweep lasting its least time stretched by one factor.
+        let mut base = feasible;
+        base.duration = duration;
+        let stretch = duration / time.duration;
+        for (b, t) in base.sweeps[..base.count].iter_mut().zip(time.sweeps()) {
+            b.duration = t.duration * stretch;
+        }
+        Ok(self
+            .optimise(&base, Objective::Energy, basis, Some(&shapes))
+            .0)
+    }
+
+    /// Reshape every sweep of `base` for `objective`, from the shapes `starts` (default: the
+    /// feasible sweep itself); a sweep keeps its start shape unless the optimum beats it
+    /// (or the start breaks a limit) and meets every limit on the dense check.
+    /// Returns the plan and the unknowns of each sweep's shape.
+    fn optimise(
+        &self,
+        base: &Plan,
+        objective: Objective,
+        basis: Basis,
+        starts: Option<&Shapes>,
+    ) -> (Plan, Shapes) {
         let limits = self.limits();
         let inner = limits.c - limits.margin;
         let mut plan = *base;
         plan.objective = objective;
         let mut iterations = 0;
         let mut shortest = 0.0;
-        for s in &mut plan.sweeps[..plan.count] {
+        let mut shapes = [[0.0; UNKNOWNS]; MAX_SWEEPS];
+        for (k, s) in plan.sweeps[..plan.count].iter_mut().enumerate() {
             let alpha_ends = s.alpha0.abs().max((s.alpha0 + s.delta).abs());
             let beta_ends = s.z2_at(0.0).asin().abs().max(s.z2_at(1.0).asin().abs());
             let search = SweepSearch {
@@ -322,30 +377,45 @@ impl Planner {
                 penalty: s.unit_energy(SEARCH_PANELS),
             };
             let n = search.dimension();
-            let (x0, step) = search.start();
+            let (mut x0, step) = search.start();
+            // The start shape: the feasible sweep itself, or the given unknowns.
+            let mut fallback = *s;
+            if let Some(th) = starts.map(|st| st[k]) {
+                if let Some(shape) = search.shape(&th[..n]) {
+                    x0 = th;
+                    fallback = Sweep {
+                        duration: s.duration,
+                        t0: s.t0,
+                        ..shape
+                    };
+                }
+            }
             let f = |th: &[f64]| search.cost(th, SEARCH_SAMPLES, SEARCH_PANELS);
             let Report { x, iterations: it } =
                 NelderMead::new(MAX_ITERATIONS).minimise(&x0[..n], &step[..n], f);
             iterations += it;
-            let base_shortest = search
-                .shortest(&s.unit_peaks(CHECK_SAMPLES, true))
-                .unwrap_or(s.duration);
-            let mut chosen = (*s, base_shortest);
+            let fallback_shortest = search.shortest(&fallback.unit_peaks(CHECK_SAMPLES, true));
+            let mut chosen = (fallback, fallback_shortest.unwrap_or(s.duration), x0);
             if let Some(candidate) = search.shape(&x[..n]) {
                 if let Some(t) = search.shortest(&candidate.unit_peaks(CHECK_SAMPLES, true)) {
                     let better = match search.duration {
                         Some(d) => {
+                            let start_ok =
+                                fallback_shortest.is_some_and(|t0| t0 <= d * (1.0 + LIMIT_SLACK));
                             t <= d * (1.0 + LIMIT_SLACK)
-                                && candidate.unit_energy(ENERGY_PANELS)
-                                    < s.unit_energy(ENERGY_PANELS)
+                                && (!start_ok
+                                    || candidate.unit_energy(ENERGY_PANELS)
+                                        < fallback.unit_energy(ENERGY_PANELS))
                         }
-                        None => t < base_shortest,
+                        None => fallback_shortest.is_none_or(|t0| t < t0),
                     };
                     if better {
-                        chosen = (candidate, t);
+                        chosen = (candidate, t, x);
                     }
                 }
             }
+            shapes[k] = chosen.2;
+            let chosen = (chosen.0, chosen.1);
             let (mut sweep, t) = chosen;
             sweep.duration = match objective {
                 Objective::Time => t,
@@ -365,7 +435,7 @@ impl Planner {
         plan.shortest = shortest;
         plan.iterations = iterations;
         plan.measure(CHECK_SAMPLES);
-        plan
+        (plan, shapes)
     }
 }
 

@@ -61,3 +61,25 @@ fn every_pair_passes_every_planning_judgement() {
     // The optimisation does improve on the feasible family on average.
     assert!(mean(&energy_ratio) < 0.9, "{}", mean(&energy_ratio));
 }
+
+/// Below the feasible T* (1.875 s) but above the least time, the energy objective starts
+/// from the least-time plan; below the least time it is refused with that time.
+#[test]
+fn energy_plans_exist_down_to_the_least_time() {
+    use nswrist_plan::{Objective, PlanError, Planner, limit_ratio, replay};
+    let planner = Planner::new(PlanLimits::default()).unwrap();
+    let (a, b) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+    let least = planner.solve(&a, &b, 1.0, Objective::Time).unwrap();
+    let plan = planner.solve(&a, &b, 1.5, Objective::Energy).unwrap();
+    assert_eq!(plan.duration(), 1.5);
+    assert!(limit_ratio(&plan, 30_000) <= 1.0 + 1e-9);
+    assert!(replay(&plan, 6000).max_error <= 1e-9);
+    // Stretching the least-time plan to 1.5 s alone would scale its energy by 1/1.5.
+    assert!(plan.energy() <= least.energy() * least.duration() / 1.5);
+    let end = plan.sample(1.5).euler;
+    assert!(end.alpha.abs() < 1e-12 && end.beta.abs() < 1e-12 && end.gamma.abs() < 1e-12);
+    match planner.solve(&a, &b, 1.1, Objective::Energy) {
+        Err(PlanError::TooShort { shortest, .. }) => assert_eq!(shortest, least.duration()),
+        other => panic!("{other:?}"),
+    }
+}
