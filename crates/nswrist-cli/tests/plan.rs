@@ -129,6 +129,8 @@ fn infeasible_times_exit_2_with_the_shortest_duration_and_write_nothing() {
         "0,0,0",
         "--time",
         "1",
+        "--objective",
+        "feasible",
         "--out",
         target.to_str().unwrap(),
     ]);
@@ -139,6 +141,29 @@ fn infeasible_times_exit_2_with_the_shortest_duration_and_write_nothing() {
         stderr.contains("shortest feasible duration is 1.875"),
         "{stderr}"
     );
+    assert!(!target.exists());
+    // The energy objective (the default) goes below the feasible family's 1.875 s, down to
+    // the least time, which is above the lower bound of 1.1 s.
+    let out = nswrist(&[
+        "plan",
+        "--from",
+        "1,0.5,0.1",
+        "--to",
+        "0,0,0",
+        "--time",
+        "1",
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let shortest: f64 = stderr
+        .split("shortest feasible duration is ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!((1.1..1.875).contains(&shortest), "{stderr}");
     assert!(!target.exists());
 
     for (args, needle) in [

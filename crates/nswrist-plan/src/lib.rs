@@ -64,7 +64,10 @@
 //!
 //! # Optimal plans ([`Objective::Energy`], [`Objective::Time`])
 //! Both start from the feasible plan (its knots and, for energy, its split of T among the
-//! sweeps) and reshape each sweep over a richer family that contains the feasible sweep:
+//! sweeps) and reshape each sweep over a richer family that contains the feasible sweep.
+//! For a duration below the feasible T* the energy search starts instead from the least-time
+//! shapes stretched to T (refused with [`PlanError::TooShort`] below the least time).
+//! The family:
 //! ```text
 //! g = (cubic Hermite) + Δ·x²(1 − x)²·Σ_{k<K} θ_k·L_k(2x − 1)      (same ends, same slopes)
 //! dx/dτ = W(τ)·P(τ),  W = ψ(τ/r) | 1 | ψ((1 − τ)/r),  ψ(s) = s²(2 − s)²,  ∫₀¹ W·P = 1

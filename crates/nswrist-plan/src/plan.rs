@@ -72,7 +72,8 @@ pub struct PlanPeaks {
 
 /// A feasible rest-to-rest reference from a start to a goal orientation.
 ///
-/// Built by [`Planner::plan`](crate::Planner::plan); evaluated in closed form by
+/// Built by [`Planner::plan`](crate::Planner::plan) (feasible) or
+/// [`Planner::solve`](crate::Planner::solve) (any [`Objective`]); evaluated in closed form by
 /// [`Plan::sample`] (no allocation, no search beyond the ≤ [`MAX_SWEEPS`] sweeps).
 /// Before t = 0 it rests at the start, after t = [`Plan::duration`] at the goal.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
