@@ -83,3 +83,23 @@ fn energy_plans_exist_down_to_the_least_time() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A `[plan]` table without the new keys keeps today's planner and gains the default
+/// acceleration limits; the keys parse when given; unknown objectives are refused.
+#[test]
+fn plan_spec_defaults_keep_the_feasible_planner() {
+    use nswrist_plan::{DEFAULT_ACCEL, Objective, PlanSpec};
+    let spec: PlanSpec = toml::from_str("duration = 6.0").unwrap();
+    assert_eq!(spec.objective, Objective::Feasible);
+    assert_eq!((spec.a1_max, spec.a2_max), (DEFAULT_ACCEL, DEFAULT_ACCEL));
+    assert_eq!(spec.limits(), PlanLimits::default());
+    let spec: PlanSpec =
+        toml::from_str("duration = 6.0\nobjective = \"energy\"\na1_max = 3.0\na2_max = 4.0")
+            .unwrap();
+    assert_eq!(spec.objective, Objective::Energy);
+    assert_eq!((spec.limits().a1_max, spec.limits().a2_max), (3.0, 4.0));
+    let plan = spec.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO).unwrap();
+    assert_eq!(plan.objective(), Objective::Energy);
+    assert!(plan.peaks().a1 <= 3.0 * (1.0 + 1e-9) && plan.peaks().a2 <= 4.0 * (1.0 + 1e-9));
+    assert!(toml::from_str::<PlanSpec>("duration = 6.0\nobjective = \"fast\"").is_err());
+}
