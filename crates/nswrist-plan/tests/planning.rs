@@ -103,3 +103,52 @@ fn plan_spec_defaults_keep_the_feasible_planner() {
     assert!(plan.peaks().a1 <= 3.0 * (1.0 + 1e-9) && plan.peaks().a2 <= 4.0 * (1.0 + 1e-9));
     assert!(toml::from_str::<PlanSpec>("duration = 6.0\nobjective = \"fast\"").is_err());
 }
+
+/// The optimised sweeps obey the chain form and their own rates by central differences:
+/// ż = (u1, u2, z2·u1), u̇ = u_dot, v̇ = v_dot, at instants off the joints of the window
+/// pieces (where the third derivative of x jumps).
+#[test]
+fn optimal_plans_obey_the_chain_form_by_finite_differences() {
+    use nswrist_plan::{Objective, Planner, Reference};
+    let planner = Planner::new(PlanLimits::default()).unwrap();
+    let cases = [
+        (Euler::new(1.0, 0.5, 0.1), Euler::ZERO, 6.0),
+        (Euler::new(-0.3, 0.2, -0.4), Euler::new(0.6, -0.7, 1.2), 8.0),
+        (Euler::new(0.0, 0.5, 0.0), Euler::ZERO, 9.0),
+    ];
+    let h = 1e-6;
+    for (a, b, t) in cases {
+        for objective in [Objective::Energy, Objective::Time] {
+            let plan = planner.solve(&a, &b, t, objective).unwrap();
+            let d = |t: f64, f: &dyn Fn(&Reference) -> f64| {
+                (f(&plan.sample(t + h)) - f(&plan.sample(t - h))) / (2.0 * h)
+            };
+            let mut worst = 0.0f64;
+            for s in plan.sweeps() {
+                let joints = [s.ramp, 1.0 - s.ramp];
+                for i in 1..400 {
+                    let tau = f64::from(i) / 400.0;
+                    if joints.iter().any(|j| (tau - j).abs() < 1e-3) {
+                        continue;
+                    }
+                    let t = s.t0 + s.duration * tau;
+                    let r = plan.sample(t);
+                    let pairs = [
+                        (d(t, &|r| r.z.z1), r.u.u1),
+                        (d(t, &|r| r.z.z2), r.u.u2),
+                        (d(t, &|r| r.z.z3), r.z.z2 * r.u.u1),
+                        (d(t, &|r| r.u.u1), r.u_dot.u1),
+                        (d(t, &|r| r.u.u2), r.u_dot.u2),
+                        (d(t, &|r| r.euler.beta), r.v.v2),
+                        (d(t, &|r| r.v.v1), r.v_dot.v1),
+                        (d(t, &|r| r.v.v2), r.v_dot.v2),
+                    ];
+                    for (fd, exact) in pairs {
+                        worst = worst.max((fd - exact).abs() / (1.0 + exact.abs()));
+                    }
+                }
+            }
+            assert!(worst < 1e-5, "{objective:?} {a:?}: {worst}");
+        }
+    }
+}
