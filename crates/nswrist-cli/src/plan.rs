@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail};
 use nalgebra::Vector2;
 use nswrist_kinematics::limb_lengths;
-use nswrist_plan::{Objective, PlanLimits, Planner, limit_ratio, replay};
+use nswrist_plan::{LimbLimits, Objective, PlanLimits, Planner, limit_ratio, replay};
 use serde::Serialize;
 
 use nswrist_geometry::Sig;
@@ -37,6 +37,21 @@ impl From<ObjectiveArg> for Objective {
             ObjectiveArg::Time => Self::Time,
         }
     }
+}
+
+/// Two comma-separated numbers.
+fn stroke_pair(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [lo, hi] = parts[..] else {
+        return Err(format!(
+            "expected MIN,MAX in metres like 0.2,0.5, got `{s}`"
+        ));
+    };
+    let parse = |p: &str| {
+        p.parse::<f64>()
+            .map_err(|_| format!("`{p}` is not a number"))
+    };
+    Ok([parse(lo)?, parse(hi)?])
 }
 
 /// RK4 steps per second of plan in the replay check (at least 2000).
@@ -86,6 +101,12 @@ pub struct PlanArgs {
     /// Room kept inside c for the tracking error, rad.
     #[arg(long, default_value_t = PlanLimits::default().margin)]
     margin: f64,
+    /// Limb stroke MIN,MAX in metres, kept along the path (with --limb-speed-max).
+    #[arg(long, value_parser = stroke_pair, allow_hyphen_values = true)]
+    stroke: Option<[f64; 2]>,
+    /// Limit on |limb rate|, m/s, kept along the path (with --stroke).
+    #[arg(long)]
+    limb_speed_max: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -151,7 +172,14 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         a2_max: a.a2_max,
         margin: a.margin,
     };
-    let planner = Planner::new(limits)?;
+    let mut planner = Planner::new(limits)?;
+    match (a.stroke, a.limb_speed_max) {
+        (Some(stroke), Some(speed)) => {
+            planner = planner.with_limbs(LimbLimits::new(&geometry, stroke, speed)?);
+        }
+        (None, None) => {}
+        _ => bail!("--stroke and --limb-speed-max go together"),
+    }
     let plan = planner.solve(&args::euler(a.from), &args::euler(a.to), asked, objective)?;
     let time = plan.duration();
     if time * a.rate > MAX_ROWS {

@@ -278,3 +278,59 @@ fn the_time_objective_needs_no_time_but_the_others_do() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("a2_max"), "{stderr}");
 }
+
+/// With a stroke and a limb speed, the plan's secant limb rates in plan.csv stay under the
+/// speed (to the secant's O(h²)), and the least time grows.
+#[test]
+fn limb_limits_from_the_command_line_hold_in_the_file() {
+    let run = |extra: &[&str]| {
+        let dir = scratch(&format!("limbs{}", extra.len()));
+        let mut args = vec![
+            "plan",
+            "--from",
+            "1,0.5,0.1",
+            "--to",
+            "0,0,0",
+            "--objective",
+            "time",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend(extra);
+        let out = nswrist(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (report, read_csv(&dir).1)
+    };
+    let (free, _) = run(&[]);
+    let (slow, rows) = run(&["--stroke", "0.2,0.45", "--limb-speed-max", "0.1"]);
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    assert!(f(&slow, "duration") > f(&free, "duration"));
+    assert!(
+        f(&slow, "max_abs_limb_rate") <= 0.1 * (1.0 + 1e-4),
+        "{slow}"
+    );
+    for r in &rows {
+        assert!(r[6] >= 0.2 && r[6] <= 0.45 && r[7] >= 0.2 && r[7] <= 0.45);
+        assert!(r[8].abs() <= 0.1 * (1.0 + 1e-4) && r[9].abs() <= 0.1 * (1.0 + 1e-4));
+    }
+    let out = nswrist(&[
+        "plan",
+        "--from",
+        "1,0.5,0.1",
+        "--to",
+        "0,0,0",
+        "--time",
+        "6",
+        "--stroke",
+        "0.2,0.45",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("go together"), "{stderr}");
+}

@@ -68,6 +68,17 @@ pub enum PlanError {
         /// The limit on |v̇2|, rad/s².
         a2_max: f64,
     },
+    /// The path moves a limb out of its stroke (checked when limb limits are given).
+    #[error(
+        "the path moves a limb outside its stroke [{}, {}] m",
+        Sig(*.stroke_min), Sig(*.stroke_max)
+    )]
+    LimbStroke {
+        /// The shortest allowed limb length, m.
+        stroke_min: f64,
+        /// The longest allowed limb length, m.
+        stroke_max: f64,
+    },
     /// A coordinate change of the model layer failed.
     #[error(transparent)]
     Model(#[from] ModelError),

@@ -119,8 +119,16 @@
 //! γ beyond what [`MAX_SWEEPS`] sweeps produce. The optimal plans are optimal within their
 //! family and up to the local search, not proven global optima; [`Plan::lower_bound_duration`]
 //! bounds the least time from below, and [`planning_trial`] checks a pair of start and goal
-//! against every judgement of the validation. Limb stroke and speed are *not* constraints of
-//! the planner: `nswrist plan` reports them along the path through IK.
+//! against every judgement of the validation.
+//!
+//! # Limb limits
+//! [`Planner::with_limbs`] adds a stroke and a speed limit of the limbs ([`LimbLimits`]):
+//! d_i = |R·B_i − A_i| (IK, eq. 5) and ḋ_i = (R·B_i − A_i)·(ω × R·B_i)/d_i with ω of
+//! eqs. 12, 15. Limb speeds scale like 1/T, so they enter every shortest duration beside
+//! the rate limits (feasible T*, the time search, the energy search's feasibility); a path
+//! whose limbs leave the stroke is refused by the feasible planner
+//! ([`PlanError::LimbStroke`]) and, for the optimal ones, by the barrier. The limb checks
+//! sample the grid only (2048 points per piece in the final check, no refinement).
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -142,6 +150,7 @@
 #![deny(missing_docs)]
 
 mod error;
+mod limbs;
 mod nelder_mead;
 mod optimal;
 mod plan;
@@ -150,6 +159,7 @@ mod sweep;
 mod trial;
 
 pub use error::PlanError;
+pub use limbs::LimbLimits;
 pub use optimal::{Basis, MAX_PATH_BASIS, MAX_SPEED_BASIS, Objective};
 pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference};
 pub use planner::{DEFAULT_ACCEL, DEFAULT_MARGIN, PlanLimits, PlanSpec, Planner};

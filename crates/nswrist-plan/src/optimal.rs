@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::nelder_mead::{NelderMead, Report};
 use crate::plan::{ENERGY_PANELS, MAX_SWEEPS, Plan};
 use crate::sweep::{PATH_LEN, SPEED_LEN, Sweep};
-use crate::{PlanError, PlanLimits, Planner};
+use crate::{LimbLimits, PlanError, PlanLimits, Planner};
 
 /// What a plan optimises.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -130,6 +130,7 @@ struct SweepSearch<'a> {
     base: Sweep,
     basis: Basis,
     limits: &'a PlanLimits,
+    limbs: Option<&'a LimbLimits>,
     path: [[f64; PATH_LEN]; 10],
     speed: [[f64; SPEED_LEN]; 10],
     bound_alpha: f64,
@@ -191,7 +192,7 @@ impl SweepSearch<'_> {
 
     /// The shortest duration of `sweep` under the rate and acceleration limits, from its
     /// unit-time peaks; `None` outside the workspace bounds.
-    fn shortest(&self, peaks: &[f64; 6]) -> Option<f64> {
+    fn shortest(&self, sweep: &Sweep, peaks: &[f64; 6], samples: usize) -> Option<f64> {
         let [alpha, beta, v1, v2, a1, a2] = *peaks;
         let ok = alpha <= self.bound_alpha * (1.0 + LIMIT_SLACK)
             && beta <= self.bound_beta * (1.0 + LIMIT_SLACK);
@@ -200,6 +201,13 @@ impl SweepSearch<'_> {
             .max(v2 / l.v2_max)
             .max((a1 / l.a1_max).sqrt())
             .max((a2 / l.a2_max).sqrt());
+        let (t, ok) = match self.limbs {
+            Some(l) => {
+                let (speed, in_stroke) = l.unit_peaks(sweep, samples);
+                (t.max(speed / l.speed_max()), ok && in_stroke)
+            }
+            None => (t, ok),
+        };
         (ok && t.is_finite()).then_some(t)
     }
 
@@ -209,7 +217,8 @@ impl SweepSearch<'_> {
         let Some(sweep) = self.shape(theta) else {
             return f64::INFINITY;
         };
-        let Some(shortest) = self.shortest(&sweep.unit_peaks(samples, false)) else {
+        let Some(shortest) = self.shortest(&sweep, &sweep.unit_peaks(samples, false), samples)
+        else {
             return f64::INFINITY;
         };
         match self.duration {
@@ -369,6 +378,7 @@ impl Planner {
                 base: *s,
                 basis,
                 limits,
+                limbs: self.limbs(),
                 path: legendre(basis.path, true),
                 speed: legendre(basis.speed + 1, false),
                 bound_alpha: inner.max(alpha_ends),
@@ -394,10 +404,18 @@ impl Planner {
             let Report { x, iterations: it } =
                 NelderMead::new(MAX_ITERATIONS).minimise(&x0[..n], &step[..n], f);
             iterations += it;
-            let fallback_shortest = search.shortest(&fallback.unit_peaks(CHECK_SAMPLES, true));
+            let fallback_shortest = search.shortest(
+                &fallback,
+                &fallback.unit_peaks(CHECK_SAMPLES, true),
+                CHECK_SAMPLES,
+            );
             let mut chosen = (fallback, fallback_shortest.unwrap_or(s.duration), x0);
             if let Some(candidate) = search.shape(&x[..n]) {
-                if let Some(t) = search.shortest(&candidate.unit_peaks(CHECK_SAMPLES, true)) {
+                if let Some(t) = search.shortest(
+                    &candidate,
+                    &candidate.unit_peaks(CHECK_SAMPLES, true),
+                    CHECK_SAMPLES,
+                ) {
                     let better = match search.duration {
                         Some(d) => {
                             let start_ok =

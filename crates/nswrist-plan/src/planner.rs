@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::plan::{MAX_SWEEPS, Plan, PlanPeaks};
 use crate::sweep::Sweep;
-use crate::{Objective, PlanError};
+use crate::{LimbLimits, Objective, PlanError};
 
 /// Grid of via α (per unit of the interval [−c, c]) in the two-sweep search.
 const VIA_ALPHA_GRID: usize = 40;
@@ -151,6 +151,7 @@ impl PlanSpec {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Planner {
     limits: PlanLimits,
+    limbs: Option<LimbLimits>,
 }
 
 /// The knots of a candidate path: (α, sin β, γ) at each junction, with u = 0 there.
@@ -214,7 +215,26 @@ impl Planner {
                 });
             }
         }
-        Ok(Self { limits })
+        Ok(Self {
+            limits,
+            limbs: None,
+        })
+    }
+
+    /// The same planner, also keeping the limb lengths in a stroke and their rates under a
+    /// speed limit along every plan (through IK): the shortest durations account for the
+    /// limb speed, and a path whose limbs leave the stroke is refused.
+    #[must_use]
+    pub const fn with_limbs(self, limbs: LimbLimits) -> Self {
+        Self {
+            limits: self.limits,
+            limbs: Some(limbs),
+        }
+    }
+
+    /// The limb limits, if any.
+    pub const fn limbs(&self) -> Option<&LimbLimits> {
+        self.limbs.as_ref()
     }
 
     /// The limits.
@@ -284,6 +304,19 @@ impl Planner {
                 a2_max: self.limits.a2_max,
             });
         }
+        if let Some(l) = &self.limbs {
+            if plan
+                .sweeps()
+                .iter()
+                .any(|s| !l.unit_peaks(s, FINE_SAMPLES).1)
+            {
+                let [stroke_min, stroke_max] = l.stroke();
+                return Err(PlanError::LimbStroke {
+                    stroke_min,
+                    stroke_max,
+                });
+            }
+        }
         let scale = duration / shortest;
         let mut t0 = 0.0;
         for s in &mut plan.sweeps[..plan.count] {
@@ -304,6 +337,11 @@ impl Planner {
         for (slot, s) in sweeps.iter_mut().zip(knots.sweeps()) {
             *slot = s;
             slot.duration = s.shortest(&self.limits, FINE_SAMPLES);
+            if let Some(l) = &self.limbs {
+                slot.duration = slot
+                    .duration
+                    .max(l.unit_peaks(&s, FINE_SAMPLES).0 / l.speed_max());
+            }
             shortest += slot.duration;
             count += 1;
         }

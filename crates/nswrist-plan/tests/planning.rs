@@ -152,3 +152,81 @@ fn optimal_plans_obey_the_chain_form_by_finite_differences() {
         }
     }
 }
+
+/// Limb lengths against the kinematics layer's IK, limb rates against central differences
+/// of that IK; a binding limb speed lengthens the least time and holds on a dense
+/// resampling; a stroke the path leaves is refused.
+#[test]
+fn limb_limits_hold_along_every_objective() {
+    use nswrist_geometry::Geometry;
+    use nswrist_kinematics::limb_lengths;
+    use nswrist_plan::{LimbLimits, Objective, PlanError, Planner};
+    let g = Geometry::default();
+    let loose = LimbLimits::new(&g, [0.0, 1.0], 1.0).unwrap();
+    let (a, b) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+    let free = Planner::new(PlanLimits::default()).unwrap();
+    let time_free = free.solve(&a, &b, 6.0, Objective::Time).unwrap();
+    // IK and its rate along the plan.
+    let h = 1e-6;
+    for i in 1..100 {
+        let t = time_free.duration() * f64::from(i) / 100.0;
+        let r = time_free.sample(t);
+        let (d, d_dot) = loose.at(&r);
+        let ik = limb_lengths(&g, &r.euler.rotation());
+        let fd = (limb_lengths(&g, &time_free.sample(t + h).euler.rotation())
+            - limb_lengths(&g, &time_free.sample(t - h).euler.rotation()))
+            / (2.0 * h);
+        for k in 0..2 {
+            assert!((d[k] - ik[k]).abs() < 1e-14);
+            assert!(
+                (d_dot[k] - fd[k]).abs() < 1e-7,
+                "{t}: {} vs {}",
+                d_dot[k],
+                fd[k]
+            );
+        }
+    }
+    let peak = |p: &nswrist_plan::Plan| {
+        (0..=20_000)
+            .map(|i| {
+                let (_, dd) = loose.at(&p.sample(p.duration() * f64::from(i) / 20_000.0));
+                dd[0].abs().max(dd[1].abs())
+            })
+            .fold(0.0f64, f64::max)
+    };
+    let free_speed = peak(&time_free);
+    // Half the free plan's limb speed: every objective must slow down.
+    let limit = 0.5 * free_speed;
+    let limbs = LimbLimits::new(&g, [0.0, 1.0], limit).unwrap();
+    let slow = free.with_limbs(limbs);
+    let least = slow.solve(&a, &b, 1.0, Objective::Time).unwrap();
+    assert!(least.duration() > time_free.duration());
+    assert!(
+        peak(&least) <= limit * (1.0 + 1e-6),
+        "{} {limit}",
+        peak(&least)
+    );
+    let t_star = slow.shortest_duration(&a, &b).unwrap();
+    assert!(least.duration() <= t_star);
+    for objective in [Objective::Feasible, Objective::Energy] {
+        let p = slow.solve(&a, &b, t_star, objective).unwrap();
+        assert!(
+            peak(&p) <= limit * (1.0 + 1e-6),
+            "{objective:?}: {}",
+            peak(&p)
+        );
+    }
+    eprintln!(
+        "limb speed {free_speed:.4} m/s free; limited to {limit:.4}: least time {:.4} -> {:.4} s",
+        time_free.duration(),
+        least.duration()
+    );
+    // The paper's start has limb 2 at about 0.212 m: a stroke from 0.25 m refuses it.
+    let short = free.with_limbs(LimbLimits::new(&g, [0.25, 1.0], 1.0).unwrap());
+    assert!(matches!(
+        short.solve(&a, &b, 6.0, Objective::Energy),
+        Err(PlanError::LimbStroke { .. })
+    ));
+    assert!(LimbLimits::new(&g, [0.3, 0.2], 1.0).is_err());
+    assert!(LimbLimits::new(&g, [0.0, 1.0], f64::NAN).is_err());
+}
