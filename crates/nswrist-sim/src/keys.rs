@@ -225,6 +225,27 @@ pub const KEYS: &[KeyDoc] = &[
         "tracking: room kept inside c for the tracking error",
     ),
     key(
+        "plan.a1_max",
+        "rad/s^2",
+        "10",
+        "> 0",
+        "tracking: limit on |dv1/dt| along the plan",
+    ),
+    key(
+        "plan.a2_max",
+        "rad/s^2",
+        "10",
+        "> 0",
+        "tracking: limit on |dv2/dt| along the plan",
+    ),
+    key(
+        "plan.objective",
+        "-",
+        "feasible",
+        "feasible | energy | time",
+        "tracking: the fixed-family plan, the least-energy one for plan.duration, or the least-time one",
+    ),
+    key(
         "disturbance.kind",
         "-",
         "none",
