@@ -3,14 +3,15 @@
 use nalgebra::Vector2;
 use nswrist_control::RateCommand;
 use nswrist_kinematics::FkMethod;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use nswrist_geometry::Sig;
 
 use crate::SimError;
-use crate::disturbance::unit;
+use rand::Rng;
+use rand_distr::StandardNormal;
 
 /// The file form of the limb sensors (`[sensor]`, robot plant only).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -92,12 +93,11 @@ impl Sensor {
     pub fn read_lengths(&mut self, d: &Vector2<f64>) -> Vector2<f64> {
         let mut r = *d;
         if self.noise_std > 0.0 {
-            // Box–Muller: one pair of normals per reading of both limbs.
-            let u1 = 1.0 - unit(&mut self.rng); // in (0, 1], so ln is finite
-            let u2 = unit(&mut self.rng);
-            let radius = (-2.0 * u1.ln()).sqrt() * self.noise_std;
-            let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
-            r += Vector2::new(radius * c, radius * s);
+            let noise: [f64; 2] = [
+                self.rng.sample(StandardNormal),
+                self.rng.sample(StandardNormal),
+            ];
+            r += Vector2::from(noise) * self.noise_std;
         }
         if self.quantization > 0.0 {
             r = r.map(|x| (x / self.quantization).round() * self.quantization);

@@ -1,7 +1,7 @@
 //! Disturbances on v2: β̇ = v2 + d(t) (design notes; the paper's Section VI).
 
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -127,12 +127,12 @@ impl Disturbance {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 let mut weights = [0.0; RANDOM_COMPONENTS];
                 for w in &mut weights {
-                    *w = 0.1 + unit(&mut rng);
+                    *w = 0.1 + rng.random::<f64>();
                 }
                 let total: f64 = weights.iter().sum();
                 for (c, w) in d.components.iter_mut().zip(weights) {
-                    let frequency = bandwidth * (1.0 - unit(&mut rng)); // in (0, bandwidth]
-                    let phase = std::f64::consts::TAU * unit(&mut rng);
+                    let frequency = bandwidth * (1.0 - rng.random::<f64>()); // in (0, bandwidth]
+                    let phase = std::f64::consts::TAU * rng.random::<f64>();
                     *c = (amplitude * w / total, frequency, phase);
                 }
                 d.count = RANDOM_COMPONENTS;
@@ -198,11 +198,6 @@ fn finite(parameter: &str, v: f64) -> Result<(), SimError> {
             reason: "must be finite",
         })
     }
-}
-
-/// A uniform number in [0, 1) with 53 random bits.
-pub(crate) fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 #[cfg(test)]

@@ -1,4 +1,7 @@
-//! The one ODE integrator of the validation: a classical fourth-order Runge–Kutta step.
+//! The validation's ODE steps: the project's one RK4 ([`nswrist_model::rk4_step`]) on
+//! plain arrays.
+
+use nalgebra::SVector;
 
 /// One RK4 step of ẋ = f(t, x) from (t, x) over h.
 pub(crate) fn rk4_step<const N: usize>(
@@ -7,14 +10,11 @@ pub(crate) fn rk4_step<const N: usize>(
     x: &[f64; N],
     h: f64,
 ) -> [f64; N] {
-    let add = |x: &[f64; N], k: &[f64; N], s: f64| -> [f64; N] {
-        std::array::from_fn(|i| x[i] + s * k[i])
-    };
-    let k1 = f(t, x);
-    let k2 = f(t + h / 2.0, &add(x, &k1, h / 2.0));
-    let k3 = f(t + h / 2.0, &add(x, &k2, h / 2.0));
-    let k4 = f(t + h, &add(x, &k3, h));
-    std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    let x = SVector::<f64, N>::from(*x);
+    nswrist_model::rk4_step(x, t, h, |stage, x| {
+        SVector::from(f(stage.time, &(*x).into()))
+    })
+    .into()
 }
 
 #[cfg(test)]
