@@ -638,3 +638,46 @@ fn geometry_files_replace_the_scenario_tables() {
         "three.toml",
     );
 }
+
+#[test]
+fn the_readme_calibration_tour_ends_closer_to_the_goal() {
+    let dir = scratch("tour");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let fitted = dir.join("fitted.toml");
+    let o = nswrist(&[
+        "calibrate",
+        "--data",
+        &format!("{root}/tests/data/calibration-poses.csv"),
+        "--out",
+        fitted.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let wrist = format!("{root}/tests/data/calibration-wrist.toml");
+    let run = |extra: &[&str]| {
+        let out = dir.join(format!("o{}", extra.len()));
+        let mut args = vec![
+            "simulate",
+            "--scenario",
+            "robot-smc-miscalibrated",
+            "--true-geometry",
+            &wrist,
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        json(&nswrist(&args))
+    };
+    let worst = |s: &serde_json::Value| {
+        s["final"]["error"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e.as_f64().unwrap().abs())
+            .fold(0.0, f64::max)
+    };
+    let nominal = worst(&run(&[]));
+    let calibrated = worst(&run(&["--geometry", fitted.to_str().unwrap()]));
+    assert!(nominal > 1e-2, "nominal {nominal}");
+    assert!(calibrated < 1e-3, "calibrated {calibrated}");
+}
