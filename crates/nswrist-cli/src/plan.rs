@@ -2,7 +2,6 @@
 //! energy or least time -- sampled to `plan.csv` with the limb lengths and the limb rates
 //! that replay it, summarised in `plan.json`, and drawn to `plan.svg`.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail};
@@ -197,8 +196,11 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         .iter()
         .map(|r| limb_lengths(&geometry, &r.euler.rotation()))
         .collect();
-    let mut csv = String::with_capacity((n + 2) * 160);
-    csv.push_str("t,alpha,beta,gamma,v1,v2,d1,d2,d1_dot,d2_dot,v1_dot,v2_dot\n");
+    let mut csv = csv::Writer::from_writer(Vec::with_capacity((n + 2) * 160));
+    csv.write_record([
+        "t", "alpha", "beta", "gamma", "v1", "v2", "d1", "d2", "d1_dot", "d2_dot", "v1_dot",
+        "v2_dot",
+    ])?;
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     let mut limb_rate = 0.0f64;
     for (k, (r, d)) in samples.iter().zip(&lengths).enumerate() {
@@ -209,9 +211,7 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
             .map_or(Vector2::zeros(), |next| (next - d) * a.rate);
         range = [range[0].min(d.min()), range[1].max(d.max())];
         limb_rate = limb_rate.max(rate.amax());
-        writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+        csv.serialize([
             k as f64 / a.rate,
             r.euler.alpha,
             r.euler.beta,
@@ -223,9 +223,12 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
             rate[0],
             rate[1],
             r.v_dot.v1,
-            r.v_dot.v2
-        )?;
+            r.v_dot.v2,
+        ])?;
     }
+    let csv = csv
+        .into_inner()
+        .map_err(|e| anyhow!("cannot format plan.csv: {e}"))?;
     let column = |f: &dyn Fn(usize) -> f64| (0..=n).map(|k| (k as f64 / a.rate, f(k))).collect();
     let figure = plot::PlanFigure {
         title: format!(
@@ -254,7 +257,7 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join("plan"));
-    output::write_atomic(&dir.join("plan.csv"), csv.as_bytes())?;
+    output::write_atomic(&dir.join("plan.csv"), &csv)?;
     output::write_atomic(&dir.join("plan.svg"), svg.as_bytes())?;
 
     let p = plan.peaks();
