@@ -31,6 +31,7 @@ registry! {
     calibration::Calibration,
     determinism::Determinism,
     throughput::Throughput,
+    planning::Planning,
 }
 
 /// The registry entry of a check and its stream id.

@@ -1,0 +1,368 @@
+//! `planning`: the objectives of the planner (beyond the paper) compared on random start
+//! and goal pairs by [`nswrist_plan::planning_trial`], which replays every plan through the
+//! Euler kinematics (eq. 16) by an independent RK4 and resamples every limit densely.
+
+use serde_json::json;
+
+use nswrist_geometry::{Euler, Sig};
+use nswrist_plan::{LIMIT_TOLERANCE, PlanLimits, PlanningOutcome, planning_trial};
+
+use super::regulation::share;
+use crate::check::{AtMost, Check, angles};
+use crate::stats::{FirstFailure, Stat};
+use crate::trial::{self, Stream};
+use crate::{Config, Section, accumulator};
+
+/// energy / feasible energy of the energy plan at the feasible plan's duration.
+pub const ENERGY_RATIO: AtMost = AtMost(1.0);
+
+/// time plan's duration / the feasible plan's shortest duration T* under the same limits.
+pub const TIME_OVER_SHORTEST: AtMost = AtMost(1.0);
+
+/// Worst replay error of the energy and the time plan, rad.
+pub const REPLAY_ERROR: AtMost = AtMost(1e-9);
+
+/// Worst limit ratio of the three plans on the dense resampling
+/// ([`nswrist_plan::limit_ratio`]): 1 plus the rounding slack of a limit met with equality.
+pub const LIMIT_RATIO: AtMost = AtMost(1.0 + LIMIT_TOLERANCE);
+
+/// The stretch of the odd trials: their feasible and energy plans run in 1.5 T*, the even
+/// ones in T* itself.
+pub const STRETCH: f64 = 1.5;
+
+/// Trials in quick mode: three pairs at each stretch.
+const QUICK_TRIALS: u64 = 6;
+
+/// The check.
+#[derive(Clone, Copy, Debug)]
+pub struct Planning;
+
+accumulator! {
+    /// `planning`: the three objectives on random pairs, each plan replayed and resampled.
+    pub struct PlanningAcc {
+        /// Pairs drawn.
+        pub trials: u64,
+        /// Pairs that `planning_trial` solved (every objective gave a plan).
+        pub solved: u64,
+        /// Pairs that met every judgement.
+        pub passed: u64,
+        /// Energy plans within [`ENERGY_RATIO`] of the feasible plan's energy.
+        pub energy_not_above_feasible: u64,
+        /// Time plans within [`TIME_OVER_SHORTEST`] of T*.
+        pub time_not_above_shortest: u64,
+        /// Time plans shorter than their own lower bound (an inconsistency).
+        pub time_below_lower_bound: u64,
+        /// Pairs whose energy and time plans both replay within [`REPLAY_ERROR`].
+        pub replays_within: u64,
+        /// Pairs whose three plans keep every limit within [`LIMIT_RATIO`].
+        pub limits_within: u64,
+        /// energy / feasible energy, every pair.
+        pub energy_ratio: Stat,
+        /// energy / feasible energy, pairs planned in T*.
+        pub energy_ratio_at_shortest: Stat,
+        /// energy / feasible energy, pairs planned in [`STRETCH`] · T*.
+        pub energy_ratio_stretched: Stat,
+        /// time plan's duration / its lower bound.
+        pub time_ratio_to_lower_bound: Stat,
+        /// time plan's duration / T*.
+        pub time_over_shortest: Stat,
+        /// T*, s.
+        pub shortest: Stat,
+        /// Worst replay error of the pair's energy and time plans, rad.
+        pub replay_error: Stat,
+        /// Worst limit ratio of the pair's three plans.
+        pub limit_ratio: Stat,
+        /// Optimiser iterations of the energy plan.
+        pub energy_iterations: Stat,
+        /// Optimiser iterations of the time plan.
+        pub time_iterations: Stat,
+        /// The first failing trial.
+        pub first_failure: FirstFailure,
+    }
+}
+
+/// Trials: samples / 20 (100 at 2000 samples), at least [`QUICK_TRIALS`]; that many in
+/// quick mode. A pair solves three plans (tens of ms each in release), so this keeps the
+/// check to seconds while a full run still sees a hundred pairs.
+fn pairs(cfg: &Config) -> u64 {
+    if cfg.quick {
+        QUICK_TRIALS
+    } else {
+        (cfg.samples / 20).max(QUICK_TRIALS)
+    }
+}
+
+/// The stretch of trial `index`: T* for even trials, [`STRETCH`] · T* for odd ones.
+fn stretch_of(index: u64) -> f64 {
+    if index % 2 == 0 { 1.0 } else { STRETCH }
+}
+
+/// Fold one outcome: which judgements it meets, and why it fails if it does.
+fn fold(acc: &mut PlanningAcc, index: u64, pair: ([f64; 3], [f64; 3]), o: &PlanningOutcome) {
+    acc.solved = 1;
+    let stretch = stretch_of(index);
+    acc.energy_ratio.push(o.energy_ratio);
+    if stretch == 1.0 {
+        acc.energy_ratio_at_shortest.push(o.energy_ratio);
+    } else {
+        acc.energy_ratio_stretched.push(o.energy_ratio);
+    }
+    let time_over = o.time_duration / o.feasible_shortest;
+    acc.time_ratio_to_lower_bound.push(o.time_ratio);
+    acc.time_over_shortest.push(time_over);
+    acc.shortest.push(o.feasible_shortest);
+    let replay = o.energy_replay.max(o.time_replay);
+    acc.replay_error.push(replay);
+    // NaN in any ratio must fail: `max` would drop it, so keep it explicitly.
+    let ratios = [
+        o.energy_limit_ratio,
+        o.time_limit_ratio,
+        o.feasible_limit_ratio,
+    ];
+    let limit = if ratios.iter().any(|r| r.is_nan()) {
+        f64::NAN
+    } else {
+        ratios.iter().copied().fold(0.0f64, f64::max)
+    };
+    acc.limit_ratio.push(limit);
+    acc.energy_iterations.push(o.iterations[0] as f64);
+    acc.time_iterations.push(o.iterations[1] as f64);
+
+    let energy_ok = ENERGY_RATIO.admits(o.energy_ratio) && o.energy <= o.feasible_energy;
+    let time_ok = TIME_OVER_SHORTEST.admits(time_over) && o.time_duration <= o.feasible_shortest;
+    let above_bound = o.time_duration >= o.lower_bound;
+    let replay_ok = REPLAY_ERROR.admits(o.energy_replay) && REPLAY_ERROR.admits(o.time_replay);
+    let limits_ok = ratios.iter().all(|r| LIMIT_RATIO.admits(*r));
+    acc.energy_not_above_feasible = u64::from(energy_ok);
+    acc.time_not_above_shortest = u64::from(time_ok);
+    acc.time_below_lower_bound = u64::from(!above_bound);
+    acc.replays_within = u64::from(replay_ok);
+    acc.limits_within = u64::from(limits_ok);
+    if energy_ok && time_ok && above_bound && replay_ok && limits_ok {
+        acc.passed = 1;
+        return;
+    }
+    let mut why = Vec::new();
+    if !energy_ok {
+        why.push(format!(
+            "energy {} above the feasible plan's {} (ratio {})",
+            Sig(o.energy),
+            Sig(o.feasible_energy),
+            Sig(o.energy_ratio)
+        ));
+    }
+    if !time_ok {
+        why.push(format!(
+            "time plan {} s longer than T* = {} s",
+            Sig(o.time_duration),
+            Sig(o.feasible_shortest)
+        ));
+    }
+    if !above_bound {
+        why.push(format!(
+            "time plan {} s below its lower bound {} s",
+            Sig(o.time_duration),
+            Sig(o.lower_bound)
+        ));
+    }
+    if !replay_ok {
+        why.push(format!(
+            "replay error {} rad (energy), {} rad (time)",
+            Sig(o.energy_replay),
+            Sig(o.time_replay)
+        ));
+    }
+    if !limits_ok {
+        why.push(format!(
+            "limit ratio {} (energy), {} (time), {} (feasible)",
+            Sig(o.energy_limit_ratio),
+            Sig(o.time_limit_ratio),
+            Sig(o.feasible_limit_ratio)
+        ));
+    }
+    acc.first_failure.set(
+        index,
+        format!(
+            "{} -> {} at {stretch} T*: {}",
+            angles(pair.0),
+            angles(pair.1),
+            why.join("; ")
+        ),
+    );
+}
+
+impl Check for Planning {
+    type Acc = PlanningAcc;
+    const NAME: &'static str = "planning";
+
+    fn trials(&self, cfg: &Config) -> u64 {
+        pairs(cfg)
+    }
+
+    fn trial(&self, _cfg: &Config, index: u64, d: &mut Stream) -> PlanningAcc {
+        let mut acc = PlanningAcc {
+            trials: 1,
+            ..PlanningAcc::default()
+        };
+        let draw = |d: &mut Stream| {
+            [
+                trial::symmetric(d, 0.95),
+                trial::symmetric(d, 0.95),
+                trial::symmetric(d, 1.0),
+            ]
+        };
+        let (a, b) = (draw(d), draw(d));
+        let stretch = stretch_of(index);
+        match planning_trial(
+            &Euler::from_array(a),
+            &Euler::from_array(b),
+            PlanLimits::default(),
+            stretch,
+        ) {
+            Ok(o) => fold(&mut acc, index, (a, b), &o),
+            Err(e) => acc.first_failure.set(
+                index,
+                format!(
+                    "{} -> {} at {stretch} T*: not planned: {e}",
+                    angles(a),
+                    angles(b)
+                ),
+            ),
+        }
+        acc
+    }
+
+    fn judge(&self, p: &PlanningAcc) -> Section {
+        let n = p.trials;
+        Section {
+            name: Self::NAME,
+            passed: n > 0
+                && p.solved == n
+                && p.passed == n
+                && p.energy_not_above_feasible == n
+                && p.time_not_above_shortest == n
+                && p.time_below_lower_bound == 0
+                && p.replays_within == n
+                && p.limits_within == n,
+            judged: true,
+            trials: n,
+            figures: json!({
+                "solved": p.solved,
+                "passed": p.passed,
+                "passed_share": share(p.passed, n),
+                "energy_not_above_feasible": p.energy_not_above_feasible,
+                "time_not_above_shortest": p.time_not_above_shortest,
+                "time_below_lower_bound": p.time_below_lower_bound,
+                "replays_within": p.replays_within,
+                "replays_within_share": share(p.replays_within, n),
+                "limits_within": p.limits_within,
+                "energy_ratio": p.energy_ratio.to_json(),
+                "energy_ratio_at_shortest": p.energy_ratio_at_shortest.to_json(),
+                "energy_ratio_stretched": p.energy_ratio_stretched.to_json(),
+                "time_ratio_to_lower_bound": p.time_ratio_to_lower_bound.to_json(),
+                "time_over_shortest": p.time_over_shortest.to_json(),
+                "shortest_time": p.shortest.to_json(),
+                "replay_error": p.replay_error.to_json(),
+                "limit_ratio": p.limit_ratio.to_json(),
+                "energy_iterations": p.energy_iterations.to_json(),
+                "time_iterations": p.time_iterations.to_json(),
+            }),
+            thresholds: vec![
+                format!(
+                    "start and goal |alpha|, |beta| <= 0.95, |gamma| <= 1; default limits; feasible and energy plans in T* (even trials) or {STRETCH} T* (odd)"
+                ),
+                format!(
+                    "every energy plan's energy / the feasible plan's at its duration <= {ENERGY_RATIO}"
+                ),
+                format!(
+                    "every time plan's duration / T* <= {TIME_OVER_SHORTEST}, and no shorter than its lower bound"
+                ),
+                format!(
+                    "100% of the energy and time plans replay through eq. 16 (RK4) within {REPLAY_ERROR} rad"
+                ),
+                format!(
+                    "every limit of the three plans on a dense resampling: ratio <= 1 + {}",
+                    Sig(LIMIT_RATIO.0 - 1.0)
+                ),
+            ],
+            first_failure: p.first_failure.text(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::Merge;
+
+    fn outcome() -> PlanningOutcome {
+        PlanningOutcome {
+            feasible_shortest: 2.0,
+            duration: 2.0,
+            feasible_energy: 1.0,
+            energy: 0.8,
+            energy_ratio: 0.8,
+            time_duration: 1.5,
+            lower_bound: 1.2,
+            time_ratio: 1.25,
+            energy_replay: 1e-12,
+            time_replay: 1e-12,
+            energy_limit_ratio: 1.0,
+            time_limit_ratio: 1.0,
+            feasible_limit_ratio: 0.9,
+            iterations: [10, 20],
+        }
+    }
+
+    fn judged(o: &PlanningOutcome) -> (bool, Option<String>) {
+        let mut acc = PlanningAcc {
+            trials: 1,
+            ..PlanningAcc::default()
+        };
+        fold(&mut acc, 0, ([0.1, 0.2, 0.3], [0.0; 3]), o);
+        let s = Planning.judge(&acc);
+        assert_eq!(s.passed, o.passes(REPLAY_ERROR.0), "{o:?}");
+        (s.passed, s.first_failure)
+    }
+
+    #[test]
+    fn each_judgement_can_fail_the_section() {
+        assert_eq!(judged(&outcome()), (true, None));
+        let breaks: [fn(&mut PlanningOutcome); 6] = [
+            |o| {
+                o.energy = 1.0 + 1e-12;
+                o.energy_ratio = o.energy;
+            },
+            |o| o.time_duration = 2.0 + 1e-12,
+            |o| o.time_duration = 1.0,
+            |o| o.time_replay = 2e-9,
+            |o| o.feasible_limit_ratio = 1.0 + 1e-6,
+            |o| o.energy_limit_ratio = f64::NAN,
+        ];
+        for b in breaks {
+            let mut o = outcome();
+            b(&mut o);
+            let (passed, why) = judged(&o);
+            assert!(!passed, "{o:?}");
+            assert!(
+                why.is_some_and(|w| w.contains("(0.1, 0.2, 0.3)")),
+                "{o:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_unsolved_pair_fails_and_merges_exactly() {
+        let mut a = Planning.trial(&Config::new(20, 1).unwrap(), 0, &mut trial::stream(1, 0, 0));
+        let unsolved = PlanningAcc {
+            trials: 1,
+            ..PlanningAcc::default()
+        };
+        assert!(!Planning.judge(&unsolved).passed);
+        let mut b = unsolved.clone();
+        b.merge(&a);
+        a.merge(&unsolved);
+        assert_eq!(a, b);
+        assert!(!Planning.judge(&a).passed);
+    }
+}
