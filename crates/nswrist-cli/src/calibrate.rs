@@ -8,14 +8,14 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, anyhow, bail};
+use anyhow::anyhow;
 use nswrist_calib::{
     CalibError, CalibOptions, Measurement, PARAMETER_NAMES, PARAMETERS, calibrate, parameters,
 };
 use nswrist_geometry::{Euler, Sig};
 use serde::Serialize;
 
-use crate::{Failure, args, output};
+use crate::{Failure, args, csv_input, output};
 
 /// The columns of a measurement file, in any order (others are ignored).
 const COLUMNS: [&str; 5] = ["alpha", "beta", "gamma", "d1", "d2"];
@@ -79,52 +79,17 @@ struct CalibrateReport {
 
 /// Read the measurements and the file line of each.
 fn read_data(path: &Path) -> anyhow::Result<(Vec<Measurement>, Vec<u64>)> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("cannot read measurement file {}", path.display()))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(file);
-    let name = path.display();
-    let headers = reader
-        .headers()
-        .with_context(|| format!("{name}:1: cannot read the header"))?
-        .clone();
-    let mut columns = [0usize; 5];
-    for (slot, key) in columns.iter_mut().zip(COLUMNS) {
-        *slot = headers.iter().position(|h| h == key).ok_or_else(|| {
-            anyhow!(
-                "{name}:1: the header must name the columns `alpha,beta,gamma,d1,d2`, found `{}`",
-                headers.iter().collect::<Vec<_>>().join(",")
-            )
-        })?;
-    }
-    let mut data = Vec::new();
-    let mut lines = Vec::new();
-    for row in reader.records() {
-        let row = row.map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line());
-            anyhow!("{name}:{line}: {e}")
-        })?;
-        let line = row.position().map_or(0, |p| p.line());
-        let mut values = [0.0; 5];
-        for (j, key) in COLUMNS.iter().enumerate() {
-            let field = row.get(columns[j]).unwrap_or_default();
-            let v: f64 = field
-                .parse()
-                .map_err(|_| anyhow!("{name}:{line}: `{key}` is not a number: `{field}`"))?;
-            if !v.is_finite() {
-                bail!("{name}:{line}: `{key}` is not finite: `{field}`");
-            }
-            values[j] = v;
-        }
-        let [alpha, beta, gamma, d1, d2] = values;
-        data.push(Measurement {
-            euler: Euler::new(alpha, beta, gamma),
-            readings: [d1, d2],
-        });
-        lines.push(line);
-    }
-    Ok((data, lines))
+    let rows = csv_input::read_columns(path, "measurement file", COLUMNS)?;
+    Ok(rows
+        .into_iter()
+        .map(|(line, [alpha, beta, gamma, d1, d2])| {
+            let m = Measurement {
+                euler: Euler::new(alpha, beta, gamma),
+                readings: [d1, d2],
+            };
+            (m, line)
+        })
+        .unzip())
 }
 
 /// The exit code a calibration error maps to: bad data or options are input (2); a fit

@@ -9,7 +9,7 @@ use nswrist_geometry::Sig;
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 use serde::Serialize;
 
-use crate::{args, output};
+use crate::{args, csv_input, output};
 
 /// The largest mismatch, in metres, accepted between the first row of the record and the
 /// lengths of `--initial`.
@@ -60,50 +60,11 @@ struct Sample {
 }
 
 fn read_record(path: &Path) -> anyhow::Result<Vec<Sample>> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("cannot read length record {}", path.display()))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(file);
     let name = path.display();
-    let headers = reader
-        .headers()
-        .with_context(|| format!("{name}:1: cannot read the header"))?
-        .clone();
     // Columns are found by name, so a `nswrist simulate` robot trace is a valid record.
-    let mut columns = [0usize; 3];
-    for (slot, key) in columns.iter_mut().zip(["t", "d1", "d2"]) {
-        *slot = headers.iter().position(|h| h == key).ok_or_else(|| {
-            anyhow!(
-                "{name}:1: the header must name the columns `t,d1,d2`, found `{}`",
-                headers.iter().collect::<Vec<_>>().join(",")
-            )
-        })?;
-    }
-    let mut samples: Vec<Sample> = Vec::new();
-    for row in reader.records() {
-        let row = row.map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line());
-            anyhow!("{name}:{line}: {e}")
-        })?;
-        let line = row.position().map_or(0, |p| p.line());
-        let mut values = [0.0; 3];
-        for (j, key) in ["t", "d1", "d2"].iter().enumerate() {
-            let field = row.get(columns[j]).unwrap_or_default();
-            let v: f64 = field.parse().map_err(|_| {
-                anyhow!(
-                    "{name}:{line}: `{key}` is not a number: `{}`",
-                    args::short(field)
-                )
-            })?;
-            if !v.is_finite() {
-                bail!(
-                    "{name}:{line}: `{key}` is not finite: `{}`",
-                    args::short(field)
-                );
-            }
-            values[j] = v;
-        }
+    let rows = csv_input::read_columns(path, "length record", ["t", "d1", "d2"])?;
+    let mut samples: Vec<Sample> = Vec::with_capacity(rows.len());
+    for (line, values) in rows {
         let [t, d1, d2] = values;
         if d1 <= 0.0 || d2 <= 0.0 {
             bail!(

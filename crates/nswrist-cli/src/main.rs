@@ -13,6 +13,7 @@
 mod args;
 mod bench;
 mod calibrate;
+mod csv_input;
 mod figures;
 mod fk;
 mod ik;

@@ -137,6 +137,17 @@ struct PlanReport {
     dir: String,
 }
 
+/// "energy plan (α, β, γ) -> (α, β, γ) rad in T s": the figure's title and the report's
+/// first line.
+fn motion(a: &PlanArgs, objective: &str, time: f64) -> String {
+    let [f0, f1, f2] = a.from;
+    let [t0, t1, t2] = a.to;
+    format!(
+        "{objective} plan ({f0}, {f1}, {f2}) -> ({t0}, {t1}, {t2}) rad in {} s",
+        Sig(time)
+    )
+}
+
 /// Run `nswrist plan`.
 pub fn run(a: &PlanArgs) -> Result<(), crate::Failure> {
     Ok(plan(a)?)
@@ -231,17 +242,7 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow!("cannot format plan.csv: {e}"))?;
     let column = |f: &dyn Fn(usize) -> f64| (0..=n).map(|k| (k as f64 / a.rate, f(k))).collect();
     let figure = plot::PlanFigure {
-        title: format!(
-            "{} plan ({}, {}, {}) -> ({}, {}, {}) in {} s",
-            objective.name(),
-            a.from[0],
-            a.from[1],
-            a.from[2],
-            a.to[0],
-            a.to[1],
-            a.to[2],
-            Sig(time)
-        ),
+        title: motion(a, objective.name(), time),
         duration: (n as f64 * h).max(time),
         angles: [
             column(&|k| samples[k].euler.alpha),
@@ -293,15 +294,8 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         println!("{json}");
     } else {
         println!(
-            "{} plan ({}, {}, {}) -> ({}, {}, {}) rad in {} s: {} sweep(s) of alpha, {} iterations",
-            report.objective,
-            a.from[0],
-            a.from[1],
-            a.from[2],
-            a.to[0],
-            a.to[1],
-            a.to[2],
-            Sig(time),
+            "{}: {} sweep(s) of alpha, {} iterations",
+            motion(a, report.objective, time),
             report.sweeps,
             report.iterations
         );

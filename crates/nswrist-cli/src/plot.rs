@@ -204,6 +204,35 @@ struct Panel<'a> {
     stages: &'a [(u8, f64)],
 }
 
+impl<'a> Panel<'a> {
+    /// A linear panel with no title and no reference lines.
+    fn new(y_desc: &'a str, curves: Vec<Curve>, stages: &'a [(u8, f64)]) -> Self {
+        Self {
+            title: String::new(),
+            y_desc,
+            curves,
+            levels: Vec::new(),
+            log: false,
+            stages,
+        }
+    }
+
+    /// The figure's title, drawn above this (top) panel.
+    fn titled(self, title: String) -> Self {
+        Self { title, ..self }
+    }
+
+    /// A log-scale y axis.
+    fn log(self) -> Self {
+        Self { log: true, ..self }
+    }
+
+    /// Horizontal reference lines (value, legend label).
+    fn with_levels(self, levels: Vec<(f64, String)>) -> Self {
+        Self { levels, ..self }
+    }
+}
+
 /// Estimated legend layout: each entry's x offset and row.
 fn legend_layout(labels: &[String], width: i32) -> (Vec<(i32, i32)>, i32) {
     let mut out = Vec::with_capacity(labels.len());
@@ -631,22 +660,13 @@ pub fn states_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
     }
     let band = data.setup().convergence_band;
     let panels = [
-        Panel {
-            title: format!("{}: states ({})", summary.scenario, summary.controller),
-            y_desc: "angle [rad]",
-            curves,
-            levels: Vec::new(),
-            log: false,
-            stages: &stages,
-        },
-        Panel {
-            title: String::new(),
-            y_desc: "error [rad]",
-            curves: errors,
-            levels: vec![(band, format!("{} rad band", short_number(band)))],
-            log: true,
-            stages: &stages,
-        },
+        Panel::new("angle [rad]", curves, &stages).titled(format!(
+            "{}: states ({})",
+            summary.scenario, summary.controller
+        )),
+        Panel::new("error [rad]", errors, &stages)
+            .log()
+            .with_levels(vec![(band, format!("{} rad band", short_number(band)))]),
     ];
     render(2 * PANEL_HEIGHT, t_end(summary, data), &panels)
 }
@@ -656,23 +676,23 @@ pub fn states_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
 pub fn inputs_svg(summary: &RunSummary, data: &FigureData) -> Result<String, String> {
     let stages = stage_marks(summary);
     let panels = [
-        Panel {
-            title: format!("{}: inputs ({})", summary.scenario, summary.controller),
-            y_desc: "v1 [rad/s]",
-            curves: vec![Curve::new(
+        Panel::new(
+            "v1 [rad/s]",
+            vec![Curve::new(
                 "v1",
                 data.series(Signal::V1),
                 COLORS[0],
                 Look::Solid,
             )],
-            levels: Vec::new(),
-            log: false,
-            stages: &stages,
-        },
-        Panel {
-            title: String::new(),
-            y_desc: "v2, d [rad/s]",
-            curves: vec![
+            &stages,
+        )
+        .titled(format!(
+            "{}: inputs ({})",
+            summary.scenario, summary.controller
+        )),
+        Panel::new(
+            "v2, d [rad/s]",
+            vec![
                 Curve::new("v2", data.series(Signal::V2), COLORS[1], Look::Solid),
                 Curve::new(
                     "disturbance d(t)",
@@ -681,10 +701,8 @@ pub fn inputs_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
                     Look::Dashed,
                 ),
             ],
-            levels: Vec::new(),
-            log: false,
-            stages: &stages,
-        },
+            &stages,
+        ),
     ];
     render(2 * PANEL_HEIGHT, t_end(summary, data), &panels)
 }
@@ -697,43 +715,40 @@ pub fn robot_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Stri
     let curve =
         |name: &str, s: Signal, i: usize| Curve::new(name, data.series(s), COLORS[i], Look::Solid);
     let panels = [
-        Panel {
-            title: format!("{}: robot ({})", summary.scenario, summary.controller),
-            y_desc: "estimate error [rad]",
-            curves: vec![Curve::new(
+        Panel::new(
+            "estimate error [rad]",
+            vec![Curve::new(
                 "angle(estimate, truth)",
                 data.series(Signal::EstimateError),
                 BLACK,
                 Look::Solid,
             )],
-            levels: Vec::new(),
-            log: true,
-            stages: &stages,
-        },
-        Panel {
-            title: String::new(),
-            y_desc: "limb length [m]",
-            curves: vec![curve("d1", Signal::D1, 0), curve("d2", Signal::D2, 1)],
-            levels: stroke.map_or(Vec::new(), |[a, b]| {
-                vec![
-                    (a, format!("stroke min {} m", short_number(a))),
-                    (b, format!("stroke max {} m", short_number(b))),
-                ]
-            }),
-            log: false,
-            stages: &stages,
-        },
-        Panel {
-            title: String::new(),
-            y_desc: "limb rate [m/s]",
-            curves: vec![
+            &stages,
+        )
+        .titled(format!(
+            "{}: robot ({})",
+            summary.scenario, summary.controller
+        ))
+        .log(),
+        Panel::new(
+            "limb length [m]",
+            vec![curve("d1", Signal::D1, 0), curve("d2", Signal::D2, 1)],
+            &stages,
+        )
+        .with_levels(stroke.map_or(Vec::new(), |[a, b]| {
+            vec![
+                (a, format!("stroke min {} m", short_number(a))),
+                (b, format!("stroke max {} m", short_number(b))),
+            ]
+        })),
+        Panel::new(
+            "limb rate [m/s]",
+            vec![
                 curve("d1 rate", Signal::D1Dot, 0),
                 curve("d2 rate", Signal::D2Dot, 1),
             ],
-            levels: Vec::new(),
-            log: false,
-            stages: &stages,
-        },
+            &stages,
+        ),
     ];
     render(3 * PANEL_HEIGHT, t_end(summary, data), &panels)
 }
@@ -768,30 +783,14 @@ pub fn plan_svg(f: &PlanFigure) -> Result<String, String> {
             .collect()
     };
     let panels = [
-        Panel {
-            title: f.title.clone(),
-            y_desc: "angle [rad]",
-            curves: curves(&["alpha", "beta", "gamma"], &f.angles),
-            levels: Vec::new(),
-            log: false,
-            stages: &[],
-        },
-        Panel {
-            title: String::new(),
-            y_desc: "rate [rad/s]",
-            curves: curves(&["v1", "v2"], &f.rates),
-            levels: Vec::new(),
-            log: false,
-            stages: &[],
-        },
-        Panel {
-            title: String::new(),
-            y_desc: "limb length [m]",
-            curves: curves(&["d1", "d2"], &f.limbs),
-            levels: Vec::new(),
-            log: false,
-            stages: &[],
-        },
+        Panel::new(
+            "angle [rad]",
+            curves(&["alpha", "beta", "gamma"], &f.angles),
+            &[],
+        )
+        .titled(f.title.clone()),
+        Panel::new("rate [rad/s]", curves(&["v1", "v2"], &f.rates), &[]),
+        Panel::new("limb length [m]", curves(&["d1", "d2"], &f.limbs), &[]),
     ];
     render(3 * PANEL_HEIGHT, f.duration, &panels)
 }

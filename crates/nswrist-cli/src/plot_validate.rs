@@ -27,6 +27,29 @@ fn tick(x: f64) -> String {
     }
 }
 
+/// The legend's mark for a series: a short line in its colour.
+fn legend_mark(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
+/// Draw the legend box at `position`: the same frame and translucent fill on every figure.
+fn draw_legend<'a, 'b: 'a, X, Y>(
+    chart: &mut ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    X: plotters::coord::ranged1d::Ranged,
+    Y: plotters::coord::ranged1d::Ranged,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()
+        .map_err(err)
+}
+
 /// Draw one figure from its series (all of one kind).
 pub fn figure_svg(figure: &Figure, series: &[Plot]) -> Result<String, String> {
     match series.first() {
@@ -94,17 +117,9 @@ fn histograms(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(err)?
                 .label(*label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .legend(legend_mark(color.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.85))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -192,9 +207,7 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                 .draw_series(LineSeries::new(mid.clone(), color.stroke_width(2)))
                 .map_err(err)?
                 .label(format!("{label} (geometric mean, min-max)"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .legend(legend_mark(color.stroke_width(2)));
             chart
                 .draw_series(mid.iter().map(|&p| Circle::new(p, 4, color.filled())))
                 .map_err(err)?;
@@ -209,16 +222,10 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                     .draw_series(DashedLineSeries::new(line, 5, 5, grey.stroke_width(1)))
                     .map_err(err)?
                     .label(format!("slope T^{order}"))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+                    .legend(legend_mark(grey.into()));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.85))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present().map_err(err)?;
     }
     Ok(svg)

@@ -545,38 +545,49 @@ impl HierarchicalSmc {
     pub fn new(goal: Euler, params: SmcParams, ts: f64) -> Result<Self, ControlError> {
         Ok(Self(Hierarchy::new(goal, &params, Switch::Sign, ts)?))
     }
-
-    /// The current stage.
-    pub fn stage(&self) -> Stage {
-        self.0.stage
-    }
-
-    /// The z2* in use (latched at the start for auto; `None` before it, or when the start
-    /// skipped S2 under auto).
-    pub fn z2_star(&self) -> Option<f64> {
-        self.0.z2_star
-    }
 }
 
-impl Controller for HierarchicalSmc {
-    fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        self.0.control(q)
-    }
+/// The stage accessors and the [`Controller`] impl of a newtype over [`Hierarchy`]: the
+/// hierarchical laws differ only in their switching function.
+macro_rules! hierarchy_controller {
+    ($law:ident, $name:expr) => {
+        impl $law {
+            /// The current stage.
+            pub fn stage(&self) -> Stage {
+                self.0.stage
+            }
 
-    /// Checks the start and goal bounds and z2* ([`check_single_pass`]), picks auto z2*.
-    fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
-        self.0.start(q0)
-    }
+            /// The z2* in use (latched at the start for auto; `None` before it, or when the
+            /// start skipped S2 under auto).
+            pub fn z2_star(&self) -> Option<f64> {
+                self.0.z2_star
+            }
+        }
 
-    /// Stage 1–4 and the sliding variable s (e2 − z2* in S1–S2, e2 in S3–S4).
-    fn status(&self) -> ControllerStatus {
-        self.0.status()
-    }
+        impl Controller for $law {
+            fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+                self.0.control(q)
+            }
 
-    fn name(&self) -> &'static str {
-        crate::names::HIERARCHICAL_SMC
-    }
+            /// Checks the start and goal bounds and z2* ([`check_single_pass`]), picks auto
+            /// z2*.
+            fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
+                self.0.start(q0)
+            }
+
+            /// Stage 1–4 and the sliding variable s (e2 − z2* in S1–S2, e2 in S3–S4).
+            fn status(&self) -> ControllerStatus {
+                self.0.status()
+            }
+
+            fn name(&self) -> &'static str {
+                $name
+            }
+        }
+    };
 }
+
+hierarchy_controller!(HierarchicalSmc, crate::names::HIERARCHICAL_SMC);
 
 /// The hierarchical sliding mode with sign(s) replaced by sat(s/φ) (Remark 2).
 ///
@@ -608,32 +619,6 @@ impl BoundaryLayerSmc {
             ts,
         )?))
     }
-
-    /// The current stage.
-    pub fn stage(&self) -> Stage {
-        self.0.stage
-    }
-
-    /// The z2* in use, as [`HierarchicalSmc::z2_star`].
-    pub fn z2_star(&self) -> Option<f64> {
-        self.0.z2_star
-    }
 }
 
-impl Controller for BoundaryLayerSmc {
-    fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        self.0.control(q)
-    }
-
-    fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
-        self.0.start(q0)
-    }
-
-    fn status(&self) -> ControllerStatus {
-        self.0.status()
-    }
-
-    fn name(&self) -> &'static str {
-        crate::names::BOUNDARY_LAYER_SMC
-    }
-}
+hierarchy_controller!(BoundaryLayerSmc, crate::names::BOUNDARY_LAYER_SMC);
