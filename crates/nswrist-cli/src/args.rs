@@ -52,6 +52,17 @@ pub fn check_beta(q: &Euler, flag: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A count or seed: a whole number from 0 to 2⁶⁴ − 1, with a message that says so.
+pub fn whole_number(text: &str) -> Result<u64, String> {
+    text.trim().parse::<u64>().map_err(|_| {
+        format!(
+            "expected a whole number from 0 to {}, found `{}`",
+            u64::MAX,
+            short(text)
+        )
+    })
+}
+
 /// At most 40 characters of a user's text, for a message.
 pub fn short(text: &str) -> String {
     if text.chars().count() <= 40 {

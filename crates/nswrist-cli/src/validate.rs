@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nswrist_geometry::Sig;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
-use crate::{Failure, output, plot_validate as plot, simulate};
+use crate::{Failure, args, output, plot_validate as plot, simulate};
 
 /// Flags of `nswrist validate`.
 #[derive(Debug, clap::Args)]
@@ -20,10 +20,10 @@ pub struct ValidateArgs {
     #[command(subcommand)]
     action: Option<Action>,
     /// Base number of trials (each check scales it).
-    #[arg(long, default_value_t = 2000)]
+    #[arg(long, default_value_t = 2000, value_parser = args::whole_number)]
     samples: u64,
     /// Seed of every random stream.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = args::whole_number)]
     seed: u64,
     /// Output directory.
     #[arg(long, default_value = "out/validate")]

@@ -137,6 +137,14 @@ fn bad_flags_exit_2() {
         (vec!["--shard", "2/2"], "shard"),
         (vec!["--samples", "0"], "samples"),
         (vec!["--scenario", "nope"], "nope"),
+        (
+            vec!["--seed", "-1"],
+            "--seed <SEED>': expected a whole number",
+        ),
+        (
+            vec!["--samples", "1e3"],
+            "--samples <SAMPLES>': expected a whole number",
+        ),
     ] {
         let o = validate("1", &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
