@@ -40,6 +40,7 @@ impl Check for Calibration {
             name: Self::NAME,
             passed: ca.trials > 0
                 && ca.failed_fits == 0
+                && ca.unidentified == 0
                 && ca.max_normalized_error.count == ca.trials
                 && CALIBRATION_MAX_SIGMAS.admits(ca.max_normalized_error.max)
                 && ca.closed_loop_after.count == ca.trials
@@ -49,6 +50,7 @@ impl Check for Calibration {
             figures: json!({
                 "failed_fits": ca.failed_fits,
                 "fits_with_warnings": ca.warned,
+                "unidentified_fits": ca.unidentified,
                 "max_normalized_error": ca.max_normalized_error.to_json(),
                 "max_abs_error_m": ca.max_abs_error.to_json(),
                 "rms_residual_before_m": ca.rms_before.to_json(),
@@ -61,6 +63,7 @@ impl Check for Calibration {
             }),
             thresholds: vec![
                 "joints +-4 mm and offsets +-1 mm off; 300 poses; reading noise 2e-6..2e-5 m, angle noise 2e-5..2e-4 rad".into(),
+                "every fit identified: full rank, every standard deviation within the default max_std".into(),
                 format!("every parameter within {CALIBRATION_MAX_SIGMAS} of its own standard deviations of the truth"),
                 format!("robot-smc-miscalibrated with the fitted geometry ends within {CALIBRATION_CLOSED_LOOP} rad of the goal"),
             ],
@@ -79,6 +82,8 @@ accumulator! {
         pub failed_fits: u64,
         /// Fits with a weak-direction warning (none expected: the poses are spread).
         pub warned: u64,
+        /// Fits not identified (rank short of 14, or a std above `max_std`).
+        pub unidentified: u64,
         /// max over parameters of |fit − true| / std.
         pub max_normalized_error: Stat,
         /// max over parameters of |fit − true|, m.
@@ -156,6 +161,16 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
     acc.rms_after.push(fit.rms_residual);
     if !fit.identifiability.warnings.is_empty() {
         acc.warned = 1;
+    }
+    if !fit.identifiability.is_identified() {
+        acc.unidentified = 1;
+        acc.first_failure.set(
+            index,
+            format!(
+                "fit not identified: rank {}, unidentified {:?}",
+                fit.identifiability.rank, fit.identifiability.unidentified
+            ),
+        );
     }
     let Ok(base) = Scenario::builtin("robot-smc-miscalibrated") else {
         return acc;
