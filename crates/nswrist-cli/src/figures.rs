@@ -471,6 +471,110 @@ impl FigureData {
     }
 }
 
+/// Pixel columns of a plot in `report.html`: about its width on a wide screen.
+pub const REPORT_COLUMNS: usize = 700;
+
+/// One series of a report plot: the (min, max, mean) of [`REPORT_COLUMNS`] column groups,
+/// drawn as a band when the series [`chatters`](Binned::chatters).
+pub fn report_series(name: &str, color: &str, s: &Binned) -> nswrist_report::PlotSeries {
+    let columns = s.columns(REPORT_COLUMNS);
+    nswrist_report::PlotSeries {
+        name: name.into(),
+        color: color.into(),
+        band: s.chatters(),
+        t: columns.iter().map(|c| c.t).collect(),
+        min: columns.iter().map(|c| c.min).collect(),
+        max: columns.iter().map(|c| c.max).collect(),
+        mean: columns.iter().map(|c| c.sum / c.count as f64).collect(),
+    }
+}
+
+/// The linked plots of a run's report: states (and the plan), inputs, the distance to the
+/// goal, and on the robot plant the estimate error and the limb lengths.
+pub fn report_panels(data: &FigureData) -> Vec<nswrist_report::PlotPanel> {
+    use nswrist_report::{Level, PlotPanel};
+    const BLUE: &str = "#1f77b4";
+    const RED: &str = "#d62728";
+    const GREEN: &str = "#2ca02c";
+    const GREY: &str = "#7f7f7f";
+    let series = |name: &str, color: &str, s: Signal| report_series(name, color, data.series(s));
+    let setup = data.setup();
+    let mut states = vec![
+        series("α", BLUE, Signal::Alpha),
+        series("β", RED, Signal::Beta),
+        series("γ", GREEN, Signal::Gamma),
+    ];
+    if data.tracking() {
+        states.push(series("planned α", "#aec7e8", Signal::RefAlpha));
+        states.push(series("planned β", "#ff9896", Signal::RefBeta));
+        states.push(series("planned γ", "#98df8a", Signal::RefGamma));
+    }
+    let mut panels = vec![
+        PlotPanel {
+            title: "Orientation".into(),
+            y_label: "angle [rad]".into(),
+            series: states,
+            levels: Vec::new(),
+        },
+        PlotPanel {
+            title: "Inputs".into(),
+            y_label: "rate [rad/s]".into(),
+            series: vec![
+                series("v1", BLUE, Signal::V1),
+                series("v2", RED, Signal::V2),
+                series("disturbance d(t) on v2", GREY, Signal::Disturbance),
+            ],
+            levels: Vec::new(),
+        },
+        PlotPanel {
+            title: "Distance to the goal, max |q_i − goal_i|".into(),
+            y_label: "error [rad]".into(),
+            series: vec![series("goal error", BLUE, Signal::GoalError)],
+            levels: vec![Level {
+                y: setup.convergence_band,
+                label: "convergence band".into(),
+            }],
+        },
+    ];
+    if data.tracking() {
+        panels.push(PlotPanel {
+            title: "Tracking error, max |q_i − planned q_i|".into(),
+            y_label: "error [rad]".into(),
+            series: vec![series("tracking error", BLUE, Signal::TrackingError)],
+            levels: Vec::new(),
+        });
+    }
+    if setup.robot {
+        panels.push(PlotPanel {
+            title: "Estimate error (angle between estimated and true orientation)".into(),
+            y_label: "error [rad]".into(),
+            series: vec![series("estimate error", BLUE, Signal::EstimateError)],
+            levels: Vec::new(),
+        });
+        panels.push(PlotPanel {
+            title: "Limb lengths".into(),
+            y_label: "length [m]".into(),
+            series: vec![
+                series("d1", BLUE, Signal::D1),
+                series("d2", RED, Signal::D2),
+            ],
+            levels: setup.stroke.map_or(Vec::new(), |[lo, hi]| {
+                vec![
+                    Level {
+                        y: lo,
+                        label: "stroke min".into(),
+                    },
+                    Level {
+                        y: hi,
+                        label: "stroke max".into(),
+                    },
+                ]
+            }),
+        });
+    }
+    panels
+}
+
 /// max_i |a_i − b_i|; NaN when any difference is NaN (so the sample is left out rather than
 /// drawn as 0).
 fn max_abs_difference(a: &[f64; 3], b: &[f64; 3]) -> f64 {

@@ -12,6 +12,9 @@ use serde::Serialize;
 
 use nswrist_geometry::Sig;
 
+use nswrist_report::{Frame, FrameBuffer, Level, PlotPanel, PlotSeries, SimReport, Table};
+
+use crate::figures::{self, Binned};
 use crate::{args, output, plot};
 
 /// The largest number of rows written.
@@ -137,6 +140,87 @@ struct PlanReport {
     dir: String,
 }
 
+/// `plan.html`: the plan animated on the wrist, with its angles, rates and limb lengths.
+fn plan_html(
+    a: &PlanArgs,
+    figure: &plot::PlanFigure,
+    frames: &FrameBuffer,
+    geometry: nswrist_geometry::Geometry,
+    report: &PlanReport,
+) -> anyhow::Result<String> {
+    let series = |name: &str, color: &str, points: &[(f64, f64)]| {
+        figures::report_series(name, color, &Binned::from_points(points))
+    };
+    let [alpha, beta, gamma] = &figure.angles;
+    let [v1, v2] = &figure.rates;
+    let [d1, d2] = &figure.limbs;
+    let panel = |title: &str, y_label: &str, series: Vec<PlotSeries>| PlotPanel {
+        title: title.into(),
+        y_label: y_label.into(),
+        series,
+        levels: Vec::new(),
+    };
+    let plots = vec![
+        panel(
+            "Orientation",
+            "angle [rad]",
+            vec![
+                series("α", "#1f77b4", alpha),
+                series("β", "#d62728", beta),
+                series("γ", "#2ca02c", gamma),
+            ],
+        ),
+        panel(
+            "Rates",
+            "rate [rad/s]",
+            vec![series("v1", "#1f77b4", v1), series("v2", "#d62728", v2)],
+        ),
+        PlotPanel {
+            levels: a.stroke.map_or(Vec::new(), |[lo, hi]| {
+                vec![
+                    Level {
+                        y: lo,
+                        label: "stroke min".into(),
+                    },
+                    Level {
+                        y: hi,
+                        label: "stroke max".into(),
+                    },
+                ]
+            }),
+            ..panel(
+                "Limb lengths",
+                "length [m]",
+                vec![series("d1", "#1f77b4", d1), series("d2", "#d62728", d2)],
+            )
+        },
+    ];
+    let request = format!(
+        "nswrist plan --from {},{},{} --to {},{},{} --time {} --objective {}",
+        a.from[0],
+        a.from[1],
+        a.from[2],
+        a.to[0],
+        a.to[1],
+        a.to[2],
+        report.duration,
+        report.objective
+    );
+    let page = SimReport {
+        kind: "plan",
+        title: figure.title.clone(),
+        geometry,
+        stroke: a.stroke,
+        frames: frames.frames(),
+        stages: Vec::new(),
+        plots,
+        tables: vec![Table::from_json("Plan", &serde_json::to_value(report)?)],
+        scenario_toml: request,
+    };
+    page.to_html()
+        .map_err(|e| anyhow!("cannot write plan.html: {e}"))
+}
+
 /// Run `nswrist plan`.
 pub fn run(a: &PlanArgs) -> Result<(), crate::Failure> {
     Ok(plan(a)?)
@@ -252,6 +336,16 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         limbs: [column(&|k| lengths[k][0]), column(&|k| lengths[k][1])],
     };
     let svg = plot::plan_svg(&figure).map_err(|e| anyhow!("cannot draw plan.svg: {e}"))?;
+    let mut frames = FrameBuffer::new();
+    for (k, (r, d)) in samples.iter().zip(&lengths).enumerate() {
+        frames.push(Frame {
+            t: k as f64 / a.rate,
+            euler: r.euler.to_array(),
+            estimate: None,
+            lengths: Some([d[0], d[1]]),
+            stage: 0,
+        });
+    }
 
     let dir = a
         .out
@@ -288,6 +382,8 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         dir: dir.display().to_string(),
     };
     let json = serde_json::to_string_pretty(&report)?;
+    let html = plan_html(a, &figure, &frames, geometry, &report)?;
+    output::write_atomic(&dir.join("plan.html"), html.as_bytes())?;
     output::write_atomic(&dir.join("plan.json"), json.as_bytes())?;
     if a.json {
         println!("{json}");
@@ -330,7 +426,7 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
             Sig(report.limit_ratio)
         );
         println!(
-            "wrote {}/{{plan.csv ({} rows), plan.json, plan.svg}}",
+            "wrote {}/{{plan.csv ({} rows), plan.json, plan.svg, plan.html}}",
             dir.display(),
             report.rows
         );

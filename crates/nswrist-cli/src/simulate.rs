@@ -10,7 +10,9 @@ use nswrist_sim::{
     StopReason, TraceRow, TraceWriter,
 };
 
-use crate::figures::{FigureData, FigureSetup};
+use nswrist_report::{Frame, FrameBuffer, SimReport, Stage, Table};
+
+use crate::figures::{self, FigureData, FigureSetup};
 use crate::output::{self, OutputFile};
 use crate::{Failure, args, plot};
 
@@ -143,12 +145,13 @@ fn scenario_of(a: &SimulateArgs) -> anyhow::Result<(Scenario, ScenarioSource)> {
 }
 
 /// The files `simulate` writes; robot runs also write [`ROBOT_OUTPUT`].
-const OUTPUTS: [&str; 5] = [
+const OUTPUTS: [&str; 6] = [
     "trace.csv",
     "summary.json",
     "scenario.toml",
     "states.svg",
     "inputs.svg",
+    "report.html",
 ];
 
 /// The estimate error and limbs of a robot run.
@@ -176,6 +179,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         .collect();
     output::prepare_dir(&dir, &names)?;
     let resolved = sim.resolved_scenario().to_toml_string()?;
+    let resolved_scenario = sim.resolved_scenario().clone();
     let stride = a.trace_rate.map_or(1, |hz| {
         // Rows every `stride` samples; a rate above the sample rate keeps every sample.
         ((1.0 / (hz * scenario.sample_time)).round() as usize).max(1)
@@ -186,10 +190,18 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let mut writer =
         TraceWriter::new(trace_file.writer(), columns).map_err(|e| trace_file_error(&dir, e))?;
     let mut figures = FigureData::new(FigureSetup::from_scenario(sim.resolved_scenario()));
+    let mut frames = FrameBuffer::new();
     let mut last: Option<(TraceRow, bool)> = None;
     let mut k = 0usize;
     let summary = sim.run_with(|row| {
         figures.push(row);
+        frames.push(Frame {
+            t: row.t,
+            euler: row.euler,
+            estimate: robot.then_some(row.estimate),
+            lengths: robot.then_some(row.lengths),
+            stage: row.stage,
+        });
         let keep = k % stride == 0;
         if keep {
             writer.write(row)?;
@@ -221,6 +233,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     } else {
         None
     };
+    let report = run_report(&resolved_scenario, &summary, &figures, &frames, &resolved)?;
     // Every file is complete under its temporary name before the first rename.
     let mut staged = vec![trace_file];
     let rendered = [
@@ -228,6 +241,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         ("scenario.toml", resolved.as_bytes()),
         ("states.svg", states.as_bytes()),
         ("inputs.svg", inputs.as_bytes()),
+        ("report.html", report.as_bytes()),
     ];
     let robot_rendered = robot_figure
         .as_ref()
@@ -246,6 +260,44 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         print_summary(&summary, &dir, &names);
     }
     Ok(())
+}
+
+/// `report.html`: the run in 3D with its linked plots, the summary and the scenario.
+fn run_report(
+    scenario: &Scenario,
+    summary: &RunSummary,
+    figures: &FigureData,
+    frames: &FrameBuffer,
+    resolved: &str,
+) -> anyhow::Result<String> {
+    // The plant moves with the wrist as built.
+    let geometry = scenario
+        .true_geometry
+        .clone()
+        .or_else(|| scenario.geometry.clone())
+        .unwrap_or_default();
+    let report = SimReport {
+        kind: "simulate",
+        title: scenario.name.clone(),
+        geometry,
+        stroke: Some(scenario.actuator.stroke),
+        frames: frames.frames(),
+        stages: summary
+            .metrics
+            .stages
+            .iter()
+            .map(|e| Stage {
+                stage: e.stage,
+                t: e.t,
+            })
+            .collect(),
+        plots: figures::report_panels(figures),
+        tables: vec![Table::from_json("Summary", &serde_json::to_value(summary)?)],
+        scenario_toml: resolved.to_string(),
+    };
+    report
+        .to_html()
+        .map_err(|e| anyhow!("cannot write report.html: {e}"))
 }
 
 fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {

@@ -281,12 +281,13 @@ fn bad_input_exits_2_with_one_line() {
     );
 }
 
-const FILES: [&str; 5] = [
+const FILES: [&str; 6] = [
     "trace.csv",
     "summary.json",
     "scenario.toml",
     "states.svg",
     "inputs.svg",
+    "report.html",
 ];
 
 #[test]

@@ -1,0 +1,187 @@
+//! Self-contained interactive HTML reports of nswrist runs.
+//!
+//! Three pages share one stylesheet and one script, both kept as source files under
+//! `assets/` and inlined with `include_str!`:
+//! - [`SimReport`] (`nswrist simulate` and `nswrist plan`): the wrist in 3D (base and
+//!   platform joints, the sphere with its roller and the roller's contact line, limbs as
+//!   cylinders coloured by the share of the stroke they use, the platform's body axes and,
+//!   on the robot plant, the estimated pose as a ghost), animated with play, speed and a
+//!   time slider, and linked time plots whose cursor follows the animation and which seek
+//!   it when clicked;
+//! - [`validate_html`] (`nswrist validate`): every section with its verdict, thresholds and
+//!   figures, and the validation's figures as charts with hover read-outs.
+//!
+//! Invariants:
+//! - a page makes no network request: data, script and style are inline, there is no
+//!   font or image to fetch, and it opens from disk with no server;
+//! - its size is bounded whatever the run's length: the animation keeps at most
+//!   [`MAX_FRAMES`] frames ([`FrameBuffer`] halves itself as a run streams in) and a plot
+//!   series at most one (min, max, mean) column per pixel of the figure, made by the
+//!   caller;
+//! - the 3D scene comes from the run's own [`Geometry`]: limb i joins the base joint A_i to
+//!   R·B_i, R = Rz(γ) Ry(β) Rx(α) (eq. 1 of "Motion Control of an Underactuated Parallel
+//!   Robot with First Order Nonholonomic Constraint"). The page embeds a few R·B_i computed
+//!   here ([`SimReport::checkpoints`]) so that a browser test can compare the script's
+//!   projection input with Rust's numbers;
+//! - the same input gives the same bytes.
+#![deny(missing_docs)]
+
+mod frames;
+mod page;
+mod validate;
+
+pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
+pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};
+pub use validate::validate_html;
+
+use nswrist_geometry::Geometry;
+
+/// What can go wrong while a report is put together.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// The embedded data could not be serialised.
+    #[error("cannot serialise the report data: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A plot series has columns of different lengths.
+    #[error("plot `{plot}`, series `{series}`: t, min, max and mean have different lengths")]
+    SeriesLength {
+        /// The plot's title.
+        plot: String,
+        /// The series' name.
+        series: String,
+    },
+    /// The animation has no frame.
+    #[error("the run has no frame to animate")]
+    NoFrames,
+}
+
+/// The stylesheet of every page.
+const CSS: &str = include_str!("../assets/report.css");
+/// The 3D view: camera, projection and the wrist scene.
+const VIEW3D_JS: &str = include_str!("../assets/view3d.js");
+/// Time plots and validation charts on a canvas.
+const CHARTS_JS: &str = include_str!("../assets/charts.js");
+/// The page logic: tables, controls, the links between view and plots.
+const APP_JS: &str = include_str!("../assets/app.js");
+
+/// The sphere's drawn radius as a share of the nearest platform joint's distance from O
+/// (the geometry has no sphere radius: the kinematics only need its centre).
+const SPHERE_SHARE: f64 = 0.3;
+
+/// The scene's fixed parts, from a geometry: what the script needs to draw the wrist.
+fn scene_json(geometry: &Geometry, stroke: Option<[f64; 2]>) -> serde_json::Value {
+    let v = |p: nalgebra::Vector3<f64>| serde_json::json!([p.x, p.y, p.z]);
+    let radius = SPHERE_SHARE
+        * geometry
+            .platform_joints()
+            .iter()
+            .map(|p| p.norm())
+            .fold(f64::INFINITY, f64::min);
+    serde_json::json!({
+        "base": [v(geometry.base_joint(0)), v(geometry.base_joint(1))],
+        "platform": [v(geometry.platform_joint(0)), v(geometry.platform_joint(1))],
+        "sphere_radius": radius,
+        // The roller touches the sphere at −r·y_b with its axis along x_b: the contact
+        // point moves at ω × c = r(ω_z, 0, −ω_x), and the roller forbids slip along its
+        // axis, so ω_z = 0 (the sphere rolls about x_b and spins about y_b).
+        "roller": [0.0, -radius, 0.0],
+        "stroke": stroke,
+    })
+}
+
+/// The whole page: the data as JSON in an inert script element (`</` escaped so that no
+/// string can close it), then the style and the scripts.
+fn html_page(title: &str, data: &serde_json::Value) -> Result<String, ReportError> {
+    let json = serde_json::to_string(data)?.replace("</", "<\\/");
+    let mut out = String::with_capacity(json.len() + 64 * 1024);
+    out.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    out.push_str(
+        "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; \
+         script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:\">\n",
+    );
+    out.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+    out.push_str("<title>");
+    out.push_str(&escape(title));
+    out.push_str("</title>\n<style>\n");
+    out.push_str(CSS);
+    out.push_str("</style>\n</head>\n<body>\n<noscript>This report needs JavaScript.</noscript>\n");
+    out.push_str("<script type=\"application/json\" id=\"report-data\">");
+    out.push_str(&json);
+    out.push_str("</script>\n<script>\n");
+    out.push_str(VIEW3D_JS);
+    out.push_str(CHARTS_JS);
+    out.push_str(APP_JS);
+    out.push_str("</script>\n</body>\n</html>\n");
+    Ok(out)
+}
+
+/// `text` safe inside an HTML element.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A number for the page: seven significant digits (more than a pixel needs, and a third
+/// of the bytes of a round-trip print); non-finite values become JSON null.
+fn short(x: f64) -> serde_json::Value {
+    if !x.is_finite() {
+        return serde_json::Value::Null;
+    }
+    let rounded: f64 = format!("{x:.6e}").parse().unwrap_or(x);
+    serde_json::json!(rounded)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_keeps_seven_digits_and_nulls_non_finite() {
+        assert_eq!(short(0.123_456_789), serde_json::json!(0.1234568));
+        assert_eq!(short(-1234.5678e-9), serde_json::json!(-1.234568e-6));
+        assert_eq!(short(f64::NAN), serde_json::Value::Null);
+        assert_eq!(short(f64::INFINITY), serde_json::Value::Null);
+    }
+
+    #[test]
+    fn a_string_cannot_close_the_data_element() {
+        let page = html_page(
+            "a <b>",
+            &serde_json::json!({ "text": "</script><script>alert(1)</script>" }),
+        )
+        .expect("page");
+        let start = page.find("id=\"report-data\">").expect("data element");
+        let end = start + page[start..].find("</script>").expect("its end");
+        let inside = &page[start..end];
+        assert!(inside.contains("<\\/script>"), "{inside}");
+        assert!(page.contains("<title>a &lt;b&gt;</title>"));
+    }
+
+    #[test]
+    fn the_page_fetches_nothing() {
+        let page = html_page("t", &serde_json::json!({})).expect("page");
+        for needle in [
+            "http://", "https://", "src=\"", "href=\"", "@import", "url(",
+        ] {
+            assert!(!page.contains(needle), "the page contains {needle}");
+        }
+    }
+
+    #[test]
+    fn the_roller_touches_the_sphere() {
+        let g = Geometry::default();
+        let s = scene_json(&g, None);
+        let r = s["sphere_radius"].as_f64().expect("radius");
+        let c: Vec<f64> = s["roller"]
+            .as_array()
+            .expect("roller")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect();
+        let dist = c.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((dist - r).abs() < 1e-15);
+        // Inside the platform: the nearest joint is farther from O than the sphere's surface.
+        assert!(r < g.platform_joint(0).norm());
+    }
+}

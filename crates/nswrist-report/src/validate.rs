@@ -1,0 +1,109 @@
+//! The page of a validation run: the verdict, every section with its thresholds and
+//! figures, the charts, and for a failed section the text to reproduce it.
+
+use nswrist_validate::Report;
+use nswrist_validate::check::{CellValue, Figure, Plot};
+use serde_json::{Value, json};
+
+use crate::{ReportError, html_page, short};
+
+/// One chart's data for the page.
+fn chart_json(figure: &Figure, series: &[Plot]) -> Value {
+    let mut kind = "histogram";
+    let mut out = Vec::with_capacity(series.len());
+    for p in series {
+        match p {
+            Plot::Histogram {
+                label, histogram, ..
+            } => {
+                kind = "histogram";
+                out.push(json!({
+                    "label": label,
+                    "lo": short(histogram.lo),
+                    "hi": short(histogram.hi),
+                    "bins": histogram.bins,
+                }));
+            }
+            Plot::LogLog {
+                label,
+                points,
+                reference_order,
+                ..
+            } => {
+                kind = "loglog";
+                let pts: Vec<Value> = points
+                    .iter()
+                    .map(|b| json!([short(b.x), short(b.mid), short(b.min), short(b.max)]))
+                    .collect();
+                out.push(
+                    json!({ "label": label, "order": short(*reference_order), "points": pts }),
+                );
+            }
+            Plot::Grid { dx, dy, cells, .. } => {
+                kind = "grid";
+                let cell = |c: &CellValue| match c {
+                    CellValue::Infeasible => json!("infeasible"),
+                    CellValue::Failed => json!("failed"),
+                    CellValue::Value(v) => short(*v),
+                };
+                let cs: Vec<Value> = cells
+                    .iter()
+                    .map(|(x, y, v)| json!([short(*x), short(*y), cell(v)]))
+                    .collect();
+                out.push(json!({
+                    "label": figure.title, "dx": short(*dx), "dy": short(*dy), "cells": cs,
+                }));
+            }
+        }
+    }
+    json!({
+        "file": figure.file,
+        "title": figure.title,
+        "x_label": figure.x_label,
+        "y_label": figure.y_label,
+        "kind": kind,
+        "series": out,
+    })
+}
+
+/// The command that repeats the run of `report`.
+fn repeat_command(report: &Report) -> Result<String, ReportError> {
+    let mut repeat = format!(
+        "nswrist validate --seed {} --samples {} --scenario {}",
+        report.seed, report.samples, report.scenario
+    );
+    if report.quick {
+        repeat.push_str(" --quick");
+    }
+    if let Some(fault) = report.fault {
+        if let Some(name) = serde_json::to_value(fault)?.as_str() {
+            repeat.push_str(" --fault ");
+            repeat.push_str(name);
+        }
+    }
+    Ok(repeat)
+}
+
+/// The validation page of `report` with the charts of `figures`
+/// ([`nswrist_validate::plots`]). `base_scenario` is the resolved base scenario as TOML:
+/// a failed section shows it, headed by the failure and the command that repeats the run.
+///
+/// # Errors
+/// [`ReportError::Json`] if the report cannot be serialised.
+pub fn validate_html(
+    report: &Report,
+    figures: &[(Figure, Vec<Plot>)],
+    base_scenario: &str,
+) -> Result<String, ReportError> {
+    let charts: Vec<Value> = figures.iter().map(|(f, s)| chart_json(f, s)).collect();
+    let data = json!({
+        "kind": "validate",
+        "title": format!("validation of {}", report.scenario),
+        "report": serde_json::to_value(report)?,
+        "charts": charts,
+        "base_scenario": base_scenario,
+        "repeat": repeat_command(report)?,
+    });
+    let verdict = if report.passed { "PASSED" } else { "FAILED" };
+    html_page(&format!("nswrist validate: {verdict}"), &data)
+}
