@@ -24,6 +24,23 @@ const Charts = (() => {
     return out;
   }
 
+  // Ticks of a log axis over [lo, hi] (log10 values): 1, 2, 5 × 10^k, or only the
+  // powers of ten when those are too many; returned as log10 values.
+  function logTicks(lo, hi, n) {
+    const out = [];
+    for (const ms of [[1, 2, 5], [1]]) {
+      out.length = 0;
+      for (let k = Math.floor(lo) - 1; k <= Math.ceil(hi); k++) {
+        for (const m of ms) {
+          const v = Math.log10(m) + k;
+          if (v >= lo - 1e-9 && v <= hi + 1e-9) out.push(v);
+        }
+      }
+      if (out.length <= n) break;
+    }
+    return out.length >= 2 ? out : ticks(lo, hi, n);
+  }
+
   function makeCanvas(parent, height) {
     const wrap = document.createElement("div");
     wrap.className = "chart";
@@ -49,13 +66,13 @@ const Charts = (() => {
     ctx.lineWidth = 1;
     ctx.font = "11px sans-serif";
     ctx.fillStyle = "#374151";
-    for (const v of ticks(yr[0], yr[1], 4)) {
+    for (const v of ylog ? logTicks(yr[0], yr[1], 5) : ticks(yr[0], yr[1], 4)) {
       const y = h - M.bottom - (v - yr[0]) / (yr[1] - yr[0]) * (h - M.top - M.bottom);
       ctx.beginPath(); ctx.moveTo(M.left, y); ctx.lineTo(w - M.right, y); ctx.stroke();
       ctx.textAlign = "right";
       ctx.fillText(ylog ? fmt(Math.pow(10, v)) : fmt(v), M.left - 4, y + 4);
     }
-    for (const v of ticks(xr[0], xr[1], 8)) {
+    for (const v of xlog ? logTicks(xr[0], xr[1], 8) : ticks(xr[0], xr[1], 8)) {
       const x = M.left + (v - xr[0]) / (xr[1] - xr[0]) * (w - M.left - M.right);
       ctx.beginPath(); ctx.moveTo(x, M.top); ctx.lineTo(x, h - M.bottom); ctx.stroke();
       ctx.textAlign = "center";
@@ -301,8 +318,10 @@ const Charts = (() => {
           : `hsl(${(210 - 170 * (v - vr[0]) / (vr[1] - vr[0] || 1)).toFixed(1)},70%,50%)`;
         ctx.fillRect(X(x - s.dx / 2), Y(y + s.dy / 2), X(x + s.dx / 2) - X(x - s.dx / 2) - 1, Y(y - s.dy / 2) - Y(y + s.dy / 2) - 1);
       }
-      ctx.fillStyle = "#111827";
-      ctx.fillText(`colour: ${fmt(vr[0])} (blue) … ${fmt(vr[1])} (red); grey: infeasible; red: failed`, M.left + 4, M.top - 6);
+      parent.append(Object.assign(document.createElement("p"), {
+        className: "note",
+        textContent: `colour: ${fmt(vr[0])} (blue) … ${fmt(vr[1])} (orange); grey: infeasible; red: failed`,
+      }));
       hit = (px, py) => {
         for (const [x, y, v] of s.cells) {
           if (px >= X(x - s.dx / 2) && px < X(x + s.dx / 2) && py >= Y(y + s.dy / 2) && py < Y(y - s.dy / 2)) {
