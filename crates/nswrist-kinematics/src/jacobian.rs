@@ -153,22 +153,17 @@ impl Jacobian {
         if let Some(i) = limb_rates.iter().position(|r| !r.is_finite()) {
             return Err(KinematicsError::NonFiniteRate { limb: i + 1 });
         }
-        // The refusal is judged on the scaled block D⁻¹N (the measure of eq. 10), but the
-        // solve uses N itself with right-hand side D·ḋ: the same ω without a division by
-        // the lengths on the data path, which the simulator's RK4 stages wait on.
-        if self.exceeds_condition(MAX_CONDITION) {
-            return Err(KinematicsError::SingularJacobian {
-                condition: condition2(&self.horizontal_block()),
-            });
+        let w = self.horizontal().angular_velocity(limb_rates)?;
+        Ok(Vector3::new(w.x, w.y, 0.0))
+    }
+
+    /// The horizontal block of eq. 10: rows 1–2, columns 1–2 of N, with D.
+    #[inline]
+    pub fn horizontal(&self) -> HorizontalBlock {
+        HorizontalBlock {
+            n: self.n.fixed_view::<2, 2>(0, 0).into_owned(),
+            lengths: self.lengths,
         }
-        let n = &self.n;
-        let r = limb_rates.component_mul(&self.lengths);
-        let det = n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)];
-        Ok(Vector3::new(
-            (n[(1, 1)] * r[0] - n[(0, 1)] * r[1]) / det,
-            (n[(0, 0)] * r[1] - n[(1, 0)] * r[0]) / det,
-            0.0,
-        ))
     }
 
     /// The 2-norm condition number of D⁻¹N, a measure of distance to a singularity
@@ -191,12 +186,103 @@ impl Jacobian {
             f64::NAN
         }
     }
+}
 
-    /// Rows 1–2, columns 1–2 of D⁻¹N: the map (ω_x, ω_y) ↦ (ḋ₁, ḋ₂) when ω_z = 0.
-    /// Whether cond₂ of the horizontal block of D⁻¹N exceeds `max` (or is not finite),
-    /// by the test of [`exceeds_condition`] with every division cleared: rows n_i / d_i
-    /// give ‖·‖_F² = |n₁|²/d₁² + |n₂|²/d₂² and |det| = |det n| / (d₁d₂), so multiply
-    /// through by d₁²d₂².
+/// Rows 1–2, columns 1–2 of N (eq. 11) with the limb lengths: all that eq. 10 needs
+/// once row 3 has given ω_z = 0, N_h (ω_x, ω_y)ᵀ = D_h λ̇.
+///
+/// For callers that evaluate the wrist many times a sample (a plant's integration
+/// stages), built from the platform joints in the base frame without the whole N.
+/// No heap allocation.
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector2};
+/// use nswrist_geometry::{Euler, Geometry};
+/// use nswrist_kinematics::{HorizontalBlock, Jacobian, limb_lengths};
+///
+/// let g = Geometry::default();
+/// let r = Euler::new(0.3, -0.2, 0.4).rotation();
+/// let joints = g.platform_joints().map(|b| r * b);
+/// let block = HorizontalBlock::from_joints(&g, &joints, limb_lengths(&g, &r));
+/// assert_eq!(block, Jacobian::at(&g, &r).horizontal());
+/// let rates = Vector2::new(0.05, -0.02);
+/// let w = block.angular_velocity(&rates).unwrap();
+/// let full = Jacobian::at(&g, &r).angular_velocity(&rates).unwrap();
+/// assert_eq!((w.x, w.y), (full.x, full.y));
+/// ```
+///
+/// Reference: eqs. 10–11.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HorizontalBlock {
+    /// Rows 1–2, columns 1–2 of N, m².
+    n: Matrix2<f64>,
+    /// (d₁, d₂), m.
+    lengths: Vector2<f64>,
+}
+
+impl HorizontalBlock {
+    /// The block from the platform joints in the base frame, p_i = R·B_i (m), and the
+    /// limb lengths there, m (the caller answers for d_i = |p_i − A_i|).
+    ///
+    /// Row i is the horizontal part of A_i × p_i (eq. 11, with b_i in the base frame).
+    #[inline]
+    pub fn from_joints(
+        geometry: &Geometry,
+        joints: &[Vector3<f64>; 2],
+        lengths: Vector2<f64>,
+    ) -> Self {
+        let [a1, a2] = geometry.base_joints();
+        let row =
+            |a: &Vector3<f64>, p: &Vector3<f64>| (a.y * p.z - a.z * p.y, a.z * p.x - a.x * p.z);
+        let (r1, r2) = (row(a1, &joints[0]), row(a2, &joints[1]));
+        Self {
+            n: Matrix2::new(r1.0, r1.1, r2.0, r2.1),
+            lengths,
+        }
+    }
+
+    /// (ω_x, ω_y), rad/s, from finite limb rates, m/s (eq. 10 with ω_z = 0).
+    ///
+    /// # Errors
+    /// [`KinematicsError::SingularJacobian`] when the block of D⁻¹N has a condition
+    /// number above [`MAX_CONDITION`] (or is not finite). A NaN rate gives a NaN ω:
+    /// [`Jacobian::angular_velocity`] refuses non-finite rates by name.
+    #[inline]
+    pub fn angular_velocity(
+        &self,
+        limb_rates: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, KinematicsError> {
+        // The refusal is judged on the scaled block D⁻¹N (the measure of eq. 10), but the
+        // solve uses N itself with right-hand side D·ḋ: the same ω without a division by
+        // the lengths on the data path, which the simulator's RK4 stages wait on.
+        if self.exceeds_condition(MAX_CONDITION) {
+            return Err(KinematicsError::SingularJacobian {
+                condition: condition2(&self.scaled()),
+            });
+        }
+        let n = &self.n;
+        let r = limb_rates.component_mul(&self.lengths);
+        let det = n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)];
+        Ok(Vector2::new(
+            (n[(1, 1)] * r[0] - n[(0, 1)] * r[1]) / det,
+            (n[(0, 0)] * r[1] - n[(1, 0)] * r[0]) / det,
+        ))
+    }
+
+    /// D⁻¹N restricted to the block: the map (ω_x, ω_y) ↦ (ḋ₁, ḋ₂) when ω_z = 0.
+    fn scaled(&self) -> Matrix2<f64> {
+        Matrix2::new(
+            self.n[(0, 0)] / self.lengths[0],
+            self.n[(0, 1)] / self.lengths[0],
+            self.n[(1, 0)] / self.lengths[1],
+            self.n[(1, 1)] / self.lengths[1],
+        )
+    }
+
+    /// Whether cond₂ of D⁻¹N's block exceeds `max` (or is not finite), by the
+    /// division-free test cond + 1/cond = ‖M‖_F²/|det M| with every division
+    /// cleared: rows n_i / d_i give ‖·‖_F² = |n₁|²/d₁² + |n₂|²/d₂² and
+    /// |det| = |det n| / (d₁d₂), so multiply through by d₁²d₂².
     #[inline]
     fn exceeds_condition(&self, max: f64) -> bool {
         let n = &self.n;
@@ -207,15 +293,6 @@ impl Jacobian {
         let f = r1 * d2 * d2 + r2 * d1 * d1;
         // Written so that NaN refuses.
         !(f.is_finite() && f <= (max + 1.0 / max) * det * d1 * d2)
-    }
-
-    fn horizontal_block(&self) -> Matrix2<f64> {
-        Matrix2::new(
-            self.n[(0, 0)] / self.lengths[0],
-            self.n[(0, 1)] / self.lengths[0],
-            self.n[(1, 0)] / self.lengths[1],
-            self.n[(1, 1)] / self.lengths[1],
-        )
     }
 }
 
@@ -243,12 +320,16 @@ mod tests {
             nswrist_geometry::Euler::new(-0.9, 0.95, -1.0),
         ] {
             let j = Jacobian::at(&g, &q.rotation());
-            let cond = condition2(&j.horizontal_block());
+            let cond = condition2(&j.horizontal().scaled());
             for max in [2.0, 5.0, 10.0, 30.0, 1e3] {
-                assert_eq!(j.exceeds_condition(max), cond > max, "{q:?} {cond} {max}");
                 assert_eq!(
-                    j.exceeds_condition(max),
-                    crate::linalg::exceeds_condition(&j.horizontal_block(), max)
+                    j.horizontal().exceeds_condition(max),
+                    cond > max,
+                    "{q:?} {cond} {max}"
+                );
+                assert_eq!(
+                    j.horizontal().exceeds_condition(max),
+                    crate::linalg::exceeds_condition(&j.horizontal().scaled(), max)
                 );
             }
         }

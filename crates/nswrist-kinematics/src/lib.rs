@@ -53,7 +53,7 @@ pub use fk::{
     Estimator, EstimatorOptions, FkMethod, FkStep, MAX_ITERATIONS_LIMIT, orientation_error,
 };
 pub use ik::limb_lengths;
-pub use jacobian::{Jacobian, MAX_CONDITION};
+pub use jacobian::{HorizontalBlock, Jacobian, MAX_CONDITION};
 pub use linalg::orthonormalized;
 
 #[cfg(test)]

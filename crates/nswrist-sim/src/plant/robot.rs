@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::Geometry;
-use nswrist_kinematics::{Jacobian, limb_lengths, orthonormalized};
+use nswrist_kinematics::{HorizontalBlock, KinematicsError, limb_lengths, orthonormalized};
 use nswrist_model::try_rk4_step;
 
 use super::stage_disturbances;
@@ -16,6 +16,12 @@ use crate::scenario::MAX_SUBSTEPS;
 ///
 /// The state is the rotation matrix itself, integrated as Ṙ = \[ω\]×R, so no Euler
 /// singularity or trigonometry enters the RK4 stages.
+///
+/// Accuracy: with the limb rates held the flow is smooth over a sample, and one RK4
+/// step of Ts = 1 ms is already at round-off. Replaying the limb rates of the built-in
+/// robot runs, one step a sample differs from RK4 at 64 substeps by at most 1.7e-15 rad
+/// per sample and 1.9e-13 rad over a 20 s run (test `robot_accuracy`), so the robot
+/// scenarios take `substeps = 1`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotPlant {
     /// The true geometry of the wrist.
@@ -24,28 +30,38 @@ pub struct RobotPlant {
     pub rotation: Rotation3<f64>,
 }
 
-impl RobotPlant {
-    /// Ṙ at the stage state `r`, whose limb lengths are `lengths`, m.
+/// The vector field Ṙ = \[ω\]×R of one sample: the geometry's joints and the held rates.
+struct Field<'a> {
+    geometry: &'a Geometry,
+    joints: [Vector3<f64>; 2],
+    limb_rates: Vector2<f64>,
+}
+
+impl Field<'_> {
+    /// Ṙ at the stage state `r`, whose limb lengths are `lengths`, m, with disturbance
+    /// `d`, rad/s.
+    #[inline]
     fn rate(
-        geometry: &Geometry,
+        &self,
         r: &Matrix3<f64>,
         lengths: Vector2<f64>,
-        limb_rates: &Vector2<f64>,
         d: f64,
     ) -> Result<Matrix3<f64>, SimError> {
-        let rot = Rotation3::from_matrix_unchecked(*r);
-        let mut omega =
-            Jacobian::with_lengths(geometry, &rot, lengths).angular_velocity(limb_rates)?;
+        let p = [r * self.joints[0], r * self.joints[1]];
+        let w = HorizontalBlock::from_joints(self.geometry, &p, lengths)
+            .angular_velocity(&self.limb_rates)?;
+        let (mut wx, mut wy) = (w.x, w.y);
         if d != 0.0 {
             // cos β · (cos γ, sin γ) = (r11, r21), and cos β > 0 in the workspace.
             // A plain square root: no overflow is possible for entries of a rotation.
             let h = (r[(0, 0)] * r[(0, 0)] + r[(1, 0)] * r[(1, 0)]).sqrt();
             if h > 0.0 {
-                omega += Vector3::new(-r[(1, 0)], r[(0, 0)], 0.0) * (d / h);
+                let s = d / h;
+                wx -= r[(1, 0)] * s;
+                wy += r[(0, 0)] * s;
             }
         }
         // [ω]×R column by column, using ω_z = 0 (eq. 10, third row): 12 products, not 27.
-        let (wx, wy) = (omega.x, omega.y);
         let mut rate = Matrix3::zeros();
         for j in 0..3 {
             let c = r.column(j);
@@ -55,12 +71,15 @@ impl RobotPlant {
         }
         Ok(rate)
     }
+}
 
+impl RobotPlant {
     /// Advance by `substeps` (at most [`MAX_SUBSTEPS`]) RK4 steps of `h` seconds from
     /// time `t` with the limb rates (m/s) held, then restore orthonormality.
     ///
     /// # Errors
-    /// A singular Jacobian on the way, as [`SimError::Kinematics`].
+    /// A non-finite limb rate or a singular Jacobian on the way, as
+    /// [`SimError::Kinematics`].
     pub fn advance(
         &mut self,
         t: f64,
@@ -69,7 +88,15 @@ impl RobotPlant {
         limb_rates: &Vector2<f64>,
         disturbance: &Disturbance,
     ) -> Result<(), SimError> {
+        if let Some(i) = limb_rates.iter().position(|r| !r.is_finite()) {
+            return Err(KinematicsError::NonFiniteRate { limb: i + 1 }.into());
+        }
         let g = &self.geometry;
+        let field = Field {
+            geometry: g,
+            joints: *g.platform_joints(),
+            limb_rates: *limb_rates,
+        };
         let mut r = self.rotation.into_inner();
         let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
         let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
@@ -81,13 +108,7 @@ impl RobotPlant {
         for j in 0..substeps {
             let tau = j as f64 * h;
             r = try_rk4_step(r, tau, h, |stage, r| {
-                Self::rate(
-                    g,
-                    r,
-                    at(stage.time),
-                    limb_rates,
-                    d[2 * j + stage.half_steps],
-                )
+                field.rate(r, at(stage.time), d[2 * j + stage.half_steps])
             })?;
         }
         r = orthonormalized(&r);
