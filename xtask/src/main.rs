@@ -19,7 +19,12 @@ tasks:
   bench [--json] [--repeats N] [--quick]
                           Wall-clock timings (medians of N, default 5): scenario runs,
                           a robot sample, FK and controller steps, Monte Carlo
-                          trials/s on 1 and 2 threads. Printed, never judged.";
+                          trials/s on 1 and 2 threads. Printed, never judged.
+  instructions [--update]
+                          Instruction counts (valgrind --tool=callgrind) of the FK
+                          step, controller step, chain and robot samples and one
+                          paper-smc run against benches/instructions.baseline.json
+                          (fails above +10%); --update writes a new baseline.";
 
 /// The workspace root, found from this crate's manifest directory.
 fn project_root() -> PathBuf {
@@ -78,10 +83,28 @@ fn run_release(command: &str, args: &[String]) -> ExitCode {
     }
 }
 
+/// Run `.ci/suites.d/instructions.sh` (it builds the release binary itself).
+fn instructions(args: &[String]) -> ExitCode {
+    let script = project_root().join(".ci/suites.d/instructions.sh");
+    match Command::new("bash")
+        .arg(&script)
+        .args(args)
+        .current_dir(project_root())
+        .status()
+    {
+        Ok(status) => ExitCode::from(status.code().map_or(2, |c| c.clamp(0, 255) as u8)),
+        Err(e) => {
+            eprintln!("xtask: cannot run {}: {e}", script.display());
+            ExitCode::from(2)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some(command @ ("validate" | "bench")) => run_release(command, &args[1..]),
+        Some("instructions") => instructions(&args[1..]),
         Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             ExitCode::SUCCESS

@@ -1,8 +1,14 @@
-//! `nswrist bench`: wall-clock timings of the built-in scenario runs, one robot-loop
-//! sample, one FK step, one controller step, and the Monte Carlo throughput on one and two
-//! threads. Each figure is the median of `--repeats` timings. Nothing here is judged: a
-//! busy machine gives slower figures, never a failure (`validate` judges only claims
-//! about the wrist).
+//! `nswrist bench`: wall-clock timings of the built-in scenario runs, one chain-loop and
+//! one robot-loop sample, one FK step, one controller step, and the Monte Carlo
+//! throughput on one and two threads. Each figure is the median of `--repeats` timings.
+//! Nothing here is judged: a busy machine gives slower figures, never a failure
+//! (`validate` judges only claims about the wrist).
+//!
+//! `nswrist bench --workload NAME --iterations N` times nothing: it runs one operation N
+//! times inside [`callgrind_workload`], for the instruction counts of
+//! `.ci/suites.d/instructions.sh` (`valgrind --tool=callgrind
+//! --toggle-collect='*callgrind_workload*'`), which are repeatable where wall time is
+//! not.
 
 use std::time::Instant;
 
@@ -30,6 +36,28 @@ pub struct BenchArgs {
     /// Short timings (few runs and steps per timing): quick but noisy.
     #[arg(long)]
     quick: bool,
+    /// Time nothing: run this operation `--iterations` times, for an instruction
+    /// counter (callgrind) to count. Its setup runs outside the counted function.
+    #[arg(long, value_name = "NAME")]
+    workload: Option<Workload>,
+    /// Operations of `--workload`.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    iterations: u32,
+}
+
+/// The operations whose instructions `.ci/suites.d/instructions.sh` counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Workload {
+    /// One `Estimator::update` (magnus FK) of a smooth 1 kHz motion.
+    FkStep,
+    /// One hierarchical-SMC `control` call.
+    ControllerStep,
+    /// One `Simulation::step` of paper-smc (chain plant), after 1000 samples.
+    ChainSample,
+    /// One `Simulation::step` of robot-smc, after 1000 samples.
+    RobotSample,
+    /// One whole 20 s paper-smc run, no trace.
+    PaperSmcRun,
 }
 
 /// One timed figure.
@@ -105,15 +133,15 @@ fn seconds_of(f: impl FnOnce()) -> f64 {
     start.elapsed().as_secs_f64()
 }
 
-/// A long robot-smc run advanced past its start, for timing single samples.
-fn robot_sim() -> anyhow::Result<Simulation> {
+/// A long run of built-in `name` advanced past its start, for timing single samples.
+fn long_sim(name: &str) -> anyhow::Result<Simulation> {
     let text = BUILTIN
         .iter()
-        .find(|b| b.0 == "robot-smc")
+        .find(|b| b.0 == name)
         .map(|b| b.2)
-        .ok_or_else(|| anyhow!("no built-in robot-smc"))?;
+        .ok_or_else(|| anyhow!("no built-in {name}"))?;
     let overrides = [("duration".to_string(), "1e4".to_string())];
-    let scenario = Scenario::from_toml_str(text, "robot-smc", &overrides)?;
+    let scenario = Scenario::from_toml_str(text, name, &overrides)?;
     let mut sim = Simulation::new(&scenario, false)?;
     for _ in 0..1000 {
         sim.step();
@@ -158,14 +186,22 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
             }))
         })?);
     }
-    let mut sim = robot_sim()?;
-    out.push(measure("robot-smc sample", "sample", steps, r, || {
-        Ok(seconds_of(|| {
-            for _ in 0..steps {
-                std::hint::black_box(sim.step());
-            }
-        }))
-    })?);
+    for name in ["paper-smc", "robot-smc"] {
+        let mut sim = long_sim(name)?;
+        out.push(measure(
+            format!("{name} sample"),
+            "sample",
+            steps,
+            r,
+            || {
+                Ok(seconds_of(|| {
+                    for _ in 0..steps {
+                        std::hint::black_box(sim.step());
+                    }
+                }))
+            },
+        )?);
+    }
     let g = Geometry::default();
     let (start, lengths) = smooth_motion(&g, steps as usize);
     for method in FkMethod::ALL {
@@ -185,12 +221,7 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
             },
         )?);
     }
-    let poses: Vec<Euler> = (0..steps)
-        .map(|k| {
-            let s = k as f64 / steps as f64;
-            Euler::new(0.8 * (1.0 - s), 0.3 * (1.0 - s), 0.2 * (1.0 - s))
-        })
-        .collect();
+    let poses = controller_poses(steps as usize);
     out.push(measure(
         "controller step (hierarchical SMC)",
         "step",
@@ -241,8 +272,89 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
     })
 }
 
+/// Poses along a straight approach to the goal, for the controller steps.
+fn controller_poses(n: usize) -> Vec<Euler> {
+    (0..n)
+        .map(|k| {
+            let s = k as f64 / n as f64;
+            Euler::new(0.8 * (1.0 - s), 0.3 * (1.0 - s), 0.2 * (1.0 - s))
+        })
+        .collect()
+}
+
+/// The function whose instructions callgrind counts (`--toggle-collect`): `iterations`
+/// calls of `operation`, and nothing else.
+#[inline(never)]
+fn callgrind_workload(iterations: u32, operation: &mut dyn FnMut()) {
+    for _ in 0..iterations {
+        operation();
+    }
+}
+
+/// Set `workload` up, then run it `iterations` times inside [`callgrind_workload`].
+fn run_workload(workload: Workload, iterations: u32) -> anyhow::Result<()> {
+    let n = iterations as usize;
+    match workload {
+        Workload::FkStep => {
+            let g = Geometry::default();
+            let (start, lengths) = smooth_motion(&g, n);
+            let mut est = Estimator::new(g, start, FkMethod::Magnus, EstimatorOptions::default())?;
+            let mut steps = lengths.iter();
+            let mut failed = None;
+            callgrind_workload(iterations, &mut || {
+                if let Some(l) = steps.next() {
+                    if let Err(e) = est.update(l) {
+                        failed = Some(e);
+                    }
+                }
+            });
+            if let Some(e) = failed {
+                return Err(e.into());
+            }
+        }
+        Workload::ControllerStep => {
+            let poses = controller_poses(n);
+            let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3)?;
+            let mut k = 0;
+            callgrind_workload(iterations, &mut || {
+                if let Some(q) = poses.get(k) {
+                    let _ = std::hint::black_box(c.control(k as f64 * 1e-3, q));
+                }
+                k += 1;
+            });
+        }
+        Workload::ChainSample | Workload::RobotSample => {
+            let name = if workload == Workload::ChainSample {
+                "paper-smc"
+            } else {
+                "robot-smc"
+            };
+            let mut sim = long_sim(name)?;
+            callgrind_workload(iterations, &mut || {
+                std::hint::black_box(sim.step());
+            });
+        }
+        Workload::PaperSmcRun => {
+            let scenario = Scenario::builtin("paper-smc")?;
+            let mut sims = (0..n)
+                .map(|_| Simulation::new(&scenario, false))
+                .collect::<Result<Vec<_>, _>>()?;
+            callgrind_workload(iterations, &mut || {
+                if let Some(sim) = sims.pop() {
+                    std::hint::black_box(sim.run());
+                }
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Run `nswrist bench`.
 pub fn run(a: &BenchArgs) -> Result<(), Failure> {
+    if let Some(w) = a.workload {
+        run_workload(w, a.iterations)?;
+        return Ok(());
+    }
     let b = bench(a)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&b)?);
