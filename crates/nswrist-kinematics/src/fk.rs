@@ -294,7 +294,9 @@ impl Estimator {
         let [o1, o2] = self.geometry.length_offsets();
         let lengths = readings + Vector2::new(o1, o2);
         let (trial, iterations) = self.solve(&lengths)?;
-        let rotation = trial.coefficients.exp_matrix(&trial.phi) * self.rotation.matrix();
+        let rotation = trial
+            .coefficients
+            .exp_apply_matrix(&trial.phi, self.rotation.matrix());
         self.rotation = Rotation3::from_matrix_unchecked(orthonormalized(&rotation));
         self.increment = trial.phi;
         self.last_iterations = iterations;
@@ -366,7 +368,7 @@ impl Estimator {
     fn full_increment(&self, h: &Vector2<f64>) -> Vector3<f64> {
         let z = match self.method {
             FkMethod::Screw => 0.0,
-            FkMethod::Magnus => -(self.increment.x * h.y - self.increment.y * h.x) / 12.0,
+            FkMethod::Magnus => -(self.increment.x * h.y - self.increment.y * h.x) * (1.0 / 12.0),
         };
         Vector3::new(h.x, h.y, z)
     }
@@ -376,7 +378,7 @@ impl Estimator {
     fn vertical_gradient(&self) -> Vector2<f64> {
         match self.method {
             FkMethod::Screw => Vector2::zeros(),
-            FkMethod::Magnus => Vector2::new(self.increment.y, -self.increment.x) / 12.0,
+            FkMethod::Magnus => Vector2::new(self.increment.y, -self.increment.x) * (1.0 / 12.0),
         }
     }
 

@@ -262,10 +262,11 @@ impl HorizontalBlock {
         }
         let n = &self.n;
         let r = limb_rates.component_mul(&self.lengths);
-        let det = n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)];
+        // One division, not two: the stages wait on it.
+        let inv = 1.0 / (n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)]);
         Ok(Vector2::new(
-            (n[(1, 1)] * r[0] - n[(0, 1)] * r[1]) / det,
-            (n[(0, 0)] * r[1] - n[(1, 0)] * r[0]) / det,
+            (n[(1, 1)] * r[0] - n[(0, 1)] * r[1]) * inv,
+            (n[(0, 0)] * r[1] - n[(1, 0)] * r[0]) * inv,
         ))
     }
 

@@ -46,10 +46,19 @@ impl So3Coefficients {
     pub fn new(phi: &Vector3<f64>) -> Self {
         let t2 = phi.norm_squared();
         if t2 < TAYLOR_THETA_SQUARED {
+            // Products with the rounded reciprocals, not divisions (a division waits
+            // 13-20 cycles): a relative change of an ulp in terms of at most θ²/6.
+            const R6: f64 = 1.0 / 6.0;
+            const R12: f64 = 1.0 / 12.0;
+            const R20: f64 = 1.0 / 20.0;
+            const R30: f64 = 1.0 / 30.0;
+            const R42: f64 = 1.0 / 42.0;
+            const R56: f64 = 1.0 / 56.0;
+            const R72: f64 = 1.0 / 72.0;
             Self {
-                a: 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0)),
-                b: 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))),
-                c: (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))) / 6.0,
+                a: 1.0 - t2 * R6 * (1.0 - t2 * R20 * (1.0 - t2 * R42)),
+                b: 0.5 * (1.0 - t2 * R12 * (1.0 - t2 * R30 * (1.0 - t2 * R56))),
+                c: (1.0 - t2 * R20 * (1.0 - t2 * R42 * (1.0 - t2 * R72))) * R6,
             }
         } else {
             // Half-angle forms: sin θ = 2 s c and 1 − cos θ = 2 s² with (s, c) at θ/2, so b
@@ -73,8 +82,20 @@ impl So3Coefficients {
         v + pv * self.a + phi.cross(&pv) * self.b
     }
 
-    /// exp(\[φ\]×) as a matrix (Rodrigues).
+    /// exp(\[φ\]×) · M, column by column (Rodrigues): 2 cross products a column rather
+    /// than two 3×3 products.
     #[inline]
+    pub fn exp_apply_matrix(&self, phi: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+        let mut out = Matrix3::zeros();
+        for j in 0..3 {
+            let c: Vector3<f64> = m.column(j).into_owned();
+            out.set_column(j, &self.exp_apply(phi, &c));
+        }
+        out
+    }
+
+    /// exp(\[φ\]×) as a matrix (Rodrigues).
+    #[cfg(test)]
     pub fn exp_matrix(&self, phi: &Vector3<f64>) -> Matrix3<f64> {
         let k = phi.cross_matrix();
         Matrix3::identity() + k * self.a + k * k * self.b
@@ -165,6 +186,9 @@ mod tests {
             prop_assert!(diff < 2e-16 * 4.0, "diff {diff} at θ = {scale}");
             let v = Vector3::new(0.1, -0.2, 0.3);
             prop_assert!((k.exp_apply(&phi, &v) - reference * v).norm() < 1e-16 * 4.0);
+            let m = Rotation3::new(Vector3::new(0.4, -0.7, 1.1)).into_inner();
+            let diff = (k.exp_apply_matrix(&phi, &m) - reference.matrix() * m).abs().max();
+            prop_assert!(diff < 2e-16 * 4.0, "exp(φ)·M: diff {diff} at θ = {scale}");
         }
 
         #[test]

@@ -1,4 +1,5 @@
-//! Whole runs of the built-in scenarios (20 s at 1 ms, 4 RK4 substeps), single-threaded,
+//! Whole runs of the built-in scenarios (20 s at 1 ms, 4 RK4 substeps on the chain plant,
+//! one on the robot plant), single-threaded,
 //! without a trace: the sample loop as the Monte Carlo validation runs it.
 //!
 //! `cargo bench -p nswrist-sim --bench loop`
@@ -18,7 +19,8 @@ fn run(bencher: divan::Bencher<'_, '_>, name: &str) {
         .bench_local_values(|sim| divan::black_box(sim.run()));
 }
 
-/// One sample of the robot loop (FK, controller, command, RK4), in the middle of a run.
+/// One sample of the robot loop (FK, controller, command, one RK4 step), in the middle of
+/// a run.
 #[divan::bench(sample_count = 100, sample_size = 100)]
 fn robot_step(bencher: divan::Bencher<'_, '_>) {
     // A long run, so that no bench iteration meets the end of it.

@@ -98,8 +98,19 @@ impl RobotPlant {
             limb_rates: *limb_rates,
         };
         let mut r = self.rotation.into_inner();
-        let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
-        let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
+        // d(t) at the stage times. One step a sample (the built-in robot scenarios) fills
+        // three values, without clearing room for MAX_SUBSTEPS.
+        let mut one = [0.0; 3];
+        let all;
+        let (d, substeps): (&[f64], usize) = if substeps == 1 {
+            disturbance.fill(t, 0.5 * h, &mut one);
+            (&one, 1)
+        } else {
+            let mut buf = [0.0; 2 * MAX_SUBSTEPS + 1];
+            let n = stage_disturbances(disturbance, t, h, substeps, &mut buf);
+            all = buf;
+            (&all[..n], n / 2)
+        };
         // With the rates held, the limb lengths are exactly d(τ) = d(0) + ḋ·τ: the stages
         // take them from there rather than from eq. 5 (which would cost two square roots
         // a stage). The ODE is the same on its exact solution, and RK4 keeps its order.
