@@ -6,16 +6,13 @@
 #[path = "../examples/robot_cycle.rs"]
 mod robot_cycle;
 
-use std::alloc::System;
-
 use nswrist_control::{Controller, HierarchicalSmc, RateCommand, SmcParams};
 use nswrist_geometry::{Euler, Geometry};
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 use robot_cycle::RobotCycle;
-use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
-#[global_allocator]
-static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+// `allocation_counter` is the global allocator of this test binary and counts per thread:
+// the harness's own threads never enter a count.
 
 #[test]
 fn a_sample_of_the_robot_cycle_allocates_nothing() {
@@ -36,23 +33,19 @@ fn a_sample_of_the_robot_cycle_allocates_nothing() {
                 ts,
             };
             let mut readings = limb_lengths(&geometry, &r0);
-            let region = Region::new(GLOBAL);
-            // 8 s: through S1, S2 and into S3 of the Theorem.
-            for k in 0..8000 {
-                let rates = robot.step(k, &readings).unwrap();
-                readings += rates * ts;
-            }
-            let stats = region.change();
-            assert_eq!(
-                (stats.allocations, stats.reallocations),
-                (0, 0),
-                "{command:?}, {method:?}"
-            );
+            let counted = allocation_counter::measure(|| {
+                // 8 s: through S1, S2 and into S3 of the Theorem.
+                for k in 0..8000 {
+                    let rates = robot.step(k, &readings).unwrap();
+                    readings += rates * ts;
+                }
+            });
+            assert_eq!(counted.count_total, 0, "{command:?}, {method:?}");
             // The counter counts: a Vec allocates once.
-            let region = Region::new(GLOBAL);
-            let v = std::hint::black_box(vec![1u8; 16]);
-            assert_eq!(region.change().allocations, 1);
-            drop(v);
+            let counted = allocation_counter::measure(|| {
+                std::hint::black_box(vec![1u8; 16]);
+            });
+            assert_eq!(counted.count_total, 1);
             assert!(robot.controller.stage().number() >= 3);
         }
     }

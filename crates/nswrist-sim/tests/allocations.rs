@@ -2,26 +2,12 @@
 //! plants and every built-in law, under a counting global allocator.
 #![allow(clippy::unwrap_used)]
 
-use std::alloc::System;
-
 use nswrist_sim::{BUILTIN, Scenario, Simulation, Step};
-use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
-
-#[global_allocator]
-static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
-
-/// Heap allocations (and reallocations) made by `f`. The tests of this file run one at a
-/// time (`--test-threads` does not matter: the counter is global, so each test holds the
-/// lock while it counts).
-fn allocations(f: impl FnOnce()) -> usize {
-    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    let _guard = LOCK
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let region = Region::new(GLOBAL);
-    f();
-    let stats = region.change();
-    stats.allocations + stats.reallocations
+/// Heap allocations (reallocations included) made by `f` on this thread.
+/// `allocation_counter` is this test binary's global allocator and counts per thread, so
+/// the harness's other threads never enter the count.
+fn allocations(f: impl FnOnce()) -> u64 {
+    allocation_counter::measure(f).count_total
 }
 
 #[test]
