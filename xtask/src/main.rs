@@ -12,7 +12,8 @@ tasks:
   validate [--samples N] [--seed S] [--out DIR] [--quick] [--scenario NAME|FILE]
            [--shard I/N] [--fault wrong-z2-sign]
                           Monte Carlo validation of every claim; writes report.json,
-                          report.md and figures into DIR (default out/validate).
+                          report.md, report.html and figures into DIR
+                          (default out/validate).
                           Exit code 0 when every check passes, 1 when one fails.
   validate merge DIR... [--out DIR]
                           Merge the partial results of --shard runs into one report.
