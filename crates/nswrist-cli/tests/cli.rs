@@ -291,7 +291,7 @@ const FILES: [&str; 6] = [
 ];
 
 #[test]
-fn simulate_writes_five_files_and_repeats_byte_for_byte() {
+fn simulate_writes_its_files_and_repeats_byte_for_byte() {
     let dir = scratch("sim");
     let (a, b) = (dir.join("a"), dir.join("b"));
     for out in [&a, &b] {
