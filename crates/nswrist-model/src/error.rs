@@ -42,4 +42,14 @@ pub enum ModelError {
         /// The refused value.
         value: f64,
     },
+    /// A count or parameter outside the range it accepts.
+    #[error("`{field}` = {} is outside {range}", Sig(*value))]
+    OutOfRange {
+        /// The offending field, e.g. `points`.
+        field: &'static str,
+        /// The refused value.
+        value: f64,
+        /// The range accepted.
+        range: &'static str,
+    },
 }

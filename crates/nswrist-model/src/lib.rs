@@ -44,6 +44,10 @@
 //!   provided by the planner and followed by the tracking controller.
 //! - [`rk4_step`] / [`try_rk4_step`]: the project's one fixed-step integrator, classical
 //!   RK4 on any fixed-size state, with the stage time given to the right-hand side.
+//! - [`GaussLegendre`]: n-point Gauss–Legendre rules (nodes by Newton on Pₙ) and their
+//!   error factor, for the γ quadrature of the exact-hold flow; [`HeldFlow`]: the flow of
+//!   eq. 16 over one sample with v held and a disturbance whose integral is known in
+//!   closed form (α, β exact, γ by Gauss–Legendre with enough points for round-off).
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -60,7 +64,9 @@
 
 mod chain;
 mod error;
+mod gauss;
 mod goal;
+mod held;
 mod kinematics;
 mod reference;
 mod rk4;
@@ -68,7 +74,9 @@ mod sigma;
 
 pub use chain::{ChainInput, ChainState};
 pub use error::ModelError;
+pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};
 pub use goal::ChainGoal;
+pub use held::{HeldFlow, HeldRule, MAX_HELD_SINUSOIDS};
 pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
     null_space,

@@ -170,6 +170,13 @@ impl Disturbance {
         }
     }
 
+    /// The sinusoids (amplitude, angular frequency, phase) and the constant offset of
+    /// d(t) = offset + Σ a sin(ω t + φ): what the exact-hold integrator integrates in
+    /// closed form.
+    pub(crate) fn parts(&self) -> (&[(f64, f64, f64)], f64) {
+        (&self.components[..self.count], self.offset)
+    }
+
     /// A bound on |d(t)| over all t, rad/s.
     pub fn bound(&self) -> f64 {
         self.bound

@@ -60,8 +60,15 @@ pub const KEYS: &[KeyDoc] = &[
         "substeps",
         "-",
         "4",
-        "1 to 64",
-        "RK4 steps of the plant per sample",
+        "1 to 256 (chain), 1 to 64 (robot)",
+        "RK4 steps of the plant per sample; read only with integrator = rk4",
+    ),
+    key(
+        "integrator",
+        "-",
+        "exact (chain), rk4 (robot)",
+        "exact | rk4 (robot: rk4 only)",
+        "Between samples: the held-input flow in closed form with Gauss-Legendre on gamma (to round-off), or RK4",
     ),
     key(
         "plant",

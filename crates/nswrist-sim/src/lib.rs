@@ -6,7 +6,10 @@
 //! rates v = (v1, v2) = (u1, u2 / cos β̂) of eq. 17 at that estimate (chain plant), or the
 //! limb rates commanded from them (robot plant), are held until the next sample
 //! (zero-order hold on v, not on u: u2 = cos β · v2 drifts with β inside a sample); the
-//! plant is integrated in between by fixed-step classical RK4, `substeps` steps per sample.
+//! plant is integrated in between: on the chain plant by default exactly (`integrator =
+//! "exact"`: α, β in closed form with the disturbance's integral, γ by Gauss–Legendre to
+//! round-off, [`nswrist_model::HeldFlow`]), else (and always on the robot plant) by
+//! fixed-step classical RK4, `substeps` steps per sample.
 //!
 //! The loop is a chain of blocks in the order of the block diagram:
 //! truth → [`Sensor`] (IK, encoder offsets, noise, quantisation) → estimator (the
@@ -77,11 +80,11 @@ pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{Metrics, StageEntry};
 pub use nswrist_control::RateCommand;
-pub use plant::{ChainPlant, RobotPlant};
+pub use plant::{ChainPlant, ExactHold, RobotPlant};
 pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};
 pub use scenario::{
-    BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, MAX_NAME_LEN, MAX_SAMPLES,
-    MAX_SUBSTEPS, PlantKind, Pose, Scenario,
+    BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, Integrator,
+    MAX_CHAIN_SUBSTEPS, MAX_NAME_LEN, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Pose, Scenario,
 };
 pub use source::ScenarioSource;
 pub use trace::{Trace, TraceColumns, TraceRow, TraceWriter};

@@ -15,8 +15,10 @@ use crate::build::build_controller;
 use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, MetricsAccumulator, within_band};
-use crate::plant::{ChainPlant, RobotPlant};
-use crate::scenario::{ControllerSpec, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario};
+use crate::plant::{ChainPlant, ExactHold, RobotPlant};
+use crate::scenario::{
+    ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario,
+};
 use crate::trace::{Trace, TraceColumns, TraceRow};
 use nswrist_control::RateCommand;
 
@@ -202,7 +204,10 @@ impl Plant {
     ) -> Result<(), SimError> {
         match self {
             Self::Chain(p) => {
-                p.advance(t, hold.h, hold.substeps, [v.v1, v.v2], disturbance);
+                match &hold.exact {
+                    Some(exact) => p.advance_exact(exact, t, [v.v1, v.v2]),
+                    None => p.advance(t, hold.h, hold.substeps, [v.v1, v.v2], disturbance),
+                }
                 Ok(())
             }
             Self::Robot(r) => {
@@ -214,11 +219,13 @@ impl Plant {
     }
 }
 
-/// The integration of one sample: `substeps` RK4 steps of `h` seconds.
-#[derive(Clone, Copy, Debug)]
+/// The integration of one sample: the exact flow when tabulated, else `substeps` RK4
+/// steps of `h` seconds.
+#[derive(Clone, Debug)]
 struct Hold {
     h: f64,
     substeps: usize,
+    exact: Option<Box<ExactHold>>,
 }
 
 /// A sampled-data closed loop, built from a validated [`Scenario`].
@@ -226,7 +233,8 @@ struct Hold {
 /// At each sample t = k·Ts the controller reads its estimate and sets (u1, u2); the
 /// Euler rates v = (v1, v2) of eq. 17 at that estimate (chain plant), or the limb rates
 /// commanded from them (robot plant), are held until the next sample, and the plant is
-/// integrated in between by `substeps` RK4 steps.
+/// integrated in between by the exact held-input flow (chain plant, `integrator =
+/// "exact"`) or by `substeps` RK4 steps.
 pub struct Simulation {
     scenario: Scenario,
     ts: f64,
@@ -297,11 +305,28 @@ impl Simulation {
         let s = scenario;
         positive("duration", s.duration)?;
         positive("sample_time", s.sample_time)?;
-        if !(1..=MAX_SUBSTEPS).contains(&s.substeps) {
+        let (max_substeps, substeps_reason) = match s.plant {
+            PlantKind::Chain => (
+                MAX_CHAIN_SUBSTEPS,
+                "must be between 1 and 256 (chain plant)",
+            ),
+            PlantKind::Robot => (MAX_SUBSTEPS, "must be between 1 and 64 (robot plant)"),
+        };
+        if !(1..=max_substeps).contains(&s.substeps) {
             return Err(SimError::InvalidParameter {
                 parameter: "substeps".into(),
                 value: s.substeps as f64,
-                reason: "must be between 1 and 64",
+                reason: substeps_reason,
+            });
+        }
+        let integrator = s.integrator.unwrap_or(Integrator::default_for(s.plant));
+        if s.plant == PlantKind::Robot && integrator == Integrator::Exact {
+            return Err(SimError::InvalidSetting {
+                parameter: "integrator".into(),
+                value: "exact".into(),
+                reason: "the robot plant has no closed-form flow (its rotation follows the \
+                         limb rates through the Jacobian); use integrator = \"rk4\""
+                    .into(),
             });
         }
         let ratio = s.duration / s.sample_time;
@@ -353,6 +378,10 @@ impl Simulation {
             });
         }
         let disturbance = Disturbance::new(&s.disturbance)?;
+        let exact = match integrator {
+            Integrator::Exact => Some(Box::new(ExactHold::new(s.sample_time, &disturbance)?)),
+            Integrator::Rk4 => None,
+        };
         let sensor = Sensor::new(&s.sensor)?;
         let actuators = Actuators::new(&s.actuator)?;
         let mut controller = build_controller(s)?;
@@ -399,6 +428,7 @@ impl Simulation {
         };
         let mut resolved = s.clone();
         resolved.geometry = Some(geometry);
+        resolved.integrator = Some(integrator);
         let columns = TraceColumns {
             robot,
             staged: controller.status().stage.is_some(),
@@ -409,6 +439,7 @@ impl Simulation {
             hold: Hold {
                 h: s.sample_time / s.substeps as f64,
                 substeps: s.substeps,
+                exact,
             },
             samples,
             bound: bound.value(),

@@ -9,8 +9,12 @@ use crate::devices::{ActuatorSpec, SensorSpec};
 use crate::disturbance::DisturbanceSpec;
 use crate::source::{ScenarioSource, key_at, key_spans, syntax_error};
 
-/// The largest number of RK4 substeps per sample accepted.
+/// The largest number of RK4 substeps per sample accepted on the robot plant.
 pub const MAX_SUBSTEPS: usize = 64;
+
+/// The largest number of RK4 substeps per sample accepted on the chain plant (enough
+/// for a reference integration against which `integrator = "exact"` is checked).
+pub const MAX_CHAIN_SUBSTEPS: usize = 256;
 
 /// The largest number of samples in one run accepted (duration / sample_time).
 pub const MAX_SAMPLES: f64 = 1e8;
@@ -27,6 +31,29 @@ pub enum PlantKind {
     Chain,
     /// The real loop: limb-rate actuators, limb-length sensors and sensorless FK.
     Robot,
+}
+
+/// How the plant is integrated between two samples (`integrator`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Chain plant only: the held-input flow in closed form (α, β, with the disturbance's
+    /// integral) and Gauss–Legendre on γ̇ = sin β·v1, to round-off
+    /// ([`nswrist_model::HeldFlow`]). The chain plant's default.
+    Exact,
+    /// `substeps` classical RK4 steps per sample. The robot plant's default (and only
+    /// integrator).
+    Rk4,
+}
+
+impl Integrator {
+    /// The integrator a plant uses when the scenario names none.
+    pub fn default_for(plant: PlantKind) -> Self {
+        match plant {
+            PlantKind::Chain => Self::Exact,
+            PlantKind::Robot => Self::Rk4,
+        }
+    }
 }
 
 /// An orientation table (`[initial]`, `[goal]`).
@@ -140,9 +167,13 @@ pub struct Scenario {
     pub duration: f64,
     /// Sample period Ts of the controller, s.
     pub sample_time: f64,
-    /// RK4 steps of the plant per sample.
+    /// RK4 steps of the plant per sample (`integrator = "rk4"` only).
     #[serde(default = "default_substeps")]
     pub substeps: usize,
+    /// How the plant is integrated between samples; absent: the plant's default
+    /// ([`Integrator::default_for`]). [`Simulation`](crate::Simulation) resolves it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<Integrator>,
     /// `chain` or `robot`.
     #[serde(default)]
     pub plant: PlantKind,

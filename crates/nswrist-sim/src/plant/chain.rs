@@ -2,11 +2,12 @@
 
 use nalgebra::Vector3;
 use nswrist_geometry::Euler;
-use nswrist_model::rk4_step;
+use nswrist_model::{EulerInput, HeldFlow, rk4_step};
 
 use super::stage_disturbances;
+use crate::SimError;
 use crate::disturbance::Disturbance;
-use crate::scenario::MAX_SUBSTEPS;
+use crate::scenario::{MAX_CHAIN_SUBSTEPS, MAX_SUBSTEPS};
 
 /// The paper's model: Euler kinematics (eq. 16) with the disturbance on v2,
 /// α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β · v1.
@@ -22,8 +23,8 @@ impl ChainPlant {
         Vector3::new(v[0], v[1] + d, q[1].sin() * v[0])
     }
 
-    /// Advance by `substeps` (at most [`MAX_SUBSTEPS`]) RK4 steps of `h` seconds from
-    /// time `t` with `v` = (v1, v2) held.
+    /// Advance by `substeps` (at most [`MAX_CHAIN_SUBSTEPS`]) RK4 steps of `h` seconds
+    /// from time `t` with `v` = (v1, v2) held.
     pub fn advance(
         &mut self,
         t: f64,
@@ -34,13 +35,63 @@ impl ChainPlant {
     ) {
         let mut q = Vector3::from(self.q.to_array());
         let mut d = [0.0; 2 * MAX_SUBSTEPS + 1];
-        let substeps = stage_disturbances(disturbance, t, h, substeps, &mut d) / 2;
-        for j in 0..substeps {
-            // The stage times are t + (2j + half_steps)·h/2; d was tabulated there.
-            q = rk4_step(q, 0.0, h, |stage, q| {
-                Self::rate(q, v, d[2 * j + stage.half_steps])
-            });
+        let mut remaining = substeps.min(MAX_CHAIN_SUBSTEPS);
+        let mut start = t;
+        // d(t) is tabulated at the stage times of up to MAX_SUBSTEPS steps at a time.
+        while remaining > 0 {
+            let chunk = stage_disturbances(disturbance, start, h, remaining, &mut d) / 2;
+            for j in 0..chunk {
+                // The stage times are start + (2j + half_steps)·h/2; d was tabulated there.
+                q = rk4_step(q, 0.0, h, |stage, q| {
+                    Self::rate(q, v, d[2 * j + stage.half_steps])
+                });
+            }
+            remaining -= chunk;
+            start += chunk as f64 * h;
         }
         self.q = Euler::new(q[0], q[1], q[2]);
+    }
+
+    /// Advance over one sample of [`ExactHold::sample_time`] from time `t` with `v` held,
+    /// by the exact held-input flow (`integrator = "exact"`).
+    #[inline]
+    pub fn advance_exact(&mut self, hold: &ExactHold, t: f64, v: [f64; 2]) {
+        self.q = hold.flow.advance(&self.q, t, EulerInput::new(v[0], v[1]));
+    }
+}
+
+/// The exact held-input flow of the chain plant for one sample period and disturbance,
+/// tabulated once per run ([`nswrist_model::HeldFlow`]): α and β in closed form with the
+/// disturbance's integral, γ by the Gauss–Legendre rule that reaches round-off (3 points
+/// at Ts = 1 ms and |v2| of a few rad/s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExactHold {
+    flow: HeldFlow,
+}
+
+impl ExactHold {
+    /// Tabulate for samples of `sample_time` seconds under `disturbance`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] (`sample_time`) for a non-finite or non-positive
+    /// period.
+    pub fn new(sample_time: f64, disturbance: &Disturbance) -> Result<Self, SimError> {
+        let (sinusoids, offset) = disturbance.parts();
+        HeldFlow::new(sample_time, offset, sinusoids)
+            .map(|flow| Self { flow })
+            .map_err(|e| SimError::InvalidParameter {
+                parameter: "sample_time".into(),
+                value: sample_time,
+                reason: if matches!(e, nswrist_model::ModelError::NonFinite { field: "h" }) {
+                    "must be finite and positive"
+                } else {
+                    "the disturbance cannot be integrated exactly"
+                },
+            })
+    }
+
+    /// The sample period the flow was tabulated for, s.
+    pub fn sample_time(&self) -> f64 {
+        self.flow.h()
     }
 }

@@ -1,10 +1,12 @@
-//! The two plants, integrated between samples by the fixed-step classical RK4 of
-//! `nswrist-model` ([`nswrist_model::rk4_step`]) with the inputs held (zero-order hold).
+//! The two plants, integrated between samples with the inputs held (zero-order hold):
+//! the chain plant by its exact held-input flow ([`ExactHold`], the default) or by the
+//! fixed-step classical RK4 of `nswrist-model` ([`nswrist_model::rk4_step`]), the robot
+//! plant by RK4.
 
 mod chain;
 mod robot;
 
-pub use chain::ChainPlant;
+pub use chain::{ChainPlant, ExactHold};
 pub use robot::RobotPlant;
 
 use crate::disturbance::Disturbance;

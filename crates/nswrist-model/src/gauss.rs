@@ -1,0 +1,199 @@
+//! Gauss–Legendre quadrature: the γ part of the exact-hold flow of eq. 16.
+//!
+//! Between two samples the inputs are held, so α and β move in closed form and only
+//! γ(h) − γ(0) = v1·∫₀ʰ sin β(τ) dτ needs a quadrature. The n-point Gauss–Legendre rule
+//! is exact for polynomials of degree 2n − 1, and on a smooth integrand its error is
+//!
+//! ```text
+//! ∫ₐᵇ f − Σ wᵢ f(xᵢ) = (b − a)^(2n+1) (n!)⁴ / ((2n + 1) ((2n)!)³) · f⁽²ⁿ⁾(ξ)
+//! ```
+//!
+//! (Abramowitz & Stegun 25.4.30), which [`GaussLegendre::error_factor`] returns.
+
+use num_traits::Float;
+
+use crate::ModelError;
+
+/// The most points a [`GaussLegendre`] rule takes.
+pub const MAX_GAUSS_POINTS: usize = 16;
+
+/// An n-point Gauss–Legendre rule on [−1, 1]: nodes (ascending) and weights.
+///
+/// The nodes are the roots of the Legendre polynomial Pₙ, found by Newton's method from
+/// the Tricomi estimate cos(π(i − ¼)/(n + ½)) to the last bit; the weights are
+/// 2 / ((1 − x²) Pₙ′(x)²). No table is copied from elsewhere: the tests check exactness
+/// for every monomial up to degree 2n − 1 and the error formula above.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaussLegendre {
+    n: usize,
+    nodes: [f64; MAX_GAUSS_POINTS],
+    weights: [f64; MAX_GAUSS_POINTS],
+}
+
+/// (Pₙ(x), Pₙ′(x)) by the three-term recurrence.
+fn legendre(n: usize, x: f64) -> (f64, f64) {
+    let (mut p0, mut p1) = (1.0, x);
+    for k in 2..=n {
+        let k = k as f64;
+        let p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        (p0, p1) = (p1, p2);
+    }
+    let n = n as f64;
+    // Pₙ′ = n (x Pₙ − Pₙ₋₁) / (x² − 1), fine inside (−1, 1) where the roots are.
+    (p1, n * (x * p1 - p0) / (x * x - 1.0))
+}
+
+impl GaussLegendre {
+    /// The rule with `n` points, 1 ≤ n ≤ [`MAX_GAUSS_POINTS`].
+    ///
+    /// # Errors
+    /// [`ModelError::OutOfRange`] (`points`) outside that range.
+    pub fn new(n: usize) -> Result<Self, ModelError> {
+        if !(1..=MAX_GAUSS_POINTS).contains(&n) {
+            return Err(ModelError::OutOfRange {
+                field: "points",
+                value: n as f64,
+                range: "1 to 16",
+            });
+        }
+        let mut nodes = [0.0; MAX_GAUSS_POINTS];
+        let mut weights = [0.0; MAX_GAUSS_POINTS];
+        let pi = core::f64::consts::PI;
+        // Roots come in ± pairs; compute the positive half and mirror it.
+        for i in 0..n.div_ceil(2) {
+            let mut x = Float::cos(pi * (i as f64 + 0.75) / (n as f64 + 0.5));
+            for _ in 0..100 {
+                let (p, dp) = legendre(n, x);
+                let dx = p / dp;
+                x -= dx;
+                if Float::abs(dx) <= 1e-17 {
+                    break;
+                }
+            }
+            let (_, dp) = legendre(n, x);
+            let w = 2.0 / ((1.0 - x * x) * dp * dp);
+            // i counts from the largest root down.
+            nodes[n - 1 - i] = x;
+            nodes[i] = -x;
+            weights[n - 1 - i] = w;
+            weights[i] = w;
+        }
+        if n % 2 == 1 {
+            nodes[n / 2] = 0.0;
+        }
+        Ok(Self { n, nodes, weights })
+    }
+
+    /// The number of points n.
+    pub fn points(&self) -> usize {
+        self.n
+    }
+
+    /// The nodes on [−1, 1], ascending.
+    pub fn nodes(&self) -> &[f64] {
+        &self.nodes[..self.n]
+    }
+
+    /// The weights (they add up to 2).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights[..self.n]
+    }
+
+    /// ∫ₐᵇ f(x) dx by this rule.
+    pub fn integrate(&self, a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
+        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        let mut sum = 0.0;
+        for (x, w) in self.nodes().iter().zip(self.weights()) {
+            sum += w * f(mid + half * x);
+        }
+        sum * half
+    }
+
+    /// (n!)⁴ / ((2n + 1)((2n)!)³): the error of the n-point rule over an interval of
+    /// length L is this times L^(2n+1) · f⁽²ⁿ⁾(ξ) for some ξ in it.
+    pub fn error_factor(n: usize) -> f64 {
+        let mut factorial_n = 1.0;
+        let mut factorial_2n = 1.0;
+        for k in 1..=2 * n {
+            factorial_2n *= k as f64;
+            if k == n {
+                factorial_n = factorial_2n;
+            }
+        }
+        let f2 = factorial_n * factorial_n;
+        f2 * f2 / ((2 * n + 1) as f64 * factorial_2n * factorial_2n * factorial_2n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_rules() {
+        let g = GaussLegendre::new(2).unwrap();
+        let r = 1.0 / 3.0f64.sqrt();
+        assert!((g.nodes()[0] + r).abs() < 2.3e-16 && (g.nodes()[1] - r).abs() < 2.3e-16);
+        assert!(g.weights().iter().all(|w| (w - 1.0).abs() < 4.5e-16));
+        let g = GaussLegendre::new(3).unwrap();
+        let r = 0.6f64.sqrt();
+        assert!((g.nodes()[2] - r).abs() < 2.3e-16 && g.nodes()[1] == 0.0);
+        assert!((g.weights()[1] - 8.0 / 9.0).abs() < 3.4e-16);
+        assert!((g.weights()[0] - 5.0 / 9.0).abs() < 3.4e-16);
+    }
+
+    /// Exact for every monomial of degree ≤ 2n − 1, not for degree 2n.
+    #[test]
+    fn exact_to_degree_2n_minus_1() {
+        for n in 1..=MAX_GAUSS_POINTS {
+            let g = GaussLegendre::new(n).unwrap();
+            assert!(
+                (g.weights().iter().sum::<f64>() - 2.0).abs() < 1e-14,
+                "n {n}"
+            );
+            for deg in 0..2 * n {
+                let got = g.integrate(0.0, 1.0, |x| x.powi(deg as i32));
+                let want = 1.0 / (deg as f64 + 1.0);
+                assert!(
+                    (got - want).abs() < 1e-14,
+                    "n {n} degree {deg}: {got} {want}"
+                );
+            }
+            let deg = 2 * n;
+            let got = g.integrate(-1.0, 1.0, |x| x.powi(deg as i32));
+            let want = 2.0 / (deg as f64 + 1.0);
+            assert!(
+                (got - want).abs() > 1e-9 * want,
+                "n {n} should not be exact"
+            );
+        }
+    }
+
+    /// The error formula: ∫₀ᴸ sin(β0 + r τ) dτ for growing n, against the closed form and
+    /// against the bound L^(2n+1) r^(2n) · error_factor(n).
+    #[test]
+    fn error_follows_the_formula() {
+        let (b0, r, l) = (0.4f64, 3.0f64, 0.5f64);
+        let exact = ((b0).cos() - (b0 + r * l).cos()) / r;
+        for n in 1..=6 {
+            let g = GaussLegendre::new(n).unwrap();
+            let err = (g.integrate(0.0, l, |t| (b0 + r * t).sin()) - exact).abs();
+            let bound =
+                l.powi(2 * n as i32 + 1) * r.powi(2 * n as i32) * GaussLegendre::error_factor(n);
+            assert!(
+                err <= bound * (1.0 + 1e-9) + 1e-16,
+                "n {n}: {err:e} > {bound:e}"
+            );
+            // Not a loose bound: within a factor 10 of it while above round-off.
+            if bound > 1e-12 {
+                assert!(err > 0.1 * bound, "n {n}: {err:e} vs {bound:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn refuses_zero_and_too_many_points() {
+        assert!(GaussLegendre::new(0).is_err());
+        assert!(GaussLegendre::new(MAX_GAUSS_POINTS + 1).is_err());
+    }
+}
