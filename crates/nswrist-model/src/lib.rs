@@ -48,6 +48,8 @@
 //!   error factor, for the γ quadrature of the exact-hold flow; [`HeldFlow`]: the flow of
 //!   eq. 16 over one sample with v held and a disturbance whose integral is known in
 //!   closed form (α, β exact, γ by Gauss–Legendre with enough points for round-off).
+//! - [`DormandPrince`]: adaptive Dormand–Prince 5(4) with its order-4 dense output, one
+//!   step at a time, for the continuous-time closed loop; [`OdeStats`] counts its work.
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -63,6 +65,7 @@
 #![deny(missing_docs)]
 
 mod chain;
+mod dopri;
 mod error;
 mod gauss;
 mod goal;
@@ -73,6 +76,7 @@ mod rk4;
 mod sigma;
 
 pub use chain::{ChainInput, ChainState};
+pub use dopri::{DormandPrince, OdeFailure, OdeStats};
 pub use error::ModelError;
 pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};
 pub use goal::ChainGoal;

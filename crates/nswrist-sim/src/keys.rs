@@ -71,6 +71,27 @@ pub const KEYS: &[KeyDoc] = &[
         "Between samples: the held-input flow in closed form with Gauss-Legendre on gamma (to round-off), or RK4",
     ),
     key(
+        "mode",
+        "-",
+        "sampled",
+        "sampled | continuous (chain plant, discontinuous law)",
+        "Sampled-data loop, or the controller inside the ODE (adaptive Dormand-Prince 5(4), dense output on the sample grid)",
+    ),
+    key(
+        "ode.rtol",
+        "-",
+        "1e-9",
+        "> 0",
+        "mode = continuous: relative tolerance per step",
+    ),
+    key(
+        "ode.atol",
+        "rad",
+        "1e-12",
+        "> 0",
+        "mode = continuous: absolute tolerance per step",
+    ),
+    key(
         "plant",
         "-",
         "chain",

@@ -81,7 +81,9 @@ pub use keys::{KEYS, KeyDoc};
 pub use metrics::{Metrics, StageEntry};
 pub use nswrist_control::RateCommand;
 pub use plant::{ChainPlant, ExactHold, RobotPlant};
-pub use run::{FinalState, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE};
+pub use run::{
+    FinalState, OdeSummary, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE,
+};
 pub use scenario::{
     BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, Integrator,
     MAX_CHAIN_SUBSTEPS, MAX_NAME_LEN, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Pose, Scenario,

@@ -3,12 +3,13 @@
 use nalgebra::Vector2;
 use serde::Serialize;
 
+use nalgebra::Vector3;
 use nswrist_control::Controller;
 use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
 use nswrist_kinematics::{
     Estimator, EstimatorOptions, KinematicsError, limb_lengths, orientation_error,
 };
-use nswrist_model::{ChainInput, EulerInput};
+use nswrist_model::{ChainInput, DormandPrince, EulerInput, OdeFailure};
 
 use crate::SimError;
 use crate::build::build_controller;
@@ -17,7 +18,8 @@ use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, MetricsAccumulator, within_band};
 use crate::plant::{ChainPlant, ExactHold, RobotPlant};
 use crate::scenario::{
-    ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Scenario,
+    ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, Mode, PlantKind,
+    Scenario,
 };
 use crate::trace::{Trace, TraceColumns, TraceRow};
 use nswrist_control::RateCommand;
@@ -94,6 +96,72 @@ pub struct RunSummary {
     /// The figures of merit.
     #[serde(flatten)]
     pub metrics: Metrics,
+    /// `mode = "continuous"`: the integrator's work.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ode: Option<OdeSummary>,
+}
+
+/// The work of the continuous mode's adaptive integrator over a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct OdeSummary {
+    /// Right-hand-side evaluations (each one controller evaluation).
+    pub rhs: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+}
+
+/// The continuous mode's integrator: Dormand–Prince 5(4) on (α, β, γ) with the
+/// controller inside the right-hand side.
+#[derive(Clone, Copy, Debug)]
+struct Continuous {
+    ode: DormandPrince<3>,
+    t_end: f64,
+}
+
+/// The closed-loop right-hand side of the continuous mode: v from the controller at the
+/// state itself, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β·v1.
+fn closed_loop_rate(
+    controller: &mut (dyn Controller + Send),
+    disturbance: &Disturbance,
+    t: f64,
+    x: &Vector3<f64>,
+) -> Result<Vector3<f64>, String> {
+    let q = Euler::new(x[0], x[1], x[2]);
+    let u = controller.control(t, &q).map_err(|e| e.to_string())?;
+    let v = u.to_euler_input(q.beta).map_err(|e| e.to_string())?;
+    Ok(Vector3::new(
+        v.v1,
+        v.v2 + disturbance.at(t),
+        x[1].sin() * v.v1,
+    ))
+}
+
+fn ode_failure(e: OdeFailure<String>) -> String {
+    match e {
+        OdeFailure::Rhs(e) => e,
+        OdeFailure::StepTooSmall { t } => {
+            format!("the adaptive step fell below round-off at t = {} s", Sig(t))
+        }
+        OdeFailure::NonFinite { t } => format!("a non-finite stage at t = {} s", Sig(t)),
+    }
+}
+
+/// Why `mode = "continuous"` refuses a controller, or `None` if it takes it.
+fn continuous_refusal(spec: &ControllerSpec) -> Option<&'static str> {
+    match spec {
+        ControllerSpec::Discontinuous(_) => None,
+        ControllerSpec::HierarchicalSmc(_) | ControllerSpec::MultiPassSmc(_) => Some(
+            "the law switches by sign(): an adaptive step collapses at the discontinuity; use mode = \"sampled\"",
+        ),
+        ControllerSpec::BoundaryLayerSmc(_) => Some(
+            "its stage machine is advanced once a sample, not inside the ODE: not supported in continuous mode yet",
+        ),
+        ControllerSpec::Tracking(_) => Some(
+            "its integral state is advanced once a sample, not inside the ODE: not supported in continuous mode yet",
+        ),
+    }
 }
 
 /// The state at the end of a run.
@@ -255,6 +323,7 @@ pub struct Simulation {
     fresh_row: bool,
     stopped: Option<(StopReason, Option<String>)>,
     last_estimate: Option<Euler>,
+    continuous: Option<Box<Continuous>>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -319,6 +388,24 @@ impl Simulation {
                 reason: substeps_reason,
             });
         }
+        if s.mode == Mode::Continuous {
+            if s.plant == PlantKind::Robot {
+                return Err(SimError::InvalidSetting {
+                    parameter: "mode".into(),
+                    value: "continuous".into(),
+                    reason: "continuous mode runs the chain plant only (the robot loop is sampled by nature: sensors, FK, actuators)".into(),
+                });
+            }
+            if let Some(reason) = continuous_refusal(&s.controller) {
+                return Err(SimError::InvalidSetting {
+                    parameter: "mode".into(),
+                    value: format!("continuous with controller.kind = {}", s.controller.kind()),
+                    reason: reason.into(),
+                });
+            }
+            positive("ode.rtol", s.ode.rtol)?;
+            positive("ode.atol", s.ode.atol)?;
+        }
         let integrator = s.integrator.unwrap_or(Integrator::default_for(s.plant));
         if s.plant == PlantKind::Robot && integrator == Integrator::Exact {
             return Err(SimError::InvalidSetting {
@@ -379,8 +466,10 @@ impl Simulation {
         }
         let disturbance = Disturbance::new(&s.disturbance)?;
         let exact = match integrator {
-            Integrator::Exact => Some(Box::new(ExactHold::new(s.sample_time, &disturbance)?)),
-            Integrator::Rk4 => None,
+            Integrator::Exact if s.mode == Mode::Sampled => {
+                Some(Box::new(ExactHold::new(s.sample_time, &disturbance)?))
+            }
+            _ => None,
         };
         let sensor = Sensor::new(&s.sensor)?;
         let actuators = Actuators::new(&s.actuator)?;
@@ -426,6 +515,24 @@ impl Simulation {
         } else {
             Plant::Chain(ChainPlant { q: initial })
         };
+        let continuous = if s.mode == Mode::Continuous {
+            let x0 = Vector3::new(initial.alpha, initial.beta, initial.gamma);
+            let mut f = |t: f64, x: &Vector3<f64>| {
+                closed_loop_rate(controller.as_mut(), &disturbance, t, x)
+            };
+            let ode = DormandPrince::new(0.0, x0, s.ode.rtol, s.ode.atol, s.duration, &mut f)
+                .map_err(|e| SimError::InvalidSetting {
+                    parameter: "mode".into(),
+                    value: "continuous".into(),
+                    reason: ode_failure(e),
+                })?;
+            Some(Box::new(Continuous {
+                ode,
+                t_end: samples as f64 * s.sample_time,
+            }))
+        } else {
+            None
+        };
         let mut resolved = s.clone();
         resolved.geometry = Some(geometry);
         resolved.integrator = Some(integrator);
@@ -456,6 +563,7 @@ impl Simulation {
             fresh_row: false,
             stopped: None,
             last_estimate: None,
+            continuous,
         })
     }
 
@@ -543,7 +651,27 @@ impl Simulation {
             return self.stop(reason, None);
         }
         self.metrics.observe_inputs([v.v1, v.v2]);
-        if let Err(e) = self.plant.advance(t, &self.hold, v, &self.disturbance) {
+        if let Some(c) = self.continuous.as_deref_mut() {
+            // Integrate past the next sample, then read it from the dense output.
+            let t_next = (self.k + 1) as f64 * self.ts;
+            let controller = self.controller.as_mut();
+            let disturbance = &self.disturbance;
+            let mut f = |t: f64, x: &Vector3<f64>| closed_loop_rate(controller, disturbance, t, x);
+            while c.ode.t() < t_next.min(c.t_end) {
+                if let Err(e) = c.ode.step(c.t_end, f64::INFINITY, &mut f) {
+                    let detail = ode_failure(e);
+                    return self.stop_at(t, StopReason::NonFinite, &detail);
+                }
+            }
+            let x = if c.ode.t() <= t_next {
+                *c.ode.x()
+            } else {
+                c.ode.dense(t_next)
+            };
+            if let Plant::Chain(p) = &mut self.plant {
+                p.q = Euler::new(x[0], x[1], x[2]);
+            }
+        } else if let Err(e) = self.plant.advance(t, &self.hold, v, &self.disturbance) {
             return self.stop_at(t, StopReason::NonFinite, &e);
         }
         self.k += 1;
@@ -666,6 +794,14 @@ impl Simulation {
                 },
             },
             metrics: self.metrics.finish(t_end),
+            ode: self.continuous.map(|c| {
+                let s = c.ode.stats();
+                OdeSummary {
+                    rhs: s.rhs,
+                    accepted: s.accepted,
+                    rejected: s.rejected,
+                }
+            }),
         }
     }
 }

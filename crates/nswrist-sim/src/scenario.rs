@@ -56,6 +56,38 @@ impl Integrator {
     }
 }
 
+/// Sampled-data or continuous-time closed loop (`mode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The controller runs at t = k·Ts and its inputs are held in between.
+    #[default]
+    Sampled,
+    /// The controller is evaluated inside the right-hand side, integrated by adaptive
+    /// Dormand–Prince 5(4) ([`nswrist_model::DormandPrince`]); the trace is its dense
+    /// output on the `sample_time` grid. Chain plant and σ-process law only.
+    Continuous,
+}
+
+/// Tolerances of the continuous mode (`[ode]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OdeSpec {
+    /// Relative tolerance per step.
+    pub rtol: f64,
+    /// Absolute tolerance per step, rad.
+    pub atol: f64,
+}
+
+impl Default for OdeSpec {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-9,
+            atol: 1e-12,
+        }
+    }
+}
+
 /// An orientation table (`[initial]`, `[goal]`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -177,6 +209,12 @@ pub struct Scenario {
     /// `chain` or `robot`.
     #[serde(default)]
     pub plant: PlantKind,
+    /// `sampled` (the default) or `continuous`.
+    #[serde(default)]
+    pub mode: Mode,
+    /// The tolerances of `mode = "continuous"`.
+    #[serde(default)]
+    pub ode: OdeSpec,
     /// |α|, |β| above this end the run as "left the workspace", rad. Defaults to the
     /// controller's `c`, or [`DEFAULT_WORKSPACE_BOUND`] for laws without one.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -72,7 +72,7 @@ impl Check for Discontinuous {
     const NAME: &'static str = "discontinuous";
 
     fn trials(&self, cfg: &Config) -> u64 {
-        (cfg.samples / 2).max(4)
+        cfg.samples.max(4)
     }
 
     /// A random start with 0.05 ≤ |α| ≤ 0.95, |β| ≤ 0.95, |γ| ≤ 0.5 inside the law's

@@ -24,7 +24,7 @@ impl Check for MultiPass {
     const NAME: &'static str = "multi-pass";
 
     fn trials(&self, cfg: &Config) -> u64 {
-        (cfg.samples / 2).max(4)
+        cfg.samples.max(4)
     }
 
     /// A random start with |α|, |β| ≤ 0.95c, |γ| ≤ 1, a random disturbance below

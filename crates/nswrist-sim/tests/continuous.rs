@@ -1,0 +1,126 @@
+//! `mode = "continuous"`: the σ-process loop against its closed form, refusals by key.
+#![allow(clippy::unwrap_used)]
+
+use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, Trace};
+
+fn scenario(name: &str, overrides: &[(&str, &str)]) -> Result<Scenario, SimError> {
+    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+    let overrides: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    Scenario::from_toml_str(text, name, &overrides)
+}
+
+fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
+    Simulation::new(&scenario(name, overrides).unwrap(), true)
+        .unwrap()
+        .run()
+}
+
+/// The continuous σ-process loop from (α0, β0, γ0) to 0 without disturbance, in closed
+/// form: z1 = α0 e^(−kt); (w2, w3) = e^(Mt) w(0), M = [[k, −k], [−K1, −K2]] (corrected
+/// eq. 20 with u2 = −K1 w2 − K2 w3), by Sylvester's formula for distinct eigenvalues
+/// p1, p2; then β = asin w3, γ = w2·z1.
+fn closed_form(q0: [f64; 3], k: f64, p: [f64; 2], t: f64) -> [f64; 3] {
+    let k2 = k - (p[0] + p[1]);
+    let k1 = -p[0] * p[1] / k - k2;
+    let m = [[k, -k], [-k1, -k2]];
+    let z1 = q0[0] * (-k * t).exp();
+    let w0 = [q0[2] / q0[0], q0[1].sin()];
+    let (e1, e2) = ((p[0] * t).exp(), (p[1] * t).exp());
+    // e^(Mt) = (e^(p1 t)(M − p2 I) − e^(p2 t)(M − p1 I)) / (p1 − p2)
+    let entry = |i: usize, j: usize| {
+        let id = if i == j { 1.0 } else { 0.0 };
+        (e1 * (m[i][j] - p[1] * id) - e2 * (m[i][j] - p[0] * id)) / (p[0] - p[1])
+    };
+    let w2 = entry(0, 0) * w0[0] + entry(0, 1) * w0[1];
+    let w3 = entry(1, 0) * w0[0] + entry(1, 1) * w0[1];
+    [z1, w3.asin(), w2 * z1]
+}
+
+#[test]
+fn paper_discontinuous_matches_the_closed_form() {
+    let set = [("mode", "continuous"), ("disturbance.kind", "none")];
+    let (summary, trace) = run("paper-discontinuous", &set);
+    let ode = summary.ode.unwrap();
+    eprintln!("{ode:?}");
+    assert!(
+        ode.accepted > 10 && ode.rhs == 2 + 6 * (ode.accepted + ode.rejected),
+        "{ode:?}"
+    );
+    let mut worst = 0.0f64;
+    for t in [1.0, 2.0, 5.0, 10.0] {
+        let row = trace.at(t).unwrap();
+        assert!((row.t - t).abs() < 1e-9);
+        let want = closed_form([1.0, 0.5, 0.1], 0.5, [-1.0, -2.0], row.t);
+        for (got, want) in row.euler.iter().zip(want) {
+            worst = worst.max((got - want).abs());
+        }
+    }
+    eprintln!("largest error at t = 1, 2, 5, 10 s: {worst:e} rad");
+    assert!(worst <= 1e-8, "{worst:e}");
+    // Every sample of the trace, not only those four, is on the closed form.
+    let all = trace
+        .rows
+        .iter()
+        .flat_map(|r| {
+            let want = closed_form([1.0, 0.5, 0.1], 0.5, [-1.0, -2.0], r.t);
+            (0..3).map(move |i| (r.euler[i] - want[i]).abs())
+        })
+        .fold(0.0, f64::max);
+    assert!(all <= 1e-8, "{all:e}");
+    // The sampled loop differs from it by O(Ts): far more than the tolerance.
+    let (_, sampled) = run("paper-discontinuous", &[("disturbance.kind", "none")]);
+    let row = sampled.at(1.0).unwrap();
+    let want = closed_form([1.0, 0.5, 0.1], 0.5, [-1.0, -2.0], 1.0);
+    let gap = (0..3)
+        .map(|i| (row.euler[i] - want[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 1e-6, "{gap:e}");
+}
+
+#[test]
+fn tighter_tolerances_cost_more_and_agree_better() {
+    let loose = run(
+        "paper-discontinuous",
+        &[
+            ("mode", "continuous"),
+            ("ode.rtol", "1e-6"),
+            ("ode.atol", "1e-9"),
+        ],
+    );
+    let tight = run(
+        "paper-discontinuous",
+        &[
+            ("mode", "continuous"),
+            ("ode.rtol", "1e-12"),
+            ("ode.atol", "1e-15"),
+        ],
+    );
+    assert!(tight.0.ode.unwrap().rhs > 2 * loose.0.ode.unwrap().rhs);
+    let gap = (0..3)
+        .map(|i| (loose.0.final_state.euler[i] - tight.0.final_state.euler[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 0.0 && gap < 1e-4, "{gap:e}");
+}
+
+#[test]
+fn sign_laws_and_the_robot_plant_are_refused_by_key() {
+    for name in ["paper-smc", "multi-pass-smc", "robot-plan-track"] {
+        let s = scenario(name, &[("mode", "continuous")]).unwrap();
+        let e = Simulation::new(&s, false).unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("mode"), "{name}: {e}");
+        if name != "robot-plan-track" {
+            assert!(e.to_string().contains("sign"), "{name}: {e}");
+        }
+    }
+    let s = scenario(
+        "paper-discontinuous",
+        &[("mode", "continuous"), ("ode.rtol", "0")],
+    )
+    .unwrap();
+    let e = Simulation::new(&s, false).unwrap_err();
+    assert_eq!(e.key().as_deref(), Some("ode.rtol"), "{e}");
+    assert!(scenario("paper-discontinuous", &[("mode", "sometimes")]).is_err());
+}
