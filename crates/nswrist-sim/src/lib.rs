@@ -11,6 +11,11 @@
 //! round-off, [`nswrist_model::HeldFlow`]), else (and always on the robot plant) by
 //! fixed-step classical RK4, `substeps` steps per sample.
 //!
+//! With `mode = "continuous"` (chain plant, σ-process law) the controller is evaluated
+//! inside the right-hand side instead, the loop is integrated by adaptive
+//! Dormand–Prince 5(4) ([`nswrist_model::DormandPrince`]) and each sample reads its dense
+//! output; [`RunSummary::ode`] counts the work.
+//!
 //! The loop is a chain of blocks in the order of the block diagram:
 //! truth → [`Sensor`] (IK, encoder offsets, noise, quantisation) → estimator (the
 //! incremental FK) → controller → [`RateCommand`] → [`Actuators`] (stroke, speed) →

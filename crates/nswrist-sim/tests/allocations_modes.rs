@@ -1,0 +1,42 @@
+//! The sample loop allocates nothing in the other integration modes either: RK4 at the
+//! chain plant's largest substep count, and the continuous mode's adaptive steps.
+#![allow(clippy::unwrap_used)]
+
+use std::alloc::System;
+
+use nswrist_sim::{BUILTIN, Scenario, Simulation, Step};
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+#[test]
+fn rk4_and_continuous_steps_allocate_nothing() {
+    for (name, set) in [
+        ("paper-smc", [("integrator", "rk4"), ("substeps", "256")]),
+        (
+            "paper-discontinuous",
+            [("mode", "continuous"), ("ode.rtol", "1e-12")],
+        ),
+    ] {
+        let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+        let set: Vec<(String, String)> = set
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let scenario = Scenario::from_toml_str(text, name, &set).unwrap();
+        let mut sim = Simulation::new(&scenario, false).unwrap();
+        let mut steps = 0;
+        let region = Region::new(GLOBAL);
+        while steps < 5000 && sim.step() == Step::Advanced {
+            steps += 1;
+        }
+        let stats = region.change();
+        assert_eq!(steps, 5000, "{name} stopped early");
+        assert_eq!(stats.allocations + stats.reallocations, 0, "{name}");
+    }
+    // The counter counts.
+    let region = Region::new(GLOBAL);
+    std::hint::black_box(vec![1u8; 64]);
+    assert!(region.change().allocations >= 1);
+}
