@@ -825,6 +825,7 @@ mod tests {
                     .collect(),
                 ..Metrics::default()
             },
+            ode: None,
         }
     }
 
