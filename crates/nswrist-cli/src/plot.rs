@@ -824,6 +824,7 @@ mod tests {
                     .collect(),
                 ..Metrics::default()
             },
+            ode: None,
         }
     }
 
