@@ -1,0 +1,230 @@
+"""nswrist: the nS-2SPU underactuated parallel wrist from Python, with NumPy arrays.
+
+Kinematics (eqs. 5-11 of "Motion Control of an Underactuated Parallel Robot with First
+Order Nonholonomic Constraint"), closed-loop simulation, planning, calibration and the
+Monte Carlo validation, computed by the same Rust libraries as the ``nswrist`` CLI, so
+the numbers are the CLI's bit for bit. Units are SI: metres, radians, seconds.
+
+Bad input raises ``ValueError`` with the CLI's one-line message; the GIL is released
+during runs, so threads and Dask workers run in parallel.
+"""
+
+from __future__ import annotations
+
+import json as _json
+import os as _os
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+from ._nswrist import (
+    Estimator,
+    Geometry,
+    calibrate,
+    from_chain,
+    ik,
+    jacobian,
+    plan,
+    to_chain,
+)
+from . import _nswrist
+
+__all__ = [
+    "Estimator",
+    "Geometry",
+    "Run",
+    "calibrate",
+    "from_chain",
+    "ik",
+    "jacobian",
+    "merge",
+    "plan",
+    "scenarios",
+    "simulate",
+    "to_chain",
+    "validate",
+    "write_report",
+]
+
+__version__ = "0.1.0"
+
+
+class Run:
+    """One scenario run, as ``nswrist simulate`` writes it.
+
+    Attributes:
+        trace: the columns of trace.csv as NumPy arrays, named as in its header
+            (``t`` in s, angles in rad, rates in rad/s, limb lengths in m, limb rates
+            in m/s; ``stage`` as integers when the controller has stages).
+        summary: summary.json as a dict.
+        scenario: the resolved scenario (every key explicit) as TOML text, as
+            scenario.toml.
+    """
+
+    __slots__ = ("trace", "summary", "scenario")
+
+    def __init__(self, trace: Dict[str, Any], summary: Dict[str, Any], scenario: str) -> None:
+        self.trace = trace
+        self.summary = summary
+        self.scenario = scenario
+
+    def to_pandas(self) -> Any:
+        """The trace as a ``pandas.DataFrame`` (columns in trace.csv's order).
+
+        Raises ImportError when pandas is not installed.
+        """
+        import pandas
+
+        return pandas.DataFrame(self.trace)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"Run(scenario={s.get('scenario')!r}, stop_reason={s.get('stop_reason')!r}, "
+            f"t_end={s.get('t_end')!r}, rows={len(self.trace.get('t', ()))})"
+        )
+
+
+def _override_text(key: str, value: Any) -> str:
+    """A Python value as the text of a ``--set KEY=VALUE``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value) if isinstance(value, float) else str(int(value))
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_override_text(key, v) for v in value) + "]"
+    try:  # NumPy scalars and 0-d arrays
+        return _override_text(key, value.item())
+    except AttributeError:
+        raise ValueError(
+            f"--set {key}: a {type(value).__name__} is not a scenario value "
+            "(give a number, a string, a bool or a list)"
+        ) from None
+
+
+def scenarios() -> Dict[str, str]:
+    """The built-in scenarios: name -> one-line description (``nswrist scenarios``)."""
+    return {name: about for name, about, _ in _nswrist.builtin_scenarios()}
+
+
+def simulate(
+    scenario: Union[str, "_os.PathLike[str]", Mapping[str, Any]] = "paper-smc",
+    overrides: Optional[Mapping[str, Any]] = None,
+    *,
+    geometry: Optional[Geometry] = None,
+    true_geometry: Optional[Geometry] = None,
+    **set_keys: Any,
+) -> Run:
+    """Run a closed-loop scenario, as ``nswrist simulate``, and return its ``Run``.
+
+    Args:
+        scenario: a built-in name (see ``scenarios()``), a path to a scenario TOML file,
+            or a dict with the TOML file's structure.
+        overrides: dotted scenario keys and values, as ``--set KEY=VALUE``
+            (e.g. ``{"controller.z2_star": "auto"}``); see ``nswrist scenarios --keys``
+            for every key with its unit.
+        geometry: the layout the estimator and controller use (``--geometry``).
+        true_geometry: the wrist as built, robot plant (``--true-geometry``).
+        **set_keys: more overrides, with ``__`` for the dots:
+            ``controller__z2_star="auto"``.
+
+    Raises ValueError naming the key, and its line or override, when the scenario is
+    refused. The GIL is released during the run.
+    """
+    pairs: List[Tuple[str, str]] = []
+    for key, value in list((overrides or {}).items()) + [
+        (k.replace("__", "."), v) for k, v in set_keys.items()
+    ]:
+        pairs.append((str(key), _override_text(str(key), value)))
+    if isinstance(scenario, Mapping):
+        spec, table = None, _json.dumps(scenario, allow_nan=False)
+    elif isinstance(scenario, (str, _os.PathLike)):
+        spec, table = _os.fspath(scenario), None
+    else:
+        raise ValueError(
+            f"scenario: a {type(scenario).__name__} is not a name, a path or a dict"
+        )
+    trace, summary, resolved = _nswrist.run_scenario(
+        spec, table, pairs, geometry, true_geometry
+    )
+    return Run(trace, _json.loads(summary), resolved)
+
+
+def validate(
+    samples: int = 2000,
+    seed: int = 1,
+    shard: Optional[Tuple[int, int]] = None,
+    scenario: str = "paper-smc",
+    *,
+    quick: bool = False,
+) -> Dict[str, Any]:
+    """The Monte Carlo validation of every claim, as ``nswrist validate``.
+
+    Args:
+        samples: Monte Carlo trials per check (at least 1).
+        seed: the seed; the same seed gives the same result whatever the thread count.
+        shard: ``(i, n)`` runs shard i of n (0 <= i < n) and returns the *partial*
+            result (the JSON of ``--shard I/N``), for ``merge``.
+        scenario: the base scenario, a built-in name or a file.
+        quick: the ``--quick`` setting (a coarser map), for smoke runs.
+
+    Returns the report (report.json as a dict) of the whole run, or a partial result
+    for a shard. The GIL is released while the trials run.
+    """
+    partial = _nswrist.validate_partial(
+        _count("samples", samples),
+        _count("seed", seed, least=0),
+        None if shard is None else _shard(shard),
+        _os.fspath(scenario),
+        bool(quick),
+    )
+    if shard is not None:
+        return _json.loads(partial)
+    return _json.loads(_nswrist.report_of([partial]))
+
+
+def merge(partials: Iterable[Mapping[str, Any]]) -> Dict[str, Any]:
+    """Merge the partial results of every shard into the report of one run
+    (``nswrist validate merge``); raises ValueError when a shard is missing or the
+    partials do not belong together."""
+    return _json.loads(_nswrist.report_of(_partial_texts(partials)))
+
+
+def write_report(
+    partials: Union[Mapping[str, Any], Iterable[Mapping[str, Any]]],
+    out: Union[str, "_os.PathLike[str]"],
+) -> List[str]:
+    """Write report.json, report.md and the SVG figures of the merged partials into
+    directory ``out``, the same bytes as ``nswrist validate`` / ``cargo xtask validate``
+    writes; returns the file names."""
+    if isinstance(partials, Mapping):
+        partials = [partials]
+    return _nswrist.write_report_files(_partial_texts(partials), _os.fspath(out))
+
+
+def _partial_texts(partials: Iterable[Mapping[str, Any]]) -> List[str]:
+    texts = []
+    for k, p in enumerate(partials):
+        if not isinstance(p, Mapping):
+            raise ValueError(f"partials[{k}]: expected a dict, got {type(p).__name__}")
+        texts.append(_json.dumps(p))
+    return texts
+
+
+def _count(name: str, value: Any, least: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        try:
+            value = value.__index__()
+        except AttributeError:
+            raise ValueError(f"{name}: expected a whole number, got {value!r}") from None
+    if value < least or value >= 2**64:
+        raise ValueError(f"{name}: {value} must be a whole number >= {least}")
+    return int(value)
+
+
+def _shard(shard: Any) -> Tuple[int, int]:
+    try:
+        i, n = shard
+    except (TypeError, ValueError):
+        raise ValueError(f"shard: expected (index, count), got {shard!r}") from None
+    return _count("shard index", i, least=0), _count("shard count", n, least=0)

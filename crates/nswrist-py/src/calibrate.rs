@@ -1,0 +1,124 @@
+//! Kinematic calibration (`nswrist calibrate`) from NumPy arrays.
+
+use nswrist_calib::{CalibError, CalibOptions, Measurement, PARAMETER_NAMES, calibrate as fit};
+use nswrist_geometry::{Euler, Sig};
+use numpy::{AllowTypeChange, PyArrayLikeDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::array::{Records, json_loads};
+use crate::errors::{bad, failed, one_line};
+use crate::kinematics::{Geometry, geometry_or_default};
+
+/// Fit the joints and encoder offsets to measured poses and readings, as
+/// `nswrist calibrate`: `poses` (n, 3) of (α, β, γ) in rad, `readings` (n, 2) in m.
+///
+/// Returns the CLI's `--json` report as a dict (corrections and std in m, residuals in
+/// m, singular values, rank, identified) with the fitted Geometry under "geometry".
+/// Raises ValueError for bad data, and RuntimeError when the fit fails or the data do
+/// not identify every parameter (unless `force=True`, which returns the fit anyway).
+#[pyfunction]
+#[pyo3(signature = (poses, readings, geometry = None, max_std = 1e-4, force = false))]
+pub fn calibrate<'py>(
+    py: Python<'py>,
+    poses: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    readings: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    geometry: Option<PyRef<'py, Geometry>>,
+    max_std: f64,
+    force: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(max_std.is_finite() && max_std > 0.0) {
+        return Err(bad(format!(
+            "--max-std = {} is invalid: it must be finite and > 0 (metres)",
+            Sig(max_std)
+        )));
+    }
+    let nominal = geometry_or_default(geometry);
+    let p = Records::read(&poses, 3, "poses")?;
+    let r = Records::read(&readings, 2, "readings")?;
+    if p.n != r.n {
+        return Err(bad(format!(
+            "poses and readings: {} poses but {} pairs of readings",
+            p.n, r.n
+        )));
+    }
+    p.check_finite()?;
+    r.check_finite()?;
+    let data: Vec<Measurement> = (0..p.n)
+        .map(|k| Measurement {
+            euler: Euler::from_array(p.row(k)),
+            readings: r.row(k),
+        })
+        .collect();
+    let options = CalibOptions {
+        max_std,
+        ..CalibOptions::default()
+    };
+    let result = py.detach(|| fit(&nominal, &data, &options));
+    let fit = result.map_err(|e| {
+        let text = one_line(&e);
+        let text = match e.row() {
+            Some(row) => format!(
+                "poses[{row}]: {}",
+                text.strip_prefix(&format!("row {row}: ")).unwrap_or(&text)
+            ),
+            None => text,
+        };
+        match e {
+            CalibError::Diverged { .. }
+            | CalibError::NotConverged { .. }
+            | CalibError::DegenerateLimb { .. }
+            | CalibError::Decomposition
+            | CalibError::Geometry(_)
+            | CalibError::NotIdentifiable { .. } => failed(text),
+            _ => bad(text),
+        }
+    })?;
+    let g = &fit.geometry;
+    let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    let id = &fit.identifiability;
+    let nominal_p = nswrist_calib::parameters(&nominal);
+    let correction: serde_json::Map<String, serde_json::Value> = PARAMETER_NAMES
+        .iter()
+        .zip(fit.parameters.iter().zip(&nominal_p))
+        .map(|(n, (a, b))| ((*n).to_string(), serde_json::json!(a - b)))
+        .collect();
+    let std: serde_json::Map<String, serde_json::Value> = PARAMETER_NAMES
+        .iter()
+        .zip(&id.std)
+        .map(|(n, s)| ((*n).to_string(), serde_json::json!(s)))
+        .collect();
+    let report = serde_json::json!({
+        "poses": data.len(),
+        "iterations": fit.iterations,
+        "base_joints": [point(g.base_joint(0)), point(g.base_joint(1))],
+        "platform_joints": [point(g.platform_joint(0)), point(g.platform_joint(1))],
+        "length_offsets": g.length_offsets(),
+        "correction": correction,
+        "std": std,
+        "rms_residual": fit.rms_residual,
+        "rms_residual_nominal": fit.rms_residual_nominal,
+        "sigma": id.sigma,
+        "singular_values": id.singular_values,
+        "condition": id.condition,
+        "rank": id.rank,
+        "identified": id.is_identified(),
+        "max_std": id.max_std,
+        "unidentified": id.unidentified.iter().map(|u| u.parameter).collect::<Vec<_>>(),
+        "warnings": id.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+    });
+    let refusal = fit.clone().identified().err().map(|e| one_line(&e));
+    if let (Some(why), false) = (&refusal, force) {
+        return Err(failed(format!(
+            "calibration refused: {why} (force=True returns the fit anyway)"
+        )));
+    }
+    let out = json_loads(py, &report.to_string())?.cast_into::<PyDict>()?;
+    out.set_item(
+        "geometry",
+        Geometry {
+            inner: fit.geometry.clone(),
+        },
+    )?;
+    Ok(out)
+}

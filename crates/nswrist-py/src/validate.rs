@@ -1,0 +1,114 @@
+//! The Monte Carlo validation (`nswrist validate`), its shards, merge and report files.
+
+use std::path::PathBuf;
+
+use nswrist_validate::{Config, Partial, Shard};
+use pyo3::prelude::*;
+
+use crate::errors::{bad, value_error, value_error_in};
+use crate::simulate::load_located;
+
+// The CLI's figure code, compiled here too, so the figures are the CLI's to the byte.
+#[allow(dead_code, missing_docs, clippy::all)]
+#[path = "../../nswrist-cli/src/plot_validate.rs"]
+mod plot_validate;
+
+/// Run the validation, or one shard `(index, count)` of it; returns the partial result
+/// as JSON (private: `nswrist.validate` is the front end).
+#[pyfunction]
+#[pyo3(signature = (samples, seed, shard, scenario, quick))]
+pub fn validate_partial(
+    py: Python<'_>,
+    samples: u64,
+    seed: u64,
+    shard: Option<(u64, u64)>,
+    scenario: &str,
+    quick: bool,
+) -> PyResult<String> {
+    let mut cfg = Config::new(samples, seed).map_err(|e| value_error(&e))?;
+    cfg.quick = quick;
+    if quick {
+        cfg.map_side = 11;
+    }
+    cfg.base = load_located(scenario, &[])?.0;
+    if let Some((i, n)) = shard {
+        cfg.shard = Shard::parse(&format!("{i}/{n}")).map_err(|e| value_error(&e))?;
+    }
+    let progress = |_: &str, _: u64, _: u64| {};
+    let partial = py
+        .detach(|| nswrist_validate::run(&cfg, &progress))
+        .map_err(|e| value_error(&e))?;
+    serde_json::to_string(&partial).map_err(|e| value_error(&e))
+}
+
+/// The partials (JSON texts) merged, refused unless every shard is there.
+fn merged(parts: &[String]) -> PyResult<Partial> {
+    if parts.is_empty() {
+        return Err(bad("partials: give at least one partial result"));
+    }
+    let parts: Vec<Partial> = parts
+        .iter()
+        .enumerate()
+        .map(|(k, text)| {
+            serde_json::from_str(text).map_err(|e| {
+                value_error_in(
+                    &format!("partials[{k}]: not a partial validation result"),
+                    &e,
+                )
+            })
+        })
+        .collect::<PyResult<_>>()?;
+    let merged = nswrist_validate::merge(&parts).map_err(|e| value_error(&e))?;
+    if merged.shards.len() as u64 != merged.shard_count {
+        return Err(bad(format!(
+            "have shards {:?} of {}: every shard 0..{} is needed for a report",
+            merged.shards, merged.shard_count, merged.shard_count
+        )));
+    }
+    Ok(merged)
+}
+
+/// The report.json text of the merged partials (JSON texts).
+#[pyfunction]
+pub fn report_of(py: Python<'_>, parts: Vec<String>) -> PyResult<String> {
+    let partial = merged(&parts)?;
+    let report = py.detach(|| nswrist_validate::report(&partial));
+    let mut json = serde_json::to_string_pretty(&report).map_err(|e| value_error(&e))?;
+    json.push('\n');
+    Ok(json)
+}
+
+/// Write report.json, report.md and the figures of the merged partials into `out`, the
+/// files `nswrist validate` writes; returns the file names, in the CLI's order.
+#[pyfunction]
+pub fn write_report_files(
+    py: Python<'_>,
+    parts: Vec<String>,
+    out: PathBuf,
+) -> PyResult<Vec<String>> {
+    let partial = merged(&parts)?;
+    let files = py.detach(|| -> Result<Vec<(String, Vec<u8>)>, String> {
+        let report = nswrist_validate::report(&partial);
+        let mut json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        json.push('\n');
+        let mut files = vec![
+            ("report.json".to_string(), json.into_bytes()),
+            ("report.md".to_string(), report.to_markdown().into_bytes()),
+        ];
+        for (figure, series) in nswrist_validate::plots(&partial) {
+            let svg = plot_validate::figure_svg(&figure, &series)
+                .map_err(|e| format!("cannot draw {}: {e}", figure.file))?;
+            files.push((figure.file.to_string(), svg.into_bytes()));
+        }
+        Ok(files)
+    });
+    let files = files.map_err(bad)?;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| value_error_in(&format!("cannot create {}", out.display()), &e))?;
+    for (name, bytes) in &files {
+        let path = out.join(name);
+        std::fs::write(&path, bytes)
+            .map_err(|e| value_error_in(&format!("cannot write {}", path.display()), &e))?;
+    }
+    Ok(files.into_iter().map(|(n, _)| n).collect())
+}
