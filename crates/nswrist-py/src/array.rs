@@ -1,5 +1,7 @@
 //! NumPy arrays in and out: one record (shape `(k,)`) or `n` records (shape `(n, k)`).
 
+use std::borrow::Cow;
+
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
@@ -8,9 +10,9 @@ use crate::errors::bad;
 /// Records of `width` numbers, row-major, read from a NumPy array or anything NumPy
 /// converts (lists, other dtypes).
 #[derive(Debug)]
-pub struct Records {
-    /// The numbers, row after row.
-    pub data: Vec<f64>,
+pub struct Records<'a> {
+    /// The numbers, row after row (borrowed from a contiguous array, else copied).
+    pub data: Cow<'a, [f64]>,
     /// How many records.
     pub n: usize,
     /// Whether the input was a single record, shape `(width,)`.
@@ -19,13 +21,13 @@ pub struct Records {
     pub name: &'static str,
 }
 
-impl Records {
+impl<'a> Records<'a> {
     /// Read `array` as records of `width` numbers.
     ///
     /// # Errors
     /// `ValueError` for another shape.
     pub fn read(
-        array: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        array: &'a PyArrayLikeDyn<'_, f64, AllowTypeChange>,
         width: usize,
         name: &'static str,
     ) -> PyResult<Self> {
@@ -41,8 +43,8 @@ impl Records {
             }
         };
         let data = match array.as_slice() {
-            Ok(s) => s.to_vec(),
-            Err(_) => array.as_array().iter().copied().collect(),
+            Ok(s) => Cow::Borrowed(s),
+            Err(_) => Cow::Owned(array.as_array().iter().copied().collect()),
         };
         Ok(Self {
             data,

@@ -7,6 +7,10 @@ use nswrist_kinematics::{FkMethod, Jacobian, limb_lengths};
 use nswrist_model::ChainState;
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
+use rayon::prelude::*;
+
+/// Poses per parallel task: large enough to amortise the scheduling.
+const CHUNK: usize = 4096;
 
 use crate::array::{Records, to_numpy};
 use crate::errors::{bad, value_error, value_error_in};
@@ -109,10 +113,10 @@ pub fn geometry_or_default(g: Option<PyRef<'_, Geometry>>) -> nswrist_geometry::
 }
 
 /// Orientation records, each checked as the CLI checks `--euler`: finite, |β| < π/2.
-fn poses(
-    euler: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+fn poses<'a>(
+    euler: &'a PyArrayLikeDyn<'_, f64, AllowTypeChange>,
     name: &'static str,
-) -> PyResult<Records> {
+) -> PyResult<Records<'a>> {
     let r = Records::read(euler, 3, name)?;
     r.check_finite()?;
     for k in 0..r.n {
@@ -139,14 +143,19 @@ pub fn ik<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = geometry_or_default(geometry);
     let r = poses(&euler, "euler")?;
-    drop(euler);
+    let data: &[f64] = &r.data;
     let out = py.detach(|| {
         let mut out = vec![0.0; 2 * r.n];
-        for (q, d) in r.data.chunks_exact(3).zip(out.chunks_exact_mut(2)) {
-            let l = limb_lengths(&g, &Euler::new(q[0], q[1], q[2]).rotation());
-            d[0] = l[0];
-            d[1] = l[1];
-        }
+        // Poses are independent: chunks on the rayon pool give the same bytes.
+        out.par_chunks_mut(2 * CHUNK)
+            .zip(data.par_chunks(3 * CHUNK))
+            .for_each(|(out, q)| {
+                for (q, d) in q.chunks_exact(3).zip(out.chunks_exact_mut(2)) {
+                    let l = limb_lengths(&g, &Euler::new(q[0], q[1], q[2]).rotation());
+                    d[0] = l[0];
+                    d[1] = l[1];
+                }
+            });
         out
     });
     to_numpy(py, out, &r.out_shape(&[2]))
@@ -165,24 +174,28 @@ pub fn jacobian<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let g = geometry_or_default(geometry);
     let r = poses(&euler, "euler")?;
-    drop(euler);
+    let data: &[f64] = &r.data;
     let (n_out, d_out, cond) = py.detach(|| {
         let mut n_out = vec![0.0; 9 * r.n];
         let mut d_out = vec![0.0; 9 * r.n];
         let mut cond = vec![0.0; r.n];
-        for k in 0..r.n {
-            let q: [f64; 3] = r.row(k);
-            let jac = Jacobian::at(&g, &Euler::from_array(q).rotation());
-            let n = jac.n();
-            let d = jac.d();
-            for i in 0..3 {
-                for j in 0..3 {
-                    n_out[9 * k + 3 * i + j] = n[(i, j)];
-                    d_out[9 * k + 3 * i + j] = d[(i, j)];
+        n_out
+            .par_chunks_mut(9)
+            .zip(d_out.par_chunks_mut(9))
+            .zip(cond.par_iter_mut())
+            .zip(data.par_chunks(3))
+            .for_each(|(((n_out, d_out), cond), q)| {
+                let jac = Jacobian::at(&g, &Euler::new(q[0], q[1], q[2]).rotation());
+                let n = jac.n();
+                let d = jac.d();
+                for i in 0..3 {
+                    for j in 0..3 {
+                        n_out[3 * i + j] = n[(i, j)];
+                        d_out[3 * i + j] = d[(i, j)];
+                    }
                 }
-            }
-            cond[k] = jac.condition();
-        }
+                *cond = jac.condition();
+            });
         (n_out, d_out, cond)
     });
     Ok((
@@ -289,7 +302,6 @@ impl Estimator {
         readings: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let r = Records::read(&readings, 2, "readings")?;
-        drop(readings);
         let inner = &mut self.inner;
         let out = py.detach(|| {
             let mut out = vec![0.0; 3 * r.n];
