@@ -1,0 +1,1133 @@
+//! FMI 2.0 co-simulation of the simulator's closed loop: the `fmi2…` entry points and the
+//! `modelDescription.xml` that `nswrist fmu` writes beside them.
+//!
+//! The declarations follow the FMI 2.0 standard's `fmi2FunctionTypes.h` and
+//! `fmi2TypesPlatform.h` (written here, not copied). An instance reads the scenario TOML
+//! from its `resources/`, applies the parameters that were changed from their start values
+//! as `--set` overrides (the same [`Scenario::from_toml_str`] the CLI calls), builds a
+//! [`Simulation`] in `fmi2ExitInitializationMode` and takes its first sample there
+//! (t = 0). Each `fmi2DoStep` of one sample time takes the next sample, so the outputs at
+//! the communication point t = k·Ts are row k of `nswrist simulate`'s trace.
+//!
+//! Variables (value references):
+//! - Real outputs 0..=6: `alpha`, `beta`, `gamma` (true, rad), `d1`, `d2` (true limb
+//!   lengths, m; 0 on the chain plant), `v1`, `v2` (Euler rates held, rad/s);
+//! - Integer output 0: `stage`;
+//! - Real parameters from 100: every number of the scenario's `[controller]` table
+//!   (`controller.k1`, …), `goal.alpha`, `goal.beta`, `goal.gamma`, and
+//!   `disturbance.amplitude` when the disturbance has one.
+
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::fmt::Write as _;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use nswrist_sim::{Scenario, Simulation, Step};
+
+/// The file name (without `.so`) of the library in the FMU, and its `modelIdentifier`.
+pub const MODEL_IDENTIFIER: &str = "nswrist_ffi";
+
+/// The name of the scenario file in the FMU's `resources/`.
+pub const SCENARIO_RESOURCE: &str = "scenario.toml";
+
+/// The Real outputs, in value-reference order.
+pub const REAL_OUTPUTS: [(&str, &str); 7] = [
+    ("alpha", "true alpha, rad"),
+    ("beta", "true beta, rad"),
+    ("gamma", "true gamma, rad"),
+    ("d1", "true length of limb 1, m (0 on the chain plant)"),
+    ("d2", "true length of limb 2, m (0 on the chain plant)"),
+    ("v1", "Euler rate v1 held over the sample, rad/s"),
+    ("v2", "Euler rate v2 held over the sample, rad/s"),
+];
+
+/// The first value reference of the Real parameters.
+pub const FIRST_PARAMETER: u32 = 100;
+
+/// Why an FMU cannot be described or instantiated.
+#[derive(Debug)]
+pub enum FmuError {
+    /// The scenario does not parse or validate.
+    Scenario(nswrist_sim::SimError),
+    /// The scenario cannot be run as an FMU (named reason).
+    Unsupported(String),
+}
+
+impl std::fmt::Display for FmuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Scenario(e) => write!(f, "scenario: {e}"),
+            Self::Unsupported(why) => write!(f, "cannot make an FMU: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for FmuError {}
+
+/// How a parameter goes back into the scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Target {
+    /// A number of a table: `table.key=value`.
+    Key,
+    /// Element i of `goal.euler`.
+    Goal(usize),
+}
+
+/// A Real parameter of the FMU.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameter {
+    /// The variable name, which is also the scenario key (`controller.k1`), except for the
+    /// goal (`goal.alpha` … for `goal.euler`).
+    pub name: String,
+    /// Its value in the scenario.
+    pub start: f64,
+    target: Target,
+}
+
+/// The Real parameters of a scenario, in value-reference order from [`FIRST_PARAMETER`].
+///
+/// # Errors
+/// [`FmuError::Scenario`] when the scenario does not parse.
+pub fn parameters(scenario_text: &str) -> Result<Vec<Parameter>, FmuError> {
+    let scenario =
+        Scenario::from_toml_str(scenario_text, "fmu", &[]).map_err(FmuError::Scenario)?;
+    let resolved = scenario.to_toml_string().map_err(FmuError::Scenario)?;
+    let table: toml::Table = toml::from_str(&resolved)
+        .map_err(|e| FmuError::Unsupported(format!("resolved scenario: {e}")))?;
+    let mut out = Vec::new();
+    let mut numbers = |table_name: &str, only: Option<&str>| {
+        if let Some(toml::Value::Table(t)) = table.get(table_name) {
+            for (key, value) in t {
+                if only.is_some_and(|o| o != key) {
+                    continue;
+                }
+                let start = match value {
+                    toml::Value::Float(x) => *x,
+                    _ => continue,
+                };
+                out.push(Parameter {
+                    name: format!("{table_name}.{key}"),
+                    start,
+                    target: Target::Key,
+                });
+            }
+        }
+    };
+    numbers("controller", None);
+    numbers("disturbance", Some("amplitude"));
+    let goal = scenario.goal.to_euler().to_array();
+    for (i, (name, start)) in ["alpha", "beta", "gamma"].iter().zip(goal).enumerate() {
+        out.push(Parameter {
+            name: format!("goal.{name}"),
+            start,
+            target: Target::Goal(i),
+        });
+    }
+    Ok(out)
+}
+
+/// A deterministic GUID for a scenario text (FNV-1a 64 of the bytes, twice with two
+/// offsets): the library checks it against the one `fmi2Instantiate` is given.
+pub fn guid(scenario_text: &str) -> String {
+    let fnv = |seed: u64| {
+        scenario_text.bytes().fold(seed, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x8422_2325_cbf2_9ce4));
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The `modelDescription.xml` of the FMU of a scenario.
+///
+/// # Errors
+/// As [`parameters`].
+pub fn model_description(scenario_text: &str) -> Result<String, FmuError> {
+    let scenario =
+        Scenario::from_toml_str(scenario_text, "fmu", &[]).map_err(FmuError::Scenario)?;
+    let params = parameters(scenario_text)?;
+    let name = xml_escape(&scenario.name);
+    let mut x = String::new();
+    let w = &mut x;
+    // `write!` to a String cannot fail.
+    let _ = writeln!(w, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        w,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="nswrist-{name}" guid="{}" description="Closed loop of the nS-2SPU wrist, scenario {name}" generationTool="nswrist {}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+        guid(scenario_text),
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        w,
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"/>"#
+    );
+    let _ = writeln!(
+        w,
+        r#"  <DefaultExperiment startTime="0" stopTime="{:?}" stepSize="{:?}"/>"#,
+        scenario.duration, scenario.sample_time
+    );
+    let _ = writeln!(w, "  <ModelVariables>");
+    for (vr, (n, d)) in REAL_OUTPUTS.iter().enumerate() {
+        let _ = writeln!(
+            w,
+            r#"    <ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="output" variability="continuous" initial="calculated"><Real/></ScalarVariable>"#
+        );
+    }
+    let _ = writeln!(
+        w,
+        r#"    <ScalarVariable name="stage" valueReference="0" description="the controller's stage (0 when it has none)" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>"#
+    );
+    for (i, p) in params.iter().enumerate() {
+        let _ = writeln!(
+            w,
+            r#"    <ScalarVariable name="{}" valueReference="{}" causality="parameter" variability="fixed" initial="exact"><Real start="{:?}"/></ScalarVariable>"#,
+            xml_escape(&p.name),
+            FIRST_PARAMETER as usize + i,
+            p.start
+        );
+    }
+    let _ = writeln!(w, "  </ModelVariables>");
+    let _ = writeln!(w, "  <ModelStructure>");
+    for group in ["Outputs", "InitialUnknowns"] {
+        let _ = writeln!(w, "    <{group}>");
+        for index in 1..=REAL_OUTPUTS.len() + 1 {
+            let _ = writeln!(w, r#"      <Unknown index="{index}"/>"#);
+        }
+        let _ = writeln!(w, "    </{group}>");
+    }
+    let _ = writeln!(w, "  </ModelStructure>");
+    let _ = writeln!(w, "</fmiModelDescription>");
+    Ok(x)
+}
+
+// ---- The C side of FMI 2.0 ----------------------------------------------------------
+
+/// `fmi2Status`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fmi2Status {
+    /// fmi2OK
+    Ok = 0,
+    /// fmi2Warning
+    Warning = 1,
+    /// fmi2Discard
+    Discard = 2,
+    /// fmi2Error
+    Error = 3,
+    /// fmi2Fatal
+    Fatal = 4,
+    /// fmi2Pending
+    Pending = 5,
+}
+
+type Fmi2Logger = unsafe extern "C" fn(
+    env: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+    ...
+);
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+#[derive(Debug)]
+pub struct Fmi2CallbackFunctions {
+    logger: Option<Fmi2Logger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    component_environment: *mut c_void,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    Instantiated,
+    Initializing,
+    Running,
+    /// The run stopped (duration reached or a failure): no more steps.
+    Stopped,
+    Terminated,
+}
+
+/// One FMU instance (`fmi2Component`).
+#[derive(Debug)]
+pub struct Instance {
+    name: CString,
+    logger: Option<Fmi2Logger>,
+    env: *mut c_void,
+    logging: bool,
+    text: String,
+    params: Vec<Parameter>,
+    values: Vec<f64>,
+    phase: Phase,
+    sim: Option<Simulation>,
+    outputs: [f64; 7],
+    stage: i32,
+    time: f64,
+    ts: f64,
+}
+
+impl Instance {
+    fn log(&self, status: Fmi2Status, message: &str) {
+        let Some(logger) = self.logger else { return };
+        if status == Fmi2Status::Ok && !self.logging {
+            return;
+        }
+        let category = if status == Fmi2Status::Ok {
+            c"logAll"
+        } else {
+            c"logStatusError"
+        };
+        let Ok(text) = CString::new(message.replace('\0', " ")) else {
+            return;
+        };
+        // SAFETY: the importer's logger, called with its own environment and a "%s"
+        // format for our one NUL-terminated string.
+        unsafe {
+            logger(
+                self.env,
+                self.name.as_ptr(),
+                status as c_int,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+
+    fn fail(&self, message: &str) -> Fmi2Status {
+        self.log(Fmi2Status::Error, message);
+        Fmi2Status::Error
+    }
+
+    /// The scenario with the changed parameters applied as `--set` overrides.
+    fn scenario(&self) -> Result<Scenario, nswrist_sim::SimError> {
+        let mut overrides = Vec::new();
+        let mut goal = [0.0; 3];
+        let mut goal_changed = false;
+        for (p, &v) in self.params.iter().zip(&self.values) {
+            match p.target {
+                Target::Goal(i) => {
+                    goal[i] = v;
+                    goal_changed |= v.to_bits() != p.start.to_bits();
+                }
+                Target::Key if v.to_bits() != p.start.to_bits() => {
+                    overrides.push((p.name.clone(), format!("{v:?}")));
+                }
+                Target::Key => {}
+            }
+        }
+        if goal_changed {
+            overrides.push((
+                "goal.euler".into(),
+                format!("[{:?}, {:?}, {:?}]", goal[0], goal[1], goal[2]),
+            ));
+        }
+        Scenario::from_toml_str(&self.text, "fmu", &overrides)
+    }
+
+    /// Take one sample and copy its row to the outputs.
+    fn sample(&mut self) -> Fmi2Status {
+        let Some(sim) = self.sim.as_mut() else {
+            return self.fail("no simulation: call fmi2ExitInitializationMode first");
+        };
+        let step = sim.step();
+        if let Some(row) = sim.last_row() {
+            self.outputs = [
+                row.euler[0],
+                row.euler[1],
+                row.euler[2],
+                row.lengths[0],
+                row.lengths[1],
+                row.v[0],
+                row.v[1],
+            ];
+            self.stage = i32::from(row.stage);
+            self.time = row.t;
+            let t = row.t;
+            if let Step::Stopped(reason) = step {
+                self.phase = Phase::Stopped;
+                self.log(
+                    Fmi2Status::Ok,
+                    &format!("run stopped at t = {t} s: {}", reason.as_str()),
+                );
+            }
+            Fmi2Status::Ok
+        } else {
+            self.phase = Phase::Stopped;
+            self.log(
+                Fmi2Status::Discard,
+                "the run has stopped: no sample after its last one",
+            );
+            Fmi2Status::Discard
+        }
+    }
+}
+
+/// Read the scenario of an FMU from its resource location (a `file:` URI).
+fn read_resource(location: &str) -> Result<String, String> {
+    let rest = location
+        .strip_prefix("file://localhost")
+        .or_else(|| location.strip_prefix("file://"))
+        .or_else(|| location.strip_prefix("file:"))
+        .ok_or_else(|| format!("resource location {location:?} is not a file: URI"))?;
+    // Percent-decoding of the path.
+    let mut bytes = Vec::with_capacity(rest.len());
+    let raw = rest.as_bytes();
+    let mut i = 0;
+    while i < raw.len() {
+        if raw[i] == b'%' && i + 2 < raw.len() {
+            let hex = std::str::from_utf8(&raw[i + 1..i + 3]).ok();
+            if let Some(b) = hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
+                bytes.push(b);
+                i += 3;
+                continue;
+            }
+        }
+        bytes.push(raw[i]);
+        i += 1;
+    }
+    let dir = String::from_utf8(bytes).map_err(|_| "resource path is not UTF-8".to_string())?;
+    let path = std::path::Path::new(&dir).join(SCENARIO_RESOURCE);
+    std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+/// Run an FMI entry point: a null instance is an error, a panic is fatal.
+fn with_instance(c: *mut c_void, body: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
+    if c.is_null() {
+        return Fmi2Status::Error;
+    }
+    // SAFETY: a non-null fmi2Component is an Instance from fmi2Instantiate (FMI 2.0
+    // contract), used by one thread at a time.
+    let instance = unsafe { &mut *c.cast::<Instance>() };
+    catch_unwind(AssertUnwindSafe(|| body(instance))).unwrap_or(Fmi2Status::Fatal)
+}
+
+/// # Safety
+/// `p` is null or a NUL-terminated string.
+unsafe fn str_arg<'a>(p: *const c_char) -> Option<&'a str> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: NUL-terminated (caller).
+        unsafe { CStr::from_ptr(p) }.to_str().ok()
+    }
+}
+
+/// # Safety
+/// Null or `n` readable elements.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: n readable elements (caller).
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// Null or `n` writable elements.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: n writable elements (caller).
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// `fmi2GetTypesPlatform`.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// `fmi2GetVersion`.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// `fmi2Instantiate`: co-simulation only; reads `resources/scenario.toml`.
+///
+/// # Safety
+/// The FMI 2.0 contract: strings are null or NUL-terminated, `functions` is null or
+/// valid for the instance's lifetime.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    guid_arg: *const c_char,
+    resource_location: *const c_char,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> *mut c_void {
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: FMI contract.
+        let (logger, env) = match unsafe { functions.as_ref() } {
+            Some(f) => (f.logger, f.component_environment),
+            None => (None, std::ptr::null_mut()),
+        };
+        // SAFETY: FMI contract.
+        let name = unsafe { str_arg(instance_name) }.unwrap_or("nswrist");
+        let mut instance = Instance {
+            name: CString::new(name).unwrap_or_default(),
+            logger,
+            env,
+            logging: logging_on != 0,
+            text: String::new(),
+            params: Vec::new(),
+            values: Vec::new(),
+            phase: Phase::Instantiated,
+            sim: None,
+            outputs: [0.0; 7],
+            stage: 0,
+            time: 0.0,
+            ts: 0.0,
+        };
+        if fmu_type != 1 {
+            instance.fail("this FMU supports co-simulation only (fmuType = fmi2CoSimulation)");
+            return None;
+        }
+        // SAFETY: FMI contract.
+        let location = unsafe { str_arg(resource_location) };
+        let text = match location.map(read_resource) {
+            Some(Ok(t)) => t,
+            Some(Err(e)) => {
+                instance.fail(&e);
+                return None;
+            }
+            None => {
+                instance.fail("no resource location given");
+                return None;
+            }
+        };
+        // SAFETY: FMI contract.
+        let given = unsafe { str_arg(guid_arg) }.unwrap_or("");
+        if given != guid(&text) {
+            instance.fail(&format!(
+                "GUID {given:?} does not match the scenario in resources/ ({})",
+                guid(&text)
+            ));
+            return None;
+        }
+        match parameters(&text) {
+            Ok(p) => {
+                instance.values = p.iter().map(|p| p.start).collect();
+                instance.params = p;
+            }
+            Err(e) => {
+                instance.fail(&e.to_string());
+                return None;
+            }
+        }
+        instance.text = text;
+        Some(Box::into_raw(Box::new(instance)).cast::<c_void>())
+    }));
+    made.ok().flatten().unwrap_or(std::ptr::null_mut())
+}
+
+/// `fmi2FreeInstance`.
+///
+/// # Safety
+/// `c` is null or an instance from [`fmi2Instantiate`], not used afterwards.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: from Box::into_raw in fmi2Instantiate, freed once (caller).
+    let instance = unsafe { Box::from_raw(c.cast::<Instance>()) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
+}
+
+/// `fmi2SetDebugLogging`.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: *mut c_void,
+    logging_on: c_int,
+    _n_categories: usize,
+    _categories: *const *const c_char,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        i.logging = logging_on != 0;
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2SetupExperiment`: the start time must be 0 (the scenario's clock).
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: *mut c_void,
+    _tolerance_defined: c_int,
+    _tolerance: f64,
+    start_time: f64,
+    _stop_time_defined: c_int,
+    _stop_time: f64,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        if start_time != 0.0 {
+            return i.fail(&format!(
+                "start time {start_time} s: the scenario's clock starts at 0"
+            ));
+        }
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Fmi2Status {
+    with_instance(c, |i| {
+        if i.phase != Phase::Instantiated {
+            return i.fail("fmi2EnterInitializationMode: not in the instantiated state");
+        }
+        i.phase = Phase::Initializing;
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2ExitInitializationMode`: builds the simulation and takes the sample at t = 0.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Fmi2Status {
+    with_instance(c, |i| {
+        if i.phase != Phase::Initializing {
+            return i.fail("fmi2ExitInitializationMode: not in initialization mode");
+        }
+        let sim = i
+            .scenario()
+            .and_then(|s| Simulation::new(&s, false).map(|sim| (s.sample_time, sim)));
+        match sim {
+            Ok((ts, sim)) => {
+                i.ts = ts;
+                i.sim = Some(sim);
+                i.phase = Phase::Running;
+                i.sample()
+            }
+            Err(e) => i.fail(&format!("the scenario with these parameters: {e}")),
+        }
+    })
+}
+
+/// `fmi2Terminate`.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Fmi2Status {
+    with_instance(c, |i| {
+        i.phase = Phase::Terminated;
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2Reset`: back to the instantiated state with the start values.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Fmi2Status {
+    with_instance(c, |i| {
+        i.values = i.params.iter().map(|p| p.start).collect();
+        i.sim = None;
+        i.phase = Phase::Instantiated;
+        i.outputs = [0.0; 7];
+        i.stage = 0;
+        i.time = 0.0;
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2GetReal`.
+///
+/// # Safety
+/// FMI contract: `vr` holds `nvr` references, `value` room for `nvr` values.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: *mut c_void,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *mut f64,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        // SAFETY: FMI contract.
+        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+        else {
+            return i.fail("fmi2GetReal: null array");
+        };
+        for (r, v) in vr.iter().zip(value.iter_mut()) {
+            let r = *r as usize;
+            let p = r.checked_sub(FIRST_PARAMETER as usize);
+            *v = match (i.outputs.get(r), p.and_then(|p| i.values.get(p))) {
+                (Some(x), _) => *x,
+                (None, Some(x)) => *x,
+                (None, None) => return i.fail(&format!("fmi2GetReal: no Real variable {r}")),
+            };
+        }
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2SetReal`: parameters only, before `fmi2ExitInitializationMode`.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: *mut c_void,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *const f64,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        // SAFETY: FMI contract.
+        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+        else {
+            return i.fail("fmi2SetReal: null array");
+        };
+        if !matches!(i.phase, Phase::Instantiated | Phase::Initializing) {
+            return i.fail("fmi2SetReal: parameters are fixed after initialization");
+        }
+        for (&r, &v) in vr.iter().zip(value) {
+            let slot = (r as usize)
+                .checked_sub(FIRST_PARAMETER as usize)
+                .and_then(|p| i.values.get_mut(p));
+            match slot {
+                Some(s) if v.is_finite() => *s = v,
+                Some(_) => {
+                    return i.fail(&format!("fmi2SetReal: variable {r} = {v} is not finite"));
+                }
+                None => return i.fail(&format!("fmi2SetReal: no Real parameter {r}")),
+            }
+        }
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2GetInteger`: the stage.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: *mut c_void,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        // SAFETY: FMI contract.
+        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+        else {
+            return i.fail("fmi2GetInteger: null array");
+        };
+        for (&r, v) in vr.iter().zip(value.iter_mut()) {
+            if r != 0 {
+                return i.fail(&format!("fmi2GetInteger: no Integer variable {r}"));
+            }
+            *v = i.stage;
+        }
+        Fmi2Status::Ok
+    })
+}
+
+/// Refuse a get or set of a type this FMU has no variables of.
+fn no_variables(c: *mut c_void, nvr: usize, what: &str) -> Fmi2Status {
+    with_instance(c, |i| {
+        if nvr == 0 {
+            Fmi2Status::Ok
+        } else {
+            i.fail(&format!("{what}: this FMU has no such variables"))
+        }
+    })
+}
+
+/// `fmi2SetInteger`: no Integer inputs or parameters.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _value: *const c_int,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2SetInteger")
+}
+
+/// `fmi2GetBoolean`: no Boolean variables.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _value: *mut c_int,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2GetBoolean")
+}
+
+/// `fmi2SetBoolean`: no Boolean variables.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _value: *const c_int,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2SetBoolean")
+}
+
+/// `fmi2GetString`: no String variables.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _value: *mut *const c_char,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2GetString")
+}
+
+/// `fmi2SetString`: no String variables.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _value: *const *const c_char,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2SetString")
+}
+
+fn unsupported(c: *mut c_void, what: &str) -> Fmi2Status {
+    with_instance(c, |i| {
+        i.fail(&format!("{what} is not supported by this FMU"))
+    })
+}
+
+/// `fmi2GetFMUstate`: not supported (canGetAndSetFMUstate is false).
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, _state: *mut *mut c_void) -> Fmi2Status {
+    unsupported(c, "fmi2GetFMUstate")
+}
+
+/// `fmi2SetFMUstate`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, _state: *mut c_void) -> Fmi2Status {
+    unsupported(c, "fmi2SetFMUstate")
+}
+
+/// `fmi2FreeFMUstate`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, _state: *mut *mut c_void) -> Fmi2Status {
+    unsupported(c, "fmi2FreeFMUstate")
+}
+
+/// `fmi2SerializedFMUstateSize`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: *mut c_void,
+    _state: *mut c_void,
+    _size: *mut usize,
+) -> Fmi2Status {
+    unsupported(c, "fmi2SerializedFMUstateSize")
+}
+
+/// `fmi2SerializeFMUstate`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: *mut c_void,
+    _state: *mut c_void,
+    _bytes: *mut c_char,
+    _size: usize,
+) -> Fmi2Status {
+    unsupported(c, "fmi2SerializeFMUstate")
+}
+
+/// `fmi2DeSerializeFMUstate`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: *mut c_void,
+    _bytes: *const c_char,
+    _size: usize,
+    _state: *mut *mut c_void,
+) -> Fmi2Status {
+    unsupported(c, "fmi2DeSerializeFMUstate")
+}
+
+/// `fmi2GetDirectionalDerivative`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: *mut c_void,
+    _unknown: *const c_uint,
+    _n_unknown: usize,
+    _known: *const c_uint,
+    _n_known: usize,
+    _dv_known: *const f64,
+    _dv_unknown: *mut f64,
+) -> Fmi2Status {
+    unsupported(c, "fmi2GetDirectionalDerivative")
+}
+
+/// `fmi2SetRealInputDerivatives`: the FMU has no inputs.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2SetRealInputDerivatives")
+}
+
+/// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder is 0).
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    nvr: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> Fmi2Status {
+    no_variables(c, nvr, "fmi2GetRealOutputDerivatives")
+}
+
+/// `fmi2DoStep`: one sample; the step must be the scenario's sample time.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: *mut c_void,
+    current: f64,
+    step: f64,
+    _no_set_prior: c_int,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        match i.phase {
+            Phase::Running => {}
+            Phase::Stopped => {
+                i.log(Fmi2Status::Discard, "the run has stopped");
+                return Fmi2Status::Discard;
+            }
+            _ => return i.fail("fmi2DoStep: not initialized"),
+        }
+        if (step - i.ts).abs() > 1e-9 * i.ts {
+            return i.fail(&format!(
+                "communication step {step} s: this FMU steps by its sample time {} s",
+                i.ts
+            ));
+        }
+        if (current - i.time).abs() > 1e-6 * i.ts {
+            return i.fail(&format!(
+                "communication point {current} s: the FMU is at {} s",
+                i.time
+            ));
+        }
+        i.sample()
+    })
+}
+
+/// `fmi2CancelStep`: steps are synchronous, nothing to cancel.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> Fmi2Status {
+    unsupported(c, "fmi2CancelStep")
+}
+
+/// `fmi2GetStatus`: not supported (steps are synchronous).
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: *mut c_void,
+    _kind: c_int,
+    _value: *mut c_int,
+) -> Fmi2Status {
+    unsupported(c, "fmi2GetStatus")
+}
+
+/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` (kind 2) gives the time of the last
+/// sample.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: *mut c_void,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        if kind != 2 || value.is_null() {
+            return i.fail("fmi2GetRealStatus: only fmi2LastSuccessfulTime");
+        }
+        // SAFETY: non-null, writable (FMI contract).
+        unsafe { value.write(i.time) };
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2GetIntegerStatus`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: *mut c_void,
+    _kind: c_int,
+    _value: *mut c_int,
+) -> Fmi2Status {
+    unsupported(c, "fmi2GetIntegerStatus")
+}
+
+/// `fmi2GetBooleanStatus`: `fmi2Terminated` (kind 3) is true once the run has stopped.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: *mut c_void,
+    kind: c_int,
+    value: *mut c_int,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        if kind != 3 || value.is_null() {
+            return i.fail("fmi2GetBooleanStatus: only fmi2Terminated");
+        }
+        // SAFETY: non-null, writable (FMI contract).
+        unsafe { value.write(c_int::from(i.phase == Phase::Stopped)) };
+        Fmi2Status::Ok
+    })
+}
+
+/// `fmi2GetStringStatus`: not supported.
+///
+/// # Safety
+/// FMI contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: *mut c_void,
+    _kind: c_int,
+    _value: *mut *const c_char,
+) -> Fmi2Status {
+    unsupported(c, "fmi2GetStringStatus")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris_decode() {
+        let dir = std::env::temp_dir().join("nswrist fmu test");
+        std::fs::create_dir_all(&dir).unwrap_or_default();
+        std::fs::write(dir.join(SCENARIO_RESOURCE), "x").unwrap_or_default();
+        let encoded = dir.display().to_string().replace(' ', "%20");
+        assert_eq!(
+            read_resource(&format!("file://{encoded}")).ok(),
+            Some("x".into())
+        );
+        assert_eq!(
+            read_resource(&format!("file:{}", dir.display())).ok(),
+            Some("x".into())
+        );
+        assert!(read_resource("http://example.invalid/").is_err());
+    }
+
+    #[test]
+    fn parameters_of_robot_smc() {
+        let text = include_str!("../../nswrist-sim/scenarios/robot-smc.toml");
+        let p = parameters(text).unwrap_or_default();
+        let names: Vec<&str> = p.iter().map(|p| p.name.as_str()).collect();
+        for n in [
+            "controller.k1",
+            "controller.epsilon",
+            "disturbance.amplitude",
+            "goal.beta",
+        ] {
+            assert!(names.contains(&n), "{n} in {names:?}");
+        }
+        let k1 = p
+            .iter()
+            .find(|p| p.name == "controller.k1")
+            .map(|p| p.start);
+        assert_eq!(k1, Some(20.0));
+        assert_ne!(guid(text), guid("other"));
+    }
+}

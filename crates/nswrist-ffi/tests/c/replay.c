@@ -1,0 +1,242 @@
+/* The C test of the cycle API, compiled by gcc against the static library
+ * (.ci/suites.d/ffi.sh):
+ *   replay TRACE.csv   replays the limb lengths of `nswrist simulate --scenario robot-smc`
+ *                      through nswrist_cycle_step and checks the commanded limb rates
+ *                      (and the estimate and stage) against the simulator's at every
+ *                      sample, to 1e-12; then checks every error code; then measures the
+ *                      stack high-water mark of the replay on a painted thread stack.
+ * Prints one line per check and "N passed, M failed"; exits 1 on any failure. */
+#define _GNU_SOURCE
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "nswrist.h"
+
+static int passed, failed;
+
+static void check(int ok, const char *what) {
+  if (ok) {
+    passed++;
+    printf("ok     %s\n", what);
+  } else {
+    failed++;
+    printf("FAILED %s\n", what);
+  }
+}
+
+enum { MAX_ROWS = 200000, MAX_COLS = 64 };
+typedef struct {
+  double t, d[2], rate[2], est[3];
+  int stage;
+} Row;
+static Row rows[MAX_ROWS];
+static size_t n_rows;
+
+static int column(char *header, const char *name) {
+  int i = 0;
+  for (char *tok = strtok(header, ",\n"); tok; tok = strtok(NULL, ",\n"), i++)
+    if (strcmp(tok, name) == 0) return i;
+  return -1;
+}
+
+static int load(const char *path) {
+  FILE *f = fopen(path, "r");
+  if (!f) return 0;
+  static char line[8192], copy[8192];
+  if (!fgets(line, sizeof line, f)) return 0;
+  const char *names[] = {"t", "d1", "d2", "d1_dot", "d2_dot", "alpha_est", "beta_est", "gamma_est", "stage"};
+  int col[9];
+  for (int k = 0; k < 9; k++) {
+    strcpy(copy, line);
+    col[k] = column(copy, names[k]);
+    if (col[k] < 0) {
+      fprintf(stderr, "no column %s in %s\n", names[k], path);
+      return 0;
+    }
+  }
+  while (n_rows < MAX_ROWS && fgets(line, sizeof line, f)) {
+    double v[MAX_COLS];
+    int i = 0;
+    char *p = line;
+    while (i < MAX_COLS) {
+      char *end;
+      v[i++] = strtod(p, &end);
+      if (*end != ',') break;
+      p = end + 1;
+    }
+    Row *r = &rows[n_rows++];
+    r->t = v[col[0]];
+    r->d[0] = v[col[1]];
+    r->d[1] = v[col[2]];
+    r->rate[0] = v[col[3]];
+    r->rate[1] = v[col[4]];
+    for (int k = 0; k < 3; k++) r->est[k] = v[col[5 + k]];
+    r->stage = (int)v[col[8]];
+  }
+  fclose(f);
+  return n_rows > 0;
+}
+
+/* The replay, run on a thread whose stack we painted. */
+typedef struct {
+  double worst_rate, worst_estimate;
+  size_t stage_mismatches, errors;
+} Replay;
+
+static void *replay(void *arg) {
+  Replay *out = arg;
+  NswristConfig config;
+  NswristCycle *cycle = NULL;
+  nswrist_config_default(&config);
+  if (nswrist_cycle_new(&config, &cycle) != NSWRIST_ERROR_OK) {
+    out->errors++;
+    return NULL;
+  }
+  for (size_t k = 0; k < n_rows; k++) {
+    double rates[2];
+    NswristStatus status;
+    NswristError e = nswrist_cycle_step(cycle, rows[k].t, rows[k].d, rates, &status);
+    if (e != NSWRIST_ERROR_OK) {
+      out->errors++;
+      break;
+    }
+    for (int i = 0; i < 2; i++) {
+      double dr = fabs(rates[i] - rows[k].rate[i]);
+      if (!(dr <= out->worst_rate)) out->worst_rate = dr; /* NaN propagates */
+    }
+    for (int i = 0; i < 3; i++) {
+      double de = fabs(status.estimate[i] - rows[k].est[i]);
+      if (!(de <= out->worst_estimate)) out->worst_estimate = de;
+    }
+    if (status.stage != rows[k].stage) out->stage_mismatches++;
+  }
+  nswrist_cycle_free(cycle);
+  return NULL;
+}
+
+static void *idle(void *arg) {
+  (void)arg;
+  return NULL;
+}
+
+enum { STACK = 1 << 20, PAINT = 0xA5 };
+
+/* Run `fn` on a painted stack; return the bytes it touched (high-water mark). */
+static size_t high_water(void *(*fn)(void *), void *arg) {
+  unsigned char *stack = aligned_alloc(4096, STACK);
+  if (!stack) return 0;
+  memset(stack, PAINT, STACK);
+  pthread_attr_t attr;
+  pthread_t th;
+  pthread_attr_init(&attr);
+  pthread_attr_setstack(&attr, stack, STACK);
+  if (pthread_create(&th, &attr, fn, arg) != 0) return 0;
+  pthread_join(th, NULL);
+  pthread_attr_destroy(&attr);
+  size_t untouched = 0;
+  while (untouched < STACK && stack[untouched] == PAINT) untouched++;
+  free(stack);
+  return STACK - untouched;
+}
+
+static void error_codes(void) {
+  char what[200];
+  NswristConfig good, c;
+  NswristCycle *cycle = (NswristCycle *)&good; /* must be overwritten with NULL */
+  double readings[2] = {0.3, 0.3}, rates[2] = {-7.0, -7.0};
+  NswristStatus status;
+
+  check(nswrist_config_default(NULL) == NSWRIST_ERROR_NULL_POINTER, "config_default(NULL) -> NULL_POINTER");
+  check(nswrist_config_default(&good) == NSWRIST_ERROR_OK, "config_default -> OK");
+  check(nswrist_cycle_new(NULL, &cycle) == NSWRIST_ERROR_NULL_POINTER && cycle == NULL,
+        "cycle_new(NULL config) -> NULL_POINTER, *out = NULL");
+  check(nswrist_cycle_new(&good, NULL) == NSWRIST_ERROR_NULL_POINTER, "cycle_new(out = NULL) -> NULL_POINTER");
+
+  struct {
+    const char *name;
+    void (*edit)(NswristConfig *);
+    NswristError want;
+  } cases[] = {
+#define EDIT(body) ({ void f(NswristConfig *x) { body; } f; })
+      {"k1 = NaN", EDIT(x->k1 = NAN), NSWRIST_ERROR_NOT_FINITE},
+      {"start alpha = inf", EDIT(x->start[0] = INFINITY), NSWRIST_ERROR_NOT_FINITE},
+      {"base joint at the centre", EDIT(x->base_joints[0][0] = 0; x->base_joints[0][1] = 0; x->base_joints[0][2] = 0),
+       NSWRIST_ERROR_INVALID_GEOMETRY},
+      {"coincident platform joints", EDIT(memcpy(x->platform_joints[1], x->platform_joints[0], sizeof x->platform_joints[0])),
+       NSWRIST_ERROR_INVALID_GEOMETRY},
+      {"k3 = -1", EDIT(x->k3 = -1), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"sample_time = 0", EDIT(x->sample_time = 0), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"c = 2 (beyond pi/2)", EDIT(x->c = 2), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"controller = 7 (no such kind)", EDIT(*(int *)&x->controller = 7), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"fk = -1 (no such method)", EDIT(*(int *)&x->fk = -1), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"stroke [0.5, 0.2]", EDIT(x->stroke[0] = 0.5; x->stroke[1] = 0.2), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"start alpha = 1.2 > c", EDIT(x->start[0] = 1.2), NSWRIST_ERROR_INFEASIBLE_START},
+      {"goal beta = -1.1 < -c", EDIT(x->goal[1] = -1.1), NSWRIST_ERROR_INFEASIBLE_START},
+      {"stroke [0.15, 0.2] misses the start", EDIT(x->stroke[1] = 0.2), NSWRIST_ERROR_INFEASIBLE_START},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    c = good;
+    cases[i].edit(&c);
+    cycle = (NswristCycle *)&good;
+    NswristError e = nswrist_cycle_new(&c, &cycle);
+    snprintf(what, sizeof what, "cycle_new(%s) -> %d (%s), want %d", cases[i].name, e, nswrist_error_message(e),
+             cases[i].want);
+    check(e == cases[i].want && cycle == NULL, what);
+  }
+
+  check(nswrist_cycle_new(&good, &cycle) == NSWRIST_ERROR_OK && cycle != NULL, "cycle_new(defaults) -> OK");
+  check(nswrist_cycle_step(NULL, 0, readings, rates, &status) == NSWRIST_ERROR_NULL_POINTER, "step(NULL cycle) -> NULL_POINTER");
+  check(nswrist_cycle_step(cycle, 0, NULL, rates, &status) == NSWRIST_ERROR_NULL_POINTER, "step(NULL readings) -> NULL_POINTER");
+  check(nswrist_cycle_step(cycle, 0, readings, NULL, &status) == NSWRIST_ERROR_NULL_POINTER, "step(NULL rates) -> NULL_POINTER");
+  check(nswrist_cycle_step(cycle, NAN, readings, rates, &status) == NSWRIST_ERROR_NOT_FINITE && rates[0] == -7.0,
+        "step(t = NaN) -> NOT_FINITE, rates untouched");
+  readings[1] = NAN;
+  check(nswrist_cycle_step(cycle, 0, readings, rates, NULL) == NSWRIST_ERROR_NOT_FINITE, "step(reading NaN) -> NOT_FINITE");
+  /* The first sample is the known start; a second one 0.2 m away cannot be followed. */
+  readings[0] = 0.3;
+  readings[1] = 0.3;
+  check(nswrist_cycle_step(cycle, 0, readings, rates, NULL) == NSWRIST_ERROR_OK, "step(first sample) -> OK");
+  readings[0] = 0.55;
+  readings[1] = 0.1;
+  NswristError e = nswrist_cycle_step(cycle, 1e-3, readings, rates, NULL);
+  snprintf(what, sizeof what, "step(readings jump by 0.2 m) -> %d (%s), want ESTIMATOR_FAILED", e, nswrist_error_message(e));
+  check(e == NSWRIST_ERROR_ESTIMATOR_FAILED, what);
+  nswrist_cycle_free(cycle);
+  nswrist_cycle_free(NULL);
+  check(1, "cycle_free(NULL) returns");
+
+  for (int code = 0; code <= 8; code++) {
+    const char *m = nswrist_error_message(code);
+    snprintf(what, sizeof what, "error_message(%d) = \"%s\"", code, m ? m : "(null)");
+    check(m && strlen(m) > 1 && strcmp(m, "unknown error code") != 0, what);
+  }
+  check(strcmp(nswrist_error_message(99), "unknown error code") == 0, "error_message(99) = unknown error code");
+  check(strcmp(nswrist_error_message(-1), "unknown error code") == 0, "error_message(-1) = unknown error code");
+}
+
+int main(int argc, char **argv) {
+  char what[200];
+  if (argc != 2 || !load(argv[1])) {
+    fprintf(stderr, "usage: replay TRACE.csv (the robot-smc trace of nswrist simulate)\n");
+    return 2;
+  }
+  Replay r = {0};
+  size_t stack = high_water(replay, &r);
+  size_t base = high_water(idle, NULL);
+  check(r.errors == 0, "replay: every sample returns OK");
+  snprintf(what, sizeof what, "replay of %zu samples: worst |rate - simulator's| = %.3g m/s <= 1e-12", n_rows, r.worst_rate);
+  check(r.worst_rate <= 1e-12, what);
+  snprintf(what, sizeof what, "replay: worst |estimate - simulator's| = %.3g rad <= 1e-12", r.worst_estimate);
+  check(r.worst_estimate <= 1e-12, what);
+  snprintf(what, sizeof what, "replay: stage equal at every sample (%zu mismatches)", r.stage_mismatches);
+  check(r.stage_mismatches == 0, what);
+  error_codes();
+  snprintf(what, sizeof what, "stack high-water mark of the replay thread %zu B, of an idle thread %zu B: the cycle adds %zu B (< 64 KiB)",
+           stack, base, stack - base);
+  check(stack > base && stack - base < 65536, what);
+  printf("%d passed, %d failed\n", passed, failed);
+  return failed ? 1 : 0;
+}

@@ -1,0 +1,69 @@
+//! A sample of the C API allocates nothing: a counting global allocator, and this file
+//! holds one test so that no other test thread allocates meanwhile.
+#![allow(clippy::unwrap_used)]
+
+use std::alloc::System;
+
+use nswrist_ffi::{
+    NswristConfig, NswristCycle, NswristError, NswristStatus, nswrist_config_default,
+    nswrist_cycle_free, nswrist_cycle_new, nswrist_cycle_step,
+};
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+fn new_cycle(config: &NswristConfig) -> *mut NswristCycle {
+    let mut cycle = std::ptr::null_mut();
+    // SAFETY: valid pointers.
+    assert_eq!(
+        unsafe { nswrist_cycle_new(config, &mut cycle) },
+        NswristError::Ok
+    );
+    cycle
+}
+
+fn step(cycle: *mut NswristCycle, t: f64, d: [f64; 2]) -> ([f64; 2], NswristStatus) {
+    let mut rates = [0.0; 2];
+    let mut status = NswristStatus::default();
+    // SAFETY: a live cycle and valid arrays.
+    let e = unsafe { nswrist_cycle_step(cycle, t, d.as_ptr(), rates.as_mut_ptr(), &mut status) };
+    assert_eq!(e, NswristError::Ok, "t = {t}");
+    (rates, status)
+}
+
+#[test]
+fn a_sample_allocates_nothing() {
+    let mut config = NswristConfig::default();
+    // SAFETY: a valid pointer.
+    assert_eq!(
+        unsafe { nswrist_config_default(&mut config) },
+        NswristError::Ok
+    );
+    let cycle = new_cycle(&config);
+    let geometry = nswrist_geometry::Geometry::default();
+    let start = nswrist_geometry::Euler::from_array(config.start).rotation();
+    let mut d: [f64; 2] = nswrist_kinematics::limb_lengths(&geometry, &start).into();
+    let region = Region::new(GLOBAL);
+    let mut stages = 0;
+    // 10 s of ideal actuators: through S1..S4.
+    for k in 0..10_000 {
+        let t = k as f64 * config.sample_time;
+        let (rates, status) = step(cycle, t, d);
+        d = [
+            d[0] + rates[0] * config.sample_time,
+            d[1] + rates[1] * config.sample_time,
+        ];
+        stages = stages.max(status.stage);
+    }
+    let stats = region.change();
+    assert_eq!((stats.allocations, stats.reallocations), (0, 0));
+    assert_eq!(stages, 4);
+    // The counter counts.
+    let region = Region::new(GLOBAL);
+    let v = std::hint::black_box(vec![1u8; 8]);
+    assert_eq!(region.change().allocations, 1);
+    drop(v);
+    // SAFETY: from nswrist_cycle_new.
+    unsafe { nswrist_cycle_free(cycle) };
+}
