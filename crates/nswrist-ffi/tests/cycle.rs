@@ -1,5 +1,5 @@
 //! The C API against the simulator: the same limb rates at every sample. (The C program in `tests/c/` checks the same from C.)
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::undocumented_unsafe_blocks)]
 
 use nswrist_ffi::{
     NswristCommand, NswristConfig, NswristCycle, NswristError, NswristFk, NswristStatus,
@@ -36,15 +36,17 @@ fn replay_matches(overrides: &[(&str, &str)], fk: NswristFk, command: NswristCom
     let scenario = Scenario::from_toml_str(text, "robot-smc", &overrides).unwrap();
     let (summary, trace) = Simulation::new(&scenario, true).unwrap().run();
     assert_eq!(summary.stop_reason.as_str(), "duration-reached");
-    let mut config = NswristConfig::default();
-    config.fk = fk;
-    config.command = command;
+    let config = NswristConfig {
+        fk,
+        command,
+        ..NswristConfig::default()
+    };
     let cycle = new_cycle(&config);
     let mut worst = 0.0f64;
     for row in &trace.rows {
         let (rates, status) = step(cycle, row.t, row.lengths);
-        for i in 0..2 {
-            worst = worst.max((rates[i] - row.limb_rates[i]).abs());
+        for (r, want) in rates.iter().zip(row.limb_rates) {
+            worst = worst.max((r - want).abs());
         }
         assert_eq!(status.estimate, row.estimate, "t = {}", row.t);
         assert_eq!(

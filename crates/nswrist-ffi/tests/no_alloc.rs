@@ -1,6 +1,6 @@
 //! A sample of the C API allocates nothing: a counting global allocator, and this file
 //! holds one test so that no other test thread allocates meanwhile.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::undocumented_unsafe_blocks)]
 
 use std::alloc::System;
 
