@@ -15,6 +15,7 @@ mod bench;
 mod calibrate;
 mod figures;
 mod fk;
+mod fmu;
 mod ik;
 mod output;
 mod plan;
@@ -66,6 +67,9 @@ enum Command {
     /// Wall-clock timings: scenario runs, a robot sample, FK and controller steps, Monte
     /// Carlo trials/s on 1 and 2 threads (medians; never judged).
     Bench(bench::BenchArgs),
+    /// Write an FMI 2.0 co-simulation FMU of a scenario's closed loop (needs the shared
+    /// library: `cargo build --release -p nswrist-ffi`).
+    Fmu(fmu::FmuArgs),
 }
 
 /// An error the binary reports, with the exit code it maps to.
@@ -94,6 +98,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Scenarios(a) => simulate::scenarios(&a),
         Command::Validate(a) => validate::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Fmu(a) => fmu::run(&a),
     }
 }
 

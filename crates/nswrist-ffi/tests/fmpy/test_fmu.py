@@ -1,0 +1,106 @@
+"""The FMU of `nswrist fmu`, simulated by FMPy (a client no one on this project wrote).
+
+Run by .ci/suites.d/ffi.sh with pytest; NSWRIST is the nswrist binary and NSWRIST_OUT a
+scratch folder. Each test writes its FMU and the reference trace with the CLI.
+"""
+
+import csv
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+
+NSWRIST = os.environ.get("NSWRIST", "target/release/nswrist")
+OUT = Path(os.environ.get("NSWRIST_OUT", "target/ffi/fmpy"))
+OUTPUTS = ["alpha", "beta", "gamma", "d1", "d2", "v1", "v2", "stage"]
+ANGLES = ["alpha", "beta", "gamma"]
+
+
+def fmu_of(scenario):
+    path = OUT / f"{scenario}.fmu"
+    if not path.exists():
+        OUT.mkdir(parents=True, exist_ok=True)
+        subprocess.run([NSWRIST, "fmu", "--scenario", scenario, "--out", str(path)], check=True)
+    return path
+
+
+def trace_of(scenario, *sets):
+    folder = OUT / ("-".join([scenario, *sets]).replace("=", "_") + "-trace")
+    cmd = [NSWRIST, "simulate", "--scenario", scenario, "--out", str(folder)]
+    for s in sets:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    with open(folder / "trace.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def simulate(fmu, **kwargs):
+    """simulate_fmu with a communication step of the FMU's sample time (its stepSize)."""
+    ts = float(read_model_description(str(fmu)).defaultExperiment.stepSize)
+    return simulate_fmu(str(fmu), output=OUTPUTS, output_interval=ts, **kwargs)
+
+
+def worst_difference(result, rows, names):
+    assert len(result) == len(rows), (len(result), len(rows))
+    worst = 0.0
+    for sample, row in zip(result, rows):
+        assert float(row["t"]) == pytest.approx(sample["time"], abs=1e-9)
+        for n in names:
+            worst = max(worst, abs(sample[n] - float(row.get(n) or 0.0)))
+    return worst
+
+
+@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc"])
+def test_validate_fmu_finds_no_problem(scenario):
+    assert validate_fmu(str(fmu_of(scenario))) == []
+
+
+def test_model_description_has_the_parameters_and_outputs():
+    md = read_model_description(str(fmu_of("robot-smc")))
+    by_name = {v.name: v for v in md.modelVariables}
+    for n in OUTPUTS:
+        assert by_name[n].causality == "output"
+    for n in ["controller.k1", "controller.k4", "controller.epsilon", "goal.alpha", "disturbance.amplitude"]:
+        assert by_name[n].causality == "parameter"
+    assert float(by_name["controller.k1"].start) == 20.0
+    assert md.defaultExperiment.stepSize == "0.001"
+
+
+@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc"])
+def test_simulate_fmu_gives_the_states_of_nswrist_simulate(scenario):
+    result = simulate(fmu_of(scenario))
+    rows = trace_of(scenario)
+    assert worst_difference(result, rows, ANGLES) <= 1e-12
+    assert worst_difference(result, rows, ["v1", "v2"]) <= 1e-12
+    if scenario == "robot-smc":
+        assert worst_difference(result, rows, ["d1", "d2"]) <= 1e-12
+    assert [int(s["stage"]) for s in result] == [int(r["stage"]) for r in rows]
+    # The run goes through the four stages of the Theorem.
+    assert max(int(s["stage"]) for s in result) == 4
+
+
+def test_a_changed_gain_changes_the_run_as_set_does():
+    fmu = fmu_of("robot-smc")
+    changed = simulate(fmu, start_values={"controller.k1": 30.0})
+    rows = trace_of("robot-smc", "controller.k1=30")
+    assert worst_difference(changed, rows, ANGLES + ["v1", "v2", "d1", "d2"]) <= 1e-12
+    default = simulate(fmu)
+    assert worst_difference(changed, [{"t": s["time"], **{n: s[n] for n in ANGLES}} for s in default], ANGLES) > 1e-3
+
+
+def test_a_changed_goal_and_disturbance_change_the_run_as_set_does():
+    changed = simulate(
+        fmu_of("robot-smc"),
+        start_values={"goal.gamma": 0.05, "disturbance.amplitude": 0.1},
+    )
+    rows = trace_of("robot-smc", "goal.euler=[0.0, 0.0, 0.05]", "disturbance.amplitude=0.1")
+    assert worst_difference(changed, rows, ANGLES) <= 1e-12
+    assert abs(changed[-1]["gamma"] - 0.05) < 1e-2
+
+
+def test_a_bad_gain_is_refused_at_initialization():
+    with pytest.raises(Exception):
+        simulate(fmu_of("robot-smc"), start_values={"controller.k3": -1.0})
