@@ -111,9 +111,8 @@ pub fn run(a: &FmuArgs) -> Result<(), Failure> {
         .into_inner();
     output::write_atomic(&a.out, &bytes)?;
     println!(
-        "wrote {} ({} of scenario {}, {} samples of {} s; library {})",
+        "wrote {} (FMI 2.0 co-simulation of scenario {}, {} samples of {} s; library {})",
         a.out.display(),
-        "FMI 2.0 co-simulation",
         scenario.name,
         (scenario.duration / scenario.sample_time).round(),
         scenario.sample_time,
