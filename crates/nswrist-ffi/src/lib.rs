@@ -375,3 +375,37 @@ pub extern "C" fn nswrist_error_message(code: i32) -> *const c_char {
     };
     text.as_ptr().cast()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_a_code_not_an_unwind() {
+        assert_eq!(guarded(|| panic!("a bug")), NswristError::Panic);
+        assert_eq!(guarded(|| NswristError::Ok), NswristError::Ok);
+    }
+
+    #[test]
+    fn the_default_config_is_robot_smc() {
+        let text = include_str!("../../nswrist-sim/scenarios/robot-smc.toml");
+        let s = nswrist_sim::Scenario::from_toml_str(text, "robot-smc", &[]);
+        let Ok(s) = s else { panic!("robot-smc parses") };
+        let c = NswristConfig::default();
+        assert_eq!(c.start, s.initial.to_euler().to_array());
+        assert_eq!(c.goal, s.goal.to_euler().to_array());
+        assert_eq!(
+            (c.sample_time, c.stroke, c.max_speed),
+            (s.sample_time, s.actuator.stroke, s.actuator.max_speed)
+        );
+        assert_eq!(s.sensor.fk, nswrist_kinematics::FkMethod::Magnus);
+        let nswrist_sim::ControllerSpec::HierarchicalSmc(p) = &s.controller else {
+            panic!("robot-smc runs the hierarchical SMC")
+        };
+        assert_eq!(
+            (c.c, c.k1, c.k2, c.k3, c.k4, c.epsilon),
+            (p.c, p.k1, p.k2, p.k3, p.k4, p.epsilon)
+        );
+        assert_eq!(p.z2_star, nswrist_control::Z2Star::Value(c.z2_star));
+    }
+}
