@@ -21,7 +21,6 @@ mod ik;
 mod output;
 mod plan;
 mod plot;
-mod plot_validate;
 mod simulate;
 mod validate;
 
@@ -103,23 +102,6 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
 }
 
-/// The cause chain of `e` on one line, each cause once: a layer's message may already
-/// quote the error it wraps.
-fn one_line(e: &anyhow::Error) -> String {
-    let mut line = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if line.contains(&text) {
-            continue;
-        }
-        if !line.is_empty() {
-            line.push_str(": ");
-        }
-        line.push_str(&text);
-    }
-    line.replace('\n', " ")
-}
-
 /// 1 when `e` is a failure of the run itself (a write the file system refused), 2 when it
 /// is bad input.
 fn exit_code(e: &anyhow::Error) -> u8 {
@@ -166,7 +148,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
-            eprintln!("nswrist: error: {}", one_line(&e));
+            eprintln!("nswrist: error: {}", nswrist_sim::one_line(e.as_ref()));
             ExitCode::from(exit_code(&e))
         }
         Err(Failure::Check(what)) => {

@@ -3,11 +3,11 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, anyhow, bail};
+use anyhow::anyhow;
 use nswrist_geometry::Sig;
 use nswrist_sim::{
-    BUILTIN, KEYS, PlantKind, RunSummary, Scenario, ScenarioSource, SimError, Simulation,
-    StopReason, TraceRow, TraceWriter,
+    BUILTIN, KEYS, PlantKind, RunSummary, Scenario, ScenarioSource, Simulation, StopReason,
+    TraceRow, TraceWriter,
 };
 
 use nswrist_report::{Frame, FrameBuffer, SimReport, Stage, Table};
@@ -105,31 +105,7 @@ pub fn load_located(
     spec: &str,
     overrides: &[(String, String)],
 ) -> anyhow::Result<(Scenario, ScenarioSource)> {
-    let path = Path::new(spec);
-    if path.is_dir() {
-        bail!("--scenario {spec} is a directory, not a scenario file");
-    }
-    if path.is_file() {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read scenario file {}", path.display()))?;
-        return Ok(Scenario::parse(
-            &text,
-            &path.display().to_string(),
-            overrides,
-        )?);
-    }
-    if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
-        return Ok(Scenario::parse(text, spec, overrides)?);
-    }
-    if spec.ends_with(".toml") || spec.contains('/') {
-        bail!("scenario file {spec} does not exist");
-    }
-    let known: Vec<&str> = BUILTIN.iter().map(|(n, _, _)| *n).collect();
-    Err(SimError::UnknownScenario {
-        name: spec.into(),
-        known: known.join(", "),
-    }
-    .into())
+    Ok(Scenario::load(spec, overrides)?)
 }
 
 /// The scenario of `a`, with `--geometry` and `--true-geometry` applied.

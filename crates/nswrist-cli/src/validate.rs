@@ -11,7 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nswrist_geometry::Sig;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
-use crate::{Failure, args, output, plot_validate as plot, simulate};
+use nswrist_report::validate_svg as plot;
+
+use crate::{Failure, args, output, simulate};
 
 /// Flags of `nswrist validate`.
 #[derive(Debug, clap::Args)]

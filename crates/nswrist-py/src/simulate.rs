@@ -1,8 +1,6 @@
 //! Scenario runs: the trace as NumPy columns, the summary and the resolved scenario.
 
-use std::path::Path;
-
-use nswrist_sim::{BUILTIN, Scenario, ScenarioSource, SimError, Simulation, TraceRow};
+use nswrist_sim::{BUILTIN, Scenario, ScenarioSource, Simulation, TraceRow};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,30 +14,7 @@ pub fn load_located(
     spec: &str,
     overrides: &[(String, String)],
 ) -> PyResult<(Scenario, ScenarioSource)> {
-    let path = Path::new(spec);
-    if path.is_dir() {
-        return Err(bad(format!(
-            "--scenario {spec} is a directory, not a scenario file"
-        )));
-    }
-    if path.is_file() {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            value_error_in(&format!("cannot read scenario file {}", path.display()), &e)
-        })?;
-        return Scenario::parse(&text, &path.display().to_string(), overrides)
-            .map_err(|e| value_error(&e));
-    }
-    if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
-        return Scenario::parse(text, spec, overrides).map_err(|e| value_error(&e));
-    }
-    if spec.ends_with(".toml") || spec.contains('/') {
-        return Err(bad(format!("scenario file {spec} does not exist")));
-    }
-    let known: Vec<&str> = BUILTIN.iter().map(|(n, _, _)| *n).collect();
-    Err(value_error(&SimError::UnknownScenario {
-        name: spec.into(),
-        known: known.join(", "),
-    }))
+    Scenario::load(spec, overrides).map_err(|e| value_error(&e))
 }
 
 /// A scenario given as a table (a dict with the TOML file's structure, passed as JSON).

@@ -8,10 +8,8 @@ use pyo3::prelude::*;
 use crate::errors::{bad, value_error, value_error_in};
 use crate::simulate::load_located;
 
-// The CLI's figure code, compiled here too, so the figures are the CLI's to the byte.
-#[allow(dead_code, missing_docs, clippy::all)]
-#[path = "../../nswrist-cli/src/plot_validate.rs"]
-mod plot_validate;
+// The same figure code as the CLI's, so the figures are the CLI's to the byte.
+use nswrist_report::validate_svg as plot_validate;
 
 /// Run the validation, or one shard `(index, count)` of it; returns the partial result
 /// as JSON (private: `nswrist.validate` is the front end).

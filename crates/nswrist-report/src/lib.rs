@@ -9,7 +9,9 @@
 //!   time slider, and linked time plots whose cursor follows the animation and which seek
 //!   it when clicked;
 //! - [`validate_html`] (`nswrist validate`): every section with its verdict, thresholds and
-//!   figures, and the validation's figures as charts with hover read-outs.
+//!   figures, and the validation's figures as charts with hover read-outs;
+//! - [`validate_svg`]: the validation's figures as static SVG (plotters), written by the
+//!   CLI and the Python package alike.
 //!
 //! Invariants:
 //! - a page makes no network request: data, script and style are inline, there is no
@@ -29,6 +31,7 @@
 mod frames;
 mod page;
 mod validate;
+pub mod validate_svg;
 
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
 pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};

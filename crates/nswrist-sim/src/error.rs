@@ -43,6 +43,26 @@ pub enum SimError {
         /// The names that exist, comma-separated.
         known: String,
     },
+    /// `--scenario` names a directory.
+    #[error("--scenario {path} is a directory, not a scenario file")]
+    ScenarioIsDirectory {
+        /// The path given.
+        path: String,
+    },
+    /// `--scenario` looks like a file path (ends in `.toml` or has a `/`) that does not exist.
+    #[error("scenario file {path} does not exist")]
+    ScenarioFileMissing {
+        /// The path given.
+        path: String,
+    },
+    /// A scenario file exists but cannot be read.
+    #[error("cannot read scenario file {path}: {reason}")]
+    ReadScenario {
+        /// The path given.
+        path: String,
+        /// The operating system's reason.
+        reason: String,
+    },
     /// A numeric parameter of the scenario is out of range.
     #[error("`{parameter}` = {}: {reason}", Sig(*value))]
     InvalidParameter {
@@ -113,5 +133,52 @@ impl SimError {
             Self::Plan(_) => Some("plan".into()),
             _ => None,
         }
+    }
+}
+
+/// An error and its causes on one line, `outer: inner: ...`, each cause once (a layer's
+/// message may already quote the error it wraps), newlines folded: the one line the CLI
+/// prints and the Python package raises.
+pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut line = String::new();
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+        cause = c.source();
+    }
+    line.replace('\n', " ")
+}
+
+#[cfg(test)]
+mod one_line_tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("outer")]
+    struct Outer(#[source] SimError);
+
+    #[test]
+    fn causes_join_once_on_one_line() {
+        let inner = SimError::ScenarioFileMissing {
+            path: "a/b.toml".into(),
+        };
+        assert_eq!(
+            one_line(&Outer(inner.clone())),
+            "outer: scenario file a/b.toml does not exist"
+        );
+        // A cause the outer message already quotes is not repeated.
+        #[derive(Debug, thiserror::Error)]
+        #[error("run failed: {0}")]
+        struct Quoting(#[source] SimError);
+        assert_eq!(
+            one_line(&Quoting(inner)),
+            "run failed: scenario file a/b.toml does not exist"
+        );
     }
 }

@@ -80,7 +80,7 @@ mod trace;
 pub use build::build_controller;
 pub use devices::{ActuatorSpec, Actuators, Saturation, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
-pub use error::SimError;
+pub use error::{SimError, one_line};
 pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{Metrics, StageEntry};

@@ -332,6 +332,38 @@ impl Scenario {
         Self::from_toml_str(text, name, &[])
     }
 
+    /// A scenario by file path or built-in name (the CLI's `--scenario`), with `overrides`
+    /// applied as in [`Scenario::parse`]. An existing file wins over a built-in name.
+    ///
+    /// # Errors
+    /// [`SimError::ScenarioIsDirectory`], [`SimError::ReadScenario`],
+    /// [`SimError::ScenarioFileMissing`] (a path ending in `.toml` or holding a `/`),
+    /// [`SimError::UnknownScenario`], or an error of [`Scenario::parse`].
+    pub fn load(
+        spec: &str,
+        overrides: &[(String, String)],
+    ) -> Result<(Self, ScenarioSource), SimError> {
+        let path = std::path::Path::new(spec);
+        if path.is_dir() {
+            return Err(SimError::ScenarioIsDirectory { path: spec.into() });
+        }
+        if path.is_file() {
+            let text = std::fs::read_to_string(path).map_err(|e| SimError::ReadScenario {
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            return Self::parse(&text, &path.display().to_string(), overrides);
+        }
+        if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
+            return Self::parse(text, spec, overrides);
+        }
+        if spec.ends_with(".toml") || spec.contains('/') {
+            return Err(SimError::ScenarioFileMissing { path: spec.into() });
+        }
+        // Not a built-in either: `builtin` names the ones that exist.
+        Self::builtin(spec).map(|s| (s, ScenarioSource::default()))
+    }
+
     /// Parse a scenario from TOML text, then apply `overrides` (see [`Scenario::parse`]).
     ///
     /// # Errors

@@ -1,5 +1,6 @@
-//! The figures of `nswrist validate`, drawn from the series the checks contribute
+//! The SVG figures of the validation, drawn from the series the checks contribute
 //! ([`nswrist_validate::plots`]): histograms, log-log bands and grids, one SVG per figure.
+//! The CLI's `validate` and the Python package's `validate` write the same bytes.
 
 use plotters::coord::combinators::{BindKeyPoints, IntoLogRange};
 use plotters::prelude::*;
