@@ -558,18 +558,7 @@ pub fn report_panels(data: &FigureData) -> Vec<nswrist_report::PlotPanel> {
                 series("d1", BLUE, Signal::D1),
                 series("d2", RED, Signal::D2),
             ],
-            levels: setup.stroke.map_or(Vec::new(), |[lo, hi]| {
-                vec![
-                    Level {
-                        y: lo,
-                        label: "stroke min".into(),
-                    },
-                    Level {
-                        y: hi,
-                        label: "stroke max".into(),
-                    },
-                ]
-            }),
+            levels: Level::stroke(setup.stroke),
         });
     }
     panels

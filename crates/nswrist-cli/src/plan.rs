@@ -187,18 +187,7 @@ fn plan_html(
             vec![series("v1", "#1f77b4", v1), series("v2", "#d62728", v2)],
         ),
         PlotPanel {
-            levels: a.stroke.map_or(Vec::new(), |[lo, hi]| {
-                vec![
-                    Level {
-                        y: lo,
-                        label: "stroke min".into(),
-                    },
-                    Level {
-                        y: hi,
-                        label: "stroke max".into(),
-                    },
-                ]
-            }),
+            levels: Level::stroke(a.stroke),
             ..panel(
                 "Limb lengths",
                 "length [m]",

@@ -35,6 +35,24 @@ pub struct Level {
     pub label: String,
 }
 
+impl Level {
+    /// The two ends of a limb stroke `[min, max]` (m), or none without a stroke.
+    pub fn stroke(stroke: Option<[f64; 2]>) -> Vec<Self> {
+        stroke.map_or(Vec::new(), |[lo, hi]| {
+            vec![
+                Self {
+                    y: lo,
+                    label: "stroke min".into(),
+                },
+                Self {
+                    y: hi,
+                    label: "stroke max".into(),
+                },
+            ]
+        })
+    }
+}
+
 /// One time plot.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlotPanel {
