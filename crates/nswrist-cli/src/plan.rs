@@ -5,9 +5,9 @@
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail};
-use nalgebra::Vector2;
-use nswrist_kinematics::limb_lengths;
-use nswrist_plan::{LimbLimits, Objective, PlanLimits, Planner, limit_ratio, replay};
+use nswrist_plan::{
+    LimbLimits, Objective, PlanLimits, Planner, TABLE_COLUMNS, limit_ratio, replay,
+};
 use serde::Serialize;
 
 use nswrist_geometry::Sig;
@@ -271,65 +271,39 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
 
     // Rows at k·h up to the first one at or past T (the plan rests at the goal after T).
     let h = 1.0 / a.rate;
-    let n = (time * a.rate - 1e-9).ceil().max(0.0) as usize;
-    let samples: Vec<_> = (0..=n).map(|k| plan.sample(k as f64 / a.rate)).collect();
-    let lengths: Vec<Vector2<f64>> = samples
-        .iter()
-        .map(|r| limb_lengths(&geometry, &r.euler.rotation()))
-        .collect();
+    let rows = plan.table(&geometry, a.rate);
+    let n = rows.len() - 1;
     let mut csv = csv::Writer::from_writer(Vec::with_capacity((n + 2) * 160));
-    csv.write_record([
-        "t", "alpha", "beta", "gamma", "v1", "v2", "d1", "d2", "d1_dot", "d2_dot", "v1_dot",
-        "v2_dot",
-    ])?;
+    csv.write_record(TABLE_COLUMNS)?;
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     let mut limb_rate = 0.0f64;
-    for (k, (r, d)) in samples.iter().zip(&lengths).enumerate() {
-        // The rates to hold until the next row: the secant of the limb lengths, so a
-        // rate-commanded actuator ends every row on the plan's lengths.
-        let rate = lengths
-            .get(k + 1)
-            .map_or(Vector2::zeros(), |next| (next - d) * a.rate);
-        range = [range[0].min(d.min()), range[1].max(d.max())];
-        limb_rate = limb_rate.max(rate.amax());
-        csv.serialize([
-            k as f64 / a.rate,
-            r.euler.alpha,
-            r.euler.beta,
-            r.euler.gamma,
-            r.v.v1,
-            r.v.v2,
-            d[0],
-            d[1],
-            rate[0],
-            rate[1],
-            r.v_dot.v1,
-            r.v_dot.v2,
-        ])?;
+    for row in &rows {
+        range = [
+            range[0].min(row[6].min(row[7])),
+            range[1].max(row[6].max(row[7])),
+        ];
+        limb_rate = limb_rate.max(row[8].abs()).max(row[9].abs());
+        csv.serialize(row)?;
     }
     let csv = csv
         .into_inner()
         .map_err(|e| anyhow!("cannot format plan.csv: {e}"))?;
-    let column = |f: &dyn Fn(usize) -> f64| (0..=n).map(|k| (k as f64 / a.rate, f(k))).collect();
+    let column = |i: usize| rows.iter().map(|row| (row[0], row[i])).collect();
     let figure = plot::PlanFigure {
         title: motion(a, objective.name(), time),
         duration: (n as f64 * h).max(time),
-        angles: [
-            column(&|k| samples[k].euler.alpha),
-            column(&|k| samples[k].euler.beta),
-            column(&|k| samples[k].euler.gamma),
-        ],
-        rates: [column(&|k| samples[k].v.v1), column(&|k| samples[k].v.v2)],
-        limbs: [column(&|k| lengths[k][0]), column(&|k| lengths[k][1])],
+        angles: [column(1), column(2), column(3)],
+        rates: [column(4), column(5)],
+        limbs: [column(6), column(7)],
     };
     let svg = plot::plan_svg(&figure).map_err(|e| anyhow!("cannot draw plan.svg: {e}"))?;
     let mut frames = FrameBuffer::new();
-    for (k, (r, d)) in samples.iter().zip(&lengths).enumerate() {
+    for row in &rows {
         frames.push(Frame {
-            t: k as f64 / a.rate,
-            euler: r.euler.to_array(),
+            t: row[0],
+            euler: [row[1], row[2], row[3]],
             estimate: None,
-            lengths: Some([d[0], d[1]]),
+            lengths: Some([row[6], row[7]]),
             stage: 0,
         });
     }

@@ -157,6 +157,7 @@ mod plan;
 mod planner;
 mod reference;
 mod sweep;
+mod table;
 mod trial;
 
 pub use error::PlanError;
@@ -165,4 +166,5 @@ pub use optimal::{Basis, MAX_PATH_BASIS, MAX_SPEED_BASIS, Objective};
 pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference};
 pub use planner::{DEFAULT_ACCEL, DEFAULT_MARGIN, PlanLimits, PlanSpec, Planner};
 pub use sweep::{PATH_LEN, SPEED_LEN, Sweep};
+pub use table::TABLE_COLUMNS;
 pub use trial::{LIMIT_TOLERANCE, PlanningOutcome, Replay, limit_ratio, planning_trial, replay};

@@ -1,8 +1,6 @@
 //! Rest-to-rest planning (`nswrist plan`): the plan sampled as NumPy columns.
 
-use nalgebra::Vector2;
 use nswrist_geometry::{Euler, Sig};
-use nswrist_kinematics::limb_lengths;
 use nswrist_plan::{LimbLimits, Objective, PlanLimits, Planner, limit_ratio, replay};
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
@@ -122,32 +120,9 @@ pub fn plan<'py>(
     }
     // Rows at k/rate up to the first at or past T, and the secant limb rates to hold
     // until the next row: the CLI's plan.csv.
-    let n = (duration * rate - 1e-9).ceil().max(0.0) as usize;
     let (columns, checks) = py.detach(|| {
-        let samples: Vec<_> = (0..=n).map(|k| plan.sample(k as f64 / rate)).collect();
-        let lengths: Vec<Vector2<f64>> = samples
-            .iter()
-            .map(|r| limb_lengths(&g, &r.euler.rotation()))
-            .collect();
         let mut columns: [Vec<f64>; 12] = Default::default();
-        for (k, (r, d)) in samples.iter().zip(&lengths).enumerate() {
-            let next = lengths
-                .get(k + 1)
-                .map_or(Vector2::zeros(), |next| (next - d) * rate);
-            let row = [
-                k as f64 / rate,
-                r.euler.alpha,
-                r.euler.beta,
-                r.euler.gamma,
-                r.v.v1,
-                r.v.v2,
-                d[0],
-                d[1],
-                next[0],
-                next[1],
-                r.v_dot.v1,
-                r.v_dot.v2,
-            ];
+        for row in plan.table(&g, rate) {
             for (c, x) in columns.iter_mut().zip(row) {
                 c.push(x);
             }
@@ -179,7 +154,7 @@ pub fn plan<'py>(
         "max_abs_v2": p.v2,
         "max_abs_a1": p.a1,
         "max_abs_a2": p.a2,
-        "rows": n + 1,
+        "rows": columns[0].len(),
     });
     let out = json_loads(py, &summary.to_string())?.cast_into::<PyDict>()?;
     let table = PyDict::new(py);
