@@ -6,7 +6,7 @@
     python examples/dask_validate.py --shards 16 --samples 2000 --out out/validate
 
 Each task returns its partial result (a dict, the JSON of `nswrist validate --shard I/N`);
-the partials are merged here and written as report.json, report.md and the figures,
+the partials are merged here and written as report.json, report.md, the figures and report.html,
 the same files as `cargo xtask validate` -- byte for byte, except the wall-clock
 figures of the `throughput` section. Needs `pip install ./crates/nswrist-py dask distributed`
 (on every worker, too).
@@ -68,7 +68,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     for s in report["sections"]:
         verdict = {(True, True): "pass", (False, True): "FAIL"}.get((s["passed"], s["judged"]), "reported (not judged)")
         print(f"{s['name']:<14} {verdict:<26} {s['trials']} trials")
-    print(f"{'PASSED' if report['passed'] else 'FAILED'} -- wrote {a.out}/{{report.json, report.md, figures}}")
+    print(f"{'PASSED' if report['passed'] else 'FAILED'} -- wrote {a.out}/{{report.json, report.md, figures, report.html}}")
     return 0 if report["passed"] else 1
 
 

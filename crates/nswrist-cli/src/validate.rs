@@ -11,8 +11,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nswrist_geometry::Sig;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
-use nswrist_report::validate_svg as plot;
-
 use crate::{Failure, args, output, simulate};
 
 /// Flags of `nswrist validate`.
@@ -182,10 +180,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
         );
         return Ok(());
     }
-    let base = nswrist_sim::Simulation::new(&cfg.base, false)
-        .and_then(|sim| sim.resolved_scenario().to_toml_string())
-        .unwrap_or_default();
-    finish(&partial, &a.out, &base)
+    finish(&partial, &a.out)
 }
 
 fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<Partial>> {
@@ -232,34 +227,11 @@ fn merge(parts: &[PathBuf], out: &Path) -> Result<(), Failure> {
             merged.shard_count
         ))?;
     }
-    // The parts name their base scenario; a built-in one or a file that is still there
-    // gives the report its TOML.
-    let base = simulate::load(&merged.base, &[])
-        .ok()
-        .and_then(|s| nswrist_sim::Simulation::new(&s, false).ok())
-        .and_then(|sim| sim.resolved_scenario().to_toml_string().ok())
-        .unwrap_or_default();
-    finish(&merged, out, &base)
+    finish(&merged, out)
 }
 
-fn finish(partial: &Partial, out: &Path, base_scenario: &str) -> Result<(), Failure> {
-    let report = nswrist_validate::report(partial);
-    let mut json = serde_json::to_string_pretty(&report)?;
-    json.push('\n');
-    let md = report.to_markdown();
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("report.json".into(), json.into_bytes()),
-        ("report.md".into(), md.into_bytes()),
-    ];
-    let figures = nswrist_validate::plots(partial);
-    for (figure, series) in &figures {
-        let svg = plot::figure_svg(figure, series)
-            .map_err(|e| anyhow!("cannot draw {}: {e}", figure.file))?;
-        files.push((figure.file.into(), svg.into_bytes()));
-    }
-    let html = nswrist_report::validate_html(&report, &figures, base_scenario)
-        .map_err(|e| anyhow!("cannot write report.html: {e}"))?;
-    files.push(("report.html".into(), html.into_bytes()));
+fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
+    let (report, files) = nswrist_report::validation_files(partial)?;
     for (name, bytes) in &files {
         output::write_atomic(&out.join(name), bytes)?;
     }

@@ -8,9 +8,6 @@ use pyo3::prelude::*;
 use crate::errors::{bad, value_error, value_error_in};
 use crate::simulate::load_located;
 
-// The same figure code as the CLI's, so the figures are the CLI's to the byte.
-use nswrist_report::validate_svg as plot_validate;
-
 /// Run the validation, or one shard `(index, count)` of it; returns the partial result
 /// as JSON (private: `nswrist.validate` is the front end).
 #[pyfunction]
@@ -85,22 +82,8 @@ pub fn write_report_files(
     out: PathBuf,
 ) -> PyResult<Vec<String>> {
     let partial = merged(&parts)?;
-    let files = py.detach(|| -> Result<Vec<(String, Vec<u8>)>, String> {
-        let report = nswrist_validate::report(&partial);
-        let mut json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-        json.push('\n');
-        let mut files = vec![
-            ("report.json".to_string(), json.into_bytes()),
-            ("report.md".to_string(), report.to_markdown().into_bytes()),
-        ];
-        for (figure, series) in nswrist_validate::plots(&partial) {
-            let svg = plot_validate::figure_svg(&figure, &series)
-                .map_err(|e| format!("cannot draw {}: {e}", figure.file))?;
-            files.push((figure.file.to_string(), svg.into_bytes()));
-        }
-        Ok(files)
-    });
-    let files = files.map_err(bad)?;
+    let files = py.detach(|| nswrist_report::validation_files(&partial).map(|(_, f)| f));
+    let files = files.map_err(|e| value_error(&e))?;
     std::fs::create_dir_all(&out)
         .map_err(|e| value_error_in(&format!("cannot create {}", out.display()), &e))?;
     for (name, bytes) in &files {

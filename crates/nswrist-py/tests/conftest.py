@@ -10,9 +10,10 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parents[3]
 
 # The wall-clock figures of the `throughput` section: the only bytes of a validation
-# report that differ between two runs with the same seed.
+# report that differ between two runs with the same seed (pretty JSON in report.json,
+# compact JSON inside report.html).
 WALL_CLOCK = re.compile(
-    rb'"(speedup_1_to_2_threads|trials_per_second_1_thread|trials_per_second_2_threads)": '
+    rb'"(speedup_1_to_2_threads|trials_per_second_1_thread|trials_per_second_2_threads)": ?'
     rb"(?:[-+0-9.eE]+|null)"
 )
 

@@ -35,7 +35,7 @@ pub mod validate_svg;
 
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
 pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};
-pub use validate::validate_html;
+pub use validate::{NamedFiles, validate_html, validation_files};
 
 use nswrist_geometry::Geometry;
 
@@ -52,6 +52,14 @@ pub enum ReportError {
         plot: String,
         /// The series' name.
         series: String,
+    },
+    /// A validation figure could not be drawn.
+    #[error("cannot draw {file}: {reason}")]
+    Figure {
+        /// The figure's file name.
+        file: String,
+        /// What the plotting backend said.
+        reason: String,
     },
     /// The animation has no frame.
     #[error("the run has no frame to animate")]

@@ -1,8 +1,9 @@
 //! The page of a validation run: the verdict, every section with its thresholds and
 //! figures, the charts, and for a failed section the text to reproduce it.
 
-use nswrist_validate::Report;
+use nswrist_sim::{Scenario, Simulation};
 use nswrist_validate::check::{CellValue, Figure, Plot};
+use nswrist_validate::{Partial, Report};
 use serde_json::{Value, json};
 
 use crate::{ReportError, html_page, short};
@@ -106,4 +107,45 @@ pub fn validate_html(
     });
     let verdict = if report.passed { "PASSED" } else { "FAILED" };
     html_page(&format!("nswrist validate: {verdict}"), &data)
+}
+
+/// Files as (name, bytes), in the order they are listed.
+pub type NamedFiles = Vec<(String, Vec<u8>)>;
+
+/// Every file of the validation report of `partial`, as (name, bytes): `report.json`,
+/// `report.md`, the SVG figures ([`crate::validate_svg`]) and `report.html`, with the
+/// report itself. The CLI (`validate`, `validate merge`) and the Python package write
+/// exactly these bytes.
+///
+/// The page's base scenario is `partial.base` resolved (a built-in name, or a file that
+/// is still there); empty when it can no longer be loaded.
+///
+/// # Errors
+/// [`ReportError::Json`] or [`ReportError::Figure`] when a file cannot be made.
+pub fn validation_files(partial: &Partial) -> Result<(Report, NamedFiles), ReportError> {
+    let report = nswrist_validate::report(partial);
+    let mut json = serde_json::to_string_pretty(&report)?;
+    json.push('\n');
+    let mut files: NamedFiles = vec![
+        ("report.json".into(), json.into_bytes()),
+        ("report.md".into(), report.to_markdown().into_bytes()),
+    ];
+    let figures = nswrist_validate::plots(partial);
+    for (figure, series) in &figures {
+        let svg = crate::validate_svg::figure_svg(figure, series).map_err(|reason| {
+            ReportError::Figure {
+                file: figure.file.into(),
+                reason,
+            }
+        })?;
+        files.push((figure.file.into(), svg.into_bytes()));
+    }
+    let base = Scenario::load(&partial.base, &[])
+        .ok()
+        .and_then(|(s, _)| Simulation::new(&s, false).ok())
+        .and_then(|sim| sim.resolved_scenario().to_toml_string().ok())
+        .unwrap_or_default();
+    let html = validate_html(&report, &figures, &base)?;
+    files.push(("report.html".into(), html.into_bytes()));
+    Ok((report, files))
 }

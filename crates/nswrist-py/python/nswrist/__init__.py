@@ -194,7 +194,7 @@ def write_report(
     partials: Union[Mapping[str, Any], Iterable[Mapping[str, Any]]],
     out: Union[str, "_os.PathLike[str]"],
 ) -> List[str]:
-    """Write report.json, report.md and the SVG figures of the merged partials into
+    """Write report.json, report.md, the SVG figures and report.html of the merged partials into
     directory ``out``, the same bytes as ``nswrist validate`` / ``cargo xtask validate``
     writes; returns the file names."""
     if isinstance(partials, Mapping):

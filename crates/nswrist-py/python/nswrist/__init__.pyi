@@ -130,4 +130,4 @@ def write_report(
     partials: Union[Mapping[str, Any], Iterable[Mapping[str, Any]]],
     out: Union[str, os.PathLike[str]],
 ) -> List[str]:
-    """Write report.json, report.md and figures into `out`; returns the file names."""
+    """Write report.json, report.md, the figures and report.html into `out`; returns the file names."""
