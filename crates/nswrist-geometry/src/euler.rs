@@ -159,6 +159,23 @@ mod tests {
     use nalgebra::Vector3;
     use proptest::prelude::*;
 
+    #[test]
+    fn arrays_keep_the_order_alpha_beta_gamma() {
+        let q = Euler::new(0.1, -0.2, 0.3);
+        assert_eq!(q.to_array(), [0.1, -0.2, 0.3]);
+        assert_eq!(Euler::from_array(q.to_array()), q);
+    }
+
+    #[test]
+    fn one_non_finite_angle_makes_the_orientation_non_finite() {
+        assert!(Euler::new(0.1, -0.2, 0.3).is_finite());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(!Euler::new(bad, 0.0, 0.0).is_finite());
+            assert!(!Euler::new(0.0, bad, 0.0).is_finite());
+            assert!(!Euler::new(0.0, 0.0, bad).is_finite());
+        }
+    }
+
     /// An independent composition of eq. 1 from elementary rotations.
     fn composed(q: &Euler) -> Rotation3<f64> {
         Rotation3::from_axis_angle(&Vector3::z_axis(), q.gamma)
