@@ -160,6 +160,26 @@ mod tests {
     use proptest::prelude::*;
 
     #[test]
+    fn the_bound_keeps_its_value() {
+        assert_eq!(WorkspaceBound::new(0.7).unwrap().value(), 0.7);
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn a_bound_deserialises_through_its_check() {
+        use serde::Deserialize as _;
+        use serde::de::IntoDeserializer as _;
+        use serde::de::value::{Error, F64Deserializer};
+        let read = |c: f64| {
+            let d: F64Deserializer<Error> = c.into_deserializer();
+            WorkspaceBound::deserialize(d)
+        };
+        assert_eq!(read(0.7).unwrap().value(), 0.7);
+        assert!(read(2.0).is_err());
+        assert!(read(f64::NAN).is_err());
+    }
+
+    #[test]
     fn arrays_keep_the_order_alpha_beta_gamma() {
         let q = Euler::new(0.1, -0.2, 0.3);
         assert_eq!(q.to_array(), [0.1, -0.2, 0.3]);

@@ -100,7 +100,17 @@ impl fmt::Write for Buffer {
 
 #[cfg(test)]
 mod tests {
-    use super::Sig;
+    use super::{Buffer, Sig};
+    use core::fmt::Write as _;
+
+    #[test]
+    fn the_buffer_takes_48_bytes_and_refuses_the_49th() {
+        let mut b = Buffer::new();
+        assert!(b.write_str(&"x".repeat(48)).is_ok());
+        assert_eq!(b.as_str().len(), 48);
+        assert!(b.write_str("y").is_err());
+        assert_eq!(b.as_str().len(), 48);
+    }
 
     fn s(x: f64) -> String {
         Sig(x).to_string()

@@ -280,6 +280,46 @@ mod tests {
         Geometry::try_from(spec)
     }
 
+    /// cond(D⁻¹N) at home from a second method: rows i = 1, 2 are the central differences
+    /// of the limb lengths |exp([hω]×) B_i − A_i| along ω = e_x, e_y, e_z (ḋ_i = N_i ω, eq.
+    /// 9), row 3 is k_bᵀ; the condition number comes from the eigenvalues of MᵀM.
+    #[test]
+    fn home_condition_matches_finite_differences_of_the_limb_lengths() {
+        let mut spec = GeometrySpec::from(Geometry::default());
+        spec.platform_joints[1] = [0.12, -0.09, 0.07];
+        spec.base_joints[0] = [0.18, 0.11, -0.28];
+        for g in [Geometry::default(), Geometry::try_from(spec).unwrap()] {
+            let h = 1e-6;
+            let mut m = Matrix3::zeros();
+            for i in 0..2 {
+                for (j, axis) in [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()]
+                    .iter()
+                    .enumerate()
+                {
+                    let length = |angle: f64| {
+                        (Rotation3::from_axis_angle(axis, angle) * g.platform_joint(i)
+                            - g.base_joint(i))
+                        .norm()
+                    };
+                    m[(i, j)] = (length(h) - length(-h)) / (2.0 * h);
+                }
+            }
+            m[(2, 2)] = 1.0;
+            let eig = (m.transpose() * m).symmetric_eigenvalues();
+            let want = (eig.max() / eig.min()).sqrt();
+            let got = g.home_condition();
+            assert!((got - want).abs() < 1e-6 * want, "{got} vs {want}");
+        }
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn zero_offsets_are_the_only_ones_left_out_of_a_file() {
+        assert!(is_zero_pair(&[0.0, 0.0]));
+        assert!(!is_zero_pair(&[1e-6, 0.0]));
+        assert!(!is_zero_pair(&[0.0, -1e-6]));
+    }
+
     #[test]
     fn default_matches_design_notes() {
         let g = Geometry::default();
