@@ -66,16 +66,22 @@ impl ChainInput {
 
 /// cos β, refusing |β| ≥ π/2 (where cos β ≤ 0 or u2 / cos β blows up) and NaN.
 fn cos_beta_checked(beta: f64) -> Result<f64, ModelError> {
-    if beta.is_finite() && beta.abs() < core::f64::consts::FRAC_PI_2 {
-        let cb = beta.cos();
-        if cb > 0.0 {
-            return Ok(cb);
-        }
+    beta_in_chart(beta)?;
+    Ok(beta.cos())
+}
+
+/// Refuse |β| ≥ π/2 and NaN. Inside, cos β > 0: the largest `f64` below
+/// `FRAC_PI_2` has cos ≈ 2.8e-16 (tested), so the chart needs no cosine to check.
+fn beta_in_chart(beta: f64) -> Result<(), ModelError> {
+    if beta.abs() < core::f64::consts::FRAC_PI_2 {
+        Ok(())
+    } else {
+        // NaN fails the comparison too; ±inf is caught here as well.
+        Err(ModelError::BetaOutOfChart {
+            field: "beta",
+            value: beta,
+        })
     }
-    Err(ModelError::BetaOutOfChart {
-        field: "beta",
-        value: beta,
-    })
 }
 
 impl ChainState {
@@ -105,7 +111,7 @@ impl ChainState {
         finite("alpha", q.alpha)?;
         finite("beta", q.beta)?;
         finite("gamma", q.gamma)?;
-        cos_beta_checked(q.beta)?;
+        beta_in_chart(q.beta)?;
         Ok(Self::new(q.alpha, q.beta.sin(), q.gamma))
     }
 
@@ -232,5 +238,25 @@ mod tests {
             ChainState::from_euler(&Euler::new(0.0, 0.0, f64::NAN)),
             Err(ModelError::NonFinite { field: "gamma" })
         );
+        // The input maps have no finiteness check of their own: NaN and ±inf fail the chart.
+        for b in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(ChainInput::ZERO.to_euler_input(b).is_err());
+            assert!(ChainInput::from_euler_input(EulerInput::default(), b).is_err());
+        }
+    }
+
+    /// The chart test `|β| < FRAC_PI_2` alone guarantees cos β > 0, so the input maps never
+    /// divide by zero or flip sign: the largest admissible β, and its negative, have a
+    /// positive cosine, and the map at the edge agrees with the cosine computed directly.
+    #[test]
+    fn cosine_is_positive_at_the_edge_of_the_chart() {
+        let edge = std::f64::consts::FRAC_PI_2.next_down();
+        for b in [edge, -edge] {
+            let cb = b.cos();
+            assert!(cb > 0.0 && cb < 1e-15, "cos({b}) = {cb}");
+            let v = ChainInput::new(0.0, cb).to_euler_input(b).unwrap();
+            assert_eq!(v.v2, 1.0);
+            assert!(ChainState::from_euler(&Euler::new(0.0, b, 0.0)).is_ok());
+        }
     }
 }

@@ -318,9 +318,12 @@ pub struct Simulation {
     converged_since: Option<f64>,
     record: bool,
     columns: TraceColumns,
-    /// The row of the last sample taken, and whether the last call of `step` took one.
+    /// The row of the last sample taken, whether the last call of `step` took one, and
+    /// whether its chain state and disturbance are still to be filled (on first read, so
+    /// a run without a trace never computes them).
     row: TraceRow,
     fresh_row: bool,
+    row_pending: bool,
     stopped: Option<(StopReason, Option<String>)>,
     last_estimate: Option<Euler>,
     continuous: Option<Box<Continuous>>,
@@ -561,6 +564,7 @@ impl Simulation {
             columns,
             row: TraceRow::default(),
             fresh_row: false,
+            row_pending: false,
             stopped: None,
             last_estimate: None,
             continuous,
@@ -594,8 +598,19 @@ impl Simulation {
 
     /// The row of the last sample taken, if the last [`Simulation::step`] took one
     /// (every call does, until the run has stopped).
-    pub fn last_row(&self) -> Option<&TraceRow> {
-        self.fresh_row.then_some(&self.row)
+    ///
+    /// It takes `&mut self` because the row's chain state `z` and disturbance `d(t)` are
+    /// computed here, on the first read of each row, and not by `step`.
+    pub fn last_row(&mut self) -> Option<&TraceRow> {
+        if !self.fresh_row {
+            return None;
+        }
+        if self.row_pending {
+            self.row_pending = false;
+            self.row.fill_chain_state();
+            self.row.disturbance = self.disturbance.at(self.row.t);
+        }
+        Some(&self.row)
     }
 
     fn stop(&mut self, reason: StopReason, detail: Option<String>) -> Step {
@@ -611,9 +626,10 @@ impl Simulation {
             return Step::Stopped(reason);
         }
         self.fresh_row = true;
+        self.row_pending = true;
         let t = self.k as f64 * self.ts;
         let truth = self.plant.truth();
-        self.row = TraceRow::at(t, &truth);
+        self.row = TraceRow::sampled(t, &truth);
         if !truth.is_finite() {
             return self.stop(StopReason::NonFinite, Some(format!("at t = {} s", Sig(t))));
         }
@@ -639,7 +655,7 @@ impl Simulation {
             Ok(uv) => uv,
             Err(e) => return self.stop_at(t, StopReason::ControllerFailed, &e),
         };
-        self.row.set_inputs(u, v, self.disturbance.at(t));
+        self.row.set_inputs(u, v);
         self.metrics.observe_stage(t, self.row.stage);
         if let Some(a) = self.plant.actuate(&estimate, v, self.ts, &mut self.row) {
             let lengths = self.row.lengths;
@@ -722,20 +738,20 @@ impl Simulation {
     }
 
     /// Run to the end and return the summary and the trace (empty unless `record`).
-    pub fn run(self) -> (RunSummary, Trace) {
+    pub fn run(mut self) -> (RunSummary, Trace) {
         let mut trace = Trace {
             rows: Vec::new(),
             robot: self.columns.robot,
             staged: self.columns.staged,
         };
-        if self.record {
-            trace.rows.reserve_exact(self.samples + 1);
+        if !self.record {
+            // No row is read, so none is completed.
+            while let Step::Advanced = self.step() {}
+            return (self.finish(), trace);
         }
-        let record = self.record;
+        trace.rows.reserve_exact(self.samples + 1);
         let summary = self.run_with(|row| {
-            if record {
-                trace.rows.push(*row);
-            }
+            trace.rows.push(*row);
             Ok::<(), std::convert::Infallible>(())
         });
         let Ok(summary) = summary;

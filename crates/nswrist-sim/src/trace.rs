@@ -49,16 +49,29 @@ impl TraceRow {
         }
     }
 
-    /// Record the inputs held over this sample and the disturbance at its start.
-    pub fn set_inputs(
-        &mut self,
-        u: nswrist_model::ChainInput,
-        v: nswrist_model::EulerInput,
-        disturbance: f64,
-    ) {
+    /// The row of sample time `t` with the true orientation `truth` only: the chain
+    /// state is left at zero until [`TraceRow::fill_chain_state`], so a run whose rows
+    /// nobody reads skips its `sin β`.
+    pub fn sampled(t: f64, truth: &nswrist_geometry::Euler) -> Self {
+        Self {
+            t,
+            euler: truth.to_array(),
+            ..Self::default()
+        }
+    }
+
+    /// Set `z` from `euler`, as [`TraceRow::at`] does (zero where β is outside the chart).
+    pub fn fill_chain_state(&mut self) {
+        let [a, b, g] = self.euler;
+        self.z = nswrist_model::ChainState::from_euler(&nswrist_geometry::Euler::new(a, b, g))
+            .map(|z| z.to_array())
+            .unwrap_or_default();
+    }
+
+    /// Record the inputs held over this sample.
+    pub fn set_inputs(&mut self, u: nswrist_model::ChainInput, v: nswrist_model::EulerInput) {
         self.u = [u.u1, u.u2];
         self.v = [v.v1, v.v2];
-        self.disturbance = disturbance;
     }
 }
 
