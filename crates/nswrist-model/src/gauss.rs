@@ -56,6 +56,20 @@ impl GaussLegendre {
                 range: "1 to 16",
             });
         }
+        #[cfg(feature = "std")]
+        {
+            // Every run's exact-hold flow builds its rules: with `std`, each is computed
+            // once per process (by the same code, so to the same bits) and copied.
+            static RULES: [std::sync::OnceLock<GaussLegendre>; MAX_GAUSS_POINTS] =
+                [const { std::sync::OnceLock::new() }; MAX_GAUSS_POINTS];
+            Ok(*RULES[n - 1].get_or_init(|| Self::compute(n)))
+        }
+        #[cfg(not(feature = "std"))]
+        Ok(Self::compute(n))
+    }
+
+    /// The n-point rule, 1 ≤ n ≤ [`MAX_GAUSS_POINTS`], by Newton's method.
+    fn compute(n: usize) -> Self {
         let mut nodes = [0.0; MAX_GAUSS_POINTS];
         let mut weights = [0.0; MAX_GAUSS_POINTS];
         let pi = core::f64::consts::PI;
@@ -81,7 +95,7 @@ impl GaussLegendre {
         if n % 2 == 1 {
             nodes[n / 2] = 0.0;
         }
-        Ok(Self { n, nodes, weights })
+        Self { n, nodes, weights }
     }
 
     /// The number of points n.
@@ -140,6 +154,19 @@ mod tests {
         assert!((g.nodes()[2] - r).abs() < 2.3e-16 && g.nodes()[1] == 0.0);
         assert!((g.weights()[1] - 8.0 / 9.0).abs() < 3.4e-16);
         assert!((g.weights()[0] - 5.0 / 9.0).abs() < 3.4e-16);
+    }
+
+    /// The rules `new` hands out (cached with `std`) are the ones `compute` makes, bit
+    /// for bit, whatever the order of first use.
+    #[test]
+    fn cached_rules_are_the_computed_ones() {
+        for n in (1..=MAX_GAUSS_POINTS).rev() {
+            assert_eq!(
+                GaussLegendre::new(n).unwrap(),
+                GaussLegendre::compute(n),
+                "n {n}"
+            );
+        }
     }
 
     /// Exact for every monomial of degree ≤ 2n − 1, not for degree 2n.
