@@ -236,13 +236,7 @@ fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
         output::write_atomic(&out.join(name), bytes)?;
     }
     for s in &report.sections {
-        let verdict = match (s.passed, s.judged) {
-            (true, true) => "pass",
-            (false, true) => "FAIL",
-            (true, false) => "reported (not judged)",
-            (false, false) => "not run (not judged)",
-        };
-        println!("{:<14} {:<26} {} trials", s.name, verdict, s.trials);
+        println!("{:<14} {:<26} {} trials", s.name, s.verdict(), s.trials);
         if s.judged && !s.passed {
             if let Some(f) = &s.first_failure {
                 println!("{:<14} first failure: {f}", "");

@@ -304,6 +304,7 @@ fn validate_quick_writes_a_report_that_works_in_a_browser() {
     );
     check(&r, "PASSED");
     assert_eq!(r["copy_blocks"], serde_json::json!([]));
+    assert!(r.get("copy").is_none(), "{r}");
     let r = open(
         &playwright,
         &failed.join("report.html"),
@@ -316,4 +317,27 @@ fn validate_quick_writes_a_report_that_works_in_a_browser() {
     let text = blocks[0].as_str().unwrap();
     assert!(text.contains("--fault wrong-z2-sign"), "{text}");
     assert!(text.contains("[controller]"), "{text}");
+    // The failing trial's own scenario, in its block, as report.json has it.
+    let failed_json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(failed.join("report.json")).unwrap()).unwrap();
+    let smc = failed_json["sections"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "smc-theorem")
+        .unwrap();
+    let scenario = smc["first_failure_scenario"].as_str().unwrap();
+    let shown = r["scenario_blocks"].as_array().unwrap();
+    assert_eq!(shown.len(), 1, "{r}");
+    assert!(shown[0].as_str().unwrap().ends_with(scenario), "{r}");
+    assert_eq!(r["inputs_blocks"], serde_json::json!([]), "{r}");
+    // Its copy button answers (clipboard or selection) without a console error, which
+    // `open` asserts, and leaves the block selected; so it does without the clipboard API.
+    let answered = |v: &serde_json::Value| {
+        ["Copied", "Selected: press Ctrl+C"].contains(&v["button"].as_str().unwrap())
+    };
+    assert!(answered(&r["copy"]), "{r}");
+    assert_eq!(r["copy"]["selected"], true, "{r}");
+    assert!(answered(&r["copy_fallback"]), "{r}");
+    assert!(f(&r["copy_fallback"]["selected_chars"]) > 100.0, "{r}");
 }

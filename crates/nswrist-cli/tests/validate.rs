@@ -6,6 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use nswrist_geometry::Sig;
+use nswrist_validate::check::angles;
+
 fn validate(threads: &str, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_nswrist"))
         .arg("validate")
@@ -129,6 +132,99 @@ fn a_broken_controller_fails_and_is_named() {
         serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["passed"], false);
     assert_eq!(report["fault"], "wrong-z2-sign");
+    // The failing trial's scenario: `nswrist simulate` refuses it for the same reason.
+    let smc = section(&report, "smc-theorem");
+    let why = smc["first_failure"].as_str().unwrap();
+    let reason = &why[why.find("refused: ").unwrap() + "refused: ".len()..];
+    let file = dir.join("failing.toml");
+    std::fs::write(&file, smc["first_failure_scenario"].as_str().unwrap()).unwrap();
+    let o = simulate(&file, &dir.join("rerun"));
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains(reason), "{reason}\n{stderr}");
+    // The passing sections print no reproduction.
+    let planning = section(&report, "planning");
+    assert!(
+        planning.get("first_failure_scenario").is_none(),
+        "{planning}"
+    );
+    assert!(planning.get("first_failure_inputs").is_none(), "{planning}");
+}
+
+/// The section `name` of a report.json.
+fn section<'a>(report: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    report["sections"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == name)
+        .unwrap()
+}
+
+fn simulate(scenario: &Path, out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nswrist"))
+        .args(["simulate", "--json", "--scenario"])
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_failing_run_reruns_from_its_scenario_file() {
+    // A base scenario too short to converge in: robot-loop fails on its first trial.
+    let dir = scratch("short");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut base = nswrist_sim::Scenario::builtin("paper-smc").unwrap();
+    base.name = "short".into();
+    base.duration = 0.5;
+    let base_file = dir.join("short.toml");
+    std::fs::write(&base_file, base.to_toml_string().unwrap()).unwrap();
+    let mut args = SMALL.to_vec();
+    args.extend(["6", "--scenario", base_file.to_str().unwrap()]);
+    args.extend(["--out", dir.to_str().unwrap()]);
+    let o = validate("2", &args);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+    let robot = section(&report, "robot-loop");
+    assert_eq!(robot["passed"], false);
+    let toml = robot["first_failure_scenario"].as_str().unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains(toml.trim_end()), "report.md lacks the scenario");
+    let file = dir.join("failing.toml");
+    std::fs::write(&file, toml).unwrap();
+    let o = simulate(&file, &dir.join("rerun"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The rerun ends where the trial did: the same stop, time and final error.
+    let scenario = nswrist_sim::Scenario::from_toml_str(toml, "failing.toml", &[]).unwrap();
+    let error: Vec<f64> = summary["final"]["error"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_f64().unwrap())
+        .collect();
+    let expected = format!(
+        "start {}: {} at t = {} s, final error {}",
+        angles(scenario.initial.euler),
+        summary["stop_reason"].as_str().unwrap(),
+        Sig(summary["t_end"].as_f64().unwrap()),
+        angles([error[0], error[1], error[2]])
+    );
+    let why = robot["first_failure"].as_str().unwrap();
+    assert!(why.contains(&expected), "{why}\n{expected}");
 }
 
 #[test]

@@ -34,11 +34,13 @@
   }
 
   // A block of text with a button that copies it.
-  function copyable(parent, title, text) {
+  // The clipboard API where the page may use it, else the selected text and execCommand;
+  // the text is selected first either way, so Ctrl+C works whatever the browser allows.
+  function copyable(parent, title, text, cls) {
     const sec = el("section", "copy");
     const h = el("h2", null, title);
-    const button = el("button", null, "Copy");
-    const pre = el("pre", null, text);
+    const button = el("button", "copy-button", "Copy");
+    const pre = el("pre", cls, text);
     button.addEventListener("click", () => {
       const range = document.createRange();
       range.selectNodeContents(pre);
@@ -122,8 +124,17 @@
       flatten("", s.figures, rows);
       if (rows.length) table(cols, "Figures", rows);
       if (s.judged && !s.passed) {
-        const text = `# ${s.name} failed: ${s.first_failure || "see the thresholds"}\n# repeat with: ${data.repeat}\n${data.base_scenario}`;
-        copyable(sec, "Failing run: the base scenario and the command that repeats it", text);
+        // The failing trial's own scenario or inputs when the check gives them, else the
+        // base scenario; each headed by the command that repeats the whole validation.
+        const repeat = `# the whole validation again: ${data.repeat}\n`;
+        if (s.first_failure_scenario) {
+          copyable(sec, "The failing trial's scenario (save as FILE.toml, run nswrist simulate --scenario FILE.toml)", repeat + s.first_failure_scenario, "failing-scenario");
+        } else if (s.first_failure_inputs) {
+          copyable(sec, "The failing trial's inputs", repeat + s.first_failure_inputs, "failing-inputs");
+        } else {
+          const text = `# ${s.name} failed: ${s.first_failure || "see the thresholds"}\n${repeat}${data.base_scenario}`;
+          copyable(sec, "Failing run: the base scenario and the command that repeats it", text, "base-scenario");
+        }
       }
       main.append(sec);
     }

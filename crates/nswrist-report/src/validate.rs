@@ -86,8 +86,11 @@ fn repeat_command(report: &Report) -> Result<String, ReportError> {
 }
 
 /// The validation page of `report` with the charts of `figures`
-/// ([`nswrist_validate::plots`]). `base_scenario` is the resolved base scenario as TOML:
-/// a failed section shows it, headed by the failure and the command that repeats the run.
+/// ([`nswrist_validate::plots`]). A failed section shows, with a copy button, its failing
+/// trial's scenario ([`nswrist_validate::Section::first_failure_scenario`]) or inputs
+/// ([`nswrist_validate::Section::first_failure_inputs`]), else `base_scenario` (the
+/// resolved base scenario as TOML) headed by the failure; each headed by the command
+/// that repeats the whole validation.
 ///
 /// # Errors
 /// [`ReportError::Json`] if the report cannot be serialised.
@@ -148,4 +151,53 @@ pub fn validation_files(partial: &Partial) -> Result<(Report, NamedFiles), Repor
     let html = validate_html(&report, &figures, &base)?;
     files.push(("report.html".into(), html.into_bytes()));
     Ok((report, files))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nswrist_validate::Section;
+
+    #[test]
+    fn a_failed_section_embeds_its_trials_scenario_and_a_passed_one_nothing() {
+        let failed = Section {
+            name: "robot-loop",
+            judged: true,
+            first_failure: Some("trial 3: start (0, 0, 0): duration at t = 1 s".into()),
+            first_failure_scenario: Some(
+                "# robot-loop trial 3\nname = \"robot-loop-trial-3\"\n".into(),
+            ),
+            ..Section::default()
+        };
+        let passed = Section {
+            name: "kinematics",
+            passed: true,
+            judged: true,
+            ..Section::default()
+        };
+        let report = Report {
+            passed: false,
+            seed: 1,
+            samples: 2,
+            quick: true,
+            scenario: "paper-smc".into(),
+            fault: None,
+            sections: vec![passed, failed],
+            timing_note: "",
+        };
+        let page = validate_html(&report, &[], "").unwrap();
+        let start = page.find("id=\"report-data\">").unwrap() + "id=\"report-data\">".len();
+        let end = start + page[start..].find("</script>").unwrap();
+        let data: Value = serde_json::from_str(&page[start..end].replace("<\\/", "</")).unwrap();
+        let sections = data["report"]["sections"].as_array().unwrap();
+        assert!(sections[0].get("first_failure_scenario").is_none());
+        assert_eq!(
+            sections[1]["first_failure_scenario"],
+            "# robot-loop trial 3\nname = \"robot-loop-trial-3\"\n"
+        );
+        assert_eq!(
+            data["repeat"],
+            "nswrist validate --seed 1 --samples 2 --scenario paper-smc --quick"
+        );
+    }
 }

@@ -16,7 +16,10 @@ use nswrist_geometry::Sig;
 
 use crate::stats::{Histogram, Merge};
 use crate::trial::Stream;
-use crate::{Config, Section, ValidateError};
+use crate::{Config, Progress, Section, ValidateError};
+
+/// An accumulator stored as JSON, or why it could not be.
+pub type Stored = Result<Value, ValidateError>;
 
 /// One claim, judged over seeded trials.
 pub trait Check: Sync {
@@ -54,18 +57,12 @@ pub trait Entry: Sync {
     ///
     /// # Errors
     /// [`ValidateError::Mismatch`] if the accumulator cannot be stored as JSON.
-    fn run(
-        &self,
-        cfg: &Config,
-        id: u64,
-        n: u64,
-        progress: crate::Progress<'_>,
-    ) -> Result<Value, ValidateError>;
+    fn run(&self, cfg: &Config, id: u64, n: u64, progress: Progress<'_>) -> Stored;
     /// Merge two stored accumulators.
     ///
     /// # Errors
     /// [`ValidateError::Mismatch`] if either is not this check's accumulator.
-    fn merge(&self, a: &Value, b: &Value) -> Result<Value, ValidateError>;
+    fn merge(&self, a: &Value, b: &Value) -> Stored;
     /// Judge a stored accumulator (a failed section if it cannot be read).
     fn judge(&self, acc: &Value) -> Section;
     /// The figures' series of a stored accumulator.
@@ -77,7 +74,7 @@ fn load<C: Check>(v: &Value) -> Result<C::Acc, ValidateError> {
         .map_err(|e| ValidateError::Mismatch(format!("`{}` result: {e}", C::NAME)))
 }
 
-fn store<C: Check>(acc: &C::Acc) -> Result<Value, ValidateError> {
+fn store<C: Check>(acc: &C::Acc) -> Stored {
     serde_json::to_value(acc)
         .map_err(|e| ValidateError::Mismatch(format!("`{}` result: {e}", C::NAME)))
 }
@@ -91,16 +88,10 @@ impl<C: Check> Entry for C {
     fn trials(&self, cfg: &Config) -> u64 {
         Check::trials(self, cfg)
     }
-    fn run(
-        &self,
-        cfg: &Config,
-        id: u64,
-        n: u64,
-        progress: crate::Progress<'_>,
-    ) -> Result<Value, ValidateError> {
+    fn run(&self, cfg: &Config, id: u64, n: u64, progress: Progress<'_>) -> Stored {
         store::<C>(&crate::drive(self, cfg, id, n, progress))
     }
-    fn merge(&self, a: &Value, b: &Value) -> Result<Value, ValidateError> {
+    fn merge(&self, a: &Value, b: &Value) -> Stored {
         let mut total = load::<C>(a)?;
         total.merge(&load::<C>(b)?);
         store::<C>(&total)
@@ -110,12 +101,9 @@ impl<C: Check> Entry for C {
             Ok(a) => Check::judge(self, &a),
             Err(e) => Section {
                 name: C::NAME,
-                passed: false,
                 judged: true,
-                trials: 0,
-                figures: Value::Null,
-                thresholds: Vec::new(),
                 first_failure: Some(e.to_string()),
+                ..Section::default()
             },
         }
     }

@@ -353,7 +353,7 @@ pub fn merge(parts: &[Partial]) -> Result<Partial, ValidateError> {
 }
 
 /// One section of the report.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Section {
     /// The check's name.
     pub name: &'static str,
@@ -369,6 +369,43 @@ pub struct Section {
     pub thresholds: Vec<String>,
     /// The first failing trial, if any.
     pub first_failure: Option<String>,
+    /// The first failing trial's scenario file ([`stats::Repro::Scenario`]), for the
+    /// checks whose trial is a simulation run; absent from the JSON when none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_failure_scenario: Option<String>,
+    /// The first failing trial's inputs ([`stats::Repro::Inputs`]) for the other checks:
+    /// `nswrist` commands, or values; absent from the JSON when none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_failure_inputs: Option<String>,
+}
+
+impl Section {
+    /// A section with only the failure fields set, from a check's first failure: a judge
+    /// completes it with `..Section::failure(&acc.first_failure)`.
+    pub fn failure(first: &stats::FirstFailure) -> Self {
+        let (scenario, inputs) = match first.repro() {
+            Some(stats::Repro::Scenario(s)) => (Some(s.clone()), None),
+            Some(stats::Repro::Inputs(i)) => (None, Some(i.clone())),
+            None => (None, None),
+        };
+        Self {
+            first_failure: first.text(),
+            first_failure_scenario: scenario,
+            first_failure_inputs: inputs,
+            ..Self::default()
+        }
+    }
+
+    /// The verdict as a word: `pass`, `FAIL`, or for a section not judged `reported (not
+    /// judged)` or `not run (not judged)`.
+    pub fn verdict(&self) -> &'static str {
+        match (self.passed, self.judged) {
+            (true, true) => "pass",
+            (false, true) => "FAIL",
+            (true, false) => "reported (not judged)",
+            (false, false) => "not run (not judged)",
+        }
+    }
 }
 
 /// The validation report.
@@ -405,12 +442,9 @@ pub fn report(p: &Partial) -> Report {
             Some(acc) => e.judge(acc),
             None => Section {
                 name: e.name(),
-                passed: false,
                 judged: true,
-                trials: 0,
-                figures: Value::Null,
-                thresholds: Vec::new(),
                 first_failure: Some("the partial result has no result of this check".into()),
+                ..Section::default()
             },
         })
         .collect();
@@ -470,11 +504,9 @@ impl Report {
         ));
         md.push_str("| check | result | trials | thresholds |\n|---|---|---|---|\n");
         for s in &self.sections {
-            let verdict = match (s.passed, s.judged) {
-                (true, true) => "pass",
-                (false, true) => "**FAIL**",
-                (true, false) => "reported (not judged)",
-                (false, false) => "not run (not judged)",
+            let verdict = match s.verdict() {
+                "FAIL" => "**FAIL**",
+                v => v,
             };
             md.push_str(&format!(
                 "| {} | {} | {} | {} |\n",
@@ -488,6 +520,18 @@ impl Report {
             md.push_str(&format!("\n## {}\n\n", s.name));
             if let Some(f) = &s.first_failure {
                 md.push_str(&format!("First failure: {f}\n\n"));
+            }
+            if let Some(toml) = &s.first_failure_scenario {
+                md.push_str(&format!(
+                    "The failing trial's scenario (`nswrist simulate --scenario FILE` reruns it):\n\n```toml\n{}\n```\n\n",
+                    toml.trim_end()
+                ));
+            }
+            if let Some(inputs) = &s.first_failure_inputs {
+                md.push_str(&format!(
+                    "The failing trial's inputs:\n\n```sh\n{}\n```\n\n",
+                    inputs.trim_end()
+                ));
             }
             md.push_str("```json\n");
             md.push_str(&serde_json::to_string_pretty(&s.figures).unwrap_or_default());

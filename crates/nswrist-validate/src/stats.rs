@@ -206,28 +206,70 @@ impl<K: Ord + Clone, V: Clone> Merge for std::collections::BTreeMap<K, V> {
     }
 }
 
-/// The first failing trial (smallest index, so the merge is order-independent).
+/// What reproduces one failing trial on its own, outside the validation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Repro {
+    /// A complete scenario file (TOML): `nswrist simulate --scenario FILE` runs the trial
+    /// again, with the same numbers (checks whose trial is a simulation run).
+    Scenario(String),
+    /// The trial's inputs, as `nswrist` commands where a command computes what the trial
+    /// computes, else as values (the text says which).
+    Inputs(String),
+}
+
+/// A failing trial: its index, why it failed and, where the check can say, what
+/// reproduces it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    /// The trial's index in its check.
+    pub index: u64,
+    /// Why it failed.
+    pub why: String,
+    /// What reproduces it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repro: Option<Repro>,
+}
+
+/// The first failing trial (smallest index, so the merge is order-independent; within a
+/// trial, the first failure recorded).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct FirstFailure(pub Option<(u64, String)>);
+pub struct FirstFailure(pub Option<Failure>);
 
 impl FirstFailure {
     /// Record that trial `index` failed, and why.
     pub fn set(&mut self, index: u64, why: String) {
-        if self.0.as_ref().is_none_or(|(i, _)| index < *i) {
-            self.0 = Some((index, why));
+        self.record(index, why, None);
+    }
+
+    /// Record that trial `index` failed, why, and what reproduces it.
+    pub fn set_with(&mut self, index: u64, why: String, repro: Repro) {
+        self.record(index, why, Some(repro));
+    }
+
+    fn record(&mut self, index: u64, why: String, repro: Option<Repro>) {
+        if self.0.as_ref().is_none_or(|f| index < f.index) {
+            self.0 = Some(Failure { index, why, repro });
         }
     }
 
     /// As report text: `trial I: why`.
     pub fn text(&self) -> Option<String> {
-        self.0.as_ref().map(|(i, w)| format!("trial {i}: {w}"))
+        self.0
+            .as_ref()
+            .map(|f| format!("trial {}: {}", f.index, f.why))
+    }
+
+    /// What reproduces the first failure, if the check said.
+    pub fn repro(&self) -> Option<&Repro> {
+        self.0.as_ref().and_then(|f| f.repro.as_ref())
     }
 }
 
 impl Merge for FirstFailure {
     fn merge(&mut self, other: &Self) {
-        if let Some((i, w)) = &other.0 {
-            self.set(*i, w.clone());
+        if let Some(f) = &other.0 {
+            self.record(f.index, f.why.clone(), f.repro.clone());
         }
     }
 }
@@ -386,6 +428,29 @@ mod tests {
         assert_eq!(h.bins[1], 2);
         assert_eq!(h.bins[9], 2);
         assert_eq!(h.quantile(0.5), Some(2.0));
+    }
+
+    #[test]
+    fn first_failure_keeps_the_smallest_index_and_its_repro_in_any_order() {
+        let mut late = FirstFailure::default();
+        late.set_with(7, "late".into(), Repro::Scenario("name = \"b\"".into()));
+        let mut early = FirstFailure::default();
+        early.set_with(3, "early".into(), Repro::Inputs("nswrist plan".into()));
+        // Within a trial, the first failure recorded stays.
+        early.set(3, "second".into());
+        let mut a = late.clone();
+        a.merge(&early);
+        let mut b = early.clone();
+        b.merge(&late);
+        assert_eq!(a, b);
+        assert_eq!(a.text().as_deref(), Some("trial 3: early"));
+        assert_eq!(a.repro(), Some(&Repro::Inputs("nswrist plan".into())));
+        let json = serde_json::to_string(&a).unwrap();
+        assert_eq!(serde_json::from_str::<FirstFailure>(&json).unwrap(), a);
+        // No repro: not written.
+        let mut plain = FirstFailure::default();
+        plain.set(1, "x".into());
+        assert!(!serde_json::to_string(&plain).unwrap().contains("repro"));
     }
 
     #[test]

@@ -2,7 +2,10 @@
 //! broken controller fails it.
 #![allow(clippy::unwrap_used)]
 
-use nswrist_validate::{Config, Fault, Partial, Shard, merge, report, run};
+use nswrist_sim::{Scenario, Simulation};
+use nswrist_validate::check::angles;
+use nswrist_validate::checks::{self, regulation::failure_text};
+use nswrist_validate::{Config, Fault, Partial, Section, Shard, merge, report, run};
 
 fn small(seed: u64) -> Config {
     let mut cfg = Config::new(24, seed).unwrap();
@@ -82,4 +85,127 @@ fn the_wrong_sign_of_z2_star_fails_smc_theorem_by_name() {
     assert_eq!(failed, ["smc-theorem"]);
     let smc = r.sections.iter().find(|s| s.name == "smc-theorem").unwrap();
     assert!(smc.first_failure.is_some());
+}
+
+/// Trial `index` of the check from "trial I: why".
+fn failing_index(section: &Section) -> u64 {
+    let text = section.first_failure.as_deref().unwrap();
+    let rest = text.strip_prefix("trial ").unwrap();
+    rest[..rest.find(':').unwrap()].parse().unwrap()
+}
+
+/// The section's scenario, parsed and run again: it fails as the validation said, with
+/// the same figures to the last printed digit.
+fn assert_scenario_reproduces(section: &Section) {
+    let toml = section
+        .first_failure_scenario
+        .as_deref()
+        .unwrap_or_else(|| panic!("{} has no scenario: {section:?}", section.name));
+    let index = failing_index(section);
+    assert!(
+        toml.starts_with(&format!("# {} trial {index}: ", section.name)),
+        "{toml}"
+    );
+    let scenario = Scenario::from_toml_str(toml, "failing.toml", &[]).unwrap();
+    assert_eq!(scenario.name, format!("{}-trial-{index}", section.name));
+    // The run's failure, or the refusal of its start (the wrong z2* is refused by eq. 24).
+    let why = match Simulation::new(&scenario, false) {
+        Ok(sim) => failure_text(&scenario, &sim.run().0),
+        Err(e) => format!("start {} refused: {e}", angles(scenario.initial.euler)),
+    };
+    assert_eq!(
+        section.first_failure.as_deref().unwrap(),
+        format!("trial {index}: {why}"),
+        "{toml}"
+    );
+}
+
+/// One check's section, run alone (every trial of it).
+fn judged(name: &str, cfg: &Config) -> Section {
+    let (id, entry) = checks::find(name).unwrap();
+    let acc = entry
+        .run(cfg, id, entry.trials(cfg), &|_, _, _| {})
+        .unwrap();
+    entry.judge(&acc)
+}
+
+#[test]
+fn a_failing_trial_carries_a_scenario_that_fails_again() {
+    // The injected fault: the sign of z2* that violates eq. 24.
+    let mut cfg = small(5);
+    cfg.fault = Some(Fault::WrongZ2Sign);
+    let smc = judged("smc-theorem", &cfg);
+    assert!(!smc.passed);
+    assert_scenario_reproduces(&smc);
+    assert!(
+        smc.first_failure_scenario
+            .as_deref()
+            .unwrap()
+            .contains("kind = \"hierarchical-smc\""),
+        "{smc:?}"
+    );
+    // A base scenario too short to converge in: the regulation checks that keep the base
+    // duration fail on their first trial, each with its own scenario.
+    let mut short = small(5);
+    short.base.duration = 0.5;
+    for name in ["smc-theorem", "discontinuous", "robot-loop"] {
+        let s = judged(name, &short);
+        assert!(!s.passed, "{name}");
+        assert!(s.first_failure_inputs.is_none(), "{name}");
+        assert_scenario_reproduces(&s);
+    }
+    let report = report(&on_threads(2, &short));
+    let md = report.to_markdown();
+    assert!(md.contains("The failing trial's scenario"), "{md}");
+    let robot = report.sections.iter().find(|s| s.name == "robot-loop");
+    let json = serde_json::to_value(robot.unwrap()).unwrap();
+    assert!(json["first_failure_scenario"].is_string(), "{json}");
+}
+
+#[test]
+fn a_passing_report_prints_no_reproduction() {
+    let r = report(&on_threads(2, &small(7)));
+    assert!(r.passed);
+    let json = serde_json::to_string(&r).unwrap();
+    assert!(!json.contains("first_failure_scenario"), "{json}");
+    assert!(!json.contains("first_failure_inputs"), "{json}");
+    assert!(!r.to_markdown().contains("The failing trial's"));
+}
+
+#[test]
+fn merged_shards_keep_the_scenario_of_the_smallest_failing_index() {
+    let mut cfg = small(9);
+    cfg.fault = Some(Fault::WrongZ2Sign);
+    let whole = on_threads(2, &cfg);
+    let parts: Vec<Partial> = (0..2)
+        .map(|i| {
+            let mut c = cfg.clone();
+            c.shard = Shard { index: i, count: 2 };
+            // Through the JSON of a partial file, as `validate merge` reads it.
+            let p = on_threads(2, &c);
+            serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap()
+        })
+        .collect();
+    let smc = |p: &Partial| {
+        report(p)
+            .sections
+            .into_iter()
+            .find(|s| s.name == "smc-theorem")
+            .unwrap()
+    };
+    let (a, b) = (smc(&parts[0]), smc(&parts[1]));
+    // Both shards failed, at different trials; the merge keeps the smaller one.
+    let (ia, ib) = (failing_index(&a), failing_index(&b));
+    assert_ne!(ia, ib);
+    let expected = if ia < ib { &a } else { &b };
+    for merged in [
+        merge(&[parts[0].clone(), parts[1].clone()]).unwrap(),
+        merge(&[parts[1].clone(), parts[0].clone()]).unwrap(),
+    ] {
+        let m = smc(&merged);
+        assert_eq!(m.first_failure, expected.first_failure);
+        assert_eq!(m.first_failure_scenario, expected.first_failure_scenario);
+        assert_eq!(m, smc(&whole));
+    }
+    assert_scenario_reproduces(&smc(&whole));
 }

@@ -122,6 +122,33 @@ const url = require("url");
       out.sections = await page.$$eval("section.check", (s) => s.length);
       out.verdict = await page.textContent(".verdict");
       out.copy_blocks = await page.$$eval("section.check pre", (p) => p.map((x) => x.textContent));
+      out.scenario_blocks = await page.$$eval("section.check pre.failing-scenario", (p) => p.map((x) => x.textContent));
+      out.inputs_blocks = await page.$$eval("section.check pre.failing-inputs", (p) => p.map((x) => x.textContent));
+      // Click the first copy button: the clipboard or, where the page may not use it, the
+      // selection; the findings keep the button's answer and what ended up selected.
+      const button = await page.$("section.check .copy-button");
+      if (button) {
+        await button.scrollIntoViewIfNeeded();
+        await button.click();
+        await page.waitForFunction((b) => b.textContent !== "Copy", button, { timeout: 3000 }).catch(() => {});
+        out.copy = await page.evaluate((b) => {
+          const pre = b.closest("section.copy").querySelector("pre");
+          const sel = window.getSelection();
+          const range = sel.rangeCount ? sel.getRangeAt(0) : null;
+          // The whole block selected: the range spans the <pre>'s contents.
+          const selected = !!range && range.startContainer === pre && range.endContainer === pre
+            && range.startOffset === 0 && range.endOffset === pre.childNodes.length;
+          return { button: b.textContent, selected, selected_chars: String(sel).length, text_chars: pre.textContent.length, secure: window.isSecureContext };
+        }, button);
+        // Again without the clipboard API (a browser that does not offer it): the fallback.
+        await page.evaluate((b) => {
+          Object.defineProperty(navigator, "clipboard", { value: undefined, configurable: true });
+          window.getSelection().removeAllRanges();
+          b.textContent = "Copy";
+        }, button);
+        await button.click();
+        out.copy_fallback = await page.evaluate((b) => ({ button: b.textContent, selected_chars: String(window.getSelection()).length }), button);
+      }
       await page.mouse.move(0, 0);
       await page.evaluate(() => window.scrollTo(0, 0));
     }

@@ -7,9 +7,9 @@ use serde_json::json;
 use nswrist_geometry::{Geometry, Sig};
 use nswrist_sim::{Scenario, Simulation};
 
-use super::regulation::share;
+use super::regulation::{scenario_repro, share};
 use crate::check::{AtMost, Check};
-use crate::stats::{FirstFailure, Stat};
+use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -67,7 +67,7 @@ impl Check for Calibration {
                 format!("every parameter within {CALIBRATION_MAX_SIGMAS} of its own standard deviations of the truth"),
                 format!("robot-smc-miscalibrated with the fitted geometry ends within {CALIBRATION_CLOSED_LOOP} rad of the goal"),
             ],
-            first_failure: ca.first_failure.text(),
+            ..Section::failure(&ca.first_failure)
         }
     }
 }
@@ -125,13 +125,21 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
         reading_std: trial::uniform(d, 2e-6, 2e-5),
         angle_std: trial::uniform(d, 2e-5, 2e-4),
     };
+    // The trial's inputs as values: nothing but this crate's trial draws the wrist.
+    let inputs = Repro::Inputs(format!(
+        "# {} trial {index}: the wrist is nswrist_calib::perturbed_geometry(default layout, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, seed, 0),\n\
+         # its data synthetic_data(truth, PoseBox::WORKSPACE, TRIAL_POSES, noise, seed, 1), fitted by calibrate from the default layout;\n\
+         # then robot-smc-miscalibrated with that truth as true_geometry, believing the default and then the fitted geometry\n\
+         seed = {seed}\nreading_std = {}\nangle_std = {}\n",
+        Calibration::NAME, noise.reading_std, noise.angle_std
+    ));
     let nominal = Geometry::default();
     let truth = match perturbed_geometry(&nominal, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, seed, 0) {
         Ok(g) => g,
         Err(e) => {
             acc.failed_fits = 1;
             acc.first_failure
-                .set(index, format!("perturbed geometry: {e}"));
+                .set_with(index, format!("perturbed geometry: {e}"), inputs);
             return acc;
         }
     };
@@ -140,7 +148,8 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
         Ok(f) => f,
         Err(e) => {
             acc.failed_fits = 1;
-            acc.first_failure.set(index, format!("fit failed: {e}"));
+            acc.first_failure
+                .set_with(index, format!("fit failed: {e}"), inputs);
             return acc;
         }
     };
@@ -164,23 +173,24 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
     }
     if !fit.identifiability.is_identified() {
         acc.unidentified = 1;
-        acc.first_failure.set(
-            index,
-            format!(
-                "fit not identified: rank {}, unidentified {:?}",
-                fit.identifiability.rank, fit.identifiability.unidentified
-            ),
+        let why = format!(
+            "fit not identified: rank {}, unidentified {:?}",
+            fit.identifiability.rank, fit.identifiability.unidentified
         );
+        acc.first_failure.set_with(index, why, inputs.clone());
     }
     let Ok(base) = Scenario::builtin("robot-smc-miscalibrated") else {
         return acc;
     };
     let mut closed = [f64::NAN; 2];
     let mut estimate = [f64::NAN; 2];
+    let mut calibrated = base.clone();
     for (i, believed) in [nominal, fit.geometry.clone()].into_iter().enumerate() {
         let mut s = base.clone();
+        s.name = Calibration::NAME.into();
         s.true_geometry = Some(truth.clone());
         s.geometry = Some(believed);
+        calibrated.clone_from(&s);
         match Simulation::new(&s, false) {
             Ok(sim) => {
                 let run = sim.run().0;
@@ -191,9 +201,10 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
                     .fold(0.0f64, |m, e| m.max(e.abs()));
                 estimate[i] = run.metrics.max_estimate_error.unwrap_or(f64::NAN);
             }
-            Err(e) => acc
-                .first_failure
-                .set(index, format!("closed loop refused: {e}")),
+            Err(e) => {
+                let why = format!("closed loop refused: {e}");
+                acc.first_failure.set_with(index, why, inputs.clone());
+            }
         }
     }
     acc.closed_loop_before.push(closed[0]);
@@ -203,17 +214,26 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
     if closed[1] * 10.0 <= closed[0] {
         acc.ten_times_closer = 1;
     }
-    if !CALIBRATION_MAX_SIGMAS.admits(worst_n) || !CALIBRATION_CLOSED_LOOP.admits(closed[1]) {
-        acc.first_failure.set(
-            index,
-            format!(
-                "worst parameter {} std off ({} m); closed loop {} -> {} rad",
-                Sig(worst_n),
-                Sig(worst_abs),
-                Sig(closed[0]),
-                Sig(closed[1])
-            ),
+    let loop_ok = CALIBRATION_CLOSED_LOOP.admits(closed[1]);
+    if !CALIBRATION_MAX_SIGMAS.admits(worst_n) || !loop_ok {
+        let why = format!(
+            "worst parameter {} std off ({} m); closed loop {} -> {} rad",
+            Sig(worst_n),
+            Sig(worst_abs),
+            Sig(closed[0]),
+            Sig(closed[1])
         );
+        // A closed loop that misses reruns as a scenario: the fitted geometry believed.
+        let note = format!(
+            "the check requires the calibrated closed loop's final max |error| <= {CALIBRATION_CLOSED_LOOP} rad"
+        );
+        let repro = if loop_ok {
+            None
+        } else {
+            scenario_repro(index, &calibrated, &why, &[note])
+        };
+        acc.first_failure
+            .set_with(index, why, repro.unwrap_or(inputs));
     }
     acc
 }

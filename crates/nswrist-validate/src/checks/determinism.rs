@@ -81,7 +81,7 @@ impl Check for Determinism {
             trials: det.map_or(0, |d| d.trials),
             figures: json!({ "identical_on_1_and_2_threads": det.map(|d| d.identical) }),
             thresholds: vec!["the same seed gives the same bytes on 1 and 2 threads".into()],
-            first_failure: None,
+            ..Section::default()
         }
     }
 }

@@ -104,7 +104,7 @@ impl Check for Discontinuous {
             acc.run.infeasible = 1;
             return acc;
         }
-        let mut s = regulation_scenario(cfg, start, ControllerSpec::Discontinuous(params));
+        let mut s = regulation_scenario(cfg, Self::NAME, start, ControllerSpec::Discontinuous(params));
         s.disturbance = disturbance;
         s.workspace_bound = Some(nswrist_sim::DEFAULT_WORKSPACE_BOUND);
         s.convergence = ConvergenceSpec {
@@ -149,7 +149,7 @@ impl Check for Discontinuous {
                     "beta's residual over the last {RESIDUAL_WINDOW} s is bounded (<= {BETA_RESIDUAL} rad); its distribution is reported"
                 ),
             ],
-            first_failure: d.first_failure.text(),
+            ..Section::failure(&d.first_failure)
         }
     }
 

@@ -4,14 +4,14 @@
 use nalgebra::{Rotation3, Vector2, Vector3};
 use serde_json::json;
 
-use nswrist_geometry::{Euler, Sig};
+use nswrist_geometry::{Euler, GeometrySpec, Sig};
 use nswrist_kinematics::{
     Estimator, EstimatorOptions, FkMethod, Jacobian, limb_lengths, orientation_error,
 };
 
 use super::regulation::{geometry_of, smc_params};
 use crate::check::{AtMost, Check, angles};
-use crate::stats::{FirstFailure, Stat};
+use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -68,26 +68,23 @@ impl Check for Kinematics {
             trials: 1,
             ..KinematicsAcc::default()
         };
-        match Estimator::new(g.clone(), r0, FkMethod::Screw, EstimatorOptions::default())
+        let failed = match Estimator::new(g.clone(), r0, FkMethod::Screw, EstimatorOptions::default())
             .and_then(|mut e| e.update(&limb_lengths(&g, &r1)).map(|_| e))
         {
             Ok(e) => {
                 let err = orientation_error(e.rotation(), &r1);
                 acc.fk_error.push(err);
-                if !FK_ROUND_TRIP.admits(err) {
-                    acc.first_failure.set(
-                        index,
-                        format!("FK error {} rad at {}", Sig(err), angles(q0.to_array())),
-                    );
-                }
+                (!FK_ROUND_TRIP.admits(err))
+                    .then(|| format!("FK error {} rad at {}", Sig(err), angles(q0.to_array())))
             }
             Err(e) => {
                 acc.fk_refused += 1;
-                acc.first_failure.set(
-                    index,
-                    format!("FK refused at {}: {e}", angles(q0.to_array())),
-                );
+                Some(format!("FK refused at {}: {e}", angles(q0.to_array())))
             }
+        };
+        if let Some(why) = failed {
+            let inputs = fk_inputs(cfg, index, &q0, &r1, &why);
+            acc.first_failure.set_with(index, why, inputs);
         }
         // N against a central difference of eq. 5 along a horizontal ω.
         let w = Vector3::new(trial::symmetric(d, 1.0), trial::symmetric(d, 1.0), 0.0);
@@ -125,7 +122,84 @@ impl Check for Kinematics {
                 ),
                 "no FK step refused".into(),
             ],
-            first_failure: k.first_failure.text(),
+            ..Section::failure(&k.first_failure)
         }
+    }
+}
+
+/// The `nswrist fk` run that repeats a failed trial: the limb readings at `q0` and at
+/// `r1` (true lengths minus the geometry's offsets) as a CSV, and the command that
+/// integrates them by the screw method from `q0`; with the base scenario's geometry as a
+/// file when it has one.
+fn fk_inputs(cfg: &Config, index: u64, q0: &Euler, r1: &Rotation3<f64>, why: &str) -> Repro {
+    let g = geometry_of(&cfg.base);
+    let name = format!("{}-trial-{index}", Kinematics::NAME);
+    let reading = |r: &Rotation3<f64>| {
+        let d = limb_lengths(&g, r);
+        let o = g.length_offsets();
+        format!("{},{}", d[0] - o[0], d[1] - o[1])
+    };
+    let expected = Euler::from_rotation(r1).map_or_else(|e| e.to_string(), |q| angles(q.to_array()));
+    let mut text = format!(
+        "# {} trial {index}: {why}\n# the check requires the estimate after one step within {FK_ROUND_TRIP} rad of {expected}\n",
+        Kinematics::NAME
+    );
+    let mut geometry_flag = String::new();
+    if cfg.base.geometry.is_some() {
+        let spec = GeometrySpec::from(g.clone());
+        let rows = |v: &[[f64; 3]; 2]| {
+            format!("[[{}, {}, {}], [{}, {}, {}]]", v[0][0], v[0][1], v[0][2], v[1][0], v[1][1], v[1][2])
+        };
+        text.push_str(&format!(
+            "cat > {name}-geometry.toml <<'EOF'\nbase_joints = {}\nplatform_joints = {}\nlength_offsets = [{}, {}]\nEOF\n",
+            rows(&spec.base_joints),
+            rows(&spec.platform_joints),
+            spec.length_offsets[0],
+            spec.length_offsets[1]
+        ));
+        geometry_flag = format!(" --geometry {name}-geometry.toml");
+    }
+    let [a, b, c] = q0.to_array();
+    text.push_str(&format!(
+        "cat > {name}.csv <<'EOF'\nt,d1,d2\n0,{}\n0.001,{}\nEOF\nnswrist fk --initial={a},{b},{c} --lengths {name}.csv --method screw{geometry_flag}\n",
+        reading(&q0.rotation()),
+        reading(r1)
+    ));
+    Repro::Inputs(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nswrist_geometry::Geometry;
+
+    #[test]
+    fn the_fk_inputs_hold_the_two_readings_and_the_command() {
+        let cfg = Config::new(1, 1).unwrap();
+        let q0 = Euler::new(0.3, -0.2, 0.5);
+        let r1 = Rotation3::new(Vector3::new(0.01, -0.02, 0.0)) * q0.rotation();
+        let Repro::Inputs(text) = fk_inputs(&cfg, 4, &q0, &r1, "why") else {
+            panic!("not inputs");
+        };
+        println!("{text}");
+        let g = Geometry::default();
+        let row = |r: &Rotation3<f64>| {
+            let d = limb_lengths(&g, r);
+            format!("{},{}", d[0], d[1])
+        };
+        assert!(text.starts_with("# kinematics trial 4: why\n"), "{text}");
+        assert!(text.contains(&format!("\nt,d1,d2\n0,{}\n0.001,{}\nEOF\n", row(&q0.rotation()), row(&r1))), "{text}");
+        assert!(
+            text.ends_with("nswrist fk --initial=0.3,-0.2,0.5 --lengths kinematics-trial-4.csv --method screw\n"),
+            "{text}"
+        );
+        // A base scenario with its own geometry passes it as a file.
+        let mut with_geometry = cfg.clone();
+        with_geometry.base.geometry = Some(g);
+        let Repro::Inputs(text) = fk_inputs(&with_geometry, 4, &q0, &r1, "why") else {
+            panic!("not inputs");
+        };
+        assert!(text.contains("cat > kinematics-trial-4-geometry.toml <<'EOF'\nbase_joints = [["), "{text}");
+        assert!(text.ends_with(" --geometry kinematics-trial-4-geometry.toml\n"), "{text}");
     }
 }

@@ -5,7 +5,7 @@ use nswrist_sim::ControllerSpec;
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, draw_disturbance, draw_start, multi_pass_params, regulate,
-    regulation_scenario, smc_convergence, smc_params,
+    smc_params, smc_scenario,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
 use crate::check::{Check, Plot};
@@ -35,11 +35,10 @@ impl Check for MultiPass {
         let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
         let mut acc = RegulationAcc::one();
         let params = multi_pass_params(&p);
-        let mut s = regulation_scenario(cfg, start, ControllerSpec::MultiPassSmc(params));
+        let law = ControllerSpec::MultiPassSmc(params);
+        let (mut s, criterion) = smc_scenario(cfg, Self::NAME, start, law, &p);
         s.disturbance = disturbance;
         s.duration = s.duration.max(MIN_DURATION);
-        let (convergence, criterion) = smc_convergence(&p);
-        s.convergence = convergence;
         regulate(&mut acc, index, &s, criterion, None);
         acc
     }
@@ -57,7 +56,7 @@ impl Check for MultiPass {
                 ),
                 "100% converge within |alpha|, |beta| <= c".into(),
             ],
-            first_failure: m.first_failure.text(),
+            ..Section::failure(&m.first_failure)
         }
     }
 

@@ -9,7 +9,7 @@ use nswrist_plan::{LIMIT_TOLERANCE, PlanLimits, PlanningOutcome, planning_trial}
 
 use super::regulation::share;
 use crate::check::{AtMost, Check, angles};
-use crate::stats::{FirstFailure, Stat};
+use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -97,6 +97,17 @@ fn stretch_of(index: u64) -> f64 {
     if index % 2 == 0 { 1.0 } else { STRETCH }
 }
 
+/// `template` with each `{}` replaced by the next of `values` (six significant digits).
+fn fill(template: &str, values: &[f64]) -> String {
+    let mut parts = template.split("{}");
+    let mut out = parts.next().unwrap_or_default().to_string();
+    for (part, v) in parts.zip(values) {
+        out.push_str(&Sig(*v).to_string());
+        out.push_str(part);
+    }
+    out
+}
+
 /// Fold one outcome: which judgements it meets, and why it fails if it does.
 fn fold(acc: &mut PlanningAcc, index: u64, pair: ([f64; 3], [f64; 3]), o: &PlanningOutcome) {
     acc.solved = 1;
@@ -142,53 +153,99 @@ fn fold(acc: &mut PlanningAcc, index: u64, pair: ([f64; 3], [f64; 3]), o: &Plann
         acc.passed = 1;
         return;
     }
-    let mut why = Vec::new();
-    if !energy_ok {
-        why.push(format!(
+    // Each judgement, and what its failure says: a template whose `{}` take the values.
+    let judgements: [(bool, &str, &[f64]); 5] = [
+        (
+            energy_ok,
             "energy {} above the feasible plan's {} (ratio {})",
-            Sig(o.energy),
-            Sig(o.feasible_energy),
-            Sig(o.energy_ratio)
-        ));
-    }
-    if !time_ok {
-        why.push(format!(
-            "time plan {} s longer than T* = {} s",
-            Sig(o.time_duration),
-            Sig(o.feasible_shortest)
-        ));
-    }
-    if !above_bound {
-        why.push(format!(
-            "time plan {} s below its lower bound {} s",
-            Sig(o.time_duration),
-            Sig(o.lower_bound)
-        ));
-    }
-    if !replay_ok {
-        why.push(format!(
-            "replay error {} rad (energy), {} rad (time)",
-            Sig(o.energy_replay),
-            Sig(o.time_replay)
-        ));
-    }
-    if !limits_ok {
-        why.push(format!(
-            "limit ratio {} (energy), {} (time), {} (feasible)",
-            Sig(o.energy_limit_ratio),
-            Sig(o.time_limit_ratio),
-            Sig(o.feasible_limit_ratio)
-        ));
-    }
-    acc.first_failure.set(
-        index,
-        format!(
-            "{} -> {} at {stretch} T*: {}",
-            angles(pair.0),
-            angles(pair.1),
-            why.join("; ")
+            &[o.energy, o.feasible_energy, o.energy_ratio],
         ),
+        (
+            time_ok,
+            "time plan {} s longer than T* = {} s",
+            &[o.time_duration, o.feasible_shortest],
+        ),
+        (
+            above_bound,
+            "time plan {} s below its lower bound {} s",
+            &[o.time_duration, o.lower_bound],
+        ),
+        (
+            replay_ok,
+            "replay error {} rad (energy), {} rad (time)",
+            &[o.energy_replay, o.time_replay],
+        ),
+        (limits_ok, "limit ratio {} (energy), {} (time), {} (feasible)", &ratios),
+    ];
+    let why: Vec<String> = judgements
+        .iter()
+        .filter(|(ok, _, _)| !ok)
+        .map(|(_, template, values)| fill(template, values))
+        .collect();
+    let why = format!(
+        "{} -> {} at {stretch} T*: {}",
+        angles(pair.0),
+        angles(pair.1),
+        why.join("; ")
     );
+    let inputs = planning_inputs(index, pair, Some(o.duration), &why);
+    acc.first_failure.set_with(index, why, inputs);
+}
+
+/// The `nswrist plan` invocation from `from` to `to` with the `objective`, in `time` s if
+/// given, with a flag for each of `limits` that is not the command's default.
+pub fn plan_command(
+    from: [f64; 3],
+    to: [f64; 3],
+    objective: &str,
+    time: Option<f64>,
+    limits: &PlanLimits,
+) -> String {
+    let q = |v: [f64; 3]| format!("{},{},{}", v[0], v[1], v[2]);
+    let mut cmd = format!(
+        "nswrist plan --from={} --to={} --objective {objective}",
+        q(from),
+        q(to)
+    );
+    if let Some(t) = time {
+        cmd.push_str(&format!(" --time {t}"));
+    }
+    let d = PlanLimits::default();
+    for (flag, value, default) in [
+        ("c", limits.c, d.c),
+        ("v1-max", limits.v1_max, d.v1_max),
+        ("v2-max", limits.v2_max, d.v2_max),
+        ("a1-max", limits.a1_max, d.a1_max),
+        ("a2-max", limits.a2_max, d.a2_max),
+        ("margin", limits.margin, d.margin),
+    ] {
+        if value != default {
+            cmd.push_str(&format!(" --{flag} {value}"));
+        }
+    }
+    cmd
+}
+
+/// The `nswrist plan` runs of a failed pair: the three objectives under the default
+/// limits, the feasible and energy plans in `duration` s when it is known.
+fn planning_inputs(index: u64, pair: ([f64; 3], [f64; 3]), duration: Option<f64>, why: &str) -> Repro {
+    let limits = PlanLimits::default();
+    let mut text = format!(
+        "# {} trial {index}: {why}\n# the three objectives of the pair (the check also replays each plan by RK4 and resamples its limits)\n",
+        Planning::NAME
+    );
+    text.push_str(&plan_command(pair.0, pair.1, "time", None, &limits));
+    text.push('\n');
+    match duration {
+        Some(t) => {
+            for objective in ["feasible", "energy"] {
+                text.push_str(&plan_command(pair.0, pair.1, objective, Some(t), &limits));
+                text.push('\n');
+            }
+        }
+        None => text.push_str("# the feasible and energy plans run in T* (even trials) or 1.5 T* (odd), T* being the shortest duration of the feasible plan\n"),
+    }
+    Repro::Inputs(text)
 }
 
 impl Check for Planning {
@@ -220,14 +277,15 @@ impl Check for Planning {
             stretch,
         ) {
             Ok(o) => fold(&mut acc, index, (a, b), &o),
-            Err(e) => acc.first_failure.set(
-                index,
-                format!(
+            Err(e) => {
+                let why = format!(
                     "{} -> {} at {stretch} T*: not planned: {e}",
                     angles(a),
                     angles(b)
-                ),
-            ),
+                );
+                let inputs = planning_inputs(index, (a, b), None, &why);
+                acc.first_failure.set_with(index, why, inputs);
+            }
         }
         acc
     }
@@ -285,7 +343,7 @@ impl Check for Planning {
                     Sig(LIMIT_RATIO.0 - 1.0)
                 ),
             ],
-            first_failure: p.first_failure.text(),
+            ..Section::failure(&p.first_failure)
         }
     }
 }
@@ -349,6 +407,37 @@ mod tests {
                 "{o:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_failing_pair_names_its_figures_and_the_plan_commands() {
+        let mut o = outcome();
+        o.time_duration = 1.0;
+        o.time_replay = 2e-9;
+        let mut acc = PlanningAcc {
+            trials: 1,
+            ..PlanningAcc::default()
+        };
+        fold(&mut acc, 0, ([0.1, -0.2, 0.3], [0.0; 3]), &o);
+        let s = Planning.judge(&acc);
+        let why = s.first_failure.unwrap();
+        let expected = format!(
+            "time plan {} s below its lower bound {} s; replay error {} rad (energy), {} rad (time)",
+            Sig(1.0),
+            Sig(1.2),
+            Sig(1e-12),
+            Sig(2e-9)
+        );
+        assert!(why.ends_with(&expected), "{why}");
+        let inputs = s.first_failure_inputs.unwrap();
+        for cmd in [
+            "\nnswrist plan --from=0.1,-0.2,0.3 --to=0,0,0 --objective time\n",
+            "\nnswrist plan --from=0.1,-0.2,0.3 --to=0,0,0 --objective energy --time 2\n",
+        ] {
+            assert!(inputs.contains(cmd), "{inputs}");
+        }
+        assert!(s.first_failure_scenario.is_none());
+        assert_eq!(fill("a {} b {}", &[1.5, 2.0]), "a 1.5 b 2");
     }
 
     #[test]

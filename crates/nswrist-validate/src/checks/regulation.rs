@@ -12,7 +12,7 @@ use nswrist_sim::{
 };
 
 use crate::check::{Figure, angles};
-use crate::stats::{FirstFailure, Histogram, Stat};
+use crate::stats::{FirstFailure, Histogram, Repro, Stat};
 use crate::trial::{self, Stream};
 use crate::{Config, accumulator};
 
@@ -148,10 +148,8 @@ pub fn regulate(
     let sim = match Simulation::new(scenario, false) {
         Ok(s) => s,
         Err(e) => {
-            acc.first_failure.set(
-                index,
-                format!("start {} refused: {e}", angles(scenario.initial.euler)),
-            );
+            let why = format!("start {} refused: {e}", angles(scenario.initial.euler));
+            fail_with_scenario(&mut acc.first_failure, index, scenario, why, &[]);
             return None;
         }
     };
@@ -213,18 +211,77 @@ fn fold_summary(
     if ok && inside && stroke_ok(scenario, s) && !failed_stop {
         acc.converged += 1;
     } else {
-        acc.first_failure.set(
-            index,
-            format!(
-                "start {}: {} at t = {} s, final error {}, max |alpha| {}, max |beta| {}",
-                angles(scenario.initial.euler),
-                s.stop_reason.as_str(),
-                Sig(s.t_end),
-                angles(s.final_state.error),
-                Sig(m.max_abs_alpha),
-                Sig(m.max_abs_beta)
-            ),
+        let judged = format!(
+            "the check requires: final |alpha|, |gamma| errors <= {}, {}{}; |alpha|, |beta| <= {} throughout; the limbs inside their stroke; no estimator, controller or non-finite stop",
+            Sig(criterion.alpha),
+            Sig(criterion.gamma),
+            criterion
+                .beta
+                .map(|b| format!(", |beta| error <= {}", Sig(b)))
+                .unwrap_or_default(),
+            Sig(c)
         );
+        fail_with_scenario(
+            &mut acc.first_failure,
+            index,
+            scenario,
+            failure_text(scenario, s),
+            &[judged],
+        );
+    }
+}
+
+/// Why a regulation run failed, from its scenario and summary: the start, the stop and
+/// the final figures (a rerun of the trial's scenario gives the same text).
+pub fn failure_text(scenario: &Scenario, s: &RunSummary) -> String {
+    let m = &s.metrics;
+    format!(
+        "start {}: {} at t = {} s, final error {}, max |alpha| {}, max |beta| {}",
+        angles(scenario.initial.euler),
+        s.stop_reason.as_str(),
+        Sig(s.t_end),
+        angles(s.final_state.error),
+        Sig(m.max_abs_alpha),
+        Sig(m.max_abs_beta)
+    )
+}
+
+/// The scenario file that reruns trial `index`: `scenario` renamed `<its name>-trial-<index>`,
+/// headed by comments saying why it failed, what the check requires (`notes`) and how to
+/// run it. `None` if it cannot be written as TOML.
+pub fn scenario_repro(
+    index: u64,
+    scenario: &Scenario,
+    why: &str,
+    notes: &[String],
+) -> Option<Repro> {
+    let mut named = scenario.clone();
+    named.name = format!("{}-trial-{index}", scenario.name);
+    let toml = named.to_toml_string().ok()?;
+    let mut text = format!("# {} trial {index}: {why}\n", scenario.name);
+    for n in notes {
+        text.push_str(&format!("# {n}\n"));
+    }
+    text.push_str(&format!(
+        "# rerun it: save this file as {0}.toml, then `nswrist simulate --scenario {0}.toml`\n",
+        named.name
+    ));
+    text.push_str(&toml);
+    Some(Repro::Scenario(text))
+}
+
+/// Record that trial `index` failed, with the scenario that reruns it when it can be
+/// written ([`scenario_repro`]).
+pub fn fail_with_scenario(
+    first: &mut FirstFailure,
+    index: u64,
+    scenario: &Scenario,
+    why: String,
+    notes: &[String],
+) {
+    match scenario_repro(index, scenario, &why, notes) {
+        Some(r) => first.set_with(index, why, r),
+        None => first.set(index, why),
     }
 }
 
@@ -265,16 +322,51 @@ fn paper_z2(p: &SmcParams) -> f64 {
     }
 }
 
-/// The base scenario on the chain plant from `start` under `controller`, with no
-/// workspace stop.
-pub fn regulation_scenario(cfg: &Config, start: [f64; 3], controller: ControllerSpec) -> Scenario {
+/// The base scenario on the chain plant from `start` under `controller`, named after
+/// the check (`check`), with no workspace stop.
+pub fn regulation_scenario(
+    cfg: &Config,
+    check: &str,
+    start: [f64; 3],
+    controller: ControllerSpec,
+) -> Scenario {
     let mut s = cfg.base.clone();
-    s.name = "validate".into();
+    s.name = check.into();
     s.plant = PlantKind::Chain;
     s.initial = Pose { euler: start };
     s.controller = controller;
     s.workspace_bound = None;
     s
+}
+
+/// [`regulation_scenario`] under a sliding-mode `controller` with the convergence test of
+/// the gains `p` ([`smc_convergence`]): the scenario and its criterion.
+pub fn smc_scenario(
+    cfg: &Config,
+    check: &str,
+    start: [f64; 3],
+    controller: ControllerSpec,
+    p: &SmcParams,
+) -> (Scenario, Criterion) {
+    let mut s = regulation_scenario(cfg, check, start, controller);
+    let (convergence, criterion) = smc_convergence(p);
+    s.convergence = convergence;
+    (s, criterion)
+}
+
+/// [`smc_scenario`] under the paper's law (eq. 24) with the gains `p` and z2* = `z2`.
+pub fn paper_law_scenario(
+    cfg: &Config,
+    check: &str,
+    start: [f64; 3],
+    p: &SmcParams,
+    z2: f64,
+) -> (Scenario, Criterion) {
+    let law = ControllerSpec::HierarchicalSmc(SmcParams {
+        z2_star: Z2Star::Value(z2),
+        ..*p
+    });
+    smc_scenario(cfg, check, start, law, p)
 }
 
 /// The smallest convergence band of the sliding-mode laws, rad (the band is

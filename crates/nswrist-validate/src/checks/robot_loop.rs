@@ -3,14 +3,13 @@
 
 use serde_json::json;
 
-use nswrist_control::{SmcParams, Z2Star};
 use nswrist_geometry::{Euler, Sig};
 use nswrist_kinematics::FkMethod;
-use nswrist_sim::{ControllerSpec, PlantKind, SensorSpec};
+use nswrist_sim::{PlantKind, SensorSpec};
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
-    regulate, regulation_scenario, smc_convergence, smc_params, stroke_ok,
+    paper_law_scenario, regulate, smc_params, stroke_ok,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
 use crate::check::{AtMost, Check, Plot};
@@ -74,14 +73,7 @@ impl Check for RobotLoop {
         };
         let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
         let seed = trial::seed(d);
-        let mut s = regulation_scenario(
-            cfg,
-            start,
-            ControllerSpec::HierarchicalSmc(SmcParams {
-                z2_star: Z2Star::Value(z),
-                ..p
-            }),
-        );
+        let (mut s, mut criterion) = paper_law_scenario(cfg, Self::NAME, start, &p, z);
         s.plant = PlantKind::Robot;
         s.disturbance = disturbance;
         s.sensor = SensorSpec {
@@ -90,8 +82,6 @@ impl Check for RobotLoop {
             noise_std: NOISE_STD,
             seed,
         };
-        let (convergence, mut criterion) = smc_convergence(&p);
-        s.convergence = convergence;
         // The estimate error (≈1e-5 rad from 1 µm steps) adds to the ε-band.
         let margin = ESTIMATE_ERROR.0;
         criterion.alpha += margin;
@@ -142,7 +132,7 @@ impl Check for RobotLoop {
                 ),
                 format!("estimate error <= {ESTIMATE_ERROR} rad; every limb inside its stroke"),
             ],
-            first_failure: r.first_failure.text(),
+            ..Section::failure(&r.first_failure)
         }
     }
 

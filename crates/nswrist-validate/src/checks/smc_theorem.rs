@@ -5,15 +5,16 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use nswrist_control::{SmcParams, Z2Star, auto_z2_star};
+use nswrist_control::auto_z2_star;
 use nswrist_geometry::{Euler, Sig};
-use nswrist_sim::{ControllerSpec, DisturbanceSpec};
+use nswrist_sim::DisturbanceSpec;
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
-    regulate, regulation_scenario, share, smc_convergence, smc_params,
+    paper_law_scenario, regulate, share, smc_params,
 };
 use crate::check::{CellValue, Check, Figure, Plot};
+use crate::stats::FirstFailure;
 use crate::trial::Stream;
 use crate::{Config, Fault, Section, accumulator};
 
@@ -80,11 +81,15 @@ impl Check for SmcTheorem {
         } else {
             let side = map_side(cfg);
             let cell = index - cfg.samples;
-            SmcAcc {
+            let mut acc = SmcAcc {
                 map_side: Some(side),
-                map: BTreeMap::from([(cell, map_cell(cfg, side, cell))]),
                 ..SmcAcc::default()
-            }
+            };
+            let (c, failure) = map_cell(cfg, side, cell, index);
+            acc.map.insert(cell, c);
+            // A failed cell is a failing trial of the check, after the random starts.
+            acc.run.first_failure = failure;
+            acc
         }
     }
 
@@ -117,7 +122,7 @@ impl Check for SmcTheorem {
                 ),
                 "|alpha|, |beta| <= c throughout".into(),
             ],
-            first_failure: s.first_failure.text(),
+            ..Section::failure(&s.first_failure)
         }
     }
 
@@ -175,24 +180,16 @@ fn random_start(cfg: &Config, index: u64, d: &mut Stream) -> SmcAcc {
     if cfg.fault == Some(Fault::WrongZ2Sign) {
         z = -z;
     }
-    let mut s = regulation_scenario(
-        cfg,
-        start,
-        ControllerSpec::HierarchicalSmc(SmcParams {
-            z2_star: Z2Star::Value(z),
-            ..p
-        }),
-    );
+    let (mut s, criterion) = paper_law_scenario(cfg, SmcTheorem::NAME, start, &p, z);
     s.disturbance = disturbance;
-    let (convergence, criterion) = smc_convergence(&p);
-    s.convergence = convergence;
     regulate(&mut acc.run, index, &s, criterion, None);
     acc
 }
 
 /// Cell `index` of a `side`×`side` map over α ∈ [−0.95c, 0.95c], γ ∈ [−1, 1], β = 0,
-/// with the paper's law and d(t) = 0.2 sin t.
-pub fn map_cell(cfg: &Config, side: u64, index: u64) -> MapCell {
+/// with the paper's law and d(t) = 0.2 sin t, run as trial `trial` of the check: the cell
+/// and, if its run failed, that failure.
+pub fn map_cell(cfg: &Config, side: u64, index: u64, trial: u64) -> (MapCell, FirstFailure) {
     let p = smc_params(&cfg.base);
     let lerp = |i: u64, a: f64| -a + 2.0 * a * i as f64 / (side - 1) as f64;
     let alpha = lerp(index % side, 0.95 * p.c);
@@ -200,36 +197,29 @@ pub fn map_cell(cfg: &Config, side: u64, index: u64) -> MapCell {
     let goal = cfg.base.goal.to_euler();
     let q0 = Euler::new(alpha, 0.0, gamma);
     let Some(z) = paper_z2_for(&p, &goal, &q0) else {
-        return MapCell {
+        let cell = MapCell {
             alpha,
             gamma,
             feasible: false,
             converged: false,
             time: None,
         };
+        return (cell, FirstFailure::default());
     };
-    let mut s = regulation_scenario(
-        cfg,
-        [alpha, 0.0, gamma],
-        ControllerSpec::HierarchicalSmc(SmcParams {
-            z2_star: Z2Star::Value(z),
-            ..p
-        }),
-    );
+    let (mut s, criterion) = paper_law_scenario(cfg, SmcTheorem::NAME, [alpha, 0.0, gamma], &p, z);
     s.disturbance = DisturbanceSpec::Sine {
         amplitude: 0.2,
         frequency: 1.0,
         phase: 0.0,
     };
-    let (convergence, criterion) = smc_convergence(&p);
-    s.convergence = convergence;
     let mut acc = RegulationAcc::default();
-    regulate(&mut acc, index, &s, criterion, None);
-    MapCell {
+    regulate(&mut acc, trial, &s, criterion, None);
+    let cell = MapCell {
         alpha,
         gamma,
         feasible: true,
         converged: acc.converged == 1,
         time: (acc.time_to_converge.count == 1).then_some(acc.time_to_converge.min),
-    }
+    };
+    (cell, acc.first_failure)
 }

@@ -106,7 +106,7 @@ impl Check for Throughput {
             thresholds: vec![
                 "paper-smc (20 s, 1 ms, chain plant) on 1 and 2 threads; wall clock, reported and never judged (see `nswrist bench`)".into(),
             ],
-            first_failure: None,
+            ..Section::default()
         }
     }
 }

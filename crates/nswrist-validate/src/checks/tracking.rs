@@ -8,9 +8,12 @@ use serde_json::json;
 use nswrist_geometry::{Euler, Sig};
 use nswrist_sim::{ControllerSpec, Pose, Scenario, Simulation, StopReason};
 
-use super::regulation::{multi_pass_params, regulation_scenario, share, smc_params};
+use super::planning::plan_command;
+use super::regulation::{
+    fail_with_scenario, multi_pass_params, regulation_scenario, share, smc_params,
+};
 use crate::check::{AtMost, Check, angles};
-use crate::stats::{FirstFailure, Stat};
+use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -80,9 +83,14 @@ impl Check for Tracking {
         let mut acc = TrackingAcc::default();
         match plan_vs_regulator() {
             Ok(v) => acc.plan_vs_regulator = Some(v),
-            Err(e) => acc
-                .first_failure
-                .set(index, format!("plan-track against paper-smc: {e}")),
+            Err(e) => acc.first_failure.set_with(
+                index,
+                format!("plan-track against paper-smc: {e}"),
+                Repro::Inputs(
+                    "nswrist simulate --scenario plan-track\nnswrist simulate --scenario paper-smc\n"
+                        .into(),
+                ),
+            ),
         }
         acc
     }
@@ -133,7 +141,7 @@ impl Check for Tracking {
                     "plan-track ({TRACKING_TIME} s plan from the paper's start) reaches the 0.01 rad band before paper-smc, within {TRACKED_ERROR} rad at T and without chattering"
                 ),
             ],
-            first_failure: tr.first_failure.text(),
+            ..Section::failure(&tr.first_failure)
         }
     }
 }
@@ -222,13 +230,20 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     let Ok(planner) = nswrist_plan::Planner::new(spec.limits()) else {
         return acc;
     };
+    // The `nswrist plan` run of the pair under plan-track's limits.
+    let plan_inputs = |why: &str, time: f64| {
+        Repro::Inputs(format!(
+            "# {} trial {index}: {why}\n{}\n",
+            Tracking::NAME,
+            plan_command(a, b, "feasible", Some(time), &spec.limits())
+        ))
+    };
     let shortest = match planner.shortest_duration(&qa, &qb) {
         Ok(t) => t,
         Err(e) => {
-            acc.first_failure.set(
-                index,
-                format!("no plan {} -> {}: {e}", angles(a), angles(b)),
-            );
+            let why = format!("no plan {} -> {}: {e}", angles(a), angles(b));
+            let inputs = plan_inputs(&why, TRACKING_TIME);
+            acc.first_failure.set_with(index, why, inputs);
             return acc;
         }
     };
@@ -242,18 +257,18 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     };
     acc.plan_time.push(t_plan);
     let Ok(plan) = planner.plan(&qa, &qb, t_plan) else {
-        acc.first_failure.set(
-            index,
-            format!(
-                "plan {} -> {} in {} s refused",
-                angles(a),
-                angles(b),
-                Sig(t_plan)
-            ),
+        let why = format!(
+            "plan {} -> {} in {} s refused",
+            angles(a),
+            angles(b),
+            Sig(t_plan)
         );
+        let inputs = plan_inputs(&why, t_plan);
+        acc.first_failure.set_with(index, why, inputs);
         return acc;
     };
     let mut s = base.clone();
+    s.name = Tracking::NAME.into();
     s.initial = Pose { euler: a };
     s.goal = Pose { euler: b };
     s.duration = t_plan;
@@ -264,8 +279,8 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     let run = match Simulation::new(&s, false) {
         Ok(sim) => sim.run().0,
         Err(e) => {
-            acc.first_failure
-                .set(index, format!("{} -> {}: {e}", angles(a), angles(b)));
+            let why = format!("{} -> {}: {e}", angles(a), angles(b));
+            fail_with_scenario(&mut acc.first_failure, index, &s, why, &[]);
             return acc;
         }
     };
@@ -295,21 +310,23 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     {
         acc.passed = 1;
     } else {
-        acc.first_failure.set(
-            index,
-            format!(
-                "{} -> {} in {} s: {} with error {} at T, {extra} extra v2 sign changes",
-                angles(a),
-                angles(b),
-                Sig(t_plan),
-                run.stop_reason.as_str(),
-                Sig(error)
-            ),
+        let why = format!(
+            "{} -> {} in {} s: {} with error {} at T, {extra} extra v2 sign changes",
+            angles(a),
+            angles(b),
+            Sig(t_plan),
+            run.stop_reason.as_str(),
+            Sig(error)
         );
+        let judged = format!(
+            "the check requires: max |error| at T <= {TRACKED_ERROR} rad, at most {TRACKING_MAX_SIGN_CHANGES} v2 sign changes per second, a run to the duration inside the bounds"
+        );
+        fail_with_scenario(&mut acc.first_failure, index, &s, why, &[judged]);
     }
     // The regulator on the same pair, same disturbance.
     let p = smc_params(&cfg.base);
-    let mut r = regulation_scenario(cfg, a, ControllerSpec::MultiPassSmc(multi_pass_params(&p)));
+    let law = ControllerSpec::MultiPassSmc(multi_pass_params(&p));
+    let mut r = regulation_scenario(cfg, Tracking::NAME, a, law);
     r.goal = Pose { euler: b };
     r.disturbance = base.disturbance.clone();
     r.duration = 30.0;
