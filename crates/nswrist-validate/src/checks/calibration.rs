@@ -16,6 +16,14 @@ use crate::{Config, Section, accumulator};
 /// The most standard deviations a fitted parameter may lie from the truth.
 pub const CALIBRATION_MAX_SIGMAS: AtMost = AtMost(5.0);
 
+/// The most a fitted parameter's standard deviation may be, in residual standard
+/// deviations σ: the design's noise amplification std_j / σ = √diag((JᵀJ)⁻¹)_j, which
+/// does not depend on the noise level. (The default `max_std` of 1e-4 m is a limit in
+/// metres for a user's data: the noisiest draws here, 2e-5 m readings with 2e-4 rad
+/// angles, give σ ≈ 3.3e-5 m, and a well-posed fit can pass it.) 300 designs of the
+/// trial gave at most 3.7.
+pub const CALIBRATION_MAX_STD_PER_SIGMA: AtMost = AtMost(5.0);
+
 /// The largest final error of the calibrated closed loop, rad.
 pub const CALIBRATION_CLOSED_LOOP: AtMost = AtMost(2e-3);
 
@@ -51,6 +59,8 @@ impl Check for Calibration {
                 "failed_fits": ca.failed_fits,
                 "fits_with_warnings": ca.warned,
                 "unidentified_fits": ca.unidentified,
+                "std_per_sigma": ca.std_per_sigma.to_json(),
+                "fits_above_default_max_std": ca.above_default_max_std,
                 "max_normalized_error": ca.max_normalized_error.to_json(),
                 "max_abs_error_m": ca.max_abs_error.to_json(),
                 "rms_residual_before_m": ca.rms_before.to_json(),
@@ -63,7 +73,7 @@ impl Check for Calibration {
             }),
             thresholds: vec![
                 "joints +-4 mm and offsets +-1 mm off; 300 poses; reading noise 2e-6..2e-5 m, angle noise 2e-5..2e-4 rad".into(),
-                "every fit identified: full rank, every standard deviation within the default max_std".into(),
+                format!("every fit identified: full rank, every standard deviation within {CALIBRATION_MAX_STD_PER_SIGMA} residual standard deviations"),
                 format!("every parameter within {CALIBRATION_MAX_SIGMAS} of its own standard deviations of the truth"),
                 format!("robot-smc-miscalibrated with the fitted geometry ends within {CALIBRATION_CLOSED_LOOP} rad of the goal"),
             ],
@@ -82,8 +92,14 @@ accumulator! {
         pub failed_fits: u64,
         /// Fits with a weak-direction warning (none expected: the poses are spread).
         pub warned: u64,
-        /// Fits not identified (rank short of 14, or a std above `max_std`).
+        /// Fits not identified: rank short of 14, or a std above
+        /// [`CALIBRATION_MAX_STD_PER_SIGMA`] residual standard deviations.
         pub unidentified: u64,
+        /// max over parameters of std / σ (the design's noise amplification).
+        pub std_per_sigma: Stat,
+        /// Fits with a std above the default `max_std` (reported, not judged: it is a limit
+        /// in metres, and the noise here reaches it).
+        pub above_default_max_std: u64,
         /// max over parameters of |fit − true| / std.
         pub max_normalized_error: Stat,
         /// max over parameters of |fit − true|, m.
@@ -171,11 +187,20 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
     if !fit.identifiability.warnings.is_empty() {
         acc.warned = 1;
     }
-    if !fit.identifiability.is_identified() {
+    let id = &fit.identifiability;
+    let std_per_sigma = id.std.iter().fold(0.0f64, |m, s| m.max(s / id.sigma));
+    acc.std_per_sigma.push(std_per_sigma);
+    if !id.unidentified.is_empty() {
+        acc.above_default_max_std = 1;
+    }
+    if id.rank != nswrist_calib::PARAMETERS || !CALIBRATION_MAX_STD_PER_SIGMA.admits(std_per_sigma)
+    {
         acc.unidentified = 1;
         let why = format!(
-            "fit not identified: rank {}, unidentified {:?}",
-            fit.identifiability.rank, fit.identifiability.unidentified
+            "fit not identified: rank {} of {}, largest std {} residual standard deviations",
+            id.rank,
+            nswrist_calib::PARAMETERS,
+            Sig(std_per_sigma)
         );
         acc.first_failure.set_with(index, why, inputs.clone());
     }

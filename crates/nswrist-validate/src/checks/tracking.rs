@@ -64,8 +64,12 @@ fn plan_vs_regulator() -> Result<PlanVsRegulator, nswrist_sim::SimError> {
     })
 }
 
+/// Random pairs: samples / 20 (100 at 2000 samples), at least 4, as many as the
+/// `planning` check draws. Each pair plans a motion (three planner searches) and runs the
+/// tracked loop and a 30 s regulator, so it costs many regulation trials: the regulation
+/// checks carry the `--samples` count, this one a twentieth of it.
 fn random_pairs(cfg: &Config) -> u64 {
-    (cfg.samples / 2).max(4)
+    (cfg.samples / 20).max(4)
 }
 
 impl Check for Tracking {
