@@ -218,6 +218,12 @@ pub enum Repro {
     Inputs(String),
 }
 
+/// `text` as `#` comment lines of a scenario file or a shell script: every line commented,
+/// so that a message of several lines cannot end the comment.
+pub fn comment(text: &str) -> String {
+    text.lines().map(|l| format!("# {l}\n")).collect()
+}
+
 /// A failing trial: its index, why it failed and, where the check can say, what
 /// reproduces it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -447,6 +453,8 @@ mod tests {
         assert_eq!(a.repro(), Some(&Repro::Inputs("nswrist plan".into())));
         let json = serde_json::to_string(&a).unwrap();
         assert_eq!(serde_json::from_str::<FirstFailure>(&json).unwrap(), a);
+        // A message of several lines stays inside its comment.
+        assert_eq!(comment("why\nsecond line"), "# why\n# second line\n");
         // No repro: not written.
         let mut plain = FirstFailure::default();
         plain.set(1, "x".into());

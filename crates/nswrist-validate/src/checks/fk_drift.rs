@@ -9,7 +9,7 @@ use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths, or
 use super::regulation::geometry_of;
 use crate::check::{Band, Check, Figure, Plot, Within};
 use crate::ode::rk4_step;
-use crate::stats::{FirstFailure, Repro, Stat};
+use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -223,10 +223,13 @@ impl Check for FkDrift {
 fn drift_inputs(index: u64, q0: [f64; 3], waves: [[f64; 3]; 2], why: &str) -> Repro {
     let [[a1, w1, p1], [a2, w2, p2]] = waves;
     Repro::Inputs(format!(
-        "# {} trial {index}: {why}\n\
+        "{}\
          # the motion: from q0, v1 = a1 sin(w1 t + p1), v2 = a2 cos(w2 t + p2), gamma rate = sin(beta) v1 (eq. 16), 4 s,\n\
          # its truth by RK4 at h = 1e-4 s; both FK methods fed its exact limb lengths every T = 0.02, 0.01, 0.005 s\n\
          q0 = [{}, {}, {}]\na1 = {a1}\nw1 = {w1}\np1 = {p1}\na2 = {a2}\nw2 = {w2}\np2 = {p2}\n",
-        FkDrift::NAME, q0[0], q0[1], q0[2]
+        comment(&format!("{} trial {index}: {why}", FkDrift::NAME)),
+        q0[0],
+        q0[1],
+        q0[2]
     ))
 }

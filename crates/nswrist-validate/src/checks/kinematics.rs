@@ -11,7 +11,7 @@ use nswrist_kinematics::{
 
 use super::regulation::{geometry_of, smc_params};
 use crate::check::{AtMost, Check, angles};
-use crate::stats::{FirstFailure, Repro, Stat};
+use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -141,8 +141,8 @@ fn fk_inputs(cfg: &Config, index: u64, q0: &Euler, r1: &Rotation3<f64>, why: &st
     };
     let expected = Euler::from_rotation(r1).map_or_else(|e| e.to_string(), |q| angles(q.to_array()));
     let mut text = format!(
-        "# {} trial {index}: {why}\n# the check requires the estimate after one step within {FK_ROUND_TRIP} rad of {expected}\n",
-        Kinematics::NAME
+        "{}# the check requires the estimate after one step within {FK_ROUND_TRIP} rad of {expected}\n",
+        comment(&format!("{} trial {index}: {why}", Kinematics::NAME))
     );
     let mut geometry_flag = String::new();
     if cfg.base.geometry.is_some() {

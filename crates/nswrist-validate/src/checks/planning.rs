@@ -9,7 +9,7 @@ use nswrist_plan::{LIMIT_TOLERANCE, PlanLimits, PlanningOutcome, planning_trial}
 
 use super::regulation::share;
 use crate::check::{AtMost, Check, angles};
-use crate::stats::{FirstFailure, Repro, Stat};
+use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -231,8 +231,8 @@ pub fn plan_command(
 fn planning_inputs(index: u64, pair: ([f64; 3], [f64; 3]), duration: Option<f64>, why: &str) -> Repro {
     let limits = PlanLimits::default();
     let mut text = format!(
-        "# {} trial {index}: {why}\n# the three objectives of the pair (the check also replays each plan by RK4 and resamples its limits)\n",
-        Planning::NAME
+        "{}# the three objectives of the pair (the check also replays each plan by RK4 and resamples its limits)\n",
+        comment(&format!("{} trial {index}: {why}", Planning::NAME))
     );
     text.push_str(&plan_command(pair.0, pair.1, "time", None, &limits));
     text.push('\n');

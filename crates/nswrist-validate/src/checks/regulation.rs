@@ -12,7 +12,7 @@ use nswrist_sim::{
 };
 
 use crate::check::{Figure, angles};
-use crate::stats::{FirstFailure, Histogram, Repro, Stat};
+use crate::stats::{FirstFailure, Histogram, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, accumulator};
 
@@ -258,9 +258,9 @@ pub fn scenario_repro(
     let mut named = scenario.clone();
     named.name = format!("{}-trial-{index}", scenario.name);
     let toml = named.to_toml_string().ok()?;
-    let mut text = format!("# {} trial {index}: {why}\n", scenario.name);
+    let mut text = comment(&format!("{} trial {index}: {why}", scenario.name));
     for n in notes {
-        text.push_str(&format!("# {n}\n"));
+        text.push_str(&comment(n));
     }
     text.push_str(&format!(
         "# rerun it: save this file as {0}.toml, then `nswrist simulate --scenario {0}.toml`\n",

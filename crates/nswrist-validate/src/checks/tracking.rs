@@ -13,7 +13,7 @@ use super::regulation::{
     fail_with_scenario, multi_pass_params, regulation_scenario, share, smc_params,
 };
 use crate::check::{AtMost, Check, angles};
-use crate::stats::{FirstFailure, Repro, Stat};
+use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
@@ -233,8 +233,8 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     // The `nswrist plan` run of the pair under plan-track's limits.
     let plan_inputs = |why: &str, time: f64| {
         Repro::Inputs(format!(
-            "# {} trial {index}: {why}\n{}\n",
-            Tracking::NAME,
+            "{}{}\n",
+            comment(&format!("{} trial {index}: {why}", Tracking::NAME)),
             plan_command(a, b, "feasible", Some(time), &spec.limits())
         ))
     };
