@@ -3,6 +3,7 @@
 //! The CLI's `validate` and the Python package's `validate` write the same bytes.
 
 use plotters::coord::combinators::{BindKeyPoints, IntoLogRange};
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 
 use nswrist_geometry::Sig;
@@ -51,6 +52,72 @@ where
         .map_err(err)
 }
 
+/// The chart of a figure being drawn.
+type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
+
+/// A tick label formatter.
+type TickLabel<'f, T> = &'f dyn Fn(&T) -> String;
+
+/// What every figure shares: a white canvas of `size` px, the title in `title_size`
+/// px, 12 px margins, the axes described, x ticks by [`tick`].
+struct Frame<'f> {
+    figure: &'f Figure,
+    size: (u32, u32),
+    title_size: u32,
+    /// The width left of the plot for the y ticks and the y description, px.
+    y_label_area: u32,
+    /// Where the legend goes, drawn after the series; `None` for no legend.
+    legend: Option<SeriesLabelPosition>,
+}
+
+impl Frame<'_> {
+    /// The SVG of the frame over `x` × `y` with `body` drawn in it; y ticks by `y_tick`,
+    /// or by plotters' own formatter when `None`.
+    fn draw<XS, YS>(
+        self,
+        x: XS,
+        y: YS,
+        y_tick: Option<TickLabel<'_, <YS::CoordDescType as Ranged>::ValueType>>,
+        body: impl FnOnce(
+            &mut Chart<'_, '_, XS::CoordDescType, YS::CoordDescType>,
+        ) -> Result<(), String>,
+    ) -> Result<String, String>
+    where
+        XS: AsRangedCoord,
+        YS: AsRangedCoord,
+        XS::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
+        YS::CoordDescType: ValueFormatter<<YS::CoordDescType as Ranged>::ValueType>,
+    {
+        let x_tick = |x: &f64| tick(*x);
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, self.size).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(self.figure.title, ("sans-serif", self.title_size))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(self.y_label_area)
+                .build_cartesian_2d(x, y)
+                .map_err(err)?;
+            let mut mesh = chart.configure_mesh();
+            mesh.x_desc(self.figure.x_label)
+                .y_desc(self.figure.y_label)
+                .x_label_formatter(&x_tick);
+            if let Some(y_tick) = y_tick {
+                mesh.y_label_formatter(y_tick);
+            }
+            mesh.draw().map_err(err)?;
+            body(&mut chart)?;
+            if let Some(position) = self.legend {
+                draw_legend(&mut chart, position)?;
+            }
+            root.present().map_err(err)?;
+        }
+        Ok(svg)
+    }
+}
+
 /// Draw one figure from its series (all of one kind).
 pub fn figure_svg(figure: &Figure, series: &[Plot]) -> Result<String, String> {
     match series.first() {
@@ -86,24 +153,14 @@ fn histograms(figure: &Figure, series: &[Plot]) -> Result<String, String> {
         .max(1);
     // Head room for the legend above the highest bin.
     let y_max = top + top / 3 + 1;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (960, 420)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(figure.title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(lo..hi, 0u64..y_max)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(figure.x_label)
-            .y_desc(figure.y_label)
-            .x_label_formatter(&|x| tick(*x))
-            .draw()
-            .map_err(err)?;
+    let frame = Frame {
+        figure,
+        size: (960, 420),
+        title_size: 18,
+        y_label_area: 56,
+        legend: Some(SeriesLabelPosition::UpperRight),
+    };
+    frame.draw(lo..hi, 0u64..y_max, None, |chart| {
         for (i, (label, h)) in hists.iter().enumerate() {
             let width = (h.hi - h.lo) / h.bins.len() as f64;
             let mut pts = vec![(h.lo, 0u64)];
@@ -120,10 +177,8 @@ fn histograms(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                 .label(*label)
                 .legend(legend_mark(color.stroke_width(2)));
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// Log-log bands: the central values joined, min–max bars, and a dashed reference slope
@@ -164,30 +219,19 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
     // Whole decades around the data.
     let (d_lo, d_hi) = (y_lo.log10().floor() as i32, y_hi.log10().ceil() as i32);
     let decades: Vec<f64> = (d_lo..=d_hi).map(|d| 10f64.powi(d)).collect();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(figure.title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(
-                (x_lo..x_hi).log_scale().with_key_points(xs.clone()),
-                (10f64.powi(d_lo)..10f64.powi(d_hi))
-                    .log_scale()
-                    .with_key_points(decades),
-            )
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(figure.x_label)
-            .y_desc(figure.y_label)
-            .x_label_formatter(&|x| tick(*x))
-            .y_label_formatter(&|y| format!("1e{}", y.log10().round() as i32))
-            .draw()
-            .map_err(err)?;
+    let frame = Frame {
+        figure,
+        size: (800, 520),
+        title_size: 18,
+        y_label_area: 70,
+        legend: Some(SeriesLabelPosition::UpperLeft),
+    };
+    let x = (x_lo..x_hi).log_scale().with_key_points(xs);
+    let y = (10f64.powi(d_lo)..10f64.powi(d_hi))
+        .log_scale()
+        .with_key_points(decades);
+    let decade = |y: &f64| format!("1e{}", y.log10().round() as i32);
+    frame.draw(x, y, Some(&decade), |chart| {
         let grey = RGBColor(120, 120, 120);
         for (i, (label, points, order)) in bands.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
@@ -226,10 +270,8 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                     .legend(legend_mark(grey.into()));
             }
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// A viridis-like colour for a value: dark blue at 0, green at 6, yellow at 12 and beyond.
@@ -268,28 +310,17 @@ fn grid(figure: &Figure, series: &[Plot]) -> Result<String, String> {
     let (xmax, ymax) = cells.iter().fold((1e-9f64, 1e-9f64), |(a, g), c| {
         (a.max(c.0.abs()), g.max(c.1.abs()))
     });
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 680)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(figure.title, ("sans-serif", 12))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(
-                (-xmax - dx / 2.0)..(xmax + dx / 2.0),
-                (-ymax - dy / 2.0)..(ymax + dy / 2.0),
-            )
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(figure.x_label)
-            .y_desc(figure.y_label)
-            .x_label_formatter(&|x| tick(*x))
-            .y_label_formatter(&|y| tick(*y))
-            .draw()
-            .map_err(err)?;
+    let frame = Frame {
+        figure,
+        size: (900, 680),
+        title_size: 12,
+        y_label_area: 56,
+        legend: None,
+    };
+    let x = (-xmax - dx / 2.0)..(xmax + dx / 2.0);
+    let y = (-ymax - dy / 2.0)..(ymax + dy / 2.0);
+    let y_tick = |y: &f64| tick(*y);
+    frame.draw(x, y, Some(&y_tick), |chart| {
         chart
             .draw_series(cells.iter().map(|&(x, y, v)| {
                 let color = match v {
@@ -303,9 +334,8 @@ fn grid(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                 )
             }))
             .map_err(err)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 #[cfg(test)]
