@@ -140,6 +140,26 @@ impl CalibError {
             _ => None,
         }
     }
+
+    /// Whether the data or the options given are at fault (bad input: the CLI exits 2,
+    /// Python raises `ValueError`). Otherwise the fit ran and could not complete, or the
+    /// data do not identify every parameter (a failed run: exit 1, `RuntimeError`).
+    pub fn is_bad_input(&self) -> bool {
+        // No wildcard: a new variant must be classified here.
+        match self {
+            Self::TooFewPoses { .. }
+            | Self::NonFinite { .. }
+            | Self::OutsideWorkspace { .. }
+            | Self::ImplausibleReading { .. }
+            | Self::InvalidOption { .. } => true,
+            Self::Diverged { .. }
+            | Self::NotConverged { .. }
+            | Self::DegenerateLimb { .. }
+            | Self::Decomposition
+            | Self::Geometry(_)
+            | Self::NotIdentifiable { .. } => false,
+        }
+    }
 }
 
 /// The message of [`CalibError::NotIdentifiable`].
@@ -164,4 +184,77 @@ fn not_identifiable(rank: usize, unidentified: &[Unidentified], max_std: f64) ->
         text.push_str(&list.join(", "));
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{CalibOptions, Measurement, calibrate};
+    use nswrist_geometry::{Euler, Geometry};
+
+    /// Bad data and options are input errors; a fit that ran and failed is not.
+    #[test]
+    fn input_errors_are_told_from_failed_fits() {
+        let nominal = Geometry::default();
+        let pose = Measurement {
+            euler: Euler::new(0.1, 0.2, 0.0),
+            readings: [0.1, 0.1],
+        };
+        let few = calibrate(&nominal, &[pose; 3], &CalibOptions::default()).unwrap_err();
+        assert!(matches!(few, CalibError::TooFewPoses { .. }), "{few}");
+        let nan = CalibError::NonFinite {
+            row: 7,
+            field: "d2",
+        };
+        let bad_option = CalibOptions {
+            max_std: -1.0,
+            ..CalibOptions::default()
+        };
+        let option = calibrate(&nominal, &[pose; 40], &bad_option).unwrap_err();
+        assert!(
+            matches!(option, CalibError::InvalidOption { .. }),
+            "{option}"
+        );
+        let outside = CalibError::OutsideWorkspace {
+            row: 0,
+            alpha: 2.0,
+            beta: 0.0,
+            bound: 1.0,
+        };
+        let implausible = CalibError::ImplausibleReading {
+            row: 0,
+            limb: 1,
+            residual: 1.0,
+            max: 0.01,
+        };
+        for e in [few, nan, option, outside, implausible] {
+            assert!(e.is_bad_input(), "{e}");
+        }
+
+        let geometry = Geometry::default()
+            .with_length_offsets([f64::NAN, 0.0])
+            .unwrap_err();
+        let failed = [
+            CalibError::Diverged {
+                parameter: "base_joints[0][0]",
+                change: 1.0,
+                max: 0.05,
+            },
+            CalibError::NotConverged {
+                iterations: 100,
+                rms: 1e-3,
+            },
+            CalibError::DegenerateLimb { row: 3, limb: 2 },
+            CalibError::Decomposition,
+            CalibError::Geometry(geometry),
+            CalibError::NotIdentifiable {
+                rank: 12,
+                unidentified: Vec::new(),
+                max_std: 1e-4,
+            },
+        ];
+        for e in failed {
+            assert!(!e.is_bad_input(), "{e}");
+        }
+    }
 }

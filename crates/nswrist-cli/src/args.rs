@@ -1,6 +1,6 @@
 //! Parsing of command-line values shared by the subcommands.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use nswrist_geometry::{Euler, Geometry, Sig};
@@ -29,6 +29,26 @@ pub fn triple(s: &str) -> Result<[f64; 3], String> {
 /// Euler angles (radians) from a parsed triple.
 pub fn euler(a: [f64; 3]) -> Euler {
     Euler::from_array(a)
+}
+
+/// The flags of a subcommand that works on one wrist and prints a report: the wrist's
+/// geometry, and text or JSON.
+#[derive(Debug, clap::Args)]
+pub struct WristReport {
+    /// Geometry file (TOML; e.g. one written by `nswrist calibrate`); the default layout
+    /// otherwise.
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl WristReport {
+    /// The geometry of `--geometry`, or the default layout.
+    pub fn geometry(&self) -> anyhow::Result<Geometry> {
+        geometry(self.geometry.as_deref())
+    }
 }
 
 /// The geometry of `--geometry FILE`, or the default layout.

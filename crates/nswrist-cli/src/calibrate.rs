@@ -27,12 +27,8 @@ pub struct CalibrateArgs {
     /// and its two limb readings per row.
     #[arg(long)]
     data: PathBuf,
-    /// The nominal geometry to start from (TOML); the default layout otherwise.
-    #[arg(long)]
-    geometry: Option<PathBuf>,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    shared: args::WristReport,
     /// Write the fitted geometry, offsets included, to this TOML file (for `--geometry`
     /// of `ik` and `fk`, or a scenario's `[geometry]` table). Not written when a
     /// parameter is not identified, unless `--force`.
@@ -94,15 +90,11 @@ fn read_data(path: &Path) -> anyhow::Result<(Vec<Measurement>, Vec<u64>)> {
 
 /// The exit code a calibration error maps to: bad data or options are input (2); a fit
 /// that could not complete is a failed run (1).
-fn failure(e: CalibError, text: String) -> Failure {
-    match e {
-        CalibError::Diverged { .. }
-        | CalibError::NotConverged { .. }
-        | CalibError::DegenerateLimb { .. }
-        | CalibError::Decomposition
-        | CalibError::Geometry(_)
-        | CalibError::NotIdentifiable { .. } => Failure::Check(text),
-        _ => Failure::Input(anyhow!(text)),
+fn failure(e: &CalibError, text: String) -> Failure {
+    if e.is_bad_input() {
+        Failure::Input(anyhow!(text))
+    } else {
+        Failure::Check(text)
     }
 }
 
@@ -114,7 +106,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             Sig(a.max_std)
         )));
     }
-    let nominal = args::geometry(a.geometry.as_deref())?;
+    let nominal = a.shared.geometry()?;
     let (data, lines) = read_data(&a.data)?;
     let name = a.data.display();
     let options = CalibOptions {
@@ -133,7 +125,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             }
             None => format!("{name}: {e}"),
         };
-        failure(e, text)
+        failure(&e, text)
     })?;
     let g = &fit.geometry;
     let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
@@ -173,7 +165,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
     for w in &report.warnings {
         eprintln!("nswrist: warning: {w}");
     }
-    if a.json {
+    if a.shared.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_text(&report, &fit.parameters, &nominal_p, &id.std);
@@ -209,7 +201,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             nswrist_sim::geometry_to_toml_string(g)
         );
         output::write_atomic(out, text.as_bytes())?;
-        if !a.json {
+        if !a.shared.json {
             println!("wrote {}", out.display());
         }
     }

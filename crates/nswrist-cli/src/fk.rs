@@ -29,12 +29,8 @@ pub struct FkArgs {
     /// `screw` (the paper's, drift ~T²) or `magnus` (with the vertical Magnus term, ~T³).
     #[arg(long, default_value = "magnus")]
     method: FkMethod,
-    /// Geometry file (TOML); default layout otherwise.
-    #[arg(long)]
-    geometry: Option<PathBuf>,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    shared: args::WristReport,
     /// Write `t,alpha,beta,gamma` for every sample to this CSV file.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -96,7 +92,7 @@ fn read_record(path: &Path) -> anyhow::Result<Vec<Sample>> {
 
 /// Run `nswrist fk`.
 pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
-    let geometry = args::geometry(a.geometry.as_deref())?;
+    let geometry = a.shared.geometry()?;
     let q0 = args::euler(a.initial);
     args::check_beta(&q0, "--initial")?;
     let samples = read_record(&a.lengths)?;
@@ -156,7 +152,7 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
         t_final,
         max_iterations: estimator.max_iterations_used(),
     };
-    if a.json {
+    if a.shared.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(

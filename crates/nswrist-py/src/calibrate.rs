@@ -1,6 +1,6 @@
 //! Kinematic calibration (`nswrist calibrate`) from NumPy arrays.
 
-use nswrist_calib::{CalibError, CalibOptions, Measurement, PARAMETER_NAMES, calibrate as fit};
+use nswrist_calib::{CalibOptions, Measurement, PARAMETER_NAMES, calibrate as fit};
 use nswrist_geometry::{Euler, Sig};
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
@@ -64,14 +64,10 @@ pub fn calibrate<'py>(
             ),
             None => text,
         };
-        match e {
-            CalibError::Diverged { .. }
-            | CalibError::NotConverged { .. }
-            | CalibError::DegenerateLimb { .. }
-            | CalibError::Decomposition
-            | CalibError::Geometry(_)
-            | CalibError::NotIdentifiable { .. } => failed(text),
-            _ => bad(text),
+        if e.is_bad_input() {
+            bad(text)
+        } else {
+            failed(text)
         }
     })?;
     let g = &fit.geometry;
