@@ -51,3 +51,27 @@ pub struct ControllerStatus {
     /// The current sliding variable s, if the controller slides.
     pub sliding: Option<f64>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Only `control` is required; the defaults give a generic name that is no
+    /// scenario kind, an empty status and a start that accepts anything.
+    struct Zero;
+
+    impl Controller for Zero {
+        fn control(&mut self, _t: f64, _q: &Euler) -> Result<ChainInput, ControlError> {
+            Ok(ChainInput::new(0.0, 0.0))
+        }
+    }
+
+    #[test]
+    fn trait_defaults() {
+        let mut c = Zero;
+        assert_eq!(c.name(), "controller");
+        assert!(!crate::names::ALL.contains(&c.name()));
+        assert_eq!(c.status(), ControllerStatus::default());
+        assert_eq!(c.start(0.0, &Euler::new(9.0, 9.0, 9.0)), Ok(()));
+    }
+}

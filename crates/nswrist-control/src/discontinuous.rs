@@ -201,4 +201,50 @@ mod tests {
             assert!(u.u2 * beta < 0.0);
         }
     }
+
+    /// |e1| = E1_FLOOR exactly is not below the floor: the σ-process still runs, at the
+    /// start and in a step; a start at e1 = 0 is the goal only if all of |e| < E1_FLOOR.
+    #[test]
+    fn the_floor_is_exclusive() {
+        let mut c = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+        c.start(0.0, &Euler::new(E1_FLOOR, 0.0, 0.0)).unwrap();
+        assert!(!c.is_frozen());
+        c.start(0.0, &Euler::new(0.5, 0.1, 0.05)).unwrap();
+        c.control(0.0, &Euler::new(0.5, 0.1, 0.05)).unwrap();
+        assert!(!c.is_frozen());
+        assert_eq!(c.status().stage, Some(1));
+        let u = c
+            .control(1.0, &Euler::new(E1_FLOOR, 0.0, 2.0 * E1_FLOOR))
+            .unwrap();
+        assert!(!c.is_frozen());
+        // w2 = e3/e1 = 2 is fed back: u2 = −K1·2.
+        let [k1, _] = c.gains();
+        assert!((u.u2 + 2.0 * k1).abs() < 1e-12, "{}", u.u2);
+        c.control(1.0, &Euler::new(E1_FLOOR / 2.0, 0.0, 0.0))
+            .unwrap();
+        assert!(c.is_frozen());
+        assert_eq!(c.status().stage, Some(2));
+        // e1 = 0 with e3 at the floor is not the goal.
+        let e = c.start(0.0, &Euler::new(0.0, 0.0, E1_FLOOR)).unwrap_err();
+        assert!(
+            matches!(e, ControlError::SigmaUndefinedAtStart { .. }),
+            "{e}"
+        );
+        c.start(0.0, &Euler::new(0.0, 0.0, E1_FLOOR / 2.0)).unwrap();
+    }
+
+    /// k·Ts = 1 exactly is refused (the bound is k·Ts < 1), just below is accepted.
+    #[test]
+    fn k_times_sample_time_of_one_is_refused() {
+        let p = DiscontinuousParams {
+            k: 0.5,
+            poles: [-0.25, -0.125],
+        };
+        let e = Discontinuous::new(Euler::ZERO, p, 2.0).unwrap_err();
+        assert!(
+            matches!(e, ControlError::TooFastForSampleTime { parameter: "k", product_value, .. } if product_value == 1.0),
+            "{e}"
+        );
+        Discontinuous::new(Euler::ZERO, p, 1.999).unwrap();
+    }
 }

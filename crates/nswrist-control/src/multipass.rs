@@ -311,4 +311,166 @@ mod tests {
             assert!(c.target * sweep.dir < 0.0, "{alpha0}: target {}", c.target);
         }
     }
+
+    /// The planner picks the σ with the largest level·travel (the type's docs), where the
+    /// level min(cap, sin(c − m) − σ·z2d) depends on σ once the goal has z2d ≠ 0. Goal
+    /// β_d = asin 0.7: the level is 0.2 for σ = −1 but only sin 0.95 − 0.7 ≈ 0.113 for
+    /// σ = +1, so from α(0) = 0.2 the far edge in the low level is not worth it, from
+    /// α(0) = 0.5 it is.
+    #[test]
+    fn the_sweep_weighs_travel_by_the_level_of_its_sign() {
+        let mut params = MultiPassParams::default();
+        params.gains.z2_star = Z2Star::Value(0.2);
+        let goal = Euler::new(0.0, 0.7f64.asin(), 0.0);
+        let inner = 1.0 - params.margin;
+        let mut chosen = [0.0; 2];
+        for (i, alpha0) in [0.2, 0.5].into_iter().enumerate() {
+            let mut c = MultiPassSmc::new(goal, params, 1e-3).unwrap();
+            // e3 = γ − z2d·α > 0: too much for one pass with |z2*| ≤ 0.2.
+            c.start(0.0, &Euler::new(alpha0, goal.beta, 0.9 + 0.7 * alpha0))
+                .unwrap();
+            assert!(c.is_sweeping());
+            let sweep = c.sweep.unwrap();
+            let candidates = [1.0, -1.0].map(|sigma: f64| {
+                let level = 0.2f64.min(inner.sin() - sigma * 0.7);
+                let dir = -sigma; // sign(e3) = +1
+                (level * (dir * inner - alpha0) * dir, sigma * level, dir)
+            });
+            let best = if candidates[0].0 > candidates[1].0 {
+                candidates[0]
+            } else {
+                candidates[1]
+            };
+            assert!((c.target - best.1).abs() < 1e-12, "{alpha0}: {}", c.target);
+            assert_eq!(sweep.dir, best.2, "{alpha0}");
+            assert!((sweep.edge - best.2 * inner).abs() < 1e-15);
+            chosen[i] = c.target;
+        }
+        // The two starts take different signs: the level decides, not the travel alone.
+        assert!(chosen[0] < 0.0 && chosen[1] > 0.0, "{chosen:?}");
+    }
+
+    /// |e3| < ε ends the pass (S3), |e3| = ε exactly does not: at the start and in a step.
+    #[test]
+    fn the_epsilon_band_is_open() {
+        let p = MultiPassParams::default();
+        assert_eq!(p.gains.epsilon, 1e-3);
+        let start = |gamma: f64| {
+            let mut c = MultiPassSmc::new(Euler::ZERO, p, 1e-3).unwrap();
+            c.start(0.0, &Euler::new(0.5, 0.0, gamma)).unwrap();
+            c
+        };
+        assert_eq!(start(5e-4).stage(), Stage::S3);
+        assert_eq!(start(-5e-4).stage(), Stage::S3);
+        assert_eq!(start(1e-3).stage(), Stage::S1);
+        assert_eq!(start(-1e-3).stage(), Stage::S1);
+        // In a step: from S1, a sample at |e3| = ε stays in the pass.
+        let mut c = start(0.3);
+        assert_eq!(c.stage(), Stage::S1);
+        c.control(0.0, &Euler::new(0.5, 0.0, 1e-3)).unwrap();
+        assert!(
+            matches!(c.stage(), Stage::S1 | Stage::S2),
+            "{:?}",
+            c.stage()
+        );
+        c.control(0.0, &Euler::new(0.5, 0.0, 9e-4)).unwrap();
+        assert!(
+            matches!(c.stage(), Stage::S3 | Stage::S4),
+            "{:?}",
+            c.stage()
+        );
+    }
+
+    /// A cap on |z2*| so small that a sweep removes almost nothing of e3 is refused as
+    /// no pass, not planned as billions of sweeps.
+    #[test]
+    fn a_sweep_without_progress_is_refused() {
+        let mut params = MultiPassParams::default();
+        params.gains.z2_star = Z2Star::Value(1e-10);
+        let mut c = MultiPassSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+        let e = c.start(0.0, &Euler::new(0.5, 0.0, 0.5)).unwrap_err();
+        assert!(matches!(e, ControlError::NoSinglePass { .. }), "{e}");
+        params.gains.z2_star = Z2Star::Value(0.1);
+        let mut c = MultiPassSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+        c.start(0.0, &Euler::new(0.5, 0.0, 0.5)).unwrap();
+        assert!(c.is_sweeping());
+        assert_eq!(c.sweeps(), 1);
+    }
+
+    /// A start one pass can reach is no sweep.
+    #[test]
+    fn a_single_pass_start_is_not_a_sweep() {
+        let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+        c.start(0.0, &Euler::new(0.5, 0.0, 0.3)).unwrap();
+        assert!(!c.is_sweeping());
+        assert_eq!(c.sweeps(), 0);
+    }
+
+    /// The status carries the stage and the sliding variable s = e2 − z2* of S1.
+    #[test]
+    fn status_reports_stage_and_sliding_variable() {
+        let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+        assert_eq!(c.status().sliding, None);
+        let q = Euler::new(0.5, 0.1, 0.3);
+        c.control(0.0, &q).unwrap();
+        let st = c.status();
+        assert_eq!(st.stage, Some(c.stage().number()));
+        assert_eq!(st.stage, Some(1));
+        let s = st.sliding.expect("a sliding variable in S1");
+        assert!((s - (0.1f64.sin() - c.target)).abs() < 1e-15, "{s}");
+    }
+
+    /// The gains given are the gains used: from_single_pass and single_pass keep them,
+    /// and a bad one is refused by name.
+    #[test]
+    fn single_pass_gains_are_kept() {
+        let g = SmcParams {
+            k1: 7.0,
+            k4: 3.0,
+            ..SmcParams::default()
+        };
+        let p = MultiPassParams::from_single_pass(g, 0.125);
+        assert_eq!(p.gains, g);
+        assert_eq!(p.margin, 0.125);
+        assert_eq!(p.single_pass(), g);
+        let bad = MultiPassParams::from_single_pass(
+            SmcParams {
+                k1: -1.0,
+                ..SmcParams::default()
+            },
+            0.05,
+        );
+        let e = MultiPassSmc::new(Euler::ZERO, bad, 1e-3).unwrap_err();
+        assert_eq!(e.parameter(), Some("k1"), "{e}");
+    }
+
+    /// A sweep ends when α reaches its edge, exactly on it included (here the edge
+    /// −(c − m) in direction −1): the controller plans again.
+    #[test]
+    fn a_sweep_ends_exactly_at_its_edge() {
+        let mut params = MultiPassParams::default();
+        params.gains.z2_star = Z2Star::Value(0.2);
+        let mut c = MultiPassSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+        c.start(0.0, &Euler::new(0.3, 0.0, 0.9)).unwrap();
+        let sweep = c.sweep.unwrap();
+        assert_eq!(sweep.dir, -1.0);
+        let beta = c.target.asin();
+        c.control(0.0, &Euler::new(0.0, beta, 0.9)).unwrap();
+        assert_eq!(c.stage(), Stage::S2);
+        c.control(0.0, &Euler::new(sweep.edge + 1e-6, beta, 0.9))
+            .unwrap();
+        assert_eq!((c.stage(), c.sweeps()), (Stage::S2, 1));
+        c.control(0.0, &Euler::new(sweep.edge, beta, 0.9)).unwrap();
+        assert!(
+            c.stage() != Stage::S2 || c.sweeps() == 2,
+            "{:?}, {} sweeps",
+            c.stage(),
+            c.sweeps()
+        );
+        assert_eq!(
+            c.sweeps(),
+            2,
+            "from (edge, z2*, 0.9) one more sweep is needed"
+        );
+    }
 }

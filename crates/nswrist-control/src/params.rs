@@ -261,4 +261,49 @@ mod tests {
         assert_eq!(toml::from_str::<SmcParams>(&text).unwrap(), s);
         assert_eq!(text.lines().count(), 7, "{text}");
     }
+
+    /// Non-default gains survive a round trip of each table (the gains, not the defaults,
+    /// are written).
+    #[test]
+    fn round_trip_keeps_non_default_gains() {
+        let g = SmcParams {
+            c: 0.8,
+            z2_star: Z2Star::Value(-0.25),
+            k1: 7.0,
+            k2: 3.0,
+            k3: 1.5,
+            k4: 2.5,
+            epsilon: 1e-4,
+        };
+        let text = toml::to_string(&g).unwrap();
+        assert_eq!(toml::from_str::<SmcParams>(&text).unwrap(), g, "{text}");
+        let b = g.with_boundary_layer(0.125);
+        let text = toml::to_string(&b).unwrap();
+        assert!(text.contains("k1 = 7.0"), "{text}");
+        assert_eq!(
+            toml::from_str::<BoundaryLayerParams>(&text).unwrap(),
+            b,
+            "{text}"
+        );
+    }
+
+    /// A wrong type says what was expected: a table naming the struct, a key as a name.
+    #[test]
+    fn wrong_type_errors_say_what_was_expected() {
+        use serde::de::IntoDeserializer;
+        use serde::de::value::{Error, MapDeserializer};
+        let e = SmcParams::deserialize(IntoDeserializer::<Error>::into_deserializer(1.5f64))
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("expected a table of controller parameters (SmcParams)"),
+            "{e}"
+        );
+        let e = MultiPassParams::deserialize(IntoDeserializer::<Error>::into_deserializer(true))
+            .unwrap_err();
+        assert!(e.to_string().contains("(MultiPassParams)"), "{e}");
+        let map = MapDeserializer::<_, Error>::new([(3u32, 1.0f64)].into_iter());
+        let e = BoundaryLayerParams::deserialize(map).unwrap_err();
+        assert!(e.to_string().contains("expected a parameter name"), "{e}");
+    }
 }

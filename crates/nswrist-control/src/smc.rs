@@ -622,3 +622,139 @@ impl BoundaryLayerSmc {
 }
 
 hierarchy_controller!(BoundaryLayerSmc, crate::names::BOUNDARY_LAYER_SMC);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// sign(0) = 0 (also for −0): at s = 0 the switch commands nothing, either way.
+    #[test]
+    fn sign_is_zero_at_zero_and_unit_elsewhere() {
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-0.0), 0.0);
+        assert_eq!(sign(1e-300), 1.0);
+        assert_eq!(sign(-1e-300), -1.0);
+        assert_eq!(Switch::Sign.apply(0.0), 0.0);
+        assert_eq!(Switch::Saturation { phi: 0.1 }.apply(0.05), 0.5);
+    }
+
+    /// The band is one sample of travel k·Ts for sign(s), at least φ for sat(s/φ).
+    #[test]
+    fn band_is_one_sample_of_travel_widened_to_phi() {
+        assert_eq!(Switch::Sign.band(2.0, 0.25), 0.5);
+        assert_eq!(Switch::Saturation { phi: 0.75 }.band(2.0, 0.25), 0.75);
+        assert_eq!(Switch::Saturation { phi: 0.125 }.band(2.0, 0.25), 0.5);
+    }
+
+    /// "Reached" means inside the band or a crossing of s = 0 since the previous sample;
+    /// two samples on the same side are no crossing, whatever their magnitudes.
+    #[test]
+    fn reached_needs_the_band_or_a_crossing() {
+        assert!(reached(0.05, 1.0, 0.1));
+        assert!(reached(0.5, -0.5, 0.1));
+        assert!(reached(-1e-200, 1e200, 0.0));
+        // The previous sample on the surface itself.
+        assert!(reached(0.5, 0.0, 0.1));
+        assert!(!reached(0.5, 0.6, 0.1));
+        assert!(!reached(1e-200, 1e200, 0.0));
+        assert!(!reached(0.5, f64::NAN, 0.1));
+    }
+
+    /// The documented cost, by hand: with |e3| < ε and e1 after S2 below ε the log terms
+    /// vanish and the time is |z2* − e2(0)|/k3 + |z2*|/k4.
+    #[test]
+    fn estimated_time_without_log_terms() {
+        let p = SmcParams {
+            k3: 0.5,
+            k4: 4.0,
+            epsilon: 1e-3,
+            ..SmcParams::default()
+        };
+        let g = Gains::new(&p).unwrap();
+        let e = ChainState::new(1e-4, -0.5, 1e-5);
+        // e1 after S2 = 1e-4 − 1e-5/0.5 = 8e-5 < ε.
+        let t = estimated_time(0.5, &e, &g);
+        assert!((t - (1.0 / 0.5 + 0.5 / 4.0)).abs() < 1e-15, "{t}");
+        // The log terms: ln(|e3|/ε)/(k1·z²) + ln(|e1_final|/ε)/k2.
+        let e = ChainState::new(0.0, 0.5, 0.1);
+        let t = estimated_time(0.5, &e, &g);
+        let want = 100f64.ln() / (20.0 * 0.25) + 0.5 / 4.0 + 200f64.ln() / 2.0;
+        assert!((t - want).abs() < 1e-12, "{t} vs {want}");
+    }
+
+    /// The two parameter conversions keep every gain.
+    #[test]
+    fn boundary_layer_conversions_round_trip() {
+        let p = SmcParams {
+            c: 0.8,
+            z2_star: Z2Star::Value(-0.3),
+            k1: 7.0,
+            k2: 3.0,
+            k3: 1.5,
+            k4: 2.5,
+            epsilon: 1e-4,
+        };
+        let b = p.with_boundary_layer(0.03);
+        assert_eq!(b.gains, p);
+        assert_eq!(b.phi, 0.03);
+        assert_eq!(b.without_boundary_layer(), p);
+    }
+
+    /// The search admits a z2* exactly on either bound (|z2d + z2*| ≤ sin_beta_max,
+    /// |α_final| ≤ alpha_max). Here time falls with |z2*| up to the cap 0.5 (the S2 term
+    /// ln(|e3|/ε)/(k1·z2*²) dominates), so the fastest is z2* = 0.5, on both bounds.
+    #[test]
+    fn search_admits_z2_star_on_the_bounds() {
+        let g = Gains::new(&SmcParams::default()).unwrap();
+        let e = ChainState::new(0.1, 0.0, 0.5);
+        let zd = ChainState::new(0.0, 0.0, 0.0);
+        let alpha_at_cap = zd.z1 + e.z1 - e.z3 / 0.5;
+        let plan = search_z2_star(&e, &zd, 0.5, 0.5, alpha_at_cap.abs(), &g).unwrap();
+        assert_eq!(plan.z2_star, 0.5);
+        assert_eq!(plan.sin_beta_s2, 0.5);
+        assert_eq!(plan.alpha_final, alpha_at_cap);
+        // A bound on α just below: no |z2*| ≤ 0.5 gives |0.1 − 0.5/z2*| below 0.9.
+        assert!(search_z2_star(&e, &zd, 0.5, 0.5, alpha_at_cap.abs() - 1e-9, &g).is_none());
+    }
+
+    /// check_single_pass accepts |z2d + z2*| = sin c exactly (the bound is ≤).
+    #[test]
+    fn single_pass_accepts_sin_beta_on_the_bound() {
+        let c = WorkspaceBound::new(1.0).unwrap();
+        let sin_c = 1f64.sin();
+        let plan = check_single_pass(c, sin_c, &Euler::ZERO, &Euler::new(0.5, 0.0, 0.1)).unwrap();
+        assert_eq!(plan.sin_beta_s2, sin_c);
+        let goal = Euler::new(0.0, 0.1, 0.0);
+        let e = check_single_pass(c, sin_c, &goal, &Euler::new(0.5, 0.0, 0.1)).unwrap_err();
+        assert!(matches!(e, ControlError::Infeasible { .. }), "{e}");
+    }
+
+    /// |e3| < ε is Ω1 (S3 at once), |e3| = ε is not: at the start and in a step.
+    #[test]
+    fn the_epsilon_band_is_open() {
+        let p = SmcParams::default();
+        assert_eq!(p.epsilon, 1e-3);
+        let start = |gamma: f64| {
+            let mut c = HierarchicalSmc::new(Euler::ZERO, p, 1e-3).unwrap();
+            c.start(0.0, &Euler::new(0.5, 0.0, gamma)).unwrap();
+            c
+        };
+        assert_eq!(start(5e-4).stage(), Stage::S3);
+        assert_eq!(start(-5e-4).stage(), Stage::S3);
+        assert_eq!(start(1e-3).stage(), Stage::S1);
+        assert_eq!(start(-1e-3).stage(), Stage::S1);
+        let mut c = start(0.05);
+        c.control(0.0, &Euler::new(0.5, 0.0, 1e-3)).unwrap();
+        assert!(
+            matches!(c.stage(), Stage::S1 | Stage::S2),
+            "{:?}",
+            c.stage()
+        );
+        c.control(0.0, &Euler::new(0.5, 0.0, 9e-4)).unwrap();
+        assert!(
+            matches!(c.stage(), Stage::S3 | Stage::S4),
+            "{:?}",
+            c.stage()
+        );
+    }
+}

@@ -77,3 +77,26 @@ impl<'de> Deserialize<'de> for Z2Star {
         d.deserialize_any(Z2StarVisitor)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::de::IntoDeserializer;
+    use serde::de::value::Error;
+
+    /// Any number is a value (unsigned ones too); anything else names what was expected.
+    #[test]
+    fn numbers_are_values_and_other_types_say_what_was_expected() {
+        let z = Z2Star::deserialize(IntoDeserializer::<Error>::into_deserializer(1u64)).unwrap();
+        assert_eq!(z, Z2Star::Value(1.0));
+        let z = Z2Star::deserialize(IntoDeserializer::<Error>::into_deserializer(-1i64)).unwrap();
+        assert_eq!(z, Z2Star::Value(-1.0));
+        let e =
+            Z2Star::deserialize(IntoDeserializer::<Error>::into_deserializer(true)).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("expected a number or the string \"auto\""),
+            "{e}"
+        );
+    }
+}

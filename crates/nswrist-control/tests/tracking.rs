@@ -212,3 +212,125 @@ fn bad_gains_are_refused_naming_the_parameter() {
     assert!(c.start(0.0, &Euler::new(0.0, 1.6, 0.0)).is_err());
     assert_eq!(c.name(), "tracking");
 }
+
+/// `surface()` and the status report s = e2 + k3·u1r·e3 of the last sample, computed here
+/// from the reference, off the plan where s ≠ 0.
+#[test]
+fn surface_is_the_backstepping_variable_of_the_last_sample() {
+    use nswrist_model::{ChainReference, ChainState};
+    let p = plan(Euler::ZERO, Euler::new(0.3, 0.1, 0.2), 4.0);
+    let params = TrackingParams::default();
+    let mut c = Tracking::new(p, params, TS).unwrap();
+    c.start(0.0, &Euler::ZERO).unwrap();
+    // The sample where α moves fastest on the plan.
+    let t = (1..40)
+        .map(|i| f64::from(i) * 0.1)
+        .max_by(|a, b| p.at(*a).u.u1.abs().total_cmp(&p.at(*b).u.u1.abs()))
+        .unwrap();
+    let on = p.sample(t).euler;
+    let q = Euler::new(on.alpha + 0.01, on.beta - 0.02, on.gamma + 0.03);
+    c.control(t, &q).unwrap();
+    let r = p.at(t);
+    assert!(r.u.u1.abs() > 1e-3, "u1r = {}", r.u.u1);
+    let z = ChainState::from_euler(&q).unwrap();
+    let want = (z.z2 - r.z.z2) + params.k3 * r.u.u1 * (z.z3 - r.z.z3);
+    assert!(
+        want.abs() > 1e-3 && (want.abs() - 1.0).abs() > 1e-3,
+        "{want}"
+    );
+    assert!(
+        (c.surface() - want).abs() < 1e-12,
+        "{} vs {want}",
+        c.surface()
+    );
+    assert_eq!(c.status().sliding, Some(c.surface()));
+}
+
+/// The reference is read at t − t0: a controller started at t0 = 5 gives at t = 5 + τ the
+/// input one started at 0 gives at τ (the feed forward at mid-sample included).
+#[test]
+fn the_reference_clock_starts_at_t0() {
+    let p = plan(Euler::ZERO, Euler::new(0.3, 0.1, 0.2), 4.0);
+    let q0 = Euler::new(0.01, -0.01, 0.02);
+    let mut a = Tracking::new(p, TrackingParams::default(), TS).unwrap();
+    let mut b = Tracking::new(p, TrackingParams::default(), TS).unwrap();
+    a.start(0.0, &q0).unwrap();
+    b.start(5.0, &q0).unwrap();
+    for tau in [0.5, 1.0, 2.0] {
+        let q = p.sample(tau).euler;
+        let ua = a.control(tau, &q).unwrap();
+        let ub = b.control(5.0 + tau, &q).unwrap();
+        assert!(
+            (ua.u1 - ub.u1).abs() < 1e-12 && (ua.u2 - ub.u2).abs() < 1e-12,
+            "{tau}: {ua:?} vs {ub:?}"
+        );
+    }
+    // On the plan the feed forward is the plan's own input: α moves.
+    let u = a.control(2.0, &p.sample(2.0).euler).unwrap();
+    assert!(u.u1.abs() > 1e-3, "{u:?}");
+}
+
+/// The law makes V = (e3² + s²)/2 decrease as the type's docs state (ki = 0, no
+/// disturbance): V̇ = −k3·u1r²·e3² − k2·s² − k1·z2·e1·e3, with V̇ computed here from the
+/// chain dynamics ż = (u1, u2, z2·u1) under the controller's input. A tiny sample period
+/// makes the mid-sample feed forward the reference at t.
+#[test]
+fn the_law_gives_the_documented_lyapunov_derivative() {
+    use nswrist_model::{ChainReference, ChainState};
+    let p = plan(Euler::ZERO, Euler::new(0.3, 0.1, 0.2), 4.0);
+    let k = TrackingParams {
+        ki: 0.0,
+        ..TrackingParams::default()
+    };
+    let mut c = Tracking::new(p, k, 1e-9).unwrap();
+    c.start(0.0, &Euler::ZERO).unwrap();
+    for t in [1.0, 2.0, 2.7] {
+        let on = p.sample(t).euler;
+        let q = Euler::new(on.alpha + 0.02, on.beta - 0.03, on.gamma + 0.01);
+        let u = c.control(t, &q).unwrap();
+        let r = p.at(t);
+        let z = ChainState::from_euler(&q).unwrap();
+        let (e1, e2, e3) = (z.z1 - r.z.z1, z.z2 - r.z.z2, z.z3 - r.z.z3);
+        let (u1r, u2r, u1r_dot) = (r.u.u1, r.u.u2, r.u_dot.u1);
+        let s = e2 + k.k3 * u1r * e3;
+        let e3_dot = z.z2 * u.u1 - r.z.z2 * u1r;
+        let s_dot = (u.u2 - u2r) + k.k3 * (u1r_dot * e3 + u1r * e3_dot);
+        let v_dot = e3 * e3_dot + s * s_dot;
+        let want = -k.k3 * u1r * u1r * e3 * e3 - k.k2 * s * s - k.k1 * z.z2 * e1 * e3;
+        assert!(u1r.abs() > 1e-3, "{t}: u1r = {u1r}");
+        assert!(
+            (v_dot - want).abs() < 1e-6 * want.abs().max(1e-3),
+            "{t}: {v_dot} vs {want}"
+        );
+    }
+}
+
+/// Anti-windup: |ki·∫s dt| stays within integral_limit. At rest after the plan, with a
+/// constant e2 and e1 = e3 = 0, u2 = −k2·e2 − ki·∫s: the first sample has no integral,
+/// and after 2 s the integral term sits at the limit.
+#[test]
+fn the_integral_term_saturates_at_its_limit() {
+    let p = plan(Euler::ZERO, Euler::new(0.3, 0.1, 0.2), 4.0);
+    let k = TrackingParams::default();
+    let mut c = Tracking::new(p, k, TS).unwrap();
+    let goal = p.sample(p.duration()).euler;
+    let q = Euler::new(goal.alpha, goal.beta + 0.01, goal.gamma);
+    let e2 = q.beta.sin() - goal.beta.sin();
+    // The plan's clock starts at 0; it has ended by t0.
+    c.start(0.0, &q).unwrap();
+    let t0 = p.duration() + 1.0;
+    let u = c.control(t0, &q).unwrap();
+    assert!(
+        (u.u2 - -k.k2 * e2).abs() < 1e-12,
+        "{} vs {}",
+        u.u2,
+        -k.k2 * e2
+    );
+    let n = (2.0 / TS).round() as usize;
+    let mut u = u;
+    for i in 1..=n {
+        u = c.control(t0 + i as f64 * TS, &q).unwrap();
+    }
+    let want = -k.k2 * e2 - k.integral_limit;
+    assert!((u.u2 - want).abs() < 1e-12, "{} vs {want}", u.u2);
+}
