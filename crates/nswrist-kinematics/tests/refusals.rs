@@ -222,6 +222,34 @@ fn invalid_options_name_the_option() {
     assert!(err.to_string().contains("`max_increment`"), "{err}");
 }
 
+/// max_increment lies in the open interval (0, π/2): both ends are refused, the largest
+/// value below π/2 is accepted.
+#[test]
+fn max_increment_interval_is_open() {
+    let with = |max_increment: f64| EstimatorOptions {
+        max_increment,
+        ..EstimatorOptions::default()
+    };
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    for bad in [0.0, half_pi, f64::NAN] {
+        let err = with(bad).validate().unwrap_err();
+        assert!(
+            matches!(
+                err,
+                KinematicsError::InvalidOption {
+                    option: "max_increment",
+                    ..
+                }
+            ),
+            "{bad}: {err:?}"
+        );
+    }
+    with(f64::from_bits(half_pi.to_bits() - 1))
+        .validate()
+        .unwrap();
+    with(f64::MIN_POSITIVE).validate().unwrap();
+}
+
 #[test]
 fn gimbal_lock_comes_up_from_the_geometry_layer() {
     let r = Euler::new(0.0, std::f64::consts::FRAC_PI_2, 0.0).rotation();
