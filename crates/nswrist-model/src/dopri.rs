@@ -296,6 +296,9 @@ mod tests {
 
     use super::*;
 
+    /// Steps (accepted and rejected) allowed to one test run.
+    const STEP_BUDGET: usize = 20_000;
+
     /// The tableau's order conditions up to order 5 for the 5th-order weights, 4 for the
     /// embedded ones, and the row sums c = A·1.
     #[test]
@@ -332,6 +335,10 @@ mod tests {
         let mut ode = DormandPrince::new(0.0, x0, rtol, rtol * 1e-3, 1.0, &mut g).unwrap();
         let mut k = 1;
         while ode.t() < t_end {
+            // A 5th-order method needs about T·rtol^(-1/5) steps (a few thousand here);
+            // a broken tableau needs orders of magnitude more, and fails here, not slowly.
+            let st = ode.stats();
+            assert!(st.accepted + st.rejected < STEP_BUDGET, "t = {}: {st:?}", ode.t());
             ode.step(t_end, 1.0, &mut g).unwrap();
             while (k as f64) * grid <= ode.t() + 1e-12 {
                 sample(k as f64 * grid, ode.dense(k as f64 * grid));
