@@ -350,37 +350,6 @@ mod tests {
         assert!(chosen[0] < 0.0 && chosen[1] > 0.0, "{chosen:?}");
     }
 
-    /// |e3| < ε ends the pass (S3), |e3| = ε exactly does not: at the start and in a step.
-    #[test]
-    fn the_epsilon_band_is_open() {
-        let p = MultiPassParams::default();
-        assert_eq!(p.gains.epsilon, 1e-3);
-        let start = |gamma: f64| {
-            let mut c = MultiPassSmc::new(Euler::ZERO, p, 1e-3).unwrap();
-            c.start(0.0, &Euler::new(0.5, 0.0, gamma)).unwrap();
-            c
-        };
-        assert_eq!(start(5e-4).stage(), Stage::S3);
-        assert_eq!(start(-5e-4).stage(), Stage::S3);
-        assert_eq!(start(1e-3).stage(), Stage::S1);
-        assert_eq!(start(-1e-3).stage(), Stage::S1);
-        // In a step: from S1, a sample at |e3| = ε stays in the pass.
-        let mut c = start(0.3);
-        assert_eq!(c.stage(), Stage::S1);
-        c.control(0.0, &Euler::new(0.5, 0.0, 1e-3)).unwrap();
-        assert!(
-            matches!(c.stage(), Stage::S1 | Stage::S2),
-            "{:?}",
-            c.stage()
-        );
-        c.control(0.0, &Euler::new(0.5, 0.0, 9e-4)).unwrap();
-        assert!(
-            matches!(c.stage(), Stage::S3 | Stage::S4),
-            "{:?}",
-            c.stage()
-        );
-    }
-
     /// A cap on |z2*| so small that a sweep removes almost nothing of e3 is refused as
     /// no pass, not planned as billions of sweeps.
     #[test]

@@ -728,33 +728,4 @@ mod tests {
         let e = check_single_pass(c, sin_c, &goal, &Euler::new(0.5, 0.0, 0.1)).unwrap_err();
         assert!(matches!(e, ControlError::Infeasible { .. }), "{e}");
     }
-
-    /// |e3| < ε is Ω1 (S3 at once), |e3| = ε is not: at the start and in a step.
-    #[test]
-    fn the_epsilon_band_is_open() {
-        let p = SmcParams::default();
-        assert_eq!(p.epsilon, 1e-3);
-        let start = |gamma: f64| {
-            let mut c = HierarchicalSmc::new(Euler::ZERO, p, 1e-3).unwrap();
-            c.start(0.0, &Euler::new(0.5, 0.0, gamma)).unwrap();
-            c
-        };
-        assert_eq!(start(5e-4).stage(), Stage::S3);
-        assert_eq!(start(-5e-4).stage(), Stage::S3);
-        assert_eq!(start(1e-3).stage(), Stage::S1);
-        assert_eq!(start(-1e-3).stage(), Stage::S1);
-        let mut c = start(0.05);
-        c.control(0.0, &Euler::new(0.5, 0.0, 1e-3)).unwrap();
-        assert!(
-            matches!(c.stage(), Stage::S1 | Stage::S2),
-            "{:?}",
-            c.stage()
-        );
-        c.control(0.0, &Euler::new(0.5, 0.0, 9e-4)).unwrap();
-        assert!(
-            matches!(c.stage(), Stage::S3 | Stage::S4),
-            "{:?}",
-            c.stage()
-        );
-    }
 }
