@@ -1,7 +1,5 @@
 //! `nswrist ik`: limb lengths (eq. 5), Jacobian N (eq. 11) and cond(D⁻¹N) at a pose.
 
-use std::path::PathBuf;
-
 use anyhow::bail;
 use nalgebra::{Vector2, Vector3};
 use nswrist_geometry::Sig;
@@ -20,12 +18,8 @@ pub struct IkArgs {
     /// The roller forbids spin about the base z axis (k_b^T omega = 0), so wz must be 0.
     #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
     omega: Option<[f64; 3]>,
-    /// Geometry file (TOML with `base_joints` and `platform_joints`); default layout otherwise.
-    #[arg(long)]
-    geometry: Option<PathBuf>,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    shared: args::WristReport,
 }
 
 #[derive(Debug, Serialize)]
@@ -54,7 +48,7 @@ pub fn run(a: &IkArgs) -> Result<(), crate::Failure> {
 }
 
 fn run_checked(a: &IkArgs) -> anyhow::Result<()> {
-    let geometry = args::geometry(a.geometry.as_deref())?;
+    let geometry = a.shared.geometry()?;
     let q = args::euler(a.euler);
     args::check_beta(&q, "--euler")?;
     if let Some(w) = a.omega {
@@ -82,7 +76,7 @@ fn run_checked(a: &IkArgs) -> anyhow::Result<()> {
         omega: a.omega,
         limb_rates,
     };
-    if a.json {
+    if a.shared.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
