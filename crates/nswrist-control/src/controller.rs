@@ -1,7 +1,7 @@
 //! The sampled-controller interface.
 
 use nswrist_geometry::Euler;
-use nswrist_model::ChainInput;
+use nswrist_model::{ChainInput, ChartPoint};
 
 use crate::ControlError;
 
@@ -24,6 +24,15 @@ use crate::ControlError;
 pub trait Controller {
     /// Inputs (u1, u2) in chain form for the estimated absolute orientation `q` at time `t` (s).
     fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError>;
+
+    /// [`Controller::control`] at a point whose sin β and cos β are already computed:
+    /// the closed loop computes them once a sample and shares them with the rate
+    /// conversion and the plant. The result has the same bits as `control(t, p.euler())`
+    /// (the pair is `sin` and `cos` of β; tested for every law of this crate). Default:
+    /// `control(t, p.euler())`.
+    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+        self.control(t, p.euler())
+    }
 
     /// Called once before a run with the start; validates feasibility (eq. 24 etc.), latches
     /// start-dependent choices (auto z2*). Default: Ok(()).

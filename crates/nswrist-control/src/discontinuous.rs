@@ -1,7 +1,7 @@
 //! The discontinuous (σ-process) controller of Section V-A, on the corrected eq. 20.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainGoal, ChainInput, ChainState, SigmaState};
+use nswrist_model::{ChainGoal, ChainInput, ChainState, ChartPoint, SigmaState};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, sampled};
@@ -126,14 +126,10 @@ impl Discontinuous {
     fn error(&self, q: &Euler) -> Result<ChainState, ControlError> {
         Ok(self.goal.error(&ChainState::from_euler(q)?))
     }
-}
 
-impl Controller for Discontinuous {
-    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, q)?;
-        }
-        let e = self.error(q)?;
+    /// The law at z, once started.
+    fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+        let e = self.goal.error(z);
         let [k1, k2] = self.gains;
         let u1 = -self.k * e.z1;
         if e.z1.abs() < E1_FLOOR {
@@ -142,6 +138,22 @@ impl Controller for Discontinuous {
         }
         let w = SigmaState::from_chain(&e)?;
         Ok(ChainInput::new(u1, -k1 * w.w2 - k2 * w.w3))
+    }
+}
+
+impl Controller for Discontinuous {
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, q)?;
+        }
+        self.control_z(&ChainState::from_euler(q)?)
+    }
+
+    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, p.euler())?;
+        }
+        self.control_z(&p.chain_state())
     }
 
     /// Refuses e1(0) = 0 (unless the start is already at the goal) and starts that

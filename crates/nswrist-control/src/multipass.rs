@@ -2,7 +2,7 @@
 //! starts that no single z2* can bring home inside the bound.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainGoal, ChainInput, ChainState};
+use nswrist_model::{ChainGoal, ChainInput, ChainState, ChartPoint};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
@@ -190,14 +190,10 @@ impl MultiPassSmc {
             }),
         }
     }
-}
 
-impl Controller for MultiPassSmc {
-    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, q)?;
-        }
-        let e = self.goal.error(&ChainState::from_euler(q)?);
+    /// The law at z, once started.
+    fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+        let e = self.goal.error(z);
         let g = self.gains;
         let sw = Switch::Sign;
         // At most a handful of transitions per sample (a re-plan ends in S1 or S3).
@@ -232,6 +228,22 @@ impl Controller for MultiPassSmc {
         self.prev_s = s;
         self.s = s;
         Ok(ChainInput::new(u1, -k * sw.apply(s)))
+    }
+}
+
+impl Controller for MultiPassSmc {
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, q)?;
+        }
+        self.control_z(&ChainState::from_euler(q)?)
+    }
+
+    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, p.euler())?;
+        }
+        self.control_z(&p.chain_state())
     }
 
     /// Checks the start bound and plans the first pass.

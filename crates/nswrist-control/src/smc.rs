@@ -2,7 +2,7 @@
 //! variant (Remark 2), the feasibility helper and the automatic z2*.
 
 use nswrist_geometry::{Euler, WorkspaceBound};
-use nswrist_model::{ChainGoal, ChainInput, ChainState};
+use nswrist_model::{ChainGoal, ChainInput, ChainState, ChartPoint};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 use serde::Serialize;
@@ -471,7 +471,19 @@ impl Hierarchy {
         if !self.started {
             self.start(q)?;
         }
-        let e = self.goal.error(&ChainState::from_euler(q)?);
+        self.control_z(&ChainState::from_euler(q)?)
+    }
+
+    fn control_at(&mut self, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(p.euler())?;
+        }
+        self.control_z(&p.chain_state())
+    }
+
+    /// The law at z, once started.
+    fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+        let e = self.goal.error(z);
         let g = self.gains;
         let z2s = self.z2_star.unwrap_or(0.0);
         // Stages only move forward; several may pass in one sample.
@@ -567,6 +579,10 @@ macro_rules! hierarchy_controller {
         impl Controller for $law {
             fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
                 self.0.control(q)
+            }
+
+            fn control_at(&mut self, _t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+                self.0.control_at(p)
             }
 
             /// Checks the start and goal bounds and z2* ([`check_single_pass`]), picks auto

@@ -2,7 +2,7 @@
 //! (Jiang & Nijmeijer) with integral action against the disturbance on β̇.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainInput, ChainReference, ChainState};
+use nswrist_model::{ChainInput, ChainReference, ChainState, ChartPoint};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 use serde::{Deserialize, Serialize};
@@ -152,6 +152,32 @@ impl<R: ChainReference> Tracking<R> {
     pub const fn surface(&self) -> f64 {
         self.last_s
     }
+
+    /// The law at z and t, once started.
+    fn control_z(&mut self, t: f64, z: &ChainState) -> ChainInput {
+        let r = self.reference.at(t - self.t0);
+        let (zr, ur, ur_dot) = (r.z, r.u, r.u_dot);
+        // The input is held over [t, t + Ts): feed forward the reference at mid-sample,
+        // whose hold matches ∫ u_r over the sample to O(Ts³) instead of O(Ts²).
+        let mid = self.reference.at(t - self.t0 + 0.5 * self.ts).u;
+        let p = &self.p;
+        let e1 = z.z1 - zr.z1;
+        let e2 = z.z2 - zr.z2;
+        let e3 = z.z3 - zr.z3;
+        let u1 = mid.u1 - p.k1 * e1;
+        let s = e2 + p.k3 * ur.u1 * e3;
+        let e3_dot = z.z2 * u1 - zr.z2 * ur.u1;
+        let integral = p.ki * self.integral;
+        let u2 =
+            mid.u2 - p.k3 * (ur_dot.u1 * e3 + ur.u1 * e3_dot) - ur.u1 * e3 - p.k2 * s - integral;
+        // Integrate s, keeping |ki·∫s| within the limit (anti-windup).
+        if p.ki > 0.0 {
+            let bound = p.integral_limit / p.ki;
+            self.integral = (self.integral + s * self.ts).clamp(-bound, bound);
+        }
+        self.last_s = s;
+        ChainInput::new(u1, u2)
+    }
 }
 
 impl<R: ChainReference> Controller for Tracking<R> {
@@ -175,29 +201,14 @@ impl<R: ChainReference> Controller for Tracking<R> {
         if !self.started {
             self.start(t, q)?;
         }
-        let z = ChainState::from_euler(q)?;
-        let r = self.reference.at(t - self.t0);
-        let (zr, ur, ur_dot) = (r.z, r.u, r.u_dot);
-        // The input is held over [t, t + Ts): feed forward the reference at mid-sample,
-        // whose hold matches ∫ u_r over the sample to O(Ts³) instead of O(Ts²).
-        let mid = self.reference.at(t - self.t0 + 0.5 * self.ts).u;
-        let p = &self.p;
-        let e1 = z.z1 - zr.z1;
-        let e2 = z.z2 - zr.z2;
-        let e3 = z.z3 - zr.z3;
-        let u1 = mid.u1 - p.k1 * e1;
-        let s = e2 + p.k3 * ur.u1 * e3;
-        let e3_dot = z.z2 * u1 - zr.z2 * ur.u1;
-        let integral = p.ki * self.integral;
-        let u2 =
-            mid.u2 - p.k3 * (ur_dot.u1 * e3 + ur.u1 * e3_dot) - ur.u1 * e3 - p.k2 * s - integral;
-        // Integrate s, keeping |ki·∫s| within the limit (anti-windup).
-        if p.ki > 0.0 {
-            let bound = p.integral_limit / p.ki;
-            self.integral = (self.integral + s * self.ts).clamp(-bound, bound);
+        Ok(self.control_z(t, &ChainState::from_euler(q)?))
+    }
+
+    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, p.euler())?;
         }
-        self.last_s = s;
-        Ok(ChainInput::new(u1, u2))
+        Ok(self.control_z(t, &p.chain_state()))
     }
 
     fn status(&self) -> ControllerStatus {

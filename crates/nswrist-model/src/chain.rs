@@ -153,6 +153,123 @@ impl ChainState {
     }
 }
 
+/// The largest |sin²β + cos²β − 1| that [`ChartPoint::with_trig`] accepts.
+pub const TRIG_CONSISTENCY: f64 = 1e-12;
+
+/// An orientation inside the chart of the chain form (finite angles, |β| < π/2) with
+/// sin β and cos β computed once: the chain state's z2 = sin β, the input map's
+/// v2 = u2 / cos β (eq. 17) and the exact flow's γ quadrature all read the same pair, so
+/// a sample of the closed loop takes one `sin_cos` of β instead of one per use.
+///
+/// A `ChartPoint` that exists is inside the chart, so cos β > 0.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{ChainInput, ChainState, ChartPoint};
+/// let q = Euler::new(1.0, 0.5, 0.1);
+/// let p = ChartPoint::new(&q).unwrap();
+/// assert_eq!(p.chain_state(), ChainState::from_euler(&q).unwrap());
+/// let u = ChainInput::new(0.2, 0.3);
+/// assert_eq!(u.to_euler_input_at(&p), u.to_euler_input(q.beta).unwrap());
+/// assert!(ChartPoint::new(&Euler::new(0.0, 1.6, 0.0)).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChartPoint {
+    euler: Euler,
+    sin_beta: f64,
+    cos_beta: f64,
+}
+
+impl ChartPoint {
+    /// The point at `q`, with its sin β and cos β.
+    ///
+    /// # Errors
+    /// As [`ChainState::from_euler`]: [`ModelError::NonFinite`] naming the angle, or
+    /// [`ModelError::BetaOutOfChart`] (field `beta`) when |β| ≥ π/2.
+    pub fn new(q: &Euler) -> Result<Self, ModelError> {
+        finite("alpha", q.alpha)?;
+        finite("beta", q.beta)?;
+        finite("gamma", q.gamma)?;
+        beta_in_chart(q.beta)?;
+        let (sin_beta, cos_beta) = q.beta.sin_cos();
+        Ok(Self {
+            euler: *q,
+            sin_beta,
+            cos_beta,
+        })
+    }
+
+    /// The point at `q` with a sin β and cos β the caller already has, for instance
+    /// propagated from the last sample by [`HeldFlow::advance_at`](crate::HeldFlow::advance_at)
+    /// (the closed loop recomputes them exactly every few samples). They are checked
+    /// to be finite, cos β > 0 and sin²β + cos²β = 1 within [`TRIG_CONSISTENCY`];
+    /// that they belong to this β (to round-off) is the caller's promise.
+    ///
+    /// # Errors
+    /// As [`ChartPoint::new`], and [`ModelError::OutOfRange`] naming `cos_beta` or
+    /// `sin_beta` for a pair that fails the checks.
+    pub fn with_trig(q: &Euler, sin_beta: f64, cos_beta: f64) -> Result<Self, ModelError> {
+        finite("alpha", q.alpha)?;
+        finite("beta", q.beta)?;
+        finite("gamma", q.gamma)?;
+        beta_in_chart(q.beta)?;
+        // NaN fails both comparisons.
+        if !(cos_beta > 0.0 && cos_beta <= 1.0 + TRIG_CONSISTENCY) {
+            return Err(ModelError::OutOfRange {
+                field: "cos_beta",
+                value: cos_beta,
+                range: "(0, 1]",
+            });
+        }
+        let unit = (sin_beta * sin_beta + cos_beta * cos_beta - 1.0).abs();
+        // NaN fails `<=`: refused too.
+        if unit.is_nan() || unit > TRIG_CONSISTENCY {
+            return Err(ModelError::OutOfRange {
+                field: "sin_beta",
+                value: sin_beta,
+                range: "sin^2 + cos^2 = 1 within 1e-12",
+            });
+        }
+        Ok(Self {
+            euler: *q,
+            sin_beta,
+            cos_beta,
+        })
+    }
+
+    /// The orientation (α, β, γ).
+    pub const fn euler(&self) -> &Euler {
+        &self.euler
+    }
+
+    /// sin β.
+    pub const fn sin_beta(&self) -> f64 {
+        self.sin_beta
+    }
+
+    /// cos β, positive.
+    pub const fn cos_beta(&self) -> f64 {
+        self.cos_beta
+    }
+
+    /// z = (α, sin β, γ), the same bits as [`ChainState::from_euler`].
+    ///
+    /// Reference: eq. 17.
+    pub const fn chain_state(&self) -> ChainState {
+        ChainState::new(self.euler.alpha, self.sin_beta, self.euler.gamma)
+    }
+}
+
+impl ChainInput {
+    /// [`ChainInput::to_euler_input`] at a point already in the chart: v1 = u1,
+    /// v2 = u2 / cos β. It cannot fail.
+    ///
+    /// Reference: eq. 17 inverted.
+    pub fn to_euler_input_at(self, p: &ChartPoint) -> EulerInput {
+        EulerInput::new(self.u1, self.u2 / p.cos_beta)
+    }
+}
+
 fn finite(field: &'static str, x: f64) -> Result<(), ModelError> {
     if x.is_finite() {
         Ok(())
@@ -166,6 +283,68 @@ mod tests {
     use super::*;
     use crate::euler_rates;
     use proptest::prelude::*;
+
+    /// The shared sin β and cos β are the bits of `sin` and `cos` one at a time, so
+    /// code that moves to `ChartPoint` computes exactly what it did before.
+    #[test]
+    fn chart_point_matches_the_separate_maps() {
+        for i in 0..2001 {
+            let beta = 0.9999 * core::f64::consts::FRAC_PI_2 * (f64::from(i) / 1000.0 - 1.0);
+            let q = Euler::new(0.3 - beta, beta, 0.7 * beta);
+            let p = ChartPoint::new(&q).unwrap();
+            assert_eq!(p.chain_state(), ChainState::from_euler(&q).unwrap());
+            assert_eq!(p.sin_beta().to_bits(), beta.sin().to_bits());
+            assert_eq!(p.cos_beta().to_bits(), beta.cos().to_bits());
+            assert!(p.cos_beta() > 0.0);
+            let u = ChainInput::new(0.25 * beta, -1.5 + beta);
+            assert_eq!(u.to_euler_input_at(&p), u.to_euler_input(beta).unwrap());
+            assert_eq!(*p.euler(), q);
+        }
+    }
+
+    #[test]
+    fn chart_point_with_trig_checks_the_pair() {
+        let q = Euler::new(0.1, 0.4, -0.2);
+        let (s, c) = 0.4f64.sin_cos();
+        let p = ChartPoint::with_trig(&q, s, c).unwrap();
+        assert_eq!(p, ChartPoint::new(&q).unwrap());
+        // A pair off by 1e-15 (propagated) is taken as given.
+        let p = ChartPoint::with_trig(&q, s + 1e-15, c - 1e-15).unwrap();
+        assert_eq!(p.sin_beta(), s + 1e-15);
+        for (s2, c2, field) in [
+            (s, -c, "cos_beta"),
+            (s, 0.0, "cos_beta"),
+            (s, f64::NAN, "cos_beta"),
+            (f64::NAN, c, "sin_beta"),
+            (s + 1e-9, c, "sin_beta"),
+            (1.0, 1.0, "sin_beta"),
+        ] {
+            match ChartPoint::with_trig(&q, s2, c2) {
+                Err(ModelError::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("({s2}, {c2}): {other:?}"),
+            }
+        }
+        assert!(matches!(
+            ChartPoint::with_trig(&Euler::new(0.0, 2.0, 0.0), s, c),
+            Err(ModelError::BetaOutOfChart { .. })
+        ));
+    }
+
+    #[test]
+    fn chart_point_refuses_what_from_euler_refuses() {
+        for q in [
+            Euler::new(f64::NAN, 0.1, 0.0),
+            Euler::new(0.0, f64::INFINITY, 0.0),
+            Euler::new(0.0, 0.1, f64::NAN),
+            Euler::new(0.0, core::f64::consts::FRAC_PI_2, 0.0),
+            Euler::new(0.0, -2.0, 0.0),
+        ] {
+            assert_eq!(
+                ChartPoint::new(&q).unwrap_err(),
+                ChainState::from_euler(&q).unwrap_err()
+            );
+        }
+    }
 
     proptest! {
         #[test]

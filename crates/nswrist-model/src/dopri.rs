@@ -186,6 +186,12 @@ impl<const N: usize> DormandPrince<N> {
         &self.x
     }
 
+    /// The rate f(t, x) at [`Self::t`] (the last stage of the last accepted step, which
+    /// the next step reuses).
+    pub fn rate(&self) -> &SVector<f64, N> {
+        &self.f
+    }
+
     /// The work so far.
     pub fn stats(&self) -> OdeStats {
         self.stats

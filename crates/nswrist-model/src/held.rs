@@ -16,20 +16,61 @@
 //! ```
 //!
 //! (aⱼτ·sin θⱼ for ωⱼ = 0). The τ-dependent factors depend only on h and the rule's
-//! nodes, so they are tabulated once; a sample costs one `sin_cos` per sinusoid and one
-//! `sin` per node. The γ integral is taken by the n-point Gauss–Legendre rule with the
+//! nodes, so they are tabulated once. The γ integral is taken by the n-point Gauss–Legendre rule with the
 //! smallest n whose error bound (see [`GaussLegendre::error_factor`]) is below 2⁻⁵⁶ of
 //! |v1|·h, taking ν = |v2| + |c| + Σ|aⱼ| + max|ωⱼ| as the rate of the integrand
 //! (|f⁽ᵐ⁾| ≲ νᵐ for f = sin β). At the paper's Ts = 1 ms, |v2| ≈ 1 rad/s this is n = 3.
 //! Beyond what 8 points serve, the sample is split into equal parts of 8 points each.
+//!
+//! **The integrand without a `sin` per node.** With δ(τ) = β(τ) − β0 = v2·τ + D(τ),
+//!
+//! ```text
+//! sin β(τ) = sin β0 + (cos β0 · S(δ) − sin β0 · V(δ)),   S = sin δ, V = 1 − cos δ,
+//! ```
+//!
+//! and while |δ| ≤ 1/64 over the sample (|v2| + |c| + Σ|aⱼ| ≤ 1/(64h)) S and V are their
+//! Taylor polynomials through δ⁷ and δ⁸, whose remainders (< 2e-22) are far below an ulp.
+//! sin β0 and cos β0 come from the caller's [`ChartPoint`], which the closed loop
+//! computes once a sample for the controller anyway, so such a sample evaluates no
+//! transcendental function for β. Faster turns take one `sin` per node.
+//!
+//! **The disturbance phases** (sin θⱼ, cos θⱼ) at sample k (t = k·h) come from
+//! [`HeldFlow::phases`]: an exact `sin_cos` for the first sample of each block of
+//! [`PHASE_BLOCK`] (cached in a [`PhaseCache`]) turned by a tabulated `sin_cos(ωⱼ·i·h)`,
+//! within a few ulp of `sin_cos(ωⱼ·k·h + φⱼ)` and without drift (tested).
 
 use nswrist_geometry::Euler;
 use num_traits::Float;
 
-use crate::{EulerInput, GaussLegendre, ModelError};
+use crate::{ChartPoint, EulerInput, GaussLegendre, ModelError};
 
 /// The most sinusoids a [`HeldFlow`] disturbance takes.
 pub const MAX_HELD_SINUSOIDS: usize = 8;
+
+/// Samples per block of [`HeldFlow::phases`]: one exact `sin_cos` per sinusoid a block.
+pub const PHASE_BLOCK: usize = 64;
+
+/// The largest |δ| = |β(τ) − β0| over a sample for which the Taylor integrand is used.
+const TAYLOR_TURN: f64 = 1.0 / 64.0;
+
+/// The disturbance phases (sin θⱼ, cos θⱼ) of the sinusoids at one time.
+pub type Phases = [(f64, f64); MAX_HELD_SINUSOIDS];
+
+/// The exact phases at the start of the last block [`HeldFlow::phases`] was asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseCache {
+    block: u64,
+    base: Phases,
+}
+
+impl Default for PhaseCache {
+    fn default() -> Self {
+        Self {
+            block: u64::MAX,
+            base: [(0.0, 1.0); MAX_HELD_SINUSOIDS],
+        }
+    }
+}
 
 /// The largest rule tabulated; beyond it a sample is split.
 const MAX_RULE: usize = 8;
@@ -66,6 +107,20 @@ pub struct HeldFlow {
     /// (A, B) at τ = h.
     end: [(f64, f64); MAX_HELD_SINUSOIDS],
     rule8: GaussLegendre,
+    /// The largest |v2| for which |δ| ≤ TAYLOR_TURN over a sample.
+    taylor_v2_limit: f64,
+    /// Per sinusoid, sin_cos(ωⱼ·i·h) for i in 0..PHASE_BLOCK.
+    turn: [[(f64, f64); PHASE_BLOCK]; MAX_HELD_SINUSOIDS],
+}
+
+/// sin δ and 1 − cos δ by their Taylor polynomials, for |δ| ≤ 1/64 (remainders δ⁹/9!
+/// and δ¹⁰/10!, below 2e-22).
+#[inline]
+fn small_turn(d: f64) -> (f64, f64) {
+    let x = d * d;
+    let sin = d * (1.0 + x * (-1.0 / 6.0 + x * (1.0 / 120.0 + x * (-1.0 / 5040.0))));
+    let versine = x * (0.5 + x * (-1.0 / 24.0 + x * (1.0 / 720.0 + x * (-1.0 / 40320.0))));
+    (sin, versine)
 }
 
 /// aⱼ(1 − cos ωτ)/ω and aⱼ sin(ωτ)/ω, without cancellation, and their limits at ω = 0.
@@ -139,6 +194,12 @@ impl HeldFlow {
         for (c, &(a, w, _)) in end.iter_mut().zip(&list[..sinusoids.len()]) {
             *c = factors(a, w, h);
         }
+        let mut turn = [[(0.0, 1.0); PHASE_BLOCK]; MAX_HELD_SINUSOIDS];
+        for (table, &(_, w, _)) in turn.iter_mut().zip(&list[..sinusoids.len()]) {
+            for (i, entry) in table.iter_mut().enumerate() {
+                *entry = Float::sin_cos(w * (i as f64 * h));
+            }
+        }
         Ok(Self {
             h,
             offset,
@@ -151,6 +212,8 @@ impl HeldFlow {
             coef,
             end,
             rule8: GaussLegendre::new(MAX_RULE)?,
+            taylor_v2_limit: TAYLOR_TURN / h - amplitude,
+            turn,
         })
     }
 
@@ -185,14 +248,94 @@ impl HeldFlow {
         }
     }
 
-    /// The state after one sample from `q` at time `t` with `v` held.
+    /// The number of sinusoids of the disturbance.
+    pub fn sinusoids(&self) -> usize {
+        self.count
+    }
+
+    /// The phases (sin θⱼ, cos θⱼ), θⱼ = ωⱼ·t + φⱼ, at the start of sample `k`
+    /// (t = k·h), entries beyond [`HeldFlow::sinusoids`] unused. One exact `sin_cos` per
+    /// sinusoid at the first sample of each block of [`PHASE_BLOCK`] (kept in `cache`),
+    /// turned by the tabulated sin_cos(ωⱼ·i·h): a few ulp from `sin_cos(ωⱼ·k·h + φⱼ)`,
+    /// whatever k, since nothing accumulates from block to block.
+    #[inline]
+    pub fn phases(&self, k: u64, cache: &mut PhaseCache) -> Phases {
+        let block = k / PHASE_BLOCK as u64;
+        if cache.block != block {
+            let t0 = (block * PHASE_BLOCK as u64) as f64 * self.h;
+            for (b, &(_, w, p)) in cache.base.iter_mut().zip(&self.sinusoids[..self.count]) {
+                *b = Float::sin_cos(w * t0 + p);
+            }
+            cache.block = block;
+        }
+        let i = (k % PHASE_BLOCK as u64) as usize;
+        let mut phases = [(0.0, 1.0); MAX_HELD_SINUSOIDS];
+        for ((ph, &(s, c)), table) in phases
+            .iter_mut()
+            .zip(&cache.base[..self.count])
+            .zip(&self.turn)
+        {
+            let (si, ci) = table[i];
+            *ph = (s * ci + c * si, c * ci - s * si);
+        }
+        phases
+    }
+
+    /// The state after one sample from `q` at time `t` with `v` held, the phases and
+    /// sin β0, cos β0 computed here (any β0).
     #[inline]
     pub fn advance(&self, q: &Euler, t: f64, v: EulerInput) -> Euler {
-        let mut phase = [(0.0, 0.0); MAX_HELD_SINUSOIDS];
-        for (ph, &(_, w, p)) in phase.iter_mut().zip(&self.sinusoids[..self.count]) {
+        let mut phases = [(0.0, 1.0); MAX_HELD_SINUSOIDS];
+        for (ph, &(_, w, p)) in phases.iter_mut().zip(&self.sinusoids[..self.count]) {
             *ph = Float::sin_cos(w * t + p);
         }
-        let phase = &phase[..self.count];
+        self.advance_with(q, Float::sin_cos(q.beta), &phases, t, v)
+    }
+
+    /// The state after one sample from the point `p` at sample `k` (t = k·h) with `v`
+    /// held, and its (sin β, cos β): the closed loop's form of [`HeldFlow::advance`],
+    /// with sin β0 and cos β0 from `p` and the phases from [`HeldFlow::phases`].
+    ///
+    /// The pair is propagated from p's by the same small turn δ(h) as the nodes,
+    /// sin(β0 + δ) = sin β0 + (cos β0·S − sin β0·V), cos(β0 + δ) = cos β0 − (sin β0·S +
+    /// cos β0·V): about an ulp a sample, so a caller that feeds it back must recompute it
+    /// exactly now and then ([`ChartPoint::new`]). A sample too fast for the Taylor
+    /// integrand returns `sin_cos` of the new β.
+    #[inline]
+    pub fn advance_at(
+        &self,
+        p: &ChartPoint,
+        k: u64,
+        cache: &mut PhaseCache,
+        v: EulerInput,
+    ) -> (Euler, (f64, f64)) {
+        let phases = self.phases(k, cache);
+        let t = k as f64 * self.h;
+        let (sin0, cos0) = (p.sin_beta(), p.cos_beta());
+        let q = self.advance_with(p.euler(), (sin0, cos0), &phases, t, v);
+        let trig = if Float::abs(v.v2) <= self.taylor_v2_limit {
+            let (s, versine) = small_turn(q.beta - p.euler().beta);
+            (
+                sin0 + (cos0 * s - sin0 * versine),
+                cos0 - (sin0 * s + cos0 * versine),
+            )
+        } else {
+            Float::sin_cos(q.beta)
+        };
+        (q, trig)
+    }
+
+    #[inline]
+    fn advance_with(
+        &self,
+        q: &Euler,
+        (sin0, cos0): (f64, f64),
+        phases: &Phases,
+        t: f64,
+        v: EulerInput,
+    ) -> Euler {
+        let phase = &phases[..self.count];
+        // D(τ), the disturbance's integral.
         let d_integral = |tau: f64, coef: &[(f64, f64)]| {
             let mut d = self.offset * tau;
             for (&(s, c), &(a, b)) in phase.iter().zip(coef) {
@@ -200,21 +343,33 @@ impl HeldFlow {
             }
             d
         };
-        let beta_at = |tau: f64, coef: &[(f64, f64)]| q.beta + v.v2 * tau + d_integral(tau, coef);
         let rule = self.rule(v.v2);
         let integral = if rule.parts == 1 {
-            let k0 = first_node(rule.points);
-            let mut sum = 0.0;
-            for k in k0..k0 + rule.points {
-                sum += self.weight[k] * Float::sin(beta_at(self.tau[k], &self.coef[k]));
+            let nodes = first_node(rule.points)..first_node(rule.points) + rule.points;
+            if Float::abs(v.v2) <= self.taylor_v2_limit {
+                // Σ w·sin β0 = h·sin β0 is added last, to the small correction.
+                let mut correction = 0.0;
+                for k in nodes {
+                    let tau = self.tau[k];
+                    let (sin_d, versine) = small_turn(v.v2 * tau + d_integral(tau, &self.coef[k]));
+                    correction += self.weight[k] * (cos0 * sin_d - sin0 * versine);
+                }
+                self.h * sin0 + correction
+            } else {
+                let mut sum = 0.0;
+                for k in nodes {
+                    let tau = self.tau[k];
+                    let beta = q.beta + v.v2 * tau + d_integral(tau, &self.coef[k]);
+                    sum += self.weight[k] * Float::sin(beta);
+                }
+                sum
             }
-            sum
         } else {
             self.split_integral(q.beta, t, v.v2, rule.parts)
         };
         Euler::new(
             q.alpha + v.v1 * self.h,
-            beta_at(self.h, &self.end),
+            q.beta + v.v2 * self.h + d_integral(self.h, &self.end),
             q.gamma + v.v1 * integral,
         )
     }
@@ -375,6 +530,111 @@ mod tests {
         assert!(err(1) > 1e-9, "{:e}", err(1));
         assert!(err(2) > 1e-16, "{:e}", err(2));
         assert!(err(3) < 2.3e-16, "{:e}", err(3));
+    }
+
+    /// The phases by block and table agree with `sin_cos(ω·k·h + φ)` to a few ulp of 1
+    /// plus the rounding of that argument itself (ulp(θ)), at every k of the first blocks
+    /// and far out, with a cache that is warm, cold, or left at another block.
+    #[test]
+    fn phases_by_block_match_the_direct_sin_cos() {
+        let s = [
+            (0.2, 1.0, 0.0),
+            (0.05, 37.0, 2.0),
+            (0.01, -3.0, 0.5),
+            (0.3, 0.0, 1.0),
+        ];
+        let h = 1e-3;
+        let f = HeldFlow::new(h, 0.0, &s).unwrap();
+        assert_eq!(f.sinusoids(), 4);
+        let mut warm = PhaseCache::default();
+        let far = (0..200u64).map(|i| 1_000_003 * i + i * i);
+        for k in (0..3 * PHASE_BLOCK as u64 + 5).chain(far) {
+            let got = f.phases(k, &mut warm);
+            let cold = f.phases(k, &mut PhaseCache::default());
+            assert_eq!(got, cold, "k {k}: a warm cache gives other bits");
+            for (j, &(_, w, p)) in s.iter().enumerate() {
+                let theta = w * (k as f64 * h) + p;
+                let (sin, cos) = theta.sin_cos();
+                let tol = 4.0 * f64::EPSILON + 2.0 * theta.abs() * f64::EPSILON;
+                let (gs, gc) = got[j];
+                assert!(
+                    (gs - sin).abs() <= tol && (gc - cos).abs() <= tol,
+                    "k {k} j {j}: {:e} {:e} > {tol:e}",
+                    (gs - sin).abs(),
+                    (gc - cos).abs()
+                );
+            }
+        }
+    }
+
+    /// `advance_at` (sin β0, cos β0 from the point, phases by block) is `advance` up to
+    /// round-off over a long run of samples, and both are within round-off of the
+    /// independent quadrature.
+    #[test]
+    fn advance_at_matches_advance_and_the_reference() {
+        let s = [(0.2, 1.0, 0.0)];
+        let h = 1e-3;
+        let f = HeldFlow::new(h, 0.05, &s).unwrap();
+        let mut cache = PhaseCache::default();
+        let mut q = Euler::new(1.0, 0.5, 0.1);
+        let mut trig = q.beta.sin_cos();
+        let mut worst_trig = 0.0f64;
+        for k in 0..3000u64 {
+            let t = k as f64 * h;
+            let v = EulerInput::new(-0.4 * q.alpha, 1.5 * (0.7 * t).cos() - q.beta);
+            // The pair fed back as the closed loop does, never resynchronised here.
+            let p = ChartPoint::with_trig(&q, trig.0, trig.1).unwrap();
+            let (at, next) = f.advance_at(&p, k, &mut cache, v);
+            let (sin, cos) = at.beta.sin_cos();
+            worst_trig = worst_trig
+                .max((next.0 - sin).abs())
+                .max((next.1 - cos).abs());
+            trig = next;
+            let direct = f.advance(&q, t, v);
+            assert!(
+                diff(&at, &direct) <= 4e-16,
+                "k {k}: {:e}",
+                diff(&at, &direct)
+            );
+            if k % 97 == 0 {
+                let want = reference(&q, t, h, v, 0.05, &s);
+                assert!(diff(&at, &want) <= 4e-16, "k {k}: {:e}", diff(&at, &want));
+            }
+            q = at;
+        }
+        // 3000 samples of propagation drift by much less than 3000 ulp.
+        assert!(worst_trig < 300.0 * f64::EPSILON, "{worst_trig:e}");
+        assert!(worst_trig > 0.0);
+    }
+
+    /// The Taylor integrand is used up to |v2| = 1/(64h) − (|c| + Σ|a|) and is as exact
+    /// as a `sin` per node on both sides of that limit.
+    #[test]
+    fn taylor_integrand_is_as_exact_as_a_sine_per_node() {
+        let (h, offset, s) = (1e-3, 0.1, [(0.2, 1.0, 0.3)]);
+        let f = HeldFlow::new(h, offset, &s).unwrap();
+        let limit = 1.0 / (64.0 * h) - 0.3;
+        assert!((f.taylor_v2_limit - limit).abs() < 1e-12);
+        let q = Euler::new(0.2, -0.3, 0.4);
+        for v2 in [0.0, 1.0, -3.0, limit * 0.999, limit * 1.001, -limit * 1.5] {
+            let v = EulerInput::new(0.8, v2);
+            for t in [0.0, 2.5] {
+                let got = f.advance(&q, t, v);
+                let want = reference(&q, t, h, v, offset, &s);
+                assert!(
+                    diff(&got, &want) <= 3e-16,
+                    "v2 {v2} t {t}: {:e}",
+                    diff(&got, &want)
+                );
+            }
+        }
+        // sin δ and 1 − cos δ against the library at the edge of their range.
+        for d in [-TAYLOR_TURN, -1e-3, 0.0, 3e-8, 1e-3, TAYLOR_TURN] {
+            let (sin, versine) = small_turn(d);
+            assert!((sin - d.sin()).abs() <= f64::EPSILON * d.abs(), "{d}");
+            let exact = 2.0 * (0.5 * d).sin().powi(2);
+            assert!((versine - exact).abs() <= 2.0 * f64::EPSILON * exact, "{d}");
+        }
     }
 
     #[test]

@@ -34,6 +34,8 @@
 //!   [`ChainInput::from_euler_input`] / [`ChainInput::to_euler_input`]: u1 = v1,
 //!   u2 = cos β·v2, back v2 = u2 / cos β (eq. 17); [`ChainState::derivative`]:
 //!   ż1 = u1, ż2 = u2, ż3 = z2·u1 (eq. 18). Domain |β| < π/2, |z2| < 1.
+//!   [`ChartPoint`]: a point of that domain with sin β and cos β computed once, shared
+//!   by the chain state, the input map and the exact flow.
 //! - [`SigmaState`]: w = (z1, z3/z1, z2) (eq. 19), domain z1 ≠ 0;
 //!   [`SigmaState::derivative`]: under u1 = −k·z1,
 //!   ẇ1 = −k·w1, **ẇ2 = k·w2 − k·w3**, ẇ3 = u2 (eq. 20 *as corrected*; the printed
@@ -75,12 +77,12 @@ mod reference;
 mod rk4;
 mod sigma;
 
-pub use chain::{ChainInput, ChainState};
+pub use chain::{ChainInput, ChainState, ChartPoint, TRIG_CONSISTENCY};
 pub use dopri::{DormandPrince, OdeFailure, OdeStats};
 pub use error::ModelError;
 pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};
 pub use goal::ChainGoal;
-pub use held::{HeldFlow, HeldRule, MAX_HELD_SINUSOIDS};
+pub use held::{HeldFlow, HeldRule, MAX_HELD_SINUSOIDS, PHASE_BLOCK, PhaseCache, Phases};
 pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
     null_space,

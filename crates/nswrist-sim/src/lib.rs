@@ -65,6 +65,7 @@
 #![deny(missing_docs)]
 
 mod build;
+mod continuous;
 mod devices;
 mod disturbance;
 mod error;
@@ -85,7 +86,7 @@ pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{Metrics, StageEntry};
 pub use nswrist_control::RateCommand;
-pub use plant::{ChainPlant, ExactHold, RobotPlant};
+pub use plant::{ChainPlant, ExactHold, RobotPlant, TRIG_RESYNC};
 pub use run::{
     FinalState, OdeSummary, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE,
 };

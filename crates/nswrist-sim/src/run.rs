@@ -3,16 +3,19 @@
 use nalgebra::Vector2;
 use serde::Serialize;
 
-use nalgebra::Vector3;
+use nswrist_control::ControlError;
 use nswrist_control::Controller;
 use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
 use nswrist_kinematics::{
     Estimator, EstimatorOptions, KinematicsError, limb_lengths, orientation_error,
 };
-use nswrist_model::{ChainInput, DormandPrince, EulerInput, OdeFailure};
+use nswrist_model::{ChainInput, ChartPoint, DormandPrince, EulerInput};
 
 use crate::SimError;
 use crate::build::build_controller;
+use crate::continuous::{
+    Continuous, Limits, State, StepObserver, closed_loop_rate, ode_failure, sample_strictly_after,
+};
 use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, MetricsAccumulator, within_band};
@@ -110,42 +113,6 @@ pub struct OdeSummary {
     pub accepted: usize,
     /// Rejected steps.
     pub rejected: usize,
-}
-
-/// The continuous mode's integrator: Dormand–Prince 5(4) on (α, β, γ) with the
-/// controller inside the right-hand side.
-#[derive(Clone, Copy, Debug)]
-struct Continuous {
-    ode: DormandPrince<3>,
-    t_end: f64,
-}
-
-/// The closed-loop right-hand side of the continuous mode: v from the controller at the
-/// state itself, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β·v1.
-fn closed_loop_rate(
-    controller: &mut (dyn Controller + Send),
-    disturbance: &Disturbance,
-    t: f64,
-    x: &Vector3<f64>,
-) -> Result<Vector3<f64>, String> {
-    let q = Euler::new(x[0], x[1], x[2]);
-    let u = controller.control(t, &q).map_err(|e| e.to_string())?;
-    let v = u.to_euler_input(q.beta).map_err(|e| e.to_string())?;
-    Ok(Vector3::new(
-        v.v1,
-        v.v2 + disturbance.at(t),
-        x[1].sin() * v.v1,
-    ))
-}
-
-fn ode_failure(e: OdeFailure<String>) -> String {
-    match e {
-        OdeFailure::Rhs(e) => e,
-        OdeFailure::StepTooSmall { t } => {
-            format!("the adaptive step fell below round-off at t = {} s", Sig(t))
-        }
-        OdeFailure::NonFinite { t } => format!("a non-finite stage at t = {} s", Sig(t)),
-    }
 }
 
 /// Why `mode = "continuous"` refuses a controller, or `None` if it takes it.
@@ -263,17 +230,21 @@ impl Plant {
     }
 
     /// Integrate over [t, t + Ts] with the inputs held.
+    /// `point` is the orientation the controller read, sample `k`.
     fn advance(
         &mut self,
+        k: usize,
         t: f64,
-        hold: &Hold,
+        hold: &mut Hold,
+        point: &ChartPoint,
         v: EulerInput,
         disturbance: &Disturbance,
     ) -> Result<(), SimError> {
         match self {
             Self::Chain(p) => {
-                match &hold.exact {
-                    Some(exact) => p.advance_exact(exact, t, [v.v1, v.v2]),
+                match &mut hold.exact {
+                    // The chain plant's controller reads the true state: `point` is `p.q`.
+                    Some(exact) => p.advance_exact_at(exact, point, k as u64, [v.v1, v.v2]),
                     None => p.advance(t, hold.h, hold.substeps, [v.v1, v.v2], disturbance),
                 }
                 Ok(())
@@ -519,19 +490,33 @@ impl Simulation {
             Plant::Chain(ChainPlant { q: initial })
         };
         let continuous = if s.mode == Mode::Continuous {
-            let x0 = Vector3::new(initial.alpha, initial.beta, initial.gamma);
-            let mut f = |t: f64, x: &Vector3<f64>| {
-                closed_loop_rate(controller.as_mut(), &disturbance, t, x)
-            };
+            let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0);
+            let mut f =
+                |t: f64, x: &State| closed_loop_rate(controller.as_mut(), &disturbance, t, x);
             let ode = DormandPrince::new(0.0, x0, s.ode.rtol, s.ode.atol, s.duration, &mut f)
                 .map_err(|e| SimError::InvalidSetting {
                     parameter: "mode".into(),
                     value: "continuous".into(),
                     reason: ode_failure(e),
                 })?;
+            let limits = Limits {
+                goal,
+                band: s.convergence.tolerance,
+                bound: bound.value(),
+                stop_on_convergence: s.convergence.stop,
+                hold: s.convergence.hold,
+            };
+            let v2 = ode.rate()[1] - disturbance.at(0.0);
+            let stage = controller.status().stage.unwrap_or(0);
+            let mut row_controller = build_controller(s)?;
+            row_controller.start(0.0, &initial)?;
             Some(Box::new(Continuous {
                 ode,
                 t_end: samples as f64 * s.sample_time,
+                observer: StepObserver::new(limits, &x0, v2, stage),
+                stop: None,
+                row_controller,
+                last: x0,
             }))
         } else {
             None
@@ -609,6 +594,20 @@ impl Simulation {
             self.row_pending = false;
             self.row.fill_chain_state();
             self.row.disturbance = self.disturbance.at(self.row.t);
+            if let Some(c) = self.continuous.as_deref_mut() {
+                // The law at the row's state, from its own instance.
+                let inputs = ChartPoint::new(&Euler::from_array(self.row.euler))
+                    .ok()
+                    .and_then(|p| {
+                        let u = c.row_controller.control_at(self.row.t, &p).ok()?;
+                        Some((u, u.to_euler_input_at(&p)))
+                    });
+                let nan = f64::NAN;
+                let (u, v) =
+                    inputs.unwrap_or((ChainInput::new(nan, nan), EulerInput::new(nan, nan)));
+                self.row.set_inputs(u, v);
+                self.row.stage = c.row_controller.status().stage.unwrap_or(0);
+            }
         }
         Some(&self.row)
     }
@@ -624,6 +623,9 @@ impl Simulation {
         self.fresh_row = false;
         if let Some((reason, _)) = self.stopped {
             return Step::Stopped(reason);
+        }
+        if self.continuous.is_some() {
+            return self.step_continuous();
         }
         self.fresh_row = true;
         self.row_pending = true;
@@ -651,8 +653,8 @@ impl Simulation {
             return self.stop_at(t, StopReason::LeftWorkspace, &detail);
         }
 
-        let (u, v) = match self.control(t, &estimate) {
-            Ok(uv) => uv,
+        let (point, u, v) = match self.control(t, &estimate) {
+            Ok(control) => control,
             Err(e) => return self.stop_at(t, StopReason::ControllerFailed, &e),
         };
         self.row.set_inputs(u, v);
@@ -667,31 +669,88 @@ impl Simulation {
             return self.stop(reason, None);
         }
         self.metrics.observe_inputs([v.v1, v.v2]);
-        if let Some(c) = self.continuous.as_deref_mut() {
-            // Integrate past the next sample, then read it from the dense output.
-            let t_next = (self.k + 1) as f64 * self.ts;
-            let controller = self.controller.as_mut();
-            let disturbance = &self.disturbance;
-            let mut f = |t: f64, x: &Vector3<f64>| closed_loop_rate(controller, disturbance, t, x);
-            while c.ode.t() < t_next.min(c.t_end) {
-                if let Err(e) = c.ode.step(c.t_end, f64::INFINITY, &mut f) {
-                    let detail = ode_failure(e);
-                    return self.stop_at(t, StopReason::NonFinite, &detail);
-                }
-            }
-            let x = if c.ode.t() <= t_next {
-                *c.ode.x()
-            } else {
-                c.ode.dense(t_next)
-            };
-            if let Plant::Chain(p) = &mut self.plant {
-                p.q = Euler::new(x[0], x[1], x[2]);
-            }
-        } else if let Err(e) = self.plant.advance(t, &self.hold, v, &self.disturbance) {
+        if let Err(e) = self
+            .plant
+            .advance(self.k, t, &mut self.hold, &point, v, &self.disturbance)
+        {
             return self.stop_at(t, StopReason::NonFinite, &e);
         }
         self.k += 1;
         Step::Advanced
+    }
+
+    /// One sample of `mode = "continuous"`: the integrator steps until the state at this
+    /// sample is known (observing its steps for the metrics), the row is read from the
+    /// dense output, and the run stops here if a step found a stop for this sample.
+    fn step_continuous(&mut self) -> Step {
+        let (k, ts) = (self.k, self.ts);
+        let t = k as f64 * ts;
+        let Some(c) = self.continuous.as_deref_mut() else {
+            return Step::Stopped(StopReason::NonFinite);
+        };
+        if let Err(e) = c.reach(k, ts, self.controller.as_mut(), &self.disturbance) {
+            // The last accepted state ends the run.
+            c.last = *c.ode.x();
+            self.set_chain_state();
+            return self.stop_at(t, StopReason::NonFinite, &e);
+        }
+        c.last = c.state_at(k, ts);
+        let stop = c.stop.clone();
+        self.set_chain_state();
+        self.fresh_row = true;
+        self.row_pending = true;
+        self.row = TraceRow::sampled(t, &self.plant.truth());
+        match stop {
+            Some((ks, reason, detail)) if ks <= k => self.stop(reason, detail),
+            _ if k >= self.samples => self.stop(StopReason::DurationReached, None),
+            _ => {
+                self.k += 1;
+                Step::Advanced
+            }
+        }
+    }
+
+    /// A whole continuous run without a trace: the integrator's steps to the end, no
+    /// sample visited. The same steps, metrics and final state as sample by sample.
+    fn run_continuous(&mut self) {
+        let ts = self.ts;
+        let Some(c) = self.continuous.as_deref_mut() else {
+            return;
+        };
+        let outcome = c.reach(
+            self.samples,
+            ts,
+            self.controller.as_mut(),
+            &self.disturbance,
+        );
+        let (k, reason, detail) = match outcome {
+            Err(e) => {
+                // Sample by sample this failure comes while reaching the first sample
+                // after the last accepted step.
+                let k = sample_strictly_after(c.ode.t(), ts);
+                c.last = *c.ode.x();
+                let detail = format!("at t = {} s: {e}", Sig(k as f64 * ts));
+                (k, StopReason::NonFinite, Some(detail))
+            }
+            Ok(()) => {
+                let (k, reason, detail) =
+                    c.stop
+                        .clone()
+                        .unwrap_or((self.samples, StopReason::DurationReached, None));
+                c.last = c.state_at(k, ts);
+                (k, reason, detail)
+            }
+        };
+        self.k = k;
+        self.set_chain_state();
+        self.stop(reason, detail);
+    }
+
+    /// The chain plant's orientation from the continuous state.
+    fn set_chain_state(&mut self) {
+        if let (Some(c), Plant::Chain(p)) = (self.continuous.as_deref(), &mut self.plant) {
+            p.q = Euler::new(c.last[0], c.last[1], c.last[2]);
+        }
     }
 
     fn stop_at(&mut self, t: f64, reason: StopReason, detail: &dyn std::fmt::Display) -> Step {
@@ -711,15 +770,28 @@ impl Simulation {
         q.alpha.abs() > limit || q.beta.abs() > limit
     }
 
-    /// The controller's (u1, u2) at the estimate, and the Euler rates v of eq. 17.
-    fn control(&mut self, t: f64, estimate: &Euler) -> Result<(ChainInput, EulerInput), String> {
+    /// The estimate with its sin β and cos β (one `sin_cos`, shared by the controller,
+    /// the rate conversion and the exact flow), the controller's (u1, u2) there, and the
+    /// Euler rates v of eq. 17.
+    fn control(
+        &mut self,
+        t: f64,
+        estimate: &Euler,
+    ) -> Result<(ChartPoint, ChainInput, EulerInput), String> {
+        // The exact flow carries sin β and cos β over from the last sample.
+        let point = match self.hold.exact.as_deref_mut() {
+            Some(exact) => exact.point(estimate),
+            _ => ChartPoint::new(estimate),
+        }
+        // The text of the error the controller itself gives for a point outside the chart.
+        .map_err(|e| ControlError::from(e).to_string())?;
         let u = self
             .controller
-            .control(t, estimate)
+            .control_at(t, &point)
             .map_err(|e| e.to_string())?;
-        let v = u.to_euler_input(estimate.beta).map_err(|e| e.to_string())?;
+        let v = u.to_euler_input_at(&point);
         self.row.stage = self.controller.status().stage.unwrap_or(0);
-        Ok((u, v))
+        Ok((point, u, v))
     }
 
     /// Whether the run ends at this sample: converged (with `convergence.stop`) or at the
@@ -746,7 +818,11 @@ impl Simulation {
         };
         if !self.record {
             // No row is read, so none is completed.
-            while let Step::Advanced = self.step() {}
+            if self.continuous.is_some() {
+                self.run_continuous();
+            } else {
+                while let Step::Advanced = self.step() {}
+            }
             return (self.finish(), trace);
         }
         trace.rows.reserve_exact(self.samples + 1);
@@ -809,7 +885,10 @@ impl Simulation {
                     None
                 },
             },
-            metrics: self.metrics.finish(t_end),
+            metrics: match self.continuous.as_deref() {
+                Some(c) => c.observer.clone().finish(t_end, c.last[3]),
+                None => self.metrics.finish(t_end),
+            },
             ode: self.continuous.map(|c| {
                 let s = c.ode.stats();
                 OdeSummary {

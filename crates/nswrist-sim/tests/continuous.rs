@@ -1,7 +1,7 @@
 //! `mode = "continuous"`: the σ-process loop against its closed form, refusals by key.
 #![allow(clippy::unwrap_used)]
 
-use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, Trace};
+use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, StopReason, Trace};
 
 fn scenario(name: &str, overrides: &[(&str, &str)]) -> Result<Scenario, SimError> {
     let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
@@ -123,4 +123,100 @@ fn sign_laws_and_the_robot_plant_are_refused_by_key() {
     let e = Simulation::new(&s, false).unwrap_err();
     assert_eq!(e.key().as_deref(), Some("ode.rtol"), "{e}");
     assert!(scenario("paper-discontinuous", &[("mode", "sometimes")]).is_err());
+}
+
+/// The summary is the same bits whether the run records a trace, streams its rows one
+/// sample at a time, or runs without a trace (where no sample is visited), including
+/// runs that stop inside a step.
+#[test]
+fn trace_or_not_the_summary_is_the_same() {
+    let cases: [&[(&str, &str)]; 4] = [
+        &[("mode", "continuous"), ("disturbance.kind", "none")],
+        &[("mode", "continuous")],
+        &[
+            ("mode", "continuous"),
+            ("disturbance.kind", "none"),
+            ("convergence.stop", "true"),
+            ("convergence.hold", "0.5"),
+        ],
+        // Needs sin β = γ0/α0 = 0.95: β runs out past c = 1.
+        &[
+            ("mode", "continuous"),
+            ("initial.euler", "[0.8, 0.2, 0.76]"),
+            ("workspace_bound", "1.0"),
+        ],
+    ];
+    let mut reasons = Vec::new();
+    for set in cases {
+        let s = scenario("paper-discontinuous", set).unwrap();
+        let (with_trace, trace) = Simulation::new(&s, true).unwrap().run();
+        let (without, empty) = Simulation::new(&s, false).unwrap().run();
+        let mut streamed = 0usize;
+        let by_rows = Simulation::new(&s, false)
+            .unwrap()
+            .run_with(|_| {
+                streamed += 1;
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+        assert_eq!(with_trace, without, "{set:?}");
+        assert_eq!(with_trace, by_rows, "{set:?}");
+        assert!(empty.rows.is_empty());
+        assert_eq!(trace.rows.len(), streamed);
+        assert_eq!(trace.rows.len(), with_trace.samples, "{set:?}");
+        let last = trace.rows.last().unwrap();
+        assert_eq!(last.t, with_trace.t_end);
+        assert_eq!(last.euler, with_trace.final_state.euler);
+        reasons.push(with_trace.stop_reason);
+    }
+    assert_eq!(
+        reasons,
+        [
+            StopReason::DurationReached,
+            StopReason::DurationReached,
+            StopReason::Converged,
+            StopReason::LeftWorkspace
+        ]
+    );
+}
+
+/// The figures of merit are those of the continuous solution: against the closed form,
+/// the time α = e^(−kt) enters the 0.01 band (the last coordinate to do so), the effort
+/// ∫|v1| + |v2| dt = α0(1 − e^(−kT)) + ∫|v2| dt, and max |β|, all far closer than the
+/// sampled loop's O(Ts).
+#[test]
+fn metrics_are_those_of_the_continuous_solution() {
+    let set = [("mode", "continuous"), ("disturbance.kind", "none")];
+    let (s, trace) = run("paper-discontinuous", &set);
+    let (k, band) = (0.5f64, 0.01f64);
+    let entry = (1.0f64 / band).ln() / k;
+    // Every other coordinate is inside the band well before α.
+    let row = trace.at(entry - 0.5).unwrap();
+    assert!(row.euler[1].abs() < band && row.euler[2].abs() < band);
+    let got = s.metrics.time_to_converge.unwrap();
+    assert!((got - entry).abs() < 1e-9, "{got} vs {entry}");
+    // ∫|v2| from the closed form by the trapezoid rule on a fine grid of β̇.
+    let n = 200_000;
+    let h = 20.0 / n as f64;
+    let beta = |t: f64| closed_form([1.0, 0.5, 0.1], k, [-1.0, -2.0], t)[1];
+    let mut v2 = 0.0;
+    let mut max_beta = 0.0f64;
+    for i in 0..n {
+        let t = i as f64 * h;
+        let rate = (beta(t + h) - beta(t)) / h;
+        v2 += rate.abs() * h;
+        max_beta = max_beta.max(beta(t).abs());
+    }
+    let effort = (1.0 - (-k * 20.0).exp()) + v2;
+    assert!(
+        (s.metrics.control_effort - effort).abs() < 1e-6,
+        "{} vs {effort}",
+        s.metrics.control_effort
+    );
+    assert!((s.metrics.max_abs_beta - max_beta).abs() < 1e-9);
+    assert_eq!(s.metrics.max_abs_alpha, 1.0);
+    // The sampled loop's own figures differ by its O(Ts).
+    let (sampled, _) = run("paper-discontinuous", &[("disturbance.kind", "none")]);
+    let gap = (sampled.metrics.time_to_converge.unwrap() - entry).abs();
+    assert!(gap > 1e-5, "{gap}");
 }

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use nswrist_geometry::Euler;
-use nswrist_model::{EulerInput, HeldFlow, rk4_step};
+use nswrist_model::{ChartPoint, EulerInput, HeldFlow, ModelError, PhaseCache, rk4_step};
 
 use super::stage_disturbances;
 use crate::SimError;
@@ -58,6 +58,32 @@ impl ChainPlant {
     pub fn advance_exact(&mut self, hold: &ExactHold, t: f64, v: [f64; 2]) {
         self.q = hold.flow.advance(&self.q, t, EulerInput::new(v[0], v[1]));
     }
+
+    /// [`ChainPlant::advance_exact`] over sample `k` (t = k·Ts) from `point`, the plant's
+    /// own orientation with its sin β and cos β (computed once a sample for the
+    /// controller), and the disturbance phases from `hold`'s cache: the closed loop's
+    /// form, with no transcendental function for β while |β̇| ≤ 1/(64·Ts). Within
+    /// round-off of `advance_exact` (tested).
+    #[inline]
+    pub fn advance_exact_at(
+        &mut self,
+        hold: &mut ExactHold,
+        point: &ChartPoint,
+        k: u64,
+        v: [f64; 2],
+    ) {
+        debug_assert_eq!(*point.euler(), self.q);
+        let (q, (sin_beta, cos_beta)) =
+            hold.flow
+                .advance_at(point, k, &mut hold.phases, EulerInput::new(v[0], v[1]));
+        hold.trig = Some(PropagatedTrig {
+            beta: q.beta,
+            sin_beta,
+            cos_beta,
+            age: hold.point_age + 1,
+        });
+        self.q = q;
+    }
 }
 
 /// The exact held-input flow of the chain plant for one sample period and disturbance,
@@ -67,6 +93,24 @@ impl ChainPlant {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExactHold {
     flow: HeldFlow,
+    /// The disturbance phases at the start of the current block of samples.
+    phases: PhaseCache,
+    /// sin β and cos β of the state the last sample ended at, propagated by the flow.
+    trig: Option<PropagatedTrig>,
+    /// Samples since the pair of the last [`ExactHold::point`] was computed exactly.
+    point_age: u32,
+}
+
+/// Samples after which [`ExactHold::point`] computes sin β and cos β afresh instead of
+/// taking the flow's propagated pair (about an ulp of drift a sample).
+pub const TRIG_RESYNC: u32 = 64;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PropagatedTrig {
+    beta: f64,
+    sin_beta: f64,
+    cos_beta: f64,
+    age: u32,
 }
 
 impl ExactHold {
@@ -78,7 +122,12 @@ impl ExactHold {
     pub fn new(sample_time: f64, disturbance: &Disturbance) -> Result<Self, SimError> {
         let (sinusoids, offset) = disturbance.parts();
         HeldFlow::new(sample_time, offset, sinusoids)
-            .map(|flow| Self { flow })
+            .map(|flow| Self {
+                flow,
+                phases: PhaseCache::default(),
+                trig: None,
+                point_age: 0,
+            })
             .map_err(|e| SimError::InvalidParameter {
                 parameter: "sample_time".into(),
                 value: sample_time,
@@ -88,6 +137,25 @@ impl ExactHold {
                     "the disturbance cannot be integrated exactly"
                 },
             })
+    }
+
+    /// The point at the plant's orientation `q` for the controller: with the sin β and
+    /// cos β that the last sample's flow propagated, when they belong to this very β and
+    /// are younger than [`TRIG_RESYNC`] samples, else computed afresh. Either way within
+    /// a few dozen ulp of `sin_cos(β)` (tested), and the same bits for the same run.
+    ///
+    /// # Errors
+    /// As [`ChartPoint::new`].
+    #[inline]
+    pub fn point(&mut self, q: &Euler) -> Result<ChartPoint, ModelError> {
+        if let Some(t) = self.trig {
+            if t.beta.to_bits() == q.beta.to_bits() && t.age < TRIG_RESYNC {
+                self.point_age = t.age;
+                return ChartPoint::with_trig(q, t.sin_beta, t.cos_beta);
+            }
+        }
+        self.point_age = 0;
+        ChartPoint::new(q)
     }
 
     /// The sample period the flow was tabulated for, s.

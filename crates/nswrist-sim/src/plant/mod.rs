@@ -6,7 +6,7 @@
 mod chain;
 mod robot;
 
-pub use chain::{ChainPlant, ExactHold};
+pub use chain::{ChainPlant, ExactHold, TRIG_RESYNC};
 pub use robot::RobotPlant;
 
 use crate::disturbance::Disturbance;
