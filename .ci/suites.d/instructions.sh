@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Deterministic benchmarks: instruction counts (valgrind --tool=callgrind) of the FK
-# step, the controller step, one chain sample, one robot sample and one paper-smc run,
+# step, the controller step, one chain sample, one robot sample, one paper-smc run and
+# one continuous-mode run (paper-discontinuous without disturbance),
 # each measured inside `callgrind_workload` of `nswrist bench --workload NAME`. A count
 # more than 10% over benches/instructions.baseline.json fails.
 #
@@ -35,7 +36,8 @@ workloads="fk-step 2000
 controller-step 2000
 chain-sample 2000
 robot-sample 2000
-paper-smc-run 2"
+paper-smc-run 2
+continuous-run 20"
 
 results="$out/results.txt"
 : >"$results"

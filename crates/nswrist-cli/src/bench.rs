@@ -58,6 +58,27 @@ pub enum Workload {
     RobotSample,
     /// One whole 20 s paper-smc run, no trace.
     PaperSmcRun,
+    /// One whole 20 s paper-discontinuous run in `mode = "continuous"` without
+    /// disturbance, no trace.
+    ContinuousRun,
+}
+
+/// paper-discontinuous in continuous mode without disturbance: the reference run.
+fn continuous_scenario() -> anyhow::Result<Scenario> {
+    let text = nswrist_sim::BUILTIN
+        .iter()
+        .find(|b| b.0 == "paper-discontinuous")
+        .map(|b| b.2)
+        .ok_or_else(|| anyhow::anyhow!("no built-in paper-discontinuous"))?;
+    let overrides = [
+        ("mode".to_string(), "continuous".to_string()),
+        ("disturbance.kind".to_string(), "none".to_string()),
+    ];
+    Ok(Scenario::from_toml_str(
+        text,
+        "paper-discontinuous",
+        &overrides,
+    )?)
 }
 
 /// One timed figure.
@@ -186,6 +207,19 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
             }))
         })?);
     }
+    let continuous = continuous_scenario()?;
+    out.push(measure(
+        "run paper-discontinuous, mode = continuous, no disturbance".to_string(),
+        "run",
+        1,
+        r,
+        || {
+            let sim = Simulation::new(&continuous, false)?;
+            Ok(seconds_of(|| {
+                std::hint::black_box(sim.run());
+            }))
+        },
+    )?);
     for name in ["paper-smc", "robot-smc"] {
         let mut sim = long_sim(name)?;
         out.push(measure(
@@ -334,8 +368,12 @@ fn run_workload(workload: Workload, iterations: u32) -> anyhow::Result<()> {
                 std::hint::black_box(sim.step());
             });
         }
-        Workload::PaperSmcRun => {
-            let scenario = Scenario::builtin("paper-smc")?;
+        Workload::PaperSmcRun | Workload::ContinuousRun => {
+            let scenario = if workload == Workload::PaperSmcRun {
+                Scenario::builtin("paper-smc")?
+            } else {
+                continuous_scenario()?
+            };
             let mut sims = (0..n)
                 .map(|_| Simulation::new(&scenario, false))
                 .collect::<Result<Vec<_>, _>>()?;

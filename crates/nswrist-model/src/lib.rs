@@ -50,8 +50,10 @@
 //!   error factor, for the γ quadrature of the exact-hold flow; [`HeldFlow`]: the flow of
 //!   eq. 16 over one sample with v held and a disturbance whose integral is known in
 //!   closed form (α, β exact, γ by Gauss–Legendre with enough points for round-off).
-//! - [`DormandPrince`]: adaptive Dormand–Prince 5(4) with its order-4 dense output, one
-//!   step at a time, for the continuous-time closed loop; [`OdeStats`] counts its work.
+//! - [`Dop853`]: adaptive Dormand–Prince 8(5,3) with its order-7 dense output, one step
+//!   at a time, the integrator of the continuous-time closed loop; [`DormandPrince`]: the
+//!   5(4) pair with its order-4 dense output, the same interface; [`OdeStats`] counts
+//!   their work.
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -67,6 +69,7 @@
 #![deny(missing_docs)]
 
 mod chain;
+mod dop853;
 mod dopri;
 mod error;
 mod gauss;
@@ -78,6 +81,7 @@ mod rk4;
 mod sigma;
 
 pub use chain::{ChainInput, ChainState, ChartPoint, TRIG_CONSISTENCY};
+pub use dop853::Dop853;
 pub use dopri::{DormandPrince, OdeFailure, OdeStats};
 pub use error::ModelError;
 pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};

@@ -24,7 +24,7 @@
 use nalgebra::Vector4;
 use nswrist_control::{ControlError, Controller};
 use nswrist_geometry::{Euler, Sig};
-use nswrist_model::{ChartPoint, DormandPrince, OdeFailure};
+use nswrist_model::{ChartPoint, Dop853, OdeFailure};
 
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, StageEntry, within_band};
@@ -176,7 +176,7 @@ impl StepObserver {
     /// Returns the first stop inside the step, if any.
     pub fn observe(
         &mut self,
-        ode: &DormandPrince<4>,
+        ode: &Dop853<4>,
         (t0, x0, f0): (f64, &State, &State),
         d: f64,
         stage: u8,
@@ -269,7 +269,7 @@ impl StepObserver {
 
 /// The continuous mode's integrator and what it has found so far.
 pub(crate) struct Continuous {
-    pub ode: DormandPrince<4>,
+    pub ode: Dop853<4>,
     /// The last sample's time, s.
     pub t_end: f64,
     pub observer: StepObserver,

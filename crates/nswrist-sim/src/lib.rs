@@ -13,8 +13,9 @@
 //!
 //! With `mode = "continuous"` (chain plant, σ-process law) the controller is evaluated
 //! inside the right-hand side instead, the loop is integrated by adaptive
-//! Dormand–Prince 5(4) ([`nswrist_model::DormandPrince`]) and each sample reads its dense
-//! output; [`RunSummary::ode`] counts the work.
+//! Dormand–Prince 8(5,3) ([`nswrist_model::Dop853`]) and each sample reads its dense
+//! output; the metrics come from the accepted steps, not the samples, so a run without a
+//! trace visits no sample; [`RunSummary::ode`] counts the work.
 //!
 //! The loop is a chain of blocks in the order of the block diagram:
 //! truth → [`Sensor`] (IK, encoder offsets, noise, quantisation) → estimator (the

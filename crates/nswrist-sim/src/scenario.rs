@@ -64,8 +64,9 @@ pub enum Mode {
     #[default]
     Sampled,
     /// The controller is evaluated inside the right-hand side, integrated by adaptive
-    /// Dormand–Prince 5(4) ([`nswrist_model::DormandPrince`]); the trace is its dense
-    /// output on the `sample_time` grid. Chain plant and σ-process law only.
+    /// Dormand–Prince 8(5,3) ([`nswrist_model::Dop853`]); the trace is its dense
+    /// output on the `sample_time` grid, the metrics come from its steps. Chain plant and
+    /// σ-process law only.
     Continuous,
 }
 

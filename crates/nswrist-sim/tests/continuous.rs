@@ -46,7 +46,7 @@ fn paper_discontinuous_matches_the_closed_form() {
     let ode = summary.ode.unwrap();
     eprintln!("{ode:?}");
     assert!(
-        ode.accepted > 10 && ode.rhs == 2 + 6 * (ode.accepted + ode.rejected),
+        ode.accepted > 10 && ode.rhs == 2 + 11 * (ode.accepted + ode.rejected) + 4 * ode.accepted,
         "{ode:?}"
     );
     let mut worst = 0.0f64;
@@ -69,6 +69,7 @@ fn paper_discontinuous_matches_the_closed_form() {
             (0..3).map(move |i| (r.euler[i] - want[i]).abs())
         })
         .fold(0.0, f64::max);
+    eprintln!("largest error over every sample: {all:e} rad");
     assert!(all <= 1e-8, "{all:e}");
     // The sampled loop differs from it by O(Ts): far more than the tolerance.
     let (_, sampled) = run("paper-discontinuous", &[("disturbance.kind", "none")]);

@@ -1,0 +1,593 @@
+//! Adaptive Dormand–Prince 8(5,3) with its order-7 continuous extension (`DOP853`): the
+//! integrator of the continuous-time closed loop.
+//!
+//! Tableau, error estimator and dense output of Hairer, Nørsett & Wanner, *Solving
+//! Ordinary Differential Equations I* (2nd ed.), §II.10, and their code `dop853.f`
+//! (the same coefficients as SciPy's `DOP853`). Twelve stages a step, the last of which
+//! is f at the new point and the next step's first (FSAL); the error is Hairer's blend
+//! of the 5th- and 3rd-order estimates. The three extra stages of the dense output are
+//! taken at every accepted step, so the interpolant is always ready and the work does
+//! not depend on what the caller reads. Steps are taken one at a time
+//! ([`Dop853::step`]) so that a caller can sample the solution on its own grid
+//! ([`Dop853::dense`]) while it streams, without storing it.
+
+// The coefficients are written as published (30 digits); the compiler rounds each to the
+// nearest f64.
+#![allow(clippy::excessive_precision)]
+
+use nalgebra::SVector;
+use num_traits::Float;
+
+use crate::{OdeFailure, OdeStats};
+
+/// Stages of a step (the 13th, f at the new point, is the next step's first).
+const STAGES: usize = 12;
+/// Stages including the three of the dense output.
+const EXTENDED: usize = 16;
+
+const C: [f64; EXTENDED] = [
+    0.0,
+    0.052_600_151_958_767_731_878_558_754_448_8,
+    0.078_900_227_938_151_597_817_838_131_673_2,
+    0.118_350_341_907_227_396_726_757_197_510,
+    0.281_649_658_092_772_603_273_242_802_490,
+    1.0 / 3.0,
+    0.25,
+    4.0 / 13.0,
+    127.0 / 195.0,
+    0.6,
+    6.0 / 7.0,
+    1.0,
+    1.0,
+    0.1,
+    0.2,
+    7.0 / 9.0,
+];
+
+/// Row s holds the coefficients of stage s on stages 0..s; row 12 is the 8th-order
+/// solution's weights.
+const A: [[f64; EXTENDED]; EXTENDED] = {
+    let mut a = [[0.0; EXTENDED]; EXTENDED];
+    a[1][0] = 5.260_015_195_876_773_187_855_875_444_88e-2;
+
+    a[2][0] = 1.972_505_698_453_789_945_445_953_291_83e-2;
+    a[2][1] = 5.917_517_095_361_369_836_337_859_875_49e-2;
+
+    a[3][0] = 2.958_758_547_680_684_918_168_929_937_75e-2;
+    a[3][2] = 8.876_275_643_042_054_754_506_789_813_24e-2;
+
+    a[4][0] = 2.413_651_341_592_666_855_023_697_986_65e-1;
+    a[4][2] = -8.845_494_793_282_860_853_448_649_627_17e-1;
+    a[4][3] = 9.248_340_032_617_920_031_157_379_665_43e-1;
+
+    a[5][0] = 3.703_703_703_703_703_703_703_703_703_7e-2;
+    a[5][3] = 1.708_286_087_294_738_712_796_044_821_73e-1;
+    a[5][4] = 1.254_676_875_668_224_250_166_918_141_23e-1;
+
+    a[6][0] = 3.710_937_5e-2;
+    a[6][3] = 1.702_522_110_195_440_393_149_780_602_72e-1;
+    a[6][4] = 6.021_653_898_045_596_068_502_193_972_83e-2;
+    a[6][5] = -1.757_812_5e-2;
+
+    a[7][0] = 3.709_200_011_850_479_271_087_793_198_36e-2;
+    a[7][3] = 1.703_839_257_122_399_938_102_140_547_05e-1;
+    a[7][4] = 1.072_620_304_463_732_846_518_091_991_68e-1;
+    a[7][5] = -1.531_943_774_862_440_175_279_361_582_36e-2;
+    a[7][6] = 8.273_789_163_814_022_887_584_737_660_02e-3;
+
+    a[8][0] = 6.241_109_587_160_757_171_144_295_778_12e-1;
+    a[8][3] = -3.360_892_629_446_941_294_068_571_098_25;
+    a[8][4] = -8.682_193_468_417_260_068_181_898_914_53e-1;
+    a[8][5] = 2.759_209_969_944_670_830_494_156_007_97e1;
+    a[8][6] = 2.015_406_755_047_789_340_861_867_889_79e1;
+    a[8][7] = -4.348_988_418_106_995_884_773_662_551_44e1;
+
+    a[9][0] = 4.776_625_364_382_643_658_904_339_085_27e-1;
+    a[9][3] = -2.488_114_619_971_667_641_926_425_864_68;
+    a[9][4] = -5.902_908_268_368_429_963_714_464_757_43e-1;
+    a[9][5] = 2.123_005_144_818_119_423_472_889_498_97e1;
+    a[9][6] = 1.527_923_363_288_242_358_325_969_229_38e1;
+    a[9][7] = -3.328_821_096_898_486_291_944_532_655_87e1;
+    a[9][8] = -2.033_120_170_850_862_613_582_229_285_93e-2;
+
+    a[10][0] = -9.371_424_300_859_873_257_170_402_165_8e-1;
+    a[10][3] = 5.186_372_428_844_063_708_300_238_532_09;
+    a[10][4] = 1.091_437_348_996_729_578_185_002_546_54;
+    a[10][5] = -8.149_787_010_746_926_125_139_972_673_57;
+    a[10][6] = -1.852_006_565_999_695_986_415_661_807_01e1;
+    a[10][7] = 2.273_948_709_935_050_428_189_700_567_34e1;
+    a[10][8] = 2.493_605_552_679_652_389_870_893_967_62;
+    a[10][9] = -3.046_764_471_898_219_500_382_366_902_2;
+
+    a[11][0] = 2.273_310_147_516_538_207_923_597_684_49;
+    a[11][3] = -1.053_449_546_673_725_019_840_666_898_79e1;
+    a[11][4] = -2.000_872_058_224_862_499_096_757_184_44;
+    a[11][5] = -1.795_893_186_311_879_891_727_659_505_34e1;
+    a[11][6] = 2.794_888_452_941_996_005_084_998_088_37e1;
+    a[11][7] = -2.858_998_277_135_023_694_740_655_086_74;
+    a[11][8] = -8.872_856_933_530_629_544_335_492_892_58;
+    a[11][9] = 1.236_056_717_579_430_306_472_662_015_28e1;
+    a[11][10] = 6.433_927_460_157_635_303_559_704_840_46e-1;
+
+    a[12][0] = 5.429_373_411_656_876_223_805_357_663_63e-2;
+    a[12][5] = 4.450_312_892_752_408_881_441_139_505_66;
+    a[12][6] = 1.891_517_899_314_500_383_042_815_990_44;
+    a[12][7] = -5.801_203_960_010_584_781_467_211_422_7;
+    a[12][8] = 3.111_643_669_578_198_944_089_160_623_7e-1;
+    a[12][9] = -1.521_609_496_625_160_785_561_788_068_05e-1;
+    a[12][10] = 2.013_654_008_040_303_483_747_765_375_01e-1;
+    a[12][11] = 4.471_061_572_777_259_051_768_855_690_43e-2;
+
+    a[13][0] = 5.616_750_228_304_795_233_929_092_196_81e-2;
+    a[13][6] = 2.535_002_102_166_248_110_887_947_653_33e-1;
+    a[13][7] = -2.462_390_374_708_024_899_174_414_754_41e-1;
+    a[13][8] = -1.241_914_232_638_163_604_690_101_406_26e-1;
+    a[13][9] = 1.532_917_982_787_656_973_120_632_268_5e-1;
+    a[13][10] = 8.201_052_295_634_689_884_916_666_020_57e-3;
+    a[13][11] = 7.567_897_660_545_699_761_386_035_895_84e-3;
+    a[13][12] = -8.298e-3;
+
+    a[14][0] = 3.183_464_816_350_214_050_607_684_732_61e-2;
+    a[14][5] = 2.830_090_967_236_677_552_883_229_614_02e-2;
+    a[14][6] = 5.354_198_830_743_856_762_237_973_843_72e-2;
+    a[14][7] = -5.492_374_857_139_098_846_465_693_403_06e-2;
+    a[14][10] = -1.083_473_286_972_493_228_585_093_169_94e-4;
+    a[14][11] = 3.825_710_908_356_584_129_549_201_923_23e-4;
+    a[14][12] = -3.404_650_086_874_045_608_029_771_144_92e-4;
+    a[14][13] = 1.413_124_436_746_325_002_780_746_183_66e-1;
+
+    a[15][0] = -4.288_963_015_837_919_234_085_735_386_92e-1;
+    a[15][5] = -4.697_621_415_361_163_843_144_494_472_06;
+    a[15][6] = 7.683_421_196_062_599_041_842_409_538_78;
+    a[15][7] = 4.068_989_818_397_110_079_702_135_543_31;
+    a[15][8] = 3.567_271_874_552_811_092_706_695_430_21e-1;
+    a[15][12] = -1.399_024_165_159_014_621_294_180_097_34e-3;
+    a[15][13] = 2.947_514_789_152_772_338_955_627_214_9;
+    a[15][14] = -9.150_958_472_179_870_010_818_701_871_38;
+    a
+};
+
+/// The 5th-order error estimate's weights (on stages 0..12).
+const E5: [f64; STAGES] = [
+    0.131_200_449_941_948_807_325_010_299_6e-1,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    -0.122_515_644_637_620_444_072_056_975_3e1,
+    -0.495_758_949_657_250_191_521_407_995_2,
+    0.166_437_718_245_498_653_696_153_041_5e1,
+    -0.350_328_848_749_973_681_688_648_729_0,
+    0.334_179_118_713_017_479_029_731_884_1,
+    0.819_232_064_851_157_124_657_074_261_3e-1,
+    -0.223_553_078_638_862_952_588_442_784_5e-1,
+];
+
+/// The 3rd-order estimate: the 8th-order weights minus Hairer's `BHH`.
+const E3: [f64; STAGES] = {
+    let mut e = [0.0; STAGES];
+    let mut j = 0;
+    while j < STAGES {
+        e[j] = A[12][j];
+        j += 1;
+    }
+    e[0] -= 0.244_094_488_188_976_377_952_755_905_512;
+    e[8] -= 0.733_846_688_281_611_857_341_361_741_547;
+    e[11] -= 0.220_588_235_294_117_647_058_823_529_412e-1;
+    e
+};
+
+/// The dense output's coefficients of θ-powers 3..6 on the 16 stages.
+const D: [[f64; EXTENDED]; 4] = {
+    let mut d = [[0.0; EXTENDED]; 4];
+    d[0][0] = -0.842_893_827_610_901_286_513_534_911_42e1;
+    d[0][5] = 0.566_714_953_519_377_769_625_317_835_90;
+    d[0][6] = -0.306_894_994_594_989_169_127_973_047_27e1;
+    d[0][7] = 0.238_466_765_651_206_982_877_281_496_80e1;
+    d[0][8] = 0.211_703_458_244_502_827_671_551_499_46e1;
+    d[0][9] = -0.871_391_583_777_972_992_067_899_074_90;
+    d[0][10] = 0.224_043_743_026_078_827_585_417_716_50e1;
+    d[0][11] = 0.631_578_778_769_468_818_155_702_492_90;
+    d[0][12] = -0.889_903_364_513_333_108_206_981_174_00e-1;
+    d[0][13] = 0.181_485_055_208_547_272_566_564_049_62e2;
+    d[0][14] = -0.919_463_239_247_835_540_004_519_844_36e1;
+    d[0][15] = -0.443_603_638_759_489_396_643_105_720_00e1;
+
+    d[1][0] = 0.104_275_086_425_791_346_034_131_510_09e2;
+    d[1][5] = 0.242_283_491_775_258_182_884_301_753_19e3;
+    d[1][6] = 0.165_200_451_717_270_281_985_053_948_87e3;
+    d[1][7] = -0.374_546_754_722_690_202_795_183_121_52e3;
+    d[1][8] = -0.221_136_668_531_253_060_362_709_385_78e2;
+    d[1][9] = 0.773_343_266_847_226_383_896_038_988_08e1;
+    d[1][10] = -0.306_740_847_310_893_981_820_612_136_26e2;
+    d[1][11] = -0.933_213_052_643_022_787_295_672_217_06e1;
+    d[1][12] = 0.156_972_381_217_708_438_861_310_910_75e2;
+    d[1][13] = -0.311_394_032_195_651_776_772_828_504_11e2;
+    d[1][14] = -0.935_292_435_884_447_838_657_138_626_64e1;
+    d[1][15] = 0.358_168_414_863_940_837_524_658_985_40e2;
+
+    d[2][0] = 0.199_850_532_420_024_338_209_876_536_17e2;
+    d[2][5] = -0.387_037_308_749_351_765_551_059_017_42e3;
+    d[2][6] = -0.189_178_138_195_167_568_828_308_383_28e3;
+    d[2][7] = 0.527_808_159_205_423_649_005_610_166_86e3;
+    d[2][8] = -0.115_739_025_399_596_301_261_418_711_34e2;
+    d[2][9] = 0.688_123_269_469_630_001_696_669_226_61e1;
+    d[2][10] = -0.100_060_509_669_108_384_031_838_609_80e1;
+    d[2][11] = 0.777_713_779_805_344_320_928_692_657_40;
+    d[2][12] = -0.277_820_575_235_350_840_659_320_043_39e1;
+    d[2][13] = -0.601_966_952_312_641_207_582_673_808_46e2;
+    d[2][14] = 0.843_204_055_066_771_610_181_599_037_84e2;
+    d[2][15] = 0.119_922_911_361_827_893_280_351_300_30e2;
+
+    d[3][0] = -0.256_939_334_627_037_490_033_125_861_29e2;
+    d[3][5] = -0.154_189_748_690_236_433_740_539_936_27e3;
+    d[3][6] = -0.231_529_379_176_045_495_675_360_391_09e3;
+    d[3][7] = 0.357_639_117_910_614_123_782_853_499_10e3;
+    d[3][8] = 0.934_053_241_836_243_100_039_076_917_04e2;
+    d[3][9] = -0.374_583_231_364_516_331_568_751_393_51e2;
+    d[3][10] = 0.104_099_649_508_962_300_451_472_461_84e3;
+    d[3][11] = 0.298_402_934_266_605_031_233_443_635_79e2;
+    d[3][12] = -0.435_334_565_900_111_437_544_321_750_58e2;
+    d[3][13] = 0.963_245_539_591_882_829_483_949_506_00e2;
+    d[3][14] = -0.391_772_616_756_154_391_652_314_861_72e2;
+    d[3][15] = -0.149_726_836_257_985_625_814_221_252_76e3;
+    d
+};
+
+/// Adaptive DOP853 on an N-dimensional state, one accepted step at a time.
+///
+/// Error per step (Hairer's): with sᵢ = atol + rtol·max(|xᵢ|, |x̃ᵢ|), e5 and e3 the 5th-
+/// and 3rd-order estimates, ‖e‖ = |h|·Σ(e5ᵢ/sᵢ)² / √(N·(Σ(e5ᵢ/sᵢ)² + 0.01·Σ(e3ᵢ/sᵢ)²)) ≤ 1;
+/// step factor 0.9·‖e‖^(−1/8) within [0.2, 10] (no growth right after a rejection).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dop853<const N: usize> {
+    rtol: f64,
+    atol: f64,
+    t: f64,
+    x: SVector<f64, N>,
+    /// f(t, x) (first same as last).
+    f: SVector<f64, N>,
+    h: f64,
+    /// The last accepted step [t_old, t] and its interpolant's coefficients.
+    t_old: f64,
+    h_old: f64,
+    x_old: SVector<f64, N>,
+    cont: [SVector<f64, N>; 7],
+    stats: OdeStats,
+}
+
+impl<const N: usize> Dop853<N> {
+    /// Start at (t0, x0) with tolerances `rtol`, `atol` (both positive); the first step
+    /// size is chosen as in Hairer's `HINIT` for order 8, capped by `h_max`.
+    ///
+    /// # Errors
+    /// The right-hand side's error at (t0, x0), or [`OdeFailure::NonFinite`].
+    pub fn new<E>(
+        t0: f64,
+        x0: SVector<f64, N>,
+        rtol: f64,
+        atol: f64,
+        h_max: f64,
+        f: &mut impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    ) -> Result<Self, OdeFailure<E>> {
+        let f0 = f(t0, &x0).map_err(OdeFailure::Rhs)?;
+        let scale = |x: &SVector<f64, N>, i: usize| atol + rtol * Float::abs(x[i]);
+        let norm = |v: &SVector<f64, N>, x: &SVector<f64, N>| {
+            let mut s = 0.0;
+            for i in 0..N {
+                let r = v[i] / scale(x, i);
+                s += r * r;
+            }
+            Float::sqrt(s / N as f64)
+        };
+        let (d0, d1) = (norm(&x0, &x0), norm(&f0, &x0));
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(h_max);
+        let x1 = x0 + f0 * h0;
+        let f1 = f(t0 + h0, &x1).map_err(OdeFailure::Rhs)?;
+        let d2 = norm(&(f1 - f0), &x0) / h0;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            Float::powf(0.01 / d1.max(d2), 1.0 / 8.0)
+        };
+        let h = (100.0 * h0).min(h1).min(h_max);
+        if !h.is_finite() || !f0.iter().all(|v| v.is_finite()) {
+            return Err(OdeFailure::NonFinite { t: t0 });
+        }
+        Ok(Self {
+            rtol,
+            atol,
+            t: t0,
+            x: x0,
+            f: f0,
+            h,
+            t_old: t0,
+            h_old: 0.0,
+            x_old: x0,
+            cont: [SVector::zeros(); 7],
+            stats: OdeStats {
+                rhs: 2,
+                ..OdeStats::default()
+            },
+        })
+    }
+
+    /// The time reached, s.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// The state at [`Self::t`].
+    pub fn x(&self) -> &SVector<f64, N> {
+        &self.x
+    }
+
+    /// The rate f(t, x) at [`Self::t`] (the next step's first stage).
+    pub fn rate(&self) -> &SVector<f64, N> {
+        &self.f
+    }
+
+    /// The work so far: 2 right-hand sides to start, then 11 a tried step and 3 more an
+    /// accepted one (its dense output).
+    pub fn stats(&self) -> OdeStats {
+        self.stats
+    }
+
+    /// The order-7 interpolant of the last accepted step at `t` in [t_old, t]; the
+    /// current state if no step has been taken.
+    pub fn dense(&self, t: f64) -> SVector<f64, N> {
+        if self.h_old == 0.0 {
+            return self.x;
+        }
+        let s = (t - self.t_old) / self.h_old;
+        let s1 = 1.0 - s;
+        let c = &self.cont;
+        let inner = c[4] + (c[5] + c[6] * s) * s1;
+        let inner = c[2] + (c[3] + inner * s) * s1;
+        self.x_old + (c[0] + (c[1] + inner * s) * s1) * s
+    }
+
+    /// Take one accepted step, no longer than `h_max` and not past `t_stop`.
+    ///
+    /// # Errors
+    /// The right-hand side's error, a step below round-off, or a non-finite stage.
+    pub fn step<E>(
+        &mut self,
+        t_stop: f64,
+        h_max: f64,
+        f: &mut impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    ) -> Result<(), OdeFailure<E>> {
+        let mut rejected_last = false;
+        let mut k = [SVector::<f64, N>::zeros(); EXTENDED];
+        loop {
+            let mut h = self.h.min(h_max);
+            if self.t + h >= t_stop {
+                h = t_stop - self.t;
+            }
+            if h <= 16.0 * f64::EPSILON * Float::abs(self.t).max(1e-300) {
+                return Err(OdeFailure::StepTooSmall { t: self.t });
+            }
+            k[0] = self.f;
+            for s in 1..STAGES {
+                let xs = self.stage_point(&k, s, h);
+                k[s] = f(self.t + C[s] * h, &xs).map_err(OdeFailure::Rhs)?;
+            }
+            self.stats.rhs += STAGES - 1;
+            let x_new = self.stage_point(&k, STAGES, h);
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for i in 0..N {
+                let sc = self.atol + self.rtol * Float::abs(self.x[i]).max(Float::abs(x_new[i]));
+                let (mut a, mut b) = (0.0, 0.0);
+                for (s, ks) in k.iter().take(STAGES).enumerate() {
+                    a += E5[s] * ks[i];
+                    b += E3[s] * ks[i];
+                }
+                e5 += (a / sc) * (a / sc);
+                e3 += (b / sc) * (b / sc);
+            }
+            let denominator = e5 + 0.01 * e3;
+            let err = if denominator > 0.0 {
+                Float::abs(h) * e5 / Float::sqrt(denominator * N as f64)
+            } else {
+                0.0
+            };
+            if !err.is_finite() || !x_new.iter().all(|v| v.is_finite()) {
+                return Err(OdeFailure::NonFinite { t: self.t });
+            }
+            let factor = (0.9 * Float::powf(err.max(1e-10), -1.0 / 8.0)).clamp(0.2, 10.0);
+            if err <= 1.0 {
+                k[STAGES] = f(self.t + h, &x_new).map_err(OdeFailure::Rhs)?;
+                for s in STAGES + 1..EXTENDED {
+                    let xs = self.stage_point(&k, s, h);
+                    k[s] = f(self.t + C[s] * h, &xs).map_err(OdeFailure::Rhs)?;
+                }
+                self.stats.rhs += 1 + (EXTENDED - STAGES - 1);
+                let f_new = k[STAGES];
+                let delta = x_new - self.x;
+                let mut cont = [SVector::<f64, N>::zeros(); 7];
+                cont[0] = delta;
+                cont[1] = self.f * h - delta;
+                cont[2] = delta * 2.0 - (f_new + self.f) * h;
+                for (c, row) in cont[3..].iter_mut().zip(&D) {
+                    for (ks, &d) in k.iter().zip(row) {
+                        if d != 0.0 {
+                            *c += ks * (h * d);
+                        }
+                    }
+                }
+                self.cont = cont;
+                self.x_old = self.x;
+                self.t_old = self.t;
+                self.h_old = h;
+                self.t += h;
+                self.x = x_new;
+                self.f = f_new;
+                self.stats.accepted += 1;
+                self.h = if rejected_last {
+                    h * factor.min(1.0)
+                } else {
+                    h * factor
+                };
+                return Ok(());
+            }
+            self.stats.rejected += 1;
+            rejected_last = true;
+            self.h = h * factor.min(1.0);
+        }
+    }
+
+    /// x + h·Σⱼ A[s][j]·kⱼ over the stages before s.
+    fn stage_point(&self, k: &[SVector<f64, N>; EXTENDED], s: usize, h: f64) -> SVector<f64, N> {
+        let mut xs = self.x;
+        for (kj, &a) in k.iter().zip(&A[s]).take(s) {
+            if a != 0.0 {
+                xs += kj * (h * a);
+            }
+        }
+        xs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Vector1, Vector2};
+
+    use super::*;
+
+    /// Accepted and rejected steps allowed to one test run.
+    const STEP_BUDGET: usize = 20_000;
+
+    fn integrate<const N: usize>(
+        x0: SVector<f64, N>,
+        t_end: f64,
+        rtol: f64,
+        mut f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    ) -> Dop853<N> {
+        let mut g = |t: f64, x: &SVector<f64, N>| Ok::<_, ()>(f(t, x));
+        let mut ode = Dop853::new(0.0, x0, rtol, rtol * 1e-3, t_end, &mut g).unwrap();
+        while ode.t() < t_end {
+            ode.step(t_end, f64::INFINITY, &mut g).unwrap();
+            let s = ode.stats();
+            assert!(s.accepted + s.rejected < STEP_BUDGET, "{s:?}");
+        }
+        ode
+    }
+
+    /// The tableau's own conditions: each stage's row sums to its node, the weights to 1,
+    /// both error estimators to 0 (exact for constant f), and the dense output's
+    /// higher coefficients vanish on constant f.
+    #[test]
+    fn tableau_conditions() {
+        for s in 1..EXTENDED {
+            let sum: f64 = A[s][..s].iter().sum();
+            assert!((sum - C[s]).abs() < 1e-14, "row {s}: {sum} vs {}", C[s]);
+        }
+        assert!((A[12][..STAGES].iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        assert!(E5.iter().sum::<f64>().abs() < 1e-14);
+        assert!(E3.iter().sum::<f64>().abs() < 1e-14);
+        for row in &D {
+            assert!(
+                row.iter().sum::<f64>().abs() < 1e-11,
+                "{}",
+                row.iter().sum::<f64>()
+            );
+        }
+        // Order conditions Σ bᵢ cᵢ^(q−1) = 1/q for q = 1..8 (the quadrature ones).
+        for q in 1..=8 {
+            let sum: f64 = (0..STAGES).map(|i| A[12][i] * C[i].powi(q - 1)).sum();
+            assert!((sum - 1.0 / f64::from(q)).abs() < 1e-13, "q {q}: {sum}");
+        }
+    }
+
+    #[test]
+    fn harmonic_oscillator_to_the_tolerance_with_an_order_seven_interpolant() {
+        let f = |_t: f64, x: &Vector2<f64>| Vector2::new(x[1], -x[0]);
+        let ode = integrate(Vector2::new(1.0, 0.0), 10.0, 1e-10, f);
+        let err = (ode.x()[0] - 10f64.cos()).abs() + (ode.x()[1] + 10f64.sin()).abs();
+        assert!(err < 1e-8, "{err:e}");
+        // Inside the last step, the interpolant is as good as the steps.
+        let t = 0.5 * (ode.t_old + ode.t());
+        let d = ode.dense(t);
+        assert!(
+            (d[0] - t.cos()).abs() < 1e-8,
+            "{:e}",
+            (d[0] - t.cos()).abs()
+        );
+        assert_eq!(ode.dense(ode.t()), *ode.x());
+        assert_eq!(ode.dense(ode.t_old), ode.x_old);
+        assert!(ode.stats().accepted < 60, "{:?}", ode.stats());
+    }
+
+    /// The error follows the tolerance (about tol^(8/8) per decade), and a tighter
+    /// tolerance takes more steps.
+    #[test]
+    fn tolerance_proportionality() {
+        let f = |t: f64, x: &Vector1<f64>| Vector1::new(-2.0 * t * x[0]);
+        let exact = (-9f64).exp();
+        let run = |rtol: f64| {
+            let ode = integrate(Vector1::new(1.0), 3.0, rtol, f);
+            ((ode.x()[0] - exact).abs(), ode.stats().rhs)
+        };
+        let (e6, n6) = run(1e-6);
+        let (e10, n10) = run(1e-10);
+        assert!(e10 < e6 * 1e-2, "{e6:e} {e10:e}");
+        assert!(e10 < 1e-11, "{e10:e}");
+        assert!(n10 > n6);
+        let s = integrate(Vector1::new(1.0), 3.0, 1e-10, f).stats();
+        assert_eq!(s.rhs, 2 + 11 * (s.accepted + s.rejected) + 4 * s.accepted);
+    }
+
+    /// The dense output between the steps of a run matches the closed form at every
+    /// point of a fine grid, far inside each step.
+    #[test]
+    fn dense_output_between_steps() {
+        let f = |_t: f64, x: &Vector2<f64>| Vector2::new(x[1], -x[0]);
+        let mut g = |t: f64, x: &Vector2<f64>| Ok::<_, ()>(f(t, x));
+        let mut ode = Dop853::new(0.0, Vector2::new(1.0, 0.0), 1e-10, 1e-13, 10.0, &mut g).unwrap();
+        let mut worst = 0.0f64;
+        let mut i = 1;
+        while ode.t() < 10.0 {
+            ode.step(10.0, f64::INFINITY, &mut g).unwrap();
+            while f64::from(i) * 0.01 <= ode.t() {
+                let t = f64::from(i) * 0.01;
+                worst = worst.max((ode.dense(t)[0] - t.cos()).abs());
+                i += 1;
+            }
+        }
+        assert!(worst < 1e-8, "{worst:e}");
+        assert!(ode.stats().accepted < 60);
+    }
+
+    #[test]
+    fn failures_are_reported() {
+        let mut bad = |_t: f64, x: &Vector1<f64>| {
+            if x[0] > 2.0 {
+                Err("too big")
+            } else {
+                Ok(Vector1::new(x[0]))
+            }
+        };
+        let mut ode = Dop853::new(0.0, Vector1::new(1.0), 1e-8, 1e-10, 5.0, &mut bad).unwrap();
+        let mut failure = None;
+        while ode.t() < 5.0 {
+            if let Err(e) = ode.step(5.0, f64::INFINITY, &mut bad) {
+                failure = Some(e);
+                break;
+            }
+        }
+        assert!(
+            matches!(failure, Some(OdeFailure::Rhs("too big"))),
+            "{failure:?}"
+        );
+        let mut nan = |_t: f64, _x: &Vector1<f64>| Ok::<_, ()>(Vector1::new(f64::NAN));
+        assert!(matches!(
+            Dop853::new(0.0, Vector1::new(1.0), 1e-8, 1e-10, 5.0, &mut nan),
+            Err(OdeFailure::NonFinite { .. })
+        ));
+    }
+}
