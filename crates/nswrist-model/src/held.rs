@@ -260,6 +260,13 @@ impl HeldFlow {
     /// whatever k, since nothing accumulates from block to block.
     #[inline]
     pub fn phases(&self, k: u64, cache: &mut PhaseCache) -> Phases {
+        self.phases_of::<MAX_HELD_SINUSOIDS>(k, cache)
+    }
+
+    /// [`HeldFlow::phases`] of the first `M` sinusoids (`M` ≥ their count, or the
+    /// entries beyond `M` are dropped).
+    #[inline]
+    fn phases_of<const M: usize>(&self, k: u64, cache: &mut PhaseCache) -> [(f64, f64); M] {
         let block = k / PHASE_BLOCK as u64;
         if cache.block != block {
             let t0 = (block * PHASE_BLOCK as u64) as f64 * self.h;
@@ -269,12 +276,8 @@ impl HeldFlow {
             cache.block = block;
         }
         let i = (k % PHASE_BLOCK as u64) as usize;
-        let mut phases = [(0.0, 1.0); MAX_HELD_SINUSOIDS];
-        for ((ph, &(s, c)), table) in phases
-            .iter_mut()
-            .zip(&cache.base[..self.count])
-            .zip(&self.turn)
-        {
+        let mut phases = [(0.0, 1.0); M];
+        for ((ph, &(s, c)), table) in phases.iter_mut().zip(&cache.base).zip(&self.turn) {
             let (si, ci) = table[i];
             *ph = (s * ci + c * si, c * ci - s * si);
         }
@@ -289,6 +292,7 @@ impl HeldFlow {
         for (ph, &(_, w, p)) in phases.iter_mut().zip(&self.sinusoids[..self.count]) {
             *ph = Float::sin_cos(w * t + p);
         }
+        // The unused entries add exact zeros (their coefficients are 0).
         self.advance_with(q, Float::sin_cos(q.beta), &phases, t, v)
     }
 
@@ -309,10 +313,21 @@ impl HeldFlow {
         cache: &mut PhaseCache,
         v: EulerInput,
     ) -> (Euler, (f64, f64)) {
-        let phases = self.phases(k, cache);
-        let t = k as f64 * self.h;
+        // No disturbance and one sinusoid (the built-in scenarios) get loops of a fixed
+        // length; beyond them, the unused entries add exact zeros.
         let (sin0, cos0) = (p.sin_beta(), p.cos_beta());
-        let q = self.advance_with(p.euler(), (sin0, cos0), &phases, t, v);
+        let t = k as f64 * self.h;
+        let q = match self.count {
+            0 => self.advance_with::<0>(p.euler(), (sin0, cos0), &[], t, v),
+            1 => {
+                let phases = self.phases_of::<1>(k, cache);
+                self.advance_with(p.euler(), (sin0, cos0), &phases, t, v)
+            }
+            _ => {
+                let phases = self.phases_of::<MAX_HELD_SINUSOIDS>(k, cache);
+                self.advance_with(p.euler(), (sin0, cos0), &phases, t, v)
+            }
+        };
         let trig = if Float::abs(v.v2) <= self.taylor_v2_limit {
             let (s, versine) = small_turn(q.beta - p.euler().beta);
             (
@@ -326,19 +341,18 @@ impl HeldFlow {
     }
 
     #[inline]
-    fn advance_with(
+    fn advance_with<const M: usize>(
         &self,
         q: &Euler,
         (sin0, cos0): (f64, f64),
-        phases: &Phases,
+        phases: &[(f64, f64); M],
         t: f64,
         v: EulerInput,
     ) -> Euler {
-        let phase = &phases[..self.count];
         // D(τ), the disturbance's integral.
-        let d_integral = |tau: f64, coef: &[(f64, f64)]| {
+        let d_integral = |tau: f64, coef: &[(f64, f64); MAX_HELD_SINUSOIDS]| {
             let mut d = self.offset * tau;
-            for (&(s, c), &(a, b)) in phase.iter().zip(coef) {
+            for (&(s, c), &(a, b)) in phases.iter().zip(coef) {
                 d += c * a + s * b;
             }
             d

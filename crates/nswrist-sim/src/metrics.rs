@@ -42,7 +42,7 @@ pub(crate) struct MetricsAccumulator {
     pub metrics: Metrics,
     last_outside: Option<f64>,
     ended_outside: bool,
-    last_v2_sign: f64,
+    last_v2_sign: i8,
     sign_changes: u64,
     last_stage: u8,
     ts: f64,
@@ -63,7 +63,7 @@ impl MetricsAccumulator {
             metrics,
             last_outside: None,
             ended_outside: false,
-            last_v2_sign: 0.0,
+            last_v2_sign: 0,
             sign_changes: 0,
             last_stage: 0,
             ts,
@@ -83,11 +83,13 @@ impl MetricsAccumulator {
     }
 
     /// Record the inputs applied over one sample.
+    #[inline]
     pub fn observe_inputs(&mut self, v: [f64; 2]) {
         self.metrics.control_effort += (v[0].abs() + v[1].abs()) * self.ts;
-        if v[1] != 0.0 {
-            let s = v[1].signum();
-            if self.last_v2_sign != 0.0 && s != self.last_v2_sign {
+        // The sign of v2 (0 for 0 and NaN), without `signum`'s NaN handling.
+        let s = i8::from(v[1] > 0.0) - i8::from(v[1] < 0.0);
+        if s != 0 {
+            if self.last_v2_sign != 0 && s != self.last_v2_sign {
                 self.sign_changes += 1;
             }
             self.last_v2_sign = s;

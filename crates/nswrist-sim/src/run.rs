@@ -231,6 +231,7 @@ impl Plant {
 
     /// Integrate over [t, t + Ts] with the inputs held.
     /// `point` is the orientation the controller read, sample `k`.
+    #[inline(always)]
     fn advance(
         &mut self,
         k: usize,
@@ -683,6 +684,7 @@ impl Simulation {
     /// One sample of `mode = "continuous"`: the integrator steps until the state at this
     /// sample is known (observing its steps for the metrics), the row is read from the
     /// dense output, and the run stops here if a step found a stop for this sample.
+    #[inline(never)]
     fn step_continuous(&mut self) -> Step {
         let (k, ts) = (self.k, self.ts);
         let t = k as f64 * ts;
@@ -774,6 +776,7 @@ impl Simulation {
     /// The estimate with its sin β and cos β (one `sin_cos`, shared by the controller,
     /// the rate conversion and the exact flow), the controller's (u1, u2) there, and the
     /// Euler rates v of eq. 17.
+    #[inline(always)]
     fn control(
         &mut self,
         t: f64,
