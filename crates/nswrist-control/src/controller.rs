@@ -34,6 +34,28 @@ pub trait Controller {
         self.control(t, p.euler())
     }
 
+    /// The number of the law's own states in continuous time (at most
+    /// [`MAX_CONTINUOUS_STATES`]), or `None` when the law has no continuous-time form
+    /// (it switches, or keeps a sampled stage machine). Default: `None`.
+    fn continuous_states(&self) -> Option<usize> {
+        None
+    }
+
+    /// The continuous-time law at (t, p) with its own states `w` (as many as
+    /// [`Controller::continuous_states`]): the inputs, and the rates of `w` written to
+    /// `w_rate`. Only called when `continuous_states` is `Some`. Default: a memoryless law,
+    /// [`Controller::control_at`].
+    fn control_continuous(
+        &mut self,
+        t: f64,
+        p: &ChartPoint,
+        w: &[f64],
+        w_rate: &mut [f64],
+    ) -> Result<ChainInput, ControlError> {
+        let _ = (w, w_rate);
+        self.control_at(t, p)
+    }
+
     /// Called once before a run with the start; validates feasibility (eq. 24 etc.), latches
     /// start-dependent choices (auto z2*). Default: Ok(()).
     fn start(&mut self, t0: f64, q0: &Euler) -> Result<(), ControlError> {
@@ -51,6 +73,9 @@ pub trait Controller {
         "controller"
     }
 }
+
+/// The most states a law integrates in continuous time ([`Controller::continuous_states`]).
+pub const MAX_CONTINUOUS_STATES: usize = 1;
 
 /// What a controller reports after each sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

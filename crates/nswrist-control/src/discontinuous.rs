@@ -156,6 +156,11 @@ impl Controller for Discontinuous {
         self.control_z(&p.chain_state())
     }
 
+    /// Memoryless: no state of its own.
+    fn continuous_states(&self) -> Option<usize> {
+        Some(0)
+    }
+
     /// Refuses e1(0) = 0 (unless the start is already at the goal) and starts that
     /// would need |sin β| ≥ 1 (see the type's docs).
     fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {

@@ -113,7 +113,7 @@ mod smc;
 mod tracking;
 mod z2star;
 
-pub use controller::{Controller, ControllerStatus};
+pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use error::ControlError;
 pub use multipass::{MultiPassParams, MultiPassSmc};

@@ -155,28 +155,34 @@ impl<R: ChainReference> Tracking<R> {
 
     /// The law at z and t, once started.
     fn control_z(&mut self, t: f64, z: &ChainState) -> ChainInput {
-        let r = self.reference.at(t - self.t0);
-        let (zr, ur, ur_dot) = (r.z, r.u, r.u_dot);
         // The input is held over [t, t + Ts): feed forward the reference at mid-sample,
         // whose hold matches ∫ u_r over the sample to O(Ts³) instead of O(Ts²).
         let mid = self.reference.at(t - self.t0 + 0.5 * self.ts).u;
+        let (u, s) = self.law(t, z, mid, self.integral);
+        // Integrate s, keeping |ki·∫s| within the limit (anti-windup).
+        if self.p.ki > 0.0 {
+            let bound = self.p.integral_limit / self.p.ki;
+            self.integral = (self.integral + s * self.ts).clamp(-bound, bound);
+        }
+        self.last_s = s;
+        u
+    }
+
+    /// The inputs at z and t with the feed-forward `feed` and ∫s = `integral`, and s.
+    fn law(&self, t: f64, z: &ChainState, feed: ChainInput, integral: f64) -> (ChainInput, f64) {
+        let r = self.reference.at(t - self.t0);
+        let (zr, ur, ur_dot) = (r.z, r.u, r.u_dot);
         let p = &self.p;
         let e1 = z.z1 - zr.z1;
         let e2 = z.z2 - zr.z2;
         let e3 = z.z3 - zr.z3;
-        let u1 = mid.u1 - p.k1 * e1;
+        let u1 = feed.u1 - p.k1 * e1;
         let s = e2 + p.k3 * ur.u1 * e3;
         let e3_dot = z.z2 * u1 - zr.z2 * ur.u1;
-        let integral = p.ki * self.integral;
+        let integral = p.ki * integral;
         let u2 =
-            mid.u2 - p.k3 * (ur_dot.u1 * e3 + ur.u1 * e3_dot) - ur.u1 * e3 - p.k2 * s - integral;
-        // Integrate s, keeping |ki·∫s| within the limit (anti-windup).
-        if p.ki > 0.0 {
-            let bound = p.integral_limit / p.ki;
-            self.integral = (self.integral + s * self.ts).clamp(-bound, bound);
-        }
-        self.last_s = s;
-        ChainInput::new(u1, u2)
+            feed.u2 - p.k3 * (ur_dot.u1 * e3 + ur.u1 * e3_dot) - ur.u1 * e3 - p.k2 * s - integral;
+        (ChainInput::new(u1, u2), s)
     }
 }
 
@@ -209,6 +215,41 @@ impl<R: ChainReference> Controller for Tracking<R> {
             self.start(t, p.euler())?;
         }
         Ok(self.control_z(t, &p.chain_state()))
+    }
+
+    /// One state, ∫s dt.
+    fn continuous_states(&self) -> Option<usize> {
+        Some(1)
+    }
+
+    /// The same law in continuous time: the reference's own u_r(t) fed forward (no
+    /// mid-sample hold), w = ∫s dt with ẇ = s, held at ±integral_limit/ki while s pushes
+    /// it further out (the anti-windup of the sampled law, in continuous time).
+    fn control_continuous(
+        &mut self,
+        t: f64,
+        p: &ChartPoint,
+        w: &[f64],
+        w_rate: &mut [f64],
+    ) -> Result<ChainInput, ControlError> {
+        if !self.started {
+            self.start(t, p.euler())?;
+        }
+        let feed = self.reference.at(t - self.t0).u;
+        let (ki, limit) = (self.p.ki, self.p.integral_limit);
+        let integral = match w.first() {
+            Some(&w0) if ki > 0.0 => w0.clamp(-limit / ki, limit / ki),
+            _ => 0.0,
+        };
+        let (u, s) = self.law(t, &p.chain_state(), feed, integral);
+        if let Some(rate) = w_rate.first_mut() {
+            let bound = if ki > 0.0 { limit / ki } else { 0.0 };
+            let held =
+                ki <= 0.0 || (integral >= bound && s > 0.0) || (integral <= -bound && s < 0.0);
+            *rate = if held { 0.0 } else { s };
+        }
+        self.last_s = s;
+        Ok(u)
     }
 
     fn status(&self) -> ControllerStatus {

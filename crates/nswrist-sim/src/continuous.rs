@@ -21,7 +21,7 @@
 //! sample at a time, or [`Simulation::run`](crate::Simulation::run) without a trace) take
 //! the same steps, so they report the same bits.
 
-use nalgebra::Vector4;
+use nalgebra::Vector5;
 use nswrist_control::{ControlError, Controller};
 use nswrist_geometry::{Euler, Sig};
 use nswrist_model::{ChartPoint, Dop853, OdeFailure};
@@ -30,15 +30,16 @@ use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, StageEntry, within_band};
 use crate::run::{StopReason, WORKSPACE_TOLERANCE};
 
-/// (α, β, γ, effort).
-pub(crate) type State = Vector4<f64>;
+/// (α, β, γ, effort, the law's own state: ∫s dt of the tracking law, else 0).
+pub(crate) type State = Vector5<f64>;
 
 /// Iterations of bisection and golden-section search on the dense output of one step:
 /// enough to reach round-off in t (0.618⁸⁰ ≈ 2e-17 of the step).
 const SEARCH_ITERATIONS: usize = 80;
 
-/// The closed-loop right-hand side: v from the controller at the state itself,
-/// α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β·v1, Ė = |v1| + |v2|.
+/// The closed-loop right-hand side: v from the controller's continuous-time law at the
+/// state itself, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β·v1, Ė = |v1| + |v2|, and the law's
+/// own state's rate.
 pub(crate) fn closed_loop_rate(
     controller: &mut (dyn Controller + Send),
     disturbance: &Disturbance,
@@ -47,8 +48,10 @@ pub(crate) fn closed_loop_rate(
 ) -> Result<State, String> {
     let point = ChartPoint::new(&Euler::new(x[0], x[1], x[2]))
         .map_err(|e| ControlError::from(e).to_string())?;
+    let n = controller.continuous_states().unwrap_or(0).min(LAW_STATES);
+    let mut w_rate = [0.0; LAW_STATES];
     let u = controller
-        .control_at(t, &point)
+        .control_continuous(t, &point, &x.as_slice()[4..4 + n], &mut w_rate[..n])
         .map_err(|e| e.to_string())?;
     let v = u.to_euler_input_at(&point);
     Ok(State::new(
@@ -56,8 +59,12 @@ pub(crate) fn closed_loop_rate(
         v.v2 + disturbance.at(t),
         point.sin_beta() * v.v1,
         v.v1.abs() + v.v2.abs(),
+        w_rate[0],
     ))
 }
+
+/// The law states the state vector carries.
+const LAW_STATES: usize = nswrist_control::MAX_CONTINUOUS_STATES;
 
 /// The text of an integrator failure.
 pub(crate) fn ode_failure(e: OdeFailure<String>) -> String {
@@ -176,7 +183,7 @@ impl StepObserver {
     /// Returns the first stop inside the step, if any.
     pub fn observe(
         &mut self,
-        ode: &Dop853<4>,
+        ode: &Dop853<5>,
         (t0, x0, f0): (f64, &State, &State),
         d: f64,
         stage: u8,
@@ -269,7 +276,7 @@ impl StepObserver {
 
 /// The continuous mode's integrator and what it has found so far.
 pub(crate) struct Continuous {
-    pub ode: Dop853<4>,
+    pub ode: Dop853<5>,
     /// The last sample's time, s.
     pub t_end: f64,
     pub observer: StepObserver,

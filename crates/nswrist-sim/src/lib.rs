@@ -11,7 +11,7 @@
 //! round-off, [`nswrist_model::HeldFlow`]), else (and always on the robot plant) by
 //! fixed-step classical RK4, `substeps` steps per sample.
 //!
-//! With `mode = "continuous"` (chain plant, σ-process law) the controller is evaluated
+//! With `mode = "continuous"` (chain plant, σ-process and tracking laws) the controller is evaluated
 //! inside the right-hand side instead, the loop is integrated by adaptive
 //! Dormand–Prince 8(5,3) ([`nswrist_model::Dop853`]) and each sample reads its dense
 //! output; the metrics come from the accepted steps, not the samples, so a run without a

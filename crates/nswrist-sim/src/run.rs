@@ -123,11 +123,9 @@ fn continuous_refusal(spec: &ControllerSpec) -> Option<&'static str> {
             "the law switches by sign(): an adaptive step collapses at the discontinuity; use mode = \"sampled\"",
         ),
         ControllerSpec::BoundaryLayerSmc(_) => Some(
-            "its stage machine is advanced once a sample, not inside the ODE: not supported in continuous mode yet",
+            "its stages change once a sample by a sampled test, which has no continuous-time form yet; use mode = \"sampled\"",
         ),
-        ControllerSpec::Tracking(_) => Some(
-            "its integral state is advanced once a sample, not inside the ODE: not supported in continuous mode yet",
-        ),
+        ControllerSpec::Tracking(_) => None,
     }
 }
 
@@ -450,6 +448,13 @@ impl Simulation {
         let actuators = Actuators::new(&s.actuator)?;
         let mut controller = build_controller(s)?;
         controller.start(0.0, &initial)?;
+        if s.mode == Mode::Continuous && controller.continuous_states().is_none() {
+            return Err(SimError::InvalidSetting {
+                parameter: "mode".into(),
+                value: format!("continuous with controller.kind = {}", s.controller.kind()),
+                reason: "the law has no continuous-time form".into(),
+            });
+        }
 
         let geometry = s.geometry.clone().unwrap_or_default();
         // The wrist as built; the estimator and controller only know `geometry`.
@@ -492,7 +497,7 @@ impl Simulation {
         };
         let continuous =
             if s.mode == Mode::Continuous {
-                let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0);
+                let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0, 0.0);
                 let mut f =
                     |t: f64, x: &State| closed_loop_rate(controller.as_mut(), &disturbance, t, x);
                 let ode = Dop853::new(0.0, x0, s.ode.rtol, s.ode.atol, s.duration, &mut f)
@@ -601,7 +606,17 @@ impl Simulation {
                 let inputs = ChartPoint::new(&Euler::from_array(self.row.euler))
                     .ok()
                     .and_then(|p| {
-                        let u = c.row_controller.control_at(self.row.t, &p).ok()?;
+                        let w = &c.last.as_slice()[4..];
+                        let n = c
+                            .row_controller
+                            .continuous_states()
+                            .unwrap_or(0)
+                            .min(w.len());
+                        let mut rate = [0.0; nswrist_control::MAX_CONTINUOUS_STATES];
+                        let u = c
+                            .row_controller
+                            .control_continuous(self.row.t, &p, &w[..n], &mut rate[..n])
+                            .ok()?;
                         Some((u, u.to_euler_input_at(&p)))
                     });
                 let nan = f64::NAN;

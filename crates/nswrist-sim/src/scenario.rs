@@ -65,8 +65,8 @@ pub enum Mode {
     Sampled,
     /// The controller is evaluated inside the right-hand side, integrated by adaptive
     /// Dormand–Prince 8(5,3) ([`nswrist_model::Dop853`]); the trace is its dense
-    /// output on the `sample_time` grid, the metrics come from its steps. Chain plant and
-    /// σ-process law only.
+    /// output on the `sample_time` grid, the metrics come from its steps. Chain plant,
+    /// σ-process and tracking laws only.
     Continuous,
 }
 

@@ -221,3 +221,53 @@ fn metrics_are_those_of_the_continuous_solution() {
     let gap = (sampled.metrics.time_to_converge.unwrap() - entry).abs();
     assert!(gap > 1e-5, "{gap}");
 }
+
+/// Continuous tracking of a planned motion (`plan-track`, the paper's disturbance): the
+/// same law (with its ∫s state) integrated here by classical RK4 at 1e-5 s, independent of
+/// the DOP853 and of the loop, agrees with the trace at every second; the sampled loop
+/// differs from both by its O(Ts).
+#[test]
+fn tracking_matches_an_independent_fine_integration() {
+    let s = scenario("plan-track", &[("mode", "continuous")]).unwrap();
+    let (summary, trace) = Simulation::new(&s, true).unwrap().run();
+    assert_eq!(summary.stop_reason, StopReason::DurationReached);
+    let ode = summary.ode.unwrap();
+    assert!(ode.accepted > 10, "{ode:?}");
+    let mut law = nswrist_sim::build_controller(&s).unwrap();
+    let q0 = s.initial.to_euler();
+    law.start(0.0, &q0).unwrap();
+    assert_eq!(law.continuous_states(), Some(1));
+    let rate = |law: &mut Box<dyn nswrist_control::Controller + Send>, t: f64, x: [f64; 4]| {
+        let p = nswrist_model::ChartPoint::new(&nswrist_geometry::Euler::new(x[0], x[1], x[2]))
+            .unwrap();
+        let mut w_rate = [0.0];
+        let u = law.control_continuous(t, &p, &x[3..], &mut w_rate).unwrap();
+        let v = u.to_euler_input_at(&p);
+        [v.v1, v.v2 + 0.2 * t.sin(), p.sin_beta() * v.v1, w_rate[0]]
+    };
+    let h = 1e-5;
+    let mut x = [q0.alpha, q0.beta, q0.gamma, 0.0];
+    let mut worst = 0.0f64;
+    for i in 0..600_000usize {
+        let t = i as f64 * h;
+        let add = |x: [f64; 4], k: [f64; 4], c: f64| std::array::from_fn(|j| x[j] + c * k[j]);
+        let k1 = rate(&mut law, t, x);
+        let k2 = rate(&mut law, t + h / 2.0, add(x, k1, h / 2.0));
+        let k3 = rate(&mut law, t + h / 2.0, add(x, k2, h / 2.0));
+        let k4 = rate(&mut law, t + h, add(x, k3, h));
+        x = std::array::from_fn(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
+        if (i + 1) % 100_000 == 0 {
+            let row = trace.at((i + 1) as f64 * h).unwrap();
+            for (got, want) in row.euler.iter().zip(&x) {
+                worst = worst.max((got - want).abs());
+            }
+        }
+    }
+    eprintln!("continuous tracking vs RK4 at 1e-5 s: {worst:e} rad");
+    assert!(worst < 1e-7, "{worst:e}");
+    let (sampled, _) = run("plan-track", &[]);
+    let gap = (0..3)
+        .map(|j| (sampled.final_state.euler[j] - summary.final_state.euler[j]).abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 1e-8 && gap < 1e-4, "{gap:e}");
+}
