@@ -60,16 +60,7 @@ impl Euler {
     ///
     /// Reference: eq. 1.
     pub fn rotation(&self) -> Rotation3<f64> {
-        let (sa, ca) = self.alpha.sin_cos();
-        let (sb, cb) = self.beta.sin_cos();
-        let (sg, cg) = self.gamma.sin_cos();
-        #[rustfmt::skip]
-        let m = Matrix3::new(
-            cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg,
-            cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
-            -sb,     sa * cb,                ca * cb,
-        );
-        Rotation3::from_matrix_unchecked(m)
+        EulerSinCos::of(self).rotation()
     }
 
     /// Extract the angles from a rotation, taking the + root for cos β (eq. 8 and the
@@ -77,6 +68,10 @@ impl Euler {
     ///
     /// β = atan2(−r31, +√(r11² + r21²)), γ = atan2(r21, r11), α = atan2(r32, r33).
     /// (Dividing both atan2 arguments by cos β > 0, as eq. 8 prints, changes nothing.)
+    /// Where the second argument is positive (always for β; for α and γ inside
+    /// ±π/2, the workspace) the arctangent of the quotient is taken instead, about half
+    /// the cost of `atan2`, and within 2 ulp of it (test
+    /// `quotient_arctangent_is_atan2_to_two_ulp`).
     ///
     /// # Errors
     /// [`GeometryError::GimbalLock`] when cos β ≤ [`GIMBAL_LOCK_COS_BETA`], and
@@ -85,23 +80,107 @@ impl Euler {
     /// Reference: eq. 8.
     pub fn from_rotation(r: &Rotation3<f64>) -> Result<Self, GeometryError> {
         let m = r.matrix();
-        if m.iter().any(|x| !x.is_finite()) {
-            return Err(GeometryError::NonFinite {
-                field: crate::Field::key("rotation"),
-            });
-        }
-        // A plain square root: entries of a rotation cannot overflow, and `hypot` costs
-        // several times more in the simulator's sample loop.
-        let cos_beta = (m[(0, 0)] * m[(0, 0)] + m[(1, 0)] * m[(1, 0)]).sqrt();
-        if cos_beta <= GIMBAL_LOCK_COS_BETA {
-            return Err(GeometryError::GimbalLock { cos_beta });
-        }
+        let cos_beta = checked_cos_beta(m)?;
         Ok(Self {
-            alpha: m[(2, 1)].atan2(m[(2, 2)]),
-            beta: (-m[(2, 0)]).atan2(cos_beta),
-            gamma: m[(1, 0)].atan2(m[(0, 0)]),
+            alpha: angle_of(m[(2, 1)], m[(2, 2)]),
+            beta: (-m[(2, 0)] / cos_beta).atan(),
+            gamma: angle_of(m[(1, 0)], m[(0, 0)]),
         })
     }
+}
+
+/// The sines and cosines of fixed XYZ Euler angles (α, β, γ): what eq. 1 is built from.
+///
+/// A rotation gives them without trigonometry, by the entries that eq. 8 takes its
+/// arctangents of: cos β = √(r11² + r21²) (+ root), sin β = −r31,
+/// (cos γ, sin γ) = (r11, r21) / cos β and (cos α, sin α) = (r33, r32) / cos β. Callers
+/// that move an orientation by small Euler increments (angle addition) and rebuild the
+/// rotation skip the three arctangents and three `sin_cos` of the round trip through
+/// [`Euler`].
+///
+/// ```
+/// use nswrist_geometry::{Euler, EulerSinCos};
+/// let q = Euler::new(0.3, -0.2, 0.4);
+/// let sc = EulerSinCos::from_rotation(&q.rotation()).unwrap();
+/// assert!((sc.sin[2] - 0.4f64.sin()).abs() < 1e-16);
+/// assert!((sc.rotation().matrix() - q.rotation().matrix()).amax() < 1e-15);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EulerSinCos {
+    /// (sin α, sin β, sin γ).
+    pub sin: [f64; 3],
+    /// (cos α, cos β, cos γ).
+    pub cos: [f64; 3],
+}
+
+impl EulerSinCos {
+    /// The sines and cosines of `q`'s angles.
+    pub fn of(q: &Euler) -> Self {
+        let (sa, ca) = q.alpha.sin_cos();
+        let (sb, cb) = q.beta.sin_cos();
+        let (sg, cg) = q.gamma.sin_cos();
+        Self {
+            sin: [sa, sb, sg],
+            cos: [ca, cb, cg],
+        }
+    }
+
+    /// Those of the angles [`Euler::from_rotation`] extracts from `r` (eq. 8, + root),
+    /// read off its entries: one square root and one division.
+    ///
+    /// # Errors
+    /// As [`Euler::from_rotation`]: [`GeometryError::GimbalLock`] when
+    /// cos β ≤ [`GIMBAL_LOCK_COS_BETA`], [`GeometryError::NonFinite`] for NaN or infinite
+    /// entries.
+    ///
+    /// Reference: eqs. 1 and 8.
+    pub fn from_rotation(r: &Rotation3<f64>) -> Result<Self, GeometryError> {
+        let m = r.matrix();
+        let cos_beta = checked_cos_beta(m)?;
+        let inv = 1.0 / cos_beta;
+        Ok(Self {
+            sin: [m[(2, 1)] * inv, -m[(2, 0)], m[(1, 0)] * inv],
+            cos: [m[(2, 2)] * inv, cos_beta, m[(0, 0)] * inv],
+        })
+    }
+
+    /// The rotation ᵇR_p of eq. 1, written out term by term.
+    ///
+    /// Reference: eq. 1.
+    pub fn rotation(&self) -> Rotation3<f64> {
+        let [sa, sb, sg] = self.sin;
+        let [ca, cb, cg] = self.cos;
+        #[rustfmt::skip]
+        let m = Matrix3::new(
+            cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg,
+            cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
+            -sb,     sa * cb,                ca * cb,
+        );
+        Rotation3::from_matrix_unchecked(m)
+    }
+}
+
+/// atan2(y, x) for finite y, x: by atan(y / x) when x > 0, where that is the same angle,
+/// in (−π/2, π/2), at about half the cost; by `atan2` elsewhere.
+#[inline]
+fn angle_of(y: f64, x: f64) -> f64 {
+    if x > 0.0 { (y / x).atan() } else { y.atan2(x) }
+}
+
+/// cos β = +√(r11² + r21²) of a finite rotation matrix away from gimbal lock (eq. 8).
+fn checked_cos_beta(m: &Matrix3<f64>) -> Result<f64, GeometryError> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(GeometryError::NonFinite {
+            field: crate::Field::key("rotation"),
+        });
+    }
+    // A plain square root: entries of a rotation cannot overflow, and `hypot` costs
+    // several times more in the simulator's sample loop.
+    let cos_beta = (m[(0, 0)] * m[(0, 0)] + m[(1, 0)] * m[(1, 0)]).sqrt();
+    if cos_beta <= GIMBAL_LOCK_COS_BETA {
+        return Err(GeometryError::GimbalLock { cos_beta });
+    }
+    Ok(cos_beta)
 }
 
 /// The workspace bound c of eq. 21: |α|, |β| ≤ c with 0 < c < π/2.
@@ -222,6 +301,87 @@ mod tests {
             prop_assert!((back.alpha - a).abs() < tol);
             prop_assert!((back.beta - b).abs() < 1e-13);
             prop_assert!((back.gamma - g).abs() < tol);
+        }
+    }
+
+    proptest! {
+        /// The sines and cosines read off a rotation are those of the angles eq. 8
+        /// extracts (libm's sin and cos of the atan2 results: an independent path), and
+        /// rebuild the same rotation.
+        #[test]
+        fn sin_cos_from_rotation_match_the_extracted_angles(
+            a in -3.1..3.1f64, b in -1.5..1.5f64, g in -3.1..3.1f64
+        ) {
+            let r = Euler::new(a, b, g).rotation();
+            let sc = EulerSinCos::from_rotation(&r).unwrap();
+            let by_angles = EulerSinCos::of(&Euler::from_rotation(&r).unwrap());
+            let tol = 1e-15 / b.cos();
+            for i in 0..3 {
+                prop_assert!((sc.sin[i] - by_angles.sin[i]).abs() < tol, "sin {i}");
+                prop_assert!((sc.cos[i] - by_angles.cos[i]).abs() < tol, "cos {i}");
+            }
+            prop_assert!((sc.rotation().matrix() - r.matrix()).amax() < 4.0 * tol);
+        }
+    }
+
+    #[test]
+    fn sin_cos_from_rotation_refuses_as_the_angles_do() {
+        let lock = Euler::new(0.3, std::f64::consts::FRAC_PI_2, 0.2).rotation();
+        assert!(matches!(
+            EulerSinCos::from_rotation(&lock),
+            Err(GeometryError::GimbalLock { .. })
+        ));
+        let nan = Euler::new(f64::NAN, 0.0, 0.0).rotation();
+        assert!(matches!(
+            EulerSinCos::from_rotation(&nan),
+            Err(GeometryError::NonFinite { .. })
+        ));
+    }
+
+    /// Distance in units in the last place (same sign, finite).
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4096))]
+        /// The quotient path against libm's atan2 (the independent check): at most 2 ulp
+        /// apart, over every direction and over moduli from tiny to huge.
+        #[test]
+        fn quotient_arctangent_is_atan2_to_two_ulp(
+            angle in -3.2..3.2f64, scale in prop_oneof![1e-300..1e-3f64, 1e-3..1e3f64, 1e3..1e300f64]
+        ) {
+            let (y, x) = (scale * angle.sin(), scale * angle.cos());
+            let (got, reference) = (angle_of(y, x), y.atan2(x));
+            prop_assert!(ulps(got, reference) <= 2 || (got - reference).abs() < 1e-300,
+                "{got} vs {reference}");
+        }
+    }
+
+    #[test]
+    fn quotient_arctangent_keeps_the_quadrants_and_axes() {
+        for (y, x) in [
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, -1e-300),
+            (-1.0, -1e-300),
+            (1.0, 1e-300),
+            (-1.0, 1e-300),
+            (1e-300, 1.0),
+            (3.0, -4.0),
+            (-3.0, -4.0),
+            (3.0, 4.0),
+            (-3.0, 4.0),
+        ] {
+            let (got, reference) = (angle_of(y, x), y.atan2(x));
+            assert!(
+                ulps(got, reference) <= 1,
+                "({y}, {x}): {got} vs {reference}"
+            );
         }
     }
 

@@ -20,6 +20,8 @@
 //! # Contents
 //! - [`Euler::rotation`]: R = Rz(γ) Ry(β) Rx(α) (eq. 1).
 //! - [`Euler::from_rotation`]: eq. 8 with the + root (errata).
+//! - [`EulerSinCos`]: the sines and cosines of eq. 1, read off a rotation without
+//!   trigonometry.
 //! - [`Geometry`]: the layout, its default and its plain-data form ([`GeometrySpec`]),
 //!   with the encoders' limb-length offsets ([`Geometry::length_offsets`]). With the
 //!   `serde` feature these derive `Serialize`/`Deserialize`; reading and writing geometry
@@ -35,7 +37,7 @@ mod fmt;
 mod layout;
 
 pub use error::{Field, GeometryError};
-pub use euler::{Euler, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
+pub use euler::{Euler, EulerSinCos, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
 pub use fmt::Sig;
 pub use layout::{
     Geometry, GeometrySpec, MAX_HOME_CONDITION, MAX_LENGTH_OFFSET, MIN_JOINT_DISTANCE,
