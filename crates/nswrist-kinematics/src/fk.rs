@@ -509,6 +509,34 @@ pub fn orientation_error(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
     s.atan2(c)
 }
 
+/// The squared chordal distance ‖R_a − R_b‖_F² between two orientations, a strictly
+/// increasing function of their angle θ = [`orientation_error`] on [0, π]:
+/// ‖R_a − R_b‖_F² = 2 (3 − tr(R_a R_bᵀ)) = 4 (1 − cos θ) = 8 sin²(θ/2).
+///
+/// For a running maximum of the angle: 18 flops and no product or trigonometry, and
+/// as accurate as the angle for tiny θ (the entries are subtracted, not the trace).
+/// [`angle_from_chordal_squared`] turns the maximum back into an angle once.
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector3};
+/// use nswrist_kinematics::{angle_from_chordal_squared, chordal_distance_squared};
+/// let a = Rotation3::new(Vector3::new(0.0, 0.3, 0.0));
+/// let b = Rotation3::new(Vector3::new(0.0, 0.3 + 1e-7, 0.0));
+/// let angle = angle_from_chordal_squared(chordal_distance_squared(&a, &b));
+/// assert!((angle - 1e-7).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn chordal_distance_squared(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
+    (a.matrix() - b.matrix()).norm_squared()
+}
+
+/// The angle θ, rad, whose squared chordal distance is `chord2`: θ = 2 asin(√(chord2 / 8)),
+/// the inverse of [`chordal_distance_squared`] (clamped to π above its range, 8).
+#[inline]
+pub fn angle_from_chordal_squared(chord2: f64) -> f64 {
+    2.0 * (chord2 * 0.125).sqrt().min(1.0).asin()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -679,6 +707,48 @@ mod tests {
                 Err(KinematicsError::InvalidRotation { .. })
             ));
         }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The chordal measure against the independent angle of R_a R_bᵀ (atan2 of the
+        /// skew part and the trace): the same angle, from tiny to near π.
+        #[test]
+        fn chordal_distance_gives_the_orientation_error(
+            a in -3.0..3.0f64, b in -1.5..1.5f64, g in -3.0..3.0f64,
+            x in -1.0..1.0f64, y in -1.0..1.0f64, z in -1.0..1.0f64,
+            angle in prop_oneof![1e-12..1e-6f64, 1e-6..1e-2f64, 1e-2..3.1f64],
+        ) {
+            let axis = Vector3::new(x, y, z);
+            prop_assume!(axis.norm() > 1e-3);
+            let base = Euler::new(a, b, g).rotation();
+            let other = Rotation3::new(axis.normalize() * angle) * base;
+            let reference = orientation_error(&other, &base);
+            let chord2 = chordal_distance_squared(&other, &base);
+            // 8 sin²(θ/2) in closed form, then back to the angle.
+            let closed = 8.0 * (0.5 * reference).sin().powi(2);
+            prop_assert!((chord2 - closed).abs() <= 1e-15 * (1.0 + closed) + 8.0 * f64::EPSILON * angle);
+            let back = angle_from_chordal_squared(chord2);
+            // Both are round-off limited by the entries (~1e-16 absolute); the arcsine
+            // amplifies that by 1/cos(θ/2) towards π.
+            let tol = 2e-15 / (0.5 * reference).cos();
+            prop_assert!((back - reference).abs() < tol, "{back} vs {reference}");
+        }
+    }
+
+    #[test]
+    fn chordal_angle_is_monotone_and_clamped() {
+        let base = Rotation3::identity();
+        let mut last = -1.0;
+        for k in 0..=314 {
+            let angle = k as f64 * 0.01;
+            let c = chordal_distance_squared(&Rotation3::new(Vector3::new(0.0, 0.0, angle)), &base);
+            assert!(c > last, "{angle}");
+            last = c;
+        }
+        assert_eq!(angle_from_chordal_squared(0.0), 0.0);
+        assert_eq!(angle_from_chordal_squared(8.0), core::f64::consts::PI);
+        assert_eq!(angle_from_chordal_squared(9.0), core::f64::consts::PI);
     }
 
     #[test]

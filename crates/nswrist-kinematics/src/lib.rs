@@ -36,8 +36,11 @@
 //!   [`Jacobian::condition`] = cond₂(D⁻¹N).
 //! - [`Estimator`]: incremental forward kinematics (eqs. 6–7 with the errata), by
 //!   [`FkMethod::Screw`] (the paper's, drift ∝ T²) or [`FkMethod::Magnus`] (drift ∝ T³).
-//! - [`orientation_error`]: the angle between two orientations, to judge an estimate.
+//! - [`orientation_error`]: the angle between two orientations, to judge an estimate;
+//!   [`chordal_distance_squared`], a monotone function of it without trigonometry, for
+//!   running maxima ([`angle_from_chordal_squared`] converts back).
 //! - [`orthonormalized`]: one Newton step to the nearest rotation, R (3I − RᵀR) / 2.
+//! - [`sin_cos_sinc`]: sine, cosine and sinc of the small angles of one sample, by series.
 //! - Errors: [`KinematicsError`], wrapping [`nswrist_geometry::GeometryError`].
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
@@ -50,11 +53,12 @@ mod linalg;
 
 pub use error::KinematicsError;
 pub use fk::{
-    Estimator, EstimatorOptions, FkMethod, FkStep, MAX_ITERATIONS_LIMIT, orientation_error,
+    Estimator, EstimatorOptions, FkMethod, FkStep, MAX_ITERATIONS_LIMIT,
+    angle_from_chordal_squared, chordal_distance_squared, orientation_error,
 };
 pub use ik::limb_lengths;
 pub use jacobian::{HorizontalBlock, Jacobian, MAX_CONDITION};
-pub use linalg::orthonormalized;
+pub use linalg::{SERIES_LIMIT, orthonormalized, sin_cos_sinc};
 
 #[cfg(test)]
 pub(crate) mod test_support {

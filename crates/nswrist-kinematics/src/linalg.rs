@@ -113,6 +113,42 @@ impl So3Coefficients {
     }
 }
 
+/// Up to this |x|, rad, [`sin_cos_sinc`] sums its series (exact to round-off); above, it
+/// calls libm.
+pub const SERIES_LIMIT: f64 = 1.0 / 32.0;
+
+/// (sin x, cos x, sin x / x), x in rad. For |x| ≤ [`SERIES_LIMIT`] (the angles one
+/// sample turns through: rates times Ts) by their Taylor series, whose first dropped
+/// terms are below x⁸/9! ≈ 2.4e-18 relative (sinc) and x¹⁰/10! ≈ 2.5e-22 (cos), at a
+/// fraction of libm's cost; else by libm.
+///
+/// ```
+/// use nswrist_kinematics::sin_cos_sinc;
+/// let (s, c, sinc) = sin_cos_sinc(1e-3);
+/// assert!((s - 1e-3f64.sin()).abs() < 1e-19 && (c - 1e-3f64.cos()).abs() < 2e-16);
+/// assert!((sinc - s / 1e-3).abs() < 2e-16);
+/// ```
+#[inline]
+pub fn sin_cos_sinc(x: f64) -> (f64, f64, f64) {
+    if x.abs() <= SERIES_LIMIT {
+        let x2 = x * x;
+        // Products with the rounded reciprocals, not divisions.
+        const R6: f64 = 1.0 / 6.0;
+        const R12: f64 = 1.0 / 12.0;
+        const R20: f64 = 1.0 / 20.0;
+        const R30: f64 = 1.0 / 30.0;
+        const R42: f64 = 1.0 / 42.0;
+        const R56: f64 = 1.0 / 56.0;
+        const R72: f64 = 1.0 / 72.0;
+        let sinc = 1.0 - x2 * R6 * (1.0 - x2 * R20 * (1.0 - x2 * R42 * (1.0 - x2 * R72)));
+        let cos = 1.0 - 0.5 * x2 * (1.0 - x2 * R12 * (1.0 - x2 * R30 * (1.0 - x2 * R56)));
+        (x * sinc, cos, sinc)
+    } else {
+        let (s, c) = x.sin_cos();
+        (s, c, s / x)
+    }
+}
+
 /// The 2-norm condition number σ_max / σ_min of a 2×2 matrix, in closed form
 /// (σ₁² + σ₂² = ‖M‖_F², σ₁σ₂ = |det M|). Infinite when singular, NaN when not finite.
 #[inline]
@@ -267,6 +303,31 @@ mod tests {
             1e8
         ));
         assert!(exceeds_condition(&Matrix2::new(1.0, 2.0, 2.0, 4.0), 1e8));
+    }
+
+    proptest! {
+        /// The series against libm, the independent check.
+        #[test]
+        fn series_sin_cos_sinc_are_libm_to_round_off(x in -SERIES_LIMIT..SERIES_LIMIT) {
+            let (s, c, sinc) = sin_cos_sinc(x);
+            prop_assert!((s - x.sin()).abs() <= 2.0 * f64::EPSILON * x.abs());
+            prop_assert!((c - x.cos()).abs() <= f64::EPSILON);
+            if x != 0.0 {
+                prop_assert!((sinc - x.sin() / x).abs() <= 2.0 * f64::EPSILON);
+            }
+        }
+
+        #[test]
+        fn sin_cos_sinc_beyond_the_series_is_libm(x in prop_oneof![-10.0..-SERIES_LIMIT, SERIES_LIMIT..10.0]) {
+            prop_assume!(x.abs() > SERIES_LIMIT);
+            let (s, c) = x.sin_cos();
+            prop_assert_eq!(sin_cos_sinc(x), (s, c, s / x));
+        }
+    }
+
+    #[test]
+    fn sin_cos_sinc_at_zero() {
+        assert_eq!(sin_cos_sinc(0.0), (0.0, 1.0, 1.0));
     }
 
     #[test]
