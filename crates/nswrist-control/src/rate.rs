@@ -1,8 +1,8 @@
 //! From the chain-form controller's Euler inputs to the limb-rate command of the robot.
 
 use nalgebra::{Rotation3, Vector2};
-use nswrist_geometry::{Euler, Geometry};
-use nswrist_kinematics::{Jacobian, limb_lengths};
+use nswrist_geometry::{Euler, EulerSinCos, Geometry};
+use nswrist_kinematics::{Jacobian, limb_lengths, sin_cos_sinc};
 use nswrist_model::{EulerInput, angular_velocity, flow};
 use serde::{Deserialize, Serialize};
 
@@ -49,7 +49,8 @@ impl RateCommand {
     ) -> Vector2<f64> {
         match self {
             Self::Exact => {
-                let target = flow(euler, v, ts).rotation();
+                let target =
+                    held_arc_end(rotation, v, ts).unwrap_or_else(|| flow(euler, v, ts).rotation());
                 (limb_lengths(geometry, &target) - limb_lengths(geometry, rotation)) / ts
             }
             Self::Jacobian => {
@@ -59,9 +60,69 @@ impl RateCommand {
     }
 }
 
+/// The end of the held arc of eq. 16 from `rotation`: the rotation of
+/// [`flow`]`(q, v, ts)` with q the Euler angles of `rotation`, built by angle addition
+/// from the sines and cosines that `rotation` holds ([`EulerSinCos::from_rotation`]) and
+/// those of the small increments, so without the three arctangents and three `sin_cos`
+/// of the round trip through the angles. `None` where the angles are undefined
+/// (gimbal lock, non-finite entries): the caller then takes the round trip, which fails
+/// the same way the estimate did.
+///
+/// The increments are those of [`flow`]: Δα = v1·Ts, Δβ = v2·Ts and
+/// Δγ = v1·Ts·sin(β + Δβ/2)·sinc(Δβ/2), the closed form of ∫ sin β(t)·v1 dt.
+///
+/// Reference: eqs. 1 and 16.
+#[inline]
+fn held_arc_end(rotation: &Rotation3<f64>, v: EulerInput, ts: f64) -> Option<Rotation3<f64>> {
+    let start = EulerSinCos::from_rotation(rotation).ok()?;
+    let (da, db) = (v.v1 * ts, v.v2 * ts);
+    let half = 0.5 * db;
+    let (s_half, c_half, sinc_half) = sin_cos_sinc(half);
+    let (sb, cb) = (start.sin[1], start.cos[1]);
+    // sin(β + Δβ/2) by angle addition.
+    let dg = da * (sb * c_half + cb * s_half) * sinc_half;
+    let mut end = start;
+    for (i, d) in [da, db, dg].into_iter().enumerate() {
+        let (sd, cd, _) = sin_cos_sinc(d);
+        let (s, c) = (start.sin[i], start.cos[i]);
+        end.sin[i] = s * cd + c * sd;
+        end.cos[i] = c * cd - s * sd;
+    }
+    Some(end.rotation())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The arc end by angle addition against the round trip through the angles
+        /// (atan2 of eq. 8, eq. 16 in closed form, sin_cos of eq. 1): the same rotation,
+        /// on both sides of the series limit.
+        #[test]
+        fn held_arc_end_is_the_flow_of_the_angles(
+            a in -1.5..1.5f64, b in -1.4..1.4f64, g in -3.1..3.1f64,
+            v1 in -40.0..40.0f64, v2 in -40.0..40.0f64,
+            ts in prop_oneof![1e-4..1e-3f64, 1e-3..0.2f64],
+        ) {
+            let r = Euler::new(a, b, g).rotation();
+            let q = Euler::from_rotation(&r).unwrap();
+            let v = EulerInput::new(v1, v2);
+            let reference = flow(&q, v, ts).rotation();
+            let got = held_arc_end(&r, v, ts).unwrap();
+            let diff = (got.matrix() - reference.matrix()).amax();
+            prop_assert!(diff < 1e-15 / b.cos(), "{diff:e}");
+        }
+    }
+
+    #[test]
+    fn the_arc_end_is_refused_where_the_angles_are_undefined() {
+        let lock = Euler::new(0.3, core::f64::consts::FRAC_PI_2, 0.2).rotation();
+        assert!(held_arc_end(&lock, EulerInput::new(0.1, 0.1), 1e-3).is_none());
+    }
 
     /// The secant moves the limbs to the IK of the held arc's end; the tangent is the
     /// derivative of the limb lengths along it at the start (central difference).
