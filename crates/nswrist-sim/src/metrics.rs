@@ -1,5 +1,6 @@
 //! Figures of merit of a run, accumulated while it runs (no pass over the trace).
 
+use nswrist_kinematics::angle_from_chordal_squared;
 use serde::Serialize;
 
 /// The moment a controller entered a stage.
@@ -47,6 +48,10 @@ pub(crate) struct MetricsAccumulator {
     last_stage: u8,
     ts: f64,
     band: f64,
+    /// Robot plant: the largest squared chordal distance between estimate and truth,
+    /// turned into `max_estimate_error` by `finish` (one arcsine a run, not an atan2
+    /// a sample).
+    max_estimate_chord2: f64,
 }
 
 impl MetricsAccumulator {
@@ -68,6 +73,7 @@ impl MetricsAccumulator {
             last_stage: 0,
             ts,
             band,
+            max_estimate_chord2: 0.0,
         }
     }
 
@@ -101,11 +107,14 @@ impl MetricsAccumulator {
         }
     }
 
-    pub fn observe_robot(&mut self, estimate_error: f64, saturated: bool, lengths: [f64; 2]) {
+    /// Record one robot sample: `estimate_chord2` is the squared chordal distance
+    /// ‖R̂ − R‖_F² between estimate and truth
+    /// ([`chordal_distance_squared`](nswrist_kinematics::chordal_distance_squared)), a
+    /// strictly increasing function of their angle.
+    pub fn observe_robot(&mut self, estimate_chord2: f64, saturated: bool, lengths: [f64; 2]) {
+        // `max` drops a NaN, as the maximum of the angles did.
+        self.max_estimate_chord2 = self.max_estimate_chord2.max(estimate_chord2);
         let m = &mut self.metrics;
-        if let Some(e) = &mut m.max_estimate_error {
-            *e = e.max(estimate_error);
-        }
         if saturated {
             if let Some(s) = &mut m.saturation_time {
                 *s += self.ts;
@@ -119,6 +128,9 @@ impl MetricsAccumulator {
 
     /// Close the accounting at the end time `t_end` of the run.
     pub fn finish(mut self, t_end: f64) -> Metrics {
+        if let Some(e) = &mut self.metrics.max_estimate_error {
+            *e = angle_from_chordal_squared(self.max_estimate_chord2);
+        }
         self.metrics.time_to_converge = if self.ended_outside {
             None
         } else {

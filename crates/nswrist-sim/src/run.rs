@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use nswrist_control::Controller;
 use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
 use nswrist_kinematics::{
-    Estimator, EstimatorOptions, KinematicsError, limb_lengths, orientation_error,
+    Estimator, EstimatorOptions, KinematicsError, chordal_distance_squared, limb_lengths,
 };
 use nswrist_model::{ChainInput, DormandPrince, EulerInput, OdeFailure};
 
@@ -201,7 +201,8 @@ struct Robot {
 /// What the actuation of one sample did (robot plant).
 #[derive(Clone, Copy, Debug)]
 struct Actuation {
-    estimate_error: f64,
+    /// ‖R̂ − R‖_F² between estimate and truth: a monotone function of their angle.
+    estimate_chord2: f64,
     saturated: bool,
 }
 
@@ -255,7 +256,7 @@ impl Plant {
                 r.limb_rates = rates;
                 row.limb_rates = rates.into();
                 Some(Actuation {
-                    estimate_error: orientation_error(&r_est, &r.wrist.rotation),
+                    estimate_chord2: chordal_distance_squared(&r_est, &r.wrist.rotation),
                     saturated: saturation.any(),
                 })
             }
@@ -660,7 +661,7 @@ impl Simulation {
         if let Some(a) = self.plant.actuate(&estimate, v, self.ts, &mut self.row) {
             let lengths = self.row.lengths;
             self.metrics
-                .observe_robot(a.estimate_error, a.saturated, lengths);
+                .observe_robot(a.estimate_chord2, a.saturated, lengths);
         }
 
         if let Some(reason) = self.finished(t, max_error) {

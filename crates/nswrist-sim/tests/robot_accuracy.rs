@@ -51,8 +51,9 @@ fn replay_errors(name: &str, substeps: Option<usize>) -> (usize, f64, f64) {
 }
 
 /// The stated accuracy of the robot plant at the built-in scenarios' settings.
-/// Measured: at most 1.7e-15 rad a sample and 1.9e-13 rad over a run at
-/// `substeps = 1` (4 substeps: 6.5e-16 and 2.3e-14).
+/// Measured: at most 1.6e-15 rad a sample and 1.8e-13 rad over a run at
+/// `substeps = 1` (4 substeps: 6.9e-16 and 1.5e-14). One step a sample takes the
+/// disturbance's step angle by series (`sample_disturbances`), the reference by libm.
 const LOCAL_BOUND: f64 = 1e-14;
 const GLOBAL_BOUND: f64 = 1e-12;
 

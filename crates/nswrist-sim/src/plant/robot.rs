@@ -2,7 +2,9 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use nswrist_geometry::Geometry;
-use nswrist_kinematics::{HorizontalBlock, KinematicsError, limb_lengths, orthonormalized};
+use nswrist_kinematics::{
+    HorizontalBlock, KinematicsError, limb_lengths, orthonormalized, sin_cos_sinc,
+};
 use nswrist_model::try_rk4_step;
 
 use super::stage_disturbances;
@@ -19,8 +21,8 @@ use crate::scenario::MAX_SUBSTEPS;
 ///
 /// Accuracy: with the limb rates held the flow is smooth over a sample, and one RK4
 /// step of Ts = 1 ms is already at round-off. Replaying the limb rates of the built-in
-/// robot runs, one step a sample differs from RK4 at 64 substeps by at most 1.7e-15 rad
-/// per sample and 1.9e-13 rad over a 20 s run (test `robot_accuracy`), so the robot
+/// robot runs, one step a sample differs from RK4 at 64 substeps by at most 1.6e-15 rad
+/// per sample and 1.8e-13 rad over a 20 s run (test `robot_accuracy`), so the robot
 /// scenarios take `substeps = 1`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotPlant {
@@ -103,7 +105,7 @@ impl RobotPlant {
         let mut one = [0.0; 3];
         let all;
         let (d, substeps): (&[f64], usize) = if substeps == 1 {
-            disturbance.fill(t, 0.5 * h, &mut one);
+            sample_disturbances(disturbance, t, 0.5 * h, &mut one);
             (&one, 1)
         } else {
             let mut buf = [0.0; 2 * MAX_SUBSTEPS + 1];
@@ -125,5 +127,63 @@ impl RobotPlant {
         r = orthonormalized(&r);
         self.rotation = Rotation3::from_matrix_unchecked(r);
         Ok(())
+    }
+}
+
+/// d(t) at t0, t0 + step and t0 + 2·step: the recurrence of [`Disturbance::fill`], with
+/// the sine and cosine of each sinusoid's step angle ω·step (about 5e-4 rad for the
+/// paper's 1 rad/s and a 1 ms sample) by series ([`sin_cos_sinc`]) rather than a second
+/// libm call. The values agree with `fill` to a few ulp (test
+/// `sample_disturbances_are_fill_to_round_off`).
+#[inline]
+fn sample_disturbances(disturbance: &Disturbance, t0: f64, step: f64, out: &mut [f64; 3]) {
+    let (components, offset) = disturbance.parts();
+    *out = [offset; 3];
+    for &(a, w, p) in components {
+        let (mut s, mut c) = (w * t0 + p).sin_cos();
+        let (sd, cd, _) = sin_cos_sinc(w * step);
+        for d in out.iter_mut() {
+            *d += a * s;
+            (s, c) = (s * cd + c * sd, c * cd - s * sd);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::disturbance::DisturbanceSpec;
+
+    #[test]
+    fn sample_disturbances_are_fill_to_round_off() {
+        let specs = [
+            DisturbanceSpec::None,
+            DisturbanceSpec::Constant { value: -0.2 },
+            DisturbanceSpec::default_for("sine").unwrap_or_default(),
+            DisturbanceSpec::Sine {
+                amplitude: 0.3,
+                frequency: 200.0,
+                phase: 0.4,
+            },
+            DisturbanceSpec::default_for("random").unwrap_or_default(),
+        ];
+        for spec in specs {
+            let d = Disturbance::new(&spec).unwrap_or_else(|e| panic!("{spec:?}: {e}"));
+            let bound = d.bound().max(1.0);
+            for k in 0..2000 {
+                let t = k as f64 * 1.37e-2;
+                for step in [5e-4, 5e-3, 0.1] {
+                    let (mut fast, mut reference) = ([0.0; 3], [0.0; 3]);
+                    sample_disturbances(&d, t, step, &mut fast);
+                    d.fill(t, step, &mut reference);
+                    for i in 0..3 {
+                        assert!(
+                            (fast[i] - reference[i]).abs() <= 8.0 * f64::EPSILON * bound,
+                            "{spec:?} t {t} step {step}: {fast:?} vs {reference:?}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }
