@@ -81,9 +81,16 @@ fn held_arc_end(rotation: &Rotation3<f64>, v: EulerInput, ts: f64) -> Option<Rot
     let (sb, cb) = (start.sin[1], start.cos[1]);
     // sin(β + Δβ/2) by angle addition.
     let dg = da * (sb * c_half + cb * s_half) * sinc_half;
+    let (sa, ca, _) = sin_cos_sinc(da);
+    let (sg, cg, _) = sin_cos_sinc(dg);
+    // Δβ's from its half angle's: sin 2x = 2 s c, cos 2x = 1 − 2 s².
+    let turns = [
+        (sa, ca),
+        (2.0 * s_half * c_half, 1.0 - 2.0 * s_half * s_half),
+        (sg, cg),
+    ];
     let mut end = start;
-    for (i, d) in [da, db, dg].into_iter().enumerate() {
-        let (sd, cd, _) = sin_cos_sinc(d);
+    for (i, (sd, cd)) in turns.into_iter().enumerate() {
         let (s, c) = (start.sin[i], start.cos[i]);
         end.sin[i] = s * cd + c * sd;
         end.cos[i] = c * cd - s * sd;
