@@ -121,7 +121,10 @@ mod tests {
             let reference = flow(&q, v, ts).rotation();
             let got = held_arc_end(&r, v, ts).unwrap();
             let diff = (got.matrix() - reference.matrix()).amax();
-            prop_assert!(diff < 1e-15 / b.cos(), "{diff:e}");
+            // Both sides round the turned angles: a few ulp of |v|·Ts on top of the
+            // 1e-15 of a sample's small turn (a 6 rad turn at Ts = 0.16 s needs it).
+            let turned = 2.0 * f64::EPSILON * (v1.abs() + v2.abs()) * ts;
+            prop_assert!(diff < (1e-15 + turned) / b.cos(), "{diff:e}");
         }
     }
 
