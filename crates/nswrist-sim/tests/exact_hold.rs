@@ -142,3 +142,41 @@ fn the_robot_plant_refuses_exact_by_key() {
         Some(nswrist_sim::Integrator::Exact)
     );
 }
+
+/// The sin β, cos β that the exact flow carries from sample to sample are recomputed
+/// exactly every `TRIG_RESYNC` samples (then the same bits as `sin_cos`), stay within a
+/// few dozen ulp in between, and the point of another β is always computed afresh.
+#[test]
+fn the_carried_sin_and_cos_of_beta_resynchronise() {
+    use nswrist_sim::{ChainPlant, Disturbance, DisturbanceSpec, ExactHold, TRIG_RESYNC};
+    let d = Disturbance::new(&DisturbanceSpec::Sine {
+        amplitude: 0.2,
+        frequency: 1.0,
+        phase: 0.0,
+    })
+    .unwrap();
+    let mut hold = ExactHold::new(1e-3, &d).unwrap();
+    let mut plant = ChainPlant {
+        q: nswrist_geometry::Euler::new(1.0, 0.5, 0.1),
+    };
+    let (mut exact_hits, mut worst) = (0, 0.0f64);
+    for k in 0..10 * TRIG_RESYNC as u64 {
+        let p = hold.point(&plant.q).unwrap();
+        let (s, c) = plant.q.beta.sin_cos();
+        if p.sin_beta() == s && p.cos_beta() == c {
+            exact_hits += 1;
+        }
+        if k % u64::from(TRIG_RESYNC) == 0 {
+            assert_eq!((p.sin_beta(), p.cos_beta()), (s, c), "k {k}");
+        }
+        worst = worst.max((p.sin_beta() - s).abs()).max((p.cos_beta() - c).abs());
+        let v = [-0.3 * plant.q.alpha, (2e-3 * k as f64).cos() - plant.q.beta];
+        plant.advance_exact_at(&mut hold, &p, k, v);
+    }
+    assert!(worst < 64.0 * f64::EPSILON, "{worst:e}");
+    assert!(exact_hits >= 10, "{exact_hits}");
+    // A β the flow did not produce gets its own sin_cos.
+    let other = nswrist_geometry::Euler::new(0.0, 0.25, 0.0);
+    let p = hold.point(&other).unwrap();
+    assert_eq!((p.sin_beta(), p.cos_beta()), 0.25f64.sin_cos());
+}
