@@ -61,6 +61,10 @@
 //! needs T* = Σ T_k*, and for T ≥ T* each sweep gets T_k = T_k*·T/T* (all limits met);
 //! for T < T* the planner refuses with [`PlanError::TooShort`] carrying T*.
 //! T* is the shortest duration *of this family*, not the minimum-time motion of the wrist.
+//! The search depends on the start, the goal and the limits only: [`Planner::path`] does it
+//! once, and its [`Path`] gives T* and the plans of every duration and objective
+//! ([`Path::plan`], [`Path::solve`]) bit for bit as [`Planner::plan`] and
+//! [`Planner::solve`], which search each time.
 //!
 //! # Optimal plans ([`Objective::Energy`], [`Objective::Time`])
 //! Both start from the feasible plan (its knots and, for energy, its split of T among the
@@ -164,7 +168,7 @@ pub use error::PlanError;
 pub use limbs::LimbLimits;
 pub use optimal::{Basis, MAX_PATH_BASIS, MAX_SPEED_BASIS, Objective};
 pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference};
-pub use planner::{DEFAULT_ACCEL, DEFAULT_MARGIN, PlanLimits, PlanSpec, Planner};
+pub use planner::{DEFAULT_ACCEL, DEFAULT_MARGIN, Path, PlanLimits, PlanSpec, Planner};
 pub use sweep::{PATH_LEN, SPEED_LEN, Sweep};
 pub use table::TABLE_COLUMNS;
 pub use trial::{LIMIT_TOLERANCE, PlanningOutcome, Replay, limit_ratio, planning_trial, replay};

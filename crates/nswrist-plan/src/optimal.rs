@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::nelder_mead::{NelderMead, Report};
 use crate::plan::{ENERGY_PANELS, MAX_SWEEPS, Plan};
+use crate::planner::{Path, check_duration};
 use crate::sweep::{PATH_LEN, SPEED_LEN, Sweep};
 use crate::{LimbLimits, PlanError, PlanLimits, Planner};
 
@@ -273,41 +274,51 @@ impl Planner {
         objective: Objective,
         basis: Basis,
     ) -> Result<Plan, PlanError> {
-        for (parameter, value, max) in [
-            ("basis.path", basis.path, MAX_PATH_BASIS),
-            ("basis.speed", basis.speed, MAX_SPEED_BASIS),
-        ] {
-            if value > max {
-                return Err(PlanError::InvalidParameter {
-                    parameter,
-                    value: value as f64,
-                    reason: "too many basis functions",
-                });
-            }
-        }
+        check_basis(basis)?;
+        check_duration(duration)?;
+        self.path(start, goal)?
+            .solve_with(duration, objective, basis)
+    }
+}
+
+impl Path {
+    /// [`Planner::solve`] along this path: the same plan, without the path search.
+    ///
+    /// # Errors
+    /// As [`Planner::solve`], except the errors of the search, which [`Planner::path`]
+    /// reported.
+    pub fn solve(&self, duration: f64, objective: Objective) -> Result<Plan, PlanError> {
+        self.solve_with(duration, objective, Basis::default())
+    }
+
+    /// [`Planner::solve_with`] along this path.
+    ///
+    /// # Errors
+    /// As [`Planner::solve_with`], except the errors of the search.
+    pub fn solve_with(
+        &self,
+        duration: f64,
+        objective: Objective,
+        basis: Basis,
+    ) -> Result<Plan, PlanError> {
+        check_basis(basis)?;
+        check_duration(duration)?;
         let base = match objective {
-            Objective::Feasible => self.plan(start, goal, duration)?,
-            Objective::Energy => match self.plan(start, goal, duration) {
+            Objective::Feasible => self.plan(duration)?,
+            Objective::Energy => match self.plan(duration) {
                 Err(PlanError::TooShort { .. }) => {
-                    return self.energy_from_time(start, goal, duration, basis);
+                    return self.energy_from_time(duration, basis);
                 }
                 other => other?,
             },
             Objective::Time => {
-                if !(duration.is_finite() && duration > 0.0) {
-                    return Err(PlanError::InvalidParameter {
-                        parameter: "duration",
-                        value: duration,
-                        reason: "must be positive and finite",
-                    });
-                }
-                let shortest = self.shortest_duration(start, goal)?;
+                let shortest = self.shortest_duration();
                 if shortest <= 0.0 {
-                    let mut plan = self.plan(start, goal, duration)?;
+                    let mut plan = self.plan(duration)?;
                     plan.objective = Objective::Time;
                     return Ok(plan);
                 }
-                self.plan(start, goal, shortest)?
+                self.plan(shortest)?
             }
         };
         if objective == Objective::Feasible || base.count == 0 {
@@ -315,23 +326,19 @@ impl Planner {
             plan.objective = objective;
             return Ok(plan);
         }
-        Ok(self.optimise(&base, objective, basis, None).0)
+        Ok(self.planner.optimise(&base, objective, basis, None).0)
     }
 
     /// Least energy in a `duration` shorter than the feasible plan's T*: start from the
     /// least-time plan's shapes, stretched to `duration`.
-    fn energy_from_time(
-        &self,
-        start: &Euler,
-        goal: &Euler,
-        duration: f64,
-        basis: Basis,
-    ) -> Result<Plan, PlanError> {
-        let shortest = self.shortest_duration(start, goal)?;
-        let feasible = self.plan(start, goal, shortest)?;
-        let (time, shapes) = self.optimise(&feasible, Objective::Time, basis, None);
+    fn energy_from_time(&self, duration: f64, basis: Basis) -> Result<Plan, PlanError> {
+        let shortest = self.shortest_duration();
+        let feasible = self.plan(shortest)?;
+        let (time, shapes) = self
+            .planner
+            .optimise(&feasible, Objective::Time, basis, None);
         if duration < time.duration {
-            let l = self.limits();
+            let l = self.planner.limits();
             return Err(PlanError::TooShort {
                 duration,
                 shortest: time.duration,
@@ -349,10 +356,30 @@ impl Planner {
             b.duration = t.duration * stretch;
         }
         Ok(self
+            .planner
             .optimise(&base, Objective::Energy, basis, Some(&shapes))
             .0)
     }
+}
 
+/// The basis sizes must not exceed [`MAX_PATH_BASIS`], [`MAX_SPEED_BASIS`].
+fn check_basis(basis: Basis) -> Result<(), PlanError> {
+    for (parameter, value, max) in [
+        ("basis.path", basis.path, MAX_PATH_BASIS),
+        ("basis.speed", basis.speed, MAX_SPEED_BASIS),
+    ] {
+        if value > max {
+            return Err(PlanError::InvalidParameter {
+                parameter,
+                value: value as f64,
+                reason: "too many basis functions",
+            });
+        }
+    }
+    Ok(())
+}
+
+impl Planner {
     /// Reshape every sweep of `base` for `objective`, from the shapes `starts` (default: the
     /// feasible sweep itself); a sweep keeps its start shape unless the optimum beats it
     /// (or the start breaks a limit) and meets every limit on the dense check.

@@ -5,7 +5,7 @@ use nswrist_model::ChainState;
 use serde::{Deserialize, Serialize};
 
 use crate::plan::{MAX_SWEEPS, Plan, PlanPeaks};
-use crate::sweep::Sweep;
+use crate::sweep::{Sweep, golden_section};
 use crate::{LimbLimits, Objective, PlanError};
 
 /// Grid of via α (per unit of the interval [−c, c]) in the two-sweep search.
@@ -178,6 +178,112 @@ impl Knots {
     }
 }
 
+/// The result of the path search of a [`Planner`] for one start and goal: the fastest
+/// candidate's sweeps, each lasting its own shortest duration. Planning from it at any
+/// duration ([`Self::plan`], [`Self::solve`]) repeats no search, and gives what the
+/// planner's own [`Planner::plan`] and [`Planner::solve`] give.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Path {
+    pub(crate) planner: Planner,
+    pub(crate) start: ChainState,
+    pub(crate) goal: ChainState,
+    /// The sweeps, their count and the sum of their shortest durations; `None` when
+    /// start = goal.
+    timed: Option<([Sweep; MAX_SWEEPS], usize, f64)>,
+}
+
+/// A duration must be positive and finite.
+pub(crate) fn check_duration(duration: f64) -> Result<(), PlanError> {
+    if duration.is_finite() && duration > 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidParameter {
+            parameter: "duration",
+            value: duration,
+            reason: "must be positive and finite",
+        })
+    }
+}
+
+impl Path {
+    /// The planner that searched this path.
+    pub const fn planner(&self) -> &Planner {
+        &self.planner
+    }
+
+    /// The shortest duration T* (s) of the path under the limits; 0 when start = goal.
+    pub fn shortest_duration(&self) -> f64 {
+        self.timed.map_or(0.0, |(_, _, shortest)| shortest)
+    }
+
+    /// The rest-to-rest plan along this path in `duration` seconds: [`Planner::plan`]
+    /// without its search.
+    ///
+    /// # Errors
+    /// As [`Planner::plan`], except the errors of the search ([`PlanError::OutsideWorkspace`],
+    /// [`PlanError::NoPath`]), which [`Planner::path`] reported.
+    pub fn plan(&self, duration: f64) -> Result<Plan, PlanError> {
+        check_duration(duration)?;
+        let (zs, zg) = (self.start, self.goal);
+        let limits = self.planner.limits;
+        let mut plan = Plan {
+            start: zs,
+            goal: zg,
+            duration,
+            shortest: 0.0,
+            limits,
+            sweeps: [Sweep::default(); MAX_SWEEPS],
+            count: 0,
+            peaks: PlanPeaks::default(),
+            objective: Objective::Feasible,
+            iterations: 0,
+            lower_bound: lower_bound(&limits, zs, zg),
+            energy: 0.0,
+        };
+        let Some((sweeps, count, shortest)) = self.timed else {
+            plan.measure(FINE_SAMPLES);
+            return Ok(plan);
+        };
+        // Each sweep gets the same multiple of its own shortest time, so every rate scales
+        // by shortest / duration.
+        plan.sweeps = sweeps;
+        plan.count = count;
+        if duration < shortest {
+            return Err(PlanError::TooShort {
+                duration,
+                shortest,
+                v1_max: limits.v1_max,
+                v2_max: limits.v2_max,
+                a1_max: limits.a1_max,
+                a2_max: limits.a2_max,
+            });
+        }
+        if let Some(l) = &self.planner.limbs {
+            if plan
+                .sweeps()
+                .iter()
+                .any(|s| !l.unit_peaks(s, FINE_SAMPLES).1)
+            {
+                let [stroke_min, stroke_max] = l.stroke();
+                return Err(PlanError::LimbStroke {
+                    stroke_min,
+                    stroke_max,
+                });
+            }
+        }
+        let scale = duration / shortest;
+        let mut t0 = 0.0;
+        for s in &mut plan.sweeps[..plan.count] {
+            s.t0 = t0;
+            s.duration *= scale;
+            t0 += s.duration;
+        }
+        plan.shortest = shortest;
+        plan.measure(FINE_SAMPLES);
+        Ok(plan)
+    }
+}
+
 impl Planner {
     /// Validate the limits.
     ///
@@ -248,10 +354,24 @@ impl Planner {
     /// # Errors
     /// As [`Self::plan`], without [`PlanError::TooShort`].
     pub fn shortest_duration(&self, start: &Euler, goal: &Euler) -> Result<f64, PlanError> {
+        Ok(self.path(start, goal)?.shortest_duration())
+    }
+
+    /// The path search from `start` to `goal`, done once: its [`Path`] gives the shortest
+    /// duration and plans at any duration ([`Path::plan`], [`Path::solve`]) without
+    /// searching again, with the same results as [`Self::plan`] and [`Self::solve`].
+    ///
+    /// # Errors
+    /// As [`Self::shortest_duration`].
+    pub fn path(&self, start: &Euler, goal: &Euler) -> Result<Path, PlanError> {
         let (zs, zg) = self.endpoints(start, goal)?;
-        Ok(self
-            .best(zs, zg)?
-            .map_or(0.0, |(knots, _)| self.timed(&knots).2))
+        let timed = self.best(zs, zg)?.map(|(knots, _)| self.timed(&knots));
+        Ok(Path {
+            planner: *self,
+            start: zs,
+            goal: zg,
+            timed,
+        })
     }
 
     /// A rest-to-rest plan from `start` to `goal` in `duration` seconds.
@@ -263,70 +383,8 @@ impl Planner {
     /// - [`PlanError::TooShort`] with the shortest feasible duration when the rate limits
     ///   cannot be met in `duration`.
     pub fn plan(&self, start: &Euler, goal: &Euler, duration: f64) -> Result<Plan, PlanError> {
-        if !(duration.is_finite() && duration > 0.0) {
-            return Err(PlanError::InvalidParameter {
-                parameter: "duration",
-                value: duration,
-                reason: "must be positive and finite",
-            });
-        }
-        let (zs, zg) = self.endpoints(start, goal)?;
-        let mut plan = Plan {
-            start: zs,
-            goal: zg,
-            duration,
-            shortest: 0.0,
-            limits: self.limits,
-            sweeps: [Sweep::default(); MAX_SWEEPS],
-            count: 0,
-            peaks: PlanPeaks::default(),
-            objective: Objective::Feasible,
-            iterations: 0,
-            lower_bound: lower_bound(&self.limits, zs, zg),
-            energy: 0.0,
-        };
-        let Some((knots, _)) = self.best(zs, zg)? else {
-            plan.measure(FINE_SAMPLES);
-            return Ok(plan);
-        };
-        // Each sweep gets the same multiple of its own shortest time, so every rate scales
-        // by shortest / duration.
-        let (sweeps, count, shortest) = self.timed(&knots);
-        plan.sweeps = sweeps;
-        plan.count = count;
-        if duration < shortest {
-            return Err(PlanError::TooShort {
-                duration,
-                shortest,
-                v1_max: self.limits.v1_max,
-                v2_max: self.limits.v2_max,
-                a1_max: self.limits.a1_max,
-                a2_max: self.limits.a2_max,
-            });
-        }
-        if let Some(l) = &self.limbs {
-            if plan
-                .sweeps()
-                .iter()
-                .any(|s| !l.unit_peaks(s, FINE_SAMPLES).1)
-            {
-                let [stroke_min, stroke_max] = l.stroke();
-                return Err(PlanError::LimbStroke {
-                    stroke_min,
-                    stroke_max,
-                });
-            }
-        }
-        let scale = duration / shortest;
-        let mut t0 = 0.0;
-        for s in &mut plan.sweeps[..plan.count] {
-            s.t0 = t0;
-            s.duration *= scale;
-            t0 += s.duration;
-        }
-        plan.shortest = shortest;
-        plan.measure(FINE_SAMPLES);
-        Ok(plan)
+        check_duration(duration)?;
+        self.path(start, goal)?.plan(duration)
     }
 
     /// The sweeps of `knots`, each lasting its own shortest (fine) duration, and their sum.
@@ -504,16 +562,7 @@ fn best_via_gamma(a: (f64, f64, f64), b: (f64, f64, f64), a1: f64, s1: f64) -> f
     let span = (a1 - a.0).abs() + (b.0 - a1).abs();
     let centre = a.2 + (b.2 - a.2) * (a1 - a.0).abs() / span;
     let half = 2.0 * span + (b.2 - a.2).abs();
-    let (mut lo, mut hi) = (centre - half, centre + half);
-    let phi = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..60 {
-        let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
-        if peak(x1) <= peak(x2) {
-            hi = x2;
-        } else {
-            lo = x1;
-        }
-    }
+    let (lo, hi) = golden_section(centre - half, centre + half, 60, peak, |f1, f2| f1 <= f2);
     0.5 * (lo + hi)
 }
 

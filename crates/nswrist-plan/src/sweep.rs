@@ -210,13 +210,31 @@ impl Sweep {
         self.rate_between(0.0, r) + self.rate_between(r, 1.0 - r) + self.rate_between(1.0 - r, 1.0)
     }
 
+    /// x(r) = ∫₀ʳ W·P dτ, where the middle piece of W starts: computed once by the loops
+    /// that sample a sweep many times ([`Self::unit_peaks`], [`Self::unit_energy`]) and
+    /// handed to [`Self::scaling_with`], which then gives the bits of [`Self::scaling`].
+    fn head(&self) -> f64 {
+        self.rate_between(0.0, self.ramp)
+    }
+
     /// x(τ), dx/dτ, d²x/dτ², in closed form (exact quadrature of the polynomial pieces).
     pub(crate) fn scaling(&self, tau: f64) -> [f64; 3] {
+        let r = self.ramp;
+        let head = if tau > r && tau <= 1.0 - r {
+            self.head()
+        } else {
+            0.0
+        };
+        self.scaling_with(tau, head)
+    }
+
+    /// [`Self::scaling`] given `head` = [`Self::head`] (read only on the middle piece).
+    fn scaling_with(&self, tau: f64, head: f64) -> [f64; 3] {
         let r = self.ramp;
         let x = if tau <= r {
             self.rate_between(0.0, tau)
         } else if tau <= 1.0 - r {
-            self.rate_between(0.0, r) + self.rate_between(r, tau)
+            head + self.rate_between(r, tau)
         } else {
             1.0 - self.rate_between(tau, 1.0)
         };
@@ -227,7 +245,16 @@ impl Sweep {
 
     /// The reference at local normalised time τ ∈ [0, 1].
     pub(crate) fn at(&self, tau: f64) -> (ChainState, ChainInput, ChainInput) {
-        let [x, s1, s2] = self.scaling(tau);
+        self.at_scaled(self.scaling(tau))
+    }
+
+    /// [`Self::at`] given `head` = [`Self::head`].
+    fn at_with(&self, tau: f64, head: f64) -> (ChainState, ChainInput, ChainInput) {
+        self.at_scaled(self.scaling_with(tau, head))
+    }
+
+    /// The reference from the time scaling [x, dx/dτ, d²x/dτ²] at some τ.
+    fn at_scaled(&self, [x, s1, s2]: [f64; 3]) -> (ChainState, ChainInput, ChainInput) {
         let xd = s1 / self.duration;
         let xdd = s2 / (self.duration * self.duration);
         let [g0, g1, g2, g3] = self.g(x);
@@ -248,12 +275,23 @@ impl Sweep {
         Reference::new(tau, z, u, u_dot)
     }
 
+    /// [`Self::unit`] given `head` = [`Self::head`].
+    fn unit_with(&self, tau: f64, head: f64) -> Reference {
+        let unit = Self {
+            duration: 1.0,
+            ..*self
+        };
+        let (z, u, u_dot) = unit.at_with(tau, head);
+        Reference::new(tau, z, u, u_dot)
+    }
+
     /// ∫₀¹ (v1² + v2²) dτ of the sweep run in unit time; the energy at duration T is this
     /// over T. Composite 8-point Gauss–Legendre on each smooth piece of W.
     pub(crate) fn unit_energy(&self, panels: usize) -> f64 {
         let r = self.ramp;
+        let head = self.head();
         let f = |t: f64| {
-            let v = self.unit(t).v;
+            let v = self.unit_with(t, head).v;
             v.v1 * v.v1 + v.v2 * v.v2
         };
         let mut sum = 0.0;
@@ -335,6 +373,7 @@ impl Sweep {
             ]
         };
         let r = self.ramp;
+        let head = self.head();
         let mut out = [0.0f64; 6];
         for (a, b) in [(0.0, r), (r, 1.0 - r), (1.0 - r, 1.0)] {
             if b <= a {
@@ -346,7 +385,7 @@ impl Sweep {
             let mut prev = [f64::NAN; 6];
             let mut just_set = [false; 6];
             for i in 0..=n {
-                let q = quantities(&self.unit(a + h * i as f64));
+                let q = quantities(&self.unit_with(a + h * i as f64, head));
                 for k in 0..6 {
                     if q[k].is_nan() {
                         return [f64::NAN; 6];
@@ -367,7 +406,9 @@ impl Sweep {
                 let peak = if precise {
                     let lo = a + (i as f64 - 1.0).max(0.0) * h;
                     let hi = a + (i as f64 + 1.0).min(n as f64) * h;
-                    v.max(golden_max(lo, hi, |t| quantities(&self.unit(t))[k]))
+                    v.max(golden_max(lo, hi, |t| {
+                        quantities(&self.unit_with(t, head))[k]
+                    }))
                 } else if left.is_finite() && right.is_finite() {
                     // The vertex of the parabola through (−1, left), (0, v), (1, right).
                     let curv = left - 2.0 * v + right;
@@ -386,17 +427,44 @@ impl Sweep {
     }
 }
 
-/// The largest value of f on [lo, hi] by golden-section search (f unimodal there).
-fn golden_max(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+/// `iterations` steps of golden-section search on [lo, hi]: the inner points
+/// x1 = hi − φ(hi − lo), x2 = lo + φ(hi − lo), and [lo, x2] is kept when
+/// `keep_lower(f(x1), f(x2))`, else [x1, hi]. Returns the last [lo, hi].
+///
+/// A point with the bits of one of the last step's reuses its value: f is pure, so the
+/// result is that of evaluating f at both points at every step, with fewer calls.
+pub(crate) fn golden_section(
+    mut lo: f64,
+    mut hi: f64,
+    iterations: usize,
+    f: impl Fn(f64) -> f64,
+    keep_lower: impl Fn(f64, f64) -> bool,
+) -> (f64, f64) {
     let phi = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..40 {
+    let mut known: [Option<(f64, f64)>; 2] = [None; 2];
+    let value = |x: f64, known: &[Option<(f64, f64)>; 2]| {
+        known
+            .iter()
+            .flatten()
+            .find(|(k, _)| k.to_bits() == x.to_bits())
+            .map_or_else(|| f(x), |&(_, v)| v)
+    };
+    for _ in 0..iterations {
         let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
-        if f(x1) >= f(x2) {
+        let (f1, f2) = (value(x1, &known), value(x2, &known));
+        known = [Some((x1, f1)), Some((x2, f2))];
+        if keep_lower(f1, f2) {
             hi = x2;
         } else {
             lo = x1;
         }
     }
+    (lo, hi)
+}
+
+/// The largest value of f on [lo, hi] by golden-section search (f unimodal there).
+fn golden_max(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let (lo, hi) = golden_section(lo, hi, 40, &f, |f1, f2| f1 >= f2);
     f(0.5 * (lo + hi))
 }
 
@@ -424,6 +492,40 @@ pub(crate) fn peak_of(n: usize, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn golden_section_gives_the_bits_of_evaluating_both_points_every_step() {
+        // The search as written before its values were reused.
+        let naive = |mut lo: f64, mut hi: f64, f: &dyn Fn(f64) -> f64| {
+            let phi = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..60 {
+                let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+                if f(x1) <= f(x2) {
+                    hi = x2;
+                } else {
+                    lo = x1;
+                }
+            }
+            (lo, hi)
+        };
+        let calls = std::cell::Cell::new(0);
+        let f = |x: f64| {
+            calls.set(calls.get() + 1);
+            (x - 0.3).abs().sqrt() + 0.1 * (7.0 * x).sin()
+        };
+        for (lo, hi) in [(-2.0, 3.0), (0.0, 1.0), (-1e-3, 5e-4), (0.3, 0.3)] {
+            for max in [false, true] {
+                let g = |x: f64| if max { -f(x) } else { f(x) };
+                calls.set(0);
+                let reused = golden_section(lo, hi, 60, g, |f1, f2| f1 <= f2);
+                let saved = 120 - calls.get();
+                let plain = naive(lo, hi, &g);
+                assert_eq!(reused.0.to_bits(), plain.0.to_bits(), "{lo} {hi} {max}");
+                assert_eq!(reused.1.to_bits(), plain.1.to_bits(), "{lo} {hi} {max}");
+                assert!(saved > 0 || lo == hi, "{lo} {hi}: nothing reused");
+            }
+        }
+    }
 
     #[test]
     fn gauss_is_exact_to_degree_fifteen() {

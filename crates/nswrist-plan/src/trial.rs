@@ -182,8 +182,9 @@ pub fn planning_trial(
             reason: "must be at least 1 and finite",
         });
     }
-    let planner = Planner::new(limits)?;
-    let shortest = planner.shortest_duration(start, goal)?;
+    // One path search serves the three objectives (as `Planner::solve` would find it).
+    let path = Planner::new(limits)?.path(start, goal)?;
+    let shortest = path.shortest_duration();
     if shortest <= 0.0 {
         return Err(PlanError::InvalidParameter {
             parameter: "goal",
@@ -192,9 +193,9 @@ pub fn planning_trial(
         });
     }
     let duration = stretch * shortest;
-    let feasible = planner.solve(start, goal, duration, Objective::Feasible)?;
-    let energy = planner.solve(start, goal, duration, Objective::Energy)?;
-    let time = planner.solve(start, goal, duration, Objective::Time)?;
+    let feasible = path.solve(duration, Objective::Feasible)?;
+    let energy = path.solve(duration, Objective::Energy)?;
+    let time = path.solve(duration, Objective::Time)?;
     let steps = |p: &Plan| ((p.duration() * REPLAY_RATE).ceil() as usize).max(2000);
     let samples = |p: &Plan| ((p.duration() * RESAMPLE_RATE).ceil() as usize).max(20_000);
     Ok(PlanningOutcome {

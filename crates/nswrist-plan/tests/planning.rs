@@ -230,3 +230,54 @@ fn limb_limits_hold_along_every_objective() {
     assert!(LimbLimits::new(&g, [0.3, 0.2], 1.0).is_err());
     assert!(LimbLimits::new(&g, [0.0, 1.0], f64::NAN).is_err());
 }
+
+#[test]
+fn a_path_searched_once_plans_as_the_planner_does() {
+    use nswrist_plan::{LimbLimits, Objective, PlanError, Planner};
+    let plain = Planner::new(PlanLimits::default()).unwrap();
+    let limbs = LimbLimits::new(&nswrist_geometry::Geometry::default(), [0.2, 0.6], 0.5).unwrap();
+    let mut d = Stream(11);
+    let mut pairs: Vec<(Euler, Euler)> = (0..3).map(|_| (d.pose(), d.pose())).collect();
+    // The paper's move, and start = goal (no sweep at all).
+    pairs.push((Euler::new(1.0, 0.5, 0.1), Euler::ZERO));
+    pairs.push((Euler::new(0.2, 0.1, 0.3), Euler::new(0.2, 0.1, 0.3)));
+    for (i, (a, b)) in pairs.iter().enumerate() {
+        for planner in [plain, plain.with_limbs(limbs)] {
+            let path = planner.path(a, b).unwrap();
+            assert_eq!(path.planner(), &planner);
+            let shortest = planner.shortest_duration(a, b).unwrap();
+            assert_eq!(path.shortest_duration().to_bits(), shortest.to_bits());
+            // Too short, exactly T*, stretched.
+            for t in [0.5 * shortest, shortest, 1.5 * shortest, 6.0] {
+                if t > 0.0 {
+                    assert_eq!(path.plan(t), planner.plan(a, b, t), "{i}: in {t}");
+                }
+            }
+            for bad in [0.0, -1.0, f64::NAN] {
+                assert!(matches!(
+                    path.plan(bad),
+                    Err(PlanError::InvalidParameter {
+                        parameter: "duration",
+                        ..
+                    })
+                ));
+            }
+        }
+        // The optimal objectives (searches of seconds in a debug build): energy below T*
+        // (from the least-time shapes) and above it, and the least time.
+        let path = plain.path(a, b).unwrap();
+        let shortest = path.shortest_duration().max(1.0);
+        for (t, objective) in [
+            (0.9 * shortest, Objective::Energy),
+            (1.5 * shortest, Objective::Energy),
+            (shortest, Objective::Time),
+            (shortest, Objective::Feasible),
+        ] {
+            assert_eq!(
+                path.solve(t, objective),
+                plain.solve(a, b, t, objective),
+                "{i}: in {t}, {objective:?}"
+            );
+        }
+    }
+}
