@@ -149,9 +149,73 @@ impl fmt::Display for Within {
     }
 }
 
+/// The probability with which the power statements of the report hold
+/// ([`detectable_rate`], [`power_line`]).
+pub const POWER: f64 = 0.95;
+
+/// The smallest per-trial failure probability p that `n` independent trials reveal (show
+/// at least one failing trial) with probability at least [`POWER`]: the p solving
+/// 1 − (1 − p)ⁿ = [`POWER`], i.e. 1 − (1 − [`POWER`])^(1/n) ≈ 3/n. 1 for no trials.
+pub fn detectable_rate(n: u64) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    1.0 - (1.0 - POWER).powf(1.0 / n as f64)
+}
+
+/// `x` in percent with three significant digits, e.g. `2.95%` or `0.0599%`.
+fn percent(x: f64) -> String {
+    let pct = 100.0 * x;
+    let decimals = if pct > 0.0 && pct.is_finite() {
+        (2 - pct.log10().floor() as i32).max(0) as usize
+    } else {
+        0
+    };
+    format!("{pct:.decimals$}%")
+}
+
+/// The thresholds line of a check whose `n` `units` must all pass: the failure rate it
+/// would reveal with probability [`POWER`] ([`detectable_rate`]).
+pub fn power_line(n: u64, units: &str) -> String {
+    format!(
+        "power: all {n} {units} must pass, so a failure rate of {} or more per {} fails the check with probability >= {}%",
+        percent(detectable_rate(n)),
+        units.trim_end_matches('s'),
+        Sig(100.0 * POWER)
+    )
+}
+
 /// Three angles as `(a, b, c)` with at most six significant digits.
 pub fn angles(q: [f64; 3]) -> String {
     format!("({}, {}, {})", Sig(q[0]), Sig(q[1]), Sig(q[2]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_detectable_rate_is_revealed_with_the_stated_power() {
+        for n in [1u64, 4, 100, 1000, 5000] {
+            let p = detectable_rate(n);
+            // P(at least one failure in n trials at rate p) = POWER, by the closed form...
+            let shown = 1.0 - (1.0 - p).powi(n as i32);
+            assert!((shown - POWER).abs() < 1e-12, "{n}: {shown}");
+            // ...and a rate 1% lower is revealed less often.
+            assert!(1.0 - (1.0 - 0.99 * p).powi(n as i32) < POWER, "{n}");
+            // The rule of three: about 3/n (-ln 0.05 = 2.996) for large n.
+            if n >= 100 {
+                assert!((p * n as f64 / 2.996 - 1.0).abs() < 0.02, "{n}: {p}");
+            }
+        }
+        assert_eq!(detectable_rate(0), 1.0);
+        assert_eq!(percent(detectable_rate(100)), "2.95%");
+        assert_eq!(percent(detectable_rate(5000)), "0.0599%");
+        assert_eq!(
+            power_line(1000, "pairs"),
+            "power: all 1000 pairs must pass, so a failure rate of 0.299% or more per pair fails the check with probability >= 95%"
+        );
+    }
 }
 
 // ---------------------------------------------------------------- figures

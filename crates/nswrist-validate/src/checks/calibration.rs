@@ -8,7 +8,7 @@ use nswrist_geometry::{Geometry, Sig};
 use nswrist_sim::{Scenario, Simulation};
 
 use super::regulation::{scenario_repro, share};
-use crate::check::{AtMost, Check};
+use crate::check::{AtMost, Check, power_line};
 use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
@@ -76,6 +76,7 @@ impl Check for Calibration {
                 format!("every fit identified: full rank, every standard deviation within {CALIBRATION_MAX_STD_PER_SIGMA} residual standard deviations"),
                 format!("every parameter within {CALIBRATION_MAX_SIGMAS} of its own standard deviations of the truth"),
                 format!("robot-smc-miscalibrated with the fitted geometry ends within {CALIBRATION_CLOSED_LOOP} rad of the goal"),
+                format!("{}; wrists: samples / 100", power_line(ca.trials, "wrists")),
             ],
             ..Section::failure(&ca.first_failure)
         }

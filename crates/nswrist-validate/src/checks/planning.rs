@@ -8,7 +8,7 @@ use nswrist_geometry::{Euler, Sig};
 use nswrist_plan::{LIMIT_TOLERANCE, PlanLimits, PlanningOutcome, planning_trial};
 
 use super::regulation::share;
-use crate::check::{AtMost, Check, angles};
+use crate::check::{AtMost, Check, angles, power_line};
 use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
@@ -32,6 +32,12 @@ pub const STRETCH: f64 = 1.5;
 
 /// Trials in quick mode: three pairs at each stretch.
 const QUICK_TRIALS: u64 = 6;
+
+/// The most pairs of `planning` and of `tracking`, reached at 20 000 samples: a pair costs
+/// three planner searches (about 0.1 s of one core for `planning`), so 10⁵ samples' share
+/// of 5000 would take most of the run. 1000 pairs that all pass reveal a failure rate of
+/// 0.3% per pair with probability 95% ([`crate::check::detectable_rate`]).
+pub const MAX_PAIRS: u64 = 1000;
 
 /// The check.
 #[derive(Clone, Copy, Debug)]
@@ -81,14 +87,16 @@ accumulator! {
     }
 }
 
-/// Trials: samples / 20 (100 at 2000 samples), at least [`QUICK_TRIALS`]; that many in
-/// quick mode. A pair solves three plans (tens of ms each in release), so this keeps the
-/// check to seconds while a full run still sees a hundred pairs.
+/// Trials: samples / 20 (100 at 2000 samples), at least [`QUICK_TRIALS`] and at most
+/// [`MAX_PAIRS`] (reached at 20 000 samples); [`QUICK_TRIALS`] in quick mode. A pair
+/// solves three plans (tens of ms each in release), so this keeps the check to seconds at
+/// the default count and to about two minutes at 10⁵ samples, while the power stated in
+/// the section ([`power_line`]) grows from 3% to 0.3% per pair.
 fn pairs(cfg: &Config) -> u64 {
     if cfg.quick {
         QUICK_TRIALS
     } else {
-        (cfg.samples / 20).max(QUICK_TRIALS)
+        (cfg.samples / 20).clamp(QUICK_TRIALS, MAX_PAIRS)
     }
 }
 
@@ -341,6 +349,10 @@ impl Check for Planning {
                 format!(
                     "every limit of the three plans on a dense resampling: ratio <= 1 + {}",
                     Sig(LIMIT_RATIO.0 - 1.0)
+                ),
+                format!(
+                    "{}; pairs: samples / 20, at most {MAX_PAIRS}",
+                    power_line(n, "pairs")
                 ),
             ],
             ..Section::failure(&p.first_failure)

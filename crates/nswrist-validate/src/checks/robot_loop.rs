@@ -12,7 +12,7 @@ use super::regulation::{
     paper_law_scenario, regulate, smc_params, stroke_ok,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
-use crate::check::{AtMost, Check, Plot};
+use crate::check::{AtMost, Check, Plot, power_line};
 use crate::stats::Stat;
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
@@ -131,6 +131,7 @@ impl Check for RobotLoop {
                     Sig(SMC_BAND_FLOOR)
                 ),
                 format!("estimate error <= {ESTIMATE_ERROR} rad; every limb inside its stroke"),
+                format!("{}; runs: samples / 20", power_line(r.ran(), "runs")),
             ],
             ..Section::failure(&r.first_failure)
         }

@@ -8,11 +8,11 @@ use serde_json::json;
 use nswrist_geometry::{Euler, Sig};
 use nswrist_sim::{ControllerSpec, Pose, Scenario, Simulation, StopReason};
 
-use super::planning::plan_command;
+use super::planning::{MAX_PAIRS, plan_command};
 use super::regulation::{
     fail_with_scenario, multi_pass_params, regulation_scenario, share, smc_params,
 };
-use crate::check::{AtMost, Check, angles};
+use crate::check::{AtMost, Check, angles, power_line};
 use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
@@ -64,12 +64,13 @@ fn plan_vs_regulator() -> Result<PlanVsRegulator, nswrist_sim::SimError> {
     })
 }
 
-/// Random pairs: samples / 20 (100 at 2000 samples), at least 4, as many as the
-/// `planning` check draws. Each pair plans a motion (three planner searches) and runs the
-/// tracked loop and a 30 s regulator, so it costs many regulation trials: the regulation
-/// checks carry the `--samples` count, this one a twentieth of it.
+/// Random pairs: samples / 20 (100 at 2000 samples), at least 4 and at most
+/// [`MAX_PAIRS`], as many as the `planning` check draws. Each pair plans a motion (two
+/// planner searches here, one more in the simulation) and runs the tracked loop and a 30 s
+/// regulator, so it costs many regulation trials: the regulation checks carry the
+/// `--samples` count, this one a twentieth of it, and the power stated in the section.
 fn random_pairs(cfg: &Config) -> u64 {
-    (cfg.samples / 20).max(4)
+    (cfg.samples / 20).clamp(4, MAX_PAIRS)
 }
 
 impl Check for Tracking {
@@ -143,6 +144,10 @@ impl Check for Tracking {
                 "regulator for comparison: multi-pass SMC on the same pair".into(),
                 format!(
                     "plan-track ({TRACKING_TIME} s plan from the paper's start) reaches the 0.01 rad band before paper-smc, within {TRACKED_ERROR} rad at T and without chattering"
+                ),
+                format!(
+                    "{}; pairs: samples / 20, at most {MAX_PAIRS}",
+                    power_line(tr.found, "planned pairs")
                 ),
             ],
             ..Section::failure(&tr.first_failure)
@@ -242,8 +247,10 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
             plan_command(a, b, "feasible", Some(time), &spec.limits())
         ))
     };
-    let shortest = match planner.shortest_duration(&qa, &qb) {
-        Ok(t) => t,
+    // One path search gives the shortest time and the plan (the simulation, building its
+    // tracking law from the scenario's [plan] table, searches once more).
+    let path = match planner.path(&qa, &qb) {
+        Ok(p) => p,
         Err(e) => {
             let why = format!("no plan {} -> {}: {e}", angles(a), angles(b));
             let inputs = plan_inputs(&why, TRACKING_TIME);
@@ -251,6 +258,7 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
             return acc;
         }
     };
+    let shortest = path.shortest_duration();
     acc.found = 1;
     acc.shortest_time.push(shortest);
     let t_plan = if shortest <= TRACKING_TIME {
@@ -260,7 +268,7 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
         (1.5 * shortest).max(3.0)
     };
     acc.plan_time.push(t_plan);
-    let Ok(plan) = planner.plan(&qa, &qb, t_plan) else {
+    let Ok(plan) = path.plan(t_plan) else {
         let why = format!(
             "plan {} -> {} in {} s refused",
             angles(a),
