@@ -65,8 +65,8 @@ fn plan_vs_regulator() -> Result<PlanVsRegulator, nswrist_sim::SimError> {
 }
 
 /// Random pairs: samples / 20 (100 at 2000 samples), at least 4 and at most
-/// [`MAX_PAIRS`], as many as the `planning` check draws. Each pair plans a motion (two
-/// planner searches here, one more in the simulation) and runs the tracked loop and a 30 s
+/// [`MAX_PAIRS`], as many as the `planning` check draws. Each pair plans a motion (one
+/// path search here, one more inside the simulation) and runs the tracked loop and a 30 s
 /// regulator, so it costs many regulation trials: the regulation checks carry the
 /// `--samples` count, this one a twentieth of it, and the power stated in the section.
 fn random_pairs(cfg: &Config) -> u64 {
