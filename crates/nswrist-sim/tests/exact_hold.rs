@@ -169,7 +169,9 @@ fn the_carried_sin_and_cos_of_beta_resynchronise() {
         if k % u64::from(TRIG_RESYNC) == 0 {
             assert_eq!((p.sin_beta(), p.cos_beta()), (s, c), "k {k}");
         }
-        worst = worst.max((p.sin_beta() - s).abs()).max((p.cos_beta() - c).abs());
+        worst = worst
+            .max((p.sin_beta() - s).abs())
+            .max((p.cos_beta() - c).abs());
         let v = [-0.3 * plant.q.alpha, (2e-3 * k as f64).cos() - plant.q.beta];
         plant.advance_exact_at(&mut hold, &p, k, v);
     }
