@@ -15,6 +15,8 @@ use crate::{Config, Section, accumulator};
 
 /// Sample periods of the check, s.
 pub const DRIFT_PERIODS: [f64; 3] = [0.02, 0.01, 0.005];
+/// Draws of a trial's motion before one that stays inside the workspace is taken.
+pub const MAX_DRAWS: usize = 64;
 /// The mean fitted order the screw method must show.
 pub const ORDER_SCREW: Within = Within(1.8, 2.2);
 /// The mean fitted order the magnus method must show.
@@ -77,39 +79,56 @@ impl Check for FkDrift {
     /// both FK methods fed its exact lengths at the three sample periods.
     fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> DriftAcc {
         let g = geometry_of(&cfg.base);
-        let q0 = [
-            trial::symmetric(d, 0.5),
-            trial::symmetric(d, 0.5),
-            trial::symmetric(d, 1.0),
-        ];
-        let mut wave = || {
-            (
-                trial::uniform(d, 0.1, 0.4),
-                trial::uniform(d, 0.3, 1.5),
-                trial::uniform(d, 0.0, 6.3),
-            )
-        };
-        let (a1, w1, p1) = wave();
-        let (a2, w2, p2) = wave();
-        let rate = |t: f64, x: &[f64; 3]| {
-            let v1 = a1 * (w1 * t + p1).sin();
-            [v1, a2 * (w2 * t + p2).cos(), x[1].sin() * v1]
-        };
+        let bound = cfg.base.effective_workspace_bound();
         let duration = 4.0;
         // The truth at every multiple of the finest period.
         let finest = DRIFT_PERIODS[2];
         let per = (finest / 1e-4).round() as usize;
         let h = finest / per as f64;
         let n = (duration / finest).round() as usize;
-        let mut x = q0;
-        let mut truth = Vec::with_capacity(n + 1);
-        truth.push(x);
-        for k in 0..n {
-            for j in 0..per {
-                x = rk4_step(rate, (k * per + j) as f64 * h, &x, h);
-            }
+        // A motion is drawn again (from the same trial stream) until it stays inside the
+        // workspace |α|, |β| ≤ c: the waves alone can carry α to ±2.7 rad, and near
+        // |α| = 1.43 rad the default wrist's FK Newton matrix is singular (at 10⁵
+        // samples, 10 of 2000 such trials were refused, one drifted 0.19 rad).
+        let mut draws = 0;
+        let (q0, [(a1, w1, p1), (a2, w2, p2)], truth) = loop {
+            draws += 1;
+            let q0 = [
+                trial::symmetric(d, 0.5),
+                trial::symmetric(d, 0.5),
+                trial::symmetric(d, 1.0),
+            ];
+            let mut wave = || {
+                (
+                    trial::uniform(d, 0.1, 0.4),
+                    trial::uniform(d, 0.3, 1.5),
+                    trial::uniform(d, 0.0, 6.3),
+                )
+            };
+            let waves = [wave(), wave()];
+            let [(a1, w1, p1), (a2, w2, p2)] = waves;
+            let rate = |t: f64, x: &[f64; 3]| {
+                let v1 = a1 * (w1 * t + p1).sin();
+                [v1, a2 * (w2 * t + p2).cos(), x[1].sin() * v1]
+            };
+            let mut x = q0;
+            let mut truth = Vec::with_capacity(n + 1);
             truth.push(x);
-        }
+            for k in 0..n {
+                for j in 0..per {
+                    x = rk4_step(rate, (k * per + j) as f64 * h, &x, h);
+                }
+                truth.push(x);
+            }
+            let inside = truth
+                .iter()
+                .all(|x| x[0].abs() <= bound && x[1].abs() <= bound);
+            // Bounded, so a base scenario with a tiny c cannot loop for ever; such a
+            // motion is then run as drawn and its refusals are reported.
+            if inside || draws == MAX_DRAWS {
+                break (q0, waves, truth);
+            }
+        };
         let mut acc = DriftAcc {
             trials: 1,
             ..DriftAcc::default()
@@ -182,6 +201,7 @@ impl Check for FkDrift {
                 format!("mean fitted order of screw in {ORDER_SCREW}"),
                 format!("mean fitted order of magnus in {ORDER_MAGNUS}"),
                 "no FK step refused".into(),
+                "motions redrawn until |alpha|, |beta| <= c throughout (the workspace bound of the base scenario)".into(),
             ],
             ..Section::failure(&f.first_failure)
         }
