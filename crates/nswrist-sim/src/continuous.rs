@@ -39,16 +39,16 @@ const SEARCH_ITERATIONS: usize = 80;
 
 /// The closed-loop right-hand side: v from the controller's continuous-time law at the
 /// state itself, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β·v1, Ė = |v1| + |v2|, and the law's
-/// own state's rate.
+/// own state's rate; `n` = [`law_states`] of the controller.
 pub(crate) fn closed_loop_rate(
     controller: &mut (dyn Controller + Send),
+    n: usize,
     disturbance: &Disturbance,
     t: f64,
     x: &State,
 ) -> Result<State, String> {
     let point = ChartPoint::new(&Euler::new(x[0], x[1], x[2]))
         .map_err(|e| ControlError::from(e).to_string())?;
-    let n = controller.continuous_states().unwrap_or(0).min(LAW_STATES);
     let mut w_rate = [0.0; LAW_STATES];
     let u = controller
         .control_continuous(t, &point, &x.as_slice()[4..4 + n], &mut w_rate[..n])
@@ -65,6 +65,11 @@ pub(crate) fn closed_loop_rate(
 
 /// The law states the state vector carries.
 const LAW_STATES: usize = nswrist_control::MAX_CONTINUOUS_STATES;
+
+/// How many of the state vector's law states `controller` uses.
+pub(crate) fn law_states(controller: &(dyn Controller + Send)) -> usize {
+    controller.continuous_states().unwrap_or(0).min(LAW_STATES)
+}
 
 /// The text of an integrator failure.
 pub(crate) fn ode_failure(e: OdeFailure<String>) -> String {
@@ -339,7 +344,8 @@ impl Continuous {
                 return Ok(());
             }
             let (t0, x0, f0) = (self.ode.t(), *self.ode.x(), *self.ode.rate());
-            let mut f = |t: f64, x: &State| closed_loop_rate(controller, disturbance, t, x);
+            let n = law_states(controller);
+            let mut f = |t: f64, x: &State| closed_loop_rate(controller, n, disturbance, t, x);
             self.ode
                 .step(t_stop, f64::INFINITY, &mut f)
                 .map_err(ode_failure)?;

@@ -14,7 +14,8 @@ use nswrist_model::{ChainInput, ChartPoint, Dop853, EulerInput};
 use crate::SimError;
 use crate::build::build_controller;
 use crate::continuous::{
-    Continuous, Limits, State, StepObserver, closed_loop_rate, ode_failure, sample_strictly_after,
+    Continuous, Limits, State, StepObserver, closed_loop_rate, law_states, ode_failure,
+    sample_strictly_after,
 };
 use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
@@ -496,39 +497,41 @@ impl Simulation {
         } else {
             Plant::Chain(ChainPlant { q: initial })
         };
-        let continuous =
-            if s.mode == Mode::Continuous {
-                let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0, 0.0);
-                let mut f =
-                    |t: f64, x: &State| closed_loop_rate(controller.as_mut(), &disturbance, t, x);
-                let ode = Dop853::new(0.0, x0, s.ode.rtol, s.ode.atol, s.duration, &mut f)
-                    .map_err(|e| SimError::InvalidSetting {
+        let continuous = if s.mode == Mode::Continuous {
+            let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0, 0.0);
+            let n = law_states(controller.as_ref());
+            let mut f =
+                |t: f64, x: &State| closed_loop_rate(controller.as_mut(), n, &disturbance, t, x);
+            let ode =
+                Dop853::new(0.0, x0, s.ode.rtol, s.ode.atol, s.duration, &mut f).map_err(|e| {
+                    SimError::InvalidSetting {
                         parameter: "mode".into(),
                         value: "continuous".into(),
                         reason: ode_failure(e),
-                    })?;
-                let limits = Limits {
-                    goal,
-                    band: s.convergence.tolerance,
-                    bound: bound.value(),
-                    stop_on_convergence: s.convergence.stop,
-                    hold: s.convergence.hold,
-                };
-                let v2 = ode.rate()[1] - disturbance.at(0.0);
-                let stage = controller.status().stage.unwrap_or(0);
-                let mut row_controller = build_controller(s)?;
-                row_controller.start(0.0, &initial)?;
-                Some(Box::new(Continuous {
-                    ode,
-                    t_end: samples as f64 * s.sample_time,
-                    observer: StepObserver::new(limits, &x0, v2, stage),
-                    stop: None,
-                    row_controller,
-                    last: x0,
-                }))
-            } else {
-                None
+                    }
+                })?;
+            let limits = Limits {
+                goal,
+                band: s.convergence.tolerance,
+                bound: bound.value(),
+                stop_on_convergence: s.convergence.stop,
+                hold: s.convergence.hold,
             };
+            let v2 = ode.rate()[1] - disturbance.at(0.0);
+            let stage = controller.status().stage.unwrap_or(0);
+            let mut row_controller = build_controller(s)?;
+            row_controller.start(0.0, &initial)?;
+            Some(Box::new(Continuous {
+                ode,
+                t_end: samples as f64 * s.sample_time,
+                observer: StepObserver::new(limits, &x0, v2, stage),
+                stop: None,
+                row_controller,
+                last: x0,
+            }))
+        } else {
+            None
+        };
         let mut resolved = s.clone();
         resolved.geometry = Some(geometry);
         resolved.integrator = Some(integrator);
