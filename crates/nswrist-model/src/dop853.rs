@@ -563,6 +563,25 @@ mod tests {
         assert!(ode.stats().accepted < 60);
     }
 
+    /// The continuous extension is of order 7: one step of ẋ = 7t⁶ (an integrand the
+    /// 8th-order weights integrate exactly) has the interpolant x(t) = t⁷ to round-off
+    /// everywhere inside the step, every one of its seven coefficients taking part.
+    #[test]
+    fn dense_output_is_exact_for_a_seventh_degree_solution() {
+        let mut f = |t: f64, _x: &Vector1<f64>| Ok::<_, ()>(Vector1::new(7.0 * t.powi(6)));
+        // Tolerances loose enough to take the whole interval in one step.
+        let mut ode = Dop853::new(0.0, Vector1::new(0.0), 1e3, 1e3, 1.0, &mut f).unwrap();
+        ode.h = 1.0;
+        ode.step(1.0, 1.0, &mut f).unwrap();
+        assert_eq!(ode.t(), 1.0);
+        assert!((ode.x()[0] - 1.0).abs() < 1e-14, "{}", ode.x()[0]);
+        for i in 0..=20 {
+            let t = f64::from(i) / 20.0;
+            let d = ode.dense(t)[0];
+            assert!((d - t.powi(7)).abs() < 1e-13, "t {t}: {d} vs {}", t.powi(7));
+        }
+    }
+
     #[test]
     fn failures_are_reported() {
         let mut bad = |_t: f64, x: &Vector1<f64>| {
