@@ -208,6 +208,7 @@ impl ChartPoint {
     /// # Errors
     /// As [`ChartPoint::new`], and [`ModelError::OutOfRange`] naming `cos_beta` or
     /// `sin_beta` for a pair that fails the checks.
+    #[inline]
     pub fn with_trig(q: &Euler, sin_beta: f64, cos_beta: f64) -> Result<Self, ModelError> {
         finite("alpha", q.alpha)?;
         finite("beta", q.beta)?;

@@ -78,6 +78,7 @@ impl MetricsAccumulator {
     }
 
     /// Record the state at sample time `t` with its largest |error|.
+    #[inline]
     pub fn observe_state(&mut self, t: f64, euler: &[f64; 3], max_error: f64) {
         let m = &mut self.metrics;
         m.max_abs_alpha = m.max_abs_alpha.max(euler[0].abs());
@@ -102,11 +103,17 @@ impl MetricsAccumulator {
         }
     }
 
+    #[inline]
     pub fn observe_stage(&mut self, t: f64, stage: u8) {
         if stage != self.last_stage {
-            self.metrics.stages.push(StageEntry { stage, t });
-            self.last_stage = stage;
+            self.enter_stage(t, stage);
         }
+    }
+
+    #[cold]
+    fn enter_stage(&mut self, t: f64, stage: u8) {
+        self.metrics.stages.push(StageEntry { stage, t });
+        self.last_stage = stage;
     }
 
     /// Record one robot sample: `estimate_chord2` is the squared chordal distance

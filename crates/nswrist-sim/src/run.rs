@@ -164,6 +164,31 @@ struct Robot {
     limb_rates: Vector2<f64>,
 }
 
+impl Robot {
+    /// Rate command → actuators: what is held over the next sample.
+    fn actuate(
+        &mut self,
+        estimate: &Euler,
+        v: EulerInput,
+        ts: f64,
+        row: &mut TraceRow,
+    ) -> Actuation {
+        // Everything up to the limits uses the estimate and the model geometry: all the
+        // controller knows.
+        let r_est = *self.estimator.rotation();
+        let command = self
+            .command
+            .limb_rates(&self.model, &r_est, estimate, v, ts);
+        let (rates, saturation) = self.actuators.limit(&row.lengths.into(), &command, ts);
+        self.limb_rates = rates;
+        row.limb_rates = rates.into();
+        Actuation {
+            estimate_chord2: chordal_distance_squared(&r_est, &self.wrist.rotation),
+            saturated: saturation.any(),
+        }
+    }
+}
+
 /// What the actuation of one sample did (robot plant).
 #[derive(Clone, Copy, Debug)]
 struct Actuation {
@@ -199,61 +224,6 @@ impl Plant {
                 let estimate = r.estimator.euler()?;
                 row.estimate = estimate.to_array();
                 Ok(estimate)
-            }
-        }
-    }
-
-    /// Rate command → actuators: what is held over the next sample.
-    fn actuate(
-        &mut self,
-        estimate: &Euler,
-        v: EulerInput,
-        ts: f64,
-        row: &mut TraceRow,
-    ) -> Option<Actuation> {
-        match self {
-            Self::Chain(_) => None,
-            Self::Robot(r) => {
-                // Everything up to the limits uses the estimate and the model geometry:
-                // all the controller knows.
-                let r_est = *r.estimator.rotation();
-                let command = r.command.limb_rates(&r.model, &r_est, estimate, v, ts);
-                let (rates, saturation) = r.actuators.limit(&row.lengths.into(), &command, ts);
-                r.limb_rates = rates;
-                row.limb_rates = rates.into();
-                Some(Actuation {
-                    estimate_chord2: chordal_distance_squared(&r_est, &r.wrist.rotation),
-                    saturated: saturation.any(),
-                })
-            }
-        }
-    }
-
-    /// Integrate over [t, t + Ts] with the inputs held.
-    /// `point` is the orientation the controller read, sample `k`.
-    #[inline(always)]
-    fn advance(
-        &mut self,
-        k: usize,
-        t: f64,
-        hold: &mut Hold,
-        point: &ChartPoint,
-        v: EulerInput,
-        disturbance: &Disturbance,
-    ) -> Result<(), SimError> {
-        match self {
-            Self::Chain(p) => {
-                match &mut hold.exact {
-                    // The chain plant's controller reads the true state: `point` is `p.q`.
-                    Some(exact) => p.advance_exact_at(exact, point, k as u64, [v.v1, v.v2]),
-                    None => p.advance(t, hold.h, hold.substeps, [v.v1, v.v2], disturbance),
-                }
-                Ok(())
-            }
-            Self::Robot(r) => {
-                let rates = r.limb_rates;
-                r.wrist
-                    .advance(t, hold.h, hold.substeps, &rates, disturbance)
             }
         }
     }
@@ -333,6 +303,21 @@ fn bound_key(s: &Scenario) -> &'static str {
         (None, ControllerSpec::Tracking(_)) => "workspace_bound",
         (None, _) => "controller.c",
     }
+}
+
+/// The largest |error| of (α, β, γ) from `goal`, rad.
+#[inline(always)]
+fn goal_error(goal: &Euler, q: &Euler) -> f64 {
+    (q.alpha - goal.alpha)
+        .abs()
+        .max((q.beta - goal.beta).abs())
+        .max((q.gamma - goal.gamma).abs())
+}
+
+/// Whether |α| or |β| exceeds `limit`.
+#[inline(always)]
+fn outside(q: &Euler, limit: f64) -> bool {
+    q.alpha.abs() > limit || q.beta.abs() > limit
 }
 
 impl Simulation {
@@ -654,7 +639,7 @@ impl Simulation {
         let truth = self.plant.truth();
         self.row = TraceRow::sampled(t, &truth);
         if !truth.is_finite() {
-            return self.stop(StopReason::NonFinite, Some(format!("at t = {} s", Sig(t))));
+            return self.stop_non_finite(t);
         }
         let max_error = self.goal_error(&truth);
         self.metrics.observe_state(t, &self.row.euler, max_error);
@@ -665,13 +650,7 @@ impl Simulation {
         };
         self.last_estimate = Some(estimate);
         if self.left_workspace(&truth) {
-            let detail = format!(
-                "alpha = {}, beta = {} (bound {})",
-                Sig(truth.alpha),
-                Sig(truth.beta),
-                Sig(self.bound)
-            );
-            return self.stop_at(t, StopReason::LeftWorkspace, &detail);
+            return self.stop_left_workspace(t, &truth);
         }
 
         let (point, u, v) = match self.control(t, &estimate) {
@@ -680,7 +659,8 @@ impl Simulation {
         };
         self.row.set_inputs(u, v);
         self.metrics.observe_stage(t, self.row.stage);
-        if let Some(a) = self.plant.actuate(&estimate, v, self.ts, &mut self.row) {
+        if let Plant::Robot(robot) = &mut self.plant {
+            let a = robot.actuate(&estimate, v, self.ts, &mut self.row);
             let lengths = self.row.lengths;
             self.metrics
                 .observe_robot(a.estimate_chord2, a.saturated, lengths);
@@ -690,14 +670,115 @@ impl Simulation {
             return self.stop(reason, None);
         }
         self.metrics.observe_inputs([v.v1, v.v2]);
-        if let Err(e) = self
-            .plant
-            .advance(self.k, t, &mut self.hold, &point, v, &self.disturbance)
-        {
-            return self.stop_at(t, StopReason::NonFinite, &e);
+        match &mut self.plant {
+            Plant::Chain(p) => match self.hold.exact.as_deref_mut() {
+                // The chain plant's controller reads the true state: `point` is `p.q`.
+                Some(exact) => p.advance_exact_at(exact, &point, self.k as u64, [v.v1, v.v2]),
+                None => p.advance(
+                    t,
+                    self.hold.h,
+                    self.hold.substeps,
+                    [v.v1, v.v2],
+                    &self.disturbance,
+                ),
+            },
+            Plant::Robot(r) => {
+                let rates = r.limb_rates;
+                if let Err(e) = r.wrist.advance(
+                    t,
+                    self.hold.h,
+                    self.hold.substeps,
+                    &rates,
+                    &self.disturbance,
+                ) {
+                    return self.stop_at(t, StopReason::NonFinite, &e);
+                }
+            }
         }
         self.k += 1;
         Step::Advanced
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn stop_non_finite(&mut self, t: f64) -> Step {
+        self.stop(StopReason::NonFinite, Some(format!("at t = {} s", Sig(t))))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn stop_left_workspace(&mut self, t: f64, truth: &Euler) -> Step {
+        let detail = format!(
+            "alpha = {}, beta = {} (bound {})",
+            Sig(truth.alpha),
+            Sig(truth.beta),
+            Sig(self.bound)
+        );
+        self.stop_at(t, StopReason::LeftWorkspace, &detail)
+    }
+
+    /// The samples of a run without a trace on the chain plant with the exact flow, in
+    /// one loop: the operations of [`Simulation::step`] in its order (so the same bits),
+    /// without its row, its last estimate and its dispatch on the plant and the
+    /// integrator, which the profile showed to cost about as much as the sample itself.
+    /// It returns before the first sample that stops the run or may (state not finite
+    /// or out of the workspace, a converged stop, the last sample, a point outside the
+    /// chart), which `step` then takes from its start; a controller failure it stops
+    /// itself, as `step` does, since the controller has moved.
+    fn fast_forward(&mut self) {
+        if self.stopped.is_some() || self.continuous.is_some() {
+            return;
+        }
+        let (Plant::Chain(plant), Some(exact)) = (&mut self.plant, self.hold.exact.as_deref_mut())
+        else {
+            return;
+        };
+        let convergence = self.scenario.convergence;
+        let limit = self.bound + WORKSPACE_TOLERANCE;
+        let mut taken = None;
+        while self.k < self.samples {
+            let t = self.k as f64 * self.ts;
+            let truth = plant.q;
+            if !truth.is_finite() || outside(&truth, limit) {
+                break;
+            }
+            let max_error = goal_error(&self.goal, &truth);
+            let converged = within_band(max_error, convergence.tolerance);
+            if converged
+                && convergence.stop
+                && t - self.converged_since.unwrap_or(t) >= convergence.hold
+            {
+                break;
+            }
+            // `point` is repeatable: `step` computes the same point for a refused state.
+            let Ok(point) = exact.point(&truth) else {
+                break;
+            };
+            self.metrics.observe_state(t, &truth.to_array(), max_error);
+            taken = Some(truth);
+            let u = match self.controller.control_at(t, &point) {
+                Ok(u) => u,
+                Err(e) => {
+                    self.last_estimate = taken;
+                    self.stop_at(t, StopReason::ControllerFailed, &e);
+                    return;
+                }
+            };
+            let v = u.to_euler_input_at(&point);
+            self.metrics
+                .observe_stage(t, self.controller.status().stage.unwrap_or(0));
+            if converged {
+                self.converged_since.get_or_insert(t);
+            } else {
+                self.converged_since = None;
+            }
+            self.metrics.observe_inputs([v.v1, v.v2]);
+            plant.advance_exact_at(exact, &point, self.k as u64, [v.v1, v.v2]);
+            self.k += 1;
+        }
+        if taken.is_some() {
+            self.last_estimate = taken;
+        }
     }
 
     /// One sample of `mode = "continuous"`: the integrator steps until the state at this
@@ -775,21 +856,19 @@ impl Simulation {
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn stop_at(&mut self, t: f64, reason: StopReason, detail: &dyn std::fmt::Display) -> Step {
         self.stop(reason, Some(format!("at t = {} s: {detail}", Sig(t))))
     }
 
     /// The largest |error| of (α, β, γ) from the goal, rad.
     fn goal_error(&self, q: &Euler) -> f64 {
-        (q.alpha - self.goal.alpha)
-            .abs()
-            .max((q.beta - self.goal.beta).abs())
-            .max((q.gamma - self.goal.gamma).abs())
+        goal_error(&self.goal, q)
     }
 
     fn left_workspace(&self, q: &Euler) -> bool {
-        let limit = self.bound + WORKSPACE_TOLERANCE;
-        q.alpha.abs() > limit || q.beta.abs() > limit
+        outside(q, self.bound + WORKSPACE_TOLERANCE)
     }
 
     /// The estimate with its sin β and cos β (one `sin_cos`, shared by the controller,
@@ -800,18 +879,15 @@ impl Simulation {
         &mut self,
         t: f64,
         estimate: &Euler,
-    ) -> Result<(ChartPoint, ChainInput, EulerInput), String> {
+    ) -> Result<(ChartPoint, ChainInput, EulerInput), ControlError> {
         // The exact flow carries sin β and cos β over from the last sample.
         let point = match self.hold.exact.as_deref_mut() {
             Some(exact) => exact.point(estimate),
             _ => ChartPoint::new(estimate),
         }
-        // The text of the error the controller itself gives for a point outside the chart.
-        .map_err(|e| ControlError::from(e).to_string())?;
-        let u = self
-            .controller
-            .control_at(t, &point)
-            .map_err(|e| e.to_string())?;
+        // The error the controller itself gives for a point outside the chart.
+        .map_err(ControlError::from)?;
+        let u = self.controller.control_at(t, &point)?;
         let v = u.to_euler_input_at(&point);
         self.row.stage = self.controller.status().stage.unwrap_or(0);
         Ok((point, u, v))
@@ -844,6 +920,7 @@ impl Simulation {
             if self.continuous.is_some() {
                 self.run_continuous();
             } else {
+                self.fast_forward();
                 while let Step::Advanced = self.step() {}
             }
             return (self.finish(), trace);
