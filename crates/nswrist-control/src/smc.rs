@@ -416,9 +416,10 @@ struct Hierarchy {
     goal_q: Euler,
     goal: ChainGoal,
     gains: Gains,
-    ts: f64,
     z2_config: Option<f64>,
     switch: Switch,
+    /// The bands of "s = 0 reached" in S1 (gain k3) and S3 (k4), fixed for the run.
+    bands: [f64; 2],
     z2_star: Option<f64>,
     stage: Stage,
     started: bool,
@@ -436,9 +437,9 @@ impl Hierarchy {
             goal_q: goal,
             goal: ChainGoal::new(&goal)?,
             gains,
-            ts,
             z2_config,
             switch,
+            bands: [switch.band(gains.k3, ts), switch.band(gains.k4, ts)],
             z2_star: z2_config,
             stage: Stage::S1,
             started: false,
@@ -493,10 +494,10 @@ impl Hierarchy {
                     self.stage = Stage::S3;
                     self.prev_s = f64::NAN;
                 }
-                Stage::S1 if reached(e.z2 - z2s, self.prev_s, self.switch.band(g.k3, self.ts)) => {
+                Stage::S1 if reached(e.z2 - z2s, self.prev_s, self.bands[0]) => {
                     self.stage = Stage::S2;
                 }
-                Stage::S3 if reached(e.z2, self.prev_s, self.switch.band(g.k4, self.ts)) => {
+                Stage::S3 if reached(e.z2, self.prev_s, self.bands[1]) => {
                     self.stage = Stage::S4;
                 }
                 _ => break,

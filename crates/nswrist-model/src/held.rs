@@ -132,8 +132,19 @@ fn factors(a: f64, w: f64, tau: f64) -> (f64, f64) {
     (a * 2.0 * s * s / w, a * Float::sin(w * tau) / w)
 }
 
-fn first_node(n: usize) -> usize {
+const fn first_node(n: usize) -> usize {
     n * (n - 1) / 2
+}
+
+/// 0 + f(k₀) + f(k₀ + 1) + … over the N nodes of the N-point rule (k₀ = its first),
+/// added in that order.
+#[inline(always)]
+fn fixed_sum<const N: usize>(f: impl Fn(usize) -> f64) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..N {
+        sum += f(first_node(N) + i);
+    }
+    sum
 }
 
 impl HeldFlow {
@@ -223,6 +234,7 @@ impl HeldFlow {
     }
 
     /// The rule a sample with this v2 uses.
+    #[inline]
     pub fn rule(&self, v2: f64) -> HeldRule {
         let a = Float::abs(v2);
         match self.v2_limit.iter().position(|&limit| a <= limit) {
@@ -293,7 +305,7 @@ impl HeldFlow {
             *ph = Float::sin_cos(w * t + p);
         }
         // The unused entries add exact zeros (their coefficients are 0).
-        self.advance_with(q, Float::sin_cos(q.beta), &phases, t, v)
+        self.advance_with(q, Float::sin_cos(q.beta), &phases, || t, v)
     }
 
     /// The state after one sample from the point `p` at sample `k` (t = k·h) with `v`
@@ -316,7 +328,8 @@ impl HeldFlow {
         // No disturbance and one sinusoid (the built-in scenarios) get loops of a fixed
         // length; beyond them, the unused entries add exact zeros.
         let (sin0, cos0) = (p.sin_beta(), p.cos_beta());
-        let t = k as f64 * self.h;
+        // Only a split sample needs t: not converted from k otherwise.
+        let t = || k as f64 * self.h;
         let q = match self.count {
             0 => self.advance_with::<0>(p.euler(), (sin0, cos0), &[], t, v),
             1 => {
@@ -346,7 +359,7 @@ impl HeldFlow {
         q: &Euler,
         (sin0, cos0): (f64, f64),
         phases: &[(f64, f64); M],
-        t: f64,
+        t: impl FnOnce() -> f64,
         v: EulerInput,
     ) -> Euler {
         // D(τ), the disturbance's integral.
@@ -361,13 +374,20 @@ impl HeldFlow {
         let integral = if rule.parts == 1 {
             let nodes = first_node(rule.points)..first_node(rule.points) + rule.points;
             if Float::abs(v.v2) <= self.taylor_v2_limit {
-                // Σ w·sin β0 = h·sin β0 is added last, to the small correction.
-                let mut correction = 0.0;
-                for k in nodes {
+                // Σ w·sin β0 = h·sin β0 is added last, to the small correction. The
+                // common rules get loops of a fixed length, without bounds checks.
+                let node = |k: usize| {
                     let tau = self.tau[k];
                     let (sin_d, versine) = small_turn(v.v2 * tau + d_integral(tau, &self.coef[k]));
-                    correction += self.weight[k] * (cos0 * sin_d - sin0 * versine);
-                }
+                    self.weight[k] * (cos0 * sin_d - sin0 * versine)
+                };
+                let correction = match rule.points {
+                    1 => fixed_sum::<1>(node),
+                    2 => fixed_sum::<2>(node),
+                    3 => fixed_sum::<3>(node),
+                    4 => fixed_sum::<4>(node),
+                    _ => nodes.map(node).fold(0.0, |sum, x| sum + x),
+                };
                 self.h * sin0 + correction
             } else {
                 let mut sum = 0.0;
@@ -379,7 +399,7 @@ impl HeldFlow {
                 sum
             }
         } else {
-            self.split_integral(q.beta, t, v.v2, rule.parts)
+            self.split_integral(q.beta, t(), v.v2, rule.parts)
         };
         Euler::new(
             q.alpha + v.v1 * self.h,

@@ -77,12 +77,12 @@ impl MetricsAccumulator {
         }
     }
 
-    /// Record the state at sample time `t` with its largest |error|.
+    /// Record the finite state at sample time `t` with its largest |error|.
     #[inline]
     pub fn observe_state(&mut self, t: f64, euler: &[f64; 3], max_error: f64) {
         let m = &mut self.metrics;
-        m.max_abs_alpha = m.max_abs_alpha.max(euler[0].abs());
-        m.max_abs_beta = m.max_abs_beta.max(euler[1].abs());
+        m.max_abs_alpha = larger(m.max_abs_alpha, euler[0].abs());
+        m.max_abs_beta = larger(m.max_abs_beta, euler[1].abs());
         self.ended_outside = !within_band(max_error, self.band);
         if self.ended_outside {
             self.last_outside = Some(t);
@@ -95,12 +95,10 @@ impl MetricsAccumulator {
         self.metrics.control_effort += (v[0].abs() + v[1].abs()) * self.ts;
         // The sign of v2 (0 for 0 and NaN), without `signum`'s NaN handling.
         let s = i8::from(v[1] > 0.0) - i8::from(v[1] < 0.0);
-        if s != 0 {
-            if self.last_v2_sign != 0 && s != self.last_v2_sign {
-                self.sign_changes += 1;
-            }
-            self.last_v2_sign = s;
-        }
+        // Without branches (v2 chatters in sliding mode): a change is a nonzero sign
+        // opposite to the last nonzero one, so their product is −1.
+        self.sign_changes += u64::from(s * self.last_v2_sign < 0);
+        self.last_v2_sign = if s == 0 { self.last_v2_sign } else { s };
     }
 
     #[inline]
@@ -152,6 +150,13 @@ impl MetricsAccumulator {
         };
         self.metrics
     }
+}
+
+/// The larger of `a` and `b`, which are not NaN: one `maxsd`, where `f64::max` adds a
+/// NaN test. (A NaN `b` leaves `a`, as `max` would.)
+#[inline(always)]
+pub(crate) fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
 }
 
 /// The one definition of "converged" at a sample: every |error| strictly below the band.

@@ -19,7 +19,7 @@ use crate::continuous::{
 };
 use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
-use crate::metrics::{Metrics, MetricsAccumulator, within_band};
+use crate::metrics::{Metrics, MetricsAccumulator, larger, within_band};
 use crate::plant::{ChainPlant, ExactHold, RobotPlant};
 use crate::scenario::{
     ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, Mode, PlantKind,
@@ -308,10 +308,11 @@ fn bound_key(s: &Scenario) -> &'static str {
 /// The largest |error| of (α, β, γ) from `goal`, rad.
 #[inline(always)]
 fn goal_error(goal: &Euler, q: &Euler) -> f64 {
-    (q.alpha - goal.alpha)
-        .abs()
-        .max((q.beta - goal.beta).abs())
-        .max((q.gamma - goal.gamma).abs())
+    // q is finite here (both callers test it first).
+    larger(
+        larger((q.alpha - goal.alpha).abs(), (q.beta - goal.beta).abs()),
+        (q.gamma - goal.gamma).abs(),
+    )
 }
 
 /// Whether |α| or |β| exceeds `limit`.
