@@ -5,8 +5,9 @@
 //! (1, 0.5, 0.1) with ideal actuators (each reading is the last one plus rate · Ts).
 use nalgebra::{Rotation3, Vector2};
 use nswrist_control::{ControlError, Controller, HierarchicalSmc, RateCommand, SmcParams};
-use nswrist_geometry::{Euler, Geometry};
+use nswrist_geometry::{Euler, EulerSinCos, Geometry};
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, KinematicsError};
+use nswrist_model::ChartPoint;
 
 /// One robot: what it knows (geometry, estimate) and what it runs (controller, command).
 #[derive(Debug)]
@@ -35,15 +36,22 @@ impl<C: Controller> RobotCycle<C> {
                 .map_err(CycleError::Estimator)?;
         }
         let q = self.estimator.euler().map_err(CycleError::Estimator)?;
+        let r: Rotation3<f64> = *self.estimator.rotation();
+        // sin β̂ and cos β̂ read off the rotation, for the controller and the command.
+        let trig = EulerSinCos::from_rotation(&r).ok();
+        let point = match &trig {
+            Some(trig) => ChartPoint::with_trig(&q, trig.sin[1], trig.cos[1]),
+            None => ChartPoint::new(&q),
+        }
+        .map_err(|e| CycleError::Controller(e.into()))?;
         let u = self
             .controller
-            .control(k as f64 * self.ts, &q)
+            .control_at(k as f64 * self.ts, &point)
             .map_err(CycleError::Controller)?;
-        let v = u
-            .to_euler_input(q.beta)
-            .map_err(|e| CycleError::Controller(e.into()))?;
-        let r: Rotation3<f64> = *self.estimator.rotation();
-        Ok(self.command.limb_rates(&self.geometry, &r, &q, v, self.ts))
+        let v = u.to_euler_input_at(&point);
+        Ok(self
+            .command
+            .limb_rates_at(&self.geometry, &r, trig.as_ref(), &q, v, self.ts))
     }
 }
 

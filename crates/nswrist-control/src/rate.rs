@@ -47,10 +47,32 @@ impl RateCommand {
         v: EulerInput,
         ts: f64,
     ) -> Vector2<f64> {
+        let trig = match self {
+            Self::Exact => EulerSinCos::from_rotation(rotation).ok(),
+            Self::Jacobian => None,
+        };
+        self.limb_rates_at(geometry, rotation, trig.as_ref(), euler, v, ts)
+    }
+
+    /// [`RateCommand::limb_rates`] with the sines and cosines of the estimate's angles
+    /// already read off its rotation (`trig` = [`EulerSinCos::from_rotation`]`(rotation)`,
+    /// as the closed loop has them for the controller); the same bits. `None` (an
+    /// undefined chart) takes the round trip through the angles, which fails as the
+    /// estimate did.
+    pub fn limb_rates_at(
+        &self,
+        geometry: &Geometry,
+        rotation: &Rotation3<f64>,
+        trig: Option<&EulerSinCos>,
+        euler: &Euler,
+        v: EulerInput,
+        ts: f64,
+    ) -> Vector2<f64> {
         match self {
             Self::Exact => {
-                let target =
-                    held_arc_end(rotation, v, ts).unwrap_or_else(|| flow(euler, v, ts).rotation());
+                let target = trig
+                    .map(|start| held_arc_end(start, v, ts))
+                    .unwrap_or_else(|| flow(euler, v, ts).rotation());
                 (limb_lengths(geometry, &target) - limb_lengths(geometry, rotation)) / ts
             }
             Self::Jacobian => {
@@ -73,8 +95,7 @@ impl RateCommand {
 ///
 /// Reference: eqs. 1 and 16.
 #[inline]
-fn held_arc_end(rotation: &Rotation3<f64>, v: EulerInput, ts: f64) -> Option<Rotation3<f64>> {
-    let start = EulerSinCos::from_rotation(rotation).ok()?;
+fn held_arc_end(start: &EulerSinCos, v: EulerInput, ts: f64) -> Rotation3<f64> {
     let (da, db) = (v.v1 * ts, v.v2 * ts);
     let half = 0.5 * db;
     let (s_half, c_half, sinc_half) = sin_cos_sinc(half);
@@ -89,13 +110,13 @@ fn held_arc_end(rotation: &Rotation3<f64>, v: EulerInput, ts: f64) -> Option<Rot
         (2.0 * s_half * c_half, 1.0 - 2.0 * s_half * s_half),
         (sg, cg),
     ];
-    let mut end = start;
+    let mut end = *start;
     for (i, (sd, cd)) in turns.into_iter().enumerate() {
         let (s, c) = (start.sin[i], start.cos[i]);
         end.sin[i] = s * cd + c * sd;
         end.cos[i] = c * cd - s * sd;
     }
-    Some(end.rotation())
+    end.rotation()
 }
 
 #[cfg(test)]
@@ -119,7 +140,7 @@ mod tests {
             let q = Euler::from_rotation(&r).unwrap();
             let v = EulerInput::new(v1, v2);
             let reference = flow(&q, v, ts).rotation();
-            let got = held_arc_end(&r, v, ts).unwrap();
+            let got = held_arc_end(&EulerSinCos::from_rotation(&r).unwrap(), v, ts);
             let diff = (got.matrix() - reference.matrix()).amax();
             // Both sides round the turned angles: a few ulp of |v|·Ts on top of the
             // 1e-15 of a sample's small turn (a 6 rad turn at Ts = 0.16 s needs it).
@@ -128,10 +149,40 @@ mod tests {
         }
     }
 
+    /// Where the angles are undefined there is no arc end by angle addition: both
+    /// forms take the round trip through the angles.
     #[test]
     fn the_arc_end_is_refused_where_the_angles_are_undefined() {
-        let lock = Euler::new(0.3, core::f64::consts::FRAC_PI_2, 0.2).rotation();
-        assert!(held_arc_end(&lock, EulerInput::new(0.1, 0.1), 1e-3).is_none());
+        let q = Euler::new(0.3, core::f64::consts::FRAC_PI_2, 0.2);
+        let lock = q.rotation();
+        assert!(EulerSinCos::from_rotation(&lock).is_err());
+        let (g, v) = (Geometry::default(), EulerInput::new(0.1, 0.1));
+        let by_trip =
+            (limb_lengths(&g, &flow(&q, v, 1e-3).rotation()) - limb_lengths(&g, &lock)) / 1e-3;
+        let exact = RateCommand::Exact;
+        assert_eq!(exact.limb_rates(&g, &lock, &q, v, 1e-3), by_trip);
+        assert_eq!(exact.limb_rates_at(&g, &lock, None, &q, v, 1e-3), by_trip);
+    }
+
+    proptest! {
+        /// The form with the sines and cosines handed in gives the same bits, for both
+        /// commands.
+        #[test]
+        fn limb_rates_at_is_limb_rates(
+            a in -1.2..1.2f64, b in -1.2..1.2f64, g in -3.1..3.1f64,
+            v1 in -5.0..5.0f64, v2 in -5.0..5.0f64,
+        ) {
+            let geometry = Geometry::default();
+            let r = Euler::new(a, b, g).rotation();
+            let q = Euler::from_rotation(&r).unwrap();
+            let trig = EulerSinCos::from_rotation(&r).unwrap();
+            let v = EulerInput::new(v1, v2);
+            for command in [RateCommand::Exact, RateCommand::Jacobian] {
+                let plain = command.limb_rates(&geometry, &r, &q, v, 1e-3);
+                let at = command.limb_rates_at(&geometry, &r, Some(&trig), &q, v, 1e-3);
+                prop_assert_eq!(plain.map(f64::to_bits), at.map(f64::to_bits));
+            }
+        }
     }
 
     /// The secant moves the limbs to the IK of the held arc's end; the tangent is the

@@ -7,8 +7,9 @@ use nswrist_control::{
     BoundaryLayerParams, BoundaryLayerSmc, Controller, HierarchicalSmc, RateCommand, SmcParams,
     Z2Star,
 };
-use nswrist_geometry::{Euler, Geometry, WorkspaceBound};
+use nswrist_geometry::{Euler, EulerSinCos, Geometry, WorkspaceBound};
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+use nswrist_model::ChartPoint;
 use nswrist_sim::{ActuatorSpec, Actuators};
 
 use crate::{
@@ -177,16 +178,24 @@ impl Cycle {
             .estimator
             .euler()
             .map_err(|_| NswristError::EstimatorFailed)?;
+        let r: Rotation3<f64> = *self.estimator.rotation();
+        // sin β̂ and cos β̂ read off the estimate's rotation, for the controller and the
+        // rate command, as the simulator's robot loop does.
+        let trig = EulerSinCos::from_rotation(&r).ok();
+        let point = match &trig {
+            Some(trig) => ChartPoint::with_trig(&q, trig.sin[1], trig.cos[1]),
+            None => ChartPoint::new(&q),
+        }
+        .map_err(|_| NswristError::ControllerFailed)?;
         let law = self.law.get();
         let u = law
-            .control(t, &q)
+            .control_at(t, &point)
             .map_err(|_| NswristError::ControllerFailed)?;
-        let v = u
-            .to_euler_input(q.beta)
-            .map_err(|_| NswristError::ControllerFailed)?;
+        let v = u.to_euler_input_at(&point);
         let stage = law.status().stage.unwrap_or(0);
-        let r: Rotation3<f64> = *self.estimator.rotation();
-        let command = self.command.limb_rates(&self.geometry, &r, &q, v, self.ts);
+        let command = self
+            .command
+            .limb_rates_at(&self.geometry, &r, trig.as_ref(), &q, v, self.ts);
         let [o1, o2] = self.geometry.length_offsets();
         let lengths = readings + Vector2::new(o1, o2);
         let (rates, saturation) = self.actuators.limit(&lengths, &command, self.ts);

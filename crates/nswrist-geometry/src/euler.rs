@@ -81,11 +81,42 @@ impl Euler {
     pub fn from_rotation(r: &Rotation3<f64>) -> Result<Self, GeometryError> {
         let m = r.matrix();
         let cos_beta = checked_cos_beta(m)?;
-        Ok(Self {
+        Ok(Self::of_entries(m, cos_beta))
+    }
+
+    /// [`Euler::from_rotation`] and [`EulerSinCos::from_rotation`] of `r` at once, the
+    /// same bits as each, with one check and one square root between them (the robot
+    /// loop wants both of its estimate).
+    ///
+    /// # Errors
+    /// As [`Euler::from_rotation`].
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let r = Euler::new(0.3, -0.2, 0.4).rotation();
+    /// let (q, sc) = Euler::from_rotation_with_trig(&r).unwrap();
+    /// assert_eq!(q, Euler::from_rotation(&r).unwrap());
+    /// assert_eq!(sc, EulerSinCos::from_rotation(&r).unwrap());
+    /// ```
+    pub fn from_rotation_with_trig(
+        r: &Rotation3<f64>,
+    ) -> Result<(Self, EulerSinCos), GeometryError> {
+        let m = r.matrix();
+        let cos_beta = checked_cos_beta(m)?;
+        Ok((
+            Self::of_entries(m, cos_beta),
+            EulerSinCos::of_entries(m, cos_beta),
+        ))
+    }
+
+    /// Eq. 8's arctangents of the entries, given cos β.
+    #[inline]
+    fn of_entries(m: &Matrix3<f64>, cos_beta: f64) -> Self {
+        Self {
             alpha: angle_of(m[(2, 1)], m[(2, 2)]),
             beta: (-m[(2, 0)] / cos_beta).atan(),
             gamma: angle_of(m[(1, 0)], m[(0, 0)]),
-        })
+        }
     }
 }
 
@@ -137,11 +168,17 @@ impl EulerSinCos {
     pub fn from_rotation(r: &Rotation3<f64>) -> Result<Self, GeometryError> {
         let m = r.matrix();
         let cos_beta = checked_cos_beta(m)?;
+        Ok(Self::of_entries(m, cos_beta))
+    }
+
+    /// The entries over cos β.
+    #[inline]
+    fn of_entries(m: &Matrix3<f64>, cos_beta: f64) -> Self {
         let inv = 1.0 / cos_beta;
-        Ok(Self {
+        Self {
             sin: [m[(2, 1)] * inv, -m[(2, 0)], m[(1, 0)] * inv],
             cos: [m[(2, 2)] * inv, cos_beta, m[(0, 0)] * inv],
-        })
+        }
     }
 
     /// The rotation ᵇR_p of eq. 1, written out term by term.

@@ -109,8 +109,104 @@ pub struct HeldFlow {
     rule8: GaussLegendre,
     /// The largest |v2| for which |δ| ≤ TAYLOR_TURN over a sample.
     taylor_v2_limit: f64,
+    /// The disturbance phases sample by sample.
+    table: PhaseTable,
+}
+
+/// The phases (sin θⱼ, cos θⱼ), θⱼ = ωⱼ·k·h + φⱼ, of up to [`MAX_HELD_SINUSOIDS`]
+/// sinusoids at sample k of period h, without a `sin_cos` a sample: one exact `sin_cos`
+/// per sinusoid at the first sample of each block of [`PHASE_BLOCK`] (kept in a
+/// [`PhaseCache`]), turned by a tabulated sin_cos(ωⱼ·i·h). The chain plant's exact flow
+/// ([`HeldFlow`]) and the robot plant's disturbance both take their phases from one.
+///
+/// ```
+/// use nswrist_model::{PhaseCache, PhaseTable};
+/// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+/// let mut cache = PhaseCache::default();
+/// let (s, c) = table.phases(1234, &mut cache)[0];
+/// let exact = (1.0f64 * 1.234 + 0.3).sin_cos();
+/// assert!((s - exact.0).abs() < 1e-15 && (c - exact.1).abs() < 1e-15);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhaseTable {
+    h: f64,
+    sinusoids: [(f64, f64, f64); MAX_HELD_SINUSOIDS],
+    count: usize,
     /// Per sinusoid, sin_cos(ωⱼ·i·h) for i in 0..PHASE_BLOCK.
     turn: [[(f64, f64); PHASE_BLOCK]; MAX_HELD_SINUSOIDS],
+}
+
+impl PhaseTable {
+    /// Tabulate for samples of `h` seconds and `sinusoids` = [(a, ω, φ), …].
+    ///
+    /// # Errors
+    /// [`ModelError::NonFinite`] (`h`, `sinusoids`) for a non-finite value or h ≤ 0;
+    /// [`ModelError::OutOfRange`] (`sinusoids`) for more than [`MAX_HELD_SINUSOIDS`].
+    pub fn new(h: f64, sinusoids: &[(f64, f64, f64)]) -> Result<Self, ModelError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ModelError::NonFinite { field: "h" });
+        }
+        if sinusoids.len() > MAX_HELD_SINUSOIDS {
+            return Err(ModelError::OutOfRange {
+                field: "sinusoids",
+                value: sinusoids.len() as f64,
+                range: "0 to 8",
+            });
+        }
+        let mut list = [(0.0, 0.0, 0.0); MAX_HELD_SINUSOIDS];
+        for (slot, &(a, w, p)) in list.iter_mut().zip(sinusoids) {
+            if !(a.is_finite() && w.is_finite() && p.is_finite()) {
+                return Err(ModelError::NonFinite { field: "sinusoids" });
+            }
+            *slot = (a, w, p);
+        }
+        let mut turn = [[(0.0, 1.0); PHASE_BLOCK]; MAX_HELD_SINUSOIDS];
+        for (table, &(_, w, _)) in turn.iter_mut().zip(&list[..sinusoids.len()]) {
+            for (i, entry) in table.iter_mut().enumerate() {
+                *entry = Float::sin_cos(w * (i as f64 * h));
+            }
+        }
+        Ok(Self {
+            h,
+            sinusoids: list,
+            count: sinusoids.len(),
+            turn,
+        })
+    }
+
+    /// The sinusoids (a, ω, φ).
+    pub fn sinusoids(&self) -> &[(f64, f64, f64)] {
+        &self.sinusoids[..self.count]
+    }
+
+    /// The phases (sin θⱼ, cos θⱼ) at the start of sample `k` (t = k·h), entries beyond
+    /// the sinusoids unused: a few ulp from `sin_cos(ωⱼ·k·h + φⱼ)`, whatever k, since
+    /// nothing accumulates from block to block.
+    #[inline]
+    pub fn phases(&self, k: u64, cache: &mut PhaseCache) -> Phases {
+        self.phases_of::<MAX_HELD_SINUSOIDS>(k, cache)
+    }
+
+    /// [`PhaseTable::phases`] of the first `M` sinusoids (`M` ≥ their count, or the
+    /// entries beyond `M` are dropped).
+    #[inline]
+    pub fn phases_of<const M: usize>(&self, k: u64, cache: &mut PhaseCache) -> [(f64, f64); M] {
+        let block = k / PHASE_BLOCK as u64;
+        if cache.block != block {
+            let t0 = (block * PHASE_BLOCK as u64) as f64 * self.h;
+            for (b, &(_, w, p)) in cache.base.iter_mut().zip(&self.sinusoids[..self.count]) {
+                *b = Float::sin_cos(w * t0 + p);
+            }
+            cache.block = block;
+        }
+        let i = (k % PHASE_BLOCK as u64) as usize;
+        let mut phases = [(0.0, 1.0); M];
+        for ((ph, &(s, c)), table) in phases.iter_mut().zip(&cache.base).zip(&self.turn) {
+            let (si, ci) = table[i];
+            *ph = (s * ci + c * si, c * ci - s * si);
+        }
+        phases
+    }
 }
 
 /// sin δ and 1 − cos δ by their Taylor polynomials, for |δ| ≤ 1/64 (remainders δ⁹/9!
@@ -205,12 +301,6 @@ impl HeldFlow {
         for (c, &(a, w, _)) in end.iter_mut().zip(&list[..sinusoids.len()]) {
             *c = factors(a, w, h);
         }
-        let mut turn = [[(0.0, 1.0); PHASE_BLOCK]; MAX_HELD_SINUSOIDS];
-        for (table, &(_, w, _)) in turn.iter_mut().zip(&list[..sinusoids.len()]) {
-            for (i, entry) in table.iter_mut().enumerate() {
-                *entry = Float::sin_cos(w * (i as f64 * h));
-            }
-        }
         Ok(Self {
             h,
             offset,
@@ -224,7 +314,7 @@ impl HeldFlow {
             end,
             rule8: GaussLegendre::new(MAX_RULE)?,
             taylor_v2_limit: TAYLOR_TURN / h - amplitude,
-            turn,
+            table: PhaseTable::new(h, sinusoids)?,
         })
     }
 
@@ -266,34 +356,16 @@ impl HeldFlow {
     }
 
     /// The phases (sin θⱼ, cos θⱼ), θⱼ = ωⱼ·t + φⱼ, at the start of sample `k`
-    /// (t = k·h), entries beyond [`HeldFlow::sinusoids`] unused. One exact `sin_cos` per
-    /// sinusoid at the first sample of each block of [`PHASE_BLOCK`] (kept in `cache`),
-    /// turned by the tabulated sin_cos(ωⱼ·i·h): a few ulp from `sin_cos(ωⱼ·k·h + φⱼ)`,
-    /// whatever k, since nothing accumulates from block to block.
+    /// (t = k·h), entries beyond [`HeldFlow::sinusoids`] unused: those of its
+    /// [`PhaseTable`].
     #[inline]
     pub fn phases(&self, k: u64, cache: &mut PhaseCache) -> Phases {
-        self.phases_of::<MAX_HELD_SINUSOIDS>(k, cache)
+        self.table.phases(k, cache)
     }
 
-    /// [`HeldFlow::phases`] of the first `M` sinusoids (`M` ≥ their count, or the
-    /// entries beyond `M` are dropped).
     #[inline]
     fn phases_of<const M: usize>(&self, k: u64, cache: &mut PhaseCache) -> [(f64, f64); M] {
-        let block = k / PHASE_BLOCK as u64;
-        if cache.block != block {
-            let t0 = (block * PHASE_BLOCK as u64) as f64 * self.h;
-            for (b, &(_, w, p)) in cache.base.iter_mut().zip(&self.sinusoids[..self.count]) {
-                *b = Float::sin_cos(w * t0 + p);
-            }
-            cache.block = block;
-        }
-        let i = (k % PHASE_BLOCK as u64) as usize;
-        let mut phases = [(0.0, 1.0); M];
-        for ((ph, &(s, c)), table) in phases.iter_mut().zip(&cache.base).zip(&self.turn) {
-            let (si, ci) = table[i];
-            *ph = (s * ci + c * si, c * ci - s * si);
-        }
-        phases
+        self.table.phases_of::<M>(k, cache)
     }
 
     /// The state after one sample from `q` at time `t` with `v` held, the phases and

@@ -86,7 +86,9 @@ pub use dopri::{DormandPrince, OdeFailure, OdeStats};
 pub use error::ModelError;
 pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};
 pub use goal::ChainGoal;
-pub use held::{HeldFlow, HeldRule, MAX_HELD_SINUSOIDS, PHASE_BLOCK, PhaseCache, Phases};
+pub use held::{
+    HeldFlow, HeldRule, MAX_HELD_SINUSOIDS, PHASE_BLOCK, PhaseCache, PhaseTable, Phases,
+};
 pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,
     null_space,

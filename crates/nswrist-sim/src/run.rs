@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use nswrist_control::ControlError;
 use nswrist_control::Controller;
-use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
+use nswrist_geometry::{Euler, EulerSinCos, Geometry, Sig, WorkspaceBound};
 use nswrist_kinematics::{
     Estimator, EstimatorOptions, KinematicsError, chordal_distance_squared, limb_lengths,
 };
@@ -20,7 +20,7 @@ use crate::continuous::{
 use crate::devices::{Actuators, Sensor};
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, MetricsAccumulator, larger, within_band};
-use crate::plant::{ChainPlant, ExactHold, RobotPlant};
+use crate::plant::{ChainPlant, ExactHold, RobotPlant, SampledDisturbance};
 use crate::scenario::{
     ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, Mode, PlantKind,
     Scenario,
@@ -162,6 +162,11 @@ struct Robot {
     model: Geometry,
     /// The limb rates held over the current sample, m/s.
     limb_rates: Vector2<f64>,
+    /// The disturbance at the stage times, sample by sample (one RK4 step a sample).
+    sampled: Option<SampledDisturbance>,
+    /// The sines and cosines of the estimate's angles, read off its rotation: for the
+    /// controller's point and the rate command.
+    estimate_trig: Option<EulerSinCos>,
 }
 
 impl Robot {
@@ -176,9 +181,14 @@ impl Robot {
         // Everything up to the limits uses the estimate and the model geometry: all the
         // controller knows.
         let r_est = *self.estimator.rotation();
-        let command = self
-            .command
-            .limb_rates(&self.model, &r_est, estimate, v, ts);
+        let command = self.command.limb_rates_at(
+            &self.model,
+            &r_est,
+            self.estimate_trig.as_ref(),
+            estimate,
+            v,
+            ts,
+        );
         let (rates, saturation) = self.actuators.limit(&row.lengths.into(), &command, ts);
         self.limb_rates = rates;
         row.limb_rates = rates.into();
@@ -221,7 +231,9 @@ impl Plant {
                 if k > 0 {
                     r.estimator.update(&readings)?;
                 }
-                let estimate = r.estimator.euler()?;
+                // The estimator's `euler()`, with the sines and cosines besides.
+                let (estimate, trig) = Euler::from_rotation_with_trig(r.estimator.rotation())?;
+                r.estimate_trig = Some(trig);
                 row.estimate = estimate.to_array();
                 Ok(estimate)
             }
@@ -479,6 +491,12 @@ impl Simulation {
                 actuators,
                 model: geometry.clone(),
                 limb_rates: Vector2::zeros(),
+                estimate_trig: None,
+                sampled: if s.substeps == 1 {
+                    SampledDisturbance::new(&disturbance, s.sample_time)
+                } else {
+                    None
+                },
             }))
         } else {
             Plant::Chain(ChainPlant { q: initial })
@@ -685,13 +703,20 @@ impl Simulation {
             },
             Plant::Robot(r) => {
                 let rates = r.limb_rates;
-                if let Err(e) = r.wrist.advance(
-                    t,
-                    self.hold.h,
-                    self.hold.substeps,
-                    &rates,
-                    &self.disturbance,
-                ) {
+                let advanced = match r.sampled.as_mut() {
+                    Some(d) => {
+                        let d = d.at(self.k as u64);
+                        r.wrist.advance_one(self.hold.h, &rates, &d)
+                    }
+                    None => r.wrist.advance(
+                        t,
+                        self.hold.h,
+                        self.hold.substeps,
+                        &rates,
+                        &self.disturbance,
+                    ),
+                };
+                if let Err(e) = advanced {
                     return self.stop_at(t, StopReason::NonFinite, &e);
                 }
             }
@@ -882,9 +907,14 @@ impl Simulation {
         estimate: &Euler,
     ) -> Result<(ChartPoint, ChainInput, EulerInput), ControlError> {
         // The exact flow carries sin β and cos β over from the last sample.
-        let point = match self.hold.exact.as_deref_mut() {
-            Some(exact) => exact.point(estimate),
-            _ => ChartPoint::new(estimate),
+        let point = match (self.hold.exact.as_deref_mut(), &self.plant) {
+            (Some(exact), _) => exact.point(estimate),
+            // The robot reads sin β̂ and cos β̂ off the estimate's rotation.
+            (None, Plant::Robot(r)) => match &r.estimate_trig {
+                Some(trig) => ChartPoint::with_trig(estimate, trig.sin[1], trig.cos[1]),
+                None => ChartPoint::new(estimate),
+            },
+            (None, Plant::Chain(_)) => ChartPoint::new(estimate),
         }
         // The error the controller itself gives for a point outside the chart.
         .map_err(ControlError::from)?;

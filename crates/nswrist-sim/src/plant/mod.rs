@@ -8,6 +8,7 @@ mod robot;
 
 pub use chain::{ChainPlant, ExactHold, TRIG_RESYNC};
 pub use robot::RobotPlant;
+pub(crate) use robot::SampledDisturbance;
 
 use crate::disturbance::Disturbance;
 use crate::scenario::MAX_SUBSTEPS;

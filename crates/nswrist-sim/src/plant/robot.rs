@@ -5,7 +5,7 @@ use nswrist_geometry::Geometry;
 use nswrist_kinematics::{
     HorizontalBlock, KinematicsError, limb_lengths, orthonormalized, sin_cos_sinc,
 };
-use nswrist_model::try_rk4_step;
+use nswrist_model::{MAX_HELD_SINUSOIDS, PhaseCache, PhaseTable, try_rk4_step};
 
 use super::stage_disturbances;
 use crate::SimError;
@@ -90,6 +90,43 @@ impl RobotPlant {
         limb_rates: &Vector2<f64>,
         disturbance: &Disturbance,
     ) -> Result<(), SimError> {
+        // d(t) at the stage times. One step a sample (the built-in robot scenarios) fills
+        // three values, without clearing room for MAX_SUBSTEPS.
+        if substeps == 1 {
+            let mut d = [0.0; 3];
+            sample_disturbances(disturbance, t, 0.5 * h, &mut d);
+            return self.advance_steps(h, limb_rates, &d);
+        }
+        let mut buf = [0.0; 2 * MAX_SUBSTEPS + 1];
+        let n = stage_disturbances(disturbance, t, h, substeps, &mut buf);
+        self.advance_steps(h, limb_rates, &buf[..n])
+    }
+
+    /// One sample of one RK4 step of `h` seconds with the limb rates held and the
+    /// disturbance at the stage times from `d` ([`SampledDisturbance`], the closed
+    /// loop's form of [`RobotPlant::advance`] with `substeps = 1`).
+    ///
+    /// # Errors
+    /// As [`RobotPlant::advance`].
+    #[inline]
+    pub(crate) fn advance_one(
+        &mut self,
+        h: f64,
+        limb_rates: &Vector2<f64>,
+        d: &[f64; 3],
+    ) -> Result<(), SimError> {
+        self.advance_steps(h, limb_rates, d)
+    }
+
+    /// RK4 steps of `h` over the stage disturbances `d` (2·steps + 1 values), then
+    /// restore orthonormality.
+    #[inline]
+    fn advance_steps(
+        &mut self,
+        h: f64,
+        limb_rates: &Vector2<f64>,
+        d: &[f64],
+    ) -> Result<(), SimError> {
         if let Some(i) = limb_rates.iter().position(|r| !r.is_finite()) {
             return Err(KinematicsError::NonFiniteRate { limb: i + 1 }.into());
         }
@@ -100,25 +137,12 @@ impl RobotPlant {
             limb_rates: *limb_rates,
         };
         let mut r = self.rotation.into_inner();
-        // d(t) at the stage times. One step a sample (the built-in robot scenarios) fills
-        // three values, without clearing room for MAX_SUBSTEPS.
-        let mut one = [0.0; 3];
-        let all;
-        let (d, substeps): (&[f64], usize) = if substeps == 1 {
-            sample_disturbances(disturbance, t, 0.5 * h, &mut one);
-            (&one, 1)
-        } else {
-            let mut buf = [0.0; 2 * MAX_SUBSTEPS + 1];
-            let n = stage_disturbances(disturbance, t, h, substeps, &mut buf);
-            all = buf;
-            (&all[..n], n / 2)
-        };
         // With the rates held, the limb lengths are exactly d(τ) = d(0) + ḋ·τ: the stages
         // take them from there rather than from eq. 5 (which would cost two square roots
         // a stage). The ODE is the same on its exact solution, and RK4 keeps its order.
         let start = limb_lengths(g, &self.rotation);
         let at = |tau: f64| start + limb_rates * tau;
-        for j in 0..substeps {
+        for j in 0..d.len() / 2 {
             let tau = j as f64 * h;
             r = try_rk4_step(r, tau, h, |stage, r| {
                 field.rate(r, at(stage.time), d[2 * j + stage.half_steps])
@@ -127,6 +151,69 @@ impl RobotPlant {
         r = orthonormalized(&r);
         self.rotation = Rotation3::from_matrix_unchecked(r);
         Ok(())
+    }
+}
+
+/// The disturbance at the RK4 stage times of one robot sample, d(t0), d(t0 + h/2) and
+/// d(t0 + h) for t0 = k·h, without a `sin_cos` a sample: the phases at t0 from a
+/// [`PhaseTable`] (a few ulp from `sin_cos`, nothing accumulating along a run), then the
+/// recurrence of [`sample_disturbances`] by the half-step turn, computed once.
+#[derive(Clone, Debug)]
+pub(crate) struct SampledDisturbance {
+    offset: f64,
+    table: PhaseTable,
+    cache: PhaseCache,
+    /// Per sinusoid: the amplitude and (sin, cos) of ω·h/2.
+    half_turn: [(f64, f64, f64); MAX_HELD_SINUSOIDS],
+}
+
+impl SampledDisturbance {
+    /// For samples of `h` seconds; `None` for a disturbance the table cannot hold.
+    pub(crate) fn new(disturbance: &Disturbance, h: f64) -> Option<Self> {
+        let (components, offset) = disturbance.parts();
+        let table = PhaseTable::new(h, components).ok()?;
+        let mut half_turn = [(0.0, 0.0, 1.0); MAX_HELD_SINUSOIDS];
+        for (slot, &(a, w, _)) in half_turn.iter_mut().zip(components) {
+            let (sd, cd, _) = sin_cos_sinc(w * (0.5 * h));
+            *slot = (a, sd, cd);
+        }
+        Some(Self {
+            offset,
+            table,
+            cache: PhaseCache::default(),
+            half_turn,
+        })
+    }
+
+    /// The three stage values of sample `k`.
+    #[inline]
+    pub(crate) fn at(&mut self, k: u64) -> [f64; 3] {
+        let mut out = [self.offset; 3];
+        // One sinusoid (the built-in scenarios) gets a loop of a fixed length.
+        match self.table.sinusoids().len() {
+            0 => {}
+            1 => {
+                let phases = self.table.phases_of::<1>(k, &mut self.cache);
+                add_sinusoids(&mut out, &self.half_turn[..1], &phases);
+            }
+            n => {
+                let phases = self.table.phases(k, &mut self.cache);
+                add_sinusoids(&mut out, &self.half_turn[..n], &phases);
+            }
+        }
+        out
+    }
+}
+
+/// Add a·sin θ at the three stage times to `out`, θ turned by the half step each time.
+#[inline]
+fn add_sinusoids(out: &mut [f64; 3], half_turn: &[(f64, f64, f64)], phases: &[(f64, f64)]) {
+    for (&(a, sd, cd), &(s0, c0)) in half_turn.iter().zip(phases) {
+        let (mut s, mut c) = (s0, c0);
+        for d in out.iter_mut() {
+            *d += a * s;
+            (s, c) = (s * cd + c * sd, c * cd - s * sd);
+        }
     }
 }
 
