@@ -1,6 +1,8 @@
 //! `nswrist bench`: wall-clock timings of the built-in scenario runs, one chain-loop and
 //! one robot-loop sample, one FK step, one controller step, and the Monte Carlo
-//! throughput on one and two threads. Each figure is the median of `--repeats` timings.
+//! throughput on one and two threads. Each figure is the median of `--repeats` timings;
+//! the 1- and 2-thread batches alternate, and the speed-up is the median of each round's
+//! ratio.
 //! Nothing here is judged: a busy machine gives slower figures, never a failure
 //! (`validate` judges only claims about the wrist).
 //!
@@ -107,7 +109,9 @@ struct Bench {
     threads: usize,
     /// The figures.
     measurements: Vec<Measurement>,
-    /// Speed-up of the Monte Carlo throughput from one to two threads.
+    /// Speed-up of the Monte Carlo throughput from one to two threads: the median over
+    /// the rounds of (1-thread time / 2-thread time), the two batches of a round run one
+    /// after the other.
     speedup_1_to_2_threads: f64,
 }
 
@@ -272,37 +276,49 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
         },
     )?);
     let scenario = Scenario::builtin("paper-smc")?;
-    let mut per_thread = [0.0; 2];
-    for (slot, threads) in per_thread.iter_mut().zip([1, 2]) {
-        let p = pool(threads)?;
-        let m = measure(
-            format!(
+    let pools = [pool(1)?, pool(2)?];
+    // One batch on 1 thread, then one on 2, alternated: each round's ratio compares two
+    // timings taken moments apart, so a machine whose speed drifts (a shared host) moves
+    // both; the speed-up is the median of the rounds' ratios.
+    let mut timings = [Vec::new(), Vec::new()];
+    for _ in 0..r {
+        for (times, p) in timings.iter_mut().zip(&pools) {
+            let seconds = seconds_of(|| {
+                p.install(|| {
+                    (0..runs).into_par_iter().for_each(|_| {
+                        if let Ok(sim) = Simulation::new(&scenario, false) {
+                            std::hint::black_box(sim.run());
+                        }
+                    });
+                });
+            });
+            times.push(seconds / runs as f64);
+        }
+    }
+    let ratios: Vec<f64> = timings[0]
+        .iter()
+        .zip(&timings[1])
+        .map(|(one, two)| one / two)
+        .collect();
+    for (times, threads) in timings.into_iter().zip([1, 2]) {
+        let m = median(&times);
+        out.push(Measurement {
+            name: format!(
                 "Monte Carlo trials, {threads} thread{}",
                 if threads == 1 { "" } else { "s" }
             ),
-            "paper-smc run",
-            runs,
-            r,
-            || {
-                Ok(seconds_of(|| {
-                    p.install(|| {
-                        (0..runs).into_par_iter().for_each(|_| {
-                            if let Ok(sim) = Simulation::new(&scenario, false) {
-                                std::hint::black_box(sim.run());
-                            }
-                        });
-                    });
-                }))
-            },
-        )?;
-        *slot = m.median_seconds;
-        out.push(m);
+            unit: "paper-smc run",
+            operations: runs,
+            median_seconds: m,
+            per_second: 1.0 / m,
+            timings: times,
+        });
     }
     Ok(Bench {
         repeats: r,
         threads: rayon::current_num_threads(),
         measurements: out,
-        speedup_1_to_2_threads: per_thread[0] / per_thread[1],
+        speedup_1_to_2_threads: median(&ratios),
     })
 }
 
