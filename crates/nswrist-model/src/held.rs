@@ -252,26 +252,14 @@ impl HeldFlow {
     /// h ≤ 0; [`ModelError::OutOfRange`] (`sinusoids`) for more than
     /// [`MAX_HELD_SINUSOIDS`].
     pub fn new(h: f64, offset: f64, sinusoids: &[(f64, f64, f64)]) -> Result<Self, ModelError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(ModelError::NonFinite { field: "h" });
-        }
+        // The table checks h and the sinusoids.
+        let table = PhaseTable::new(h, sinusoids)?;
         if !offset.is_finite() {
             return Err(ModelError::NonFinite { field: "offset" });
         }
-        if sinusoids.len() > MAX_HELD_SINUSOIDS {
-            return Err(ModelError::OutOfRange {
-                field: "sinusoids",
-                value: sinusoids.len() as f64,
-                range: "0 to 8",
-            });
-        }
-        let mut list = [(0.0, 0.0, 0.0); MAX_HELD_SINUSOIDS];
+        let list = table.sinusoids;
         let (mut amplitude, mut frequency) = (Float::abs(offset), 0.0f64);
-        for (slot, &(a, w, p)) in list.iter_mut().zip(sinusoids) {
-            if !(a.is_finite() && w.is_finite() && p.is_finite()) {
-                return Err(ModelError::NonFinite { field: "sinusoids" });
-            }
-            *slot = (a, w, p);
+        for &(a, w, _) in table.sinusoids() {
             amplitude += Float::abs(a);
             frequency = frequency.max(Float::abs(w));
         }
@@ -314,7 +302,7 @@ impl HeldFlow {
             end,
             rule8: GaussLegendre::new(MAX_RULE)?,
             taylor_v2_limit: TAYLOR_TURN / h - amplitude,
-            table: PhaseTable::new(h, sinusoids)?,
+            table,
         })
     }
 

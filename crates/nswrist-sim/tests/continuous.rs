@@ -1,16 +1,11 @@
 //! `mode = "continuous"`: the σ-process loop against its closed form, refusals by key.
 #![allow(clippy::unwrap_used)]
 
-use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, StopReason, Trace};
+use nswrist_sim::{RunSummary, Simulation, StopReason, Trace};
 
-fn scenario(name: &str, overrides: &[(&str, &str)]) -> Result<Scenario, SimError> {
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
-    let overrides: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    Scenario::from_toml_str(text, name, &overrides)
-}
+mod common;
+
+use common::builtin_with as scenario;
 
 fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
     Simulation::new(&scenario(name, overrides).unwrap(), true)

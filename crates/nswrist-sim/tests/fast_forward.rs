@@ -3,16 +3,13 @@
 //! whatever stops the run.
 #![allow(clippy::unwrap_used)]
 
-use nswrist_sim::{BUILTIN, Scenario, Simulation, StopReason};
+use nswrist_sim::{Scenario, Simulation, StopReason};
 use proptest::prelude::*;
 
+mod common;
+
 fn scenario(name: &str, overrides: &[(&str, &str)]) -> Scenario {
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
-    let overrides: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    Scenario::from_toml_str(text, name, &overrides).unwrap()
+    common::builtin_with(name, overrides).unwrap()
 }
 
 /// The summaries of the two paths, as `Debug` text (which tells −0.0 from 0.0 and

@@ -5,13 +5,10 @@
 use nswrist_plan::Plan;
 use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, StopReason, Trace};
 
+mod common;
+
 fn scenario(name: &str, overrides: &[(&str, &str)]) -> Scenario {
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
-    let overrides: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    Scenario::from_toml_str(text, name, &overrides).unwrap()
+    common::builtin_with(name, overrides).unwrap()
 }
 
 fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
@@ -100,12 +97,7 @@ fn the_goal_is_held_after_the_plan() {
 }
 
 fn refusal(name: &str, overrides: &[(&str, &str)]) -> SimError {
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
-    let overrides: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    match Scenario::from_toml_str(text, name, &overrides) {
+    match common::builtin_with(name, overrides) {
         Err(e) => e,
         Ok(s) => Simulation::new(&s, false).unwrap_err(),
     }

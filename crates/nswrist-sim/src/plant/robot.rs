@@ -241,6 +241,45 @@ mod tests {
     use super::*;
     use crate::disturbance::DisturbanceSpec;
 
+    /// The table-driven stage values against `fill` at the same times, over many blocks
+    /// of the table, for every kind of disturbance (random: eight sinusoids). Both round
+    /// the phase's time (t = k·h, or the block's start plus i·h) to an ulp of t, so
+    /// beyond a few ulp of the values they may differ by Σ|a·ω|·ulp(t).
+    #[test]
+    fn sampled_disturbance_is_fill_to_round_off() {
+        let specs = [
+            DisturbanceSpec::None,
+            DisturbanceSpec::Constant { value: -0.2 },
+            DisturbanceSpec::default_for("sine").unwrap_or_default(),
+            DisturbanceSpec::Sine {
+                amplitude: 0.3,
+                frequency: 200.0,
+                phase: 0.4,
+            },
+            DisturbanceSpec::default_for("random").unwrap_or_default(),
+        ];
+        let h = 1e-3;
+        for spec in specs {
+            let d = Disturbance::new(&spec).unwrap_or_else(|e| panic!("{spec:?}: {e}"));
+            let mut sampled = SampledDisturbance::new(&d, h).unwrap();
+            let bound = d.bound().max(1.0);
+            let (components, _) = d.parts();
+            let rate: f64 = components.iter().map(|&(a, w, _)| (a * w).abs()).sum();
+            let mut worst = 0.0f64;
+            for k in (0..20_000u64).chain(1_000_000..1_000_200) {
+                let t = k as f64 * h;
+                let mut reference = [0.0; 3];
+                d.fill(t, 0.5 * h, &mut reference);
+                let got = sampled.at(k);
+                let tolerance = 8.0 * f64::EPSILON * bound + 4.0 * f64::EPSILON * t * rate;
+                for i in 0..3 {
+                    worst = worst.max((got[i] - reference[i]).abs() / tolerance);
+                }
+            }
+            assert!(worst <= 1.0, "{spec:?}: {worst} of the tolerance");
+        }
+    }
+
     #[test]
     fn sample_disturbances_are_fill_to_round_off() {
         let specs = [
