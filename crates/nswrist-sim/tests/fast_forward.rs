@@ -51,8 +51,19 @@ fn every_chain_scenario_and_stop_reason_gives_the_same_summary_bits() {
             ("initial.euler", "[0.8, 0.2, 0.76]"),
             ("workspace_bound", "1.0"),
         ],
+        // S2 carries α to 0.85 + 0.02/0.2 = 0.95 (eq. 24): α runs out past 0.9.
+        &[
+            ("initial.euler", "[0.85, 0.5, -0.02]"),
+            ("workspace_bound", "0.9"),
+        ],
+        // A goal away from zero (the error, not the state, decides convergence).
+        &[
+            ("goal.euler", "[0.1, -0.05, 0.2]"),
+            ("convergence.stop", "true"),
+            ("convergence.hold", "0.5"),
+        ],
     ];
-    let mut reasons = Vec::new();
+    let (mut reasons, mut exits) = (Vec::new(), Vec::new());
     for name in CHAIN {
         for set in cases {
             let s = scenario(name, set);
@@ -64,6 +75,14 @@ fn every_chain_scenario_and_stop_reason_gives_the_same_summary_bits() {
             let (fast, stepped, reason) = both_paths(&s);
             assert_eq!(fast, stepped, "{name} {set:?}");
             reasons.push(reason);
+            if reason == StopReason::LeftWorkspace {
+                // Which angle ran out: both must be covered.
+                exits.push(if fast.contains("alpha = 0.9") {
+                    "alpha"
+                } else {
+                    "beta"
+                });
+            }
         }
     }
     for reason in [
@@ -76,6 +95,10 @@ fn every_chain_scenario_and_stop_reason_gives_the_same_summary_bits() {
             "{reason:?} not covered: {reasons:?}"
         );
     }
+    assert!(
+        exits.contains(&"alpha") && exits.contains(&"beta"),
+        "{exits:?}"
+    );
 }
 
 #[test]

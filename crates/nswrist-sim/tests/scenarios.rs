@@ -110,6 +110,42 @@ fn paper_smc_meets_the_papers_claims() {
     assert_eq!(stages, [1, 2, 3, 4]);
 }
 
+/// A goal away from zero: convergence, its time and the stop rule measure the error to
+/// the goal (the error coordinates of Remark 1), not the state.
+#[test]
+fn a_goal_away_from_zero_converges_and_stops_on_its_error() {
+    let (s, trace) = run(
+        "auto-smc",
+        &[
+            ("goal.euler", "[0.2, 0.1, 0.3]"),
+            ("convergence.stop", "true"),
+            ("convergence.hold", "0.5"),
+        ],
+    );
+    assert_eq!(s.stop_reason, StopReason::Converged, "{:?}", s.stop_detail);
+    let since = s.metrics.time_to_converge.unwrap();
+    // The run stops at the first sample held inside the band for 0.5 s.
+    assert!(
+        (s.t_end - since - 0.5).abs() < 1.5e-3,
+        "{} {since}",
+        s.t_end
+    );
+    let tolerance = s.convergence_tolerance;
+    assert!(s.final_state.error.iter().all(|e| e.abs() < tolerance));
+    // Inside the band from `since` on, outside at the sample before it.
+    let goal = [0.2, 0.1, 0.3];
+    let error = |r: &nswrist_sim::TraceRow| {
+        (0..3)
+            .map(|i| (r.euler[i] - goal[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let first = trace.rows.iter().position(|r| r.t >= since - 1e-9).unwrap();
+    assert!(first > 0 && error(&trace.rows[first - 1]) >= tolerance);
+    for r in &trace.rows[first..] {
+        assert!(error(r) < tolerance, "t = {}: {}", r.t, error(r));
+    }
+}
+
 #[test]
 fn paper_discontinuous_leaves_beta_oscillating() {
     let (s, trace) = run("paper-discontinuous", &[]);
