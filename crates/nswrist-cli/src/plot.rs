@@ -662,13 +662,23 @@ pub fn states_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
     let panels = [
         Panel::new("angle [rad]", curves, &stages).titled(format!(
             "{}: states ({})",
-            summary.scenario, summary.controller
+            summary.scenario,
+            run_kind(summary)
         )),
         Panel::new("error [rad]", errors, &stages)
             .log()
             .with_levels(vec![(band, format!("{} rad band", short_number(band)))]),
     ];
     render(2 * PANEL_HEIGHT, t_end(summary, data), &panels)
+}
+
+/// The controller, and "continuous" for a run of `mode = "continuous"` (whose summary
+/// carries the integrator's counts): a figure says which loop it shows.
+fn run_kind(summary: &RunSummary) -> String {
+    match summary.ode {
+        Some(_) => format!("{}, continuous", summary.controller),
+        None => summary.controller.clone(),
+    }
 }
 
 /// The input figure: v1 above, v2 with the disturbance d(t) below. Inputs that switch fast
@@ -688,7 +698,8 @@ pub fn inputs_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Str
         )
         .titled(format!(
             "{}: inputs ({})",
-            summary.scenario, summary.controller
+            summary.scenario,
+            run_kind(summary)
         )),
         Panel::new(
             "v2, d [rad/s]",
@@ -727,7 +738,8 @@ pub fn robot_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Stri
         )
         .titled(format!(
             "{}: robot ({})",
-            summary.scenario, summary.controller
+            summary.scenario,
+            run_kind(summary)
         ))
         .log(),
         Panel::new(

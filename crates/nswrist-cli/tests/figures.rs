@@ -111,3 +111,32 @@ fn a_tracking_run_overlays_the_plan() {
         assert!(t.iter().any(|x| x == s), "{s}: {t:?}");
     }
 }
+
+/// A continuous-time run's figures say so in their titles; a sampled run's do not.
+#[test]
+fn a_continuous_run_is_titled_continuous() {
+    for (mode, expect) in [
+        ("continuous", "plan-track: states (tracking, continuous)"),
+        ("sampled", "plan-track: states (tracking)"),
+    ] {
+        let dir = scratch(&format!("fig-{mode}"));
+        let o = nswrist(&[
+            "simulate",
+            "--scenario",
+            "plan-track",
+            "--set",
+            &format!("mode={mode}"),
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let t = texts(&read(&dir, "states.svg"));
+        assert!(t.iter().any(|s| s == expect), "{mode}: {t:?}");
+        let inputs = texts(&read(&dir, "inputs.svg"));
+        assert_eq!(
+            inputs.iter().any(|s| s.contains(", continuous)")),
+            mode == "continuous",
+            "{inputs:?}"
+        );
+    }
+}
