@@ -18,8 +18,6 @@
 use nalgebra::SVector;
 use num_traits::Float;
 
-use crate::{OdeFailure, OdeStats};
-
 /// Stages of a step (the 13th, f at the new point, is the next step's first).
 const STAGES: usize = 12;
 /// Stages including the three of the dense output.
@@ -233,6 +231,34 @@ const D: [[f64; EXTENDED]; 4] = {
     d[3][15] = -0.149_726_836_257_985_625_814_221_252_76e3;
     d
 };
+
+/// The work of an integration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OdeStats {
+    /// Right-hand-side evaluations.
+    pub rhs: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+}
+
+/// Why an adaptive integration stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OdeFailure<E> {
+    /// The right-hand side refused a state.
+    Rhs(E),
+    /// The step fell below round-off of t (a discontinuity or a stiff region).
+    StepTooSmall {
+        /// The time reached, s.
+        t: f64,
+    },
+    /// A stage or the error estimate was not finite.
+    NonFinite {
+        /// The time reached, s.
+        t: f64,
+    },
+}
 
 /// Adaptive DOP853 on an N-dimensional state, one accepted step at a time.
 ///
@@ -608,5 +634,89 @@ mod tests {
             Dop853::new(0.0, Vector1::new(1.0), 1e-8, 1e-10, 5.0, &mut nan),
             Err(OdeFailure::NonFinite { .. })
         ));
+    }
+
+    fn rotation(x: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(-0.3 * x[0] - 2.0 * x[1], 2.0 * x[0] - 0.3 * x[1])
+    }
+
+    /// A step never passes `t_stop`: it ends on it when the natural step is longer.
+    #[test]
+    fn a_step_ends_on_t_stop() {
+        let mut g = |_: f64, x: &Vector2<f64>| Ok::<_, ()>(rotation(x));
+        let mut ode = Dop853::new(0.0, Vector2::new(1.0, 0.0), 1e-6, 1e-9, 1.0, &mut g).unwrap();
+        ode.step(1e-4, 1.0, &mut g).unwrap();
+        assert_eq!(ode.t(), 1e-4);
+        ode.step(1.0, 1.0, &mut g).unwrap();
+        assert!(ode.t() > 1e-4 && ode.t() <= 1.0, "{}", ode.t());
+    }
+
+    /// Steps to `t_end` on a linear system, returning the stats and the end state.
+    fn linear_run<const N: usize>(
+        x0: SVector<f64, N>,
+        atol: f64,
+        f: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+    ) -> (OdeStats, SVector<f64, N>) {
+        let mut g = |_: f64, x: &SVector<f64, N>| Ok::<_, ()>(f(x));
+        let mut ode = Dop853::new(0.0, x0, 1e-8, atol, 1.0, &mut g).unwrap();
+        for _ in 0..STEP_BUDGET {
+            if ode.t() >= 10.0 {
+                break;
+            }
+            ode.step(10.0, 1.0, &mut g).unwrap();
+        }
+        assert_eq!(ode.t(), 10.0);
+        (ode.stats(), *ode.x())
+    }
+
+    /// The error control is relative: scaling a linear problem and atol by a power of 2
+    /// scales every number exactly, so the steps are the same and the end state scales.
+    #[test]
+    fn the_error_control_is_scale_invariant() {
+        let s = 2f64.powi(20);
+        let x0 = Vector2::new(1.0, 0.0);
+        let (a, xa) = linear_run(x0, 1e-11, rotation);
+        let (b, xb) = linear_run(x0 * s, 1e-11 * s, rotation);
+        assert_eq!(a, b);
+        assert_eq!(xa * s, xb);
+    }
+
+    /// The error norm is the RMS over the components: a system of two identical copies
+    /// takes the steps of one copy.
+    #[test]
+    fn the_error_norm_is_a_mean_over_components() {
+        let (one, x1) = linear_run(Vector1::new(1.0), 1e-11, |x| x * -0.7);
+        let (two, x2) = linear_run(Vector2::new(1.0, 1.0), 1e-11, |x| x * -0.7);
+        assert_eq!(one, two);
+        assert_eq!((x1[0], x1[0]), (x2[0], x2[1]));
+    }
+
+    /// After a step that needed a rejection the next step is no longer than it (the
+    /// step-size control of Hairer, Nørsett & Wanner, §II.4): at the jump of
+    /// ẋ = sign(1 − t) rejections occur.
+    #[test]
+    fn no_growth_right_after_a_rejection() {
+        let mut g =
+            |t: f64, _: &Vector1<f64>| Ok::<_, ()>(Vector1::new(if t < 1.0 { 1.0 } else { -1.0 }));
+        let mut ode = Dop853::new(0.0, Vector1::new(0.0), 1e-10, 1e-13, 1.0, &mut g).unwrap();
+        let mut checked = 0;
+        for _ in 0..STEP_BUDGET {
+            if ode.t() >= 2.0 {
+                break;
+            }
+            let before = ode.stats().rejected;
+            ode.step(2.0, 1.0, &mut g).unwrap();
+            if ode.stats().rejected > before {
+                assert!(
+                    ode.h <= ode.h_old,
+                    "t = {}: {} after {}",
+                    ode.t(),
+                    ode.h,
+                    ode.h_old
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 0);
     }
 }

@@ -46,14 +46,14 @@
 //!   provided by the planner and followed by the tracking controller.
 //! - [`rk4_step`] / [`try_rk4_step`]: the project's one fixed-step integrator, classical
 //!   RK4 on any fixed-size state, with the stage time given to the right-hand side.
+//! - [`golden_section`]: the project's one golden-section search.
 //! - [`GaussLegendre`]: n-point Gauss–Legendre rules (nodes by Newton on Pₙ) and their
 //!   error factor, for the γ quadrature of the exact-hold flow; [`HeldFlow`]: the flow of
 //!   eq. 16 over one sample with v held and a disturbance whose integral is known in
 //!   closed form (α, β exact, γ by Gauss–Legendre with enough points for round-off).
 //! - [`Dop853`]: adaptive Dormand–Prince 8(5,3) with its order-7 dense output, one step
-//!   at a time, the integrator of the continuous-time closed loop; [`DormandPrince`]: the
-//!   5(4) pair with its order-4 dense output, the same interface; [`OdeStats`] counts
-//!   their work.
+//!   at a time, the integrator of the continuous-time closed loop (the project's one
+//!   adaptive integrator and step-size control); [`OdeStats`] counts its work.
 //!
 //! ```
 //! use nswrist_geometry::Euler;
@@ -70,7 +70,6 @@
 
 mod chain;
 mod dop853;
-mod dopri;
 mod error;
 mod gauss;
 mod goal;
@@ -78,11 +77,11 @@ mod held;
 mod kinematics;
 mod reference;
 mod rk4;
+mod search;
 mod sigma;
 
 pub use chain::{ChainInput, ChainState, ChartPoint, TRIG_CONSISTENCY};
-pub use dop853::Dop853;
-pub use dopri::{DormandPrince, OdeFailure, OdeStats};
+pub use dop853::{Dop853, OdeFailure, OdeStats};
 pub use error::ModelError;
 pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};
 pub use goal::ChainGoal;
@@ -95,4 +94,5 @@ pub use kinematics::{
 };
 pub use reference::{ChainReference, ReferencePoint};
 pub use rk4::{RkStage, rk4_step, try_rk4_step};
+pub use search::golden_section;
 pub use sigma::SigmaState;

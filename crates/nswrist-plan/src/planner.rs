@@ -1,11 +1,11 @@
 //! The search for a feasible path and its time scaling.
 
 use nswrist_geometry::Euler;
-use nswrist_model::ChainState;
+use nswrist_model::{ChainState, golden_section};
 use serde::{Deserialize, Serialize};
 
 use crate::plan::{MAX_SWEEPS, Plan, PlanPeaks};
-use crate::sweep::{Sweep, golden_section};
+use crate::sweep::Sweep;
 use crate::{LimbLimits, Objective, PlanError};
 
 /// Grid of via α (per unit of the interval [−c, c]) in the two-sweep search.

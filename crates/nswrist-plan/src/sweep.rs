@@ -1,6 +1,6 @@
 //! One sweep of α: the path γ = g(α) and its time scaling, evaluated in closed form.
 
-use nswrist_model::{ChainInput, ChainState};
+use nswrist_model::{ChainInput, ChainState, GaussLegendre, golden_section};
 use serde::Serialize;
 
 use crate::PlanLimits;
@@ -11,45 +11,20 @@ pub const PATH_LEN: usize = 12;
 /// Coefficients of the speed polynomial P of a [`Sweep`] (degree ≤ 8).
 pub const SPEED_LEN: usize = 9;
 
-/// Nodes of the 8-point Gauss–Legendre rule on [−1, 1] (exact to degree 15).
-const GL_NODES: [f64; 4] = [
-    0.183_434_642_495_649_8,
-    0.525_532_409_916_329,
-    0.796_666_477_413_626_7,
-    0.960_289_856_497_536_3,
-];
-/// Weights of [`GL_NODES`].
-const GL_WEIGHTS: [f64; 4] = [
-    0.362_683_783_378_362,
-    0.313_706_645_877_887_3,
-    0.222_381_034_453_374_5,
-    0.101_228_536_290_376_3,
-];
-
-/// Nodes and weights of the 4-point Gauss–Legendre rule on [−1, 1] (exact to degree 7).
-const GL4: [(f64, f64); 2] = [
-    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.861_136_311_594_052_6, 0.347_854_845_137_453_8),
-];
+/// ∫ₐᵇ f by the `points`-point Gauss–Legendre rule of [`GaussLegendre`]: exact for
+/// polynomials of degree ≤ 2·points − 1 (`points` ≤ 16).
+fn gauss_legendre(points: usize, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    GaussLegendre::new(points).map_or(f64::NAN, |rule| rule.integrate(a, b, f))
+}
 
 /// ∫ₐᵇ f by the 4-point Gauss–Legendre rule: exact for polynomials of degree ≤ 7.
 pub(crate) fn gauss4(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let mut sum = 0.0;
-    for (x, w) in GL4 {
-        sum += w * (f(m - h * x) + f(m + h * x));
-    }
-    sum * h
+    gauss_legendre(4, a, b, f)
 }
 
 /// ∫ₐᵇ f by the 8-point Gauss–Legendre rule: exact for polynomials of degree ≤ 15.
 pub(crate) fn gauss(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let mut sum = 0.0;
-    for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
-        sum += w * (f(m - h * x) + f(m + h * x));
-    }
-    sum * h
+    gauss_legendre(8, a, b, f)
 }
 
 /// A polynomial (monomial coefficients, lowest first) and its first three derivatives at x.
@@ -425,41 +400,6 @@ impl Sweep {
         }
         out
     }
-}
-
-/// `iterations` steps of golden-section search on [lo, hi]: the inner points
-/// x1 = hi − φ(hi − lo), x2 = lo + φ(hi − lo), and [lo, x2] is kept when
-/// `keep_lower(f(x1), f(x2))`, else [x1, hi]. Returns the last [lo, hi].
-///
-/// A point with the bits of one of the last step's reuses its value: f is pure, so the
-/// result is that of evaluating f at both points at every step, with fewer calls.
-pub(crate) fn golden_section(
-    mut lo: f64,
-    mut hi: f64,
-    iterations: usize,
-    f: impl Fn(f64) -> f64,
-    keep_lower: impl Fn(f64, f64) -> bool,
-) -> (f64, f64) {
-    let phi = 0.5 * (5f64.sqrt() - 1.0);
-    let mut known: [Option<(f64, f64)>; 2] = [None; 2];
-    let value = |x: f64, known: &[Option<(f64, f64)>; 2]| {
-        known
-            .iter()
-            .flatten()
-            .find(|(k, _)| k.to_bits() == x.to_bits())
-            .map_or_else(|| f(x), |&(_, v)| v)
-    };
-    for _ in 0..iterations {
-        let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
-        let (f1, f2) = (value(x1, &known), value(x2, &known));
-        known = [Some((x1, f1)), Some((x2, f2))];
-        if keep_lower(f1, f2) {
-            hi = x2;
-        } else {
-            lo = x1;
-        }
-    }
-    (lo, hi)
 }
 
 /// The largest value of f on [lo, hi] by golden-section search (f unimodal there).

@@ -2,7 +2,9 @@
 //! kinematics by an independent integrator, a dense resampling of every limit, and the
 //! planning trial of the validation that compares the objectives on one start and goal.
 
+use nalgebra::Vector3;
 use nswrist_geometry::Euler;
+use nswrist_model::{RkStage, rk4_step};
 use serde::Serialize;
 
 use crate::{Objective, Plan, PlanError, PlanLimits, Planner};
@@ -32,25 +34,19 @@ pub fn replay(plan: &Plan, steps: usize) -> Replay {
     let steps = steps.max(1);
     let t_end = plan.duration();
     let h = t_end / steps as f64;
-    let rhs = |t: f64, q: [f64; 3]| {
-        let v = plan.sample(t).v;
-        [v.v1, v.v2, q[1].sin() * v.v1]
+    let rhs = |stage: RkStage, q: &Vector3<f64>| {
+        let v = plan.sample(stage.time).v;
+        Vector3::new(v.v1, v.v2, q[1].sin() * v.v1)
     };
     let s = plan.sample(0.0).euler;
-    let mut q = [s.alpha, s.beta, s.gamma];
+    let mut q = Vector3::new(s.alpha, s.beta, s.gamma);
     let mut out = Replay {
         steps,
         ..Replay::default()
     };
     for k in 0..steps {
         let t = h * k as f64;
-        let k1 = rhs(t, q);
-        let k2 = rhs(t + 0.5 * h, add(q, k1, 0.5 * h));
-        let k3 = rhs(t + 0.5 * h, add(q, k2, 0.5 * h));
-        let k4 = rhs(t + h, add(q, k3, h));
-        for i in 0..3 {
-            q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        q = rk4_step(q, t, h, rhs);
         let p = plan
             .sample(if k + 1 == steps { t_end } else { t + h })
             .euler;
@@ -64,10 +60,6 @@ pub fn replay(plan: &Plan, steps: usize) -> Replay {
         }
     }
     out
-}
-
-fn add(q: [f64; 3], k: [f64; 3], h: f64) -> [f64; 3] {
-    [q[0] + h * k[0], q[1] + h * k[1], q[2] + h * k[2]]
 }
 
 /// The largest of |α|/bound_α, |β|/bound_β, |v1|/v1_max, |v2|/v2_max, |v̇1|/a1_max,
