@@ -1,85 +1,70 @@
 //! The robot-side cycle from the four core crates alone (they build without std):
-//! limb-length readings → incremental FK → controller → limb-rate command.
+//! limb-length readings → incremental FK → controller → rate command → actuator limits,
+//! all inside [`RobotCycle::step`].
 //!
 //! `cargo run -p nswrist-control --example robot_cycle` runs the paper's sliding mode from
 //! (1, 0.5, 0.1) with ideal actuators (each reading is the last one plus rate · Ts).
-use nalgebra::{Rotation3, Vector2};
-use nswrist_control::{ControlError, Controller, HierarchicalSmc, RateCommand, SmcParams};
-use nswrist_geometry::{Euler, EulerSinCos, Geometry};
-use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, KinematicsError};
-use nswrist_model::ChartPoint;
+use nalgebra::Vector2;
+use nswrist_control::{
+    Actuators, ControlError, Controller, CycleError, HierarchicalSmc, RateCommand, RobotCycle,
+    SmcParams,
+};
+use nswrist_geometry::{Euler, Geometry};
+use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 
-/// One robot: what it knows (geometry, estimate) and what it runs (controller, command).
-#[derive(Debug)]
-pub struct RobotCycle<C> {
-    pub geometry: Geometry,
-    pub estimator: Estimator,
-    pub controller: C,
-    pub command: RateCommand,
-    pub ts: f64,
+/// A robot's cycle at `start`: it knows `geometry`, estimates by `fk`, runs `controller`
+/// every `ts` seconds, commands limb rates by `command` within a 0.15–0.60 m stroke at
+/// 1 m/s.
+pub fn robot<C: Controller>(
+    geometry: &Geometry,
+    start: &Euler,
+    fk: FkMethod,
+    command: RateCommand,
+    controller: C,
+    ts: f64,
+) -> Result<RobotCycle<C>, Box<dyn std::error::Error>> {
+    let estimator = Estimator::new(
+        geometry.clone(),
+        start.rotation(),
+        fk,
+        EstimatorOptions::default(),
+    )?;
+    let actuators = Actuators::new([0.15, 0.60], 1.0)?;
+    Ok(RobotCycle::new(
+        estimator, controller, command, actuators, ts,
+    )?)
 }
 
-/// Why a sample failed.
-#[derive(Debug)]
-pub enum CycleError {
-    Estimator(KinematicsError),
-    Controller(ControlError),
-}
-
-impl<C: Controller> RobotCycle<C> {
-    /// Sample `k` (t = k·Ts): readings in, limb rates to hold until the next sample out.
-    /// The first sample uses the known start; later ones advance the FK first.
-    pub fn step(&mut self, k: usize, readings: &Vector2<f64>) -> Result<Vector2<f64>, CycleError> {
-        if k > 0 {
-            self.estimator
-                .update(readings)
-                .map_err(CycleError::Estimator)?;
-        }
-        let q = self.estimator.euler().map_err(CycleError::Estimator)?;
-        let r: Rotation3<f64> = *self.estimator.rotation();
-        // sin β̂ and cos β̂ read off the rotation, for the controller and the command.
-        let trig = EulerSinCos::from_rotation(&r).ok();
-        let point = match &trig {
-            Some(trig) => ChartPoint::with_trig(&q, trig.sin[1], trig.cos[1]),
-            None => ChartPoint::new(&q),
-        }
-        .map_err(|e| CycleError::Controller(e.into()))?;
-        let u = self
-            .controller
-            .control_at(k as f64 * self.ts, &point)
-            .map_err(CycleError::Controller)?;
-        let v = u.to_euler_input_at(&point);
-        Ok(self
-            .command
-            .limb_rates_at(&self.geometry, &r, trig.as_ref(), &q, v, self.ts))
-    }
+/// The limb rates of sample `k` (t = k·Ts) for `readings`.
+pub fn command<C: Controller>(
+    cycle: &mut RobotCycle<C>,
+    k: usize,
+    readings: &Vector2<f64>,
+) -> Result<Vector2<f64>, CycleError> {
+    let t = k as f64 * cycle.sample_time();
+    cycle.step(t, readings).map(|c| c.rates)
 }
 
 #[allow(dead_code)]
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (geometry, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
-    let r0 = q0.rotation();
-    let estimator = Estimator::new(
-        geometry.clone(),
-        r0,
-        FkMethod::Magnus,
-        EstimatorOptions::default(),
-    )?;
     let mut controller = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts)?;
-    controller.start(0.0, &q0)?;
-    let mut robot = RobotCycle {
-        geometry: geometry.clone(),
-        estimator,
+    controller
+        .start(0.0, &q0)
+        .map_err(|e: ControlError| e.to_string())?;
+    let mut cycle = robot(
+        &geometry,
+        &q0,
+        FkMethod::Magnus,
+        RateCommand::Exact,
         controller,
-        command: RateCommand::Exact,
         ts,
-    };
-    let mut readings = nswrist_kinematics::limb_lengths(&geometry, &r0);
+    )?;
+    let mut readings = limb_lengths(&geometry, &q0.rotation());
     for k in 0..=10_000 {
-        let rates = robot.step(k, &readings).map_err(|e| format!("{e:?}"))?;
-        readings += rates * ts;
+        readings += command(&mut cycle, k, &readings)? * ts;
     }
-    let q = robot.estimator.euler()?;
+    let q = cycle.estimator().euler()?;
     println!(
         "after 10 s: alpha {:.4}, beta {:.4}, gamma {:.4} rad",
         q.alpha, q.beta, q.gamma

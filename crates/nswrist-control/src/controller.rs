@@ -1,14 +1,16 @@
 //! The sampled-controller interface.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainInput, ChartPoint};
+use nswrist_model::{ChainInput, ChainState, ChartPoint};
 
 use crate::ControlError;
 
 /// A controller run at a fixed sample period: one required method, defaults for the rest.
 ///
-/// The trait is object safe; the simulator holds `Box<dyn Controller + Send>`.
-/// A controller never integrates anything: the caller owns the state and the clock.
+/// The trait is object safe. A controller never integrates anything: the caller owns the
+/// state and the clock. A law implements [`Controller::control_chain`], the law at a
+/// chain state once started; [`Controller::control`] and [`Controller::control_at`] start
+/// it on first use ([`Controller::start_once`]), so the lazy start is written once, here.
 ///
 /// ```
 /// use nswrist_control::{Controller, Discontinuous, DiscontinuousParams};
@@ -22,16 +24,46 @@ use crate::ControlError;
 /// assert!((u.u1 - -0.5).abs() < 1e-15); // u1 = −k·e1 with k = 0.5
 /// ```
 pub trait Controller {
-    /// Inputs (u1, u2) in chain form for the estimated absolute orientation `q` at time `t` (s).
-    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError>;
+    /// Inputs (u1, u2) in chain form at the chain state `z` of the estimated orientation
+    /// at time `t` (s), once started: the law itself. Callers use
+    /// [`Controller::control`] or [`Controller::control_at`], which start the law first.
+    fn control_chain(&mut self, t: f64, z: &ChainState) -> Result<ChainInput, ControlError>;
+
+    /// Inputs (u1, u2) in chain form for the estimated absolute orientation `q` at time
+    /// `t` (s), starting the law at (t, q) if it was not started.
+    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+        self.start_once(t, q)?;
+        self.control_chain(t, &ChainState::from_euler(q)?)
+    }
 
     /// [`Controller::control`] at a point whose sin β and cos β are already computed:
     /// the closed loop computes them once a sample and shares them with the rate
     /// conversion and the plant. The result has the same bits as `control(t, p.euler())`
-    /// (the pair is `sin` and `cos` of β; tested for every law of this crate). Default:
-    /// `control(t, p.euler())`.
+    /// (the pair is `sin` and `cos` of β; tested for every law of this crate).
+    #[inline]
     fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
-        self.control(t, p.euler())
+        self.start_once(t, p.euler())?;
+        self.control_chain(t, &p.chain_state())
+    }
+
+    /// Whether [`Controller::start`] has run. Default: `true` (a law with nothing to
+    /// latch at the start).
+    fn is_started(&self) -> bool {
+        true
+    }
+
+    /// [`Controller::start`] at (t, q) unless the law was started: the lazy start of
+    /// `control` and `control_at`, and of a law's `control_continuous`.
+    ///
+    /// # Errors
+    /// As [`Controller::start`].
+    #[inline]
+    fn start_once(&mut self, t: f64, q: &Euler) -> Result<(), ControlError> {
+        if self.is_started() {
+            Ok(())
+        } else {
+            self.start(t, q)
+        }
     }
 
     /// The number of the law's own states in continuous time (at most
@@ -90,12 +122,12 @@ pub struct ControllerStatus {
 mod tests {
     use super::*;
 
-    /// Only `control` is required; the defaults give a generic name that is no
+    /// Only `control_chain` is required; the defaults give a generic name that is no
     /// scenario kind, an empty status and a start that accepts anything.
     struct Zero;
 
     impl Controller for Zero {
-        fn control(&mut self, _t: f64, _q: &Euler) -> Result<ChainInput, ControlError> {
+        fn control_chain(&mut self, _t: f64, _z: &ChainState) -> Result<ChainInput, ControlError> {
             Ok(ChainInput::new(0.0, 0.0))
         }
     }

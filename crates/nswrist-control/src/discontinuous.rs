@@ -1,7 +1,7 @@
 //! The discontinuous (σ-process) controller of Section V-A, on the corrected eq. 20.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainGoal, ChainInput, ChainState, ChartPoint, SigmaState};
+use nswrist_model::{ChainGoal, ChainInput, ChainState, SigmaState};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, sampled};
@@ -142,18 +142,13 @@ impl Discontinuous {
 }
 
 impl Controller for Discontinuous {
-    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, q)?;
-        }
-        self.control_z(&ChainState::from_euler(q)?)
+    #[inline]
+    fn control_chain(&mut self, _t: f64, z: &ChainState) -> Result<ChainInput, ControlError> {
+        self.control_z(z)
     }
 
-    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, p.euler())?;
-        }
-        self.control_z(&p.chain_state())
+    fn is_started(&self) -> bool {
+        self.started
     }
 
     /// Memoryless: no state of its own.

@@ -73,6 +73,17 @@ pub enum ControlError {
         /// Why it must stay below 1.
         reason: &'static str,
     },
+    /// The actuators' stroke is not [min, max] with 0 < min < max (m).
+    #[error("`stroke` = [{}, {}]: must be [min, max] with 0 < min < max, m", Sig(*min), Sig(*max))]
+    InvalidStroke {
+        /// The shortest limb length given, m.
+        min: f64,
+        /// The longest limb length given, m.
+        max: f64,
+    },
+    /// A law that follows a reference ([`Tracking`](crate::Tracking)) was built without one.
+    #[error("the tracking law needs a reference (a plan) to follow")]
+    MissingReference,
     /// A coordinate change of the model layer failed (e.g. |β| ≥ π/2).
     #[error(transparent)]
     Model(#[from] ModelError),

@@ -18,7 +18,8 @@
 //!   ε > 0, Ts > 0, poles negative, real and distinct, and the sampled loop no faster than
 //!   the sample (k·Ts < 1 and the like). Refusals are [`ControlError`]s naming the parameter.
 //! - Start-dependent checks (eq. 24, the bound on the start) happen in
-//!   [`Controller::start`]; `control` calls it itself on first use if the caller did not.
+//!   [`Controller::start`]; `control` calls it itself on first use if the caller did not
+//!   ([`Controller::start_once`], written once for every law).
 //! - Nothing in a controller step allocates; controllers are `Copy` and `Send`. With
 //!   default features off the crate is `#![no_std]` without an allocator.
 //! - SI units: rad, s; u1 in rad/s, u2 in 1/s.
@@ -63,11 +64,17 @@
 //!   exp(−k3·∫u1r² dt). The integral rejects a constant disturbance on β̇ and leaves
 //!   |s| ≤ D·ω/|ki − ω² + j·k2·ω| for D·sin ωt. Well defined at u1r = 0 (no division).
 //!
+//! - [`ControllerSpec`] and [`Law`]: every law above as one type, by name and
+//!   parameters (a scenario's `[controller]` table) and built; the simulator, the C ABI
+//!   and the FMU build their controller here, so a law added to the one list in
+//!   `law.rs` reaches all three (the steps: [`ControllerSpec`], "Adding a law").
 //! - [`RateCommand`]: v → limb rates ḋ for the robot, the secant through the held arc
 //!   ([`nswrist_model::flow`], eqs. 5 and 16) or the tangent D⁻¹N·E·G·v (eqs. 9–15);
-//!   with the estimator of `nswrist-kinematics` it closes the robot-side cycle
-//!   readings → FK → controller → rates, which builds without std
-//!   (`examples/robot_cycle.rs`).
+//!   [`Actuators`]: the stroke and speed limits on them.
+//! - [`RobotCycle`]: the robot-side cycle readings → incremental FK (`nswrist-kinematics`)
+//!   → controller → rate command → actuator limits, the one place where readings become
+//!   limb rates; it builds without std (`examples/robot_cycle.rs`), and the simulator's
+//!   robot plant and the C ABI (`nswrist-ffi`) call it.
 //! - [`names`]: the one spelling of each controller's name.
 //!
 //! # Measured (tests in `tests/`, ZOH at Ts = 1 ms, RK4, d(t) = 0.2·sin t on β̇, 20 s)
@@ -102,9 +109,12 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
+mod actuators;
 mod controller;
+mod cycle;
 mod discontinuous;
 mod error;
+mod law;
 mod multipass;
 pub mod names;
 mod params;
@@ -113,9 +123,12 @@ mod smc;
 mod tracking;
 mod z2star;
 
+pub use actuators::{Actuators, Saturation};
 pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
+pub use cycle::{CycleError, LimbCommand, RobotCycle};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use error::ControlError;
+pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
 pub use rate::RateCommand;
 pub use smc::{
@@ -171,5 +184,47 @@ mod tests {
             ]
         );
         assert_eq!(names, names::ALL);
+    }
+
+    /// Every kind of `ControllerSpec` is a name of `names`, in its order, is its own serde
+    /// tag, builds (with a reference for tracking) a law of that name whose bound is the
+    /// parameters' `c`, and a kind that is no law is none.
+    #[test]
+    fn every_spec_kind_builds_the_law_of_its_name() {
+        assert_eq!(ControllerSpec::KINDS, names::ALL);
+        for kind in ControllerSpec::KINDS {
+            let spec = ControllerSpec::default_for(kind).unwrap();
+            assert_eq!(spec.kind(), kind);
+            let text = toml::to_string(&spec).unwrap();
+            assert!(text.contains(&format!("kind = \"{kind}\"")), "{text}");
+            assert_eq!(toml::from_str::<ControllerSpec>(&text).unwrap(), spec);
+            let law = spec
+                .build(nswrist_geometry::Euler::ZERO, 1e-3, Some(AtRest))
+                .unwrap();
+            assert_eq!(law.name(), kind);
+            let c = match spec {
+                ControllerSpec::HierarchicalSmc(p) => Some(p.c),
+                ControllerSpec::BoundaryLayerSmc(p) => Some(p.gains.c),
+                ControllerSpec::MultiPassSmc(p) => Some(p.gains.c),
+                _ => None,
+            };
+            assert_eq!(spec.workspace_bound(), c, "{kind}");
+        }
+        assert!(ControllerSpec::default_for("sliding").is_none());
+        let tracking = ControllerSpec::default_for(names::TRACKING).unwrap();
+        assert_eq!(
+            tracking
+                .build::<AtRest>(nswrist_geometry::Euler::ZERO, 1e-3, None)
+                .unwrap_err(),
+            ControlError::MissingReference
+        );
+        let params = toml::de::Deserializer::parse("k1 = 3.0").unwrap();
+        let read = ControllerSpec::deserialize_params(names::TRACKING, params).unwrap();
+        let Ok(ControllerSpec::Tracking(p)) = read else {
+            panic!("{read:?}")
+        };
+        assert_eq!(p.k1, 3.0);
+        let params = toml::de::Deserializer::parse("k1 = 3.0").unwrap();
+        assert!(ControllerSpec::deserialize_params("sliding", params).is_none());
     }
 }

@@ -2,7 +2,7 @@
 //! starts that no single z2* can bring home inside the bound.
 
 use nswrist_geometry::Euler;
-use nswrist_model::{ChainGoal, ChainInput, ChainState, ChartPoint};
+use nswrist_model::{ChainGoal, ChainInput, ChainState};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
@@ -232,18 +232,13 @@ impl MultiPassSmc {
 }
 
 impl Controller for MultiPassSmc {
-    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, q)?;
-        }
-        self.control_z(&ChainState::from_euler(q)?)
+    #[inline]
+    fn control_chain(&mut self, _t: f64, z: &ChainState) -> Result<ChainInput, ControlError> {
+        self.control_z(z)
     }
 
-    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, p.euler())?;
-        }
-        self.control_z(&p.chain_state())
+    fn is_started(&self) -> bool {
+        self.started
     }
 
     /// Checks the start bound and plans the first pass.

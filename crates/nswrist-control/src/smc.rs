@@ -2,7 +2,7 @@
 //! variant (Remark 2), the feasibility helper and the automatic z2*.
 
 use nswrist_geometry::{Euler, WorkspaceBound};
-use nswrist_model::{ChainGoal, ChainInput, ChainState, ChartPoint};
+use nswrist_model::{ChainGoal, ChainInput, ChainState};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 use serde::Serialize;
@@ -468,20 +468,6 @@ impl Hierarchy {
         Ok(())
     }
 
-    fn control(&mut self, q: &Euler) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(q)?;
-        }
-        self.control_z(&ChainState::from_euler(q)?)
-    }
-
-    fn control_at(&mut self, p: &ChartPoint) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(p.euler())?;
-        }
-        self.control_z(&p.chain_state())
-    }
-
     /// The law at z, once started.
     fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
         let e = self.goal.error(z);
@@ -578,12 +564,17 @@ macro_rules! hierarchy_controller {
         }
 
         impl Controller for $law {
-            fn control(&mut self, _t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-                self.0.control(q)
+            #[inline]
+            fn control_chain(
+                &mut self,
+                _t: f64,
+                z: &ChainState,
+            ) -> Result<ChainInput, ControlError> {
+                self.0.control_z(z)
             }
 
-            fn control_at(&mut self, _t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
-                self.0.control_at(p)
+            fn is_started(&self) -> bool {
+                self.0.started
             }
 
             /// Checks the start and goal bounds and z2* ([`check_single_pass`]), picks auto

@@ -203,18 +203,13 @@ impl<R: ChainReference> Controller for Tracking<R> {
         Ok(())
     }
 
-    fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, q)?;
-        }
-        Ok(self.control_z(t, &ChainState::from_euler(q)?))
+    #[inline]
+    fn control_chain(&mut self, t: f64, z: &ChainState) -> Result<ChainInput, ControlError> {
+        Ok(self.control_z(t, z))
     }
 
-    fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, p.euler())?;
-        }
-        Ok(self.control_z(t, &p.chain_state()))
+    fn is_started(&self) -> bool {
+        self.started
     }
 
     /// One state, ∫s dt.
@@ -232,9 +227,7 @@ impl<R: ChainReference> Controller for Tracking<R> {
         w: &[f64],
         w_rate: &mut [f64],
     ) -> Result<ChainInput, ControlError> {
-        if !self.started {
-            self.start(t, p.euler())?;
-        }
+        self.start_once(t, p.euler())?;
         let feed = self.reference.at(t - self.t0).u;
         let (ki, limit) = (self.p.ki, self.p.integral_limit);
         let integral = match w.first() {

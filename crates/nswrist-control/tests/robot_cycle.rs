@@ -1,15 +1,11 @@
-//! The robot-side cycle of `examples/robot_cycle.rs` allocates nothing per sample.
+//! `RobotCycle::step` allocates nothing per sample, for every rate command and FK method.
 #![allow(clippy::unwrap_used)]
 
-// `main` and the error payloads are the example's, unused here.
-#[allow(dead_code)]
-#[path = "../examples/robot_cycle.rs"]
-mod robot_cycle;
-
-use nswrist_control::{Controller, HierarchicalSmc, RateCommand, SmcParams};
+use nswrist_control::{
+    Actuators, Controller, HierarchicalSmc, RateCommand, RobotCycle, SmcParams, Stage,
+};
 use nswrist_geometry::{Euler, Geometry};
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
-use robot_cycle::RobotCycle;
 
 // `allocation_counter` is the global allocator of this test binary and counts per thread:
 // the harness's own threads never enter a count.
@@ -25,19 +21,14 @@ fn a_sample_of_the_robot_cycle_allocates_nothing() {
             let mut controller =
                 HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
             controller.start(0.0, &q0).unwrap();
-            let mut robot = RobotCycle {
-                geometry: geometry.clone(),
-                estimator,
-                controller,
-                command,
-                ts,
-            };
+            let actuators = Actuators::new([0.15, 0.60], 1.0).unwrap();
+            let mut robot = RobotCycle::new(estimator, controller, command, actuators, ts).unwrap();
             let mut readings = limb_lengths(&geometry, &r0);
             let counted = allocation_counter::measure(|| {
                 // 8 s: through S1, S2 and into S3 of the Theorem.
                 for k in 0..8000 {
-                    let rates = robot.step(k, &readings).unwrap();
-                    readings += rates * ts;
+                    let c = robot.step(k as f64 * ts, &readings).unwrap();
+                    readings += c.rates * ts;
                 }
             });
             assert_eq!(counted.count_total, 0, "{command:?}, {method:?}");
@@ -46,7 +37,48 @@ fn a_sample_of_the_robot_cycle_allocates_nothing() {
                 std::hint::black_box(vec![1u8; 16]);
             });
             assert_eq!(counted.count_total, 1);
-            assert!(robot.controller.stage().number() >= 3);
+            assert!(robot.controller().stage().number() >= Stage::S3.number());
+            assert_eq!(robot.samples(), 8000);
         }
     }
+}
+
+/// The first sample reads the known start (no FK update: any readings give the start's
+/// estimate), later ones follow the readings; a failed FK keeps the last good estimate
+/// and reports the estimator, without calling the controller.
+#[test]
+fn the_first_sample_is_the_start_and_failures_name_their_block() {
+    let (geometry, q0, ts) = (Geometry::default(), Euler::new(0.3, 0.2, 0.1), 1e-3);
+    let estimator = Estimator::new(
+        geometry.clone(),
+        q0.rotation(),
+        FkMethod::Magnus,
+        EstimatorOptions::default(),
+    )
+    .unwrap();
+    let controller = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    let actuators = Actuators::new([0.15, 0.60], 1.0).unwrap();
+    let mut robot =
+        RobotCycle::new(estimator, controller, RateCommand::Exact, actuators, ts).unwrap();
+    let far = nalgebra::Vector2::new(0.55, 0.1);
+    let first = robot.step(0.0, &far).unwrap();
+    assert_eq!(
+        first.estimate,
+        Euler::from_rotation(&q0.rotation()).unwrap()
+    );
+    assert!(!robot.controller().is_started() || first.status.stage.is_some());
+    let e = robot.step(ts, &far).unwrap_err();
+    assert!(
+        matches!(e, nswrist_control::CycleError::Estimator(_)),
+        "{e:?}"
+    );
+    assert_eq!(robot.estimator().euler().unwrap(), first.estimate);
+    let bad = RobotCycle::new(
+        robot.estimator().clone(),
+        *robot.controller(),
+        RateCommand::Exact,
+        actuators,
+        0.0,
+    );
+    assert!(bad.is_err());
 }

@@ -1,0 +1,173 @@
+//! The robot-side cycle: limb-length readings → incremental FK → controller → rate
+//! command → actuator limits. The one place where readings become limb rates.
+
+use nalgebra::Vector2;
+use nswrist_geometry::Euler;
+use nswrist_kinematics::{Estimator, KinematicsError};
+use nswrist_model::{ChainInput, ChartPoint, EulerInput};
+
+use crate::{Actuators, ControlError, Controller, ControllerStatus, RateCommand, Saturation};
+
+/// Why a sample of the [`RobotCycle`] failed; the cycle keeps its last good estimate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CycleError {
+    /// The incremental FK could not follow the readings, or its estimate has no Euler
+    /// angles (|β̂| = π/2).
+    #[error("estimator: {0}")]
+    Estimator(#[from] KinematicsError),
+    /// The controller refused the estimate.
+    #[error("controller: {0}")]
+    Controller(#[from] ControlError),
+}
+
+/// What one sample of the [`RobotCycle`] commands, and why.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimbCommand {
+    /// The limb rates to hold until the next sample, after the actuator limits, m/s.
+    pub rates: Vector2<f64>,
+    /// The estimate the controller read, rad.
+    pub estimate: Euler,
+    /// The controller's chain-form inputs (u1, u2).
+    pub inputs: ChainInput,
+    /// The Euler rates (v1, v2) of eq. 17 behind the rates, rad/s.
+    pub euler_rates: EulerInput,
+    /// What the actuator limits did.
+    pub saturation: Saturation,
+    /// The controller's status after the sample.
+    pub status: ControllerStatus,
+}
+
+/// The robot-side cycle of the wrist: it owns the estimator (the incremental FK of
+/// eqs. 6–7, on the geometry the controller knows), the controller, the rate command
+/// and the actuator limits, and turns the limb readings of each sample into the limb
+/// rates to hold until the next.
+///
+/// [`RobotCycle::step`] is the only place where that happens: the simulator's robot
+/// plant, the C ABI (`nswrist-ffi`) and `examples/robot_cycle.rs` all call it, so they
+/// command the same rates to the bit. No allocation; `no_std` without an allocator.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// use nswrist_control::{Actuators, Controller, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+/// use nswrist_geometry::{Euler, Geometry};
+/// use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+/// let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+/// let estimator = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+/// let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+/// let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+/// let mut cycle = RobotCycle::new(estimator, law, RateCommand::Exact, actuators, ts).unwrap();
+/// // Ideal limbs: each reading is the last one plus rate · Ts.
+/// let mut readings = limb_lengths(&g, &q0.rotation());
+/// for k in 0..100 {
+///     let command = cycle.step(k as f64 * ts, &readings).unwrap();
+///     readings += command.rates * ts;
+/// }
+/// assert_eq!(cycle.samples(), 100);
+/// ```
+#[derive(Clone, Debug)]
+pub struct RobotCycle<C> {
+    estimator: Estimator,
+    controller: C,
+    command: RateCommand,
+    actuators: Actuators,
+    sample_time: f64,
+    /// Samples taken: the first one reads the known start.
+    samples: u64,
+}
+
+impl<C: Controller> RobotCycle<C> {
+    /// The cycle at the start the estimator was made at, run every `sample_time` seconds.
+    /// The controller is started on its first sample unless the caller started it
+    /// ([`Controller::start`], which reports an infeasible start before the run).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] (`sample_time`) unless finite and positive.
+    pub fn new(
+        estimator: Estimator,
+        controller: C,
+        command: RateCommand,
+        actuators: Actuators,
+        sample_time: f64,
+    ) -> Result<Self, ControlError> {
+        let sample_time = crate::error::positive("sample_time", sample_time)?;
+        Ok(Self {
+            estimator,
+            controller,
+            command,
+            actuators,
+            sample_time,
+            samples: 0,
+        })
+    }
+
+    /// The sample at time `t` (s, the controller's clock): the encoder `readings` (m,
+    /// the true lengths less the encoders' zero offsets) in, the limb rates to hold until
+    /// the next sample out, with what produced them.
+    ///
+    /// In order: the FK advances the estimate to the readings (not at the first sample,
+    /// which is the known start); sin β̂ and cos β̂ are read off the estimate's rotation
+    /// once, for the controller ([`Controller::control_at`]) and the rate command
+    /// ([`RateCommand::limb_rates_at`]); the actuators limit the command against the
+    /// lengths the readings give (plus the offsets of the geometry the estimator knows).
+    ///
+    /// # Errors
+    /// [`CycleError::Estimator`] when the FK cannot follow the readings (no controller
+    /// call), [`CycleError::Controller`] when the controller refuses the estimate. A
+    /// failed sample counts as taken.
+    #[inline]
+    pub fn step(&mut self, t: f64, readings: &Vector2<f64>) -> Result<LimbCommand, CycleError> {
+        let first = self.samples == 0;
+        self.samples += 1;
+        if !first {
+            self.estimator.update(readings)?;
+        }
+        let rotation = *self.estimator.rotation();
+        let (estimate, trig) =
+            Euler::from_rotation_with_trig(&rotation).map_err(KinematicsError::from)?;
+        let point = ChartPoint::with_trig(&estimate, trig.sin[1], trig.cos[1])
+            .map_err(ControlError::from)?;
+        let inputs = self.controller.control_at(t, &point)?;
+        let euler_rates = inputs.to_euler_input_at(&point);
+        let status = self.controller.status();
+        let geometry = self.estimator.geometry();
+        let command = self.command.limb_rates_at(
+            geometry,
+            &rotation,
+            Some(&trig),
+            &estimate,
+            euler_rates,
+            self.sample_time,
+        );
+        let [o1, o2] = geometry.length_offsets();
+        let lengths = readings + Vector2::new(o1, o2);
+        let (rates, saturation) = self.actuators.limit(&lengths, &command, self.sample_time);
+        Ok(LimbCommand {
+            rates,
+            estimate,
+            inputs,
+            euler_rates,
+            saturation,
+            status,
+        })
+    }
+
+    /// The estimator: its rotation is the estimate of the last sample.
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The sample time, s.
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+
+    /// Samples taken so far.
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+}

@@ -1,0 +1,217 @@
+//! Every law of this crate as one type: [`ControllerSpec`] (a law's name and parameters,
+//! the `[controller]` table of a scenario) and [`Law`] (the law built from it), both
+//! generated from one list, so that a law added to the list is known to the simulator,
+//! the C ABI and the FMU, which all build their controller here.
+//!
+//! How to add a law: see [`ControllerSpec`].
+
+use nswrist_geometry::Euler;
+use nswrist_model::{ChainInput, ChainReference, ChainState, ChartPoint};
+
+use crate::{
+    BoundaryLayerParams, BoundaryLayerSmc, ControlError, Controller, ControllerStatus,
+    Discontinuous, DiscontinuousParams, HierarchicalSmc, MultiPassParams, MultiPassSmc, SmcParams,
+    Tracking, TrackingParams, names,
+};
+
+/// The workspace bound |α|, |β| ≤ c used when the law has no `c` of its own, rad.
+pub const DEFAULT_WORKSPACE_BOUND: f64 = 1.5;
+
+/// The one list of laws: `Variant(Law, Params) = name, build, bound;`. `build` turns
+/// (goal, params, sample time, reference) into the law; `bound` is the workspace bound c
+/// the parameters set, if any.
+macro_rules! laws {
+    ($(
+        $(#[$doc:meta])*
+        $variant:ident($law:ty, $params:ty) = $name:expr,
+            build: |$goal:ident, $p:ident, $ts:ident, $reference:ident| $build:expr,
+            bound: |$q:ident| $bound:expr;
+    )*) => {
+        /// A law of this crate by name, with its parameters: the `[controller]` table of a
+        /// scenario (serde: internally tagged by `kind`, the names of
+        /// [`names`](crate::names), with the `std` feature).
+        ///
+        /// ```
+        /// use nswrist_control::{ControllerSpec, Controller, Law, names};
+        /// use nswrist_geometry::Euler;
+        /// use nswrist_model::ReferencePoint;
+        /// # #[derive(Clone, Copy, Debug)] struct Home;
+        /// # impl nswrist_model::ChainReference for Home {
+        /// #     fn at(&self, _t: f64) -> ReferencePoint { ReferencePoint::default() }
+        /// #     fn peak_u1(&self) -> f64 { 0.0 }
+        /// # }
+        /// let spec = ControllerSpec::default_for(names::HIERARCHICAL_SMC).unwrap();
+        /// // Only tracking reads a reference; the others take `None`.
+        /// let mut law: Law<Home> = spec.build(Euler::ZERO, 1e-3, None).unwrap();
+        /// let q = Euler::new(1.0, 0.5, 0.1);
+        /// law.start(0.0, &q).unwrap();
+        /// assert_eq!(law.name(), names::HIERARCHICAL_SMC);
+        /// assert!(law.control(0.0, &q).is_ok());
+        /// ```
+        ///
+        /// # Adding a law
+        /// 1. Write the law in its own module: a type implementing [`Controller`] (the required
+        ///    [`Controller::control_chain`], plus [`Controller::start`] for a start-dependent
+        ///    check) and its parameters, `Copy`, with serde derives (`deny_unknown_fields` and
+        ///    `default`, as [`TrackingParams`](crate::TrackingParams)) and a `Default`.
+        /// 2. Give it a name in [`names`](crate::names) (and add it to `names::ALL`): the `kind`
+        ///    of the scenario table, the C ABI's `controller.kind` and what
+        ///    [`Controller::name`] returns.
+        /// 3. Add one line to the `laws!` list at the end of `crates/nswrist-control/src/law.rs`:
+        ///    the variant (its kebab-case spelling must be the name; a test checks), the law
+        ///    and parameter types, the name, how to build it, and the workspace bound c its
+        ///    parameters set, if any.
+        /// 4. Document its keys in `nswrist-sim`'s `KEYS` (a test holds that list equal to
+        ///    what scenario files accept, and fails until they are there).
+        ///
+        /// Nothing else: the simulator reads the new `kind` from scenario files, the C ABI
+        /// (`nswrist-ffi`) takes it by name with `nswrist_config_set_text(config,
+        /// "controller.kind", …)` and its parameters by their keys, and the FMU exposes every
+        /// number of its table as a parameter. A law with a continuous-time form also
+        /// overrides [`Controller::continuous_states`] and `control_continuous`.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+        #[cfg_attr(feature = "std", serde(tag = "kind", rename_all = "kebab-case"))]
+        pub enum ControllerSpec {
+            $( $(#[$doc])* $variant($params), )*
+        }
+
+        /// A law of this crate, built by [`ControllerSpec::build`]: an enum rather than a
+        /// trait object, so a sample makes no virtual call and nothing is on the heap. `R`
+        /// is the reference [`Tracking`] follows (any type for the other laws).
+        #[derive(Clone, Copy, Debug)]
+        pub enum Law<R> {
+            $( $(#[$doc])* $variant($law), )*
+        }
+
+        impl ControllerSpec {
+            /// Every `kind`, in the order of the crate's documentation.
+            pub const KINDS: [&'static str; [$($name),*].len()] = [$($name),*];
+
+            /// The law of `kind` with its default parameters, or `None` for no such kind.
+            pub fn default_for(kind: &str) -> Option<Self> {
+                $( if kind == $name { return Some(Self::$variant(<$params>::default())); } )*
+                None
+            }
+
+            /// The name of this law (its `kind`).
+            pub fn kind(&self) -> &'static str {
+                match self { $( Self::$variant(_) => $name, )* }
+            }
+
+            /// The workspace bound c (rad) that the parameters set, for the laws that have
+            /// one.
+            pub fn workspace_bound(&self) -> Option<f64> {
+                match self { $( Self::$variant($q) => $bound, )* }
+            }
+
+            /// Build the law to the absolute orientation `goal` at the sample time `ts`
+            /// (s); `reference` is what [`Tracking`] follows and is ignored by the others.
+            ///
+            /// # Errors
+            /// The law's constructor's [`ControlError`] naming the parameter;
+            /// [`ControlError::MissingReference`] for tracking without a reference.
+            pub fn build<R: ChainReference>(
+                &self,
+                goal: Euler,
+                ts: f64,
+                reference: Option<R>,
+            ) -> Result<Law<R>, ControlError> {
+                match *self {
+                    $( Self::$variant($p) => {
+                        let ($goal, $ts, $reference) = (goal, ts, reference);
+                        Ok(Law::$variant($build?))
+                    } )*
+                }
+            }
+
+            /// Read the parameters of `kind` alone (a table without `kind`) from `d`:
+            /// `None` for no such kind. Lets a file reader place an error at its key,
+            /// which serde cannot do inside the internally tagged table.
+            #[cfg(feature = "std")]
+            pub fn deserialize_params<'de, D: serde::Deserializer<'de>>(
+                kind: &str,
+                d: D,
+            ) -> Option<Result<Self, D::Error>> {
+                $( if kind == $name {
+                    return Some(<$params as serde::Deserialize>::deserialize(d).map(Self::$variant));
+                } )*
+                None
+            }
+        }
+
+        impl<R: ChainReference> Controller for Law<R> {
+            #[inline]
+            fn control_chain(&mut self, t: f64, z: &ChainState) -> Result<ChainInput, ControlError> {
+                match self { $( Self::$variant(c) => c.control_chain(t, z), )* }
+            }
+
+            #[inline]
+            fn control_at(&mut self, t: f64, p: &ChartPoint) -> Result<ChainInput, ControlError> {
+                match self { $( Self::$variant(c) => c.control_at(t, p), )* }
+            }
+
+            fn control(&mut self, t: f64, q: &Euler) -> Result<ChainInput, ControlError> {
+                match self { $( Self::$variant(c) => c.control(t, q), )* }
+            }
+
+            fn continuous_states(&self) -> Option<usize> {
+                match self { $( Self::$variant(c) => c.continuous_states(), )* }
+            }
+
+            fn control_continuous(
+                &mut self,
+                t: f64,
+                p: &ChartPoint,
+                w: &[f64],
+                w_rate: &mut [f64],
+            ) -> Result<ChainInput, ControlError> {
+                match self { $( Self::$variant(c) => c.control_continuous(t, p, w, w_rate), )* }
+            }
+
+            fn is_started(&self) -> bool {
+                match self { $( Self::$variant(c) => c.is_started(), )* }
+            }
+
+            fn start(&mut self, t0: f64, q0: &Euler) -> Result<(), ControlError> {
+                match self { $( Self::$variant(c) => c.start(t0, q0), )* }
+            }
+
+            #[inline]
+            fn status(&self) -> ControllerStatus {
+                match self { $( Self::$variant(c) => c.status(), )* }
+            }
+
+            fn name(&self) -> &'static str {
+                match self { $( Self::$variant(c) => c.name(), )* }
+            }
+        }
+    };
+}
+
+laws! {
+    /// The σ-process law (eqs. 19–20, corrected).
+    Discontinuous(Discontinuous, DiscontinuousParams) = names::DISCONTINUOUS,
+        build: |goal, p, ts, _reference| Discontinuous::new(goal, p, ts),
+        bound: |_p| None;
+    /// The hierarchical sliding-mode law (eqs. 21–24, the Theorem).
+    HierarchicalSmc(HierarchicalSmc, SmcParams) = names::HIERARCHICAL_SMC,
+        build: |goal, p, ts, _reference| HierarchicalSmc::new(goal, p, ts),
+        bound: |p| Some(p.c);
+    /// Sliding mode with a boundary layer (Remark 2).
+    BoundaryLayerSmc(BoundaryLayerSmc, BoundaryLayerParams) = names::BOUNDARY_LAYER_SMC,
+        build: |goal, p, ts, _reference| BoundaryLayerSmc::new(goal, p, ts),
+        bound: |p| Some(p.gains.c);
+    /// Multi-pass hierarchical sliding mode (beyond the paper).
+    MultiPassSmc(MultiPassSmc, MultiPassParams) = names::MULTI_PASS_SMC,
+        build: |goal, p, ts, _reference| MultiPassSmc::new(goal, p, ts),
+        bound: |p| Some(p.gains.c);
+    /// Tracking of a reference (Jiang–Nijmeijer backstepping with integral action); the
+    /// reference carries its own goal and bound.
+    Tracking(Tracking<R>, TrackingParams) = names::TRACKING,
+        build: |_goal, p, ts, reference| match reference {
+            Some(r) => Tracking::new(r, p, ts),
+            None => Err(ControlError::MissingReference),
+        },
+        bound: |_p| None;
+}
