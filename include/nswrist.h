@@ -8,6 +8,12 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+// The most controller and plan settings a configuration holds.
+#define NSWRIST_MAX_SETTINGS 32
+
+// The room for a setting's key or text, with its terminating NUL.
+#define NSWRIST_SETTING_LEN 40
+
 // The result of every function of the C API.
 typedef enum NswristError {
   // Success.
@@ -34,14 +40,6 @@ typedef enum NswristError {
   NSWRIST_ERROR_PANIC = 8,
 } NswristError;
 
-// The controller the cycle runs.
-typedef enum NswristController {
-  // The hierarchical sliding mode of the Theorem (eqs. 21–24), the paper's law.
-  NSWRIST_CONTROLLER_HIERARCHICAL_SMC = 0,
-  // The same with sign(s) replaced by sat(s/φ) (boundary layer `phi`).
-  NSWRIST_CONTROLLER_BOUNDARY_LAYER_SMC = 1,
-} NswristController;
-
 // The incremental forward kinematics (eqs. 6–7).
 typedef enum NswristFk {
   // With the vertical Magnus term (the default).
@@ -61,8 +59,21 @@ typedef enum NswristCommand {
 // An opaque cycle: made by [`nswrist_cycle_new`], freed by [`nswrist_cycle_free`].
 typedef struct NswristCycle NswristCycle;
 
+// One setting of the controller or its plan: a key of the scenario file's
+// `[controller]` or `[plan]` table with its value. Written by [`nswrist_config_set`] and
+// [`nswrist_config_set_text`]; read it, do not write it.
+typedef struct NswristSetting {
+  // The key, e.g. `controller.k1`, NUL-terminated.
+  char key[NSWRIST_SETTING_LEN];
+  // The text value (`tracking`, `auto`), NUL-terminated; empty for a number.
+  char text[NSWRIST_SETTING_LEN];
+  // The number, when `text` is empty.
+  double value;
+} NswristSetting;
+
 // Everything a cycle needs, in SI units (m, rad, s). Start from
-// [`nswrist_config_default`] and change fields.
+// [`nswrist_config_default`], change fields, and choose the law and its parameters with
+// [`nswrist_config_set`] and [`nswrist_config_set_text`].
 typedef struct NswristConfig {
   // A_1, A_2 in the base frame, m.
   double base_joints[2][3];
@@ -70,24 +81,6 @@ typedef struct NswristConfig {
   double platform_joints[2][3];
   // Encoder zero offsets o_1, o_2: true length = reading + o_i, m.
   double length_offsets[2];
-  // The controller.
-  enum NswristController controller;
-  // Workspace bound c of |α|, |β| ≤ c (eq. 21), rad, in (0, π/2).
-  double c;
-  // The level z2* of sin β during S2; 0 chooses the fastest feasible level.
-  double z2_star;
-  // S2 gain k1, 1/s.
-  double k1;
-  // S4 gain k2, 1/s.
-  double k2;
-  // Switching gain k3 (S1–S2), 1/s.
-  double k3;
-  // Switching gain k4 (S3–S4), 1/s.
-  double k4;
-  // Band ε of |e3| that ends S2, rad.
-  double epsilon;
-  // Boundary layer φ (only for [`NswristController::BoundaryLayerSmc`]).
-  double phi;
   // The goal (α, β, γ), rad.
   double goal[3];
   // The start (α, β, γ), rad: the pose at the first sample.
@@ -102,6 +95,13 @@ typedef struct NswristConfig {
   double stroke[2];
   // Largest limb speed, m/s.
   double max_speed;
+  // The settings of the controller and its plan, in the order given; a key set twice
+  // keeps its last value. Without `controller.kind` the law is `hierarchical-smc`; a
+  // law's keys not set keep the law's defaults (those of the `robot-smc` scenario for
+  // the default law).
+  struct NswristSetting settings[NSWRIST_MAX_SETTINGS];
+  // How many of `settings` are in use.
+  uint32_t setting_count;
 } NswristConfig;
 
 // What one sample did.
@@ -127,6 +127,24 @@ extern "C" {
 // # Safety
 // `out` is null or points to writable memory for one [`NswristConfig`].
 enum NswristError nswrist_config_default(struct NswristConfig *out);
+
+// Set the controller or plan setting `key` (e.g. `"controller.k1"`, `"plan.duration"`,
+// `"controller.poles[0]"`) of `*config` to the number `value`. The key and its value are
+// checked by [`nswrist_cycle_new`], as a scenario file's.
+//
+// # Safety
+// `config` is null or points to a writable [`NswristConfig`] filled by
+// [`nswrist_config_default`]; `key` is null or a NUL-terminated string.
+enum NswristError nswrist_config_set(struct NswristConfig *config, const char *key, double value);
+
+// Set the controller or plan setting `key` of `*config` to the text `text` (e.g.
+// `"controller.kind"` to `"tracking"`, `"controller.z2_star"` to `"auto"`).
+//
+// # Safety
+// As [`nswrist_config_set`]; `text` is null or a NUL-terminated string.
+enum NswristError nswrist_config_set_text(struct NswristConfig *config,
+                                          const char *key,
+                                          const char *text);
 
 // Validate `*config` and build a cycle at its start pose; on success `*out` receives
 // it (free it with [`nswrist_cycle_free`]), otherwise `*out` is set to null.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# nswrist-ffi beyond cargo test: the C ABI from C (gcc against the static library), the
-# header check, the FMU, and FMPy (a client no one here wrote) simulating it.
+# nswrist-ffi and nswrist-fmu beyond cargo test: the C ABI from C (gcc against the static
+# library), the header check, the FMU, and FMPy (a client no one here wrote) simulating it.
 # Prints "suite result: N passed; M failed" per part; exits non-zero on any failure.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -11,8 +11,8 @@ result() { # name passed failed
   total_failed=$((total_failed + $3))
 }
 
-echo "-- build: libnswrist_ffi.{a,so} and nswrist (release)"
-cargo build --release --locked -p nswrist-ffi -p nswrist-cli || exit 1
+echo "-- build: libnswrist_ffi.{a,so}, libnswrist_fmu.so and nswrist (release)"
+cargo build --release --locked -p nswrist-ffi -p nswrist-fmu -p nswrist-cli || exit 1
 
 echo "-- header: include/nswrist.h is what cbindgen generates"
 if cargo test --locked -p nswrist-ffi --test header -q 2>&1 | tail -3; then
@@ -23,11 +23,12 @@ fi
 
 out=target/ffi
 mkdir -p "$out"
-echo "-- the C program: replay of robot-smc's limb lengths, every error code, stack"
+echo "-- the C program: replay of robot-smc's and robot-plan-track's limb lengths, every error code, stack"
 target/release/nswrist simulate --scenario robot-smc --out "$out/robot-smc" >/dev/null || exit 1
+target/release/nswrist simulate --scenario robot-plan-track --out "$out/robot-plan-track" >/dev/null || exit 1
 gcc -std=gnu11 -O2 -Wall -Wextra -Werror -Iinclude crates/nswrist-ffi/tests/c/replay.c \
   target/release/libnswrist_ffi.a -lpthread -ldl -lm -o "$out/replay" || exit 1
-"$out/replay" "$out/robot-smc/trace.csv" | tee "$out/replay.log"
+"$out/replay" "$out/robot-smc/trace.csv" "$out/robot-plan-track/trace.csv" | tee "$out/replay.log"
 c_status=${PIPESTATUS[0]}
 c_passed=$(grep -c '^ok ' "$out/replay.log")
 c_failed=$(grep -c '^FAILED ' "$out/replay.log")
@@ -41,7 +42,7 @@ venv=target/ci-venv
   "$venv/bin/pip" install -q fmpy pytest || exit 1
 rm -rf "$out/fmpy"
 NSWRIST=target/release/nswrist NSWRIST_OUT="$out/fmpy" \
-  "$venv/bin/python" -m pytest -q -p no:cacheprovider crates/nswrist-ffi/tests/fmpy/test_fmu.py \
+  "$venv/bin/python" -m pytest -q -p no:cacheprovider crates/nswrist-fmu/tests/fmpy/test_fmu.py \
   | tee "$out/fmpy.log"
 py_status=${PIPESTATUS[0]}
 py_passed=$(grep -oE '[0-9]+ passed' "$out/fmpy.log" | tail -1 | grep -oE '[0-9]+' || echo 0)

@@ -28,8 +28,12 @@ fn calibration_brings_the_miscalibrated_wrist_ten_times_closer_to_the_goal() {
     let mut calibrated = scenario.clone();
     calibrated.geometry = Some(fit.geometry.clone());
 
-    let (before, _) = Simulation::new(&scenario, false).unwrap().run();
-    let (after, _) = Simulation::new(&calibrated, false).unwrap().run();
+    let (before, _) = Simulation::new(&scenario, nswrist_sim::Record::Summary)
+        .unwrap()
+        .run();
+    let (after, _) = Simulation::new(&calibrated, nswrist_sim::Record::Summary)
+        .unwrap()
+        .run();
     for s in [&before, &after] {
         assert_eq!(
             s.stop_reason,
@@ -79,7 +83,9 @@ fn offsets_known_to_the_model_cancel_and_unknown_ones_do_not() {
     let known = robot_smc_with(&format!(
         "[geometry]\n{offsets}\n[true_geometry]\n{offsets}"
     ));
-    let (s, _) = Simulation::new(&known, false).unwrap().run();
+    let (s, _) = Simulation::new(&known, nswrist_sim::Record::Summary)
+        .unwrap()
+        .run();
     assert!(
         s.metrics.max_estimate_error.unwrap() < 1e-6,
         "{:?}",
@@ -87,7 +93,9 @@ fn offsets_known_to_the_model_cancel_and_unknown_ones_do_not() {
     );
     // The model does not know the offsets: the estimate is off by milliradians.
     let unknown = robot_smc_with(&format!("[true_geometry]\n{offsets}"));
-    let (s, _) = Simulation::new(&unknown, false).unwrap().run();
+    let (s, _) = Simulation::new(&unknown, nswrist_sim::Record::Summary)
+        .unwrap()
+        .run();
     assert!(
         s.metrics.max_estimate_error.unwrap() > 1e-3,
         "{:?}",
@@ -98,7 +106,7 @@ fn offsets_known_to_the_model_cancel_and_unknown_ones_do_not() {
 #[test]
 fn true_geometry_round_trips_and_is_validated() {
     let scenario = Scenario::builtin("robot-smc-miscalibrated").unwrap();
-    let sim = Simulation::new(&scenario, false).unwrap();
+    let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();
     let text = sim.resolved_scenario().to_toml_string().unwrap();
     assert!(text.contains("[true_geometry]") && text.contains("length_offsets"));
     let again = Scenario::from_toml_str(&text, "resolved", &[]).unwrap();

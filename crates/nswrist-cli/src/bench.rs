@@ -167,7 +167,7 @@ fn long_sim(name: &str) -> anyhow::Result<Simulation> {
         .ok_or_else(|| anyhow!("no built-in {name}"))?;
     let overrides = [("duration".to_string(), "1e4".to_string())];
     let scenario = Scenario::from_toml_str(text, name, &overrides)?;
-    let mut sim = Simulation::new(&scenario, false)?;
+    let mut sim = Simulation::new(&scenario, nswrist_sim::Record::Summary)?;
     for _ in 0..1000 {
         sim.step();
     }
@@ -203,9 +203,9 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
     let mut out = Vec::new();
     for (name, _, _) in BUILTIN {
         let scenario = Scenario::builtin(name)?;
-        Simulation::new(&scenario, false)?;
+        Simulation::new(&scenario, nswrist_sim::Record::Summary)?;
         out.push(measure(format!("run {name}"), "run", 1, r, || {
-            let sim = Simulation::new(&scenario, false)?;
+            let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary)?;
             Ok(seconds_of(|| {
                 std::hint::black_box(sim.run());
             }))
@@ -218,7 +218,7 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
         1,
         r,
         || {
-            let sim = Simulation::new(&continuous, false)?;
+            let sim = Simulation::new(&continuous, nswrist_sim::Record::Summary)?;
             Ok(seconds_of(|| {
                 std::hint::black_box(sim.run());
             }))
@@ -286,7 +286,7 @@ fn bench(a: &BenchArgs) -> anyhow::Result<Bench> {
             let seconds = seconds_of(|| {
                 p.install(|| {
                     (0..runs).into_par_iter().for_each(|_| {
-                        if let Ok(sim) = Simulation::new(&scenario, false) {
+                        if let Ok(sim) = Simulation::new(&scenario, nswrist_sim::Record::Summary) {
                             std::hint::black_box(sim.run());
                         }
                     });
@@ -391,7 +391,7 @@ fn run_workload(workload: Workload, iterations: u32) -> anyhow::Result<()> {
                 continuous_scenario()?
             };
             let mut sims = (0..n)
-                .map(|_| Simulation::new(&scenario, false))
+                .map(|_| Simulation::new(&scenario, nswrist_sim::Record::Summary))
                 .collect::<Result<Vec<_>, _>>()?;
             callgrind_workload(iterations, &mut || {
                 if let Some(sim) = sims.pop() {

@@ -1,17 +1,16 @@
 //! `nswrist fmu`: an FMI 2.0 co-simulation FMU of a scenario's closed loop.
 //!
-//! The zip holds `modelDescription.xml` (from `nswrist_ffi::fmi::model_description`), the
-//! shared library of `nswrist-ffi` as `binaries/linux64/nswrist_ffi.so`, and the scenario
-//! text as `resources/scenario.toml`. The library is not inside this binary: it is looked
-//! for next to the executable (`target/<profile>/libnswrist_ffi.so`, where
-//! `cargo build --release -p nswrist-ffi` puts it) unless `--library` names it.
+//! The archive is written by `nswrist_fmu::archive`: `modelDescription.xml`, the shared
+//! library of `nswrist-fmu` as `binaries/linux64/nswrist_fmu.so`, and the scenario text as
+//! `resources/scenario.toml`. The library is not inside this binary: it is looked for
+//! next to the executable (`target/<profile>/libnswrist_fmu.so`, where
+//! `cargo build --release -p nswrist-fmu` puts it) unless `--library` names it.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use nswrist_ffi::fmi::{MODEL_IDENTIFIER, SCENARIO_RESOURCE, model_description};
-use nswrist_sim::{BUILTIN, Simulation};
+use nswrist_fmu::MODEL_IDENTIFIER;
+use nswrist_sim::BUILTIN;
 
 use crate::Failure;
 use crate::output;
@@ -25,19 +24,10 @@ pub struct FmuArgs {
     /// The FMU file to write.
     #[arg(long, default_value = "wrist.fmu")]
     pub out: PathBuf,
-    /// The shared library of nswrist-ffi (default: libnswrist_ffi.so next to this
+    /// The shared library of nswrist-fmu (default: libnswrist_fmu.so next to this
     /// executable).
     #[arg(long, value_name = "PATH")]
     pub library: Option<PathBuf>,
-}
-
-/// The platform folder of the FMI 2.0 standard for this build.
-fn platform() -> anyhow::Result<&'static str> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok("linux64"),
-        ("linux", "x86") => Ok("linux32"),
-        (os, arch) => bail!("nswrist fmu writes FMUs for Linux only, not {os}/{arch}"),
-    }
 }
 
 /// The scenario text of a built-in name or a file.
@@ -65,7 +55,7 @@ fn library_path(a: &FmuArgs) -> anyhow::Result<PathBuf> {
     if !path.is_file() {
         bail!(
             "the FMU needs the shared library {}, which does not exist: build it with \
-             `cargo build --release -p nswrist-ffi` (it lands next to target/release/nswrist), \
+             `cargo build --release -p nswrist-fmu` (it lands next to target/release/nswrist), \
              or give --library PATH",
             path.display()
         );
@@ -78,37 +68,12 @@ pub fn run(a: &FmuArgs) -> Result<(), Failure> {
     let text = scenario_text(&a.scenario)?;
     let scenario = crate::simulate::load(&a.scenario, &[])?;
     // Refuse here what the FMU would refuse at initialization.
-    Simulation::new(&scenario, false)?;
-    let description = model_description(&text)?;
+    scenario.validate()?;
     let library = library_path(a)?;
     let so = std::fs::read(&library)
         .with_context(|| format!("cannot read the library {}", library.display()))?;
     output::check_file_target(&a.out)?;
-
-    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    // Stored, with the zip format's default time stamp: the same input gives the same
-    // bytes.
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored)
-        .unix_permissions(0o644);
-    let entries: [(String, &[u8]); 3] = [
-        ("modelDescription.xml".into(), description.as_bytes()),
-        (
-            format!("binaries/{}/{MODEL_IDENTIFIER}.so", platform()?),
-            &so,
-        ),
-        (format!("resources/{SCENARIO_RESOURCE}"), text.as_bytes()),
-    ];
-    for (name, bytes) in entries {
-        zip.start_file(name.as_str(), options)
-            .context("cannot write the FMU archive")?;
-        zip.write_all(bytes)
-            .context("cannot write the FMU archive")?;
-    }
-    let bytes = zip
-        .finish()
-        .context("cannot write the FMU archive")?
-        .into_inner();
+    let bytes = nswrist_fmu::archive(&text, &so)?;
     output::write_atomic(&a.out, &bytes)?;
     println!(
         "wrote {} (FMI 2.0 co-simulation of scenario {}, {} samples of {} s; library {})",

@@ -68,7 +68,7 @@ enum Command {
     /// Carlo trials/s on 1 and 2 threads (medians; never judged).
     Bench(bench::BenchArgs),
     /// Write an FMI 2.0 co-simulation FMU of a scenario's closed loop (needs the shared
-    /// library: `cargo build --release -p nswrist-ffi`).
+    /// library: `cargo build --release -p nswrist-fmu`).
     Fmu(fmu::FmuArgs),
 }
 

@@ -137,7 +137,8 @@ const ROBOT_OUTPUT: &str = "robot.svg";
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let (scenario, source) = scenario_of(a)?;
     // Validate everything before the first file is touched.
-    let sim = Simulation::new(&scenario, false).map_err(|e| source.locate(e))?;
+    let sim =
+        Simulation::new(&scenario, nswrist_sim::Record::Summary).map_err(|e| source.locate(e))?;
 
     if let Some(n) = a.bench {
         return bench(&scenario, n, a.json);
@@ -286,7 +287,7 @@ fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {
 fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
     let mut times = Vec::with_capacity(n);
     for _ in 0..n {
-        let sim = Simulation::new(scenario, false)?;
+        let sim = Simulation::new(scenario, nswrist_sim::Record::Summary)?;
         let start = Instant::now();
         let (summary, _) = sim.run();
         times.push(start.elapsed().as_secs_f64());
@@ -378,7 +379,8 @@ pub fn scenarios(a: &ScenariosArgs) -> Result<(), Failure> {
     }
     if let Some(spec) = &a.show {
         let (scenario, source) = load_located(spec, &[])?;
-        let sim = Simulation::new(&scenario, false).map_err(|e| source.locate(e))?;
+        let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary)
+            .map_err(|e| source.locate(e))?;
         print!("{}", sim.resolved_scenario().to_toml_string()?);
         return Ok(());
     }

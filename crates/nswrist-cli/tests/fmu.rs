@@ -19,7 +19,7 @@ fn a_missing_library_names_the_build_command() {
         "--library",
         lib.to_str().unwrap(),
     ]);
-    assert_bad_input(&run, "cargo build --release -p nswrist-ffi");
+    assert_bad_input(&run, "cargo build --release -p nswrist-fmu");
     assert!(!out.exists());
 }
 

@@ -56,7 +56,8 @@ pub fn run_scenario<'py>(
     if let Some(g) = true_geometry {
         scenario.true_geometry = Some(g.inner.clone());
     }
-    let sim = Simulation::new(&scenario, false).map_err(|e| value_error(&source.locate(e)))?;
+    let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary)
+        .map_err(|e| value_error(&source.locate(e)))?;
     let resolved = sim
         .resolved_scenario()
         .to_toml_string()

@@ -145,7 +145,7 @@ pub fn validation_files(partial: &Partial) -> Result<(Report, NamedFiles), Repor
     }
     let base = Scenario::load(&partial.base, &[])
         .ok()
-        .and_then(|(s, _)| Simulation::new(&s, false).ok())
+        .and_then(|(s, _)| Simulation::new(&s, nswrist_sim::Record::Summary).ok())
         .and_then(|sim| sim.resolved_scenario().to_toml_string().ok())
         .unwrap_or_default();
     let html = validate_html(&report, &figures, &base)?;

@@ -15,7 +15,7 @@ fn main() {
 fn run(bencher: divan::Bencher<'_, '_>, name: &str) {
     let scenario = Scenario::builtin(name).unwrap();
     bencher
-        .with_inputs(|| Simulation::new(&scenario, false).unwrap())
+        .with_inputs(|| Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap())
         .bench_local_values(|sim| divan::black_box(sim.run()));
 }
 
@@ -31,7 +31,7 @@ fn robot_step(bencher: divan::Bencher<'_, '_>) {
         .2;
     let overrides = [("duration".to_string(), "1e4".to_string())];
     let scenario = Scenario::from_toml_str(text, "robot-smc", &overrides).unwrap();
-    let mut sim = Simulation::new(&scenario, false).unwrap();
+    let mut sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();
     for _ in 0..1000 {
         sim.step();
     }

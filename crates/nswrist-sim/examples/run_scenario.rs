@@ -22,7 +22,7 @@ fn main() {
     let scenario = Scenario::from_toml_str(text, name, &overrides).unwrap();
     let mut times = Vec::with_capacity(n);
     for _ in 0..n {
-        let sim = Simulation::new(&scenario, false).unwrap();
+        let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();
         let start = Instant::now();
         let (summary, _) = sim.run();
         times.push(start.elapsed().as_secs_f64());

@@ -1,15 +1,38 @@
 //! From a controller table (and, for tracking, a plan table) to a running controller.
 
-use nswrist_control::{
-    BoundaryLayerSmc, Controller, Discontinuous, HierarchicalSmc, MultiPassSmc, Tracking,
-};
+use std::cell::Cell;
+
+use nswrist_control::Law;
+use nswrist_plan::Plan;
 
 use crate::SimError;
 use crate::scenario::{ControllerSpec, Scenario};
 
+/// The controller of a run: any law of `nswrist-control`, tracking a planned reference.
+pub type RunLaw = Law<Plan>;
+
+thread_local! {
+    /// Plans made on this thread by [`build_controller`].
+    static PLANS: Cell<u64> = const { Cell::new(0) };
+}
+
+/// How many plans [`build_controller`] has made on the calling thread: a test reads it
+/// before and after a run to count that a run plans once.
+#[doc(hidden)]
+pub fn plans_made_on_this_thread() -> u64 {
+    PLANS.with(Cell::get)
+}
+
 /// Build the controller a scenario names, for the run from `[initial]` to `[goal]` at the
 /// sample period `sample_time`. Parameters are validated by the controller's constructor;
 /// a `tracking` controller first plans its reference from the `[plan]` table.
+///
+/// ```
+/// use nswrist_control::Controller;
+/// let s = nswrist_sim::Scenario::builtin("plan-track").unwrap();
+/// let law = nswrist_sim::build_controller(&s).unwrap();
+/// assert_eq!(law.name(), "tracking");
+/// ```
 ///
 /// # Errors
 /// - [`SimError::Control`] naming the invalid parameter;
@@ -17,9 +40,8 @@ use crate::scenario::{ControllerSpec, Scenario};
 ///   reports the shortest feasible one);
 /// - [`SimError::InvalidParameter`] (`plan`) for a `tracking` controller without a
 ///   `[plan]` table, or a `[plan]` table beside another controller.
-pub fn build_controller(scenario: &Scenario) -> Result<Box<dyn Controller + Send>, SimError> {
+pub fn build_controller(scenario: &Scenario) -> Result<RunLaw, SimError> {
     let goal = scenario.goal.to_euler();
-    let ts = scenario.sample_time;
     let tracking = matches!(scenario.controller, ControllerSpec::Tracking(_));
     if scenario.plan.is_some() && !tracking {
         return Err(SimError::InvalidParameter {
@@ -28,20 +50,22 @@ pub fn build_controller(scenario: &Scenario) -> Result<Box<dyn Controller + Send
             reason: "a [plan] table is read only by controller.kind = \"tracking\"",
         });
     }
-    Ok(match &scenario.controller {
-        ControllerSpec::Discontinuous(p) => Box::new(Discontinuous::new(goal, *p, ts)?),
-        ControllerSpec::HierarchicalSmc(p) => Box::new(HierarchicalSmc::new(goal, *p, ts)?),
-        ControllerSpec::MultiPassSmc(p) => Box::new(MultiPassSmc::new(goal, *p, ts)?),
-        ControllerSpec::BoundaryLayerSmc(p) => Box::new(BoundaryLayerSmc::new(goal, *p, ts)?),
-        ControllerSpec::Tracking(p) => {
-            let spec = scenario.plan.ok_or(SimError::InvalidParameter {
+    let reference = match scenario.tracked_plan() {
+        // The plan is made here and handed to the tracking law as its reference.
+        Some(spec) => {
+            PLANS.with(|n| n.set(n.get() + 1));
+            Some(spec.plan(&scenario.initial.to_euler(), &goal)?)
+        }
+        None if tracking => {
+            return Err(SimError::InvalidParameter {
                 parameter: "plan".into(),
                 value: f64::NAN,
                 reason: "controller.kind = \"tracking\" needs a [plan] table with a duration",
-            })?;
-            // The plan is made here and handed to the tracking law as its reference.
-            let plan = spec.plan(&scenario.initial.to_euler(), &goal)?;
-            Box::new(Tracking::new(plan, *p, ts)?)
+            });
         }
-    })
+        None => None,
+    };
+    Ok(scenario
+        .controller
+        .build(goal, scenario.sample_time, reference)?)
 }

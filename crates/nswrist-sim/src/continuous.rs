@@ -24,14 +24,16 @@
 use nalgebra::Vector5;
 use nswrist_control::{ControlError, Controller};
 use nswrist_geometry::{Euler, Sig};
-use nswrist_model::{ChartPoint, Dop853, OdeFailure};
+use nswrist_model::{ChainInput, ChartPoint, Dop853, EulerInput, OdeFailure, golden_section};
 
+use crate::build::RunLaw;
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, StageEntry, within_band};
-use crate::run::{StopReason, WORKSPACE_TOLERANCE};
+use crate::scenario::OdeSpec;
+use crate::summary::{OdeSummary, StopReason, WORKSPACE_TOLERANCE, detail_at};
 
 /// (α, β, γ, effort, the law's own state: ∫s dt of the tracking law, else 0).
-pub(crate) type State = Vector5<f64>;
+type State = Vector5<f64>;
 
 /// Iterations of bisection and golden-section search on the dense output of one step:
 /// enough to reach round-off in t (0.618⁸⁰ ≈ 2e-17 of the step).
@@ -40,8 +42,8 @@ const SEARCH_ITERATIONS: usize = 80;
 /// The closed-loop right-hand side: v from the controller's continuous-time law at the
 /// state itself, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β·v1, Ė = |v1| + |v2|, and the law's
 /// own state's rate; `n` = [`law_states`] of the controller.
-pub(crate) fn closed_loop_rate(
-    controller: &mut (dyn Controller + Send),
+fn closed_loop_rate(
+    controller: &mut RunLaw,
     n: usize,
     disturbance: &Disturbance,
     t: f64,
@@ -67,12 +69,12 @@ pub(crate) fn closed_loop_rate(
 const LAW_STATES: usize = nswrist_control::MAX_CONTINUOUS_STATES;
 
 /// How many of the state vector's law states `controller` uses.
-pub(crate) fn law_states(controller: &(dyn Controller + Send)) -> usize {
+fn law_states(controller: &RunLaw) -> usize {
     controller.continuous_states().unwrap_or(0).min(LAW_STATES)
 }
 
 /// The text of an integrator failure.
-pub(crate) fn ode_failure(e: OdeFailure<String>) -> String {
+fn ode_failure(e: OdeFailure<String>) -> String {
     match e {
         OdeFailure::Rhs(e) => e,
         OdeFailure::StepTooSmall { t } => {
@@ -137,32 +139,11 @@ fn first_crossing(mut a: f64, mut b: f64, holds: impl Fn(f64) -> bool) -> f64 {
     b
 }
 
-/// The largest g on [a, b] for a g with one interior maximum, by golden-section search,
-/// and where it is.
-fn golden_max(mut a: f64, mut b: f64, g: impl Fn(f64) -> f64) -> (f64, f64) {
-    const INV_PHI: f64 = 0.618_033_988_749_894_8;
-    let mut c = b - INV_PHI * (b - a);
-    let mut d = a + INV_PHI * (b - a);
-    let (mut gc, mut gd) = (g(c), g(d));
-    for _ in 0..SEARCH_ITERATIONS {
-        if gc >= gd {
-            b = d;
-            d = c;
-            gd = gc;
-            c = b - INV_PHI * (b - a);
-            gc = g(c);
-        } else {
-            a = c;
-            c = d;
-            gc = gd;
-            d = a + INV_PHI * (b - a);
-            gd = g(d);
-        }
-        if b - a <= f64::EPSILON * b.abs().max(1e-300) {
-            break;
-        }
-    }
-    if gc >= gd { (c, gc) } else { (d, gd) }
+/// The largest g on [a, b] for a g with one interior maximum, and where it is.
+fn interior_max(a: f64, b: f64, g: impl Fn(f64) -> f64) -> (f64, f64) {
+    let (lo, hi) = golden_section(a, b, SEARCH_ITERATIONS, &g, |ga, gb| ga >= gb);
+    let at = 0.5 * (lo + hi);
+    (at, g(at))
 }
 
 impl StepObserver {
@@ -198,7 +179,7 @@ impl StepObserver {
         let mut event: Option<Event> = None;
         for i in 0..2 {
             let (peak_t, peak) = if f0[i] * f1[i] < 0.0 {
-                let interior = golden_max(t0, t1, |t| ode.dense(t)[i].abs());
+                let interior = interior_max(t0, t1, |t| ode.dense(t)[i].abs());
                 if interior.1 > x1[i].abs() {
                     interior
                 } else {
@@ -279,19 +260,23 @@ impl StepObserver {
     }
 }
 
-/// The continuous mode's integrator and what it has found so far.
+/// The continuous mode's integrator, its law and what it has found so far.
+#[derive(Clone)]
 pub(crate) struct Continuous {
-    pub ode: Dop853<5>,
-    /// The last sample's time, s.
-    pub t_end: f64,
-    pub observer: StepObserver,
+    ode: Dop853<5>,
+    /// The law inside the right-hand side.
+    controller: RunLaw,
+    /// A copy of the law made before the run, for the trace rows' inputs: reading a row
+    /// never touches the controller inside the ODE, so a trace cannot change the run.
+    row_controller: RunLaw,
+    sample_time: f64,
+    /// The samples after t = 0 of a run to `duration`.
+    samples: usize,
+    observer: StepObserver,
     /// The stop found inside a step: the sample it ends the run at, why, and the detail.
-    pub stop: Option<(usize, StopReason, Option<String>)>,
-    /// A second instance of the law, for the trace rows' inputs: reading a row never
-    /// touches the controller inside the ODE, so a trace cannot change the run.
-    pub row_controller: Box<dyn Controller + Send>,
+    stop: Option<(usize, StopReason, Option<String>)>,
     /// The state (with the effort) at the last sample reached.
-    pub last: State,
+    last: State,
 }
 
 impl std::fmt::Debug for Continuous {
@@ -304,56 +289,98 @@ impl std::fmt::Debug for Continuous {
 }
 
 /// The first sample at or after `t` and strictly after `t0`.
-fn sample_after(t: f64, t0: f64, ts: f64) -> usize {
-    let mut k = (t / ts).ceil().max(0.0) as usize;
-    while k > 0 && (k - 1) as f64 * ts >= t && (k - 1) as f64 * ts > t0 {
+fn sample_after(t: f64, t0: f64, sample_time: f64) -> usize {
+    let mut k = (t / sample_time).ceil().max(0.0) as usize;
+    while k > 0 && (k - 1) as f64 * sample_time >= t && (k - 1) as f64 * sample_time > t0 {
         k -= 1;
     }
-    while (k as f64 * ts) < t || k as f64 * ts <= t0 {
+    while (k as f64 * sample_time) < t || k as f64 * sample_time <= t0 {
         k += 1;
     }
     k
 }
 
 /// The first sample strictly after `t`.
-pub(crate) fn sample_strictly_after(t: f64, ts: f64) -> usize {
-    sample_after(t, t, ts)
+fn sample_strictly_after(t: f64, sample_time: f64) -> usize {
+    sample_after(t, t, sample_time)
+}
+
+/// How one sample of the continuous mode ended.
+pub(crate) enum Sampled {
+    /// The state at the sample is known; the run goes on.
+    Advanced,
+    /// The run ends at this sample.
+    Stopped(StopReason, Option<String>),
+    /// The integrator failed on the way to this sample: the run ends at the last
+    /// accepted state, without a row; the detail.
+    Failed(String),
 }
 
 impl Continuous {
+    /// The continuous loop from `initial` with the started `controller`, for `duration`
+    /// seconds, read at `samples` samples of `sample_time`.
+    ///
+    /// # Errors
+    /// The integrator's failure at the start (the law refusing the start), as text.
+    pub fn new(
+        controller: RunLaw,
+        initial: &Euler,
+        ode: &OdeSpec,
+        limits: Limits,
+        (duration, samples, sample_time): (f64, usize, f64),
+        disturbance: &Disturbance,
+    ) -> Result<Self, String> {
+        let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0, 0.0);
+        let (row_controller, mut law) = (controller, controller);
+        let n = law_states(&law);
+        let mut f = |t: f64, x: &State| closed_loop_rate(&mut law, n, disturbance, t, x);
+        let ode =
+            Dop853::new(0.0, x0, ode.rtol, ode.atol, duration, &mut f).map_err(ode_failure)?;
+        let v2 = ode.rate()[1] - disturbance.at(0.0);
+        let stage = law.status().stage.unwrap_or(0);
+        Ok(Self {
+            ode,
+            controller: law,
+            row_controller,
+            sample_time,
+            samples,
+            observer: StepObserver::new(limits, &x0, v2, stage),
+            stop: None,
+            last: x0,
+        })
+    }
+
+    /// The orientation at the last sample reached.
+    pub fn truth(&self) -> Euler {
+        Euler::new(self.last[0], self.last[1], self.last[2])
+    }
+
     /// Take accepted steps until the state at sample `k` is known, or at the run's stop
     /// sample if that comes first; observe them until a stop is found. The steps do not
     /// depend on `k`, only on where the run ends, so reaching every sample in turn and
     /// reaching the last one at once take the very same steps.
-    ///
-    /// # Errors
-    /// The integrator's failure, as text.
-    pub fn reach(
-        &mut self,
-        k: usize,
-        ts: f64,
-        controller: &mut (dyn Controller + Send),
-        disturbance: &Disturbance,
-    ) -> Result<(), String> {
+    fn reach(&mut self, k: usize, disturbance: &Disturbance) -> Result<(), String> {
+        let sample_time = self.sample_time;
         loop {
             let (target, t_stop) = match &self.stop {
-                Some((ks, ..)) => (k.min(*ks) as f64 * ts, *ks as f64 * ts),
-                None => (k as f64 * ts, self.t_end),
+                Some((ks, ..)) => (k.min(*ks) as f64 * sample_time, *ks as f64 * sample_time),
+                None => (k as f64 * sample_time, self.samples as f64 * sample_time),
             };
             if self.ode.t() >= target {
                 return Ok(());
             }
             let (t0, x0, f0) = (self.ode.t(), *self.ode.x(), *self.ode.rate());
+            let controller = &mut self.controller;
             let n = law_states(controller);
             let mut f = |t: f64, x: &State| closed_loop_rate(controller, n, disturbance, t, x);
             self.ode
                 .step(t_stop, f64::INFINITY, &mut f)
                 .map_err(ode_failure)?;
             if self.stop.is_none() {
-                let stage = controller.status().stage.unwrap_or(0);
+                let stage = self.controller.status().stage.unwrap_or(0);
                 let d = disturbance.at(self.ode.t());
                 if let Some(e) = self.observer.observe(&self.ode, (t0, &x0, &f0), d, stage) {
-                    let ks = sample_after(e.t, t0, ts);
+                    let ks = sample_after(e.t, t0, sample_time);
                     self.stop = Some((ks, e.reason, e.detail));
                 }
             }
@@ -361,12 +388,89 @@ impl Continuous {
     }
 
     /// The state at sample `k`, once [`Continuous::reach`] got there.
-    pub fn state_at(&self, k: usize, ts: f64) -> State {
-        let t = k as f64 * ts;
+    fn state_at(&self, k: usize) -> State {
+        let t = k as f64 * self.sample_time;
         if self.ode.t() == t {
             *self.ode.x()
         } else {
             self.ode.dense(t)
+        }
+    }
+
+    /// Sample `k`: the integrator steps until the state there is known (observing its
+    /// steps for the metrics), and the run stops here if a step found a stop for it.
+    pub fn sample(&mut self, k: usize, disturbance: &Disturbance) -> Sampled {
+        if let Err(e) = self.reach(k, disturbance) {
+            // The last accepted state ends the run.
+            self.last = *self.ode.x();
+            return Sampled::Failed(detail_at(k as f64 * self.sample_time, &e));
+        }
+        self.last = self.state_at(k);
+        match &self.stop {
+            Some((ks, reason, detail)) if *ks <= k => Sampled::Stopped(*reason, detail.clone()),
+            _ if k >= self.samples => Sampled::Stopped(StopReason::DurationReached, None),
+            _ => Sampled::Advanced,
+        }
+    }
+
+    /// A whole run without a trace: the integrator's steps to the end, no sample visited.
+    /// The same steps, metrics and final state as sample by sample. Returns the last
+    /// sample, why the run stopped there and the detail.
+    pub fn run_to_end(&mut self, disturbance: &Disturbance) -> (usize, StopReason, Option<String>) {
+        let sample_time = self.sample_time;
+        match self.reach(self.samples, disturbance) {
+            Err(e) => {
+                // Sample by sample this failure comes while reaching the first sample
+                // after the last accepted step.
+                let k = sample_strictly_after(self.ode.t(), sample_time);
+                self.last = *self.ode.x();
+                (
+                    k,
+                    StopReason::NonFinite,
+                    Some(detail_at(k as f64 * sample_time, &e)),
+                )
+            }
+            Ok(()) => {
+                let (k, reason, detail) =
+                    self.stop
+                        .clone()
+                        .unwrap_or((self.samples, StopReason::DurationReached, None));
+                self.last = self.state_at(k);
+                (k, reason, detail)
+            }
+        }
+    }
+
+    /// The inputs and the stage of a row at time `t` and orientation `euler`: the law at
+    /// the row's state, from its own instance (NaN inputs where it refuses).
+    pub fn row_inputs(&mut self, t: f64, euler: &Euler) -> (ChainInput, EulerInput, u8) {
+        let w = &self.last.as_slice()[4..];
+        let law = &mut self.row_controller;
+        let inputs = ChartPoint::new(euler).ok().and_then(|p| {
+            let n = law_states(law).min(w.len());
+            let mut rate = [0.0; LAW_STATES];
+            let u = law
+                .control_continuous(t, &p, &w[..n], &mut rate[..n])
+                .ok()?;
+            Some((u, u.to_euler_input_at(&p)))
+        });
+        let nan = f64::NAN;
+        let (u, v) = inputs.unwrap_or((ChainInput::new(nan, nan), EulerInput::new(nan, nan)));
+        (u, v, law.status().stage.unwrap_or(0))
+    }
+
+    /// The figures of merit of a run that ended at `t_end`.
+    pub fn metrics(&self, t_end: f64) -> Metrics {
+        self.observer.clone().finish(t_end, self.last[3])
+    }
+
+    /// The integrator's work.
+    pub fn work(&self) -> OdeSummary {
+        let s = self.ode.stats();
+        OdeSummary {
+            rhs: s.rhs,
+            accepted: s.accepted,
+            rejected: s.rejected,
         }
     }
 }
@@ -377,16 +481,16 @@ mod tests {
 
     #[test]
     fn samples_after_a_time() {
-        let ts = 1e-3;
-        assert_eq!(sample_after(0.0025, 0.002, ts), 3);
-        assert_eq!(sample_after(0.003, 0.002, ts), 3);
+        let sample_time = 1e-3;
+        assert_eq!(sample_after(0.0025, 0.002, sample_time), 3);
+        assert_eq!(sample_after(0.003, 0.002, sample_time), 3);
         // At the step's start itself: the next sample.
-        assert_eq!(sample_after(0.002, 0.002, ts), 3);
-        assert_eq!(sample_strictly_after(0.0, ts), 1);
-        assert_eq!(sample_after(19.9995, 19.999, ts), 20_000);
+        assert_eq!(sample_after(0.002, 0.002, sample_time), 3);
+        assert_eq!(sample_strictly_after(0.0, sample_time), 1);
+        assert_eq!(sample_after(19.9995, 19.999, sample_time), 20_000);
         for k in [0usize, 1, 7, 19_999] {
-            let t = k as f64 * ts;
-            assert_eq!(sample_after(t, t - 0.5 * ts, ts), k);
+            let t = k as f64 * sample_time;
+            assert_eq!(sample_after(t, t - 0.5 * sample_time, sample_time), k);
         }
     }
 
@@ -394,7 +498,7 @@ mod tests {
     fn searches_reach_round_off() {
         let t = first_crossing(0.0, 1.0, |t| t * t > 0.3);
         assert!((t - 0.3f64.sqrt()).abs() < 4.0 * f64::EPSILON, "{t}");
-        let (at, max) = golden_max(0.0, 2.0, |t| 1.0 - (t - 0.7).powi(2));
+        let (at, max) = interior_max(0.0, 2.0, |t| 1.0 - (t - 0.7).powi(2));
         assert!((at - 0.7).abs() < 1e-7, "{at}");
         assert!((max - 1.0).abs() < 1e-15, "{max}");
     }

@@ -1,7 +1,8 @@
-//! The robot plant's limb sensors and actuators.
+//! The robot plant's limb sensors, and the file form of its actuators (the limits
+//! themselves are `nswrist_control::Actuators`, part of the robot-side cycle).
 
 use nalgebra::Vector2;
-use nswrist_control::RateCommand;
+use nswrist_control::{Actuators, ControlError, RateCommand};
 use nswrist_kinematics::FkMethod;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -130,100 +131,25 @@ impl Default for ActuatorSpec {
     }
 }
 
-/// What the actuator limits did to one command.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Saturation {
-    /// The speed limit scaled the command down.
-    pub speed: bool,
-    /// A stroke end cut the command of at least one limb.
-    pub stroke: bool,
-}
-
-impl Saturation {
-    /// True when any limit acted.
-    pub fn any(self) -> bool {
-        self.speed || self.stroke
-    }
-}
-
-/// Prismatic actuators with a stroke and a speed limit, driven by rate commands held for
-/// one sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Actuators {
-    stroke: [f64; 2],
-    max_speed: f64,
-}
-
-impl Actuators {
-    /// Validate a spec.
+impl ActuatorSpec {
+    /// The actuators this table describes.
     ///
     /// # Errors
-    /// [`SimError::InvalidParameter`] naming `actuator.stroke` (need 0 < min < max, finite)
-    /// or `actuator.max_speed` (need > 0).
-    pub fn new(spec: &ActuatorSpec) -> Result<Self, SimError> {
-        let [lo, hi] = spec.stroke;
-        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
-            return Err(SimError::InvalidSetting {
+    /// [`SimError::InvalidSetting`] naming `actuator.stroke` (need 0 < min < max, finite)
+    /// or [`SimError::InvalidParameter`] naming `actuator.max_speed` (need > 0).
+    pub fn actuators(&self) -> Result<Actuators, SimError> {
+        Actuators::new(self.stroke, self.max_speed).map_err(|e| match e {
+            ControlError::InvalidStroke { min, max } => SimError::InvalidSetting {
                 parameter: "actuator.stroke".into(),
-                value: format!("[{}, {}]", Sig(lo), Sig(hi)),
+                value: format!("[{}, {}]", Sig(min), Sig(max)),
                 reason: "must be [min, max] with 0 < min < max, m".into(),
-            });
-        }
-        if !(spec.max_speed.is_finite() && spec.max_speed > 0.0) {
-            return Err(SimError::InvalidParameter {
+            },
+            _ => SimError::InvalidParameter {
                 parameter: "actuator.max_speed".into(),
-                value: spec.max_speed,
+                value: self.max_speed,
                 reason: "must be finite and positive",
-            });
-        }
-        Ok(Self {
-            stroke: spec.stroke,
-            max_speed: spec.max_speed,
+            },
         })
-    }
-
-    /// The stroke [min, max], m.
-    pub fn stroke(&self) -> [f64; 2] {
-        self.stroke
-    }
-
-    /// True when both lengths lie within the stroke.
-    pub fn within_stroke(&self, d: &Vector2<f64>) -> bool {
-        d.iter()
-            .all(|&x| x >= self.stroke[0] - 1e-12 && x <= self.stroke[1] + 1e-12)
-    }
-
-    /// Limit a rate command `rate` (m/s) given the current lengths `d` (m) and the hold
-    /// time `ts` (s).
-    ///
-    /// The speed limit scales both limbs by one factor, so the direction of ω (which is
-    /// linear in the limb rates) is kept and the platform stays on its nonholonomic path.
-    /// The stroke limit then cuts each limb so that it stops at its stroke end within the
-    /// sample.
-    pub fn limit(
-        &self,
-        d: &Vector2<f64>,
-        rate: &Vector2<f64>,
-        ts: f64,
-    ) -> (Vector2<f64>, Saturation) {
-        let mut sat = Saturation::default();
-        let mut r = *rate;
-        let peak = r.amax();
-        if peak > self.max_speed {
-            r *= self.max_speed / peak;
-            sat.speed = true;
-        }
-        for i in 0..2 {
-            let next = d[i] + r[i] * ts;
-            if next > self.stroke[1] {
-                r[i] = ((self.stroke[1] - d[i]) / ts).max(0.0);
-                sat.stroke = true;
-            } else if next < self.stroke[0] {
-                r[i] = ((self.stroke[0] - d[i]) / ts).min(0.0);
-                sat.stroke = true;
-            }
-        }
-        (r, sat)
     }
 }
 
@@ -265,29 +191,21 @@ mod tests {
     }
 
     #[test]
-    fn speed_limit_keeps_direction_and_stroke_stops_limbs() {
-        let act = Actuators::new(&ActuatorSpec {
-            stroke: [0.2, 0.5],
-            max_speed: 0.1,
-            ..ActuatorSpec::default()
-        })
-        .unwrap();
-        let (r, sat) = act.limit(&Vector2::new(0.3, 0.3), &Vector2::new(0.4, -0.2), 1e-3);
-        assert!(sat.speed && !sat.stroke);
-        assert!((r - Vector2::new(0.1, -0.05)).norm() < 1e-15);
-        let (r, sat) = act.limit(&Vector2::new(0.49995, 0.3), &Vector2::new(0.1, 0.0), 1e-3);
-        assert!(sat.stroke);
-        assert!((0.49995 + r[0] * 1e-3 - 0.5).abs() < 1e-15);
-    }
-
-    #[test]
     fn refuses_bad_specs() {
-        let e = Actuators::new(&ActuatorSpec {
+        let e = ActuatorSpec {
             stroke: [0.5, 0.2],
             ..ActuatorSpec::default()
-        })
+        }
+        .actuators()
         .unwrap_err();
         assert!(e.to_string().contains("actuator.stroke"));
+        let e = ActuatorSpec {
+            max_speed: -1.0,
+            ..ActuatorSpec::default()
+        }
+        .actuators()
+        .unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("actuator.max_speed"));
         let e = Sensor::new(&SensorSpec {
             noise_std: -1.0,
             ..SensorSpec::default()

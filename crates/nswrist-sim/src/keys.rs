@@ -75,7 +75,7 @@ pub const KEYS: &[KeyDoc] = &[
         "-",
         "sampled",
         "sampled | continuous (chain plant, discontinuous law)",
-        "Sampled-data loop, or the controller inside the ODE (adaptive Dormand-Prince 5(4), dense output on the sample grid)",
+        "Sampled-data loop, or the controller inside the ODE (adaptive Dormand-Prince 8(5,3), dense output on the sample grid)",
     ),
     key(
         "ode.rtol",
@@ -459,7 +459,7 @@ mod tests {
     fn format_keys() -> BTreeSet<String> {
         let mut out = BTreeSet::new();
         let mut add = |s: &Scenario| {
-            let mut resolved = Simulation::new(s, false)
+            let mut resolved = Simulation::new(s, crate::Record::Summary)
                 .map_or_else(|_| s.clone(), |sim| sim.resolved_scenario().clone());
             // The optional keys, which are written only when set.
             resolved.workspace_bound = Some(1.0);

@@ -18,10 +18,11 @@
 //! trace visits no sample; [`RunSummary::ode`] counts the work.
 //!
 //! The loop is a chain of blocks in the order of the block diagram:
-//! truth → [`Sensor`] (IK, encoder offsets, noise, quantisation) → estimator (the
-//! incremental FK) → controller → [`RateCommand`] → [`Actuators`] (stroke, speed) →
-//! plant ([`ChainPlant`] or [`RobotPlant`]). On the chain plant the controller reads the
-//! truth and drives v directly.
+//! truth → [`Sensor`] (IK, encoder offsets, noise, quantisation) →
+//! `nswrist_control::RobotCycle::step` (estimator: the incremental FK → controller →
+//! [`RateCommand`] → [`Actuators`]: stroke, speed) → plant ([`ChainPlant`] or
+//! [`RobotPlant`]). On the chain plant the controller reads the truth and drives v
+//! directly.
 //!
 //! Two plants:
 //! - `chain`: the paper's model, α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β · v1 (eq. 16 with the
@@ -58,13 +59,17 @@
 //! # Contents
 //! - [`Scenario`], [`BUILTIN`]: the file format and the built-in runs;
 //!   [`geometry_from_toml_str`], [`geometry_to_toml_string`]: geometry files.
-//! - [`Simulation`], [`Step`], [`StopReason`], [`RunSummary`]: the loop.
-//! - [`ChainPlant`], [`RobotPlant`]: the plants; [`Disturbance`], [`Sensor`],
-//!   [`Actuators`]: the rest of the loop.
+//! - [`Scenario::validate`] → [`ValidScenario`]: every key checked once, the blocks
+//!   built; [`Simulation`] ([`Record`], [`Step`], [`StopReason`], [`RunSummary`]): the
+//!   loop, which only assembles a valid scenario and runs it.
+//! - [`ChainPlant`], [`RobotPlant`]: the plants; [`Disturbance`], [`Sensor`]: the rest of
+//!   the loop, and on the robot `nswrist_control::RobotCycle` (estimator, controller,
+//!   [`RateCommand`], [`Actuators`]), the robot-side cycle the C ABI runs too.
 //! - [`Metrics`], [`Trace`], [`TraceWriter`]: what a run leaves.
 //! - [`KEYS`]: every scenario key with its unit, default and range.
 #![deny(missing_docs)]
 
+mod blocks;
 mod build;
 mod continuous;
 mod devices;
@@ -77,23 +82,25 @@ mod plant;
 mod run;
 mod scenario;
 mod source;
+mod summary;
 mod trace;
+mod valid;
 
-pub use build::build_controller;
-pub use devices::{ActuatorSpec, Actuators, Saturation, Sensor, SensorSpec};
+pub use build::{RunLaw, build_controller, plans_made_on_this_thread};
+pub use devices::{ActuatorSpec, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::{SimError, one_line};
 pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{Metrics, StageEntry};
-pub use nswrist_control::RateCommand;
+pub use nswrist_control::{Actuators, RateCommand, Saturation};
 pub use plant::{ChainPlant, ExactHold, RobotPlant, TRIG_RESYNC};
-pub use run::{
-    FinalState, OdeSummary, RunSummary, Simulation, Step, StopReason, WORKSPACE_TOLERANCE,
-};
+pub use run::{Record, Simulation};
 pub use scenario::{
     BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, Integrator,
     MAX_CHAIN_SUBSTEPS, MAX_NAME_LEN, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Pose, Scenario,
 };
 pub use source::ScenarioSource;
+pub use summary::{FinalState, OdeSummary, RunSummary, Step, StopReason, WORKSPACE_TOLERANCE};
 pub use trace::{Trace, TraceColumns, TraceRow, TraceWriter};
+pub use valid::ValidScenario;

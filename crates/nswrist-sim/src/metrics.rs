@@ -46,7 +46,7 @@ pub(crate) struct MetricsAccumulator {
     last_v2_sign: i8,
     sign_changes: u64,
     last_stage: u8,
-    ts: f64,
+    sample_time: f64,
     band: f64,
     /// Robot plant: the largest squared chordal distance between estimate and truth,
     /// turned into `max_estimate_error` by `finish` (one arcsine a run, not an atan2
@@ -56,7 +56,7 @@ pub(crate) struct MetricsAccumulator {
 
 impl MetricsAccumulator {
     /// `band` is the convergence tolerance, rad.
-    pub fn new(ts: f64, band: f64, robot: bool) -> Self {
+    pub fn new(sample_time: f64, band: f64, robot: bool) -> Self {
         let mut metrics = Metrics::default();
         if robot {
             metrics.max_estimate_error = Some(0.0);
@@ -71,7 +71,7 @@ impl MetricsAccumulator {
             last_v2_sign: 0,
             sign_changes: 0,
             last_stage: 0,
-            ts,
+            sample_time,
             band,
             max_estimate_chord2: 0.0,
         }
@@ -92,7 +92,7 @@ impl MetricsAccumulator {
     /// Record the inputs applied over one sample.
     #[inline]
     pub fn observe_inputs(&mut self, v: [f64; 2]) {
-        self.metrics.control_effort += (v[0].abs() + v[1].abs()) * self.ts;
+        self.metrics.control_effort += (v[0].abs() + v[1].abs()) * self.sample_time;
         // The sign of v2 (0 for 0 and NaN), without `signum`'s NaN handling.
         let s = i8::from(v[1] > 0.0) - i8::from(v[1] < 0.0);
         // Without branches (v2 chatters in sliding mode): a change is a nonzero sign
@@ -124,7 +124,7 @@ impl MetricsAccumulator {
         let m = &mut self.metrics;
         if saturated {
             if let Some(s) = &mut m.saturation_time {
-                *s += self.ts;
+                *s += self.sample_time;
             }
         }
         if let Some(r) = &mut m.limb_length_range {
@@ -141,7 +141,7 @@ impl MetricsAccumulator {
         self.metrics.time_to_converge = if self.ended_outside {
             None
         } else {
-            Some(self.last_outside.map_or(0.0, |t| t + self.ts))
+            Some(self.last_outside.map_or(0.0, |t| t + self.sample_time))
         };
         self.metrics.chattering = if t_end > 0.0 {
             self.sign_changes as f64 / t_end
@@ -163,4 +163,20 @@ pub(crate) fn larger(a: f64, b: f64) -> f64 {
 /// `time_to_converge` and the stop rule both use it, so a run cannot report both.
 pub(crate) fn within_band(max_error: f64, band: f64) -> bool {
     max_error < band
+}
+
+/// The largest |error| of (α, β, γ) from `goal`, rad.
+#[inline(always)]
+pub(crate) fn goal_error(goal: &nswrist_geometry::Euler, q: &nswrist_geometry::Euler) -> f64 {
+    // q is finite here (both callers test it first).
+    larger(
+        larger((q.alpha - goal.alpha).abs(), (q.beta - goal.beta).abs()),
+        (q.gamma - goal.gamma).abs(),
+    )
+}
+
+/// Whether |α| or |β| exceeds `limit`.
+#[inline(always)]
+pub(crate) fn outside(q: &nswrist_geometry::Euler, limit: f64) -> bool {
+    q.alpha.abs() > limit || q.beta.abs() > limit
 }

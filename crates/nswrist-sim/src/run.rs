@@ -1,253 +1,27 @@
-//! The sampled-data closed loop.
+//! The closed loop: [`Simulation`] takes the samples of a [`ValidScenario`].
 
-use nalgebra::Vector2;
-use serde::Serialize;
-
-use nswrist_control::ControlError;
 use nswrist_control::Controller;
-use nswrist_geometry::{Euler, EulerSinCos, Geometry, Sig, WorkspaceBound};
-use nswrist_kinematics::{
-    Estimator, EstimatorOptions, KinematicsError, chordal_distance_squared, limb_lengths,
-};
-use nswrist_model::{ChainInput, ChartPoint, Dop853, EulerInput};
+use nswrist_geometry::{Euler, Sig};
 
 use crate::SimError;
-use crate::build::build_controller;
-use crate::continuous::{
-    Continuous, Limits, State, StepObserver, closed_loop_rate, law_states, ode_failure,
-    sample_strictly_after,
-};
-use crate::devices::{Actuators, Sensor};
+use crate::blocks::{Blocks, Held, Rk4Hold};
+use crate::continuous::Sampled;
 use crate::disturbance::Disturbance;
-use crate::metrics::{Metrics, MetricsAccumulator, larger, within_band};
-use crate::plant::{ChainPlant, ExactHold, RobotPlant, SampledDisturbance};
-use crate::scenario::{
-    ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, Mode, PlantKind,
-    Scenario,
-};
+use crate::metrics::{MetricsAccumulator, goal_error, outside, within_band};
+use crate::scenario::{ConvergenceSpec, Scenario};
+use crate::summary::{FinalState, RunSummary, Step, StopReason, WORKSPACE_TOLERANCE, detail_at};
 use crate::trace::{Trace, TraceColumns, TraceRow};
-use nswrist_control::RateCommand;
+use crate::valid::ValidScenario;
 
-/// How far, in rad, |α| or |β| may pass the bound c before the run counts as having
-/// left the workspace: round-off and the O(Ts³) path error of the robot loop, not motion.
-/// The metrics report the exact maxima.
-pub const WORKSPACE_TOLERANCE: f64 = 1e-6;
-
-/// Why a run stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum StopReason {
-    /// It ran for the whole `duration`.
-    DurationReached,
-    /// Every error stayed below the convergence tolerance for the hold time
-    /// (only with `convergence.stop = true`).
-    Converged,
-    /// |α| or |β| exceeded the workspace bound c.
-    LeftWorkspace,
-    /// The sensorless FK could not follow the limb readings.
-    EstimatorFailed,
-    /// The controller refused its input (e.g. an estimate with |β| ≥ π/2).
-    ControllerFailed,
-    /// A state became NaN or infinite.
-    NonFinite,
-}
-
-impl StopReason {
-    /// The kebab-case name used in files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::DurationReached => "duration-reached",
-            Self::Converged => "converged",
-            Self::LeftWorkspace => "left-workspace",
-            Self::EstimatorFailed => "estimator-failed",
-            Self::ControllerFailed => "controller-failed",
-            Self::NonFinite => "non-finite",
-        }
-    }
-}
-
-/// What one call of [`Simulation::step`] did.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Step {
-    /// One sample was taken and the plant advanced to the next.
-    Advanced,
-    /// The run is over (this and every later call).
-    Stopped(StopReason),
-}
-
-/// The outcome of a whole run.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct RunSummary {
-    /// The scenario name.
-    pub scenario: String,
-    /// `chain` or `robot`.
-    pub plant: PlantKind,
-    /// The controller kind.
-    pub controller: String,
-    /// Why the run stopped.
-    pub stop_reason: StopReason,
-    /// What went wrong, for the stop reasons that are failures.
-    pub stop_detail: Option<String>,
-    /// The time of the last sample, s.
-    pub t_end: f64,
-    /// Samples taken.
-    pub samples: usize,
-    /// The band of `time_to_converge` and of the stop rule (`convergence.tolerance`), rad.
-    pub convergence_tolerance: f64,
-    /// The final state.
-    #[serde(rename = "final")]
-    pub final_state: FinalState,
-    /// The figures of merit.
-    #[serde(flatten)]
-    pub metrics: Metrics,
-    /// `mode = "continuous"`: the integrator's work.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub ode: Option<OdeSummary>,
-}
-
-/// The work of the continuous mode's adaptive integrator over a run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct OdeSummary {
-    /// Right-hand-side evaluations (each one controller evaluation).
-    pub rhs: usize,
-    /// Accepted steps.
-    pub accepted: usize,
-    /// Rejected steps.
-    pub rejected: usize,
-}
-
-/// Why `mode = "continuous"` refuses a controller, or `None` if it takes it.
-fn continuous_refusal(spec: &ControllerSpec) -> Option<&'static str> {
-    match spec {
-        ControllerSpec::Discontinuous(_) => None,
-        ControllerSpec::HierarchicalSmc(_) | ControllerSpec::MultiPassSmc(_) => Some(
-            "the law switches by sign(): an adaptive step collapses at the discontinuity; use mode = \"sampled\"",
-        ),
-        ControllerSpec::BoundaryLayerSmc(_) => Some(
-            "its stages change once a sample by a sampled test, which has no continuous-time form yet; use mode = \"sampled\"",
-        ),
-        ControllerSpec::Tracking(_) => None,
-    }
-}
-
-/// The state at the end of a run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct FinalState {
-    /// True (α, β, γ), rad.
-    pub euler: [f64; 3],
-    /// Its error from the goal, rad.
-    pub error: [f64; 3],
-    /// Robot plant: the estimate, rad.
-    pub estimate: Option<[f64; 3]>,
-}
-
-/// The plant and, on the robot, the blocks between it and the controller. This is the
-/// one place where the two plant kinds differ.
-#[derive(Debug)]
-enum Plant {
-    /// The paper's model: the controller reads the true state and drives v directly.
-    Chain(ChainPlant),
-    /// The real wrist with its sensors, estimator, rate command and actuators.
-    Robot(Box<Robot>),
-}
-
-#[derive(Debug)]
-struct Robot {
-    wrist: RobotPlant,
-    sensor: Sensor,
-    estimator: Estimator,
-    command: RateCommand,
-    actuators: Actuators,
-    /// The geometry the estimator and controller believe in.
-    model: Geometry,
-    /// The limb rates held over the current sample, m/s.
-    limb_rates: Vector2<f64>,
-    /// The disturbance at the stage times, sample by sample (one RK4 step a sample).
-    sampled: Option<SampledDisturbance>,
-    /// The sines and cosines of the estimate's angles, read off its rotation: for the
-    /// controller's point and the rate command.
-    estimate_trig: Option<EulerSinCos>,
-}
-
-impl Robot {
-    /// Rate command → actuators: what is held over the next sample.
-    fn actuate(
-        &mut self,
-        estimate: &Euler,
-        v: EulerInput,
-        ts: f64,
-        row: &mut TraceRow,
-    ) -> Actuation {
-        // Everything up to the limits uses the estimate and the model geometry: all the
-        // controller knows.
-        let r_est = *self.estimator.rotation();
-        let command = self.command.limb_rates_at(
-            &self.model,
-            &r_est,
-            self.estimate_trig.as_ref(),
-            estimate,
-            v,
-            ts,
-        );
-        let (rates, saturation) = self.actuators.limit(&row.lengths.into(), &command, ts);
-        self.limb_rates = rates;
-        row.limb_rates = rates.into();
-        Actuation {
-            estimate_chord2: chordal_distance_squared(&r_est, &self.wrist.rotation),
-            saturated: saturation.any(),
-        }
-    }
-}
-
-/// What the actuation of one sample did (robot plant).
-#[derive(Clone, Copy, Debug)]
-struct Actuation {
-    /// ‖R̂ − R‖_F² between estimate and truth: a monotone function of their angle.
-    estimate_chord2: f64,
-    saturated: bool,
-}
-
-impl Plant {
-    /// The true orientation now.
-    fn truth(&self) -> Euler {
-        match self {
-            Self::Chain(p) => p.q,
-            Self::Robot(r) => Euler::from_rotation(&r.wrist.rotation).unwrap_or(Euler::new(
-                f64::NAN,
-                f64::NAN,
-                f64::NAN,
-            )),
-        }
-    }
-
-    /// Sensor → estimator: the orientation the controller reads at sample `k`.
-    fn measure(&mut self, k: usize, row: &mut TraceRow) -> Result<Euler, KinematicsError> {
-        match self {
-            Self::Chain(p) => Ok(p.q),
-            Self::Robot(r) => {
-                let (lengths, readings) = r.sensor.read(&r.wrist.geometry, &r.wrist.rotation);
-                row.lengths = lengths.into();
-                // The first sample is the known start: nothing to integrate yet.
-                if k > 0 {
-                    r.estimator.update(&readings)?;
-                }
-                // The estimator's `euler()`, with the sines and cosines besides.
-                let (estimate, trig) = Euler::from_rotation_with_trig(r.estimator.rotation())?;
-                r.estimate_trig = Some(trig);
-                row.estimate = estimate.to_array();
-                Ok(estimate)
-            }
-        }
-    }
-}
-
-/// The integration of one sample: the exact flow when tabulated, else `substeps` RK4
-/// steps of `h` seconds.
-#[derive(Clone, Debug)]
-struct Hold {
-    h: f64,
-    substeps: usize,
-    exact: Option<Box<ExactHold>>,
+/// What [`Simulation::run`] keeps of the rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Record {
+    /// The summary only: no row is completed or kept (the Monte Carlo case, the fast
+    /// path of [`Simulation::run`]).
+    #[default]
+    Summary,
+    /// Every row, in the [`Trace`] that [`Simulation::run`] returns.
+    Trace,
 }
 
 /// A sampled-data closed loop, built from a validated [`Scenario`].
@@ -259,18 +33,18 @@ struct Hold {
 /// "exact"`) or by `substeps` RK4 steps.
 pub struct Simulation {
     scenario: Scenario,
-    ts: f64,
-    hold: Hold,
+    sample_time: f64,
     samples: usize,
     bound: f64,
     goal: Euler,
-    controller: Box<dyn Controller + Send>,
+    convergence: ConvergenceSpec,
     disturbance: Disturbance,
-    plant: Plant,
+    rk4: Rk4Hold,
+    blocks: Blocks,
     k: usize,
     metrics: MetricsAccumulator,
     converged_since: Option<f64>,
-    record: bool,
+    record: Record,
     columns: TraceColumns,
     /// The row of the last sample taken, whether the last call of `step` took one, and
     /// whether its chain state and disturbance are still to be filled (on first read, so
@@ -280,7 +54,6 @@ pub struct Simulation {
     row_pending: bool,
     stopped: Option<(StopReason, Option<String>)>,
     last_estimate: Option<Euler>,
-    continuous: Option<Box<Continuous>>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -293,282 +66,46 @@ impl std::fmt::Debug for Simulation {
     }
 }
 
-fn positive(parameter: &str, v: f64) -> Result<(), SimError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidParameter {
-            parameter: parameter.into(),
-            value: v,
-            reason: "must be finite and positive",
-        })
-    }
-}
-
-/// The key whose value sets the workspace bound: `workspace_bound` when given, else the
-/// controller's (or the plan's) `c`.
-fn bound_key(s: &Scenario) -> &'static str {
-    match (&s.workspace_bound, &s.controller) {
-        (Some(_), _) => "workspace_bound",
-        (None, ControllerSpec::Discontinuous(_)) => "workspace_bound",
-        (None, ControllerSpec::Tracking(_)) if s.plan.is_some() => "plan.c",
-        (None, ControllerSpec::Tracking(_)) => "workspace_bound",
-        (None, _) => "controller.c",
-    }
-}
-
-/// The largest |error| of (α, β, γ) from `goal`, rad.
-#[inline(always)]
-fn goal_error(goal: &Euler, q: &Euler) -> f64 {
-    // q is finite here (both callers test it first).
-    larger(
-        larger((q.alpha - goal.alpha).abs(), (q.beta - goal.beta).abs()),
-        (q.gamma - goal.gamma).abs(),
-    )
-}
-
-/// Whether |α| or |β| exceeds `limit`.
-#[inline(always)]
-fn outside(q: &Euler, limit: f64) -> bool {
-    q.alpha.abs() > limit || q.beta.abs() > limit
-}
-
 impl Simulation {
-    /// Validate a scenario and set up its loop, refusing before the run a start or goal
-    /// outside the workspace, an infeasible controller and any bad parameter. Every table
-    /// is validated, whatever the plant: a chain run refuses a bad `[sensor]` too.
+    /// Validate a scenario ([`Scenario::validate`]) and set up its loop.
     ///
     /// `record` chooses whether [`Simulation::run`] keeps the rows in a [`Trace`]; to
     /// stream them instead, use [`Simulation::run_with`].
     ///
     /// # Errors
     /// [`SimError`] naming the key at fault ([`SimError::key`]).
-    pub fn new(scenario: &Scenario, record: bool) -> Result<Self, SimError> {
-        let s = scenario;
-        positive("duration", s.duration)?;
-        positive("sample_time", s.sample_time)?;
-        let (max_substeps, substeps_reason) = match s.plant {
-            PlantKind::Chain => (
-                MAX_CHAIN_SUBSTEPS,
-                "must be between 1 and 256 (chain plant)",
-            ),
-            PlantKind::Robot => (MAX_SUBSTEPS, "must be between 1 and 64 (robot plant)"),
-        };
-        if !(1..=max_substeps).contains(&s.substeps) {
-            return Err(SimError::InvalidParameter {
-                parameter: "substeps".into(),
-                value: s.substeps as f64,
-                reason: substeps_reason,
-            });
-        }
-        if s.mode == Mode::Continuous {
-            if s.plant == PlantKind::Robot {
-                return Err(SimError::InvalidSetting {
-                    parameter: "mode".into(),
-                    value: "continuous".into(),
-                    reason: "continuous mode runs the chain plant only (the robot loop is sampled by nature: sensors, FK, actuators)".into(),
-                });
-            }
-            if let Some(reason) = continuous_refusal(&s.controller) {
-                return Err(SimError::InvalidSetting {
-                    parameter: "mode".into(),
-                    value: format!("continuous with controller.kind = {}", s.controller.kind()),
-                    reason: reason.into(),
-                });
-            }
-            positive("ode.rtol", s.ode.rtol)?;
-            positive("ode.atol", s.ode.atol)?;
-        }
-        let integrator = s.integrator.unwrap_or(Integrator::default_for(s.plant));
-        if s.plant == PlantKind::Robot && integrator == Integrator::Exact {
-            return Err(SimError::InvalidSetting {
-                parameter: "integrator".into(),
-                value: "exact".into(),
-                reason: "the robot plant has no closed-form flow (its rotation follows the \
-                         limb rates through the Jacobian); use integrator = \"rk4\""
-                    .into(),
-            });
-        }
-        let ratio = s.duration / s.sample_time;
-        if ratio > MAX_SAMPLES {
-            return Err(SimError::InvalidSetting {
-                parameter: "duration".into(),
-                value: Sig(s.duration).to_string(),
-                reason: format!(
-                    "with sample_time = {} s it gives {} samples; at most {} are run",
-                    Sig(s.sample_time),
-                    Sig(ratio),
-                    Sig(MAX_SAMPLES)
-                ),
-            });
-        }
-        // Tolerate round-off in duration / sample_time (20 / 1e-3 = 19999.999…).
-        let samples = (ratio + 1e-9).floor() as usize;
-        let c = s.effective_workspace_bound();
-        let bound = WorkspaceBound::new(c).map_err(|_| SimError::InvalidParameter {
-            parameter: bound_key(s).into(),
-            value: c,
-            reason: "the workspace bound must lie in (0, pi/2)",
-        })?;
-        let initial = s.initial.to_euler();
-        let goal = s.goal.to_euler();
-        for (which, q) in [("initial", initial), ("goal", goal)] {
-            if !q.is_finite() {
-                return Err(SimError::InvalidSetting {
-                    parameter: format!("{which}.euler"),
-                    value: format!("[{}, {}, {}]", Sig(q.alpha), Sig(q.beta), Sig(q.gamma)),
-                    reason: "must be finite".into(),
-                });
-            }
-            if !bound.contains(&q) {
-                return Err(SimError::OutsideWorkspace {
-                    which,
-                    alpha: q.alpha,
-                    beta: q.beta,
-                    bound: bound.value(),
-                });
-            }
-        }
-        positive("convergence.tolerance", s.convergence.tolerance)?;
-        if !(s.convergence.hold.is_finite() && s.convergence.hold >= 0.0) {
-            return Err(SimError::InvalidParameter {
-                parameter: "convergence.hold".into(),
-                value: s.convergence.hold,
-                reason: "must be finite and not negative",
-            });
-        }
-        let disturbance = Disturbance::new(&s.disturbance)?;
-        let exact = match integrator {
-            Integrator::Exact if s.mode == Mode::Sampled => {
-                Some(Box::new(ExactHold::new(s.sample_time, &disturbance)?))
-            }
-            _ => None,
-        };
-        let sensor = Sensor::new(&s.sensor)?;
-        let actuators = Actuators::new(&s.actuator)?;
-        let mut controller = build_controller(s)?;
-        controller.start(0.0, &initial)?;
-        if s.mode == Mode::Continuous && controller.continuous_states().is_none() {
-            return Err(SimError::InvalidSetting {
-                parameter: "mode".into(),
-                value: format!("continuous with controller.kind = {}", s.controller.kind()),
-                reason: "the law has no continuous-time form".into(),
-            });
-        }
+    pub fn new(scenario: &Scenario, record: Record) -> Result<Self, SimError> {
+        Ok(Self::from_valid(scenario.validate()?, record))
+    }
 
-        let geometry = s.geometry.clone().unwrap_or_default();
-        // The wrist as built; the estimator and controller only know `geometry`.
-        let true_geometry = s.true_geometry.clone().unwrap_or_else(|| geometry.clone());
-        let robot = s.plant == PlantKind::Robot;
-        let plant = if robot {
-            let r0 = initial.rotation();
-            let d0 = limb_lengths(&true_geometry, &r0);
-            if !actuators.within_stroke(&d0) {
-                let [lo, hi] = actuators.stroke();
-                return Err(SimError::InvalidSetting {
-                    parameter: "actuator.stroke".into(),
-                    value: format!("[{}, {}]", Sig(lo), Sig(hi)),
-                    reason: format!(
-                        "does not contain the limb lengths [{}, {}] m of the initial pose",
-                        Sig(d0[0]),
-                        Sig(d0[1])
-                    ),
-                });
-            }
-            Plant::Robot(Box::new(Robot {
-                wrist: RobotPlant {
-                    geometry: true_geometry,
-                    rotation: r0,
-                },
-                sensor,
-                estimator: Estimator::new(
-                    geometry.clone(),
-                    r0,
-                    s.sensor.fk,
-                    EstimatorOptions::default(),
-                )?,
-                command: s.actuator.command,
-                actuators,
-                model: geometry.clone(),
-                limb_rates: Vector2::zeros(),
-                estimate_trig: None,
-                sampled: if s.substeps == 1 {
-                    SampledDisturbance::new(&disturbance, s.sample_time)
-                } else {
-                    None
-                },
-            }))
-        } else {
-            Plant::Chain(ChainPlant { q: initial })
-        };
-        let continuous = if s.mode == Mode::Continuous {
-            let x0 = State::new(initial.alpha, initial.beta, initial.gamma, 0.0, 0.0);
-            let n = law_states(controller.as_ref());
-            let mut f =
-                |t: f64, x: &State| closed_loop_rate(controller.as_mut(), n, &disturbance, t, x);
-            let ode =
-                Dop853::new(0.0, x0, s.ode.rtol, s.ode.atol, s.duration, &mut f).map_err(|e| {
-                    SimError::InvalidSetting {
-                        parameter: "mode".into(),
-                        value: "continuous".into(),
-                        reason: ode_failure(e),
-                    }
-                })?;
-            let limits = Limits {
-                goal,
-                band: s.convergence.tolerance,
-                bound: bound.value(),
-                stop_on_convergence: s.convergence.stop,
-                hold: s.convergence.hold,
-            };
-            let v2 = ode.rate()[1] - disturbance.at(0.0);
-            let stage = controller.status().stage.unwrap_or(0);
-            let mut row_controller = build_controller(s)?;
-            row_controller.start(0.0, &initial)?;
-            Some(Box::new(Continuous {
-                ode,
-                t_end: samples as f64 * s.sample_time,
-                observer: StepObserver::new(limits, &x0, v2, stage),
-                stop: None,
-                row_controller,
-                last: x0,
-            }))
-        } else {
-            None
-        };
-        let mut resolved = s.clone();
-        resolved.geometry = Some(geometry);
-        resolved.integrator = Some(integrator);
-        let columns = TraceColumns {
-            robot,
-            staged: controller.status().stage.is_some(),
-        };
-        Ok(Self {
-            scenario: resolved,
-            ts: s.sample_time,
-            hold: Hold {
-                h: s.sample_time / s.substeps as f64,
-                substeps: s.substeps,
-                exact,
-            },
-            samples,
-            bound: bound.value(),
-            goal,
-            controller,
-            disturbance,
-            plant,
+    /// The loop of a validated scenario: assembly only, nothing is checked or built.
+    pub fn from_valid(valid: ValidScenario, record: Record) -> Self {
+        let s = &valid.scenario;
+        Self {
+            sample_time: s.sample_time,
+            samples: valid.samples,
+            bound: valid.bound,
+            goal: valid.goal,
+            convergence: s.convergence,
+            metrics: MetricsAccumulator::new(
+                s.sample_time,
+                s.convergence.tolerance,
+                valid.columns.robot,
+            ),
+            scenario: valid.scenario,
+            disturbance: valid.disturbance,
+            rk4: valid.rk4,
+            blocks: valid.blocks,
             k: 0,
-            metrics: MetricsAccumulator::new(s.sample_time, s.convergence.tolerance, robot),
             converged_since: None,
             record,
-            columns,
+            columns: valid.columns,
             row: TraceRow::default(),
             fresh_row: false,
             row_pending: false,
             stopped: None,
             last_estimate: None,
-            continuous,
-        })
+        }
     }
 
     /// The scenario as run: geometry filled in, everything explicit.
@@ -593,7 +130,7 @@ impl Simulation {
 
     /// The true orientation now.
     pub fn true_orientation(&self) -> Euler {
-        self.plant.truth()
+        self.blocks.truth()
     }
 
     /// The row of the last sample taken, if the last [`Simulation::step`] took one
@@ -609,29 +146,10 @@ impl Simulation {
             self.row_pending = false;
             self.row.fill_chain_state();
             self.row.disturbance = self.disturbance.at(self.row.t);
-            if let Some(c) = self.continuous.as_deref_mut() {
-                // The law at the row's state, from its own instance.
-                let inputs = ChartPoint::new(&Euler::from_array(self.row.euler))
-                    .ok()
-                    .and_then(|p| {
-                        let w = &c.last.as_slice()[4..];
-                        let n = c
-                            .row_controller
-                            .continuous_states()
-                            .unwrap_or(0)
-                            .min(w.len());
-                        let mut rate = [0.0; nswrist_control::MAX_CONTINUOUS_STATES];
-                        let u = c
-                            .row_controller
-                            .control_continuous(self.row.t, &p, &w[..n], &mut rate[..n])
-                            .ok()?;
-                        Some((u, u.to_euler_input_at(&p)))
-                    });
-                let nan = f64::NAN;
-                let (u, v) =
-                    inputs.unwrap_or((ChainInput::new(nan, nan), EulerInput::new(nan, nan)));
+            if let Blocks::Continuous(c) = &mut self.blocks {
+                let (u, v, stage) = c.row_inputs(self.row.t, &Euler::from_array(self.row.euler));
                 self.row.set_inputs(u, v);
-                self.row.stage = c.row_controller.status().stage.unwrap_or(0);
+                self.row.stage = stage;
             }
         }
         Some(&self.row)
@@ -645,84 +163,66 @@ impl Simulation {
     /// Take the sample at t = k·Ts, in the order of the block diagram: truth, sensor and
     /// estimator, controller, rate command and actuators, then the plant over [t, t + Ts].
     pub fn step(&mut self) -> Step {
-        self.fresh_row = false;
-        if let Some((reason, _)) = self.stopped {
-            return Step::Stopped(reason);
+        if let Some(step) = self.step_unsampled() {
+            return step;
         }
-        if self.continuous.is_some() {
-            return self.step_continuous();
-        }
-        self.fresh_row = true;
-        self.row_pending = true;
-        let t = self.k as f64 * self.ts;
-        let truth = self.plant.truth();
+        let t = self.k as f64 * self.sample_time;
+        let truth = self.blocks.truth();
         self.row = TraceRow::sampled(t, &truth);
         if !truth.is_finite() {
             return self.stop_non_finite(t);
         }
-        let max_error = self.goal_error(&truth);
+        let max_error = goal_error(&self.goal, &truth);
         self.metrics.observe_state(t, &self.row.euler, max_error);
-
-        let estimate = match self.plant.measure(self.k, &mut self.row) {
+        let estimate = match self.blocks.sense(t, &mut self.row) {
             Ok(q) => q,
             Err(e) => return self.stop_at(t, StopReason::EstimatorFailed, &e),
         };
         self.last_estimate = Some(estimate);
-        if self.left_workspace(&truth) {
+        if outside(&truth, self.bound + WORKSPACE_TOLERANCE) {
             return self.stop_left_workspace(t, &truth);
         }
-
-        let (point, u, v) = match self.control(t, &estimate) {
-            Ok(control) => control,
+        let held = match self.blocks.control(t, &estimate, &mut self.row) {
+            Ok(held) => held,
             Err(e) => return self.stop_at(t, StopReason::ControllerFailed, &e),
         };
-        self.row.set_inputs(u, v);
+        self.observe_held(t, &held);
+        if let Some(reason) = self.finished(t, max_error) {
+            return self.stop(reason, None);
+        }
+        self.metrics.observe_inputs([held.v.v1, held.v.v2]);
+        let (k, rk4, disturbance) = (self.k, &self.rk4, &self.disturbance);
+        if let Err(e) = self.blocks.advance(t, k, &held, rk4, disturbance) {
+            return self.stop_at(t, StopReason::NonFinite, &e);
+        }
+        self.k += 1;
+        Step::Advanced
+    }
+
+    /// The call of [`Simulation::step`] that takes no sampled sample: the run has
+    /// stopped, or it is continuous. Otherwise `None`, with a fresh row to fill.
+    #[inline(always)]
+    fn step_unsampled(&mut self) -> Option<Step> {
+        self.fresh_row = false;
+        if let Some((reason, _)) = self.stopped {
+            return Some(Step::Stopped(reason));
+        }
+        if let Blocks::Continuous(_) = self.blocks {
+            return Some(self.step_continuous());
+        }
+        (self.fresh_row, self.row_pending) = (true, true);
+        None
+    }
+
+    /// The stage, and on the robot the estimate error, the saturation and the lengths.
+    #[inline(always)]
+    fn observe_held(&mut self, t: f64, held: &Held) {
         self.metrics.observe_stage(t, self.row.stage);
-        if let Plant::Robot(robot) = &mut self.plant {
-            let a = robot.actuate(&estimate, v, self.ts, &mut self.row);
+        if let Some(a) = held.actuation {
             let lengths = self.row.lengths;
             self.metrics
                 .observe_robot(a.estimate_chord2, a.saturated, lengths);
         }
-
-        if let Some(reason) = self.finished(t, max_error) {
-            return self.stop(reason, None);
-        }
-        self.metrics.observe_inputs([v.v1, v.v2]);
-        match &mut self.plant {
-            Plant::Chain(p) => match self.hold.exact.as_deref_mut() {
-                // The chain plant's controller reads the true state: `point` is `p.q`.
-                Some(exact) => p.advance_exact_at(exact, &point, self.k as u64, [v.v1, v.v2]),
-                None => p.advance(
-                    t,
-                    self.hold.h,
-                    self.hold.substeps,
-                    [v.v1, v.v2],
-                    &self.disturbance,
-                ),
-            },
-            Plant::Robot(r) => {
-                let rates = r.limb_rates;
-                let advanced = match r.sampled.as_mut() {
-                    Some(d) => {
-                        let d = d.at(self.k as u64);
-                        r.wrist.advance_one(self.hold.h, &rates, &d)
-                    }
-                    None => r.wrist.advance(
-                        t,
-                        self.hold.h,
-                        self.hold.substeps,
-                        &rates,
-                        &self.disturbance,
-                    ),
-                };
-                if let Err(e) = advanced {
-                    return self.stop_at(t, StopReason::NonFinite, &e);
-                }
-            }
-        }
-        self.k += 1;
-        Step::Advanced
     }
 
     #[cold]
@@ -752,18 +252,21 @@ impl Simulation {
     /// chart), which `step` then takes from its start; a controller failure it stops
     /// itself, as `step` does, since the controller has moved.
     fn fast_forward(&mut self) {
-        if self.stopped.is_some() || self.continuous.is_some() {
+        if self.stopped.is_some() {
             return;
         }
-        let (Plant::Chain(plant), Some(exact)) = (&mut self.plant, self.hold.exact.as_deref_mut())
-        else {
+        let Blocks::Chain(chain) = &mut self.blocks else {
             return;
         };
-        let convergence = self.scenario.convergence;
+        let Some(exact) = chain.exact.as_deref_mut() else {
+            return;
+        };
+        let (plant, controller) = (&mut chain.plant, &mut chain.controller);
+        let convergence = self.convergence;
         let limit = self.bound + WORKSPACE_TOLERANCE;
         let mut taken = None;
         while self.k < self.samples {
-            let t = self.k as f64 * self.ts;
+            let t = self.k as f64 * self.sample_time;
             let truth = plant.q;
             if !truth.is_finite() || outside(&truth, limit) {
                 break;
@@ -782,7 +285,7 @@ impl Simulation {
             };
             self.metrics.observe_state(t, &truth.to_array(), max_error);
             taken = Some(truth);
-            let u = match self.controller.control_at(t, &point) {
+            let u = match controller.control_at(t, &point) {
                 Ok(u) => u,
                 Err(e) => {
                     self.last_estimate = taken;
@@ -792,7 +295,7 @@ impl Simulation {
             };
             let v = u.to_euler_input_at(&point);
             self.metrics
-                .observe_stage(t, self.controller.status().stage.unwrap_or(0));
+                .observe_stage(t, controller.status().stage.unwrap_or(0));
             if converged {
                 self.converged_since.get_or_insert(t);
             } else {
@@ -807,127 +310,40 @@ impl Simulation {
         }
     }
 
-    /// One sample of `mode = "continuous"`: the integrator steps until the state at this
-    /// sample is known (observing its steps for the metrics), the row is read from the
-    /// dense output, and the run stops here if a step found a stop for this sample.
+    /// One sample of `mode = "continuous"`: the integrator's steps until the state at
+    /// this sample is known, and the row read from the dense output.
     #[inline(never)]
     fn step_continuous(&mut self) -> Step {
-        let (k, ts) = (self.k, self.ts);
-        let t = k as f64 * ts;
-        let Some(c) = self.continuous.as_deref_mut() else {
+        let Blocks::Continuous(c) = &mut self.blocks else {
             return Step::Stopped(StopReason::NonFinite);
         };
-        if let Err(e) = c.reach(k, ts, self.controller.as_mut(), &self.disturbance) {
-            // The last accepted state ends the run.
-            c.last = *c.ode.x();
-            self.set_chain_state();
-            return self.stop_at(t, StopReason::NonFinite, &e);
+        let sampled = c.sample(self.k, &self.disturbance);
+        if let Sampled::Failed(detail) = sampled {
+            return self.stop(StopReason::NonFinite, Some(detail));
         }
-        c.last = c.state_at(k, ts);
-        let stop = c.stop.clone();
-        self.set_chain_state();
-        self.fresh_row = true;
-        self.row_pending = true;
-        self.row = TraceRow::sampled(t, &self.plant.truth());
-        match stop {
-            Some((ks, reason, detail)) if ks <= k => self.stop(reason, detail),
-            _ if k >= self.samples => self.stop(StopReason::DurationReached, None),
-            _ => {
+        let t = self.k as f64 * self.sample_time;
+        (self.fresh_row, self.row_pending) = (true, true);
+        self.row = TraceRow::sampled(t, &c.truth());
+        match sampled {
+            Sampled::Failed(_) => Step::Stopped(StopReason::NonFinite),
+            Sampled::Stopped(reason, detail) => self.stop(reason, detail),
+            Sampled::Advanced => {
                 self.k += 1;
                 Step::Advanced
             }
         }
     }
 
-    /// A whole continuous run without a trace: the integrator's steps to the end, no
-    /// sample visited. The same steps, metrics and final state as sample by sample.
-    fn run_continuous(&mut self) {
-        let ts = self.ts;
-        let Some(c) = self.continuous.as_deref_mut() else {
-            return;
-        };
-        let outcome = c.reach(
-            self.samples,
-            ts,
-            self.controller.as_mut(),
-            &self.disturbance,
-        );
-        let (k, reason, detail) = match outcome {
-            Err(e) => {
-                // Sample by sample this failure comes while reaching the first sample
-                // after the last accepted step.
-                let k = sample_strictly_after(c.ode.t(), ts);
-                c.last = *c.ode.x();
-                let detail = format!("at t = {} s: {e}", Sig(k as f64 * ts));
-                (k, StopReason::NonFinite, Some(detail))
-            }
-            Ok(()) => {
-                let (k, reason, detail) =
-                    c.stop
-                        .clone()
-                        .unwrap_or((self.samples, StopReason::DurationReached, None));
-                c.last = c.state_at(k, ts);
-                (k, reason, detail)
-            }
-        };
-        self.k = k;
-        self.set_chain_state();
-        self.stop(reason, detail);
-    }
-
-    /// The chain plant's orientation from the continuous state.
-    fn set_chain_state(&mut self) {
-        if let (Some(c), Plant::Chain(p)) = (self.continuous.as_deref(), &mut self.plant) {
-            p.q = Euler::new(c.last[0], c.last[1], c.last[2]);
-        }
-    }
-
     #[cold]
     #[inline(never)]
     fn stop_at(&mut self, t: f64, reason: StopReason, detail: &dyn std::fmt::Display) -> Step {
-        self.stop(reason, Some(format!("at t = {} s: {detail}", Sig(t))))
-    }
-
-    /// The largest |error| of (α, β, γ) from the goal, rad.
-    fn goal_error(&self, q: &Euler) -> f64 {
-        goal_error(&self.goal, q)
-    }
-
-    fn left_workspace(&self, q: &Euler) -> bool {
-        outside(q, self.bound + WORKSPACE_TOLERANCE)
-    }
-
-    /// The estimate with its sin β and cos β (one `sin_cos`, shared by the controller,
-    /// the rate conversion and the exact flow), the controller's (u1, u2) there, and the
-    /// Euler rates v of eq. 17.
-    #[inline(always)]
-    fn control(
-        &mut self,
-        t: f64,
-        estimate: &Euler,
-    ) -> Result<(ChartPoint, ChainInput, EulerInput), ControlError> {
-        // The exact flow carries sin β and cos β over from the last sample.
-        let point = match (self.hold.exact.as_deref_mut(), &self.plant) {
-            (Some(exact), _) => exact.point(estimate),
-            // The robot reads sin β̂ and cos β̂ off the estimate's rotation.
-            (None, Plant::Robot(r)) => match &r.estimate_trig {
-                Some(trig) => ChartPoint::with_trig(estimate, trig.sin[1], trig.cos[1]),
-                None => ChartPoint::new(estimate),
-            },
-            (None, Plant::Chain(_)) => ChartPoint::new(estimate),
-        }
-        // The error the controller itself gives for a point outside the chart.
-        .map_err(ControlError::from)?;
-        let u = self.controller.control_at(t, &point)?;
-        let v = u.to_euler_input_at(&point);
-        self.row.stage = self.controller.status().stage.unwrap_or(0);
-        Ok((point, u, v))
+        self.stop(reason, Some(detail_at(t, detail)))
     }
 
     /// Whether the run ends at this sample: converged (with `convergence.stop`) or at the
     /// end of `duration`.
     fn finished(&mut self, t: f64, max_error: f64) -> Option<StopReason> {
-        let convergence = self.scenario.convergence;
+        let convergence = self.convergence;
         if within_band(max_error, convergence.tolerance) {
             let since = *self.converged_since.get_or_insert(t);
             if convergence.stop && t - since >= convergence.hold {
@@ -939,17 +355,20 @@ impl Simulation {
         (self.k >= self.samples).then_some(StopReason::DurationReached)
     }
 
-    /// Run to the end and return the summary and the trace (empty unless `record`).
+    /// Run to the end and return the summary and the trace (empty unless
+    /// [`Record::Trace`]).
     pub fn run(mut self) -> (RunSummary, Trace) {
         let mut trace = Trace {
             rows: Vec::new(),
             robot: self.columns.robot,
             staged: self.columns.staged,
         };
-        if !self.record {
+        if self.record == Record::Summary {
             // No row is read, so none is completed.
-            if self.continuous.is_some() {
-                self.run_continuous();
+            if let Blocks::Continuous(c) = &mut self.blocks {
+                let (k, reason, detail) = c.run_to_end(&self.disturbance);
+                self.k = k;
+                self.stop(reason, detail);
             } else {
                 self.fast_forward();
                 while let Step::Advanced = self.step() {}
@@ -991,13 +410,17 @@ impl Simulation {
             .stopped
             .clone()
             .unwrap_or((StopReason::DurationReached, None));
-        let t_end = self.k as f64 * self.ts;
-        let truth = self.plant.truth();
+        let t_end = self.k as f64 * self.sample_time;
+        let truth = self.blocks.truth();
         let error = [
             truth.alpha - self.goal.alpha,
             truth.beta - self.goal.beta,
             truth.gamma - self.goal.gamma,
         ];
+        let (metrics, ode) = match &self.blocks {
+            Blocks::Continuous(c) => (c.metrics(t_end), Some(c.work())),
+            _ => (self.metrics.finish(t_end), None),
+        };
         RunSummary {
             scenario: self.scenario.name.clone(),
             plant: self.scenario.plant,
@@ -1006,7 +429,7 @@ impl Simulation {
             stop_detail,
             t_end,
             samples: self.k + 1,
-            convergence_tolerance: self.scenario.convergence.tolerance,
+            convergence_tolerance: self.convergence.tolerance,
             final_state: FinalState {
                 euler: truth.to_array(),
                 error,
@@ -1016,18 +439,8 @@ impl Simulation {
                     None
                 },
             },
-            metrics: match self.continuous.as_deref() {
-                Some(c) => c.observer.clone().finish(t_end, c.last[3]),
-                None => self.metrics.finish(t_end),
-            },
-            ode: self.continuous.map(|c| {
-                let s = c.ode.stats();
-                OdeSummary {
-                    rhs: s.rhs,
-                    accepted: s.accepted,
-                    rejected: s.rejected,
-                }
-            }),
+            metrics,
+            ode,
         }
     }
 }

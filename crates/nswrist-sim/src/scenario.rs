@@ -19,8 +19,7 @@ pub const MAX_CHAIN_SUBSTEPS: usize = 256;
 /// The largest number of samples in one run accepted (duration / sample_time).
 pub const MAX_SAMPLES: f64 = 1e8;
 
-/// The workspace bound used when the controller has no `c` of its own, rad.
-pub const DEFAULT_WORKSPACE_BOUND: f64 = 1.5;
+pub use nswrist_control::DEFAULT_WORKSPACE_BOUND;
 
 /// Which plant the loop integrates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,69 +127,21 @@ impl Default for ConvergenceSpec {
     }
 }
 
-/// The controller table (`[controller]`, keyed by `kind`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum ControllerSpec {
-    /// The σ-process law (eqs. 19–20, corrected).
-    Discontinuous(nswrist_control::DiscontinuousParams),
-    /// The hierarchical sliding-mode law (eqs. 21–24, the Theorem).
-    HierarchicalSmc(nswrist_control::SmcParams),
-    /// Multi-pass hierarchical sliding mode (beyond the paper).
-    MultiPassSmc(nswrist_control::MultiPassParams),
-    /// Sliding mode with a boundary layer (Remark 2).
-    BoundaryLayerSmc(nswrist_control::BoundaryLayerParams),
-    /// Tracking of the planned reference of the `[plan]` table (Jiang–Nijmeijer
-    /// backstepping with integral action).
-    Tracking(nswrist_control::TrackingParams),
+/// The controller table (`[controller]`, keyed by `kind`): every law of
+/// `nswrist-control` by name, with its parameters.
+pub use nswrist_control::ControllerSpec;
+
+/// The error of reading `params` (a TOML table without `kind`) as the parameters of
+/// `kind`, or `None` when they are fine or the kind is unknown.
+fn check_params(kind: &str, params: &str) -> Option<toml::de::Error> {
+    let d = match toml::de::Deserializer::parse(params) {
+        Ok(d) => d,
+        Err(e) => return Some(e),
+    };
+    ControllerSpec::deserialize_params(kind, d)?.err()
 }
 
-impl ControllerSpec {
-    /// Every `kind`, in the order of the docs.
-    pub const KINDS: [&'static str; 5] = nswrist_control::names::ALL;
-
-    /// The controller of `kind` with its default parameters.
-    pub fn default_for(kind: &str) -> Option<Self> {
-        use nswrist_control::names;
-        Some(match kind {
-            names::DISCONTINUOUS => Self::Discontinuous(Default::default()),
-            names::HIERARCHICAL_SMC => Self::HierarchicalSmc(Default::default()),
-            names::MULTI_PASS_SMC => Self::MultiPassSmc(Default::default()),
-            names::BOUNDARY_LAYER_SMC => Self::BoundaryLayerSmc(Default::default()),
-            names::TRACKING => Self::Tracking(Default::default()),
-            _ => return None,
-        })
-    }
-
-    /// The error of reading `params` (a TOML table without `kind`) as the parameters of
-    /// `kind`, or `None` when they are fine or the kind is unknown.
-    fn check_params(kind: &str, params: &str) -> Option<toml::de::Error> {
-        use nswrist_control::{self as c, names};
-        match kind {
-            names::DISCONTINUOUS => toml::from_str::<c::DiscontinuousParams>(params).err(),
-            names::HIERARCHICAL_SMC => toml::from_str::<c::SmcParams>(params).err(),
-            names::MULTI_PASS_SMC => toml::from_str::<c::MultiPassParams>(params).err(),
-            names::BOUNDARY_LAYER_SMC => toml::from_str::<c::BoundaryLayerParams>(params).err(),
-            names::TRACKING => toml::from_str::<c::TrackingParams>(params).err(),
-            _ => None,
-        }
-    }
-
-    /// The `kind` key of this controller.
-    pub fn kind(&self) -> &'static str {
-        use nswrist_control::names;
-        match self {
-            Self::Discontinuous(_) => names::DISCONTINUOUS,
-            Self::HierarchicalSmc(_) => names::HIERARCHICAL_SMC,
-            Self::MultiPassSmc(_) => names::MULTI_PASS_SMC,
-            Self::BoundaryLayerSmc(_) => names::BOUNDARY_LAYER_SMC,
-            Self::Tracking(_) => names::TRACKING,
-        }
-    }
-}
-
-/// A whole run: what the file says, after parsing (validated by
-/// [`Simulation::new`](crate::Simulation::new)).
+/// A whole run: what the file says, after parsing; [`Scenario::validate`] checks it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -464,13 +415,18 @@ impl Scenario {
     /// The workspace bound in force: `workspace_bound`, else the controller's `c`, else
     /// [`DEFAULT_WORKSPACE_BOUND`].
     pub fn effective_workspace_bound(&self) -> f64 {
-        self.workspace_bound.unwrap_or(match &self.controller {
-            ControllerSpec::Discontinuous(_) => DEFAULT_WORKSPACE_BOUND,
-            ControllerSpec::HierarchicalSmc(p) => p.c,
-            ControllerSpec::MultiPassSmc(p) => p.gains.c,
-            ControllerSpec::BoundaryLayerSmc(p) => p.gains.c,
-            ControllerSpec::Tracking(_) => self.plan.map_or(DEFAULT_WORKSPACE_BOUND, |p| p.c),
-        })
+        self.workspace_bound
+            .or(self.controller.workspace_bound())
+            .or(self.tracked_plan().map(|p| p.c))
+            .unwrap_or(DEFAULT_WORKSPACE_BOUND)
+    }
+
+    /// The `[plan]` that a `tracking` controller follows (`None` for the other laws).
+    pub(crate) fn tracked_plan(&self) -> Option<nswrist_plan::PlanSpec> {
+        match self.controller {
+            ControllerSpec::Tracking(_) => self.plan,
+            _ => None,
+        }
     }
 }
 
@@ -613,7 +569,7 @@ fn tagged_table_error(text: &str, section: &str) -> Option<(String, String)> {
     let kind = fields.remove("kind")?.as_str()?.to_string();
     let standalone = toml::to_string(&fields).ok()?;
     let error = match section {
-        "controller" => ControllerSpec::check_params(&kind, &standalone),
+        "controller" => check_params(&kind, &standalone),
         _ => disturbance_fields_error(&kind, &standalone),
     }?;
     let spans = key_spans(&standalone).ok()?;

@@ -19,7 +19,7 @@ fn a_step_allocates_nothing() {
     assert!(count >= 1);
     for (name, _, _) in BUILTIN {
         let scenario = Scenario::builtin(name).unwrap();
-        let mut sim = Simulation::new(&scenario, false).unwrap();
+        let mut sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();
         let mut steps = 0;
         let count = allocations(|| {
             while steps < 5000 && sim.step() == Step::Advanced {

@@ -22,7 +22,7 @@ fn rk4_and_continuous_steps_allocate_nothing() {
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
         let scenario = Scenario::from_toml_str(text, name, &set).unwrap();
-        let mut sim = Simulation::new(&scenario, false).unwrap();
+        let mut sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();
         let mut steps = 0;
         let counted = allocation_counter::measure(|| {
             while steps < 5000 && sim.step() == Step::Advanced {

@@ -1,6 +1,7 @@
 //! `mode = "continuous"`: the σ-process loop against its closed form, refusals by key.
 #![allow(clippy::unwrap_used)]
 
+use nswrist_control::Controller;
 use nswrist_sim::{RunSummary, Simulation, StopReason, Trace};
 
 mod common;
@@ -8,9 +9,12 @@ mod common;
 use common::builtin_with as scenario;
 
 fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
-    Simulation::new(&scenario(name, overrides).unwrap(), true)
-        .unwrap()
-        .run()
+    Simulation::new(
+        &scenario(name, overrides).unwrap(),
+        nswrist_sim::Record::Trace,
+    )
+    .unwrap()
+    .run()
 }
 
 /// The continuous σ-process loop from (α0, β0, γ0) to 0 without disturbance, in closed
@@ -105,7 +109,7 @@ fn tighter_tolerances_cost_more_and_agree_better() {
 fn sign_laws_and_the_robot_plant_are_refused_by_key() {
     for name in ["paper-smc", "multi-pass-smc", "robot-plan-track"] {
         let s = scenario(name, &[("mode", "continuous")]).unwrap();
-        let e = Simulation::new(&s, false).unwrap_err();
+        let e = Simulation::new(&s, nswrist_sim::Record::Summary).unwrap_err();
         assert_eq!(e.key().as_deref(), Some("mode"), "{name}: {e}");
         if name != "robot-plan-track" {
             assert!(e.to_string().contains("sign"), "{name}: {e}");
@@ -116,7 +120,7 @@ fn sign_laws_and_the_robot_plant_are_refused_by_key() {
         &[("mode", "continuous"), ("ode.rtol", "0")],
     )
     .unwrap();
-    let e = Simulation::new(&s, false).unwrap_err();
+    let e = Simulation::new(&s, nswrist_sim::Record::Summary).unwrap_err();
     assert_eq!(e.key().as_deref(), Some("ode.rtol"), "{e}");
     assert!(scenario("paper-discontinuous", &[("mode", "sometimes")]).is_err());
 }
@@ -145,10 +149,14 @@ fn trace_or_not_the_summary_is_the_same() {
     let mut reasons = Vec::new();
     for set in cases {
         let s = scenario("paper-discontinuous", set).unwrap();
-        let (with_trace, trace) = Simulation::new(&s, true).unwrap().run();
-        let (without, empty) = Simulation::new(&s, false).unwrap().run();
+        let (with_trace, trace) = Simulation::new(&s, nswrist_sim::Record::Trace)
+            .unwrap()
+            .run();
+        let (without, empty) = Simulation::new(&s, nswrist_sim::Record::Summary)
+            .unwrap()
+            .run();
         let mut streamed = 0usize;
-        let by_rows = Simulation::new(&s, false)
+        let by_rows = Simulation::new(&s, nswrist_sim::Record::Summary)
             .unwrap()
             .run_with(|_| {
                 streamed += 1;
@@ -224,7 +232,9 @@ fn metrics_are_those_of_the_continuous_solution() {
 #[test]
 fn tracking_matches_an_independent_fine_integration() {
     let s = scenario("plan-track", &[("mode", "continuous")]).unwrap();
-    let (summary, trace) = Simulation::new(&s, true).unwrap().run();
+    let (summary, trace) = Simulation::new(&s, nswrist_sim::Record::Trace)
+        .unwrap()
+        .run();
     assert_eq!(summary.stop_reason, StopReason::DurationReached);
     let ode = summary.ode.unwrap();
     assert!(ode.accepted > 10, "{ode:?}");
@@ -232,7 +242,7 @@ fn tracking_matches_an_independent_fine_integration() {
     let q0 = s.initial.to_euler();
     law.start(0.0, &q0).unwrap();
     assert_eq!(law.continuous_states(), Some(1));
-    let rate = |law: &mut Box<dyn nswrist_control::Controller + Send>, t: f64, x: [f64; 4]| {
+    let rate = |law: &mut nswrist_sim::RunLaw, t: f64, x: [f64; 4]| {
         let p = nswrist_model::ChartPoint::new(&nswrist_geometry::Euler::new(x[0], x[1], x[2]))
             .unwrap();
         let mut w_rate = [0.0];

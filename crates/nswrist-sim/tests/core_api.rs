@@ -2,7 +2,7 @@
 //! in scenario files.
 #![allow(clippy::unwrap_used)]
 
-use nswrist_control::names;
+use nswrist_control::{Controller, names};
 use nswrist_kinematics::FkMethod;
 use nswrist_sim::{BUILTIN, ControllerSpec, Scenario};
 

@@ -10,12 +10,14 @@ fn run(text: &str, name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
     let scenario = Scenario::from_toml_str(text, name, &overrides).unwrap();
-    Simulation::new(&scenario, true).unwrap().run()
+    Simulation::new(&scenario, nswrist_sim::Record::Trace)
+        .unwrap()
+        .run()
 }
 
 /// The controller's ε (sliding-mode laws), from the scenario's own table.
 fn epsilon(s: &Scenario) -> Option<f64> {
-    let value = toml::Value::try_from(&s.controller).unwrap();
+    let value = toml::Value::try_from(s.controller).unwrap();
     value.get("epsilon").and_then(toml::Value::as_float)
 }
 
@@ -119,7 +121,7 @@ fn the_robot_plant_refuses_exact_by_key() {
     let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
     let overrides = vec![("integrator".to_string(), "exact".to_string())];
     let (scenario, source) = Scenario::parse(text, "robot-smc", &overrides).unwrap();
-    let e = Simulation::new(&scenario, false)
+    let e = Simulation::new(&scenario, nswrist_sim::Record::Summary)
         .map_err(|e| source.locate(e))
         .unwrap_err();
     let message = e.to_string();
@@ -128,7 +130,7 @@ fn the_robot_plant_refuses_exact_by_key() {
     // Resolved defaults: exact on the chain plant, rk4 on the robot plant.
     let sim = Simulation::new(
         &Scenario::from_toml_str(text, "robot-smc", &[]).unwrap(),
-        false,
+        nswrist_sim::Record::Summary,
     )
     .unwrap();
     assert_eq!(
@@ -136,7 +138,7 @@ fn the_robot_plant_refuses_exact_by_key() {
         Some(nswrist_sim::Integrator::Rk4)
     );
     let chain = Scenario::builtin("paper-smc").unwrap();
-    let sim = Simulation::new(&chain, false).unwrap();
+    let sim = Simulation::new(&chain, nswrist_sim::Record::Summary).unwrap();
     assert_eq!(
         sim.resolved_scenario().integrator,
         Some(nswrist_sim::Integrator::Exact)

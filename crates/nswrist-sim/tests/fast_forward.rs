@@ -15,9 +15,13 @@ fn scenario(name: &str, overrides: &[(&str, &str)]) -> Scenario {
 /// The summaries of the two paths, as `Debug` text (which tells −0.0 from 0.0 and
 /// prints every float to round-trip precision), and the stop reason.
 fn both_paths(s: &Scenario) -> (String, String, StopReason) {
-    let (fast, empty) = Simulation::new(s, false).unwrap().run();
+    let (fast, empty) = Simulation::new(s, nswrist_sim::Record::Summary)
+        .unwrap()
+        .run();
     assert!(empty.rows.is_empty());
-    let (stepped, trace) = Simulation::new(s, true).unwrap().run();
+    let (stepped, trace) = Simulation::new(s, nswrist_sim::Record::Trace)
+        .unwrap()
+        .run();
     assert_eq!(trace.rows.len(), stepped.samples);
     (
         format!("{fast:?}"),
@@ -69,7 +73,7 @@ fn every_chain_scenario_and_stop_reason_gives_the_same_summary_bits() {
             let s = scenario(name, set);
             // A start a law refuses (multi-pass-smc's own start is far from the others')
             // has no run to compare.
-            if Simulation::new(&s, false).is_err() {
+            if Simulation::new(&s, nswrist_sim::Record::Summary).is_err() {
                 continue;
             }
             let (fast, stepped, reason) = both_paths(&s);
@@ -135,7 +139,7 @@ proptest! {
         ];
         let s = scenario(CHAIN[law], &set);
         // Starts a law refuses (infeasible, σ undefined) have no run to compare.
-        prop_assume!(Simulation::new(&s, false).is_ok());
+        prop_assume!(Simulation::new(&s, nswrist_sim::Record::Summary).is_ok());
         let (fast, stepped, _) = both_paths(&s);
         prop_assert_eq!(fast, stepped);
     }

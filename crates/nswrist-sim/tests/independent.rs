@@ -43,10 +43,13 @@ fn simulate(mut law: impl FnMut(f64, [f64; 3]) -> [f64; 2]) -> Vec<[f64; 3]> {
 }
 
 fn project(name: &str) -> Trace {
-    Simulation::new(&Scenario::builtin(name).unwrap(), true)
-        .unwrap()
-        .run()
-        .1
+    Simulation::new(
+        &Scenario::builtin(name).unwrap(),
+        nswrist_sim::Record::Trace,
+    )
+    .unwrap()
+    .run()
+    .1
 }
 
 fn compare(trace: &Trace, reference: &[[f64; 3]], tolerance: f64) {

@@ -93,7 +93,7 @@ proptest! {
                 if scenario.duration.is_finite() && scenario.duration > 0.2 {
                     scenario.duration = 0.2;
                 }
-                match Simulation::new(&scenario, false) {
+                match Simulation::new(&scenario, nswrist_sim::Record::Summary) {
                     Err(e) => {
                         let located = source.locate(e);
                         prop_assert!(names_its_place(&located), "{located}");

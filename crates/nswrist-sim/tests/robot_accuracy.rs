@@ -16,7 +16,9 @@ const REFERENCE_SUBSTEPS: usize = 64;
 fn replay_errors(name: &str, substeps: Option<usize>) -> (usize, f64, f64) {
     let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
     let scenario = Scenario::from_toml_str(text, name, &[]).unwrap();
-    let (_, trace) = Simulation::new(&scenario, true).unwrap().run();
+    let (_, trace) = Simulation::new(&scenario, nswrist_sim::Record::Trace)
+        .unwrap()
+        .run();
     let geometry = scenario
         .true_geometry
         .clone()

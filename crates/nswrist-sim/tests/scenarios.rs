@@ -10,7 +10,9 @@ fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
     let scenario = Scenario::from_toml_str(text, name, &overrides).unwrap();
-    Simulation::new(&scenario, true).unwrap().run()
+    Simulation::new(&scenario, nswrist_sim::Record::Trace)
+        .unwrap()
+        .run()
 }
 
 /// Round to `digits` significant digits, so snapshots hold summaries, not float dumps;
@@ -234,7 +236,7 @@ fn auto_z2_star_converges_faster_than_the_papers_choice() {
 fn refusal(text: &str) -> SimError {
     match Scenario::from_toml_str(text, "bad.toml", &[]) {
         Err(e) => e,
-        Ok(s) => Simulation::new(&s, false).unwrap_err(),
+        Ok(s) => Simulation::new(&s, nswrist_sim::Record::Summary).unwrap_err(),
     }
 }
 
@@ -303,7 +305,7 @@ fn overrides_apply_and_name_themselves_on_error() {
 #[test]
 fn resolved_scenario_round_trips() {
     let s = Scenario::builtin("robot-smc").unwrap();
-    let sim = Simulation::new(&s, false).unwrap();
+    let sim = Simulation::new(&s, nswrist_sim::Record::Summary).unwrap();
     let text = sim.resolved_scenario().to_toml_string().unwrap();
     let back = Scenario::from_toml_str(&text, "resolved", &[]).unwrap();
     assert_eq!(&back, sim.resolved_scenario());

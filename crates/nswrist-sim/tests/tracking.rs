@@ -12,7 +12,7 @@ fn scenario(name: &str, overrides: &[(&str, &str)]) -> Scenario {
 }
 
 fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
-    Simulation::new(&scenario(name, overrides), true)
+    Simulation::new(&scenario(name, overrides), nswrist_sim::Record::Trace)
         .unwrap()
         .run()
 }
@@ -99,7 +99,7 @@ fn the_goal_is_held_after_the_plan() {
 fn refusal(name: &str, overrides: &[(&str, &str)]) -> SimError {
     match common::builtin_with(name, overrides) {
         Err(e) => e,
-        Ok(s) => Simulation::new(&s, false).unwrap_err(),
+        Ok(s) => Simulation::new(&s, nswrist_sim::Record::Summary).unwrap_err(),
     }
 }
 
@@ -131,7 +131,7 @@ fn plans_that_cannot_be_run_are_refused_before_the_run() {
     let (head, tail) = text.split_once("[plan]").unwrap();
     let without = format!("{head}{}", &tail[tail.find("[controller]").unwrap()..]);
     let s = Scenario::from_toml_str(&without, "no-plan.toml", &[]).unwrap();
-    let e = Simulation::new(&s, false).unwrap_err();
+    let e = Simulation::new(&s, nswrist_sim::Record::Summary).unwrap_err();
     assert!(
         matches!(e, SimError::InvalidParameter { ref parameter, .. } if parameter == "plan"),
         "{e}"
@@ -153,7 +153,7 @@ fn a_bad_tracking_key_is_located() {
 #[test]
 fn a_tracking_scenario_round_trips() {
     let s = scenario("robot-plan-track", &[]);
-    let sim = Simulation::new(&s, false).unwrap();
+    let sim = Simulation::new(&s, nswrist_sim::Record::Summary).unwrap();
     let text = sim.resolved_scenario().to_toml_string().unwrap();
     let back = Scenario::from_toml_str(&text, "resolved", &[]).unwrap();
     assert_eq!(&back, sim.resolved_scenario());
@@ -200,7 +200,9 @@ fn random_plans_are_tracked_on_both_plants() {
                 ("plant".into(), plant.into()),
             ];
             let s = Scenario::from_toml_str(text, "random", &overrides).unwrap();
-            let (run, _) = Simulation::new(&s, false).unwrap().run();
+            let (run, _) = Simulation::new(&s, nswrist_sim::Record::Summary)
+                .unwrap()
+                .run();
             assert_eq!(
                 run.stop_reason,
                 StopReason::DurationReached,
@@ -211,4 +213,28 @@ fn random_plans_are_tracked_on_both_plants() {
             assert!(e <= 1e-3, "{plant} {a:?} -> {b:?} in {t} s: {e}");
         }
     }
+}
+
+/// The controller is built once per run, in both modes: a tracking run plans its motion
+/// once, sampled or continuous, with a trace or without (the continuous mode's second
+/// law, for the rows, is a copy).
+#[test]
+fn a_tracking_run_plans_once_in_either_mode() {
+    for mode in ["sampled", "continuous"] {
+        for record in [nswrist_sim::Record::Trace, nswrist_sim::Record::Summary] {
+            let s = scenario("plan-track", &[("mode", mode)]);
+            let before = nswrist_sim::plans_made_on_this_thread();
+            let (summary, _) = Simulation::new(&s, record).unwrap().run();
+            let plans = nswrist_sim::plans_made_on_this_thread() - before;
+            assert_eq!(plans, 1, "{mode} {record:?}");
+            assert_eq!(
+                summary.stop_reason,
+                nswrist_sim::StopReason::DurationReached
+            );
+        }
+    }
+    // A law without a plan makes none.
+    let before = nswrist_sim::plans_made_on_this_thread();
+    Simulation::new(&scenario("paper-smc", &[]), nswrist_sim::Record::Summary).unwrap();
+    assert_eq!(nswrist_sim::plans_made_on_this_thread(), before);
 }

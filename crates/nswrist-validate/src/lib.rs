@@ -280,7 +280,7 @@ pub fn total_trials(cfg: &Config) -> u64 {
 /// # Errors
 /// [`ValidateError`] if the base scenario is refused or a result cannot be stored.
 pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateError> {
-    Simulation::new(&cfg.base, false)?;
+    Simulation::new(&cfg.base, nswrist_sim::Record::Summary)?;
     let mut results = Vec::with_capacity(REGISTRY.len());
     for (id, entry) in REGISTRY.iter().enumerate() {
         results.push(CheckResult {

@@ -109,7 +109,7 @@ fn assert_scenario_reproduces(section: &Section) {
     let scenario = Scenario::from_toml_str(toml, "failing.toml", &[]).unwrap();
     assert_eq!(scenario.name, format!("{}-trial-{index}", section.name));
     // The run's failure, or the refusal of its start (the wrong z2* is refused by eq. 24).
-    let why = match Simulation::new(&scenario, false) {
+    let why = match Simulation::new(&scenario, nswrist_sim::Record::Summary) {
         Ok(sim) => failure_text(&scenario, &sim.run().0),
         Err(e) => format!("start {} refused: {e}", angles(scenario.initial.euler)),
     };

@@ -1,10 +1,12 @@
 /* The C test of the cycle API, compiled by gcc against the static library
  * (.ci/suites.d/ffi.sh):
- *   replay TRACE.csv   replays the limb lengths of `nswrist simulate --scenario robot-smc`
- *                      through nswrist_cycle_step and checks the commanded limb rates
- *                      (and the estimate and stage) against the simulator's at every
- *                      sample, to 1e-12; then checks every error code; then measures the
- *                      stack high-water mark of the replay on a painted thread stack.
+ *   replay SMC.csv TRACK.csv
+ *       replays the limb lengths of `nswrist simulate --scenario robot-smc` (the default
+ *       configuration: the hierarchical sliding mode) and of `--scenario robot-plan-track`
+ *       (the tracking law with its plan, set key by key) through nswrist_cycle_step and
+ *       checks the commanded limb rates (and the estimate and stage) against the
+ *       simulator's at every sample, to 1e-12; then checks every error code; then
+ *       measures the stack high-water mark of the replay on a painted thread stack.
  * Prints one line per check and "N passed, M failed"; exits 1 on any failure. */
 #define _GNU_SOURCE
 #include <math.h>
@@ -34,6 +36,8 @@ typedef struct {
 } Row;
 static Row rows[MAX_ROWS];
 static size_t n_rows;
+static Row track_rows[MAX_ROWS];
+static size_t n_track_rows;
 
 static int column(char *header, const char *name) {
   int i = 0;
@@ -42,7 +46,7 @@ static int column(char *header, const char *name) {
   return -1;
 }
 
-static int load(const char *path) {
+static int load(const char *path, Row *rows, size_t *count) {
   FILE *f = fopen(path, "r");
   if (!f) return 0;
   static char line[8192], copy[8192];
@@ -52,11 +56,12 @@ static int load(const char *path) {
   for (int k = 0; k < 9; k++) {
     strcpy(copy, line);
     col[k] = column(copy, names[k]);
-    if (col[k] < 0) {
+    if (col[k] < 0 && k != 8) { /* a law without stages writes no stage column */
       fprintf(stderr, "no column %s in %s\n", names[k], path);
       return 0;
     }
   }
+  size_t n_rows = 0;
   while (n_rows < MAX_ROWS && fgets(line, sizeof line, f)) {
     double v[MAX_COLS];
     int i = 0;
@@ -74,24 +79,47 @@ static int load(const char *path) {
     r->rate[0] = v[col[3]];
     r->rate[1] = v[col[4]];
     for (int k = 0; k < 3; k++) r->est[k] = v[col[5 + k]];
-    r->stage = (int)v[col[8]];
+    r->stage = col[8] < 0 ? 0 : (int)v[col[8]];
   }
   fclose(f);
+  *count = n_rows;
   return n_rows > 0;
 }
 
 /* The replay, run on a thread whose stack we painted. */
 typedef struct {
+  const Row *rows;
+  size_t n_rows;
+  int tracking; /* robot-plan-track's law and plan, else the default configuration */
   double worst_rate, worst_estimate;
   size_t stage_mismatches, errors;
 } Replay;
 
+/* robot-plan-track's controller and plan, by their scenario keys. */
+static int set_tracking(NswristConfig *c) {
+  const struct {
+    const char *key;
+    double value;
+  } numbers[] = {
+      {"controller.k1", 5.0},   {"controller.k2", 60.0}, {"controller.k3", 20.0},
+      {"controller.ki", 900.0}, {"controller.integral_limit", 1.0},
+      {"plan.duration", 6.0},   {"plan.c", 1.0},         {"plan.v1_max", 1.0},
+      {"plan.v2_max", 1.0},     {"plan.margin", 0.01},
+  };
+  int ok = nswrist_config_set_text(c, "controller.kind", "tracking") == NSWRIST_ERROR_OK;
+  for (size_t i = 0; i < sizeof numbers / sizeof numbers[0]; i++)
+    ok &= nswrist_config_set(c, numbers[i].key, numbers[i].value) == NSWRIST_ERROR_OK;
+  return ok;
+}
+
 static void *replay(void *arg) {
   Replay *out = arg;
+  const Row *rows = out->rows;
+  size_t n_rows = out->n_rows;
   NswristConfig config;
   NswristCycle *cycle = NULL;
   nswrist_config_default(&config);
-  if (nswrist_cycle_new(&config, &cycle) != NSWRIST_ERROR_OK) {
+  if ((out->tracking && !set_tracking(&config)) || nswrist_cycle_new(&config, &cycle) != NSWRIST_ERROR_OK) {
     out->errors++;
     return NULL;
   }
@@ -154,6 +182,13 @@ static void error_codes(void) {
   check(nswrist_cycle_new(NULL, &cycle) == NSWRIST_ERROR_NULL_POINTER && cycle == NULL,
         "cycle_new(NULL config) -> NULL_POINTER, *out = NULL");
   check(nswrist_cycle_new(&good, NULL) == NSWRIST_ERROR_NULL_POINTER, "cycle_new(out = NULL) -> NULL_POINTER");
+  c = good;
+  check(nswrist_config_set(&c, "controller.k1", NAN) == NSWRIST_ERROR_NOT_FINITE, "config_set(k1 = NaN) -> NOT_FINITE");
+  check(nswrist_config_set(NULL, "controller.k1", 1) == NSWRIST_ERROR_NULL_POINTER, "config_set(NULL) -> NULL_POINTER");
+  check(nswrist_config_set(&c, "sample_time", 1) == NSWRIST_ERROR_INVALID_PARAMETER,
+        "config_set(sample_time: not a controller or plan key) -> INVALID_PARAMETER");
+  check(nswrist_config_set_text(&c, "controller.kind", NULL) == NSWRIST_ERROR_NULL_POINTER,
+        "config_set_text(text = NULL) -> NULL_POINTER");
 
   struct {
     const char *name;
@@ -161,19 +196,26 @@ static void error_codes(void) {
     NswristError want;
   } cases[] = {
 #define EDIT(body) ({ void f(NswristConfig *x) { body; } f; })
-      {"k1 = NaN", EDIT(x->k1 = NAN), NSWRIST_ERROR_NOT_FINITE},
       {"start alpha = inf", EDIT(x->start[0] = INFINITY), NSWRIST_ERROR_NOT_FINITE},
       {"base joint at the centre", EDIT(x->base_joints[0][0] = 0; x->base_joints[0][1] = 0; x->base_joints[0][2] = 0),
        NSWRIST_ERROR_INVALID_GEOMETRY},
       {"coincident platform joints", EDIT(memcpy(x->platform_joints[1], x->platform_joints[0], sizeof x->platform_joints[0])),
        NSWRIST_ERROR_INVALID_GEOMETRY},
-      {"k3 = -1", EDIT(x->k3 = -1), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"controller.k3 = -1", EDIT(nswrist_config_set(x, "controller.k3", -1)), NSWRIST_ERROR_INVALID_PARAMETER},
       {"sample_time = 0", EDIT(x->sample_time = 0), NSWRIST_ERROR_INVALID_PARAMETER},
-      {"c = 2 (beyond pi/2)", EDIT(x->c = 2), NSWRIST_ERROR_INVALID_PARAMETER},
-      {"controller = 7 (no such kind)", EDIT(*(int *)&x->controller = 7), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"controller.c = 2 (beyond pi/2)", EDIT(nswrist_config_set(x, "controller.c", 2)), NSWRIST_ERROR_INVALID_PARAMETER},
+      {"controller.kind = sliding (no such law)", EDIT(nswrist_config_set_text(x, "controller.kind", "sliding")),
+       NSWRIST_ERROR_INVALID_PARAMETER},
+      {"controller.phi on the hierarchical law (no such key)", EDIT(nswrist_config_set(x, "controller.phi", 0.1)),
+       NSWRIST_ERROR_INVALID_PARAMETER},
+      {"tracking without a plan", EDIT(nswrist_config_set_text(x, "controller.kind", "tracking")),
+       NSWRIST_ERROR_INVALID_PARAMETER},
+      {"setting_count = 99 (not written by the setters)", EDIT(x->setting_count = 99), NSWRIST_ERROR_INVALID_PARAMETER},
       {"fk = -1 (no such method)", EDIT(*(int *)&x->fk = -1), NSWRIST_ERROR_INVALID_PARAMETER},
       {"stroke [0.5, 0.2]", EDIT(x->stroke[0] = 0.5; x->stroke[1] = 0.2), NSWRIST_ERROR_INVALID_PARAMETER},
       {"start alpha = 1.2 > c", EDIT(x->start[0] = 1.2), NSWRIST_ERROR_INFEASIBLE_START},
+      {"discontinuous from alpha = goal (sigma undefined)",
+       EDIT(nswrist_config_set_text(x, "controller.kind", "discontinuous"); x->start[0] = 0), NSWRIST_ERROR_INFEASIBLE_START},
       {"goal beta = -1.1 < -c", EDIT(x->goal[1] = -1.1), NSWRIST_ERROR_INFEASIBLE_START},
       {"stroke [0.15, 0.2] misses the start", EDIT(x->stroke[1] = 0.2), NSWRIST_ERROR_INFEASIBLE_START},
   };
@@ -217,22 +259,32 @@ static void error_codes(void) {
   check(strcmp(nswrist_error_message(-1), "unknown error code") == 0, "error_message(-1) = unknown error code");
 }
 
+static void report(const Replay *r, const char *name) {
+  char what[300];
+  snprintf(what, sizeof what, "replay %s: every sample returns OK", name);
+  check(r->errors == 0, what);
+  snprintf(what, sizeof what, "replay %s, %zu samples: worst |rate - simulator's| = %.3g m/s <= 1e-12", name, r->n_rows,
+           r->worst_rate);
+  check(r->worst_rate <= 1e-12, what);
+  snprintf(what, sizeof what, "replay %s: worst |estimate - simulator's| = %.3g rad <= 1e-12", name, r->worst_estimate);
+  check(r->worst_estimate <= 1e-12, what);
+  snprintf(what, sizeof what, "replay %s: stage equal at every sample (%zu mismatches)", name, r->stage_mismatches);
+  check(r->stage_mismatches == 0, what);
+}
+
 int main(int argc, char **argv) {
   char what[200];
-  if (argc != 2 || !load(argv[1])) {
-    fprintf(stderr, "usage: replay TRACE.csv (the robot-smc trace of nswrist simulate)\n");
+  if (argc != 3 || !load(argv[1], rows, &n_rows) || !load(argv[2], track_rows, &n_track_rows)) {
+    fprintf(stderr, "usage: replay SMC.csv TRACK.csv (the robot-smc and robot-plan-track traces of nswrist simulate)\n");
     return 2;
   }
-  Replay r = {0};
+  Replay r = {.rows = rows, .n_rows = n_rows};
   size_t stack = high_water(replay, &r);
   size_t base = high_water(idle, NULL);
-  check(r.errors == 0, "replay: every sample returns OK");
-  snprintf(what, sizeof what, "replay of %zu samples: worst |rate - simulator's| = %.3g m/s <= 1e-12", n_rows, r.worst_rate);
-  check(r.worst_rate <= 1e-12, what);
-  snprintf(what, sizeof what, "replay: worst |estimate - simulator's| = %.3g rad <= 1e-12", r.worst_estimate);
-  check(r.worst_estimate <= 1e-12, what);
-  snprintf(what, sizeof what, "replay: stage equal at every sample (%zu mismatches)", r.stage_mismatches);
-  check(r.stage_mismatches == 0, what);
+  report(&r, "robot-smc (hierarchical-smc)");
+  Replay track = {.rows = track_rows, .n_rows = n_track_rows, .tracking = 1};
+  replay(&track);
+  report(&track, "robot-plan-track (tracking)");
   error_codes();
   snprintf(what, sizeof what, "stack high-water mark of the replay thread %zu B, of an idle thread %zu B: the cycle adds %zu B (< 64 KiB)",
            stack, base, stack - base);

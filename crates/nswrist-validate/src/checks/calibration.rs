@@ -217,7 +217,7 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
         s.true_geometry = Some(truth.clone());
         s.geometry = Some(believed);
         calibrated.clone_from(&s);
-        match Simulation::new(&s, false) {
+        match Simulation::new(&s, nswrist_sim::Record::Summary) {
             Ok(sim) => {
                 let run = sim.run().0;
                 closed[i] = run

@@ -145,7 +145,7 @@ pub fn regulate(
     criterion: Criterion,
     residual_from: Option<f64>,
 ) -> Option<(RunSummary, Option<f64>)> {
-    let sim = match Simulation::new(scenario, false) {
+    let sim = match Simulation::new(scenario, nswrist_sim::Record::Summary) {
         Ok(s) => s,
         Err(e) => {
             let why = format!("start {} refused: {e}", angles(scenario.initial.euler));

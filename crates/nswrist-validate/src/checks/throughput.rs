@@ -51,7 +51,7 @@ accumulator! {
 fn time(quick: bool) -> Option<Timing> {
     let scenario = Scenario::builtin("paper-smc").ok()?;
     // Validate once, so the timed loop measures runs, not parsing.
-    Simulation::new(&scenario, false).ok()?;
+    Simulation::new(&scenario, nswrist_sim::Record::Summary).ok()?;
     let (trials, repetitions) = if quick { (16, 1) } else { (300, 3) };
     // The best of the timings per pool: other load only ever adds time.
     let time = |threads: usize| -> Option<f64> {
@@ -61,7 +61,7 @@ fn time(quick: bool) -> Option<Timing> {
             let start = Instant::now();
             p.install(|| {
                 (0..trials).into_par_iter().for_each(|_| {
-                    if let Ok(sim) = Simulation::new(&scenario, false) {
+                    if let Ok(sim) = Simulation::new(&scenario, nswrist_sim::Record::Summary) {
                         std::hint::black_box(sim.run());
                     }
                 });

@@ -48,7 +48,7 @@ pub struct PlanVsRegulator {
 
 fn plan_vs_regulator() -> Result<PlanVsRegulator, nswrist_sim::SimError> {
     let run = |name: &str| -> Result<nswrist_sim::RunSummary, nswrist_sim::SimError> {
-        Ok(Simulation::new(&Scenario::builtin(name)?, false)?.run().0)
+        Ok(Simulation::new(&Scenario::builtin(name)?, nswrist_sim::Record::Summary)?.run().0)
     };
     let (track, reg) = (run("plan-track")?, run("paper-smc")?);
     Ok(PlanVsRegulator {
@@ -288,7 +288,7 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
         duration: t_plan,
         ..spec
     });
-    let run = match Simulation::new(&s, false) {
+    let run = match Simulation::new(&s, nswrist_sim::Record::Summary) {
         Ok(sim) => sim.run().0,
         Err(e) => {
             let why = format!("{} -> {}: {e}", angles(a), angles(b));
@@ -342,7 +342,7 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     r.goal = Pose { euler: b };
     r.disturbance = base.disturbance.clone();
     r.duration = 30.0;
-    if let Ok(sim) = Simulation::new(&r, false) {
+    if let Ok(sim) = Simulation::new(&r, nswrist_sim::Record::Summary) {
         let reg = sim.run().0;
         let t_reg = reg.metrics.time_to_converge.unwrap_or(f64::INFINITY);
         acc.regulator_time.push(t_reg);

@@ -1,5 +1,8 @@
-//! FMI 2.0 co-simulation of the simulator's closed loop: the `fmi2…` entry points and the
-//! `modelDescription.xml` that `nswrist fmu` writes beside them.
+//! FMI 2.0 co-simulation of the simulator's closed loop: the `fmi2…` entry points (this
+//! crate's shared library is the FMU's binary), the `modelDescription.xml` beside them
+//! ([`model_description`], written through serde from typed structs), and the archive
+//! ([`archive`]) that `nswrist fmu` writes. Kept apart from the C ABI of the robot-side
+//! cycle (`nswrist-ffi`), which links the core crates only.
 //!
 //! The declarations follow the FMI 2.0 standard's `fmi2FunctionTypes.h` and
 //! `fmi2TypesPlatform.h` (written here, not copied). An instance reads the scenario TOML
@@ -17,14 +20,17 @@
 //!   (`controller.k1`, …), `goal.alpha`, `goal.beta`, `goal.gamma`, and
 //!   `disturbance.amplitude` when the disturbance has one.
 
+#![deny(missing_docs)]
+
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
-use std::fmt::Write as _;
+use std::io::Write as _;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use nswrist_sim::{Scenario, Simulation, Step};
+use nswrist_sim::{Record, Scenario, Simulation, Step};
+use serde::Serialize;
 
 /// The file name (without `.so`) of the library in the FMU, and its `modelIdentifier`.
-pub const MODEL_IDENTIFIER: &str = "nswrist_ffi";
+pub const MODEL_IDENTIFIER: &str = "nswrist_fmu";
 
 /// The name of the scenario file in the FMU's `resources/`.
 pub const SCENARIO_RESOURCE: &str = "scenario.toml";
@@ -50,6 +56,8 @@ pub enum FmuError {
     Scenario(nswrist_sim::SimError),
     /// The scenario cannot be run as an FMU (named reason).
     Unsupported(String),
+    /// The model description or the archive could not be written.
+    Write(String),
 }
 
 impl std::fmt::Display for FmuError {
@@ -57,6 +65,7 @@ impl std::fmt::Display for FmuError {
         match self {
             Self::Scenario(e) => write!(f, "scenario: {e}"),
             Self::Unsupported(why) => write!(f, "cannot make an FMU: {why}"),
+            Self::Write(why) => write!(f, "cannot write the FMU: {why}"),
         }
     }
 }
@@ -144,73 +153,243 @@ pub fn guid(scenario_text: &str) -> String {
     )
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// `<fmiModelDescription>`: the attributes and elements this FMU declares (FMI 2.0,
+/// section 2.2), serialised by quick-xml (`@name` fields are attributes).
+#[derive(Debug, Serialize)]
+#[serde(rename = "fmiModelDescription")]
+struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    fmi_version: &'static str,
+    #[serde(rename = "@modelName")]
+    model_name: String,
+    #[serde(rename = "@guid")]
+    guid: String,
+    #[serde(rename = "@description")]
+    description: String,
+    #[serde(rename = "@generationTool")]
+    generation_tool: String,
+    #[serde(rename = "@variableNamingConvention")]
+    variable_naming_convention: &'static str,
+    #[serde(rename = "@numberOfEventIndicators")]
+    number_of_event_indicators: u32,
+    #[serde(rename = "CoSimulation")]
+    co_simulation: CoSimulation,
+    #[serde(rename = "DefaultExperiment")]
+    default_experiment: DefaultExperiment,
+    #[serde(rename = "ModelVariables")]
+    model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    model_structure: ModelStructure,
+}
+
+#[derive(Debug, Serialize)]
+struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
+    can_handle_variable_communication_step_size: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    can_be_instantiated_only_once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    can_not_use_memory_management_functions: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct DefaultExperiment {
+    #[serde(rename = "@startTime")]
+    start_time: f64,
+    #[serde(rename = "@stopTime")]
+    stop_time: f64,
+    #[serde(rename = "@stepSize")]
+    step_size: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct ModelVariables {
+    #[serde(rename = "ScalarVariable")]
+    variables: Vec<ScalarVariable>,
+}
+
+#[derive(Debug, Serialize)]
+struct ScalarVariable {
+    #[serde(rename = "@name")]
+    name: String,
+    #[serde(rename = "@valueReference")]
+    value_reference: u32,
+    #[serde(rename = "@description", skip_serializing_if = "Option::is_none")]
+    description: Option<&'static str>,
+    #[serde(rename = "@causality")]
+    causality: &'static str,
+    #[serde(rename = "@variability")]
+    variability: &'static str,
+    #[serde(rename = "@initial")]
+    initial: &'static str,
+    #[serde(rename = "Real", skip_serializing_if = "Option::is_none")]
+    real: Option<Real>,
+    #[serde(rename = "Integer", skip_serializing_if = "Option::is_none")]
+    integer: Option<Integer>,
+}
+
+#[derive(Debug, Serialize)]
+struct Real {
+    #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+    start: Option<f64>,
+}
+
+#[derive(Debug, Serialize)]
+struct Integer {}
+
+#[derive(Debug, Serialize)]
+struct ModelStructure {
+    #[serde(rename = "Outputs")]
+    outputs: Unknowns,
+    #[serde(rename = "InitialUnknowns")]
+    initial_unknowns: Unknowns,
+}
+
+#[derive(Debug, Serialize)]
+struct Unknowns {
+    #[serde(rename = "Unknown")]
+    unknown: Vec<Unknown>,
+}
+
+#[derive(Debug, Serialize)]
+struct Unknown {
+    #[serde(rename = "@index")]
+    index: usize,
 }
 
 /// The `modelDescription.xml` of the FMU of a scenario.
 ///
 /// # Errors
-/// As [`parameters`].
+/// As [`parameters`]; [`FmuError::Write`] if serialisation fails.
 pub fn model_description(scenario_text: &str) -> Result<String, FmuError> {
     let scenario =
         Scenario::from_toml_str(scenario_text, "fmu", &[]).map_err(FmuError::Scenario)?;
     let params = parameters(scenario_text)?;
-    let name = xml_escape(&scenario.name);
-    let mut x = String::new();
-    let w = &mut x;
-    // `write!` to a String cannot fail.
-    let _ = writeln!(w, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(
-        w,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="nswrist-{name}" guid="{}" description="Closed loop of the nS-2SPU wrist, scenario {name}" generationTool="nswrist {}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
-        guid(scenario_text),
-        env!("CARGO_PKG_VERSION")
-    );
-    let _ = writeln!(
-        w,
-        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"/>"#
-    );
-    let _ = writeln!(
-        w,
-        r#"  <DefaultExperiment startTime="0" stopTime="{:?}" stepSize="{:?}"/>"#,
-        scenario.duration, scenario.sample_time
-    );
-    let _ = writeln!(w, "  <ModelVariables>");
-    for (vr, (n, d)) in REAL_OUTPUTS.iter().enumerate() {
-        let _ = writeln!(
-            w,
-            r#"    <ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="output" variability="continuous" initial="calculated"><Real/></ScalarVariable>"#
-        );
-    }
-    let _ = writeln!(
-        w,
-        r#"    <ScalarVariable name="stage" valueReference="0" description="the controller's stage (0 when it has none)" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>"#
-    );
+    let output = |(vr, (name, description)): (usize, &(&str, &'static str))| ScalarVariable {
+        name: (*name).into(),
+        value_reference: vr as u32,
+        description: Some(description),
+        causality: "output",
+        variability: "continuous",
+        initial: "calculated",
+        real: Some(Real { start: None }),
+        integer: None,
+    };
+    let mut variables: Vec<ScalarVariable> = REAL_OUTPUTS.iter().enumerate().map(output).collect();
+    variables.push(ScalarVariable {
+        name: "stage".into(),
+        value_reference: 0,
+        description: Some("the controller's stage (0 when it has none)"),
+        causality: "output",
+        variability: "discrete",
+        initial: "calculated",
+        real: None,
+        integer: Some(Integer {}),
+    });
     for (i, p) in params.iter().enumerate() {
-        let _ = writeln!(
-            w,
-            r#"    <ScalarVariable name="{}" valueReference="{}" causality="parameter" variability="fixed" initial="exact"><Real start="{:?}"/></ScalarVariable>"#,
-            xml_escape(&p.name),
-            FIRST_PARAMETER as usize + i,
-            p.start
-        );
+        variables.push(ScalarVariable {
+            name: p.name.clone(),
+            value_reference: FIRST_PARAMETER + i as u32,
+            description: None,
+            causality: "parameter",
+            variability: "fixed",
+            initial: "exact",
+            real: Some(Real {
+                start: Some(p.start),
+            }),
+            integer: None,
+        });
     }
-    let _ = writeln!(w, "  </ModelVariables>");
-    let _ = writeln!(w, "  <ModelStructure>");
-    for group in ["Outputs", "InitialUnknowns"] {
-        let _ = writeln!(w, "    <{group}>");
-        for index in 1..=REAL_OUTPUTS.len() + 1 {
-            let _ = writeln!(w, r#"      <Unknown index="{index}"/>"#);
-        }
-        let _ = writeln!(w, "    </{group}>");
+    let unknowns = || Unknowns {
+        unknown: (1..=REAL_OUTPUTS.len() + 1)
+            .map(|index| Unknown { index })
+            .collect(),
+    };
+    let description = ModelDescription {
+        fmi_version: "2.0",
+        model_name: format!("nswrist-{}", scenario.name),
+        guid: guid(scenario_text),
+        description: format!(
+            "Closed loop of the nS-2SPU wrist, scenario {}",
+            scenario.name
+        ),
+        generation_tool: format!("nswrist {}", env!("CARGO_PKG_VERSION")),
+        variable_naming_convention: "flat",
+        number_of_event_indicators: 0,
+        co_simulation: CoSimulation {
+            model_identifier: MODEL_IDENTIFIER,
+            can_handle_variable_communication_step_size: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+        },
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: scenario.duration,
+            step_size: scenario.sample_time,
+        },
+        model_variables: ModelVariables { variables },
+        model_structure: ModelStructure {
+            outputs: unknowns(),
+            initial_unknowns: unknowns(),
+        },
+    };
+    let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let mut serializer = quick_xml::se::Serializer::new(&mut xml);
+    serializer.indent(' ', 2);
+    description
+        .serialize(serializer)
+        .map_err(|e| FmuError::Write(e.to_string()))?;
+    xml.push('\n');
+    Ok(xml)
+}
+
+/// The platform folder of the FMI 2.0 standard for this build.
+///
+/// # Errors
+/// [`FmuError::Unsupported`] off Linux on x86.
+pub fn platform() -> Result<&'static str, FmuError> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Ok("linux64"),
+        ("linux", "x86") => Ok("linux32"),
+        (os, arch) => Err(FmuError::Unsupported(format!(
+            "FMUs are written for Linux only, not {os}/{arch}"
+        ))),
     }
-    let _ = writeln!(w, "  </ModelStructure>");
-    let _ = writeln!(w, "</fmiModelDescription>");
-    Ok(x)
+}
+
+/// The FMU archive of a scenario: `modelDescription.xml`, `library` (this crate's shared
+/// library) as `binaries/<platform>/nswrist_fmu.so`, and the scenario text as
+/// `resources/scenario.toml`. Stored entries with the zip format's default time stamp:
+/// the same input gives the same bytes.
+///
+/// # Errors
+/// As [`model_description`] and [`platform`]; [`FmuError::Write`] from the zip writer.
+pub fn archive(scenario_text: &str, library: &[u8]) -> Result<Vec<u8>, FmuError> {
+    let description = model_description(scenario_text)?;
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".into(), description.as_bytes()),
+        (
+            format!("binaries/{}/{MODEL_IDENTIFIER}.so", platform()?),
+            library,
+        ),
+        (
+            format!("resources/{SCENARIO_RESOURCE}"),
+            scenario_text.as_bytes(),
+        ),
+    ];
+    let write = |e: &dyn std::fmt::Display| FmuError::Write(e.to_string());
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .unix_permissions(0o644);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| write(&e))?;
+        zip.write_all(bytes).map_err(|e| write(&e))?;
+    }
+    Ok(zip.finish().map_err(|e| write(&e))?.into_inner())
 }
 
 // ---- The C side of FMI 2.0 ----------------------------------------------------------
@@ -627,7 +806,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Fmi2Statu
         }
         let sim = i
             .scenario()
-            .and_then(|s| Simulation::new(&s, false).map(|sim| (s.sample_time, sim)));
+            .and_then(|s| Simulation::new(&s, Record::Summary).map(|sim| (s.sample_time, sim)));
         match sim {
             Ok((ts, sim)) => {
                 i.ts = ts;
@@ -1129,5 +1308,35 @@ mod tests {
             .map(|p| p.start);
         assert_eq!(k1, Some(20.0));
         assert_ne!(guid(text), guid("other"));
+    }
+
+    #[test]
+    fn the_model_description_declares_every_variable() {
+        let text = include_str!("../../nswrist-sim/scenarios/robot-plan-track.toml");
+        let xml = model_description(text).unwrap_or_default();
+        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\""), "{xml}");
+        assert!(xml.contains(r#"modelIdentifier="nswrist_fmu""#), "{xml}");
+        assert!(xml.contains(r#"stepSize="0.001""#), "{xml}");
+        let params = parameters(text).unwrap_or_default();
+        let k2 = params
+            .iter()
+            .position(|p| p.name == "controller.k2")
+            .unwrap_or(999);
+        let declared = format!(
+            r#"<ScalarVariable name="controller.k2" valueReference="{}" causality="parameter" variability="fixed" initial="exact">"#,
+            FIRST_PARAMETER as usize + k2
+        );
+        assert!(xml.contains(&declared), "{xml}");
+        assert!(xml.contains(r#"<Real start="60"/>"#), "{xml}");
+        assert_eq!(
+            xml.matches("<Unknown index=").count(),
+            2 * (REAL_OUTPUTS.len() + 1)
+        );
+        let zip = archive(text, b"library").unwrap_or_default();
+        assert_eq!(zip, archive(text, b"library").unwrap_or_default());
+        assert!(
+            zip.windows(4)
+                .any(|w| w == b"library".get(..4).unwrap_or_default())
+        );
     }
 }

@@ -1,4 +1,5 @@
-"""The FMU of `nswrist fmu`, simulated by FMPy (a client no one on this project wrote).
+"""The FMU of `nswrist fmu` (crate nswrist-fmu), simulated by FMPy (a client no one on this
+project wrote).
 
 Run by .ci/suites.d/ffi.sh with pytest; NSWRIST is the nswrist binary and NSWRIST_OUT a
 scratch folder. Each test writes its FMU and the reference trace with the CLI.
@@ -53,7 +54,7 @@ def worst_difference(result, rows, names):
     return worst
 
 
-@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc"])
+@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous"])
 def test_validate_fmu_finds_no_problem(scenario):
     assert validate_fmu(str(fmu_of(scenario))) == []
 
@@ -69,17 +70,30 @@ def test_model_description_has_the_parameters_and_outputs():
     assert md.defaultExperiment.stepSize == "0.001"
 
 
-@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc"])
+# The hierarchical sliding mode on both plants, and beyond it the tracking law (with its
+# plan) on the robot and the sigma-process law on the chain.
+@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous"])
 def test_simulate_fmu_gives_the_states_of_nswrist_simulate(scenario):
     result = simulate(fmu_of(scenario))
     rows = trace_of(scenario)
     assert worst_difference(result, rows, ANGLES) <= 1e-12
     assert worst_difference(result, rows, ["v1", "v2"]) <= 1e-12
-    if scenario == "robot-smc":
+    if scenario.startswith("robot-"):
         assert worst_difference(result, rows, ["d1", "d2"]) <= 1e-12
-    assert [int(s["stage"]) for s in result] == [int(r["stage"]) for r in rows]
-    # The run goes through the four stages of the Theorem.
-    assert max(int(s["stage"]) for s in result) == 4
+    assert [int(s["stage"]) for s in result] == [int(r.get("stage") or 0) for r in rows]
+    if scenario.endswith("-smc"):
+        # The run goes through the four stages of the Theorem.
+        assert max(int(s["stage"]) for s in result) == 4
+
+
+def test_a_changed_tracking_gain_changes_the_run_as_set_does():
+    fmu = fmu_of("robot-plan-track")
+    md = read_model_description(str(fmu))
+    names = {v.name for v in md.modelVariables}
+    assert {"controller.k2", "controller.ki", "controller.integral_limit"} <= names
+    changed = simulate(fmu, start_values={"controller.k2": 40.0})
+    rows = trace_of("robot-plan-track", "controller.k2=40")
+    assert worst_difference(changed, rows, ANGLES + ["v1", "v2", "d1", "d2"]) <= 1e-12
 
 
 def test_a_changed_gain_changes_the_run_as_set_does():

@@ -1,0 +1,113 @@
+//! What a run reports: why it stopped and its summary. The sampled loop (`run.rs`) and
+//! the continuous mode (`continuous.rs`) both produce these; neither imports the other's
+//! module for them.
+
+use nswrist_geometry::Sig;
+use serde::Serialize;
+
+use crate::metrics::Metrics;
+use crate::scenario::PlantKind;
+
+/// How far, in rad, |α| or |β| may pass the bound c before the run counts as having
+/// left the workspace: round-off and the O(Ts³) path error of the robot loop, not motion.
+/// The metrics report the exact maxima.
+pub const WORKSPACE_TOLERANCE: f64 = 1e-6;
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// It ran for the whole `duration`.
+    DurationReached,
+    /// Every error stayed below the convergence tolerance for the hold time
+    /// (only with `convergence.stop = true`).
+    Converged,
+    /// |α| or |β| exceeded the workspace bound c.
+    LeftWorkspace,
+    /// The sensorless FK could not follow the limb readings.
+    EstimatorFailed,
+    /// The controller refused its input (e.g. an estimate with |β| ≥ π/2).
+    ControllerFailed,
+    /// A state became NaN or infinite.
+    NonFinite,
+}
+
+impl StopReason {
+    /// The kebab-case name used in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::DurationReached => "duration-reached",
+            Self::Converged => "converged",
+            Self::LeftWorkspace => "left-workspace",
+            Self::EstimatorFailed => "estimator-failed",
+            Self::ControllerFailed => "controller-failed",
+            Self::NonFinite => "non-finite",
+        }
+    }
+}
+
+/// What one call of [`Simulation::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// One sample was taken and the plant advanced to the next.
+    Advanced,
+    /// The run is over (this and every later call).
+    Stopped(StopReason),
+}
+
+/// The outcome of a whole run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// The scenario name.
+    pub scenario: String,
+    /// `chain` or `robot`.
+    pub plant: PlantKind,
+    /// The controller kind.
+    pub controller: String,
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
+    /// What went wrong, for the stop reasons that are failures.
+    pub stop_detail: Option<String>,
+    /// The time of the last sample, s.
+    pub t_end: f64,
+    /// Samples taken.
+    pub samples: usize,
+    /// The band of `time_to_converge` and of the stop rule (`convergence.tolerance`), rad.
+    pub convergence_tolerance: f64,
+    /// The final state.
+    #[serde(rename = "final")]
+    pub final_state: FinalState,
+    /// The figures of merit.
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// `mode = "continuous"`: the integrator's work.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ode: Option<OdeSummary>,
+}
+
+/// The work of the continuous mode's adaptive integrator over a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct OdeSummary {
+    /// Right-hand-side evaluations (each one controller evaluation).
+    pub rhs: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+}
+
+/// The state at the end of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FinalState {
+    /// True (α, β, γ), rad.
+    pub euler: [f64; 3],
+    /// Its error from the goal, rad.
+    pub error: [f64; 3],
+    /// Robot plant: the estimate, rad.
+    pub estimate: Option<[f64; 3]>,
+}
+
+/// The detail of a stop at time `t`: "at t = … s: {detail}".
+pub(crate) fn detail_at(t: f64, detail: &dyn std::fmt::Display) -> String {
+    format!("at t = {} s: {detail}", Sig(t))
+}
