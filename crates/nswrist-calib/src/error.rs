@@ -19,6 +19,14 @@ pub enum CalibError {
         /// The fewest accepted ([`MIN_POSES`](crate::MIN_POSES)).
         min: usize,
     },
+    /// More measured poses than a fit takes.
+    #[error("{found} measured poses are too many: a fit takes at most {max}")]
+    TooManyPoses {
+        /// The number of poses given.
+        found: usize,
+        /// The most accepted ([`MAX_POSES`](crate::MAX_POSES)).
+        max: usize,
+    },
     /// A pose angle or a reading is NaN or infinite.
     #[error("row {row}: `{field}` is not a finite number")]
     NonFinite {
@@ -148,6 +156,7 @@ impl CalibError {
         // No wildcard: a new variant must be classified here.
         match self {
             Self::TooFewPoses { .. }
+            | Self::TooManyPoses { .. }
             | Self::NonFinite { .. }
             | Self::OutsideWorkspace { .. }
             | Self::ImplausibleReading { .. }

@@ -133,8 +133,8 @@ pub use model::{
     Measurement, PARAMETER_NAMES, PARAMETERS, geometry, jacobian, parameters, residuals,
 };
 pub use solve::{
-    CalibOptions, Calibration, Component, Identifiability, MIN_POSES, Unidentified, WeakDirection,
-    calibrate,
+    CalibOptions, Calibration, Component, Identifiability, MAX_POSES, MIN_POSES, Unidentified,
+    WeakDirection, calibrate,
 };
 pub use study::{
     Noise, PoseBox, RecoveryTrial, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, TRIAL_POSES,

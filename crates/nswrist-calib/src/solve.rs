@@ -14,6 +14,10 @@ use crate::model::{
 /// pose, so 8 poses leave one degree of freedom per limb for the residual variance.
 pub const MIN_POSES: usize = 8;
 
+/// The most measured poses a fit takes: its dense Jacobian (2 rows a pose, 14 columns)
+/// and QR then stay within about 50 MB.
+pub const MAX_POSES: usize = 100_000;
+
 /// The share of a weak direction's squared norm that its named parameters must cover.
 const NAMED_SHARE: f64 = 0.9;
 
@@ -264,6 +268,12 @@ fn validate_data(
         return Err(CalibError::TooFewPoses {
             found: data.len(),
             min: MIN_POSES,
+        });
+    }
+    if data.len() > MAX_POSES {
+        return Err(CalibError::TooManyPoses {
+            found: data.len(),
+            max: MAX_POSES,
         });
     }
     let joints = Joints::new(&parameters(nominal));

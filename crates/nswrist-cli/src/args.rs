@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use nswrist_geometry::{Euler, Geometry, Sig};
 
 /// Parse `A,B,C` into three finite numbers; used by clap for `--euler` and friends.
@@ -51,13 +51,14 @@ impl WristReport {
     }
 }
 
-/// The geometry of `--geometry FILE`, or the default layout.
+/// The geometry of `--geometry FILE`, or the default layout. A file refused before parsing
+/// is named with its kind ("geometry file g.toml is not a regular file"), as the Python
+/// package names it.
 pub fn geometry(path: Option<&Path>) -> anyhow::Result<Geometry> {
     let Some(path) = path else {
         return Ok(Geometry::default());
     };
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read geometry file {}", path.display()))?;
+    let text = nswrist_sim::input::read_text(path, nswrist_sim::input::InputKind::Geometry)?;
     Ok(nswrist_sim::geometry_from_toml_str(
         &text,
         &path.display().to_string(),

@@ -42,8 +42,8 @@ pub struct BenchArgs {
     /// counter (callgrind) to count. Its setup runs outside the counted function.
     #[arg(long, value_name = "NAME")]
     workload: Option<Workload>,
-    /// Operations of `--workload`.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    /// Operations of `--workload` (only with it).
+    #[arg(long, default_value_t = 1000, requires = "workload", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     iterations: u32,
 }
 

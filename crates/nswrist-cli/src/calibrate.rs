@@ -35,7 +35,12 @@ pub struct CalibrateArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// A parameter whose standard deviation exceeds this is not identified, m.
-    #[arg(long, default_value_t = 1e-4, value_name = "METRES")]
+    #[arg(
+        long,
+        default_value_t = 1e-4,
+        value_name = "METRES",
+        allow_hyphen_values = true
+    )]
     max_std: f64,
     /// Write the geometry and exit 0 even when some parameter is not identified (the
     /// run still says, on stderr, which ones).
@@ -75,7 +80,7 @@ struct CalibrateReport {
 
 /// Read the measurements and the file line of each.
 fn read_data(path: &Path) -> anyhow::Result<(Vec<Measurement>, Vec<u64>)> {
-    let rows = csv_input::read_columns(path, "measurement file", COLUMNS)?;
+    let rows = csv_input::read_columns(path, "--data", COLUMNS, nswrist_calib::MAX_POSES as u64)?;
     Ok(rows
         .into_iter()
         .map(|(line, [alpha, beta, gamma, d1, d2])| {

@@ -1,7 +1,7 @@
 //! `nswrist fk`: sensorless incremental forward kinematics (eqs. 6–7) over a limb-length
 //! record.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, anyhow, bail};
 use nalgebra::Vector2;
@@ -48,46 +48,108 @@ struct FkReport {
     max_iterations: usize,
 }
 
+/// The most rows `--lengths` may hold (the record streams: memory does not grow with it).
+pub const MAX_ROWS: u64 = 10_000_000;
+
+/// The largest |t| accepted in a record, s (about 32 years).
+pub const MAX_TIME: f64 = 1e9;
+
 /// One parsed row of the length record.
+#[derive(Clone, Copy)]
 struct Sample {
     line: u64,
     t: f64,
     lengths: Vector2<f64>,
 }
 
-fn read_record(path: &Path) -> anyhow::Result<Vec<Sample>> {
-    let name = path.display();
-    // Columns are found by name, so a `nswrist simulate` robot trace is a valid record.
-    let rows = csv_input::read_columns(path, "length record", ["t", "d1", "d2"])?;
-    let mut samples: Vec<Sample> = Vec::with_capacity(rows.len());
-    for (line, values) in rows {
-        let [t, d1, d2] = values;
-        if d1 <= 0.0 || d2 <= 0.0 {
+/// The next row of the record, checked against the one before it.
+fn next_sample(
+    record: &mut csv_input::Columns<3>,
+    prev: Option<&Sample>,
+) -> anyhow::Result<Option<Sample>> {
+    let Some((line, [t, d1, d2])) = record.next_row()? else {
+        return Ok(None);
+    };
+    let name = record.name();
+    if d1 <= 0.0 || d2 <= 0.0 {
+        bail!(
+            "{name}:{line}: limb lengths must be positive, found d1 = {}, d2 = {}",
+            Sig(d1),
+            Sig(d2)
+        );
+    }
+    if t.abs() > MAX_TIME {
+        bail!(
+            "{name}:{line}: `t` = {} s is outside |t| <= {} s",
+            Sig(t),
+            Sig(MAX_TIME)
+        );
+    }
+    if let Some(prev) = prev {
+        if t <= prev.t {
             bail!(
-                "{name}:{line}: limb lengths must be positive, found d1 = {}, d2 = {}",
-                Sig(d1),
-                Sig(d2)
+                "{name}:{line}: `t` = {} does not increase (previous {})",
+                Sig(t),
+                Sig(prev.t)
             );
         }
-        if let Some(prev) = samples.last() {
-            if t <= prev.t {
-                bail!(
-                    "{name}:{line}: `t` = {} does not increase (previous {})",
-                    Sig(t),
-                    Sig(prev.t)
-                );
-            }
-        }
-        samples.push(Sample {
-            line,
-            t,
-            lengths: Vector2::new(d1, d2),
-        });
     }
-    if samples.is_empty() {
-        bail!("{name}: no samples after the header");
+    Ok(Some(Sample {
+        line,
+        t,
+        lengths: Vector2::new(d1, d2),
+    }))
+}
+
+/// Why the integration stopped short: bad input, or a write of `--out` that failed.
+enum Fault {
+    Input(anyhow::Error),
+    Write(std::io::Error),
+}
+
+impl From<anyhow::Error> for Fault {
+    fn from(e: anyhow::Error) -> Self {
+        Self::Input(e)
     }
-    Ok(samples)
+}
+
+/// Integrate every row after `first` into `estimator`, writing `t,alpha,beta,gamma` of
+/// every row to `out`: the rows read and the last time and orientation.
+fn integrate<W: std::io::Write>(
+    record: &mut csv_input::Columns<3>,
+    estimator: &mut Estimator,
+    first: (Sample, nswrist_geometry::Euler),
+    mut out: Option<&mut csv::Writer<W>>,
+) -> Result<(usize, f64, nswrist_geometry::Euler), Fault> {
+    let write = |out: &mut Option<&mut csv::Writer<W>>, t: f64, q: &nswrist_geometry::Euler| {
+        out.as_mut().map_or(Ok(()), |csv| {
+            csv.serialize((t, q.alpha, q.beta, q.gamma))
+                .map_err(|e| Fault::Write(std::io::Error::other(e)))
+        })
+    };
+    if let Some(csv) = out.as_mut() {
+        csv.write_record(["t", "alpha", "beta", "gamma"])
+            .map_err(|e| Fault::Write(std::io::Error::other(e)))?;
+    }
+    let (mut last, mut q) = first;
+    write(&mut out, last.t, &q)?;
+    let mut rows = 1usize;
+    while let Some(s) = next_sample(record, Some(&last))? {
+        let name = record.name();
+        estimator
+            .update(&s.lengths)
+            .with_context(|| format!("{name}:{}: forward kinematics failed", s.line))?;
+        q = estimator
+            .euler()
+            .with_context(|| format!("{name}:{}", s.line))?;
+        write(&mut out, s.t, &q)?;
+        last = s;
+        rows += 1;
+    }
+    if let Some(csv) = out.as_mut() {
+        csv.flush().map_err(Fault::Write)?;
+    }
+    Ok((rows, last.t, q))
 }
 
 /// Run `nswrist fk`.
@@ -95,20 +157,24 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let geometry = a.shared.geometry()?;
     let q0 = args::euler(a.initial);
     args::check_beta(&q0, "--initial")?;
-    let samples = read_record(&a.lengths)?;
-    let name = a.lengths.display();
+    let mut record =
+        csv_input::Columns::open(&a.lengths, "--lengths", ["t", "d1", "d2"], MAX_ROWS)?;
+    let name = record.name().to_string();
+    let Some(first) = next_sample(&mut record, None)? else {
+        Err(anyhow!("{name}: no samples after the header"))?
+    };
 
     let r0 = q0.rotation();
     // The record holds readings: true length − encoder offset (geometry `length_offsets`).
     let offsets = geometry.length_offsets();
     let start = limb_lengths(&geometry, &r0) - Vector2::new(offsets[0], offsets[1]);
-    let mismatch = (samples[0].lengths - start).abs().max();
+    let mismatch = (first.lengths - start).abs().max();
     if mismatch > START_TOLERANCE {
         Err(anyhow!(
             "{name}:{}: the first row's readings ({}, {}) differ by {} m from the readings at --initial ({}, {}); the first row must be the initial pose",
-            samples[0].line,
-            Sig(samples[0].lengths[0]),
-            Sig(samples[0].lengths[1]),
+            first.line,
+            Sig(first.lengths[0]),
+            Sig(first.lengths[1]),
             Sig(mismatch),
             Sig(start[0]),
             Sig(start[1])
@@ -116,38 +182,37 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     }
 
     let mut estimator = Estimator::new(geometry, r0, a.method, EstimatorOptions::default())?;
-    let mut rows = Vec::with_capacity(samples.len());
-    rows.push((samples[0].t, q0));
-    for s in &samples[1..] {
-        estimator
-            .update(&s.lengths)
-            .with_context(|| format!("{name}:{}: forward kinematics failed", s.line))?;
-        let q = estimator
-            .euler()
-            .with_context(|| format!("{name}:{}", s.line))?;
-        rows.push((s.t, q));
+    // Rows stream from the record through the estimator to `--out`, which is renamed into
+    // place only once the whole record has passed.
+    let mut file = a
+        .out
+        .as_deref()
+        .map(output::OutputFile::create)
+        .transpose()?;
+    let outcome = {
+        let mut csv = file.as_mut().map(|f| csv::Writer::from_writer(f.writer()));
+        integrate(&mut record, &mut estimator, (first, q0), csv.as_mut())
+    };
+    let (samples, t_final, q_final) = match outcome {
+        Ok(o) => o,
+        Err(Fault::Input(e)) => return Err(e.into()),
+        Err(Fault::Write(e)) => match &file {
+            Some(f) => return Err(anyhow::Error::from(f.error(e)).into()),
+            None => return Err(anyhow::Error::from(e).into()),
+        },
+    };
+    if samples < 2 {
+        Err(anyhow!(
+            "{name}: one row only: the record needs the initial pose and at least one more row to integrate"
+        ))?;
     }
-    let (t_final, q_final) = rows[rows.len() - 1];
-
-    if let Some(out) = &a.out {
-        let mut file = output::OutputFile::create(out)?;
-        let mut csv = csv::Writer::from_writer(file.writer());
-        let written = (|| -> csv::Result<()> {
-            csv.write_record(["t", "alpha", "beta", "gamma"])?;
-            for (t, q) in &rows {
-                csv.serialize((t, q.alpha, q.beta, q.gamma))?;
-            }
-            csv.flush()?;
-            Ok(())
-        })();
-        drop(csv);
-        written.map_err(|e| file.error(std::io::Error::other(e)))?;
+    if let Some(file) = file {
         file.commit()?;
     }
 
     let report = FkReport {
         method: a.method.to_string(),
-        samples: samples.len(),
+        samples,
         final_euler: q_final.to_array(),
         t_final,
         max_iterations: estimator.max_iterations_used(),

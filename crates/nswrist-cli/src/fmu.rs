@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use nswrist_fmu::MODEL_IDENTIFIER;
 use nswrist_sim::BUILTIN;
+use nswrist_sim::input::{InputError, InputKind, read_bytes, read_text};
 
 use crate::Failure;
-use crate::output;
+use crate::{elf, output};
 
 /// Flags of `nswrist fmu`.
 #[derive(Debug, clap::Args)]
@@ -30,12 +31,11 @@ pub struct FmuArgs {
     pub library: Option<PathBuf>,
 }
 
-/// The scenario text of a built-in name or a file.
+/// The scenario text of a built-in name or a file (a file wins, as in `simulate`).
 fn scenario_text(spec: &str) -> anyhow::Result<String> {
     let path = Path::new(spec);
-    if path.is_file() {
-        return std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read scenario file {}", path.display()));
+    if path.symlink_metadata().is_ok() {
+        return Ok(read_text(path, InputKind::Scenario)?);
     }
     if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
         return Ok((*text).to_string());
@@ -45,33 +45,70 @@ fn scenario_text(spec: &str) -> anyhow::Result<String> {
     bail!("scenario {spec} not found")
 }
 
+/// The symbols an FMU's library must export: the FMI 2.0 co-simulation calls an importer
+/// makes to run the cycle.
+pub const REQUIRED_SYMBOLS: [&str; 11] = [
+    "fmi2GetVersion",
+    "fmi2GetTypesPlatform",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2DoStep",
+    "fmi2GetReal",
+    "fmi2SetReal",
+    "fmi2Terminate",
+];
+
+/// The path of the library to pack: `--library`, or the one next to this executable.
 fn library_path(a: &FmuArgs) -> anyhow::Result<PathBuf> {
-    let path = match &a.library {
-        Some(p) => p.clone(),
-        None => std::env::current_exe()
+    match &a.library {
+        Some(p) => Ok(p.clone()),
+        None => Ok(std::env::current_exe()
             .context("cannot find this executable's folder")?
-            .with_file_name(format!("lib{MODEL_IDENTIFIER}.so")),
-    };
-    if !path.is_file() {
-        bail!(
+            .with_file_name(format!("lib{MODEL_IDENTIFIER}.so"))),
+    }
+}
+
+/// The library's bytes, refused unless it is an ELF shared object of this platform that
+/// exports every one of [`REQUIRED_SYMBOLS`].
+fn library_bytes(path: &Path) -> anyhow::Result<Vec<u8>> {
+    let bytes = match read_bytes(path, InputKind::Library) {
+        Err(InputError::Missing { .. }) => bail!(
             "the FMU needs the shared library {}, which does not exist: build it with \
              `cargo build --release -p nswrist-fmu` (it lands next to target/release/nswrist), \
              or give --library PATH",
             path.display()
+        ),
+        other => other.context("--library")?,
+    };
+    let exported = elf::exported_functions(&bytes)
+        .map_err(|why| anyhow::anyhow!("--library {}: {why}", path.display()))?;
+    let missing: Vec<&str> = REQUIRED_SYMBOLS
+        .iter()
+        .copied()
+        .filter(|s| !exported.iter().any(|e| e == s))
+        .collect();
+    if !missing.is_empty() {
+        bail!(
+            "--library {}: the shared object does not export {} of the FMU's functions: {}",
+            path.display(),
+            missing.len(),
+            missing.join(", ")
         );
     }
-    Ok(path)
+    Ok(bytes)
 }
 
 /// Run `nswrist fmu`.
 pub fn run(a: &FmuArgs) -> Result<(), Failure> {
     let text = scenario_text(&a.scenario)?;
-    let scenario = crate::simulate::load(&a.scenario, &[])?;
-    // Refuse here what the FMU would refuse at initialization.
-    scenario.validate()?;
+    let (scenario, source) = crate::simulate::load_located(&a.scenario, &[])?;
+    // Refuse here what the FMU would refuse at initialization, at its file line.
+    scenario.validate().map_err(|e| source.locate(e))?;
     let library = library_path(a)?;
-    let so = std::fs::read(&library)
-        .with_context(|| format!("cannot read the library {}", library.display()))?;
+    let so = library_bytes(&library)?;
     output::check_file_target(&a.out)?;
     let bytes = nswrist_fmu::archive(&text, &so)?;
     output::write_atomic(&a.out, &bytes)?;

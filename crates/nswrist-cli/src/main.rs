@@ -14,6 +14,7 @@ mod args;
 mod bench;
 mod calibrate;
 mod csv_input;
+mod elf;
 mod figures;
 mod fk;
 mod fmu;
@@ -66,6 +67,7 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Wall-clock timings: scenario runs, a robot sample, FK and controller steps, Monte
     /// Carlo trials/s on 1 and 2 threads (medians; never judged).
+    #[command(allow_negative_numbers = true)]
     Bench(bench::BenchArgs),
     /// Write an FMI 2.0 co-simulation FMU of a scenario's closed loop (needs the shared
     /// library: `cargo build --release -p nswrist-fmu`).
@@ -132,13 +134,34 @@ fn usage_line(e: &clap::Error) -> String {
     parts.join(" ")
 }
 
+/// The argument that is not UTF-8, named by its position and the flag before it, for
+/// clap's "invalid UTF-8 was detected in one or more arguments".
+fn non_utf8_argument(args: &[std::ffi::OsString]) -> Option<String> {
+    let k = args.iter().position(|a| a.to_str().is_none())?;
+    let shown = args[k].to_string_lossy();
+    let shown = args::short(&shown);
+    Some(match args[..k].last().and_then(|a| a.to_str()) {
+        Some(flag) if flag.starts_with('-') && k > 1 => {
+            format!("the value of {flag} is not valid UTF-8: `{shown}` (argument {k})")
+        }
+        _ => format!("argument {k} is not valid UTF-8: `{shown}`"),
+    })
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         // Help and version go to stdout with exit code 0.
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
-            eprintln!("nswrist: error: {} (see `nswrist --help`)", usage_line(&e));
+            let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+            let line = match e.kind() {
+                clap::error::ErrorKind::InvalidUtf8 => {
+                    non_utf8_argument(&args).unwrap_or_else(|| usage_line(&e))
+                }
+                _ => usage_line(&e),
+            };
+            eprintln!("nswrist: error: {line} (see `nswrist --help`)");
             return ExitCode::from(2);
         }
     };

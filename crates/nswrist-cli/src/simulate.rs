@@ -39,9 +39,10 @@ pub struct SimulateArgs {
     true_geometry: Option<PathBuf>,
     /// Rows of trace.csv per second of simulated time (default: every sample). The
     /// summary and figures still see every sample; the last sample is always written.
-    #[arg(long, value_name = "HZ", value_parser = parse_rate)]
+    #[arg(long, value_name = "HZ", value_parser = parse_rate, allow_hyphen_values = true)]
     trace_rate: Option<f64>,
-    /// Run the scenario N times without writing files and print the median wall time.
+    /// Run the scenario N times (at most 10000) without writing files and print the
+    /// median wall time.
     #[arg(long, value_name = "N", value_parser = parse_count)]
     bench: Option<usize>,
     /// Print the summary (or the benchmark) as JSON.
@@ -87,11 +88,17 @@ fn parse_rate(s: &str) -> Result<f64, String> {
     }
 }
 
+/// The most runs of `simulate --bench N`.
+pub const MAX_BENCH_RUNS: usize = 10_000;
+
 fn parse_count(s: &str) -> Result<usize, String> {
     match s.trim().parse::<i64>() {
-        Ok(n) if n >= 1 => usize::try_from(n).map_err(|_| format!("{n} is too large")),
-        Ok(n) => Err(format!("{n}: N must be at least 1")),
-        Err(_) => Err(format!("`{s}` is not a whole number")),
+        Ok(n) if (1..=MAX_BENCH_RUNS as i64).contains(&n) => Ok(n as usize),
+        Ok(n) => Err(format!("{n}: N must be from 1 to {MAX_BENCH_RUNS}")),
+        Err(_) => Err(format!(
+            "`{}` is not a whole number from 1 to {MAX_BENCH_RUNS}",
+            args::short(s)
+        )),
     }
 }
 
@@ -115,6 +122,14 @@ fn scenario_of(a: &SimulateArgs) -> anyhow::Result<(Scenario, ScenarioSource)> {
         scenario.geometry = Some(args::geometry(Some(path))?);
     }
     if let Some(path) = &a.true_geometry {
+        if scenario.plant != PlantKind::Robot {
+            anyhow::bail!(
+                "--true-geometry {}: the wrist as built is read only by the robot plant; \
+                 scenario {} runs the chain plant, whose controller reads the true state",
+                path.display(),
+                scenario.name
+            );
+        }
         scenario.true_geometry = Some(args::geometry(Some(path))?);
     }
     Ok((scenario, source))
@@ -191,6 +206,8 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         Ok(s) => s,
         Err(e) => return Err(trace_file_error(&dir, e).into()),
     };
+    // A run without a result writes nothing (the trace so far is dropped, unrenamed).
+    solved(&summary)?;
     if let Some((row, false)) = last {
         writer.write(&row).map_err(|e| trace_file_error(&dir, e))?;
     }
@@ -284,6 +301,18 @@ fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {
     }
 }
 
+/// Exit 1 for a run whose solver failed: it has no result to write.
+fn solved(summary: &RunSummary) -> Result<(), Failure> {
+    if summary.stop_reason == StopReason::SolverFailed {
+        return Err(Failure::Check(format!(
+            "run failed: {} ({}); nothing written",
+            summary.stop_reason.as_str(),
+            summary.stop_detail.as_deref().unwrap_or("no detail")
+        )));
+    }
+    Ok(())
+}
+
 fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
     let mut times = Vec::with_capacity(n);
     for _ in 0..n {
@@ -291,6 +320,7 @@ fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
         let start = Instant::now();
         let (summary, _) = sim.run();
         times.push(start.elapsed().as_secs_f64());
+        solved(&summary)?;
         std::hint::black_box(summary);
     }
     times.sort_by(f64::total_cmp);

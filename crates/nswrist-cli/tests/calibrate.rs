@@ -341,6 +341,7 @@ fn bad_rows_name_the_file_and_line() {
     );
 
     let out = nswrist(&["calibrate", "--data", s(&dir.join("missing.csv"))]);
-    assert_bad_input(&out, "cannot read measurement file");
+    assert_bad_input(&out, "--data: CSV file");
+    assert_bad_input(&out, "missing.csv does not exist");
     assert!(!dir.join("never.toml").exists());
 }

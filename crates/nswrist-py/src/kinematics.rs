@@ -100,9 +100,8 @@ impl Geometry {
 
 /// Read a geometry file with the CLI's messages.
 pub fn read_geometry(path: &std::path::Path) -> PyResult<nswrist_geometry::Geometry> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        value_error_in(&format!("cannot read geometry file {}", path.display()), &e)
-    })?;
+    let text = nswrist_sim::input::read_text(path, nswrist_sim::input::InputKind::Geometry)
+        .map_err(|e| value_error(&e))?;
     nswrist_sim::geometry_from_toml_str(&text, &path.display().to_string())
         .map_err(|e| value_error(&e))
 }

@@ -38,16 +38,19 @@ pub fn plans_made_on_this_thread() -> u64 {
 /// - [`SimError::Control`] naming the invalid parameter;
 /// - [`SimError::Plan`] for a plan that cannot be made (too short a `plan.duration`
 ///   reports the shortest feasible one);
-/// - [`SimError::InvalidParameter`] (`plan`) for a `tracking` controller without a
-///   `[plan]` table, or a `[plan]` table beside another controller.
+/// - [`SimError::InvalidSetting`] naming `controller.kind` for a `tracking` controller
+///   without a `[plan]` table, or `plan` for a `[plan]` table beside another controller.
 pub fn build_controller(scenario: &Scenario) -> Result<RunLaw, SimError> {
     let goal = scenario.goal.to_euler();
     let tracking = matches!(scenario.controller, ControllerSpec::Tracking(_));
     if scenario.plan.is_some() && !tracking {
-        return Err(SimError::InvalidParameter {
+        return Err(SimError::InvalidSetting {
             parameter: "plan".into(),
-            value: f64::NAN,
-            reason: "a [plan] table is read only by controller.kind = \"tracking\"",
+            value: "[plan]".into(),
+            reason: format!(
+                "a [plan] table is read only by controller.kind = \"tracking\", not by {:?}",
+                scenario.controller.kind()
+            ),
         });
     }
     let reference = match scenario.tracked_plan() {
@@ -57,10 +60,11 @@ pub fn build_controller(scenario: &Scenario) -> Result<RunLaw, SimError> {
             Some(spec.plan(&scenario.initial.to_euler(), &goal)?)
         }
         None if tracking => {
-            return Err(SimError::InvalidParameter {
-                parameter: "plan".into(),
-                value: f64::NAN,
-                reason: "controller.kind = \"tracking\" needs a [plan] table with a duration",
+            return Err(SimError::InvalidSetting {
+                parameter: "controller.kind".into(),
+                value: "\"tracking\"".into(),
+                reason: "tracking needs a [plan] table with a duration, e.g. --set plan.duration=6"
+                    .into(),
             });
         }
         None => None,

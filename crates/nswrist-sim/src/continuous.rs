@@ -74,7 +74,17 @@ fn law_states(controller: &RunLaw) -> usize {
 }
 
 /// The text of an integrator failure.
-fn ode_failure(e: OdeFailure<String>) -> String {
+/// The stop of a run whose solver failed: [`StopReason::SolverFailed`] for a step below
+/// round-off (the tolerances cannot be met), [`StopReason::NonFinite`] otherwise.
+pub(crate) fn ode_stop(e: OdeFailure<String>) -> (StopReason, String) {
+    let reason = match e {
+        OdeFailure::StepTooSmall { .. } => StopReason::SolverFailed,
+        OdeFailure::Rhs(_) | OdeFailure::NonFinite { .. } => StopReason::NonFinite,
+    };
+    (reason, ode_failure(e))
+}
+
+pub(crate) fn ode_failure(e: OdeFailure<String>) -> String {
     match e {
         OdeFailure::Rhs(e) => e,
         OdeFailure::StepTooSmall { t } => {
@@ -197,11 +207,9 @@ impl StepObserver {
                         t,
                         reason: StopReason::LeftWorkspace,
                         detail: Some(format!(
-                            "at t = {} s: alpha = {}, beta = {} (bound {})",
+                            "at t = {} s: {}",
                             Sig(t),
-                            Sig(q[0]),
-                            Sig(q[1]),
-                            Sig(self.limits.bound)
+                            crate::summary::outside_detail(q[0], q[1], self.limits.bound)
                         )),
                     });
                 }
@@ -312,8 +320,9 @@ pub(crate) enum Sampled {
     /// The run ends at this sample.
     Stopped(StopReason, Option<String>),
     /// The integrator failed on the way to this sample: the run ends at the last
-    /// accepted state, without a row; the detail.
-    Failed(String),
+    /// accepted state, without a row; why (non-finite, or the solver failed) and the
+    /// detail.
+    Failed(StopReason, String),
 }
 
 impl Continuous {
@@ -359,7 +368,14 @@ impl Continuous {
     /// sample if that comes first; observe them until a stop is found. The steps do not
     /// depend on `k`, only on where the run ends, so reaching every sample in turn and
     /// reaching the last one at once take the very same steps.
-    fn reach(&mut self, k: usize, disturbance: &Disturbance) -> Result<(), String> {
+    ///
+    /// # Errors
+    /// The integrator's failure: why the run stops ([`ode_stop`]) and the text.
+    fn reach(
+        &mut self,
+        k: usize,
+        disturbance: &Disturbance,
+    ) -> Result<(), (StopReason, String)> {
         let sample_time = self.sample_time;
         loop {
             let (target, t_stop) = match &self.stop {
@@ -375,7 +391,7 @@ impl Continuous {
             let mut f = |t: f64, x: &State| closed_loop_rate(controller, n, disturbance, t, x);
             self.ode
                 .step(t_stop, f64::INFINITY, &mut f)
-                .map_err(ode_failure)?;
+                .map_err(ode_stop)?;
             if self.stop.is_none() {
                 let stage = self.controller.status().stage.unwrap_or(0);
                 let d = disturbance.at(self.ode.t());
@@ -400,10 +416,10 @@ impl Continuous {
     /// Sample `k`: the integrator steps until the state there is known (observing its
     /// steps for the metrics), and the run stops here if a step found a stop for it.
     pub fn sample(&mut self, k: usize, disturbance: &Disturbance) -> Sampled {
-        if let Err(e) = self.reach(k, disturbance) {
+        if let Err((reason, e)) = self.reach(k, disturbance) {
             // The last accepted state ends the run.
             self.last = *self.ode.x();
-            return Sampled::Failed(detail_at(k as f64 * self.sample_time, &e));
+            return Sampled::Failed(reason, detail_at(k as f64 * self.sample_time, &e));
         }
         self.last = self.state_at(k);
         match &self.stop {
@@ -419,14 +435,14 @@ impl Continuous {
     pub fn run_to_end(&mut self, disturbance: &Disturbance) -> (usize, StopReason, Option<String>) {
         let sample_time = self.sample_time;
         match self.reach(self.samples, disturbance) {
-            Err(e) => {
+            Err((reason, e)) => {
                 // Sample by sample this failure comes while reaching the first sample
                 // after the last accepted step.
                 let k = sample_strictly_after(self.ode.t(), sample_time);
                 self.last = *self.ode.x();
                 (
                     k,
-                    StopReason::NonFinite,
+                    reason,
                     Some(detail_at(k as f64 * sample_time, &e)),
                 )
             }

@@ -43,25 +43,15 @@ pub enum SimError {
         /// The names that exist, comma-separated.
         known: String,
     },
-    /// `--scenario` names a directory.
-    #[error("--scenario {path} is a directory, not a scenario file")]
-    ScenarioIsDirectory {
-        /// The path given.
-        path: String,
-    },
+    /// An input file was refused before it was parsed: not a regular file, too large,
+    /// not UTF-8 or unreadable.
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
     /// `--scenario` looks like a file path (ends in `.toml` or has a `/`) that does not exist.
     #[error("scenario file {path} does not exist")]
     ScenarioFileMissing {
         /// The path given.
         path: String,
-    },
-    /// A scenario file exists but cannot be read.
-    #[error("cannot read scenario file {path}: {reason}")]
-    ReadScenario {
-        /// The path given.
-        path: String,
-        /// The operating system's reason.
-        reason: String,
     },
     /// A numeric parameter of the scenario is out of range.
     #[error("`{parameter}` = {}: {reason}", Sig(*value))]

@@ -10,7 +10,7 @@
 //! each and two offsets. Any other count is refused by key (TOML arrays read into fixed
 //! arrays would silently drop extra entries).
 
-use nswrist_geometry::{Geometry, GeometrySpec};
+use nswrist_geometry::{Geometry, GeometryError, GeometrySpec};
 use serde::{Deserialize, Deserializer};
 
 use crate::SimError;
@@ -77,29 +77,38 @@ impl RawGeometry {
 /// Parse and validate a geometry file's text; `origin` (a file name) prefixes messages.
 ///
 /// # Errors
-/// - [`SimError::Scenario`] with the line and the key for malformed TOML, a missing or
+/// - [`SimError::Scenario`] with the line for a text nested too deep or with too long an
+///   array ([`crate::bounds`]); with the line and the key for malformed TOML, a missing or
 ///   unknown key, a wrong type, or a count other than two joints per body, three
 ///   coordinates per joint and two offsets;
 /// - [`SimError::Geometry`] for a layout [`Geometry::new`] refuses.
 pub fn geometry_from_toml_str(text: &str, origin: &str) -> Result<Geometry, SimError> {
-    let raw: RawGeometry = toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-        SimError::Scenario {
-            origin: origin.into(),
-            line,
-            key: None,
-            message: e.message().trim().to_string(),
-        }
-    })?;
+    crate::bounds::check_toml_bounds(text, origin)?;
+    let raw: RawGeometry =
+        toml::from_str(text).map_err(|e| crate::source::syntax_error(origin, text, &e))?;
     let spec = raw.spec().map_err(|e| SimError::Scenario {
         origin: origin.into(),
         line: key_line(text, &e.key),
         key: Some(e.key),
         message: e.message,
     })?;
-    Ok(Geometry::try_from(spec)?)
+    Geometry::try_from(spec).map_err(|e| SimError::Located {
+        origin: origin.into(),
+        line: key_line(text, layout_key(&e)),
+        source: Box::new(SimError::Geometry(e)),
+    })
+}
+
+/// The key of a geometry file that a layout error is about (the limbs' joints when the
+/// error is about the layout as a whole).
+fn layout_key(e: &GeometryError) -> &'static str {
+    match e {
+        GeometryError::NonFinite { field }
+        | GeometryError::JointAtCentre { field, .. }
+        | GeometryError::OffsetTooLarge { field, .. } => field.name,
+        GeometryError::CoincidentJoints { field, .. } => field,
+        _ => "base_joints",
+    }
 }
 
 /// The TOML text of a geometry, which [`geometry_from_toml_str`] reads back exactly.
@@ -197,7 +206,20 @@ mod tests {
         );
         assert_eq!(msg.lines().count(), 1, "{msg}");
         let e = read(&format!("{DEFAULT_TOML}length_offsets = [0.5, 0]\n")).unwrap_err();
-        assert!(matches!(e, SimError::Geometry(_)), "{e}");
-        assert!(e.to_string().contains("length_offsets[0]"), "{e}");
+        assert!(
+            matches!(&e, SimError::Located { line: Some(3), source, .. } if matches!(**source, SimError::Geometry(_))),
+            "{e}"
+        );
+        assert!(
+            e.to_string().starts_with("g.toml:3: `length_offsets[0]`"),
+            "{e}"
+        );
+        // A layout refused as a whole names the file too.
+        let same = "base_joints = [[0.2, 0.0, -0.3], [0.2, 0.0, -0.3]]\nplatform_joints = [[0.1, 0.1, 0.05], [0.1, -0.1, 0.05]]\n";
+        let e = read(same).unwrap_err();
+        assert!(
+            e.to_string().starts_with("g.toml:1: the two `base_joints`"),
+            "{e}"
+        );
     }
 }

@@ -67,15 +67,19 @@
 //!   [`RateCommand`], [`Actuators`]), the robot-side cycle the C ABI runs too.
 //! - [`Metrics`], [`Trace`], [`TraceWriter`]: what a run leaves.
 //! - [`KEYS`]: every scenario key with its unit, default and range.
+//! - [`bounds`]: the nesting and array bounds of a TOML text, checked before parsing.
+//! - [`input`]: bounded reads of input files (regular files only, a size limit per kind).
 #![deny(missing_docs)]
 
 mod blocks;
+pub mod bounds;
 mod build;
 mod continuous;
 mod devices;
 mod disturbance;
 mod error;
 mod geometry_file;
+pub mod input;
 mod keys;
 mod metrics;
 mod plant;

@@ -234,12 +234,7 @@ impl Simulation {
     #[cold]
     #[inline(never)]
     fn stop_left_workspace(&mut self, t: f64, truth: &Euler) -> Step {
-        let detail = format!(
-            "alpha = {}, beta = {} (bound {})",
-            Sig(truth.alpha),
-            Sig(truth.beta),
-            Sig(self.bound)
-        );
+        let detail = crate::summary::outside_detail(truth.alpha, truth.beta, self.bound);
         self.stop_at(t, StopReason::LeftWorkspace, &detail)
     }
 
@@ -318,14 +313,14 @@ impl Simulation {
             return Step::Stopped(StopReason::NonFinite);
         };
         let sampled = c.sample(self.k, &self.disturbance);
-        if let Sampled::Failed(detail) = sampled {
-            return self.stop(StopReason::NonFinite, Some(detail));
+        if let Sampled::Failed(reason, detail) = sampled {
+            return self.stop(reason, Some(detail));
         }
         let t = self.k as f64 * self.sample_time;
         (self.fresh_row, self.row_pending) = (true, true);
         self.row = TraceRow::sampled(t, &c.truth());
         match sampled {
-            Sampled::Failed(_) => Step::Stopped(StopReason::NonFinite),
+            Sampled::Failed(reason, _) => Step::Stopped(reason),
             Sampled::Stopped(reason, detail) => self.stop(reason, detail),
             Sampled::Advanced => {
                 self.k += 1;

@@ -285,10 +285,11 @@ impl Scenario {
     }
 
     /// A scenario by file path or built-in name (the CLI's `--scenario`), with `overrides`
-    /// applied as in [`Scenario::parse`]. An existing file wins over a built-in name.
+    /// applied as in [`Scenario::parse`]. Anything at the path wins over a built-in name,
+    /// and must be a regular scenario file ([`crate::input`]).
     ///
     /// # Errors
-    /// [`SimError::ScenarioIsDirectory`], [`SimError::ReadScenario`],
+    /// [`SimError::Input`] (not a regular file, too large, not UTF-8, unreadable),
     /// [`SimError::ScenarioFileMissing`] (a path ending in `.toml` or holding a `/`),
     /// [`SimError::UnknownScenario`], or an error of [`Scenario::parse`].
     pub fn load(
@@ -296,14 +297,10 @@ impl Scenario {
         overrides: &[(String, String)],
     ) -> Result<(Self, ScenarioSource), SimError> {
         let path = std::path::Path::new(spec);
-        if path.is_dir() {
-            return Err(SimError::ScenarioIsDirectory { path: spec.into() });
-        }
-        if path.is_file() {
-            let text = std::fs::read_to_string(path).map_err(|e| SimError::ReadScenario {
-                path: path.display().to_string(),
-                reason: e.to_string(),
-            })?;
+        // `symlink_metadata` does not open the path, so it cannot block on a FIFO; a
+        // dangling link is read (and reported) as the file it names.
+        if path.symlink_metadata().is_ok() {
+            let text = crate::input::read_text(path, crate::input::InputKind::Scenario)?;
             return Self::parse(&text, &path.display().to_string(), overrides);
         }
         if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
@@ -346,6 +343,18 @@ impl Scenario {
         origin: &str,
         overrides: &[(String, String)],
     ) -> Result<(Self, ScenarioSource), SimError> {
+        crate::bounds::check_toml_bounds(text, origin)?;
+        for (key, value) in overrides {
+            let refuse = |message: String| SimError::Scenario {
+                origin: crate::source::set_origin(key, value),
+                line: None,
+                key: Some(key.clone()),
+                message,
+            };
+            crate::bounds::check_key_parts(key).map_err(refuse)?;
+            crate::bounds::check_toml_bounds(&format!("v = {value}"), "")
+                .map_err(|e| refuse(bounds_message(&e)))?;
+        }
         let source = ScenarioSource::new(origin, text, overrides)?;
         let scenario = if overrides.is_empty() {
             deserialize_located(text, &source)?
@@ -358,7 +367,7 @@ impl Scenario {
                 .partition(|(k, _)| KIND_KEYS.contains(&k.as_str()));
             for (key, value) in kinds.into_iter().chain(rest) {
                 apply_override(&mut table, key, value).map_err(|message| SimError::Scenario {
-                    origin: format!("--set {key}={value}"),
+                    origin: crate::source::set_origin(key, value),
                     line: None,
                     key: Some(key.clone()),
                     message,
@@ -412,6 +421,80 @@ impl Scenario {
         })
     }
 
+    /// Refuse a key that this run does not read, unless it holds its default (a resolved
+    /// scenario writes every key): on the chain plant `[true_geometry]`, `[sensor]` and
+    /// `[actuator]` (robot plant only); `[ode]` outside `mode = "continuous"`;
+    /// `integrator` in continuous mode; `substeps` unless `integrator = "rk4"` runs.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSetting`] naming the first key that differs from its default and
+    /// why it is not read.
+    pub fn check_unused_keys(&self) -> Result<(), SimError> {
+        let refuse = |parameter: String, value: String, reason: String| {
+            Err(SimError::InvalidSetting {
+                parameter,
+                value,
+                reason,
+            })
+        };
+        if self.plant == PlantKind::Chain {
+            if self.true_geometry.is_some() {
+                return refuse(
+                    "true_geometry".into(),
+                    "[true_geometry]".into(),
+                    "the wrist as built is read only by plant = \"robot\"; on the chain plant the controller reads the true state".into(),
+                );
+            }
+            for (section, differs) in [
+                (
+                    "sensor",
+                    first_difference(&self.sensor, &SensorSpec::default()),
+                ),
+                (
+                    "actuator",
+                    first_difference(&self.actuator, &ActuatorSpec::default()),
+                ),
+            ] {
+                if let Some((key, value)) = differs {
+                    return refuse(
+                        format!("{section}.{key}"),
+                        value,
+                        format!(
+                            "[{section}] is read only by plant = \"robot\"; this run is on the chain plant"
+                        ),
+                    );
+                }
+            }
+        }
+        if self.mode == Mode::Sampled {
+            if let Some((key, value)) = first_difference(&self.ode, &OdeSpec::default()) {
+                return refuse(
+                    format!("ode.{key}"),
+                    value,
+                    "the [ode] tolerances are read only by mode = \"continuous\"; this run is sampled".into(),
+                );
+            }
+        }
+        let default_integrator = Integrator::default_for(self.plant);
+        let integrator = self.integrator.unwrap_or(default_integrator);
+        if self.mode == Mode::Continuous && integrator != default_integrator {
+            return refuse(
+                "integrator".into(),
+                format!("{integrator:?}").to_lowercase(),
+                "the continuous mode integrates by its adaptive ODE solver ([ode]), not by `integrator`".into(),
+            );
+        }
+        let rk4 = self.mode == Mode::Sampled && integrator == Integrator::Rk4;
+        if !rk4 && self.substeps != default_substeps() {
+            return refuse(
+                "substeps".into(),
+                self.substeps.to_string(),
+                "substeps are read only by integrator = \"rk4\" in mode = \"sampled\"".into(),
+            );
+        }
+        Ok(())
+    }
+
     /// The workspace bound in force: `workspace_bound`, else the controller's `c`, else
     /// [`DEFAULT_WORKSPACE_BOUND`].
     pub fn effective_workspace_bound(&self) -> f64 {
@@ -430,11 +513,30 @@ impl Scenario {
     }
 }
 
+/// The first key (in the table's order) where `value` differs from `default`, with its
+/// value as TOML.
+fn first_difference<T: Serialize>(value: &T, default: &T) -> Option<(String, String)> {
+    let (Ok(a), Ok(b)) = (toml::Table::try_from(value), toml::Table::try_from(default)) else {
+        return None;
+    };
+    a.iter()
+        .find(|(k, v)| b.get(*k) != Some(*v))
+        .map(|(k, v)| (k.clone(), v.to_string()))
+}
+
 /// The keys whose override switches a table to another kind's defaults.
 const KIND_KEYS: [&str; 2] = ["controller.kind", "disturbance.kind"];
 
 /// The longest scenario name accepted.
 pub const MAX_NAME_LEN: usize = 64;
+
+/// The message of a bounds error without its place (the caller gives the `--set`).
+fn bounds_message(e: &SimError) -> String {
+    match e {
+        SimError::Scenario { message, .. } => message.clone(),
+        other => other.to_string(),
+    }
+}
 
 /// Read a `--set` value: a TOML value if it parses as one, else a plain string.
 fn parse_value(text: &str) -> toml::Value {
@@ -534,9 +636,12 @@ fn deserialize_located(text: &str, source: &ScenarioSource) -> Result<Scenario, 
         key = section.map(|s| format!("{s}.{inner_key}"));
         message = inner_message;
     } else if let Some(field) = named_field(&message) {
-        // A missing or unknown field is reported at its table: name the field in it.
+        // A missing field is reported at its table (name the field in it); an unknown
+        // one at itself (keep the path to it).
         let is_table = |k: &str| spans.iter().any(|s| s.key == k && s.table);
+        let names_field = |k: &str| k == field || k.ends_with(&format!(".{field}"));
         key = Some(match key {
+            Some(k) if names_field(&k) => k,
             Some(t) if is_table(&t) => format!("{t}.{field}"),
             _ => field,
         });
@@ -546,8 +651,8 @@ fn deserialize_located(text: &str, source: &ScenarioSource) -> Result<Scenario, 
 
 /// A scenario error at the place of `key`: its `--set`, or its line in the file.
 fn located(source: &ScenarioSource, key: Option<String>, message: String) -> SimError {
-    let (origin, line) = match key.as_deref().and_then(|k| source.override_of(k)) {
-        Some((k, v)) => (format!("--set {k}={v}"), None),
+    let (origin, line) = match key.as_deref().and_then(|k| source.override_at(k)) {
+        Some((k, v)) => (crate::source::set_origin(k, v), None),
         None => (
             source.origin().to_string(),
             key.as_deref().and_then(|k| source.line_of(k)),

@@ -65,6 +65,21 @@ impl ScenarioSource {
         })
     }
 
+    /// The override to blame for an error at `key`: the one that set it or a table
+    /// holding it ([`Self::override_of`]), else, for a key the text does not hold, the
+    /// one that created it (`--set a.b.c=1` creates the table `a`).
+    pub fn override_at(&self, key: &str) -> Option<&(String, String)> {
+        self.override_of(key).or_else(|| {
+            if self.lines.iter().any(|(name, _)| name == key) {
+                return None;
+            }
+            self.overrides.iter().rev().find(|(k, _)| {
+                k.strip_prefix(key)
+                    .is_some_and(|rest| rest.starts_with(['.', '[']))
+            })
+        })
+    }
+
     /// `e` with the place of the value at fault: `--set key=value` when an override set
     /// it, else `file:line`. Errors that already carry a place, or name no key, are
     /// returned as they are.
@@ -73,8 +88,8 @@ impl ScenarioSource {
             return e;
         }
         let Some(key) = e.key() else { return e };
-        let (origin, line) = match self.override_of(&key) {
-            Some((k, v)) => (format!("--set {k}={v}"), None),
+        let (origin, line) = match self.override_at(&key) {
+            Some((k, v)) => (set_origin(k, v), None),
             None => (self.origin.clone(), self.line_of(&key)),
         };
         SimError::Located {
@@ -83,6 +98,30 @@ impl ScenarioSource {
             source: Box::new(e),
         }
     }
+}
+
+/// `--set key=value` as a message names it: key and value shortened to 40 characters,
+/// control characters escaped (`\n`), so the message stays one line.
+pub(crate) fn set_origin(key: &str, value: &str) -> String {
+    let short = |t: &str| {
+        let mut out: String = t
+            .chars()
+            .take(40)
+            .flat_map(|c| {
+                let escaped: Vec<char> = if c.is_control() {
+                    c.escape_default().collect()
+                } else {
+                    vec![c]
+                };
+                escaped
+            })
+            .collect();
+        if t.chars().count() > 40 {
+            out.push_str("...");
+        }
+        out
+    };
+    format!("--set {}={}", short(key), short(value))
 }
 
 /// One key of a TOML text and the span from its name to the end of its value.
@@ -147,14 +186,45 @@ pub(crate) fn line_at(text: &str, at: usize) -> usize {
         + 1
 }
 
-/// A TOML syntax error at its line.
+/// A TOML syntax error at its line, with the key written on that line (under its table
+/// header) when there is one.
 pub(crate) fn syntax_error(origin: &str, text: &str, e: &toml::de::Error) -> SimError {
+    let line = e.span().map(|s| line_at(text, s.start));
     SimError::Scenario {
         origin: origin.into(),
-        line: e.span().map(|s| line_at(text, s.start)),
-        key: None,
+        line,
+        key: line.and_then(|l| key_on_line(text, l)),
         message: e.message().trim().to_string(),
     }
+}
+
+/// The dotted key assigned on 1-based `line` of `text` (`k1 = …` under `[controller]` is
+/// `controller.k1`), read from the text itself: a text with a syntax error has no parse to
+/// ask. `None` for a line with no `key =` (a table header, a continued array).
+fn key_on_line(text: &str, line: usize) -> Option<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let here = lines.get(line.checked_sub(1)?)?.trim();
+    let (name, _) = here.split_once('=')?;
+    let name = name.trim();
+    let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | ' ');
+    if name.is_empty() || name.starts_with('#') || !name.chars().all(plain) {
+        return None;
+    }
+    let name: String = name.split('.').map(str::trim).collect::<Vec<_>>().join(".");
+    let table = lines[..line - 1].iter().rev().find_map(|l| {
+        let l = l.trim();
+        let inner = l.strip_prefix("[[").and_then(|r| r.strip_suffix("]]"));
+        inner
+            .or_else(|| {
+                l.strip_prefix('[')
+                    .and_then(|r| r.split_once(']').map(|(t, _)| t))
+            })
+            .map(str::trim)
+    });
+    Some(match table {
+        Some(t) if !t.is_empty() => format!("{t}.{name}"),
+        _ => name,
+    })
 }
 
 #[cfg(test)]
@@ -211,5 +281,26 @@ mod tests {
     fn syntax_errors_have_lines() {
         let e = ScenarioSource::new("f.toml", "a = 1\nb = = 2\n", &[]).unwrap_err();
         assert!(e.to_string().starts_with("f.toml:2:"), "{e}");
+    }
+
+    #[test]
+    fn syntax_errors_name_the_key_of_their_line() {
+        for (text, place) in [
+            (
+                "a = 1\n[controller]\nk1 = 1\nk1 = 2\n",
+                "f.toml:4: key `controller.k1`",
+            ),
+            ("name = \"a\\qb\"\n", "f.toml:1: key `name`"),
+            (
+                "[sensor]\nnoise_std = 1e\n",
+                "f.toml:2: key `sensor.noise_std`",
+            ),
+            ("[[x]]\ny . z = [\n", "f.toml:2: key `x.y.z`"),
+        ] {
+            let e = ScenarioSource::new("f.toml", text, &[]).unwrap_err();
+            assert!(e.to_string().starts_with(place), "{text:?}: {e}");
+        }
+        assert_eq!(key_on_line("[a]\n", 1), None);
+        assert_eq!(key_on_line("a = [\n1,\n", 2), None);
     }
 }

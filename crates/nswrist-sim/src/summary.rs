@@ -30,6 +30,9 @@ pub enum StopReason {
     ControllerFailed,
     /// A state became NaN or infinite.
     NonFinite,
+    /// The continuous mode's adaptive solver could not meet its tolerances (its step fell
+    /// below round-off): the run has no result, and the binary exits 1 writing nothing.
+    SolverFailed,
 }
 
 impl StopReason {
@@ -42,8 +45,17 @@ impl StopReason {
             Self::EstimatorFailed => "estimator-failed",
             Self::ControllerFailed => "controller-failed",
             Self::NonFinite => "non-finite",
+            Self::SolverFailed => "solver-failed",
         }
     }
+}
+
+/// Why a pose left the workspace, with every digit of α and β (shortest round trip): a
+/// crossing of 2e-6 rad shows, which six digits would round to the bound itself.
+pub(crate) fn outside_detail(alpha: f64, beta: f64, bound: f64) -> String {
+    format!(
+        "alpha = {alpha}, beta = {beta}: |alpha| or |beta| above the bound {bound} by more than {WORKSPACE_TOLERANCE:e} rad"
+    )
 }
 
 /// What one call of [`Simulation::step`] did.

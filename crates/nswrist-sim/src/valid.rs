@@ -152,6 +152,7 @@ impl Scenario {
                     .into(),
             });
         }
+        s.check_unused_keys()?;
         let ratio = s.duration / s.sample_time;
         if ratio > MAX_SAMPLES {
             return Err(SimError::InvalidSetting {

@@ -124,7 +124,7 @@ fn plans_that_cannot_be_run_are_refused_before_the_run() {
     // A plan beside a regulator, or a tracker without a plan.
     let e = refusal("paper-smc", &[("plan.duration", "6.0")]);
     assert!(
-        matches!(e, SimError::InvalidParameter { ref parameter, .. } if parameter == "plan"),
+        matches!(e, SimError::InvalidSetting { ref parameter, .. } if parameter == "plan"),
         "{e}"
     );
     let text = BUILTIN.iter().find(|b| b.0 == "plan-track").unwrap().2;
@@ -132,10 +132,12 @@ fn plans_that_cannot_be_run_are_refused_before_the_run() {
     let without = format!("{head}{}", &tail[tail.find("[controller]").unwrap()..]);
     let s = Scenario::from_toml_str(&without, "no-plan.toml", &[]).unwrap();
     let e = Simulation::new(&s, nswrist_sim::Record::Summary).unwrap_err();
+    // Blamed on the key that asked for tracking, and without a NaN.
     assert!(
-        matches!(e, SimError::InvalidParameter { ref parameter, .. } if parameter == "plan"),
+        matches!(e, SimError::InvalidSetting { ref parameter, .. } if parameter == "controller.kind"),
         "{e}"
     );
+    assert!(!e.to_string().contains("NaN"), "{e}");
 }
 
 #[test]
