@@ -9,6 +9,8 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use nswrist_geometry::Sig;
+use nswrist_sim::input::{InputKind, read_text};
+use nswrist_validate::eta::Eta;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
 use crate::{Failure, args, output, simulate};
@@ -19,8 +21,8 @@ use crate::{Failure, args, output, simulate};
 pub struct ValidateArgs {
     #[command(subcommand)]
     action: Option<Action>,
-    /// Base number of trials (each check scales it).
-    #[arg(long, default_value_t = 2000, value_parser = args::whole_number)]
+    /// Base number of trials (each check scales it), at most 10^7.
+    #[arg(long, default_value_t = 2000, value_parser = samples_count)]
     samples: u64,
     /// Seed of every random stream.
     #[arg(long, default_value_t = 1, value_parser = args::whole_number)]
@@ -41,6 +43,18 @@ pub struct ValidateArgs {
     /// Inject a deliberately broken controller (to see validation fail).
     #[arg(long, value_enum)]
     fault: Option<FaultArg>,
+}
+
+/// `--samples`: a whole number from 1 to [`nswrist_validate::MAX_SAMPLES`].
+fn samples_count(text: &str) -> Result<u64, String> {
+    let max = nswrist_validate::MAX_SAMPLES;
+    match text.trim().parse::<u64>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "expected a whole number from 1 to {max}, found `{}`",
+            args::short(text)
+        )),
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -66,24 +80,27 @@ enum Action {
 /// seconds (default 10; used by the tests to see the line in a short run).
 pub const PROGRESS_INTERVAL_VAR: &str = "NSWRIST_PROGRESS_INTERVAL";
 
-/// Progress over the whole run: an indicatif bar with ETA on a terminal, else a plain
-/// line on stderr at most every [`PROGRESS_INTERVAL_VAR`] seconds.
+/// Progress over the whole run: an indicatif bar on a terminal, else a plain line on
+/// stderr at most every [`PROGRESS_INTERVAL_VAR`] seconds; both with the time left as
+/// [`Eta`] weighs it (each check by its cost per trial).
 struct Progress {
     total: u64,
     start: Instant,
-    /// Trials done per check (checks run one after another).
-    done: Mutex<(BTreeMap<String, u64>, Instant)>,
+    /// Trials done per check (checks run one after another), the estimate and the time of
+    /// the last line.
+    done: Mutex<(BTreeMap<String, u64>, Eta, Instant)>,
     bar: Option<ProgressBar>,
     interval: Duration,
 }
 
 impl Progress {
-    fn new(total: u64) -> Self {
+    fn new(checks: Vec<(String, u64, f64)>) -> Self {
+        let total = checks.iter().map(|c| c.1).sum();
         let terminal = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
         let bar = terminal.then(|| {
             let bar = ProgressBar::new(total);
             if let Ok(style) = ProgressStyle::with_template(
-                "{msg:>14} [{bar:40}] {pos}/{len} trials ({elapsed} elapsed, ETA {eta})",
+                "{prefix:>14} [{bar:40}] {pos}/{len} trials ({elapsed} elapsed, ETA {msg})",
             ) {
                 bar.set_style(style.progress_chars("=> "));
             }
@@ -98,7 +115,7 @@ impl Progress {
         Self {
             total,
             start,
-            done: Mutex::new((BTreeMap::new(), start)),
+            done: Mutex::new((BTreeMap::new(), Eta::new(checks), start)),
             bar,
             interval,
         }
@@ -108,27 +125,27 @@ impl Progress {
         let Ok(mut state) = self.done.lock() else {
             return;
         };
+        let now = Instant::now();
+        let elapsed = now.duration_since(self.start).as_secs_f64();
         // Chunks finish out of order: keep the largest count.
         let count = state.0.entry(check.to_string()).or_insert(0);
         *count = (*count).max(done);
         let sum: u64 = state.0.values().sum();
+        state.1.update(check, done, elapsed);
+        let eta = state
+            .1
+            .seconds_left(elapsed)
+            .map_or_else(|| "unknown".to_string(), |s| format!("{}s", s.round()));
         if let Some(bar) = &self.bar {
-            bar.set_message(check.to_string());
+            bar.set_prefix(check.to_string());
             bar.set_position(sum);
+            bar.set_message(eta);
             return;
         }
-        let now = Instant::now();
-        if now.duration_since(state.1) < self.interval {
+        if now.duration_since(state.2) < self.interval {
             return;
         }
-        state.1 = now;
-        let elapsed = now.duration_since(self.start).as_secs_f64();
-        let eta = if sum == 0 {
-            "unknown".to_string()
-        } else {
-            let left = elapsed * (self.total.saturating_sub(sum)) as f64 / sum as f64;
-            format!("{}s", left.round())
-        };
+        state.2 = now;
         eprintln!(
             "validate: {sum}/{} trials ({check}), {}s elapsed, ETA {eta}",
             self.total,
@@ -154,17 +171,16 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
         } else {
             a.samples
         };
-    let mut cfg = Config::new(samples, a.seed)?;
-    cfg.quick = a.quick;
-    if a.quick {
-        cfg.map_side = 11;
-    }
-    cfg.base = simulate::load(&a.scenario, &[])?;
+    let mut cfg = Config::with_mode(samples, a.seed, a.quick)?;
+    let (base, source) = simulate::load_located(&a.scenario, &[])?;
+    // Refused at its file line, before any trial.
+    nswrist_sim::Simulation::new(&base, false).map_err(|e| source.locate(e))?;
+    cfg.base = base;
     cfg.fault = a.fault.map(|FaultArg::WrongZ2Sign| Fault::WrongZ2Sign);
     if let Some(s) = &a.shard {
         cfg.shard = Shard::parse(s)?;
     }
-    let bar = Progress::new(nswrist_validate::total_trials(&cfg));
+    let bar = Progress::new(nswrist_validate::probe_costs(&cfg));
     let progress = |check: &str, done: u64, _total: u64| bar.update(check, done);
     let partial = nswrist_validate::run(&cfg, &progress)?;
     bar.finish();
@@ -183,10 +199,12 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
     finish(&partial, &a.out)
 }
 
-fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<Partial>> {
+/// The partial results of `paths` (files, or folders of `partial-*.json`), each read
+/// bounded ([`InputKind::Partial`]) and checked on its own ([`Partial::from_json`]).
+fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<(String, Partial)>> {
     let mut files = Vec::new();
     for p in paths {
-        if p.is_dir() {
+        if p.symlink_metadata().is_ok_and(|m| m.is_dir()) {
             let mut here: Vec<PathBuf> = std::fs::read_dir(p)
                 .with_context(|| format!("cannot read directory {}", p.display()))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
@@ -205,13 +223,19 @@ fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<Partial>> {
             files.push(p.clone());
         }
     }
+    if files.len() as u64 > nswrist_validate::MAX_SHARDS {
+        return Err(anyhow!(
+            "{} partial results given: a run has at most {} shards",
+            files.len(),
+            nswrist_validate::MAX_SHARDS
+        ));
+    }
     files
         .iter()
         .map(|f| {
-            let text = std::fs::read_to_string(f)
-                .with_context(|| format!("cannot read {}", f.display()))?;
-            serde_json::from_str(&text)
-                .with_context(|| format!("{}: not a partial validation result", f.display()))
+            let origin = f.display().to_string();
+            let text = read_text(f, InputKind::Partial)?;
+            Ok((origin.clone(), Partial::from_json(&origin, &text)?))
         })
         .collect()
 }
@@ -219,21 +243,23 @@ fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<Partial>> {
 fn merge(parts: &[PathBuf], out: &Path) -> Result<(), Failure> {
     let parts = read_parts(parts)?;
     let merged = nswrist_validate::merge(&parts)?;
-    if merged.shards.len() as u64 != merged.shard_count {
-        Err(anyhow!(
-            "have shards {:?} of {}: every shard 0..{} is needed for a report",
-            merged.shards,
-            merged.shard_count,
-            merged.shard_count
-        ))?;
-    }
     finish(&merged, out)
 }
 
 fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
     let (report, files) = nswrist_report::validation_files(partial)?;
+    // Every target is checked, then every file written under its temporary name, before
+    // the first rename: a refused target leaves nothing behind.
+    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    output::prepare_dir(out, &names)?;
+    let mut staged = Vec::with_capacity(files.len());
     for (name, bytes) in &files {
-        output::write_atomic(&out.join(name), bytes)?;
+        let mut file = output::OutputFile::create(&out.join(name))?;
+        std::io::Write::write_all(file.writer(), bytes).map_err(|e| file.error(e))?;
+        staged.push(file);
+    }
+    for file in staged {
+        file.commit()?;
     }
     for s in &report.sections {
         println!("{:<14} {:<26} {} trials", s.name, s.verdict(), s.trials);
@@ -252,7 +278,6 @@ fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
             }
         }
     }
-    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     println!(
         "{} — wrote {}/{{{}}}",
         if report.passed { "PASSED" } else { "FAILED" },

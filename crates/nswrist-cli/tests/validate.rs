@@ -30,6 +30,8 @@ fn deterministic_part(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
     v.as_object_mut().unwrap().remove("trials_per_second");
+    // Which shard files a merged report came from.
+    v.as_object_mut().unwrap().remove("merged_from");
     v["sections"]
         .as_array_mut()
         .unwrap()
@@ -95,6 +97,26 @@ fn shards_merge_into_the_same_report() {
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(deterministic_part(&whole), deterministic_part(&merged));
+    // The merged report names its shard files and their digests.
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(merged.join("report.json")).unwrap()).unwrap();
+    let from = report["merged_from"].as_array().unwrap();
+    assert_eq!(from.len(), 2, "{report}");
+    for (k, m) in from.iter().enumerate() {
+        assert!(
+            m["origin"]
+                .as_str()
+                .unwrap()
+                .ends_with(&format!("partial-{k}-of-2.json"))
+        );
+        assert_eq!(m["shards"], serde_json::json!([k]));
+        assert_eq!(m["digest"].as_str().unwrap().len(), 64);
+    }
+    assert!(
+        std::fs::read_to_string(merged.join("report.md"))
+            .unwrap()
+            .contains("Merged from:")
+    );
     // A missing shard is refused.
     std::fs::remove_file(parts.join("partial-1-of-2.json")).unwrap();
     let o = validate(
@@ -107,7 +129,187 @@ fn shards_merge_into_the_same_report() {
         ],
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("every shard"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard 1 of 2 missing: every shard"));
+}
+
+/// Regular files under `dir` (none when it does not exist).
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+/// A partial result with `edit` applied and its digest recomputed: a forgery a merge must
+/// still refuse by its content.
+fn forged(text: &str, edit: impl Fn(&mut nswrist_validate::Partial)) -> String {
+    let mut p: nswrist_validate::Partial = serde_json::from_str(text).unwrap();
+    edit(&mut p);
+    p.digest = p.content_digest();
+    serde_json::to_string(&p).unwrap()
+}
+
+#[test]
+fn a_merge_refuses_what_it_cannot_prove_and_writes_nothing() {
+    let parts = scratch("proof-parts");
+    let other = scratch("proof-other");
+    for (shard, seed, dir) in [
+        ("0/2", "4", &parts),
+        ("1/2", "4", &parts),
+        ("1/2", "5", &other),
+    ] {
+        let mut args = SMALL.to_vec();
+        args.extend([seed, "--shard", shard, "--out", dir.to_str().unwrap()]);
+        let o = validate("2", &args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let read = |dir: &Path, k: u64| {
+        std::fs::read_to_string(dir.join(format!("partial-{k}-of-2.json"))).unwrap()
+    };
+    let (zero, one) = (read(&parts, 0), read(&parts, 1));
+    let cases: Vec<(&str, Vec<(&str, String)>, &str)> = vec![
+        (
+            "duplicated",
+            vec![
+                ("a.json", zero.clone()),
+                ("b.json", zero.clone()),
+                ("c.json", one.clone()),
+            ],
+            "b.json: `shards` holds shard 0, which",
+        ),
+        (
+            "missing",
+            vec![("a.json", zero.clone())],
+            "shard 1 of 2 missing",
+        ),
+        (
+            "relabelled",
+            vec![
+                ("a.json", zero.replace("\"shards\":[0]", "\"shards\":[1]")),
+                ("b.json", zero.clone()),
+            ],
+            "a.json: `digest` = ",
+        ),
+        (
+            "renamed",
+            vec![("partial-1-of-2.json", zero.clone())],
+            "shard 1 of 2 missing",
+        ),
+        (
+            "out of range",
+            vec![
+                ("a.json", forged(&zero, |p| p.shards = vec![5])),
+                ("b.json", one.clone()),
+            ],
+            "a.json: `shards` holds shard 5, outside 0..2",
+        ),
+        (
+            "tampered",
+            vec![
+                ("a.json", zero.replacen("\"trials\":", "\"trials\":1", 1)),
+                ("b.json", one.clone()),
+            ],
+            "a.json: `digest`",
+        ),
+        (
+            "mixed settings",
+            vec![("a.json", zero.clone()), ("b.json", read(&other, 1))],
+            "b.json: `seed` = 5 differs from 4 in",
+        ),
+        (
+            "empty results",
+            vec![
+                ("a.json", forged(&zero, |p| p.results.clear())),
+                ("b.json", forged(&one, |p| p.results.clear())),
+            ],
+            "a.json: `results` holds 0 checks (none)",
+        ),
+        (
+            "absurd samples",
+            vec![
+                ("a.json", forged(&zero, |p| p.samples = u64::MAX)),
+                ("b.json", one.clone()),
+            ],
+            "a.json: `samples` = 18446744073709551615 is outside 1..=10000000",
+        ),
+        (
+            "map side 0",
+            vec![
+                ("a.json", forged(&zero, |p| p.map_side = 0)),
+                ("b.json", one.clone()),
+            ],
+            "a.json: `map_side` = 0 is outside 2..=101",
+        ),
+        (
+            "map side 100000",
+            vec![
+                ("a.json", forged(&zero, |p| p.map_side = 100_000)),
+                ("b.json", one.clone()),
+            ],
+            "a.json: `map_side` = 100000",
+        ),
+        (
+            "trial counts",
+            vec![
+                ("a.json", forged(&zero, |p| p.results[0].trials += 1)),
+                ("b.json", one.clone()),
+            ],
+            "a.json: `results[0].trials` = ",
+        ),
+        (
+            "not a partial",
+            vec![("a.json", "{\"seed\": 1}".into())],
+            "a.json: not a partial validation result: missing field `samples`",
+        ),
+    ];
+    for (what, files, needle) in cases {
+        let dir = scratch(&format!("proof-{}", what.replace(' ', "-")));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut args = vec!["merge".to_string()];
+        for (name, text) in &files {
+            std::fs::write(dir.join(name), text).unwrap();
+            args.push(dir.join(name).to_str().unwrap().to_string());
+        }
+        let out = dir.join("out");
+        args.extend(["--out".into(), out.to_str().unwrap().to_string()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = validate("1", &args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{what}: {stderr}");
+        assert!(
+            stderr.contains(needle),
+            "{what}: `{needle}` not in {stderr}"
+        );
+        assert_eq!(files_in(&out), Vec::<String>::new(), "{what}: wrote a file");
+    }
+    // A symlink planted at report.md: refused before report.json is written.
+    let out = scratch("proof-symlink");
+    std::fs::create_dir_all(&out).unwrap();
+    std::os::unix::fs::symlink("/etc/hostname", out.join("report.md")).unwrap();
+    let o = validate(
+        "1",
+        &[
+            "merge",
+            parts.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("report.md"));
+    assert_eq!(files_in(&out), Vec::<String>::new());
 }
 
 #[test]

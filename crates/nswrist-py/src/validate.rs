@@ -20,11 +20,7 @@ pub fn validate_partial(
     scenario: &str,
     quick: bool,
 ) -> PyResult<String> {
-    let mut cfg = Config::new(samples, seed).map_err(|e| value_error(&e))?;
-    cfg.quick = quick;
-    if quick {
-        cfg.map_side = 11;
-    }
+    let mut cfg = Config::with_mode(samples, seed, quick).map_err(|e| value_error(&e))?;
     cfg.base = load_located(scenario, &[])?.0;
     if let Some((i, n)) = shard {
         cfg.shard = Shard::parse(&format!("{i}/{n}")).map_err(|e| value_error(&e))?;
@@ -36,31 +32,22 @@ pub fn validate_partial(
     serde_json::to_string(&partial).map_err(|e| value_error(&e))
 }
 
-/// The partials (JSON texts) merged, refused unless every shard is there.
+/// The partials (JSON texts) merged, refused unless every shard is there: the checks of
+/// `nswrist validate merge`, each partial named by its position.
 fn merged(parts: &[String]) -> PyResult<Partial> {
     if parts.is_empty() {
         return Err(bad("partials: give at least one partial result"));
     }
-    let parts: Vec<Partial> = parts
+    let parts: Vec<(String, Partial)> = parts
         .iter()
         .enumerate()
         .map(|(k, text)| {
-            serde_json::from_str(text).map_err(|e| {
-                value_error_in(
-                    &format!("partials[{k}]: not a partial validation result"),
-                    &e,
-                )
-            })
+            let origin = format!("partials[{k}]");
+            let p = Partial::from_json(&origin, text).map_err(|e| value_error(&e))?;
+            Ok((origin, p))
         })
         .collect::<PyResult<_>>()?;
-    let merged = nswrist_validate::merge(&parts).map_err(|e| value_error(&e))?;
-    if merged.shards.len() as u64 != merged.shard_count {
-        return Err(bad(format!(
-            "have shards {:?} of {}: every shard 0..{} is needed for a report",
-            merged.shards, merged.shard_count, merged.shard_count
-        )));
-    }
-    Ok(merged)
+    nswrist_validate::merge(&parts).map_err(|e| value_error(&e))
 }
 
 /// The report.json text of the merged partials (JSON texts).

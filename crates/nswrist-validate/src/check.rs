@@ -63,6 +63,14 @@ pub trait Entry: Sync {
     /// # Errors
     /// [`ValidateError::Mismatch`] if either is not this check's accumulator.
     fn merge(&self, a: &Value, b: &Value) -> Stored;
+    /// Seconds one trial (`index`, under stream id `id`) takes on this thread; its result
+    /// is dropped.
+    fn time_trial(&self, cfg: &Config, id: u64, index: u64) -> f64;
+    /// Whether a stored accumulator reads as this check's.
+    ///
+    /// # Errors
+    /// [`ValidateError::Mismatch`] saying why not.
+    fn check_acc(&self, acc: &Value) -> Result<(), ValidateError>;
     /// Judge a stored accumulator (a failed section if it cannot be read).
     fn judge(&self, acc: &Value) -> Section;
     /// The figures' series of a stored accumulator.
@@ -95,6 +103,15 @@ impl<C: Check> Entry for C {
         let mut total = load::<C>(a)?;
         total.merge(&load::<C>(b)?);
         store::<C>(&total)
+    }
+    fn time_trial(&self, cfg: &Config, id: u64, index: u64) -> f64 {
+        let start = std::time::Instant::now();
+        let mut rng = crate::trial::stream(cfg.seed, id, index);
+        std::hint::black_box(self.trial(cfg, index, &mut rng));
+        start.elapsed().as_secs_f64()
+    }
+    fn check_acc(&self, acc: &Value) -> Result<(), ValidateError> {
+        load::<C>(acc).map(|_| ())
     }
     fn judge(&self, acc: &Value) -> Section {
         match load::<C>(acc) {

@@ -44,10 +44,12 @@
 //! - [`check`]: the [`Check`] trait, thresholds and figure series.
 //! - [`checks`]: the checks and their registry.
 //! - [`Report`]: the JSON and Markdown report.
+//! - [`eta`]: the time left of a run, each check weighed by its cost per trial.
 #![deny(missing_docs)]
 
 pub mod check;
 pub mod checks;
+pub mod eta;
 mod ode;
 pub mod stats;
 pub mod trial;
@@ -67,6 +69,16 @@ const CHUNK: u64 = 16;
 /// Chunks per batch (a batch is collected, folded, and dropped).
 const BATCH: u64 = 64;
 
+/// The largest base sample count accepted: 100 times the documented 10⁵ run (whose
+/// regulation checks alone take minutes), and far from any overflow of the trial counts.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+
+/// The most shards a run is split into.
+pub const MAX_SHARDS: u64 = 4096;
+
+/// The cells per side of the `smc-theorem` start map accepted (25 by default, 11 quick).
+pub const MAP_SIDES: std::ops::RangeInclusive<usize> = 2..=101;
+
 /// Why a validation could not run or merge.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -82,6 +94,24 @@ pub enum ValidateError {
     /// Partial results that do not belong together.
     #[error("cannot merge: {0}")]
     Mismatch(String),
+    /// A file that does not read as a partial result: serde's reason names the field.
+    #[error("{origin}: not a partial validation result: {reason}")]
+    NotPartial {
+        /// The file (or the position among the partials).
+        origin: String,
+        /// What is wrong, e.g. "missing field `digest` at line 1 column 30".
+        reason: String,
+    },
+    /// A partial result refused by a merge: the file, the field at fault and why.
+    #[error("{origin}: `{field}` {reason}")]
+    Partial {
+        /// The file (or the position among the partials) the result came from.
+        origin: String,
+        /// The field at fault, e.g. `shards` or `results[2].trials`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The base scenario was refused.
     #[error("base scenario: {0}")]
     Scenario(#[from] nswrist_sim::SimError),
@@ -123,11 +153,23 @@ impl Shard {
         if count == 0 || index >= count {
             return Err(bad("out of range"));
         }
+        if count > MAX_SHARDS {
+            return Err(bad(&format!("at most {MAX_SHARDS} shards")));
+        }
         Ok(Self { index, count })
     }
 
     fn owns(self, i: u64) -> bool {
         i % self.count == self.index
+    }
+
+    /// How many of the trial indices 0..n this shard owns.
+    pub const fn share(self, n: u64) -> u64 {
+        if self.count == 0 || n <= self.index {
+            0
+        } else {
+            (n - 1 - self.index) / self.count + 1
+        }
     }
 }
 
@@ -158,13 +200,7 @@ impl Config {
     /// # Errors
     /// [`ValidateError::InvalidParameter`] for zero samples.
     pub fn new(samples: u64, seed: u64) -> Result<Self, ValidateError> {
-        if samples == 0 {
-            return Err(ValidateError::InvalidParameter {
-                parameter: "samples",
-                reason: "must be at least 1".into(),
-            });
-        }
-        Ok(Self {
+        let cfg = Self {
             samples,
             seed,
             quick: false,
@@ -173,7 +209,55 @@ impl Config {
             fault: None,
             map_side: 25,
             timing: true,
-        })
+        };
+        cfg.check()?;
+        Ok(cfg)
+    }
+
+    /// [`Config::new`] in quick mode or not: quick takes the coarse 11 × 11 start map.
+    ///
+    /// # Errors
+    /// As [`Config::new`].
+    pub fn with_mode(samples: u64, seed: u64, quick: bool) -> Result<Self, ValidateError> {
+        let mut cfg = Self::new(samples, seed)?;
+        cfg.quick = quick;
+        if quick {
+            cfg.map_side = 11;
+        }
+        Ok(cfg)
+    }
+
+    /// Refuse counts out of range: `samples` in 1..=[`MAX_SAMPLES`], `map_side` in
+    /// [`MAP_SIDES`], a shard with 0 ≤ index < count ≤ [`MAX_SHARDS`].
+    ///
+    /// # Errors
+    /// [`ValidateError::InvalidParameter`] naming the field.
+    pub fn check(&self) -> Result<(), ValidateError> {
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(ValidateError::InvalidParameter {
+                parameter: "samples",
+                reason: format!("{} is outside 1..={MAX_SAMPLES}", self.samples),
+            });
+        }
+        if !MAP_SIDES.contains(&self.map_side) {
+            return Err(ValidateError::InvalidParameter {
+                parameter: "map_side",
+                reason: format!(
+                    "{} cells per side is outside {}..={}",
+                    self.map_side,
+                    MAP_SIDES.start(),
+                    MAP_SIDES.end()
+                ),
+            });
+        }
+        let Shard { index, count } = self.shard;
+        if count == 0 || index >= count || count > MAX_SHARDS {
+            return Err(ValidateError::InvalidParameter {
+                parameter: "shard",
+                reason: format!("{index}/{count} is outside 0 <= I < N <= {MAX_SHARDS}"),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -182,6 +266,9 @@ impl Config {
 pub struct CheckResult {
     /// The check's name.
     pub check: String,
+    /// The trials folded into `acc`: the indices of the check's trials that the partial's
+    /// shards own ([`Shard::share`]).
+    pub trials: u64,
     /// Its accumulator.
     pub acc: Value,
 }
@@ -201,6 +288,9 @@ pub struct Partial {
     pub shard_count: u64,
     /// The base scenario's name.
     pub base: String,
+    /// SHA-256 of the base scenario's TOML ([`Scenario::to_toml_string`]), hex: the
+    /// geometry, gains, goal and times every trial derives from.
+    pub scenario_digest: String,
     /// The injected fault.
     pub fault: Option<Fault>,
     /// Cells per side of the start map.
@@ -209,6 +299,198 @@ pub struct Partial {
     pub timing: bool,
     /// One result per check, in registry order.
     pub results: Vec<CheckResult>,
+    /// The shard files a merge folded in, in shard order (empty in a shard's own file).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub merged_from: Vec<MergedShard>,
+    /// SHA-256 of every other field ([`Partial::content_digest`]), hex: a merge refuses a
+    /// partial whose content does not match it.
+    pub digest: String,
+}
+
+/// One partial result a merge folded in: where it came from and its digest.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MergedShard {
+    /// The file (or position) it was read from.
+    pub origin: String,
+    /// Its shards.
+    pub shards: Vec<u64>,
+    /// Its [`Partial::digest`].
+    pub digest: String,
+}
+
+/// SHA-256 of `bytes`, as 64 lowercase hex digits.
+fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest as _;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The [`Partial::scenario_digest`] of a base scenario.
+///
+/// # Errors
+/// [`ValidateError::Scenario`] if the scenario cannot be written as TOML.
+pub fn scenario_digest(base: &Scenario) -> Result<String, ValidateError> {
+    Ok(sha256_hex(base.to_toml_string()?.as_bytes()))
+}
+
+impl Partial {
+    /// SHA-256 of the partial's JSON with `digest` left empty, hex. JSON objects are
+    /// written with sorted keys and floats in shortest round-trip form, so a partial read
+    /// back from its file gives the same digest.
+    pub fn content_digest(&self) -> String {
+        let mut bare = self.clone();
+        bare.digest.clear();
+        sha256_hex(&serde_json::to_vec(&bare).unwrap_or_default())
+    }
+
+    /// Read a partial result from the JSON text of `origin` (a file name) and check it on
+    /// its own: its digest, its counts and its results ([`merge`] checks them together).
+    ///
+    /// # Errors
+    /// [`ValidateError::NotPartial`] for text that is not a partial result;
+    /// [`ValidateError::Partial`] naming `origin` and the field at fault.
+    pub fn from_json(origin: &str, text: &str) -> Result<Self, ValidateError> {
+        let p: Self = serde_json::from_str(text).map_err(|e| ValidateError::NotPartial {
+            origin: origin.into(),
+            reason: e.to_string(),
+        })?;
+        p.verify(origin)?;
+        Ok(p)
+    }
+
+    /// The checks of [`Partial::from_json`] on a partial already read.
+    fn verify(&self, origin: &str) -> Result<(), ValidateError> {
+        let bad = |field: &str, reason: String| ValidateError::Partial {
+            origin: origin.into(),
+            field: field.into(),
+            reason,
+        };
+        let computed = self.content_digest();
+        if self.digest != computed {
+            return Err(bad(
+                "digest",
+                format!(
+                    "= {} does not match the content, whose digest is {}: the file was edited or damaged",
+                    crate::short_digest(&self.digest),
+                    crate::short_digest(&computed)
+                ),
+            ));
+        }
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(bad(
+                "samples",
+                format!("= {} is outside 1..={MAX_SAMPLES}", self.samples),
+            ));
+        }
+        if !MAP_SIDES.contains(&self.map_side) {
+            return Err(bad(
+                "map_side",
+                format!(
+                    "= {} is outside {}..={}",
+                    self.map_side,
+                    MAP_SIDES.start(),
+                    MAP_SIDES.end()
+                ),
+            ));
+        }
+        if !(1..=MAX_SHARDS).contains(&self.shard_count) {
+            return Err(bad(
+                "shard_count",
+                format!("= {} is outside 1..={MAX_SHARDS}", self.shard_count),
+            ));
+        }
+        if self.shards.is_empty() {
+            return Err(bad(
+                "shards",
+                "is empty: a partial holds at least one shard".into(),
+            ));
+        }
+        for (k, &s) in self.shards.iter().enumerate() {
+            if s >= self.shard_count {
+                return Err(bad(
+                    "shards",
+                    format!(
+                        "holds shard {s}, outside 0..{} (`shard_count` = {})",
+                        self.shard_count, self.shard_count
+                    ),
+                ));
+            }
+            if self.shards[..k].contains(&s) {
+                return Err(bad("shards", format!("holds shard {s} twice")));
+            }
+        }
+        let names: Vec<&str> = self.results.iter().map(|r| r.check.as_str()).collect();
+        let registry: Vec<&str> = REGISTRY.iter().map(|e| e.name()).collect();
+        if names != registry {
+            return Err(bad(
+                "results",
+                format!(
+                    "holds {} checks ({}); a partial result holds the {} of the registry, in order: {}",
+                    names.len(),
+                    if names.is_empty() {
+                        "none".into()
+                    } else {
+                        names.join(", ")
+                    },
+                    registry.len(),
+                    registry.join(", ")
+                ),
+            ));
+        }
+        let cfg = self.counting_config()?;
+        for (k, (r, entry)) in self.results.iter().zip(REGISTRY.iter()).enumerate() {
+            let n = entry.trials(&cfg);
+            let expected: u64 = self
+                .shards
+                .iter()
+                .map(|&index| {
+                    Shard {
+                        index,
+                        count: self.shard_count,
+                    }
+                    .share(n)
+                })
+                .sum();
+            if r.trials != expected {
+                return Err(bad(
+                    &format!("results[{k}].trials"),
+                    format!(
+                        "= {} for `{}`, but shards {:?} of {} own {expected} of its {n} trials",
+                        r.trials, r.check, self.shards, self.shard_count
+                    ),
+                ));
+            }
+            entry
+                .check_acc(&r.acc)
+                .map_err(|e| bad(&format!("results[{k}].acc"), format!("({}): {e}", r.check)))?;
+        }
+        Ok(())
+    }
+
+    /// A configuration with this partial's counts, for the checks' trial counts (which
+    /// depend on the counts and the mode only, never on the base scenario).
+    fn counting_config(&self) -> Result<Config, ValidateError> {
+        let mut cfg = Config::new(self.samples, self.seed)?;
+        cfg.quick = self.quick;
+        cfg.map_side = self.map_side;
+        cfg.timing = self.timing;
+        cfg.fault = self.fault;
+        Ok(cfg)
+    }
+}
+
+/// The first 12 hex digits of a digest, for a message.
+fn short_digest(d: &str) -> String {
+    let shown: String = d.chars().take(12).collect();
+    if d.chars().count() > 12 {
+        format!("{shown}...")
+    } else if shown.is_empty() {
+        "(empty)".into()
+    } else {
+        shown
+    }
 }
 
 /// Progress: (check, trials done, trials in all), called from the worker threads after
@@ -270,6 +552,44 @@ pub(crate) fn pool(threads: usize) -> Result<rayon::ThreadPool, ValidateError> {
         })
 }
 
+/// Trials of each check timed by [`probe_costs`] (checks of fewer trials are not probed).
+const PROBE_TRIALS: u64 = 2;
+
+/// (name, trial indices, seconds per trial) of every check of `cfg`, in run order: the
+/// weights of the progress estimate ([`eta::Eta`]). The cost is the mean of the first
+/// [`PROBE_TRIALS`] trials the shard owns, run on the current rayon pool and dropped (a
+/// check of one trial is not probed: 0). Wall-clock figures, never part of a result.
+pub fn probe_costs(cfg: &Config) -> Vec<(String, u64, f64)> {
+    let jobs: Vec<(usize, u64)> = REGISTRY
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.trials(cfg) > PROBE_TRIALS)
+        .flat_map(|(k, e)| {
+            let n = e.trials(cfg);
+            (0..PROBE_TRIALS)
+                .map(move |j| (k, cfg.shard.index + j * cfg.shard.count))
+                .filter(move |&(_, index)| index < n)
+        })
+        .collect();
+    let times: Vec<(usize, f64)> = jobs
+        .into_par_iter()
+        .map(|(k, index)| (k, REGISTRY[k].time_trial(cfg, k as u64, index)))
+        .collect();
+    REGISTRY
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let mine: Vec<f64> = times.iter().filter(|(j, _)| *j == k).map(|t| t.1).collect();
+            let cost = if mine.is_empty() {
+                0.0
+            } else {
+                mine.iter().sum::<f64>() / mine.len() as f64
+            };
+            (e.name().to_string(), e.trials(cfg), cost)
+        })
+        .collect()
+}
+
 /// The total number of trials of `cfg` over every check (for progress and ETA).
 pub fn total_trials(cfg: &Config) -> u64 {
     REGISTRY.iter().map(|e| e.trials(cfg)).sum()
@@ -280,75 +600,134 @@ pub fn total_trials(cfg: &Config) -> u64 {
 /// # Errors
 /// [`ValidateError`] if the base scenario is refused or a result cannot be stored.
 pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateError> {
+    cfg.check()?;
     Simulation::new(&cfg.base, nswrist_sim::Record::Summary)?;
     let mut results = Vec::with_capacity(REGISTRY.len());
     for (id, entry) in REGISTRY.iter().enumerate() {
+        let n = entry.trials(cfg);
         results.push(CheckResult {
             check: entry.name().into(),
-            acc: entry.run(cfg, id as u64, entry.trials(cfg), progress)?,
+            trials: cfg.shard.share(n),
+            acc: entry.run(cfg, id as u64, n, progress)?,
         });
     }
-    Ok(Partial {
+    let mut partial = Partial {
         seed: cfg.seed,
         samples: cfg.samples,
         quick: cfg.quick,
         shards: vec![cfg.shard.index],
         shard_count: cfg.shard.count,
         base: cfg.base.name.clone(),
+        scenario_digest: scenario_digest(&cfg.base)?,
         fault: cfg.fault,
         map_side: cfg.map_side,
         timing: cfg.timing,
         results,
-    })
+        merged_from: Vec::new(),
+        digest: String::new(),
+    };
+    partial.digest = partial.content_digest();
+    Ok(partial)
 }
 
-/// Fold shard results into one, refusing parts of different runs or repeated shards.
+/// Fold the partial results of every shard of one run into the result of the whole run,
+/// each given with its origin (a file name): what [`report`] judges.
+///
+/// Every partial is checked on its own ([`Partial::from_json`]: its digest, counts and
+/// results), then together: the same settings (seed, samples, quick, shard count, base
+/// scenario and its digest, fault, map side, timing), each shard once, and every shard
+/// 0..N present. Nothing is merged unless every check passes.
 ///
 /// # Errors
-/// [`ValidateError::Mismatch`] naming what differs.
-pub fn merge(parts: &[Partial]) -> Result<Partial, ValidateError> {
-    let Some((first, rest)) = parts.split_first() else {
+/// [`ValidateError::Partial`] naming the file and the field at fault;
+/// [`ValidateError::Mismatch`] for no partial or a missing shard.
+pub fn merge(parts: &[(String, Partial)]) -> Result<Partial, ValidateError> {
+    let Some(((first_origin, first), rest)) = parts.split_first() else {
         return Err(ValidateError::Mismatch("no partial results given".into()));
     };
-    let settings = |p: &Partial| {
-        (
-            p.seed,
-            p.samples,
-            p.quick,
-            p.shard_count,
-            p.base.clone(),
-            p.fault,
-            p.map_side,
-            p.timing,
-            p.results
-                .iter()
-                .map(|r| r.check.clone())
-                .collect::<Vec<_>>(),
-        )
+    for (origin, p) in parts {
+        p.verify(origin)?;
+    }
+    let settings = |p: &Partial| -> [(&'static str, String); 9] {
+        [
+            ("seed", p.seed.to_string()),
+            ("samples", p.samples.to_string()),
+            ("quick", p.quick.to_string()),
+            ("shard_count", p.shard_count.to_string()),
+            ("base", p.base.clone()),
+            ("scenario_digest", short_digest(&p.scenario_digest)),
+            ("fault", format!("{:?}", p.fault)),
+            ("map_side", p.map_side.to_string()),
+            ("timing", p.timing.to_string()),
+        ]
     };
+    let reference = settings(first);
+    let mut owner: Vec<(u64, &str)> = first
+        .shards
+        .iter()
+        .map(|&s| (s, first_origin.as_str()))
+        .collect();
+    for (origin, p) in rest {
+        for ((field, value), (_, expected)) in settings(p).iter().zip(&reference) {
+            if value != expected {
+                return Err(ValidateError::Partial {
+                    origin: origin.clone(),
+                    field: (*field).into(),
+                    reason: format!(
+                        "= {value} differs from {expected} in {first_origin}: the shards of one run share every setting"
+                    ),
+                });
+            }
+        }
+        for &s in &p.shards {
+            if let Some((_, other)) = owner.iter().find(|(t, _)| *t == s) {
+                return Err(ValidateError::Partial {
+                    origin: origin.clone(),
+                    field: "shards".into(),
+                    reason: format!("holds shard {s}, which {other} holds too"),
+                });
+            }
+            owner.push((s, origin.as_str()));
+        }
+    }
+    let missing: Vec<String> = (0..first.shard_count)
+        .filter(|s| !owner.iter().any(|(t, _)| t == s))
+        .map(|s| s.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(ValidateError::Mismatch(format!(
+            "shard{} {} of {} missing: every shard 0..{} is needed for a report",
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", "),
+            first.shard_count,
+            first.shard_count
+        )));
+    }
     let mut total = first.clone();
-    for p in rest {
-        if settings(p) != settings(&total) {
-            return Err(ValidateError::Mismatch(format!(
-                "shard {:?} was run with other settings (seed, samples, quick, shard count, scenario, fault, map side, timing or checks)",
-                p.shards
-            )));
-        }
-        if let Some(s) = p.shards.iter().find(|s| total.shards.contains(s)) {
-            return Err(ValidateError::Mismatch(format!("shard {s} is given twice")));
-        }
+    for (_, p) in rest {
         total.shards.extend(&p.shards);
-        for (t, r) in total.results.iter_mut().zip(&p.results) {
-            let Some((_, entry)) = checks::find(&t.check) else {
-                return Err(ValidateError::Mismatch(format!(
-                    "unknown check `{}`",
-                    t.check
-                )));
-            };
+        for ((t, r), entry) in total
+            .results
+            .iter_mut()
+            .zip(&p.results)
+            .zip(REGISTRY.iter())
+        {
             t.acc = entry.merge(&t.acc, &r.acc)?;
+            t.trials += r.trials;
         }
     }
     total.shards.sort_unstable();
+    let mut sources: Vec<MergedShard> = parts
+        .iter()
+        .map(|(origin, p)| MergedShard {
+            origin: origin.clone(),
+            shards: p.shards.clone(),
+            digest: p.digest.clone(),
+        })
+        .collect();
+    sources.sort_by_key(|m| m.shards.first().copied());
+    total.merged_from = sources;
+    total.digest = total.content_digest();
     Ok(total)
 }
 
@@ -427,6 +806,10 @@ pub struct Report {
     pub sections: Vec<Section>,
     /// Which figures are wall-clock measurements (all others are bit-reproducible).
     pub timing_note: &'static str,
+    /// The shard files a merged report was made from, with their digests (absent for a
+    /// run that was not sharded).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub merged_from: Vec<MergedShard>,
 }
 
 /// The stored result of a registry entry, if the partial has one.
@@ -457,6 +840,7 @@ pub fn report(p: &Partial) -> Report {
         fault: p.fault,
         sections,
         timing_note: "the throughput section is a wall-clock measurement, reported and never judged; every other figure is bit-identical for a given seed and sample count, whatever the thread count or sharding",
+        merged_from: p.merged_from.clone(),
     }
 }
 
@@ -502,6 +886,19 @@ impl Report {
                 ))
                 .unwrap_or_default(),
         ));
+        if !self.merged_from.is_empty() {
+            md.push_str("Merged from:\n\n");
+            for m in &self.merged_from {
+                md.push_str(&format!(
+                    "- `{}`: shard{} {:?}, SHA-256 `{}`\n",
+                    m.origin,
+                    if m.shards.len() == 1 { "" } else { "s" },
+                    m.shards,
+                    m.digest
+                ));
+            }
+            md.push('\n');
+        }
         md.push_str("| check | result | trials | thresholds |\n|---|---|---|---|\n");
         for s in &self.sections {
             let verdict = match s.verdict() {

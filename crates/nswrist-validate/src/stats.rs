@@ -19,12 +19,14 @@ pub struct ExactSum(i128);
 impl ExactSum {
     /// Add one value (|x| < 1.7e23).
     pub fn add(&mut self, x: f64) {
-        self.0 += (x / QUANTUM).round() as i128;
+        self.0 = self.0.saturating_add((x / QUANTUM).round() as i128);
     }
 
     /// Add another sum.
     pub fn merge(&mut self, other: &Self) {
-        self.0 += other.0;
+        // Saturating: no sum of real trials comes near i128::MAX, and a forged partial
+        // must not overflow (a merge checks the digest first).
+        self.0 = self.0.saturating_add(other.0);
     }
 
     /// The sum as f64.
@@ -120,8 +122,8 @@ impl Stat {
 
     /// Merge another accumulator.
     pub fn merge(&mut self, o: &Self) {
-        self.count += o.count;
-        self.non_finite += o.non_finite;
+        self.count = self.count.saturating_add(o.count);
+        self.non_finite = self.non_finite.saturating_add(o.non_finite);
         self.min = self.min.min(o.min);
         self.max = self.max.max(o.max);
         self.sum.merge(&o.sum);
@@ -164,7 +166,7 @@ pub trait Merge {
 
 impl Merge for u64 {
     fn merge(&mut self, other: &Self) {
-        *self += other;
+        *self = self.saturating_add(*other);
     }
 }
 
@@ -373,22 +375,22 @@ impl Histogram {
             self.clone_from(o);
         } else if o.bins.len() == self.bins.len() {
             for (a, b) in self.bins.iter_mut().zip(&o.bins) {
-                *a += b;
+                *a = a.saturating_add(*b);
             }
         }
     }
 
     /// The value below which a fraction `q` of the counts lies (bin upper edges).
     pub fn quantile(&self, q: f64) -> Option<f64> {
-        let total: u64 = self.bins.iter().sum();
+        let total = self.bins.iter().fold(0u64, |a, b| a.saturating_add(*b));
         if total == 0 {
             return None;
         }
         let target = (q * total as f64).ceil().max(1.0) as u64;
         let width = (self.hi - self.lo) / self.bins.len() as f64;
-        let mut seen = 0;
+        let mut seen = 0u64;
         for (i, b) in self.bins.iter().enumerate() {
-            seen += b;
+            seen = seen.saturating_add(*b);
             if seen >= target {
                 return Some(self.lo + width * (i + 1) as f64);
             }

@@ -23,6 +23,15 @@ fn on_threads(threads: usize, cfg: &Config) -> Partial {
         .install(|| run(cfg, &|_, _, _| {}).unwrap())
 }
 
+/// The parts as a merge takes them, each named by its position.
+fn named(parts: &[&Partial]) -> Vec<(String, Partial)> {
+    parts
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (format!("part {k}"), (*p).clone()))
+        .collect()
+}
+
 fn bytes(p: &Partial) -> String {
     serde_json::to_string(&report(p)).unwrap()
 }
@@ -54,17 +63,28 @@ fn shards_merge_to_the_whole_run() {
         })
         .collect();
     // Any order of the parts gives the same result.
-    let merged = merge(&[parts[2].clone(), parts[0].clone(), parts[1].clone()]).unwrap();
+    let merged = merge(&named(&[&parts[2], &parts[0], &parts[1]])).unwrap();
     assert_eq!(merged.shards, [0, 1, 2]);
+    assert_eq!(merged.digest, merged.content_digest());
     let strip = |p: &Partial| {
         let mut p = p.clone();
         p.shards.clear();
         p.shard_count = 0;
+        p.merged_from.clear();
+        p.digest.clear();
         p
     };
     assert_eq!(strip(&merged), strip(&whole));
     assert_eq!(report(&merged).sections, report(&whole).sections);
-    assert!(merge(&[parts[0].clone(), parts[0].clone()]).is_err());
+    // Shard files in shard order, each with its digest.
+    let from: Vec<(&str, u64)> = merged
+        .merged_from
+        .iter()
+        .map(|m| (m.origin.as_str(), m.shards[0]))
+        .collect();
+    assert_eq!(from, [("part 1", 0), ("part 2", 1), ("part 0", 2)]);
+    assert!(merge(&named(&[&parts[0], &parts[0], &parts[1], &parts[2]])).is_err());
+    assert!(merge(&named(&[&parts[0], &parts[1]])).is_err());
     assert!(
         Shard::parse("3/3").is_err() && Shard::parse("1/0").is_err() && Shard::parse("x").is_err()
     );
@@ -199,8 +219,8 @@ fn merged_shards_keep_the_scenario_of_the_smallest_failing_index() {
     assert_ne!(ia, ib);
     let expected = if ia < ib { &a } else { &b };
     for merged in [
-        merge(&[parts[0].clone(), parts[1].clone()]).unwrap(),
-        merge(&[parts[1].clone(), parts[0].clone()]).unwrap(),
+        merge(&named(&[&parts[0], &parts[1]])).unwrap(),
+        merge(&named(&[&parts[1], &parts[0]])).unwrap(),
     ] {
         let m = smc(&merged);
         assert_eq!(m.first_failure, expected.first_failure);
