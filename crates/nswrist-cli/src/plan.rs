@@ -4,10 +4,8 @@
 
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail};
-use nswrist_plan::{
-    LimbLimits, Objective, PlanLimits, Planner, TABLE_COLUMNS, limit_ratio, replay,
-};
+use anyhow::anyhow;
+use nswrist_plan::{Objective, PlanLimits, PlanRequest, TABLE_COLUMNS, verify};
 use serde::Serialize;
 
 use nswrist_geometry::Sig;
@@ -16,9 +14,6 @@ use nswrist_report::{Frame, FrameBuffer, Level, PlotPanel, PlotSeries, SimReport
 
 use crate::figures::{self, Binned};
 use crate::{args, output, plot};
-
-/// The largest number of rows written.
-const MAX_ROWS: f64 = 1e7;
 
 /// What `--objective` optimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -56,11 +51,6 @@ fn stroke_pair(s: &str) -> Result<[f64; 2], String> {
     Ok([parse(lo)?, parse(hi)?])
 }
 
-/// RK4 steps per second of plan in the replay check (at least 2000).
-const REPLAY_RATE: f64 = 4000.0;
-/// Resampled instants per second of plan in the limit check (at least 20000).
-const RESAMPLE_RATE: f64 = 20_000.0;
-
 /// Flags of `nswrist plan`.
 #[derive(Debug, clap::Args)]
 pub struct PlanArgs {
@@ -70,8 +60,9 @@ pub struct PlanArgs {
     /// Goal orientation alpha,beta,gamma in radians.
     #[arg(long, value_parser = args::triple, allow_hyphen_values = true)]
     to: [f64; 3],
-    /// Duration of the motion, s (required unless --objective time).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Duration of the motion, s (required by --objective feasible and energy; the time
+    /// objective finds its own). At most 10^6 rows: --time x --rate <= 1e6.
+    #[arg(long, allow_hyphen_values = true)]
     time: Option<f64>,
     /// What the plan optimises.
     #[arg(long, value_enum, default_value_t = ObjectiveArg::Energy)]
@@ -83,31 +74,31 @@ pub struct PlanArgs {
     #[arg(long)]
     geometry: Option<PathBuf>,
     /// Rows per second of plan.csv.
-    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1000.0, allow_hyphen_values = true)]
     rate: f64,
     /// Workspace bound c of |alpha|, |beta| along the path, rad.
-    #[arg(long, default_value_t = PlanLimits::default().c)]
+    #[arg(long, default_value_t = PlanLimits::default().c, allow_hyphen_values = true)]
     c: f64,
     /// Limit on |v1| = |alpha rate|, rad/s.
-    #[arg(long, default_value_t = PlanLimits::default().v1_max)]
+    #[arg(long, default_value_t = PlanLimits::default().v1_max, allow_hyphen_values = true)]
     v1_max: f64,
     /// Limit on |v2| = |beta rate|, rad/s.
-    #[arg(long, default_value_t = PlanLimits::default().v2_max)]
+    #[arg(long, default_value_t = PlanLimits::default().v2_max, allow_hyphen_values = true)]
     v2_max: f64,
     /// Limit on |v1 rate| = |alpha acceleration|, rad/s^2.
-    #[arg(long, default_value_t = PlanLimits::default().a1_max)]
+    #[arg(long, default_value_t = PlanLimits::default().a1_max, allow_hyphen_values = true)]
     a1_max: f64,
     /// Limit on |v2 rate| = |beta acceleration|, rad/s^2.
-    #[arg(long, default_value_t = PlanLimits::default().a2_max)]
+    #[arg(long, default_value_t = PlanLimits::default().a2_max, allow_hyphen_values = true)]
     a2_max: f64,
     /// Room kept inside c for the tracking error, rad.
-    #[arg(long, default_value_t = PlanLimits::default().margin)]
+    #[arg(long, default_value_t = PlanLimits::default().margin, allow_hyphen_values = true)]
     margin: f64,
     /// Limb stroke MIN,MAX in metres, kept along the path (with --limb-speed-max).
     #[arg(long, value_parser = stroke_pair, allow_hyphen_values = true)]
     stroke: Option<[f64; 2]>,
     /// Limit on |limb rate|, m/s, kept along the path (with --stroke).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     limb_speed_max: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
@@ -224,50 +215,31 @@ pub fn run(a: &PlanArgs) -> Result<(), crate::Failure> {
 }
 
 fn plan(a: &PlanArgs) -> anyhow::Result<()> {
-    if !(a.rate.is_finite() && a.rate > 0.0) {
-        bail!(
-            "--rate: {} must be a positive number of rows per second",
-            a.rate
-        );
-    }
     let objective = Objective::from(a.objective);
-    let asked = match (a.time, objective) {
-        (Some(t), _) => t,
-        // The time objective finds its own duration; any valid one stands in.
-        (None, Objective::Time) => 1.0,
-        (None, _) => bail!("--time is required for --objective {}", objective.name()),
+    let request = PlanRequest {
+        start: args::euler(a.from),
+        goal: args::euler(a.to),
+        time: a.time,
+        objective,
+        rate: a.rate,
+        limits: PlanLimits {
+            c: a.c,
+            v1_max: a.v1_max,
+            v2_max: a.v2_max,
+            a1_max: a.a1_max,
+            a2_max: a.a2_max,
+            margin: a.margin,
+        },
+        stroke: a.stroke,
+        limb_speed_max: a.limb_speed_max,
     };
-    if !(asked.is_finite() && asked > 0.0) {
-        bail!(
-            "--time: {} must be a positive number of seconds",
-            Sig(asked)
-        );
-    }
+    // The flags first (a table too long is refused here, before any planning), then the
+    // geometry file.
+    request.check()?;
     let geometry = args::geometry(a.geometry.as_deref())?;
-    let limits = PlanLimits {
-        c: a.c,
-        v1_max: a.v1_max,
-        v2_max: a.v2_max,
-        a1_max: a.a1_max,
-        a2_max: a.a2_max,
-        margin: a.margin,
-    };
-    let mut planner = Planner::new(limits)?;
-    match (a.stroke, a.limb_speed_max) {
-        (Some(stroke), Some(speed)) => {
-            planner = planner.with_limbs(LimbLimits::new(&geometry, stroke, speed)?);
-        }
-        (None, None) => {}
-        _ => bail!("--stroke and --limb-speed-max go together"),
-    }
-    let plan = planner.solve(&args::euler(a.from), &args::euler(a.to), asked, objective)?;
+    let limits = request.limits;
+    let plan = request.solve(&geometry)?;
     let time = plan.duration();
-    if time * a.rate > MAX_ROWS {
-        bail!(
-            "--time x --rate = {} rows is more than 1e7",
-            Sig(time * a.rate)
-        );
-    }
 
     // Rows at k·h up to the first one at or past T (the plan rests at the goal after T).
     let h = 1.0 / a.rate;
@@ -316,8 +288,9 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
     output::write_atomic(&dir.join("plan.svg"), svg.as_bytes())?;
 
     let p = plan.peaks();
-    let steps = ((time * REPLAY_RATE).ceil() as usize).max(2000);
-    let samples_dense = ((time * RESAMPLE_RATE).ceil() as usize).max(20_000);
+    let checks = verify(&plan);
+    let steps = checks.replay.steps;
+    let samples_dense = checks.samples;
     let report = PlanReport {
         from: a.from,
         to: a.to,
@@ -327,8 +300,8 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         shortest_duration: plan.shortest_duration(),
         lower_bound_duration: plan.lower_bound_duration(),
         iterations: plan.iterations(),
-        replay_residual: replay(&plan, steps).max_error,
-        limit_ratio: limit_ratio(&plan, samples_dense),
+        replay_residual: checks.replay.max_error,
+        limit_ratio: checks.limit_ratio,
         sweeps: plan.sweeps().len(),
         limits,
         max_abs_alpha: p.alpha,

@@ -5,8 +5,8 @@ use nswrist_model::ModelError;
 
 /// Why a plan was refused.
 ///
-/// Every variant names the parameter or the quantity at fault; none carries a formatted
-/// string.
+/// Every variant names the parameter or the quantity at fault; only a refused request
+/// carries a formatted string (its reason, with the values).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {
@@ -78,6 +78,15 @@ pub enum PlanError {
         stroke_min: f64,
         /// The longest allowed limb length, m.
         stroke_max: f64,
+    },
+    /// A planning request refused before planning ([`PlanRequest`](crate::PlanRequest)):
+    /// the flag of `nswrist plan` at fault (Python's argument of the same name) and why.
+    #[error("{flag}{}{reason}", if reason.starts_with("is ") || reason.starts_with("and ") { " " } else { ": " })]
+    Request {
+        /// The flag, e.g. `--rate`.
+        flag: &'static str,
+        /// What is wrong, with the value.
+        reason: String,
     },
     /// A coordinate change of the model layer failed.
     #[error(transparent)]

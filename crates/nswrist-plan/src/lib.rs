@@ -160,6 +160,7 @@ mod optimal;
 mod plan;
 mod planner;
 mod reference;
+mod request;
 mod sweep;
 mod table;
 mod trial;
@@ -169,6 +170,10 @@ pub use limbs::LimbLimits;
 pub use optimal::{Basis, MAX_PATH_BASIS, MAX_SPEED_BASIS, Objective};
 pub use plan::{MAX_SWEEPS, Plan, PlanPeaks, Reference};
 pub use planner::{DEFAULT_ACCEL, DEFAULT_MARGIN, Path, PlanLimits, PlanSpec, Planner};
+pub use request::{
+    MAX_REPLAY_STEPS, MAX_RESAMPLES, MAX_ROWS, MIN_REPLAY_STEPS, MIN_RESAMPLES, PlanRequest,
+    REPLAY_RATE, RESAMPLE_RATE, Verification, replay_steps, resample_count, verify,
+};
 pub use sweep::{PATH_LEN, SPEED_LEN, Sweep};
 pub use table::TABLE_COLUMNS;
 pub use trial::{LIMIT_TOLERANCE, PlanningOutcome, Replay, limit_ratio, planning_trial, replay};

@@ -332,9 +332,10 @@ impl Sweep {
     }
 
     /// The peaks of the sweep run in unit time (|α|, |β|, |v1|, |v2|, |v̇1|, |v̇2|), by a grid
-    /// of `n` intervals on each piece of W, refined around each largest sample by golden
-    /// section (`precise`) or by the vertex of the parabola through the three samples
-    /// around it (cheap, for the search). NaN when any sample is NaN.
+    /// of `n` intervals on each piece of W, refined by golden section around every grid
+    /// local maximum that may be the largest ([`Peaks`], `precise`) or by the vertex of the
+    /// parabola through the three samples around the largest sample (cheap, for the
+    /// search). NaN when any sample is NaN.
     pub(crate) fn unit_peaks(&self, n: usize, precise: bool) -> [f64; 6] {
         let n = n.max(4);
         let quantities = |q: &Reference| {
@@ -359,6 +360,7 @@ impl Sweep {
             let mut best = [(f64::NEG_INFINITY, 0usize, f64::NAN, f64::NAN); 6];
             let mut prev = [f64::NAN; 6];
             let mut just_set = [false; 6];
+            let mut peaks = [Peaks::default(); 6];
             for i in 0..=n {
                 let q = quantities(&self.unit_with(a + h * i as f64, head));
                 for k in 0..6 {
@@ -373,17 +375,16 @@ impl Sweep {
                         best[k] = (q[k], i, prev[k], f64::NAN);
                         just_set[k] = true;
                     }
+                    if precise {
+                        peaks[k].push(i, q[k], i == n);
+                    }
                     prev[k] = q[k];
                 }
             }
             for k in 0..6 {
-                let (v, i, left, right) = best[k];
+                let (v, _, left, right) = best[k];
                 let peak = if precise {
-                    let lo = a + (i as f64 - 1.0).max(0.0) * h;
-                    let hi = a + (i as f64 + 1.0).min(n as f64) * h;
-                    v.max(golden_max(lo, hi, |t| {
-                        quantities(&self.unit_with(t, head))[k]
-                    }))
+                    peaks[k].refine(a, h, n, |t| quantities(&self.unit_with(t, head))[k])
                 } else if left.is_finite() && right.is_finite() {
                     // The vertex of the parabola through (−1, left), (0, v), (1, right).
                     let curv = left - 2.0 * v + right;
@@ -402,6 +403,99 @@ impl Sweep {
     }
 }
 
+/// The local maxima of a grid sampling (f(a + i·h), i = 0..=n) that may hold the largest
+/// value of f, for golden-section refinement ([`Peaks::refine`]).
+///
+/// A smooth f peaks between two samples by at most h²·|f''|/8 above the larger of them,
+/// and that peak lies within one interval of a grid local maximum (a sample not below
+/// either neighbour). So the largest value of f is found by refining every grid local
+/// maximum within that excess of the largest sample: refining the largest sample alone
+/// misses a second peak that the grid happens to sample lower (the `planning` failure at
+/// seed 2026: a limit exceeded by 4.2e-8 between samples). The window [`PEAK_WINDOW`] is
+/// far wider than the excess at the planner's 2048 samples per piece, and the
+/// [`PEAK_CANDIDATES`] largest local maxima inside it are refined.
+#[derive(Clone, Copy, Debug)]
+struct Peaks {
+    /// The largest grid local maxima (value, index), unordered.
+    found: [(f64, usize); PEAK_CANDIDATES],
+    len: usize,
+    /// The last two samples, oldest first.
+    last: [f64; 2],
+    best: f64,
+}
+
+/// Grid local maxima refined per quantity and piece (at most).
+const PEAK_CANDIDATES: usize = 4;
+
+/// The relative distance below the largest sample within which a grid local maximum is
+/// refined: 1e-3, against an excess between samples of h²·|f''|/(8·f) ≈ 3e-8·|f''|/f at
+/// 2048 samples.
+const PEAK_WINDOW: f64 = 1e-3;
+
+impl Default for Peaks {
+    fn default() -> Self {
+        Self {
+            found: [(f64::NEG_INFINITY, 0); PEAK_CANDIDATES],
+            len: 0,
+            last: [f64::NEG_INFINITY; 2],
+            best: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl Peaks {
+    /// Sample `i` (the last one when `end`) has value `v`.
+    fn push(&mut self, i: usize, v: f64, end: bool) {
+        let [before, prev] = self.last;
+        self.best = self.best.max(v);
+        // The previous sample is a local maximum when not below either neighbour.
+        if i > 0 && prev >= before && prev >= v {
+            self.keep(prev, i - 1);
+        }
+        if end && v >= prev {
+            self.keep(v, i);
+        }
+        self.last = [prev, v];
+    }
+
+    /// Keep (v, i) if it is among the largest local maxima so far.
+    fn keep(&mut self, v: f64, i: usize) {
+        if self.len < PEAK_CANDIDATES {
+            self.found[self.len] = (v, i);
+            self.len += 1;
+            return;
+        }
+        let (k, smallest) =
+            self.found
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |(k, m), (j, &(x, _))| {
+                        if x < m { (j, x) } else { (k, m) }
+                    },
+                );
+        if v > smallest {
+            self.found[k] = (v, i);
+        }
+    }
+
+    /// The largest value of f: the largest sample, or the golden-section maximum around a
+    /// candidate within [`PEAK_WINDOW`] of it, whichever is larger.
+    fn refine(&self, a: f64, h: f64, n: usize, f: impl Fn(f64) -> f64) -> f64 {
+        let mut peak = self.best;
+        for &(v, i) in &self.found[..self.len] {
+            if v < self.best * (1.0 - PEAK_WINDOW) {
+                continue;
+            }
+            let lo = a + (i as f64 - 1.0).max(0.0) * h;
+            let hi = a + (i as f64 + 1.0).min(n as f64) * h;
+            peak = peak.max(golden_max(lo, hi, &f));
+        }
+        peak
+    }
+}
+
 /// The largest value of f on [lo, hi] by golden-section search (f unimodal there).
 fn golden_max(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> f64 {
     let (lo, hi) = golden_section(lo, hi, 40, &f, |f1, f2| f1 >= f2);
@@ -409,24 +503,20 @@ fn golden_max(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> f64 {
 }
 
 /// The peak of f ≥ 0 over [a, b]: a grid of `n` intervals refined by golden-section search
-/// around the largest sample; NaN when any sample is NaN.
+/// around every grid local maximum that may be the largest ([`Peaks`]); NaN when any
+/// sample is NaN.
 pub(crate) fn peak_of(n: usize, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
     let n = n.max(4);
     let h = (b - a) / n as f64;
-    let (mut best, mut arg) = (0.0f64, 0usize);
+    let mut peaks = Peaks::default();
     for i in 0..=n {
         let v = f(a + h * i as f64);
         if v.is_nan() {
             return f64::NAN;
         }
-        if v > best {
-            best = v;
-            arg = i;
-        }
+        peaks.push(i, v, i == n);
     }
-    let lo = a + (arg as f64 - 1.0).max(0.0) * h;
-    let hi = a + (arg as f64 + 1.0).min(n as f64) * h;
-    best.max(golden_max(lo, hi, f))
+    peaks.refine(a, h, n, f).max(0.0)
 }
 
 #[cfg(test)]
@@ -465,6 +555,37 @@ mod tests {
                 assert!(saved > 0 || lo == hi, "{lo} {hi}: nothing reused");
             }
         }
+    }
+
+    #[test]
+    fn a_second_peak_the_grid_samples_lower_is_found() {
+        // Two peaks of heights 1 and 1 + 1e-7; the grid (9 intervals) samples the higher
+        // one half an interval off its crest, 1.2e-4 below the lower one's sample at its
+        // crest.
+        let f = |x: f64| {
+            let bump = |c: f64, top: f64| top * (-((x - c) / 5.0).powi(2)).exp();
+            bump(2.0 / 9.0, 1.0).max(bump(0.5, 1.0 + 1e-7))
+        };
+        let found = peak_of(9, 0.0, 1.0, f);
+        assert!((found - (1.0 + 1e-7)).abs() < 1e-12, "{found}");
+        // Refining the largest sample alone finds the lower peak.
+        let h = 1.0 / 9.0;
+        let i = (0..=9)
+            .max_by(|&a, &b| f(a as f64 * h).total_cmp(&f(b as f64 * h)))
+            .unwrap();
+        assert_eq!(i, 2, "the grid's largest sample is at the lower peak");
+        let alone = golden_max((i - 1) as f64 * h, (i + 1) as f64 * h, f);
+        assert!((alone - 1.0).abs() < 1e-12, "{alone}");
+    }
+
+    #[test]
+    fn peaks_at_the_ends_and_plateaus() {
+        assert_eq!(peak_of(8, 0.0, 1.0, |x| x), 1.0);
+        assert_eq!(peak_of(8, 0.0, 1.0, |x| 1.0 - x), 1.0);
+        assert_eq!(peak_of(8, 0.0, 1.0, |_| 0.25), 0.25);
+        let found = peak_of(8, 0.0, 1.0, |x| 1.0 - (x - 0.3).powi(2));
+        assert!((found - 1.0).abs() < 1e-15, "{found}");
+        assert!(peak_of(8, 0.0, 1.0, |x| if x > 0.5 { f64::NAN } else { x }).is_nan());
     }
 
     #[test]

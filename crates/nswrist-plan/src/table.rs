@@ -23,35 +23,38 @@ impl Plan {
     /// count.
     pub fn table(&self, geometry: &Geometry, rate: f64) -> Vec<[f64; 12]> {
         let n = (self.duration() * rate - 1e-9).ceil().max(0.0) as usize;
-        let samples: Vec<_> = (0..=n).map(|k| self.sample(k as f64 / rate)).collect();
-        let lengths: Vec<Vector2<f64>> = samples
-            .iter()
-            .map(|r| limb_lengths(geometry, &r.euler.rotation()))
-            .collect();
-        samples
-            .iter()
-            .zip(&lengths)
-            .enumerate()
-            .map(|(k, (r, d))| {
-                let hold = lengths
-                    .get(k + 1)
-                    .map_or(Vector2::zeros(), |next| (next - d) * rate);
-                [
-                    k as f64 / rate,
-                    r.euler.alpha,
-                    r.euler.beta,
-                    r.euler.gamma,
-                    r.v.v1,
-                    r.v.v2,
-                    d[0],
-                    d[1],
-                    hold[0],
-                    hold[1],
-                    r.v_dot.v1,
-                    r.v_dot.v2,
-                ]
-            })
-            .collect()
+        // One pass, each row's sample and lengths computed once: the next row's lengths
+        // give this row's held rates.
+        let at = |k: usize| {
+            let r = self.sample(k as f64 / rate);
+            let d = limb_lengths(geometry, &r.euler.rotation());
+            (r, d)
+        };
+        let mut rows = Vec::with_capacity(n + 1);
+        let mut here = at(0);
+        for k in 0..=n {
+            let next = (k < n).then(|| at(k + 1));
+            let (r, d) = here;
+            let hold = next.map_or(Vector2::zeros(), |(_, dn)| (dn - d) * rate);
+            rows.push([
+                k as f64 / rate,
+                r.euler.alpha,
+                r.euler.beta,
+                r.euler.gamma,
+                r.v.v1,
+                r.v.v2,
+                d[0],
+                d[1],
+                hold[0],
+                hold[1],
+                r.v_dot.v1,
+                r.v_dot.v2,
+            ]);
+            if let Some(next) = next {
+                here = next;
+            }
+        }
+        rows
     }
 }
 

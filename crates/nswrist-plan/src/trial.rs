@@ -92,12 +92,8 @@ pub fn limit_ratio(plan: &Plan, samples: usize) -> f64 {
     worst
 }
 
-/// RK4 steps per second of plan in [`planning_trial`] (at least 2000 per plan).
-const REPLAY_RATE: f64 = 4000.0;
-/// Resampled instants per second of plan in [`planning_trial`] (at least 20000 per plan).
-const RESAMPLE_RATE: f64 = 20_000.0;
-
-/// The three objectives on one start and goal, judged by [`replay`] and [`limit_ratio`].
+/// The three objectives on one start and goal, judged by [`replay`] and [`limit_ratio`] at
+/// the resolution of [`crate::verify`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PlanningOutcome {
     /// The feasible plan's shortest duration T*, s.
@@ -188,8 +184,9 @@ pub fn planning_trial(
     let feasible = path.solve(duration, Objective::Feasible)?;
     let energy = path.solve(duration, Objective::Energy)?;
     let time = path.solve(duration, Objective::Time)?;
-    let steps = |p: &Plan| ((p.duration() * REPLAY_RATE).ceil() as usize).max(2000);
-    let samples = |p: &Plan| ((p.duration() * RESAMPLE_RATE).ceil() as usize).max(20_000);
+    // The budget of `nswrist plan` (`crate::verify`).
+    let steps = |p: &Plan| crate::replay_steps(p.duration());
+    let samples = |p: &Plan| crate::resample_count(p.duration());
     Ok(PlanningOutcome {
         feasible_shortest: shortest,
         duration,

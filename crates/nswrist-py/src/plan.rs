@@ -1,7 +1,7 @@
 //! Rest-to-rest planning (`nswrist plan`): the plan sampled as NumPy columns.
 
-use nswrist_geometry::{Euler, Sig};
-use nswrist_plan::{LimbLimits, Objective, PlanLimits, Planner, limit_ratio, replay};
+use nswrist_geometry::Euler;
+use nswrist_plan::{Objective, PlanLimits, PlanRequest, verify};
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -9,13 +9,6 @@ use pyo3::types::PyDict;
 use crate::array::{Records, json_loads, to_numpy};
 use crate::errors::{bad, value_error};
 use crate::kinematics::{Geometry, geometry_or_default};
-
-/// The most rows a plan is sampled to (the CLI's limit).
-const MAX_ROWS: f64 = 1e7;
-/// RK4 steps per second of the replay check (the CLI's).
-const REPLAY_RATE: f64 = 4000.0;
-/// Samples per second of the limit check (the CLI's).
-const RESAMPLE_RATE: f64 = 20_000.0;
 
 fn pose(a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &'static str) -> PyResult<Euler> {
     let r = Records::read(a, 3, name)?;
@@ -58,11 +51,6 @@ pub fn plan<'py>(
     stroke: Option<(f64, f64)>,
     limb_speed_max: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !(rate.is_finite() && rate > 0.0) {
-        return Err(bad(format!(
-            "--rate: {rate} must be a positive number of rows per second"
-        )));
-    }
     let objective = match objective {
         "feasible" => Objective::Feasible,
         "energy" => Objective::Energy,
@@ -73,51 +61,32 @@ pub fn plan<'py>(
             )));
         }
     };
-    let asked = match (time, objective) {
-        (Some(t), _) => t,
-        (None, Objective::Time) => 1.0,
-        (None, _) => {
-            return Err(bad(format!(
-                "--time is required for --objective {}",
-                objective.name()
-            )));
-        }
-    };
-    if !(asked.is_finite() && asked > 0.0) {
-        return Err(bad(format!(
-            "--time: {} must be a positive number of seconds",
-            Sig(asked)
-        )));
-    }
     let from = pose(&start, "start")?;
     let to = pose(&goal, "goal")?;
-    let g = geometry_or_default(geometry);
-    let limits = PlanLimits {
-        c,
-        v1_max,
-        v2_max,
-        a1_max,
-        a2_max,
-        margin,
+    let request = PlanRequest {
+        start: from,
+        goal: to,
+        time,
+        objective,
+        rate,
+        limits: PlanLimits {
+            c,
+            v1_max,
+            v2_max,
+            a1_max,
+            a2_max,
+            margin,
+        },
+        stroke: stroke.map(|(lo, hi)| [lo, hi]),
+        limb_speed_max,
     };
-    let mut planner = Planner::new(limits).map_err(|e| value_error(&e))?;
-    match (stroke, limb_speed_max) {
-        (Some((lo, hi)), Some(speed)) => {
-            planner = planner
-                .with_limbs(LimbLimits::new(&g, [lo, hi], speed).map_err(|e| value_error(&e))?);
-        }
-        (None, None) => {}
-        _ => return Err(bad("--stroke and --limb-speed-max go together")),
-    }
-    let solved = py.detach(|| planner.solve(&from, &to, asked, objective));
+    // The checks and messages of `nswrist plan`.
+    request.check().map_err(|e| value_error(&e))?;
+    let g = geometry_or_default(geometry);
+    let limits = request.limits;
+    let solved = py.detach(|| request.solve(&g));
     let plan = solved.map_err(|e| value_error(&e))?;
     let duration = plan.duration();
-    if duration * rate > MAX_ROWS {
-        return Err(bad(format!(
-            "--time x --rate = {} rows is more than 1e7",
-            Sig(duration * rate)
-        )));
-    }
     // Rows at k/rate up to the first at or past T, and the secant limb rates to hold
     // until the next row: the CLI's plan.csv.
     let (columns, checks) = py.detach(|| {
@@ -127,12 +96,8 @@ pub fn plan<'py>(
                 c.push(x);
             }
         }
-        let steps = ((duration * REPLAY_RATE).ceil() as usize).max(2000);
-        let dense = ((duration * RESAMPLE_RATE).ceil() as usize).max(20_000);
-        (
-            columns,
-            (replay(&plan, steps).max_error, limit_ratio(&plan, dense)),
-        )
+        let checks = verify(&plan);
+        (columns, (checks.replay.max_error, checks.limit_ratio))
     });
     let p = plan.peaks();
     let summary = serde_json::json!({
