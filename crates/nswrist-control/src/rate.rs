@@ -16,8 +16,11 @@ pub enum RateCommand {
     /// limbs then end each sample where the chain model would put them.
     #[default]
     Exact,
-    /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v at the estimate (eqs. 9–15). It differs
-    /// from the secant by O(Ts), so the robot drifts from the chain model by O(Ts).
+    /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v (eqs. 9–15), at the middle of the held arc
+    /// of eq. 16 (the pose [`nswrist_model::flow`] reaches in Ts/2): by the midpoint rule
+    /// it differs from the secant by O(Ts²), so over a sample the limbs end O(Ts³) from
+    /// where the chain model puts them. At the start of the arc it would differ by O(Ts),
+    /// and from the paper's start α = c one sample of it crosses the bound by 2e-6 rad.
     Jacobian,
 }
 
@@ -76,7 +79,8 @@ impl RateCommand {
                 (limb_lengths(geometry, &target) - limb_lengths(geometry, rotation)) / ts
             }
             Self::Jacobian => {
-                Jacobian::at(geometry, rotation).limb_rates(&angular_velocity(euler, v))
+                let middle = flow(euler, v, 0.5 * ts);
+                Jacobian::at(geometry, &middle.rotation()).limb_rates(&angular_velocity(&middle, v))
             }
         }
     }
@@ -186,7 +190,7 @@ mod tests {
     }
 
     /// The secant moves the limbs to the IK of the held arc's end; the tangent is the
-    /// derivative of the limb lengths along it at the start (central difference).
+    /// derivative of the limb lengths along it at its middle (central difference).
     #[test]
     fn secant_reaches_the_arc_end_and_tangent_is_the_derivative() {
         let g = Geometry::default();
@@ -203,14 +207,22 @@ mod tests {
             (end - arc_end).amax()
         );
         let h = 1e-5;
-        let fd = (limb_lengths(&g, &flow(&q, v, h).rotation())
-            - limb_lengths(&g, &flow(&q, v, -h).rotation()))
+        let mid = 0.5 * ts;
+        let fd = (limb_lengths(&g, &flow(&q, v, mid + h).rotation())
+            - limb_lengths(&g, &flow(&q, v, mid - h).rotation()))
             / (2.0 * h);
         let tangent = RateCommand::Jacobian.limb_rates(&g, &r, &q, v, ts);
         assert!((tangent - fd).amax() < 1e-9, "{:e}", (tangent - fd).amax());
-        // And they differ by O(Ts): halving Ts halves the gap.
-        let gap = |ts: f64| (RateCommand::Exact.limb_rates(&g, &r, &q, v, ts) - tangent).amax();
+        // And they differ by O(Ts²) (the midpoint rule): halving Ts quarters the gap.
+        let gap = |ts: f64| {
+            (RateCommand::Exact.limb_rates(&g, &r, &q, v, ts)
+                - RateCommand::Jacobian.limb_rates(&g, &r, &q, v, ts))
+            .amax()
+        };
         let ratio = gap(2e-3) / gap(1e-3);
-        assert!((ratio - 2.0).abs() < 0.05, "{ratio}");
+        assert!((ratio - 4.0).abs() < 0.1, "{ratio}");
+        // At the start of the arc the tangent would differ by O(Ts).
+        let at_start = Jacobian::at(&g, &r).limb_rates(&angular_velocity(&q, v));
+        assert!((exact - at_start).amax() > 100.0 * gap(ts));
     }
 }

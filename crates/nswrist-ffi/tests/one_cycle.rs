@@ -172,13 +172,7 @@ fn the_simulator_the_c_abi_and_the_example_command_the_same_rates_for_every_law(
 #[test]
 fn the_same_with_the_screw_fk_and_the_tangent_command() {
     three_front_ends_agree("robot-smc", &[("sensor.fk", "screw")]);
-    // The tangent drifts by O(Ts) from the arc, which from α(0) = c crosses the bound:
-    // start inside it.
-    three_front_ends_agree(
-        "robot-smc",
-        &[
-            ("actuator.command", "jacobian"),
-            ("initial.euler", "[0.9, 0.5, 0.1]"),
-        ],
-    );
+    // From the paper's start α(0) = c: the tangent, taken at the middle of the held arc,
+    // no longer crosses the bound.
+    three_front_ends_agree("robot-smc", &[("actuator.command", "jacobian")]);
 }
