@@ -184,6 +184,7 @@ mod tests {
             fault: None,
             sections: vec![passed, failed],
             timing_note: "",
+            merged_from: Vec::new(),
         };
         let page = validate_html(&report, &[], "").unwrap();
         let start = page.find("id=\"report-data\">").unwrap() + "id=\"report-data\">".len();
