@@ -552,23 +552,33 @@ pub(crate) fn pool(threads: usize) -> Result<rayon::ThreadPool, ValidateError> {
         })
 }
 
-/// Trials of each check timed by [`probe_costs`] (checks of fewer trials are not probed).
-const PROBE_TRIALS: u64 = 2;
+/// The most trials of each check timed by [`probe_costs`].
+const PROBE_TRIALS: u64 = 8;
+
+/// Trials per probe: a check of n trials is probed on n / 64 of them (1 to
+/// [`PROBE_TRIALS`]), so a short run spends little on its estimate.
+const TRIALS_PER_PROBE: u64 = 64;
 
 /// (name, trial indices, seconds per trial) of every check of `cfg`, in run order: the
-/// weights of the progress estimate ([`eta::Eta`]). The cost is the mean of the first
-/// [`PROBE_TRIALS`] trials the shard owns, run on the current rayon pool and dropped (a
-/// check of one trial is not probed: 0). Wall-clock figures, never part of a result.
+/// weights of the progress estimate ([`eta::Eta`]). The cost is the mean of up to
+/// [`PROBE_TRIALS`] trials spread evenly over the check's indices (its first trials can be
+/// unlike the rest: starts outside a law's domain cost nothing, the start map comes last),
+/// run on the current rayon pool and dropped; a check of one trial is not probed (0).
+/// Wall-clock figures, never part of a result.
 pub fn probe_costs(cfg: &Config) -> Vec<(String, u64, f64)> {
     let jobs: Vec<(usize, u64)> = REGISTRY
         .iter()
         .enumerate()
-        .filter(|(_, e)| e.trials(cfg) > PROBE_TRIALS)
+        .filter(|(_, e)| e.trials(cfg) > 1)
         .flat_map(|(k, e)| {
             let n = e.trials(cfg);
-            (0..PROBE_TRIALS)
-                .map(move |j| (k, cfg.shard.index + j * cfg.shard.count))
-                .filter(move |&(_, index)| index < n)
+            let probes = (n / TRIALS_PER_PROBE).clamp(1, PROBE_TRIALS);
+            (0..probes).filter_map(move |j| {
+                // The owned index nearest below j·n/probes + (its share of the gap)/2.
+                let at = (2 * j + 1) * n / (2 * probes);
+                let index = at - at % cfg.shard.count + cfg.shard.index;
+                (index < n).then_some((k, index))
+            })
         })
         .collect();
     let times: Vec<(usize, f64)> = jobs
