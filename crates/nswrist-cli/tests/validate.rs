@@ -173,7 +173,9 @@ fn a_merge_refuses_what_it_cannot_prove_and_writes_nothing() {
         std::fs::read_to_string(dir.join(format!("partial-{k}-of-2.json"))).unwrap()
     };
     let (zero, one) = (read(&parts, 0), read(&parts, 1));
-    let cases: Vec<(&str, Vec<(&str, String)>, &str)> = vec![
+    // (what, the files given to the merge, what the refusal says).
+    type Case<'a> = (&'a str, Vec<(&'a str, String)>, &'a str);
+    let cases: Vec<Case<'_>> = vec![
         (
             "duplicated",
             vec![

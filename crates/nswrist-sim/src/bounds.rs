@@ -277,6 +277,6 @@ mod tests {
     #[test]
     fn set_keys_have_few_parts() {
         assert!(check_key_parts("controller.k1").is_ok());
-        assert!(check_key_parts(&vec!["a"; 9].join(".")).is_err());
+        assert!(check_key_parts(&["a"; 9].join(".")).is_err());
     }
 }
