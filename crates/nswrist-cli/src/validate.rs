@@ -174,7 +174,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
     let mut cfg = Config::with_mode(samples, a.seed, a.quick)?;
     let (base, source) = simulate::load_located(&a.scenario, &[])?;
     // Refused at its file line, before any trial.
-    nswrist_sim::Simulation::new(&base, false).map_err(|e| source.locate(e))?;
+    base.validate().map_err(|e| source.locate(e))?;
     cfg.base = base;
     cfg.fault = a.fault.map(|FaultArg::WrongZ2Sign| Fault::WrongZ2Sign);
     if let Some(s) = &a.shard {

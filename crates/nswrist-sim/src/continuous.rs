@@ -371,11 +371,7 @@ impl Continuous {
     ///
     /// # Errors
     /// The integrator's failure: why the run stops ([`ode_stop`]) and the text.
-    fn reach(
-        &mut self,
-        k: usize,
-        disturbance: &Disturbance,
-    ) -> Result<(), (StopReason, String)> {
+    fn reach(&mut self, k: usize, disturbance: &Disturbance) -> Result<(), (StopReason, String)> {
         let sample_time = self.sample_time;
         loop {
             let (target, t_stop) = match &self.stop {
@@ -440,11 +436,7 @@ impl Continuous {
                 // after the last accepted step.
                 let k = sample_strictly_after(self.ode.t(), sample_time);
                 self.last = *self.ode.x();
-                (
-                    k,
-                    reason,
-                    Some(detail_at(k as f64 * sample_time, &e)),
-                )
+                (k, reason, Some(detail_at(k as f64 * sample_time, &e)))
             }
             Ok(()) => {
                 let (k, reason, detail) =

@@ -107,7 +107,7 @@ proptest! {
             }
             Ok((s, _)) => {
                 // What parsed is a scenario that validates or is refused by key.
-                if let Err(e) = nswrist_sim::Simulation::new(&s, false) {
+                if let Err(e) = s.validate() {
                     prop_assert!(e.key().is_some() || !e.to_string().is_empty(), "{e}");
                 }
             }
