@@ -141,6 +141,26 @@ impl CalibError {
         }
     }
 
+    /// The message placed at `place` instead of at `row N` when the error is about a
+    /// row (the caller names the row its own way: `file.csv:12`, `poses[11]`); the
+    /// message alone otherwise.
+    ///
+    /// ```
+    /// use nswrist_calib::CalibError;
+    /// let e = CalibError::NonFinite { row: 3, field: "d1" };
+    /// assert_eq!(e.located(|row| format!("poses[{row}]")), "poses[3]: `d1` is not a finite number");
+    /// ```
+    pub fn located(&self, place: impl FnOnce(usize) -> String) -> String {
+        let text = self.to_string();
+        match self.row() {
+            Some(row) => {
+                let rest = text.strip_prefix(&format!("row {row}: ")).unwrap_or(&text);
+                format!("{}: {rest}", place(row))
+            }
+            None => text,
+        }
+    }
+
     /// Whether the data or the options given are at fault (bad input: the CLI exits 2,
     /// Python raises `ValueError`). Otherwise the fit ran and could not complete, or the
     /// data do not identify every parameter (a failed run: exit 1, `RuntimeError`).

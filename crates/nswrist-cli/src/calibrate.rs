@@ -114,15 +114,8 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
         ..CalibOptions::default()
     };
     let fit = calibrate(&nominal, &data, &options).map_err(|e| {
-        let text = match e.row().and_then(|row| lines.get(row).map(|l| (row, *l))) {
-            Some((row, line)) => {
-                let text = e.to_string();
-                let text = text
-                    .strip_prefix(&format!("row {row}: "))
-                    .unwrap_or(&text)
-                    .to_string();
-                format!("{name}:{line}: {text}")
-            }
+        let text = match e.row().and_then(|row| lines.get(row)) {
+            Some(line) => e.located(|_| format!("{name}:{line}")),
             None => format!("{name}: {e}"),
         };
         failure(&e, text)

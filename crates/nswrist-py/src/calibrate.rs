@@ -56,13 +56,9 @@ pub fn calibrate<'py>(
     };
     let result = py.detach(|| fit(&nominal, &data, &options));
     let fit = result.map_err(|e| {
-        let text = one_line(&e);
         let text = match e.row() {
-            Some(row) => format!(
-                "poses[{row}]: {}",
-                text.strip_prefix(&format!("row {row}: ")).unwrap_or(&text)
-            ),
-            None => text,
+            Some(_) => e.located(|row| format!("poses[{row}]")),
+            None => one_line(&e),
         };
         if e.is_bad_input() {
             bad(text)
