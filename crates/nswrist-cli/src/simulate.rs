@@ -1,7 +1,6 @@
 //! `nswrist simulate` and `nswrist scenarios`.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::anyhow;
 use nswrist_geometry::Sig;
@@ -285,20 +284,7 @@ fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {
 }
 
 fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
-    let mut times = Vec::with_capacity(n);
-    for _ in 0..n {
-        let sim = Simulation::new(scenario, nswrist_sim::Record::Summary)?;
-        let start = Instant::now();
-        let (summary, _) = sim.run();
-        times.push(start.elapsed().as_secs_f64());
-        std::hint::black_box(summary);
-    }
-    times.sort_by(f64::total_cmp);
-    let median = if n % 2 == 1 {
-        times[n / 2]
-    } else {
-        0.5 * (times[n / 2 - 1] + times[n / 2])
-    };
+    let median = nswrist_bench::median_run_seconds(scenario, n)?;
     if json {
         println!(
             "{}",
