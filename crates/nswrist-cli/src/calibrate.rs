@@ -15,7 +15,7 @@ use nswrist_calib::{
 use nswrist_geometry::{Euler, Sig};
 use serde::Serialize;
 
-use crate::{Failure, args, csv_input, output};
+use crate::{Failure, args, csv_input};
 
 /// The columns of a measurement file, in any order (others are ignored).
 const COLUMNS: [&str; 5] = ["alpha", "beta", "gamma", "d1", "d2"];
@@ -193,7 +193,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             Sig(fit.rms_residual_nominal),
             nswrist_sim::geometry_to_toml_string(g)
         );
-        output::write_atomic(out, text.as_bytes())?;
+        nswrist_report::output::write_atomic(out, text.as_bytes())?;
         if !a.shared.json {
             println!("wrote {}", out.display());
         }

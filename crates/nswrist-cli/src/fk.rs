@@ -9,7 +9,7 @@ use nswrist_geometry::Sig;
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 use serde::Serialize;
 
-use crate::{args, csv_input, output};
+use crate::{args, csv_input};
 
 /// The largest mismatch, in metres, accepted between the first row of the record and the
 /// lengths of `--initial`.
@@ -130,19 +130,15 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let (t_final, q_final) = rows[rows.len() - 1];
 
     if let Some(out) = &a.out {
-        let mut file = output::OutputFile::create(out)?;
-        let mut csv = csv::Writer::from_writer(file.writer());
-        let written = (|| -> csv::Result<()> {
-            csv.write_record(["t", "alpha", "beta", "gamma"])?;
-            for (t, q) in &rows {
-                csv.serialize((t, q.alpha, q.beta, q.gamma))?;
-            }
-            csv.flush()?;
-            Ok(())
-        })();
-        drop(csv);
-        written.map_err(|e| file.error(std::io::Error::other(e)))?;
-        file.commit()?;
+        let mut csv = csv::Writer::from_writer(Vec::with_capacity(80 * (rows.len() + 1)));
+        csv.write_record(["t", "alpha", "beta", "gamma"])?;
+        for (t, q) in &rows {
+            csv.serialize((t, q.alpha, q.beta, q.gamma))?;
+        }
+        let bytes = csv
+            .into_inner()
+            .map_err(|e| anyhow!("cannot format {}: {e}", out.display()))?;
+        nswrist_report::output::write_atomic(out, &bytes)?;
     }
 
     let report = FkReport {

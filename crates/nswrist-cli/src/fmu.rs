@@ -13,7 +13,7 @@ use nswrist_fmu::MODEL_IDENTIFIER;
 use nswrist_sim::BUILTIN;
 
 use crate::Failure;
-use crate::output;
+use nswrist_report::output;
 
 /// Flags of `nswrist fmu`.
 #[derive(Debug, clap::Args)]

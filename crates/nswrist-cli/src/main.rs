@@ -14,19 +14,17 @@ mod args;
 mod bench;
 mod calibrate;
 mod csv_input;
-mod figures;
 mod fk;
 mod fmu;
 mod ik;
-mod output;
 mod plan;
-mod plot;
 mod simulate;
 mod validate;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use nswrist_report::OutputError;
 
 /// Model, control and simulate the nS-2SPU underactuated parallel wrist.
 #[derive(Debug, Parser)]
@@ -76,7 +74,7 @@ enum Command {
 #[derive(Debug)]
 enum Failure {
     /// Bad input: exit code 2; or, when its cause is a failed write
-    /// ([`output::OutputError::Io`]), a run that could not complete: exit code 1.
+    /// ([`OutputError::Io`]), a run that could not complete: exit code 1.
     Input(anyhow::Error),
     /// A check the command ran failed: exit code 1.
     Check(String),
@@ -107,11 +105,56 @@ fn run(cli: Cli) -> Result<(), Failure> {
 fn exit_code(e: &anyhow::Error) -> u8 {
     let io = e.chain().any(|c| {
         matches!(
-            c.downcast_ref::<output::OutputError>(),
-            Some(output::OutputError::Io { .. })
+            c.downcast_ref::<OutputError>(),
+            Some(OutputError::Io { .. })
         )
     });
     if io { 1 } else { 2 }
+}
+
+/// On SIGINT or SIGTERM: remove the temporary files in progress and the folders made for
+/// them, say which outputs were not written, and exit with 130 or 143.
+fn install_signal_handlers() -> std::io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                // Held until the exit: no output can be renamed into place after this.
+                let abandoned = nswrist_report::output::abandon_in_progress();
+                let name = if signal == SIGINT {
+                    "SIGINT"
+                } else {
+                    "SIGTERM"
+                };
+                let lost: Vec<String> = abandoned
+                    .not_written()
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect();
+                if lost.is_empty() {
+                    eprintln!("nswrist: interrupted by {name}");
+                } else {
+                    eprintln!(
+                        "nswrist: interrupted by {name}: not written: {}",
+                        lost.join(", ")
+                    );
+                }
+                std::process::exit(128 + signal);
+            }
+        })?;
+    Ok(())
+}
+
+/// A warning line for each stale temporary file an output set removed.
+fn warn_stale(removed: &[std::path::PathBuf]) {
+    for path in removed {
+        eprintln!(
+            "nswrist: warning: removed {}, a temporary file left by an earlier run that was killed",
+            path.display()
+        );
+    }
 }
 
 /// clap's message on one line: the error and its list of what is missing or allowed,
@@ -142,7 +185,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if let Err(e) = output::install_signal_handlers() {
+    if let Err(e) = install_signal_handlers() {
         eprintln!("nswrist: warning: cannot install signal handlers: {e}");
     }
     match run(cli) {

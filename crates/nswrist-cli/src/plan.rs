@@ -12,13 +12,16 @@ use serde::Serialize;
 
 use nswrist_geometry::Sig;
 
-use nswrist_report::{Frame, FrameBuffer, Level, PlotPanel, PlotSeries, SimReport, Table};
+use nswrist_report::output::{OutputSet, check_targets};
+use nswrist_report::plot::{self, PlanFigure};
 
-use crate::figures::{self, Binned};
-use crate::{args, output, plot};
+use crate::args;
 
 /// The largest number of rows written.
 const MAX_ROWS: f64 = 1e7;
+
+/// The files `plan` writes.
+const OUTPUTS: [&str; 4] = ["plan.csv", "plan.svg", "plan.html", "plan.json"];
 
 /// What `--objective` optimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -151,73 +154,6 @@ fn motion(a: &PlanArgs, objective: &str, time: f64) -> String {
     )
 }
 
-/// `plan.html`: the plan animated on the wrist, with its angles, rates and limb lengths.
-fn plan_html(
-    a: &PlanArgs,
-    figure: &plot::PlanFigure,
-    frames: &FrameBuffer,
-    geometry: nswrist_geometry::Geometry,
-    report: &PlanReport,
-) -> anyhow::Result<String> {
-    let series = |name: &str, color: &str, points: &[(f64, f64)]| {
-        figures::report_series(name, color, &Binned::from_points(points))
-    };
-    let [alpha, beta, gamma] = &figure.angles;
-    let [v1, v2] = &figure.rates;
-    let [d1, d2] = &figure.limbs;
-    let panel = |title: &str, y_label: &str, series: Vec<PlotSeries>| PlotPanel {
-        title: title.into(),
-        y_label: y_label.into(),
-        series,
-        levels: Vec::new(),
-    };
-    let plots = vec![
-        panel(
-            "Orientation",
-            "angle [rad]",
-            vec![
-                series("α", "#1f77b4", alpha),
-                series("β", "#d62728", beta),
-                series("γ", "#2ca02c", gamma),
-            ],
-        ),
-        panel(
-            "Rates",
-            "rate [rad/s]",
-            vec![series("v1", "#1f77b4", v1), series("v2", "#d62728", v2)],
-        ),
-        PlotPanel {
-            levels: Level::stroke(a.stroke),
-            ..panel(
-                "Limb lengths",
-                "length [m]",
-                vec![series("d1", "#1f77b4", d1), series("d2", "#d62728", d2)],
-            )
-        },
-    ];
-    let list = |v: [f64; 3]| v.map(|x| x.to_string()).join(",");
-    let request = format!(
-        "nswrist plan --from {} --to {} --time {} --objective {}",
-        list(a.from),
-        list(a.to),
-        report.duration,
-        report.objective
-    );
-    let page = SimReport {
-        kind: "plan",
-        title: figure.title.clone(),
-        geometry,
-        stroke: a.stroke,
-        frames: frames.frames(),
-        stages: Vec::new(),
-        plots,
-        tables: vec![Table::from_json("Plan", &serde_json::to_value(report)?)],
-        scenario_toml: request,
-    };
-    page.to_html()
-        .map_err(|e| anyhow!("cannot write plan.html: {e}"))
-}
-
 /// Run `nswrist plan`.
 pub fn run(a: &PlanArgs) -> Result<(), crate::Failure> {
     Ok(plan(a)?)
@@ -269,6 +205,13 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         );
     }
 
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join("plan"));
+    // Refused before the work; the files are written only after the plan's checks.
+    check_targets(&dir, &OUTPUTS)?;
+
     // Rows at k·h up to the first one at or past T (the plan rests at the goal after T).
     let h = 1.0 / a.rate;
     let rows = plan.table(&geometry, a.rate);
@@ -289,7 +232,7 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         .into_inner()
         .map_err(|e| anyhow!("cannot format plan.csv: {e}"))?;
     let column = |i: usize| rows.iter().map(|row| (row[0], row[i])).collect();
-    let figure = plot::PlanFigure {
+    let figure = PlanFigure {
         title: motion(a, objective.name(), time),
         duration: (n as f64 * h).max(time),
         angles: [column(1), column(2), column(3)],
@@ -297,23 +240,6 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         limbs: [column(6), column(7)],
     };
     let svg = plot::plan_svg(&figure).map_err(|e| anyhow!("cannot draw plan.svg: {e}"))?;
-    let mut frames = FrameBuffer::new();
-    for row in &rows {
-        frames.push(Frame {
-            t: row[0],
-            euler: [row[1], row[2], row[3]],
-            estimate: None,
-            lengths: Some([row[6], row[7]]),
-            stage: 0,
-        });
-    }
-
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join("plan"));
-    output::write_atomic(&dir.join("plan.csv"), &csv)?;
-    output::write_atomic(&dir.join("plan.svg"), svg.as_bytes())?;
 
     let p = plan.peaks();
     let steps = ((time * REPLAY_RATE).ceil() as usize).max(2000);
@@ -343,9 +269,33 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
         dir: dir.display().to_string(),
     };
     let json = serde_json::to_string_pretty(&report)?;
-    let html = plan_html(a, &figure, &frames, geometry, &report)?;
-    output::write_atomic(&dir.join("plan.html"), html.as_bytes())?;
-    output::write_atomic(&dir.join("plan.json"), json.as_bytes())?;
+    let list = |v: [f64; 3]| v.map(|x| x.to_string()).join(",");
+    let request = format!(
+        "nswrist plan --from {} --to {} --time {} --objective {}",
+        list(a.from),
+        list(a.to),
+        report.duration,
+        report.objective
+    );
+    let html = nswrist_report::plan_html(
+        &figure,
+        geometry,
+        a.stroke,
+        &serde_json::to_value(&report)?,
+        request,
+    )?;
+    // Every check has passed: the four files go into place together.
+    let mut files = OutputSet::create(&dir, &OUTPUTS)?;
+    crate::warn_stale(files.removed_stale());
+    for (name, bytes) in OUTPUTS.into_iter().zip([
+        csv.as_slice(),
+        svg.as_bytes(),
+        html.as_bytes(),
+        json.as_bytes(),
+    ]) {
+        files.put(name, bytes)?;
+    }
+    files.commit()?;
     if a.json {
         println!("{json}");
     } else {

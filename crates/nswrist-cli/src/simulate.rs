@@ -2,18 +2,11 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::anyhow;
 use nswrist_geometry::Sig;
-use nswrist_sim::{
-    BUILTIN, KEYS, PlantKind, RunSummary, Scenario, ScenarioSource, Simulation, StopReason,
-    TraceRow, TraceWriter,
-};
+use nswrist_report::{OutputError, RUN_FILES, RunOutput};
+use nswrist_sim::{BUILTIN, KEYS, RunSummary, Scenario, ScenarioSource, Simulation, StopReason};
 
-use nswrist_report::{Frame, FrameBuffer, SimReport, Stage, Table};
-
-use crate::figures::{self, FigureData, FigureSetup};
-use crate::output::{self, OutputFile};
-use crate::{Failure, args, plot};
+use crate::{Failure, args};
 
 /// Flags of `nswrist simulate`.
 #[derive(Debug, clap::Args)]
@@ -119,19 +112,6 @@ fn scenario_of(a: &SimulateArgs) -> anyhow::Result<(Scenario, ScenarioSource)> {
     Ok((scenario, source))
 }
 
-/// The files `simulate` writes; robot runs also write [`ROBOT_OUTPUT`].
-const OUTPUTS: [&str; 6] = [
-    "trace.csv",
-    "summary.json",
-    "scenario.toml",
-    "states.svg",
-    "inputs.svg",
-    "report.html",
-];
-
-/// The estimate error and limbs of a robot run.
-const ROBOT_OUTPUT: &str = "robot.svg";
-
 /// Run `nswrist simulate`.
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let (scenario, source) = scenario_of(a)?;
@@ -147,140 +127,22 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let robot = scenario.plant == PlantKind::Robot;
-    let names: Vec<&str> = OUTPUTS
-        .iter()
-        .copied()
-        .chain(robot.then_some(ROBOT_OUTPUT))
-        .collect();
-    output::prepare_dir(&dir, &names)?;
-    let resolved = sim.resolved_scenario().to_toml_string()?;
-    let resolved_scenario = sim.resolved_scenario().clone();
-    let stride = a.trace_rate.map_or(1, |hz| {
-        // Rows every `stride` samples; a rate above the sample rate keeps every sample.
-        ((1.0 / (hz * scenario.sample_time)).round() as usize).max(1)
-    });
-
-    let mut trace_file = OutputFile::create(&dir.join("trace.csv"))?;
-    let columns = sim.columns();
-    let mut writer =
-        TraceWriter::new(trace_file.writer(), columns).map_err(|e| trace_file_error(&dir, e))?;
-    let mut figures = FigureData::new(FigureSetup::from_scenario(sim.resolved_scenario()));
-    let mut frames = FrameBuffer::new();
-    let mut last: Option<(TraceRow, bool)> = None;
-    let mut k = 0usize;
-    let summary = sim.run_with(|row| {
-        figures.push(row);
-        frames.push(Frame {
-            t: row.t,
-            euler: row.euler,
-            estimate: robot.then_some(row.estimate),
-            lengths: robot.then_some(row.lengths),
-            stage: row.stage,
-        });
-        let keep = k % stride == 0;
-        if keep {
-            writer.write(row)?;
-        }
-        last = Some((*row, keep));
-        k += 1;
-        Ok::<(), std::io::Error>(())
-    });
-    let summary = match summary {
-        Ok(s) => s,
-        Err(e) => return Err(trace_file_error(&dir, e).into()),
-    };
-    if let Some((row, false)) = last {
-        writer.write(&row).map_err(|e| trace_file_error(&dir, e))?;
-    }
-    writer.finish().map_err(|e| trace_file_error(&dir, e))?;
-
-    let mut json = serde_json::to_string_pretty(&summary)?;
-    json.push('\n');
-    let states =
-        plot::states_svg(&summary, &figures).map_err(|e| anyhow!("cannot draw states.svg: {e}"))?;
-    let inputs =
-        plot::inputs_svg(&summary, &figures).map_err(|e| anyhow!("cannot draw inputs.svg: {e}"))?;
-    let robot_figure = if robot {
-        Some(
-            plot::robot_svg(&summary, &figures)
-                .map_err(|e| anyhow!("cannot draw robot.svg: {e}"))?,
-        )
-    } else {
-        None
-    };
-    let report = run_report(&resolved_scenario, &summary, &figures, &frames, &resolved)?;
-    // Every file is complete under its temporary name before the first rename.
-    let mut staged = vec![trace_file];
-    let rendered = [
-        ("summary.json", json.as_bytes()),
-        ("scenario.toml", resolved.as_bytes()),
-        ("states.svg", states.as_bytes()),
-        ("inputs.svg", inputs.as_bytes()),
-        ("report.html", report.as_bytes()),
-    ];
-    let robot_rendered = robot_figure
-        .as_ref()
-        .map(|svg| (ROBOT_OUTPUT, svg.as_bytes()));
-    for (name, bytes) in rendered.into_iter().chain(robot_rendered) {
-        let mut file = OutputFile::create(&dir.join(name))?;
-        std::io::Write::write_all(file.writer(), bytes).map_err(|e| file.error(e))?;
-        staged.push(file);
-    }
-    for file in staged {
-        file.commit()?;
-    }
+    let mut out = RunOutput::for_simulation(&dir, &sim, a.trace_rate)?;
+    crate::warn_stale(out.removed_stale());
+    let names = out.names().to_vec();
+    let summary = sim
+        .run_with(|row| out.push(row))
+        .map_err(|e| OutputError::Io {
+            path: dir.join(RUN_FILES[0]),
+            source: e,
+        })?;
+    out.finish(&summary)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_summary(&summary, &dir, &names);
     }
     Ok(())
-}
-
-/// `report.html`: the run in 3D with its linked plots, the summary and the scenario.
-fn run_report(
-    scenario: &Scenario,
-    summary: &RunSummary,
-    figures: &FigureData,
-    frames: &FrameBuffer,
-    resolved: &str,
-) -> anyhow::Result<String> {
-    // The plant moves with the wrist as built.
-    let geometry = scenario
-        .true_geometry
-        .clone()
-        .or_else(|| scenario.geometry.clone())
-        .unwrap_or_default();
-    let report = SimReport {
-        kind: "simulate",
-        title: scenario.name.clone(),
-        geometry,
-        stroke: Some(scenario.actuator.stroke),
-        frames: frames.frames(),
-        stages: summary
-            .metrics
-            .stages
-            .iter()
-            .map(|e| Stage {
-                stage: e.stage,
-                t: e.t,
-            })
-            .collect(),
-        plots: figures::report_panels(figures),
-        tables: vec![Table::from_json("Summary", &serde_json::to_value(summary)?)],
-        scenario_toml: resolved.to_string(),
-    };
-    report
-        .to_html()
-        .map_err(|e| anyhow!("cannot write report.html: {e}"))
-}
-
-fn trace_file_error(dir: &Path, e: std::io::Error) -> output::OutputError {
-    output::OutputError::Io {
-        path: dir.join("trace.csv"),
-        source: e,
-    }
 }
 
 fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {

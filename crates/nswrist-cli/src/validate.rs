@@ -11,7 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nswrist_geometry::Sig;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
-use crate::{Failure, args, output, simulate};
+use nswrist_report::output::{OutputSet, write_atomic};
+
+use crate::{Failure, args, simulate};
 
 /// Flags of `nswrist validate`.
 #[derive(Debug, clap::Args)]
@@ -173,7 +175,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
         let path = a.out.join(name);
         let mut text = serde_json::to_string(&partial)?;
         text.push('\n');
-        output::write_atomic(&path, text.as_bytes())?;
+        write_atomic(&path, text.as_bytes())?;
         println!(
             "wrote {} (merge with `nswrist validate merge DIR...`)",
             path.display()
@@ -232,9 +234,14 @@ fn merge(parts: &[PathBuf], out: &Path) -> Result<(), Failure> {
 
 fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
     let (report, files) = nswrist_report::validation_files(partial)?;
+    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    // Every file is complete before the first goes into place.
+    let mut set = OutputSet::create(out, &names)?;
+    crate::warn_stale(set.removed_stale());
     for (name, bytes) in &files {
-        output::write_atomic(&out.join(name), bytes)?;
+        set.put(name, bytes)?;
     }
+    set.commit()?;
     for s in &report.sections {
         println!("{:<14} {:<26} {} trials", s.name, s.verdict(), s.trials);
         if s.judged && !s.passed {
@@ -252,7 +259,6 @@ fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
             }
         }
     }
-    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     println!(
         "{} — wrote {}/{{{}}}",
         if report.passed { "PASSED" } else { "FAILED" },

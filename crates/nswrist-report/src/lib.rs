@@ -1,40 +1,68 @@
-//! Self-contained interactive HTML reports of nswrist runs.
+//! The outputs of nswrist runs: figures, self-contained interactive HTML pages, and the
+//! files they go in. The CLI and the Python package write the same bytes through it.
+//!
+//! - [`RunOutput`] (`nswrist simulate --out`, Python's `simulate(out=…)` and
+//!   `Run.write`): a run's whole output set from its streamed rows — `trace.csv`,
+//!   `summary.json`, `scenario.toml`, the figures of [`plot`] (`states.svg`,
+//!   `inputs.svg`, `robot.svg`) drawn from the bounded bins of [`figures`], and
+//!   `report.html`;
+//! - [`SimReport`] (that `report.html`, and [`plan_html`] for `nswrist plan`): the wrist
+//!   in 3D (base and platform joints, the sphere with its roller and the roller's contact
+//!   line, limbs as cylinders coloured by the share of the stroke they use, the
+//!   platform's body axes and, on the robot plant, the estimated pose as a ghost),
+//!   animated with play, speed and a time slider, and linked time plots whose cursor
+//!   follows the animation and which seek it when clicked;
+//! - [`validate_html`] and [`validation_files`] (`nswrist validate`): every section with
+//!   its verdict, thresholds and figures, the charts with hover read-outs, and the static
+//!   SVG figures of [`validate_svg`];
+//! - [`output`]: files written under temporary names and renamed into place together,
+//!   never through a symlink or onto a device, and removed with the folders made for
+//!   them when a run is refused, fails or is interrupted.
 //!
 //! Three pages share one stylesheet and one script, both kept as source files under
-//! `assets/` and inlined with `include_str!`:
-//! - [`SimReport`] (`nswrist simulate` and `nswrist plan`): the wrist in 3D (base and
-//!   platform joints, the sphere with its roller and the roller's contact line, limbs as
-//!   cylinders coloured by the share of the stroke they use, the platform's body axes and,
-//!   on the robot plant, the estimated pose as a ghost), animated with play, speed and a
-//!   time slider, and linked time plots whose cursor follows the animation and which seek
-//!   it when clicked;
-//! - [`validate_html`] (`nswrist validate`): every section with its verdict, thresholds and
-//!   figures, and the validation's figures as charts with hover read-outs;
-//! - [`validate_svg`]: the validation's figures as static SVG (plotters), written by the
-//!   CLI and the Python package alike.
+//! `assets/` and inlined with `include_str!`.
 //!
 //! Invariants:
 //! - a page makes no network request: data, script and style are inline, there is no
 //!   font or image to fetch, and it opens from disk with no server;
-//! - its size is bounded whatever the run's length: the animation keeps at most
-//!   [`MAX_FRAMES`] frames ([`FrameBuffer`] halves itself as a run streams in) and a plot
-//!   series at most one (min, max, mean) column per pixel of the figure, made by the
-//!   caller;
+//! - a figure's and a page's size are bounded whatever the run's length: the figures
+//!   keep at most [`figures::MAX_BINS`] bins a series (min, max, first, last, sum), the
+//!   animation at most [`MAX_FRAMES`] frames ([`FrameBuffer`] halves itself as a run
+//!   streams in), a page's plot series one (min, max, mean) column per pixel;
 //! - the 3D scene comes from the run's own [`Geometry`]: limb i joins the base joint A_i to
 //!   R·B_i, R = Rz(γ) Ry(β) Rx(α) (eq. 1 of "Motion Control of an Underactuated Parallel
 //!   Robot with First Order Nonholonomic Constraint"). The page embeds a few R·B_i computed
 //!   here ([`SimReport::checkpoints`]) so that a browser test can compare the script's
 //!   projection input with Rust's numbers;
-//! - the same input gives the same bytes.
+//! - the same input gives the same bytes;
+//! - a run's files are all in place, or none is ([`output::OutputSet`]).
+//!
+//! ```no_run
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use nswrist_sim::{Record, Scenario, Simulation};
+//! let sim = Simulation::new(&Scenario::builtin("robot-smc")?, Record::Summary)?;
+//! let (summary, files) = nswrist_report::write_run("out/robot-smc".as_ref(), sim, None)?;
+//! println!("{} wrote {}", summary.scenario, files.join(", "));
+//! # Ok(()) }
+//! ```
 #![deny(missing_docs)]
 
+pub mod figures;
 mod frames;
+pub mod output;
 mod page;
+mod plan;
+pub mod plot;
+mod run;
 mod validate;
 pub mod validate_svg;
 
+pub use figures::{FigureData, FigureSetup};
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
+pub use output::{OutputError, OutputSet};
 pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};
+pub use plan::plan_html;
+pub use run::{ROBOT_FILE, RUN_FILES, RunOutput, run_files, trace_stride, write_run};
 pub use validate::{NamedFiles, validate_html, validation_files};
 
 use nswrist_geometry::Geometry;
@@ -64,6 +92,23 @@ pub enum ReportError {
     /// The animation has no frame.
     #[error("the run has no frame to animate")]
     NoFrames,
+    /// A trace rate that is not a positive, finite number of rows per second.
+    #[error("trace rate {}: rows per second must be positive and finite", nswrist_geometry::Sig(*.0))]
+    TraceRate(f64),
+    /// An output file could not be written, or was refused.
+    #[error("{0}")]
+    Output(#[from] OutputError),
+    /// The scenario could not be written as TOML.
+    #[error("{0}")]
+    Scenario(#[from] nswrist_sim::SimError),
+}
+
+impl ReportError {
+    /// Whether the file system failed (a run that could not complete) rather than the
+    /// input being at fault.
+    pub fn is_io(&self) -> bool {
+        matches!(self, Self::Output(OutputError::Io { .. }))
+    }
 }
 
 /// The stylesheet of every page.

@@ -766,6 +766,7 @@ pub fn robot_svg(summary: &RunSummary, data: &FigureData) -> Result<String, Stri
 }
 
 /// The curves of a planned motion (`nswrist plan`), each as (t, value) points.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlanFigure {
     /// Title of the top panel.
     pub title: String,
@@ -938,7 +939,7 @@ mod tests {
                 "{name}: -0 label"
             );
             eprintln!("{name}.svg: {} bytes", svg.len());
-            // To look at them: NSWRIST_FIGURE_DIR=/tmp/x cargo test -p nswrist-cli under_1_mb
+            // To look at them: NSWRIST_FIGURE_DIR=/tmp/x cargo test -p nswrist-report under_1_mb
             if let Some(dir) = std::env::var_os("NSWRIST_FIGURE_DIR") {
                 std::fs::write(std::path::Path::new(&dir).join(format!("{name}.svg")), &svg)
                     .unwrap();

@@ -38,6 +38,19 @@ pub struct FigureSetup {
     pub reference: Option<Reference>,
 }
 
+impl std::fmt::Debug for FigureSetup {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FigureSetup")
+            .field("sample_time", &self.sample_time)
+            .field("robot", &self.robot)
+            .field("stroke", &self.stroke)
+            .field("goal", &self.goal)
+            .field("convergence_band", &self.convergence_band)
+            .field("tracking", &self.reference.is_some())
+            .finish()
+    }
+}
+
 impl FigureSetup {
     /// The setup of a (resolved) scenario's run: robot columns and stroke on the robot
     /// plant, the goal, `convergence.tolerance`, and the plan of a tracking run (planned
@@ -476,9 +489,9 @@ pub const REPORT_COLUMNS: usize = 700;
 
 /// One series of a report plot: the (min, max, mean) of [`REPORT_COLUMNS`] column groups,
 /// drawn as a band when the series [`chatters`](Binned::chatters).
-pub fn report_series(name: &str, color: &str, s: &Binned) -> nswrist_report::PlotSeries {
+pub fn report_series(name: &str, color: &str, s: &Binned) -> crate::PlotSeries {
     let columns = s.columns(REPORT_COLUMNS);
-    nswrist_report::PlotSeries {
+    crate::PlotSeries {
         name: name.into(),
         color: color.into(),
         band: s.chatters(),
@@ -491,8 +504,8 @@ pub fn report_series(name: &str, color: &str, s: &Binned) -> nswrist_report::Plo
 
 /// The linked plots of a run's report: states (and the plan), inputs, the distance to the
 /// goal, and on the robot plant the estimate error and the limb lengths.
-pub fn report_panels(data: &FigureData) -> Vec<nswrist_report::PlotPanel> {
-    use nswrist_report::{Level, PlotPanel};
+pub fn report_panels(data: &FigureData) -> Vec<crate::PlotPanel> {
+    use crate::{Level, PlotPanel};
     const BLUE: &str = "#1f77b4";
     const RED: &str = "#d62728";
     const GREEN: &str = "#2ca02c";
