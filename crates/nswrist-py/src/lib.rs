@@ -46,7 +46,9 @@ fn _nswrist(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(kinematics::jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(kinematics::to_chain, m)?)?;
     m.add_function(wrap_pyfunction!(kinematics::from_chain, m)?)?;
+    m.add_class::<simulate::RunRecord>()?;
     m.add_function(wrap_pyfunction!(simulate::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::write_run, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;

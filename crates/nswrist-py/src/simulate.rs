@@ -1,7 +1,15 @@
-//! Scenario runs: the trace as NumPy columns, the summary and the resolved scenario.
+//! Scenario runs: the trace as NumPy columns, the summary and the resolved scenario, and
+//! the files of `nswrist simulate --out DIR`, written by the same `nswrist_report`
+//! writer as the CLI's.
 
-use nswrist_sim::{BUILTIN, Scenario, ScenarioSource, Simulation, TraceRow};
-use numpy::PyArray1;
+use std::path::PathBuf;
+
+use nswrist_report::{ReportError, RunOutput};
+use nswrist_sim::{
+    BUILTIN, RunSummary, Scenario, ScenarioSource, Simulation, TraceColumns, TraceRow,
+};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -32,11 +40,69 @@ pub fn builtin_scenarios() -> Vec<(&'static str, &'static str, &'static str)> {
     BUILTIN.to_vec()
 }
 
+/// What a run's files need beside its trace: the resolved scenario, the summary and
+/// the trace's columns (private: held by `nswrist.Run` for `Run.write`).
+#[derive(Debug)]
+#[pyclass(frozen, module = "nswrist._nswrist")]
+pub struct RunRecord {
+    scenario: Scenario,
+    summary: RunSummary,
+    columns: TraceColumns,
+}
+
+/// A float column of trace.csv: its name, how to read it from a row and how to set it.
+type Field = (&'static str, fn(&TraceRow) -> f64, fn(&mut TraceRow, f64));
+
+/// Every float column of trace.csv (`stage` is the integer one).
+const FIELDS: [Field; 19] = [
+    ("t", |r| r.t, |r, x| r.t = x),
+    ("alpha", |r| r.euler[0], |r, x| r.euler[0] = x),
+    ("beta", |r| r.euler[1], |r, x| r.euler[1] = x),
+    ("gamma", |r| r.euler[2], |r, x| r.euler[2] = x),
+    ("z1", |r| r.z[0], |r, x| r.z[0] = x),
+    ("z2", |r| r.z[1], |r, x| r.z[1] = x),
+    ("z3", |r| r.z[2], |r, x| r.z[2] = x),
+    ("v1", |r| r.v[0], |r, x| r.v[0] = x),
+    ("v2", |r| r.v[1], |r, x| r.v[1] = x),
+    ("u1", |r| r.u[0], |r, x| r.u[0] = x),
+    ("u2", |r| r.u[1], |r, x| r.u[1] = x),
+    ("disturbance", |r| r.disturbance, |r, x| r.disturbance = x),
+    ("d1", |r| r.lengths[0], |r, x| r.lengths[0] = x),
+    ("d2", |r| r.lengths[1], |r, x| r.lengths[1] = x),
+    ("d1_dot", |r| r.limb_rates[0], |r, x| r.limb_rates[0] = x),
+    ("d2_dot", |r| r.limb_rates[1], |r, x| r.limb_rates[1] = x),
+    ("alpha_est", |r| r.estimate[0], |r, x| r.estimate[0] = x),
+    ("beta_est", |r| r.estimate[1], |r, x| r.estimate[1] = x),
+    ("gamma_est", |r| r.estimate[2], |r, x| r.estimate[2] = x),
+];
+
+fn field(name: &str) -> PyResult<&'static Field> {
+    FIELDS
+        .iter()
+        .find(|f| f.0 == name)
+        .ok_or_else(|| bad(format!("trace column {name} is unknown to this build")))
+}
+
+/// A writer error as Python sees it: `OSError` when the file system failed, else
+/// `ValueError` (an unsafe target, a bad trace rate).
+pub fn write_error(e: &ReportError) -> PyErr {
+    if e.is_io() {
+        PyOSError::new_err(nswrist_sim::one_line(e))
+    } else {
+        value_error(e)
+    }
+}
+
 /// Run a scenario (private: `nswrist.simulate` is the front end). Exactly one of `spec`
-/// (a built-in name or a path) and `table_json` is given. Returns (trace columns as a
-/// dict of arrays, summary.json text, resolved scenario TOML).
+/// (a built-in name or a path) and `table_json` is given. With `out`, the run's files go
+/// there as `nswrist simulate --out` writes them. Returns (trace columns as a dict of
+/// arrays, summary.json text, resolved scenario TOML, the run's record).
 #[pyfunction]
-#[pyo3(signature = (spec, table_json, overrides, geometry = None, true_geometry = None))]
+#[pyo3(signature = (
+    spec, table_json, overrides, geometry = None, true_geometry = None, out = None,
+    trace_rate = None,
+))]
+#[allow(clippy::too_many_arguments)]
 pub fn run_scenario<'py>(
     py: Python<'py>,
     spec: Option<&str>,
@@ -44,7 +110,9 @@ pub fn run_scenario<'py>(
     overrides: Vec<(String, String)>,
     geometry: Option<PyRef<'py, Geometry>>,
     true_geometry: Option<PyRef<'py, Geometry>>,
-) -> PyResult<(Bound<'py, PyDict>, String, String)> {
+    out: Option<PathBuf>,
+    trace_rate: Option<f64>,
+) -> PyResult<(Bound<'py, PyDict>, String, String, RunRecord)> {
     let (mut scenario, source) = match (spec, table_json) {
         (Some(s), None) => load_located(s, &overrides)?,
         (None, Some(t)) => from_table(t, &overrides)?,
@@ -58,23 +126,32 @@ pub fn run_scenario<'py>(
     }
     let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary)
         .map_err(|e| value_error(&source.locate(e)))?;
-    let resolved = sim
-        .resolved_scenario()
-        .to_toml_string()
-        .map_err(|e| value_error(&e))?;
+    let resolved = sim.resolved_scenario().clone();
+    let resolved_toml = resolved.to_toml_string().map_err(|e| value_error(&e))?;
     let columns = sim.columns();
+    let mut files = match &out {
+        Some(dir) => {
+            Some(RunOutput::for_simulation(dir, &sim, trace_rate).map_err(|e| write_error(&e))?)
+        }
+        None => None,
+    };
     let (rows, summary) = py.detach(|| {
         let mut rows: Vec<TraceRow> = Vec::with_capacity(sim.samples() + 1);
         let summary = sim.run_with(|row| {
             rows.push(*row);
-            Ok::<(), std::convert::Infallible>(())
+            match files.as_mut() {
+                Some(f) => f.push(row),
+                None => Ok(()),
+            }
         });
         (rows, summary)
     });
-    let summary = match summary {
-        Ok(s) => s,
-        Err(never) => match never {},
-    };
+    let summary =
+        summary.map_err(|e| PyOSError::new_err(format!("cannot write trace.csv: {e}")))?;
+    if let Some(files) = files {
+        py.detach(|| files.finish(&summary))
+            .map_err(|e| write_error(&e))?;
+    }
     let mut json = serde_json::to_string_pretty(&summary).map_err(|e| value_error(&e))?;
     json.push('\n');
 
@@ -85,34 +162,93 @@ pub fn run_scenario<'py>(
             trace.set_item(name, PyArray1::from_vec(py, stage))?;
             continue;
         }
-        let pick: fn(&TraceRow) -> f64 = match name {
-            "t" => |r| r.t,
-            "alpha" => |r| r.euler[0],
-            "beta" => |r| r.euler[1],
-            "gamma" => |r| r.euler[2],
-            "z1" => |r| r.z[0],
-            "z2" => |r| r.z[1],
-            "z3" => |r| r.z[2],
-            "v1" => |r| r.v[0],
-            "v2" => |r| r.v[1],
-            "u1" => |r| r.u[0],
-            "u2" => |r| r.u[1],
-            "disturbance" => |r| r.disturbance,
-            "d1" => |r| r.lengths[0],
-            "d2" => |r| r.lengths[1],
-            "d1_dot" => |r| r.limb_rates[0],
-            "d2_dot" => |r| r.limb_rates[1],
-            "alpha_est" => |r| r.estimate[0],
-            "beta_est" => |r| r.estimate[1],
-            "gamma_est" => |r| r.estimate[2],
-            other => {
-                return Err(bad(format!(
-                    "trace column {other} is unknown to this build"
-                )));
-            }
-        };
-        let column: Vec<f64> = rows.iter().map(pick).collect();
+        let get = field(name)?.1;
+        let column: Vec<f64> = rows.iter().map(get).collect();
         trace.set_item(name, PyArray1::from_vec(py, column))?;
     }
-    Ok((trace, json, resolved))
+    let record = RunRecord {
+        scenario: resolved,
+        summary,
+        columns,
+    };
+    Ok((trace, json, resolved_toml, record))
+}
+
+/// Write the files of a run (private: `nswrist.Run.write` is the front end) from its
+/// record and its trace columns, as `nswrist simulate --out DIR` writes them. Returns the
+/// file names, in the CLI's order.
+#[pyfunction]
+#[pyo3(signature = (record, trace, out, trace_rate = None))]
+pub fn write_run(
+    py: Python<'_>,
+    record: PyRef<'_, RunRecord>,
+    trace: &Bound<'_, PyDict>,
+    out: PathBuf,
+    trace_rate: Option<f64>,
+) -> PyResult<Vec<&'static str>> {
+    let mut floats: Vec<(&'static Field, Vec<f64>)> = Vec::new();
+    let mut stage: Option<Vec<u8>> = None;
+    let mut rows: Option<usize> = None;
+    for name in record.columns.names() {
+        let column = trace
+            .get_item(name)?
+            .ok_or_else(|| bad(format!("trace: the column `{name}` is missing")))?;
+        let len = if name == "stage" {
+            let a: PyReadonlyArray1<'_, i64> = column
+                .extract()
+                .map_err(|_| bad("trace: `stage` must be a one-dimensional int64 array"))?;
+            let values = a
+                .as_array()
+                .iter()
+                .map(|&s| u8::try_from(s))
+                .collect::<Result<Vec<u8>, _>>()
+                .map_err(|_| bad("trace: a `stage` is outside 0..=255"))?;
+            let len = values.len();
+            stage = Some(values);
+            len
+        } else {
+            let a: PyReadonlyArray1<'_, f64> = column.extract().map_err(|_| {
+                bad(format!(
+                    "trace: `{name}` must be a one-dimensional float64 array"
+                ))
+            })?;
+            let values = a.as_array().to_vec();
+            let len = values.len();
+            floats.push((field(name)?, values));
+            len
+        };
+        match rows {
+            Some(n) if n != len => {
+                return Err(bad(format!(
+                    "trace: `{name}` has {len} rows, the columns before it {n}"
+                )));
+            }
+            _ => rows = Some(len),
+        }
+    }
+    let rows = rows.unwrap_or(0);
+    let mut files = RunOutput::new(&out, &record.scenario, record.columns, trace_rate)
+        .map_err(|e| write_error(&e))?;
+    let names = files.names().to_vec();
+    let summary = &record.summary;
+    py.detach(|| {
+        for k in 0..rows {
+            let mut row = TraceRow::default();
+            for ((_, _, set), values) in &floats {
+                set(&mut row, values[k]);
+            }
+            if let Some(s) = &stage {
+                row.stage = s[k];
+            }
+            files.push(&row).map_err(|e| {
+                ReportError::Output(nswrist_report::OutputError::Io {
+                    path: out.join(nswrist_report::RUN_FILES[0]),
+                    source: e,
+                })
+            })?;
+        }
+        files.finish(summary)
+    })
+    .map_err(|e| write_error(&e))?;
+    Ok(names)
 }

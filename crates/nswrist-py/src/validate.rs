@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use nswrist_report::OutputSet;
 use nswrist_validate::{Config, Partial, Shard};
 use pyo3::prelude::*;
 
@@ -84,12 +85,16 @@ pub fn write_report_files(
     let partial = merged(&parts)?;
     let files = py.detach(|| nswrist_report::validation_files(&partial).map(|(_, f)| f));
     let files = files.map_err(|e| value_error(&e))?;
-    std::fs::create_dir_all(&out)
-        .map_err(|e| value_error_in(&format!("cannot create {}", out.display()), &e))?;
-    for (name, bytes) in &files {
-        let path = out.join(name);
-        std::fs::write(&path, bytes)
-            .map_err(|e| value_error_in(&format!("cannot write {}", path.display()), &e))?;
-    }
-    Ok(files.into_iter().map(|(n, _)| n).collect())
+    let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+    // As the CLI writes them: all together, never through a symlink.
+    let written = py.detach(|| {
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        let mut set = OutputSet::create(&out, &names)?;
+        for (name, bytes) in &files {
+            set.put(name, bytes)?;
+        }
+        set.commit()
+    });
+    written.map_err(|e| crate::simulate::write_error(&e.into()))?;
+    Ok(names)
 }

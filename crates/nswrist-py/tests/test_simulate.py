@@ -89,3 +89,81 @@ def test_to_pandas():
 def test_scenarios_lists_builtins():
     names = nswrist.scenarios()
     assert "paper-smc" in names and "robot-smc" in names
+
+
+# The files of `nswrist simulate --out DIR`; none holds a time stamp, so every byte is
+# compared.
+@pytest.mark.parametrize(
+    "scenario, sets, rate",
+    [
+        ("paper-smc", {"duration": 6}, None),
+        ("robot-smc", {"duration": 4}, 100.0),
+        ("plan-track", {"duration": 3}, None),
+        ("plan-track", {"duration": 3, "mode": "continuous"}, 250),
+    ],
+)
+def test_written_files_equal_the_clis_bytes(cli, tmp_path, scenario, sets, rate):
+    args = ["simulate", "--scenario", scenario, "--out", str(tmp_path / "cli")]
+    for k, v in sets.items():
+        args += ["--set", f"{k}={v}"]
+    if rate is not None:
+        args += ["--trace-rate", str(rate)]
+    run_cli(cli, *args)
+    names = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    for must in ("trace.csv", "summary.json", "states.svg", "inputs.svg", "report.html"):
+        assert must in names
+    assert ("robot.svg" in names) == (scenario == "robot-smc")
+
+    streamed = nswrist.simulate(scenario, sets, out=tmp_path / "streamed", trace_rate=rate)
+    written = streamed.write(tmp_path / "written", trace_rate=rate)
+    assert sorted(written) == names
+    for folder in ("streamed", "written"):
+        assert sorted(p.name for p in (tmp_path / folder).iterdir()) == names, folder
+        for name in names:
+            got = (tmp_path / folder / name).read_bytes()
+            want = (tmp_path / "cli" / name).read_bytes()
+            assert got == want, f"{folder}/{name} differs from the CLI's"
+    # The Run itself keeps every sample whatever the trace rate.
+    assert len(streamed.trace["t"]) == streamed.summary["samples"]
+
+
+def test_write_refuses_unsafe_targets_and_leaves_nothing(tmp_path):
+    run = nswrist.simulate("paper-smc", duration=0.5)
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep")
+    (out / "summary.json").symlink_to(victim)
+    with pytest.raises(ValueError, match="summary.json: it is a symbolic link"):
+        run.write(out)
+    assert victim.read_text() == "keep"
+    assert [p.name for p in out.iterdir()] == ["summary.json"]
+    with pytest.raises(ValueError, match="symbolic link"):
+        nswrist.simulate("paper-smc", duration=0.5, out=out)
+    assert [p.name for p in out.iterdir()] == ["summary.json"]
+    with pytest.raises(ValueError, match="trace rate"):
+        run.write(tmp_path / "rate", trace_rate=-1.0)
+    assert not (tmp_path / "rate").exists()
+    # A folder under a regular file cannot be made: OSError, and nothing is made.
+    with pytest.raises(OSError):
+        run.write(victim / "below")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "victim.txt"]
+
+
+def test_write_checks_the_trace_and_needs_the_runs_record(tmp_path):
+    import pickle
+
+    run = nswrist.simulate("paper-smc", duration=0.5)
+    copy = pickle.loads(pickle.dumps(run))
+    assert copy.summary == run.summary
+    assert copy.trace["alpha"].tobytes() == run.trace["alpha"].tobytes()
+    with pytest.raises(ValueError, match="not made by simulate"):
+        copy.write(tmp_path / "a")
+    broken = nswrist.Run(dict(run.trace), run.summary, run.scenario, run._record)
+    del broken.trace["v2"]
+    with pytest.raises(ValueError, match="`v2` is missing"):
+        broken.write(tmp_path / "b")
+    broken.trace["v2"] = run.trace["v2"][:-1]
+    with pytest.raises(ValueError, match="`v2` has 500 rows"):
+        broken.write(tmp_path / "b")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 import nswrist
 from conftest import mask_wall_clock, run_cli
 
@@ -37,3 +39,14 @@ def test_report_files_equal_cli(cli, tmp_path):
         a = (tmp_path / "py" / name).read_bytes()
         b = (tmp_path / "cli" / name).read_bytes()
         assert mask_wall_clock(a) == mask_wall_clock(b), name
+
+    # A symlink among the targets: refused before anything is written, as the CLI does.
+    out = tmp_path / "linked"
+    out.mkdir()
+    victim = tmp_path / "victim.md"
+    victim.write_text("keep")
+    (out / "report.md").symlink_to(victim)
+    with pytest.raises(ValueError, match="report.md: it is a symbolic link"):
+        nswrist.write_report(part, out)
+    assert victim.read_text() == "keep"
+    assert [p.name for p in out.iterdir()] == ["report.md"]

@@ -59,12 +59,46 @@ class Run:
             scenario.toml.
     """
 
-    __slots__ = ("trace", "summary", "scenario")
+    __slots__ = ("trace", "summary", "scenario", "_record")
 
-    def __init__(self, trace: Dict[str, Any], summary: Dict[str, Any], scenario: str) -> None:
+    def __init__(
+        self,
+        trace: Dict[str, Any],
+        summary: Dict[str, Any],
+        scenario: str,
+        _record: Any = None,
+    ) -> None:
         self.trace = trace
         self.summary = summary
         self.scenario = scenario
+        self._record = _record
+
+    def write(
+        self, out: Union[str, "_os.PathLike[str]"], *, trace_rate: Optional[float] = None
+    ) -> List[str]:
+        """Write the run's files into directory ``out``, the same bytes as
+        ``nswrist simulate --out DIR`` (``--trace-rate`` as ``trace_rate``, rows per
+        second of trace.csv): trace.csv, summary.json, scenario.toml, states.svg,
+        inputs.svg, report.html and, on the robot plant, robot.svg. Returns their names.
+
+        The files are made from ``trace`` as it is now and from the run's own summary
+        and scenario; all appear together at the end, or none (an unsafe target, a
+        symlink say, raises ValueError; a failed write OSError, and leaves nothing).
+        Only a Run made by ``simulate()`` in this process can be written (an unpickled
+        one has lost its record: run it again with ``simulate(..., out=DIR)``).
+        """
+        if self._record is None:
+            raise ValueError(
+                "Run.write: this Run was not made by simulate() in this process; "
+                "use simulate(..., out=DIR)"
+            )
+        return _nswrist.write_run(
+            self._record, self.trace, _os.fspath(out), _rate(trace_rate)
+        )
+
+    def __reduce__(self) -> Any:
+        # The record is Rust data that does not pickle; the rest does.
+        return (Run, (self.trace, self.summary, self.scenario))
 
     def to_pandas(self) -> Any:
         """The trace as a ``pandas.DataFrame`` (columns in trace.csv's order).
@@ -113,6 +147,8 @@ def simulate(
     *,
     geometry: Optional[Geometry] = None,
     true_geometry: Optional[Geometry] = None,
+    out: Optional[Union[str, "_os.PathLike[str]"]] = None,
+    trace_rate: Optional[float] = None,
     **set_keys: Any,
 ) -> Run:
     """Run a closed-loop scenario, as ``nswrist simulate``, and return its ``Run``.
@@ -125,6 +161,10 @@ def simulate(
             for every key with its unit.
         geometry: the layout the estimator and controller use (``--geometry``).
         true_geometry: the wrist as built, robot plant (``--true-geometry``).
+        out: also write the run's files into this directory as the run streams, as
+            ``nswrist simulate --out DIR`` does (see ``Run.write``).
+        trace_rate: with ``out``, rows of trace.csv per second of simulated time
+            (``--trace-rate``); the returned trace keeps every sample.
         **set_keys: more overrides, with ``__`` for the dots:
             ``controller__z2_star="auto"``.
 
@@ -144,10 +184,30 @@ def simulate(
         raise ValueError(
             f"scenario: a {type(scenario).__name__} is not a name, a path or a dict"
         )
-    trace, summary, resolved = _nswrist.run_scenario(
-        spec, table, pairs, geometry, true_geometry
+    trace, summary, resolved, record = _nswrist.run_scenario(
+        spec,
+        table,
+        pairs,
+        geometry,
+        true_geometry,
+        None if out is None else _os.fspath(out),
+        _rate(trace_rate),
     )
-    return Run(trace, _json.loads(summary), resolved)
+    return Run(trace, _json.loads(summary), resolved, record)
+
+
+def _rate(trace_rate: Any) -> Optional[float]:
+    """``trace_rate`` as a float (or None), refused when it is not a number."""
+    if trace_rate is None:
+        return None
+    if isinstance(trace_rate, bool):
+        raise ValueError(f"trace_rate: expected rows per second, got {trace_rate!r}")
+    try:
+        return float(trace_rate)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"trace_rate: expected rows per second, got {trace_rate!r}"
+        ) from None
 
 
 def validate(

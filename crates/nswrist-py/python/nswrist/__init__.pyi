@@ -57,7 +57,14 @@ class Run:
     trace: Dict[str, npt.NDArray[Any]]
     summary: Dict[str, Any]
     scenario: str
-    def __init__(self, trace: Dict[str, Any], summary: Dict[str, Any], scenario: str) -> None: ...
+    def __init__(
+        self, trace: Dict[str, Any], summary: Dict[str, Any], scenario: str, _record: Any = ...
+    ) -> None: ...
+    def write(
+        self, out: Union[str, os.PathLike[str]], *, trace_rate: Optional[float] = ...
+    ) -> List[str]:
+        """Write trace.csv, summary.json, scenario.toml, the figures and report.html into
+        directory `out`: the bytes of `nswrist simulate --out DIR`. Returns the names."""
     def to_pandas(self) -> Any:
         """The trace as a pandas.DataFrame (needs pandas)."""
 
@@ -82,9 +89,12 @@ def simulate(
     *,
     geometry: Optional[Geometry] = ...,
     true_geometry: Optional[Geometry] = ...,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+    trace_rate: Optional[float] = ...,
     **set_keys: Any,
 ) -> Run:
-    """Run a scenario (built-in name, file or dict) with dotted or `__` overrides."""
+    """Run a scenario (built-in name, file or dict) with dotted or `__` overrides; with
+    `out`, also write its files there as `nswrist simulate --out` does."""
 
 def plan(
     start: ArrayLike,
