@@ -15,7 +15,7 @@ use nswrist_calib::{
 use nswrist_geometry::{Euler, Sig};
 use serde::Serialize;
 
-use crate::{Failure, args, csv_input, output};
+use crate::{Failure, args, csv_input};
 
 /// The columns of a measurement file, in any order (others are ignored).
 const COLUMNS: [&str; 5] = ["alpha", "beta", "gamma", "d1", "d2"];
@@ -119,15 +119,8 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
         ..CalibOptions::default()
     };
     let fit = calibrate(&nominal, &data, &options).map_err(|e| {
-        let text = match e.row().and_then(|row| lines.get(row).map(|l| (row, *l))) {
-            Some((row, line)) => {
-                let text = e.to_string();
-                let text = text
-                    .strip_prefix(&format!("row {row}: "))
-                    .unwrap_or(&text)
-                    .to_string();
-                format!("{name}:{line}: {text}")
-            }
+        let text = match e.row().and_then(|row| lines.get(row)) {
+            Some(line) => e.located(|_| format!("{name}:{line}")),
             None => format!("{name}: {e}"),
         };
         failure(&e, text)
@@ -205,7 +198,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             Sig(fit.rms_residual_nominal),
             nswrist_sim::geometry_to_toml_string(g)
         );
-        output::write_atomic(out, text.as_bytes())?;
+        nswrist_report::output::write_atomic(out, text.as_bytes())?;
         if !a.shared.json {
             println!("wrote {}", out.display());
         }

@@ -9,7 +9,9 @@ use nswrist_geometry::Sig;
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 use serde::Serialize;
 
-use crate::{args, csv_input, output};
+use nswrist_report::output::{self, OutputError, OutputSet};
+
+use crate::{args, csv_input};
 
 /// The largest mismatch, in metres, accepted between the first row of the record and the
 /// lengths of `--initial`.
@@ -184,20 +186,27 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let mut estimator = Estimator::new(geometry, r0, a.method, EstimatorOptions::default())?;
     // Rows stream from the record through the estimator to `--out`, which is renamed into
     // place only once the whole record has passed.
-    let mut file = a
+    let mut output = a
         .out
         .as_deref()
-        .map(output::OutputFile::create)
+        .map(|out| -> Result<_, OutputError> {
+            let (dir, name) = output::split(out)?;
+            let set = OutputSet::create(dir, &[name])?;
+            let file = set.file(name)?;
+            Ok((set, file))
+        })
         .transpose()?;
     let outcome = {
-        let mut csv = file.as_mut().map(|f| csv::Writer::from_writer(f.writer()));
+        let mut csv = output
+            .as_mut()
+            .map(|(_, file)| csv::Writer::from_writer(file));
         integrate(&mut record, &mut estimator, (first, q0), csv.as_mut())
     };
     let (samples, t_final, q_final) = match outcome {
         Ok(o) => o,
         Err(Fault::Input(e)) => return Err(e.into()),
-        Err(Fault::Write(e)) => match &file {
-            Some(f) => return Err(anyhow::Error::from(f.error(e)).into()),
+        Err(Fault::Write(e)) => match &output {
+            Some((_, f)) => return Err(anyhow::Error::from(f.error(e)).into()),
             None => return Err(anyhow::Error::from(e).into()),
         },
     };
@@ -206,8 +215,10 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
             "{name}: one row only: the record needs the initial pose and at least one more row to integrate"
         ))?;
     }
-    if let Some(file) = file {
-        file.commit()?;
+    if let Some((mut set, file)) = output {
+        crate::warn_stale(set.removed_stale());
+        set.stage(file);
+        set.commit()?;
     }
 
     let report = FkReport {

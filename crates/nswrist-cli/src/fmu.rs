@@ -14,7 +14,8 @@ use nswrist_sim::BUILTIN;
 use nswrist_sim::input::{InputError, InputKind, read_bytes, read_text};
 
 use crate::Failure;
-use crate::{elf, output};
+use crate::elf;
+use nswrist_report::output;
 
 /// Flags of `nswrist fmu`.
 #[derive(Debug, clap::Args)]

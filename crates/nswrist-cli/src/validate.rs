@@ -13,7 +13,9 @@ use nswrist_sim::input::{InputKind, read_text};
 use nswrist_validate::eta::Eta;
 use nswrist_validate::{Config, Fault, Partial, Shard};
 
-use crate::{Failure, args, output, simulate};
+use nswrist_report::output::{OutputSet, write_atomic};
+
+use crate::{Failure, args, simulate};
 
 /// Flags of `nswrist validate`.
 #[derive(Debug, clap::Args)]
@@ -189,7 +191,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
         let path = a.out.join(name);
         let mut text = serde_json::to_string(&partial)?;
         text.push('\n');
-        output::write_atomic(&path, text.as_bytes())?;
+        write_atomic(&path, text.as_bytes())?;
         println!(
             "wrote {} (merge with `nswrist validate merge DIR...`)",
             path.display()
@@ -248,19 +250,14 @@ fn merge(parts: &[PathBuf], out: &Path) -> Result<(), Failure> {
 
 fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
     let (report, files) = nswrist_report::validation_files(partial)?;
-    // Every target is checked, then every file written under its temporary name, before
-    // the first rename: a refused target leaves nothing behind.
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
-    output::prepare_dir(out, &names)?;
-    let mut staged = Vec::with_capacity(files.len());
+    // Every file is complete before the first goes into place.
+    let mut set = OutputSet::create(out, &names)?;
+    crate::warn_stale(set.removed_stale());
     for (name, bytes) in &files {
-        let mut file = output::OutputFile::create(&out.join(name))?;
-        std::io::Write::write_all(file.writer(), bytes).map_err(|e| file.error(e))?;
-        staged.push(file);
+        set.put(name, bytes)?;
     }
-    for file in staged {
-        file.commit()?;
-    }
+    set.commit()?;
     for s in &report.sections {
         println!("{:<14} {:<26} {} trials", s.name, s.verdict(), s.trials);
         if s.judged && !s.passed {
