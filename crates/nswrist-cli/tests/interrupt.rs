@@ -133,10 +133,10 @@ fn a_signal_at_any_moment_leaves_the_old_set_or_the_new_one() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `plan` writes its four files only after its own checks (the replay and the dense
-/// limit check, which take most of this plan's time): a plan interrupted before its end
-/// leaves no plan.csv or plan.svg, and no folder. The signal comes when plan.csv appears
-/// (it must not, before the end) or after 1.5 s.
+/// `plan` writes its four files only after its own checks, each to a temporary name: a
+/// plan interrupted before its end leaves no plan.csv or plan.svg, and no folder. This
+/// plan (900,001 rows) takes about 2 s here; the signal comes when plan.csv appears (it
+/// must not, before the end) or after 0.4 s.
 #[test]
 fn an_interrupted_plan_writes_nothing() {
     let base = scratch("int-plan");
@@ -151,14 +151,14 @@ fn an_interrupted_plan_writes_nothing() {
             "--objective",
             "feasible",
             "--time",
-            "300",
+            "3000",
             "--rate",
-            "1",
+            "300",
             "--out",
             out(&dir),
         ]);
         let start = Instant::now();
-        while !dir.join("plan.csv").exists() && start.elapsed() < Duration::from_millis(1500) {
+        while !dir.join("plan.csv").exists() && start.elapsed() < Duration::from_millis(400) {
             std::thread::sleep(Duration::from_millis(5));
         }
         assert!(
