@@ -23,6 +23,24 @@ def mask_wall_clock(data: bytes) -> bytes:
     return WALL_CLOCK.sub(lambda m: b'"' + m.group(1) + b'": <wall clock>', data)
 
 
+# Where a merged report lists the shard files it was made from (their names and digests):
+# pretty JSON in report.json, compact sorted JSON inside report.html, a list in report.md.
+PROVENANCE = [
+    re.compile(rb',\n  "merged_from": \[\n.*?\n  \]', re.S),
+    re.compile(rb'"merged_from":\[(?:\{[^{}]*\},?)+\],'),
+    re.compile(rb"Merged from:\n\n(?:- [^\n]*\n)+\n"),
+]
+
+
+def mask_provenance(data: bytes) -> bytes:
+    """`data` without the list of merged shard files, which only a merged report has;
+    fails if `data` holds such a list in none of the known forms."""
+    for pattern in PROVENANCE:
+        data = pattern.sub(b"", data)
+    assert b"merged_from" not in data and b"Merged from" not in data
+    return data
+
+
 @pytest.fixture(scope="session")
 def cli() -> str:
     """Path of the release `nswrist` binary ($NSWRIST_BIN, else target/release/nswrist)."""

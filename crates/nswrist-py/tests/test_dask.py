@@ -6,7 +6,7 @@ import importlib.util
 from distributed import Client, LocalCluster
 
 import nswrist
-from conftest import REPO, mask_wall_clock
+from conftest import REPO, mask_provenance, mask_wall_clock
 
 SAMPLES = 8
 SEED = 5
@@ -32,5 +32,8 @@ def test_dask_report_equals_single_process(tmp_path):
     for name in names:
         a = (tmp_path / "dask" / name).read_bytes()
         b = (tmp_path / "single" / name).read_bytes()
+        if name.startswith("report."):
+            assert b"shard" in a, name  # the merged files list their shards
+            a = mask_provenance(a)
         assert mask_wall_clock(a) == mask_wall_clock(b), name
     assert report["passed"] is True

@@ -4,7 +4,7 @@ its SLURM_ARRAY_TASK_ID, then the dependent merge job; the report equals one run
 import os
 import subprocess
 
-from conftest import REPO, mask_wall_clock, run_cli
+from conftest import REPO, mask_provenance, mask_wall_clock, run_cli
 
 SCRIPT = REPO / "examples" / "slurm" / "validate-array.sbatch"
 
@@ -23,6 +23,9 @@ def test_array_then_merge_equals_one_run(cli, tmp_path):
     for name in names:
         a = (tmp_path / "slurm" / name).read_bytes()
         b = (tmp_path / "one" / name).read_bytes()
+        if name.startswith("report."):
+            assert b"partial-2-of-3.json" in a, name  # the merged files list their shards
+            a = mask_provenance(a)
         assert mask_wall_clock(a) == mask_wall_clock(b), name
 
 

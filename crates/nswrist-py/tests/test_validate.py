@@ -21,6 +21,13 @@ def test_shards_merged_equal_one_run():
     parts = [nswrist.validate(samples=SAMPLES, seed=SEED, quick=True, shard=(i, 3)) for i in range(3)]
     assert all(p["shards"] == [i] for i, p in enumerate(parts))
     merged = nswrist.merge(reversed(parts))
+    # The merge names its parts in shard order, each with its digest; the rest is the run.
+    provenance = merged.pop("merged_from")
+    assert [(m["origin"], m["shards"]) for m in provenance] == [
+        ("partials[2]", [0]), ("partials[1]", [1]), ("partials[0]", [2]),
+    ]
+    assert [m["digest"] for m in provenance] == [p["digest"] for p in parts]
+    assert "merged_from" not in whole
     assert strip_wall_clock(merged) == strip_wall_clock(whole)
     assert merged["passed"] is True
 

@@ -646,7 +646,9 @@ pub fn run(cfg: &Config, progress: Progress<'_>) -> Result<Partial, ValidateErro
 /// Every partial is checked on its own ([`Partial::from_json`]: its digest, counts and
 /// results), then together: the same settings (seed, samples, quick, shard count, base
 /// scenario and its digest, fault, map side, timing), each shard once, and every shard
-/// 0..N present. Nothing is merged unless every check passes.
+/// 0..N present. Nothing is merged unless every check passes. The result lists the
+/// partials it was made from ([`Partial::merged_from`]), except for an unsharded run
+/// (shard count 1), whose merge is the run itself.
 ///
 /// # Errors
 /// [`ValidateError::Partial`] naming the file and the field at fault;
@@ -736,7 +738,10 @@ pub fn merge(parts: &[(String, Partial)]) -> Result<Partial, ValidateError> {
         })
         .collect();
     sources.sort_by_key(|m| m.shards.first().copied());
-    total.merged_from = sources;
+    // An unsharded run is its own whole: its report is the one `validate` writes.
+    if first.shard_count > 1 {
+        total.merged_from = sources;
+    }
     total.digest = total.content_digest();
     Ok(total)
 }

@@ -83,6 +83,10 @@ fn shards_merge_to_the_whole_run() {
         .map(|m| (m.origin.as_str(), m.shards[0]))
         .collect();
     assert_eq!(from, [("part 1", 0), ("part 2", 1), ("part 0", 2)]);
+    // An unsharded run merged alone is that run, with no provenance.
+    let alone = merge(&named(&[&whole])).unwrap();
+    assert!(alone.merged_from.is_empty());
+    assert_eq!(alone, whole);
     assert!(merge(&named(&[&parts[0], &parts[0], &parts[1], &parts[2]])).is_err());
     assert!(merge(&named(&[&parts[0], &parts[1]])).is_err());
     assert!(
