@@ -178,7 +178,11 @@ fn solved(summary: &RunSummary) -> Result<(), Failure> {
 
 fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
     // A run whose solver fails has no time worth reporting.
-    solved(&Simulation::new(scenario, nswrist_sim::Record::Summary)?.run().0)?;
+    solved(
+        &Simulation::new(scenario, nswrist_sim::Record::Summary)?
+            .run()
+            .0,
+    )?;
     let median = nswrist_bench::median_run_seconds(scenario, n)?;
     if json {
         println!(
