@@ -15,7 +15,7 @@ use nswrist_calib::{
 use nswrist_geometry::{Euler, Sig};
 use serde::Serialize;
 
-use crate::{Failure, args, csv_input};
+use crate::{Failure, args};
 
 /// The columns of a measurement file, in any order (others are ignored).
 const COLUMNS: [&str; 5] = ["alpha", "beta", "gamma", "d1", "d2"];
@@ -80,7 +80,12 @@ struct CalibrateReport {
 
 /// Read the measurements and the file line of each.
 fn read_data(path: &Path) -> anyhow::Result<(Vec<Measurement>, Vec<u64>)> {
-    let rows = csv_input::read_columns(path, "--data", COLUMNS, nswrist_calib::MAX_POSES as u64)?;
+    let rows = nswrist_sim::columns::read_columns(
+        path,
+        "--data",
+        COLUMNS,
+        nswrist_calib::MAX_POSES as u64,
+    )?;
     Ok(rows
         .into_iter()
         .map(|(line, [alpha, beta, gamma, d1, d2])| {

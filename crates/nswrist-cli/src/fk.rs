@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use nswrist_report::output::{self, OutputError, OutputSet};
 
-use crate::{args, csv_input};
+use crate::args;
 
 /// The largest mismatch, in metres, accepted between the first row of the record and the
 /// lengths of `--initial`.
@@ -66,7 +66,7 @@ struct Sample {
 
 /// The next row of the record, checked against the one before it.
 fn next_sample(
-    record: &mut csv_input::Columns<3>,
+    record: &mut nswrist_sim::columns::Columns<3>,
     prev: Option<&Sample>,
 ) -> anyhow::Result<Option<Sample>> {
     let Some((line, [t, d1, d2])) = record.next_row()? else {
@@ -118,7 +118,7 @@ impl From<anyhow::Error> for Fault {
 /// Integrate every row after `first` into `estimator`, writing `t,alpha,beta,gamma` of
 /// every row to `out`: the rows read and the last time and orientation.
 fn integrate<W: std::io::Write>(
-    record: &mut csv_input::Columns<3>,
+    record: &mut nswrist_sim::columns::Columns<3>,
     estimator: &mut Estimator,
     first: (Sample, nswrist_geometry::Euler),
     mut out: Option<&mut csv::Writer<W>>,
@@ -160,7 +160,7 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let q0 = args::euler(a.initial);
     args::check_beta(&q0, "--initial")?;
     let mut record =
-        csv_input::Columns::open(&a.lengths, "--lengths", ["t", "d1", "d2"], MAX_ROWS)?;
+        nswrist_sim::columns::Columns::open(&a.lengths, "--lengths", ["t", "d1", "d2"], MAX_ROWS)?;
     let name = record.name().to_string();
     let Some(first) = next_sample(&mut record, None)? else {
         Err(anyhow!("{name}: no samples after the header"))?

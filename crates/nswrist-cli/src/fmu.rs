@@ -14,7 +14,6 @@ use nswrist_sim::BUILTIN;
 use nswrist_sim::input::{InputError, InputKind, read_bytes, read_text};
 
 use crate::Failure;
-use crate::elf;
 use nswrist_report::output;
 
 /// Flags of `nswrist fmu`.
@@ -46,22 +45,6 @@ fn scenario_text(spec: &str) -> anyhow::Result<String> {
     bail!("scenario {spec} not found")
 }
 
-/// The symbols an FMU's library must export: the FMI 2.0 co-simulation calls an importer
-/// makes to run the cycle.
-pub const REQUIRED_SYMBOLS: [&str; 11] = [
-    "fmi2GetVersion",
-    "fmi2GetTypesPlatform",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2DoStep",
-    "fmi2GetReal",
-    "fmi2SetReal",
-    "fmi2Terminate",
-];
-
 /// The path of the library to pack: `--library`, or the one next to this executable.
 fn library_path(a: &FmuArgs) -> anyhow::Result<PathBuf> {
     match &a.library {
@@ -73,7 +56,7 @@ fn library_path(a: &FmuArgs) -> anyhow::Result<PathBuf> {
 }
 
 /// The library's bytes, refused unless it is an ELF shared object of this platform that
-/// exports every one of [`REQUIRED_SYMBOLS`].
+/// exports every call of `nswrist_fmu::library::REQUIRED_SYMBOLS`.
 fn library_bytes(path: &Path) -> anyhow::Result<Vec<u8>> {
     let bytes = match read_bytes(path, InputKind::Library) {
         Err(InputError::Missing { .. }) => bail!(
@@ -84,21 +67,8 @@ fn library_bytes(path: &Path) -> anyhow::Result<Vec<u8>> {
         ),
         other => other.context("--library")?,
     };
-    let exported = elf::exported_functions(&bytes)
-        .map_err(|why| anyhow::anyhow!("--library {}: {why}", path.display()))?;
-    let missing: Vec<&str> = REQUIRED_SYMBOLS
-        .iter()
-        .copied()
-        .filter(|s| !exported.iter().any(|e| e == s))
-        .collect();
-    if !missing.is_empty() {
-        bail!(
-            "--library {}: the shared object does not export {} of the FMU's functions: {}",
-            path.display(),
-            missing.len(),
-            missing.join(", ")
-        );
-    }
+    nswrist_fmu::library::check_library(&bytes)
+        .map_err(|e| anyhow::anyhow!("--library {}: {e}", path.display()))?;
     Ok(bytes)
 }
 

@@ -13,8 +13,6 @@
 mod args;
 mod bench;
 mod calibrate;
-mod csv_input;
-mod elf;
 mod fk;
 mod fmu;
 mod ik;

@@ -1,8 +1,9 @@
 //! FMI 2.0 co-simulation of the simulator's closed loop: the `fmi2…` entry points (this
 //! crate's shared library is the FMU's binary), the `modelDescription.xml` beside them
 //! ([`model_description`], written through serde from typed structs), and the archive
-//! ([`archive`]) that `nswrist fmu` writes. Kept apart from the C ABI of the robot-side
-//! cycle (`nswrist-ffi`), which links the core crates only.
+//! ([`archive`]) that `nswrist fmu` writes, with the check of the library it packs
+//! ([`library`]). Kept apart from the C ABI of the robot-side cycle (`nswrist-ffi`),
+//! which links the core crates only.
 //!
 //! The declarations follow the FMI 2.0 standard's `fmi2FunctionTypes.h` and
 //! `fmi2TypesPlatform.h` (written here, not copied). An instance reads the scenario TOML
@@ -28,6 +29,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use nswrist_sim::{Record, Scenario, Simulation, Step};
 use serde::Serialize;
+
+pub mod library;
 
 /// The file name (without `.so`) of the library in the FMU, and its `modelIdentifier`.
 pub const MODEL_IDENTIFIER: &str = "nswrist_fmu";
@@ -58,6 +61,10 @@ pub enum FmuError {
     Unsupported(String),
     /// The model description or the archive could not be written.
     Write(String),
+    /// The library to pack is not a shared object of this platform (what it is instead).
+    NotALibrary(String),
+    /// The library to pack lacks these FMI calls.
+    MissingExports(Vec<&'static str>),
 }
 
 impl std::fmt::Display for FmuError {
@@ -66,6 +73,13 @@ impl std::fmt::Display for FmuError {
             Self::Scenario(e) => write!(f, "scenario: {e}"),
             Self::Unsupported(why) => write!(f, "cannot make an FMU: {why}"),
             Self::Write(why) => write!(f, "cannot write the FMU: {why}"),
+            Self::NotALibrary(what) => f.write_str(what),
+            Self::MissingExports(missing) => write!(
+                f,
+                "the shared object does not export {} of the FMU's functions: {}",
+                missing.len(),
+                missing.join(", ")
+            ),
         }
     }
 }

@@ -68,12 +68,14 @@
 //! - [`Metrics`], [`Trace`], [`TraceWriter`]: what a run leaves.
 //! - [`KEYS`]: every scenario key with its unit, default and range.
 //! - [`bounds`]: the nesting and array bounds of a TOML text, checked before parsing.
-//! - [`input`]: bounded reads of input files (regular files only, a size limit per kind).
+//! - [`input`]: bounded reads of input files (regular files only, a size limit per kind);
+//!   [`columns`]: numeric CSV records read by column name, bounded, placed at `file:line`.
 #![deny(missing_docs)]
 
 mod blocks;
 pub mod bounds;
 mod build;
+pub mod columns;
 mod continuous;
 mod devices;
 mod disturbance;

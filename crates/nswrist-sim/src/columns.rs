@@ -1,20 +1,114 @@
-//! Numeric CSV input read by column name, streamed row by row, bounded, with every error
-//! placed at `file:line`.
+//! Numeric CSV records read by column name, streamed row by row, bounded, with every
+//! error placed at `file:line`: the limb-length records of `nswrist fk` and the poses of
+//! `nswrist calibrate`.
 //!
 //! The file must be a regular file within [`InputKind::Csv`]'s size limit
-//! ([`nswrist_sim::input`]), every line at most [`MAX_LINE`] bytes, and the rows at most
-//! the caller's count, so neither a huge file nor one endless line can take the memory.
+//! ([`crate::input`]), every line at most [`MAX_LINE`] bytes, and the rows at most the
+//! caller's count, so neither a huge file nor one endless line can take the memory.
+//! Columns are found by name (any order, others ignored), so a `nswrist simulate` trace
+//! is valid input wherever its columns fit.
+//!
+//! ```
+//! use nswrist_sim::columns::{Columns, ColumnsError};
+//! let dir = std::env::temp_dir().join(format!("nswrist-columns-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let path = dir.join("lengths.csv");
+//! std::fs::write(&path, "d2,t,d1\n0.30,0,0.31\n0.29,0.001,nan\n").unwrap();
+//! let mut rows = Columns::open(&path, "--lengths", ["t", "d1", "d2"], 10).unwrap();
+//! assert_eq!(rows.next_row().unwrap(), Some((2, [0.0, 0.31, 0.30])));
+//! let e = rows.next_row().unwrap_err();
+//! assert!(matches!(e, ColumnsError::NotFinite { line: 3, key: "d1", .. }));
+//! assert!(e.to_string().ends_with("lengths.csv:3: `d1` is not finite: `nan`"));
+//! std::fs::remove_dir_all(&dir).unwrap();
+//! ```
 
 use std::io::Read;
 use std::path::Path;
 
-use anyhow::{Context, anyhow, bail};
-use nswrist_sim::input::{Input, InputKind};
-
-use crate::args;
+use crate::input::{Input, InputError, InputKind};
 
 /// The longest line accepted, bytes (a `nswrist simulate` trace row is about 600).
 pub const MAX_LINE: usize = 64 << 10;
+
+/// The most characters of a user's text a message quotes.
+const QUOTED: usize = 40;
+
+/// Why a CSV record was refused; each variant names the file, and the line where it has
+/// one.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ColumnsError {
+    /// The file itself could not be read (the flag that named it is the message).
+    #[error("{flag}")]
+    Input {
+        /// The flag or key that gave the path, e.g. `--lengths`.
+        flag: String,
+        /// Why the file was not read.
+        #[source]
+        source: InputError,
+    },
+    /// The header lacks a column.
+    #[error("{file}:1: the header must name the columns `{expected}`, found `{found}`")]
+    Header {
+        /// The file.
+        file: String,
+        /// The columns required, comma-separated.
+        expected: String,
+        /// The header found (at most 40 characters of it).
+        found: String,
+    },
+    /// A CSV syntax, size, line-length or I/O error, at `place` (`file:line` or `file`).
+    #[error("{place}: {reason}")]
+    Read {
+        /// `file:line`, or `file` when the error has no line.
+        place: String,
+        /// The reader's or the file's reason.
+        reason: String,
+    },
+    /// More rows than the caller's cap.
+    #[error("{file}:{line}: more than {max} rows: a record holds at most {max} rows")]
+    TooManyRows {
+        /// The file.
+        file: String,
+        /// The line of the first row past the cap.
+        line: u64,
+        /// The cap.
+        max: u64,
+    },
+    /// A field that is not a number.
+    #[error("{file}:{line}: `{key}` is not a number: `{value}`")]
+    NotNumber {
+        /// The file.
+        file: String,
+        /// The line.
+        line: u64,
+        /// The column.
+        key: &'static str,
+        /// The field (at most 40 characters of it).
+        value: String,
+    },
+    /// A number that is NaN or infinite.
+    #[error("{file}:{line}: `{key}` is not finite: `{value}`")]
+    NotFinite {
+        /// The file.
+        file: String,
+        /// The line.
+        line: u64,
+        /// The column.
+        key: &'static str,
+        /// The field.
+        value: String,
+    },
+}
+
+/// At most [`QUOTED`] characters of `text`, with `...` when cut.
+fn quoted(text: &str) -> String {
+    if text.chars().count() <= QUOTED {
+        text.to_string()
+    } else {
+        format!("{}...", text.chars().take(QUOTED).collect::<String>())
+    }
+}
 
 /// A reader that refuses a line longer than [`MAX_LINE`] bytes.
 struct LineBounded<R> {
@@ -46,23 +140,6 @@ impl<R: Read> Read for LineBounded<R> {
     }
 }
 
-/// The rows of a CSV file as finite numbers from the columns named `keys`, in file order,
-/// each with its file line. Columns are found by name (any order, others ignored), so a
-/// `nswrist simulate` trace is valid input wherever its columns fit.
-#[derive(Debug)]
-pub struct Columns<const N: usize> {
-    reader: csv::Reader<LineBoundedInput>,
-    columns: [usize; N],
-    keys: [&'static str; N],
-    name: String,
-    record: csv::StringRecord,
-    rows: u64,
-    max_rows: u64,
-}
-
-/// The file under its line bound.
-type LineBoundedInput = LineBounded<Input>;
-
 impl<R> std::fmt::Debug for LineBounded<R> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LineBounded")
@@ -71,16 +148,36 @@ impl<R> std::fmt::Debug for LineBounded<R> {
     }
 }
 
+/// The rows of a CSV file as finite numbers from the columns named `keys`, in file order,
+/// each with its file line.
+#[derive(Debug)]
+pub struct Columns<const N: usize> {
+    reader: csv::Reader<LineBounded<Input>>,
+    columns: [usize; N],
+    keys: [&'static str; N],
+    name: String,
+    record: csv::StringRecord,
+    rows: u64,
+    max_rows: u64,
+}
+
 impl<const N: usize> Columns<N> {
-    /// Open `path` (given by `flag`, which prefixes the errors about the file itself) and
+    /// Open `path` (given by `flag`, which heads the errors about the file itself) and
     /// read its header; at most `max_rows` rows follow.
+    ///
+    /// # Errors
+    /// [`ColumnsError::Input`] when the file cannot be read, [`ColumnsError::Read`] for
+    /// an unreadable header, [`ColumnsError::Header`] when a column is missing.
     pub fn open(
         path: &Path,
         flag: &str,
         keys: [&'static str; N],
         max_rows: u64,
-    ) -> anyhow::Result<Self> {
-        let input = Input::open(path, InputKind::Csv).with_context(|| flag.to_string())?;
+    ) -> Result<Self, ColumnsError> {
+        let input = Input::open(path, InputKind::Csv).map_err(|source| ColumnsError::Input {
+            flag: flag.to_string(),
+            source,
+        })?;
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .from_reader(LineBounded {
@@ -95,13 +192,14 @@ impl<const N: usize> Columns<N> {
             .clone();
         let mut columns = [0usize; N];
         for (slot, key) in columns.iter_mut().zip(keys) {
-            *slot = headers.iter().position(|h| h == key).ok_or_else(|| {
-                anyhow!(
-                    "{name}:1: the header must name the columns `{}`, found `{}`",
-                    keys.join(","),
-                    args::short(&headers.iter().collect::<Vec<_>>().join(","))
-                )
-            })?;
+            *slot = headers
+                .iter()
+                .position(|h| h == key)
+                .ok_or_else(|| ColumnsError::Header {
+                    file: name.clone(),
+                    expected: keys.join(","),
+                    found: quoted(&headers.iter().collect::<Vec<_>>().join(",")),
+                })?;
         }
         Ok(Self {
             reader,
@@ -120,7 +218,11 @@ impl<const N: usize> Columns<N> {
     }
 
     /// The next row (its file line and values), or `None` at the end of the file.
-    pub fn next_row(&mut self) -> anyhow::Result<Option<(u64, [f64; N])>> {
+    ///
+    /// # Errors
+    /// [`ColumnsError::Read`], [`ColumnsError::TooManyRows`],
+    /// [`ColumnsError::NotNumber`], [`ColumnsError::NotFinite`].
+    pub fn next_row(&mut self) -> Result<Option<(u64, [f64; N])>, ColumnsError> {
         let more = self
             .reader
             .read_record(&mut self.record)
@@ -131,29 +233,28 @@ impl<const N: usize> Columns<N> {
         self.rows += 1;
         let line = self.record.position().map_or(0, |p| p.line());
         if self.rows > self.max_rows {
-            bail!(
-                "{}:{line}: more than {} rows: a record holds at most {} rows",
-                self.name,
-                self.max_rows,
-                self.max_rows
-            );
+            return Err(ColumnsError::TooManyRows {
+                file: self.name.clone(),
+                line,
+                max: self.max_rows,
+            });
         }
         let mut values = [0.0; N];
         for ((value, &column), key) in values.iter_mut().zip(&self.columns).zip(self.keys) {
             let field = self.record.get(column).unwrap_or_default();
-            let v: f64 = field.parse().map_err(|_| {
-                anyhow!(
-                    "{}:{line}: `{key}` is not a number: `{}`",
-                    self.name,
-                    args::short(field)
-                )
+            let v: f64 = field.parse().map_err(|_| ColumnsError::NotNumber {
+                file: self.name.clone(),
+                line,
+                key,
+                value: quoted(field),
             })?;
             if !v.is_finite() {
-                bail!(
-                    "{}:{line}: `{key}` is not finite: `{}`",
-                    self.name,
-                    args::short(field)
-                );
+                return Err(ColumnsError::NotFinite {
+                    file: self.name.clone(),
+                    line,
+                    key,
+                    value: quoted(field),
+                });
             }
             *value = v;
         }
@@ -162,12 +263,15 @@ impl<const N: usize> Columns<N> {
 }
 
 /// Every row of [`Columns::open`], collected (at most `max_rows`).
+///
+/// # Errors
+/// As [`Columns::open`] and [`Columns::next_row`].
 pub fn read_columns<const N: usize>(
     path: &Path,
     flag: &str,
     keys: [&'static str; N],
     max_rows: u64,
-) -> anyhow::Result<Vec<(u64, [f64; N])>> {
+) -> Result<Vec<(u64, [f64; N])>, ColumnsError> {
     let mut columns = Columns::open(path, flag, keys, max_rows)?;
     let mut rows = Vec::new();
     while let Some(row) = columns.next_row()? {
@@ -177,17 +281,21 @@ pub fn read_columns<const N: usize>(
 }
 
 /// A CSV error at its line (`what` when the error has no position): the reader's own
-/// message, or the file's ([`nswrist_sim::input::InputError`]) for an I/O error.
-fn located(name: &str, e: &csv::Error, what: &str) -> anyhow::Error {
+/// message, or the file's ([`InputError`]) for an I/O error.
+fn located(name: &str, e: &csv::Error, what: &str) -> ColumnsError {
     if let csv::ErrorKind::Io(io) = e.kind() {
         // The size limit, the line bound, or the operating system.
-        if let Some(inner) = io.get_ref() {
-            return anyhow!("{name}: {inner}");
-        }
-        return anyhow!("{name}: {what}: {io}");
+        let (place, reason) = match io.get_ref() {
+            Some(inner) => (name.to_string(), inner.to_string()),
+            None => (format!("{name}: {what}"), io.to_string()),
+        };
+        return ColumnsError::Read { place, reason };
     }
     let line = e.position().map_or(0, |p| p.line());
-    anyhow!("{name}:{line}: {e}")
+    ColumnsError::Read {
+        place: format!("{name}:{line}"),
+        reason: e.to_string(),
+    }
 }
 
 #[cfg(test)]
@@ -251,7 +359,7 @@ mod tests {
                     prop_assert!(rows.windows(2).all(|w| w[0].0 < w[1].0));
                 }
                 Err(e) => {
-                    let m = nswrist_sim::one_line(e.as_ref());
+                    let m = crate::one_line(&e);
                     prop_assert!(!m.contains('\n'), "{m}");
                     prop_assert!(m.contains("r.csv"), "{m}");
                 }
