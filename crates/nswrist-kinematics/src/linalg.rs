@@ -5,6 +5,15 @@ use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
+// The reciprocals of the series' denominators, rounded once.
+const R6: f64 = 1.0 / 6.0;
+const R12: f64 = 1.0 / 12.0;
+const R20: f64 = 1.0 / 20.0;
+const R30: f64 = 1.0 / 30.0;
+const R42: f64 = 1.0 / 42.0;
+const R56: f64 = 1.0 / 56.0;
+const R72: f64 = 1.0 / 72.0;
+
 /// One Newton step towards the polar factor (the nearest rotation), R ← R (3I − RᵀR) / 2.
 ///
 /// It removes the round-off that products and integrated sums of rotations accumulate:
@@ -48,13 +57,6 @@ impl So3Coefficients {
         if t2 < TAYLOR_THETA_SQUARED {
             // Products with the rounded reciprocals, not divisions (a division waits
             // 13-20 cycles): a relative change of an ulp in terms of at most θ²/6.
-            const R6: f64 = 1.0 / 6.0;
-            const R12: f64 = 1.0 / 12.0;
-            const R20: f64 = 1.0 / 20.0;
-            const R30: f64 = 1.0 / 30.0;
-            const R42: f64 = 1.0 / 42.0;
-            const R56: f64 = 1.0 / 56.0;
-            const R72: f64 = 1.0 / 72.0;
             Self {
                 a: 1.0 - t2 * R6 * (1.0 - t2 * R20 * (1.0 - t2 * R42)),
                 b: 0.5 * (1.0 - t2 * R12 * (1.0 - t2 * R30 * (1.0 - t2 * R56))),
@@ -132,14 +134,7 @@ pub const SERIES_LIMIT: f64 = 1.0 / 32.0;
 pub fn sin_cos_sinc(x: f64) -> (f64, f64, f64) {
     if x.abs() <= SERIES_LIMIT {
         let x2 = x * x;
-        // Products with the rounded reciprocals, not divisions.
-        const R6: f64 = 1.0 / 6.0;
-        const R12: f64 = 1.0 / 12.0;
-        const R20: f64 = 1.0 / 20.0;
-        const R30: f64 = 1.0 / 30.0;
-        const R42: f64 = 1.0 / 42.0;
-        const R56: f64 = 1.0 / 56.0;
-        const R72: f64 = 1.0 / 72.0;
+        // Products with the rounded reciprocals (`R6`, ...), not divisions.
         let sinc = 1.0 - x2 * R6 * (1.0 - x2 * R20 * (1.0 - x2 * R42 * (1.0 - x2 * R72)));
         let cos = 1.0 - 0.5 * x2 * (1.0 - x2 * R12 * (1.0 - x2 * R30 * (1.0 - x2 * R56)));
         (x * sinc, cos, sinc)

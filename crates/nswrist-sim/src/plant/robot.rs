@@ -241,13 +241,9 @@ mod tests {
     use super::*;
     use crate::disturbance::DisturbanceSpec;
 
-    /// The table-driven stage values against `fill` at the same times, over many blocks
-    /// of the table, for every kind of disturbance (random: eight sinusoids). Both round
-    /// the phase's time (t = k·h, or the block's start plus i·h) to an ulp of t, so
-    /// beyond a few ulp of the values they may differ by Σ|a·ω|·ulp(t).
-    #[test]
-    fn sampled_disturbance_is_fill_to_round_off() {
-        let specs = [
+    /// One disturbance of every kind (random: eight sinusoids).
+    fn every_kind() -> [DisturbanceSpec; 5] {
+        [
             DisturbanceSpec::None,
             DisturbanceSpec::Constant { value: -0.2 },
             DisturbanceSpec::default_for("sine").unwrap_or_default(),
@@ -257,7 +253,16 @@ mod tests {
                 phase: 0.4,
             },
             DisturbanceSpec::default_for("random").unwrap_or_default(),
-        ];
+        ]
+    }
+
+    /// The table-driven stage values against `fill` at the same times, over many blocks
+    /// of the table, for every kind of disturbance (random: eight sinusoids). Both round
+    /// the phase's time (t = k·h, or the block's start plus i·h) to an ulp of t, so
+    /// beyond a few ulp of the values they may differ by Σ|a·ω|·ulp(t).
+    #[test]
+    fn sampled_disturbance_is_fill_to_round_off() {
+        let specs = every_kind();
         let h = 1e-3;
         for spec in specs {
             let d = Disturbance::new(&spec).unwrap_or_else(|e| panic!("{spec:?}: {e}"));
@@ -282,17 +287,7 @@ mod tests {
 
     #[test]
     fn sample_disturbances_are_fill_to_round_off() {
-        let specs = [
-            DisturbanceSpec::None,
-            DisturbanceSpec::Constant { value: -0.2 },
-            DisturbanceSpec::default_for("sine").unwrap_or_default(),
-            DisturbanceSpec::Sine {
-                amplitude: 0.3,
-                frequency: 200.0,
-                phase: 0.4,
-            },
-            DisturbanceSpec::default_for("random").unwrap_or_default(),
-        ];
+        let specs = every_kind();
         for spec in specs {
             let d = Disturbance::new(&spec).unwrap_or_else(|e| panic!("{spec:?}: {e}"));
             let bound = d.bound().max(1.0);
