@@ -1,0 +1,104 @@
+//! The one error type of the design layer.
+
+use nswrist_geometry::{GeometryError, Sig};
+
+/// Why a workspace analysis or a design could not run.
+///
+/// Every variant names the parameter at fault as the CLI's flag and the Python keyword
+/// spell it (`c`, `stroke`, `grid`, …).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DesignError {
+    /// A number out of its range.
+    #[error("`{parameter}` = {value}: expected {expected}", value = Sig(*value))]
+    OutOfRange {
+        /// The parameter, e.g. `c` or `stroke`.
+        parameter: &'static str,
+        /// The value given.
+        value: f64,
+        /// The range it must lie in.
+        expected: &'static str,
+    },
+    /// A count out of its range.
+    #[error("`{parameter}` = {value}: expected {expected}")]
+    CountOutOfRange {
+        /// The parameter, e.g. `grid` or `samples`.
+        parameter: &'static str,
+        /// The value given.
+        value: u64,
+        /// The range it must lie in.
+        expected: &'static str,
+    },
+    /// A pair `[min, max]` whose ends are out of order.
+    #[error("`{parameter}` = [{min}, {max}]: expected min < max", min = Sig(*min), max = Sig(*max))]
+    EmptyRange {
+        /// The parameter, e.g. `stroke` or `bounds.base_radius`.
+        parameter: &'static str,
+        /// The lower end given.
+        min: f64,
+        /// The upper end given.
+        max: f64,
+    },
+    /// Partial results that do not belong together.
+    #[error("cannot merge workspace shards: {0}")]
+    Mismatch(String),
+    /// The optimiser failed (its own message).
+    #[error("optimiser: {0}")]
+    Optimiser(String),
+    /// A geometry refused by the geometry layer.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+}
+
+impl DesignError {
+    /// The parameter the error is about (`c`, `stroke`, `bounds.base_radius`, …), if any.
+    pub fn parameter(&self) -> Option<&'static str> {
+        match self {
+            Self::OutOfRange { parameter, .. }
+            | Self::CountOutOfRange { parameter, .. }
+            | Self::EmptyRange { parameter, .. } => Some(parameter),
+            _ => None,
+        }
+    }
+}
+
+/// `x` finite and inside `[lo, hi]`, else [`DesignError::OutOfRange`].
+pub(crate) fn in_range(
+    parameter: &'static str,
+    x: f64,
+    lo: f64,
+    hi: f64,
+    expected: &'static str,
+) -> Result<f64, DesignError> {
+    if x.is_finite() && (lo..=hi).contains(&x) {
+        Ok(x)
+    } else {
+        Err(DesignError::OutOfRange {
+            parameter,
+            value: x,
+            expected,
+        })
+    }
+}
+
+/// A finite `[min, max]` with min < max, else an error naming `parameter`.
+pub(crate) fn interval(parameter: &'static str, r: [f64; 2]) -> Result<[f64; 2], DesignError> {
+    for x in r {
+        if !x.is_finite() {
+            return Err(DesignError::OutOfRange {
+                parameter,
+                value: x,
+                expected: "finite numbers",
+            });
+        }
+    }
+    if r[0] < r[1] {
+        Ok(r)
+    } else {
+        Err(DesignError::EmptyRange {
+            parameter,
+            min: r[0],
+            max: r[1],
+        })
+    }
+}
