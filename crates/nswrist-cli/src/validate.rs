@@ -39,6 +39,10 @@ pub struct ValidateArgs {
     /// Base scenario (built-in name or file): geometry, gains, goal, duration, sample time.
     #[arg(long, default_value = "paper-smc")]
     scenario: String,
+    /// The wrist (a geometry TOML file, e.g. one written by `nswrist design`): replaces
+    /// the base scenario's `[geometry]`, so every section runs on it.
+    #[arg(long)]
+    geometry: Option<PathBuf>,
     /// Run only trial indices ≡ I (mod N) and write a partial result to merge later.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
@@ -174,7 +178,10 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
             a.samples
         };
     let mut cfg = Config::with_mode(samples, a.seed, a.quick)?;
-    let (base, source) = simulate::load_located(&a.scenario, &[])?;
+    let (mut base, source) = simulate::load_located(&a.scenario, &[])?;
+    if let Some(path) = &a.geometry {
+        base.geometry = Some(args::geometry(Some(path))?);
+    }
     // Refused at its file line, before any trial.
     base.validate().map_err(|e| source.locate(e))?;
     cfg.base = base;

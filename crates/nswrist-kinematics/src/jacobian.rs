@@ -270,6 +270,24 @@ impl HorizontalBlock {
         ))
     }
 
+    /// The 2-norm condition number of the block of D⁻¹N: the map (ω_x, ω_y) ↦ (ḋ₁, ḋ₂),
+    /// which is also the incremental FK's Newton matrix ∂(d₁, d₂)/∂(φx, φy) at φ = 0
+    /// (eqs. 6–7 with the errata's left increment). Infinite at a singularity.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::Jacobian;
+    /// let block = Jacobian::at(&Geometry::default(), &Rotation3::identity()).horizontal();
+    /// // At home the two rows are orthogonal and of equal norm.
+    /// assert!((block.condition() - 1.0).abs() < 1e-12);
+    /// ```
+    ///
+    /// Reference: eqs. 6–7, 10–11.
+    pub fn condition(&self) -> f64 {
+        condition2(&self.scaled())
+    }
+
     /// D⁻¹N restricted to the block: the map (ω_x, ω_y) ↦ (ḋ₁, ḋ₂) when ω_z = 0.
     fn scaled(&self) -> Matrix2<f64> {
         Matrix2::new(

@@ -7,7 +7,7 @@ use serde_json::json;
 use nswrist_geometry::{Geometry, Sig};
 use nswrist_sim::{Scenario, Simulation};
 
-use super::regulation::{scenario_repro, share};
+use super::regulation::{geometry_of, scenario_repro, share};
 use crate::check::{AtMost, Check, power_line};
 use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
@@ -39,8 +39,8 @@ impl Check for Calibration {
         (cfg.samples / 100).max(2)
     }
 
-    fn trial(&self, _cfg: &Config, index: u64, d: &mut Stream) -> CalibrationAcc {
-        one_wrist(index, d)
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> CalibrationAcc {
+        one_wrist(&geometry_of(&cfg.base), index, d)
     }
 
     fn judge(&self, ca: &CalibrationAcc) -> Section {
@@ -128,7 +128,7 @@ accumulator! {
 /// noise in [2e-6, 2e-5] m and angle noise in [2e-5, 2e-4] rad, 300 poses over the
 /// workspace; then `robot-smc-miscalibrated` on that wrist with the nominal and with the
 /// fitted geometry.
-fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
+fn one_wrist(nominal: &Geometry, index: u64, d: &mut Stream) -> CalibrationAcc {
     use nswrist_calib::{
         CalibOptions, Noise, PoseBox, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, TRIAL_POSES,
         calibrate, parameters, perturbed_geometry, synthetic_data,
@@ -144,13 +144,13 @@ fn one_wrist(index: u64, d: &mut Stream) -> CalibrationAcc {
     };
     // The trial's inputs as values: nothing but this crate's trial draws the wrist.
     let inputs = Repro::Inputs(format!(
-        "# {} trial {index}: the wrist is nswrist_calib::perturbed_geometry(default layout, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, seed, 0),\n\
-         # its data synthetic_data(truth, PoseBox::WORKSPACE, TRIAL_POSES, noise, seed, 1), fitted by calibrate from the default layout;\n\
-         # then robot-smc-miscalibrated with that truth as true_geometry, believing the default and then the fitted geometry\n\
+        "# {} trial {index}: the wrist is nswrist_calib::perturbed_geometry(the base scenario's layout, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, seed, 0),\n\
+         # its data synthetic_data(truth, PoseBox::WORKSPACE, TRIAL_POSES, noise, seed, 1), fitted by calibrate from that layout;\n\
+         # then robot-smc-miscalibrated with that truth as true_geometry, believing that layout and then the fitted geometry\n\
          seed = {seed}\nreading_std = {}\nangle_std = {}\n",
         Calibration::NAME, noise.reading_std, noise.angle_std
     ));
-    let nominal = Geometry::default();
+    let nominal = nominal.clone();
     let truth = match perturbed_geometry(&nominal, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, seed, 0) {
         Ok(g) => g,
         Err(e) => {

@@ -4,7 +4,9 @@
 use serde_json::{Value, json};
 
 use nswrist_geometry::Euler;
-use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths, orientation_error};
+use nswrist_kinematics::{
+    Estimator, EstimatorOptions, FkMethod, Jacobian, limb_lengths, orientation_error,
+};
 
 use super::regulation::geometry_of;
 use crate::check::{Band, Check, Figure, Plot, Within};
@@ -15,8 +17,11 @@ use crate::{Config, Section, accumulator};
 
 /// Sample periods of the check, s.
 pub const DRIFT_PERIODS: [f64; 3] = [0.02, 0.01, 0.005];
-/// Draws of a trial's motion before one that stays inside the workspace is taken.
+/// Draws of a trial's motion before one that stays well conditioned is taken.
 pub const MAX_DRAWS: usize = 64;
+/// A motion that passes a pose whose FK Newton matrix (the horizontal block of D⁻¹N) has
+/// a condition number above this is drawn again.
+pub const MAX_MOTION_CONDITION: f64 = 1e3;
 /// The mean fitted order the screw method must show.
 pub const ORDER_SCREW: Within = Within(1.8, 2.2);
 /// The mean fitted order the magnus method must show.
@@ -49,6 +54,8 @@ accumulator! {
         pub log_error_magnus: [Stat; 3],
         /// Trials in which an FK step was refused.
         pub refused: u64,
+        /// Motions drawn again because they passed an ill-conditioned FK Newton matrix.
+        pub redrawn: u64,
         /// The first failing trial.
         pub first_failure: FirstFailure,
     }
@@ -86,17 +93,19 @@ impl Check for FkDrift {
         let per = (finest / 1e-4).round() as usize;
         let h = finest / per as f64;
         let n = (duration / finest).round() as usize;
-        // A motion is drawn again (from the same trial stream) until it stays inside the
-        // workspace |α|, |β| ≤ c: the waves alone can carry α to ±2.7 rad, and near
-        // |α| = 1.43 rad the default wrist's FK Newton matrix is singular (at 10⁵
-        // samples, 10 of 2000 such trials were refused, one drifted 0.19 rad).
-        let mut draws = 0;
+        // The waves' amplitudes are capped so that the motion stays inside the workspace
+        // |α|, |β| ≤ c by construction (α and β follow their waves exactly; γ is free). A
+        // motion is drawn again (from the same trial stream) only when it passes a pose
+        // where the wrist's FK Newton matrix has a condition number above
+        // MAX_MOTION_CONDITION: there neither FK method is meant to work (the default
+        // wrist is singular near (0.7, −0.8, 2.09) inside its workspace).
+        let mut redrawn = 0;
         let (q0, [(a1, w1, p1), (a2, w2, p2)], truth) = loop {
-            draws += 1;
+            let c = bound;
             let q0 = [
-                trial::symmetric(d, 0.5),
-                trial::symmetric(d, 0.5),
-                trial::symmetric(d, 1.0),
+                trial::symmetric(d, 0.5 * c),
+                trial::symmetric(d, 0.5 * c),
+                trial::symmetric(d, std::f64::consts::PI),
             ];
             let mut wave = || {
                 (
@@ -105,7 +114,11 @@ impl Check for FkDrift {
                     trial::uniform(d, 0.0, 6.3),
                 )
             };
-            let waves = [wave(), wave()];
+            let (mut first, mut second) = (wave(), wave());
+            // |α(t) − α0| ≤ (a1/w1)(1 + |cos p1|), |β(t) − β0| ≤ (a2/w2)(1 + |sin p2|).
+            first.0 = first.0.min((c - q0[0].abs()) * first.1 / (1.0 + first.2.cos().abs()));
+            second.0 = second.0.min((c - q0[1].abs()) * second.1 / (1.0 + second.2.sin().abs()));
+            let waves = [first, second];
             let [(a1, w1, p1), (a2, w2, p2)] = waves;
             let rate = |t: f64, x: &[f64; 3]| {
                 let v1 = a1 * (w1 * t + p1).sin();
@@ -120,17 +133,22 @@ impl Check for FkDrift {
                 }
                 truth.push(x);
             }
-            let inside = truth
-                .iter()
-                .all(|x| x[0].abs() <= bound && x[1].abs() <= bound);
-            // Bounded, so a base scenario with a tiny c cannot loop for ever; such a
-            // motion is then run as drawn and its refusals are reported.
-            if inside || draws == MAX_DRAWS {
+            let conditioned = truth.iter().all(|x| {
+                Jacobian::at(&g, &Euler::from_array(*x).rotation())
+                    .horizontal()
+                    .condition()
+                    <= MAX_MOTION_CONDITION
+            });
+            // Bounded, so a wrist singular everywhere cannot loop for ever; such a motion
+            // is then run as drawn and its refusals are reported.
+            if conditioned || redrawn + 1 == MAX_DRAWS {
                 break (q0, waves, truth);
             }
+            redrawn += 1;
         };
         let mut acc = DriftAcc {
             trials: 1,
+            redrawn: redrawn as u64,
             ..DriftAcc::default()
         };
         let last = Euler::from_array(truth[n]).rotation();
@@ -196,12 +214,17 @@ impl Check for FkDrift {
                 "screw": geo(&f.log_error_screw),
                 "magnus": geo(&f.log_error_magnus),
                 "refused": f.refused,
+                "redrawn": f.redrawn,
             }),
             thresholds: vec![
                 format!("mean fitted order of screw in {ORDER_SCREW}"),
                 format!("mean fitted order of magnus in {ORDER_MAGNUS}"),
                 "no FK step refused".into(),
-                "motions redrawn until |alpha|, |beta| <= c throughout (the workspace bound of the base scenario)".into(),
+                "motions inside |alpha|, |beta| <= c by construction (the workspace bound of the base scenario), gamma0 in [-pi, pi]".into(),
+                format!(
+                    "a motion passing an FK Newton matrix of condition > {} is drawn again (at most {MAX_DRAWS} draws); redraws reported, not judged",
+                    nswrist_geometry::Sig(MAX_MOTION_CONDITION)
+                ),
             ],
             ..Section::failure(&f.first_failure)
         }
