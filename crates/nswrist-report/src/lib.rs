@@ -15,11 +15,13 @@
 //! - [`validate_html`] and [`validation_files`] (`nswrist validate`): every section with
 //!   its verdict, thresholds and figures, the charts with hover read-outs, and the static
 //!   SVG figures of [`validate_svg`];
+//! - [`workspace_svgs`] and [`workspace_html`] (`nswrist workspace`): the maps of a
+//!   workspace analysis, a heat map per γ slice, and the 3D view through the worst pose;
 //! - [`output`]: files written under temporary names and renamed into place together,
 //!   never through a symlink or onto a device, and removed with the folders made for
 //!   them when a run is refused, fails or is interrupted.
 //!
-//! Three pages share one stylesheet and one script, both kept as source files under
+//! The pages share one stylesheet and one script, both kept as source files under
 //! `assets/` and inlined with `include_str!`.
 //!
 //! Invariants:
@@ -56,6 +58,7 @@ pub mod plot;
 mod run;
 mod validate;
 pub mod validate_svg;
+mod workspace;
 
 pub use figures::{FigureData, FigureSetup};
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
@@ -64,6 +67,7 @@ pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table
 pub use plan::plan_html;
 pub use run::{ROBOT_FILE, RUN_FILES, RunOutput, run_files, trace_stride, write_run};
 pub use validate::{NamedFiles, validate_html, validation_files};
+pub use workspace::{workspace_html, workspace_svgs};
 
 use nswrist_geometry::Geometry;
 
