@@ -14,6 +14,7 @@ mod args;
 mod bench;
 mod calibrate;
 mod csv_input;
+mod design;
 mod elf;
 mod fk;
 mod fmu;
@@ -21,6 +22,7 @@ mod ik;
 mod plan;
 mod simulate;
 mod validate;
+mod workspace;
 
 use std::process::ExitCode;
 
@@ -63,6 +65,15 @@ enum Command {
     /// Monte Carlo validation of every claim, with a report (see `cargo xtask validate`).
     #[command(allow_negative_numbers = true)]
     Validate(validate::ValidateArgs),
+    /// Workspace analysis: cond(D^-1 N), the FK Newton matrix, limb lengths against the
+    /// stroke and the speed needed, over |alpha|, |beta| <= c and every gamma; the singular
+    /// set; maps per gamma slice.
+    #[command(allow_negative_numbers = true)]
+    Workspace(workspace::WorkspaceArgs),
+    /// Optimal design: a joint layout whose worst cond(D^-1 N) over the workspace is
+    /// smallest, within bounds, under stroke, separation, clearance and home constraints.
+    #[command(allow_negative_numbers = true)]
+    Design(design::DesignArgs),
     /// Wall-clock timings: scenario runs, a robot sample, FK and controller steps, Monte
     /// Carlo trials/s on 1 and 2 threads (medians; never judged).
     #[command(allow_negative_numbers = true)]
@@ -97,6 +108,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Plan(a) => plan::run(&a),
         Command::Scenarios(a) => simulate::scenarios(&a),
         Command::Validate(a) => validate::run(&a),
+        Command::Workspace(a) => workspace::run(&a),
+        Command::Design(a) => design::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Fmu(a) => fmu::run(&a),
     }

@@ -1,0 +1,327 @@
+//! `nswrist design`: a joint layout with a well-conditioned workspace (`nswrist-design`),
+//! written as the geometry TOML that `simulate --geometry`, `calibrate`, `validate
+//! --geometry` and the C ABI's `NswristConfig` take, with its figures beside the default's.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use nswrist_design::{
+    Design, DesignSpec, JointBounds, LayoutFigures, Objective, ParetoFigure, Sampling, Symmetry,
+};
+use nswrist_geometry::{Geometry, Sig};
+
+use crate::workspace::{flag_error, pair, summary_lines};
+use crate::{Failure, args, output};
+
+/// Flags of `nswrist design`.
+#[derive(Debug, clap::Args)]
+pub struct DesignArgs {
+    /// The workspace bound c: |alpha|, |beta| <= c, every gamma, rad.
+    #[arg(long, default_value_t = 1.0)]
+    c: f64,
+    /// The actuator stroke MIN,MAX, m: every limb inside it at every pose.
+    #[arg(long, default_value = "0.15,0.6", value_parser = pair)]
+    stroke: [f64; 2],
+    /// Radius MIN,MAX of the base joints about the z axis, m.
+    #[arg(long, default_value = "0.05,0.4", value_parser = pair)]
+    base_radius: [f64; 2],
+    /// Height MIN,MAX of the base joints, m.
+    #[arg(long, default_value = "-0.4,0.1", value_parser = pair)]
+    base_height: [f64; 2],
+    /// Radius MIN,MAX of the platform joints (platform frame), m.
+    #[arg(long, default_value = "0.02,0.3", value_parser = pair)]
+    platform_radius: [f64; 2],
+    /// Height MIN,MAX of the platform joints (platform frame), m.
+    #[arg(long, default_value = "-0.1,0.3", value_parser = pair)]
+    platform_height: [f64; 2],
+    /// Angle MIN,MAX of joint 1 of each body about z, rad (joint 2: mirrored, or in
+    /// [-MAX, -MIN] with --symmetry none).
+    #[arg(long, default_value = "0,3.141592653589793", value_parser = pair)]
+    angle: [f64; 2],
+    /// `mirror` (joint 2 is joint 1 mirrored in the x-z plane) or `none`.
+    #[arg(long, value_enum, default_value = "mirror")]
+    symmetry: SymmetryArg,
+    /// The least distance between the two joints of one body, m.
+    #[arg(long, default_value_t = 0.05)]
+    min_separation: f64,
+    /// The least distance from O to a limb at any pose (sphere radius plus margin), m.
+    #[arg(long, default_value_t = 0.03)]
+    min_clearance: f64,
+    /// The largest cond(D^-1 N) allowed at home.
+    #[arg(long, default_value_t = 10.0)]
+    max_home_condition: f64,
+    /// A layout is a solution when its worst cond(D^-1 N) is at most this.
+    #[arg(long, default_value_t = 50.0)]
+    target: f64,
+    /// `condition` (the worst cond(D^-1 N)) or `mix` (with --weights).
+    #[arg(long, value_enum, default_value = "condition")]
+    objective: ObjectiveArg,
+    /// Weights of log10(worst condition), stroke use and speed needed, for --objective mix.
+    #[arg(long, default_value = "1,1,1", value_delimiter = ',')]
+    weights: Vec<f64>,
+    /// Seed of the particle swarm.
+    #[arg(long, default_value_t = 1, value_parser = args::whole_number)]
+    seed: u64,
+    /// Particles of the swarm.
+    #[arg(long, default_value_t = 48, value_parser = args::whole_number)]
+    particles: u64,
+    /// Iterations of the swarm.
+    #[arg(long, default_value_t = 120, value_parser = args::whole_number)]
+    iterations: u64,
+    /// Iterations of the Nelder-Mead polish.
+    #[arg(long, default_value_t = 300, value_parser = args::whole_number)]
+    polish: u64,
+    /// The grid the search sees: points on the alpha, beta, gamma axes.
+    #[arg(long, default_value = "13,13,19", value_parser = crate::workspace::counts)]
+    search_grid: [u64; 3],
+    /// The grid the result is judged on (the default is `nswrist workspace`'s).
+    #[arg(long, default_value = "41,41,37", value_parser = crate::workspace::counts)]
+    check_grid: [u64; 3],
+    /// Also a Pareto front of the worst condition against `stroke` use or `speed` needed.
+    #[arg(long, value_enum)]
+    pareto: Option<ParetoArg>,
+    /// Points of the Pareto front (one weighted search each).
+    #[arg(long, default_value_t = 5, value_parser = args::whole_number)]
+    pareto_points: u64,
+    /// Output directory: designed.toml, design.json, design.md.
+    #[arg(long, default_value = "out/design")]
+    out: PathBuf,
+    /// Print the design as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum SymmetryArg {
+    Mirror,
+    None,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ObjectiveArg {
+    Condition,
+    Mix,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ParetoArg {
+    Stroke,
+    Speed,
+}
+
+fn grid([alpha, beta, gamma]: [u64; 3]) -> Sampling {
+    Sampling::Grid { alpha, beta, gamma }
+}
+
+fn spec(a: &DesignArgs) -> anyhow::Result<DesignSpec> {
+    let objective = match a.objective {
+        ObjectiveArg::Condition => Objective::Condition,
+        ObjectiveArg::Mix => {
+            let [condition, stroke, speed] =
+                <[f64; 3]>::try_from(a.weights.as_slice()).map_err(|_| {
+                    anyhow::anyhow!(
+                        "--weights: expected three weights (condition, stroke, speed), found {}",
+                        a.weights.len()
+                    )
+                })?;
+            Objective::Mix {
+                condition,
+                stroke,
+                speed,
+            }
+        }
+    };
+    let spec = DesignSpec {
+        bounds: JointBounds {
+            base_radius: a.base_radius,
+            base_height: a.base_height,
+            platform_radius: a.platform_radius,
+            platform_height: a.platform_height,
+            angle: a.angle,
+        },
+        symmetry: match a.symmetry {
+            SymmetryArg::Mirror => Symmetry::Mirror,
+            SymmetryArg::None => Symmetry::None,
+        },
+        min_separation: a.min_separation,
+        min_clearance: a.min_clearance,
+        max_home_condition: a.max_home_condition,
+        target_condition: a.target,
+        objective,
+        seed: a.seed,
+        particles: a.particles,
+        iterations: a.iterations,
+        polish_iterations: a.polish,
+        search_grid: grid(a.search_grid),
+        check_grid: grid(a.check_grid),
+        ..DesignSpec::new(a.c, a.stroke)
+    };
+    spec.validate().map_err(flag_error)?;
+    Ok(spec)
+}
+
+/// The figures of the design beside the default's, as Markdown.
+fn markdown(d: &Design) -> String {
+    let mut s = String::new();
+    let (f, g) = (&d.figures, &d.default_figures);
+    let _ = writeln!(s, "# nswrist design\n");
+    let _ = writeln!(
+        s,
+        "{}\n",
+        if d.solved {
+            format!(
+                "**Solved**: worst cond(D⁻¹N) {} <= {} over |α|, |β| <= {} rad and every γ ({} poses), every constraint met.",
+                Sig(f.worst_condition),
+                Sig(d.spec.target_condition),
+                Sig(d.spec.c),
+                d.report.poses
+            )
+        } else {
+            format!(
+                "**No layout found** within the bounds that meets the target {} and every constraint: the best found has worst cond(D⁻¹N) {} and a constraint violation of {} (0 = none). The search is a heuristic: this is the best of {} evaluations, not a proof that none exists.",
+                Sig(d.spec.target_condition),
+                Sig(f.worst_condition),
+                Sig(d.violation),
+                d.evaluations
+            )
+        }
+    );
+    let _ = writeln!(
+        s,
+        "| figure (check grid) | designed | default |\n|---|---|---|"
+    );
+    let row = |s: &mut String, name: &str, a: String, b: String| {
+        let _ = writeln!(s, "| {name} | {a} | {b} |");
+    };
+    let rows: [(&str, fn(&LayoutFigures) -> String); 8] = [
+        ("worst cond(D⁻¹N)", |f| {
+            Sig(f.worst_condition).to_string()
+        }),
+        ("worst FK Newton cond", |f| {
+            Sig(f.worst_fk_condition).to_string()
+        }),
+        ("poses past a singular set (det H sign ≠ home)", |f| {
+            f.sign_changes.to_string()
+        }),
+        ("limb lengths, m", |f| {
+            format!("{}–{}", Sig(f.lengths[0]), Sig(f.lengths[1]))
+        }),
+        ("speed needed, m/s per rad/s", |f| {
+            Sig(f.max_speed).to_string()
+        }),
+        ("clearance from O, m", |f| Sig(f.min_clearance).to_string()),
+        ("home cond(D⁻¹N)", |f| Sig(f.home_condition).to_string()),
+        ("joint separation A, B, m", |f| {
+            format!("{}, {}", Sig(f.separation[0]), Sig(f.separation[1]))
+        }),
+    ];
+    for (name, value) in rows {
+        row(&mut s, name, value(f), value(g));
+    }
+    let stroke = d.spec.stroke;
+    row(
+        &mut s,
+        "share of the stroke used",
+        Sig(f.stroke_use(stroke)).to_string(),
+        Sig(g.stroke_use(stroke)).to_string(),
+    );
+    row(
+        &mut s,
+        "median, 99th percentile cond(D⁻¹N)",
+        format!(
+            "{}, {}",
+            Sig(d.report.condition.median),
+            Sig(d.report.condition.p99)
+        ),
+        format!(
+            "{}, {}",
+            Sig(d.default_report.condition.median),
+            Sig(d.default_report.condition.p99)
+        ),
+    );
+    let _ = writeln!(s, "\n## Designed layout\n");
+    for line in summary_lines(&d.report) {
+        let _ = writeln!(s, "    {line}");
+    }
+    let _ = writeln!(s, "\n## Default layout\n");
+    for line in summary_lines(&d.default_report) {
+        let _ = writeln!(s, "    {line}");
+    }
+    if !d.pareto.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Pareto front\n\n| weight of log10 cond | worst cond | second figure |\n|---|---|---|"
+        );
+        for p in &d.pareto {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                Sig(p.weight),
+                Sig(p.worst_condition),
+                Sig(p.figure)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nSearch: seed {}, {} particles × {} iterations and {} polish iterations on the search grid, {} evaluations, best cost {}.",
+        d.spec.seed,
+        d.spec.particles,
+        d.spec.iterations,
+        d.spec.polish_iterations,
+        d.evaluations,
+        Sig(d.search_cost)
+    );
+    s
+}
+
+/// Run `nswrist design`.
+pub fn run(a: &DesignArgs) -> Result<(), Failure> {
+    let spec = spec(a)?;
+    let pareto = a.pareto.map(|p| {
+        (
+            match p {
+                ParetoArg::Stroke => ParetoFigure::Stroke,
+                ParetoArg::Speed => ParetoFigure::Speed,
+            },
+            a.pareto_points,
+        )
+    });
+    let names = ["designed.toml", "design.json", "design.md"];
+    output::prepare_dir(&a.out, &names)?;
+    let d = nswrist_design::design(&spec, pareto).map_err(flag_error)?;
+    let geometry = Geometry::try_from(d.geometry.clone())?;
+    let toml = format!(
+        "# nswrist design --c {} --stroke {},{} --seed {}: worst cond(D^-1 N) {} on {} poses ({})\n{}",
+        Sig(spec.c),
+        spec.stroke[0],
+        spec.stroke[1],
+        spec.seed,
+        Sig(d.figures.worst_condition),
+        d.report.poses,
+        if d.solved { "solved" } else { "not a solution" },
+        nswrist_sim::geometry_to_toml_string(&geometry)
+    );
+    let mut json = serde_json::to_string_pretty(&d)?;
+    json.push('\n');
+    let md = markdown(&d);
+    output::write_atomic(&a.out.join(names[0]), toml.as_bytes())?;
+    output::write_atomic(&a.out.join(names[1]), json.as_bytes())?;
+    output::write_atomic(&a.out.join(names[2]), md.as_bytes())?;
+    if a.json {
+        println!("{}", serde_json::to_string(&d)?);
+    } else {
+        print!("{md}");
+        println!("wrote {}/{{{}}}", a.out.display(), names.join(", "));
+    }
+    if d.solved {
+        Ok(())
+    } else {
+        Err(Failure::Check(format!(
+            "design: no layout within the bounds met the target {} and every constraint (best found: worst cond {}, violation {}); written as the best found",
+            Sig(spec.target_condition),
+            Sig(d.figures.worst_condition),
+            Sig(d.violation)
+        )))
+    }
+}
