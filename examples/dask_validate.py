@@ -10,6 +10,9 @@ the partials are merged here and written as report.json, report.md, the figures 
 the same files as `cargo xtask validate` -- byte for byte, except the wall-clock
 figures of the `throughput` section. Needs `pip install ./crates/nswrist-py dask distributed`
 (on every worker, too).
+
+With --workspace it runs the workspace analysis instead (`nswrist.workspace`, one shard
+of the poses per task) and writes its report.json, SVG maps and workspace.html.
 """
 
 from __future__ import annotations
@@ -24,6 +27,21 @@ import nswrist
 def shard_task(index: int, count: int, samples: int, seed: int, scenario: str, quick: bool) -> Dict[str, Any]:
     """One shard of the validation (runs on a worker; the GIL is released inside)."""
     return nswrist.validate(samples=samples, seed=seed, shard=(index, count), scenario=scenario, quick=quick)
+
+
+def workspace_task(index: int, count: int, grid: Any) -> Dict[str, Any]:
+    """One shard of the workspace analysis of the default wrist (runs on a worker)."""
+    return nswrist.workspace(grid=tuple(grid), shard=(index, count))
+
+
+def run_workspace(client: Any, shards: int, grid: Any, out: Optional[str]) -> Dict[str, Any]:
+    """Submit the workspace shards to `client` and merge them (writing the files into
+    `out` when given): the same result as `nswrist.workspace(grid=grid)`."""
+    futures = [
+        client.submit(workspace_task, i, shards, list(grid), pure=False, key=f"nswrist-workspace-{i}-of-{shards}")
+        for i in range(shards)
+    ]
+    return nswrist.workspace_merge(client.gather(futures), out=out)
 
 
 def run(client: Any, shards: int, samples: int, seed: int, scenario: str, quick: bool, out: Optional[str]) -> Dict[str, Any]:
@@ -49,6 +67,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--quick", action="store_true", help="the --quick setting of `cargo xtask validate`")
     p.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
     p.add_argument("--out", default="out/validate", help="output directory (default out/validate)")
+    p.add_argument("--workspace", action="store_true", help="the workspace analysis instead of the validation")
+    p.add_argument("--grid", default="41,41,37", help="workspace grid (default 41,41,37)")
     a = p.parse_args(argv)
 
     from distributed import Client, LocalCluster
@@ -60,6 +80,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True)
         client = Client(cluster)
     try:
+        if a.workspace:
+            result = run_workspace(client, a.shards, [int(n) for n in a.grid.split(",")], a.out)
+            r = result["report"]
+            print(f"{r['poses']} poses: cond(D^-1 N) median {r['condition']['median']:.4g}, max {r['condition']['max']:.4g} at {r['condition']['worst_pose']}")
+            return 0
         report = run(client, a.shards, a.samples, a.seed, a.scenario, a.quick, a.out)
     finally:
         client.close()

@@ -3,7 +3,7 @@
 //!
 //! It holds no algorithm: every number comes from the library crates (`nswrist-kinematics`
 //! for eqs. 5–11, `nswrist-model` for the chain form of eq. 17, `nswrist-sim`,
-//! `nswrist-plan`, `nswrist-calib`, `nswrist-validate`), called as the `nswrist` CLI calls
+//! `nswrist-plan`, `nswrist-calib`, `nswrist-validate`, `nswrist-design`), called as the `nswrist` CLI calls
 //! them, so a Python result equals the CLI's bit for bit. The pure-Python front end
 //! (`python/nswrist/__init__.py`) adds `Run`, keyword overrides and JSON-to-dict
 //! conversions; `python/nswrist/__init__.pyi` types both halves.
@@ -29,6 +29,7 @@
 
 mod array;
 mod calibrate;
+mod design;
 mod errors;
 mod kinematics;
 mod plan;
@@ -55,5 +56,8 @@ fn _nswrist(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate::validate_partial, m)?)?;
     m.add_function(wrap_pyfunction!(validate::report_of, m)?)?;
     m.add_function(wrap_pyfunction!(validate::write_report_files, m)?)?;
+    m.add_function(wrap_pyfunction!(design::workspace_partial, m)?)?;
+    m.add_function(wrap_pyfunction!(design::workspace_result, m)?)?;
+    m.add_function(wrap_pyfunction!(design::design_json, m)?)?;
     Ok(())
 }

@@ -32,12 +32,15 @@ __all__ = [
     "Geometry",
     "Run",
     "calibrate",
+    "design",
     "from_chain",
     "ik",
     "jacobian",
     "merge",
     "plan",
     "scenarios",
+    "workspace",
+    "workspace_merge",
     "simulate",
     "to_chain",
     "validate",
@@ -288,3 +291,152 @@ def _shard(shard: Any) -> Tuple[int, int]:
     except (TypeError, ValueError):
         raise ValueError(f"shard: expected (index, count), got {shard!r}") from None
     return _count("shard index", i, least=0), _count("shard count", n, least=0)
+
+
+def workspace(
+    geometry: Optional[Geometry] = None,
+    c: float = 1.0,
+    grid: Tuple[int, int, int] = (41, 41, 37),
+    samples: Optional[int] = None,
+    seed: int = 1,
+    stroke: Tuple[float, float] = (0.15, 0.6),
+    thresholds: Iterable[float] = (50.0, 100.0, 1e3, 1e6),
+    shard: Optional[Tuple[int, int]] = None,
+    *,
+    out: Optional[Union[str, "_os.PathLike[str]"]] = None,
+) -> Dict[str, Any]:
+    """The workspace analysis of ``nswrist workspace``: cond(D^-1 N), the FK Newton
+    matrix's condition, the limb lengths against the stroke and the limb speed needed for
+    a unit rotation rate, over |alpha|, |beta| <= c and gamma in [-pi, pi].
+
+    Args:
+        geometry: the wrist (the default layout when None).
+        c: the workspace bound, rad.
+        grid: points on the alpha, beta and gamma axes, both ends included.
+        samples: instead of the grid, this many random poses seeded by ``seed``.
+        stroke: the actuator stroke (min, max), m.
+        thresholds: condition numbers whose shares are reported.
+        shard: ``(i, n)`` computes poses k = i (mod n) only and returns that *partial*
+            result (the JSON of ``--shard I/N``), for ``workspace_merge``.
+        out: a directory to write report.json, the SVG maps and workspace.html into.
+
+    Returns ``{"report": report.json as a dict, "poses": (n, 3), "condition": ...,
+    "fk_condition", "det", "d1", "d2", "speed", "clearance"}``, each map of shape
+    (gamma, beta, alpha) on a grid and (n,) for a sample; or the partial for a shard.
+    The GIL is released while the poses are computed.
+    """
+    partial = _nswrist.workspace_partial(
+        geometry,
+        float(c),
+        tuple(_count("grid", n, least=0) for n in _triple("grid", grid)),
+        None if samples is None else _count("samples", samples, least=0),
+        _count("seed", seed, least=0),
+        _pair("stroke", stroke),
+        [float(t) for t in thresholds],
+        None if shard is None else _shard(shard),
+    )
+    if shard is not None:
+        return _json.loads(partial)
+    return _workspace_result([partial], out)
+
+
+def workspace_merge(
+    partials: Iterable[Mapping[str, Any]],
+    *,
+    out: Optional[Union[str, "_os.PathLike[str]"]] = None,
+) -> Dict[str, Any]:
+    """Merge the partial results of every shard (``nswrist workspace merge``) into what
+    ``workspace`` returns for the whole; raises ValueError when a shard is missing or the
+    partials belong to different analyses or wrists."""
+    return _workspace_result(_partial_texts(partials), out)
+
+
+def _workspace_result(texts: List[str], out: Any) -> Dict[str, Any]:
+    report, arrays = _nswrist.workspace_result(texts, None if out is None else _os.fspath(out))
+    result: Dict[str, Any] = {"report": _json.loads(report)}
+    result.update(dict(arrays))
+    return result
+
+
+def design(
+    c: float = 1.0,
+    stroke: Tuple[float, float] = (0.15, 0.6),
+    *,
+    base_radius: Tuple[float, float] = (0.05, 0.4),
+    base_height: Tuple[float, float] = (-0.4, 0.1),
+    platform_radius: Tuple[float, float] = (0.02, 0.3),
+    platform_height: Tuple[float, float] = (-0.1, 0.3),
+    angle: Tuple[float, float] = (0.0, 3.141592653589793),
+    symmetry: str = "mirror",
+    min_separation: float = 0.05,
+    min_clearance: float = 0.03,
+    max_home_condition: float = 10.0,
+    target: float = 50.0,
+    objective: str = "condition",
+    weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+    seed: int = 1,
+    particles: int = 48,
+    iterations: int = 120,
+    polish: int = 300,
+    search_grid: Tuple[int, int, int] = (13, 13, 19),
+    check_grid: Tuple[int, int, int] = (41, 41, 37),
+    pareto: Optional[str] = None,
+    pareto_points: int = 5,
+) -> Dict[str, Any]:
+    """The optimal joint layout of ``nswrist design`` (same keywords as its flags): a
+    seeded particle swarm and a Nelder-Mead polish minimise the worst cond(D^-1 N) over
+    the workspace (or, with ``objective="mix"``, ``weights`` of log10 of it, the share of
+    the stroke used and the speed needed), under the stroke, the joint separation, the
+    limbs' clearance from O and the home condition. ``pareto="stroke"`` or ``"speed"``
+    adds a front of ``pareto_points`` weighted searches.
+
+    Returns the design as ``nswrist design --json`` prints it, a dict (``solved``,
+    ``geometry``, ``figures`` beside ``default_figures``, ``report``, ``pareto``, ...),
+    plus ``"geometry_toml"``: the file ``simulate --geometry`` and ``validate --geometry``
+    take. The same seed gives the same design, bit for bit, whatever the thread count.
+    """
+    text, toml = _nswrist.design_json(
+        float(c),
+        _pair("stroke", stroke),
+        [
+            _pair("base_radius", base_radius),
+            _pair("base_height", base_height),
+            _pair("platform_radius", platform_radius),
+            _pair("platform_height", platform_height),
+            _pair("angle", angle),
+        ],
+        str(symmetry),
+        float(min_separation),
+        float(min_clearance),
+        float(max_home_condition),
+        float(target),
+        str(objective),
+        tuple(float(w) for w in _triple("weights", weights)),
+        _count("seed", seed, least=0),
+        _count("particles", particles, least=0),
+        _count("iterations", iterations, least=0),
+        _count("polish", polish, least=0),
+        tuple(_count("search_grid", n, least=0) for n in _triple("search_grid", search_grid)),
+        tuple(_count("check_grid", n, least=0) for n in _triple("check_grid", check_grid)),
+        None if pareto is None else str(pareto),
+        _count("pareto_points", pareto_points, least=0),
+    )
+    result = _json.loads(text)
+    result["geometry_toml"] = toml
+    return result
+
+
+def _pair(name: str, value: Any) -> Tuple[float, float]:
+    try:
+        a, b = value
+        return float(a), float(b)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected two numbers (min, max), got {value!r}") from None
+
+
+def _triple(name: str, value: Any) -> Tuple[Any, Any, Any]:
+    try:
+        a, b, c = value
+        return a, b, c
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected three values, got {value!r}") from None

@@ -141,3 +141,54 @@ def write_report(
     out: Union[str, os.PathLike[str]],
 ) -> List[str]:
     """Write report.json, report.md, the figures and report.html into `out`; returns the file names."""
+
+def workspace(
+    geometry: Optional[Geometry] = ...,
+    c: float = ...,
+    grid: Tuple[int, int, int] = ...,
+    samples: Optional[int] = ...,
+    seed: int = ...,
+    stroke: Tuple[float, float] = ...,
+    thresholds: Iterable[float] = ...,
+    shard: Optional[Tuple[int, int]] = ...,
+    *,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+) -> Dict[str, Any]:
+    """Workspace maps (rad, m, m/s per rad/s) and report; a partial for a shard."""
+    ...
+
+def workspace_merge(
+    partials: Iterable[Mapping[str, Any]],
+    *,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+) -> Dict[str, Any]:
+    """The shards' partials merged into workspace()'s result."""
+    ...
+
+def design(
+    c: float = ...,
+    stroke: Tuple[float, float] = ...,
+    *,
+    base_radius: Tuple[float, float] = ...,
+    base_height: Tuple[float, float] = ...,
+    platform_radius: Tuple[float, float] = ...,
+    platform_height: Tuple[float, float] = ...,
+    angle: Tuple[float, float] = ...,
+    symmetry: str = ...,
+    min_separation: float = ...,
+    min_clearance: float = ...,
+    max_home_condition: float = ...,
+    target: float = ...,
+    objective: str = ...,
+    weights: Tuple[float, float, float] = ...,
+    seed: int = ...,
+    particles: int = ...,
+    iterations: int = ...,
+    polish: int = ...,
+    search_grid: Tuple[int, int, int] = ...,
+    check_grid: Tuple[int, int, int] = ...,
+    pareto: Optional[str] = ...,
+    pareto_points: int = ...,
+) -> Dict[str, Any]:
+    """The optimal layout (lengths m, angles rad) with its figures and geometry_toml."""
+    ...
