@@ -160,6 +160,9 @@ fn spec(a: &DesignArgs) -> anyhow::Result<DesignSpec> {
     Ok(spec)
 }
 
+/// How a row of the comparison table reads a layout's figures.
+type Figure = fn(&LayoutFigures) -> String;
+
 /// The figures of the design beside the default's, as Markdown.
 fn markdown(d: &Design) -> String {
     let mut s = String::new();
@@ -193,7 +196,7 @@ fn markdown(d: &Design) -> String {
     let row = |s: &mut String, name: &str, a: String, b: String| {
         let _ = writeln!(s, "| {name} | {a} | {b} |");
     };
-    let rows: [(&str, fn(&LayoutFigures) -> String); 8] = [
+    let rows: [(&str, Figure); 8] = [
         ("worst cond(D⁻¹N)", |f| {
             Sig(f.worst_condition).to_string()
         }),

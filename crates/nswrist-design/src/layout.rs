@@ -196,20 +196,26 @@ mod tests {
 
     #[test]
     fn bad_bounds_are_named() {
-        let mut b = JointBounds::default();
-        b.platform_height = [0.3, 0.1];
+        let b = JointBounds {
+            platform_height: [0.3, 0.1],
+            ..JointBounds::default()
+        };
         let e = b.validate().unwrap_err();
         assert!(e.to_string().starts_with("`bounds.platform_height`"), "{e}");
-        let mut b = JointBounds::default();
-        b.angle = [0.0, 4.0];
+        let b = JointBounds {
+            angle: [0.0, 4.0],
+            ..JointBounds::default()
+        };
         assert!(
             b.validate()
                 .unwrap_err()
                 .to_string()
                 .starts_with("`bounds.angle` = 4")
         );
-        let mut b = JointBounds::default();
-        b.base_radius = [-1.0, 0.2];
+        let b = JointBounds {
+            base_radius: [-1.0, 0.2],
+            ..JointBounds::default()
+        };
         assert!(b.validate().is_err());
     }
 }

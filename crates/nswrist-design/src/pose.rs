@@ -118,8 +118,8 @@ mod tests {
         for (j, axis) in [Vector3::x(), Vector3::y()].into_iter().enumerate() {
             let plus = lengths_after(g, r, axis * h);
             let minus = lengths_after(g, r, axis * -h);
-            for i in 0..2 {
-                m[(i, j)] = (plus[i] - minus[i]) / (2.0 * h);
+            for (i, (p, q)) in plus.iter().zip(minus).enumerate() {
+                m[(i, j)] = (p - q) / (2.0 * h);
             }
         }
         m
@@ -149,8 +149,8 @@ mod tests {
             for (j, axis) in [Vector3::x(), Vector3::y(), Vector3::z()].into_iter().enumerate() {
                 let plus = lengths_after(&g, &r, axis * h);
                 let minus = lengths_after(&g, &r, axis * -h);
-                for i in 0..2 {
-                    m[(i, j)] = (plus[i] - minus[i]) / (2.0 * h);
+                for (i, (p, q)) in plus.iter().zip(minus).enumerate() {
+                    m[(i, j)] = (p - q) / (2.0 * h);
                 }
             }
             m[(2, 2)] = 1.0;

@@ -546,7 +546,12 @@ impl WorkspaceMap {
                 .spec
                 .thresholds
                 .iter()
-                .map(|&t| (t, values.iter().filter(|&&v| !(v <= t)).count() as f64 / n))
+                .map(|&t| {
+                    (
+                        t,
+                        values.iter().filter(|&&v| v > t || v.is_nan()).count() as f64 / n,
+                    )
+                })
                 .collect();
             values.sort_by(f64::total_cmp);
             FigureSummary {
@@ -644,9 +649,9 @@ impl WorkspaceMap {
         for (axis, p) in &found {
             by_axis[*axis] += 1;
             let e = extent.get_or_insert([[p[0]; 2], [p[1]; 2], [p[2]; 2]]);
-            for j in 0..3 {
-                e[j][0] = e[j][0].min(p[j]);
-                e[j][1] = e[j][1].max(p[j]);
+            for (range, &x) in e.iter_mut().zip(p) {
+                range[0] = range[0].min(x);
+                range[1] = range[1].max(x);
             }
         }
         SingularSet {

@@ -53,6 +53,9 @@ pub fn workspace_partial(
     serde_json::to_string(&part).map_err(|e| value_error(&e))
 }
 
+/// A map's name and its NumPy array.
+type NamedArray<'py> = (String, Bound<'py, PyAny>);
+
 fn merged(parts: &[String]) -> PyResult<WorkspaceMap> {
     if parts.is_empty() {
         return Err(bad("partials: give at least one partial result"));
@@ -81,7 +84,7 @@ pub fn workspace_result<'py>(
     py: Python<'py>,
     parts: Vec<String>,
     out: Option<PathBuf>,
-) -> PyResult<(String, Vec<(String, Bound<'py, PyAny>)>)> {
+) -> PyResult<(String, Vec<NamedArray<'py>>)> {
     let map = merged(&parts)?;
     let report = py.detach(|| map.report());
     let mut json = serde_json::to_string_pretty(&report).map_err(|e| value_error(&e))?;
