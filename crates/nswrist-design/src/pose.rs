@@ -60,7 +60,7 @@ impl PoseFigures {
         }
         Self {
             condition: jacobian.condition(),
-            fk_condition: condition_2x2(r1 + r2, det),
+            fk_condition: jacobian.horizontal().condition(),
             det,
             lengths: [d[0], d[1]],
             speed: r1.max(r2).sqrt(),
@@ -75,18 +75,6 @@ impl PoseFigures {
         self.lengths
             .iter()
             .fold(f64::INFINITY, |m, &d| m.min(d - lo).min(hi - d))
-    }
-}
-
-/// cond₂ of a 2×2 matrix from its squared Frobenius norm `f` and determinant `det`:
-/// σ₁² + σ₂² = f and σ₁σ₂ = |det|, so σ₁/σ₂ = σ₁²/|det| with
-/// σ₁² = (f + √(f² − 4 det²)) / 2.
-pub(crate) fn condition_2x2(f: f64, det: f64) -> f64 {
-    let big = 0.5 * (f + (f * f - 4.0 * det * det).max(0.0).sqrt());
-    if det == 0.0 {
-        if big > 0.0 { f64::INFINITY } else { f64::NAN }
-    } else {
-        big / det.abs()
     }
 }
 
@@ -171,22 +159,6 @@ mod tests {
             let d = limb_lengths(&g, &r);
             prop_assert_eq!(f.lengths, [d[0], d[1]]);
         }
-    }
-
-    #[test]
-    fn the_2x2_condition_is_the_svd_ratio() {
-        for m in [
-            Matrix2::new(1.0, 2.0, 3.0, 4.0),
-            Matrix2::new(0.3, -0.1, 0.2, 1e-7),
-            Matrix2::new(1.0, 1.0, 1.0, 1.0 + 1e-9),
-        ] {
-            let f = m.norm_squared();
-            let got = condition_2x2(f, m.determinant());
-            let want = cond(m.singular_values().as_slice());
-            assert!((got - want).abs() < 1e-6 * want, "{got} vs {want}");
-        }
-        assert_eq!(condition_2x2(2.0, 0.0), f64::INFINITY);
-        assert!(condition_2x2(0.0, 0.0).is_nan());
     }
 
     #[test]

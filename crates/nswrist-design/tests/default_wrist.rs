@@ -75,21 +75,15 @@ fn the_default_layout_is_singular_inside_its_workspace() {
 }
 
 #[test]
-fn the_fk_condition_agrees_with_the_kinematics_crate() {
+fn the_speed_needed_is_the_largest_limb_rate_over_unit_horizontal_rates() {
     let g = Geometry::default();
     for k in 0..200 {
         let t = f64::from(k);
         let q = Euler::new((0.37 * t).sin(), (0.53 * t).cos(), 3.0 * (0.11 * t).sin());
         let r: Rotation3<f64> = q.rotation();
         let f = PoseFigures::at(&g, &r);
-        let second = Jacobian::at(&g, &r).horizontal().condition();
-        assert!(
-            (f.fk_condition - second).abs() <= 1e-9 * second,
-            "{q:?}: {} vs {second}",
-            f.fk_condition
-        );
-        // The speed needed: the largest limb rate over unit horizontal ω, by scanning
-        // the directions (no row norms involved).
+        // The largest limb rate over unit horizontal ω, by scanning the directions (no
+        // row norms involved).
         let j = Jacobian::at(&g, &r);
         let scan = (0..3600)
             .map(|s| {

@@ -407,6 +407,60 @@ mod tests {
         }
     }
 
+    /// ∂(d₁, d₂)/∂(φx, φy) at φ = 0 by central differences of eq. 5 over the left
+    /// increment exp([φ]×) R of the incremental FK (errata): no Jacobian code involved.
+    fn fd_newton_matrix(geo: &Geometry, r: &Rotation3<f64>) -> nalgebra::Matrix2<f64> {
+        let h = 1e-5;
+        let mut m = nalgebra::Matrix2::zeros();
+        for (j, axis) in [Vector3::x(), Vector3::y()].into_iter().enumerate() {
+            let plus = limb_lengths(geo, &(Rotation3::new(axis * h) * r));
+            let minus = limb_lengths(geo, &(Rotation3::new(axis * -h) * r));
+            m.set_column(j, &((plus - minus) / (2.0 * h)));
+        }
+        m
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(11),
+            ..ProptestConfig::default()
+        })]
+        /// `HorizontalBlock::condition` against the singular values (nalgebra's SVD) of the
+        /// differenced FK Newton matrix, over the whole workspace |α|, |β| ≤ 1, every γ.
+        #[test]
+        fn block_condition_is_the_svd_ratio_of_the_differenced_newton_matrix(
+            a in -1.0..1.0f64, b in -1.0..1.0f64, g in -std::f64::consts::PI..std::f64::consts::PI
+        ) {
+            let geo = Geometry::default();
+            let r = Euler::new(a, b, g).rotation();
+            let sv = fd_newton_matrix(&geo, &r).singular_values();
+            let want = sv.max() / sv.min();
+            let got = Jacobian::at(&geo, &r).horizontal().condition();
+            // Entries good to ~1e-11 m (truncation h², round-off ε d/h); the ratio's
+            // relative error is then about cond · 1e-10, so compare where it is modest.
+            if want < 1e3 {
+                prop_assert!((got - want).abs() <= 1e-8 * want * want, "{got} vs {want}");
+            } else {
+                prop_assert!(got > 0.5e3, "{got} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn block_condition_is_infinite_at_a_singular_block_and_large_near_the_singular_set() {
+        // Near (0.7, −0.8, 2π/3) the default wrist's D⁻¹N is singular (design notes).
+        let geo = Geometry::default();
+        let r = Euler::new(0.7, -0.8, 2.0 * std::f64::consts::FRAC_PI_3).rotation();
+        assert!(Jacobian::at(&geo, &r).horizontal().condition() > 1e4);
+        // Two equal rows: rank 1.
+        let block = HorizontalBlock {
+            n: nalgebra::Matrix2::new(0.1, 0.2, 0.1, 0.2),
+            lengths: Vector2::new(0.3, 0.3),
+        };
+        assert_eq!(block.condition(), f64::INFINITY);
+    }
+
     #[test]
     fn printed_platform_frame_b_fails_the_difference() {
         // Reading b_i in the platform frame (row (A_i × B_i)ᵀ, no R) agrees at home only.
