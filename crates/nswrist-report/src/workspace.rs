@@ -95,6 +95,10 @@ fn color(level: Option<usize>) -> RGBColor {
 /// The level of `v` on [lo, hi] (log or linear); `None` above hi or for NaN; below lo
 /// is level 0.
 fn level(v: f64, (lo, hi, log): (f64, f64, bool)) -> Option<usize> {
+    // Before the scale: `f64::max` would turn a NaN into `lo`, the best colour.
+    if v.is_nan() {
+        return None;
+    }
     let t = if log {
         (v.max(lo).ln() - lo.ln()) / (hi.ln() - lo.ln())
     } else {
