@@ -9,6 +9,7 @@ use nswrist_design::{
     DesignError, Sampling, Shard, WorkspaceMap, WorkspacePartial, WorkspaceReport, WorkspaceSpec,
 };
 use nswrist_geometry::Sig;
+use nswrist_sim::input::{Input, InputKind};
 
 use crate::{Failure, args, output};
 
@@ -201,21 +202,20 @@ fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<WorkspacePartial>> {
     files
         .iter()
         .map(|f| {
-            let text = std::fs::read_to_string(f)
-                .with_context(|| format!("cannot read {}", f.display()))?;
-            serde_json::from_str(&text)
+            // Parsed from the stream: a shard's text is about 200 bytes a pose.
+            let input = Input::open(f, InputKind::WorkspaceShard)?;
+            serde_json::from_reader(std::io::BufReader::new(input))
                 .with_context(|| format!("{}: not a partial workspace result", f.display()))
         })
         .collect()
 }
 
-/// The map as CSV: one row per pose.
-fn map_csv(map: &WorkspaceMap) -> Vec<u8> {
-    let mut out = Vec::with_capacity(map.figures.len() * 160);
-    out.extend_from_slice(b"alpha,beta,gamma,condition,fk_condition,det,d1,d2,speed,clearance\n");
+/// The map as CSV, one row per pose, streamed into `out`.
+fn write_map_csv(map: &WorkspaceMap, out: &mut impl Write) -> std::io::Result<()> {
+    out.write_all(b"alpha,beta,gamma,condition,fk_condition,det,d1,d2,speed,clearance\n")?;
     for (k, f) in map.figures.iter().enumerate() {
         let q = map.spec.pose(k as u64);
-        let _ = writeln!(
+        writeln!(
             out,
             "{},{},{},{},{},{},{},{},{},{}",
             q.alpha,
@@ -228,9 +228,9 @@ fn map_csv(map: &WorkspaceMap) -> Vec<u8> {
             f.lengths[1],
             f.speed,
             f.clearance
-        );
+        )?;
     }
-    out
+    Ok(())
 }
 
 fn singular_csv(map: &WorkspaceMap) -> Vec<u8> {
@@ -337,7 +337,6 @@ fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
             t.push('\n');
             t.into_bytes()
         }),
-        ("map.csv".into(), map_csv(map)),
         ("singular.csv".into(), singular_csv(map)),
         ("geometry.toml".into(), geometry_toml.clone().into_bytes()),
     ];
@@ -346,11 +345,16 @@ fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
         "workspace.html".into(),
         nswrist_report::workspace_html(map, &report, &geometry_toml)?.into_bytes(),
     ));
-    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    let mut names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    names.insert(1, "map.csv");
     output::prepare_dir(out, &names)?;
     for (name, bytes) in &files {
         output::write_atomic(&out.join(name), bytes)?;
     }
+    // Streamed: about 200 bytes a pose.
+    let mut csv = output::OutputFile::create(&out.join("map.csv"))?;
+    write_map_csv(map, csv.writer()).map_err(|e| csv.error(e))?;
+    csv.commit()?;
     if json {
         println!("{}", serde_json::to_string(&report)?);
     } else {

@@ -31,6 +31,8 @@ pub enum InputKind {
     Csv,
     /// A partial validation result (JSON).
     Partial,
+    /// A shard of a workspace analysis (JSON: its poses' figures, about 200 bytes each).
+    WorkspaceShard,
     /// A shared library (ELF).
     Library,
 }
@@ -47,6 +49,9 @@ impl InputKind {
             Self::Geometry => 64 << 10,
             Self::Csv => 1 << 30,
             Self::Partial => 16 << 20,
+            // nswrist_design::MAX_POSES (2 × 10⁶) poses of at most 320 bytes, and a header;
+            // the CLI's tests hold the two together.
+            Self::WorkspaceShard => 641 << 20,
             Self::Library => 256 << 20,
         }
     }
@@ -58,6 +63,7 @@ impl InputKind {
             Self::Geometry => "geometry file",
             Self::Csv => "CSV file",
             Self::Partial => "partial result",
+            Self::WorkspaceShard => "workspace shard",
             Self::Library => "shared library",
         }
     }
