@@ -2,15 +2,12 @@
 //! written as the geometry TOML that `simulate --geometry`, `calibrate`, `validate
 //! --geometry` and the C ABI's `NswristConfig` take, with its figures beside the default's.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use nswrist_design::{
-    Design, DesignSpec, JointBounds, LayoutFigures, Objective, ParetoFigure, Sampling, Symmetry,
-};
+use nswrist_design::{DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Symmetry};
 use nswrist_geometry::{Geometry, Sig};
 
-use crate::workspace::{flag_error, pair, summary_lines};
+use crate::workspace::{flag_error, pair};
 use crate::{Failure, args, output};
 
 /// Flags of `nswrist design`.
@@ -20,23 +17,23 @@ pub struct DesignArgs {
     #[arg(long, default_value_t = 1.0)]
     c: f64,
     /// The actuator stroke MIN,MAX, m: every limb inside it at every pose.
-    #[arg(long, default_value = "0.15,0.6", value_parser = pair)]
+    #[arg(long, default_value = "0.15,0.6", value_parser = pair, allow_hyphen_values = true)]
     stroke: [f64; 2],
     /// Radius MIN,MAX of the base joints about the z axis, m.
-    #[arg(long, default_value = "0.05,0.4", value_parser = pair)]
+    #[arg(long, default_value = "0.05,0.4", value_parser = pair, allow_hyphen_values = true)]
     base_radius: [f64; 2],
     /// Height MIN,MAX of the base joints, m.
-    #[arg(long, default_value = "-0.4,0.1", value_parser = pair)]
+    #[arg(long, default_value = "-0.4,0.1", value_parser = pair, allow_hyphen_values = true)]
     base_height: [f64; 2],
     /// Radius MIN,MAX of the platform joints (platform frame), m.
-    #[arg(long, default_value = "0.02,0.3", value_parser = pair)]
+    #[arg(long, default_value = "0.02,0.3", value_parser = pair, allow_hyphen_values = true)]
     platform_radius: [f64; 2],
     /// Height MIN,MAX of the platform joints (platform frame), m.
-    #[arg(long, default_value = "-0.1,0.3", value_parser = pair)]
+    #[arg(long, default_value = "-0.1,0.3", value_parser = pair, allow_hyphen_values = true)]
     platform_height: [f64; 2],
     /// Angle MIN,MAX of joint 1 of each body about z, rad (joint 2: mirrored, or in
     /// [-MAX, -MIN] with --symmetry none).
-    #[arg(long, default_value = "0,3.141592653589793", value_parser = pair)]
+    #[arg(long, default_value = "0,3.141592653589793", value_parser = pair, allow_hyphen_values = true)]
     angle: [f64; 2],
     /// `mirror` (joint 2 is joint 1 mirrored in the x-z plane) or `none`.
     #[arg(long, value_enum, default_value = "mirror")]
@@ -56,9 +53,14 @@ pub struct DesignArgs {
     /// `condition` (the worst cond(D^-1 N)) or `mix` (with --weights).
     #[arg(long, value_enum, default_value = "condition")]
     objective: ObjectiveArg,
-    /// Weights of log10(worst condition), stroke use and speed needed, for --objective mix.
-    #[arg(long, default_value = "1,1,1", value_delimiter = ',')]
-    weights: Vec<f64>,
+    /// Weights of log10(worst condition), stroke use and speed needed, for --objective mix
+    /// (default 1,1,1; normalised to sum 1).
+    #[arg(
+        long,
+        value_name = "CONDITION,STROKE,SPEED",
+        allow_hyphen_values = true
+    )]
+    weights: Option<String>,
     /// Seed of the particle swarm.
     #[arg(long, default_value_t = 1, value_parser = args::whole_number)]
     seed: u64,
@@ -72,18 +74,18 @@ pub struct DesignArgs {
     #[arg(long, default_value_t = 300, value_parser = args::whole_number)]
     polish: u64,
     /// The grid the search sees: points on the alpha, beta, gamma axes.
-    #[arg(long, default_value = "13,13,19", value_parser = crate::workspace::counts)]
+    #[arg(long, default_value = "13,13,19", value_parser = crate::workspace::counts, allow_hyphen_values = true)]
     search_grid: [u64; 3],
     /// The grid the result is judged on (the default is `nswrist workspace`'s).
-    #[arg(long, default_value = "41,41,37", value_parser = crate::workspace::counts)]
+    #[arg(long, default_value = "41,41,37", value_parser = crate::workspace::counts, allow_hyphen_values = true)]
     check_grid: [u64; 3],
     /// Also a Pareto front of the worst condition against `stroke` use or `speed` needed.
     #[arg(long, value_enum)]
     pareto: Option<ParetoArg>,
-    /// Points of the Pareto front (one weighted search each).
-    #[arg(long, default_value_t = 5, value_parser = args::whole_number)]
-    pareto_points: u64,
-    /// Output directory: designed.toml, design.json, design.md.
+    /// Points of the Pareto front (one weighted search each; default 5).
+    #[arg(long, value_parser = args::whole_number)]
+    pareto_points: Option<u64>,
+    /// Output directory: designed.toml, design.json, design.md (and pareto.svg).
     #[arg(long, default_value = "out/design")]
     out: PathBuf,
     /// Print the design as one JSON object.
@@ -114,14 +116,25 @@ fn grid([alpha, beta, gamma]: [u64; 3]) -> Sampling {
 }
 
 fn spec(a: &DesignArgs) -> anyhow::Result<DesignSpec> {
-    let objective = match a.objective {
-        ObjectiveArg::Condition => Objective::Condition,
-        ObjectiveArg::Mix => {
+    let objective = match (a.objective, &a.weights) {
+        (ObjectiveArg::Condition, Some(_)) => {
+            anyhow::bail!(
+                "--weights: the weights apply to --objective mix only (the objective is condition)"
+            )
+        }
+        (ObjectiveArg::Condition, None) => Objective::Condition,
+        (ObjectiveArg::Mix, text) => {
+            let weights = match text {
+                Some(t) => {
+                    crate::workspace::list(t).map_err(|e| anyhow::anyhow!("--weights: {e}"))?
+                }
+                None => vec![1.0, 1.0, 1.0],
+            };
             let [condition, stroke, speed] =
-                <[f64; 3]>::try_from(a.weights.as_slice()).map_err(|_| {
+                <[f64; 3]>::try_from(weights.as_slice()).map_err(|_| {
                     anyhow::anyhow!(
                         "--weights: expected three weights (condition, stroke, speed), found {}",
-                        a.weights.len()
+                        weights.len()
                     )
                 })?;
             Objective::Mix {
@@ -160,138 +173,28 @@ fn spec(a: &DesignArgs) -> anyhow::Result<DesignSpec> {
     Ok(spec)
 }
 
-/// How a row of the comparison table reads a layout's figures.
-type Figure = fn(&LayoutFigures) -> String;
-
-/// The figures of the design beside the default's, as Markdown.
-fn markdown(d: &Design) -> String {
-    let mut s = String::new();
-    let (f, g) = (&d.figures, &d.default_figures);
-    let _ = writeln!(s, "# nswrist design\n");
-    let _ = writeln!(
-        s,
-        "{}\n",
-        if d.solved {
-            format!(
-                "**Solved**: worst cond(D⁻¹N) {} <= {} over |α|, |β| <= {} rad and every γ ({} poses), every constraint met.",
-                Sig(f.worst_condition),
-                Sig(d.spec.target_condition),
-                Sig(d.spec.c),
-                d.report.poses
-            )
-        } else {
-            format!(
-                "**No layout found** within the bounds that meets the target {} and every constraint: the best found has worst cond(D⁻¹N) {} and a constraint violation of {} (0 = none). The search is a heuristic: this is the best of {} evaluations, not a proof that none exists.",
-                Sig(d.spec.target_condition),
-                Sig(f.worst_condition),
-                Sig(d.violation),
-                d.evaluations
-            )
-        }
-    );
-    let _ = writeln!(
-        s,
-        "| figure (check grid) | designed | default |\n|---|---|---|"
-    );
-    let row = |s: &mut String, name: &str, a: String, b: String| {
-        let _ = writeln!(s, "| {name} | {a} | {b} |");
-    };
-    let rows: [(&str, Figure); 8] = [
-        ("worst cond(D⁻¹N)", |f| {
-            Sig(f.worst_condition).to_string()
-        }),
-        ("worst FK Newton cond", |f| {
-            Sig(f.worst_fk_condition).to_string()
-        }),
-        ("poses past a singular set (det H sign ≠ home)", |f| {
-            f.sign_changes.to_string()
-        }),
-        ("limb lengths, m", |f| {
-            format!("{}–{}", Sig(f.lengths[0]), Sig(f.lengths[1]))
-        }),
-        ("speed needed, m/s per rad/s", |f| {
-            Sig(f.max_speed).to_string()
-        }),
-        ("clearance from O, m", |f| Sig(f.min_clearance).to_string()),
-        ("home cond(D⁻¹N)", |f| Sig(f.home_condition).to_string()),
-        ("joint separation A, B, m", |f| {
-            format!("{}, {}", Sig(f.separation[0]), Sig(f.separation[1]))
-        }),
-    ];
-    for (name, value) in rows {
-        row(&mut s, name, value(f), value(g));
-    }
-    let stroke = d.spec.stroke;
-    row(
-        &mut s,
-        "share of the stroke used",
-        Sig(f.stroke_use(stroke)).to_string(),
-        Sig(g.stroke_use(stroke)).to_string(),
-    );
-    row(
-        &mut s,
-        "median, 99th percentile cond(D⁻¹N)",
-        format!(
-            "{}, {}",
-            Sig(d.report.condition.median),
-            Sig(d.report.condition.p99)
-        ),
-        format!(
-            "{}, {}",
-            Sig(d.default_report.condition.median),
-            Sig(d.default_report.condition.p99)
-        ),
-    );
-    let _ = writeln!(s, "\n## Designed layout\n");
-    for line in summary_lines(&d.report) {
-        let _ = writeln!(s, "    {line}");
-    }
-    let _ = writeln!(s, "\n## Default layout\n");
-    for line in summary_lines(&d.default_report) {
-        let _ = writeln!(s, "    {line}");
-    }
-    if !d.pareto.is_empty() {
-        let _ = writeln!(
-            s,
-            "\n## Pareto front\n\n| weight of log10 cond | worst cond | second figure |\n|---|---|---|"
-        );
-        for p in &d.pareto {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} |",
-                Sig(p.weight),
-                Sig(p.worst_condition),
-                Sig(p.figure)
-            );
-        }
-    }
-    let _ = writeln!(
-        s,
-        "\nSearch: seed {}, {} particles × {} iterations and {} polish iterations on the search grid, {} evaluations, best cost {}.",
-        d.spec.seed,
-        d.spec.particles,
-        d.spec.iterations,
-        d.spec.polish_iterations,
-        d.evaluations,
-        Sig(d.search_cost)
-    );
-    s
-}
-
 /// Run `nswrist design`.
 pub fn run(a: &DesignArgs) -> Result<(), Failure> {
     let spec = spec(a)?;
-    let pareto = a.pareto.map(|p| {
-        (
+    let pareto = match (a.pareto, a.pareto_points) {
+        (None, Some(_)) => Err(anyhow::anyhow!(
+            "--pareto-points: the points apply to a front only (give --pareto stroke or --pareto speed)"
+        ))?,
+        (None, None) => None,
+        (Some(p), points) => Some((
             match p {
                 ParetoArg::Stroke => ParetoFigure::Stroke,
                 ParetoArg::Speed => ParetoFigure::Speed,
             },
-            a.pareto_points,
-        )
-    });
-    let names = ["designed.toml", "design.json", "design.md"];
-    output::prepare_dir(&a.out, &names)?;
+            points.unwrap_or(5),
+        )),
+    };
+    let names: &[&str] = if pareto.is_some() {
+        &["designed.toml", "design.json", "design.md", "pareto.svg"]
+    } else {
+        &["designed.toml", "design.json", "design.md"]
+    };
+    output::prepare_dir(&a.out, names)?;
     let d = nswrist_design::design(&spec, pareto).map_err(flag_error)?;
     let geometry = Geometry::try_from(d.geometry.clone())?;
     let toml = format!(
@@ -307,10 +210,13 @@ pub fn run(a: &DesignArgs) -> Result<(), Failure> {
     );
     let mut json = serde_json::to_string_pretty(&d)?;
     json.push('\n');
-    let md = markdown(&d);
+    let md = nswrist_report::design_markdown(&d);
     output::write_atomic(&a.out.join(names[0]), toml.as_bytes())?;
     output::write_atomic(&a.out.join(names[1]), json.as_bytes())?;
     output::write_atomic(&a.out.join(names[2]), md.as_bytes())?;
+    if let Some(svg) = nswrist_report::pareto_svg(&d)? {
+        output::write_atomic(&a.out.join("pareto.svg"), &svg)?;
+    }
     if a.json {
         println!("{}", serde_json::to_string(&d)?);
     } else {

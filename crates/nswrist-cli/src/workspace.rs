@@ -5,10 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
-use nswrist_design::{
-    DesignError, Sampling, Shard, WorkspaceMap, WorkspacePartial, WorkspaceReport, WorkspaceSpec,
-};
-use nswrist_geometry::Sig;
+use nswrist_design::{DesignError, Sampling, Shard, WorkspaceMap, WorkspacePartial, WorkspaceSpec};
 use nswrist_sim::input::{Input, InputKind};
 
 use crate::{Failure, args, output};
@@ -28,7 +25,7 @@ pub struct WorkspaceArgs {
     c: f64,
     /// Grid points on the alpha, beta and gamma axes, both ends included (gamma from -pi
     /// to pi).
-    #[arg(long, default_value = "41,41,37", value_parser = counts, conflicts_with = "samples")]
+    #[arg(long, default_value = "41,41,37", value_parser = counts, conflicts_with = "samples", allow_hyphen_values = true)]
     grid: [u64; 3],
     /// Instead of the grid, this many uniform random poses (seeded by --seed).
     #[arg(long, value_parser = args::whole_number)]
@@ -37,10 +34,15 @@ pub struct WorkspaceArgs {
     #[arg(long, default_value_t = 1, value_parser = args::whole_number)]
     seed: u64,
     /// The actuator stroke MIN,MAX, m.
-    #[arg(long, default_value = "0.15,0.6", value_parser = pair)]
+    #[arg(long, default_value = "0.15,0.6", value_parser = pair, allow_hyphen_values = true)]
     stroke: [f64; 2],
     /// Thresholds of the condition numbers whose shares are reported (comma-separated).
-    #[arg(long, default_value = "50,100,1000,1e6", value_delimiter = ',')]
+    #[arg(
+        long,
+        default_value = "50,100,1000,1e6",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     thresholds: Vec<f64>,
     /// Output directory.
     #[arg(long, default_value = "out/workspace")]
@@ -161,9 +163,12 @@ pub fn run(a: &WorkspaceArgs) -> Result<(), Failure> {
             "workspace-partial-{}-of-{}.json",
             shard.index, shard.count
         ));
-        let mut text = serde_json::to_string(&part)?;
-        text.push('\n');
-        output::write_atomic(&path, text.as_bytes())?;
+        // Streamed: a shard's text is about 200 bytes a pose.
+        let mut file = output::OutputFile::create(&path)?;
+        serde_json::to_writer(file.writer(), &part)
+            .map_err(|e| file.error(std::io::Error::other(e)))?;
+        file.writer().write_all(b"\n").map_err(|e| file.error(e))?;
+        file.commit()?;
         println!(
             "wrote {} (merge with `nswrist workspace merge DIR...`)",
             path.display()
@@ -241,93 +246,6 @@ fn singular_csv(map: &WorkspaceMap) -> Vec<u8> {
     out
 }
 
-/// The report's text, one figure a line.
-pub fn summary_lines(r: &WorkspaceReport) -> Vec<String> {
-    let pose = |p: [f64; 3]| format!("({}, {}, {})", Sig(p[0]), Sig(p[1]), Sig(p[2]));
-    let ties = |t: &[[f64; 3]]| {
-        if t.is_empty() {
-            String::new()
-        } else {
-            let list: Vec<String> = t.iter().map(|p| pose(*p)).collect();
-            format!(" (tied: {})", list.join(", "))
-        }
-    };
-    let shares = |s: &[(f64, f64)]| {
-        s.iter()
-            .map(|(t, v)| format!("{} % above {}", Sig(100.0 * v), Sig(*t)))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let mut lines = vec![
-        format!(
-            "poses            {} (|alpha|, |beta| <= {} rad, every gamma)",
-            r.poses,
-            Sig(r.c)
-        ),
-        format!(
-            "cond(D^-1 N)     median {}, 99th percentile {}, max {} at {}{}",
-            Sig(r.condition.median),
-            Sig(r.condition.p99),
-            Sig(r.condition.max),
-            pose(r.condition.worst_pose),
-            ties(&r.condition.tied_poses)
-        ),
-        format!("                 {}", shares(&r.condition.share_above)),
-        format!(
-            "FK Newton cond   median {}, 99th percentile {}, max {} at {}{}",
-            Sig(r.fk_condition.median),
-            Sig(r.fk_condition.p99),
-            Sig(r.fk_condition.max),
-            pose(r.fk_condition.worst_pose),
-            ties(&r.fk_condition.tied_poses)
-        ),
-        format!("                 {}", shares(&r.fk_condition.share_above)),
-        format!(
-            "limb lengths     {}-{} m in a {}-{} m stroke ({} % of it used), {} % of poses outside",
-            Sig(r.lengths.min),
-            Sig(r.lengths.max),
-            Sig(r.lengths.stroke[0]),
-            Sig(r.lengths.stroke[1]),
-            Sig(100.0 * r.lengths.stroke_use),
-            Sig(100.0 * r.lengths.share_outside)
-        ),
-        format!(
-            "speed needed     max {} m/s per rad/s at {}, median {}",
-            Sig(r.speed.max),
-            pose(r.speed.worst_pose),
-            Sig(r.speed.median)
-        ),
-        format!(
-            "clearance        {} m from O at {}; home cond {}",
-            Sig(r.clearance.0),
-            pose(r.clearance.1),
-            Sig(r.home_condition)
-        ),
-    ];
-    let s = &r.singular;
-    lines.push(if !s.searched {
-        "singular set     not searched (a random sample has no grid edges)".into()
-    } else if s.crossings == 0 {
-        "singular set     none found: det H keeps its sign on every grid edge".into()
-    } else {
-        let e = s.extent.unwrap_or_default();
-        format!(
-            "singular set     det H = 0 crossed on {} grid edges (alpha {}, beta {}, gamma {}), alpha in [{}, {}], beta in [{}, {}], gamma in [{}, {}]",
-            s.crossings,
-            s.crossings_by_axis[0],
-            s.crossings_by_axis[1],
-            s.crossings_by_axis[2],
-            Sig(e[0][0]),
-            Sig(e[0][1]),
-            Sig(e[1][0]),
-            Sig(e[1][1]),
-            Sig(e[2][0]),
-            Sig(e[2][1])
-        )
-    });
-    lines
-}
-
 fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
     let report = map.report();
     let geometry_toml = nswrist_sim::geometry_to_toml_string(&map.geometry);
@@ -358,10 +276,34 @@ fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
     if json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
-        for line in summary_lines(&report) {
+        for line in nswrist_report::workspace_summary_lines(&report) {
             println!("{line}");
         }
         println!("wrote {}/{{{}}}", out.display(), names.join(", "));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use nswrist_design::{MAX_POSES, PoseFigures};
+    use nswrist_sim::input::InputKind;
+
+    #[test]
+    fn a_shard_of_the_largest_analysis_fits_the_shard_input_bound() {
+        // The longest pose: every figure with the most characters serde_json writes.
+        let x = -1.234_567_890_123_456_7e-300;
+        let f = PoseFigures {
+            condition: x,
+            fk_condition: x,
+            det: x,
+            lengths: [x, x],
+            speed: x,
+            clearance: x,
+        };
+        let pose = serde_json::to_string(&f).expect("figures serialise").len() as u64 + 1;
+        assert!(pose <= 320, "{pose}");
+        // 1 MiB for the header: the analysis, the geometry, the shard.
+        assert!(InputKind::WorkspaceShard.limit() >= MAX_POSES * 320 + (1 << 20));
+    }
 }

@@ -119,11 +119,113 @@ fn bad_workspace_input_names_the_flag_and_value() {
         &nswrist(&["workspace", "--samples", "0"]),
         "--samples: `samples` = 0",
     );
-    assert_bad_input(&nswrist(&["workspace", "--shard", "3/3"]), "--shard");
+    assert_bad_input(
+        &nswrist(&["workspace", "--shard", "3/3"]),
+        "--shard: `shard` = `3/3`: expected I/N",
+    );
     assert_bad_input(
         &nswrist(&["workspace", "--thresholds", "0.5"]),
         "--thresholds: `thresholds` = 0.5",
     );
+    // Hostile values: NaN, negative (a value, not a flag), huge grids.
+    assert_bad_input(
+        &nswrist(&["workspace", "--c", "NaN"]),
+        "--c: `c` = NaN: expected in (0, pi/2) rad",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--stroke", "-0.1,0.6"]),
+        "--stroke: `stroke` = -0.1",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--stroke", "nan,0.6"]),
+        "`nan` is not a finite number",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--grid", "-1,5,5"]),
+        "expected three whole numbers like 41,41,37, got `-1,5,5`",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--grid", "2000,2000,2"]),
+        "--grid: `grid` = 8000000: expected at most 2000000 poses in all",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--grid", "18446744073709551615,2,2"]),
+        "--grid: `grid` = 18446744073709551615: expected 2 to 100001 points per axis",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--samples", "2000001"]),
+        "--samples: `samples` = 2000001",
+    );
+    assert_bad_input(
+        &nswrist(&["workspace", "--thresholds", "-5,nan"]),
+        "--thresholds: `thresholds` = -5",
+    );
+}
+
+#[test]
+fn a_geometry_that_is_not_a_bounded_regular_file_is_refused_at_once() {
+    let dir = scratch("geometry-files");
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let here = dir.to_str().unwrap();
+    let directory = format!("geometry file {here} is not a regular file (it is a directory)");
+    for (path, why) in [
+        (
+            "/dev/zero",
+            "geometry file /dev/zero is not a regular file (it is a character device)",
+        ),
+        (
+            "/dev/null",
+            "geometry file /dev/null is not a regular file (it is a character device)",
+        ),
+        (here, directory.as_str()),
+    ] {
+        assert_bad_input(
+            &nswrist(&["workspace", "--geometry", path, "--out", out]),
+            why,
+        );
+        assert_bad_input(
+            &nswrist(&["validate", "--quick", "--geometry", path, "--out", out]),
+            why,
+        );
+    }
+    // A FIFO with no writer would block a plain read for ever.
+    let fifo = dir.join("fifo");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let f = fifo.to_str().unwrap();
+        assert_bad_input(
+            &nswrist(&["workspace", "--geometry", f, "--out", out]),
+            &format!("geometry file {f} is not a regular file (it is a FIFO)"),
+        );
+        assert_bad_input(
+            &nswrist(&["workspace", "merge", f, "--out", out]),
+            &format!("workspace shard {f} is not a regular file (it is a FIFO)"),
+        );
+    }
+    let big = dir.join("big.toml");
+    std::fs::write(&big, vec![b'#'; (64 << 10) + 1]).unwrap();
+    assert_bad_input(
+        &nswrist(&["workspace", "--geometry", big.to_str().unwrap(), "--out", out]),
+        "is larger than the limit of 65536 bytes for a geometry file",
+    );
+    // A file that is not a geometry is placed at its line.
+    let text = dir.join("text.toml");
+    std::fs::write(&text, "base_joints = 3\n").unwrap();
+    assert_bad_input(
+        &nswrist(&[
+            "workspace",
+            "--geometry",
+            text.to_str().unwrap(),
+            "--out",
+            out,
+        ]),
+        "text.toml:1",
+    );
+    assert!(!dir.join("out").exists());
 }
 
 #[test]
@@ -182,6 +284,74 @@ fn design_is_deterministic_and_writes_a_geometry_the_other_commands_take() {
 }
 
 #[test]
+fn a_pareto_front_lists_every_search_and_is_drawn() {
+    let dir = scratch("design-pareto");
+    let out = dir.to_str().unwrap();
+    let p = nswrist(&[
+        "design",
+        "--particles",
+        "6",
+        "--iterations",
+        "2",
+        "--polish",
+        "5",
+        "--search-grid",
+        "5,5,7",
+        "--check-grid",
+        "7,7,9",
+        "--pareto",
+        "speed",
+        "--pareto-points",
+        "3",
+        "--out",
+        out,
+    ]);
+    assert!(
+        matches!(p.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&p.stderr)
+    );
+    let d: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("design.json")).unwrap()).unwrap();
+    let front = &d["pareto"];
+    assert_eq!(front["figure"], "speed");
+    let points = front["points"].as_array().unwrap();
+    let weights: Vec<f64> = points
+        .iter()
+        .map(|p| p["weight"].as_f64().unwrap())
+        .collect();
+    assert_eq!(weights, [0.0, 0.5, 1.0]);
+    // A point on the front is feasible, and no feasible point beats it in both figures.
+    for p in points.iter().filter(|p| p["on_front"] == true) {
+        assert_eq!(p["feasible"], true);
+        let (c, f) = (
+            p["worst_condition"].as_f64().unwrap(),
+            p["figure"].as_f64().unwrap(),
+        );
+        assert!(!points.iter().any(|q| {
+            let (qc, qf) = (
+                q["worst_condition"].as_f64().unwrap(),
+                q["figure"].as_f64().unwrap(),
+            );
+            q["feasible"] == true && qc <= c && qf <= f && (qc < c || qf < f)
+        }));
+    }
+    let md = std::fs::read_to_string(dir.join("design.md")).unwrap();
+    assert!(
+        md.contains("## Pareto front: worst cond(D⁻¹N) against the speed needed"),
+        "{md}"
+    );
+    assert_eq!(md.matches("\n| 0.5 | ").count(), 1, "{md}");
+    let svg = std::fs::read_to_string(dir.join("pareto.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("Pareto front"),
+        "{}",
+        &svg[..200]
+    );
+    assert!(svg.contains("the default layout") && svg.contains("target cond 50"));
+}
+
+#[test]
 fn bad_design_input_names_the_flag_and_value() {
     assert_bad_input(
         &nswrist(&["design", "--base-radius", "0.4,0.1"]),
@@ -202,6 +372,62 @@ fn bad_design_input_names_the_flag_and_value() {
     assert_bad_input(
         &nswrist(&["design", "--min-clearance", "-1"]),
         "--min-clearance: `min_clearance` = -1",
+    );
+    // Negative bounds are values, not flags.
+    assert_bad_input(
+        &nswrist(&["design", "--base-height", "-0.4,0.1", "--particles", "1"]),
+        "--particles: `particles` = 1",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--angle", "-4,0"]),
+        "--angle: `bounds.angle` = -4: expected an angle in [-pi, pi] rad",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--c", "nan"]),
+        "--c: `c` = NaN: expected in (0, pi/2) rad",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--target", "nan"]),
+        "--target: `target_condition` = NaN",
+    );
+    // Each grid's error names its own flag.
+    assert_bad_input(
+        &nswrist(&["design", "--search-grid", "1,5,5"]),
+        "--search-grid: `search_grid` = 1",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--check-grid", "2000,2000,2"]),
+        "--check-grid: `check_grid` = 8000000: expected at most 2000000 poses in all",
+    );
+    // A search too large to end is refused before it starts.
+    assert_bad_input(
+        &nswrist(&["design", "--search-grid", "100,100,100"]),
+        "the search would evaluate the wrist at up to",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--particles", "10000", "--iterations", "100000"]),
+        "more than 2000000000",
+    );
+    // Weights belong to the mix.
+    assert_bad_input(
+        &nswrist(&["design", "--weights", "1,2,3"]),
+        "--weights: the weights apply to --objective mix only",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--objective", "mix", "--weights", "1,nan,1"]),
+        "--weights: `nan` is not a finite number",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--objective", "mix", "--weights", "-1,1,1"]),
+        "--weights: `weights` = -1",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--pareto", "stroke", "--pareto-points", "65"]),
+        "--pareto-points: `pareto` = 65: expected 2 to 64 points",
+    );
+    assert_bad_input(
+        &nswrist(&["design", "--pareto-points", "3"]),
+        "--pareto-points: the points apply to a front only",
     );
 }
 

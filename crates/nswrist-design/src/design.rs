@@ -32,6 +32,10 @@ const INFEASIBLE: f64 = 100.0;
 const CONDITION_CAP: f64 = 1e12;
 /// Constraint violations are counted in units of this many metres.
 const VIOLATION_UNIT: f64 = 0.01;
+/// The most poses a design may evaluate the wrist at, over all its searches: 100 times
+/// the default design (about 2 × 10⁷, 30 s on this project's 2 cores), so a design ends
+/// within about an hour here whatever its flags.
+pub const MAX_SEARCH_WORK: u64 = 2_000_000_000;
 
 /// What the design minimises over the workspace.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,8 +43,14 @@ const VIOLATION_UNIT: f64 = 0.01;
 pub enum Objective {
     /// log₁₀ of the worst cond(D⁻¹N).
     Condition,
-    /// `condition`·log₁₀(worst cond(D⁻¹N)) + `stroke`·(share of the stroke used) +
-    /// `speed`·(largest limb speed needed for a unit rotation rate, m/s per rad/s).
+    /// (`condition`·log₁₀(worst cond(D⁻¹N)) + `stroke`·(share of the stroke used) +
+    /// `speed`·(largest limb speed needed for a unit rotation rate, m/s per rad/s)) / the
+    /// sum of the weights.
+    ///
+    /// Normalised, the mix stays below the cost of every infeasible layout: log₁₀ of the
+    /// condition is capped at 12, a feasible layout uses at most all of its stroke, and the
+    /// speed is at most max_i |A_i| ≤ 15 m within any bounds
+    /// (|(A_i × p_i)_xy| ≤ |A_i × (p_i − A_i)| ≤ |A_i| d_i).
     Mix {
         /// Weight of log₁₀ of the worst condition.
         condition: f64,
@@ -138,8 +148,23 @@ impl DesignSpec {
     /// # Errors
     /// [`DesignError`] naming the field.
     pub fn validate(&self) -> Result<(), DesignError> {
-        WorkspaceSpec::new(self.c, self.search_grid, self.stroke)?;
-        WorkspaceSpec::new(self.c, self.check_grid, self.stroke)?;
+        // A grid's error names the grid it is about.
+        let named = |grid: &'static str| {
+            move |e: DesignError| match e {
+                DesignError::CountOutOfRange {
+                    parameter: "grid",
+                    value,
+                    expected,
+                } => DesignError::CountOutOfRange {
+                    parameter: grid,
+                    value,
+                    expected,
+                },
+                e => e,
+            }
+        };
+        WorkspaceSpec::new(self.c, self.search_grid, self.stroke).map_err(named("search_grid"))?;
+        WorkspaceSpec::new(self.c, self.check_grid, self.stroke).map_err(named("check_grid"))?;
         self.bounds.validate()?;
         in_range(
             "min_separation",
@@ -205,6 +230,30 @@ impl DesignSpec {
             }
         }
         Ok(())
+    }
+
+    /// The most poses a design with `pareto_points` Pareto points evaluates the wrist at
+    /// in its searches: the search grid's poses × the cost evaluations of one search (the
+    /// swarm's particles × (iterations + 1), the polish's (iterations + 1) × (variables +
+    /// 2) at most) × (1 + `pareto_points`), saturating.
+    pub fn search_work(&self, pareto_points: u64) -> u64 {
+        self.search_grid
+            .len()
+            .saturating_mul(self.search_costs())
+            .saturating_mul(pareto_points.saturating_add(1))
+    }
+
+    /// Cost evaluations of one search, at most.
+    fn search_costs(&self) -> u64 {
+        let n = self.layout().dimension() as u64;
+        let swarm = self
+            .particles
+            .saturating_mul(self.iterations.saturating_add(1));
+        let polish = self
+            .polish_iterations
+            .saturating_add(1)
+            .saturating_mul(n + 2);
+        swarm.saturating_add(polish).saturating_add(1)
     }
 
     fn layout(&self) -> Layout<'_> {
@@ -318,9 +367,10 @@ impl LayoutFigures {
                 stroke,
                 speed,
             } => {
-                condition * log_condition
+                (condition * log_condition
                     + stroke * self.stroke_use(spec.stroke)
-                    + speed * self.max_speed
+                    + speed * self.max_speed)
+                    / (condition + stroke + speed)
             }
         }
     }
@@ -369,8 +419,8 @@ impl CostFunction for Cost<'_> {
     }
 }
 
-/// One point of a Pareto front: a layout with its worst condition and second figure on
-/// the check grid.
+/// One weighted search of a Pareto front: a layout with its worst condition and second
+/// figure on the check grid.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ParetoPoint {
     /// The weight of log₁₀ of the worst condition (the second figure has 1 − this).
@@ -381,8 +431,30 @@ pub struct ParetoPoint {
     pub figure: f64,
     /// Whether the layout meets every constraint on the check grid.
     pub feasible: bool,
+    /// Whether it is on the front: feasible, and no other feasible point of the front is
+    /// at least as good in both figures and better in one (nor an equal one earlier).
+    pub on_front: bool,
     /// The layout.
     pub geometry: GeometrySpec,
+}
+
+/// A two-figure Pareto front against the worst condition: every weighted search, in the
+/// order searched (the weight of the condition from 0 up to 1), marked on or off the front.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParetoFront {
+    /// The second figure.
+    pub figure: ParetoFigure,
+    /// Every search's point.
+    pub points: Vec<ParetoPoint>,
+}
+
+impl ParetoFront {
+    /// The points on the front, by increasing worst condition.
+    pub fn front(&self) -> Vec<&ParetoPoint> {
+        let mut front: Vec<&ParetoPoint> = self.points.iter().filter(|p| p.on_front).collect();
+        front.sort_by(|a, b| a.worst_condition.total_cmp(&b.worst_condition));
+        front
+    }
 }
 
 /// The outcome of a design.
@@ -412,7 +484,7 @@ pub struct Design {
     /// The best layout's scaled variables in [0, 1].
     pub variables: Vec<f64>,
     /// The Pareto front, when asked for.
-    pub pareto: Vec<ParetoPoint>,
+    pub pareto: Option<ParetoFront>,
 }
 
 /// The rotations of a sampling's poses.
@@ -539,14 +611,25 @@ pub fn design(
     pareto: Option<(ParetoFigure, u64)>,
 ) -> Result<Design, DesignError> {
     spec.validate()?;
-    if let Some((_, points)) = pareto {
-        if !(2..=64).contains(&points) {
+    let pareto_points = match pareto {
+        Some((_, points)) if !(2..=64).contains(&points) => {
             return Err(DesignError::CountOutOfRange {
                 parameter: "pareto",
                 value: points,
                 expected: "2 to 64 points",
             });
         }
+        Some((_, points)) => points,
+        None => 0,
+    };
+    let work = spec.search_work(pareto_points);
+    if work > MAX_SEARCH_WORK {
+        return Err(DesignError::TooMuchWork {
+            poses: spec.search_grid.len(),
+            costs: spec.search_costs(),
+            searches: pareto_points + 1,
+            work,
+        });
     }
     let search_poses = rotations(spec.c, spec.search_grid, spec.stroke)?;
     let (best, search_cost, mut evaluations) =
@@ -560,8 +643,9 @@ pub fn design(
     let report = analyse(&geometry, &check).report();
     let default_report = analyse(&Geometry::default(), &check).report();
     let solved = violation == 0.0 && figures.worst_condition <= spec.target_condition;
-    let mut front = Vec::new();
+    let mut front = None;
     if let Some((figure, points)) = pareto {
+        let mut searched = Vec::new();
         for k in 0..points {
             let weight = k as f64 / (points - 1) as f64;
             let objective = match figure {
@@ -585,7 +669,7 @@ pub fn design(
             evaluations += used;
             let g = spec.layout().geometry(&x)?;
             let f = LayoutFigures::over(&g, &check_poses);
-            front.push(ParetoPoint {
+            searched.push(ParetoPoint {
                 weight,
                 worst_condition: f.worst_condition,
                 figure: match figure {
@@ -593,10 +677,15 @@ pub fn design(
                     ParetoFigure::Speed => f.max_speed,
                 },
                 feasible: f.violation(spec) == 0.0,
+                on_front: false,
                 geometry: g.into(),
             });
         }
-        front = non_dominated(front);
+        mark_front(&mut searched);
+        front = Some(ParetoFront {
+            figure,
+            points: searched,
+        });
     }
     Ok(Design {
         spec: spec.clone(),
@@ -614,24 +703,31 @@ pub fn design(
     })
 }
 
-/// The feasible points no other feasible point beats in both figures, by increasing
-/// worst condition.
-fn non_dominated(points: Vec<ParetoPoint>) -> Vec<ParetoPoint> {
-    let feasible: Vec<ParetoPoint> = points.into_iter().filter(|p| p.feasible).collect();
-    let mut front: Vec<ParetoPoint> = feasible
+/// Mark the feasible points no other feasible point beats (at least as good in both
+/// figures, better in one); of equal points only the first is on the front.
+fn mark_front(points: &mut [ParetoPoint]) {
+    let beats = |q: &ParetoPoint, p: &ParetoPoint| {
+        q.worst_condition <= p.worst_condition
+            && q.figure <= p.figure
+            && (q.worst_condition < p.worst_condition || q.figure < p.figure)
+    };
+    let equal = |q: &ParetoPoint, p: &ParetoPoint| {
+        q.worst_condition == p.worst_condition && q.figure == p.figure
+    };
+    let on: Vec<bool> = points
         .iter()
-        .filter(|p| {
-            !feasible.iter().any(|q| {
-                q.worst_condition <= p.worst_condition
-                    && q.figure <= p.figure
-                    && (q.worst_condition < p.worst_condition || q.figure < p.figure)
-            })
+        .enumerate()
+        .map(|(i, p)| {
+            p.feasible
+                && !points
+                    .iter()
+                    .enumerate()
+                    .any(|(j, q)| q.feasible && (beats(q, p) || (j < i && equal(q, p))))
         })
-        .cloned()
         .collect();
-    front.sort_by(|a, b| a.worst_condition.total_cmp(&b.worst_condition));
-    front.dedup_by(|a, b| a.worst_condition == b.worst_condition && a.figure == b.figure);
-    front
+    for (p, on) in points.iter_mut().zip(on) {
+        p.on_front = on;
+    }
 }
 
 /// The figures of `g` on `sampling` (for a report of a given layout beside a design).
@@ -742,15 +838,26 @@ mod tests {
             worst_condition: c,
             figure: s,
             feasible,
+            on_front: false,
             geometry: Geometry::default().into(),
         };
-        let front = non_dominated(vec![
-            p(10.0, 0.5, true),
+        let mut points = vec![
             p(20.0, 0.4, true),
+            p(10.0, 0.5, true),
             p(15.0, 0.6, true),
             p(5.0, 0.1, false),
-        ]);
+            p(10.0, 0.5, true),
+        ];
+        mark_front(&mut points);
+        let on: Vec<bool> = points.iter().map(|q| q.on_front).collect();
+        // (15, 0.6) is beaten by (10, 0.5); the infeasible point and the repeat are off.
+        assert_eq!(on, [true, true, false, false, false]);
+        let front = ParetoFront {
+            figure: ParetoFigure::Stroke,
+            points,
+        };
         let got: Vec<(f64, f64)> = front
+            .front()
             .iter()
             .map(|q| (q.worst_condition, q.figure))
             .collect();
@@ -795,5 +902,116 @@ mod tests {
                 .to_string()
                 .starts_with("`c`")
         );
+        // A grid's error names that grid.
+        let s = DesignSpec {
+            search_grid: Sampling::Grid {
+                alpha: 1,
+                beta: 5,
+                gamma: 5,
+            },
+            ..DesignSpec::new(1.0, [0.15, 0.6])
+        };
+        assert_eq!(s.validate().unwrap_err().parameter(), Some("search_grid"));
+        let s = DesignSpec {
+            check_grid: Sampling::Grid {
+                alpha: 5,
+                beta: 5,
+                gamma: 100_002,
+            },
+            ..DesignSpec::new(1.0, [0.15, 0.6])
+        };
+        assert_eq!(s.validate().unwrap_err().parameter(), Some("check_grid"));
+    }
+
+    #[test]
+    fn a_search_over_its_work_bound_is_refused_before_it_starts() {
+        let default = DesignSpec::new(1.0, [0.15, 0.6]);
+        // The default: 13 × 13 × 19 poses × (48 × 121 + 301 × 8 + 1) evaluations.
+        assert_eq!(default.search_work(0), 3211 * (48 * 121 + 301 * 8 + 1));
+        assert_eq!(default.search_work(5), 6 * default.search_work(0));
+        assert!(default.search_work(64) < MAX_SEARCH_WORK);
+        let huge = DesignSpec {
+            search_grid: Sampling::Grid {
+                alpha: 100,
+                beta: 100,
+                gamma: 100,
+            },
+            ..default.clone()
+        };
+        let e = design(&huge, None).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                DesignError::TooMuchWork {
+                    poses: 1_000_000,
+                    searches: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().contains("more than 2000000000"), "{e}");
+        let counts = DesignSpec {
+            particles: 10_000,
+            iterations: 100_000,
+            polish_iterations: 100_000,
+            ..default
+        };
+        assert!(counts.search_work(64) > MAX_SEARCH_WORK);
+        assert!(matches!(
+            design(&counts, Some((ParetoFigure::Speed, 64))),
+            Err(DesignError::TooMuchWork { searches: 65, .. })
+        ));
+    }
+
+    #[test]
+    fn a_weighted_mix_keeps_every_feasible_layout_below_every_infeasible_one() {
+        // The worst a feasible layout can score under any weights: the condition capped at
+        // 1e12, all of the stroke used, the speed at the bounds' largest |A_i|.
+        let f = LayoutFigures {
+            worst_condition: f64::INFINITY,
+            worst_fk_condition: f64::INFINITY,
+            sign_changes: 0,
+            poses: 1,
+            lengths: [0.15, 0.6],
+            max_speed: (10.0f64 * 10.0 + 10.0 * 10.0).sqrt(),
+            min_clearance: 1.0,
+            home_condition: 1.0,
+            separation: [1.0, 1.0],
+        };
+        for (condition, stroke, speed) in [
+            (1e6, 0.0, 0.0),
+            (0.0, 1e6, 0.0),
+            (0.0, 0.0, 1e6),
+            (1e6, 1e6, 1e6),
+        ] {
+            let spec = DesignSpec {
+                objective: Objective::Mix {
+                    condition,
+                    stroke,
+                    speed,
+                },
+                ..DesignSpec::new(1.0, [0.15, 0.6])
+            };
+            let cost = f.objective(&spec);
+            assert!(cost < INFEASIBLE, "{cost}");
+        }
+        // Normalised: scaling the weights leaves the cost as it is.
+        let mix = |w: f64| DesignSpec {
+            objective: Objective::Mix {
+                condition: w,
+                stroke: 2.0 * w,
+                speed: 3.0 * w,
+            },
+            ..DesignSpec::new(1.0, [0.15, 0.6])
+        };
+        let g = LayoutFigures {
+            worst_condition: 20.0,
+            max_speed: 0.2,
+            ..f
+        };
+        assert!((g.objective(&mix(1.0)) - g.objective(&mix(1e5))).abs() < 1e-12);
+        let want = (20f64.log10() + 2.0 * 1.0 + 3.0 * 0.2) / 6.0;
+        assert!((g.objective(&mix(1.0)) - want).abs() < 1e-15);
     }
 }

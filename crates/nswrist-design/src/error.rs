@@ -39,6 +39,31 @@ pub enum DesignError {
         /// The upper end given.
         max: f64,
     },
+    /// A text that does not parse, e.g. a shard `I/N`.
+    #[error("`{parameter}` = `{text}`: expected {expected}")]
+    BadText {
+        /// The parameter, e.g. `shard`.
+        parameter: &'static str,
+        /// The text given (at most 40 characters of it).
+        text: String,
+        /// What it must look like.
+        expected: &'static str,
+    },
+    /// A search whose work exceeds [`crate::MAX_SEARCH_WORK`].
+    #[error(
+        "the search would evaluate the wrist at up to {work} poses ({poses} poses of the search grid × {costs} cost evaluations × {searches} searches), more than {limit}: use fewer particles, iterations, polish iterations, Pareto points or a coarser search grid",
+        limit = crate::MAX_SEARCH_WORK
+    )]
+    TooMuchWork {
+        /// Poses of the search grid.
+        poses: u64,
+        /// Cost evaluations of one search, at most.
+        costs: u64,
+        /// Searches: the design and one per Pareto point.
+        searches: u64,
+        /// Their product (saturating).
+        work: u64,
+    },
     /// Partial results that do not belong together.
     #[error("cannot merge workspace shards: {0}")]
     Mismatch(String),
@@ -56,7 +81,8 @@ impl DesignError {
         match self {
             Self::OutOfRange { parameter, .. }
             | Self::CountOutOfRange { parameter, .. }
-            | Self::EmptyRange { parameter, .. } => Some(parameter),
+            | Self::EmptyRange { parameter, .. }
+            | Self::BadText { parameter, .. } => Some(parameter),
             _ => None,
         }
     }

@@ -68,26 +68,42 @@ impl JointBounds {
     /// # Errors
     /// [`DesignError`] naming `bounds.<field>`.
     pub fn validate(&self) -> Result<(), DesignError> {
+        let pi = std::f64::consts::PI;
+        let radius = "a radius in [0, 10] m";
+        let height = "a height in [-10, 10] m";
         let pairs = [
-            ("bounds.base_radius", self.base_radius, 0.0, 10.0),
-            ("bounds.base_height", self.base_height, -10.0, 10.0),
-            ("bounds.platform_radius", self.platform_radius, 0.0, 10.0),
-            ("bounds.platform_height", self.platform_height, -10.0, 10.0),
+            ("bounds.base_radius", self.base_radius, 0.0, 10.0, radius),
+            ("bounds.base_height", self.base_height, -10.0, 10.0, height),
+            (
+                "bounds.platform_radius",
+                self.platform_radius,
+                0.0,
+                10.0,
+                radius,
+            ),
+            (
+                "bounds.platform_height",
+                self.platform_height,
+                -10.0,
+                10.0,
+                height,
+            ),
             (
                 "bounds.angle",
                 self.angle,
-                -std::f64::consts::PI,
-                std::f64::consts::PI,
+                -pi,
+                pi,
+                "an angle in [-pi, pi] rad",
             ),
         ];
-        for (name, r, lo, hi) in pairs {
+        for (name, r, lo, hi, expected) in pairs {
             interval(name, r)?;
             for x in r {
                 if !(lo..=hi).contains(&x) {
                     return Err(DesignError::OutOfRange {
                         parameter: name,
                         value: x,
-                        expected: "radii in [0, 10] m, heights in [-10, 10] m, angles in [-pi, pi]",
+                        expected,
                     });
                 }
             }
@@ -206,16 +222,17 @@ mod tests {
             angle: [0.0, 4.0],
             ..JointBounds::default()
         };
-        assert!(
-            b.validate()
-                .unwrap_err()
-                .to_string()
-                .starts_with("`bounds.angle` = 4")
+        assert_eq!(
+            b.validate().unwrap_err().to_string(),
+            "`bounds.angle` = 4: expected an angle in [-pi, pi] rad"
         );
         let b = JointBounds {
             base_radius: [-1.0, 0.2],
             ..JointBounds::default()
         };
-        assert!(b.validate().is_err());
+        assert_eq!(
+            b.validate().unwrap_err().to_string(),
+            "`bounds.base_radius` = -1: expected a radius in [0, 10] m"
+        );
     }
 }

@@ -18,7 +18,8 @@
 //!   (or a weighted mix with stroke use and speed, [`Objective`]) under the stroke, a
 //!   minimum joint separation, the limbs' clearance from the sphere and a non-singular
 //!   home, by argmin's seeded particle swarm and a Nelder–Mead polish; optionally a
-//!   two-figure Pareto front ([`ParetoFigure`]).
+//!   two-figure Pareto front ([`ParetoFront`]). A design's work is bounded
+//!   ([`MAX_SEARCH_WORK`] pose evaluations) and refused before it starts when over.
 //!
 //! # Design decision
 //! The search sees the workspace on a coarser grid than the one the result is judged on
@@ -50,12 +51,14 @@
 
 mod design;
 mod error;
+mod float_text;
 mod layout;
 mod pose;
 mod workspace;
 
 pub use design::{
-    Design, DesignSpec, LayoutFigures, Objective, ParetoFigure, ParetoPoint, design, layout_figures,
+    Design, DesignSpec, LayoutFigures, MAX_SEARCH_WORK, Objective, ParetoFigure, ParetoFront,
+    ParetoPoint, design, layout_figures,
 };
 pub use error::DesignError;
 pub use layout::{JointBounds, Symmetry};

@@ -21,18 +21,25 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PoseFigures {
     /// cond₂(D⁻¹N), the 3×3 matrix of eq. 10 (infinite at a singularity).
+    #[serde(with = "crate::float_text")]
     pub condition: f64,
     /// cond₂ of the incremental FK's Newton matrix ∂(d₁, d₂)/∂(φx, φy) at φ = 0, which is
     /// H (eqs. 6–7 with the errata's left increment).
+    #[serde(with = "crate::float_text")]
     pub fk_condition: f64,
-    /// det H, 1/m⁰ (rad⁻² · m² / m²): its sign change marks the singular set.
+    /// det H, m² (H maps (ω_x, ω_y) in rad/s to the limb rates in m/s): its sign change
+    /// marks the singular set.
+    #[serde(with = "crate::float_text")]
     pub det: f64,
     /// The limb lengths d₁, d₂, m (eq. 5).
+    #[serde(with = "crate::float_text::pair")]
     pub lengths: [f64; 2],
     /// The limb speed needed for a unit rotation rate: max_i max_{|ω| = 1, ω_z = 0} |ḋ_i|
     /// = max_i |H_i|, m/s per rad/s (eq. 9).
+    #[serde(with = "crate::float_text")]
     pub speed: f64,
     /// The least distance from O (the sphere's centre) to either limb's segment A_i–R·B_i, m.
+    #[serde(with = "crate::float_text")]
     pub clearance: f64,
 }
 

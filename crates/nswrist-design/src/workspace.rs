@@ -13,8 +13,11 @@ use crate::DesignError;
 use crate::error::{in_range, interval};
 use crate::pose::PoseFigures;
 
-/// The most poses one analysis holds (a grid's product or a sample's count).
-pub const MAX_POSES: u64 = 20_000_000;
+/// The most poses one analysis holds (a grid's product or a sample's count): 32 times the
+/// 62,197 of the default grid, about 12 s on this project's 2 cores, 112 MB of figures
+/// and a shard file of at most about 600 MB; the memory of a map, its files and the
+/// Python arrays stay in proportion.
+pub const MAX_POSES: u64 = 2_000_000;
 /// The most points on one grid axis.
 pub const MAX_AXIS_POINTS: u64 = 100_001;
 /// Bisection steps that locate a crossing of the singular set on a grid edge: the edge is
@@ -91,7 +94,7 @@ impl Sampling {
                     return Err(DesignError::CountOutOfRange {
                         parameter: "grid",
                         value: total,
-                        expected: "at most 20000000 poses in all",
+                        expected: "at most 2000000 poses in all",
                     });
                 }
             }
@@ -100,7 +103,7 @@ impl Sampling {
                     return Err(DesignError::CountOutOfRange {
                         parameter: "samples",
                         value: count,
-                        expected: "1 to 20000000 poses",
+                        expected: "1 to 2000000 poses",
                     });
                 }
             }
@@ -262,11 +265,11 @@ impl Shard {
     /// Parse `I/N`.
     ///
     /// # Errors
-    /// [`DesignError::CountOutOfRange`] naming `shard`.
+    /// [`DesignError::BadText`] naming `shard`, with the text given.
     pub fn parse(text: &str) -> Result<Self, DesignError> {
-        let bad = || DesignError::CountOutOfRange {
+        let bad = || DesignError::BadText {
             parameter: "shard",
-            value: 0,
+            text: text.chars().take(40).collect(),
             expected: "I/N with whole numbers 0 <= I < N",
         };
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
@@ -797,6 +800,52 @@ mod tests {
     }
 
     #[test]
+    fn a_shard_with_non_finite_figures_round_trips_through_json() {
+        let g = Geometry::default();
+        let spec = WorkspaceSpec::new(
+            1.0,
+            Sampling::Grid {
+                alpha: 3,
+                beta: 3,
+                gamma: 3,
+            },
+            [0.15, 0.6],
+        )
+        .unwrap();
+        let mut parts: Vec<_> = (0..2)
+            .map(|i| analyse_shard(&g, &spec, Shard { index: i, count: 2 }))
+            .collect();
+        // An exact singularity's condition is infinite; JSON has no such number.
+        parts[0].figures[0].condition = f64::INFINITY;
+        parts[0].figures[1].det = f64::NEG_INFINITY;
+        parts[1].figures[0].fk_condition = f64::NAN;
+        parts[1].figures[1].lengths[1] = f64::INFINITY;
+        let text: Vec<String> = parts
+            .iter()
+            .map(|p| serde_json::to_string(p).unwrap())
+            .collect();
+        assert!(
+            text[0].contains(r#""condition":"inf""#),
+            "{}",
+            &text[0][..300]
+        );
+        let back: Vec<WorkspacePartial> = text
+            .iter()
+            .map(|t| serde_json::from_str(t).unwrap())
+            .collect();
+        let map = merge(&back).unwrap();
+        assert_eq!(map.figures[0].condition, f64::INFINITY);
+        assert_eq!(map.figures[2].det, f64::NEG_INFINITY);
+        assert!(map.figures[1].fk_condition.is_nan());
+        assert_eq!(map.figures[3].lengths[1], f64::INFINITY);
+        // Every other figure comes back to the bit.
+        assert_eq!(map.figures[4], parts[0].figures[2]);
+        let bad = text[0].replacen(r#""inf""#, r#""huge""#, 1);
+        let e = serde_json::from_str::<WorkspacePartial>(&bad).unwrap_err();
+        assert!(e.to_string().contains("huge"), "{e}");
+    }
+
+    #[test]
     fn quantiles_interpolate() {
         assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.5), 2.5);
         assert_eq!(quantile(&[1.0, 2.0, 3.0], 0.5), 2.0);
@@ -836,14 +885,35 @@ mod tests {
             [0.1, 0.6],
         )
         .unwrap_err();
-        assert!(e.to_string().contains("at most 20000000 poses"), "{e}");
+        assert!(
+            e.to_string()
+                .contains(&format!("at most {MAX_POSES} poses in all")),
+            "{e}"
+        );
+        let e = WorkspaceSpec::new(
+            1.0,
+            Sampling::Random {
+                count: MAX_POSES + 1,
+                seed: 1,
+            },
+            [0.1, 0.6],
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains(&format!("1 to {MAX_POSES} poses")),
+            "{e}"
+        );
         let spec = WorkspaceSpec::new(1.0, Sampling::DEFAULT_GRID, [0.1, 0.6]).unwrap();
         assert!(spec.clone().with_thresholds(&[0.5]).is_err());
         assert_eq!(
             spec.with_thresholds(&[100.0, 10.0]).unwrap().thresholds(),
             [10.0, 100.0]
         );
-        assert!(Shard::parse("2/2").is_err() && Shard::parse("x").is_err());
+        assert_eq!(
+            Shard::parse("2/2").unwrap_err().to_string(),
+            "`shard` = `2/2`: expected I/N with whole numbers 0 <= I < N"
+        );
+        assert!(Shard::parse("x").is_err() && Shard::parse("0/0").is_err());
         assert_eq!(Shard::parse(" 1/ 3").unwrap(), Shard { index: 1, count: 3 });
     }
 }

@@ -61,8 +61,8 @@ def test_random_samples_are_seeded():
 
 
 def test_design_equals_the_cli(cli, tmp_path):
-    d = nswrist.design(particles=6, iterations=2, polish=5, search_grid=(5, 5, 7), check_grid=(7, 7, 9))
-    p = run_cli(cli, "design", *SMALL_DESIGN, "--json", "--out", str(tmp_path), ok=False)
+    d = nswrist.design(particles=6, iterations=2, polish=5, search_grid=(5, 5, 7), check_grid=(7, 7, 9), pareto="stroke", pareto_points=2)
+    p = run_cli(cli, "design", *SMALL_DESIGN, "--pareto", "stroke", "--pareto-points", "2", "--json", "--out", str(tmp_path), ok=False)
     assert p.returncode in (0, 1), p.stderr
     cli_design = json.loads(p.stdout)
     toml = d.pop("geometry_toml")
@@ -73,6 +73,10 @@ def test_design_equals_the_cli(cli, tmp_path):
     g = nswrist.Geometry.from_toml(tmp_path / "g.toml")
     assert np.allclose(g.base_joints, d["geometry"]["base_joints"], rtol=0, atol=0)
     assert d["solved"] == (p.returncode == 0)
+    # The front: both weighted searches, in the order searched, and its figure.
+    assert d["pareto"]["figure"] == "stroke"
+    assert [q["weight"] for q in d["pareto"]["points"]] == [0.0, 1.0]
+    assert (tmp_path / "pareto.svg").read_text().startswith("<svg")
 
 
 def test_design_is_deterministic_and_its_figures_are_the_workspace_s():
@@ -117,6 +121,13 @@ def test_bad_design_input_names_the_same_key_as_the_cli(cli):
         nswrist.design(symmetry="radial")
     with pytest.raises(ValueError, match="`particles` = 1"):
         nswrist.design(particles=1)
+    with pytest.raises(ValueError, match='weights: the weights apply to objective="mix" only'):
+        nswrist.design(weights=(1, 2, 3))
+    assert "--weights: the weights apply to --objective mix only" in cli_error(cli, "design", "--weights", "1,2,3")
+    with pytest.raises(ValueError, match="`search_grid` = 1"):
+        nswrist.design(search_grid=(1, 5, 5))
+    with pytest.raises(ValueError, match="the search would evaluate the wrist at up to"):
+        nswrist.design(search_grid=(100, 100, 100))
 
 
 def _example():

@@ -17,6 +17,8 @@
 //!   SVG figures of [`validate_svg`];
 //! - [`workspace_svgs`] and [`workspace_html`] (`nswrist workspace`): the maps of a
 //!   workspace analysis, a heat map per γ slice, and the 3D view through the worst pose;
+//!   [`pareto_svg`] (`nswrist design --pareto`): the front of a design;
+//!   [`workspace_summary_lines`] and [`design_markdown`]: their text reports;
 //! - [`output`]: files written under temporary names and renamed into place together,
 //!   never through a symlink or onto a device, and removed with the folders made for
 //!   them when a run is refused, fails or is interrupted.
@@ -56,6 +58,7 @@ mod page;
 mod plan;
 pub mod plot;
 mod run;
+mod text;
 mod validate;
 pub mod validate_svg;
 mod workspace;
@@ -66,8 +69,9 @@ pub use output::{OutputError, OutputSet};
 pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};
 pub use plan::plan_html;
 pub use run::{ROBOT_FILE, RUN_FILES, RunOutput, run_files, trace_stride, write_run};
+pub use text::{design_markdown, workspace_summary_lines};
 pub use validate::{NamedFiles, validate_html, validation_files};
-pub use workspace::{workspace_html, workspace_svgs};
+pub use workspace::{pareto_svg, workspace_html, workspace_svgs};
 
 use nswrist_geometry::Geometry;
 

@@ -373,7 +373,7 @@ def design(
     max_home_condition: float = 10.0,
     target: float = 50.0,
     objective: str = "condition",
-    weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+    weights: Optional[Tuple[float, float, float]] = None,
     seed: int = 1,
     particles: int = 48,
     iterations: int = 120,
@@ -386,15 +386,18 @@ def design(
     """The optimal joint layout of ``nswrist design`` (same keywords as its flags): a
     seeded particle swarm and a Nelder-Mead polish minimise the worst cond(D^-1 N) over
     the workspace (or, with ``objective="mix"``, ``weights`` of log10 of it, the share of
-    the stroke used and the speed needed), under the stroke, the joint separation, the
-    limbs' clearance from O and the home condition. ``pareto="stroke"`` or ``"speed"``
-    adds a front of ``pareto_points`` weighted searches.
+    the stroke used and the speed needed, default (1, 1, 1), normalised to sum 1), under
+    the stroke, the joint separation, the limbs' clearance from O and the home
+    condition. ``pareto="stroke"`` or ``"speed"`` adds a front of ``pareto_points``
+    weighted searches (``result["pareto"]["points"]``, each marked ``on_front``).
 
     Returns the design as ``nswrist design --json`` prints it, a dict (``solved``,
     ``geometry``, ``figures`` beside ``default_figures``, ``report``, ``pareto``, ...),
     plus ``"geometry_toml"``: the file ``simulate --geometry`` and ``validate --geometry``
     take. The same seed gives the same design, bit for bit, whatever the thread count.
     """
+    if weights is not None and objective != "mix":
+        raise ValueError(f'weights: the weights apply to objective="mix" only (the objective is {objective!r})')
     text, toml = _nswrist.design_json(
         float(c),
         _pair("stroke", stroke),
@@ -411,7 +414,7 @@ def design(
         float(max_home_condition),
         float(target),
         str(objective),
-        tuple(float(w) for w in _triple("weights", weights)),
+        tuple(float(w) for w in _triple("weights", (1.0, 1.0, 1.0) if weights is None else weights)),
         _count("seed", seed, least=0),
         _count("particles", particles, least=0),
         _count("iterations", iterations, least=0),

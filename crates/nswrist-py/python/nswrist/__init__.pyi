@@ -180,7 +180,7 @@ def design(
     max_home_condition: float = ...,
     target: float = ...,
     objective: str = ...,
-    weights: Tuple[float, float, float] = ...,
+    weights: Optional[Tuple[float, float, float]] = ...,
     seed: int = ...,
     particles: int = ...,
     iterations: int = ...,
