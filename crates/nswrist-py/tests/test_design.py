@@ -80,7 +80,9 @@ def test_design_equals_the_cli(cli, tmp_path):
 
 
 def test_design_is_deterministic_and_its_figures_are_the_workspace_s():
-    kw = dict(particles=6, iterations=2, polish=5, search_grid=(5, 5, 7), check_grid=(7, 7, 9), seed=9)
+    # 8 particles x 4 iterations: enough for the swarm to beat the default layout it starts
+    # from (with 6 x 2 it does not, and every seed returns the polished default).
+    kw = dict(particles=8, iterations=4, polish=5, search_grid=(5, 5, 7), check_grid=(7, 7, 9), seed=9)
     a, b = nswrist.design(**kw), nswrist.design(**kw)
     assert a == b
     assert nswrist.design(**dict(kw, seed=10))["variables"] != a["variables"]
