@@ -14,7 +14,7 @@ use crate::{Failure, args, output};
 #[derive(Debug, clap::Args)]
 pub struct DesignArgs {
     /// The workspace bound c: |alpha|, |beta| <= c, every gamma, rad.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     c: f64,
     /// The actuator stroke MIN,MAX, m: every limb inside it at every pose.
     #[arg(long, default_value = "0.15,0.6", value_parser = pair, allow_hyphen_values = true)]
@@ -39,16 +39,16 @@ pub struct DesignArgs {
     #[arg(long, value_enum, default_value = "mirror")]
     symmetry: SymmetryArg,
     /// The least distance between the two joints of one body, m.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
     min_separation: f64,
     /// The least distance from O to a limb at any pose (sphere radius plus margin), m.
-    #[arg(long, default_value_t = 0.03)]
+    #[arg(long, default_value_t = 0.03, allow_hyphen_values = true)]
     min_clearance: f64,
     /// The largest cond(D^-1 N) allowed at home.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     max_home_condition: f64,
     /// A layout is a solution when its worst cond(D^-1 N) is at most this.
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_hyphen_values = true)]
     target: f64,
     /// `condition` (the worst cond(D^-1 N)) or `mix` (with --weights).
     #[arg(long, value_enum, default_value = "condition")]

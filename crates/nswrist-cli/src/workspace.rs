@@ -21,7 +21,7 @@ pub struct WorkspaceArgs {
     #[arg(long)]
     geometry: Option<PathBuf>,
     /// The workspace bound c: |alpha|, |beta| <= c, rad.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     c: f64,
     /// Grid points on the alpha, beta and gamma axes, both ends included (gamma from -pi
     /// to pi).

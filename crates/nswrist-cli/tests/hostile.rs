@@ -601,3 +601,126 @@ fn a_plan_too_long_for_its_table_is_refused_at_once() {
     assert!(took < Duration::from_secs(5), "{took:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn workspace_and_design_refuse_hostile_input_before_any_work() {
+    let dir = scratch("hostile-workspace");
+    fifo(&dir.join("f"));
+    std::fs::create_dir(dir.join("d")).unwrap();
+    let shards = dir.join("shards");
+    std::fs::create_dir(&shards).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", shards.join("workspace-partial-0-of-1.json")).unwrap();
+    sparse(&dir.join("big.json"), 700 << 20);
+    // A shard that claims 2^64 - 1 shards: refused before a slot is allocated for each.
+    let claim = r#"{"spec":{"c":1.0,"sampling":{"kind":"grid","alpha":2,"beta":2,"gamma":2},"stroke":[0.15,0.6],"thresholds":[50.0]},"geometry":{"base_joints":[[0.1414213562373095,0.1414213562373095,-0.3],[0.1414213562373095,-0.1414213562373095,-0.3]],"platform_joints":[[0.10606601717798213,0.10606601717798213,0.05],[0.10606601717798213,-0.10606601717798213,0.05]]},"shard":{"index":0,"count":18446744073709551615},"figures":[]}"#;
+    std::fs::write(dir.join("claim.json"), claim).unwrap();
+    for (input, found) in [
+        ("f", "(it is a FIFO)"),
+        ("/dev/zero", "(it is a character device)"),
+        ("d", "(it is a directory)"),
+    ] {
+        let took = case(
+            &dir,
+            &["workspace", "--geometry", input, "--out", "o"],
+            2,
+            &format!("geometry file {input} is not a regular file {found}"),
+        );
+        assert!(took < Duration::from_secs(30), "{input}: {took:?}");
+        case(
+            &dir,
+            &["validate", "--quick", "--geometry", input, "--out", "o"],
+            2,
+            &format!("geometry file {input} is not a regular file {found}"),
+        );
+    }
+    for (args, needle) in [
+        (
+            vec!["workspace", "merge", "f", "--out", "o"],
+            "workspace shard f is not a regular file (it is a FIFO)",
+        ),
+        (
+            vec!["workspace", "merge", "shards", "--out", "o"],
+            "workspace-partial-0-of-1.json is not a regular file (it is a character device)",
+        ),
+        (
+            vec!["workspace", "merge", "big.json", "--out", "o"],
+            "workspace shard big.json is larger than the limit of 672137216 bytes",
+        ),
+        (
+            vec!["workspace", "merge", "claim.json", "--out", "o"],
+            "shard count 18446744073709551615: expected 1 to 4096",
+        ),
+        (
+            vec!["workspace", "--c", "NaN", "--out", "o"],
+            "--c: `c` = NaN: expected in (0, pi/2) rad",
+        ),
+        (
+            vec!["workspace", "--stroke", "-0.1,0.6", "--out", "o"],
+            "--stroke: `stroke` = -0.1",
+        ),
+        (
+            vec!["workspace", "--grid", "100001,100001,100001", "--out", "o"],
+            "--grid: `grid` = 1000030000300001: expected at most 2000000 poses in all",
+        ),
+        (
+            vec![
+                "workspace",
+                "--samples",
+                "18446744073709551615",
+                "--out",
+                "o",
+            ],
+            "--samples: `samples` = 18446744073709551615: expected 1 to 2000000 poses",
+        ),
+        (
+            vec!["workspace", "--thresholds", "1e400", "--out", "o"],
+            "--thresholds: `thresholds` = inf",
+        ),
+        (
+            vec!["workspace", "--shard", "0/99999", "--out", "o"],
+            "--shard: `shard` = `0/99999`: expected I/N with whole numbers 0 <= I < N <= 4096",
+        ),
+        (
+            vec!["design", "--search-grid", "100001,100001,2", "--out", "o"],
+            "--search-grid: `search_grid` = 20000400002: expected at most 2000000 poses in all",
+        ),
+        (
+            vec!["design", "--check-grid", "2000,2000,2", "--out", "o"],
+            "--check-grid: `check_grid` = 8000000",
+        ),
+        (
+            vec!["design", "--search-grid", "100,100,100", "--out", "o"],
+            "the search would evaluate the wrist at up to",
+        ),
+        (
+            vec![
+                "design",
+                "--particles",
+                "10000",
+                "--iterations",
+                "100000",
+                "--polish",
+                "100000",
+                "--pareto",
+                "speed",
+                "--pareto-points",
+                "64",
+                "--out",
+                "o",
+            ],
+            "× 65 searches), more than 2000000000",
+        ),
+        (
+            vec!["design", "--c", "-nan", "--out", "o"],
+            "--c: `c` = NaN",
+        ),
+        (
+            vec!["design", "--base-height", "-inf,0.1", "--out", "o"],
+            "for '--base-height <BASE_HEIGHT>': `-inf` is not a finite number",
+        ),
+    ] {
+        let took = case(&dir, &args, 2, needle);
+        assert!(took < Duration::from_secs(30), "{args:?}: {took:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

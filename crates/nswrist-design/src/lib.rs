@@ -65,6 +65,6 @@ pub use layout::{JointBounds, Symmetry};
 pub use pose::PoseFigures;
 pub use workspace::{
     FigureSummary, LengthSummary, MAX_AXIS_POINTS, MAX_LISTED_SINGULAR, MAX_LISTED_TIES, MAX_POSES,
-    Sampling, Shard, SingularSet, WorkspaceMap, WorkspacePartial, WorkspaceReport, WorkspaceSpec,
-    analyse, analyse_shard, merge,
+    MAX_SHARDS, Sampling, Shard, SingularSet, WorkspaceMap, WorkspacePartial, WorkspaceReport,
+    WorkspaceSpec, analyse, analyse_shard, merge,
 };

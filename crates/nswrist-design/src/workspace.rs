@@ -23,6 +23,8 @@ pub const MAX_AXIS_POINTS: u64 = 100_001;
 /// Bisection steps that locate a crossing of the singular set on a grid edge: the edge is
 /// at most 2c / 1 rad long, so 52 halvings reach round-off.
 const BISECTIONS: u32 = 52;
+/// The most shards an analysis is split into (a merge allocates a slot per shard).
+pub const MAX_SHARDS: u64 = 4096;
 /// The most located singular poses a report lists (all of them are in the map).
 pub const MAX_LISTED_SINGULAR: usize = 64;
 /// The most poses tied with the worst that a [`FigureSummary`] lists.
@@ -270,12 +272,12 @@ impl Shard {
         let bad = || DesignError::BadText {
             parameter: "shard",
             text: text.chars().take(40).collect(),
-            expected: "I/N with whole numbers 0 <= I < N",
+            expected: "I/N with whole numbers 0 <= I < N <= 4096",
         };
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
         let index: u64 = i.trim().parse().map_err(|_| bad())?;
         let count: u64 = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count {
+        if count == 0 || index >= count || count > MAX_SHARDS {
             return Err(bad());
         }
         Ok(Self { index, count })
@@ -366,10 +368,13 @@ pub fn merge(parts: &[WorkspacePartial]) -> Result<WorkspaceMap, DesignError> {
     }
     let count = first.shard.count;
     let n = first.spec.sampling.len();
-    let mut slots: Vec<Option<&WorkspacePartial>> = vec![None; usize::try_from(count).unwrap_or(0)];
-    if slots.len() as u64 != count || count == 0 {
-        return Err(DesignError::Mismatch(format!("shard count {count}")));
+    // Bounded before a slot is allocated: a file may claim any count.
+    if count == 0 || count > MAX_SHARDS {
+        return Err(DesignError::Mismatch(format!(
+            "shard count {count}: expected 1 to {MAX_SHARDS}"
+        )));
     }
+    let mut slots: Vec<Option<&WorkspacePartial>> = vec![None; count as usize];
     for p in parts {
         if p.spec != first.spec {
             return Err(DesignError::Mismatch(
@@ -794,9 +799,18 @@ mod tests {
         assert!(
             matches!(merge(&mixed), Err(DesignError::Mismatch(m)) if m.contains("different workspaces"))
         );
-        let mut short = parts;
+        let mut short = parts.clone();
         short[0].figures.pop();
         assert!(merge(&short).is_err());
+        // A shard count read from a file is bounded before anything is allocated for it.
+        let mut huge = parts[0].clone();
+        huge.shard = Shard {
+            index: 0,
+            count: u64::MAX,
+        };
+        assert!(
+            matches!(merge(&[huge]), Err(DesignError::Mismatch(m)) if m.contains("expected 1 to 4096"))
+        );
     }
 
     #[test]
@@ -911,9 +925,10 @@ mod tests {
         );
         assert_eq!(
             Shard::parse("2/2").unwrap_err().to_string(),
-            "`shard` = `2/2`: expected I/N with whole numbers 0 <= I < N"
+            "`shard` = `2/2`: expected I/N with whole numbers 0 <= I < N <= 4096"
         );
         assert!(Shard::parse("x").is_err() && Shard::parse("0/0").is_err());
+        assert!(Shard::parse("0/4097").is_err() && Shard::parse("4095/4096").is_ok());
         assert_eq!(Shard::parse(" 1/ 3").unwrap(), Shard { index: 1, count: 3 });
     }
 }
