@@ -5,10 +5,12 @@
 use std::path::PathBuf;
 
 use nswrist_design::{DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Symmetry};
-use nswrist_geometry::{Geometry, Sig};
+use nswrist_geometry::Sig;
 
 use crate::workspace::{flag_error, pair};
-use crate::{Failure, args, output};
+use nswrist_report::output::{OutputSet, check_targets};
+
+use crate::{Failure, args};
 
 /// Flags of `nswrist design`.
 #[derive(Debug, clap::Args)]
@@ -189,38 +191,21 @@ pub fn run(a: &DesignArgs) -> Result<(), Failure> {
             points.unwrap_or(5),
         )),
     };
-    let names: &[&str] = if pareto.is_some() {
-        &["designed.toml", "design.json", "design.md", "pareto.svg"]
-    } else {
-        &["designed.toml", "design.json", "design.md"]
-    };
-    output::prepare_dir(&a.out, names)?;
+    let names = nswrist_report::design_file_names(pareto.is_some());
+    // Refused before the search, written together after it.
+    check_targets(&a.out, names)?;
     let d = nswrist_design::design(&spec, pareto).map_err(flag_error)?;
-    let geometry = Geometry::try_from(d.geometry.clone())?;
-    let toml = format!(
-        "# nswrist design --c {} --stroke {},{} --seed {}: worst cond(D^-1 N) {} on {} poses ({})\n{}",
-        Sig(spec.c),
-        spec.stroke[0],
-        spec.stroke[1],
-        spec.seed,
-        Sig(d.figures.worst_condition),
-        d.report.poses,
-        if d.solved { "solved" } else { "not a solution" },
-        nswrist_sim::geometry_to_toml_string(&geometry)
-    );
-    let mut json = serde_json::to_string_pretty(&d)?;
-    json.push('\n');
-    let md = nswrist_report::design_markdown(&d);
-    output::write_atomic(&a.out.join(names[0]), toml.as_bytes())?;
-    output::write_atomic(&a.out.join(names[1]), json.as_bytes())?;
-    output::write_atomic(&a.out.join(names[2]), md.as_bytes())?;
-    if let Some(svg) = nswrist_report::pareto_svg(&d)? {
-        output::write_atomic(&a.out.join("pareto.svg"), &svg)?;
+    let files = nswrist_report::design_files(&d)?;
+    let mut set = OutputSet::create(&a.out, names)?;
+    crate::warn_stale(set.removed_stale());
+    for (name, bytes) in &files {
+        set.put(name, bytes)?;
     }
+    set.commit()?;
     if a.json {
         println!("{}", serde_json::to_string(&d)?);
     } else {
-        print!("{md}");
+        print!("{}", nswrist_report::design_markdown(&d));
         println!("wrote {}/{{{}}}", a.out.display(), names.join(", "));
     }
     if d.solved {

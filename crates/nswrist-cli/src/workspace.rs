@@ -8,7 +8,10 @@ use anyhow::{Context, anyhow};
 use nswrist_design::{DesignError, Sampling, Shard, WorkspaceMap, WorkspacePartial, WorkspaceSpec};
 use nswrist_sim::input::{Input, InputKind};
 
-use crate::{Failure, args, output};
+use nswrist_report::WORKSPACE_MAP_FILE;
+use nswrist_report::output::{OutputSet, split};
+
+use crate::{Failure, args};
 
 /// Flags of `nswrist workspace`.
 #[derive(Debug, clap::Args)]
@@ -163,12 +166,16 @@ pub fn run(a: &WorkspaceArgs) -> Result<(), Failure> {
             "workspace-partial-{}-of-{}.json",
             shard.index, shard.count
         ));
+        let (dir, name) = split(&path)?;
+        let mut set = OutputSet::create(dir, &[name])?;
+        crate::warn_stale(set.removed_stale());
         // Streamed: a shard's text is about 200 bytes a pose.
-        let mut file = output::OutputFile::create(&path)?;
-        serde_json::to_writer(file.writer(), &part)
+        let mut file = set.file(name)?;
+        serde_json::to_writer(&mut file, &part)
             .map_err(|e| file.error(std::io::Error::other(e)))?;
-        file.writer().write_all(b"\n").map_err(|e| file.error(e))?;
-        file.commit()?;
+        file.write_all(b"\n").map_err(|e| file.error(e))?;
+        set.stage(file);
+        set.commit()?;
         println!(
             "wrote {} (merge with `nswrist workspace merge DIR...`)",
             path.display()
@@ -215,64 +222,20 @@ fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<WorkspacePartial>> {
         .collect()
 }
 
-/// The map as CSV, one row per pose, streamed into `out`.
-fn write_map_csv(map: &WorkspaceMap, out: &mut impl Write) -> std::io::Result<()> {
-    out.write_all(b"alpha,beta,gamma,condition,fk_condition,det,d1,d2,speed,clearance\n")?;
-    for (k, f) in map.figures.iter().enumerate() {
-        let q = map.spec.pose(k as u64);
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{}",
-            q.alpha,
-            q.beta,
-            q.gamma,
-            f.condition,
-            f.fk_condition,
-            f.det,
-            f.lengths[0],
-            f.lengths[1],
-            f.speed,
-            f.clearance
-        )?;
-    }
-    Ok(())
-}
-
-fn singular_csv(map: &WorkspaceMap) -> Vec<u8> {
-    let mut out = b"alpha,beta,gamma\n".to_vec();
-    for p in map.singular_poses() {
-        let _ = writeln!(out, "{},{},{}", p[0], p[1], p[2]);
-    }
-    out
-}
-
 fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
-    let report = map.report();
-    let geometry_toml = nswrist_sim::geometry_to_toml_string(&map.geometry);
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("report.json".into(), {
-            let mut t = serde_json::to_string_pretty(&report)?;
-            t.push('\n');
-            t.into_bytes()
-        }),
-        ("singular.csv".into(), singular_csv(map)),
-        ("geometry.toml".into(), geometry_toml.clone().into_bytes()),
-    ];
-    files.extend(nswrist_report::workspace_svgs(map, &report)?);
-    files.push((
-        "workspace.html".into(),
-        nswrist_report::workspace_html(map, &report, &geometry_toml)?.into_bytes(),
-    ));
+    let (report, files) = nswrist_report::workspace_files(map)?;
     let mut names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
-    names.insert(1, "map.csv");
-    output::prepare_dir(out, &names)?;
+    names.insert(1, WORKSPACE_MAP_FILE);
+    let mut set = OutputSet::create(out, &names)?;
+    crate::warn_stale(set.removed_stale());
     for (name, bytes) in &files {
-        output::write_atomic(&out.join(name), bytes)?;
+        set.put(name, bytes)?;
     }
     // Streamed: about 200 bytes a pose.
-    let mut csv = output::OutputFile::create(&out.join("map.csv"))?;
-    write_map_csv(map, csv.writer()).map_err(|e| csv.error(e))?;
-    csv.commit()?;
+    let mut csv = set.file(WORKSPACE_MAP_FILE)?;
+    nswrist_report::write_map_csv(map, &mut csv).map_err(|e| csv.error(e))?;
+    set.stage(csv);
+    set.commit()?;
     if json {
         println!("{}", serde_json::to_string(&report)?);
     } else {

@@ -6,6 +6,7 @@ use nswrist_design::{
     DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Shard, Symmetry, WorkspaceMap,
     WorkspacePartial, WorkspaceSpec,
 };
+use nswrist_report::{OutputSet, WORKSPACE_MAP_FILE};
 use pyo3::prelude::*;
 
 use crate::array::to_numpy;
@@ -77,7 +78,7 @@ fn merged(parts: &[String]) -> PyResult<WorkspaceMap> {
 
 /// The merged partials' report (report.json's text), poses (n, 3) and maps, each of
 /// shape (γ, β, α) on a grid or (n,) for a sample: condition, fk_condition, det, d1, d2,
-/// speed, clearance. With `out`, also the report, the SVG maps and workspace.html there.
+/// speed, clearance. With `out`, also the files `nswrist workspace --out` writes, there.
 #[pyfunction]
 #[pyo3(signature = (parts, out=None))]
 pub fn workspace_result<'py>(
@@ -86,24 +87,26 @@ pub fn workspace_result<'py>(
     out: Option<PathBuf>,
 ) -> PyResult<(String, Vec<NamedArray<'py>>)> {
     let map = merged(&parts)?;
-    let report = py.detach(|| map.report());
+    let (report, files) = py
+        .detach(|| nswrist_report::workspace_files(&map))
+        .map_err(|e| crate::simulate::write_error(&e))?;
     let mut json = serde_json::to_string_pretty(&report).map_err(|e| value_error(&e))?;
     json.push('\n');
     if let Some(out) = out {
-        let toml = nswrist_sim::geometry_to_toml_string(&map.geometry);
-        let mut files =
-            nswrist_report::workspace_svgs(&map, &report).map_err(|e| value_error(&e))?;
-        files.push(("report.json".into(), json.clone().into_bytes()));
-        let html =
-            nswrist_report::workspace_html(&map, &report, &toml).map_err(|e| value_error(&e))?;
-        files.push(("workspace.html".into(), html.into_bytes()));
-        std::fs::create_dir_all(&out)
-            .map_err(|e| value_error_in(&format!("cannot create {}", out.display()), &e))?;
-        for (name, bytes) in &files {
-            let path = out.join(name);
-            std::fs::write(&path, bytes)
-                .map_err(|e| value_error_in(&format!("cannot write {}", path.display()), &e))?;
-        }
+        // As the CLI writes them: all together, never through a symlink.
+        let written = py.detach(|| -> Result<(), nswrist_report::ReportError> {
+            let mut names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+            names.insert(1, WORKSPACE_MAP_FILE);
+            let mut set = OutputSet::create(&out, &names)?;
+            for (name, bytes) in &files {
+                set.put(name, bytes)?;
+            }
+            let mut csv = set.file(WORKSPACE_MAP_FILE)?;
+            nswrist_report::write_map_csv(&map, &mut csv).map_err(|e| csv.error(e))?;
+            set.stage(csv);
+            Ok(set.commit()?)
+        });
+        written.map_err(|e| crate::simulate::write_error(&e))?;
     }
     let shape: Vec<usize> = match map.spec.sampling() {
         Sampling::Grid { alpha, beta, gamma } => {

@@ -19,6 +19,8 @@
 //!   workspace analysis, a heat map per γ slice, and the 3D view through the worst pose;
 //!   [`pareto_svg`] (`nswrist design --pareto`): the front of a design;
 //!   [`workspace_summary_lines`] and [`design_markdown`]: their text reports;
+//!   [`workspace_files`] and [`design_files`]: every file of both, as the CLI and Python
+//!   write them;
 //! - [`output`]: files written under temporary names and renamed into place together,
 //!   never through a symlink or onto a device, and removed with the folders made for
 //!   them when a run is refused, fails or is interrupted.
@@ -51,6 +53,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod design_files;
 pub mod figures;
 mod frames;
 pub mod output;
@@ -63,6 +66,9 @@ mod validate;
 pub mod validate_svg;
 mod workspace;
 
+pub use design_files::{
+    WORKSPACE_MAP_FILE, design_file_names, design_files, workspace_files, write_map_csv,
+};
 pub use figures::{FigureData, FigureSetup};
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
 pub use output::{OutputError, OutputSet};

@@ -318,7 +318,9 @@ def workspace(
         thresholds: condition numbers whose shares are reported.
         shard: ``(i, n)`` computes poses k = i (mod n) only and returns that *partial*
             result (the JSON of ``--shard I/N``), for ``workspace_merge``.
-        out: a directory to write report.json, the SVG maps and workspace.html into.
+        out: a directory to write the files of ``nswrist workspace --out`` into (the
+            same bytes: report.json, map.csv, singular.csv, geometry.toml, the SVG maps,
+            workspace.html), all together, never through a symlink.
 
     Returns ``{"report": report.json as a dict, "poses": (n, 3), "condition": ...,
     "fk_condition", "det", "d1", "d2", "speed", "clearance"}``, each map of shape
