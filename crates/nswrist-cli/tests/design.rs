@@ -382,3 +382,31 @@ fn validate_refuses_a_bad_geometry_file() {
     let missing = nswrist(&["validate", "--quick", "--geometry", "/nonexistent/g.toml"]);
     assert_bad_input(&missing, "/nonexistent/g.toml");
 }
+
+#[test]
+fn an_output_through_a_symlink_is_refused_and_nothing_is_written() {
+    let dir = scratch("design-symlink");
+    let target = dir.join("elsewhere");
+    std::fs::write(&target, "keep").unwrap();
+    for (command, name) in [("workspace", "map.csv"), ("design", "design.md")] {
+        let out = dir.join(command);
+        std::fs::create_dir(&out).unwrap();
+        std::os::unix::fs::symlink(&target, out.join(name)).unwrap();
+        let mut args = vec![command, "--out", out.to_str().unwrap()];
+        if command == "workspace" {
+            args.extend(["--grid", GRID]);
+        }
+        assert_bad_input(
+            &nswrist(&args),
+            &format!("refusing to write {}", out.join(name).display()),
+        );
+        // Only the symlink is there, and what it points to is untouched.
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, [std::ffi::OsString::from(name)], "{command}");
+    }
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

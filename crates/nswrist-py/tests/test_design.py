@@ -23,7 +23,11 @@ def test_workspace_equals_the_cli(cli, tmp_path):
     run_cli(cli, "workspace", "--grid", ",".join(map(str, GRID)), "--out", str(tmp_path / "cli"))
     assert w["report"] == json.loads((tmp_path / "cli" / "report.json").read_text())
     assert (tmp_path / "py" / "report.json").read_bytes() == (tmp_path / "cli" / "report.json").read_bytes()
-    for name in ["condition.svg", "fk-condition.svg", "stroke.svg", "speed.svg"]:
+    # The same files as the CLI's, byte for byte (map.csv, singular.csv, the page too).
+    names = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "py").iterdir())
+    assert {"map.csv", "singular.csv", "geometry.toml", "workspace.html", "condition.svg", "speed.svg"} <= set(names)
+    for name in names:
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     with open(tmp_path / "cli" / "map.csv") as f:
         rows = list(csv.DictReader(f))
