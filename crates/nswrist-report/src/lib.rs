@@ -15,11 +15,17 @@
 //! - [`validate_html`] and [`validation_files`] (`nswrist validate`): every section with
 //!   its verdict, thresholds and figures, the charts with hover read-outs, and the static
 //!   SVG figures of [`validate_svg`];
+//! - [`workspace_svgs`] and [`workspace_html`] (`nswrist workspace`): the maps of a
+//!   workspace analysis, a heat map per γ slice, and the 3D view through the worst pose;
+//!   [`pareto_svg`] (`nswrist design --pareto`): the front of a design;
+//!   [`workspace_summary_lines`] and [`design_markdown`]: their text reports;
+//!   [`workspace_files`] and [`design_files`]: every file of both, as the CLI and Python
+//!   write them;
 //! - [`output`]: files written under temporary names and renamed into place together,
 //!   never through a symlink or onto a device, and removed with the folders made for
 //!   them when a run is refused, fails or is interrupted.
 //!
-//! Three pages share one stylesheet and one script, both kept as source files under
+//! The pages share one stylesheet and one script, both kept as source files under
 //! `assets/` and inlined with `include_str!`.
 //!
 //! Invariants:
@@ -47,6 +53,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod design_files;
 pub mod figures;
 mod frames;
 pub mod output;
@@ -54,16 +61,23 @@ mod page;
 mod plan;
 pub mod plot;
 mod run;
+mod text;
 mod validate;
 pub mod validate_svg;
+mod workspace;
 
+pub use design_files::{
+    WORKSPACE_MAP_FILE, design_file_names, design_files, workspace_files, write_map_csv,
+};
 pub use figures::{FigureData, FigureSetup};
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
 pub use output::{OutputError, OutputSet};
 pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};
 pub use plan::plan_html;
 pub use run::{ROBOT_FILE, RUN_FILES, RunOutput, run_files, trace_stride, write_run};
+pub use text::{design_markdown, workspace_summary_lines};
 pub use validate::{NamedFiles, validate_html, validation_files};
+pub use workspace::{pareto_svg, workspace_html, workspace_svgs};
 
 use nswrist_geometry::Geometry;
 
