@@ -10,8 +10,9 @@ use nswrist_model::{ChainInput, ChainReference, ChainState, ChartPoint};
 
 use crate::{
     BoundaryLayerParams, BoundaryLayerSmc, ControlError, Controller, ControllerStatus,
-    Discontinuous, DiscontinuousParams, HierarchicalSmc, MultiPassParams, MultiPassSmc, SmcParams,
-    Tracking, TrackingParams, names,
+    Discontinuous, DiscontinuousParams, HierarchicalSmc, ImplicitSmc, MultiPassParams,
+    MultiPassSmc, SmcParams, SuperTwistingParams, SuperTwistingSmc, Tracking, TrackingParams,
+    names,
 };
 
 /// The workspace bound |α|, |β| ≤ c used when the law has no `c` of its own, rad.
@@ -214,4 +215,12 @@ laws! {
             None => Err(ControlError::MissingReference),
         },
         bound: |_p| None;
+    /// The hierarchical sliding mode with the implicit discretization of sign(s).
+    ImplicitSmc(ImplicitSmc, SmcParams) = names::IMPLICIT_SMC,
+        build: |goal, p, ts, _reference| ImplicitSmc::new(goal, p, ts),
+        bound: |p| Some(p.c);
+    /// The hierarchical sliding mode with the super-twisting algorithm on each stage.
+    SuperTwistingSmc(SuperTwistingSmc, SuperTwistingParams) = names::SUPER_TWISTING_SMC,
+        build: |goal, p, ts, _reference| SuperTwistingSmc::new(goal, p, ts),
+        bound: |p| Some(p.gains.c);
 }

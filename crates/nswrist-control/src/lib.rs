@@ -114,12 +114,14 @@ mod controller;
 mod cycle;
 mod discontinuous;
 mod error;
+mod implicit;
 mod law;
 mod multipass;
 pub mod names;
 mod params;
 mod rate;
 mod smc;
+mod super_twisting;
 mod tracking;
 mod z2star;
 
@@ -128,6 +130,7 @@ pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
 pub use cycle::{CycleError, LimbCommand, RobotCycle};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use error::ControlError;
+pub use implicit::ImplicitSmc;
 pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
 pub use rate::RateCommand;
@@ -135,6 +138,7 @@ pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
     SmcParams, Stage, auto_z2_star, check_single_pass,
 };
+pub use super_twisting::{SuperTwistingParams, SuperTwistingSmc, TwistingGains};
 pub use tracking::{Tracking, TrackingParams};
 pub use z2star::Z2Star;
 
@@ -171,6 +175,8 @@ mod tests {
             boxed(BoundaryLayerSmc::new(g, BoundaryLayerParams::default(), 1e-3).unwrap()),
             boxed(MultiPassSmc::new(g, MultiPassParams::default(), 1e-3).unwrap()),
             boxed(Tracking::new(AtRest, TrackingParams::default(), 1e-3).unwrap()),
+            boxed(ImplicitSmc::new(g, SmcParams::default(), 1e-3).unwrap()),
+            boxed(SuperTwistingSmc::new(g, SuperTwistingParams::default(), 1e-3).unwrap()),
         ];
         let names: Vec<_> = all.iter().map(|c| c.name()).collect();
         assert_eq!(
@@ -180,7 +186,9 @@ mod tests {
                 "hierarchical-smc",
                 "boundary-layer-smc",
                 "multi-pass-smc",
-                "tracking"
+                "tracking",
+                "implicit-smc",
+                "super-twisting-smc"
             ]
         );
         assert_eq!(names, names::ALL);
@@ -206,6 +214,8 @@ mod tests {
                 ControllerSpec::HierarchicalSmc(p) => Some(p.c),
                 ControllerSpec::BoundaryLayerSmc(p) => Some(p.gains.c),
                 ControllerSpec::MultiPassSmc(p) => Some(p.gains.c),
+                ControllerSpec::ImplicitSmc(p) => Some(p.c),
+                ControllerSpec::SuperTwistingSmc(p) => Some(p.gains.c),
                 _ => None,
             };
             assert_eq!(spec.workspace_bound(), c, "{kind}");

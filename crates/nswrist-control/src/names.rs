@@ -11,12 +11,18 @@ pub const BOUNDARY_LAYER_SMC: &str = "boundary-layer-smc";
 pub const MULTI_PASS_SMC: &str = "multi-pass-smc";
 /// [`Tracking`](crate::Tracking) of a reference.
 pub const TRACKING: &str = "tracking";
+/// [`ImplicitSmc`](crate::ImplicitSmc), the implicit discretization of the sign law.
+pub const IMPLICIT_SMC: &str = "implicit-smc";
+/// [`SuperTwistingSmc`](crate::SuperTwistingSmc), the super-twisting algorithm.
+pub const SUPER_TWISTING_SMC: &str = "super-twisting-smc";
 
 /// Every name, in the order of the crate's documentation.
-pub const ALL: [&str; 5] = [
+pub const ALL: [&str; 7] = [
     DISCONTINUOUS,
     HIERARCHICAL_SMC,
     BOUNDARY_LAYER_SMC,
     MULTI_PASS_SMC,
     TRACKING,
+    IMPLICIT_SMC,
+    SUPER_TWISTING_SMC,
 ];

@@ -1,5 +1,6 @@
 //! The file form of the sliding-mode family's parameters: one list of the seven gain keys,
-//! shared by [`SmcParams`], [`BoundaryLayerParams`] and [`MultiPassParams`].
+//! shared by [`SmcParams`], [`BoundaryLayerParams`], [`MultiPassParams`] and
+//! [`SuperTwistingParams`].
 //!
 //! Each law's table is flat in a scenario file (`k1 = 20`, `phi = 0.01` side by side).
 //! `#[serde(flatten)]` would give that, but it cannot be combined with
@@ -14,35 +15,38 @@ use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 use serde::ser::SerializeStruct;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::{BoundaryLayerParams, MultiPassParams, SmcParams};
+use crate::{BoundaryLayerParams, MultiPassParams, SmcParams, SuperTwistingParams};
 
 /// The seven gain keys of [`SmcParams`], in file order.
 const GAIN_KEYS: [&str; 7] = ["c", "z2_star", "k1", "k2", "k3", "k4", "epsilon"];
 
-/// A law whose file table is the seven gains plus at most one key of its own.
+/// The most keys of its own a law's table has beside the gains.
+const MAX_EXTRA: usize = 2;
+
+/// A law whose file table is the seven gains plus at most [`MAX_EXTRA`] keys of its own.
 trait GainTable: Default {
     /// The struct name, for serde.
     const NAME: &'static str;
     /// Every accepted key (the gains, then the law's own).
     const KEYS: &'static [&'static str];
-    /// The law's own key, if any.
-    const EXTRA: Option<&'static str>;
+    /// The law's own keys, in file order.
+    const EXTRA: &'static [&'static str];
     /// The composed gains.
     fn gains_mut(&mut self) -> &mut SmcParams;
     /// The composed gains.
     fn gains(&self) -> &SmcParams;
-    /// The value of the law's own key.
-    fn extra(&self) -> f64 {
+    /// The value of the law's own key number `i`.
+    fn extra(&self, _i: usize) -> f64 {
         0.0
     }
-    /// Set the law's own key.
-    fn set_extra(&mut self, _value: f64) {}
+    /// Set the law's own key number `i`.
+    fn set_extra(&mut self, _i: usize, _value: f64) {}
 }
 
 impl GainTable for SmcParams {
     const NAME: &'static str = "SmcParams";
     const KEYS: &'static [&'static str] = &GAIN_KEYS;
-    const EXTRA: Option<&'static str> = None;
+    const EXTRA: &'static [&'static str] = &[];
     fn gains_mut(&mut self) -> &mut SmcParams {
         self
     }
@@ -55,17 +59,17 @@ impl GainTable for BoundaryLayerParams {
     const NAME: &'static str = "BoundaryLayerParams";
     const KEYS: &'static [&'static str] =
         &["c", "z2_star", "k1", "k2", "k3", "k4", "epsilon", "phi"];
-    const EXTRA: Option<&'static str> = Some("phi");
+    const EXTRA: &'static [&'static str] = &["phi"];
     fn gains_mut(&mut self) -> &mut SmcParams {
         &mut self.gains
     }
     fn gains(&self) -> &SmcParams {
         &self.gains
     }
-    fn extra(&self) -> f64 {
+    fn extra(&self, _i: usize) -> f64 {
         self.phi
     }
-    fn set_extra(&mut self, value: f64) {
+    fn set_extra(&mut self, _i: usize, value: f64) {
         self.phi = value;
     }
 }
@@ -74,25 +78,62 @@ impl GainTable for MultiPassParams {
     const NAME: &'static str = "MultiPassParams";
     const KEYS: &'static [&'static str] =
         &["c", "z2_star", "k1", "k2", "k3", "k4", "epsilon", "margin"];
-    const EXTRA: Option<&'static str> = Some("margin");
+    const EXTRA: &'static [&'static str] = &["margin"];
     fn gains_mut(&mut self) -> &mut SmcParams {
         &mut self.gains
     }
     fn gains(&self) -> &SmcParams {
         &self.gains
     }
-    fn extra(&self) -> f64 {
+    fn extra(&self, _i: usize) -> f64 {
         self.margin
     }
-    fn set_extra(&mut self, value: f64) {
+    fn set_extra(&mut self, _i: usize, value: f64) {
         self.margin = value;
     }
 }
 
-/// A key of a gain table: the index of a gain in [`GAIN_KEYS`], or the law's own key.
+impl GainTable for SuperTwistingParams {
+    const NAME: &'static str = "SuperTwistingParams";
+    const KEYS: &'static [&'static str] = &[
+        "c",
+        "z2_star",
+        "k1",
+        "k2",
+        "k3",
+        "k4",
+        "epsilon",
+        "disturbance_bound",
+        "disturbance_rate_bound",
+    ];
+    const EXTRA: &'static [&'static str] = &["disturbance_bound", "disturbance_rate_bound"];
+    fn gains_mut(&mut self) -> &mut SmcParams {
+        &mut self.gains
+    }
+    fn gains(&self) -> &SmcParams {
+        &self.gains
+    }
+    fn extra(&self, i: usize) -> f64 {
+        if i == 0 {
+            self.disturbance_bound
+        } else {
+            self.disturbance_rate_bound
+        }
+    }
+    fn set_extra(&mut self, i: usize, value: f64) {
+        if i == 0 {
+            self.disturbance_bound = value;
+        } else {
+            self.disturbance_rate_bound = value;
+        }
+    }
+}
+
+/// A key of a gain table: the index of a gain in [`GAIN_KEYS`], or of one of the law's
+/// own keys.
 enum Key {
     Gain(usize),
-    Extra,
+    Extra(usize),
 }
 
 struct KeySeed<T>(PhantomData<T>);
@@ -115,8 +156,8 @@ impl<T: GainTable> Visitor<'_> for KeySeed<T> {
     fn visit_str<E: de::Error>(self, v: &str) -> Result<Key, E> {
         if let Some(i) = GAIN_KEYS.iter().position(|k| *k == v) {
             Ok(Key::Gain(i))
-        } else if T::EXTRA == Some(v) {
-            Ok(Key::Extra)
+        } else if let Some(i) = T::EXTRA.iter().position(|k| *k == v) {
+            Ok(Key::Extra(i))
         } else {
             Err(E::unknown_field(v, T::KEYS))
         }
@@ -135,11 +176,11 @@ impl<'de, T: GainTable> Visitor<'de> for TableVisitor<T> {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<T, A::Error> {
         // Absent keys keep the law's defaults, as `#[serde(default)]` would.
         let mut table = T::default();
-        let mut seen = [false; 8];
+        let mut seen = [false; GAIN_KEYS.len() + MAX_EXTRA];
         while let Some(key) = map.next_key_seed(KeySeed::<T>(PhantomData))? {
             let (slot, name) = match key {
                 Key::Gain(i) => (i, GAIN_KEYS[i]),
-                Key::Extra => (7, T::EXTRA.unwrap_or_default()),
+                Key::Extra(i) => (GAIN_KEYS.len() + i, T::EXTRA[i]),
             };
             if seen[slot] {
                 return Err(de::Error::duplicate_field(name));
@@ -154,9 +195,9 @@ impl<'de, T: GainTable> Visitor<'de> for TableVisitor<T> {
                 Key::Gain(4) => g.k3 = map.next_value()?,
                 Key::Gain(5) => g.k4 = map.next_value()?,
                 Key::Gain(_) => g.epsilon = map.next_value()?,
-                Key::Extra => {
+                Key::Extra(i) => {
                     let v = map.next_value()?;
-                    table.set_extra(v);
+                    table.set_extra(i, v);
                 }
             }
         }
@@ -178,8 +219,8 @@ fn serialize_table<T: GainTable, S: Serializer>(t: &T, s: S) -> Result<S::Ok, S:
     st.serialize_field(GAIN_KEYS[4], &g.k3)?;
     st.serialize_field(GAIN_KEYS[5], &g.k4)?;
     st.serialize_field(GAIN_KEYS[6], &g.epsilon)?;
-    if let Some(extra) = T::EXTRA {
-        st.serialize_field(extra, &t.extra())?;
+    for (i, extra) in T::EXTRA.iter().enumerate() {
+        st.serialize_field(extra, &t.extra(i))?;
     }
     st.end()
 }
@@ -200,7 +241,12 @@ macro_rules! gain_table_serde {
     )*};
 }
 
-gain_table_serde!(SmcParams, BoundaryLayerParams, MultiPassParams);
+gain_table_serde!(
+    SmcParams,
+    BoundaryLayerParams,
+    MultiPassParams,
+    SuperTwistingParams
+);
 
 #[cfg(test)]
 mod tests {
@@ -233,6 +279,39 @@ mod tests {
         assert!(e.message().contains("`phi`"), "{e}");
         let e = toml::from_str::<MultiPassParams>("phi = 0.1\n").unwrap_err();
         assert!(e.message().contains("unknown field `phi`"), "{e}");
+    }
+
+    /// The super-twisting table has two keys of its own, each read, written and refused
+    /// by name, with the gains beside them.
+    #[test]
+    fn super_twisting_table_has_two_keys_of_its_own() {
+        let p: SuperTwistingParams =
+            toml::from_str("k3 = 2\ndisturbance_rate_bound = 0.6\n").unwrap();
+        assert_eq!(p.gains.k3, 2.0);
+        assert_eq!(p.disturbance_rate_bound, 0.6);
+        assert_eq!(
+            p.disturbance_bound,
+            SuperTwistingParams::default().disturbance_bound
+        );
+        let p = SuperTwistingParams {
+            disturbance_bound: 0.3,
+            disturbance_rate_bound: 0.9,
+            ..SuperTwistingParams::default()
+        };
+        let text = toml::to_string(&p).unwrap();
+        assert_eq!(text.lines().count(), 9, "{text}");
+        assert!(text.contains("disturbance_bound = 0.3"), "{text}");
+        assert_eq!(toml::from_str::<SuperTwistingParams>(&text).unwrap(), p);
+        let e = toml::from_str::<SuperTwistingParams>("phi = 0.1\n").unwrap_err();
+        assert!(e.message().contains("unknown field `phi`"), "{e}");
+        let e = toml::from_str::<SuperTwistingParams>(
+            "disturbance_bound = 0.1\ndisturbance_bound = 0.2\n",
+        )
+        .unwrap_err();
+        assert!(e.message().contains("duplicate"), "{e}");
+        // The other tables do not take them.
+        let e = toml::from_str::<SmcParams>("disturbance_bound = 0.1\n").unwrap_err();
+        assert!(e.message().contains("unknown field"), "{e}");
     }
 
     #[test]

@@ -8,7 +8,9 @@ use num_traits::Float as _;
 use serde::Serialize;
 
 use crate::error::{positive, sampled};
-use crate::{ControlError, Controller, ControllerStatus, Z2Star};
+use crate::implicit::implicit_u2;
+use crate::super_twisting::{Twist, TwistGains};
+use crate::{ControlError, ControllerStatus, Z2Star};
 
 /// The automatic z2* keeps this fraction of c as margin: |α_final| ≤ 0.95·c and
 /// |β| ≤ 0.95·c during S2, so chattering and disturbances cannot push past c.
@@ -214,28 +216,36 @@ pub(crate) fn sign(x: f64) -> f64 {
     }
 }
 
-/// How u2 switches: sign(s) (the Theorem) or sat(s/φ) (Remark 2).
+/// How u2 switches: sign(s) (the Theorem), sat(s/φ) (Remark 2), the implicit
+/// discretization of sign(s) ([`crate::ImplicitSmc`]) or the super-twisting algorithm
+/// ([`crate::SuperTwistingSmc`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Switch {
     Sign,
     Saturation { phi: f64 },
+    Implicit { ts: f64 },
+    SuperTwisting(TwistGains),
 }
 
 impl Switch {
+    /// sign(s) or sat(s/φ): the memoryless switches (the implicit and super-twisting
+    /// laws compute u2 in [`Hierarchy::control_z`] instead).
     pub(crate) fn apply(self, s: f64) -> f64 {
         match self {
-            Self::Sign => sign(s),
             Self::Saturation { phi } => (s / phi).clamp(-1.0, 1.0),
+            _ => sign(s),
         }
     }
 
     /// Half-width of the band in which "s = 0" counts as reached: one sample of travel at
     /// the gain, k·Ts, widened to φ for the boundary layer (inside it s approaches 0 only
-    /// exponentially, and under a disturbance only to a residual below φ).
+    /// exponentially, and under a disturbance only to a residual below φ). The implicit
+    /// law lands within |∫ cos β·d| ≤ D·Ts < k·Ts of the surface and the super-twisting
+    /// law's first crossing is at most k·Ts deep (its guard), so both keep k·Ts.
     pub(crate) fn band(self, gain: f64, ts: f64) -> f64 {
         match self {
-            Self::Sign => gain * ts,
             Self::Saturation { phi } => (gain * ts).max(phi),
+            _ => gain * ts,
         }
     }
 }
@@ -410,9 +420,20 @@ fn auto_plan(g: &Gains, goal: &ChainGoal, e: &ChainState) -> Result<SinglePassPl
     )
 }
 
-/// The stage machine shared by [`HierarchicalSmc`] and [`BoundaryLayerSmc`].
+/// β and cos β from the chain coordinate z2 = sin β (|β| < π/2, so cos β > 0):
+/// asin z2 and √((1 − z2)(1 + z2)), which keeps its relative accuracy near |z2| = 1. The
+/// laws work in chain coordinates ([`Controller::control_chain`](crate::Controller::control_chain)),
+/// so `control` and `control_at` give the same bits.
+fn beta_cos(z2: f64) -> (f64, f64) {
+    (z2.asin(), ((1.0 - z2) * (1.0 + z2)).sqrt())
+}
+
+/// The stage machine shared by [`HierarchicalSmc`], [`BoundaryLayerSmc`],
+/// [`ImplicitSmc`](crate::ImplicitSmc) and [`SuperTwistingSmc`](crate::SuperTwistingSmc):
+/// the stages, their latched forward-only transitions and u1 are the Theorem's; the
+/// laws differ only in how u2 drives the sliding variable ([`Switch`]).
 #[derive(Clone, Copy, Debug)]
-struct Hierarchy {
+pub(crate) struct Hierarchy {
     goal_q: Euler,
     goal: ChainGoal,
     gains: Gains,
@@ -425,10 +446,20 @@ struct Hierarchy {
     started: bool,
     prev_s: f64,
     s: f64,
+    /// The absolute β on each stage's surface, asin(z2d + z2*) for S1–S2 and β_d for
+    /// S3–S4 (latched at the start; read by the implicit and super-twisting laws).
+    surface_beta: [f64; 2],
+    /// The super-twisting law's state (unused by the other switches).
+    twist: Twist,
 }
 
 impl Hierarchy {
-    fn new(goal: Euler, p: &SmcParams, switch: Switch, ts: f64) -> Result<Self, ControlError> {
+    pub(crate) fn new(
+        goal: Euler,
+        p: &SmcParams,
+        switch: Switch,
+        ts: f64,
+    ) -> Result<Self, ControlError> {
         let gains = Gains::new(p)?;
         let ts = gains.check_sampled(ts)?;
         let z2_config = gains.check_z2_star(p.z2_star)?;
@@ -445,10 +476,12 @@ impl Hierarchy {
             started: false,
             prev_s: f64::NAN,
             s: f64::NAN,
+            surface_beta: [f64::NAN; 2],
+            twist: Twist::default(),
         })
     }
 
-    fn start(&mut self, q0: &Euler) -> Result<(), ControlError> {
+    pub(crate) fn start(&mut self, q0: &Euler) -> Result<(), ControlError> {
         check_in_bound(self.gains.c, q0, "start alpha", "start beta")?;
         let e = self.goal.error(&ChainState::from_euler(q0)?);
         self.prev_s = f64::NAN;
@@ -464,12 +497,44 @@ impl Hierarchy {
             self.z2_star = Some(plan.z2_star);
             self.stage = Stage::S1;
         }
+        if matches!(
+            self.switch,
+            Switch::Implicit { .. } | Switch::SuperTwisting(_)
+        ) {
+            // |z2d + z2*| ≤ sin c < 1 (checked above), so the arcsine is defined.
+            let level = self.goal.chain().z2 + self.z2_star.unwrap_or(0.0);
+            self.surface_beta = [level.asin(), self.goal_q.beta];
+            let s0 = match self.stage {
+                Stage::S1 | Stage::S2 => e.z2 - self.z2_star.unwrap_or(0.0),
+                Stage::S3 | Stage::S4 => e.z2,
+            };
+            if let Switch::SuperTwisting(g) = self.switch {
+                self.twist = Twist::start(&g, self.stage_index(), s0, self.surface_level());
+            }
+        }
         self.started = true;
         Ok(())
     }
 
+    /// 0 for S1–S2 (s = e2 − z2*, gain k3), 1 for S3–S4 (s = e2, gain k4).
+    fn stage_index(&self) -> usize {
+        match self.stage {
+            Stage::S1 | Stage::S2 => 0,
+            Stage::S3 | Stage::S4 => 1,
+        }
+    }
+
+    /// The absolute sin β on the current stage's surface: z2d + z2* or z2d.
+    fn surface_level(&self) -> f64 {
+        let zd = self.goal.chain().z2;
+        match self.stage {
+            Stage::S1 | Stage::S2 => zd + self.z2_star.unwrap_or(0.0),
+            Stage::S3 | Stage::S4 => zd,
+        }
+    }
+
     /// The law at z, once started.
-    fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+    pub(crate) fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
         let e = self.goal.error(z);
         let g = self.gains;
         let z2s = self.z2_star.unwrap_or(0.0);
@@ -479,6 +544,11 @@ impl Hierarchy {
                 Stage::S1 | Stage::S2 if e.z3.abs() < g.epsilon => {
                     self.stage = Stage::S3;
                     self.prev_s = f64::NAN;
+                    if let Switch::SuperTwisting(tg) = self.switch {
+                        // The surface changes to e2 = 0: restart the integral so that u2
+                        // is continuous.
+                        self.twist.restart(&tg, 1, e.z2, self.goal.chain().z2);
+                    }
                 }
                 Stage::S1 if reached(e.z2 - z2s, self.prev_s, self.bands[0]) => {
                     self.stage = Stage::S2;
@@ -497,14 +567,41 @@ impl Hierarchy {
         };
         self.prev_s = s;
         self.s = s;
-        Ok(ChainInput::new(u1, -k * self.switch.apply(s)))
+        let u2 = match self.switch {
+            Switch::Sign | Switch::Saturation { .. } => -k * self.switch.apply(s),
+            Switch::Implicit { ts } => {
+                let (beta, cos_beta) = beta_cos(z.z2);
+                implicit_u2(self.surface_beta[self.stage_index()], beta, cos_beta, k, ts)
+            }
+            Switch::SuperTwisting(tg) => {
+                let (beta, cos_beta) = beta_cos(z.z2);
+                self.twist
+                    .step(&tg, self.stage_index(), s, k, beta, cos_beta)
+            }
+        };
+        Ok(ChainInput::new(u1, u2))
     }
 
-    fn status(&self) -> ControllerStatus {
+    pub(crate) fn status(&self) -> ControllerStatus {
         ControllerStatus {
             stage: Some(self.stage.number()),
             sliding: self.s.is_finite().then_some(self.s),
         }
+    }
+
+    /// Whether the start has run.
+    pub(crate) fn is_started(&self) -> bool {
+        self.started
+    }
+
+    /// The current stage.
+    pub(crate) fn stage(&self) -> Stage {
+        self.stage
+    }
+
+    /// The z2* in use.
+    pub(crate) fn z2_star(&self) -> Option<f64> {
+        self.z2_star
     }
 }
 
@@ -526,7 +623,7 @@ impl Hierarchy {
 /// never sends the controller back. If |e3(0)| < ε the controller starts in S3.
 ///
 /// **Domain.** Start and goal in |α|, |β| ≤ c, and z2* feasible ([`check_single_pass`]),
-/// checked at [`Controller::start`]. **Guarantee.** |α|, |β| ≤ c throughout (up to one
+/// checked at [`Controller::start`](crate::Controller::start). **Guarantee.** |α|, |β| ≤ c throughout (up to one
 /// sample of chattering in β), e2 → 0 and e1 → 0, |e3| ends at about ε; robust to a
 /// disturbance on β̇ smaller than k3 and k4 (times cos β).
 ///
@@ -546,45 +643,49 @@ impl HierarchicalSmc {
     }
 }
 
-/// The stage accessors and the [`Controller`] impl of a newtype over [`Hierarchy`]: the
+/// The stage accessors and the [`Controller`](crate::Controller) impl of a newtype over [`Hierarchy`]: the
 /// hierarchical laws differ only in their switching function.
 macro_rules! hierarchy_controller {
     ($law:ident, $name:expr) => {
         impl $law {
             /// The current stage.
-            pub fn stage(&self) -> Stage {
-                self.0.stage
+            pub fn stage(&self) -> $crate::Stage {
+                self.0.stage()
             }
 
             /// The z2* in use (latched at the start for auto; `None` before it, or when the
             /// start skipped S2 under auto).
             pub fn z2_star(&self) -> Option<f64> {
-                self.0.z2_star
+                self.0.z2_star()
             }
         }
 
-        impl Controller for $law {
+        impl $crate::Controller for $law {
             #[inline]
             fn control_chain(
                 &mut self,
                 _t: f64,
-                z: &ChainState,
-            ) -> Result<ChainInput, ControlError> {
+                z: &nswrist_model::ChainState,
+            ) -> Result<nswrist_model::ChainInput, $crate::ControlError> {
                 self.0.control_z(z)
             }
 
             fn is_started(&self) -> bool {
-                self.0.started
+                self.0.is_started()
             }
 
-            /// Checks the start and goal bounds and z2* ([`check_single_pass`]), picks auto
-            /// z2*.
-            fn start(&mut self, _t0: f64, q0: &Euler) -> Result<(), ControlError> {
+            /// Checks the start and goal bounds and z2*
+            /// ([`check_single_pass`](crate::check_single_pass)), picks auto z2*.
+            fn start(
+                &mut self,
+                _t0: f64,
+                q0: &nswrist_geometry::Euler,
+            ) -> Result<(), $crate::ControlError> {
                 self.0.start(q0)
             }
 
             /// Stage 1–4 and the sliding variable s (e2 − z2* in S1–S2, e2 in S3–S4).
-            fn status(&self) -> ControllerStatus {
+            fn status(&self) -> $crate::ControllerStatus {
                 self.0.status()
             }
 
@@ -594,6 +695,7 @@ macro_rules! hierarchy_controller {
         }
     };
 }
+pub(crate) use hierarchy_controller;
 
 hierarchy_controller!(HierarchicalSmc, crate::names::HIERARCHICAL_SMC);
 

@@ -8,7 +8,8 @@ mod common;
 use common::{PAPER_START, TS, hold_step, paper_disturbance};
 use nswrist_control::{
     BoundaryLayerParams, BoundaryLayerSmc, Controller, Discontinuous, DiscontinuousParams,
-    HierarchicalSmc, MultiPassParams, MultiPassSmc, SmcParams, Tracking, TrackingParams,
+    HierarchicalSmc, ImplicitSmc, MultiPassParams, MultiPassSmc, SmcParams, SuperTwistingParams,
+    SuperTwistingSmc, Tracking, TrackingParams,
 };
 use nswrist_geometry::Euler;
 use nswrist_model::ChartPoint;
@@ -50,6 +51,22 @@ fn hierarchical_smc() {
 fn boundary_layer_smc() {
     let make = || -> Box<dyn Controller> {
         Box::new(BoundaryLayerSmc::new(Euler::ZERO, BoundaryLayerParams::default(), TS).unwrap())
+    };
+    assert_eq!(same_bits(make, PAPER_START, 20.0), [1, 2, 3, 4]);
+}
+
+#[test]
+fn implicit_smc() {
+    let make = || -> Box<dyn Controller> {
+        Box::new(ImplicitSmc::new(Euler::ZERO, SmcParams::default(), TS).unwrap())
+    };
+    assert_eq!(same_bits(make, PAPER_START, 20.0), [1, 2, 3, 4]);
+}
+
+#[test]
+fn super_twisting_smc() {
+    let make = || -> Box<dyn Controller> {
+        Box::new(SuperTwistingSmc::new(Euler::ZERO, SuperTwistingParams::default(), TS).unwrap())
     };
     assert_eq!(same_bits(make, PAPER_START, 20.0), [1, 2, 3, 4]);
 }

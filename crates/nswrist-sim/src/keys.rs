@@ -123,7 +123,7 @@ pub const KEYS: &[KeyDoc] = &[
         "controller.kind",
         "-",
         "required",
-        "discontinuous | hierarchical-smc | multi-pass-smc | boundary-layer-smc | tracking",
+        "discontinuous | hierarchical-smc | multi-pass-smc | boundary-layer-smc | tracking | implicit-smc | super-twisting-smc",
         "The control law; --set switches to its defaults",
     ),
     key(
@@ -202,6 +202,20 @@ pub const KEYS: &[KeyDoc] = &[
         "0.05",
         "(0, c)",
         "multi-pass-smc: room kept inside c by the sweeps",
+    ),
+    key(
+        "controller.disturbance_bound",
+        "rad/s",
+        "0.2",
+        "(0, min(k3, k4))",
+        "super-twisting-smc: the bound D of |d(t)| its gains are chosen for",
+    ),
+    key(
+        "controller.disturbance_rate_bound",
+        "rad/s^2",
+        "0.2",
+        ">= 0",
+        "super-twisting-smc: the bound of |d'(t)|; L = rate + D (k tan c + D sin c), kappa = 2L, lambda = sqrt(12 L)",
     ),
     key(
         "controller.ki",

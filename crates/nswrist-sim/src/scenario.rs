@@ -263,6 +263,16 @@ pub const BUILTIN: &[(&str, &str, &str)] = &[
         "robot-smc on a wrist built with joints a few mm off and 1 mm encoder offsets",
         include_str!("../scenarios/robot-smc-miscalibrated.toml"),
     ),
+    (
+        "paper-implicit-smc",
+        "paper-smc with the implicit discretization of sign(s): no chattering, O(Ts) accuracy",
+        include_str!("../scenarios/paper-implicit-smc.toml"),
+    ),
+    (
+        "paper-super-twisting",
+        "paper-smc with the super-twisting algorithm: a continuous u2, O(Ts^2) in s",
+        include_str!("../scenarios/paper-super-twisting.toml"),
+    ),
 ];
 
 impl Scenario {

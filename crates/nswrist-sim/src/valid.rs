@@ -89,7 +89,9 @@ fn continuous_refusal(spec: &ControllerSpec) -> Option<&'static str> {
         ControllerSpec::HierarchicalSmc(_) | ControllerSpec::MultiPassSmc(_) => Some(
             "the law switches by sign(): an adaptive step collapses at the discontinuity; use mode = \"sampled\"",
         ),
-        ControllerSpec::BoundaryLayerSmc(_) => Some(
+        ControllerSpec::BoundaryLayerSmc(_)
+        | ControllerSpec::ImplicitSmc(_)
+        | ControllerSpec::SuperTwistingSmc(_) => Some(
             "its stages change once a sample by a sampled test, which has no continuous-time form yet; use mode = \"sampled\"",
         ),
         _ => None,

@@ -39,8 +39,12 @@ fn exact_agrees_with_rk4_at_256_substeps_on_every_chain_scenario() {
         );
         assert_eq!(exact_trace.rows.len(), rk4_trace.rows.len(), "{name}");
         let kind = scenario.controller.kind();
-        if matches!(kind, "hierarchical-smc" | "multi-pass-smc") {
-            // A round-off difference may flip one sign decision: compare the summaries.
+        if matches!(
+            kind,
+            "hierarchical-smc" | "multi-pass-smc" | "super-twisting-smc"
+        ) {
+            // A round-off difference may flip one sign decision (the super-twisting
+            // integral steps by −κ·Ts·sign(s)): compare the summaries.
             switching += 1;
             let band = 2.0 * epsilon(&scenario).unwrap();
             let (a, b) = (exact.metrics.time_to_converge, rk4.metrics.time_to_converge);
@@ -78,7 +82,7 @@ fn exact_agrees_with_rk4_at_256_substeps_on_every_chain_scenario() {
     }
     // Every smooth law and both sign laws are covered by the built-in set.
     assert!(
-        smooth >= 3 && switching >= 2,
+        smooth >= 4 && switching >= 3,
         "{smooth} smooth, {switching} switching"
     );
 }
