@@ -264,6 +264,8 @@ impl StepObserver {
             saturation_time: None,
             limb_length_range: None,
             stages: self.stages,
+            // Refused with `mode = "continuous"` (MetricsAccumulator::for_scenario).
+            steady: None,
         }
     }
 }

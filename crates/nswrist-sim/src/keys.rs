@@ -352,6 +352,13 @@ pub const KEYS: &[KeyDoc] = &[
         "End the run once converged",
     ),
     key(
+        "convergence.steady_window",
+        "s",
+        "none",
+        "> 0 (sampled mode)",
+        "The summary's steady figures (max error, max |e2|, variation and sign changes of v1, v2 per second) over the last this many seconds",
+    ),
+    key(
         "geometry.base_joints",
         "m",
         "default layout",
@@ -477,6 +484,7 @@ mod tests {
                 .map_or_else(|_| s.clone(), |sim| sim.resolved_scenario().clone());
             // The optional keys, which are written only when set.
             resolved.workspace_bound = Some(1.0);
+            resolved.convergence.steady_window = Some(5.0);
             resolved.geometry = resolved
                 .geometry
                 .map(|g| g.with_length_offsets([1e-3, -1e-3]).unwrap());

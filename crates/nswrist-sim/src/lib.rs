@@ -98,7 +98,7 @@ pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::{SimError, one_line};
 pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
-pub use metrics::{Metrics, StageEntry};
+pub use metrics::{Metrics, StageEntry, SteadyFigures};
 pub use nswrist_control::{Actuators, RateCommand, Saturation};
 pub use plant::{ChainPlant, ExactHold, RobotPlant, TRIG_RESYNC};
 pub use run::{Record, Simulation};

@@ -1,7 +1,11 @@
 //! Figures of merit of a run, accumulated while it runs (no pass over the trace).
 
+use nswrist_geometry::Sig;
 use nswrist_kinematics::angle_from_chordal_squared;
 use serde::Serialize;
+
+use crate::SimError;
+use crate::scenario::{Mode, Scenario};
 
 /// The moment a controller entered a stage.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -35,6 +39,126 @@ pub struct Metrics {
     pub limb_length_range: Option<[f64; 2]>,
     /// Stage entry times, in order.
     pub stages: Vec<StageEntry>,
+    /// The figures of the last `convergence.steady_window` seconds, when it is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady: Option<SteadyFigures>,
+}
+
+/// Figures of the steady state: the samples of the last `convergence.steady_window`
+/// seconds of the run (sample times t ≥ t_last − window), what chattering costs and what
+/// accuracy it buys.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SteadyFigures {
+    /// The first sample time of the window, s.
+    pub from: f64,
+    /// max over the window of the largest |error| of (α, β, γ), rad.
+    pub max_error: f64,
+    /// max |sin β − sin β_d| over the window: the sliding variable e2 of the
+    /// sliding-mode laws' last stage (S4).
+    pub max_abs_e2: f64,
+    /// Total variation of v1 per second: Σ|v1(k+1) − v1(k)| / (window length), rad/s².
+    pub variation_v1: f64,
+    /// Total variation of v2 per second, rad/s².
+    pub variation_v2: f64,
+    /// Sign changes of v1 per second.
+    pub sign_changes_v1: f64,
+    /// Sign changes of v2 per second.
+    pub sign_changes_v2: f64,
+    /// The largest step of v2 from one sample to the next, rad/s.
+    pub max_step_v2: f64,
+}
+
+/// `convergence.steady_window`, if set: positive and finite, and on the sample grid
+/// (`mode = "sampled"`).
+///
+/// # Errors
+/// [`SimError`] naming `convergence.steady_window`.
+pub(crate) fn check_steady_window(s: &Scenario) -> Result<(), SimError> {
+    let Some(window) = s.convergence.steady_window else {
+        return Ok(());
+    };
+    if !(window.is_finite() && window > 0.0) {
+        return Err(SimError::InvalidParameter {
+            parameter: "convergence.steady_window".into(),
+            value: window,
+            reason: "must be finite and positive",
+        });
+    }
+    if s.mode == Mode::Continuous {
+        return Err(SimError::InvalidSetting {
+            parameter: "convergence.steady_window".into(),
+            value: Sig(window).to_string(),
+            reason: "the steady figures are taken on the sample grid; mode = \"continuous\" does not report them".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Streaming accumulator behind [`SteadyFigures`].
+#[derive(Clone, Copy, Debug)]
+struct SteadyAccumulator {
+    figures: SteadyFigures,
+    /// Samples at or after this time are in the window (half a sample early, for
+    /// round-off in k·Ts).
+    threshold: f64,
+    sin_beta_goal: f64,
+    inside: bool,
+    last_v: Option<[f64; 2]>,
+    last_signs: [i8; 2],
+    variation: [f64; 2],
+    sign_changes: [u64; 2],
+    pairs: u64,
+}
+
+impl SteadyAccumulator {
+    fn observe_state(&mut self, t: f64, euler: &[f64; 3], max_error: f64) {
+        self.inside = t >= self.threshold;
+        if self.inside {
+            let f = &mut self.figures;
+            f.max_error = larger(f.max_error, max_error);
+            f.max_abs_e2 = larger(f.max_abs_e2, (euler[1].sin() - self.sin_beta_goal).abs());
+        }
+    }
+
+    fn observe_inputs(&mut self, v: [f64; 2]) {
+        if !self.inside {
+            return;
+        }
+        if let Some(last) = self.last_v {
+            self.pairs += 1;
+            for ((total, now), before) in self.variation.iter_mut().zip(v).zip(last) {
+                *total += (now - before).abs();
+            }
+            let step = (v[1] - last[1]).abs();
+            self.figures.max_step_v2 = larger(self.figures.max_step_v2, step);
+        }
+        for ((changes, last), x) in self
+            .sign_changes
+            .iter_mut()
+            .zip(&mut self.last_signs)
+            .zip(v)
+        {
+            // As for the whole run's chattering: a change is a nonzero sign opposite to
+            // the last nonzero one.
+            let s = i8::from(x > 0.0) - i8::from(x < 0.0);
+            *changes += u64::from(s * *last < 0);
+            if s != 0 {
+                *last = s;
+            }
+        }
+        self.last_v = Some(v);
+    }
+
+    fn finish(mut self, ts: f64) -> SteadyFigures {
+        let length = self.pairs as f64 * ts;
+        let per_second = |x: f64| if length > 0.0 { x / length } else { 0.0 };
+        let f = &mut self.figures;
+        f.variation_v1 = per_second(self.variation[0]);
+        f.variation_v2 = per_second(self.variation[1]);
+        f.sign_changes_v1 = per_second(self.sign_changes[0] as f64);
+        f.sign_changes_v2 = per_second(self.sign_changes[1] as f64);
+        self.figures
+    }
 }
 
 /// Streaming accumulator behind [`Metrics`].
@@ -52,6 +176,7 @@ pub(crate) struct MetricsAccumulator {
     /// turned into `max_estimate_error` by `finish` (one arcsine a run, not an atan2
     /// a sample).
     max_estimate_chord2: f64,
+    steady: Option<SteadyAccumulator>,
 }
 
 impl MetricsAccumulator {
@@ -74,7 +199,44 @@ impl MetricsAccumulator {
             sample_time,
             band,
             max_estimate_chord2: 0.0,
+            steady: None,
         }
+    }
+
+    /// The accumulator of a run of the validated `scenario` with `samples` samples after
+    /// t = 0, with the steady figures when `convergence.steady_window` is set
+    /// ([`check_steady_window`] has checked it).
+    pub fn for_scenario(s: &Scenario, samples: usize, robot: bool) -> Self {
+        let m = Self::new(s.sample_time, s.convergence.tolerance, robot);
+        match s.convergence.steady_window {
+            Some(window) => {
+                let t_last = samples as f64 * s.sample_time;
+                m.with_steady(window, t_last, s.goal.to_euler().beta.sin())
+            }
+            None => m,
+        }
+    }
+
+    /// Also take the [`SteadyFigures`] over the last `window` seconds of a run whose last
+    /// sample is at `t_last` (s), toward a goal with sin β_d = `sin_beta_goal`.
+    fn with_steady(mut self, window: f64, t_last: f64, sin_beta_goal: f64) -> Self {
+        let from = (t_last - window).max(0.0);
+        let from = (from / self.sample_time).ceil() * self.sample_time;
+        self.steady = Some(SteadyAccumulator {
+            figures: SteadyFigures {
+                from,
+                ..SteadyFigures::default()
+            },
+            threshold: from - 0.5 * self.sample_time,
+            sin_beta_goal,
+            inside: false,
+            last_v: None,
+            last_signs: [0; 2],
+            variation: [0.0; 2],
+            sign_changes: [0; 2],
+            pairs: 0,
+        });
+        self
     }
 
     /// Record the finite state at sample time `t` with its largest |error|.
@@ -86,6 +248,9 @@ impl MetricsAccumulator {
         self.ended_outside = !within_band(max_error, self.band);
         if self.ended_outside {
             self.last_outside = Some(t);
+        }
+        if let Some(steady) = &mut self.steady {
+            steady.observe_state(t, euler, max_error);
         }
     }
 
@@ -99,6 +264,9 @@ impl MetricsAccumulator {
         // opposite to the last nonzero one, so their product is −1.
         self.sign_changes += u64::from(s * self.last_v2_sign < 0);
         self.last_v2_sign = if s == 0 { self.last_v2_sign } else { s };
+        if let Some(steady) = &mut self.steady {
+            steady.observe_inputs(v);
+        }
     }
 
     #[inline]
@@ -148,6 +316,7 @@ impl MetricsAccumulator {
         } else {
             0.0
         };
+        self.metrics.steady = self.steady.map(|s| s.finish(self.sample_time));
         self.metrics
     }
 }
@@ -179,4 +348,46 @@ pub(crate) fn goal_error(goal: &nswrist_geometry::Euler, q: &nswrist_geometry::E
 #[inline(always)]
 pub(crate) fn outside(q: &nswrist_geometry::Euler, limit: f64) -> bool {
     q.alpha.abs() > limit || q.beta.abs() > limit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The window by hand: 10 samples at Ts = 0.5 s, the last 2 s are t = 3, 3.5, 4, 4.5
+    /// (t_last = 4.5 s); v2 alternates ±1 there (3 steps of 2 in 1.5 s), v1 ramps.
+    #[test]
+    fn steady_figures_by_hand() {
+        let ts = 0.5;
+        let mut m = MetricsAccumulator::new(ts, 0.01, false).with_steady(1.6, 4.5, 0.5f64.sin());
+        for k in 0..10 {
+            let t = k as f64 * ts;
+            let beta = if k < 6 { 1.0 } else { 0.5 + 0.01 * k as f64 };
+            m.observe_state(t, &[0.0, beta, 0.0], 0.1 * k as f64);
+            let v2 = if k % 2 == 0 { 1.0 } else { -1.0 };
+            m.observe_inputs([0.25 * k as f64, v2]);
+        }
+        let f = m.finish(4.5).steady.unwrap();
+        // 4.5 − 1.6 = 2.9, on the grid 3.0.
+        assert_eq!(f.from, 3.0);
+        assert_eq!(f.max_error, 0.9);
+        assert!((f.max_abs_e2 - (0.59f64.sin() - 0.5f64.sin())).abs() < 1e-15);
+        assert_eq!(f.variation_v2, 3.0 * 2.0 / 1.5);
+        assert_eq!(f.variation_v1, 3.0 * 0.25 / 1.5);
+        assert_eq!(f.sign_changes_v2, 3.0 / 1.5);
+        assert_eq!(f.sign_changes_v1, 0.0);
+        assert_eq!(f.max_step_v2, 2.0);
+    }
+
+    /// Without a window the metrics carry no steady figures (and the summary no key).
+    #[test]
+    fn no_window_no_figures() {
+        let mut m = MetricsAccumulator::new(0.1, 0.01, false);
+        m.observe_state(0.0, &[0.0; 3], 0.0);
+        m.observe_inputs([1.0, -1.0]);
+        let metrics = m.finish(0.1);
+        assert!(metrics.steady.is_none());
+        let json = serde_json::to_string(&metrics).unwrap();
+        assert!(!json.contains("steady"), "{json}");
+    }
 }

@@ -87,11 +87,7 @@ impl Simulation {
             bound: valid.bound,
             goal: valid.goal,
             convergence: s.convergence,
-            metrics: MetricsAccumulator::new(
-                s.sample_time,
-                s.convergence.tolerance,
-                valid.columns.robot,
-            ),
+            metrics: MetricsAccumulator::for_scenario(s, valid.samples, valid.columns.robot),
             scenario: valid.scenario,
             disturbance: valid.disturbance,
             rk4: valid.rk4,

@@ -115,6 +115,10 @@ pub struct ConvergenceSpec {
     pub hold: f64,
     /// Stop the run once converged (otherwise it runs for `duration`).
     pub stop: bool,
+    /// The summary's steady figures ([`SteadyFigures`](crate::SteadyFigures)) are taken
+    /// over the last this many seconds of the run; absent: none (sampled mode only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_window: Option<f64>,
 }
 
 impl Default for ConvergenceSpec {
@@ -123,6 +127,7 @@ impl Default for ConvergenceSpec {
             tolerance: 1e-2,
             hold: 1.0,
             stop: false,
+            steady_window: None,
         }
     }
 }

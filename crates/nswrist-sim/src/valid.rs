@@ -196,6 +196,7 @@ impl Scenario {
             }
         }
         positive("convergence.tolerance", s.convergence.tolerance)?;
+        crate::metrics::check_steady_window(s)?;
         if !(s.convergence.hold.is_finite() && s.convergence.hold >= 0.0) {
             return Err(SimError::InvalidParameter {
                 parameter: "convergence.hold".into(),

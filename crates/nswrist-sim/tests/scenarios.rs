@@ -41,6 +41,22 @@ struct Snapshot {
     stages: Vec<(u8, f64)>,
     /// (t, α, β, γ, v1, v2, stage) at fixed times.
     trace: Vec<[f64; 7]>,
+    /// The steady figures, for the scenarios that ask for them (absent from the older
+    /// snapshots).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    steady: Option<SteadySnap>,
+}
+
+#[derive(serde::Serialize)]
+struct SteadySnap {
+    from: f64,
+    max_error: f64,
+    max_abs_e2: f64,
+    variation_v1: f64,
+    variation_v2: f64,
+    sign_changes_v1: f64,
+    sign_changes_v2: f64,
+    max_step_v2: f64,
 }
 
 fn snapshot(s: &RunSummary, trace: &Trace) -> Snapshot {
@@ -79,6 +95,16 @@ fn snapshot(s: &RunSummary, trace: &Trace) -> Snapshot {
                 ]
             })
             .collect(),
+        steady: s.metrics.steady.map(|f| SteadySnap {
+            from: f.from,
+            max_error: r3(f.max_error),
+            max_abs_e2: r3(f.max_abs_e2),
+            variation_v1: r3(f.variation_v1),
+            variation_v2: r3(f.variation_v2),
+            sign_changes_v1: r3(f.sign_changes_v1),
+            sign_changes_v2: r3(f.sign_changes_v2),
+            max_step_v2: r3(f.max_step_v2),
+        }),
     }
 }
 
@@ -231,6 +257,58 @@ fn auto_z2_star_converges_faster_than_the_papers_choice() {
         s3(&paper)
     );
     assert!(auto.metrics.max_abs_alpha <= 1.0 && auto.metrics.max_abs_beta <= 1.0);
+}
+
+/// The chattering-free laws on the paper's run: they converge, and their steady figures
+/// (last 5 s) show a v2 that moves with the disturbance, where the explicit law's jumps
+/// by 2·k4 every sample.
+#[test]
+fn chattering_free_laws_converge_with_a_smooth_v2() {
+    let window = [("convergence.steady_window", "5.0")];
+    let (explicit, _) = run("paper-smc", &window);
+    let e = explicit.metrics.steady.unwrap();
+    for name in ["paper-implicit-smc", "paper-super-twisting"] {
+        let (s, _) = run(name, &[]);
+        assert_eq!(s.stop_reason, StopReason::DurationReached, "{name}");
+        let f = s.metrics.steady.unwrap();
+        assert!(f.max_error < 2e-3, "{name}: {f:?}");
+        assert!(
+            f.variation_v2 < e.variation_v2 / 100.0,
+            "{name}: {f:?} vs {e:?}"
+        );
+        assert!(f.max_step_v2 < 0.01, "{name}: {f:?}");
+        assert!(s.final_state.error.iter().all(|x| x.abs() < 2e-3), "{name}");
+    }
+    // The explicit law: about 1,774 rad/s per second and 887 sign changes per second.
+    assert!(
+        e.variation_v2 > 1500.0 && e.sign_changes_v2 > 800.0,
+        "{e:?}"
+    );
+    // No window asked for: no figures, and none in the summary's JSON.
+    let (plain, _) = run("paper-smc", &[]);
+    assert!(plain.metrics.steady.is_none());
+}
+
+#[test]
+fn a_steady_window_is_refused_when_not_positive_or_in_continuous_mode() {
+    let text = paper_text() + "\n[convergence]\nsteady_window = -1.0\n";
+    let e = refusal(&text);
+    assert_eq!(e.key().as_deref(), Some("convergence.steady_window"), "{e}");
+    let text = BUILTIN
+        .iter()
+        .find(|b| b.0 == "paper-discontinuous")
+        .unwrap()
+        .2;
+    let s = Scenario::from_toml_str(
+        text,
+        "c.toml",
+        &[
+            ("mode".into(), "continuous".into()),
+            ("convergence.steady_window".into(), "2.0".into()),
+        ],
+    );
+    let e = Simulation::new(&s.unwrap(), nswrist_sim::Record::Summary).unwrap_err();
+    assert_eq!(e.key().as_deref(), Some("convergence.steady_window"), "{e}");
 }
 
 fn refusal(text: &str) -> SimError {

@@ -98,8 +98,13 @@ pub fn share(a: u64, b: u64) -> f64 {
     if b == 0 { 0.0 } else { a as f64 / b as f64 }
 }
 
+/// The highest angular frequency of a drawn disturbance, rad/s (the random signal's
+/// largest bandwidth; a sine's frequency stays below 3 rad/s): |ḋ| ≤ bound × this.
+pub const DISTURBANCE_MAX_FREQUENCY: f64 = 5.0;
+
 /// A bounded disturbance below `bound` (rad/s on β̇): a sine or a band-limited random
-/// signal, with random amplitude, frequency and phase.
+/// signal, with random amplitude, frequency and phase; |ḋ| ≤ bound ×
+/// [`DISTURBANCE_MAX_FREQUENCY`].
 pub fn draw_disturbance(d: &mut Stream, bound: f64) -> DisturbanceSpec {
     let amplitude = trial::uniform(d, 0.0, bound);
     if trial::coin(d) {
@@ -111,7 +116,7 @@ pub fn draw_disturbance(d: &mut Stream, bound: f64) -> DisturbanceSpec {
     } else {
         DisturbanceSpec::Random {
             amplitude,
-            bandwidth: trial::uniform(d, 0.5, 5.0),
+            bandwidth: trial::uniform(d, 0.5, DISTURBANCE_MAX_FREQUENCY),
             seed: trial::seed(d),
         }
     }
@@ -299,6 +304,8 @@ pub fn smc_params(base: &Scenario) -> SmcParams {
             ..p.single_pass()
         },
         ControllerSpec::BoundaryLayerSmc(p) => p.without_boundary_layer(),
+        ControllerSpec::ImplicitSmc(p) => *p,
+        ControllerSpec::SuperTwistingSmc(p) => p.gains,
         _ => SmcParams::default(),
     }
 }
@@ -382,6 +389,7 @@ pub fn smc_convergence(p: &SmcParams) -> (ConvergenceSpec, Criterion) {
             tolerance,
             hold: 0.5,
             stop: true,
+            steady_window: None,
         },
         Criterion {
             alpha: tolerance,
