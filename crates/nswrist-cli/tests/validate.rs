@@ -489,7 +489,7 @@ fn off_a_terminal_progress_is_a_plain_line_with_done_total_and_eta() {
     // The last line of a finished run counts every trial but possibly the last check's.
     let last = lines.last().unwrap();
     assert!(
-        last.contains("planning") || last.contains("throughput"),
+        last.contains("sampling") || last.contains("planning"),
         "{last}"
     );
 }

@@ -123,6 +123,22 @@
       const rows = [];
       flatten("", s.figures, rows);
       if (rows.length) table(cols, "Figures", rows);
+      // Tables of the section (e.g. sampling: one row per law and sample period).
+      for (const t of s.tables || []) {
+        const box = el("section", "table wide");
+        box.append(el("h3", null, t.title));
+        const tab = el("table", "grid");
+        const head = el("tr");
+        for (const c of t.columns) head.append(el("th", null, c));
+        tab.append(head);
+        for (const r of t.rows) {
+          const tr = el("tr");
+          for (const c of r) tr.append(el("td", null, c));
+          tab.append(tr);
+        }
+        box.append(tab);
+        sec.append(box);
+      }
       if (s.judged && !s.passed) {
         // The failing trial's own scenario or inputs when the check gives them, else the
         // base scenario; each headed by the command that repeats the whole validation.

@@ -235,7 +235,7 @@ const Charts = (() => {
     return Math.abs(ts[hi] - t) < Math.abs(ts[lo] - t) ? hi : lo;
   }
 
-  const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+  const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
 
   // One validation figure with a hover read-out.
   function validationChart(parent, chart) {
@@ -252,7 +252,7 @@ const Charts = (() => {
       const { X, Y } = axes(ctx, w, h, [lo, hi], [0, top * 1.08], chart.x_label, chart.y_label || "trials");
       chart.series.forEach((s, k) => {
         const dw = (s.hi - s.lo) / s.bins.length;
-        ctx.strokeStyle = COLORS[k % 4]; ctx.fillStyle = COLORS[k % 4]; ctx.lineWidth = 1.8;
+        ctx.strokeStyle = COLORS[k % COLORS.length]; ctx.fillStyle = COLORS[k % COLORS.length]; ctx.lineWidth = 1.8;
         ctx.globalAlpha = 0.18;
         s.bins.forEach((c, i) => ctx.fillRect(X(s.lo + i * dw), Y(c), X(s.lo + (i + 1) * dw) - X(s.lo + i * dw), Y(0) - Y(c)));
         ctx.globalAlpha = 1;
@@ -278,7 +278,7 @@ const Charts = (() => {
       const { X, Y } = axes(ctx, w, h, xr, yr, chart.x_label, chart.y_label, true, true);
       const marks = [];
       chart.series.forEach((s, k) => {
-        ctx.strokeStyle = COLORS[k % 4]; ctx.fillStyle = COLORS[k % 4]; ctx.lineWidth = 1.5;
+        ctx.strokeStyle = COLORS[k % COLORS.length]; ctx.fillStyle = COLORS[k % COLORS.length]; ctx.lineWidth = 1.5;
         const good = s.points.filter((p) => p[0] > 0 && p[1] > 0 && p[2] > 0);
         ctx.beginPath();
         good.forEach((p, i) => (i ? ctx.lineTo(X(p[0]), Y(p[1])) : ctx.moveTo(X(p[0]), Y(p[1]))));
@@ -343,7 +343,7 @@ const Charts = (() => {
     ctx.font = "11px sans-serif";
     labels.forEach((l, k) => {
       const y = M.top + 14 + 14 * k;
-      ctx.fillStyle = COLORS[k % 4];
+      ctx.fillStyle = COLORS[k % COLORS.length];
       ctx.fillRect(w - M.right - 170, y - 8, 10, 10);
       ctx.fillStyle = "#111827";
       ctx.fillText(l, w - M.right - 155, y);

@@ -9,11 +9,14 @@ use plotters::prelude::*;
 use nswrist_geometry::Sig;
 use nswrist_validate::check::{Band, CellValue, Figure, Plot};
 
-const COLORS: [RGBColor; 4] = [
+/// The series colours, in order (the first four are the figures' of one or two series).
+const COLORS: [RGBColor; 6] = [
     RGBColor(0x1f, 0x77, 0xb4),
     RGBColor(0xd6, 0x27, 0x28),
     RGBColor(0x2c, 0xa0, 0x2c),
     RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x8c, 0x56, 0x4b),
 ];
 
 fn err<E: std::fmt::Display>(e: E) -> String {
@@ -248,10 +251,17 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                     .map_err(err)?;
             }
             let mid: Vec<(f64, f64)> = ok.iter().map(|b| (b.x, b.mid)).collect();
+            // With many series the slope goes into the series' own legend entry.
+            let many = bands.len() > 2;
+            let text = if many {
+                format!("{label} (geometric mean, min-max; slope T^{order})")
+            } else {
+                format!("{label} (geometric mean, min-max)")
+            };
             chart
                 .draw_series(LineSeries::new(mid.clone(), color.stroke_width(2)))
                 .map_err(err)?
-                .label(format!("{label} (geometric mean, min-max)"))
+                .label(text)
                 .legend(legend_mark(color.stroke_width(2)));
             chart
                 .draw_series(mid.iter().map(|&p| Circle::new(p, 4, color.filled())))
@@ -263,11 +273,14 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                     .iter()
                     .map(|&x| (x, y0 * (x / x0).powf(*order)))
                     .collect();
-                chart
+                let dashed = chart
                     .draw_series(DashedLineSeries::new(line, 5, 5, grey.stroke_width(1)))
-                    .map_err(err)?
-                    .label(format!("slope T^{order}"))
-                    .legend(legend_mark(grey.into()));
+                    .map_err(err)?;
+                if !many {
+                    dashed
+                        .label(format!("slope T^{order}"))
+                        .legend(legend_mark(grey.into()));
+                }
             }
         }
         Ok(())

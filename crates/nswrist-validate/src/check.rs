@@ -149,6 +149,23 @@ impl fmt::Display for AtMost {
     }
 }
 
+/// A lower limit: a figure passes when it is at least the limit (NaN never passes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AtLeast(pub f64);
+
+impl AtLeast {
+    /// Whether `x` reaches the limit.
+    pub fn admits(self, x: f64) -> bool {
+        x >= self.0
+    }
+}
+
+impl fmt::Display for AtLeast {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", Sig(self.0))
+    }
+}
+
 /// A closed interval a figure must lie in (NaN never does).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Within(pub f64, pub f64);
@@ -210,6 +227,15 @@ pub fn angles(q: [f64; 3]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The limits are closed and refuse NaN.
+    #[test]
+    fn limits_are_closed_and_refuse_nan() {
+        assert!(AtLeast(0.9).admits(0.9) && !AtLeast(0.9).admits(0.899));
+        assert!(!AtLeast(0.9).admits(f64::NAN) && !AtMost(1.0).admits(f64::NAN));
+        assert!(AtMost(1.0).admits(1.0) && !AtMost(1.0).admits(1.0001));
+        assert_eq!(AtLeast(1.8).to_string(), "1.8");
+    }
 
     #[test]
     fn the_detectable_rate_is_revealed_with_the_stated_power() {

@@ -771,6 +771,53 @@ pub struct Section {
     /// `nswrist` commands, or values; absent from the JSON when none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_failure_inputs: Option<String>,
+    /// Tables of figures the section reports beside `figures` (e.g. one row per law and
+    /// sample period); absent from the JSON when none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub tables: Vec<Table>,
+}
+
+/// A table of a report section: a title, the column heads and the rows, as text.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Table {
+    /// What the table shows.
+    pub title: String,
+    /// The column heads.
+    pub columns: Vec<String>,
+    /// The rows, each as many cells as there are columns.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// The table as Markdown: the title in bold, then a pipe table (a `|` in a cell is
+    /// escaped).
+    ///
+    /// ```
+    /// use nswrist_validate::Table;
+    /// let t = Table {
+    ///     title: "orders".into(),
+    ///     columns: vec!["law".into(), "max |e2|".into()],
+    ///     rows: vec![vec!["super-twisting-smc".into(), "1.97".into()]],
+    /// };
+    /// assert_eq!(
+    ///     t.to_markdown(),
+    ///     "**orders**\n\n| law | max \\|e2\\| |\n|---|---|\n| super-twisting-smc | 1.97 |\n"
+    /// );
+    /// ```
+    pub fn to_markdown(&self) -> String {
+        let cell = |c: &str| c.replace('|', "\\|");
+        let line = |cells: &[String]| {
+            let inner: Vec<String> = cells.iter().map(|c| cell(c)).collect();
+            format!("| {} |\n", inner.join(" | "))
+        };
+        let mut md = format!("**{}**\n\n", self.title);
+        md.push_str(&line(&self.columns));
+        md.push_str(&format!("|{}\n", "---|".repeat(self.columns.len())));
+        for r in &self.rows {
+            md.push_str(&line(r));
+        }
+        md
+    }
 }
 
 impl Section {
@@ -944,6 +991,10 @@ impl Report {
                     "The failing trial's inputs:\n\n```sh\n{}\n```\n\n",
                     inputs.trim_end()
                 ));
+            }
+            for t in &s.tables {
+                md.push_str(&t.to_markdown());
+                md.push('\n');
             }
             md.push_str("```json\n");
             md.push_str(&serde_json::to_string_pretty(&s.figures).unwrap_or_default());

@@ -32,6 +32,7 @@ registry! {
     determinism::Determinism,
     throughput::Throughput,
     planning::Planning,
+    sampling::Sampling,
 }
 
 /// The registry entry of a check and its stream id.
