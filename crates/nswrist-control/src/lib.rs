@@ -1,7 +1,8 @@
 //! Chain-form controllers of the nS-2SPU wrist: the σ-process (Section V-A) and the
 //! hierarchical sliding mode of the Theorem (Section V-B), with the errata applied, plus a
-//! chattering-reduced variant (Remark 2), a multi-pass extension beyond the paper, and the
-//! tracking of a reference trajectory ([`nswrist_model::ChainReference`], which the planner
+//! chattering-reduced variant (Remark 2), two chattering-free ones (the implicit
+//! discretization of the sign law and the super-twisting algorithm), a multi-pass
+//! extension beyond the paper, and the tracking of a reference trajectory ([`nswrist_model::ChainReference`], which the planner
 //! `nswrist-plan` implements; this crate does not depend on it).
 //!
 //! Every controller implements [`Controller`]: it takes the estimated absolute orientation
@@ -28,7 +29,8 @@
 //! Stage transitions of the sliding-mode family are *latched and forward only*. The paper's
 //! "z2 = z2*" and "z2 = 0" are exact equalities that a sampled, chattering loop never meets;
 //! they count as reached inside one sample of travel (|s| ≤ k3·Ts, resp. k4·Ts; φ for the
-//! boundary layer) or when s changes sign between samples. Re-evaluating the sets Ω1–Ω3
+//! boundary layer; the implicit and super-twisting laws keep k·Ts) or when s changes sign
+//! between samples. Re-evaluating the sets Ω1–Ω3
 //! each sample instead would let chattering bounce the controller between stages and u1
 //! between −k1·z2*·e3 and 0.
 //!
@@ -50,6 +52,20 @@
 //!   [`Z2Star::Auto`] picks z2* with [`auto_z2_star`].
 //! - [`BoundaryLayerSmc`] (Remark 2): sign(s) → sat(s/φ). Continuous u2; a disturbance
 //!   |d| ≤ D < k leaves a residual |s| ≤ φ·D/k instead of being rejected exactly.
+//! - [`ImplicitSmc`] (beyond the paper; Acary & Brogliato 2010, Huber, Acary & Brogliato
+//!   2016): the Theorem's stages with each sign term replaced by its implicit
+//!   discretization on the exact hold's one-sample map, a projection in closed form:
+//!   ```text
+//!   u2 ∈ −k·Sgn(s_{k+1})  ⇔  u2 = clamp(cos β·(asin z_t − β)/Ts, −k, k)
+//!   ```
+//!   (z_t the stage's surface in sin β). Guarantee: the Theorem's, with no numerical
+//!   chattering: |s| ≤ D·Ts under |d| ≤ D < k, and v2 settles to −d.
+//! - [`SuperTwistingSmc`] (beyond the paper; Levant 1993, 1998): on each stage
+//!   u2 = −λ·√|s|·sign(s) + w, ẇ = −κ·sign(s), with κ = 2L, λ = √(12L) from the bound
+//!   L = Ḋ + D·(k·tan c + D·sin c) of d/dt(cos β·d) ([`TwistingGains`]); |u2| ≤ k, w held
+//!   while u2 is limited, restarted at a change of surface so u2 is continuous, and a
+//!   guard that keeps the overshoot of each surface within one sample of travel.
+//!   Guarantee: the Theorem's, a continuous u2, and |s| = O(Ts²).
 //! - [`MultiPassSmc`] (beyond the paper): sweeps α across the bound at e2 = ±z2*, each
 //!   removing up to 2(c − m)·z2* from |e3|, until one pass of the Theorem fits.
 //!   Domain: every start and goal in |α|, |β| ≤ c (goal |β_d| < c − m).
@@ -92,6 +108,17 @@
 //!   to the goals 0 and (0.3, −0.2, 0.4) — 40 of them with no single-pass z2* — converge
 //!   within 7.6 s with max |α|, |β| = 0.956 ≤ c = 1; the errata's (0, 0, 0.9) takes one sweep
 //!   (two with |z2*| ≤ 0.2).
+//! - Implicit, paper's run: the explicit law's stage times (S2 / S3 / S4 at
+//!   0.287 / 6.042 / 6.236 s); after 10 s |β| ≤ 2.0e-4 = D·Ts (explicit: within
+//!   (k4 + D)·Ts and chattering), v2 steps by at most 2.0e-4 a sample (explicit: 2.0) and
+//!   equals −d(t − Ts/2) to 8.3e-9. Without disturbance s = 0 to 1e-15 in S2, whose γ is
+//!   the sampled decay (1 − k1·z2*²·Ts)^k to 1e-9.
+//! - Super-twisting, paper's run: after 12 s |β| ≤ 1.9e-6 and v2 steps by at most
+//!   4.2e-3 = 3.9·κ·Ts; u2 is continuous at the change of surface (to 1e-12); max |s| in S4
+//!   6.8e-6 at Ts = 2 ms, 1.9e-6 at 1 ms (order 1.87); its surfaces are passed by at most
+//!   9.3e-4 at 1 ms, 2.3e-4 at 0.25 ms (the guard; 2.3e-3 at every Ts without it). At
+//!   the edge (z2* = sin c from β = −0.95, d = 0.8·sin 3t) β passes c by 3.3e-4 (explicit
+//!   1.4e-3, implicit stays inside).
 //! - Tracking, paper start to home planned in T = 6 s: |error| at T = 2.1e-4 rad (β), worst
 //!   distance to the reference 2.2e-4 rad, v2 changes sign once, as v2r does; without the
 //!   integral term the worst distance is 2.7e-3 rad. Without disturbance 3e-9 rad at T and

@@ -42,6 +42,10 @@ def assert_same_trace(run: nswrist.Run, out: pathlib.Path):
         ("robot-smc", {}),
         ("multi-pass-smc", {"duration": 5.0}),
         ("paper-smc", {"controller.z2_star": "auto", "duration": 4}),
+        ("paper-implicit-smc", {}),
+        ("paper-super-twisting", {}),
+        ("robot-smc", {"controller.kind": "implicit-smc", "duration": 8}),
+        ("robot-smc", {"controller.kind": "super-twisting-smc", "duration": 8}),
     ],
 )
 def test_simulate_equals_cli_bit_for_bit(cli, tmp_path, scenario, sets):
@@ -53,6 +57,19 @@ def test_simulate_equals_cli_bit_for_bit(cli, tmp_path, scenario, sets):
     assert_same_trace(run, tmp_path)
     assert run.summary == json.loads((tmp_path / "summary.json").read_text())
     assert run.scenario == (tmp_path / "scenario.toml").read_text()
+
+
+def test_chattering_free_laws_report_a_smooth_v2():
+    # The steady figures of the last 5 s: v2 varies as the disturbance does (about 0.14
+    # and 2.7 rad/s per second), where paper-smc's jumps by 2 every sample.
+    for name, most in [("paper-implicit-smc", 1.0), ("paper-super-twisting", 88.0)]:
+        steady = nswrist.simulate(name).summary["steady"]
+        assert steady["from"] == 15.0
+        assert steady["variation_v2"] < most, (name, steady)
+        assert steady["max_error"] < 2e-3, (name, steady)
+    explicit = nswrist.simulate("paper-smc", convergence__steady_window=5.0).summary["steady"]
+    assert explicit["variation_v2"] > 1500.0
+    assert "steady" not in nswrist.simulate("paper-smc", duration=1.0).summary
 
 
 def test_keyword_overrides_equal_dict_overrides():

@@ -230,6 +230,37 @@ fn robot_and_chain_plants_agree_on_a_smooth_run() {
     assert!(diff < 1e-6, "chain and robot differ by {diff} rad");
 }
 
+/// The chattering-free laws close the loop through the limbs and the sensorless FK: they
+/// converge with a tiny estimate error, through the chain plant's stages (the ε band that
+/// ends S2 is crossed a few samples apart: e3 decays by 0.08 % a sample, so 1e-7 of FK
+/// error moves the crossing), to the chain plant's final errors.
+#[test]
+fn chattering_free_laws_run_on_the_robot_plant() {
+    for (name, kind) in [
+        ("paper-implicit-smc", "implicit-smc"),
+        ("paper-super-twisting", "super-twisting-smc"),
+    ] {
+        let (robot, _) = run("robot-smc", &[("controller.kind", kind)]);
+        assert_eq!(robot.stop_reason, StopReason::DurationReached, "{kind}");
+        assert!(robot.metrics.max_estimate_error.unwrap() < 1e-6, "{kind}");
+        assert!(
+            robot.final_state.error.iter().all(|e| e.abs() < 2e-3),
+            "{kind}: {:?}",
+            robot.final_state.error
+        );
+        let (chain, _) = run(name, &[]);
+        let (a, b) = (&chain.metrics.stages, &robot.metrics.stages);
+        assert_eq!(a.len(), b.len(), "{kind}");
+        for (x, y) in a.iter().zip(b) {
+            assert_eq!(x.stage, y.stage, "{kind}");
+            assert!((x.t - y.t).abs() <= 5e-3, "{kind}: {x:?} vs {y:?}");
+        }
+        for (x, y) in chain.final_state.error.iter().zip(&robot.final_state.error) {
+            assert!((x - y).abs() < 1e-5, "{kind}: {x} vs {y}");
+        }
+    }
+}
+
 #[test]
 fn the_same_scenario_gives_the_same_bytes() {
     let bytes = || {
