@@ -23,12 +23,18 @@ fi
 
 out=target/ffi
 mkdir -p "$out"
-echo "-- the C program: replay of robot-smc's and robot-plan-track's limb lengths, every error code, stack"
+echo "-- the C program: replay of robot-smc's and robot-plan-track's limb lengths (and robot-smc's under the chattering-free laws), every error code, stack"
 target/release/nswrist simulate --scenario robot-smc --out "$out/robot-smc" >/dev/null || exit 1
 target/release/nswrist simulate --scenario robot-plan-track --out "$out/robot-plan-track" >/dev/null || exit 1
+kinds=()
+for kind in implicit-smc super-twisting-smc; do
+  target/release/nswrist simulate --scenario robot-smc --set controller.kind=$kind \
+    --out "$out/robot-smc-$kind" >/dev/null || exit 1
+  kinds+=("$kind" "$out/robot-smc-$kind/trace.csv")
+done
 gcc -std=gnu11 -O2 -Wall -Wextra -Werror -Iinclude crates/nswrist-ffi/tests/c/replay.c \
   target/release/libnswrist_ffi.a -lpthread -ldl -lm -o "$out/replay" || exit 1
-"$out/replay" "$out/robot-smc/trace.csv" "$out/robot-plan-track/trace.csv" | tee "$out/replay.log"
+"$out/replay" "$out/robot-smc/trace.csv" "$out/robot-plan-track/trace.csv" "${kinds[@]}" | tee "$out/replay.log"
 c_status=${PIPESTATUS[0]}
 c_passed=$(grep -c '^ok ' "$out/replay.log")
 c_failed=$(grep -c '^FAILED ' "$out/replay.log")

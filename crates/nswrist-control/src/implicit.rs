@@ -10,8 +10,8 @@ use crate::{ControlError, SmcParams};
 /// −k·Sgn(s_{k+1}) (Sgn the set-valued sign), which is a projection in closed form.
 ///
 /// `surface_beta` is the absolute β on the stage's surface (asin(z2d + z2*) or β_d), `beta`
-/// and `cos_beta` the current β and cos β, `k` the stage's gain (1/s), `ts` the sample
-/// period (s). The rate v2* = (surface_beta − β)/Ts would land on the surface at the next
+/// and `cos_beta` the current β and cos β (the law reads them off the chain state,
+/// asin z2 and √(1 − z2²)), `k` the stage's gain (1/s), `ts` the sample period (s). The rate v2* = (surface_beta − β)/Ts would land on the surface at the next
 /// sample; the result is u2 = clamp(cos β·v2*, −k, k).
 ///
 /// See [`ImplicitSmc`] for the derivation.
@@ -65,8 +65,9 @@ pub(crate) fn implicit_u2(surface_beta: f64, beta: f64, cos_beta: f64, k: f64, t
 ///   s_{k+1} < 0 and −k·Sgn(s_{k+1}) = {k}; the case < −k is symmetric;
 /// - any other u2 contradicts the sign of the s_{k+1} it produces (monotonicity).
 ///
-/// No iteration is needed: the one-sample map is inverted in closed form (one arcsine per
-/// stage, latched at the start, and one division per sample).
+/// No iteration is needed: the one-sample map is inverted in closed form (the surface's
+/// arcsine once, latched at the start; per sample β = asin z2 and cos β = √(1 − z2²) of the
+/// chain state, in which every law of the crate works, and one division).
 ///
 /// # Properties
 /// - |u2| ≤ k, as the explicit law. Without disturbance the surface is reached in finite

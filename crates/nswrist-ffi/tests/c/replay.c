@@ -1,12 +1,14 @@
 /* The C test of the cycle API, compiled by gcc against the static library
  * (.ci/suites.d/ffi.sh):
- *   replay SMC.csv TRACK.csv
+ *   replay SMC.csv TRACK.csv [KIND KIND.csv]...
  *       replays the limb lengths of `nswrist simulate --scenario robot-smc` (the default
- *       configuration: the hierarchical sliding mode) and of `--scenario robot-plan-track`
- *       (the tracking law with its plan, set key by key) through nswrist_cycle_step and
- *       checks the commanded limb rates (and the estimate and stage) against the
- *       simulator's at every sample, to 1e-12; then checks every error code; then
- *       measures the stack high-water mark of the replay on a painted thread stack.
+ *       configuration: the hierarchical sliding mode), of `--scenario robot-plan-track`
+ *       (the tracking law with its plan, set key by key) and of `--scenario robot-smc
+ *       --set controller.kind=KIND` for each KIND given (the law chosen by name, with its
+ *       defaults) through nswrist_cycle_step and checks the commanded limb rates (and the
+ *       estimate and stage) against the simulator's at every sample, to 1e-12; then checks
+ *       every error code; then measures the stack high-water mark of the replay on a
+ *       painted thread stack.
  * Prints one line per check and "N passed, M failed"; exits 1 on any failure. */
 #define _GNU_SOURCE
 #include <math.h>
@@ -38,6 +40,8 @@ static Row rows[MAX_ROWS];
 static size_t n_rows;
 static Row track_rows[MAX_ROWS];
 static size_t n_track_rows;
+static Row kind_rows[MAX_ROWS];
+static size_t n_kind_rows;
 
 static int column(char *header, const char *name) {
   int i = 0;
@@ -91,6 +95,7 @@ typedef struct {
   const Row *rows;
   size_t n_rows;
   int tracking; /* robot-plan-track's law and plan, else the default configuration */
+  const char *kind; /* a law by name with its defaults (when not tracking), or NULL */
   double worst_rate, worst_estimate;
   size_t stage_mismatches, errors;
 } Replay;
@@ -119,7 +124,9 @@ static void *replay(void *arg) {
   NswristConfig config;
   NswristCycle *cycle = NULL;
   nswrist_config_default(&config);
-  if ((out->tracking && !set_tracking(&config)) || nswrist_cycle_new(&config, &cycle) != NSWRIST_ERROR_OK) {
+  if ((out->tracking && !set_tracking(&config)) ||
+      (out->kind && nswrist_config_set_text(&config, "controller.kind", out->kind) != NSWRIST_ERROR_OK) ||
+      nswrist_cycle_new(&config, &cycle) != NSWRIST_ERROR_OK) {
     out->errors++;
     return NULL;
   }
@@ -210,6 +217,14 @@ static void error_codes(void) {
        NSWRIST_ERROR_INVALID_PARAMETER},
       {"tracking without a plan", EDIT(nswrist_config_set_text(x, "controller.kind", "tracking")),
        NSWRIST_ERROR_INVALID_PARAMETER},
+      {"super-twisting-smc with disturbance_bound = 5 above k3 = k4 = 1",
+       EDIT(nswrist_config_set_text(x, "controller.kind", "super-twisting-smc");
+            nswrist_config_set(x, "controller.disturbance_bound", 5)),
+       NSWRIST_ERROR_INVALID_PARAMETER},
+      {"controller.disturbance_bound on implicit-smc (no such key)",
+       EDIT(nswrist_config_set_text(x, "controller.kind", "implicit-smc");
+            nswrist_config_set(x, "controller.disturbance_bound", 0.1)),
+       NSWRIST_ERROR_INVALID_PARAMETER},
       {"setting_count = 99 (not written by the setters)", EDIT(x->setting_count = 99), NSWRIST_ERROR_INVALID_PARAMETER},
       {"fk = -1 (no such method)", EDIT(*(int *)&x->fk = -1), NSWRIST_ERROR_INVALID_PARAMETER},
       {"stroke [0.5, 0.2]", EDIT(x->stroke[0] = 0.5; x->stroke[1] = 0.2), NSWRIST_ERROR_INVALID_PARAMETER},
@@ -274,8 +289,10 @@ static void report(const Replay *r, const char *name) {
 
 int main(int argc, char **argv) {
   char what[200];
-  if (argc != 3 || !load(argv[1], rows, &n_rows) || !load(argv[2], track_rows, &n_track_rows)) {
-    fprintf(stderr, "usage: replay SMC.csv TRACK.csv (the robot-smc and robot-plan-track traces of nswrist simulate)\n");
+  if (argc < 3 || argc % 2 == 0 || !load(argv[1], rows, &n_rows) || !load(argv[2], track_rows, &n_track_rows)) {
+    fprintf(stderr,
+            "usage: replay SMC.csv TRACK.csv [KIND KIND.csv]... (the robot-smc and robot-plan-track traces of nswrist "
+            "simulate, and robot-smc's with --set controller.kind=KIND)\n");
     return 2;
   }
   Replay r = {.rows = rows, .n_rows = n_rows};
@@ -285,6 +302,17 @@ int main(int argc, char **argv) {
   Replay track = {.rows = track_rows, .n_rows = n_track_rows, .tracking = 1};
   replay(&track);
   report(&track, "robot-plan-track (tracking)");
+  for (int a = 3; a + 1 < argc; a += 2) {
+    if (!load(argv[a + 1], kind_rows, &n_kind_rows)) {
+      snprintf(what, sizeof what, "load %s", argv[a + 1]);
+      check(0, what);
+      continue;
+    }
+    Replay law = {.rows = kind_rows, .n_rows = n_kind_rows, .kind = argv[a]};
+    replay(&law);
+    snprintf(what, sizeof what, "robot-smc with controller.kind = %s", argv[a]);
+    report(&law, what);
+  }
   error_codes();
   snprintf(what, sizeof what, "stack high-water mark of the replay thread %zu B, of an idle thread %zu B: the cycle adds %zu B (< 64 KiB)",
            stack, base, stack - base);

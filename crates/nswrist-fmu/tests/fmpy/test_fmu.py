@@ -20,17 +20,38 @@ OUTPUTS = ["alpha", "beta", "gamma", "d1", "d2", "v1", "v2", "stage"]
 ANGLES = ["alpha", "beta", "gamma"]
 
 
+# robot-smc under each chattering-free law: a scenario file written from the built-in.
+ROBOT_KINDS = {"robot-implicit-smc": "implicit-smc", "robot-super-twisting-smc": "super-twisting-smc"}
+
+
+def scenario_arg(scenario):
+    """A built-in name, or for ROBOT_KINDS the file of robot-smc with that kind."""
+    if scenario not in ROBOT_KINDS:
+        return scenario
+    path = OUT / f"{scenario}.toml"
+    if not path.exists():
+        OUT.mkdir(parents=True, exist_ok=True)
+        text = subprocess.run(
+            [NSWRIST, "scenarios", "--show", "robot-smc"], check=True, capture_output=True, text=True
+        ).stdout
+        kind = ROBOT_KINDS[scenario]
+        assert 'kind = "hierarchical-smc"' in text
+        text = text.replace('name = "robot-smc"', f'name = "{scenario}"')
+        path.write_text(text.replace('kind = "hierarchical-smc"', f'kind = "{kind}"'))
+    return str(path)
+
+
 def fmu_of(scenario):
     path = OUT / f"{scenario}.fmu"
     if not path.exists():
         OUT.mkdir(parents=True, exist_ok=True)
-        subprocess.run([NSWRIST, "fmu", "--scenario", scenario, "--out", str(path)], check=True)
+        subprocess.run([NSWRIST, "fmu", "--scenario", scenario_arg(scenario), "--out", str(path)], check=True)
     return path
 
 
 def trace_of(scenario, *sets):
     folder = OUT / ("-".join([scenario, *sets]).replace("=", "_") + "-trace")
-    cmd = [NSWRIST, "simulate", "--scenario", scenario, "--out", str(folder)]
+    cmd = [NSWRIST, "simulate", "--scenario", scenario_arg(scenario), "--out", str(folder)]
     for s in sets:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
@@ -54,7 +75,12 @@ def worst_difference(result, rows, names):
     return worst
 
 
-@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous"])
+CHATTER_FREE = ["paper-implicit-smc", "paper-super-twisting", *ROBOT_KINDS]
+
+
+@pytest.mark.parametrize(
+    "scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous", *CHATTER_FREE]
+)
 def test_validate_fmu_finds_no_problem(scenario):
     assert validate_fmu(str(fmu_of(scenario))) == []
 
@@ -71,8 +97,11 @@ def test_model_description_has_the_parameters_and_outputs():
 
 
 # The hierarchical sliding mode on both plants, and beyond it the tracking law (with its
-# plan) on the robot and the sigma-process law on the chain.
-@pytest.mark.parametrize("scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous"])
+# plan) on the robot, the sigma-process law on the chain, and the two chattering-free laws
+# on both plants.
+@pytest.mark.parametrize(
+    "scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous", *CHATTER_FREE]
+)
 def test_simulate_fmu_gives_the_states_of_nswrist_simulate(scenario):
     result = simulate(fmu_of(scenario))
     rows = trace_of(scenario)
@@ -81,7 +110,7 @@ def test_simulate_fmu_gives_the_states_of_nswrist_simulate(scenario):
     if scenario.startswith("robot-"):
         assert worst_difference(result, rows, ["d1", "d2"]) <= 1e-12
     assert [int(s["stage"]) for s in result] == [int(r.get("stage") or 0) for r in rows]
-    if scenario.endswith("-smc"):
+    if scenario.endswith("-smc") or scenario in CHATTER_FREE:
         # The run goes through the four stages of the Theorem.
         assert max(int(s["stage"]) for s in result) == 4
 
@@ -113,6 +142,19 @@ def test_a_changed_goal_and_disturbance_change_the_run_as_set_does():
     rows = trace_of("robot-smc", "goal.euler=[0.0, 0.0, 0.05]", "disturbance.amplitude=0.1")
     assert worst_difference(changed, rows, ANGLES) <= 1e-12
     assert abs(changed[-1]["gamma"] - 0.05) < 1e-2
+
+
+def test_a_changed_disturbance_bound_changes_the_super_twisting_run_as_set_does():
+    fmu = fmu_of("paper-super-twisting")
+    names = {v.name for v in read_model_description(str(fmu)).modelVariables}
+    assert {"controller.disturbance_bound", "controller.disturbance_rate_bound"} <= names
+    changed = simulate(fmu, start_values={"controller.disturbance_rate_bound": 0.6})
+    rows = trace_of("paper-super-twisting", "controller.disturbance_rate_bound=0.6")
+    assert worst_difference(changed, rows, ANGLES + ["v1", "v2"]) <= 1e-12
+    default = simulate(fmu)
+    assert worst_difference(changed, [{"t": s["time"], **{n: s[n] for n in ANGLES}} for s in default], ANGLES) > 1e-6
+    with pytest.raises(Exception):
+        simulate(fmu, start_values={"controller.disturbance_bound": 5.0})
 
 
 def test_a_bad_gain_is_refused_at_initialization():
