@@ -1,6 +1,8 @@
 //! Seeded, rayon-parallel Monte Carlo validation of the claims of `nswrist`: the
 //! kinematics, the FK drift orders, the sliding-mode Theorem, the laws beyond the paper,
-//! the robot loop, calibration and determinism; throughput is reported, never judged.
+//! the robot loop, calibration, determinism, and every regulation law against the sample
+//! period (`sampling`: orders in Ts, the chattering-free laws' claims); throughput is
+//! reported, never judged.
 //!
 //! A validation is a registry of checks ([`checks::REGISTRY`]). A check ([`Check`]) says
 //! how many trials it runs, what one trial does with its own seeded stream

@@ -29,8 +29,8 @@ use nswrist_control::{
 use nswrist_geometry::{Euler, Sig};
 use nswrist_model::{ChainGoal, ChainState};
 use nswrist_sim::{
-    ControllerSpec, ConvergenceSpec, DisturbanceSpec, Record, RunSummary, Scenario, SimError, Simulation,
-    SteadyFigures, StopReason,
+    ControllerSpec, ConvergenceSpec, DisturbanceSpec, Record, RunSummary, Scenario, SimError,
+    Simulation, SteadyFigures, StopReason,
 };
 
 use super::discontinuous::{DISCONTINUOUS_MAX_BETA, sigma_transient_peak};
@@ -48,8 +48,9 @@ use crate::{Config, Section, Table, accumulator};
 pub const PERIODS: [f64; 5] = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4];
 /// The index of Ts = 1 ms in [`PERIODS`], where the variation claims are judged.
 const ONE_MS: usize = 2;
-/// The length of every run, s: the paper's z2* = 0.2 with ε = 0.1·Ts reaches S4 by
-/// about 12 s at 0.25 ms and α settles by about 17 s, well before the steady window.
+/// The length of every run, s: with the paper's z2* = 0.2 and ε = 0.1·Ts, S2 is long at
+/// the shortest period (ln(|e3(0)|/ε)/(k1·z2*²) = 10 s at 0.25 ms); that run enters the
+/// 0.01 rad band at 12.8 s (measured), well before the steady window at 22.5 s.
 pub const DURATION: f64 = 30.0;
 /// The steady window is the last quarter of the run.
 pub const STEADY_FRACTION: f64 = 0.25;
@@ -62,10 +63,11 @@ pub const CONVERGED_BAND: f64 = 0.01;
 /// none (a bound must be positive): this share of min(k3, k4).
 pub const TWIST_FLOOR_SHARE: f64 = 0.05;
 
-/// `implicit-smc`: the order in Ts of its steady error, paper's case and the random trials' geometric mean.
+/// `implicit-smc`: the order in Ts of its steady error, paper's case and the random
+/// trials' geometric mean.
 pub const IMPLICIT_ORDER: AtLeast = AtLeast(0.9);
 /// `implicit-smc`: the total variation of v2 per second at Ts = 1 ms, paper's case,
-/// rad/s² (the explicit law: about 1,774).
+/// rad/s² (the explicit law: about 1,730 there).
 pub const IMPLICIT_VARIATION: AtMost = AtMost(1.0);
 /// `super-twisting-smc`: the order in Ts of the last stage's sliding variable
 /// max |e2| = max |sin β − sin β_d|, paper's case and the random trials' geometric mean.
@@ -494,7 +496,11 @@ impl Check for Sampling {
             }
         }
         let notes = [format!(
-            "the check requires: implicit-smc and super-twisting-smc converge (steady error over the last quarter below {CONVERGED_BAND} rad) inside |alpha|, |beta| <= c wherever hierarchical-smc can start; implicit-smc's steady error <= hierarchical-smc's; super-twisting-smc's v2 steps <= {TWIST_STEP} kappa Ts after reaching and its variation <= {} of hierarchical-smc's at 1 ms",
+            "the check requires: implicit-smc and super-twisting-smc converge (steady error over \
+            the last quarter below {CONVERGED_BAND} rad) inside |alpha|, |beta| <= c wherever \
+            hierarchical-smc can start; implicit-smc's steady error <= hierarchical-smc's; \
+            super-twisting-smc's v2 steps <= {TWIST_STEP} kappa Ts after reaching and its \
+            variation <= {} of hierarchical-smc's at 1 ms",
             Sig(TWIST_VARIATION_SHARE.0)
         )];
         let (h, im, st) = (&outcomes[HIERARCHICAL], &outcomes[IMPLICIT], &outcomes[TWIST]);
@@ -503,7 +509,8 @@ impl Check for Sampling {
             for (name, o) in [("implicit-smc", &im[j]), ("super-twisting-smc", &st[j])] {
                 if let Some(why) = failure_of(o, &h[j]) {
                     acc.judged_failures += 1;
-                    fail(&mut acc.first_failure, index, o, format!("{name} at {at}: {why}"), &notes);
+                    let why = format!("{name} at {at}: {why}");
+                    fail(&mut acc.first_failure, index, o, why, &notes);
                 }
             }
             if h[j].converged() && !im[j].converged() {
@@ -539,7 +546,8 @@ impl Check for Sampling {
                     acc.twist_share.push(share);
                     if !TWIST_VARIATION_SHARE.admits(share) {
                         let why = format!(
-                            "super-twisting-smc at {at}: variation of v2 {} per s, {} of hierarchical-smc's",
+                            "super-twisting-smc at {at}: variation of v2 {} per s, {} of \
+                            hierarchical-smc's",
                             Sig(a.steady.variation_v2),
                             Sig(share)
                         );
@@ -613,17 +621,29 @@ impl Check for Sampling {
             figures,
             thresholds: vec![
                 format!(
-                    "every law at Ts = 4, 2, 1, 0.5, 0.25 ms for {DURATION} s on the chain plant; epsilon = {EPSILON_RATE} Ts; steady figures over the last quarter; trial 0 the paper's case, the others random starts |alpha|, |beta| <= 0.95c, |gamma| <= 0.5 with z2* = auto and disturbances below {DISTURBANCE_SHARE} min(k3, k4), |d'| below that x {DISTURBANCE_MAX_FREQUENCY} /s (the super-twisting design bounds)"
+                    "every law at Ts = 4, 2, 1, 0.5, 0.25 ms for {DURATION} s on the chain plant; \
+                    epsilon = {EPSILON_RATE} Ts; steady figures over the last quarter; trial 0 \
+                    the paper's case, the others random starts |alpha|, |beta| <= 0.95c, |gamma| \
+                    <= 0.5 with z2* = auto and disturbances below {DISTURBANCE_SHARE} min(k3, \
+                    k4), |d'| below that x {DISTURBANCE_MAX_FREQUENCY} /s (the super-twisting \
+                    design bounds)"
                 ),
                 format!(
-                    "implicit-smc: steady error no worse than hierarchical-smc's at every Ts (every trial); its order in Ts >= {IMPLICIT_ORDER} (paper's case and the random trials' geometric mean); variation of v2 <= {IMPLICIT_VARIATION} rad/s^2 at 1 ms (paper's case); converges wherever hierarchical-smc converges"
+                    "implicit-smc: steady error no worse than hierarchical-smc's at every Ts \
+                    (every trial); its order in Ts >= {IMPLICIT_ORDER} (paper's case and the \
+                    random trials' geometric mean); variation of v2 <= {IMPLICIT_VARIATION} \
+                    rad/s^2 at 1 ms (paper's case); converges wherever hierarchical-smc converges"
                 ),
                 format!(
-                    "super-twisting-smc: after reaching, |v2(k+1) - v2(k)| <= {TWIST_STEP} kappa Ts; order of max |e2| in Ts >= {TWIST_ORDER} (paper's case and the random trials' geometric mean); variation of v2 <= {} of hierarchical-smc's at 1 ms (every trial)",
+                    "super-twisting-smc: after reaching, |v2(k+1) - v2(k)| <= {TWIST_STEP} kappa \
+                    Ts; order of max |e2| in Ts >= {TWIST_ORDER} (paper's case and the random \
+                    trials' geometric mean); variation of v2 <= {} of hierarchical-smc's at 1 ms \
+                    (every trial)",
                     Sig(TWIST_VARIATION_SHARE.0)
                 ),
                 format!(
-                    "both: 0 failures (steady error below {CONVERGED_BAND} rad, |alpha|, |beta| <= c); {}",
+                    "both: 0 failures (steady error below {CONVERGED_BAND} rad, |alpha|, |beta| <= \
+                    c); {}",
                     power_line(judged_runs, "runs")
                 ),
             ],
@@ -865,14 +885,18 @@ fn tables(a: &SamplingAcc) -> Vec<Table> {
     vec![
         by_period(
             &a.paper,
-            "Trial 0, the base scenario's start, goal, disturbance and z2* (paper-smc: the paper's case); steady figures over the last quarter".into(),
+            "Trial 0, the base scenario's start, goal, disturbance and z2* (paper-smc: the \
+            paper's case); steady figures over the last quarter"
+                .into(),
         ),
         by_period(
             &a.random,
             format!("Random starts and disturbances: the arithmetic mean over {} trials", a.trials),
         ),
         Table {
-            title: "Measured orders in Ts, the slope of the log-log fit over the five periods: paper's case / geometric mean of the random trials (- where a value is zero)".into(),
+            title: "Measured orders in Ts, the slope of the log-log fit over the five periods: \
+                paper's case / geometric mean of the random trials (- where a value is zero)"
+                .into(),
             columns: order_columns,
             rows: order_rows,
         },
