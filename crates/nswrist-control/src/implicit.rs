@@ -117,7 +117,7 @@ impl ImplicitSmc {
     }
 }
 
-hierarchy_controller!(ImplicitSmc, crate::names::IMPLICIT_SMC);
+hierarchy_controller!(ImplicitSmc, crate::names::IMPLICIT_SMC, control_z_smooth);
 
 #[cfg(test)]
 mod tests {

@@ -229,7 +229,7 @@ pub(crate) enum Switch {
 
 impl Switch {
     /// sign(s) or sat(s/φ): the memoryless switches (the implicit and super-twisting
-    /// laws compute u2 in [`Hierarchy::control_z`] instead).
+    /// laws compute u2 in [`Hierarchy::control_z_smooth`] instead).
     pub(crate) fn apply(self, s: f64) -> f64 {
         match self {
             Self::Saturation { phi } => (s / phi).clamp(-1.0, 1.0),
@@ -533,22 +533,21 @@ impl Hierarchy {
         }
     }
 
-    /// The law at z, once started.
-    pub(crate) fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+    /// The Theorem's stages at z, once started: moves the stage forward (several may pass
+    /// in one sample) and gives (e, u1, s, k) of the stage reached and whether S3 was
+    /// entered from S1–S2 in this sample.
+    #[inline(always)]
+    fn advance(&mut self, z: &ChainState) -> (ChainState, f64, f64, f64, bool) {
         let e = self.goal.error(z);
         let g = self.gains;
         let z2s = self.z2_star.unwrap_or(0.0);
-        // Stages only move forward; several may pass in one sample.
+        let mut entered_s3 = false;
         loop {
             match self.stage {
                 Stage::S1 | Stage::S2 if e.z3.abs() < g.epsilon => {
                     self.stage = Stage::S3;
                     self.prev_s = f64::NAN;
-                    if let Switch::SuperTwisting(tg) = self.switch {
-                        // The surface changes to e2 = 0: restart the integral so that u2
-                        // is continuous.
-                        self.twist.restart(&tg, 1, e.z2, self.goal.chain().z2);
-                    }
+                    entered_s3 = true;
                 }
                 Stage::S1 if reached(e.z2 - z2s, self.prev_s, self.bands[0]) => {
                     self.stage = Stage::S2;
@@ -567,17 +566,33 @@ impl Hierarchy {
         };
         self.prev_s = s;
         self.s = s;
+        (e, u1, s, k, entered_s3)
+    }
+
+    /// The law at z, once started, for the memoryless switches (sign, saturation).
+    pub(crate) fn control_z(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+        let (_, u1, s, k, _) = self.advance(z);
+        Ok(ChainInput::new(u1, -k * self.switch.apply(s)))
+    }
+
+    /// The law at z, once started, for the implicit and super-twisting switches: a
+    /// function apart from [`Hierarchy::control_z`], so that the sign laws' sample is not
+    /// lengthened by these two (the instruction gate measures it).
+    pub(crate) fn control_z_smooth(&mut self, z: &ChainState) -> Result<ChainInput, ControlError> {
+        let (e, u1, s, k, entered_s3) = self.advance(z);
+        let (beta, cos_beta) = beta_cos(z.z2);
+        let pair = self.stage_index();
         let u2 = match self.switch {
-            Switch::Sign | Switch::Saturation { .. } => -k * self.switch.apply(s),
-            Switch::Implicit { ts } => {
-                let (beta, cos_beta) = beta_cos(z.z2);
-                implicit_u2(self.surface_beta[self.stage_index()], beta, cos_beta, k, ts)
-            }
+            Switch::Implicit { ts } => implicit_u2(self.surface_beta[pair], beta, cos_beta, k, ts),
             Switch::SuperTwisting(tg) => {
-                let (beta, cos_beta) = beta_cos(z.z2);
-                self.twist
-                    .step(&tg, self.stage_index(), s, k, beta, cos_beta)
+                if entered_s3 {
+                    // The surface changed to e2 = 0: restart the integral so that u2 is
+                    // continuous.
+                    self.twist.restart(&tg, 1, e.z2, self.goal.chain().z2);
+                }
+                self.twist.step(&tg, pair, s, k, beta, cos_beta)
             }
+            Switch::Sign | Switch::Saturation { .. } => -k * self.switch.apply(s),
         };
         Ok(ChainInput::new(u1, u2))
     }
@@ -647,6 +662,9 @@ impl HierarchicalSmc {
 /// hierarchical laws differ only in their switching function.
 macro_rules! hierarchy_controller {
     ($law:ident, $name:expr) => {
+        $crate::smc::hierarchy_controller!($law, $name, control_z);
+    };
+    ($law:ident, $name:expr, $control:ident) => {
         impl $law {
             /// The current stage.
             pub fn stage(&self) -> $crate::Stage {
@@ -667,7 +685,7 @@ macro_rules! hierarchy_controller {
                 _t: f64,
                 z: &nswrist_model::ChainState,
             ) -> Result<nswrist_model::ChainInput, $crate::ControlError> {
-                self.0.control_z(z)
+                self.0.$control(z)
             }
 
             fn is_started(&self) -> bool {

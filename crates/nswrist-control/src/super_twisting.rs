@@ -300,7 +300,11 @@ impl SuperTwistingSmc {
     }
 }
 
-hierarchy_controller!(SuperTwistingSmc, crate::names::SUPER_TWISTING_SMC);
+hierarchy_controller!(
+    SuperTwistingSmc,
+    crate::names::SUPER_TWISTING_SMC,
+    control_z_smooth
+);
 
 #[cfg(test)]
 mod tests {

@@ -110,7 +110,10 @@ struct SteadyAccumulator {
     pairs: u64,
 }
 
+// Both observers are out of line: the sample loop of a run without a window then pays one
+// test of an `Option` for each (the instruction gate measures the loop).
 impl SteadyAccumulator {
+    #[inline(never)]
     fn observe_state(&mut self, t: f64, euler: &[f64; 3], max_error: f64) {
         self.inside = t >= self.threshold;
         if self.inside {
@@ -120,6 +123,7 @@ impl SteadyAccumulator {
         }
     }
 
+    #[inline(never)]
     fn observe_inputs(&mut self, v: [f64; 2]) {
         if !self.inside {
             return;
