@@ -113,11 +113,13 @@ mod actuators;
 mod controller;
 mod cycle;
 mod discontinuous;
+mod drive;
 mod error;
 mod law;
 mod multipass;
 pub mod names;
 mod params;
+mod predictive;
 mod rate;
 mod smc;
 mod tracking;
@@ -125,11 +127,13 @@ mod z2star;
 
 pub use actuators::{Actuators, Saturation};
 pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
-pub use cycle::{CycleError, LimbCommand, RobotCycle};
+pub use cycle::{CycleError, LimbCommand, PoseEstimator, RobotCycle};
+pub use drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use error::ControlError;
 pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
+pub use predictive::{Covariance, EstimatorStatus, Predictive, PredictiveParams, START_STD};
 pub use rate::RateCommand;
 pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,

@@ -348,6 +348,31 @@ impl Estimator {
         self.last_iterations = 0;
     }
 
+    /// Restart from `rotation` with `increment` (rad, base frame) taken as the last
+    /// accepted increment: Newton's first guess of the next one, and for
+    /// [`FkMethod::Magnus`] the φ(k−1) of its vertical term. For callers that move the
+    /// estimate between updates (a filter that corrects it) and know how it moves.
+    ///
+    /// `rotation` is taken as given, as in [`reset`](Self::reset).
+    ///
+    /// ```
+    /// use nalgebra::{Rotation3, Vector3};
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let mut e = Estimator::new(g.clone(), Rotation3::identity(), FkMethod::Screw,
+    ///     EstimatorOptions::default()).unwrap();
+    /// let step = Vector3::new(1e-3, -2e-3, 0.0);
+    /// // The guess is the increment itself: Newton accepts it at once.
+    /// e.restart(Rotation3::identity(), step);
+    /// let fk = e.update(&limb_lengths(&g, &Rotation3::new(step))).unwrap();
+    /// assert!(fk.iterations <= 1);
+    /// ```
+    pub fn restart(&mut self, rotation: Rotation3<f64>, increment: Vector3<f64>) {
+        self.rotation = rotation;
+        self.increment = increment;
+    }
+
     /// The geometry the lengths refer to.
     pub fn geometry(&self) -> &Geometry {
         &self.geometry

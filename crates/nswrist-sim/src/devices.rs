@@ -14,28 +14,77 @@ use crate::SimError;
 use rand::Rng;
 use rand_distr::StandardNormal;
 
+/// The estimator that turns the readings into the estimate (`sensor.fk`): the
+/// incremental FK by one of its methods, or the predictive filter.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EstimatorKind {
+    /// The incremental FK, the paper's screw reading (eqs. 6–7).
+    Screw,
+    /// The incremental FK with the vertical Magnus term (the default).
+    #[default]
+    Magnus,
+    /// The predictive filter of `nswrist_control::Predictive` (`[estimator]`).
+    Predictive,
+}
+
+impl EstimatorKind {
+    /// The incremental FK's method, `None` for the predictive filter.
+    pub fn fk_method(self) -> Option<FkMethod> {
+        match self {
+            Self::Screw => Some(FkMethod::Screw),
+            Self::Magnus => Some(FkMethod::Magnus),
+            Self::Predictive => None,
+        }
+    }
+}
+
+impl From<FkMethod> for EstimatorKind {
+    fn from(m: FkMethod) -> Self {
+        match m {
+            FkMethod::Screw => Self::Screw,
+            FkMethod::Magnus => Self::Magnus,
+        }
+    }
+}
+
 /// The file form of the limb sensors (`[sensor]`, robot plant only).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorSpec {
-    /// The forward-kinematics method that turns lengths into the estimate (`screw` or
-    /// `magnus`, the default).
-    pub fk: FkMethod,
+    /// The estimator that turns lengths into the estimate (`screw`, `magnus`, the
+    /// default, or `predictive`).
+    pub fk: EstimatorKind,
     /// Resolution of the length readings, m (0: none).
     pub quantization: f64,
     /// Standard deviation of additive Gaussian reading noise, m (0: none).
     pub noise_std: f64,
-    /// Seed of the noise stream.
+    /// Seed of the noise stream (and, on its stream 1, of the dropouts and outliers).
     pub seed: u64,
+    /// How many samples old the readings are when they arrive, 0 ..= 32.
+    pub delay: usize,
+    /// The probability that a burst of missing readings starts at a sample, [0, 1).
+    pub dropout: f64,
+    /// The samples in each burst of missing readings, 1 ..= 1000.
+    pub dropout_burst: usize,
+    /// The probability that a sample's reading of one limb is an outlier, [0, 1].
+    pub outlier_rate: f64,
+    /// The size of an outlier, m, added with a random sign to a random limb.
+    pub outlier_size: f64,
 }
 
 impl Default for SensorSpec {
     fn default() -> Self {
         Self {
-            fk: FkMethod::Magnus,
+            fk: EstimatorKind::Magnus,
             quantization: 0.0,
             noise_std: 0.0,
             seed: 0,
+            delay: 0,
+            dropout: 0.0,
+            dropout_burst: 1,
+            outlier_rate: 0.0,
+            outlier_size: 1e-3,
         }
     }
 }
@@ -117,16 +166,26 @@ pub struct ActuatorSpec {
     pub max_speed: f64,
     /// How the limb-rate command is formed.
     pub command: RateCommand,
+    /// The time constant of the first-order lag from the commanded to the actual limb
+    /// rate, s (0: none).
+    pub lag: f64,
+    /// The samples between a command and its effect, 0 ..= 32.
+    pub delay: usize,
+    /// The largest change of the commanded rate, m/s² (0: none).
+    pub rate_limit: f64,
 }
 
 impl Default for ActuatorSpec {
     /// A stroke of 0.15–0.60 m covers |α|, |β|, |γ| ≤ 1 rad on the default geometry
-    /// (0.20–0.52 m); 1 m/s is well above what the paper's gains command.
+    /// (0.20–0.52 m); 1 m/s is well above what the paper's gains command. Ideal drives.
     fn default() -> Self {
         Self {
             stroke: [0.15, 0.60],
             max_speed: 1.0,
             command: RateCommand::Exact,
+            lag: 0.0,
+            delay: 0,
+            rate_limit: 0.0,
         }
     }
 }

@@ -4,8 +4,7 @@
 use serde_json::json;
 
 use nswrist_geometry::{Euler, Sig};
-use nswrist_kinematics::FkMethod;
-use nswrist_sim::{PlantKind, SensorSpec};
+use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
@@ -77,10 +76,11 @@ impl Check for RobotLoop {
         s.plant = PlantKind::Robot;
         s.disturbance = disturbance;
         s.sensor = SensorSpec {
-            fk: FkMethod::Magnus,
+            fk: EstimatorKind::Magnus,
             quantization: QUANTIZATION,
             noise_std: NOISE_STD,
             seed,
+            ..SensorSpec::default()
         };
         // The estimate error (≈1e-5 rad from 1 µm steps) adds to the ε-band.
         let margin = ESTIMATE_ERROR.0;

@@ -1,0 +1,566 @@
+//! The robot plant's imperfect devices: drives with a delay, a rate limit and a lag
+//! (`[actuator] delay, rate_limit, lag`), sensors whose readings arrive late, drop out in
+//! bursts or jump (`[sensor] delay, dropout, dropout_burst, outlier_rate,
+//! outlier_size`), scheduled faults (`[fault]`: a limb stuck, an encoder frozen), and the
+//! file form of the predictive estimator's parameters (`[estimator]`).
+//!
+//! Every random draw comes from stream 1 of the ChaCha8 generator seeded by
+//! `sensor.seed` (the reading noise uses stream 0), and only when its rate is positive:
+//! with every key at its default nothing here is built and a run is today's to the bit.
+
+use nalgebra::Vector2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use nswrist_control::{
+    ControlError, DriveParams, LimbDrive, LimbMotion, MAX_DELAY, PredictiveParams,
+};
+
+use crate::SimError;
+use crate::devices::{ActuatorSpec, SensorSpec};
+
+/// The longest burst of missing readings accepted, samples.
+pub const MAX_BURST: usize = 1000;
+
+/// Scheduled faults of the robot plant (`[fault]`): a limb that does not move, and an
+/// encoder whose reading does not change, each over an interval of time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FaultSpec {
+    /// The limb that sticks (1 or 2; 0: none): its rate is zero from `stuck_from` to
+    /// `stuck_until`, whatever is commanded.
+    pub stuck_limb: u8,
+    /// When the limb sticks, s.
+    pub stuck_from: f64,
+    /// When it moves again, s.
+    pub stuck_until: f64,
+    /// The encoder that freezes (1 or 2; 0: none): it reads what it read at
+    /// `frozen_from` until `frozen_until`.
+    pub frozen_encoder: u8,
+    /// When the encoder freezes, s.
+    pub frozen_from: f64,
+    /// When it reads again, s.
+    pub frozen_until: f64,
+}
+
+/// The predictive estimator's parameters as a scenario gives them (`[estimator]`, read
+/// with `sensor.fk = "predictive"`): the fields of
+/// [`PredictiveParams`], where the model of the plant's devices defaults to the plant's
+/// own (`sensor_delay`, `actuator_*`) and `length_std` to the sensor's noise.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorSpec {
+    /// σ_d of a reading, m; absent: √(noise_std² + quantization²/12), at least
+    /// [`LENGTH_STD_FLOOR`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length_std: Option<f64>,
+    /// σ_ω, rad/s.
+    pub rate_std: f64,
+    /// The bias's standard deviation at the start, rad/s.
+    pub bias_std: f64,
+    /// σ_ḃ, rad/s².
+    pub bias_rate: f64,
+    /// The χ² gate (2 degrees of freedom).
+    pub gate: f64,
+    /// Refusals in a row before re-acquiring.
+    pub max_rejections: u32,
+    /// The predicted standard deviation at which the estimate is lost, rad.
+    pub lost_bound: f64,
+    /// The readings' delay the filter assumes, samples; absent: `sensor.delay`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_delay: Option<usize>,
+    /// The drives' lag the filter assumes, s; absent: `actuator.lag`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_lag: Option<f64>,
+    /// The drives' delay the filter assumes, samples; absent: `actuator.delay`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_delay: Option<usize>,
+    /// The drives' rate limit the filter assumes, m/s²; absent: `actuator.rate_limit`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_rate_limit: Option<f64>,
+}
+
+/// The least `length_std` the filter is given when it takes it from the sensor, m: the
+/// readings of a noiseless sensor are still rounded to about 1e-16 m, and the filter's
+/// prediction is a few 1e-15 m from the plant's RK4.
+pub const LENGTH_STD_FLOOR: f64 = 1e-9;
+
+impl Default for EstimatorSpec {
+    fn default() -> Self {
+        let p = PredictiveParams::default();
+        Self {
+            length_std: None,
+            rate_std: p.rate_std,
+            bias_std: p.bias_std,
+            bias_rate: p.bias_rate,
+            gate: p.gate,
+            max_rejections: p.max_rejections,
+            lost_bound: p.lost_bound,
+            sensor_delay: None,
+            actuator_lag: None,
+            actuator_delay: None,
+            actuator_rate_limit: None,
+        }
+    }
+}
+
+impl EstimatorSpec {
+    /// This table with every absent value taken from the sensor and the actuators.
+    pub fn resolved(&self, sensor: &SensorSpec, actuator: &ActuatorSpec) -> Self {
+        let from_sensor = (sensor.noise_std * sensor.noise_std
+            + sensor.quantization * sensor.quantization / 12.0)
+            .sqrt()
+            .max(LENGTH_STD_FLOOR);
+        Self {
+            length_std: Some(self.length_std.unwrap_or(from_sensor)),
+            sensor_delay: Some(self.sensor_delay.unwrap_or(sensor.delay)),
+            actuator_lag: Some(self.actuator_lag.unwrap_or(actuator.lag)),
+            actuator_delay: Some(self.actuator_delay.unwrap_or(actuator.delay)),
+            actuator_rate_limit: Some(self.actuator_rate_limit.unwrap_or(actuator.rate_limit)),
+            ..*self
+        }
+    }
+
+    /// The filter's parameters (absent values from the sensor and actuators), checked.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming `estimator.<field>`.
+    pub fn params(
+        &self,
+        sensor: &SensorSpec,
+        actuator: &ActuatorSpec,
+    ) -> Result<PredictiveParams, SimError> {
+        let r = self.resolved(sensor, actuator);
+        let p = PredictiveParams {
+            length_std: r.length_std.unwrap_or_default(),
+            rate_std: r.rate_std,
+            bias_std: r.bias_std,
+            bias_rate: r.bias_rate,
+            gate: r.gate,
+            max_rejections: r.max_rejections,
+            lost_bound: r.lost_bound,
+            sensor_delay: r.sensor_delay.unwrap_or_default(),
+            actuator_lag: r.actuator_lag.unwrap_or_default(),
+            actuator_delay: r.actuator_delay.unwrap_or_default(),
+            actuator_rate_limit: r.actuator_rate_limit.unwrap_or_default(),
+        };
+        p.validate().map_err(|e| named("estimator", e))?;
+        Ok(p)
+    }
+}
+
+/// A control-layer refusal of a parameter as the scenario key `table.parameter`.
+fn named(table: &str, e: ControlError) -> SimError {
+    match e {
+        ControlError::InvalidParameter {
+            parameter,
+            value,
+            reason,
+        } => SimError::InvalidParameter {
+            parameter: format!("{table}.{parameter}"),
+            value,
+            reason,
+        },
+        other => SimError::from(other),
+    }
+}
+
+fn probability(parameter: &str, v: f64, upper_open: bool) -> Result<(), SimError> {
+    let ok = v.is_finite() && v >= 0.0 && if upper_open { v < 1.0 } else { v <= 1.0 };
+    if ok {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            parameter: parameter.into(),
+            value: v,
+            reason: if upper_open {
+                "must be a probability in [0, 1)"
+            } else {
+                "must be a probability in [0, 1]"
+            },
+        })
+    }
+}
+
+fn count(parameter: &str, v: usize, range: core::ops::RangeInclusive<usize>) -> Result<(), SimError> {
+    if range.contains(&v) {
+        Ok(())
+    } else {
+        Err(SimError::InvalidSetting {
+            parameter: parameter.into(),
+            value: v.to_string(),
+            reason: format!("must be in {}..={} (samples)", range.start(), range.end()),
+        })
+    }
+}
+
+/// A scheduled interval of one limb: the limb (0 or 1) and [from, until), s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Interval {
+    limb: usize,
+    from: f64,
+    until: f64,
+}
+
+impl Interval {
+    /// The interval of `limb` (0: none) from `from` to `until`, checked under `key`.
+    fn new(key: &str, limb: u8, from: f64, until: f64) -> Result<Option<Self>, SimError> {
+        if limb > 2 {
+            return Err(SimError::InvalidSetting {
+                parameter: format!("fault.{key}"),
+                value: limb.to_string(),
+                reason: "must be 1 or 2 (0: none)".into(),
+            });
+        }
+        let prefix = key.split('_').next().unwrap_or(key);
+        for (name, v) in [("from", from), ("until", until)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::InvalidParameter {
+                    parameter: format!("fault.{prefix}_{name}"),
+                    value: v,
+                    reason: "must be finite and not negative (s)",
+                });
+            }
+        }
+        if until < from {
+            return Err(SimError::InvalidParameter {
+                parameter: format!("fault.{prefix}_until"),
+                value: until,
+                reason: "must not be before the fault's start (s)",
+            });
+        }
+        Ok((limb > 0).then_some(Self {
+            limb: usize::from(limb) - 1,
+            from,
+            until,
+        }))
+    }
+
+    fn contains(&self, t: f64) -> bool {
+        t >= self.from && t < self.until
+    }
+}
+
+/// The imperfect devices of one robot run: built only when a key of theirs is not at its
+/// default.
+#[derive(Clone, Debug)]
+pub(crate) struct PlantFaults {
+    /// The drives between the held command and the limbs.
+    drive: LimbDrive,
+    stuck: Option<Interval>,
+    frozen: Option<Interval>,
+    /// The frozen encoder's reading, once frozen.
+    frozen_reading: Option<f64>,
+    delay: usize,
+    /// The readings on their way, oldest at `head` (filled at the first sample).
+    on_the_way: [Vector2<f64>; MAX_DELAY],
+    head: usize,
+    started: bool,
+    dropout: f64,
+    burst: usize,
+    burst_left: usize,
+    outlier_rate: f64,
+    outlier_size: f64,
+    rng: ChaCha8Rng,
+}
+
+impl PlantFaults {
+    /// Check every key of the devices, and build them if any is not at its default
+    /// (`None`: the ideal devices of today's plant).
+    ///
+    /// # Errors
+    /// [`SimError`] naming the key (`actuator.lag`, `sensor.dropout`, `fault.stuck_limb`,
+    /// …).
+    pub fn new(
+        sensor: &SensorSpec,
+        actuator: &ActuatorSpec,
+        fault: &FaultSpec,
+        sample_time: f64,
+    ) -> Result<Option<Self>, SimError> {
+        let drive = DriveParams {
+            lag: actuator.lag,
+            delay: actuator.delay,
+            rate_limit: actuator.rate_limit,
+        };
+        count("actuator.delay", actuator.delay, 0..=MAX_DELAY)?;
+        drive.validate().map_err(|e| named("actuator", e))?;
+        count("sensor.delay", sensor.delay, 0..=MAX_DELAY)?;
+        probability("sensor.dropout", sensor.dropout, true)?;
+        count("sensor.dropout_burst", sensor.dropout_burst, 1..=MAX_BURST)?;
+        probability("sensor.outlier_rate", sensor.outlier_rate, false)?;
+        if !(sensor.outlier_size.is_finite() && sensor.outlier_size >= 0.0) {
+            return Err(SimError::InvalidParameter {
+                parameter: "sensor.outlier_size".into(),
+                value: sensor.outlier_size,
+                reason: "must be finite and not negative (m)",
+            });
+        }
+        let stuck = Interval::new(
+            "stuck_limb",
+            fault.stuck_limb,
+            fault.stuck_from,
+            fault.stuck_until,
+        )?;
+        let frozen = Interval::new(
+            "frozen_encoder",
+            fault.frozen_encoder,
+            fault.frozen_from,
+            fault.frozen_until,
+        )?;
+        let ideal = drive.is_ideal()
+            && stuck.is_none()
+            && frozen.is_none()
+            && sensor.delay == 0
+            && sensor.dropout == 0.0
+            && sensor.outlier_rate == 0.0;
+        if ideal {
+            return Ok(None);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(sensor.seed);
+        rng.set_stream(1);
+        Ok(Some(Self {
+            drive: LimbDrive::new(drive, sample_time).map_err(|e| named("actuator", e))?,
+            stuck,
+            frozen,
+            frozen_reading: None,
+            delay: sensor.delay,
+            on_the_way: [Vector2::zeros(); MAX_DELAY],
+            head: 0,
+            started: false,
+            dropout: sensor.dropout,
+            burst: sensor.dropout_burst,
+            burst_left: 0,
+            outlier_rate: sensor.outlier_rate,
+            outlier_size: sensor.outlier_size,
+            rng,
+        }))
+    }
+
+    /// What arrives of the encoders' `reading` taken at time `t` (s): frozen, jumped by
+    /// an outlier, delayed, and NaN when the sample drops out.
+    pub fn sense(&mut self, t: f64, reading: Vector2<f64>) -> Vector2<f64> {
+        let mut r = reading;
+        if let Some(f) = self.frozen {
+            if f.contains(t) {
+                r[f.limb] = *self.frozen_reading.get_or_insert(r[f.limb]);
+            } else {
+                self.frozen_reading = None;
+            }
+        }
+        if self.outlier_rate > 0.0 && self.rng.random_bool(self.outlier_rate) {
+            let limb = usize::from(self.rng.random_bool(0.5));
+            let sign = if self.rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            r[limb] += sign * self.outlier_size;
+        }
+        if self.delay > 0 {
+            if !self.started {
+                // Before the run the encoders read the start.
+                self.on_the_way = [r; MAX_DELAY];
+            }
+            let arrived = self.on_the_way[self.head];
+            self.on_the_way[self.head] = r;
+            self.head = (self.head + 1) % self.delay;
+            r = arrived;
+        }
+        self.started = true;
+        let missing = if self.burst_left > 0 {
+            self.burst_left -= 1;
+            true
+        } else if self.dropout > 0.0 && self.rng.random_bool(self.dropout) {
+            self.burst_left = self.burst - 1;
+            true
+        } else {
+            false
+        };
+        if missing {
+            Vector2::repeat(f64::NAN)
+        } else {
+            r
+        }
+    }
+
+    /// The limbs' motion over the sample from time `t` (s) under the held `command`
+    /// (m/s): through the drives, with a stuck limb at rest.
+    pub fn motion(&mut self, t: f64, command: &Vector2<f64>) -> LimbMotion {
+        let motion = self.drive.advance(command);
+        match self.stuck {
+            Some(s) if s.contains(t) => {
+                self.drive.stop_limb(s.limb);
+                motion.with_limb_at_rest(s.limb)
+            }
+            _ => motion,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn faults(sensor: SensorSpec, fault: FaultSpec) -> PlantFaults {
+        PlantFaults::new(&sensor, &ActuatorSpec::default(), &fault, 1e-3)
+            .unwrap()
+            .unwrap()
+    }
+
+    #[test]
+    fn defaults_build_nothing() {
+        let none = PlantFaults::new(
+            &SensorSpec::default(),
+            &ActuatorSpec::default(),
+            &FaultSpec::default(),
+            1e-3,
+        )
+        .unwrap();
+        assert!(none.is_none());
+    }
+
+    #[test]
+    fn dropouts_come_in_bursts_at_their_rate() {
+        let mut f = faults(
+            SensorSpec {
+                dropout: 0.01,
+                dropout_burst: 20,
+                seed: 7,
+                ..SensorSpec::default()
+            },
+            FaultSpec::default(),
+        );
+        let n = 200_000;
+        let (mut missing, mut bursts, mut run, mut longest) = (0, 0, 0, 0);
+        for k in 0..n {
+            let r = f.sense(k as f64 * 1e-3, Vector2::new(0.3, 0.3));
+            if r[0].is_nan() {
+                assert!(r[1].is_nan());
+                missing += 1;
+                run += 1;
+                longest = longest.max(run);
+            } else {
+                if run > 0 {
+                    bursts += 1;
+                    // Bursts can join: a multiple of 20.
+                    assert_eq!(run % 20, 0, "{run}");
+                }
+                run = 0;
+                assert_eq!(r, Vector2::new(0.3, 0.3));
+            }
+        }
+        // A burst starts at rate 0.01 per sample outside bursts: a share
+        // 0.01·20 / (1 + 0.01·19) = 16.8 % of the samples are missing.
+        let share = f64::from(missing) / n as f64;
+        assert!((share - 0.168).abs() < 0.01, "{share}");
+        assert!(bursts > 1000 && longest >= 20);
+    }
+
+    #[test]
+    fn outliers_delay_and_a_frozen_encoder() {
+        let mut f = faults(
+            SensorSpec {
+                outlier_rate: 1.0,
+                outlier_size: 1e-3,
+                delay: 2,
+                ..SensorSpec::default()
+            },
+            FaultSpec {
+                frozen_encoder: 2,
+                frozen_from: 0.005,
+                frozen_until: 0.008,
+                ..FaultSpec::default()
+            },
+        );
+        let mut got = Vec::new();
+        for k in 0..12 {
+            let t = k as f64 * 1e-3;
+            got.push(f.sense(t, Vector2::new(0.3 + t, 0.2 + t)));
+        }
+        for (k, r) in got.iter().enumerate() {
+            // Two samples late (the start before the run), each with one 1 mm jump.
+            let sent = k.saturating_sub(2) as f64 * 1e-3;
+            let mut expected = Vector2::new(0.3 + sent, 0.2 + sent);
+            if (5..8).contains(&k.saturating_sub(2)) {
+                expected[1] = 0.2 + 0.005;
+            }
+            let jump = r - expected;
+            let sizes: Vec<f64> = jump.iter().map(|x| (x.abs() * 1e6).round() / 1e6).collect();
+            assert!(
+                sizes.contains(&1e-3) && sizes.contains(&0.0),
+                "{k}: {r:?} vs {expected:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_stuck_limb_does_not_move() {
+        let mut f = faults(
+            SensorSpec::default(),
+            FaultSpec {
+                stuck_limb: 1,
+                stuck_from: 0.002,
+                stuck_until: 0.004,
+                ..FaultSpec::default()
+            },
+        );
+        let go = Vector2::new(0.1, -0.1);
+        let travel: Vec<Vector2<f64>> = (0..6)
+            .map(|k| f.motion(k as f64 * 1e-3, &go).travel(1e-3))
+            .collect();
+        for (k, d) in travel.iter().enumerate() {
+            let limb1 = if (2..4).contains(&k) { 0.0 } else { 1e-4 };
+            assert!((d[0] - limb1).abs() < 1e-18 && (d[1] + 1e-4).abs() < 1e-18, "{k}");
+        }
+    }
+
+    #[test]
+    fn keys_are_refused_by_name() {
+        let s = SensorSpec::default();
+        let a = ActuatorSpec::default();
+        let f = FaultSpec::default();
+        let cases: Vec<(SensorSpec, ActuatorSpec, FaultSpec, &str)> = vec![
+            (SensorSpec { dropout: 1.0, ..s.clone() }, a.clone(), f, "sensor.dropout"),
+            (SensorSpec { dropout: f64::NAN, ..s.clone() }, a.clone(), f, "sensor.dropout"),
+            (SensorSpec { dropout_burst: 0, ..s.clone() }, a.clone(), f, "sensor.dropout_burst"),
+            (SensorSpec { delay: 33, ..s.clone() }, a.clone(), f, "sensor.delay"),
+            (SensorSpec { outlier_rate: 1.5, ..s.clone() }, a.clone(), f, "sensor.outlier_rate"),
+            (SensorSpec { outlier_size: -1.0, ..s.clone() }, a.clone(), f, "sensor.outlier_size"),
+            (s.clone(), ActuatorSpec { lag: -1.0, ..a.clone() }, f, "actuator.lag"),
+            (s.clone(), ActuatorSpec { delay: 40, ..a.clone() }, f, "actuator.delay"),
+            (s.clone(), ActuatorSpec { rate_limit: f64::INFINITY, ..a.clone() }, f, "actuator.rate_limit"),
+            (s.clone(), a.clone(), FaultSpec { stuck_limb: 3, ..f }, "fault.stuck_limb"),
+            (s.clone(), a.clone(), FaultSpec { stuck_limb: 1, stuck_from: 2.0, stuck_until: 1.0, ..f }, "fault.stuck_until"),
+            (s.clone(), a.clone(), FaultSpec { frozen_encoder: 1, frozen_from: f64::NAN, ..f }, "fault.frozen_from"),
+        ];
+        for (s, a, f, key) in cases {
+            let e = PlantFaults::new(&s, &a, &f, 1e-3).unwrap_err();
+            assert_eq!(e.key().as_deref(), Some(key), "{e}");
+        }
+        let e = EstimatorSpec {
+            gate: 0.0,
+            ..EstimatorSpec::default()
+        }
+        .params(&s, &a)
+        .unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("estimator.gate"));
+        let e = EstimatorSpec {
+            actuator_delay: Some(99),
+            ..EstimatorSpec::default()
+        }
+        .params(&s, &a)
+        .unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("estimator.actuator_delay"));
+        // Absent values come from the plant.
+        let noisy = SensorSpec {
+            noise_std: 3e-6,
+            quantization: 1.2e-5,
+            delay: 2,
+            ..s
+        };
+        let p = EstimatorSpec::default().params(&noisy, &a).unwrap();
+        assert!((p.length_std - (9e-12f64 + 1.2e-5f64.powi(2) / 12.0).sqrt()).abs() < 1e-18);
+        assert_eq!(p.sensor_delay, 2);
+        assert_eq!(
+            EstimatorSpec::default().params(&SensorSpec::default(), &a).unwrap().length_std,
+            LENGTH_STD_FLOOR
+        );
+    }
+}
