@@ -5,7 +5,9 @@
 //! [`Blocks::advance`] (the plant over one sample).
 
 use nalgebra::Vector2;
-use nswrist_control::{ControlError, Controller, CycleError, LimbCommand, RobotCycle};
+use nswrist_control::{
+    ControlError, Controller, CycleError, EstimatorStatus, LimbCommand, RobotCycle,
+};
 use nswrist_geometry::Euler;
 use nswrist_kinematics::{KinematicsError, chordal_distance_squared};
 use nswrist_model::{ChartPoint, EulerInput};
@@ -15,6 +17,7 @@ use crate::build::RunLaw;
 use crate::continuous::Continuous;
 use crate::devices::Sensor;
 use crate::disturbance::Disturbance;
+use crate::faults::PlantFaults;
 use crate::plant::{ChainPlant, ExactHold, RobotPlant, SampledDisturbance};
 use crate::trace::TraceRow;
 
@@ -52,6 +55,8 @@ pub(crate) struct RobotLoop {
     pub cycle: RobotCycle<RunLaw>,
     /// The disturbance at the stage times, sample by sample (one RK4 step a sample).
     pub sampled: Option<SampledDisturbance>,
+    /// The imperfect drives and sensors, and the scheduled faults (`None`: ideal).
+    pub faults: Option<PlantFaults>,
     /// What the cycle commanded at this sample.
     command: Result<LimbCommand, ControlError>,
 }
@@ -70,6 +75,8 @@ pub(crate) struct Actuation {
     /// ‖R̂ − R‖_F² between estimate and truth: a monotone function of their angle.
     pub estimate_chord2: f64,
     pub saturated: bool,
+    /// What the estimator did at this sample.
+    pub estimator: EstimatorStatus,
 }
 
 /// The RK4 integration of one sample: `substeps` steps of `substep` seconds.
@@ -96,12 +103,14 @@ impl RobotLoop {
         sensor: Sensor,
         cycle: RobotCycle<RunLaw>,
         sampled: Option<SampledDisturbance>,
+        faults: Option<PlantFaults>,
     ) -> Self {
         Self {
             wrist,
             sensor,
             cycle,
             sampled,
+            faults,
             command: Err(ControlError::MissingReference),
         }
     }
@@ -223,8 +232,11 @@ impl ChainLoop {
 impl RobotLoop {
     #[inline(always)]
     fn sense(&mut self, t: f64, row: &mut TraceRow) -> Result<Euler, KinematicsError> {
-        let (lengths, readings) = self.sensor.read(&self.wrist.geometry, &self.wrist.rotation);
+        let (lengths, mut readings) = self.sensor.read(&self.wrist.geometry, &self.wrist.rotation);
         row.lengths = lengths.into();
+        if let Some(f) = self.faults.as_mut() {
+            readings = f.sense(t, readings);
+        }
         let estimate = match self.cycle.step(t, &readings) {
             Ok(command) => {
                 self.command = Ok(command);
@@ -246,6 +258,7 @@ impl RobotLoop {
         row.stage = command.status.stage.unwrap_or(0);
         row.set_inputs(command.inputs, command.euler_rates);
         row.limb_rates = command.rates.into();
+        row.estimation = command.estimator;
         // Everything up to the limits used the estimate and the model geometry: all the
         // controller knows.
         let estimate_chord2 =
@@ -255,6 +268,7 @@ impl RobotLoop {
             actuation: Some(Actuation {
                 estimate_chord2,
                 saturated: command.saturation.any(),
+                estimator: command.estimator,
             }),
         })
     }
@@ -272,6 +286,22 @@ impl RobotLoop {
             Ok(c) => c.rates,
             Err(_) => Vector2::zeros(),
         };
+        if let Some(f) = self.faults.as_mut() {
+            let motion = f.motion(t, &rates);
+            return match self.sampled.as_mut() {
+                Some(d) => {
+                    let d = d.at(k as u64);
+                    self.wrist.advance_moving(rk4.substep, &motion, &d)
+                }
+                None => self.wrist.advance_motion(
+                    t,
+                    rk4.substep,
+                    rk4.substeps,
+                    &motion,
+                    disturbance,
+                ),
+            };
+        }
         match self.sampled.as_mut() {
             Some(d) => {
                 let d = d.at(k as u64);

@@ -261,6 +261,8 @@ impl StepObserver {
                 0.0
             },
             max_estimate_error: None,
+            rms_estimate_error: None,
+            estimation: None,
             saturation_time: None,
             limb_length_range: None,
             stages: self.stages,

@@ -230,7 +230,7 @@ impl Interval {
                 reason: "must not be before the fault's start (s)",
             });
         }
-        Ok((limb > 0).then_some(Self {
+        Ok((limb > 0).then(|| Self {
             limb: usize::from(limb) - 1,
             from,
             until,

@@ -383,8 +383,8 @@ pub const KEYS: &[KeyDoc] = &[
         "sensor.fk",
         "-",
         "magnus",
-        "screw | magnus",
-        "Forward kinematics that turns readings into the estimate (eqs. 6-7)",
+        "screw | magnus | predictive",
+        "The estimator: incremental forward kinematics (eqs. 6-7), or the predictive filter ([estimator])",
     ),
     key(
         "sensor.quantization",
@@ -428,6 +428,181 @@ pub const KEYS: &[KeyDoc] = &[
         "exact | jacobian",
         "Limb-rate command: the secant over one sample, or the tangent",
     ),
+    key(
+        "actuator.lag",
+        "s",
+        "0",
+        ">= 0, finite",
+        "robot: time constant of the first-order lag from commanded to actual limb rate (0: none), exact over a sample",
+    ),
+    key(
+        "actuator.delay",
+        "samples",
+        "0",
+        "0 to 32",
+        "robot: samples between a rate command and its effect",
+    ),
+    key(
+        "actuator.rate_limit",
+        "m/s^2",
+        "0",
+        ">= 0, finite",
+        "robot: largest change of the commanded limb rate (0: none)",
+    ),
+    key(
+        "sensor.delay",
+        "samples",
+        "0",
+        "0 to 32",
+        "robot: how many samples old the readings are when they arrive",
+    ),
+    key(
+        "sensor.dropout",
+        "-",
+        "0",
+        "[0, 1)",
+        "robot: probability that a burst of missing readings (NaN) starts at a sample",
+    ),
+    key(
+        "sensor.dropout_burst",
+        "samples",
+        "1",
+        "1 to 1000",
+        "robot: samples in each burst of missing readings",
+    ),
+    key(
+        "sensor.outlier_rate",
+        "-",
+        "0",
+        "[0, 1]",
+        "robot: probability that a sample's reading of one random limb is an outlier",
+    ),
+    key(
+        "sensor.outlier_size",
+        "m",
+        "0.001",
+        ">= 0, finite",
+        "robot: size of an outlier, added with a random sign",
+    ),
+    key(
+        "fault.stuck_limb",
+        "-",
+        "0",
+        "0 (none), 1, 2",
+        "robot: the limb whose rate is zero from fault.stuck_from to fault.stuck_until",
+    ),
+    key(
+        "fault.stuck_from",
+        "s",
+        "0",
+        ">= 0, finite",
+        "robot: when the limb sticks",
+    ),
+    key(
+        "fault.stuck_until",
+        "s",
+        "0",
+        ">= fault.stuck_from, finite",
+        "robot: when the stuck limb moves again",
+    ),
+    key(
+        "fault.frozen_encoder",
+        "-",
+        "0",
+        "0 (none), 1, 2",
+        "robot: the encoder that keeps its reading from fault.frozen_from to fault.frozen_until",
+    ),
+    key(
+        "fault.frozen_from",
+        "s",
+        "0",
+        ">= 0, finite",
+        "robot: when the encoder freezes",
+    ),
+    key(
+        "fault.frozen_until",
+        "s",
+        "0",
+        ">= fault.frozen_from, finite",
+        "robot: when the frozen encoder reads again",
+    ),
+    key(
+        "estimator.length_std",
+        "m",
+        "sqrt(noise_std^2 + quantization^2/12), at least 1e-9",
+        "> 0, finite",
+        "predictive: standard deviation of a length reading (the filter's R)",
+    ),
+    key(
+        "estimator.rate_std",
+        "rad/s",
+        "0.001",
+        ">= 0, finite",
+        "predictive: white horizontal angular velocity neither the commands nor the bias explain (process noise)",
+    ),
+    key(
+        "estimator.bias_std",
+        "rad/s",
+        "0.2",
+        ">= 0, finite",
+        "predictive: standard deviation of the horizontal rate bias at the start (the disturbance's bound)",
+    ),
+    key(
+        "estimator.bias_rate",
+        "rad/s^2",
+        "1",
+        ">= 0, finite",
+        "predictive: how fast the bias may change (random walk)",
+    ),
+    key(
+        "estimator.gate",
+        "-",
+        "13.8",
+        "> 0, finite",
+        "predictive: chi-square (2 dof) of the innovation above which readings are refused as outliers",
+    ),
+    key(
+        "estimator.max_rejections",
+        "-",
+        "3",
+        "1 to 1000",
+        "predictive: refusals in a row after which readings are taken anyway, uncertainty widened (re-acquisition)",
+    ),
+    key(
+        "estimator.lost_bound",
+        "rad",
+        "0.05",
+        "(0, 1]",
+        "predictive: predicted standard deviation beyond which the estimate is lost and zero rates commanded",
+    ),
+    key(
+        "estimator.sensor_delay",
+        "samples",
+        "sensor.delay",
+        "0 to 32",
+        "predictive: the readings' delay the filter predicts through",
+    ),
+    key(
+        "estimator.actuator_lag",
+        "s",
+        "actuator.lag",
+        ">= 0, finite",
+        "predictive: the drives' lag the filter predicts with",
+    ),
+    key(
+        "estimator.actuator_delay",
+        "samples",
+        "actuator.delay",
+        "0 to 32",
+        "predictive: the drives' delay the filter predicts through (the controller reads the pose where its command takes effect)",
+    ),
+    key(
+        "estimator.actuator_rate_limit",
+        "m/s^2",
+        "actuator.rate_limit",
+        ">= 0, finite",
+        "predictive: the drives' rate limit the filter predicts with",
+    ),
 ];
 
 #[cfg(test)]
@@ -467,6 +642,9 @@ mod tests {
                 .geometry
                 .map(|g| g.with_length_offsets([1e-3, -1e-3]).unwrap());
             resolved.true_geometry = resolved.geometry.clone();
+            resolved.estimator = resolved
+                .estimator
+                .resolved(&resolved.sensor, &resolved.actuator);
             let value: toml::Value = toml::Value::try_from(&resolved).unwrap();
             leaves("", &value, &mut out);
         };

@@ -29,12 +29,38 @@ pub struct Metrics {
     pub chattering: f64,
     /// Robot plant: the largest angle between estimate and truth, rad.
     pub max_estimate_error: Option<f64>,
+    /// Robot plant: the root mean square of that angle over the samples, rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_estimate_error: Option<f64>,
+    /// Robot plant with the predictive filter or imperfect devices: what the estimator
+    /// did over the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimation: Option<EstimationMetrics>,
     /// Robot plant: time during which an actuator limit acted, s.
     pub saturation_time: Option<f64>,
     /// Robot plant: shortest and longest true limb length seen, m.
     pub limb_length_range: Option<[f64; 2]>,
     /// Stage entry times, in order.
     pub stages: Vec<StageEntry>,
+}
+
+/// What the estimator did over a run (robot plant, with the predictive filter or
+/// imperfect devices).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EstimationMetrics {
+    /// Samples whose readings were missing.
+    pub readings_missing: u64,
+    /// Samples whose readings the innovation test refused.
+    pub outliers_rejected: u64,
+    /// Re-acquisitions: readings taken after refusals in a row.
+    pub reacquisitions: u64,
+    /// The longest run of samples without a correction.
+    pub longest_prediction_only: u32,
+    /// Samples with the estimate lost (zero rates commanded).
+    pub estimate_lost: u64,
+    /// The largest predicted standard deviation of the estimate, rad (0 for the
+    /// incremental FK).
+    pub max_uncertainty: f64,
 }
 
 /// Streaming accumulator behind [`Metrics`].
@@ -52,16 +78,24 @@ pub(crate) struct MetricsAccumulator {
     /// turned into `max_estimate_error` by `finish` (one arcsine a run, not an atan2
     /// a sample).
     max_estimate_chord2: f64,
+    /// Σ θ² of the estimate errors, rad², over `robot_samples`.
+    estimate_square_sum: f64,
+    robot_samples: u64,
 }
 
 impl MetricsAccumulator {
     /// `band` is the convergence tolerance, rad.
-    pub fn new(sample_time: f64, band: f64, robot: bool) -> Self {
+    /// `estimation`: the run reports [`EstimationMetrics`].
+    pub fn new(sample_time: f64, band: f64, robot: bool, estimation: bool) -> Self {
         let mut metrics = Metrics::default();
         if robot {
             metrics.max_estimate_error = Some(0.0);
+            metrics.rms_estimate_error = Some(0.0);
             metrics.saturation_time = Some(0.0);
             metrics.limb_length_range = Some([f64::INFINITY, f64::NEG_INFINITY]);
+        }
+        if estimation {
+            metrics.estimation = Some(EstimationMetrics::default());
         }
         metrics.stages.reserve(16);
         Self {
@@ -74,6 +108,8 @@ impl MetricsAccumulator {
             sample_time,
             band,
             max_estimate_chord2: 0.0,
+            estimate_square_sum: 0.0,
+            robot_samples: 0,
         }
     }
 
@@ -121,6 +157,9 @@ impl MetricsAccumulator {
     pub fn observe_robot(&mut self, estimate_chord2: f64, saturated: bool, lengths: [f64; 2]) {
         // `max` drops a NaN, as the maximum of the angles did.
         self.max_estimate_chord2 = self.max_estimate_chord2.max(estimate_chord2);
+        let angle = angle_from_chordal_squared(estimate_chord2);
+        self.estimate_square_sum += angle * angle;
+        self.robot_samples += 1;
         let m = &mut self.metrics;
         if saturated {
             if let Some(s) = &mut m.saturation_time {
@@ -133,10 +172,27 @@ impl MetricsAccumulator {
         }
     }
 
+    /// Record what the estimator did at one robot sample.
+    pub fn observe_estimator(&mut self, s: &nswrist_control::EstimatorStatus) {
+        if let Some(e) = &mut self.metrics.estimation {
+            e.readings_missing += u64::from(s.reading_missing);
+            e.outliers_rejected += u64::from(s.outlier_rejected);
+            e.reacquisitions += u64::from(s.reacquired);
+            e.longest_prediction_only = e.longest_prediction_only.max(s.prediction_only);
+            e.estimate_lost += u64::from(s.estimate_lost);
+            e.max_uncertainty = larger(e.max_uncertainty, s.uncertainty);
+        }
+    }
+
     /// Close the accounting at the end time `t_end` of the run.
     pub fn finish(mut self, t_end: f64) -> Metrics {
         if let Some(e) = &mut self.metrics.max_estimate_error {
             *e = angle_from_chordal_squared(self.max_estimate_chord2);
+        }
+        if let Some(e) = &mut self.metrics.rms_estimate_error {
+            if self.robot_samples > 0 {
+                *e = (self.estimate_square_sum / self.robot_samples as f64).sqrt();
+            }
         }
         self.metrics.time_to_converge = if self.ended_outside {
             None

@@ -91,6 +91,7 @@ impl Simulation {
                 s.sample_time,
                 s.convergence.tolerance,
                 valid.columns.robot,
+                valid.columns.estimation,
             ),
             scenario: valid.scenario,
             disturbance: valid.disturbance,
@@ -222,6 +223,9 @@ impl Simulation {
             let lengths = self.row.lengths;
             self.metrics
                 .observe_robot(a.estimate_chord2, a.saturated, lengths);
+            if self.columns.estimation {
+                self.metrics.observe_estimator(&a.estimator);
+            }
         }
     }
 
@@ -357,6 +361,7 @@ impl Simulation {
             rows: Vec::new(),
             robot: self.columns.robot,
             staged: self.columns.staged,
+            estimation: self.columns.estimation,
         };
         if self.record == Record::Summary {
             // No row is read, so none is completed.

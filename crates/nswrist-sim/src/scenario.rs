@@ -7,6 +7,7 @@ use nswrist_geometry::{Euler, Geometry};
 use crate::SimError;
 use crate::devices::{ActuatorSpec, SensorSpec};
 use crate::disturbance::DisturbanceSpec;
+use crate::faults::{EstimatorSpec, FaultSpec};
 use crate::source::{ScenarioSource, key_at, key_spans, syntax_error};
 
 /// The largest number of RK4 substeps per sample accepted on the robot plant.
@@ -210,6 +211,12 @@ pub struct Scenario {
     /// Actuators (robot plant).
     #[serde(default)]
     pub actuator: ActuatorSpec,
+    /// Robot plant: scheduled faults (a limb stuck, an encoder frozen).
+    #[serde(default)]
+    pub fault: FaultSpec,
+    /// Robot plant, `sensor.fk = "predictive"`: the filter's parameters.
+    #[serde(default)]
+    pub estimator: EstimatorSpec,
 }
 
 fn default_substeps() -> usize {

@@ -32,6 +32,8 @@ pub struct TraceRow {
     pub estimate: [f64; 3],
     /// The controller's stage (0 when it has none).
     pub stage: u8,
+    /// Robot plant: what the estimator did (the `estimation` columns).
+    pub estimation: nswrist_control::EstimatorStatus,
 }
 
 impl TraceRow {
@@ -82,7 +84,20 @@ pub struct TraceColumns {
     pub robot: bool,
     /// The controller's stage.
     pub staged: bool,
+    /// The estimator's status (robot plant with the predictive filter or imperfect
+    /// devices): `reading_missing`, `outlier_rejected`, `prediction_only`,
+    /// `estimate_lost`, `uncertainty`, after the stage.
+    pub estimation: bool,
 }
+
+/// The names of the `estimation` columns.
+const ESTIMATION: [&str; 5] = [
+    "reading_missing",
+    "outlier_rejected",
+    "prediction_only",
+    "estimate_lost",
+    "uncertainty",
+];
 
 impl TraceColumns {
     /// The CSV column names, in order.
@@ -112,9 +127,11 @@ impl TraceColumns {
         ];
         let robot: &[&str] = if self.robot { &ROBOT } else { &[] };
         let stage: &[&str] = if self.staged { &["stage"] } else { &[] };
+        let estimation: &[&str] = if self.estimation { &ESTIMATION } else { &[] };
         BASE.into_iter()
             .chain(robot.iter().copied())
             .chain(stage.iter().copied())
+            .chain(estimation.iter().copied())
     }
 
     /// The CSV header line, without the line end.
@@ -132,6 +149,8 @@ pub struct Trace {
     pub robot: bool,
     /// Whether the stage column is meaningful.
     pub staged: bool,
+    /// Whether the estimation columns are meaningful.
+    pub estimation: bool,
 }
 
 impl Trace {
@@ -140,6 +159,7 @@ impl Trace {
         TraceColumns {
             robot: self.robot,
             staged: self.staged,
+            estimation: self.estimation,
         }
     }
 
@@ -240,6 +260,22 @@ impl<W: Write> TraceWriter<W> {
                 .write_field(digits.format(r.stage))
                 .map_err(into_io)?;
         }
+        if self.columns.estimation {
+            let e = &r.estimation;
+            let mut digits = itoa::Buffer::new();
+            for flag in [e.reading_missing, e.outlier_rejected] {
+                self.csv.write_field(if flag { "1" } else { "0" }).map_err(into_io)?;
+            }
+            self.csv
+                .write_field(digits.format(e.prediction_only))
+                .map_err(into_io)?;
+            self.csv
+                .write_field(if e.estimate_lost { "1" } else { "0" })
+                .map_err(into_io)?;
+            self.csv
+                .write_field(buffer.format(e.uncertainty))
+                .map_err(into_io)?;
+        }
         self.csv.write_record(None::<&[u8]>).map_err(into_io)?;
         self.rows += 1;
         Ok(())
@@ -284,6 +320,7 @@ mod tests {
             rows: vec![row],
             robot: false,
             staged: true,
+            estimation: false,
         };
         trace.rows[0].stage = 3;
         let mut bytes = Vec::new();
@@ -308,13 +345,25 @@ mod tests {
     fn header_matches_fields() {
         for robot in [false, true] {
             for staged in [false, true] {
-                let columns = TraceColumns { robot, staged };
-                let mut w = TraceWriter::new(Vec::new(), columns).unwrap();
-                w.write(&TraceRow::default()).unwrap();
-                let text = String::from_utf8(w.finish().unwrap()).unwrap();
-                let counts: Vec<usize> = text.lines().map(|l| l.split(',').count()).collect();
-                assert_eq!(counts[0], counts[1]);
-                assert_eq!(counts[0], 12 + 7 * usize::from(robot) + usize::from(staged));
+                for estimation in [false, true] {
+                    let columns = TraceColumns {
+                        robot,
+                        staged,
+                        estimation,
+                    };
+                    let mut w = TraceWriter::new(Vec::new(), columns).unwrap();
+                    w.write(&TraceRow::default()).unwrap();
+                    let text = String::from_utf8(w.finish().unwrap()).unwrap();
+                    let counts: Vec<usize> =
+                        text.lines().map(|l| l.split(',').count()).collect();
+                    assert_eq!(counts[0], counts[1]);
+                    assert_eq!(
+                        counts[0],
+                        12 + 7 * usize::from(robot)
+                            + usize::from(staged)
+                            + 5 * usize::from(estimation)
+                    );
+                }
             }
         }
     }

@@ -2,7 +2,7 @@
 //! builds the run's blocks, so a [`ValidScenario`] cannot be invalid and
 //! [`Simulation::from_valid`](crate::Simulation::from_valid) only assembles it.
 
-use nswrist_control::{Controller, RobotCycle};
+use nswrist_control::{Controller, PoseEstimator, Predictive, RobotCycle};
 use nswrist_geometry::{Euler, Sig, WorkspaceBound};
 use nswrist_kinematics::{Estimator, EstimatorOptions, limb_lengths};
 
@@ -11,7 +11,9 @@ use crate::blocks::{Blocks, ChainLoop, Rk4Hold, RobotLoop};
 use crate::build::build_controller;
 use crate::continuous::{Continuous, Limits};
 use crate::devices::Sensor;
+use crate::devices::EstimatorKind;
 use crate::disturbance::Disturbance;
+use crate::faults::PlantFaults;
 use crate::plant::{ChainPlant, ExactHold, RobotPlant, SampledDisturbance};
 use crate::scenario::{
     ControllerSpec, Integrator, MAX_CHAIN_SUBSTEPS, MAX_SAMPLES, MAX_SUBSTEPS, Mode, PlantKind,
@@ -210,6 +212,9 @@ impl Scenario {
         };
         let sensor = Sensor::new(&s.sensor)?;
         let actuators = s.actuator.actuators()?;
+        let faults = PlantFaults::new(&s.sensor, &s.actuator, &s.fault, s.sample_time)?;
+        let predictive = s.estimator.params(&s.sensor, &s.actuator)?;
+        let filtered = s.sensor.fk == EstimatorKind::Predictive;
         let mut controller = build_controller(s)?;
         controller.start(0.0, &initial)?;
         if continuous && controller.continuous_states().is_none() {
@@ -219,9 +224,11 @@ impl Scenario {
                 reason: "the law has no continuous-time form".into(),
             });
         }
+        let robot = s.plant == PlantKind::Robot;
         let columns = TraceColumns {
-            robot: s.plant == PlantKind::Robot,
+            robot,
             staged: controller.status().stage.is_some(),
+            estimation: robot && (filtered || faults.is_some()),
         };
 
         let geometry = s.geometry.clone().unwrap_or_default();
@@ -242,12 +249,13 @@ impl Scenario {
                     ),
                 });
             }
-            let estimator = Estimator::new(
-                geometry.clone(),
-                r0,
-                s.sensor.fk,
-                EstimatorOptions::default(),
-            )?;
+            let estimator: PoseEstimator = match s.sensor.fk.fk_method() {
+                Some(method) => {
+                    Estimator::new(geometry.clone(), r0, method, EstimatorOptions::default())?
+                        .into()
+                }
+                None => Predictive::new(geometry.clone(), r0, predictive, s.sample_time)?.into(),
+            };
             let cycle = RobotCycle::new(
                 estimator,
                 controller,
@@ -263,7 +271,9 @@ impl Scenario {
                 geometry: true_geometry,
                 rotation: r0,
             };
-            Blocks::Robot(Box::new(RobotLoop::new(wrist, sensor, cycle, sampled)))
+            Blocks::Robot(Box::new(RobotLoop::new(
+                wrist, sensor, cycle, sampled, faults,
+            )))
         } else if continuous {
             let limits = Limits {
                 goal,
@@ -286,6 +296,9 @@ impl Scenario {
         let mut scenario = s.clone();
         scenario.geometry = Some(geometry);
         scenario.integrator = Some(integrator);
+        if filtered {
+            scenario.estimator = s.estimator.resolved(&s.sensor, &s.actuator);
+        }
         Ok(ValidScenario {
             scenario,
             samples,

@@ -31,15 +31,20 @@ fn controller_kinds_are_the_control_crate_names() {
 }
 
 #[test]
-fn sensor_fk_is_the_kinematics_method() {
+fn sensor_fk_is_the_kinematics_method_or_the_filter() {
     let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
     for m in FkMethod::ALL {
         let s = Scenario::from_toml_str(text, "robot", &[("sensor.fk".into(), m.name().into())])
             .unwrap();
-        assert_eq!(s.sensor.fk, m);
+        assert_eq!(s.sensor.fk.fk_method(), Some(m));
+        assert_eq!(s.sensor.fk, m.into());
         let back = Scenario::from_toml_str(&s.to_toml_string().unwrap(), "back", &[]).unwrap();
-        assert_eq!(back.sensor.fk, m);
+        assert_eq!(back.sensor.fk, m.into());
     }
+    let s = Scenario::from_toml_str(text, "robot", &[("sensor.fk".into(), "predictive".into())])
+        .unwrap();
+    assert_eq!(s.sensor.fk, nswrist_sim::EstimatorKind::Predictive);
+    assert_eq!(s.sensor.fk.fk_method(), None);
     let e = Scenario::from_toml_str(text, "robot", &[("sensor.fk".into(), "euler".into())])
         .unwrap_err();
     assert!(e.to_string().contains("euler"), "{e}");

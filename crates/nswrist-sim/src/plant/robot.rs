@@ -1,6 +1,7 @@
 //! The robot plant: the real wrist's rotation driven by the held limb rates.
 
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+use nswrist_control::LimbMotion;
 use nswrist_geometry::Geometry;
 use nswrist_kinematics::{
     HorizontalBlock, KinematicsError, limb_lengths, orthonormalized, sin_cos_sinc,
@@ -146,6 +147,65 @@ impl RobotPlant {
             let tau = j as f64 * h;
             r = try_rk4_step(r, tau, h, |stage, r| {
                 field.rate(r, at(stage.time), d[2 * j + stage.half_steps])
+            })?;
+        }
+        r = orthonormalized(&r);
+        self.rotation = Rotation3::from_matrix_unchecked(r);
+        Ok(())
+    }
+}
+
+impl RobotPlant {
+    /// Advance by `substeps` RK4 steps of `h` seconds from time `t` with the limbs moving
+    /// as `motion` says over the sample (the drives' lag, a stuck limb: `faults.rs`),
+    /// then restore orthonormality. With a held motion this is [`RobotPlant::advance`].
+    ///
+    /// # Errors
+    /// As [`RobotPlant::advance`].
+    pub fn advance_motion(
+        &mut self,
+        t: f64,
+        h: f64,
+        substeps: usize,
+        motion: &LimbMotion,
+        disturbance: &Disturbance,
+    ) -> Result<(), SimError> {
+        let mut buf = [0.0; 2 * MAX_SUBSTEPS + 1];
+        let n = stage_disturbances(disturbance, t, h, substeps, &mut buf);
+        self.advance_moving(h, motion, &buf[..n])
+    }
+
+    /// RK4 steps of `h` over the stage disturbances `d` with the limbs moving as
+    /// `motion` says: at a stage τ into the sample the rates are `motion.rate_at(τ)` and
+    /// the lengths d(0) + `motion.travel(τ)`, both exact for the drives' lag.
+    pub(crate) fn advance_moving(
+        &mut self,
+        h: f64,
+        motion: &LimbMotion,
+        d: &[f64],
+    ) -> Result<(), SimError> {
+        for rates in [motion.start, motion.target] {
+            if let Some(i) = rates.iter().position(|r| !r.is_finite()) {
+                return Err(KinematicsError::NonFiniteRate { limb: i + 1 }.into());
+            }
+        }
+        let g = &self.geometry;
+        let joints = *g.platform_joints();
+        let mut r = self.rotation.into_inner();
+        let start = limb_lengths(g, &self.rotation);
+        for j in 0..d.len() / 2 {
+            let tau = j as f64 * h;
+            r = try_rk4_step(r, tau, h, |stage, r| {
+                let field = Field {
+                    geometry: g,
+                    joints,
+                    limb_rates: motion.rate_at(stage.time),
+                };
+                field.rate(
+                    r,
+                    start + motion.travel(stage.time),
+                    d[2 * j + stage.half_steps],
+                )
             })?;
         }
         r = orthonormalized(&r);
