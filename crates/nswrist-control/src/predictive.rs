@@ -31,9 +31,11 @@
 //! passes `gate` (χ² with 2 degrees of freedom: 13.8 is a 0.1 % false-alarm rate;
 //! Bar-Shalom, Li & Kirubarajan, *Estimation with Applications to Tracking and
 //! Navigation*, 2001, §5.4.2, the validation gate). After `max_rejections` refusals in a
-//! row the model, not the reading, is taken to be wrong: P is widened by the angle the
-//! innovation implies (|y|/σ_min(H)) and the bias's prior, and the readings are taken
-//! (re-acquisition). K = P⁻HᵀS⁻¹, δx = K·y, R̂ = exp(\[δθ\]×)·R̂⁻, b̂ += δb, and the Joseph
+//! row the model, not the reading, is taken to be wrong (a stuck limb, a drive unlike its
+//! model): the horizontal variances of δθ are widened by a², a = |H_h⁻¹y| the angle the
+//! innovation implies through the horizontal block of H (the motion missed is horizontal,
+//! by the roller's constraint), those of δb by (a / (max_rejections·Ts))², the rate that
+//! built it up, and the readings are taken (re-acquisition). K = P⁻HᵀS⁻¹, δx = K·y, R̂ = exp(\[δθ\]×)·R̂⁻, b̂ += δb, and the Joseph
 //! form P = (I − KH)P⁻(I − KH)ᵀ + Kσ_d²Kᵀ; the reset Jacobian of the error is I to
 //! first order in δθ (Solà, *Quaternion kinematics for the error-state Kalman filter*,
 //! 2017, §7.2, eq. 285 with its O(δθ) term dropped; §5–7 for the filter as a whole).
@@ -504,16 +506,17 @@ impl Predictive {
                 self.refuse(status);
                 return;
             }
-            // The model has failed: widen by the angle the innovation implies.
-            let hh = h.fixed_view::<2, 3>(0, 0).into_owned();
-            let gram: Matrix2<f64> = hh * hh.transpose();
-            let angle2 = y.norm_squared() / smallest_eigenvalue(&gram).max(f64::MIN_POSITIVE);
-            for i in 0..3 {
-                self.p[(i, i)] += angle2;
-            }
-            let b2 = self.params.bias_std * self.params.bias_std;
-            for i in 3..5 {
-                self.p[(i, i)] += b2;
+            // The model has failed, not the sensor: the motion it missed is horizontal
+            // (the roller's constraint), the angle the innovation implies through the
+            // horizontal block of H, and it built up over the refused samples.
+            let horizontal = h.fixed_view::<2, 2>(0, 0).into_owned();
+            let angle = horizontal
+                .try_inverse()
+                .map_or(f64::INFINITY, |inverse| (inverse * y).norm());
+            let rate = angle / (f64::from(self.params.max_rejections) * self.sample_time);
+            for i in 0..2 {
+                self.p[(i, i)] += angle * angle;
+                self.p[(i + 3, i + 3)] += rate * rate;
             }
             s = innovation_covariance(&self.p);
             match inverse2(&s) {
@@ -573,10 +576,3 @@ fn inverse2(s: &Matrix2<f64>) -> Option<Matrix2<f64>> {
     Some(Matrix2::new(s[(1, 1)], -s[(0, 1)], -s[(1, 0)], s[(0, 0)]) / det)
 }
 
-/// The smaller eigenvalue of a symmetric 2×2 matrix.
-fn smallest_eigenvalue(m: &Matrix2<f64>) -> f64 {
-    let (a, b, d) = (m[(0, 0)], m[(0, 1)], m[(1, 1)]);
-    let mean = 0.5 * (a + d);
-    let spread = (0.25 * (a - d) * (a - d) + b * b).sqrt();
-    mean - spread
-}

@@ -42,6 +42,11 @@ pub struct FaultSpec {
     pub frozen_from: f64,
     /// When it reads again, s.
     pub frozen_until: f64,
+    /// The encoder that reads one outlier (1 or 2; 0: none): `sensor.outlier_size` added
+    /// to its reading at the first sample at or after `outlier_at`.
+    pub outlier_limb: u8,
+    /// When that outlier is read, s.
+    pub outlier_at: f64,
 }
 
 /// The predictive estimator's parameters as a scenario gives them (`[estimator]`, read
@@ -204,20 +209,26 @@ struct Interval {
 }
 
 impl Interval {
-    /// The interval of `limb` (0: none) from `from` to `until`, checked under `key`.
-    fn new(key: &str, limb: u8, from: f64, until: f64) -> Result<Option<Self>, SimError> {
+    /// The interval of `limb` (0: none) from `from` to `until` (s), each checked under
+    /// its key `fault.<name>`.
+    fn new(
+        keys: [&str; 3],
+        limb: u8,
+        from: f64,
+        until: f64,
+    ) -> Result<Option<Self>, SimError> {
+        let [limb_key, from_key, until_key] = keys;
         if limb > 2 {
             return Err(SimError::InvalidSetting {
-                parameter: format!("fault.{key}"),
+                parameter: format!("fault.{limb_key}"),
                 value: limb.to_string(),
                 reason: "must be 1 or 2 (0: none)".into(),
             });
         }
-        let prefix = key.split('_').next().unwrap_or(key);
-        for (name, v) in [("from", from), ("until", until)] {
+        for (name, v) in [(from_key, from), (until_key, until)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(SimError::InvalidParameter {
-                    parameter: format!("fault.{prefix}_{name}"),
+                    parameter: format!("fault.{name}"),
                     value: v,
                     reason: "must be finite and not negative (s)",
                 });
@@ -225,7 +236,7 @@ impl Interval {
         }
         if until < from {
             return Err(SimError::InvalidParameter {
-                parameter: format!("fault.{prefix}_until"),
+                parameter: format!("fault.{until_key}"),
                 value: until,
                 reason: "must not be before the fault's start (s)",
             });
@@ -250,6 +261,8 @@ pub(crate) struct PlantFaults {
     drive: LimbDrive,
     stuck: Option<Interval>,
     frozen: Option<Interval>,
+    /// The scheduled outlier: its limb and time, until it is read.
+    scheduled_outlier: Option<(usize, f64)>,
     /// The frozen encoder's reading, once frozen.
     frozen_reading: Option<f64>,
     delay: usize,
@@ -297,20 +310,27 @@ impl PlantFaults {
             });
         }
         let stuck = Interval::new(
-            "stuck_limb",
+            ["stuck_limb", "stuck_from", "stuck_until"],
             fault.stuck_limb,
             fault.stuck_from,
             fault.stuck_until,
         )?;
         let frozen = Interval::new(
-            "frozen_encoder",
+            ["frozen_encoder", "frozen_from", "frozen_until"],
             fault.frozen_encoder,
             fault.frozen_from,
             fault.frozen_until,
         )?;
+        let outlier = Interval::new(
+            ["outlier_limb", "outlier_at", "outlier_at"],
+            fault.outlier_limb,
+            fault.outlier_at,
+            fault.outlier_at,
+        )?;
         let ideal = drive.is_ideal()
             && stuck.is_none()
             && frozen.is_none()
+            && outlier.is_none()
             && sensor.delay == 0
             && sensor.dropout == 0.0
             && sensor.outlier_rate == 0.0;
@@ -323,6 +343,7 @@ impl PlantFaults {
             drive: LimbDrive::new(drive, sample_time).map_err(|e| named("actuator", e))?,
             stuck,
             frozen,
+            scheduled_outlier: outlier.map(|o| (o.limb, o.from)),
             frozen_reading: None,
             delay: sensor.delay,
             on_the_way: [Vector2::zeros(); MAX_DELAY],
@@ -346,6 +367,12 @@ impl PlantFaults {
                 r[f.limb] = *self.frozen_reading.get_or_insert(r[f.limb]);
             } else {
                 self.frozen_reading = None;
+            }
+        }
+        if let Some((limb, at)) = self.scheduled_outlier {
+            if t >= at {
+                r[limb] += self.outlier_size;
+                self.scheduled_outlier = None;
             }
         }
         if self.outlier_rate > 0.0 && self.rng.random_bool(self.outlier_rate) {

@@ -527,6 +527,20 @@ pub const KEYS: &[KeyDoc] = &[
         "robot: when the frozen encoder reads again",
     ),
     key(
+        "fault.outlier_limb",
+        "-",
+        "0",
+        "0 (none), 1, 2",
+        "robot: the encoder that reads one outlier of sensor.outlier_size at fault.outlier_at",
+    ),
+    key(
+        "fault.outlier_at",
+        "s",
+        "0",
+        ">= 0, finite",
+        "robot: when that outlier is read (the first sample at or after it)",
+    ),
+    key(
         "estimator.length_std",
         "m",
         "sqrt(noise_std^2 + quantization^2/12), at least 1e-9",
