@@ -22,6 +22,9 @@ use crate::{Actuators, ControlError, Controller, ControllerStatus, RateCommand, 
 /// assert_eq!(fk.rotation(), filter.rotation());
 /// ```
 #[derive(Clone, Debug, PartialEq)]
+// The filter's delay buffers are fixed arrays (no allocator in `no_std`); the enum is made
+// once a run, so its size costs nothing a sample.
+#[allow(clippy::large_enum_variant)]
 pub enum PoseEstimator {
     /// The incremental FK (eqs. 6–7) from the readings alone; through a missing reading
     /// it holds its estimate.

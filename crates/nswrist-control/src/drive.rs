@@ -312,7 +312,10 @@ mod tests {
             ts,
         )
         .unwrap();
-        assert_eq!(lagged.advance(&go), LimbMotion::lagged(Vector2::zeros(), Vector2::zeros(), 0.01));
+        assert_eq!(
+            lagged.advance(&go),
+            LimbMotion::lagged(Vector2::zeros(), Vector2::zeros(), 0.01)
+        );
         let m = lagged.advance(&go);
         assert_eq!((m.start, m.target), (Vector2::zeros(), go));
         assert!((lagged.rate() - go * (1.0 - (-0.1f64).exp())).amax() < 1e-15);
@@ -346,16 +349,42 @@ mod tests {
     #[test]
     fn parameters_are_refused_by_name() {
         let cases = [
-            (DriveParams { lag: -1.0, ..DriveParams::default() }, "lag"),
-            (DriveParams { lag: f64::NAN, ..DriveParams::default() }, "lag"),
-            (DriveParams { rate_limit: f64::INFINITY, ..DriveParams::default() }, "rate_limit"),
-            (DriveParams { delay: MAX_DELAY + 1, ..DriveParams::default() }, "delay"),
+            (
+                DriveParams {
+                    lag: -1.0,
+                    ..DriveParams::default()
+                },
+                "lag",
+            ),
+            (
+                DriveParams {
+                    lag: f64::NAN,
+                    ..DriveParams::default()
+                },
+                "lag",
+            ),
+            (
+                DriveParams {
+                    rate_limit: f64::INFINITY,
+                    ..DriveParams::default()
+                },
+                "rate_limit",
+            ),
+            (
+                DriveParams {
+                    delay: MAX_DELAY + 1,
+                    ..DriveParams::default()
+                },
+                "delay",
+            ),
         ];
         for (p, name) in cases {
             assert_eq!(LimbDrive::new(p, 1e-3).unwrap_err().parameter(), Some(name));
         }
         assert_eq!(
-            LimbDrive::new(DriveParams::default(), 0.0).unwrap_err().parameter(),
+            LimbDrive::new(DriveParams::default(), 0.0)
+                .unwrap_err()
+                .parameter(),
             Some("sample_time")
         );
     }

@@ -128,12 +128,14 @@ mod z2star;
 pub use actuators::{Actuators, Saturation};
 pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
 pub use cycle::{CycleError, LimbCommand, PoseEstimator, RobotCycle};
-pub use drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
+pub use drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 pub use error::ControlError;
 pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
-pub use predictive::{Covariance, EstimatorStatus, Predictive, PredictiveParams, START_STD};
+pub use predictive::{
+    Covariance, EstimatorStatus, Predictive, PredictiveParams, START_STD, length_jacobian,
+};
 pub use rate::RateCommand;
 pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,

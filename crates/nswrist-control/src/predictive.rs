@@ -60,8 +60,8 @@ use nswrist_kinematics::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 use crate::ControlError;
+use crate::drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 
 /// The 5×5 covariance of the error state (δθ, δb).
 pub type Covariance = SMatrix<f64, 5, 5>;
@@ -155,7 +155,11 @@ impl PredictiveParams {
             })
         };
         if !(self.length_std.is_finite() && self.length_std > 0.0) {
-            return bad("length_std", self.length_std, "must be finite and positive (m)");
+            return bad(
+                "length_std",
+                self.length_std,
+                "must be finite and positive (m)",
+            );
         }
         for (name, v) in [
             ("rate_std", self.rate_std),
@@ -167,7 +171,11 @@ impl PredictiveParams {
             }
         }
         if !(self.gate.is_finite() && self.gate > 0.0) {
-            return bad("gate", self.gate, "must be finite and positive (chi-square, 2 dof)");
+            return bad(
+                "gate",
+                self.gate,
+                "must be finite and positive (chi-square, 2 dof)",
+            );
         }
         if !(1..=1000).contains(&self.max_rejections) {
             return bad(
@@ -326,14 +334,22 @@ impl Predictive {
     ) -> Result<Self, ControlError> {
         params.validate()?;
         let sample_time = crate::error::positive("sample_time", sample_time)?;
-        let fk = Estimator::new(geometry, initial, FkMethod::Screw, EstimatorOptions::default())
-            .map_err(|_| ControlError::InvalidParameter {
-                parameter: "initial",
-                value: f64::NAN,
-                reason: "must be a finite rotation",
-            })?;
+        let fk = Estimator::new(
+            geometry,
+            initial,
+            FkMethod::Screw,
+            EstimatorOptions::default(),
+        )
+        .map_err(|_| ControlError::InvalidParameter {
+            parameter: "initial",
+            value: f64::NAN,
+            reason: "must be a finite rotation",
+        })?;
         let drive = LimbDrive::new(params.drive(), sample_time)?;
-        let (w, b) = (params.rate_std * sample_time, params.bias_rate * sample_time);
+        let (w, b) = (
+            params.rate_std * sample_time,
+            params.bias_rate * sample_time,
+        );
         let mut p = Covariance::zeros();
         for i in 0..3 {
             p[(i, i)] = START_STD * START_STD;
@@ -428,8 +444,14 @@ impl Predictive {
         // Until `delay` samples have passed, the readings are of the start itself.
         if self.samples > delay as u64 {
             let motion = self.since.get(0);
-            let (prior, increment) =
-                advance(&mut self.fk, self.increment, self.sample_time, &self.filtered, &motion, self.bias)?;
+            let (prior, increment) = advance(
+                &mut self.fk,
+                self.increment,
+                self.sample_time,
+                &self.filtered,
+                &motion,
+                self.bias,
+            )?;
             self.since.pop();
             self.increment = increment;
             self.propagate();
@@ -446,19 +468,39 @@ impl Predictive {
         let mut p = self.p;
         for i in 0..self.since.len {
             let m = self.since.get(i);
-            present = advance(&mut self.fk, self.increment, self.sample_time, &present, &m, self.bias)?.0;
+            present = advance(
+                &mut self.fk,
+                self.increment,
+                self.sample_time,
+                &present,
+                &m,
+                self.bias,
+            )?
+            .0;
             p = self.propagated(&p);
         }
         self.present = present;
         let mut control = present;
         let mut committed = [LimbMotion::default(); MAX_DELAY];
-        let n = self.drive.committed(self.params.actuator_delay, &mut committed);
+        let n = self
+            .drive
+            .committed(self.params.actuator_delay, &mut committed);
         for m in committed.iter().take(n) {
-            control = advance(&mut self.fk, self.increment, self.sample_time, &control, m, self.bias)?.0;
+            control = advance(
+                &mut self.fk,
+                self.increment,
+                self.sample_time,
+                &control,
+                m,
+                self.bias,
+            )?
+            .0;
         }
         self.control = control;
         status.uncertainty = (p[(0, 0)] + p[(1, 1)] + p[(2, 2)]).max(0.0).sqrt();
-        status.estimate_lost = !(status.uncertainty <= self.params.lost_bound);
+        // A NaN uncertainty is lost too.
+        status.estimate_lost =
+            status.uncertainty.is_nan() || status.uncertainty > self.params.lost_bound;
         Ok(status)
     }
 
@@ -487,20 +529,19 @@ impl Predictive {
         let [o1, o2] = g.length_offsets();
         let y = readings + Vector2::new(o1, o2) - j.lengths();
         let mut h = Observation::zeros();
-        for i in 0..2 {
-            for c in 0..3 {
-                h[(i, c)] = j.n()[(i, c)] / j.lengths()[i];
-            }
-        }
+        h.fixed_view_mut::<2, 3>(0, 0)
+            .copy_from(&length_jacobian(&j));
         let r = self.params.length_std * self.params.length_std;
-        let innovation_covariance = |p: &Covariance| h * p * h.transpose() + Matrix2::identity() * r;
+        let innovation_covariance =
+            |p: &Covariance| h * p * h.transpose() + Matrix2::identity() * r;
         let mut s = innovation_covariance(&self.p);
         let Some(mut s_inv) = inverse2(&s) else {
             self.refuse(status);
             return;
         };
         let nis = (y.transpose() * s_inv * y)[(0, 0)];
-        if !(nis <= self.params.gate) {
+        // A NaN innovation is refused too.
+        if nis.is_nan() || nis > self.params.gate {
             if self.rejections_in_a_row + 1 < self.params.max_rejections {
                 self.rejections_in_a_row += 1;
                 self.refuse(status);
@@ -547,6 +588,32 @@ impl Predictive {
     }
 }
 
+/// ∂d/∂δθ at a pose, for R = exp(\[δθ\]×)·R̂ (δθ in the base frame): row i is
+/// (A_i × R̂B_i)ᵀ / d_i, eq. 9 (d_i ḋ_i = c_i e_i (a_i × b_i)ᵀ ω) divided by d_i. The
+/// filter's H is this with two zero columns for the bias.
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector3};
+/// use nswrist_control::length_jacobian;
+/// use nswrist_geometry::{Euler, Geometry};
+/// use nswrist_kinematics::{Jacobian, limb_lengths};
+/// let (g, r) = (Geometry::default(), Euler::new(0.3, -0.2, 0.4).rotation());
+/// let h = length_jacobian(&Jacobian::at(&g, &r));
+/// // A small turn about x_b changes the lengths by H·δθ.
+/// let dtheta = Vector3::new(1e-7, 0.0, 0.0);
+/// let moved = limb_lengths(&g, &(Rotation3::new(dtheta) * r)) - limb_lengths(&g, &r);
+/// assert!((moved - h * dtheta).amax() < 1e-14);
+/// ```
+pub fn length_jacobian(j: &Jacobian) -> SMatrix<f64, 2, 3> {
+    let mut h = SMatrix::<f64, 2, 3>::zeros();
+    for i in 0..2 {
+        for c in 0..3 {
+            h[(i, c)] = j.n()[(i, c)] / j.lengths()[i];
+        }
+    }
+    h
+}
+
 /// The pose one sample after `r` under the limb motion `m` and the horizontal bias
 /// `bias` (rad/s), by one step of the incremental FK `fk` to the lengths that motion
 /// gives, Newton started from `guess`; and the increment.
@@ -575,4 +642,3 @@ fn inverse2(s: &Matrix2<f64>) -> Option<Matrix2<f64>> {
     }
     Some(Matrix2::new(s[(1, 1)], -s[(0, 1)], -s[(1, 0)], s[(0, 0)]) / det)
 }
-

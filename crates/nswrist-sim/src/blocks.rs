@@ -293,13 +293,10 @@ impl RobotLoop {
                     let d = d.at(k as u64);
                     self.wrist.advance_moving(rk4.substep, &motion, &d)
                 }
-                None => self.wrist.advance_motion(
-                    t,
-                    rk4.substep,
-                    rk4.substeps,
-                    &motion,
-                    disturbance,
-                ),
+                None => {
+                    self.wrist
+                        .advance_motion(t, rk4.substep, rk4.substeps, &motion, disturbance)
+                }
             };
         }
         match self.sampled.as_mut() {

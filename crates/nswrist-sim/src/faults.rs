@@ -188,7 +188,11 @@ fn probability(parameter: &str, v: f64, upper_open: bool) -> Result<(), SimError
     }
 }
 
-fn count(parameter: &str, v: usize, range: core::ops::RangeInclusive<usize>) -> Result<(), SimError> {
+fn count(
+    parameter: &str,
+    v: usize,
+    range: core::ops::RangeInclusive<usize>,
+) -> Result<(), SimError> {
     if range.contains(&v) {
         Ok(())
     } else {
@@ -211,12 +215,7 @@ struct Interval {
 impl Interval {
     /// The interval of `limb` (0: none) from `from` to `until` (s), each checked under
     /// its key `fault.<name>`.
-    fn new(
-        keys: [&str; 3],
-        limb: u8,
-        from: f64,
-        until: f64,
-    ) -> Result<Option<Self>, SimError> {
+    fn new(keys: [&str; 3], limb: u8, from: f64, until: f64) -> Result<Option<Self>, SimError> {
         let [limb_key, from_key, until_key] = keys;
         if limb > 2 {
             return Err(SimError::InvalidSetting {
@@ -534,7 +533,10 @@ mod tests {
             .collect();
         for (k, d) in travel.iter().enumerate() {
             let limb1 = if (2..4).contains(&k) { 0.0 } else { 1e-4 };
-            assert!((d[0] - limb1).abs() < 1e-18 && (d[1] + 1e-4).abs() < 1e-18, "{k}");
+            assert!(
+                (d[0] - limb1).abs() < 1e-18 && (d[1] + 1e-4).abs() < 1e-18,
+                "{k}"
+            );
         }
     }
 
@@ -544,18 +546,114 @@ mod tests {
         let a = ActuatorSpec::default();
         let f = FaultSpec::default();
         let cases: Vec<(SensorSpec, ActuatorSpec, FaultSpec, &str)> = vec![
-            (SensorSpec { dropout: 1.0, ..s.clone() }, a.clone(), f, "sensor.dropout"),
-            (SensorSpec { dropout: f64::NAN, ..s.clone() }, a.clone(), f, "sensor.dropout"),
-            (SensorSpec { dropout_burst: 0, ..s.clone() }, a.clone(), f, "sensor.dropout_burst"),
-            (SensorSpec { delay: 33, ..s.clone() }, a.clone(), f, "sensor.delay"),
-            (SensorSpec { outlier_rate: 1.5, ..s.clone() }, a.clone(), f, "sensor.outlier_rate"),
-            (SensorSpec { outlier_size: -1.0, ..s.clone() }, a.clone(), f, "sensor.outlier_size"),
-            (s.clone(), ActuatorSpec { lag: -1.0, ..a.clone() }, f, "actuator.lag"),
-            (s.clone(), ActuatorSpec { delay: 40, ..a.clone() }, f, "actuator.delay"),
-            (s.clone(), ActuatorSpec { rate_limit: f64::INFINITY, ..a.clone() }, f, "actuator.rate_limit"),
-            (s.clone(), a.clone(), FaultSpec { stuck_limb: 3, ..f }, "fault.stuck_limb"),
-            (s.clone(), a.clone(), FaultSpec { stuck_limb: 1, stuck_from: 2.0, stuck_until: 1.0, ..f }, "fault.stuck_until"),
-            (s.clone(), a.clone(), FaultSpec { frozen_encoder: 1, frozen_from: f64::NAN, ..f }, "fault.frozen_from"),
+            (
+                SensorSpec {
+                    dropout: 1.0,
+                    ..s.clone()
+                },
+                a.clone(),
+                f,
+                "sensor.dropout",
+            ),
+            (
+                SensorSpec {
+                    dropout: f64::NAN,
+                    ..s.clone()
+                },
+                a.clone(),
+                f,
+                "sensor.dropout",
+            ),
+            (
+                SensorSpec {
+                    dropout_burst: 0,
+                    ..s.clone()
+                },
+                a.clone(),
+                f,
+                "sensor.dropout_burst",
+            ),
+            (
+                SensorSpec {
+                    delay: 33,
+                    ..s.clone()
+                },
+                a.clone(),
+                f,
+                "sensor.delay",
+            ),
+            (
+                SensorSpec {
+                    outlier_rate: 1.5,
+                    ..s.clone()
+                },
+                a.clone(),
+                f,
+                "sensor.outlier_rate",
+            ),
+            (
+                SensorSpec {
+                    outlier_size: -1.0,
+                    ..s.clone()
+                },
+                a.clone(),
+                f,
+                "sensor.outlier_size",
+            ),
+            (
+                s.clone(),
+                ActuatorSpec {
+                    lag: -1.0,
+                    ..a.clone()
+                },
+                f,
+                "actuator.lag",
+            ),
+            (
+                s.clone(),
+                ActuatorSpec {
+                    delay: 40,
+                    ..a.clone()
+                },
+                f,
+                "actuator.delay",
+            ),
+            (
+                s.clone(),
+                ActuatorSpec {
+                    rate_limit: f64::INFINITY,
+                    ..a.clone()
+                },
+                f,
+                "actuator.rate_limit",
+            ),
+            (
+                s.clone(),
+                a.clone(),
+                FaultSpec { stuck_limb: 3, ..f },
+                "fault.stuck_limb",
+            ),
+            (
+                s.clone(),
+                a.clone(),
+                FaultSpec {
+                    stuck_limb: 1,
+                    stuck_from: 2.0,
+                    stuck_until: 1.0,
+                    ..f
+                },
+                "fault.stuck_until",
+            ),
+            (
+                s.clone(),
+                a.clone(),
+                FaultSpec {
+                    frozen_encoder: 1,
+                    frozen_from: f64::NAN,
+                    ..f
+                },
+                "fault.frozen_from",
+            ),
         ];
         for (s, a, f, key) in cases {
             let e = PlantFaults::new(&s, &a, &f, 1e-3).unwrap_err();
@@ -586,7 +684,10 @@ mod tests {
         assert!((p.length_std - (9e-12f64 + 1.2e-5f64.powi(2) / 12.0).sqrt()).abs() < 1e-18);
         assert_eq!(p.sensor_delay, 2);
         assert_eq!(
-            EstimatorSpec::default().params(&SensorSpec::default(), &a).unwrap().length_std,
+            EstimatorSpec::default()
+                .params(&SensorSpec::default(), &a)
+                .unwrap()
+                .length_std,
             LENGTH_STD_FLOOR
         );
     }

@@ -264,7 +264,9 @@ impl<W: Write> TraceWriter<W> {
             let e = &r.estimation;
             let mut digits = itoa::Buffer::new();
             for flag in [e.reading_missing, e.outlier_rejected] {
-                self.csv.write_field(if flag { "1" } else { "0" }).map_err(into_io)?;
+                self.csv
+                    .write_field(if flag { "1" } else { "0" })
+                    .map_err(into_io)?;
             }
             self.csv
                 .write_field(digits.format(e.prediction_only))
@@ -354,8 +356,7 @@ mod tests {
                     let mut w = TraceWriter::new(Vec::new(), columns).unwrap();
                     w.write(&TraceRow::default()).unwrap();
                     let text = String::from_utf8(w.finish().unwrap()).unwrap();
-                    let counts: Vec<usize> =
-                        text.lines().map(|l| l.split(',').count()).collect();
+                    let counts: Vec<usize> = text.lines().map(|l| l.split(',').count()).collect();
                     assert_eq!(counts[0], counts[1]);
                     assert_eq!(
                         counts[0],
