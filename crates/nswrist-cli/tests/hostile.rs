@@ -399,6 +399,22 @@ fn keys_the_run_does_not_read_are_refused_with_the_reason() {
             "`sensor.noise_std` = 0.000001: [sensor] is read only by plant = \"robot\"",
         ),
         (
+            vec!["simulate", "--set", "fault.stuck_limb=1", "--out", "o"],
+            "`fault.stuck_limb` = 1: [fault] is read only by plant = \"robot\"",
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                "robot-smc",
+                "--set",
+                "estimator.gate=20",
+                "--out",
+                "o",
+            ],
+            "`estimator.gate` = 20.0: [estimator] is read only by sensor.fk = \"predictive\"",
+        ),
+        (
             vec!["simulate", "--set", "substeps=8", "--out", "o"],
             "`substeps` = 8: substeps are read only by integrator = \"rk4\"",
         ),

@@ -539,7 +539,7 @@ mod tests {
             (c.sample_time, c.stroke, c.max_speed),
             (s.sample_time, s.actuator.stroke, s.actuator.max_speed)
         );
-        assert_eq!(s.sensor.fk, nswrist_kinematics::FkMethod::Magnus);
+        assert_eq!(s.sensor.fk, nswrist_sim::EstimatorKind::Magnus);
         let settings = c.settings().unwrap_or_default();
         assert_eq!(settings::controller(&settings), Ok(s.controller));
     }

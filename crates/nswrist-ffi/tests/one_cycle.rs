@@ -44,9 +44,10 @@ fn config_of(s: &Scenario) -> NswristConfig {
         start: s.initial.euler,
         goal: s.goal.euler,
         sample_time: s.sample_time,
-        fk: match s.sensor.fk {
-            nswrist_kinematics::FkMethod::Magnus => NswristFk::Magnus,
-            nswrist_kinematics::FkMethod::Screw => NswristFk::Screw,
+        fk: match s.sensor.fk.fk_method() {
+            Some(nswrist_kinematics::FkMethod::Magnus) => NswristFk::Magnus,
+            Some(nswrist_kinematics::FkMethod::Screw) => NswristFk::Screw,
+            None => panic!("the C ABI has no predictive estimator yet"),
         },
         command: match s.actuator.command {
             nswrist_sim::RateCommand::Exact => NswristCommand::Exact,
@@ -118,7 +119,7 @@ fn three_front_ends_agree(name: &str, overrides: &[(&str, &str)]) -> usize {
     let mut example = robot_cycle::robot(
         &geometry,
         &q0,
-        s.sensor.fk,
+        s.sensor.fk.fk_method().unwrap(),
         s.actuator.command,
         law,
         s.sample_time,

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use nswrist_geometry::{Euler, Geometry};
 
 use crate::SimError;
-use crate::devices::{ActuatorSpec, SensorSpec};
+use crate::devices::{ActuatorSpec, EstimatorKind, SensorSpec};
 use crate::disturbance::DisturbanceSpec;
 use crate::faults::{EstimatorSpec, FaultSpec};
 use crate::source::{ScenarioSource, key_at, key_spans, syntax_error};
@@ -429,8 +429,9 @@ impl Scenario {
     }
 
     /// Refuse a key that this run does not read, unless it holds its default (a resolved
-    /// scenario writes every key): on the chain plant `[true_geometry]`, `[sensor]` and
-    /// `[actuator]` (robot plant only); `[ode]` outside `mode = "continuous"`;
+    /// scenario writes every key): on the chain plant `[true_geometry]`, `[sensor]`,
+    /// `[actuator]` and `[fault]` (robot plant only); `[estimator]` unless
+    /// `sensor.fk = "predictive"`; `[ode]` outside `mode = "continuous"`;
     /// `integrator` in continuous mode; `substeps` unless `integrator = "rk4"` runs.
     ///
     /// # Errors
@@ -461,6 +462,10 @@ impl Scenario {
                     "actuator",
                     first_difference(&self.actuator, &ActuatorSpec::default()),
                 ),
+                (
+                    "fault",
+                    first_difference(&self.fault, &FaultSpec::default()),
+                ),
             ] {
                 if let Some((key, value)) = differs {
                     return refuse(
@@ -471,6 +476,17 @@ impl Scenario {
                         ),
                     );
                 }
+            }
+        }
+        if self.sensor.fk != EstimatorKind::Predictive {
+            if let Some((key, value)) = first_difference(&self.estimator, &EstimatorSpec::default())
+            {
+                return refuse(
+                    format!("estimator.{key}"),
+                    value,
+                    "[estimator] is read only by sensor.fk = \"predictive\" on plant = \"robot\""
+                        .into(),
+                );
             }
         }
         if self.mode == Mode::Sampled {
