@@ -81,3 +81,36 @@ fn a_single_1_mm_outlier_is_refused_by_the_filter_and_followed_by_the_fk() {
     assert!(filter.metrics.estimation.unwrap().outliers_rejected >= 1);
     assert!(filter.metrics.time_to_converge.is_some());
 }
+
+/// The limb-rate commands take effect 2 samples late (`actuator.delay = 2`). From the
+/// paper's start α = c, on the workspace bound, the plain hierarchical law on the Magnus
+/// FK computes each command for a pose the wrist has left by the time it acts, and α
+/// crosses c within 4 ms. The filter with the delay in its drive model reads the pose at
+/// which the command takes effect (a Smith predictor) and the run converges as fast as
+/// without a delay; the same filter told of no delay leaves the workspace like the FK.
+#[test]
+fn a_two_sample_drive_delay_is_survived_only_with_the_prediction() {
+    let delayed = |fk: &'static str, model: Option<&'static str>| {
+        let mut o = vec![("sensor.fk", fk), ("actuator.delay", "2")];
+        if let Some(m) = model {
+            o.push(("estimator.actuator_delay", m));
+        }
+        run(&o)
+    };
+    let plain = delayed("magnus", None);
+    assert_eq!(plain.stop_reason.as_str(), "left-workspace", "{plain:?}");
+    assert!(plain.t_end < 0.01, "{}", plain.t_end);
+    let unmodelled = delayed("predictive", Some("0"));
+    assert_eq!(unmodelled.stop_reason.as_str(), "left-workspace");
+
+    let predicted = delayed("predictive", None);
+    let undelayed = run(&[("sensor.fk", "predictive")]);
+    assert_eq!(predicted.stop_reason.as_str(), "duration-reached");
+    let (with, without) = (
+        predicted.metrics.time_to_converge.unwrap(),
+        undelayed.metrics.time_to_converge.unwrap(),
+    );
+    // The loop is the delay-free one shifted by the delay (2 ms), and the same law.
+    assert!((with - without).abs() < 0.01, "{with} vs {without}");
+    assert!(predicted.metrics.max_estimate_error.unwrap() < 1e-6);
+}
