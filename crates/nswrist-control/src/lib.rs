@@ -140,12 +140,14 @@ mod actuators;
 mod controller;
 mod cycle;
 mod discontinuous;
+mod drive;
 mod error;
 mod implicit;
 mod law;
 mod multipass;
 pub mod names;
 mod params;
+mod predictive;
 mod rate;
 mod smc;
 mod super_twisting;
@@ -154,12 +156,16 @@ mod z2star;
 
 pub use actuators::{Actuators, Saturation};
 pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
-pub use cycle::{CycleError, LimbCommand, RobotCycle};
+pub use cycle::{CycleError, LimbCommand, PoseEstimator, RobotCycle};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
+pub use drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 pub use error::ControlError;
 pub use implicit::ImplicitSmc;
 pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
+pub use predictive::{
+    Covariance, EstimatorStatus, Predictive, PredictiveParams, START_STD, length_jacobian,
+};
 pub use rate::RateCommand;
 pub use smc::{
     AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
