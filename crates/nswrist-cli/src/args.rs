@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use nswrist_geometry::{Euler, Geometry, Sig};
 
 /// Parse `A,B,C` into three finite numbers; used by clap for `--euler` and friends.
@@ -91,4 +91,37 @@ pub fn short(text: &str) -> String {
     } else {
         format!("{}...", text.chars().take(40).collect::<String>())
     }
+}
+
+/// The partial results a merge reads: each path a file, or a folder whose `PREFIX*.json`
+/// files are taken in name order; at most `max` of them (a merge holds one per shard).
+pub fn shard_files(paths: &[PathBuf], prefix: &str, max: u64) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for p in paths {
+        if p.symlink_metadata().is_ok_and(|m| m.is_dir()) {
+            let mut here: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("cannot read directory {}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| {
+                    f.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| n.starts_with(prefix) && n.ends_with(".json"))
+                })
+                .collect();
+            here.sort();
+            if here.is_empty() {
+                bail!("{}: no {prefix}*.json inside", p.display());
+            }
+            files.extend(here);
+        } else {
+            files.push(p.clone());
+        }
+    }
+    if files.len() as u64 > max {
+        bail!(
+            "{} partial results given: a run has at most {max} shards",
+            files.len()
+        );
+    }
+    Ok(files)
 }

@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use nswrist_geometry::Sig;
 use nswrist_sim::input::{InputKind, read_text};
@@ -211,34 +210,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
 /// The partial results of `paths` (files, or folders of `partial-*.json`), each read
 /// bounded ([`InputKind::Partial`]) and checked on its own ([`Partial::from_json`]).
 fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<(String, Partial)>> {
-    let mut files = Vec::new();
-    for p in paths {
-        if p.symlink_metadata().is_ok_and(|m| m.is_dir()) {
-            let mut here: Vec<PathBuf> = std::fs::read_dir(p)
-                .with_context(|| format!("cannot read directory {}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| {
-                    f.file_name()
-                        .and_then(|n| n.to_str())
-                        .is_some_and(|n| n.starts_with("partial-") && n.ends_with(".json"))
-                })
-                .collect();
-            here.sort();
-            if here.is_empty() {
-                return Err(anyhow!("{}: no partial-*.json inside", p.display()));
-            }
-            files.extend(here);
-        } else {
-            files.push(p.clone());
-        }
-    }
-    if files.len() as u64 > nswrist_validate::MAX_SHARDS {
-        return Err(anyhow!(
-            "{} partial results given: a run has at most {} shards",
-            files.len(),
-            nswrist_validate::MAX_SHARDS
-        ));
-    }
+    let files = args::shard_files(paths, "partial-", nswrist_validate::MAX_SHARDS)?;
     files
         .iter()
         .map(|f| {

@@ -187,30 +187,7 @@ pub fn run(a: &WorkspaceArgs) -> Result<(), Failure> {
 }
 
 fn read_parts(paths: &[PathBuf]) -> anyhow::Result<Vec<WorkspacePartial>> {
-    let mut files = Vec::new();
-    for p in paths {
-        if p.is_dir() {
-            let mut here: Vec<PathBuf> = std::fs::read_dir(p)
-                .with_context(|| format!("cannot read directory {}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| {
-                    f.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
-                        n.starts_with("workspace-partial-") && n.ends_with(".json")
-                    })
-                })
-                .collect();
-            here.sort();
-            if here.is_empty() {
-                return Err(anyhow!(
-                    "{}: no workspace-partial-*.json inside",
-                    p.display()
-                ));
-            }
-            files.extend(here);
-        } else {
-            files.push(p.clone());
-        }
-    }
+    let files = args::shard_files(paths, "workspace-partial-", nswrist_design::MAX_SHARDS)?;
     files
         .iter()
         .map(|f| {
