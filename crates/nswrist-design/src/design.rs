@@ -526,12 +526,7 @@ fn search(
             .configure(|s| s.max_iters(spec.iterations))
             .run()
             .map_err(optimiser)?;
-        evaluations += result
-            .problem
-            .counts
-            .get("cost_count")
-            .copied()
-            .unwrap_or(0);
+        evaluations += cost_evaluations(&result.problem);
         let state = result.state();
         if let Some(p) = state.get_best_param() {
             if state.get_best_cost() < best_cost {
@@ -561,12 +556,7 @@ fn search(
             .configure(|s| s.max_iters(spec.polish_iterations))
             .run()
             .map_err(optimiser)?;
-        evaluations += result
-            .problem
-            .counts
-            .get("cost_count")
-            .copied()
-            .unwrap_or(0);
+        evaluations += cost_evaluations(&result.problem);
         let state = result.state();
         if let Some(p) = state.get_best_param() {
             if state.get_best_cost() < best_cost {
@@ -576,6 +566,11 @@ fn search(
         }
     }
     Ok((best, best_cost, evaluations))
+}
+
+/// The cost evaluations an argmin run counted on its problem.
+fn cost_evaluations<O>(problem: &argmin::core::Problem<O>) -> u64 {
+    problem.counts.get("cost_count").copied().unwrap_or(0)
 }
 
 /// Nelder–Mead is unbounded: it sees the cost of the point clamped into the box.
