@@ -219,8 +219,15 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
         (Some(&a), Some(&b)) => (a / 1.25, b * 1.25),
         _ => (1e-3, 1e-1),
     };
-    // Whole decades around the data.
-    let (d_lo, d_hi) = (y_lo.log10().floor() as i32, y_hi.log10().ceil() as i32);
+    // Whole decades around the data, and head room above it for the legend (upper left,
+    // one 20 px row an entry in a plot area of about 420 px), so that it covers no data.
+    let (d_lo, d_data) = (y_lo.log10().floor() as i32, y_hi.log10().ceil() as i32);
+    let many = bands.len() > 2;
+    let entries = if many { bands.len() } else { 2 * bands.len() };
+    let legend_share = (20.0 * entries as f64 + 22.0) / 420.0;
+    let span = f64::from((d_data - d_lo).max(1));
+    let head_room = (span * legend_share / (1.0 - legend_share)).ceil() as i32;
+    let d_hi = d_data + head_room;
     let decades: Vec<f64> = (d_lo..=d_hi).map(|d| 10f64.powi(d)).collect();
     let frame = Frame {
         figure,
@@ -234,6 +241,28 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
         .log_scale()
         .with_key_points(decades);
     let decade = |y: &f64| format!("1e{}", y.log10().round() as i32);
+    // Series drawn later would hide equal ones drawn before: each series' markers are
+    // rings a size smaller than the one before (coinciding points show as concentric
+    // rings) and its line thinner, and a series equal to an earlier one says so.
+    let mids = |points: &[Band]| -> Vec<(f64, f64)> {
+        points
+            .iter()
+            .filter(|b| positive(b.x) && positive(b.mid))
+            .map(|b| (b.x, b.mid))
+            .collect()
+    };
+    let same_as: Vec<Option<&str>> = bands
+        .iter()
+        .enumerate()
+        .map(|(i, (_, points, _))| {
+            let mine = mids(points);
+            bands[..i]
+                .iter()
+                .find(|(_, other, _)| coincide(&mine, &mids(other)))
+                .map(|(label, _, _)| *label)
+        })
+        .collect();
+    let n = bands.len() as i32;
     frame.draw(x, y, Some(&decade), |chart| {
         let grey = RGBColor(120, 120, 120);
         for (i, (label, points, order)) in bands.iter().enumerate() {
@@ -242,6 +271,8 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                 .iter()
                 .filter(|b| positive(b.x) && positive(b.mid))
                 .collect();
+            let ring = 3 + 2 * (n - 1 - i as i32);
+            let width = (1 + (n - 1 - i as i32)).clamp(1, 3) as u32;
             for b in &ok {
                 chart
                     .draw_series(std::iter::once(PathElement::new(
@@ -252,19 +283,25 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
             }
             let mid: Vec<(f64, f64)> = ok.iter().map(|b| (b.x, b.mid)).collect();
             // With many series the slope goes into the series' own legend entry.
-            let many = bands.len() > 2;
-            let text = if many {
-                format!("{label} (geometric mean, min-max; slope T^{order})")
+            let slope = tick(*order);
+            let mut text = if many {
+                format!("{label} (geometric mean, min-max; slope T^{slope})")
             } else {
                 format!("{label} (geometric mean, min-max)")
             };
+            if let Some(other) = same_as[i] {
+                text.push_str(&format!(", equal to {other}"));
+            }
             chart
-                .draw_series(LineSeries::new(mid.clone(), color.stroke_width(2)))
+                .draw_series(LineSeries::new(mid.clone(), color.stroke_width(width)))
                 .map_err(err)?
                 .label(text)
                 .legend(legend_mark(color.stroke_width(2)));
             chart
-                .draw_series(mid.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .draw_series(
+                    mid.iter()
+                        .map(|&p| Circle::new(p, ring, color.stroke_width(2))),
+                )
                 .map_err(err)?;
             // The reference slope through the point of smallest x, over the data's x.
             if let Some(&(x0, y0)) = mid.iter().min_by(|a, b| a.0.total_cmp(&b.0)) {
@@ -278,13 +315,22 @@ fn log_log(figure: &Figure, series: &[Plot]) -> Result<String, String> {
                     .map_err(err)?;
                 if !many {
                     dashed
-                        .label(format!("slope T^{order}"))
+                        .label(format!("slope T^{slope}"))
                         .legend(legend_mark(grey.into()));
                 }
             }
         }
         Ok(())
     })
+}
+
+/// Whether two series' central values are the same points (to 1e-9 relative).
+fn coincide(a: &[(f64, f64)], b: &[(f64, f64)]) -> bool {
+    !a.is_empty()
+        && a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| p.0 == q.0 && (p.1 - q.1).abs() <= 1e-9 * p.1.abs().max(q.1.abs()))
 }
 
 /// A viridis-like colour for a value: dark blue at 0, green at 6, yellow at 12 and beyond.
@@ -361,5 +407,55 @@ mod tests {
         assert_eq!(tick(-1e-17), "0");
         assert_eq!(tick(0.30000000000000004), "0.3");
         assert_eq!(tick(-0.5), "-0.5");
+    }
+
+    const FIGURE: Figure = Figure {
+        file: "t.svg",
+        title: "t",
+        x_label: "x",
+        y_label: "y",
+    };
+
+    fn series(label: &'static str, scale: f64, reference_order: f64) -> Plot {
+        Plot::LogLog {
+            figure: FIGURE,
+            label,
+            points: [0.01, 0.02, 0.04]
+                .iter()
+                .map(|&x| Band {
+                    x,
+                    mid: scale * x,
+                    min: 0.5 * scale * x,
+                    max: 2.0 * scale * x,
+                })
+                .collect(),
+            reference_order,
+        }
+    }
+
+    #[test]
+    fn log_log_names_coinciding_series_and_never_prints_minus_zero() {
+        let plots = [
+            series("first", 1.0, -0.0),
+            series("second", 3.0, 1.0),
+            series("third", 1.0, 1.0),
+        ];
+        let svg = figure_svg(&FIGURE, &plots).unwrap();
+        assert!(svg.contains("third (geometric mean, min-max; slope T^1), equal to first"));
+        assert!(!svg.contains("second (geometric mean, min-max; slope T^1), equal to"));
+        assert!(svg.contains("slope T^0)"), "{svg}");
+        assert!(!svg.contains("T^-0"));
+        // Concentric rings: the first series' markers are the largest.
+        assert!(svg.contains(r#"r="7""#) && svg.contains(r#"r="3""#));
+    }
+
+    #[test]
+    fn coincide_needs_the_same_points() {
+        let a = [(1.0, 2.0), (2.0, 4.0)];
+        assert!(coincide(&a, &a));
+        assert!(coincide(&a, &[(1.0, 2.0 + 1e-12), (2.0, 4.0)]));
+        assert!(!coincide(&a, &[(1.0, 2.0), (2.0, 4.1)]));
+        assert!(!coincide(&a, &a[..1]));
+        assert!(!coincide(&[], &[]));
     }
 }
