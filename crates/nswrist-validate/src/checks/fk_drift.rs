@@ -20,7 +20,8 @@ pub const DRIFT_PERIODS: [f64; 3] = [0.02, 0.01, 0.005];
 /// Draws of a trial's motion before one that stays well conditioned is taken.
 pub const MAX_DRAWS: usize = 64;
 /// A motion that passes a pose whose FK Newton matrix (the horizontal block of D⁻¹N) has
-/// a condition number above this is drawn again.
+/// a condition number above this at a 5 ms sample, or whose determinant changes sign
+/// between two samples (a crossing of the singular set), is drawn again.
 pub const MAX_MOTION_CONDITION: f64 = 1e3;
 /// The mean fitted order the screw method must show.
 pub const ORDER_SCREW: Within = Within(1.8, 2.2);
@@ -97,8 +98,9 @@ impl Check for FkDrift {
         // |α|, |β| ≤ c by construction (α and β follow their waves exactly; γ is free). A
         // motion is drawn again (from the same trial stream) only when it passes a pose
         // where the wrist's FK Newton matrix has a condition number above
-        // MAX_MOTION_CONDITION: there neither FK method is meant to work (the default
-        // wrist is singular near (0.7, −0.8, 2.09) inside its workspace).
+        // MAX_MOTION_CONDITION, or crosses its singular set between two samples: there
+        // neither FK method is meant to work (the default wrist is singular near
+        // (0.7, −0.8, 2.09) inside its workspace).
         let mut redrawn = 0;
         let (q0, [(a1, w1, p1), (a2, w2, p2)], truth) = loop {
             let c = bound;
@@ -133,11 +135,17 @@ impl Check for FkDrift {
                 }
                 truth.push(x);
             }
+            // The condition is judged at the samples, and a sign change of the block's
+            // determinant between two samples says the motion crossed the singular set
+            // in between, where a sample's condition can still look moderate (a crossing
+            // 2.8 ms after a sample reached 2.8e6 with both samples below 1e3).
+            let mut previous_sign = None;
             let conditioned = truth.iter().all(|x| {
-                Jacobian::at(&g, &Euler::from_array(*x).rotation())
-                    .horizontal()
-                    .condition()
-                    <= MAX_MOTION_CONDITION
+                let jacobian = Jacobian::at(&g, &Euler::from_array(*x).rotation());
+                let sign = jacobian.n().fixed_view::<2, 2>(0, 0).determinant() > 0.0;
+                let crossed = previous_sign.is_some_and(|p| p != sign);
+                previous_sign = Some(sign);
+                !crossed && jacobian.horizontal().condition() <= MAX_MOTION_CONDITION
             });
             // Bounded, so a wrist singular everywhere cannot loop for ever; such a motion
             // is then run as drawn and its refusals are reported.
@@ -222,7 +230,7 @@ impl Check for FkDrift {
                 "no FK step refused".into(),
                 "motions inside |alpha|, |beta| <= c by construction (the workspace bound of the base scenario), gamma0 in [-pi, pi]".into(),
                 format!(
-                    "a motion passing an FK Newton matrix of condition > {} is drawn again (at most {MAX_DRAWS} draws); redraws reported, not judged",
+                    "a motion passing an FK Newton matrix of condition > {} at a sample, or crossing its singular set between two, is drawn again (at most {MAX_DRAWS} draws); redraws reported, not judged",
                     nswrist_geometry::Sig(MAX_MOTION_CONDITION)
                 ),
             ],
@@ -275,4 +283,23 @@ fn drift_inputs(index: u64, q0: [f64; 3], waves: [[f64; 3]; 2], why: &str) -> Re
         q0[1],
         q0[2]
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Trial 255 of seed 2026 (a 10⁵-sample run) first drew a motion whose samples all had
+    /// a condition below 1e3 but which crossed the singular set 2.8 ms after one of them;
+    /// the screw method then refused a step at T = 0.02 s. The crossing is now seen and
+    /// the motion drawn again.
+    #[test]
+    fn a_motion_crossing_the_singular_set_between_samples_is_drawn_again() {
+        let cfg = Config::new(100_000, 2026).unwrap();
+        let (id, _) = super::super::find(FkDrift::NAME).unwrap();
+        let acc = FkDrift.trial(&cfg, 255, &mut trial::stream(2026, id, 255));
+        assert_eq!(acc.trials, 1);
+        assert!(acc.redrawn >= 1, "{acc:?}");
+        assert_eq!(acc.refused, 0, "{acc:?}");
+    }
 }
