@@ -1,7 +1,10 @@
 //! Project chores for nswrist, run as `cargo xtask <task>` (alias in `.cargo/config.toml`).
 //!
 //! The heavy work of a task runs in a release build of the real `nswrist` binary, never
-//! inside this debug-built helper, which has no dependencies of its own.
+//! inside this debug-built helper, whose only dependency is `serde_json` (to read
+//! rustdoc's JSON in `doc-coverage`).
+
+mod doc_coverage;
 
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
@@ -25,12 +28,26 @@ tasks:
                           Instruction counts (valgrind --tool=callgrind) of the FK
                           step, controller step, chain and robot samples and one
                           paper-smc run against benches/instructions.baseline.json
-                          (fails above +10%); --update writes a new baseline.";
+                          (fails above +10%); --update writes a new baseline.
+  doc-coverage [--missing] [CRATE...]
+                          Public items with a runnable doc example, per library crate
+                          (needs a nightly toolchain for rustdoc's JSON). Fails when
+                          a crate falls below its floor (the count it had reached);
+                          --missing lists the items without one.";
 
 /// The workspace root, found from this crate's manifest directory.
 fn project_root() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     dir.parent().map(PathBuf::from).unwrap_or(dir)
+}
+
+/// The workspace's target directory (`CARGO_TARGET_DIR`, else `target/`).
+fn target_dir() -> PathBuf {
+    let root = project_root();
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .map(|t| if t.is_absolute() { t } else { root.join(t) })
+        .unwrap_or_else(|| root.join("target"))
 }
 
 /// Build the release `nswrist` binary and return its path.
@@ -52,11 +69,7 @@ fn release_binary() -> Result<PathBuf, String> {
     if !status.success() {
         return Err("building the release nswrist binary failed".into());
     }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .map(|t| if t.is_absolute() { t } else { root.join(t) })
-        .unwrap_or_else(|| root.join("target"));
-    Ok(target
+    Ok(target_dir()
         .join("release")
         .join(format!("nswrist{}", std::env::consts::EXE_SUFFIX)))
 }
@@ -106,6 +119,7 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some(command @ ("validate" | "bench")) => run_release(command, &args[1..]),
         Some("instructions") => instructions(&args[1..]),
+        Some("doc-coverage") => doc_coverage::run(&project_root(), &target_dir(), &args[1..]),
         Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             ExitCode::SUCCESS
