@@ -8,7 +8,13 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-// The most controller and plan settings a configuration holds.
+// The version of this ABI: the layout of [`NswristConfig`] and [`NswristStatus`] and the
+// set of functions. Compare [`nswrist_abi_version`] with it to check that a header and
+// a library match. 1: the cycle with the incremental FK; 2: the predictive estimator,
+// the drives' fields, missing readings and the fault flags of the status.
+#define NSWRIST_ABI_VERSION 2
+
+// The most controller, plan and estimator settings a configuration holds.
 #define NSWRIST_MAX_SETTINGS 32
 
 // The room for a setting's key or text, with its terminating NUL.
@@ -31,8 +37,8 @@ typedef enum NswristError {
   // The start or the goal is outside the workspace |α|, |β| ≤ c, or the start's limb
   // lengths are outside the stroke, or the controller cannot start there.
   NSWRIST_ERROR_INFEASIBLE_START = 5,
-  // The incremental FK could not follow the readings (too large a jump, a singular
-  // pose).
+  // The estimator could not follow the readings or predict the pose (too large a
+  // jump, a singular pose).
   NSWRIST_ERROR_ESTIMATOR_FAILED = 6,
   // The controller refused its input (|β̂| ≥ π/2).
   NSWRIST_ERROR_CONTROLLER_FAILED = 7,
@@ -40,12 +46,19 @@ typedef enum NswristError {
   NSWRIST_ERROR_PANIC = 8,
 } NswristError;
 
-// The incremental forward kinematics (eqs. 6–7).
+// The estimator of the pose (the scenario's `sensor.fk`): the incremental forward
+// kinematics (eqs. 6–7) from the readings alone, or the predictive filter.
 typedef enum NswristFk {
-  // With the vertical Magnus term (the default).
+  // The incremental FK with the vertical Magnus term (the default).
   NSWRIST_FK_MAGNUS = 0,
-  // The paper's screw reading.
+  // The incremental FK, the paper's screw reading.
   NSWRIST_FK_SCREW = 1,
+  // The error-state Kalman filter on SO(3) (`nswrist_control::Predictive`): it predicts
+  // from the commanded limb rates through the drives' model ([`NswristConfig`]'s
+  // `actuator_*` and `sensor_delay`), corrects with the readings, refuses outliers,
+  // rides through missing readings ([`nswrist_cycle_step_missing`]) and reports a lost
+  // estimate. Its parameters are the `estimator.*` settings.
+  NSWRIST_FK_PREDICTIVE = 2,
 } NswristFk;
 
 // How the Euler rates become limb rates.
@@ -59,8 +72,8 @@ typedef enum NswristCommand {
 // An opaque cycle: made by [`nswrist_cycle_new`], freed by [`nswrist_cycle_free`].
 typedef struct NswristCycle NswristCycle;
 
-// One setting of the controller or its plan: a key of the scenario file's
-// `[controller]` or `[plan]` table with its value. Written by [`nswrist_config_set`] and
+// One setting of the controller, its plan or the predictive estimator: a key of the
+// scenario file's `[controller]`, `[plan]` or `[estimator]` table with its value. Written by [`nswrist_config_set`] and
 // [`nswrist_config_set_text`]; read it, do not write it.
 typedef struct NswristSetting {
   // The key, e.g. `controller.k1`, NUL-terminated.
@@ -95,13 +108,29 @@ typedef struct NswristConfig {
   double stroke[2];
   // Largest limb speed, m/s.
   double max_speed;
-  // The settings of the controller and its plan, in the order given; a key set twice
-  // keeps its last value. Without `controller.kind` the law is `hierarchical-smc`; a
-  // law's keys not set keep the law's defaults (those of the `robot-smc` scenario for
-  // the default law).
+  // The settings of the controller, its plan and the predictive estimator, in the
+  // order given; a key set twice keeps its last value. Without `controller.kind` the
+  // law is `hierarchical-smc`; a law's keys not set keep the law's defaults (those of
+  // the `robot-smc` scenario for the default law). `estimator.*` keys are refused
+  // unless `fk` is [`NswristFk::Predictive`]; those not set keep
+  // `nswrist_control::PredictiveParams`' defaults (`length_std` 1e-6 m, …).
   struct NswristSetting settings[NSWRIST_MAX_SETTINGS];
   // How many of `settings` are in use.
   uint32_t setting_count;
+  // The drives' first-order lag τ from the commanded to the actual limb rate, s (0:
+  // none; the scenario's `actuator.lag`). The predictive estimator predicts through
+  // it (unless `estimator.actuator_lag` is set); the incremental FK does not read it.
+  double actuator_lag;
+  // The largest change of the commanded limb rate per second, m/s² (0: none;
+  // `actuator.rate_limit`), as `actuator_lag` is read.
+  double actuator_rate_limit;
+  // Whole samples between a command and its effect, 0 ..= 32 (`actuator.delay`), as
+  // `actuator_lag` is read. The predictive estimator then gives the controller the
+  // pose at which its command takes effect.
+  uint32_t actuator_delay;
+  // How many samples old the readings are, 0 ..= 32 (`sensor.delay`), as
+  // `actuator_lag` is read.
+  uint32_t sensor_delay;
 } NswristConfig;
 
 // What one sample did.
@@ -116,6 +145,21 @@ typedef struct NswristStatus {
   bool speed_saturated;
   // A stroke end cut the command of a limb.
   bool stroke_saturated;
+  // This sample's readings were missing ([`nswrist_cycle_step_missing`]): the estimate
+  // is a prediction (the predictive filter) or the last one (the incremental FK).
+  bool reading_missing;
+  // The predictive filter's innovation test refused this sample's readings as an
+  // outlier.
+  bool outlier_rejected;
+  // The predictive filter's uncertainty passed `estimator.lost_bound`: the rates are
+  // zero and the controller was not called.
+  bool estimate_lost;
+  // Samples in a row, this one included, whose readings did not correct the estimate
+  // (missing or refused); 0 when this sample's did.
+  uint32_t prediction_only;
+  // The predicted standard deviation of the estimate's angle, rad (the predictive
+  // filter's √trace P_δθ; 0 for the incremental FK).
+  double uncertainty;
 } NswristStatus;
 
 #ifdef __cplusplus
@@ -128,8 +172,9 @@ extern "C" {
 // `out` is null or points to writable memory for one [`NswristConfig`].
 enum NswristError nswrist_config_default(struct NswristConfig *out);
 
-// Set the controller or plan setting `key` (e.g. `"controller.k1"`, `"plan.duration"`,
-// `"controller.poles[0]"`) of `*config` to the number `value`. The key and its value are
+// Set the controller, plan or estimator setting `key` (e.g. `"controller.k1"`,
+// `"plan.duration"`, `"controller.poles[0]"`, `"estimator.lost_bound"`) of `*config` to
+// the number `value`. The key and its value are
 // checked by [`nswrist_cycle_new`], as a scenario file's.
 //
 // # Safety
@@ -156,9 +201,10 @@ enum NswristError nswrist_cycle_new(const struct NswristConfig *config, struct N
 
 // Take the sample at time `t` (s; the controller's clock, k·Ts on a regular loop).
 //
-// `readings` are the two encoder readings, m; `rates_out` receives the limb rates to
-// hold until the next sample, m/s; `status_out` (may be null) receives the status. On an
-// error nothing is written to `rates_out`: hold the actuators still.
+// `readings` are the two encoder readings, m (finite: a NaN is an error, not a missing
+// reading; for that call [`nswrist_cycle_step_missing`]); `rates_out` receives the limb
+// rates to hold until the next sample, m/s; `status_out` (may be null) receives the
+// status. On an error nothing is written to `rates_out`: hold the actuators still.
 //
 // # Safety
 // `cycle` is null or a live cycle from [`nswrist_cycle_new`], used by one thread at a
@@ -169,6 +215,25 @@ enum NswristError nswrist_cycle_step(struct NswristCycle *cycle,
                                      const double *readings,
                                      double *rates_out,
                                      struct NswristStatus *status_out);
+
+// Take the sample at time `t` (s) without readings: this sample's are missing (a
+// dropped packet, an encoder that did not answer). The predictive filter
+// ([`NswristFk::Predictive`]) predicts the pose from the rates it commanded; the
+// incremental FK keeps its last estimate. The status has `reading_missing` set and
+// counts the samples without a correction in `prediction_only`; once the filter's
+// uncertainty passes `estimator.lost_bound` the rates are zero (`estimate_lost`).
+// `rates_out` and `status_out` as [`nswrist_cycle_step`]'s.
+//
+// # Safety
+// As [`nswrist_cycle_step`], without `readings`.
+enum NswristError nswrist_cycle_step_missing(struct NswristCycle *cycle,
+                                             double t,
+                                             double *rates_out,
+                                             struct NswristStatus *status_out);
+
+// The ABI version of this library, [`NSWRIST_ABI_VERSION`] of the header it was built
+// with: a program compiled against another header must not use it.
+uint32_t nswrist_abi_version(void);
 
 // Free a cycle. Null is allowed and does nothing.
 //

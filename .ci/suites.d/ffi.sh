@@ -23,7 +23,7 @@ fi
 
 out=target/ffi
 mkdir -p "$out"
-echo "-- the C program: replay of robot-smc's and robot-plan-track's limb lengths (and robot-smc's under the chattering-free laws), every error code, stack"
+echo "-- the C program: replay of robot-smc's and robot-plan-track's limb lengths (and robot-smc's under the chattering-free laws, and with the predictive estimator through dropouts), dropout loops, every error code, stack"
 target/release/nswrist simulate --scenario robot-smc --out "$out/robot-smc" >/dev/null || exit 1
 target/release/nswrist simulate --scenario robot-plan-track --out "$out/robot-plan-track" >/dev/null || exit 1
 kinds=()
@@ -32,6 +32,11 @@ for kind in implicit-smc super-twisting-smc; do
     --out "$out/robot-smc-$kind" >/dev/null || exit 1
   kinds+=("$kind" "$out/robot-smc-$kind/trace.csv")
 done
+# Bursts of up to 20 missing readings under the predictive estimator (the C test of a dropout).
+target/release/nswrist simulate --scenario robot-smc --set sensor.fk=predictive \
+  --set sensor.dropout=0.01 --set sensor.dropout_burst=20 \
+  --out "$out/robot-smc-dropouts" >/dev/null || exit 1
+kinds+=(--predictive "$out/robot-smc-dropouts/trace.csv")
 gcc -std=gnu11 -O2 -Wall -Wextra -Werror -Iinclude crates/nswrist-ffi/tests/c/replay.c \
   target/release/libnswrist_ffi.a -lpthread -ldl -lm -o "$out/replay" || exit 1
 "$out/replay" "$out/robot-smc/trace.csv" "$out/robot-plan-track/trace.csv" "${kinds[@]}" | tee "$out/replay.log"

@@ -1,9 +1,13 @@
 //! A C configuration to the robot-side cycle of `nswrist-control` ([`RobotCycle`]), and
-//! its step with the codes of the C ABI. The cycle itself (readings → FK → controller →
-//! rate command → limits) is `RobotCycle::step`: nothing of it is written here.
+//! its step with the codes of the C ABI. The cycle itself (readings → estimator →
+//! controller → rate command → limits) is `RobotCycle::step`: nothing of it is written
+//! here.
 
 use nalgebra::{Vector2, Vector3};
-use nswrist_control::{Actuators, Controller, CycleError, Law, RateCommand, RobotCycle};
+use nswrist_control::{
+    Actuators, Controller, CycleError, DriveParams, Law, MAX_DELAY, PoseEstimator, Predictive,
+    RateCommand, RobotCycle,
+};
 use nswrist_geometry::{Euler, Geometry, WorkspaceBound};
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 use nswrist_plan::Plan;
@@ -20,7 +24,12 @@ fn finite(values: &[f64]) -> bool {
 
 /// Validate a configuration and build the cycle at its start pose.
 pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cycle, NswristError> {
-    let numbers = [c.sample_time, c.max_speed];
+    let numbers = [
+        c.sample_time,
+        c.max_speed,
+        c.actuator_lag,
+        c.actuator_rate_limit,
+    ];
     if !finite(&numbers)
         || !finite(&c.goal)
         || !finite(&c.start)
@@ -42,9 +51,22 @@ pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cyc
         return Err(NswristError::InvalidParameter);
     }
     let method = match c.fk {
-        NswristFk::Magnus => FkMethod::Magnus,
-        NswristFk::Screw => FkMethod::Screw,
+        NswristFk::Magnus => Some(FkMethod::Magnus),
+        NswristFk::Screw => Some(FkMethod::Screw),
+        NswristFk::Predictive => None,
     };
+    // The robot's drives and sensor, checked whichever estimator reads them.
+    let drive = DriveParams {
+        lag: c.actuator_lag,
+        delay: c.actuator_delay as usize,
+        rate_limit: c.actuator_rate_limit,
+    };
+    drive
+        .validate()
+        .map_err(|_| NswristError::InvalidParameter)?;
+    if c.sensor_delay as usize > MAX_DELAY {
+        return Err(NswristError::InvalidParameter);
+    }
     let command = match c.command {
         NswristCommand::Exact => RateCommand::Exact,
         NswristCommand::Jacobian => RateCommand::Jacobian,
@@ -83,22 +105,45 @@ pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cyc
     if !actuators.within_stroke(&limb_lengths(&geometry, &r0)) {
         return Err(NswristError::InfeasibleStart);
     }
-    let estimator = Estimator::new(geometry, r0, method, EstimatorOptions::default())
-        .map_err(|_| NswristError::InfeasibleStart)?;
+    let estimator: PoseEstimator = match method {
+        // `estimator.*` is the predictive filter's table: refused as the scenario does.
+        Some(_) if settings::has_estimator(settings) => {
+            return Err(NswristError::InvalidParameter);
+        }
+        Some(method) => Estimator::new(geometry, r0, method, EstimatorOptions::default())
+            .map_err(|_| NswristError::InfeasibleStart)?
+            .into(),
+        None => {
+            let devices = [
+                ("sensor_delay", f64::from(c.sensor_delay)),
+                ("actuator_lag", c.actuator_lag),
+                ("actuator_delay", f64::from(c.actuator_delay)),
+                ("actuator_rate_limit", c.actuator_rate_limit),
+            ];
+            let params = settings::estimator(settings, devices)
+                .map_err(|_| NswristError::InvalidParameter)?;
+            Predictive::new(geometry, r0, params, c.sample_time)
+                .map_err(|_| NswristError::InvalidParameter)?
+                .into()
+        }
+    };
     RobotCycle::new(estimator, law, command, actuators, c.sample_time)
         .map_err(|_| NswristError::InvalidParameter)
 }
 
-/// One sample at time `t` (s): the encoder readings (m, zero offsets removed) in, the
-/// limb rates to hold until the next sample (m/s) out, with the status.
+/// One sample at time `t` (s): the encoder readings (m, zero offsets removed; `None`
+/// when they are missing) in, the limb rates to hold until the next sample (m/s) out,
+/// with the status.
 pub(crate) fn step(
     cycle: &mut Cycle,
     t: f64,
-    readings: [f64; 2],
+    readings: Option<[f64; 2]>,
 ) -> Result<([f64; 2], NswristStatus), NswristError> {
-    if !t.is_finite() || !finite(&readings) {
+    if !t.is_finite() || readings.is_some_and(|r| !finite(&r)) {
         return Err(NswristError::NotFinite);
     }
+    // `RobotCycle::step` reads NaN as missing.
+    let readings = readings.unwrap_or([f64::NAN; 2]);
     let command = cycle
         .step(t, &Vector2::from(readings))
         .map_err(|e| match e {
@@ -113,6 +158,11 @@ pub(crate) fn step(
             stage: i32::from(command.status.stage.unwrap_or(0)),
             speed_saturated: command.saturation.speed,
             stroke_saturated: command.saturation.stroke,
+            reading_missing: command.estimator.reading_missing,
+            outlier_rejected: command.estimator.outlier_rejected,
+            estimate_lost: command.estimator.estimate_lost,
+            prediction_only: command.estimator.prediction_only,
+            uncertainty: command.estimator.uncertainty,
         },
     ))
 }

@@ -14,15 +14,25 @@
 //!   text), `controller.poles[0]`, and for tracking the plan it follows, `plan.duration`,
 //!   `plan.c`, …. They are read with the scenario file's own types, so a law added to
 //!   `nswrist-control` is available here without a change to this crate.
+//! - The estimator: [`NswristConfig::fk`] chooses the incremental FK (eqs. 6–7, Magnus or
+//!   screw) or the predictive filter ([`NswristFk::Predictive`], the scenario's
+//!   `sensor.fk = "predictive"`), whose parameters are the `estimator.*` settings
+//!   (`estimator.length_std`, `estimator.lost_bound`, …, the scenario's `[estimator]`
+//!   table) and whose model of the drives is the configuration's `actuator_lag`,
+//!   `actuator_delay`, `actuator_rate_limit` and `sensor_delay` (the scenario's
+//!   `actuator.*` and `sensor.delay`; zero, the defaults, is today's ideal robot).
 //! - [`nswrist_cycle_new`] validates the configuration and builds the cycle at the start
 //!   pose.
 //! - [`nswrist_cycle_step`] takes one sample: limb-length readings in (m, encoder zero
 //!   offsets removed), limb rates to hold over the next sample out (m/s), and an
-//!   [`NswristStatus`] (estimate, Euler rates, stage, saturation). Inside:
-//!   `RobotCycle::step`, the one composition of the incremental FK (eqs. 6–7), the
-//!   controller, the rate command (eqs. 10–15 or their secant) and the actuators' limits,
-//!   which the simulator's robot plant calls too, so the rates are the simulator's.
-//! - [`nswrist_cycle_free`], [`nswrist_error_message`].
+//!   [`NswristStatus`] (estimate, Euler rates, stage, saturation, and the fault flags:
+//!   reading missing, outlier refused, samples on the prediction alone, estimate lost).
+//!   [`nswrist_cycle_step_missing`] takes a sample whose readings are missing. Inside:
+//!   `RobotCycle::step`, the one composition of the estimator, the controller, the rate
+//!   command (eqs. 10–15 or their secant) and the actuators' limits, which the
+//!   simulator's robot plant calls too, so the rates are the simulator's.
+//! - [`nswrist_cycle_free`], [`nswrist_error_message`], [`nswrist_abi_version`]
+//!   ([`NSWRIST_ABI_VERSION`]).
 //!
 //! The FMU of the closed loop is the crate `nswrist-fmu`.
 //!
@@ -70,8 +80,8 @@ pub enum NswristError {
     /// The start or the goal is outside the workspace |α|, |β| ≤ c, or the start's limb
     /// lengths are outside the stroke, or the controller cannot start there.
     InfeasibleStart = 5,
-    /// The incremental FK could not follow the readings (too large a jump, a singular
-    /// pose).
+    /// The estimator could not follow the readings or predict the pose (too large a
+    /// jump, a singular pose).
     EstimatorFailed = 6,
     /// The controller refused its input (|β̂| ≥ π/2).
     ControllerFailed = 7,
@@ -79,14 +89,21 @@ pub enum NswristError {
     Panic = 8,
 }
 
-/// The incremental forward kinematics (eqs. 6–7).
+/// The estimator of the pose (the scenario's `sensor.fk`): the incremental forward
+/// kinematics (eqs. 6–7) from the readings alone, or the predictive filter.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NswristFk {
-    /// With the vertical Magnus term (the default).
+    /// The incremental FK with the vertical Magnus term (the default).
     Magnus = 0,
-    /// The paper's screw reading.
+    /// The incremental FK, the paper's screw reading.
     Screw = 1,
+    /// The error-state Kalman filter on SO(3) (`nswrist_control::Predictive`): it predicts
+    /// from the commanded limb rates through the drives' model ([`NswristConfig`]'s
+    /// `actuator_*` and `sensor_delay`), corrects with the readings, refuses outliers,
+    /// rides through missing readings ([`nswrist_cycle_step_missing`]) and reports a lost
+    /// estimate. Its parameters are the `estimator.*` settings.
+    Predictive = 2,
 }
 
 /// How the Euler rates become limb rates.
@@ -99,14 +116,20 @@ pub enum NswristCommand {
     Jacobian = 1,
 }
 
-/// The most controller and plan settings a configuration holds.
+/// The version of this ABI: the layout of [`NswristConfig`] and [`NswristStatus`] and the
+/// set of functions. Compare [`nswrist_abi_version`] with it to check that a header and
+/// a library match. 1: the cycle with the incremental FK; 2: the predictive estimator,
+/// the drives' fields, missing readings and the fault flags of the status.
+pub const NSWRIST_ABI_VERSION: u32 = 2;
+
+/// The most controller, plan and estimator settings a configuration holds.
 pub const NSWRIST_MAX_SETTINGS: usize = 32;
 
 /// The room for a setting's key or text, with its terminating NUL.
 pub const NSWRIST_SETTING_LEN: usize = 40;
 
-/// One setting of the controller or its plan: a key of the scenario file's
-/// `[controller]` or `[plan]` table with its value. Written by [`nswrist_config_set`] and
+/// One setting of the controller, its plan or the predictive estimator: a key of the
+/// scenario file's `[controller]`, `[plan]` or `[estimator]` table with its value. Written by [`nswrist_config_set`] and
 /// [`nswrist_config_set_text`]; read it, do not write it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -145,13 +168,29 @@ pub struct NswristConfig {
     pub stroke: [f64; 2],
     /// Largest limb speed, m/s.
     pub max_speed: f64,
-    /// The settings of the controller and its plan, in the order given; a key set twice
-    /// keeps its last value. Without `controller.kind` the law is `hierarchical-smc`; a
-    /// law's keys not set keep the law's defaults (those of the `robot-smc` scenario for
-    /// the default law).
+    /// The settings of the controller, its plan and the predictive estimator, in the
+    /// order given; a key set twice keeps its last value. Without `controller.kind` the
+    /// law is `hierarchical-smc`; a law's keys not set keep the law's defaults (those of
+    /// the `robot-smc` scenario for the default law). `estimator.*` keys are refused
+    /// unless `fk` is [`NswristFk::Predictive`]; those not set keep
+    /// `nswrist_control::PredictiveParams`' defaults (`length_std` 1e-6 m, …).
     pub settings: [NswristSetting; NSWRIST_MAX_SETTINGS],
     /// How many of `settings` are in use.
     pub setting_count: u32,
+    /// The drives' first-order lag τ from the commanded to the actual limb rate, s (0:
+    /// none; the scenario's `actuator.lag`). The predictive estimator predicts through
+    /// it (unless `estimator.actuator_lag` is set); the incremental FK does not read it.
+    pub actuator_lag: f64,
+    /// The largest change of the commanded limb rate per second, m/s² (0: none;
+    /// `actuator.rate_limit`), as `actuator_lag` is read.
+    pub actuator_rate_limit: f64,
+    /// Whole samples between a command and its effect, 0 ..= 32 (`actuator.delay`), as
+    /// `actuator_lag` is read. The predictive estimator then gives the controller the
+    /// pose at which its command takes effect.
+    pub actuator_delay: u32,
+    /// How many samples old the readings are, 0 ..= 32 (`sensor.delay`), as
+    /// `actuator_lag` is read.
+    pub sensor_delay: u32,
 }
 
 /// What one sample did.
@@ -168,6 +207,21 @@ pub struct NswristStatus {
     pub speed_saturated: bool,
     /// A stroke end cut the command of a limb.
     pub stroke_saturated: bool,
+    /// This sample's readings were missing ([`nswrist_cycle_step_missing`]): the estimate
+    /// is a prediction (the predictive filter) or the last one (the incremental FK).
+    pub reading_missing: bool,
+    /// The predictive filter's innovation test refused this sample's readings as an
+    /// outlier.
+    pub outlier_rejected: bool,
+    /// The predictive filter's uncertainty passed `estimator.lost_bound`: the rates are
+    /// zero and the controller was not called.
+    pub estimate_lost: bool,
+    /// Samples in a row, this one included, whose readings did not correct the estimate
+    /// (missing or refused); 0 when this sample's did.
+    pub prediction_only: u32,
+    /// The predicted standard deviation of the estimate's angle, rad (the predictive
+    /// filter's √trace P_δθ; 0 for the incremental FK).
+    pub uncertainty: f64,
 }
 
 /// An opaque cycle: made by [`nswrist_cycle_new`], freed by [`nswrist_cycle_free`].
@@ -206,6 +260,10 @@ impl Default for NswristConfig {
             max_speed: 1.0,
             settings: [empty; NSWRIST_MAX_SETTINGS],
             setting_count: 0,
+            actuator_lag: 0.0,
+            actuator_rate_limit: 0.0,
+            actuator_delay: 0,
+            sensor_delay: 0,
         }
     }
 }
@@ -236,7 +294,10 @@ fn from_field(field: &[c_char; NSWRIST_SETTING_LEN]) -> Option<String> {
 impl NswristConfig {
     /// Set `key` to `value` (a number) or `text`, replacing an earlier value of the key.
     fn set(&mut self, key: &str, value: f64, text: &str) -> NswristError {
-        if !(key.starts_with("controller.") || key.starts_with("plan.")) {
+        if !["controller.", "plan.", "estimator."]
+            .iter()
+            .any(|table| key.starts_with(table))
+        {
             return NswristError::InvalidParameter;
         }
         let (Some(k), Some(t)) = (to_field(key), to_field(text)) else {
@@ -294,8 +355,9 @@ pub unsafe extern "C" fn nswrist_config_default(out: *mut NswristConfig) -> Nswr
     })
 }
 
-/// Set the controller or plan setting `key` (e.g. `"controller.k1"`, `"plan.duration"`,
-/// `"controller.poles[0]"`) of `*config` to the number `value`. The key and its value are
+/// Set the controller, plan or estimator setting `key` (e.g. `"controller.k1"`,
+/// `"plan.duration"`, `"controller.poles[0]"`, `"estimator.lost_bound"`) of `*config` to
+/// the number `value`. The key and its value are
 /// checked by [`nswrist_cycle_new`], as a scenario file's.
 ///
 /// # Safety
@@ -378,7 +440,7 @@ unsafe fn read_config(config: *const NswristConfig) -> Result<NswristConfig, Nsw
         unsafe { base.add(offset).cast::<i32>().read_unaligned() }
     };
     let ok = [
-        (offset_of!(NswristConfig, fk), 1),
+        (offset_of!(NswristConfig, fk), 2),
         (offset_of!(NswristConfig, command), 1),
     ]
     .iter()
@@ -435,9 +497,10 @@ pub unsafe extern "C" fn nswrist_cycle_new(
 
 /// Take the sample at time `t` (s; the controller's clock, k·Ts on a regular loop).
 ///
-/// `readings` are the two encoder readings, m; `rates_out` receives the limb rates to
-/// hold until the next sample, m/s; `status_out` (may be null) receives the status. On an
-/// error nothing is written to `rates_out`: hold the actuators still.
+/// `readings` are the two encoder readings, m (finite: a NaN is an error, not a missing
+/// reading; for that call [`nswrist_cycle_step_missing`]); `rates_out` receives the limb
+/// rates to hold until the next sample, m/s; `status_out` (may be null) receives the
+/// status. On an error nothing is written to `rates_out`: hold the actuators still.
 ///
 /// # Safety
 /// `cycle` is null or a live cycle from [`nswrist_cycle_new`], used by one thread at a
@@ -451,7 +514,48 @@ pub unsafe extern "C" fn nswrist_cycle_step(
     rates_out: *mut f64,
     status_out: *mut NswristStatus,
 ) -> NswristError {
-    if cycle.is_null() || readings.is_null() || rates_out.is_null() {
+    if readings.is_null() {
+        return NswristError::NullPointer;
+    }
+    // SAFETY: 2 readable doubles (caller).
+    let input = unsafe { [readings.read_unaligned(), readings.add(1).read_unaligned()] };
+    // SAFETY: as the caller promises.
+    unsafe { step_with(cycle, t, Some(input), rates_out, status_out) }
+}
+
+/// Take the sample at time `t` (s) without readings: this sample's are missing (a
+/// dropped packet, an encoder that did not answer). The predictive filter
+/// ([`NswristFk::Predictive`]) predicts the pose from the rates it commanded; the
+/// incremental FK keeps its last estimate. The status has `reading_missing` set and
+/// counts the samples without a correction in `prediction_only`; once the filter's
+/// uncertainty passes `estimator.lost_bound` the rates are zero (`estimate_lost`).
+/// `rates_out` and `status_out` as [`nswrist_cycle_step`]'s.
+///
+/// # Safety
+/// As [`nswrist_cycle_step`], without `readings`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn nswrist_cycle_step_missing(
+    cycle: *mut NswristCycle,
+    t: f64,
+    rates_out: *mut f64,
+    status_out: *mut NswristStatus,
+) -> NswristError {
+    // SAFETY: as the caller promises.
+    unsafe { step_with(cycle, t, None, rates_out, status_out) }
+}
+
+/// The body of the two steps; `readings` `None` when they are missing.
+///
+/// # Safety
+/// As [`nswrist_cycle_step`].
+unsafe fn step_with(
+    cycle: *mut NswristCycle,
+    t: f64,
+    readings: Option<[f64; 2]>,
+    rates_out: *mut f64,
+    status_out: *mut NswristStatus,
+) -> NswristError {
+    if cycle.is_null() || rates_out.is_null() {
         return NswristError::NullPointer;
     }
     // SAFETY: non-null, live and not shared across threads (caller).
@@ -459,9 +563,9 @@ pub unsafe extern "C" fn nswrist_cycle_step(
     if cycle.poisoned {
         return NswristError::Panic;
     }
-    // SAFETY: 2 readable doubles (caller).
-    let input = unsafe { [readings.read_unaligned(), readings.add(1).read_unaligned()] };
-    let result = catch_unwind(AssertUnwindSafe(|| cycle::step(&mut cycle.inner, t, input)));
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        cycle::step(&mut cycle.inner, t, readings)
+    }));
     match result {
         Ok(Ok((rates, status))) => {
             // SAFETY: 2 writable doubles, and a writable status when non-null (caller).
@@ -480,6 +584,13 @@ pub unsafe extern "C" fn nswrist_cycle_step(
             NswristError::Panic
         }
     }
+}
+
+/// The ABI version of this library, [`NSWRIST_ABI_VERSION`] of the header it was built
+/// with: a program compiled against another header must not use it.
+#[unsafe(no_mangle)]
+pub extern "C" fn nswrist_abi_version() -> u32 {
+    NSWRIST_ABI_VERSION
 }
 
 /// Free a cycle. Null is allowed and does nothing.
@@ -507,9 +618,9 @@ pub extern "C" fn nswrist_error_message(code: i32) -> *const c_char {
         1 => b"a pointer argument is null\0",
         2 => b"a number is NaN or infinite\0",
         3 => b"invalid geometry: the joints do not make a valid wrist\0",
-        4 => b"invalid parameter: a gain, the sample time, the workspace bound, the stroke, the speed limit or an enum field is out of range\0",
+        4 => b"invalid parameter: a gain, the sample time, the workspace bound, the stroke, the speed limit, a drive's or the estimator's parameter or an enum field is out of range\0",
         5 => b"infeasible start: the start or goal is outside the workspace, or the start is outside the stroke\0",
-        6 => b"the incremental forward kinematics could not follow the readings\0",
+        6 => b"the estimator could not follow the readings or predict the pose\0",
         7 => b"the controller refused its input (|beta| >= pi/2)\0",
         8 => b"internal error: the library panicked (caught); free the cycle\0",
         _ => b"unknown error code\0",

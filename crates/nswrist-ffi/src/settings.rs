@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 
-use nswrist_control::ControllerSpec;
+use nswrist_control::{ControllerSpec, PredictiveParams};
 use nswrist_plan::PlanSpec;
 use serde::Deserialize;
 use serde::de::value::{Error, MapDeserializer, SeqDeserializer};
@@ -54,8 +54,34 @@ impl<'de> de::Deserializer<'de> for ValueDeserializer {
         }
     }
 
+    // Counts (`estimator.max_rejections`, `estimator.sensor_delay`): C passes a double,
+    // taken when it is a whole number; anything else is the visitor's type error.
+    fn deserialize_u64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Error> {
+        match self.0 {
+            // 2^64 is exact as an f64; below it every whole f64 converts exactly.
+            Value::Number(x)
+                if x.fract() == 0.0 && (0.0..18_446_744_073_709_551_616.0).contains(&x) =>
+            {
+                visitor.visit_u64(x as u64)
+            }
+            other => ValueDeserializer(other).deserialize_any(visitor),
+        }
+    }
+
+    fn deserialize_u32<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Error> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_u16<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Error> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_u8<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Error> {
+        self.deserialize_u64(visitor)
+    }
+
     serde::forward_to_deserialize_any! {
-        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        bool i8 i16 i32 i64 i128 u128 f32 f64 char str string bytes byte_buf
         option unit unit_struct newtype_struct seq tuple tuple_struct map struct
         identifier ignored_any
     }
@@ -128,6 +154,35 @@ pub(crate) fn plan(settings: &[(String, Value)]) -> Result<Option<PlanSpec>, Str
         .map_err(|e| e.to_string())
 }
 
+/// True when any `estimator.*` setting was given.
+pub(crate) fn has_estimator(settings: &[(String, Value)]) -> bool {
+    settings
+        .iter()
+        .any(|(key, _)| key.starts_with("estimator."))
+}
+
+/// The predictive estimator's parameters: the `estimator.*` settings over `devices` (the
+/// drives' and the sensor's delays as the configuration gives them: `sensor_delay`,
+/// `actuator_lag`, `actuator_delay`, `actuator_rate_limit`) and
+/// `PredictiveParams::default()` for the rest, as a scenario's `[estimator]` table is
+/// read over its `[actuator]` and `[sensor]`. Not validated here (`Predictive::new` does).
+///
+/// # Errors
+/// The serde message (an unknown key, a count that is not a whole number).
+pub(crate) fn estimator(
+    settings: &[(String, Value)],
+    devices: [(&str, f64); 4],
+) -> Result<PredictiveParams, String> {
+    let mut fields = table(settings, "estimator.")?;
+    for (key, value) in devices {
+        fields
+            .entry(key.to_string())
+            .or_insert(Value::Number(value));
+    }
+    PredictiveParams::deserialize(MapDeserializer::<_, Error>::new(fields.into_iter()))
+        .map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -184,5 +239,52 @@ mod tests {
             plan(&energy).map(|p| p.map(|p| p.objective)),
             Ok(Some(nswrist_plan::Objective::Energy))
         );
+    }
+
+    #[test]
+    fn estimator_settings_read_over_the_devices_and_the_defaults() {
+        let none = [
+            ("sensor_delay", 0.0),
+            ("actuator_lag", 0.0),
+            ("actuator_delay", 0.0),
+            ("actuator_rate_limit", 0.0),
+        ];
+        assert_eq!(estimator(&[], none), Ok(PredictiveParams::default()));
+        assert!(!has_estimator(&[]));
+        let devices = [
+            ("sensor_delay", 2.0),
+            ("actuator_lag", 0.01),
+            ("actuator_delay", 3.0),
+            ("actuator_rate_limit", 50.0),
+        ];
+        let s = set(&[
+            ("estimator.length_std", Value::Number(1e-5)),
+            ("estimator.max_rejections", Value::Number(5.0)),
+            ("estimator.actuator_delay", Value::Number(1.0)),
+        ]);
+        assert!(has_estimator(&s));
+        assert_eq!(
+            estimator(&s, devices),
+            Ok(PredictiveParams {
+                length_std: 1e-5,
+                max_rejections: 5,
+                sensor_delay: 2,
+                actuator_lag: 0.01,
+                // The setting wins over the configuration's drive.
+                actuator_delay: 1,
+                actuator_rate_limit: 50.0,
+                ..PredictiveParams::default()
+            })
+        );
+        for bad in [
+            ("estimator.max_rejections", Value::Number(2.5)),
+            ("estimator.sensor_delay", Value::Number(-1.0)),
+            ("estimator.gates", Value::Number(1.0)),
+            ("estimator.gate", Value::Text("wide".into())),
+        ] {
+            let key = bad.0;
+            let e = estimator(&set(&[bad]), none);
+            assert!(e.is_err(), "{key}: {e:?}");
+        }
     }
 }

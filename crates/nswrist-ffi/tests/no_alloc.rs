@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used, clippy::undocumented_unsafe_blocks)]
 
 use nswrist_ffi::{
-    NswristConfig, NswristCycle, NswristError, NswristStatus, nswrist_config_default,
-    nswrist_cycle_free, nswrist_cycle_new, nswrist_cycle_step,
+    NswristConfig, NswristCycle, NswristError, NswristFk, NswristStatus, nswrist_config_default,
+    nswrist_cycle_free, nswrist_cycle_new, nswrist_cycle_step, nswrist_cycle_step_missing,
 };
 
 fn new_cycle(config: &NswristConfig) -> *mut NswristCycle {
@@ -58,6 +58,52 @@ fn a_sample_allocates_nothing() {
         std::hint::black_box(vec![1u8; 8]);
     });
     assert_eq!(counted.count_total, 1);
+    // SAFETY: from nswrist_cycle_new.
+    unsafe { nswrist_cycle_free(cycle) };
+}
+
+/// The same with the predictive estimator on drives with a delay, through missing
+/// readings (every tenth sample).
+#[test]
+fn a_sample_of_the_predictive_estimator_allocates_nothing() {
+    let config = NswristConfig {
+        fk: NswristFk::Predictive,
+        actuator_delay: 2,
+        ..NswristConfig::default()
+    };
+    let cycle = new_cycle(&config);
+    let geometry = nswrist_geometry::Geometry::default();
+    let start = nswrist_geometry::Euler::from_array(config.start).rotation();
+    let mut d: [f64; 2] = nswrist_kinematics::limb_lengths(&geometry, &start).into();
+    let mut missing = 0;
+    let mut delayed = [[0.0; 2]; 2];
+    let counted = allocation_counter::measure(|| {
+        for k in 0..3000 {
+            let t = k as f64 * config.sample_time;
+            let (rates, status) = if k % 10 == 9 {
+                let mut rates = [0.0; 2];
+                let mut status = NswristStatus::default();
+                // SAFETY: a live cycle and valid arrays.
+                let e = unsafe {
+                    nswrist_cycle_step_missing(cycle, t, rates.as_mut_ptr(), &mut status)
+                };
+                assert_eq!(e, NswristError::Ok, "t = {t}");
+                (rates, status)
+            } else {
+                step(cycle, t, d)
+            };
+            missing += usize::from(status.reading_missing);
+            // Limbs that move by the rates commanded two samples earlier.
+            let applied = delayed[k % 2];
+            delayed[k % 2] = rates;
+            d = [
+                d[0] + applied[0] * config.sample_time,
+                d[1] + applied[1] * config.sample_time,
+            ];
+        }
+    });
+    assert_eq!(counted.count_total, 0);
+    assert_eq!(missing, 300);
     // SAFETY: from nswrist_cycle_new.
     unsafe { nswrist_cycle_free(cycle) };
 }

@@ -1,8 +1,9 @@
 //! One robot cycle, three front ends: the simulator's robot plant, the C ABI and
 //! `nswrist-control/examples/robot_cycle.rs` all call `nswrist_control::RobotCycle::step`,
 //! so fed the simulator's readings they command the simulator's limb rates to the bit,
-//! for every law of `nswrist-control`. (The C program in `tests/c/` checks the same from
-//! C.)
+//! for every law of `nswrist-control`, and the C ABI does with the predictive estimator
+//! through dropouts and imperfect drives, with the simulator's fault flags. (The C
+//! program in `tests/c/` checks the same from C.)
 #![allow(clippy::unwrap_used, clippy::undocumented_unsafe_blocks)]
 
 // `main` is the example's, unused here.
@@ -17,7 +18,7 @@ use nswrist_control::{Controller, ControllerSpec, names};
 use nswrist_ffi::{
     NswristCommand, NswristConfig, NswristCycle, NswristError, NswristFk, NswristStatus,
     nswrist_config_set, nswrist_config_set_text, nswrist_cycle_free, nswrist_cycle_new,
-    nswrist_cycle_step,
+    nswrist_cycle_step, nswrist_cycle_step_missing,
 };
 use nswrist_sim::{Record, Scenario, Simulation, build_controller};
 
@@ -47,7 +48,7 @@ fn config_of(s: &Scenario) -> NswristConfig {
         fk: match s.sensor.fk.fk_method() {
             Some(nswrist_kinematics::FkMethod::Magnus) => NswristFk::Magnus,
             Some(nswrist_kinematics::FkMethod::Screw) => NswristFk::Screw,
-            None => panic!("the C ABI has no predictive estimator yet"),
+            None => NswristFk::Predictive,
         },
         command: match s.actuator.command {
             nswrist_sim::RateCommand::Exact => NswristCommand::Exact,
@@ -55,10 +56,26 @@ fn config_of(s: &Scenario) -> NswristConfig {
         },
         stroke: s.actuator.stroke,
         max_speed: s.actuator.max_speed,
+        actuator_lag: s.actuator.lag,
+        actuator_rate_limit: s.actuator.rate_limit,
+        actuator_delay: s.actuator.delay as u32,
+        sensor_delay: s.sensor.delay as u32,
         ..NswristConfig::default()
     };
-    let table: toml::Table = toml::from_str(&s.to_toml_string().unwrap()).unwrap();
-    for section in ["controller", "plan"] {
+    // The resolved scenario: its `[estimator]` table has every value explicit.
+    let resolved = Simulation::new(s, Record::Summary)
+        .unwrap()
+        .resolved_scenario()
+        .to_toml_string()
+        .unwrap();
+    let table: toml::Table = toml::from_str(&resolved).unwrap();
+    let predictive = c.fk == NswristFk::Predictive;
+    let sections: &[&str] = if predictive {
+        &["controller", "plan", "estimator"]
+    } else {
+        &["controller", "plan"]
+    };
+    for &section in sections {
         let Some(t) = table.get(section).and_then(toml::Value::as_table) else {
             continue;
         };
@@ -80,10 +97,16 @@ fn config_of(s: &Scenario) -> NswristConfig {
     c
 }
 
-fn ffi_step(cycle: *mut NswristCycle, t: f64, d: [f64; 2]) -> ([f64; 2], NswristStatus) {
+/// One sample through the C ABI; `None`: the readings are missing.
+fn ffi_step(cycle: *mut NswristCycle, t: f64, d: Option<[f64; 2]>) -> ([f64; 2], NswristStatus) {
     let mut rates = [0.0; 2];
     let mut status = NswristStatus::default();
-    let e = unsafe { nswrist_cycle_step(cycle, t, d.as_ptr(), rates.as_mut_ptr(), &mut status) };
+    let e = match d {
+        Some(d) => unsafe {
+            nswrist_cycle_step(cycle, t, d.as_ptr(), rates.as_mut_ptr(), &mut status)
+        },
+        None => unsafe { nswrist_cycle_step_missing(cycle, t, rates.as_mut_ptr(), &mut status) },
+    };
     assert_eq!(e, NswristError::Ok, "t = {t}");
     (rates, status)
 }
@@ -116,33 +139,56 @@ fn three_front_ends_agree(name: &str, overrides: &[(&str, &str)]) -> usize {
     let q0 = s.initial.to_euler();
     let mut law = build_controller(&s).unwrap();
     law.start(0.0, &q0).unwrap();
-    let mut example = robot_cycle::robot(
-        &geometry,
-        &q0,
-        s.sensor.fk.fk_method().unwrap(),
-        s.actuator.command,
-        law,
-        s.sample_time,
-    )
-    .unwrap();
+    // The example runs the incremental FK only.
+    let mut example = s.sensor.fk.fk_method().map(|method| {
+        robot_cycle::robot(
+            &geometry,
+            &q0,
+            method,
+            s.actuator.command,
+            law,
+            s.sample_time,
+        )
+        .unwrap()
+    });
 
     // The last row is the final state, recorded without a command.
     let rows = &trace.rows[..trace.rows.len() - 1];
     for (k, row) in rows.iter().enumerate() {
-        // These scenarios' sensors have no noise, quantisation or offsets.
-        let (rates, status) = ffi_step(cycle, row.t, row.lengths);
-        let readings = Vector2::from(row.lengths);
-        let from_example = robot_cycle::command(&mut example, k, &readings).unwrap();
+        // These scenarios' sensors have no noise, quantisation, offsets or delay: the
+        // readings are the true lengths, or missing.
+        let flags = row.estimation;
+        let readings = (!flags.reading_missing).then_some(row.lengths);
+        let (rates, status) = ffi_step(cycle, row.t, readings);
         let what = format!("{name} {overrides:?} sample {k}");
         assert_eq!(rates, row.limb_rates, "C ABI, {what}");
-        assert_eq!(
-            <[f64; 2]>::from(from_example),
-            row.limb_rates,
-            "example, {what}"
-        );
+        if let Some(example) = example.as_mut() {
+            let readings = Vector2::from(row.lengths);
+            let from_example = robot_cycle::command(example, k, &readings).unwrap();
+            assert_eq!(
+                <[f64; 2]>::from(from_example),
+                row.limb_rates,
+                "example, {what}"
+            );
+        }
         assert_eq!(status.estimate, row.estimate, "{what}");
         assert_eq!(status.euler_rates, row.v, "{what}");
         assert_eq!(status.stage, i32::from(row.stage), "{what}");
+        let got = (
+            status.reading_missing,
+            status.outlier_rejected,
+            status.prediction_only,
+            status.estimate_lost,
+            status.uncertainty,
+        );
+        let want = (
+            flags.reading_missing,
+            flags.outlier_rejected,
+            flags.prediction_only,
+            flags.estimate_lost,
+            flags.uncertainty,
+        );
+        assert_eq!(got, want, "fault flags, {what}");
     }
     unsafe { nswrist_cycle_free(cycle) };
     rows.len()
@@ -176,4 +222,100 @@ fn the_same_with_the_screw_fk_and_the_tangent_command() {
     // From the paper's start α(0) = c: the tangent, taken at the middle of the held arc,
     // no longer crosses the bound.
     three_front_ends_agree("robot-smc", &[("actuator.command", "jacobian")]);
+}
+
+/// The predictive estimator through the simulator's dropouts (bursts of up to 20
+/// samples) on drives with a lag, a delay and a rate limit: the C ABI, given the true
+/// lengths where the simulator's sensor read and told the others are missing, commands
+/// the simulator's rates and reports its flags, sample by sample.
+#[test]
+fn the_same_with_the_predictive_estimator_through_dropouts_and_imperfect_drives() {
+    let dropouts = [
+        ("sensor.fk", "predictive"),
+        ("sensor.dropout", "0.01"),
+        ("sensor.dropout_burst", "20"),
+        ("duration", "8"),
+    ];
+    three_front_ends_agree("robot-smc", &dropouts);
+    let drives = [
+        ("sensor.fk", "predictive"),
+        ("sensor.dropout", "0.005"),
+        ("sensor.dropout_burst", "5"),
+        ("actuator.lag", "0.0005"),
+        ("actuator.delay", "1"),
+        ("actuator.rate_limit", "20"),
+        ("duration", "8"),
+    ];
+    three_front_ends_agree("robot-smc", &drives);
+}
+
+/// A change of a configuration.
+type Edit = fn(&mut NswristConfig);
+
+/// The defaults of the new fields are today's cycle: a configuration with them left at
+/// zero commands what it did before they existed (the replay above with the incremental
+/// FK), and bad values of them are refused by code.
+#[test]
+fn the_drive_fields_are_checked() {
+    let good = NswristConfig::default();
+    assert_eq!(
+        (
+            good.actuator_lag,
+            good.actuator_rate_limit,
+            good.actuator_delay,
+            good.sensor_delay
+        ),
+        (0.0, 0.0, 0, 0)
+    );
+    let cases: [(Edit, NswristError); 6] = [
+        (|c| c.actuator_lag = -1e-3, NswristError::InvalidParameter),
+        (|c| c.actuator_lag = f64::NAN, NswristError::NotFinite),
+        (
+            |c| c.actuator_rate_limit = f64::INFINITY,
+            NswristError::NotFinite,
+        ),
+        (|c| c.actuator_delay = 33, NswristError::InvalidParameter),
+        (|c| c.sensor_delay = 33, NswristError::InvalidParameter),
+        // The estimator's table without the predictive estimator.
+        (
+            |c| set(c, "estimator.lost_bound", 0.01),
+            NswristError::InvalidParameter,
+        ),
+    ];
+    for (i, (edit, want)) in cases.iter().enumerate() {
+        let mut c = good;
+        edit(&mut c);
+        let mut cycle = std::ptr::null_mut();
+        assert_eq!(
+            unsafe { nswrist_cycle_new(&c, &mut cycle) },
+            *want,
+            "case {i}"
+        );
+        assert!(cycle.is_null());
+    }
+    let mut c = NswristConfig {
+        fk: NswristFk::Predictive,
+        ..good
+    };
+    for (key, value) in [
+        ("estimator.lost_bound", 2.0),
+        ("estimator.max_rejections", 1.5),
+        ("estimator.length_std", 0.0),
+    ] {
+        let mut bad = c;
+        set(&mut bad, key, value);
+        let mut cycle = std::ptr::null_mut();
+        assert_eq!(
+            unsafe { nswrist_cycle_new(&bad, &mut cycle) },
+            NswristError::InvalidParameter,
+            "{key} = {value}"
+        );
+    }
+    set(&mut c, "estimator.lost_bound", 0.01);
+    let mut cycle = std::ptr::null_mut();
+    assert_eq!(
+        unsafe { nswrist_cycle_new(&c, &mut cycle) },
+        NswristError::Ok
+    );
+    unsafe { nswrist_cycle_free(cycle) };
 }
