@@ -583,6 +583,95 @@ fn scenarios_show_and_keys() {
     assert_bad_input(&nswrist(&["scenarios", "--show", "nope"]), "paper-smc");
 }
 
+/// Every key of the imperfect robot (drives, sensor faults, scheduled faults) and of the
+/// predictive estimator is listed by `scenarios --keys`, with its unit, its default and
+/// its range.
+#[test]
+fn scenarios_keys_lists_the_robots_faults_and_the_predictive_estimator() {
+    let out = nswrist(&["scenarios", "--keys"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    let listed = |key: &str| {
+        text.lines()
+            .find(|l| l.split_whitespace().next() == Some(key))
+            .map(str::to_string)
+    };
+    let keys = [
+        ("actuator.lag", "s", "0", ">= 0, finite"),
+        ("actuator.delay", "samples", "0", "0 to 32"),
+        ("actuator.rate_limit", "m/s^2", "0", ">= 0, finite"),
+        ("sensor.delay", "samples", "0", "0 to 32"),
+        ("sensor.dropout", "-", "0", "[0, 1)"),
+        ("sensor.dropout_burst", "samples", "1", "1 to 1000"),
+        ("sensor.outlier_rate", "-", "0", "[0, 1]"),
+        ("sensor.outlier_size", "m", "0.001", ">= 0, finite"),
+        ("fault.stuck_limb", "-", "0", "0 (none), 1, 2"),
+        ("fault.stuck_from", "s", "0", ">= 0, finite"),
+        ("fault.stuck_until", "s", "0", ">= fault.stuck_from, finite"),
+        ("fault.frozen_encoder", "-", "0", "0 (none), 1, 2"),
+        ("fault.frozen_from", "s", "0", ">= 0, finite"),
+        (
+            "fault.frozen_until",
+            "s",
+            "0",
+            ">= fault.frozen_from, finite",
+        ),
+        ("fault.outlier_limb", "-", "0", "0 (none), 1, 2"),
+        ("fault.outlier_at", "s", "0", ">= 0, finite"),
+        (
+            "estimator.length_std",
+            "m",
+            "sqrt(noise_std^2",
+            "> 0, finite",
+        ),
+        ("estimator.rate_std", "rad/s", "0.001", ">= 0, finite"),
+        ("estimator.bias_std", "rad/s", "0.2", ">= 0, finite"),
+        ("estimator.bias_rate", "rad/s^2", "1", ">= 0, finite"),
+        ("estimator.gate", "-", "13.8", "> 0, finite"),
+        ("estimator.max_rejections", "-", "3", "1 to 1000"),
+        ("estimator.lost_bound", "rad", "0.05", "(0, 1]"),
+        (
+            "estimator.sensor_delay",
+            "samples",
+            "sensor.delay",
+            "0 to 32",
+        ),
+        (
+            "estimator.actuator_lag",
+            "s",
+            "actuator.lag",
+            ">= 0, finite",
+        ),
+        (
+            "estimator.actuator_delay",
+            "samples",
+            "actuator.delay",
+            "0 to 32",
+        ),
+        (
+            "estimator.actuator_rate_limit",
+            "m/s^2",
+            "actuator.rate_limit",
+            ">= 0, finite",
+        ),
+    ];
+    for (key, unit, default, range) in keys {
+        let line = listed(key).unwrap_or_else(|| panic!("{key} not listed"));
+        let mut words = line.split_whitespace();
+        assert_eq!(words.nth(1), Some(unit), "{key}: {line}");
+        assert_eq!(words.next(), Some("default"), "{key}: {line}");
+        assert_eq!(words.next(), Some(default), "{key}: {line}");
+        // After the default, the range the scenario checks.
+        let after_default = line.split_once(" default ").map_or("", |(_, rest)| rest);
+        assert!(
+            after_default.contains(range),
+            "{key}: no range `{range}` in {line}"
+        );
+    }
+    let fk = listed("sensor.fk").unwrap_or_default();
+    assert!(fk.contains("predictive"), "{fk}");
+}
+
 #[test]
 fn geometry_files_replace_the_scenario_tables() {
     let dir = scratch("geom");
