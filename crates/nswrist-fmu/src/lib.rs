@@ -14,12 +14,20 @@
 //! the communication point t = k·Ts are row k of `nswrist simulate`'s trace.
 //!
 //! Variables (value references):
-//! - Real outputs 0..=6: `alpha`, `beta`, `gamma` (true, rad), `d1`, `d2` (true limb
-//!   lengths, m; 0 on the chain plant), `v1`, `v2` (Euler rates held, rad/s);
-//! - Integer output 0: `stage`;
-//! - Real parameters from 100: every number of the scenario's `[controller]` table
-//!   (`controller.k1`, …), `goal.alpha`, `goal.beta`, `goal.gamma`, and
-//!   `disturbance.amplitude` when the disturbance has one.
+//! - Real outputs 0..=7: `alpha`, `beta`, `gamma` (true, rad), `d1`, `d2` (true limb
+//!   lengths, m; 0 on the chain plant), `v1`, `v2` (Euler rates held, rad/s),
+//!   `uncertainty` (the predictive estimator's, rad; 0 otherwise);
+//! - Integer outputs 0, 1: `stage`, `prediction_only` (samples in a row without a
+//!   correction);
+//! - Boolean outputs 0..=2: the fault flags `reading_missing`, `outlier_rejected`,
+//!   `estimate_lost` (the robot cycle's status, [`BOOLEAN_OUTPUTS`]);
+//! - parameters from 100, one value-reference space for both types: every number of the
+//!   scenario's `[controller]` table (`controller.k1`, …), `goal.alpha`, `goal.beta`,
+//!   `goal.gamma`, and `disturbance.amplitude` when the disturbance has one; on the robot
+//!   plant the drives' and the sensor's faults ([`DEVICE_PARAMETERS`]: `actuator.lag`,
+//!   `sensor.dropout`, …), and with `sensor.fk = "predictive"` every `estimator.*` key.
+//!   Reals where the scenario's value is a float, Integers where it is an integer
+//!   (`actuator.delay`, `sensor.dropout_burst`, `estimator.max_rejections`, …).
 
 #![deny(missing_docs)]
 
@@ -39,7 +47,7 @@ pub const MODEL_IDENTIFIER: &str = "nswrist_fmu";
 pub const SCENARIO_RESOURCE: &str = "scenario.toml";
 
 /// The Real outputs, in value-reference order.
-pub const REAL_OUTPUTS: [(&str, &str); 7] = [
+pub const REAL_OUTPUTS: [(&str, &str); 8] = [
     ("alpha", "true alpha, rad"),
     ("beta", "true beta, rad"),
     ("gamma", "true gamma, rad"),
@@ -47,6 +55,45 @@ pub const REAL_OUTPUTS: [(&str, &str); 7] = [
     ("d2", "true length of limb 2, m (0 on the chain plant)"),
     ("v1", "Euler rate v1 held over the sample, rad/s"),
     ("v2", "Euler rate v2 held over the sample, rad/s"),
+    (
+        "uncertainty",
+        "the predictive estimator's standard deviation of the estimate's angle, rad (0 for the incremental FK)",
+    ),
+];
+
+/// The Integer outputs, in value-reference order.
+pub const INTEGER_OUTPUTS: [(&str, &str); 2] = [
+    ("stage", "the controller's stage (0 when it has none)"),
+    (
+        "prediction_only",
+        "samples in a row, this one included, whose readings did not correct the estimate (missing or refused)",
+    ),
+];
+
+/// The Boolean outputs (the robot cycle's fault flags), in value-reference order.
+pub const BOOLEAN_OUTPUTS: [(&str, &str); 3] = [
+    ("reading_missing", "this sample's readings were missing"),
+    (
+        "outlier_rejected",
+        "the predictive estimator refused this sample's readings as an outlier",
+    ),
+    (
+        "estimate_lost",
+        "the predicted uncertainty passed estimator.lost_bound: the rates are zero",
+    ),
+];
+
+/// The keys of the robot plant's devices that are parameters of its FMU (the drives and
+/// the sensor's faults), when the scenario's value is a number.
+pub const DEVICE_PARAMETERS: [&str; 8] = [
+    "actuator.lag",
+    "actuator.delay",
+    "actuator.rate_limit",
+    "sensor.delay",
+    "sensor.dropout",
+    "sensor.dropout_burst",
+    "sensor.outlier_rate",
+    "sensor.outlier_size",
 ];
 
 /// The first value reference of the Real parameters.
@@ -89,24 +136,33 @@ impl std::error::Error for FmuError {}
 /// How a parameter goes back into the scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Target {
-    /// A number of a table: `table.key=value`.
+    /// A float of a table: `table.key=value`.
     Key,
+    /// An integer of a table: `table.key=value` with a whole value.
+    IntegerKey,
     /// Element i of `goal.euler`.
     Goal(usize),
 }
 
-/// A Real parameter of the FMU.
+/// A parameter of the FMU: a Real, or an Integer ([`Parameter::is_integer`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Parameter {
     /// The variable name, which is also the scenario key (`controller.k1`), except for the
     /// goal (`goal.alpha` … for `goal.euler`).
     pub name: String,
-    /// Its value in the scenario.
+    /// Its value in the scenario (a whole number for an Integer).
     pub start: f64,
     target: Target,
 }
 
-/// The Real parameters of a scenario, in value-reference order from [`FIRST_PARAMETER`].
+impl Parameter {
+    /// True for an Integer parameter (`actuator.delay`), false for a Real one.
+    pub fn is_integer(&self) -> bool {
+        self.target == Target::IntegerKey
+    }
+}
+
+/// The parameters of a scenario, in value-reference order from [`FIRST_PARAMETER`].
 ///
 /// # Errors
 /// [`FmuError::Scenario`] when the scenario does not parse.
@@ -117,26 +173,36 @@ pub fn parameters(scenario_text: &str) -> Result<Vec<Parameter>, FmuError> {
     let table: toml::Table = toml::from_str(&resolved)
         .map_err(|e| FmuError::Unsupported(format!("resolved scenario: {e}")))?;
     let mut out = Vec::new();
-    let mut numbers = |table_name: &str, only: Option<&str>| {
+    let mut numbers = |table_name: &str, only: Option<&[&str]>| {
         if let Some(toml::Value::Table(t)) = table.get(table_name) {
             for (key, value) in t {
-                if only.is_some_and(|o| o != key) {
+                let name = format!("{table_name}.{key}");
+                if only.is_some_and(|o| !o.contains(&name.as_str())) {
                     continue;
                 }
-                let start = match value {
-                    toml::Value::Float(x) => *x,
+                let (start, target) = match value {
+                    toml::Value::Float(x) => (*x, Target::Key),
+                    // Counts and delays: far inside f64's exact integers.
+                    toml::Value::Integer(i) => (*i as f64, Target::IntegerKey),
                     _ => continue,
                 };
                 out.push(Parameter {
-                    name: format!("{table_name}.{key}"),
+                    name,
                     start,
-                    target: Target::Key,
+                    target,
                 });
             }
         }
     };
     numbers("controller", None);
-    numbers("disturbance", Some("amplitude"));
+    numbers("disturbance", Some(&["disturbance.amplitude"]));
+    if scenario.plant == nswrist_sim::PlantKind::Robot {
+        numbers("actuator", Some(&DEVICE_PARAMETERS));
+        numbers("sensor", Some(&DEVICE_PARAMETERS));
+        if scenario.sensor.fk == nswrist_sim::EstimatorKind::Predictive {
+            numbers("estimator", None);
+        }
+    }
     let goal = scenario.goal.to_euler().to_array();
     for (i, (name, start)) in ["alpha", "beta", "gamma"].iter().zip(goal).enumerate() {
         out.push(Parameter {
@@ -242,6 +308,8 @@ struct ScalarVariable {
     real: Option<Real>,
     #[serde(rename = "Integer", skip_serializing_if = "Option::is_none")]
     integer: Option<Integer>,
+    #[serde(rename = "Boolean", skip_serializing_if = "Option::is_none")]
+    boolean: Option<Boolean>,
 }
 
 #[derive(Debug, Serialize)]
@@ -251,7 +319,13 @@ struct Real {
 }
 
 #[derive(Debug, Serialize)]
-struct Integer {}
+struct Integer {
+    #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+    start: Option<i64>,
+}
+
+#[derive(Debug, Serialize)]
+struct Boolean {}
 
 #[derive(Debug, Serialize)]
 struct ModelStructure {
@@ -281,28 +355,56 @@ pub fn model_description(scenario_text: &str) -> Result<String, FmuError> {
     let scenario =
         Scenario::from_toml_str(scenario_text, "fmu", &[]).map_err(FmuError::Scenario)?;
     let params = parameters(scenario_text)?;
-    let output = |(vr, (name, description)): (usize, &(&str, &'static str))| ScalarVariable {
-        name: (*name).into(),
+    let output = |vr: usize, name: &str, description: &'static str| ScalarVariable {
+        name: name.into(),
         value_reference: vr as u32,
         description: Some(description),
         causality: "output",
         variability: "continuous",
         initial: "calculated",
-        real: Some(Real { start: None }),
-        integer: None,
-    };
-    let mut variables: Vec<ScalarVariable> = REAL_OUTPUTS.iter().enumerate().map(output).collect();
-    variables.push(ScalarVariable {
-        name: "stage".into(),
-        value_reference: 0,
-        description: Some("the controller's stage (0 when it has none)"),
-        causality: "output",
-        variability: "discrete",
-        initial: "calculated",
         real: None,
-        integer: Some(Integer {}),
-    });
+        integer: None,
+        boolean: None,
+    };
+    let mut variables: Vec<ScalarVariable> = Vec::new();
+    for (vr, (name, description)) in REAL_OUTPUTS.iter().enumerate() {
+        variables.push(ScalarVariable {
+            real: Some(Real { start: None }),
+            ..output(vr, name, description)
+        });
+    }
+    for (vr, (name, description)) in INTEGER_OUTPUTS.iter().enumerate() {
+        variables.push(ScalarVariable {
+            variability: "discrete",
+            integer: Some(Integer { start: None }),
+            ..output(vr, name, description)
+        });
+    }
+    for (vr, (name, description)) in BOOLEAN_OUTPUTS.iter().enumerate() {
+        variables.push(ScalarVariable {
+            variability: "discrete",
+            boolean: Some(Boolean {}),
+            ..output(vr, name, description)
+        });
+    }
+    let outputs = variables.len();
     for (i, p) in params.iter().enumerate() {
+        let (real, integer) = if p.is_integer() {
+            // A whole number: the scenario's integer.
+            (
+                None,
+                Some(Integer {
+                    start: Some(p.start as i64),
+                }),
+            )
+        } else {
+            (
+                Some(Real {
+                    start: Some(p.start),
+                }),
+                None,
+            )
+        };
         variables.push(ScalarVariable {
             name: p.name.clone(),
             value_reference: FIRST_PARAMETER + i as u32,
@@ -310,16 +412,13 @@ pub fn model_description(scenario_text: &str) -> Result<String, FmuError> {
             causality: "parameter",
             variability: "fixed",
             initial: "exact",
-            real: Some(Real {
-                start: Some(p.start),
-            }),
-            integer: None,
+            real,
+            integer,
+            boolean: None,
         });
     }
     let unknowns = || Unknowns {
-        unknown: (1..=REAL_OUTPUTS.len() + 1)
-            .map(|index| Unknown { index })
-            .collect(),
+        unknown: (1..=outputs).map(|index| Unknown { index }).collect(),
     };
     let description = ModelDescription {
         fmi_version: "2.0",
@@ -468,8 +567,9 @@ pub struct Instance {
     values: Vec<f64>,
     phase: Phase,
     sim: Option<Simulation>,
-    outputs: [f64; 7],
-    stage: i32,
+    outputs: [f64; 8],
+    integers: [i32; 2],
+    booleans: [bool; 3],
     time: f64,
     ts: f64,
 }
@@ -502,6 +602,16 @@ impl Instance {
         }
     }
 
+    /// The index into `params` of the parameter with value reference `r`, if it is one
+    /// of the type asked for (Integer or Real).
+    fn parameter(&self, r: usize, integer: bool) -> Option<usize> {
+        let p = r.checked_sub(FIRST_PARAMETER as usize)?;
+        self.params
+            .get(p)
+            .filter(|param| param.is_integer() == integer)
+            .map(|_| p)
+    }
+
     fn fail(&self, message: &str) -> Fmi2Status {
         self.log(Fmi2Status::Error, message);
         Fmi2Status::Error
@@ -521,7 +631,11 @@ impl Instance {
                 Target::Key if v.to_bits() != p.start.to_bits() => {
                     overrides.push((p.name.clone(), format!("{v:?}")));
                 }
-                Target::Key => {}
+                // fmi2SetInteger stores whole numbers only.
+                Target::IntegerKey if v.to_bits() != p.start.to_bits() => {
+                    overrides.push((p.name.clone(), format!("{}", v as i64)));
+                }
+                Target::Key | Target::IntegerKey => {}
             }
         }
         if goal_changed {
@@ -548,8 +662,14 @@ impl Instance {
                 row.lengths[1],
                 row.v[0],
                 row.v[1],
+                row.estimation.uncertainty,
             ];
-            self.stage = i32::from(row.stage);
+            let e = row.estimation;
+            self.integers = [
+                i32::from(row.stage),
+                i32::try_from(e.prediction_only).unwrap_or(i32::MAX),
+            ];
+            self.booleans = [e.reading_missing, e.outlier_rejected, e.estimate_lost];
             self.time = row.t;
             let t = row.t;
             if let Step::Stopped(reason) = step {
@@ -692,8 +812,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
             values: Vec::new(),
             phase: Phase::Instantiated,
             sim: None,
-            outputs: [0.0; 7],
-            stage: 0,
+            outputs: [0.0; 8],
+            integers: [0; 2],
+            booleans: [false; 3],
             time: 0.0,
             ts: 0.0,
         };
@@ -855,8 +976,9 @@ pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Fmi2Status {
         i.values = i.params.iter().map(|p| p.start).collect();
         i.sim = None;
         i.phase = Phase::Instantiated;
-        i.outputs = [0.0; 7];
-        i.stage = 0;
+        i.outputs = [0.0; 8];
+        i.integers = [0; 2];
+        i.booleans = [false; 3];
         i.time = 0.0;
         Fmi2Status::Ok
     })
@@ -881,10 +1003,9 @@ pub unsafe extern "C" fn fmi2GetReal(
         };
         for (r, v) in vr.iter().zip(value.iter_mut()) {
             let r = *r as usize;
-            let p = r.checked_sub(FIRST_PARAMETER as usize);
-            *v = match (i.outputs.get(r), p.and_then(|p| i.values.get(p))) {
+            *v = match (i.outputs.get(r), i.parameter(r, false)) {
                 (Some(x), _) => *x,
-                (None, Some(x)) => *x,
+                (None, Some(p)) => i.values[p],
                 (None, None) => return i.fail(&format!("fmi2GetReal: no Real variable {r}")),
             };
         }
@@ -913,11 +1034,8 @@ pub unsafe extern "C" fn fmi2SetReal(
             return i.fail("fmi2SetReal: parameters are fixed after initialization");
         }
         for (&r, &v) in vr.iter().zip(value) {
-            let slot = (r as usize)
-                .checked_sub(FIRST_PARAMETER as usize)
-                .and_then(|p| i.values.get_mut(p));
-            match slot {
-                Some(s) if v.is_finite() => *s = v,
+            match i.parameter(r as usize, false) {
+                Some(p) if v.is_finite() => i.values[p] = v,
                 Some(_) => {
                     return i.fail(&format!("fmi2SetReal: variable {r} = {v} is not finite"));
                 }
@@ -928,7 +1046,8 @@ pub unsafe extern "C" fn fmi2SetReal(
     })
 }
 
-/// `fmi2GetInteger`: the stage.
+/// `fmi2GetInteger`: the stage, the samples without a correction, the Integer
+/// parameters.
 ///
 /// # Safety
 /// FMI contract.
@@ -946,10 +1065,13 @@ pub unsafe extern "C" fn fmi2GetInteger(
             return i.fail("fmi2GetInteger: null array");
         };
         for (&r, v) in vr.iter().zip(value.iter_mut()) {
-            if r != 0 {
-                return i.fail(&format!("fmi2GetInteger: no Integer variable {r}"));
-            }
-            *v = i.stage;
+            let r = r as usize;
+            *v = match (i.integers.get(r), i.parameter(r, true)) {
+                (Some(x), _) => *x,
+                // Written by fmi2SetInteger or from the scenario's integer: whole.
+                (None, Some(p)) => i.values[p] as c_int,
+                (None, None) => return i.fail(&format!("fmi2GetInteger: no Integer variable {r}")),
+            };
         }
         Fmi2Status::Ok
     })
@@ -966,35 +1088,64 @@ fn no_variables(c: *mut c_void, nvr: usize, what: &str) -> Fmi2Status {
     })
 }
 
-/// `fmi2SetInteger`: no Integer inputs or parameters.
+/// `fmi2SetInteger`: the Integer parameters, before `fmi2ExitInitializationMode`.
 ///
 /// # Safety
 /// FMI contract.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: *mut c_void,
-    _vr: *const c_uint,
+    vr: *const c_uint,
     nvr: usize,
-    _value: *const c_int,
+    value: *const c_int,
 ) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2SetInteger")
+    with_instance(c, |i| {
+        // SAFETY: FMI contract.
+        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+        else {
+            return i.fail("fmi2SetInteger: null array");
+        };
+        if !matches!(i.phase, Phase::Instantiated | Phase::Initializing) {
+            return i.fail("fmi2SetInteger: parameters are fixed after initialization");
+        }
+        for (&r, &v) in vr.iter().zip(value) {
+            match i.parameter(r as usize, true) {
+                Some(p) => i.values[p] = f64::from(v),
+                None => return i.fail(&format!("fmi2SetInteger: no Integer parameter {r}")),
+            }
+        }
+        Fmi2Status::Ok
+    })
 }
 
-/// `fmi2GetBoolean`: no Boolean variables.
+/// `fmi2GetBoolean`: the fault flags.
 ///
 /// # Safety
 /// FMI contract.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: *mut c_void,
-    _vr: *const c_uint,
+    vr: *const c_uint,
     nvr: usize,
-    _value: *mut c_int,
+    value: *mut c_int,
 ) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2GetBoolean")
+    with_instance(c, |i| {
+        // SAFETY: FMI contract.
+        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+        else {
+            return i.fail("fmi2GetBoolean: null array");
+        };
+        for (&r, v) in vr.iter().zip(value.iter_mut()) {
+            match i.booleans.get(r as usize) {
+                Some(&b) => *v = c_int::from(b),
+                None => return i.fail(&format!("fmi2GetBoolean: no Boolean variable {r}")),
+            }
+        }
+        Fmi2Status::Ok
+    })
 }
 
-/// `fmi2SetBoolean`: no Boolean variables.
+/// `fmi2SetBoolean`: no Boolean inputs or parameters.
 ///
 /// # Safety
 /// FMI contract.
@@ -1324,6 +1475,68 @@ mod tests {
         assert_ne!(guid(text), guid("other"));
     }
 
+    /// The robot's drives and sensor faults are parameters, Integers where the scenario's
+    /// value is an integer; the `estimator.*` keys only with `sensor.fk = "predictive"`;
+    /// the chain plant has neither.
+    #[test]
+    fn parameters_of_the_imperfect_robot() {
+        let robot = include_str!("../../nswrist-sim/scenarios/robot-smc.toml");
+        let kinds = |text: &str| -> Vec<(String, bool, f64)> {
+            parameters(text)
+                .unwrap_or_default()
+                .into_iter()
+                .map(|p| (p.name.clone(), p.is_integer(), p.start))
+                .collect()
+        };
+        let plain = kinds(robot);
+        for name in DEVICE_PARAMETERS {
+            assert!(plain.iter().any(|p| p.0 == name), "{name} in {plain:?}");
+        }
+        let find =
+            |ps: &[(String, bool, f64)], name: &str| ps.iter().find(|p| p.0 == name).cloned();
+        assert_eq!(
+            find(&plain, "actuator.delay"),
+            Some(("actuator.delay".into(), true, 0.0))
+        );
+        assert_eq!(
+            find(&plain, "sensor.dropout_burst"),
+            Some(("sensor.dropout_burst".into(), true, 1.0))
+        );
+        assert_eq!(
+            find(&plain, "actuator.lag"),
+            Some(("actuator.lag".into(), false, 0.0))
+        );
+        // Not a device fault: the noise seed stays a scenario key only.
+        assert!(find(&plain, "sensor.seed").is_none());
+        assert!(!plain.iter().any(|p| p.0.starts_with("estimator.")));
+        let predictive = robot.replace(r#"fk = "magnus""#, r#"fk = "predictive""#);
+        assert_ne!(predictive, robot);
+        let with = kinds(&predictive);
+        assert_eq!(
+            find(&with, "estimator.max_rejections"),
+            Some(("estimator.max_rejections".into(), true, 3.0))
+        );
+        assert_eq!(
+            find(&with, "estimator.lost_bound"),
+            Some(("estimator.lost_bound".into(), false, 0.05))
+        );
+        let chain = kinds(include_str!("../../nswrist-sim/scenarios/paper-smc.toml"));
+        assert!(
+            !chain
+                .iter()
+                .any(|p| p.0.starts_with("actuator.") || p.0.starts_with("sensor."))
+        );
+        // Integers are declared as such, with their start.
+        let xml = model_description(&predictive).unwrap_or_default();
+        assert!(xml.contains(r#"name="actuator.delay""#), "{xml}");
+        assert!(xml.contains(r#"<Integer start="3"/>"#), "{xml}");
+        assert_eq!(
+            xml.matches("<Boolean/>").count(),
+            BOOLEAN_OUTPUTS.len(),
+            "{xml}"
+        );
+    }
+
     #[test]
     fn the_model_description_declares_every_variable() {
         let text = include_str!("../../nswrist-sim/scenarios/robot-plan-track.toml");
@@ -1344,7 +1557,7 @@ mod tests {
         assert!(xml.contains(r#"<Real start="60"/>"#), "{xml}");
         assert_eq!(
             xml.matches("<Unknown index=").count(),
-            2 * (REAL_OUTPUTS.len() + 1)
+            2 * (REAL_OUTPUTS.len() + INTEGER_OUTPUTS.len() + BOOLEAN_OUTPUTS.len())
         );
         let zip = archive(text, b"library").unwrap_or_default();
         assert_eq!(zip, archive(text, b"library").unwrap_or_default());

@@ -17,16 +17,21 @@ from fmpy.validation import validate_fmu
 NSWRIST = os.environ.get("NSWRIST", "target/release/nswrist")
 OUT = Path(os.environ.get("NSWRIST_OUT", "target/ffi/fmpy"))
 OUTPUTS = ["alpha", "beta", "gamma", "d1", "d2", "v1", "v2", "stage"]
+# The robot cycle's fault flags and the estimator's uncertainty.
+FAULT_OUTPUTS = ["reading_missing", "outlier_rejected", "estimate_lost", "prediction_only", "uncertainty"]
 ANGLES = ["alpha", "beta", "gamma"]
 
 
 # robot-smc under each chattering-free law: a scenario file written from the built-in.
 ROBOT_KINDS = {"robot-implicit-smc": "implicit-smc", "robot-super-twisting-smc": "super-twisting-smc"}
+# robot-smc with the predictive estimator (sensor.fk), written the same way.
+ROBOT_PREDICTIVE = "robot-predictive"
 
 
 def scenario_arg(scenario):
-    """A built-in name, or for ROBOT_KINDS the file of robot-smc with that kind."""
-    if scenario not in ROBOT_KINDS:
+    """A built-in name, or for ROBOT_KINDS and ROBOT_PREDICTIVE the file of robot-smc with
+    that kind or estimator."""
+    if scenario not in ROBOT_KINDS and scenario != ROBOT_PREDICTIVE:
         return scenario
     path = OUT / f"{scenario}.toml"
     if not path.exists():
@@ -34,10 +39,14 @@ def scenario_arg(scenario):
         text = subprocess.run(
             [NSWRIST, "scenarios", "--show", "robot-smc"], check=True, capture_output=True, text=True
         ).stdout
-        kind = ROBOT_KINDS[scenario]
-        assert 'kind = "hierarchical-smc"' in text
         text = text.replace('name = "robot-smc"', f'name = "{scenario}"')
-        path.write_text(text.replace('kind = "hierarchical-smc"', f'kind = "{kind}"'))
+        if scenario == ROBOT_PREDICTIVE:
+            assert 'fk = "magnus"' in text
+            text = text.replace('fk = "magnus"', 'fk = "predictive"')
+        else:
+            assert 'kind = "hierarchical-smc"' in text
+            text = text.replace('kind = "hierarchical-smc"', f'kind = "{ROBOT_KINDS[scenario]}"')
+        path.write_text(text)
     return str(path)
 
 
@@ -59,10 +68,10 @@ def trace_of(scenario, *sets):
         return list(csv.DictReader(f))
 
 
-def simulate(fmu, **kwargs):
+def simulate(fmu, outputs=OUTPUTS, **kwargs):
     """simulate_fmu with a communication step of the FMU's sample time (its stepSize)."""
     ts = float(read_model_description(str(fmu)).defaultExperiment.stepSize)
-    return simulate_fmu(str(fmu), output=OUTPUTS, output_interval=ts, **kwargs)
+    return simulate_fmu(str(fmu), output=outputs, output_interval=ts, **kwargs)
 
 
 def worst_difference(result, rows, names):
@@ -79,7 +88,7 @@ CHATTER_FREE = ["paper-implicit-smc", "paper-super-twisting", *ROBOT_KINDS]
 
 
 @pytest.mark.parametrize(
-    "scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous", *CHATTER_FREE]
+    "scenario", ["robot-smc", "paper-smc", "robot-plan-track", "paper-discontinuous", *CHATTER_FREE, ROBOT_PREDICTIVE]
 )
 def test_validate_fmu_finds_no_problem(scenario):
     assert validate_fmu(str(fmu_of(scenario))) == []
@@ -160,3 +169,57 @@ def test_a_changed_disturbance_bound_changes_the_super_twisting_run_as_set_does(
 def test_a_bad_gain_is_refused_at_initialization():
     with pytest.raises(Exception):
         simulate(fmu_of("robot-smc"), start_values={"controller.k3": -1.0})
+
+
+def test_the_fault_flags_are_outputs_and_the_new_keys_parameters():
+    md = read_model_description(str(fmu_of(ROBOT_PREDICTIVE)))
+    by_name = {v.name: v for v in md.modelVariables}
+    types = {"reading_missing": "Boolean", "outlier_rejected": "Boolean", "estimate_lost": "Boolean",
+             "prediction_only": "Integer", "uncertainty": "Real"}
+    for name, kind in types.items():
+        assert by_name[name].causality == "output", name
+        assert by_name[name].type == kind, name
+    parameters = {"actuator.lag": ("Real", 0.0), "actuator.rate_limit": ("Real", 0.0), "actuator.delay": ("Integer", 0),
+                  "sensor.delay": ("Integer", 0), "sensor.dropout": ("Real", 0.0), "sensor.dropout_burst": ("Integer", 1),
+                  "sensor.outlier_rate": ("Real", 0.0), "estimator.lost_bound": ("Real", 0.05),
+                  "estimator.gate": ("Real", 13.8), "estimator.max_rejections": ("Integer", 3)}
+    for name, (kind, start) in parameters.items():
+        v = by_name[name]
+        assert (v.causality, v.type) == ("parameter", kind), name
+        assert float(v.start) == start, (name, v.start)
+    # The incremental FK has no estimator parameters; the chain plant no devices.
+    assert not any(n.startswith("estimator.") for n in {v.name for v in read_model_description(str(fmu_of("robot-smc"))).modelVariables})
+    assert not any(n.startswith(("actuator.", "sensor.")) for n in {v.name for v in read_model_description(str(fmu_of("paper-smc"))).modelVariables})
+
+
+# Dropouts (a Real and an Integer parameter) and the drives (lag, delay, rate limit) changed
+# at instantiation: the run, its flags and the uncertainty are nswrist simulate's with the
+# same --set.
+def test_dropouts_set_as_parameters_give_the_runs_flags_as_set_does():
+    fmu = fmu_of(ROBOT_PREDICTIVE)
+    changed = simulate(
+        fmu,
+        outputs=OUTPUTS + FAULT_OUTPUTS,
+        start_values={"sensor.dropout": 0.01, "sensor.dropout_burst": 20, "actuator.lag": 0.0005,
+                      "actuator.delay": 1, "actuator.rate_limit": 20.0},
+    )
+    rows = trace_of(ROBOT_PREDICTIVE, "sensor.dropout=0.01", "sensor.dropout_burst=20", "actuator.lag=0.0005",
+                    "actuator.delay=1", "actuator.rate_limit=20.0")
+    assert worst_difference(changed, rows, ANGLES + ["v1", "v2", "d1", "d2", "uncertainty"]) <= 1e-12
+    for name in ["reading_missing", "outlier_rejected", "estimate_lost", "prediction_only"]:
+        assert [int(s[name]) for s in changed] == [int(r[name]) for r in rows], name
+    missing = sum(int(s["reading_missing"]) for s in changed)
+    assert missing > 0
+    assert max(int(s["prediction_only"]) for s in changed) > 1
+    # The dropouts changed the run: without them no reading is missing.
+    default = simulate(fmu, outputs=OUTPUTS + FAULT_OUTPUTS)
+    assert sum(int(s["reading_missing"]) for s in default) == 0
+    # And it converges through them, inside robot-smc's band of 1e-2 rad.
+    assert max(abs(changed[-1][n]) for n in ANGLES) < 1e-2
+
+
+def test_a_bad_new_parameter_is_refused_at_initialization():
+    with pytest.raises(Exception):
+        simulate(fmu_of(ROBOT_PREDICTIVE), start_values={"actuator.delay": 99})
+    with pytest.raises(Exception):
+        simulate(fmu_of(ROBOT_PREDICTIVE), start_values={"estimator.lost_bound": 2.0})
