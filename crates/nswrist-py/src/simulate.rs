@@ -53,8 +53,9 @@ pub struct RunRecord {
 /// A float column of trace.csv: its name, how to read it from a row and how to set it.
 type Field = (&'static str, fn(&TraceRow) -> f64, fn(&mut TraceRow, f64));
 
-/// Every float column of trace.csv (`stage` is the integer one).
-const FIELDS: [Field; 19] = [
+/// Every float column of trace.csv (`stage` and `prediction_only` are integers, the
+/// fault flags [`FLAGS`] booleans).
+const FIELDS: [Field; 20] = [
     ("t", |r| r.t, |r, x| r.t = x),
     ("alpha", |r| r.euler[0], |r, x| r.euler[0] = x),
     ("beta", |r| r.euler[1], |r, x| r.euler[1] = x),
@@ -74,7 +75,42 @@ const FIELDS: [Field; 19] = [
     ("alpha_est", |r| r.estimate[0], |r, x| r.estimate[0] = x),
     ("beta_est", |r| r.estimate[1], |r, x| r.estimate[1] = x),
     ("gamma_est", |r| r.estimate[2], |r, x| r.estimate[2] = x),
+    (
+        "uncertainty",
+        |r| r.estimation.uncertainty,
+        |r, x| r.estimation.uncertainty = x,
+    ),
 ];
+
+/// A flag column of trace.csv (0 or 1 there, a NumPy bool here): its name, how to read
+/// it from a row and how to set it.
+type Flag = (&'static str, fn(&TraceRow) -> bool, fn(&mut TraceRow, bool));
+
+/// The estimator's fault flags among the `estimation` columns.
+const FLAGS: [Flag; 3] = [
+    (
+        "reading_missing",
+        |r| r.estimation.reading_missing,
+        |r, x| r.estimation.reading_missing = x,
+    ),
+    (
+        "outlier_rejected",
+        |r| r.estimation.outlier_rejected,
+        |r, x| r.estimation.outlier_rejected = x,
+    ),
+    (
+        "estimate_lost",
+        |r| r.estimation.estimate_lost,
+        |r, x| r.estimation.estimate_lost = x,
+    ),
+];
+
+/// The integer column of the `estimation` columns: samples without a correction.
+const PREDICTION_ONLY: &str = "prediction_only";
+
+fn flag(name: &str) -> Option<&'static Flag> {
+    FLAGS.iter().find(|f| f.0 == name)
+}
 
 fn field(name: &str) -> PyResult<&'static Field> {
     FIELDS
@@ -162,6 +198,19 @@ pub fn run_scenario<'py>(
             trace.set_item(name, PyArray1::from_vec(py, stage))?;
             continue;
         }
+        if name == PREDICTION_ONLY {
+            let count: Vec<i64> = rows
+                .iter()
+                .map(|r| i64::from(r.estimation.prediction_only))
+                .collect();
+            trace.set_item(name, PyArray1::from_vec(py, count))?;
+            continue;
+        }
+        if let Some((_, get, _)) = flag(name) {
+            let flags: Vec<bool> = rows.iter().map(get).collect();
+            trace.set_item(name, PyArray1::from_vec(py, flags))?;
+            continue;
+        }
         let get = field(name)?.1;
         let column: Vec<f64> = rows.iter().map(get).collect();
         trace.set_item(name, PyArray1::from_vec(py, column))?;
@@ -187,7 +236,9 @@ pub fn write_run(
     trace_rate: Option<f64>,
 ) -> PyResult<Vec<&'static str>> {
     let mut floats: Vec<(&'static Field, Vec<f64>)> = Vec::new();
+    let mut flags: Vec<(&'static Flag, Vec<bool>)> = Vec::new();
     let mut stage: Option<Vec<u8>> = None;
+    let mut prediction_only: Option<Vec<u32>> = None;
     let mut rows: Option<usize> = None;
     for name in record.columns.names() {
         let column = trace
@@ -205,6 +256,29 @@ pub fn write_run(
                 .map_err(|_| bad("trace: a `stage` is outside 0..=255"))?;
             let len = values.len();
             stage = Some(values);
+            len
+        } else if name == PREDICTION_ONLY {
+            let a: PyReadonlyArray1<'_, i64> = column.extract().map_err(|_| {
+                bad("trace: `prediction_only` must be a one-dimensional int64 array")
+            })?;
+            let values = a
+                .as_array()
+                .iter()
+                .map(|&s| u32::try_from(s))
+                .collect::<Result<Vec<u32>, _>>()
+                .map_err(|_| bad("trace: a `prediction_only` is outside 0..=4294967295"))?;
+            let len = values.len();
+            prediction_only = Some(values);
+            len
+        } else if let Some(f) = flag(name) {
+            let a: PyReadonlyArray1<'_, bool> = column.extract().map_err(|_| {
+                bad(format!(
+                    "trace: `{name}` must be a one-dimensional bool array"
+                ))
+            })?;
+            let values = a.as_array().to_vec();
+            let len = values.len();
+            flags.push((f, values));
             len
         } else {
             let a: PyReadonlyArray1<'_, f64> = column.extract().map_err(|_| {
@@ -239,6 +313,12 @@ pub fn write_run(
             }
             if let Some(s) = &stage {
                 row.stage = s[k];
+            }
+            for ((_, _, set), values) in &flags {
+                set(&mut row, values[k]);
+            }
+            if let Some(p) = &prediction_only {
+                row.estimation.prediction_only = p[k];
             }
             files.push(&row).map_err(|e| {
                 ReportError::Output(nswrist_report::OutputError::Io {

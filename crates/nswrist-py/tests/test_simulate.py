@@ -19,14 +19,39 @@ def read_trace(path: pathlib.Path):
     return header, {name: [r[j] for r in body] for j, name in enumerate(header)}
 
 
+# The estimator's fault flags among trace.csv's columns (0 or 1 there, bools here).
+FLAGS = ("reading_missing", "outlier_rejected", "estimate_lost")
+
+# robot-smc with the predictive estimator through dropouts (bursts up to 20 samples) and
+# single outliers of 1 mm, on drives with a lag, a delay and a rate limit.
+PREDICTIVE_DROPOUTS = {
+    "sensor.fk": "predictive",
+    "sensor.dropout": 0.01,
+    "sensor.dropout_burst": 20,
+    "duration": 8.0,
+}
+IMPERFECT_ROBOT = {
+    **PREDICTIVE_DROPOUTS,
+    "sensor.outlier_rate": 0.001,
+    "sensor.outlier_size": 1e-3,
+    "actuator.lag": 0.0005,
+    "actuator.delay": 1,
+    "actuator.rate_limit": 20.0,
+}
+
+
 def assert_same_trace(run: nswrist.Run, out: pathlib.Path):
     header, columns = read_trace(out / "trace.csv")
     assert list(run.trace) == header
     for name in header:
         got = run.trace[name]
-        if name == "stage":
+        if name in ("stage", "prediction_only"):
             assert got.dtype == np.int64
             want = np.array([int(x) for x in columns[name]], dtype=np.int64)
+        elif name in FLAGS:
+            assert got.dtype == np.bool_
+            assert set(columns[name]) <= {"0", "1"}, name
+            want = np.array([x == "1" for x in columns[name]], dtype=np.bool_)
         else:
             assert got.dtype == np.float64
             # float() of the shortest round-trip text is the exact f64 the CLI printed.
@@ -46,6 +71,8 @@ def assert_same_trace(run: nswrist.Run, out: pathlib.Path):
         ("paper-super-twisting", {}),
         ("robot-smc", {"controller.kind": "implicit-smc", "duration": 8}),
         ("robot-smc", {"controller.kind": "super-twisting-smc", "duration": 8}),
+        ("robot-smc", PREDICTIVE_DROPOUTS),
+        ("robot-smc", IMPERFECT_ROBOT),
     ],
 )
 def test_simulate_equals_cli_bit_for_bit(cli, tmp_path, scenario, sets):
@@ -117,6 +144,7 @@ def test_scenarios_lists_builtins():
         ("robot-smc", {"duration": 4}, 100.0),
         ("plan-track", {"duration": 3}, None),
         ("plan-track", {"duration": 3, "mode": "continuous"}, 250),
+        ("robot-smc", {**IMPERFECT_ROBOT, "duration": 3}, None),
     ],
 )
 def test_written_files_equal_the_clis_bytes(cli, tmp_path, scenario, sets, rate):
@@ -184,3 +212,60 @@ def test_write_checks_the_trace_and_needs_the_runs_record(tmp_path):
     with pytest.raises(ValueError, match="`v2` has 500 rows"):
         broken.write(tmp_path / "b")
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_a_run_through_dropouts_reports_its_faults():
+    # The keys as keywords, `__` for the dots.
+    run = nswrist.simulate(
+        "robot-smc",
+        sensor__fk="predictive",
+        sensor__dropout=0.01,
+        sensor__dropout_burst=20,
+    )
+    t = run.trace
+    for name in FLAGS:
+        assert t[name].dtype == np.bool_, name
+    assert t["prediction_only"].dtype == np.int64
+    assert t["uncertainty"].dtype == np.float64
+    missing = int(t["reading_missing"].sum())
+    assert missing > 0
+    # Every missing sample is one on the prediction alone, counted from 1 in a burst.
+    assert (t["prediction_only"][t["reading_missing"]] >= 1).all()
+    assert not t["estimate_lost"].any()
+    assert t["uncertainty"].max() < 0.05  # the default estimator.lost_bound
+    e = run.summary["estimation"]
+    assert e["readings_missing"] == missing
+    assert e["longest_prediction_only"] == int(t["prediction_only"].max())
+    assert 1 < e["longest_prediction_only"] <= 20 + 3  # a burst, and refusals beside it
+    assert e["estimate_lost"] == 0
+    assert e["max_uncertainty"] == float(t["uncertainty"].max())
+    # It converges through them within the 20 s (at about 8.2 s; robot-smc's band is
+    # 1e-2 rad), and the resolved scenario names the new keys.
+    assert run.summary["time_to_converge"] is not None, run.summary
+    assert 'fk = "predictive"' in run.scenario and "dropout_burst = 20" in run.scenario
+    frame = run.to_pandas()
+    assert frame["reading_missing"].sum() == missing
+
+
+def test_a_small_lost_bound_loses_the_estimate_and_commands_zero_rates():
+    run = nswrist.simulate(
+        "robot-smc",
+        {"sensor.fk": "predictive", "sensor.dropout": 0.05, "sensor.dropout_burst": 20,
+         "estimator.lost_bound": 2e-4, "duration": 2.0},
+    )
+    t = run.trace
+    lost = t["estimate_lost"]
+    assert lost.any()
+    assert run.summary["estimation"]["estimate_lost"] == int(lost.sum())
+    assert (t["uncertainty"][lost] > 2e-4).all()
+    assert (t["d1_dot"][lost] == 0.0).all() and (t["d2_dot"][lost] == 0.0).all()
+    assert np.isfinite(t["d1_dot"]).all() and np.isfinite(t["d2_dot"]).all()
+
+
+def test_bad_new_keys_raise_value_error_naming_them():
+    with pytest.raises(ValueError, match="estimator.lost_bound"):
+        nswrist.simulate("robot-smc", {"sensor.fk": "predictive", "estimator.lost_bound": 2.0})
+    with pytest.raises(ValueError, match="sensor.dropout"):
+        nswrist.simulate("robot-smc", sensor__dropout=1.5)
+    with pytest.raises(ValueError, match="actuator.delay"):
+        nswrist.simulate("robot-smc", actuator__delay=99)

@@ -56,8 +56,15 @@ class Run:
     Attributes:
         trace: the columns of trace.csv as NumPy arrays, named as in its header
             (``t`` in s, angles in rad, rates in rad/s, limb lengths in m, limb rates
-            in m/s; ``stage`` as integers when the controller has stages).
-        summary: summary.json as a dict.
+            in m/s; ``stage`` as integers when the controller has stages). On the
+            robot plant with ``sensor.fk = "predictive"`` or imperfect devices
+            (``sensor.dropout``, ``actuator.lag``, ...) also the estimator's status:
+            the fault flags ``reading_missing``, ``outlier_rejected`` and
+            ``estimate_lost`` as bools, ``prediction_only`` (samples in a row without
+            a correction) as integers and ``uncertainty`` in rad.
+        summary: summary.json as a dict (its ``estimation`` entry counts the faults:
+            ``readings_missing``, ``outliers_rejected``, ``longest_prediction_only``,
+            ``estimate_lost``, ...).
         scenario: the resolved scenario (every key explicit) as TOML text, as
             scenario.toml.
     """
