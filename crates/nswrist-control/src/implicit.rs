@@ -181,11 +181,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 512,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(26),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(crate::test_support::fixed_cases(26))]
 
         /// For every state and gains the projection solves u2 ∈ −k·Sgn(s_{k+1}):
         /// |u2| ≤ k; unsaturated, s_{k+1} = 0; saturated, s_{k+1} keeps the sign of s_k

@@ -175,6 +175,22 @@ pub use super_twisting::{SuperTwistingParams, SuperTwistingSmc, TwistingGains};
 pub use tracking::{Tracking, TrackingParams};
 pub use z2star::Z2Star;
 
+/// What the crate's property tests share.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use proptest::prelude::ProptestConfig;
+    use proptest::test_runner::RngSeed;
+
+    /// 512 cases drawn from the fixed `seed`, so that every run tries the same states.
+    pub(crate) fn fixed_cases(seed: u64) -> ProptestConfig {
+        ProptestConfig {
+            cases: 512,
+            rng_seed: RngSeed::Fixed(seed),
+            ..ProptestConfig::default()
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use nswrist_model::{ChainReference, ReferencePoint};

@@ -398,11 +398,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 512,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(26),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(crate::test_support::fixed_cases(26))]
 
         /// Over random states, integrals and gains: |u2| ≤ k; the guard keeps the
         /// predicted sin β at the next sample within k·Ts past the surface whenever the

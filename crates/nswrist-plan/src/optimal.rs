@@ -274,8 +274,7 @@ impl Planner {
         objective: Objective,
         basis: Basis,
     ) -> Result<Plan, PlanError> {
-        check_basis(basis)?;
-        check_duration(duration)?;
+        check_solve(duration, basis)?;
         self.path(start, goal)?
             .solve_with(duration, objective, basis)
     }
@@ -301,8 +300,7 @@ impl Path {
         objective: Objective,
         basis: Basis,
     ) -> Result<Plan, PlanError> {
-        check_basis(basis)?;
-        check_duration(duration)?;
+        check_solve(duration, basis)?;
         let base = match objective {
             Objective::Feasible => self.plan(duration)?,
             Objective::Energy => match self.plan(duration) {
@@ -360,6 +358,12 @@ impl Path {
             .optimise(&base, Objective::Energy, basis, Some(&shapes))
             .0)
     }
+}
+
+/// What a solve checks before any work: the basis sizes, then the duration.
+fn check_solve(duration: f64, basis: Basis) -> Result<(), PlanError> {
+    check_basis(basis)?;
+    check_duration(duration)
 }
 
 /// The basis sizes must not exceed [`MAX_PATH_BASIS`], [`MAX_SPEED_BASIS`].
