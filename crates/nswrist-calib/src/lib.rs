@@ -114,7 +114,8 @@
 //! # Contents
 //! - [`calibrate`] with [`CalibOptions`] → [`Calibration`] ([`Calibration::identified`]
 //!   to refuse an unidentified fit), [`Identifiability`], [`WeakDirection`],
-//!   [`Unidentified`]; errors [`CalibError`].
+//!   [`Unidentified`]; errors [`CalibError`]; [`CalibReport`], the fit as the front ends
+//!   report it.
 //! - The model: [`Measurement`], [`parameters`], [`geometry`], [`residuals`], [`jacobian`].
 //! - Studies: [`synthetic_data`] (seeded measurements of a wrist, [`Noise`], [`PoseBox`]),
 //!   [`perturbed_geometry`], and [`recovery_trial`], the seeded trial for
@@ -125,6 +126,7 @@
 
 mod error;
 mod model;
+mod report;
 mod solve;
 mod study;
 
@@ -132,6 +134,7 @@ pub use error::CalibError;
 pub use model::{
     Measurement, PARAMETER_NAMES, PARAMETERS, geometry, jacobian, parameters, residuals,
 };
+pub use report::CalibReport;
 pub use solve::{
     CalibOptions, Calibration, Component, Identifiability, MAX_POSES, MIN_POSES, Unidentified,
     WeakDirection, calibrate,

@@ -5,15 +5,11 @@
 //! numerically rank deficient, or a std exceeds `--max-std`) it writes no geometry and
 //! exits 1, unless `--force`. Exit 2 for bad input, naming the file, line and column.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
-use nswrist_calib::{
-    CalibError, CalibOptions, Measurement, PARAMETER_NAMES, PARAMETERS, calibrate, parameters,
-};
+use nswrist_calib::{CalibError, CalibOptions, CalibReport, Measurement, calibrate};
 use nswrist_geometry::{Euler, Sig};
-use serde::Serialize;
 
 use crate::{Failure, args};
 
@@ -46,36 +42,6 @@ pub struct CalibrateArgs {
     /// run still says, on stderr, which ones).
     #[arg(long)]
     force: bool,
-}
-
-#[derive(Debug, Serialize)]
-struct CalibrateReport {
-    poses: usize,
-    iterations: usize,
-    /// A_1, A_2 (base frame), m.
-    base_joints: [[f64; 3]; 2],
-    /// B_1, B_2 (platform frame), m.
-    platform_joints: [[f64; 3]; 2],
-    /// o_1, o_2: true length = reading + o, m.
-    length_offsets: [f64; 2],
-    /// Fitted − nominal per parameter, m.
-    correction: BTreeMap<&'static str, f64>,
-    /// Standard deviation per parameter, m (null when unidentifiable).
-    std: BTreeMap<&'static str, f64>,
-    rms_residual: f64,
-    rms_residual_nominal: f64,
-    /// Residual standard deviation √(SSR / (2N − rank)), m.
-    sigma: f64,
-    singular_values: Vec<f64>,
-    condition: f64,
-    /// The numerical rank of the Jacobian (14 when every combination is estimated).
-    rank: usize,
-    /// Every parameter identified: full rank and every std ≤ `max_std`.
-    identified: bool,
-    max_std: f64,
-    /// The parameters whose std exceeds `max_std`.
-    unidentified: Vec<&'static str>,
-    warnings: Vec<String>,
 }
 
 /// Read the measurements and the file line of each.
@@ -130,38 +96,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
         };
         failure(&e, text)
     })?;
-    let g = &fit.geometry;
-    let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
-    let id = &fit.identifiability;
-    let nominal_p = parameters(&nominal);
-    let warnings: Vec<String> = id.warnings.iter().map(ToString::to_string).collect();
-    let report = CalibrateReport {
-        poses: data.len(),
-        iterations: fit.iterations,
-        base_joints: [point(g.base_joint(0)), point(g.base_joint(1))],
-        platform_joints: [point(g.platform_joint(0)), point(g.platform_joint(1))],
-        length_offsets: g.length_offsets(),
-        correction: PARAMETER_NAMES
-            .iter()
-            .zip(fit.parameters.iter().zip(&nominal_p))
-            .map(|(n, (p, q))| (*n, p - q))
-            .collect(),
-        std: PARAMETER_NAMES
-            .iter()
-            .copied()
-            .zip(id.std.iter().copied())
-            .collect(),
-        rms_residual: fit.rms_residual,
-        rms_residual_nominal: fit.rms_residual_nominal,
-        sigma: id.sigma,
-        singular_values: id.singular_values.clone(),
-        condition: id.condition,
-        rank: id.rank,
-        identified: id.is_identified(),
-        max_std: id.max_std,
-        unidentified: id.unidentified.iter().map(|u| u.parameter).collect(),
-        warnings,
-    };
+    let report = CalibReport::new(&fit, &nominal, data.len());
     // The verdict, as the library words it: None when every parameter is identified.
     let refusal = fit.clone().identified().err().map(|e| e.to_string());
 
@@ -171,7 +106,9 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
     if a.shared.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_text(&report, &fit.parameters, &nominal_p, &id.std);
+        for line in report.text_lines() {
+            println!("{line}");
+        }
     }
     if let Some(why) = &refusal {
         if !a.force {
@@ -201,7 +138,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             data.len(),
             Sig(fit.rms_residual),
             Sig(fit.rms_residual_nominal),
-            nswrist_sim::geometry_to_toml_string(g)
+            nswrist_sim::geometry_to_toml_string(&fit.geometry)
         );
         nswrist_report::output::write_atomic(out, text.as_bytes())?;
         if !a.shared.json {
@@ -209,51 +146,4 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
-}
-
-/// The text report on stdout.
-fn print_text(report: &CalibrateReport, fitted: &[f64], nominal: &[f64; PARAMETERS], std: &[f64]) {
-    println!(
-        "{} poses, {} iterations: rms residual {} m (nominal geometry {} m)",
-        report.poses,
-        report.iterations,
-        Sig(report.rms_residual),
-        Sig(report.rms_residual_nominal)
-    );
-    println!(
-        "rank {} of {PARAMETERS}, condition number of the Jacobian {}, residual std {} m",
-        report.rank,
-        Sig(report.condition),
-        Sig(report.sigma)
-    );
-    println!(
-        "{:<24} {:>14} {:>14} {:>11}",
-        "parameter", "fitted (m)", "correction", "std (m)"
-    );
-    for (j, n) in PARAMETER_NAMES.iter().enumerate() {
-        let flag = if report.unidentified.contains(n) {
-            "  > max-std"
-        } else {
-            ""
-        };
-        println!(
-            "{n:<24} {:>14.9} {:>+14.3e} {:>11.2e}{flag}",
-            fitted[j],
-            fitted[j] - nominal[j],
-            std[j]
-        );
-    }
-    if report.identified {
-        println!(
-            "every parameter is well identified (rank {PARAMETERS}, every std <= {} m)",
-            Sig(report.max_std)
-        );
-    } else {
-        println!(
-            "NOT IDENTIFIED: rank {} of {PARAMETERS}, {} parameters with std above {} m",
-            report.rank,
-            report.unidentified.len(),
-            Sig(report.max_std)
-        );
-    }
 }

@@ -1,6 +1,6 @@
 //! Kinematic calibration (`nswrist calibrate`) from NumPy arrays.
 
-use nswrist_calib::{CalibOptions, Measurement, PARAMETER_NAMES, calibrate as fit};
+use nswrist_calib::{CalibOptions, CalibReport, Measurement, calibrate as fit};
 use nswrist_geometry::{Euler, Sig};
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
@@ -66,46 +66,15 @@ pub fn calibrate<'py>(
             failed(text)
         }
     })?;
-    let g = &fit.geometry;
-    let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
-    let id = &fit.identifiability;
-    let nominal_p = nswrist_calib::parameters(&nominal);
-    let correction: serde_json::Map<String, serde_json::Value> = PARAMETER_NAMES
-        .iter()
-        .zip(fit.parameters.iter().zip(&nominal_p))
-        .map(|(n, (a, b))| ((*n).to_string(), serde_json::json!(a - b)))
-        .collect();
-    let std: serde_json::Map<String, serde_json::Value> = PARAMETER_NAMES
-        .iter()
-        .zip(&id.std)
-        .map(|(n, s)| ((*n).to_string(), serde_json::json!(s)))
-        .collect();
-    let report = serde_json::json!({
-        "poses": data.len(),
-        "iterations": fit.iterations,
-        "base_joints": [point(g.base_joint(0)), point(g.base_joint(1))],
-        "platform_joints": [point(g.platform_joint(0)), point(g.platform_joint(1))],
-        "length_offsets": g.length_offsets(),
-        "correction": correction,
-        "std": std,
-        "rms_residual": fit.rms_residual,
-        "rms_residual_nominal": fit.rms_residual_nominal,
-        "sigma": id.sigma,
-        "singular_values": id.singular_values,
-        "condition": id.condition,
-        "rank": id.rank,
-        "identified": id.is_identified(),
-        "max_std": id.max_std,
-        "unidentified": id.unidentified.iter().map(|u| u.parameter).collect::<Vec<_>>(),
-        "warnings": id.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
-    });
+    let report = CalibReport::new(&fit, &nominal, data.len());
+    let report = serde_json::to_string(&report).map_err(|e| failed(e.to_string()))?;
     let refusal = fit.clone().identified().err().map(|e| one_line(&e));
     if let (Some(why), false) = (&refusal, force) {
         return Err(failed(format!(
             "calibration refused: {why} (force=True returns the fit anyway)"
         )));
     }
-    let out = json_loads(py, &report.to_string())?.cast_into::<PyDict>()?;
+    let out = json_loads(py, &report)?.cast_into::<PyDict>()?;
     out.set_item(
         "geometry",
         Geometry {
