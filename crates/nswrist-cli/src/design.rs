@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use nswrist_design::{DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Symmetry};
+use nswrist_design::{
+    DesignRequest, DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Symmetry,
+};
 use nswrist_geometry::Sig;
 
 use crate::workspace::{flag_error, pair};
@@ -113,39 +115,7 @@ enum ParetoArg {
     Speed,
 }
 
-fn grid([alpha, beta, gamma]: [u64; 3]) -> Sampling {
-    Sampling::Grid { alpha, beta, gamma }
-}
-
-fn spec(a: &DesignArgs) -> anyhow::Result<DesignSpec> {
-    let objective = match (a.objective, &a.weights) {
-        (ObjectiveArg::Condition, Some(_)) => {
-            anyhow::bail!(
-                "--weights: the weights apply to --objective mix only (the objective is condition)"
-            )
-        }
-        (ObjectiveArg::Condition, None) => Objective::Condition,
-        (ObjectiveArg::Mix, text) => {
-            let weights = match text {
-                Some(t) => {
-                    crate::workspace::list(t).map_err(|e| anyhow::anyhow!("--weights: {e}"))?
-                }
-                None => vec![1.0, 1.0, 1.0],
-            };
-            let [condition, stroke, speed] =
-                <[f64; 3]>::try_from(weights.as_slice()).map_err(|_| {
-                    anyhow::anyhow!(
-                        "--weights: expected three weights (condition, stroke, speed), found {}",
-                        weights.len()
-                    )
-                })?;
-            Objective::Mix {
-                condition,
-                stroke,
-                speed,
-            }
-        }
-    };
+fn request(a: &DesignArgs) -> DesignRequest {
     let spec = DesignSpec {
         bounds: JointBounds {
             base_radius: a.base_radius,
@@ -162,35 +132,37 @@ fn spec(a: &DesignArgs) -> anyhow::Result<DesignSpec> {
         min_clearance: a.min_clearance,
         max_home_condition: a.max_home_condition,
         target_condition: a.target,
-        objective,
+        // Mix weights 1, 1, 1 unless --weights gives others.
+        objective: match a.objective {
+            ObjectiveArg::Condition => Objective::Condition,
+            ObjectiveArg::Mix => Objective::Mix {
+                condition: 1.0,
+                stroke: 1.0,
+                speed: 1.0,
+            },
+        },
         seed: a.seed,
         particles: a.particles,
         iterations: a.iterations,
         polish_iterations: a.polish,
-        search_grid: grid(a.search_grid),
-        check_grid: grid(a.check_grid),
+        search_grid: Sampling::grid(a.search_grid),
+        check_grid: Sampling::grid(a.check_grid),
         ..DesignSpec::new(a.c, a.stroke)
     };
-    spec.validate().map_err(flag_error)?;
-    Ok(spec)
+    DesignRequest {
+        weights: a.weights.clone(),
+        pareto: a.pareto.map(|p| match p {
+            ParetoArg::Stroke => ParetoFigure::Stroke,
+            ParetoArg::Speed => ParetoFigure::Speed,
+        }),
+        pareto_points: a.pareto_points,
+        ..DesignRequest::new(spec)
+    }
 }
 
 /// Run `nswrist design`.
 pub fn run(a: &DesignArgs) -> Result<(), Failure> {
-    let spec = spec(a)?;
-    let pareto = match (a.pareto, a.pareto_points) {
-        (None, Some(_)) => Err(anyhow::anyhow!(
-            "--pareto-points: the points apply to a front only (give --pareto stroke or --pareto speed)"
-        ))?,
-        (None, None) => None,
-        (Some(p), points) => Some((
-            match p {
-                ParetoArg::Stroke => ParetoFigure::Stroke,
-                ParetoArg::Speed => ParetoFigure::Speed,
-            },
-            points.unwrap_or(5),
-        )),
-    };
+    let (spec, pareto) = request(a).check().map_err(flag_error)?;
     let names = nswrist_report::design_file_names(pareto.is_some());
     // Refused before the search, written together after it.
     check_targets(&a.out, names)?;

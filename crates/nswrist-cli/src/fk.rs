@@ -3,19 +3,15 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, anyhow, bail};
+use anyhow::Context;
 use nalgebra::Vector2;
-use nswrist_geometry::Sig;
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+use nswrist_sim::columns::{LengthRecord, LengthSample};
 use serde::Serialize;
 
 use nswrist_report::output::{self, OutputError, OutputSet};
 
 use crate::args;
-
-/// The largest mismatch, in metres, accepted between the first row of the record and the
-/// lengths of `--initial`.
-const START_TOLERANCE: f64 = 1e-4;
 
 /// Flags of `nswrist fk`.
 #[derive(Debug, clap::Args)]
@@ -50,59 +46,6 @@ struct FkReport {
     max_iterations: usize,
 }
 
-/// The most rows `--lengths` may hold (the record streams: memory does not grow with it).
-pub const MAX_ROWS: u64 = 10_000_000;
-
-/// The largest |t| accepted in a record, s (about 32 years).
-pub const MAX_TIME: f64 = 1e9;
-
-/// One parsed row of the length record.
-#[derive(Clone, Copy)]
-struct Sample {
-    line: u64,
-    t: f64,
-    lengths: Vector2<f64>,
-}
-
-/// The next row of the record, checked against the one before it.
-fn next_sample(
-    record: &mut nswrist_sim::columns::Columns<3>,
-    prev: Option<&Sample>,
-) -> anyhow::Result<Option<Sample>> {
-    let Some((line, [t, d1, d2])) = record.next_row()? else {
-        return Ok(None);
-    };
-    let name = record.name();
-    if d1 <= 0.0 || d2 <= 0.0 {
-        bail!(
-            "{name}:{line}: limb lengths must be positive, found d1 = {}, d2 = {}",
-            Sig(d1),
-            Sig(d2)
-        );
-    }
-    if t.abs() > MAX_TIME {
-        bail!(
-            "{name}:{line}: `t` = {} s is outside |t| <= {} s",
-            Sig(t),
-            Sig(MAX_TIME)
-        );
-    }
-    if let Some(prev) = prev {
-        if t <= prev.t {
-            bail!(
-                "{name}:{line}: `t` = {} does not increase (previous {})",
-                Sig(t),
-                Sig(prev.t)
-            );
-        }
-    }
-    Ok(Some(Sample {
-        line,
-        t,
-        lengths: Vector2::new(d1, d2),
-    }))
-}
-
 /// Why the integration stopped short: bad input, or a write of `--out` that failed.
 enum Fault {
     Input(anyhow::Error),
@@ -116,13 +59,13 @@ impl From<anyhow::Error> for Fault {
 }
 
 /// Integrate every row after `first` into `estimator`, writing `t,alpha,beta,gamma` of
-/// every row to `out`: the rows read and the last time and orientation.
+/// every row to `out`: the last time and orientation.
 fn integrate<W: std::io::Write>(
-    record: &mut nswrist_sim::columns::Columns<3>,
+    record: &mut LengthRecord,
     estimator: &mut Estimator,
-    first: (Sample, nswrist_geometry::Euler),
+    first: (LengthSample, nswrist_geometry::Euler),
     mut out: Option<&mut csv::Writer<W>>,
-) -> Result<(usize, f64, nswrist_geometry::Euler), Fault> {
+) -> Result<(f64, nswrist_geometry::Euler), Fault> {
     let write = |out: &mut Option<&mut csv::Writer<W>>, t: f64, q: &nswrist_geometry::Euler| {
         out.as_mut().map_or(Ok(()), |csv| {
             csv.serialize((t, q.alpha, q.beta, q.gamma))
@@ -135,23 +78,21 @@ fn integrate<W: std::io::Write>(
     }
     let (mut last, mut q) = first;
     write(&mut out, last.t, &q)?;
-    let mut rows = 1usize;
-    while let Some(s) = next_sample(record, Some(&last))? {
+    while let Some(s) = record.next_sample().map_err(anyhow::Error::from)? {
         let name = record.name();
         estimator
-            .update(&s.lengths)
+            .update(&Vector2::from(s.lengths))
             .with_context(|| format!("{name}:{}: forward kinematics failed", s.line))?;
         q = estimator
             .euler()
             .with_context(|| format!("{name}:{}", s.line))?;
         write(&mut out, s.t, &q)?;
         last = s;
-        rows += 1;
     }
     if let Some(csv) = out.as_mut() {
         csv.flush().map_err(Fault::Write)?;
     }
-    Ok((rows, last.t, q))
+    Ok((last.t, q))
 }
 
 /// Run `nswrist fk`.
@@ -159,29 +100,12 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
     let geometry = a.shared.geometry()?;
     let q0 = args::euler(a.initial);
     args::check_beta(&q0, "--initial")?;
-    let mut record =
-        nswrist_sim::columns::Columns::open(&a.lengths, "--lengths", ["t", "d1", "d2"], MAX_ROWS)?;
-    let name = record.name().to_string();
-    let Some(first) = next_sample(&mut record, None)? else {
-        Err(anyhow!("{name}: no samples after the header"))?
-    };
-
     let r0 = q0.rotation();
     // The record holds readings: true length − encoder offset (geometry `length_offsets`).
-    let offsets = geometry.length_offsets();
-    let start = limb_lengths(&geometry, &r0) - Vector2::new(offsets[0], offsets[1]);
-    let mismatch = (first.lengths - start).abs().max();
-    if mismatch > START_TOLERANCE {
-        Err(anyhow!(
-            "{name}:{}: the first row's readings ({}, {}) differ by {} m from the readings at --initial ({}, {}); the first row must be the initial pose",
-            first.line,
-            Sig(first.lengths[0]),
-            Sig(first.lengths[1]),
-            Sig(mismatch),
-            Sig(start[0]),
-            Sig(start[1])
-        ))?;
-    }
+    let [o1, o2] = geometry.length_offsets();
+    let start = limb_lengths(&geometry, &r0);
+    let mut record = LengthRecord::open(&a.lengths, "--lengths")?;
+    let first = record.start([start[0] - o1, start[1] - o2])?;
 
     let mut estimator = Estimator::new(geometry, r0, a.method, EstimatorOptions::default())?;
     // Rows stream from the record through the estimator to `--out`, which is renamed into
@@ -202,7 +126,7 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
             .map(|(_, file)| csv::Writer::from_writer(file));
         integrate(&mut record, &mut estimator, (first, q0), csv.as_mut())
     };
-    let (samples, t_final, q_final) = match outcome {
+    let (t_final, q_final) = match outcome {
         Ok(o) => o,
         Err(Fault::Input(e)) => return Err(e.into()),
         Err(Fault::Write(e)) => match &output {
@@ -210,11 +134,7 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
             None => return Err(anyhow::Error::from(e).into()),
         },
     };
-    if samples < 2 {
-        Err(anyhow!(
-            "{name}: one row only: the record needs the initial pose and at least one more row to integrate"
-        ))?;
-    }
+    record.finish()?;
     if let Some((mut set, file)) = output {
         crate::warn_stale(set.removed_stale());
         set.stage(file);
@@ -223,7 +143,7 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
 
     let report = FkReport {
         method: a.method.to_string(),
-        samples,
+        samples: record.rows() as usize,
         final_euler: q_final.to_array(),
         t_final,
         max_iterations: estimator.max_iterations_used(),

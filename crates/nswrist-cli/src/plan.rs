@@ -4,19 +4,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::anyhow;
-use nswrist_plan::{Objective, PlanLimits, PlanRequest, TABLE_COLUMNS, verify};
-use serde::Serialize;
-
-use nswrist_geometry::Sig;
-
+use nswrist_plan::{Objective, PlanLimits, PlanRequest};
 use nswrist_report::output::{OutputSet, check_targets};
-use nswrist_report::plot::{self, PlanFigure};
+use nswrist_report::{PLAN_FILES, PlanOutput};
 
 use crate::args;
-
-/// The files `plan` writes.
-const OUTPUTS: [&str; 4] = ["plan.csv", "plan.svg", "plan.html", "plan.json"];
 
 /// What `--objective` optimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -108,43 +100,6 @@ pub struct PlanArgs {
     json: bool,
 }
 
-#[derive(Debug, Serialize)]
-struct PlanReport {
-    from: [f64; 3],
-    to: [f64; 3],
-    objective: &'static str,
-    duration: f64,
-    energy: f64,
-    shortest_duration: f64,
-    lower_bound_duration: f64,
-    iterations: usize,
-    replay_residual: f64,
-    limit_ratio: f64,
-    sweeps: usize,
-    limits: PlanLimits,
-    max_abs_alpha: f64,
-    max_abs_beta: f64,
-    max_abs_v1: f64,
-    max_abs_v2: f64,
-    max_abs_a1: f64,
-    max_abs_a2: f64,
-    limb_length_range: [f64; 2],
-    max_abs_limb_rate: f64,
-    rows: usize,
-    dir: String,
-}
-
-/// "energy plan (α, β, γ) -> (α, β, γ) rad in T s": the figure's title and the report's
-/// first line.
-fn motion(a: &PlanArgs, objective: &str, time: f64) -> String {
-    let [f0, f1, f2] = a.from;
-    let [t0, t1, t2] = a.to;
-    format!(
-        "{objective} plan ({f0}, {f1}, {f2}) -> ({t0}, {t1}, {t2}) rad in {} s",
-        Sig(time)
-    )
-}
-
 /// Run `nswrist plan`.
 pub fn run(a: &PlanArgs) -> Result<(), crate::Failure> {
     Ok(plan(a)?)
@@ -173,140 +128,28 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
     // geometry file.
     request.check()?;
     let geometry = args::geometry(a.geometry.as_deref())?;
-    let limits = request.limits;
     let plan = request.solve(&geometry)?;
-    let time = plan.duration();
 
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join("plan"));
     // Refused before the work; the files are written only after the plan's checks.
-    check_targets(&dir, &OUTPUTS)?;
-
-    // Rows at k·h up to the first one at or past T (the plan rests at the goal after T).
-    let h = 1.0 / a.rate;
-    let rows = plan.table(&geometry, a.rate);
-    let n = rows.len() - 1;
-    let mut csv = csv::Writer::from_writer(Vec::with_capacity((n + 2) * 160));
-    csv.write_record(TABLE_COLUMNS)?;
-    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
-    let mut limb_rate = 0.0f64;
-    for row in &rows {
-        range = [
-            range[0].min(row[6].min(row[7])),
-            range[1].max(row[6].max(row[7])),
-        ];
-        limb_rate = limb_rate.max(row[8].abs()).max(row[9].abs());
-        csv.serialize(row)?;
-    }
-    let csv = csv
-        .into_inner()
-        .map_err(|e| anyhow!("cannot format plan.csv: {e}"))?;
-    let column = |i: usize| rows.iter().map(|row| (row[0], row[i])).collect();
-    let figure = PlanFigure {
-        title: motion(a, objective.name(), time),
-        duration: (n as f64 * h).max(time),
-        angles: [column(1), column(2), column(3)],
-        rates: [column(4), column(5)],
-        limbs: [column(6), column(7)],
-    };
-    let svg = plot::plan_svg(&figure).map_err(|e| anyhow!("cannot draw plan.svg: {e}"))?;
-
-    let p = plan.peaks();
-    let checks = verify(&plan);
-    let steps = checks.replay.steps;
-    let samples_dense = checks.samples;
-    let report = PlanReport {
-        from: a.from,
-        to: a.to,
-        objective: objective.name(),
-        duration: time,
-        energy: plan.energy(),
-        shortest_duration: plan.shortest_duration(),
-        lower_bound_duration: plan.lower_bound_duration(),
-        iterations: plan.iterations(),
-        replay_residual: checks.replay.max_error,
-        limit_ratio: checks.limit_ratio,
-        sweeps: plan.sweeps().len(),
-        limits,
-        max_abs_alpha: p.alpha,
-        max_abs_beta: p.beta,
-        max_abs_v1: p.v1,
-        max_abs_v2: p.v2,
-        max_abs_a1: p.a1,
-        max_abs_a2: p.a2,
-        limb_length_range: range,
-        max_abs_limb_rate: limb_rate,
-        rows: n + 1,
-        dir: dir.display().to_string(),
-    };
-    let json = serde_json::to_string_pretty(&report)?;
-    let list = |v: [f64; 3]| v.map(|x| x.to_string()).join(",");
-    let request = format!(
-        "nswrist plan --from {} --to {} --time {} --objective {}",
-        list(a.from),
-        list(a.to),
-        report.duration,
-        report.objective
-    );
-    let html = nswrist_report::plan_html(
-        &figure,
-        geometry,
-        a.stroke,
-        &serde_json::to_value(&report)?,
-        request,
-    )?;
+    check_targets(&dir, &PLAN_FILES)?;
+    let output = PlanOutput::new(&request, &plan, &geometry, &dir)?;
     // Every check has passed: the four files go into place together.
-    let mut files = OutputSet::create(&dir, &OUTPUTS)?;
+    let mut files = OutputSet::create(&dir, &PLAN_FILES)?;
     crate::warn_stale(files.removed_stale());
-    for (name, bytes) in OUTPUTS.into_iter().zip([
-        csv.as_slice(),
-        svg.as_bytes(),
-        html.as_bytes(),
-        json.as_bytes(),
-    ]) {
+    for (name, bytes) in PLAN_FILES.into_iter().zip(&output.files) {
         files.put(name, bytes)?;
     }
     files.commit()?;
     if a.json {
-        println!("{json}");
+        println!("{}", output.json);
     } else {
-        println!(
-            "{}: {} sweep(s) of alpha, {} iterations",
-            motion(a, report.objective, time),
-            report.sweeps,
-            report.iterations
-        );
-        println!(
-            "energy int(v1^2 + v2^2) dt = {} rad^2/s; shortest duration of this path {} s, lower bound {} s",
-            Sig(report.energy),
-            Sig(report.shortest_duration),
-            Sig(report.lower_bound_duration)
-        );
-        println!(
-            "limits |v1| <= {} rad/s, |v2| <= {} rad/s, |v1'| <= {} rad/s^2, |v2'| <= {} rad/s^2, |alpha|, |beta| <= {} rad",
-            Sig(limits.v1_max),
-            Sig(limits.v2_max),
-            Sig(limits.a1_max),
-            Sig(limits.a2_max),
-            Sig(limits.c)
-        );
-        println!(
-            "max |alpha| = {:.4} rad, max |beta| = {:.4} rad, max |v1| = {:.4} rad/s, max |v2| = {:.4} rad/s, max |v1'| = {:.4}, max |v2'| = {:.4} rad/s^2, limbs {:.4}..{:.4} m",
-            p.alpha, p.beta, p.v1, p.v2, p.a1, p.a2, range[0], range[1]
-        );
-        println!(
-            "replayed through alpha' = v1, beta' = v2, gamma' = sin(beta) v1 (RK4, {steps} steps): max deviation {} rad; worst limit ratio on {} samples {}",
-            Sig(report.replay_residual),
-            samples_dense + 1,
-            Sig(report.limit_ratio)
-        );
-        println!(
-            "wrote {}/{{plan.csv ({} rows), plan.json, plan.svg, plan.html}}",
-            dir.display(),
-            report.rows
-        );
+        for line in &output.lines {
+            println!("{line}");
+        }
     }
     Ok(())
 }

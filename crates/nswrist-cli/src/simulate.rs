@@ -1,6 +1,6 @@
 //! `nswrist simulate` and `nswrist scenarios`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use nswrist_geometry::Sig;
 use nswrist_report::{OutputError, RUN_FILES, RunOutput};
@@ -159,7 +159,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        print_summary(&summary, &dir, &names);
+        for line in nswrist_report::run_summary_lines(&summary, &dir, &names) {
+            println!("{line}");
+        }
     }
     Ok(())
 }
@@ -193,61 +195,6 @@ fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
         println!("{}: {n} runs, median {median:.6} s per run", scenario.name);
     }
     Ok(())
-}
-
-fn print_summary(s: &RunSummary, dir: &Path, files: &[&str]) {
-    let f = s.final_state.euler;
-    println!(
-        "scenario {} ({} plant, {})",
-        s.scenario,
-        serde_json::to_value(s.plant)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default(),
-        s.controller
-    );
-    print!(
-        "stopped: {} at t = {} s",
-        s.stop_reason.as_str(),
-        Sig(s.t_end)
-    );
-    match &s.stop_detail {
-        Some(d) => println!(" ({d})"),
-        None => println!(),
-    }
-    let band = Sig(s.convergence_tolerance);
-    match s.metrics.time_to_converge {
-        Some(t) => println!("time to converge ({band} rad band): {t:.3} s"),
-        None if s.stop_reason == StopReason::Converged => {
-            // Cannot happen: the stop rule and time_to_converge share one definition.
-            println!("time to converge ({band} rad band): converged at the end")
-        }
-        None => println!("time to converge ({band} rad band): not converged"),
-    }
-    println!(
-        "final (alpha, beta, gamma): ({:.3e}, {:.3e}, {:.3e}) rad",
-        f[0], f[1], f[2]
-    );
-    println!(
-        "max |alpha| = {:.4} rad, max |beta| = {:.4} rad, effort = {:.4} rad, chattering = {:.1} sign changes/s",
-        s.metrics.max_abs_alpha,
-        s.metrics.max_abs_beta,
-        s.metrics.control_effort,
-        s.metrics.chattering
-    );
-    if let Some(e) = s.metrics.max_estimate_error {
-        println!("max estimate error: {e:.3e} rad");
-    }
-    if !s.metrics.stages.is_empty() {
-        let stages: Vec<String> = s
-            .metrics
-            .stages
-            .iter()
-            .map(|e| format!("S{} at {:.3} s", e.stage, e.t))
-            .collect();
-        println!("stages: {}", stages.join(", "));
-    }
-    println!("wrote {}/{{{}}}", dir.display(), files.join(", "));
 }
 
 /// Run `nswrist scenarios`.

@@ -7,7 +7,6 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use nswrist_geometry::Sig;
 use nswrist_sim::input::{InputKind, read_text};
 use nswrist_validate::eta::Eta;
 use nswrist_validate::{Config, Fault, Partial, Shard};
@@ -186,7 +185,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
     cfg.base = base;
     cfg.fault = a.fault.map(|FaultArg::WrongZ2Sign| Fault::WrongZ2Sign);
     if let Some(s) = &a.shard {
-        cfg.shard = Shard::parse(s)?;
+        cfg.shard = nswrist_validate::parse_shard(s)?;
     }
     let bar = Progress::new(nswrist_validate::probe_costs(&cfg));
     let progress = |check: &str, done: u64, _total: u64| bar.update(check, done);
@@ -237,29 +236,9 @@ fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
         set.put(name, bytes)?;
     }
     set.commit()?;
-    for s in &report.sections {
-        println!("{:<14} {:<26} {} trials", s.name, s.verdict(), s.trials);
-        if s.judged && !s.passed {
-            if let Some(f) = &s.first_failure {
-                println!("{:<14} first failure: {f}", "");
-            }
-        }
-        if !s.judged {
-            if let Some(t) = s.figures["trials_per_second_2_threads"].as_f64() {
-                println!(
-                    "{:<14} {} trials/s on 2 threads (wall clock)",
-                    "",
-                    Sig(t.round())
-                );
-            }
-        }
+    for line in nswrist_report::validation_summary_lines(&report, out, &names) {
+        println!("{line}");
     }
-    println!(
-        "{} — wrote {}/{{{}}}",
-        if report.passed { "PASSED" } else { "FAILED" },
-        out.display(),
-        names.join(", ")
-    );
     if report.passed {
         Ok(())
     } else {

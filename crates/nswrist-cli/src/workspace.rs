@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
-use nswrist_design::{DesignError, Sampling, Shard, WorkspaceMap, WorkspacePartial, WorkspaceSpec};
+use nswrist_design::{DesignError, WorkspaceMap, WorkspacePartial, WorkspaceRequest};
 use nswrist_sim::input::{Input, InputKind};
 
 use nswrist_report::WORKSPACE_MAP_FILE;
@@ -105,7 +105,7 @@ pub fn pair(s: &str) -> Result<[f64; 2], String> {
 }
 
 /// Comma-separated finite numbers.
-pub fn list(s: &str) -> Result<Vec<f64>, String> {
+fn list(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
         .map(|p| {
             let p = p.trim();
@@ -119,35 +119,10 @@ pub fn list(s: &str) -> Result<Vec<f64>, String> {
 
 /// A design-layer error as the flag that set the value: `--stroke: …`.
 pub fn flag_error(e: DesignError) -> anyhow::Error {
-    match e.parameter() {
-        Some(p) => {
-            let name = match p {
-                "pareto" => "pareto-points".to_string(),
-                "polish_iterations" => "polish".to_string(),
-                "target_condition" => "target".to_string(),
-                _ => p.strip_prefix("bounds.").unwrap_or(p).replace('_', "-"),
-            };
-            anyhow!("--{name}: {e}")
-        }
+    match e.flag() {
+        Some(name) => anyhow!("--{name}: {e}"),
         None => anyhow!(e),
     }
-}
-
-fn spec(a: &WorkspaceArgs) -> anyhow::Result<WorkspaceSpec> {
-    let sampling = match a.samples {
-        Some(count) => Sampling::Random {
-            count,
-            seed: a.seed,
-        },
-        None => Sampling::Grid {
-            alpha: a.grid[0],
-            beta: a.grid[1],
-            gamma: a.grid[2],
-        },
-    };
-    WorkspaceSpec::new(a.c, sampling, a.stroke)
-        .and_then(|s| s.with_thresholds(&a.thresholds))
-        .map_err(flag_error)
 }
 
 /// Run `nswrist workspace`.
@@ -157,10 +132,18 @@ pub fn run(a: &WorkspaceArgs) -> Result<(), Failure> {
         let map = nswrist_design::merge(&parts)?;
         return finish(&map, out, *json);
     }
-    let spec = spec(a)?;
+    let request = WorkspaceRequest {
+        grid: a.grid,
+        samples: a.samples,
+        seed: a.seed,
+        thresholds: a.thresholds.clone(),
+        shard: a.shard.clone(),
+        ..WorkspaceRequest::new(a.c, a.stroke)
+    };
+    let spec = request.spec().map_err(flag_error)?;
     let geometry = args::geometry(a.geometry.as_deref())?;
-    if let Some(s) = &a.shard {
-        let shard = Shard::parse(s).map_err(flag_error)?;
+    if a.shard.is_some() {
+        let shard = request.shard().map_err(flag_error)?;
         let part = nswrist_design::analyse_shard(&geometry, &spec, shard);
         let path = a.out.join(format!(
             "workspace-partial-{}-of-{}.json",
@@ -222,28 +205,4 @@ fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
         println!("wrote {}/{{{}}}", out.display(), names.join(", "));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use nswrist_design::{MAX_POSES, PoseFigures};
-    use nswrist_sim::input::InputKind;
-
-    #[test]
-    fn a_shard_of_the_largest_analysis_fits_the_shard_input_bound() {
-        // The longest pose: every figure with the most characters serde_json writes.
-        let x = -1.234_567_890_123_456_7e-300;
-        let f = PoseFigures {
-            condition: x,
-            fk_condition: x,
-            det: x,
-            lengths: [x, x],
-            speed: x,
-            clearance: x,
-        };
-        let pose = serde_json::to_string(&f).expect("figures serialise").len() as u64 + 1;
-        assert!(pose <= 320, "{pose}");
-        // 1 MiB for the header: the analysis, the geometry, the shard.
-        assert!(InputKind::WorkspaceShard.limit() >= MAX_POSES * 320 + (1 << 20));
-    }
 }

@@ -897,25 +897,17 @@ mod tests {
                 .to_string()
                 .starts_with("`c`")
         );
-        // A grid's error names that grid.
-        let s = DesignSpec {
-            search_grid: Sampling::Grid {
-                alpha: 1,
-                beta: 5,
-                gamma: 5,
-            },
-            ..DesignSpec::new(1.0, [0.15, 0.6])
-        };
-        assert_eq!(s.validate().unwrap_err().parameter(), Some("search_grid"));
-        let s = DesignSpec {
-            check_grid: Sampling::Grid {
-                alpha: 5,
-                beta: 5,
-                gamma: 100_002,
-            },
-            ..DesignSpec::new(1.0, [0.15, 0.6])
-        };
-        assert_eq!(s.validate().unwrap_err().parameter(), Some("check_grid"));
+        // A grid's error names that grid: too few points on one, too many on the other.
+        let (few, many) = ([1, 5, 5], [5, 5, 100_002]);
+        for (search, check, name) in [(few, [5; 3], "search_grid"), ([5; 3], many, "check_grid")] {
+            let grid = |[alpha, beta, gamma]: [u64; 3]| Sampling::Grid { alpha, beta, gamma };
+            let s = DesignSpec {
+                search_grid: grid(search),
+                check_grid: grid(check),
+                ..DesignSpec::new(1.0, [0.15, 0.6])
+            };
+            assert_eq!(s.validate().unwrap_err().parameter(), Some(name));
+        }
     }
 
     #[test]

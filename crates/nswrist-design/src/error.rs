@@ -49,6 +49,33 @@ pub enum DesignError {
         /// What it must look like.
         expected: &'static str,
     },
+    /// A value given that the rest of the request does not read, e.g. weights for the
+    /// condition objective.
+    #[error("{reason}")]
+    NotRead {
+        /// The parameter, e.g. `weights` or `pareto_points`.
+        parameter: &'static str,
+        /// Why it is not read, and what would read it.
+        reason: &'static str,
+    },
+    /// One of a list of numbers that is not a finite number.
+    #[error("`{text}` is not a finite number")]
+    NotANumber {
+        /// The parameter, e.g. `weights`.
+        parameter: &'static str,
+        /// The text given (at most 40 characters of it, then `...`).
+        text: String,
+    },
+    /// A list of numbers of the wrong length.
+    #[error("expected {expected}, found {found}")]
+    WrongCount {
+        /// The parameter, e.g. `weights`.
+        parameter: &'static str,
+        /// What it must hold.
+        expected: &'static str,
+        /// How many numbers it held.
+        found: usize,
+    },
     /// A search whose work exceeds [`crate::MAX_SEARCH_WORK`].
     #[error(
         "the search would evaluate the wrist at up to {work} poses ({poses} poses of the search grid × {costs} cost evaluations × {searches} searches), more than {limit}: use fewer particles, iterations, polish iterations, Pareto points or a coarser search grid",
@@ -82,9 +109,28 @@ impl DesignError {
             Self::OutOfRange { parameter, .. }
             | Self::CountOutOfRange { parameter, .. }
             | Self::EmptyRange { parameter, .. }
-            | Self::BadText { parameter, .. } => Some(parameter),
+            | Self::BadText { parameter, .. }
+            | Self::NotRead { parameter, .. }
+            | Self::NotANumber { parameter, .. }
+            | Self::WrongCount { parameter, .. } => Some(parameter),
             _ => None,
         }
+    }
+
+    /// The flag of `nswrist workspace` or `nswrist design` that sets the parameter
+    /// (`stroke`, `base-radius`, `polish`, …), if the error is about one.
+    ///
+    /// ```
+    /// let e = nswrist_design::WorkspaceSpec::new(1.0, nswrist_design::Sampling::DEFAULT_GRID, [0.6, 0.1]).unwrap_err();
+    /// assert_eq!(e.flag().as_deref(), Some("stroke"));
+    /// ```
+    pub fn flag(&self) -> Option<String> {
+        self.parameter().map(|p| match p {
+            "pareto" => "pareto-points".to_string(),
+            "polish_iterations" => "polish".to_string(),
+            "target_condition" => "target".to_string(),
+            _ => p.strip_prefix("bounds.").unwrap_or(p).replace('_', "-"),
+        })
     }
 }
 

@@ -20,6 +20,9 @@
 //!   home, by argmin's seeded particle swarm and a Nelder–Mead polish; optionally a
 //!   two-figure Pareto front ([`ParetoFront`]). A design's work is bounded
 //!   ([`MAX_SEARCH_WORK`] pose evaluations) and refused before it starts when over.
+//! - [`WorkspaceRequest`], [`DesignRequest`]: the front ends' requests as given (point
+//!   counts, weights as written, a shard `I/N`), checked and assembled once into the
+//!   specs above; every refusal names its field ([`DesignError::flag`]).
 //!
 //! # Design decision
 //! The search sees the workspace on a coarser grid than the one the result is judged on
@@ -54,6 +57,7 @@ mod error;
 mod float_text;
 mod layout;
 mod pose;
+mod request;
 mod workspace;
 
 pub use design::{
@@ -63,8 +67,9 @@ pub use design::{
 pub use error::DesignError;
 pub use layout::{JointBounds, Symmetry};
 pub use pose::PoseFigures;
+pub use request::{DEFAULT_PARETO_POINTS, DesignRequest, WorkspaceRequest};
 pub use workspace::{
-    FigureSummary, LengthSummary, MAX_AXIS_POINTS, MAX_LISTED_SINGULAR, MAX_LISTED_TIES, MAX_POSES,
-    MAX_SHARDS, Sampling, Shard, SingularSet, WorkspaceMap, WorkspacePartial, WorkspaceReport,
-    WorkspaceSpec, analyse, analyse_shard, merge,
+    DEFAULT_GRID_POINTS, FigureSummary, LengthSummary, MAX_AXIS_POINTS, MAX_LISTED_SINGULAR,
+    MAX_LISTED_TIES, MAX_POSES, MAX_SHARDS, Sampling, Shard, SingularSet, WorkspaceMap,
+    WorkspacePartial, WorkspaceReport, WorkspaceSpec, analyse, analyse_shard, merge, parse_shard,
 };

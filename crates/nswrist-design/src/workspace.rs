@@ -8,6 +8,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use nswrist_geometry::{Euler, Geometry, GeometrySpec};
+/// The most shards an analysis is split into (a merge allocates a slot per shard), and
+/// the shard type it shares with the validation.
+pub use nswrist_geometry::{MAX_SHARDS, Shard};
 
 use crate::DesignError;
 use crate::error::{in_range, interval};
@@ -23,8 +26,6 @@ pub const MAX_AXIS_POINTS: u64 = 100_001;
 /// Bisection steps that locate a crossing of the singular set on a grid edge: the edge is
 /// at most 2c / 1 rad long, so 52 halvings reach round-off.
 const BISECTIONS: u32 = 52;
-/// The most shards an analysis is split into (a merge allocates a slot per shard).
-pub const MAX_SHARDS: u64 = 4096;
 /// The most located singular poses a report lists (all of them are in the map).
 pub const MAX_LISTED_SINGULAR: usize = 64;
 /// The most poses tied with the worst that a [`FigureSummary`] lists.
@@ -54,14 +55,18 @@ pub enum Sampling {
     },
 }
 
+/// The points on the α, β and γ axes of [`Sampling::DEFAULT_GRID`].
+pub const DEFAULT_GRID_POINTS: [u64; 3] = [41, 41, 37];
+
 impl Sampling {
+    /// A grid of `[alpha, beta, gamma]` points on the three axes.
+    pub const fn grid([alpha, beta, gamma]: [u64; 3]) -> Self {
+        Self::Grid { alpha, beta, gamma }
+    }
+
     /// The grid of the design notes' figures: 41 × 41 × 37 = 62,197 poses, steps of 0.05
     /// rad in α and β (c = 1) and 10° in γ.
-    pub const DEFAULT_GRID: Self = Self::Grid {
-        alpha: 41,
-        beta: 41,
-        gamma: 37,
-    };
+    pub const DEFAULT_GRID: Self = Self::grid(DEFAULT_GRID_POINTS);
 
     /// Number of poses.
     pub fn len(&self) -> u64 {
@@ -251,37 +256,23 @@ fn axis(lo: f64, hi: f64, i: u64, n: u64) -> f64 {
     }
 }
 
-/// Which part of the poses to compute: indices ≡ `index` (mod `count`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard, 0 ≤ index < count.
-    pub index: u64,
-    /// Number of shards, ≥ 1.
-    pub count: u64,
-}
-
-impl Shard {
-    /// The whole analysis.
-    pub const WHOLE: Self = Self { index: 0, count: 1 };
-
-    /// Parse `I/N`.
-    ///
-    /// # Errors
-    /// [`DesignError::BadText`] naming `shard`, with the text given.
-    pub fn parse(text: &str) -> Result<Self, DesignError> {
-        let bad = || DesignError::BadText {
-            parameter: "shard",
-            text: text.chars().take(40).collect(),
-            expected: "I/N with whole numbers 0 <= I < N <= 4096",
-        };
-        let (i, n) = text.split_once('/').ok_or_else(bad)?;
-        let index: u64 = i.trim().parse().map_err(|_| bad())?;
-        let count: u64 = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count || count > MAX_SHARDS {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
+/// Parse the shard `I/N` of an analysis ([`Shard::parse`]).
+///
+/// # Errors
+/// [`DesignError::BadText`] naming `shard`, with the text given.
+///
+/// # Example
+/// ```
+/// let shard = nswrist_design::parse_shard("1/4").unwrap();
+/// assert_eq!((shard.index, shard.count), (1, 4));
+/// assert!(nswrist_design::parse_shard("4/4").is_err());
+/// ```
+pub fn parse_shard(text: &str) -> Result<Shard, DesignError> {
+    Shard::parse(text).map_err(|_| DesignError::BadText {
+        parameter: "shard",
+        text: text.chars().take(40).collect(),
+        expected: "I/N with whole numbers 0 <= I < N <= 4096",
+    })
 }
 
 /// The figures of one shard of an analysis, with what they were computed from: merged by
@@ -758,23 +749,24 @@ mod tests {
         assert_ne!(spec.pose(0), spec.pose(1));
     }
 
+    /// The analysis of an `alpha` × `beta` × `gamma` grid over |α|, |β| ≤ `c`.
+    fn grid_spec(c: f64, [alpha, beta, gamma]: [u64; 3]) -> WorkspaceSpec {
+        WorkspaceSpec::new(c, Sampling::Grid { alpha, beta, gamma }, [0.15, 0.6]).unwrap()
+    }
+
+    /// Every one of `count` shards of the analysis.
+    fn shards(g: &Geometry, spec: &WorkspaceSpec, count: u64) -> Vec<WorkspacePartial> {
+        (0..count)
+            .map(|index| analyse_shard(g, spec, Shard { index, count }))
+            .collect()
+    }
+
     #[test]
     fn shards_merge_into_the_whole_map_and_mismatches_are_refused() {
         let g = Geometry::default();
-        let spec = WorkspaceSpec::new(
-            1.0,
-            Sampling::Grid {
-                alpha: 7,
-                beta: 5,
-                gamma: 9,
-            },
-            [0.15, 0.6],
-        )
-        .unwrap();
+        let spec = grid_spec(1.0, [7, 5, 9]);
         let whole = analyse(&g, &spec);
-        let parts: Vec<_> = (0..4)
-            .map(|i| analyse_shard(&g, &spec, Shard { index: i, count: 4 }))
-            .collect();
+        let parts = shards(&g, &spec, 4);
         let mut shuffled = parts.clone();
         shuffled.reverse();
         assert_eq!(merge(&shuffled).unwrap(), whole);
@@ -784,16 +776,7 @@ mod tests {
         let mut twice = parts.clone();
         twice[1] = parts[0].clone();
         assert!(merge(&twice).is_err());
-        let other = WorkspaceSpec::new(
-            0.9,
-            Sampling::Grid {
-                alpha: 7,
-                beta: 5,
-                gamma: 9,
-            },
-            [0.15, 0.6],
-        )
-        .unwrap();
+        let other = grid_spec(0.9, [7, 5, 9]);
         let mut mixed = parts.clone();
         mixed[2] = analyse_shard(&g, &other, Shard { index: 2, count: 4 });
         assert!(
@@ -816,19 +799,8 @@ mod tests {
     #[test]
     fn a_shard_with_non_finite_figures_round_trips_through_json() {
         let g = Geometry::default();
-        let spec = WorkspaceSpec::new(
-            1.0,
-            Sampling::Grid {
-                alpha: 3,
-                beta: 3,
-                gamma: 3,
-            },
-            [0.15, 0.6],
-        )
-        .unwrap();
-        let mut parts: Vec<_> = (0..2)
-            .map(|i| analyse_shard(&g, &spec, Shard { index: i, count: 2 }))
-            .collect();
+        let spec = grid_spec(1.0, [3, 3, 3]);
+        let mut parts = shards(&g, &spec, 2);
         // An exact singularity's condition is infinite; JSON has no such number.
         parts[0].figures[0].condition = f64::INFINITY;
         parts[0].figures[1].det = f64::NEG_INFINITY;
@@ -924,11 +896,11 @@ mod tests {
             [10.0, 100.0]
         );
         assert_eq!(
-            Shard::parse("2/2").unwrap_err().to_string(),
+            parse_shard("2/2").unwrap_err().to_string(),
             "`shard` = `2/2`: expected I/N with whole numbers 0 <= I < N <= 4096"
         );
-        assert!(Shard::parse("x").is_err() && Shard::parse("0/0").is_err());
-        assert!(Shard::parse("0/4097").is_err() && Shard::parse("4095/4096").is_ok());
-        assert_eq!(Shard::parse(" 1/ 3").unwrap(), Shard { index: 1, count: 3 });
+        assert!(parse_shard("x").is_err() && parse_shard("0/0").is_err());
+        assert!(parse_shard("0/4097").is_err() && parse_shard("4095/4096").is_ok());
+        assert_eq!(parse_shard(" 1/ 3").unwrap(), Shard { index: 1, count: 3 });
     }
 }

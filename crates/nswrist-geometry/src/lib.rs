@@ -28,6 +28,8 @@
 //!   *files* (TOML) is the simulator's job (`nswrist_sim::geometry_from_toml_str`).
 //! - [`WorkspaceBound`]: |α|, |β| ≤ c (eq. 21).
 //! - [`Sig`]: numbers in messages, at most six significant digits.
+//! - [`Shard`]: the part `I/N` of a job split by index (a workspace analysis, a
+//!   validation run), parsed once for both.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
@@ -35,6 +37,7 @@ mod error;
 mod euler;
 mod fmt;
 mod layout;
+mod shard;
 
 pub use error::{Field, GeometryError};
 pub use euler::{Euler, EulerSinCos, GIMBAL_LOCK_COS_BETA, WorkspaceBound};
@@ -42,3 +45,4 @@ pub use fmt::Sig;
 pub use layout::{
     Geometry, GeometrySpec, MAX_HOME_CONDITION, MAX_LENGTH_OFFSET, MIN_JOINT_DISTANCE,
 };
+pub use shard::{MAX_SHARDS, Shard, ShardFault};

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use nswrist_design::{
-    DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Shard, Symmetry, WorkspaceMap,
-    WorkspacePartial, WorkspaceSpec,
+    DesignSpec, JointBounds, Objective, ParetoFigure, Sampling, Symmetry, WorkspaceMap,
+    WorkspacePartial, WorkspaceRequest,
 };
 use nswrist_report::{OutputSet, WORKSPACE_MAP_FILE};
 use pyo3::prelude::*;
@@ -12,17 +12,6 @@ use pyo3::prelude::*;
 use crate::array::to_numpy;
 use crate::errors::{bad, value_error, value_error_in};
 use crate::kinematics::{Geometry, geometry_or_default};
-
-fn sampling(grid: (u64, u64, u64), samples: Option<u64>, seed: u64) -> Sampling {
-    match samples {
-        Some(count) => Sampling::Random { count, seed },
-        None => Sampling::Grid {
-            alpha: grid.0,
-            beta: grid.1,
-            gamma: grid.2,
-        },
-    }
-}
 
 /// One shard `(index, count)` of the analysis (the whole of it without a shard), as the
 /// JSON of `nswrist workspace --shard I/N` (private: `nswrist.workspace` is the front end).
@@ -41,15 +30,16 @@ pub fn workspace_partial(
     shard: Option<(u64, u64)>,
 ) -> PyResult<String> {
     let g = geometry_or_default(geometry);
-    let spec = WorkspaceSpec::new(c, sampling(grid, samples, seed), [stroke.0, stroke.1])
-        .and_then(|s| s.with_thresholds(&thresholds))
-        .map_err(|e| value_error(&e))?;
-    let shard = match shard {
-        Some((index, count)) => {
-            Shard::parse(&format!("{index}/{count}")).map_err(|e| value_error(&e))?
-        }
-        None => Shard::WHOLE,
+    let request = WorkspaceRequest {
+        grid: [grid.0, grid.1, grid.2],
+        samples,
+        seed,
+        thresholds,
+        shard: shard.map(|(index, count)| format!("{index}/{count}")),
+        ..WorkspaceRequest::new(c, [stroke.0, stroke.1])
     };
+    let spec = request.spec().map_err(|e| value_error(&e))?;
+    let shard = request.shard().map_err(|e| value_error(&e))?;
     let part = py.detach(|| nswrist_design::analyse_shard(&g, &spec, shard));
     serde_json::to_string(&part).map_err(|e| value_error(&e))
 }
@@ -164,7 +154,7 @@ pub fn design_json(
     pareto_points: u64,
 ) -> PyResult<(String, String)> {
     let pair = |p: (f64, f64)| [p.0, p.1];
-    let grid = |g: (u64, u64, u64)| sampling(g, None, 0);
+    let grid = |(alpha, beta, gamma): (u64, u64, u64)| Sampling::Grid { alpha, beta, gamma };
     let spec = DesignSpec {
         bounds: JointBounds {
             base_radius: pair(bounds[0]),

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use nswrist_report::OutputSet;
-use nswrist_validate::{Config, Partial, Shard};
+use nswrist_validate::{Config, Partial};
 use pyo3::prelude::*;
 
 use crate::errors::{bad, value_error};
@@ -24,7 +24,8 @@ pub fn validate_partial(
     let mut cfg = Config::with_mode(samples, seed, quick).map_err(|e| value_error(&e))?;
     cfg.base = load_located(scenario, &[])?.0;
     if let Some((i, n)) = shard {
-        cfg.shard = Shard::parse(&format!("{i}/{n}")).map_err(|e| value_error(&e))?;
+        cfg.shard =
+            nswrist_validate::parse_shard(&format!("{i}/{n}")).map_err(|e| value_error(&e))?;
     }
     let progress = |_: &str, _: u64, _: u64| {};
     let partial = py

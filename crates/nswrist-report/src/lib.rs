@@ -5,7 +5,8 @@
 //!   `Run.write`): a run's whole output set from its streamed rows — `trace.csv`,
 //!   `summary.json`, `scenario.toml`, the figures of [`plot`] (`states.svg`,
 //!   `inputs.svg`, `robot.svg`) drawn from the bounded bins of [`figures`], and
-//!   `report.html`;
+//!   `report.html`; [`run_summary_lines`], the text summary `nswrist simulate` prints;
+//! - [`PlanOutput`] (`nswrist plan`): a plan's table, figure, page and summary;
 //! - [`SimReport`] (that `report.html`, and [`plan_html`] for `nswrist plan`): the wrist
 //!   in 3D (base and platform joints, the sphere with its roller and the roller's contact
 //!   line, limbs as cylinders coloured by the share of the stroke they use, the
@@ -14,7 +15,7 @@
 //!   follows the animation and which seek it when clicked;
 //! - [`validate_html`] and [`validation_files`] (`nswrist validate`): every section with
 //!   its verdict, thresholds and figures, the charts with hover read-outs, and the static
-//!   SVG figures of [`validate_svg`];
+//!   SVG figures of [`validate_svg`]; [`validation_summary_lines`], the verdict as text;
 //! - [`workspace_svgs`] and [`workspace_html`] (`nswrist workspace`): the maps of a
 //!   workspace analysis, a heat map per γ slice, and the 3D view through the worst pose;
 //!   [`pareto_svg`] (`nswrist design --pareto`): the front of a design;
@@ -73,9 +74,11 @@ pub use figures::{FigureData, FigureSetup};
 pub use frames::{Frame, FrameBuffer, MAX_FRAMES};
 pub use output::{OutputError, OutputSet};
 pub use page::{Checkpoint, Level, PlotPanel, PlotSeries, SimReport, Stage, Table};
-pub use plan::plan_html;
+pub use plan::{PLAN_FILES, PlanOutput, PlanSummary, plan_html};
 pub use run::{ROBOT_FILE, RUN_FILES, RunOutput, run_files, trace_stride, write_run};
-pub use text::{design_markdown, workspace_summary_lines};
+pub use text::{
+    design_markdown, run_summary_lines, validation_summary_lines, workspace_summary_lines,
+};
 pub use validate::{NamedFiles, validate_html, validation_files};
 pub use workspace::{pareto_svg, workspace_html, workspace_svgs};
 
@@ -101,6 +104,14 @@ pub enum ReportError {
         /// The figure's file name.
         file: String,
         /// What the plotting backend said.
+        reason: String,
+    },
+    /// A table could not be formatted.
+    #[error("cannot format {file}: {reason}")]
+    Table {
+        /// The table's file name.
+        file: String,
+        /// What the writer said.
         reason: String,
     },
     /// The animation has no frame.

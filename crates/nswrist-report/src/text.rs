@@ -1,10 +1,14 @@
 //! The text reports of a workspace analysis and of a design: what `nswrist workspace`
-//! prints and `nswrist design` writes as `design.md`.
+//! prints and `nswrist design` writes as `design.md`; of a run and of a validation, what
+//! `nswrist simulate` and `nswrist validate` print.
 
 use std::fmt::Write as _;
+use std::path::Path;
 
-use nswrist_design::{Design, LayoutFigures, ParetoFigure, WorkspaceReport};
+use nswrist_design::{Design, FigureSummary, LayoutFigures, ParetoFigure, WorkspaceReport};
 use nswrist_geometry::Sig;
+use nswrist_sim::{RunSummary, StopReason};
+use nswrist_validate::Report;
 
 /// The report of a workspace analysis as text, one figure a line (what `nswrist
 /// workspace` prints; `design.md` indents it).
@@ -24,30 +28,32 @@ pub fn workspace_summary_lines(r: &WorkspaceReport) -> Vec<String> {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    // The two condition numbers: their figures, then their shares above the thresholds.
+    let condition = |label: &str, f: &FigureSummary| {
+        [
+            format!(
+                "{label:<16} median {}, 99th percentile {}, max {} at {}{}",
+                Sig(f.median),
+                Sig(f.p99),
+                Sig(f.max),
+                pose(f.worst_pose),
+                ties(&f.tied_poses)
+            ),
+            format!("                 {}", shares(&f.share_above)),
+        ]
+    };
+    let [cond, cond_shares] = condition("cond(D^-1 N)", &r.condition);
+    let [fk, fk_shares] = condition("FK Newton cond", &r.fk_condition);
     let mut lines = vec![
         format!(
             "poses            {} (|alpha|, |beta| <= {} rad, every gamma)",
             r.poses,
             Sig(r.c)
         ),
-        format!(
-            "cond(D^-1 N)     median {}, 99th percentile {}, max {} at {}{}",
-            Sig(r.condition.median),
-            Sig(r.condition.p99),
-            Sig(r.condition.max),
-            pose(r.condition.worst_pose),
-            ties(&r.condition.tied_poses)
-        ),
-        format!("                 {}", shares(&r.condition.share_above)),
-        format!(
-            "FK Newton cond   median {}, 99th percentile {}, max {} at {}{}",
-            Sig(r.fk_condition.median),
-            Sig(r.fk_condition.p99),
-            Sig(r.fk_condition.max),
-            pose(r.fk_condition.worst_pose),
-            ties(&r.fk_condition.tied_poses)
-        ),
-        format!("                 {}", shares(&r.fk_condition.share_above)),
+        cond,
+        cond_shares,
+        fk,
+        fk_shares,
         format!(
             "limb lengths     {}-{} m in a {}-{} m stroke ({} % of it used), {} % of poses outside",
             Sig(r.lengths.min),
@@ -225,4 +231,93 @@ pub fn design_markdown(d: &Design) -> String {
         Sig(d.search_cost)
     );
     s
+}
+
+/// The summary of a run as text, one figure a line, ending with the files written to
+/// `dir` (what `nswrist simulate` prints).
+pub fn run_summary_lines(s: &RunSummary, dir: &Path, files: &[&str]) -> Vec<String> {
+    let f = s.final_state.euler;
+    let plant = serde_json::to_value(s.plant)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default();
+    let detail = s
+        .stop_detail
+        .as_ref()
+        .map(|d| format!(" ({d})"))
+        .unwrap_or_default();
+    let band = Sig(s.convergence_tolerance);
+    let converged = match s.metrics.time_to_converge {
+        Some(t) => format!("{t:.3} s"),
+        // Cannot happen: the stop rule and time_to_converge share one definition.
+        None if s.stop_reason == StopReason::Converged => "converged at the end".to_string(),
+        None => "not converged".to_string(),
+    };
+    let mut lines = vec![
+        format!("scenario {} ({plant} plant, {})", s.scenario, s.controller),
+        format!(
+            "stopped: {} at t = {} s{detail}",
+            s.stop_reason.as_str(),
+            Sig(s.t_end)
+        ),
+        format!("time to converge ({band} rad band): {converged}"),
+        format!(
+            "final (alpha, beta, gamma): ({:.3e}, {:.3e}, {:.3e}) rad",
+            f[0], f[1], f[2]
+        ),
+        format!(
+            "max |alpha| = {:.4} rad, max |beta| = {:.4} rad, effort = {:.4} rad, chattering = {:.1} sign changes/s",
+            s.metrics.max_abs_alpha,
+            s.metrics.max_abs_beta,
+            s.metrics.control_effort,
+            s.metrics.chattering
+        ),
+    ];
+    if let Some(e) = s.metrics.max_estimate_error {
+        lines.push(format!("max estimate error: {e:.3e} rad"));
+    }
+    if !s.metrics.stages.is_empty() {
+        let stages: Vec<String> = (s.metrics.stages.iter())
+            .map(|e| format!("S{} at {:.3} s", e.stage, e.t))
+            .collect();
+        lines.push(format!("stages: {}", stages.join(", ")));
+    }
+    lines.push(format!("wrote {}/{{{}}}", dir.display(), files.join(", ")));
+    lines
+}
+
+/// The verdict of a validation as text: a line a section (with its first failure, or
+/// the throughput it measured but did not judge), then the verdict and the files written
+/// to `dir` (what `nswrist validate` prints).
+pub fn validation_summary_lines(report: &Report, dir: &Path, files: &[&str]) -> Vec<String> {
+    let mut lines = Vec::new();
+    for s in &report.sections {
+        lines.push(format!(
+            "{:<14} {:<26} {} trials",
+            s.name,
+            s.verdict(),
+            s.trials
+        ));
+        if s.judged && !s.passed {
+            if let Some(f) = &s.first_failure {
+                lines.push(format!("{:<14} first failure: {f}", ""));
+            }
+        }
+        if !s.judged {
+            if let Some(t) = s.figures["trials_per_second_2_threads"].as_f64() {
+                lines.push(format!(
+                    "{:<14} {} trials/s on 2 threads (wall clock)",
+                    "",
+                    Sig(t.round())
+                ));
+            }
+        }
+    }
+    lines.push(format!(
+        "{} — wrote {}/{{{}}}",
+        if report.passed { "PASSED" } else { "FAILED" },
+        dir.display(),
+        files.join(", ")
+    ));
+    lines
 }

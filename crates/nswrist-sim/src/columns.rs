@@ -25,6 +25,8 @@
 use std::io::Read;
 use std::path::Path;
 
+use nswrist_geometry::Sig;
+
 use crate::input::{Input, InputError, InputKind};
 
 /// The longest line accepted, bytes (a `nswrist simulate` trace row is about 600).
@@ -87,6 +89,25 @@ pub enum ColumnsError {
         /// The field (at most 40 characters of it).
         value: String,
     },
+    /// A limb-length record's row that breaks the record's rules ([`LengthRecord`]).
+    #[error("{file}:{line}: {fault}")]
+    BadLengths {
+        /// The file.
+        file: String,
+        /// The line.
+        line: u64,
+        /// What is wrong.
+        fault: LengthFault,
+    },
+    /// A limb-length record with fewer rows than the replay needs: none after the header,
+    /// or only the initial pose.
+    #[error("{file}: {}", if *rows == 0 { "no samples after the header" } else { "one row only: the record needs the initial pose and at least one more row to integrate" })]
+    TooFewRows {
+        /// The file.
+        file: String,
+        /// The rows it holds, 0 or 1.
+        rows: u64,
+    },
     /// A number that is NaN or infinite.
     #[error("{file}:{line}: `{key}` is not finite: `{value}`")]
     NotFinite {
@@ -99,6 +120,197 @@ pub enum ColumnsError {
         /// The field.
         value: String,
     },
+}
+
+/// Why a row of a limb-length record is refused.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum LengthFault {
+    /// A reading that is not positive.
+    #[error("limb lengths must be positive, found d1 = {}, d2 = {}", Sig(lengths[0]), Sig(lengths[1]))]
+    NotPositive {
+        /// The readings, m.
+        lengths: [f64; 2],
+    },
+    /// A time beyond [`MAX_RECORD_TIME`].
+    #[error("`t` = {} s is outside |t| <= {} s", Sig(*t), Sig(MAX_RECORD_TIME))]
+    TimeOutOfRange {
+        /// The time, s.
+        t: f64,
+    },
+    /// A time not after the row before.
+    #[error("`t` = {} does not increase (previous {})", Sig(*t), Sig(*previous))]
+    NotIncreasing {
+        /// The time, s.
+        t: f64,
+        /// The time of the row before, s.
+        previous: f64,
+    },
+    /// A first row that is not the readings at the initial pose.
+    #[error("the first row's readings ({}, {}) differ by {} m from the readings at --initial ({}, {}); the first row must be the initial pose", Sig(readings[0]), Sig(readings[1]), Sig(*mismatch), Sig(expected[0]), Sig(expected[1]))]
+    NotTheStart {
+        /// The first row's readings, m.
+        readings: [f64; 2],
+        /// The largest difference, m.
+        mismatch: f64,
+        /// The readings at the initial pose, m.
+        expected: [f64; 2],
+    },
+}
+
+/// The most rows a limb-length record may hold (it streams: memory does not grow with it).
+pub const MAX_RECORD_ROWS: u64 = 10_000_000;
+
+/// The largest |t| accepted in a limb-length record, s (about 32 years).
+pub const MAX_RECORD_TIME: f64 = 1e9;
+
+/// The largest mismatch, m, accepted between the first row of a limb-length record and
+/// the readings at its initial pose.
+pub const START_TOLERANCE: f64 = 1e-4;
+
+/// One row of a limb-length record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LengthSample {
+    /// The file line.
+    pub line: u64,
+    /// The time, s.
+    pub t: f64,
+    /// The readings d1, d2, m.
+    pub lengths: [f64; 2],
+}
+
+/// A limb-length record `t,d1,d2` (the input of `nswrist fk`), streamed row by row with
+/// the record's rules checked: positive readings, |t| ≤ [`MAX_RECORD_TIME`], t
+/// increasing, at most [`MAX_RECORD_ROWS`] rows, and a first row at the initial pose.
+///
+/// ```
+/// use nswrist_sim::columns::LengthRecord;
+/// let dir = std::env::temp_dir().join(format!("nswrist-lengths-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let path = dir.join("lengths.csv");
+/// std::fs::write(&path, "t,d1,d2\n0,0.35,0.35\n0.001,0.351,0.349\n0.001,0.35,0.35\n").unwrap();
+/// let mut record = LengthRecord::open(&path, "--lengths").unwrap();
+/// let first = record.start([0.35, 0.35]).unwrap();
+/// assert_eq!(first.lengths, [0.35, 0.35]);
+/// assert_eq!(record.next_sample().unwrap().map(|s| s.t), Some(0.001));
+/// let e = record.next_sample().unwrap_err();
+/// assert!(e.to_string().ends_with("lengths.csv:4: `t` = 0.001 does not increase (previous 0.001)"));
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+#[derive(Debug)]
+pub struct LengthRecord {
+    columns: Columns<3>,
+    last: Option<LengthSample>,
+    rows: u64,
+}
+
+impl LengthRecord {
+    /// Open the record at `path` (given by `flag`).
+    ///
+    /// # Errors
+    /// As [`Columns::open`].
+    pub fn open(path: &Path, flag: &str) -> Result<Self, ColumnsError> {
+        Ok(Self {
+            columns: Columns::open(path, flag, ["t", "d1", "d2"], MAX_RECORD_ROWS)?,
+            last: None,
+            rows: 0,
+        })
+    }
+
+    /// The file's name, as messages give it.
+    pub fn name(&self) -> &str {
+        self.columns.name()
+    }
+
+    /// The rows read so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// The first row, which must hold the readings `expected` at the initial pose to
+    /// within [`START_TOLERANCE`].
+    ///
+    /// # Errors
+    /// As [`Self::next_sample`]; [`ColumnsError::TooFewRows`] for a record without
+    /// rows, [`LengthFault::NotTheStart`] for a first row elsewhere.
+    pub fn start(&mut self, expected: [f64; 2]) -> Result<LengthSample, ColumnsError> {
+        let first = self
+            .next_sample()?
+            .ok_or_else(|| ColumnsError::TooFewRows {
+                file: self.name().to_string(),
+                rows: 0,
+            })?;
+        let mismatch = (first.lengths[0] - expected[0])
+            .abs()
+            .max((first.lengths[1] - expected[1]).abs());
+        if mismatch > START_TOLERANCE {
+            return Err(self.refuse(
+                first.line,
+                LengthFault::NotTheStart {
+                    readings: first.lengths,
+                    mismatch,
+                    expected,
+                },
+            ));
+        }
+        Ok(first)
+    }
+
+    /// The next row, checked against the one before it, or `None` at the end.
+    ///
+    /// # Errors
+    /// As [`Columns::next_row`]; [`ColumnsError::BadLengths`] for a row that breaks a
+    /// rule of the record.
+    pub fn next_sample(&mut self) -> Result<Option<LengthSample>, ColumnsError> {
+        let Some((line, [t, d1, d2])) = self.columns.next_row()? else {
+            return Ok(None);
+        };
+        let fault = if d1 <= 0.0 || d2 <= 0.0 {
+            Some(LengthFault::NotPositive { lengths: [d1, d2] })
+        } else if t.abs() > MAX_RECORD_TIME {
+            Some(LengthFault::TimeOutOfRange { t })
+        } else {
+            self.last
+                .filter(|last| t <= last.t)
+                .map(|last| LengthFault::NotIncreasing {
+                    t,
+                    previous: last.t,
+                })
+        };
+        if let Some(fault) = fault {
+            return Err(self.refuse(line, fault));
+        }
+        let sample = LengthSample {
+            line,
+            t,
+            lengths: [d1, d2],
+        };
+        self.last = Some(sample);
+        self.rows += 1;
+        Ok(Some(sample))
+    }
+
+    /// Refuse a record of one row only, once it has been read to its end: a replay needs
+    /// the initial pose and at least one more row.
+    ///
+    /// # Errors
+    /// [`ColumnsError::TooFewRows`].
+    pub fn finish(&self) -> Result<(), ColumnsError> {
+        if self.rows < 2 {
+            return Err(ColumnsError::TooFewRows {
+                file: self.name().to_string(),
+                rows: self.rows,
+            });
+        }
+        Ok(())
+    }
+
+    fn refuse(&self, line: u64, fault: LengthFault) -> ColumnsError {
+        ColumnsError::BadLengths {
+            file: self.name().to_string(),
+            line,
+            fault,
+        }
+    }
 }
 
 /// At most [`QUOTED`] characters of `text`, with `...` when cut.

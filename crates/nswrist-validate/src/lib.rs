@@ -75,8 +75,9 @@ const BATCH: u64 = 64;
 /// regulation checks alone take minutes), and far from any overflow of the trial counts.
 pub const MAX_SAMPLES: u64 = 10_000_000;
 
-/// The most shards a run is split into.
-pub const MAX_SHARDS: u64 = 4096;
+/// The most shards a run is split into, and the shard type it shares with the workspace
+/// analysis.
+pub use nswrist_geometry::{MAX_SHARDS, Shard};
 
 /// The cells per side of the `smc-theorem` start map accepted (25 by default, 11 quick).
 pub const MAP_SIDES: std::ops::RangeInclusive<usize> = 2..=101;
@@ -127,52 +128,22 @@ pub enum Fault {
     WrongZ2Sign,
 }
 
-/// Which part of the trial indices to run: indices ≡ `index` (mod `count`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard, 0 ≤ index < count.
-    pub index: u64,
-    /// Number of shards.
-    pub count: u64,
-}
-
-impl Shard {
-    /// The whole run.
-    pub const WHOLE: Self = Self { index: 0, count: 1 };
-
-    /// Parse `I/N`.
-    ///
-    /// # Errors
-    /// [`ValidateError::InvalidParameter`] naming `shard`.
-    pub fn parse(text: &str) -> Result<Self, ValidateError> {
-        let bad = |reason: &str| ValidateError::InvalidParameter {
-            parameter: "shard",
-            reason: format!("{reason} (expected I/N with 0 <= I < N, got `{text}`)"),
-        };
-        let (i, n) = text.split_once('/').ok_or_else(|| bad("no `/`"))?;
-        let index: u64 = i.trim().parse().map_err(|_| bad("I is not a number"))?;
-        let count: u64 = n.trim().parse().map_err(|_| bad("N is not a number"))?;
-        if count == 0 || index >= count {
-            return Err(bad("out of range"));
-        }
-        if count > MAX_SHARDS {
-            return Err(bad(&format!("at most {MAX_SHARDS} shards")));
-        }
-        Ok(Self { index, count })
-    }
-
-    fn owns(self, i: u64) -> bool {
-        i % self.count == self.index
-    }
-
-    /// How many of the trial indices 0..n this shard owns.
-    pub const fn share(self, n: u64) -> u64 {
-        if self.count == 0 || n <= self.index {
-            0
-        } else {
-            (n - 1 - self.index) / self.count + 1
-        }
-    }
+/// Parse the shard `I/N` of a run ([`Shard::parse`]).
+///
+/// # Errors
+/// [`ValidateError::InvalidParameter`] naming `shard`.
+///
+/// # Example
+/// ```
+/// let shard = nswrist_validate::parse_shard("2/8").unwrap();
+/// assert_eq!(shard.share(100), 13);
+/// assert!(nswrist_validate::parse_shard("8/8").is_err());
+/// ```
+pub fn parse_shard(text: &str) -> Result<Shard, ValidateError> {
+    Shard::parse(text).map_err(|fault| ValidateError::InvalidParameter {
+        parameter: "shard",
+        reason: format!("{fault} (expected I/N with 0 <= I < N, got `{text}`)"),
+    })
 }
 
 /// What to validate.

@@ -5,7 +5,7 @@
 use nswrist_sim::{Scenario, Simulation};
 use nswrist_validate::check::angles;
 use nswrist_validate::checks::{self, regulation::failure_text};
-use nswrist_validate::{Config, Fault, Partial, Section, Shard, merge, report, run};
+use nswrist_validate::{Config, Fault, Partial, Section, Shard, merge, parse_shard, report, run};
 
 fn small(seed: u64) -> Config {
     let mut cfg = Config::new(24, seed).unwrap();
@@ -90,7 +90,7 @@ fn shards_merge_to_the_whole_run() {
     assert!(merge(&named(&[&parts[0], &parts[0], &parts[1], &parts[2]])).is_err());
     assert!(merge(&named(&[&parts[0], &parts[1]])).is_err());
     assert!(
-        Shard::parse("3/3").is_err() && Shard::parse("1/0").is_err() && Shard::parse("x").is_err()
+        parse_shard("3/3").is_err() && parse_shard("1/0").is_err() && parse_shard("x").is_err()
     );
 }
 
