@@ -98,7 +98,7 @@ mod tests {
         assert_eq!(Shard::parse("x/3"), Err(ShardFault::Index));
         assert_eq!(Shard::parse("1/y"), Err(ShardFault::Count));
         assert_eq!(Shard::parse("0/0"), Err(ShardFault::OutOfRange));
-        assert_eq!(Shard::parse("5000/4097"), Err(ShardFault::TooMany));
+        assert_eq!(Shard::parse("0/4097"), Err(ShardFault::TooMany));
         assert_eq!(Shard::parse(" 1/ 3"), Ok(Shard { index: 1, count: 3 }));
         assert_eq!(Shard::parse("4095/4096").map(|s| s.count), Ok(MAX_SHARDS));
     }
