@@ -33,6 +33,8 @@ registry! {
     throughput::Throughput,
     planning::Planning,
     sampling::Sampling,
+    faults::Faults,
+    margins::Margins,
 }
 
 /// The registry entry of a check and its stream id.

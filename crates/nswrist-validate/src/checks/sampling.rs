@@ -228,7 +228,7 @@ struct Case {
 }
 
 /// The bounds of |d| and |ḋ| of a disturbance.
-fn bounds_of(d: &DisturbanceSpec) -> (f64, f64) {
+pub(crate) fn bounds_of(d: &DisturbanceSpec) -> (f64, f64) {
     match *d {
         DisturbanceSpec::None => (0.0, 0.0),
         DisturbanceSpec::Sine {
@@ -331,7 +331,7 @@ fn controller(law: Law, case: &Case, p: &SmcParams, ts: f64) -> ControllerSpec {
 
 /// The σ-process's domain: its nominal transient keeps |β| < 1.2 rad (as the
 /// `discontinuous` check).
-fn sigma_feasible(cfg: &Config, start: [f64; 3]) -> bool {
+pub(crate) fn sigma_feasible(cfg: &Config, start: [f64; 3]) -> bool {
     let goal = cfg.base.goal.to_euler();
     ChainGoal::new(&goal)
         .ok()

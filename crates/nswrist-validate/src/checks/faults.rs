@@ -1,0 +1,375 @@
+//! `faults`: the faults a real wrist meets, survived by the paper's law on the robot plant
+//! with the predictive estimator (`sensor.fk = "predictive"`): bursts of 20 missing
+//! readings, one outlier of 1 mm in 1,000 readings, and a limb stuck for 50 ms. Under each,
+//! from random starts, the loop converges and the estimate error stays within a stated
+//! bound.
+//!
+//! # Setup
+//! As `robot-loop`: a start drawn until the paper's law is feasible from it (eq. 24), a
+//! random disturbance below 0.8·min(k3, k4), 1 µm quantisation and 1e-7 m reading noise;
+//! the robot plant with one RK4 step a sample (as `robot-smc`). Trial i runs scenario
+//! i mod 3 ([`FaultCase::ALL`]).
+
+use serde_json::json;
+
+use nswrist_geometry::{Euler, Sig};
+use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
+
+use super::regulation::{
+    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start,
+    fail_with_scenario, paper_law_scenario, paper_z2_for, regulate, smc_params,
+};
+use super::robot_loop::{ESTIMATE_ERROR, NOISE_STD, QUANTIZATION};
+use super::sampling::bounds_of;
+use super::smc_theorem::DISTURBANCE_SHARE;
+use crate::check::{AtMost, Check, Plot, power_line};
+use crate::stats::Stat;
+use crate::trial::{self, Stream};
+use crate::{Config, Section, accumulator};
+
+/// The length of a burst of missing readings, samples.
+pub const BURST: usize = 20;
+/// The probability that a burst starts at a sample (one burst every 0.5 s on average at
+/// 1 ms, about 4% of the readings missing).
+pub const BURST_RATE: f64 = 2e-3;
+/// The probability that a reading of one limb is an outlier.
+pub const OUTLIER_RATE: f64 = 1e-3;
+/// The size of an outlier, m.
+pub const OUTLIER_SIZE: f64 = 1e-3;
+/// How long a limb sticks, s.
+pub const STUCK_FOR: f64 = 0.05;
+/// The limb sticks at a time drawn in [0.5, this] s: inside the reaching phase of the
+/// paper's law, which converges in about 8 s.
+pub const STUCK_LATEST: f64 = 5.0;
+
+/// The shortest run of a fault trial, s: a limb stuck in the reaching phase sets the
+/// paper's law back by a few seconds (as `multi-pass`'s [`MIN_DURATION`]).
+///
+/// [`MIN_DURATION`]: super::multi_pass::MIN_DURATION
+pub const FAULT_DURATION: f64 = 30.0;
+
+/// The largest estimate error of a run under missing bursts, rad: the filter dead-reckons
+/// a burst on its bias estimate, and a burst starting as the last one ends doubles the
+/// gap; five times the [`ESTIMATE_ERROR`] of `robot-loop`, a sixth of the incremental
+/// FK's error under the same bursts (it holds the last pose: 3.5e-2 and 4.9e-2 rad in
+/// two trials measured).
+pub const BURST_ERROR: AtMost = AtMost(5e-3);
+/// The largest estimate error of a run with outliers, rad (issue 27: below 1e-4 rad
+/// where the incremental FK's jumps).
+pub const OUTLIER_ERROR: AtMost = AtMost(1e-4);
+/// The largest estimate error of a run with a stuck limb, rad: the filter refuses the
+/// readings that contradict its model of the drives for `max_rejections` − 1 samples
+/// before it re-acquires, so its error reaches the motion of about three samples at the
+/// platform's reaching speed (≈ 1 rad/s); five times [`ESTIMATE_ERROR`]. The incremental
+/// FK, which reads the limbs only, does better here (about 1e-5 rad).
+pub const STUCK_ERROR: AtMost = AtMost(5e-3);
+
+/// The three fault scenarios.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaultCase {
+    /// Bursts of [`BURST`] missing readings.
+    Bursts,
+    /// Single outliers of [`OUTLIER_SIZE`].
+    Outliers,
+    /// A limb stuck for [`STUCK_FOR`].
+    Stuck,
+}
+
+impl FaultCase {
+    /// In trial order.
+    pub const ALL: [Self; 3] = [Self::Bursts, Self::Outliers, Self::Stuck];
+
+    /// The name in the report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bursts => "bursts",
+            Self::Outliers => "outliers",
+            Self::Stuck => "stuck_limb",
+        }
+    }
+
+    /// The estimate-error bound.
+    pub fn bound(self) -> AtMost {
+        match self {
+            Self::Bursts => BURST_ERROR,
+            Self::Outliers => OUTLIER_ERROR,
+            Self::Stuck => STUCK_ERROR,
+        }
+    }
+}
+
+/// The check.
+#[derive(Clone, Copy, Debug)]
+pub struct Faults;
+
+accumulator! {
+    /// The runs of one fault scenario.
+    pub struct FaultRuns {
+        /// The runs.
+        pub run: RegulationAcc,
+        /// Largest estimate error of each run, rad.
+        pub estimate_error: Stat,
+        /// RMS estimate error of each run, rad.
+        pub rms_estimate_error: Stat,
+        /// Runs whose estimate error passed the bound.
+        pub over_bound: u64,
+        /// Readings missing, per run.
+        pub readings_missing: Stat,
+        /// Readings refused by the innovation test, per run.
+        pub outliers_rejected: Stat,
+        /// The longest run of samples without a correction, per run.
+        pub longest_prediction_only: Stat,
+    }
+}
+
+accumulator! {
+    /// The three scenarios.
+    pub struct FaultsAcc {
+        /// By [`FaultCase::ALL`].
+        pub scenarios: [FaultRuns; 3],
+    }
+}
+
+/// Trial `index` of the check under `estimator` (the check runs the predictive filter;
+/// another estimator shows what the filter buys).
+pub fn fault_trial(
+    cfg: &Config,
+    index: u64,
+    d: &mut Stream,
+    estimator: EstimatorKind,
+) -> FaultsAcc {
+    let which = (index % 3) as usize;
+    let fault = FaultCase::ALL[which];
+    let mut acc = FaultsAcc::default();
+    let runs = &mut acc.scenarios[which];
+    runs.run = RegulationAcc::one();
+    let p = smc_params(&cfg.base);
+    let goal = cfg.base.goal.to_euler();
+    let found = (0..256).find_map(|_| {
+        let start = draw_start(d, p.c, 0.5);
+        paper_z2_for(&p, &goal, &Euler::from_array(start)).map(|z| (start, z))
+    });
+    let Some((start, z)) = found else {
+        runs.run.infeasible = 1;
+        return acc;
+    };
+    let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
+    let seed = trial::seed(d);
+    let (mut s, mut criterion) = paper_law_scenario(cfg, Faults::NAME, start, &p, z);
+    s.name = format!("{}-{}", Faults::NAME, fault.name().replace('_', "-"));
+    s.plant = PlantKind::Robot;
+    s.substeps = 1;
+    s.integrator = None;
+    s.disturbance = disturbance;
+    s.duration = s.duration.max(FAULT_DURATION);
+    s.sensor = SensorSpec {
+        fk: estimator,
+        quantization: QUANTIZATION,
+        noise_std: NOISE_STD,
+        seed,
+        ..SensorSpec::default()
+    };
+    if estimator == EstimatorKind::Predictive {
+        // The filter's process noise covers the disturbance drawn (its bound and rate).
+        let (bound, rate) = bounds_of(&s.disturbance);
+        let defaults = nswrist_control::PredictiveParams::default();
+        s.estimator.bias_std = bound.max(defaults.bias_std);
+        s.estimator.bias_rate = rate.max(defaults.bias_rate);
+    }
+    match fault {
+        FaultCase::Bursts => {
+            s.sensor.dropout = BURST_RATE;
+            s.sensor.dropout_burst = BURST;
+        }
+        FaultCase::Outliers => {
+            s.sensor.outlier_rate = OUTLIER_RATE;
+            s.sensor.outlier_size = OUTLIER_SIZE;
+        }
+        FaultCase::Stuck => {
+            s.fault.stuck_limb = if trial::coin(d) { 1 } else { 2 };
+            s.fault.stuck_from = trial::uniform(d, 0.5, STUCK_LATEST);
+            s.fault.stuck_until = s.fault.stuck_from + STUCK_FOR;
+        }
+    }
+    // As robot-loop: the estimate error's bound widens the band.
+    let margin = ESTIMATE_ERROR.0;
+    criterion.alpha += margin;
+    criterion.beta = criterion.beta.map(|b| b + margin);
+    criterion.gamma += margin;
+    s.convergence.tolerance += margin;
+    let Some((summary, _)) = regulate(&mut runs.run, index, &s, criterion, None) else {
+        return acc;
+    };
+    let m = &summary.metrics;
+    let error = m.max_estimate_error.unwrap_or(f64::NAN);
+    runs.estimate_error.push(error);
+    runs.rms_estimate_error
+        .push(m.rms_estimate_error.unwrap_or(f64::NAN));
+    if let Some(e) = &m.estimation {
+        runs.readings_missing.push(e.readings_missing as f64);
+        runs.outliers_rejected.push(e.outliers_rejected as f64);
+        runs.longest_prediction_only
+            .push(f64::from(e.longest_prediction_only));
+    }
+    if !fault.bound().admits(error) {
+        runs.over_bound += 1;
+        let why = format!(
+            "{}: start {}: estimate error {} rad above {} rad",
+            fault.name(),
+            crate::check::angles(start),
+            Sig(error),
+            fault.bound()
+        );
+        fail_with_scenario(
+            &mut runs.run.first_failure,
+            index,
+            &s,
+            why,
+            &[format!(
+                "the check requires: max_estimate_error <= {} rad in summary.json",
+                fault.bound()
+            )],
+        );
+    }
+    acc
+}
+
+impl Check for Faults {
+    type Acc = FaultsAcc;
+    const NAME: &'static str = "faults";
+
+    /// One run per 100 samples and scenario, at least 3 each (1 each below 100 samples).
+    fn trials(&self, cfg: &Config) -> u64 {
+        3 * if cfg.samples < 100 {
+            1
+        } else {
+            (cfg.samples / 100).max(3)
+        }
+    }
+
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> FaultsAcc {
+        fault_trial(cfg, index, d, EstimatorKind::Predictive)
+    }
+
+    fn judge(&self, a: &FaultsAcc) -> Section {
+        let mut figures = json!({});
+        let mut passed = true;
+        let mut ran = 0;
+        let mut first = crate::stats::FirstFailure::default();
+        for (fault, r) in FaultCase::ALL.iter().zip(&a.scenarios) {
+            let mut fig = r.run.figures();
+            fig["max_estimate_error"] = r.estimate_error.to_json();
+            fig["rms_estimate_error"] = r.rms_estimate_error.to_json();
+            fig["over_bound"] = json!(r.over_bound);
+            fig["readings_missing"] = r.readings_missing.to_json();
+            fig["outliers_rejected"] = r.outliers_rejected.to_json();
+            fig["longest_prediction_only"] = r.longest_prediction_only.to_json();
+            figures[fault.name()] = fig;
+            passed &= r.run.ran() > 0
+                && r.run.converged == r.run.ran()
+                && r.over_bound == 0
+                && r.estimate_error.non_finite == 0
+                && fault.bound().admits(r.estimate_error.max);
+            ran += r.run.ran();
+            crate::stats::Merge::merge(&mut first, &r.run.first_failure);
+        }
+        Section {
+            name: Self::NAME,
+            passed,
+            judged: true,
+            trials: a.scenarios.iter().map(|r| r.run.trials).sum(),
+            figures,
+            thresholds: vec![
+                format!(
+                    "robot plant, paper's law, sensor.fk = predictive, {} m quantisation, {} m \
+                    noise; robot-loop draws; trial i runs scenario i mod 3",
+                    Sig(QUANTIZATION),
+                    Sig(NOISE_STD)
+                ),
+                format!(
+                    "bursts: {BURST} missing samples starting at a rate of {} per sample; \
+                    outliers: {} m on one limb at a rate of {} per reading; stuck limb: limb 1 \
+                    or 2 at rest for {} s from a time in [0.5, {STUCK_LATEST}] s",
+                    Sig(BURST_RATE),
+                    Sig(OUTLIER_SIZE),
+                    Sig(OUTLIER_RATE),
+                    Sig(STUCK_FOR)
+                ),
+                format!(
+                    "100% of the runs converge within max(base duration, {FAULT_DURATION} s) \
+                    (final |errors| <= max({}, 2 epsilon) + {ESTIMATE_ERROR}); the filter's \
+                    bias_std and bias_rate cover the disturbance drawn",
+                    Sig(SMC_BAND_FLOOR)
+                ),
+                format!(
+                    "largest estimate error <= {BURST_ERROR} rad (bursts), {OUTLIER_ERROR} rad \
+                    (outliers), {STUCK_ERROR} rad (stuck limb)"
+                ),
+                format!(
+                    "{}; runs: 3 x max(samples / 100, 3) (3 x 1 below 100 samples)",
+                    power_line(ran, "runs")
+                ),
+            ],
+            ..Section::failure(&first)
+        }
+    }
+
+    fn plots(&self, a: &FaultsAcc) -> Vec<Plot> {
+        let mut all = a.scenarios[0].run.time_histogram.clone();
+        for r in &a.scenarios[1..] {
+            all.merge(&r.run.time_histogram);
+        }
+        vec![Plot::Histogram {
+            figure: CONVERGENCE_FIGURE,
+            label: "faults (predictive)",
+            histogram: all,
+        }]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::Merge;
+
+    /// The outlier scenario of one trial: with the predictive filter the estimate error
+    /// stays within its bound; with the incremental FK (which takes every reading) the
+    /// same trial's error passes it, and the section fails naming the estimate error.
+    #[test]
+    fn the_incremental_fk_fails_the_outlier_scenario() {
+        let cfg = Config::new(24, 1).unwrap();
+        let outliers = 1; // trial 1 runs FaultCase::ALL[1]
+        assert_eq!(FaultCase::ALL[outliers as usize], FaultCase::Outliers);
+        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
+        let run = |estimator| {
+            let mut rng = crate::trial::stream(cfg.seed, id, outliers);
+            fault_trial(&cfg, outliers, &mut rng, estimator)
+        };
+        let filter = run(EstimatorKind::Predictive);
+        let f = &filter.scenarios[1];
+        assert_eq!((f.run.ran(), f.run.converged, f.over_bound), (1, 1, 0));
+        assert!(OUTLIER_ERROR.admits(f.estimate_error.max), "{:?}", f.estimate_error);
+        assert!(f.outliers_rejected.max > 0.0, "{:?}", f.outliers_rejected);
+
+        let fk = run(EstimatorKind::Magnus);
+        let r = &fk.scenarios[1];
+        assert_eq!(r.over_bound, 1, "{:?}", r.estimate_error);
+        assert!(r.estimate_error.max > 10.0 * f.estimate_error.max);
+        // With the other scenarios passing, the FK's outliers alone fail the section.
+        let mut all = FaultsAcc::default();
+        for i in [0u64, 2] {
+            let mut rng = crate::trial::stream(cfg.seed, id, i);
+            all.merge(&Faults.trial(&cfg, i, &mut rng));
+        }
+        let mut good = all.clone();
+        good.merge(&filter);
+        let section = Faults.judge(&good);
+        assert!(section.passed, "{:?} {:?}", section.first_failure, section.figures);
+        all.merge(&fk);
+        let section = Faults.judge(&all);
+        assert!(!section.passed);
+        let why = section.first_failure.unwrap();
+        assert!(why.contains("outliers") && why.contains("estimate error"), "{why}");
+        assert!(section.first_failure_scenario.unwrap().contains("fk = \"magnus\""));
+    }
+}
