@@ -61,6 +61,7 @@ fn reports_are_identical_on_one_and_two_threads() {
         "convergence-time.svg",
         "start-map.svg",
         "fk-drift.svg",
+        "margins.svg",
     ] {
         assert!(std::fs::metadata(a.join(f)).unwrap().len() > 0, "{f}");
     }
@@ -70,6 +71,25 @@ fn reports_are_identical_on_one_and_two_threads() {
         text.split("\n## throughput").next().unwrap().to_string()
     };
     assert_eq!(md(&a), md(&b));
+    // The robustness sections: judged, passed, and the margins table a row per law and
+    // estimator.
+    let report = deterministic_part(&a);
+    for name in ["faults", "margins"] {
+        let s = section(&report, name);
+        assert_eq!(
+            (&s["passed"], &s["judged"]),
+            (&true.into(), &true.into()),
+            "{s}"
+        );
+    }
+    let margins = section(&report, "margins");
+    assert_eq!(
+        margins["tables"][0]["rows"].as_array().unwrap().len(),
+        12,
+        "{margins}"
+    );
+    let text = std::fs::read_to_string(a.join("report.md")).unwrap();
+    assert!(text.contains("\n## margins") && text.contains("| hierarchical-smc | predictive |"));
 }
 
 #[test]
@@ -489,7 +509,7 @@ fn off_a_terminal_progress_is_a_plain_line_with_done_total_and_eta() {
     // The last line of a finished run counts every trial but possibly the last check's.
     let last = lines.last().unwrap();
     assert!(
-        last.contains("sampling") || last.contains("planning"),
+        last.contains("margins") || last.contains("faults"),
         "{last}"
     );
 }
