@@ -324,7 +324,18 @@ impl Path {
             plan.objective = objective;
             return Ok(plan);
         }
-        Ok(self.planner.optimise(&base, objective, basis, None).0)
+        let optimised = self.planner.optimise(&base, objective, basis, None).0;
+        // A sweep is only replaced by a shorter one, but the sum of the sweeps' times can
+        // land a few ulps above the start's T* when none shortens (trial 418 of seed 1 at
+        // 10⁵ samples: 6.64179 s both); the least-time plan is then the feasible plan at
+        // T* itself, so it is never longer than T*.
+        if objective == Objective::Time && !(optimised.duration <= base.duration) {
+            let mut plan = base;
+            plan.objective = Objective::Time;
+            plan.iterations = optimised.iterations;
+            return Ok(plan);
+        }
+        Ok(optimised)
     }
 
     /// Least energy in a `duration` shorter than the feasible plan's T*: start from the

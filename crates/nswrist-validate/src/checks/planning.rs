@@ -365,6 +365,18 @@ mod tests {
     use super::*;
     use crate::stats::Merge;
 
+    /// Trials that failed at 10⁵ samples with a time plan a few ulps longer than T*
+    /// (printed as 6.64179 s, 8.74667 s and 7.55395 s both): (seed, index).
+    #[test]
+    fn a_time_plan_is_never_longer_than_t_star_by_round_off() {
+        let (id, _) = super::super::find(Planning::NAME).unwrap();
+        for (seed, index) in [(1, 418), (2, 212), (3, 567)] {
+            let cfg = Config::new(100_000, seed).unwrap();
+            let acc = Planning.trial(&cfg, index, &mut trial::stream(seed, id, index));
+            assert_eq!(acc.passed, 1, "seed {seed} trial {index}: {:?}", acc.first_failure);
+        }
+    }
+
     fn outcome() -> PlanningOutcome {
         PlanningOutcome {
             feasible_shortest: 2.0,
