@@ -35,7 +35,13 @@
 //! model): the horizontal variances of δθ are widened by a², a = |H_h⁻¹y| the angle the
 //! innovation implies through the horizontal block of H (the motion missed is horizontal,
 //! by the roller's constraint), those of δb by (a / (max_rejections·Ts))², the rate that
-//! built it up, and the readings are taken (re-acquisition). K = P⁻HᵀS⁻¹, δx = K·y, R̂ = exp(\[δθ\]×)·R̂⁻, b̂ += δb, and the Joseph
+//! built it up, and the readings are taken (re-acquisition). The pose is first carried
+//! from the last corrected one through the refused readings and this one by the
+//! incremental FK (eqs. 6–7), as the plain estimator would have: the readings, not the
+//! failed model, say which path the platform took, and on a nonholonomic wrist the path
+//! sets γ (the roller's constraint is not integrable), which no correction of the end
+//! pose by the two lengths recovers. Up to [`REPLAYED`] refused readings are kept for
+//! this; with more, or a missing reading among them, only the widened correction is made. K = P⁻HᵀS⁻¹, δx = K·y, R̂ = exp(\[δθ\]×)·R̂⁻, b̂ += δb, and the Joseph
 //! form P = (I − KH)P⁻(I − KH)ᵀ + Kσ_d²Kᵀ; the reset Jacobian of the error is I to
 //! first order in δθ (Solà, *Quaternion kinematics for the error-state Kalman filter*,
 //! 2017, §7.2, eq. 285 with its O(δθ) term dropped; §5–7 for the filter as a whole).
@@ -71,6 +77,11 @@ type Gain = SMatrix<f64, 5, 2>;
 
 /// The standard deviation of the start's angle, rad: the cycle starts at a known pose.
 pub const START_STD: f64 = 1e-6;
+
+/// The most refused readings a re-acquisition carries the pose through (a
+/// `max_rejections` up to this plus one); a fixed array, so the filter stays
+/// allocation-free.
+pub const REPLAYED: usize = 15;
 
 /// The parameters of the [`Predictive`] estimator (the `[estimator]` table of a scenario,
 /// `estimator.*` in the C ABI). The defaults suit the paper's run: encoders of 1 µm,
@@ -317,6 +328,18 @@ pub struct Predictive {
     samples: u64,
     rejections_in_a_row: u32,
     prediction_only: u32,
+    /// The filter's pose before the first of the refusals in a row.
+    anchor: Rotation3<f64>,
+    /// The refused readings since `anchor`; `None` once a missing one or more than
+    /// [`REPLAYED`] broke the chain.
+    refused: Option<Refused>,
+}
+
+/// The readings refused in a row, oldest first.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Refused {
+    readings: [Vector2<f64>; REPLAYED],
+    len: usize,
 }
 
 impl Predictive {
@@ -377,6 +400,8 @@ impl Predictive {
             samples: 0,
             rejections_in_a_row: 0,
             prediction_only: 0,
+            anchor: initial,
+            refused: None,
         })
     }
 
@@ -443,6 +468,7 @@ impl Predictive {
         };
         // Until `delay` samples have passed, the readings are of the start itself.
         if self.samples > delay as u64 {
+            let before = self.filtered;
             let motion = self.since.get(0);
             let (prior, increment) = advance(
                 &mut self.fk,
@@ -458,8 +484,10 @@ impl Predictive {
             self.filtered = prior;
             if missing {
                 self.prediction_only += 1;
+                // The path through a missing reading is not known: no replay.
+                self.refused = None;
             } else {
-                self.correct(readings, &mut status);
+                self.correct(readings, &before, &mut status);
             }
         }
         status.prediction_only = self.prediction_only;
@@ -522,19 +550,26 @@ impl Predictive {
         self.p = self.propagated(&self.p);
     }
 
-    /// The Kalman correction with the readings, or their refusal.
-    fn correct(&mut self, readings: &Vector2<f64>, status: &mut EstimatorStatus) {
+    /// The Kalman correction with the readings, or their refusal; `before` is the
+    /// filter's pose before this sample's prediction.
+    fn correct(
+        &mut self,
+        readings: &Vector2<f64>,
+        before: &Rotation3<f64>,
+        status: &mut EstimatorStatus,
+    ) {
         let g = self.fk.geometry();
-        let j = Jacobian::at(g, &self.filtered);
         let [o1, o2] = g.length_offsets();
-        let y = readings + Vector2::new(o1, o2) - j.lengths();
+        let offsets = Vector2::new(o1, o2);
+        let j = Jacobian::at(g, &self.filtered);
+        let mut y = readings + offsets - j.lengths();
         let mut h = Observation::zeros();
         h.fixed_view_mut::<2, 3>(0, 0)
             .copy_from(&length_jacobian(&j));
         let r = self.params.length_std * self.params.length_std;
         let innovation_covariance =
-            |p: &Covariance| h * p * h.transpose() + Matrix2::identity() * r;
-        let mut s = innovation_covariance(&self.p);
+            |h: &Observation, p: &Covariance| h * p * h.transpose() + Matrix2::identity() * r;
+        let mut s = innovation_covariance(&h, &self.p);
         let Some(mut s_inv) = inverse2(&s) else {
             self.refuse(status);
             return;
@@ -543,6 +578,19 @@ impl Predictive {
         // A NaN innovation is refused too.
         if nis.is_nan() || nis > self.params.gate {
             if self.rejections_in_a_row + 1 < self.params.max_rejections {
+                if self.rejections_in_a_row == 0 {
+                    self.anchor = *before;
+                    self.refused = Some(Refused {
+                        readings: [Vector2::zeros(); REPLAYED],
+                        len: 0,
+                    });
+                }
+                self.refused = self.refused.and_then(|mut r| {
+                    let slot = r.readings.get_mut(r.len)?;
+                    *slot = *readings;
+                    r.len += 1;
+                    Some(r)
+                });
                 self.rejections_in_a_row += 1;
                 self.refuse(status);
                 return;
@@ -559,7 +607,16 @@ impl Predictive {
                 self.p[(i, i)] += angle * angle;
                 self.p[(i + 3, i + 3)] += rate * rate;
             }
-            s = innovation_covariance(&self.p);
+            // The path the readings describe, from the last corrected pose (see the
+            // module's model); the innovation left is that of the replayed pose.
+            if let Some(replayed) = self.replay(readings) {
+                self.filtered = replayed;
+                let j = Jacobian::at(self.fk.geometry(), &self.filtered);
+                y = readings + offsets - j.lengths();
+                h.fixed_view_mut::<2, 3>(0, 0)
+                    .copy_from(&length_jacobian(&j));
+            }
+            s = innovation_covariance(&h, &self.p);
             match inverse2(&s) {
                 Some(inv) => s_inv = inv,
                 None => {
@@ -571,6 +628,7 @@ impl Predictive {
         }
         self.rejections_in_a_row = 0;
         self.prediction_only = 0;
+        self.refused = None;
         let k: Gain = self.p * h.transpose() * s_inv;
         let dx = k * y;
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
@@ -580,6 +638,17 @@ impl Predictive {
         let a = Covariance::identity() - k * h;
         let p = a * self.p * a.transpose() + k * k.transpose() * r;
         self.p = (p + p.transpose()) * 0.5;
+    }
+
+    /// The pose the incremental FK reaches from `anchor` through the refused readings
+    /// and `readings`, or `None` when the chain was broken or a step is refused.
+    fn replay(&mut self, readings: &Vector2<f64>) -> Option<Rotation3<f64>> {
+        let refused = self.refused?;
+        self.fk.restart(self.anchor, self.increment);
+        for reading in refused.readings.iter().take(refused.len).chain([readings]) {
+            self.fk.update(reading).ok()?;
+        }
+        Some(*self.fk.rotation())
     }
 
     fn refuse(&mut self, status: &mut EstimatorStatus) {
