@@ -329,7 +329,9 @@ impl Path {
         // land a few ulps above the start's T* when none shortens (trial 418 of seed 1 at
         // 10⁵ samples: 6.64179 s both); the least-time plan is then the feasible plan at
         // T* itself, so it is never longer than T*.
-        if objective == Objective::Time && !(optimised.duration <= base.duration) {
+        if objective == Objective::Time
+            && (optimised.duration > base.duration || optimised.duration.is_nan())
+        {
             let mut plan = base;
             plan.objective = Objective::Time;
             plan.iterations = optimised.iterations;
