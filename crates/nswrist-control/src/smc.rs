@@ -428,10 +428,22 @@ fn beta_cos(z2: f64) -> (f64, f64) {
     (z2.asin(), ((1.0 - z2) * (1.0 + z2)).sqrt())
 }
 
+/// How far z3 may leave Ω1 = {|z3 − z3d| < ε} in S3–S4, in units of ε, before the law
+/// starts the Theorem again from the present state (an addition to the paper).
+///
+/// In S3–S4 the Theorem keeps z3 where S2 left it: ż3 = z2·v1 (eq. 17), with v1 = 0 in S3
+/// and z2 held near z2d in S4. A motion the chain form does not model breaks this: a limb
+/// stuck while S3 holds v1 = 0 moves α, and with z2 far from zero in S3 the platform's γ
+/// moves too. Without a restart S4 then converges α and β and leaves γ off for ever
+/// (5.0e-3 rad in a validation trial of the `faults` check with a limb stuck for 50 ms).
+/// A fault-free run leaves S3 with |z3 − z3d| < ε and never reaches this band.
+pub const RESTART_BAND: f64 = 2.0;
+
 /// The stage machine shared by [`HierarchicalSmc`], [`BoundaryLayerSmc`],
 /// [`ImplicitSmc`](crate::ImplicitSmc) and [`SuperTwistingSmc`](crate::SuperTwistingSmc):
 /// the stages, their latched forward-only transitions and u1 are the Theorem's; the
-/// laws differ only in how u2 drives the sliding variable ([`Switch`]).
+/// laws differ only in how u2 drives the sliding variable ([`Switch`]). One addition:
+/// when z3 leaves [`RESTART_BAND`]·ε in S3–S4, the Theorem starts again from there.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Hierarchy {
     goal_q: Euler,
@@ -451,6 +463,9 @@ pub(crate) struct Hierarchy {
     surface_beta: [f64; 2],
     /// The super-twisting law's state (unused by the other switches).
     twist: Twist,
+    /// A restart from S3–S4 was refused (the present state is not a start the Theorem
+    /// admits); not tried again until S3 is entered anew.
+    restart_refused: bool,
 }
 
 impl Hierarchy {
@@ -478,6 +493,7 @@ impl Hierarchy {
             s: f64::NAN,
             surface_beta: [f64::NAN; 2],
             twist: Twist::default(),
+            restart_refused: false,
         })
     }
 
@@ -540,13 +556,21 @@ impl Hierarchy {
     fn advance(&mut self, z: &ChainState) -> (ChainState, f64, f64, f64, bool) {
         let e = self.goal.error(z);
         let g = self.gains;
-        let z2s = self.z2_star.unwrap_or(0.0);
         let mut entered_s3 = false;
         loop {
+            let z2s = self.z2_star.unwrap_or(0.0);
             match self.stage {
+                Stage::S3 | Stage::S4
+                    if e.z3.abs() >= RESTART_BAND * g.epsilon && !self.restart_refused =>
+                {
+                    // The start's checks and plan, from the present state (RESTART_BAND).
+                    let restarted = z.to_euler().ok().is_some_and(|q| self.start(&q).is_ok());
+                    self.restart_refused = !restarted;
+                }
                 Stage::S1 | Stage::S2 if e.z3.abs() < g.epsilon => {
                     self.stage = Stage::S3;
                     self.prev_s = f64::NAN;
+                    self.restart_refused = false;
                     entered_s3 = true;
                 }
                 Stage::S1 if reached(e.z2 - z2s, self.prev_s, self.bands[0]) => {
@@ -558,6 +582,7 @@ impl Hierarchy {
                 _ => break,
             }
         }
+        let z2s = self.z2_star.unwrap_or(0.0);
         let (u1, s, k) = match self.stage {
             Stage::S1 => (0.0, e.z2 - z2s, g.k3),
             Stage::S2 => (-g.k1 * z2s * e.z3, e.z2 - z2s, g.k3),
@@ -855,5 +880,50 @@ mod tests {
         let goal = Euler::new(0.0, 0.1, 0.0);
         let e = check_single_pass(c, sin_c, &goal, &Euler::new(0.5, 0.0, 0.1)).unwrap_err();
         assert!(matches!(e, ControlError::Infeasible { .. }), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod restart_tests {
+    use super::*;
+
+    /// In S3–S4 the Theorem leaves z3 alone; a state whose z3 has left the restart band
+    /// (as after a stuck limb) starts the Theorem again, one inside it does not.
+    #[test]
+    fn z3_leaving_the_restart_band_in_s3_starts_the_theorem_again() {
+        let p = SmcParams {
+            z2_star: Z2Star::Value(0.2),
+            ..SmcParams::default()
+        };
+        let mut h = Hierarchy::new(Euler::new(0.0, 0.0, 0.0), &p, Switch::Sign, 1e-3).unwrap();
+        // Inside Ω1 at the start: straight to S3.
+        h.start(&Euler::new(-0.3, 0.1, 0.5 * p.epsilon)).unwrap();
+        assert_eq!(h.stage(), Stage::S3);
+        // z3 drifts, but stays inside the band: still S3.
+        let inside = ChainState::from_euler(&Euler::new(-0.3, 0.1, 1.9 * p.epsilon)).unwrap();
+        h.control_z(&inside).unwrap();
+        assert_eq!(h.stage(), Stage::S3);
+        // Past RESTART_BAND·ε: the Theorem again, from S1 with a new plan.
+        let out = ChainState::from_euler(&Euler::new(-0.3, 0.1, 2.1 * p.epsilon)).unwrap();
+        let u = h.control_z(&out).unwrap();
+        assert_eq!(h.stage(), Stage::S1);
+        // S1 drives z2 towards z2* = 0.2 from sin 0.1: u2 > 0, and u1 = 0.
+        assert!(u.u2 > 0.0 && u.u1 == 0.0, "{u:?}");
+    }
+
+    /// A restart the Theorem does not admit (the state beyond the workspace bound) is
+    /// refused once and the law stays in its stage.
+    #[test]
+    fn a_refused_restart_keeps_the_stage() {
+        let p = SmcParams {
+            z2_star: Z2Star::Value(0.2),
+            ..SmcParams::default()
+        };
+        let mut h = Hierarchy::new(Euler::new(0.0, 0.0, 0.0), &p, Switch::Sign, 1e-3).unwrap();
+        h.start(&Euler::new(-0.3, 0.1, 0.0)).unwrap();
+        let beyond = ChainState::from_euler(&Euler::new(-1.2, 0.1, 0.01)).unwrap();
+        h.control_z(&beyond).unwrap();
+        assert_eq!(h.stage(), Stage::S3);
+        assert!(h.restart_refused);
     }
 }
