@@ -13,11 +13,13 @@
 use serde_json::json;
 
 use nswrist_geometry::{Euler, Sig};
+use nswrist_kinematics::orientation_error;
 use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start,
-    fail_with_scenario, paper_law_scenario, paper_z2_for, regulate, smc_params,
+    fail_with_scenario, paper_law_scenario, paper_z2_for, regulate, regulate_observed,
+    smc_params,
 };
 use super::robot_loop::{ESTIMATE_ERROR, NOISE_STD, QUANTIZATION};
 use super::sampling::bounds_of;
@@ -54,8 +56,8 @@ pub const FAULT_DURATION: f64 = 30.0;
 /// FK's error under the same bursts (it holds the last pose: 3.5e-2 and 4.9e-2 rad in
 /// two trials measured).
 pub const BURST_ERROR: AtMost = AtMost(5e-3);
-/// The largest estimate error of a run with outliers, rad (issue 27: below 1e-4 rad
-/// where the incremental FK's jumps).
+/// The largest estimate error of a run with outliers from the estimator's first
+/// correction on, rad (issue 27: below 1e-4 rad where the incremental FK's jumps).
 pub const OUTLIER_ERROR: AtMost = AtMost(1e-4);
 /// The largest estimate error of a run with a stuck limb, rad: the filter refuses the
 /// readings that contradict its model of the drives for `max_rejections` − 1 samples
@@ -197,11 +199,36 @@ pub fn fault_trial(
     criterion.beta = criterion.beta.map(|b| b + margin);
     criterion.gamma += margin;
     s.convergence.tolerance += margin;
-    let Some((summary, _)) = regulate(&mut runs.run, index, &s, criterion, None) else {
+    // Outliers are judged from the estimator's first correction on: before it the
+    // estimate has only the start and the commands, so an outlier refused at the first
+    // reading leaves the unknown disturbance's one-sample motion, |d(0)|·Ts, whatever the
+    // filter (1.1e-4 rad in trial 1261 of seed 2026 at 10⁵ samples, |d(0)| = 0.11 rad/s).
+    let mut settled = (false, 0.0f64);
+    let summary = if fault == FaultCase::Outliers {
+        regulate_observed(&mut runs.run, index, &s, criterion, |row| {
+            let corrected = !(row.estimation.reading_missing || row.estimation.outlier_rejected);
+            settled.0 |= row.t > 0.0 && corrected;
+            if settled.0 {
+                let e = orientation_error(
+                    &Euler::from_array(row.estimate).rotation(),
+                    &Euler::from_array(row.euler).rotation(),
+                );
+                // A NaN error must fail: keep it.
+                settled.1 = if e.is_nan() { e } else { settled.1.max(e) };
+            }
+        })
+    } else {
+        regulate(&mut runs.run, index, &s, criterion, None).map(|(summary, _)| summary)
+    };
+    let Some(summary) = summary else {
         return acc;
     };
     let m = &summary.metrics;
-    let error = m.max_estimate_error.unwrap_or(f64::NAN);
+    let error = if fault == FaultCase::Outliers {
+        settled.1
+    } else {
+        m.max_estimate_error.unwrap_or(f64::NAN)
+    };
     runs.estimate_error.push(error);
     runs.rms_estimate_error
         .push(m.rms_estimate_error.unwrap_or(f64::NAN));
@@ -303,7 +330,7 @@ impl Check for Faults {
                 ),
                 format!(
                     "largest estimate error <= {BURST_ERROR} rad (bursts), {OUTLIER_ERROR} rad \
-                    (outliers), {STUCK_ERROR} rad (stuck limb)"
+                    (outliers, from the first corrected reading on), {STUCK_ERROR} rad (stuck limb)"
                 ),
                 format!(
                     "{}; runs: 3 x max(samples / 100, 3) (3 x 1 below 100 samples)",

@@ -166,6 +166,36 @@ pub fn regulate(
     Some((summary, residual))
 }
 
+/// As [`regulate`] without a residual, calling `observe` with the row of every sample.
+pub fn regulate_observed(
+    acc: &mut RegulationAcc,
+    index: u64,
+    scenario: &Scenario,
+    criterion: Criterion,
+    mut observe: impl FnMut(&nswrist_sim::TraceRow),
+) -> Option<RunSummary> {
+    let mut sim = match Simulation::new(scenario, nswrist_sim::Record::Summary) {
+        Ok(s) => s,
+        Err(e) => {
+            let why = format!("start {} refused: {e}", angles(scenario.initial.euler));
+            fail_with_scenario(&mut acc.first_failure, index, scenario, why, &[]);
+            return None;
+        }
+    };
+    loop {
+        let step = sim.step();
+        if let Some(row) = sim.last_row() {
+            observe(row);
+        }
+        if step != Step::Advanced {
+            break;
+        }
+    }
+    let (summary, _) = sim.run();
+    fold_summary(acc, index, scenario, &summary, criterion);
+    Some(summary)
+}
+
 /// Run to the end while recording max |β| after `t0`.
 fn run_tracking_beta(mut sim: Simulation, t0: f64, ts: f64) -> (RunSummary, Option<f64>) {
     let mut residual = 0.0f64;
