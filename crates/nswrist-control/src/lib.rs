@@ -164,12 +164,12 @@ pub use implicit::ImplicitSmc;
 pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
 pub use predictive::{
-    Covariance, EstimatorStatus, Predictive, PredictiveParams, START_STD, length_jacobian,
+    Covariance, EstimatorStatus, Predictive, PredictiveParams, REPLAYED, START_STD, length_jacobian,
 };
 pub use rate::RateCommand;
 pub use smc::{
-    AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, SinglePassPlan,
-    SmcParams, Stage, auto_z2_star, check_single_pass,
+    AUTO_MARGIN_FRACTION, BoundaryLayerParams, BoundaryLayerSmc, HierarchicalSmc, RESTART_BAND,
+    SinglePassPlan, SmcParams, Stage, auto_z2_star, check_single_pass,
 };
 pub use super_twisting::{SuperTwistingParams, SuperTwistingSmc, TwistingGains};
 pub use tracking::{Tracking, TrackingParams};
