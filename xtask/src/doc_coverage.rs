@@ -19,8 +19,8 @@ use serde_json::Value;
 /// with the examples that lift it; issue 24 aims geometry, kinematics, model and control
 /// at every item.
 const FLOORS: [(&str, usize); 12] = [
-    ("nswrist-geometry", 7),
-    ("nswrist-kinematics", 12),
+    ("nswrist-geometry", 36),
+    ("nswrist-kinematics", 39),
     ("nswrist-model", 9),
     ("nswrist-control", 18),
     ("nswrist-plan", 1),

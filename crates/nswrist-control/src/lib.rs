@@ -287,3 +287,6 @@ mod tests {
         assert!(ControllerSpec::deserialize_params("sliding", params).is_none());
     }
 }
+
+/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
+pub use nalgebra;

@@ -6,6 +6,11 @@ use crate::Sig;
 
 /// A field of a geometry, as a file names it: `base_joints[1]`, `platform_joints[0][2]`,
 /// `length_offsets[1]`. Stored as parts, so an error needs no heap.
+///
+/// ```
+/// use nswrist_geometry::Field;
+/// assert_eq!(Field::coordinate("platform_joints", 0, 2).to_string(), "platform_joints[0][2]");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Field {
     /// The key, e.g. `base_joints`.
@@ -18,6 +23,11 @@ pub struct Field {
 
 impl Field {
     /// A whole key, `name`.
+    ///
+    /// ```
+    /// use nswrist_geometry::Field;
+    /// assert_eq!(Field::key("length_offsets").to_string(), "length_offsets");
+    /// ```
     pub const fn key(name: &'static str) -> Self {
         Self {
             name,
@@ -27,6 +37,11 @@ impl Field {
     }
 
     /// `name[index]`.
+    ///
+    /// ```
+    /// use nswrist_geometry::Field;
+    /// assert_eq!(Field::element("base_joints", 1).to_string(), "base_joints[1]");
+    /// ```
     pub const fn element(name: &'static str, index: usize) -> Self {
         Self {
             name,
@@ -36,6 +51,13 @@ impl Field {
     }
 
     /// `name[index][coordinate]`.
+    ///
+    /// ```
+    /// use nswrist_geometry::Field;
+    /// let f = Field::coordinate("base_joints", 1, 0);
+    /// assert_eq!((f.index, f.coordinate), (Some(1), Some(0)));
+    /// assert_eq!(f.to_string(), "base_joints[1][0]");
+    /// ```
     pub const fn coordinate(name: &'static str, index: usize, coordinate: usize) -> Self {
         Self {
             name,
@@ -62,6 +84,13 @@ impl fmt::Display for Field {
 ///
 /// Every variant names the field or parameter at fault, and prints its numbers with at
 /// most six significant digits ([`Sig`]).
+///
+/// ```
+/// use nswrist_geometry::{GeometryError, WorkspaceBound};
+/// let e = WorkspaceBound::new(-0.5).unwrap_err();
+/// assert!(matches!(e, GeometryError::InvalidBound { parameter: "c", .. }));
+/// assert!(e.to_string().contains("-0.5"), "{e}");
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum GeometryError {

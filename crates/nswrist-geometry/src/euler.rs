@@ -37,26 +37,61 @@ impl Euler {
     pub const ZERO: Self = Self::new(0.0, 0.0, 0.0);
 
     /// Angles (α, β, γ) in radians.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// // The paper's start (eq. 25): α = 1 rad, β = 0.5 rad, γ = 0.1 rad.
+    /// let q = Euler::new(1.0, 0.5, 0.1);
+    /// assert_eq!((q.alpha, q.beta, q.gamma), (1.0, 0.5, 0.1));
+    /// ```
     pub const fn new(alpha: f64, beta: f64, gamma: f64) -> Self {
         Self { alpha, beta, gamma }
     }
 
     /// From `[α, β, γ]`.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// assert_eq!(Euler::from_array([1.0, 0.5, 0.1]), Euler::new(1.0, 0.5, 0.1));
+    /// ```
     pub const fn from_array(a: [f64; 3]) -> Self {
         Self::new(a[0], a[1], a[2])
     }
 
     /// As `[α, β, γ]`.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// assert_eq!(Euler::new(1.0, 0.5, 0.1).to_array(), [1.0, 0.5, 0.1]);
+    /// ```
     pub const fn to_array(self) -> [f64; 3] {
         [self.alpha, self.beta, self.gamma]
     }
 
     /// True when all three angles are finite.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// assert!(Euler::new(1.0, 0.5, 0.1).is_finite());
+    /// assert!(!Euler::new(1.0, f64::NAN, 0.1).is_finite());
+    /// ```
     pub fn is_finite(&self) -> bool {
         self.alpha.is_finite() && self.beta.is_finite() && self.gamma.is_finite()
     }
 
     /// The rotation matrix ᵇR_p of eq. 1, written out term by term.
+    ///
+    /// ```
+    /// use nalgebra::{Rotation3, Vector3};
+    /// use nswrist_geometry::Euler;
+    /// let (a, b, g) = (0.3, -0.2, 0.4);
+    /// // Rz(γ)·Ry(β)·Rx(α), composed by nalgebra about the fixed base axes.
+    /// let composed = Rotation3::from_axis_angle(&Vector3::z_axis(), g)
+    ///     * Rotation3::from_axis_angle(&Vector3::y_axis(), b)
+    ///     * Rotation3::from_axis_angle(&Vector3::x_axis(), a);
+    /// let r = Euler::new(a, b, g).rotation();
+    /// assert!((r.matrix() - composed.matrix()).amax() < 1e-15);
+    /// ```
     ///
     /// Reference: eq. 1.
     pub fn rotation(&self) -> Rotation3<f64> {
@@ -76,6 +111,19 @@ impl Euler {
     /// # Errors
     /// [`GeometryError::GimbalLock`] when cos β ≤ [`GIMBAL_LOCK_COS_BETA`], and
     /// [`GeometryError::NonFinite`] for a matrix with NaN or infinite entries.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, GeometryError};
+    /// let q = Euler::new(1.0, 0.5, 0.1);
+    /// let back = Euler::from_rotation(&q.rotation()).unwrap();
+    /// assert!((back.alpha - 1.0).abs() < 1e-15 && (back.gamma - 0.1).abs() < 1e-15);
+    /// // At β = π/2 α and γ are one rotation: refused.
+    /// let locked = Euler::new(0.2, std::f64::consts::FRAC_PI_2, 0.1).rotation();
+    /// assert!(matches!(
+    ///     Euler::from_rotation(&locked),
+    ///     Err(GeometryError::GimbalLock { .. })
+    /// ));
+    /// ```
     ///
     /// Reference: eq. 8.
     pub fn from_rotation(r: &Rotation3<f64>) -> Result<Self, GeometryError> {
@@ -146,6 +194,12 @@ pub struct EulerSinCos {
 
 impl EulerSinCos {
     /// The sines and cosines of `q`'s angles.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let sc = EulerSinCos::of(&Euler::new(0.0, std::f64::consts::FRAC_PI_6, 0.0));
+    /// assert!((sc.sin[1] - 0.5).abs() < 1e-15 && sc.cos[0] == 1.0);
+    /// ```
     pub fn of(q: &Euler) -> Self {
         let (sa, ca) = q.alpha.sin_cos();
         let (sb, cb) = q.beta.sin_cos();
@@ -163,6 +217,17 @@ impl EulerSinCos {
     /// As [`Euler::from_rotation`]: [`GeometryError::GimbalLock`] when
     /// cos β ≤ [`GIMBAL_LOCK_COS_BETA`], [`GeometryError::NonFinite`] for NaN or infinite
     /// entries.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let q = Euler::new(1.0, 0.5, 0.1);
+    /// let sc = EulerSinCos::from_rotation(&q.rotation()).unwrap();
+    /// let direct = EulerSinCos::of(&q);
+    /// for i in 0..3 {
+    ///     assert!((sc.sin[i] - direct.sin[i]).abs() < 1e-15);
+    ///     assert!((sc.cos[i] - direct.cos[i]).abs() < 1e-15);
+    /// }
+    /// ```
     ///
     /// Reference: eqs. 1 and 8.
     pub fn from_rotation(r: &Rotation3<f64>) -> Result<Self, GeometryError> {
@@ -182,6 +247,13 @@ impl EulerSinCos {
     }
 
     /// The rotation ᵇR_p of eq. 1, written out term by term.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let q = Euler::new(1.0, 0.5, 0.1);
+    /// // The same bits as Euler::rotation, which is built from these.
+    /// assert_eq!(EulerSinCos::of(&q).rotation(), q.rotation());
+    /// ```
     ///
     /// Reference: eq. 1.
     pub fn rotation(&self) -> Rotation3<f64> {
@@ -239,6 +311,17 @@ impl WorkspaceBound {
     ///
     /// # Errors
     /// [`GeometryError::InvalidBound`] naming `c`.
+    ///
+    /// ```
+    /// use nswrist_geometry::{GeometryError, WorkspaceBound};
+    /// // The paper's c = 1 rad (Section VI).
+    /// assert_eq!(WorkspaceBound::new(1.0).unwrap().value(), 1.0);
+    /// // c = π/2 would allow gimbal lock.
+    /// assert!(matches!(
+    ///     WorkspaceBound::new(std::f64::consts::FRAC_PI_2),
+    ///     Err(GeometryError::InvalidBound { parameter: "c", .. })
+    /// ));
+    /// ```
     pub fn new(c: f64) -> Result<Self, GeometryError> {
         if c.is_finite() && c > 0.0 && c < core::f64::consts::FRAC_PI_2 {
             Ok(Self(c))
@@ -251,11 +334,24 @@ impl WorkspaceBound {
     }
 
     /// The bound c in radians.
+    ///
+    /// ```
+    /// use nswrist_geometry::WorkspaceBound;
+    /// assert_eq!(WorkspaceBound::new(0.8).unwrap().value(), 0.8);
+    /// ```
     pub const fn value(self) -> f64 {
         self.0
     }
 
     /// True when |α| ≤ c and |β| ≤ c (γ is unbounded).
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, WorkspaceBound};
+    /// let c = WorkspaceBound::new(1.0).unwrap();
+    /// // On the bound is inside (the paper's start has α = c); γ is free.
+    /// assert!(c.contains(&Euler::new(1.0, -1.0, 3.0)));
+    /// assert!(!c.contains(&Euler::new(0.0, 1.01, 0.0)));
+    /// ```
     pub fn contains(self, q: &Euler) -> bool {
         q.alpha.abs() <= self.0 && q.beta.abs() <= self.0
     }

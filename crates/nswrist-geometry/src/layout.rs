@@ -62,6 +62,20 @@ pub struct Geometry {
 /// platform_joints = [[0.106, 0.106, 0.05], [0.106, -0.106, 0.05]]
 /// length_offsets = [0.001, -0.0005]   # optional, default [0, 0]
 /// ```
+///
+/// It becomes a [`Geometry`] by `try_from`, which validates it:
+///
+/// ```
+/// use nswrist_geometry::{Geometry, GeometrySpec};
+/// let spec = GeometrySpec {
+///     base_joints: [[0.1414, 0.1414, -0.3], [0.1414, -0.1414, -0.3]],
+///     platform_joints: [[0.106, 0.106, 0.05], [0.106, -0.106, 0.05]],
+///     length_offsets: [0.001, -0.0005],
+/// };
+/// let g = Geometry::try_from(spec.clone()).unwrap();
+/// assert_eq!(g.length_offsets(), [0.001, -0.0005]);
+/// assert_eq!(GeometrySpec::from(g), spec);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -110,6 +124,20 @@ impl Geometry {
     /// [`GeometryError::NonFinite`], [`GeometryError::JointAtCentre`],
     /// [`GeometryError::CoincidentJoints`], [`GeometryError::DegenerateLimb`] or
     /// [`GeometryError::SingularAtHome`], each naming the field at fault.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nswrist_geometry::{Geometry, GeometryError};
+    /// let base = [Vector3::new(0.14, 0.14, -0.3), Vector3::new(0.14, -0.14, -0.3)];
+    /// let platform = [Vector3::new(0.1, 0.1, 0.05), Vector3::new(0.1, -0.1, 0.05)];
+    /// assert!(Geometry::new(base, platform).is_ok());
+    /// // Both platform joints at one point: the limbs would act alike.
+    /// let same = [platform[0], platform[0]];
+    /// assert!(matches!(
+    ///     Geometry::new(base, same),
+    ///     Err(GeometryError::CoincidentJoints { field: "platform_joints", .. })
+    /// ));
+    /// ```
     pub fn new(
         base: [Vector3<f64>; 2],
         platform: [Vector3<f64>; 2],
@@ -197,6 +225,13 @@ impl Geometry {
 
     /// Base joint A_i (i = 0 or 1) in the base frame, m.
     ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// // The default A_1 is 0.2 m out at +45°, 0.3 m below O.
+    /// let a = Geometry::default().base_joint(0);
+    /// assert!((a.xy().norm() - 0.2).abs() < 1e-15 && a.z == -0.3);
+    /// ```
+    ///
     /// # Panics
     /// If `i > 1`.
     pub fn base_joint(&self, i: usize) -> Vector3<f64> {
@@ -205,6 +240,13 @@ impl Geometry {
 
     /// Platform joint B_i (i = 0 or 1) in the platform frame, m.
     ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// // The default B_2 is 0.15 m out at −45°, 0.05 m above O.
+    /// let b = Geometry::default().platform_joint(1);
+    /// assert!((b.xy().norm() - 0.15).abs() < 1e-15 && b.y < 0.0 && b.z == 0.05);
+    /// ```
+    ///
     /// # Panics
     /// If `i > 1`.
     pub fn platform_joint(&self, i: usize) -> Vector3<f64> {
@@ -212,16 +254,36 @@ impl Geometry {
     }
 
     /// Both base joints A_1, A_2, m.
+    ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// let g = Geometry::default();
+    /// assert_eq!(g.base_joints()[1], g.base_joint(1));
+    /// ```
     pub fn base_joints(&self) -> &[Vector3<f64>; 2] {
         &self.base_joints
     }
 
     /// Both platform joints B_1, B_2 (platform frame), m.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// let g = Geometry::default();
+    /// // In the base frame B_i moves with the platform: R·B_i.
+    /// let r = Euler::new(0.0, 0.0, 0.5).rotation();
+    /// let moved = r * g.platform_joints()[0];
+    /// assert!((moved.z - 0.05).abs() < 1e-15); // a turn about z_b keeps the height
+    /// ```
     pub fn platform_joints(&self) -> &[Vector3<f64>; 2] {
         &self.platform_joints
     }
 
     /// The limb-length offsets [o_1, o_2], m: true length = reading + o_i.
+    ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// assert_eq!(Geometry::default().length_offsets(), [0.0, 0.0]);
+    /// ```
     pub fn length_offsets(&self) -> [f64; 2] {
         self.length_offsets
     }

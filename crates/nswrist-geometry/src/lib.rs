@@ -5,6 +5,21 @@
 //! limbs. A roller on the sphere forbids rotation about the base z axis.
 //! This crate says *where things are*; the kinematics crate says how they move.
 //!
+//! ```
+//! use nswrist_geometry::{Euler, Geometry, WorkspaceBound};
+//! // The default layout and the paper's start (eq. 25), inside its bound c = 1 rad.
+//! let g = Geometry::default();
+//! let q = Euler::new(1.0, 0.5, 0.1);
+//! assert!(WorkspaceBound::new(1.0).unwrap().contains(&q));
+//! // Limb i's length is |R·B_i − A_i| (eq. 5).
+//! let r = q.rotation();
+//! let d1 = (r * g.platform_joint(0) - g.base_joint(0)).norm();
+//! assert!(d1 > 0.15 && d1 < 0.6, "{d1} m");
+//! // Back to the angles (eq. 8).
+//! let back = Euler::from_rotation(&r).unwrap();
+//! assert!((back.alpha - 1.0).abs() < 1e-14);
+//! ```
+//!
 //! # Invariants
 //! - A [`Geometry`] that exists is valid (finite, non-degenerate, non-singular at home);
 //!   a [`WorkspaceBound`] that exists lies in (0, π/2).
@@ -46,3 +61,6 @@ pub use layout::{
     Geometry, GeometrySpec, MAX_HOME_CONDITION, MAX_LENGTH_OFFSET, MIN_JOINT_DISTANCE,
 };
 pub use shard::{MAX_SHARDS, Shard, ShardFault};
+
+/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
+pub use nalgebra;

@@ -26,6 +26,12 @@ pub struct Shard {
 }
 
 /// Why a text is not a shard `I/N` (each layer words it in its own error).
+///
+/// ```
+/// use nswrist_geometry::{Shard, ShardFault};
+/// assert_eq!(Shard::parse("5/2"), Err(ShardFault::OutOfRange));
+/// assert_eq!(ShardFault::TooMany.to_string(), "at most 4096 shards");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShardFault {
     /// No `/` between I and N.
@@ -60,6 +66,13 @@ impl Shard {
     ///
     /// # Errors
     /// The [`ShardFault`], checked in the order of its variants.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Shard, ShardFault};
+    /// assert_eq!(Shard::parse(" 2 / 4 "), Ok(Shard { index: 2, count: 4 }));
+    /// assert_eq!(Shard::parse("2-4"), Err(ShardFault::NoSlash));
+    /// assert_eq!(Shard::parse("0/5000"), Err(ShardFault::TooMany));
+    /// ```
     pub fn parse(text: &str) -> Result<Self, ShardFault> {
         let (i, n) = text.split_once('/').ok_or(ShardFault::NoSlash)?;
         let index: u64 = i.trim().parse().map_err(|_| ShardFault::Index)?;
@@ -74,11 +87,25 @@ impl Shard {
     }
 
     /// Whether index `i` is this shard's.
+    ///
+    /// ```
+    /// use nswrist_geometry::Shard;
+    /// let last = Shard { index: 2, count: 3 };
+    /// assert!(last.owns(2) && last.owns(5) && !last.owns(6));
+    /// assert!(Shard::WHOLE.owns(12345));
+    /// ```
     pub const fn owns(self, i: u64) -> bool {
         i % self.count == self.index
     }
 
     /// How many of the indices 0..n this shard owns.
+    ///
+    /// ```
+    /// use nswrist_geometry::Shard;
+    /// // 2000 trials over 3 shards: 667, 667 and 666.
+    /// let shares: Vec<u64> = (0..3).map(|i| Shard { index: i, count: 3 }.share(2000)).collect();
+    /// assert_eq!(shares, [667, 667, 666]);
+    /// ```
     pub const fn share(self, n: u64) -> u64 {
         if self.count == 0 || n <= self.index {
             0

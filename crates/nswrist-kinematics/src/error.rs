@@ -9,6 +9,17 @@ use nswrist_geometry::{GeometryError, Sig};
 ///
 /// An [`Estimator`](crate::Estimator) that returns one of these from
 /// [`update`](crate::Estimator::update) is left exactly as it was before the call.
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector2};
+/// use nswrist_geometry::Geometry;
+/// use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, KinematicsError};
+/// let mut est = Estimator::new(Geometry::default(), Rotation3::identity(), FkMethod::Screw,
+///     EstimatorOptions::default()).unwrap();
+/// // 2 m is beyond any orientation of the default wrist: limb 1 is named.
+/// let e = est.update(&Vector2::new(2.0, 0.35)).unwrap_err();
+/// assert!(matches!(e, KinematicsError::Unreachable { limb: 1, .. }), "{e}");
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum KinematicsError {

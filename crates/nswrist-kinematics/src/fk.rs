@@ -59,6 +59,12 @@ impl FkMethod {
     pub const ALL: [Self; 2] = [Self::Screw, Self::Magnus];
 
     /// The name parsed by [`FromStr`] and written by [`Display`](fmt::Display).
+    ///
+    /// ```
+    /// use nswrist_kinematics::FkMethod;
+    /// assert_eq!(FkMethod::Magnus.name(), "magnus");
+    /// assert_eq!(" Screw ".parse::<FkMethod>().unwrap(), FkMethod::Screw);
+    /// ```
     pub const fn name(self) -> &'static str {
         match self {
             Self::Screw => "screw",
@@ -124,6 +130,17 @@ impl EstimatorOptions {
     ///
     /// # Errors
     /// [`KinematicsError::InvalidOption`] naming the first field out of range.
+    ///
+    /// ```
+    /// use nswrist_kinematics::{EstimatorOptions, KinematicsError};
+    /// assert!(EstimatorOptions::default().validate().is_ok());
+    /// // A 2 rad step a sample is not an increment.
+    /// let wide = EstimatorOptions { max_increment: 2.0, ..EstimatorOptions::default() };
+    /// assert!(matches!(
+    ///     wide.validate(),
+    ///     Err(KinematicsError::InvalidOption { option: "max_increment", .. })
+    /// ));
+    /// ```
     pub fn validate(&self) -> Result<(), KinematicsError> {
         if !(1..=MAX_ITERATIONS_LIMIT).contains(&self.max_iterations) {
             return Err(KinematicsError::InvalidOption {
@@ -152,6 +169,19 @@ impl EstimatorOptions {
 }
 
 /// What one accepted [`Estimator::update`] did.
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector3};
+/// use nswrist_geometry::Geometry;
+/// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+/// let g = Geometry::default();
+/// let mut est = Estimator::new(g.clone(), Rotation3::identity(), FkMethod::Screw,
+///     EstimatorOptions::default()).unwrap();
+/// // One 1 ms sample of a 1 rad/s turn about x_b.
+/// let step = est.update(&limb_lengths(&g, &Rotation3::new(Vector3::x() * 1e-3))).unwrap();
+/// assert!((step.increment.x - 1e-3).abs() < 1e-12 && step.increment.z == 0.0);
+/// assert!(step.residual <= 1e-14);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FkStep {
     /// Newton iterations used (0 when the predictor already met the tolerance).
@@ -239,6 +269,22 @@ impl Estimator {
     /// [`KinematicsError::InvalidOption`] for an option out of range and
     /// [`KinematicsError::InvalidRotation`] when `initial` is not finite or not
     /// orthonormal to 1e-9.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Rotation3};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, KinematicsError};
+    /// let start = Euler::new(1.0, 0.5, 0.1).rotation(); // the paper's start (eq. 25)
+    /// let est = Estimator::new(Geometry::default(), start, FkMethod::Magnus,
+    ///     EstimatorOptions::default()).unwrap();
+    /// assert_eq!(est.rotation(), &start);
+    /// // A scaled matrix is no rotation.
+    /// let bad = Rotation3::from_matrix_unchecked(Matrix3::identity() * 1.1);
+    /// assert!(matches!(
+    ///     Estimator::new(Geometry::default(), bad, FkMethod::Screw, EstimatorOptions::default()),
+    ///     Err(KinematicsError::InvalidRotation { .. })
+    /// ));
+    /// ```
     pub fn new(
         geometry: Geometry,
         initial: Rotation3<f64>,
@@ -289,6 +335,28 @@ impl Estimator {
     ///   number above [`MAX_CONDITION`];
     /// - [`KinematicsError::NotConverged`] after `max_iterations` iterations.
     ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// // Follow 100 samples of a slow horizontal turn from its lengths alone.
+    /// let mut truth = start;
+    /// for _ in 0..100 {
+    ///     truth = Rotation3::new(nalgebra::Vector3::new(1e-3, -5e-4, 0.0)) * truth;
+    ///     est.update(&limb_lengths(&g, &truth)).unwrap();
+    /// }
+    /// assert!(nswrist_kinematics::orientation_error(est.rotation(), &truth) < 1e-9);
+    /// // A NaN reading is refused, and the estimate is kept.
+    /// let before = *est.rotation();
+    /// assert!(est.update(&nalgebra::Vector2::new(f64::NAN, 0.3)).is_err());
+    /// assert_eq!(est.rotation(), &before);
+    /// ```
+    ///
     /// Reference: eqs. 6–7 (errata).
     pub fn update(&mut self, readings: &Vector2<f64>) -> Result<FkStep, KinematicsError> {
         let [o1, o2] = self.geometry.length_offsets();
@@ -309,6 +377,20 @@ impl Estimator {
     }
 
     /// The current estimate ᵇR_p.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// let truth = Rotation3::new(nalgebra::Vector3::new(0.0, 2e-3, 0.0)) * start;
+    /// est.update(&limb_lengths(&g, &truth)).unwrap();
+    /// assert!((est.rotation().matrix() - truth.matrix()).amax() < 1e-12);
+    /// ```
     pub fn rotation(&self) -> &Rotation3<f64> {
         &self.rotation
     }
@@ -317,23 +399,82 @@ impl Estimator {
     ///
     /// # Errors
     /// [`KinematicsError::Geometry`] wrapping gimbal lock (|β| = π/2).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// let q = est.euler().unwrap();
+    /// assert!((q.alpha - 0.3).abs() < 1e-15 && (q.beta + 0.2).abs() < 1e-15);
+    /// ```
     pub fn euler(&self) -> Result<Euler, KinematicsError> {
         Ok(Euler::from_rotation(&self.rotation)?)
     }
 
     /// The last accepted increment φ̃, rad (zero after [`new`](Self::new) and
     /// [`reset`](Self::reset)).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// assert_eq!(est.last_increment(), nalgebra::Vector3::zeros());
+    /// let truth = Rotation3::new(nalgebra::Vector3::new(1e-3, 0.0, 0.0)) * start;
+    /// est.update(&limb_lengths(&g, &truth)).unwrap();
+    /// assert!((est.last_increment().x - 1e-3).abs() < 1e-9);
+    /// ```
     pub fn last_increment(&self) -> Vector3<f64> {
         self.increment
     }
 
     /// Newton iterations used by the last accepted update.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// // The same lengths again: the predictor (the last increment, zero) already fits.
+    /// est.update(&limb_lengths(&g, &start)).unwrap();
+    /// assert_eq!(est.last_iterations(), 0);
+    /// ```
     pub fn last_iterations(&self) -> usize {
         self.last_iterations
     }
 
     /// The most Newton iterations any accepted update has used since [`new`](Self::new)
     /// (kept across [`reset`](Self::reset)).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// let truth = Rotation3::new(nalgebra::Vector3::new(0.02, 0.0, 0.0)) * start;
+    /// est.update(&limb_lengths(&g, &truth)).unwrap();
+    /// let most = est.max_iterations_used();
+    /// assert!(most >= 1 && most <= EstimatorOptions::default().max_iterations);
+    /// est.reset(start);
+    /// assert_eq!(est.max_iterations_used(), most);
+    /// ```
     pub fn max_iterations_used(&self) -> usize {
         self.max_iterations_used
     }
@@ -342,6 +483,21 @@ impl Estimator {
     ///
     /// `rotation` is taken as given: it must be a proper rotation (see
     /// [`Estimator::new`], which checks it).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// let elsewhere = Euler::new(-0.5, 0.4, 1.0).rotation();
+    /// est.reset(elsewhere);
+    /// assert_eq!(est.rotation(), &elsewhere);
+    /// assert_eq!(est.last_increment(), nalgebra::Vector3::zeros());
+    /// ```
     pub fn reset(&mut self, rotation: Rotation3<f64>) {
         self.rotation = rotation;
         self.increment = Vector3::zeros();
@@ -374,16 +530,50 @@ impl Estimator {
     }
 
     /// The geometry the lengths refer to.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default().with_length_offsets([1e-3, 0.0]).unwrap();
+    /// let est = Estimator::new(g.clone(), Rotation3::identity(), FkMethod::Screw,
+    ///     EstimatorOptions::default()).unwrap();
+    /// assert_eq!(est.geometry(), &g);
+    /// assert_eq!(est.geometry().length_offsets(), [1e-3, 0.0]);
+    /// ```
     pub fn geometry(&self) -> &Geometry {
         &self.geometry
     }
 
     /// The increment model in use.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{limb_lengths, Estimator, EstimatorOptions, FkMethod};
+    /// let g = Geometry::default();
+    /// let start = Euler::new(0.3, -0.2, 0.1).rotation();
+    /// let mut est =
+    ///     Estimator::new(g.clone(), start, FkMethod::Magnus, EstimatorOptions::default())
+    ///         .unwrap();
+    /// assert_eq!(est.method(), FkMethod::Magnus);
+    /// ```
     pub fn method(&self) -> FkMethod {
         self.method
     }
 
     /// The validated options.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// let tight = EstimatorOptions { max_increment: 0.02, ..EstimatorOptions::default() };
+    /// let est = Estimator::new(Geometry::default(), Rotation3::identity(), FkMethod::Screw,
+    ///     tight).unwrap();
+    /// assert_eq!(est.options().max_increment, 0.02);
+    /// assert_eq!(est.options(), &tight);
+    /// ```
     pub fn options(&self) -> &EstimatorOptions {
         &self.options
     }
@@ -557,6 +747,16 @@ pub fn chordal_distance_squared(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
 
 /// The angle θ, rad, whose squared chordal distance is `chord2`: θ = 2 asin(√(chord2 / 8)),
 /// the inverse of [`chordal_distance_squared`] (clamped to π above its range, 8).
+///
+/// ```
+/// use nswrist_kinematics::angle_from_chordal_squared;
+/// // A half turn is the largest chord: ‖R_a − R_b‖²_F = 8.
+/// assert_eq!(angle_from_chordal_squared(8.0), std::f64::consts::PI);
+/// assert_eq!(angle_from_chordal_squared(9.0), std::f64::consts::PI);
+/// // 8 sin²(θ/2) for θ = 0.5 rad.
+/// let chord2 = 8.0 * (0.25f64).sin().powi(2);
+/// assert!((angle_from_chordal_squared(chord2) - 0.5).abs() < 1e-15);
+/// ```
 #[inline]
 pub fn angle_from_chordal_squared(chord2: f64) -> f64 {
     2.0 * (chord2 * 0.125).sqrt().min(1.0).asin()

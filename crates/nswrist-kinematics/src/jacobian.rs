@@ -60,6 +60,19 @@ impl Jacobian {
     /// Row i of N is (A_i × R B_i)ᵀ = c_i e_i (a_i × b_i)ᵀ with b_i in the base frame;
     /// d_i = |R B_i − A_i| (eq. 5).
     ///
+    /// ```
+    /// use nalgebra::{Rotation3, Vector3};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{Jacobian, limb_lengths};
+    /// let (g, r) = (Geometry::default(), Euler::new(0.3, -0.2, 0.4).rotation());
+    /// let j = Jacobian::at(&g, &r);
+    /// // Eq. 9 against a central difference of eq. 5 along a turn about x_b.
+    /// let h = 1e-6;
+    /// let turn = |s: f64| limb_lengths(&g, &(Rotation3::new(Vector3::x() * s) * r));
+    /// let numeric = (turn(h) - turn(-h)) / (2.0 * h);
+    /// assert!((j.limb_rates(&Vector3::x()) - numeric).amax() < 1e-9);
+    /// ```
+    ///
     /// Reference: eqs. 5 and 11.
     #[inline]
     pub fn at(geometry: &Geometry, rotation: &Rotation3<f64>) -> Self {
@@ -76,6 +89,14 @@ impl Jacobian {
     /// rates, whose lengths are exactly d_i(τ) = d_i(0) + ḋ_i·τ: eq. 5 is not evaluated,
     /// which saves its two square roots. The caller answers for `lengths` being
     /// |R·B_i − A_i|; [`Jacobian::at`] computes them.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::{Jacobian, limb_lengths};
+    /// let (g, r) = (Geometry::default(), Euler::new(0.3, -0.2, 0.4).rotation());
+    /// let known = limb_lengths(&g, &r);
+    /// assert_eq!(Jacobian::with_lengths(&g, &r, known), Jacobian::at(&g, &r));
+    /// ```
     ///
     /// Reference: eq. 11.
     #[inline]
@@ -106,16 +127,46 @@ impl Jacobian {
     }
 
     /// N of eq. 11 (rows 1–2 in m²).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::Jacobian;
+    /// let g = Geometry::default();
+    /// let n = *Jacobian::at(&g, &Rotation3::identity()).n();
+    /// // Row 1 is (A_1 × B_1)ᵀ at home; row 3 is k_bᵀ, the roller's constraint.
+    /// let row1 = g.base_joint(0).cross(&g.platform_joint(0));
+    /// assert!((n.row(0).transpose() - row1).amax() < 1e-15);
+    /// assert_eq!(n.row(2), nalgebra::RowVector3::new(0.0, 0.0, 1.0));
+    /// ```
     pub fn n(&self) -> &Matrix3<f64> {
         &self.n
     }
 
     /// D = diag(d₁, d₂, 1) of eq. 10 (m, m, 1).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::Jacobian;
+    /// let j = Jacobian::at(&Geometry::default(), &Rotation3::identity());
+    /// let d = j.d();
+    /// assert_eq!((d[(0, 0)], d[(1, 1)], d[(2, 2)]), (j.lengths()[0], j.lengths()[1], 1.0));
+    /// ```
     pub fn d(&self) -> Matrix3<f64> {
         Matrix3::from_diagonal(&Vector3::new(self.lengths[0], self.lengths[1], 1.0))
     }
 
     /// The limb lengths (d₁, d₂) at this pose, m.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::Jacobian;
+    /// // Both default limbs are √(0.05² + 0.35²) m at home.
+    /// let d = Jacobian::at(&Geometry::default(), &Rotation3::identity()).lengths();
+    /// assert!((d[0] - 0.05f64.hypot(0.35)).abs() < 1e-15 && (d[1] - d[0]).abs() < 1e-15);
+    /// ```
     pub fn lengths(&self) -> Vector2<f64> {
         self.lengths
     }
@@ -123,6 +174,16 @@ impl Jacobian {
     /// The limb rates ḋ_i = (N ω)_i / d_i in m/s, for ω in the base frame in rad/s.
     ///
     /// This holds for any ω; an admissible ω has ω_z = 0.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::Jacobian;
+    /// let j = Jacobian::at(&Geometry::default(), &Euler::new(0.3, -0.2, 0.4).rotation());
+    /// // A spin about z_b is forbidden by the roller, but N still maps it.
+    /// let spin = j.limb_rates(&Vector3::new(0.0, 0.0, 1.0));
+    /// assert!(spin.amax() > 0.0);
+    /// ```
     ///
     /// Reference: eq. 9, d_i ḋ_i = c_i e_i (a_i × b_i)ᵀ ω.
     #[inline]
@@ -144,6 +205,18 @@ impl Jacobian {
     /// [`KinematicsError::SingularJacobian`] when the 2×2 block of D⁻¹N has a condition
     /// number above [`MAX_CONDITION`].
     ///
+    /// ```
+    /// use nalgebra::{Vector2, Vector3};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::Jacobian;
+    /// let j = Jacobian::at(&Geometry::default(), &Euler::new(0.3, -0.2, 0.4).rotation());
+    /// // The inverse of limb_rates on admissible ω (ω_z = 0).
+    /// let w = Vector3::new(0.4, -0.7, 0.0);
+    /// let back = j.angular_velocity(&j.limb_rates(&w)).unwrap();
+    /// assert!((back - w).amax() < 1e-14);
+    /// assert!(j.angular_velocity(&Vector2::new(f64::NAN, 0.0)).is_err());
+    /// ```
+    ///
     /// Reference: eq. 10.
     #[inline]
     pub fn angular_velocity(
@@ -158,6 +231,16 @@ impl Jacobian {
     }
 
     /// The horizontal block of eq. 10: rows 1–2, columns 1–2 of N, with D.
+    ///
+    /// ```
+    /// use nalgebra::{Rotation3, Vector2};
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::Jacobian;
+    /// let j = Jacobian::at(&Geometry::default(), &Rotation3::identity());
+    /// let rates = Vector2::new(0.01, 0.02);
+    /// let w = j.horizontal().angular_velocity(&rates).unwrap();
+    /// assert_eq!(w, j.angular_velocity(&rates).unwrap().xy());
+    /// ```
     #[inline]
     pub fn horizontal(&self) -> HorizontalBlock {
         HorizontalBlock {
@@ -168,6 +251,18 @@ impl Jacobian {
 
     /// The 2-norm condition number of D⁻¹N, a measure of distance to a singularity
     /// (infinite at one). Computed by nalgebra's fixed-size 3×3 SVD.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::Jacobian;
+    /// let g = Geometry::default();
+    /// let home = Jacobian::at(&g, &Rotation3::identity()).condition();
+    /// // The default wrist is singular near (0.7, −0.8, 2.09) inside its workspace:
+    /// // 6.4 at home, 4.1e3 at these rounded angles.
+    /// let near = Jacobian::at(&g, &Euler::new(0.7, -0.8, 2.09).rotation()).condition();
+    /// assert!(home < 10.0 && near > 1e3, "{home} {near}");
+    /// ```
     ///
     /// Reference: eqs. 10–11.
     pub fn condition(&self) -> f64 {
@@ -225,6 +320,15 @@ impl HorizontalBlock {
     /// limb lengths there, m (the caller answers for d_i = |p_i − A_i|).
     ///
     /// Row i is the horizontal part of A_i × p_i (eq. 11, with b_i in the base frame).
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::{HorizontalBlock, Jacobian, limb_lengths};
+    /// let (g, r) = (Geometry::default(), Rotation3::identity());
+    /// let block = HorizontalBlock::from_joints(&g, g.platform_joints(), limb_lengths(&g, &r));
+    /// assert_eq!(block, Jacobian::at(&g, &r).horizontal());
+    /// ```
     #[inline]
     pub fn from_joints(
         geometry: &Geometry,
@@ -247,6 +351,16 @@ impl HorizontalBlock {
     /// [`KinematicsError::SingularJacobian`] when the block of D⁻¹N has a condition
     /// number above [`MAX_CONDITION`] (or is not finite). A NaN rate gives a NaN ω:
     /// [`Jacobian::angular_velocity`] refuses non-finite rates by name.
+    ///
+    /// ```
+    /// use nalgebra::{Rotation3, Vector2, Vector3};
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_kinematics::Jacobian;
+    /// let j = Jacobian::at(&Geometry::default(), &Rotation3::identity());
+    /// // At home the limbs move oppositely for a tilt about x_b, alike for one about y_b.
+    /// let w = j.horizontal().angular_velocity(&j.limb_rates(&Vector3::y())).unwrap();
+    /// assert!((w - Vector2::new(0.0, 1.0)).amax() < 1e-14);
+    /// ```
     #[inline]
     pub fn angular_velocity(
         &self,

@@ -90,3 +90,6 @@ pub(crate) mod test_support {
         Euler::new(lo, 0.0, 0.0).rotation()
     }
 }
+
+/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
+pub use nalgebra;

@@ -96,3 +96,6 @@ pub use reference::{ChainReference, ReferencePoint};
 pub use rk4::{RkStage, rk4_step, try_rk4_step};
 pub use search::golden_section;
 pub use sigma::SigmaState;
+
+/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
+pub use nalgebra;
