@@ -176,6 +176,9 @@ pub use tracking::{Tracking, TrackingParams};
 pub use z2star::Z2Star;
 
 /// What the crate's property tests share.
+/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
+pub use nalgebra;
+
 #[cfg(test)]
 pub(crate) mod test_support {
     use proptest::prelude::ProptestConfig;
@@ -287,6 +290,3 @@ mod tests {
         assert!(ControllerSpec::deserialize_params("sliding", params).is_none());
     }
 }
-
-/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
-pub use nalgebra;

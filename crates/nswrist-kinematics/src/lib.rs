@@ -60,6 +60,9 @@ pub use ik::limb_lengths;
 pub use jacobian::{HorizontalBlock, Jacobian, MAX_CONDITION};
 pub use linalg::{SERIES_LIMIT, orthonormalized, sin_cos_sinc};
 
+/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
+pub use nalgebra;
+
 #[cfg(test)]
 pub(crate) mod test_support {
     use nalgebra::Rotation3;
@@ -90,6 +93,3 @@ pub(crate) mod test_support {
         Euler::new(lo, 0.0, 0.0).rotation()
     }
 }
-
-/// The nalgebra this crate's signatures use, so a dependent needs no pinned copy.
-pub use nalgebra;
