@@ -112,9 +112,9 @@ pub struct PlanningOutcome {
     pub lower_bound: f64,
     /// time_duration / lower_bound (≥ 1).
     pub time_ratio: f64,
-    /// Worst replay error of the energy plan, rad.
+    /// Worst replay error of the energy plan, rad, at twice the CLI's RK4 steps.
     pub energy_replay: f64,
-    /// Worst replay error of the time plan, rad.
+    /// Worst replay error of the time plan, rad, at twice the CLI's RK4 steps.
     pub time_replay: f64,
     /// [`limit_ratio`] of the energy plan.
     pub energy_limit_ratio: f64,
@@ -184,8 +184,12 @@ pub fn planning_trial(
     let feasible = path.solve(duration, Objective::Feasible)?;
     let energy = path.solve(duration, Objective::Energy)?;
     let time = path.solve(duration, Objective::Time)?;
-    // The budget of `nswrist plan` (`crate::verify`).
-    let steps = |p: &Plan| crate::replay_steps(p.duration());
+    // The replay judges the plan, so its own RK4 error (O(h⁴)) must sit well below the
+    // plan's: twice the steps of `nswrist plan` (`crate::verify`). At the CLI's 4000 a
+    // second an energetic plan's replay error is RK4's alone: 1.08e-9 rad on a 4.08 s plan
+    // (seed 3, trial 700 of the validation at 10⁵), 9.2e-11 rad at twice the steps,
+    // 1.0e-11 at four times. The limits are resampled at the CLI's own resolution.
+    let steps = |p: &Plan| 2 * crate::replay_steps(p.duration());
     let samples = |p: &Plan| crate::resample_count(p.duration());
     Ok(PlanningOutcome {
         feasible_shortest: shortest,

@@ -344,7 +344,7 @@ impl Check for Planning {
                     "every time plan's duration / T* <= {TIME_OVER_SHORTEST}, and no shorter than its lower bound"
                 ),
                 format!(
-                    "100% of the energy and time plans replay through eq. 16 (RK4) within {REPLAY_ERROR} rad"
+                    "100% of the energy and time plans replay through eq. 16 (RK4 at twice the steps of nswrist plan) within {REPLAY_ERROR} rad"
                 ),
                 format!(
                     "every limit of the three plans on a dense resampling: ratio <= 1 + {}",
@@ -365,12 +365,13 @@ mod tests {
     use super::*;
     use crate::stats::Merge;
 
-    /// Trials that failed at 10⁵ samples with a time plan a few ulps longer than T*
-    /// (printed as 6.64179 s, 8.74667 s and 7.55395 s both): (seed, index).
+    /// Trials that failed at 10⁵ samples: with a time plan a few ulps longer than T*
+    /// (printed as 6.64179 s, 8.74667 s and 7.55395 s both), and (seed 3, trial 700) with
+    /// an energy plan whose replay at the CLI's step had 1.08e-9 rad of RK4 error.
     #[test]
-    fn a_time_plan_is_never_longer_than_t_star_by_round_off() {
+    fn trials_that_failed_at_1e5_samples_pass() {
         let (id, _) = super::super::find(Planning::NAME).unwrap();
-        for (seed, index) in [(1, 418), (2, 212), (3, 567)] {
+        for (seed, index) in [(1, 418), (2, 212), (3, 567), (3, 700)] {
             let cfg = Config::new(100_000, seed).unwrap();
             let acc = Planning.trial(&cfg, index, &mut trial::stream(seed, id, index));
             assert_eq!(acc.passed, 1, "seed {seed} trial {index}: {:?}", acc.first_failure);
