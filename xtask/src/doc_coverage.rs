@@ -21,7 +21,7 @@ use serde_json::Value;
 const FLOORS: [(&str, usize); 12] = [
     ("nswrist-geometry", 36),
     ("nswrist-kinematics", 39),
-    ("nswrist-model", 9),
+    ("nswrist-model", 40),
     ("nswrist-control", 18),
     ("nswrist-plan", 1),
     ("nswrist-sim", 2),

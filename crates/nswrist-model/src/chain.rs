@@ -11,6 +11,13 @@ use crate::{EulerInput, ModelError};
 ///
 /// The same type carries the error coordinates of [`ChainGoal`](crate::ChainGoal), which
 /// obey the same chain form.
+///
+/// ```
+/// use nswrist_model::ChainState;
+/// // The paper's start (eq. 25) in chain coordinates: (1, sin 0.5, 0.1).
+/// let z = ChainState::new(1.0, 0.5f64.sin(), 0.1);
+/// assert!((z.to_euler().unwrap().beta - 0.5).abs() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ChainState {
     /// z1 = α, rad.
@@ -23,6 +30,14 @@ pub struct ChainState {
 
 /// The inputs of the chain form: u1 = v1 (rad/s), u2 = cos β · v2 (1/s).
 ///
+/// ```
+/// use nswrist_model::{ChainInput, EulerInput};
+/// // At β = π/3, cos β = 1/2: u2 is half of v2.
+/// let u = ChainInput::from_euler_input(EulerInput::new(0.2, 1.0), std::f64::consts::FRAC_PI_3)
+///     .unwrap();
+/// assert!((u.u1 - 0.2).abs() < 1e-16 && (u.u2 - 0.5).abs() < 1e-15);
+/// ```
+///
 /// Reference: eq. 17.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ChainInput {
@@ -34,6 +49,12 @@ pub struct ChainInput {
 
 impl ChainInput {
     /// Inputs (u1, u2).
+    ///
+    /// ```
+    /// use nswrist_model::ChainInput;
+    /// let u = ChainInput::new(0.2, -0.3); // u1 rad/s, u2 1/s
+    /// assert_eq!((u.u1, u.u2), (0.2, -0.3));
+    /// ```
     pub const fn new(u1: f64, u2: f64) -> Self {
         Self { u1, u2 }
     }
@@ -46,6 +67,17 @@ impl ChainInput {
     /// # Errors
     /// [`ModelError::BetaOutOfChart`] (field `beta`) when |β| ≥ π/2 or β is not finite.
     ///
+    /// ```
+    /// use nswrist_model::{ChainInput, EulerInput, ModelError};
+    /// let v = EulerInput::new(0.1, 0.4);
+    /// let u = ChainInput::from_euler_input(v, 0.5).unwrap();
+    /// assert!((u.u2 - 0.5f64.cos() * 0.4).abs() < 1e-16);
+    /// assert!(matches!(
+    ///     ChainInput::from_euler_input(v, 1.6),
+    ///     Err(ModelError::BetaOutOfChart { field: "beta", .. })
+    /// ));
+    /// ```
+    ///
     /// Reference: eq. 17.
     pub fn from_euler_input(v: EulerInput, beta: f64) -> Result<Self, ModelError> {
         let cb = cos_beta_checked(beta)?;
@@ -56,6 +88,14 @@ impl ChainInput {
     ///
     /// # Errors
     /// [`ModelError::BetaOutOfChart`] (field `beta`) when |β| ≥ π/2 or β is not finite.
+    ///
+    /// ```
+    /// use nswrist_model::{ChainInput, EulerInput};
+    /// // The round trip through eq. 17.
+    /// let v = EulerInput::new(0.1, 0.4);
+    /// let back = ChainInput::from_euler_input(v, 0.5).unwrap().to_euler_input(0.5).unwrap();
+    /// assert!((back.v2 - 0.4).abs() < 1e-15 && back.v1 == 0.1);
+    /// ```
     ///
     /// Reference: eq. 17 inverted.
     pub fn to_euler_input(self, beta: f64) -> Result<EulerInput, ModelError> {
@@ -86,6 +126,11 @@ fn beta_in_chart(beta: f64) -> Result<(), ModelError> {
 
 impl ChainState {
     /// The state (z1, z2, z3).
+    ///
+    /// ```
+    /// use nswrist_model::ChainState;
+    /// assert_eq!(ChainState::new(0.0, 0.0, 0.0), ChainState::ZERO);
+    /// ```
     pub const fn new(z1: f64, z2: f64, z3: f64) -> Self {
         Self { z1, z2, z3 }
     }
@@ -121,6 +166,16 @@ impl ChainState {
     /// [`ModelError::NonFinite`] naming the coordinate, or [`ModelError::Z2OutOfChart`]
     /// (field `z2`) when |z2| ≥ 1.
     ///
+    /// ```
+    /// use nswrist_model::{ChainState, ModelError};
+    /// let q = ChainState::new(1.0, 0.5, 0.1).to_euler().unwrap();
+    /// assert!((q.beta - std::f64::consts::FRAC_PI_6).abs() < 1e-15); // asin 0.5
+    /// assert!(matches!(
+    ///     ChainState::new(0.0, 1.0, 0.0).to_euler(),
+    ///     Err(ModelError::Z2OutOfChart { field: "z2", .. })
+    /// ));
+    /// ```
+    ///
     /// Reference: eq. 17 inverted.
     pub fn to_euler(&self) -> Result<Euler, ModelError> {
         finite("z1", self.z1)?;
@@ -137,17 +192,39 @@ impl ChainState {
 
     /// The chain-form vector field ż = (u1, u2, z2·u1).
     ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{ChainInput, ChainState, EulerInput, euler_rates};
+    /// // Against eq. 16 through eq. 17: ż3 = γ̇ = sin β·v1.
+    /// let q = Euler::new(0.3, 0.5, 0.1);
+    /// let (v1, v2) = (0.2, 0.7);
+    /// let z = ChainState::from_euler(&q).unwrap();
+    /// let zdot = z.derivative(ChainInput::new(v1, 0.5f64.cos() * v2));
+    /// let qdot = euler_rates(&q, EulerInput::new(v1, v2));
+    /// assert!((zdot.z3 - qdot[2]).abs() < 1e-16 && zdot.z1 == qdot[0]);
+    /// ```
+    ///
     /// Reference: eq. 18.
     pub fn derivative(&self, u: ChainInput) -> Self {
         Self::new(u.u1, u.u2, self.z2 * u.u1)
     }
 
     /// As `[z1, z2, z3]`.
+    ///
+    /// ```
+    /// use nswrist_model::ChainState;
+    /// assert_eq!(ChainState::new(1.0, 0.5, 0.1).to_array(), [1.0, 0.5, 0.1]);
+    /// ```
     pub const fn to_array(self) -> [f64; 3] {
         [self.z1, self.z2, self.z3]
     }
 
     /// The largest of |z1|, |z2|, |z3|.
+    ///
+    /// ```
+    /// use nswrist_model::ChainState;
+    /// assert_eq!(ChainState::new(0.1, -0.7, 0.3).max_abs(), 0.7);
+    /// ```
     pub fn max_abs(&self) -> f64 {
         self.z1.abs().max(self.z2.abs()).max(self.z3.abs())
     }
@@ -186,6 +263,13 @@ impl ChartPoint {
     /// # Errors
     /// As [`ChainState::from_euler`]: [`ModelError::NonFinite`] naming the angle, or
     /// [`ModelError::BetaOutOfChart`] (field `beta`) when |β| ≥ π/2.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::ChartPoint;
+    /// let p = ChartPoint::new(&Euler::new(1.0, 0.5, 0.1)).unwrap();
+    /// assert_eq!((p.sin_beta(), p.cos_beta()), 0.5f64.sin_cos());
+    /// ```
     pub fn new(q: &Euler) -> Result<Self, ModelError> {
         finite("alpha", q.alpha)?;
         finite("beta", q.beta)?;
@@ -208,6 +292,20 @@ impl ChartPoint {
     /// # Errors
     /// As [`ChartPoint::new`], and [`ModelError::OutOfRange`] naming `cos_beta` or
     /// `sin_beta` for a pair that fails the checks.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{ChartPoint, ModelError};
+    /// let q = Euler::new(1.0, 0.5, 0.1);
+    /// let (sin_beta, cos_beta) = q.beta.sin_cos();
+    /// let p = ChartPoint::with_trig(&q, sin_beta, cos_beta).unwrap();
+    /// assert_eq!(p, ChartPoint::new(&q).unwrap());
+    /// // A pair off the unit circle is refused, naming sin_beta.
+    /// assert!(matches!(
+    ///     ChartPoint::with_trig(&q, sin_beta + 1e-9, cos_beta),
+    ///     Err(ModelError::OutOfRange { field: "sin_beta", .. })
+    /// ));
+    /// ```
     #[inline]
     pub fn with_trig(q: &Euler, sin_beta: f64, cos_beta: f64) -> Result<Self, ModelError> {
         finite("alpha", q.alpha)?;
@@ -239,21 +337,50 @@ impl ChartPoint {
     }
 
     /// The orientation (α, β, γ).
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::ChartPoint;
+    /// let q = Euler::new(1.0, 0.5, 0.1);
+    /// assert_eq!(ChartPoint::new(&q).unwrap().euler(), &q);
+    /// ```
     pub const fn euler(&self) -> &Euler {
         &self.euler
     }
 
     /// sin β.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::ChartPoint;
+    /// let p = ChartPoint::new(&Euler::new(0.0, std::f64::consts::FRAC_PI_6, 0.0)).unwrap();
+    /// assert!((p.sin_beta() - 0.5).abs() < 1e-15);
+    /// ```
     pub const fn sin_beta(&self) -> f64 {
         self.sin_beta
     }
 
     /// cos β, positive.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::ChartPoint;
+    /// let p = ChartPoint::new(&Euler::new(0.0, -1.5, 0.0)).unwrap();
+    /// assert!(p.cos_beta() > 0.0 && (p.cos_beta() - 1.5f64.cos()).abs() < 1e-16);
+    /// ```
     pub const fn cos_beta(&self) -> f64 {
         self.cos_beta
     }
 
     /// z = (α, sin β, γ), the same bits as [`ChainState::from_euler`].
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{ChainState, ChartPoint};
+    /// let q = Euler::new(-0.4, 0.9, 2.0);
+    /// let z = ChartPoint::new(&q).unwrap().chain_state();
+    /// assert_eq!(z, ChainState::from_euler(&q).unwrap());
+    /// ```
     ///
     /// Reference: eq. 17.
     pub const fn chain_state(&self) -> ChainState {
@@ -264,6 +391,14 @@ impl ChartPoint {
 impl ChainInput {
     /// [`ChainInput::to_euler_input`] at a point already in the chart: v1 = u1,
     /// v2 = u2 / cos β. It cannot fail.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{ChainInput, ChartPoint};
+    /// let p = ChartPoint::new(&Euler::new(0.0, std::f64::consts::FRAC_PI_3, 0.0)).unwrap();
+    /// let v = ChainInput::new(0.2, 0.5).to_euler_input_at(&p);
+    /// assert!((v.v2 - 1.0).abs() < 1e-15); // 0.5 / cos 60°
+    /// ```
     ///
     /// Reference: eq. 17 inverted.
     pub fn to_euler_input_at(self, p: &ChartPoint) -> EulerInput {

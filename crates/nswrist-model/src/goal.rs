@@ -37,6 +37,13 @@ impl ChainGoal {
     ///
     /// # Errors
     /// As [`ChainState::from_euler`]: a non-finite angle or |β| ≥ π/2.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::ChainGoal;
+    /// assert!(ChainGoal::new(&Euler::new(0.3, -0.2, 0.4)).is_ok());
+    /// assert!(ChainGoal::new(&Euler::new(0.0, 1.6, 0.0)).is_err()); // beyond the chart
+    /// ```
     pub fn new(goal: &Euler) -> Result<Self, ModelError> {
         Ok(Self {
             zd: ChainState::from_euler(goal)?,
@@ -49,17 +56,47 @@ impl ChainGoal {
     };
 
     /// The goal in chain coordinates.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::ChainGoal;
+    /// let zd = ChainGoal::new(&Euler::new(0.3, -0.2, 0.4)).unwrap().chain();
+    /// assert_eq!((zd.z1, zd.z2, zd.z3), (0.3, (-0.2f64).sin(), 0.4));
+    /// ```
     pub const fn chain(&self) -> ChainState {
         self.zd
     }
 
     /// Error coordinates e of the absolute chain state z.
+    ///
+    /// ```
+    /// use nswrist_model::{ChainGoal, ChainInput, ChainState};
+    /// // The error obeys the chain form with the same inputs: ė3 = e2·u1. Check it by
+    /// // a central difference along the chain flow.
+    /// let goal = ChainGoal::new(&nswrist_geometry::Euler::new(0.3, -0.2, 0.4)).unwrap();
+    /// let (z, u, h) = (ChainState::new(0.8, 0.1, -0.5), ChainInput::new(0.7, -0.4), 1e-6);
+    /// let moved = |s: f64| {
+    ///     let d = z.derivative(u);
+    ///     goal.error(&ChainState::new(z.z1 + s * d.z1, z.z2 + s * d.z2, z.z3 + s * d.z3))
+    /// };
+    /// let e3_rate = (moved(h).z3 - moved(-h).z3) / (2.0 * h);
+    /// assert!((e3_rate - goal.error(&z).z2 * u.u1).abs() < 1e-9);
+    /// ```
     pub fn error(&self, z: &ChainState) -> ChainState {
         let e1 = z.z1 - self.zd.z1;
         ChainState::new(e1, z.z2 - self.zd.z2, z.z3 - self.zd.z3 - self.zd.z2 * e1)
     }
 
     /// The absolute chain state z of the error coordinates e (inverse of [`Self::error`]).
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{ChainGoal, ChainState};
+    /// let goal = ChainGoal::new(&Euler::new(0.3, -0.2, 0.4)).unwrap();
+    /// let z = ChainState::new(0.8, 0.1, -0.5);
+    /// let back = goal.absolute(&goal.error(&z));
+    /// assert!((back.z3 - z.z3).abs() < 1e-16 && back.z1 == z.z1);
+    /// ```
     pub fn absolute(&self, e: &ChainState) -> ChainState {
         ChainState::new(
             e.z1 + self.zd.z1,

@@ -9,6 +9,15 @@ use serde::{Deserialize, Serialize};
 /// The two free inputs (v1, v2) of the Euler kinematics (eq. 16), rad/s.
 ///
 /// α̇ = v1, β̇ = v2, γ̇ = sin β · v1.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{EulerInput, euler_rates};
+/// // At β = 30° a roll at 1 rad/s drags γ at sin 30° = 0.5 rad/s.
+/// let q = Euler::new(0.0, std::f64::consts::FRAC_PI_6, 0.0);
+/// let qdot = euler_rates(&q, EulerInput::new(1.0, 0.0));
+/// assert!((qdot[2] - 0.5).abs() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EulerInput {
     /// α̇, rad/s.
@@ -19,11 +28,22 @@ pub struct EulerInput {
 
 impl EulerInput {
     /// Inputs (v1, v2) in rad/s.
+    ///
+    /// ```
+    /// use nswrist_model::EulerInput;
+    /// let v = EulerInput::new(0.2, -1.0);
+    /// assert_eq!((v.v1, v.v2), (0.2, -1.0));
+    /// ```
     pub const fn new(v1: f64, v2: f64) -> Self {
         Self { v1, v2 }
     }
 
     /// As a column vector [v1, v2]ᵀ.
+    ///
+    /// ```
+    /// use nswrist_model::EulerInput;
+    /// assert_eq!(EulerInput::new(0.2, -1.0).to_vector(), nalgebra::Vector2::new(0.2, -1.0));
+    /// ```
     pub fn to_vector(self) -> Vector2<f64> {
         Vector2::new(self.v1, self.v2)
     }
@@ -35,6 +55,20 @@ impl EulerInput {
 ///     ⎡ cβ cγ  −sγ  0 ⎤
 /// E = ⎢ cβ sγ   cγ  0 ⎥
 ///     ⎣ −sβ     0   1 ⎦
+/// ```
+///
+/// ```
+/// use nalgebra::{Rotation3, Vector3};
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::angular_velocity_matrix;
+/// // Against a central difference of eq. 1: Ṙ·Rᵀ = [ω]× for q̇ = (0.3, −0.2, 0.5).
+/// let (q, qdot, h) = (Euler::new(0.4, 0.3, -0.6), Vector3::new(0.3, -0.2, 0.5), 1e-6);
+/// let at = |s: f64| Euler::new(q.alpha + s * qdot.x, q.beta + s * qdot.y, q.gamma + s * qdot.z)
+///     .rotation();
+/// let rdot = (at(h).matrix() - at(-h).matrix()) / (2.0 * h);
+/// let w = rdot * q.rotation().matrix().transpose();
+/// let numeric = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+/// assert!((angular_velocity_matrix(&q) * qdot - numeric).amax() < 1e-9);
 /// ```
 ///
 /// Reference: eq. 13.
@@ -53,6 +87,17 @@ pub fn angular_velocity_matrix(q: &Euler) -> Matrix3<f64> {
 /// The nonholonomic constraint k_bᵀ ω = 0 as a row acting on the Euler rates:
 /// [−sin β, 0, 1] (the third row of E).
 ///
+/// ```
+/// use nalgebra::Vector3;
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{angular_velocity_matrix, constraint_row};
+/// let q = Euler::new(0.4, 0.3, -0.6);
+/// // The row is k_bᵀ E: the z component of ω for any Euler rates.
+/// let qdot = Vector3::new(0.3, -0.2, 0.5);
+/// let wz = (angular_velocity_matrix(&q) * qdot).z;
+/// assert!(((constraint_row(&q) * qdot)[0] - wz).abs() < 1e-15);
+/// ```
+///
 /// Reference: eq. 14.
 pub fn constraint_row(q: &Euler) -> RowVector3<f64> {
     RowVector3::new(-q.beta.sin(), 0.0, 1.0)
@@ -64,6 +109,14 @@ pub fn constraint_row(q: &Euler) -> RowVector3<f64> {
 ///     ⎡ 1    0 ⎤
 /// G = ⎢ 0    1 ⎥
 ///     ⎣ sβ   0 ⎦
+/// ```
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{constraint_row, null_space};
+/// let q = Euler::new(0.4, 0.3, -0.6);
+/// // Every column is admissible: the constraint row annihilates G.
+/// assert!((constraint_row(&q) * null_space(&q)).amax() < 1e-16);
 /// ```
 ///
 /// Reference: eq. 15.
@@ -79,6 +132,13 @@ pub fn null_space(q: &Euler) -> Matrix3x2<f64> {
 }
 
 /// The Euler rates [α̇, β̇, γ̇] = G·v = [v1, v2, sin β · v1], rad/s.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{EulerInput, euler_rates, null_space};
+/// let (q, v) = (Euler::new(0.4, 0.3, -0.6), EulerInput::new(0.5, -1.0));
+/// assert!((euler_rates(&q, v) - null_space(&q) * v.to_vector()).amax() < 1e-16);
+/// ```
 ///
 /// Reference: eq. 16.
 pub fn euler_rates(q: &Euler, v: EulerInput) -> Vector3<f64> {

@@ -6,6 +6,13 @@ use crate::{ChainState, ModelError};
 
 /// σ-process coordinates w = (z1, z3/z1, z2) of a chain-form state.
 ///
+/// ```
+/// use nswrist_model::{ChainState, SigmaState};
+/// let z = ChainState::new(2.0, 0.3, 0.5);
+/// let w = SigmaState::from_chain(&z).unwrap();
+/// assert_eq!(w.to_chain(), z);
+/// ```
+///
 /// Reference: eq. 19.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SigmaState {
@@ -53,6 +60,12 @@ impl SigmaState {
     }
 
     /// Back to the chain form: z = (w1, w3, w1·w2).
+    ///
+    /// ```
+    /// use nswrist_model::{ChainState, SigmaState};
+    /// let w = SigmaState { w1: 2.0, w2: 0.25, w3: 0.3 };
+    /// assert_eq!(w.to_chain(), ChainState::new(2.0, 0.3, 0.5));
+    /// ```
     pub fn to_chain(&self) -> ChainState {
         ChainState::new(self.w1, self.w3, self.w1 * self.w2)
     }
@@ -67,6 +80,19 @@ impl SigmaState {
     /// ```
     ///
     /// Derivation: ẇ2 = ż3/z1 − z3·ż1/z1² = (z2·u1 − w2·u1)/z1 = −k·z2 + k·w2.
+    ///
+    /// ```
+    /// use nswrist_model::{ChainInput, ChainState, SigmaState};
+    /// // Against the chain form by the chain rule, ẇ2 = d(z3/z1)/dt; the printed
+    /// // k·w1 − k·w2 (errata) would give a different number here.
+    /// let (k, u2, z) = (2.0, 0.4, ChainState::new(0.8, 0.3, -0.2));
+    /// let zdot = z.derivative(ChainInput::new(-k * z.z1, u2));
+    /// let w2_rate = zdot.z3 / z.z1 - z.z3 * zdot.z1 / (z.z1 * z.z1);
+    /// let w = SigmaState::from_chain(&z).unwrap();
+    /// let wdot = w.derivative(k, u2);
+    /// assert!((wdot.w2 - w2_rate).abs() < 1e-15);
+    /// assert!((k * w.w1 - k * w.w2 - w2_rate).abs() > 0.1);
+    /// ```
     ///
     /// Reference: eq. 20 (corrected).
     pub fn derivative(&self, k: f64, u2: f64) -> Self {

@@ -54,7 +54,7 @@ pub fn trace_stride(rate: Option<f64>, sample_time: f64) -> Result<usize, Report
     }
 }
 
-/// The output set of one run in progress; see the [module](self).
+/// The output set of one run in progress.
 ///
 /// ```no_run
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {

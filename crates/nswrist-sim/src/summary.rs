@@ -58,7 +58,7 @@ pub(crate) fn outside_detail(alpha: f64, beta: f64, bound: f64) -> String {
     )
 }
 
-/// What one call of [`Simulation::step`] did.
+/// What one call of [`Simulation::step`](crate::Simulation::step) did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Step {
     /// One sample was taken and the plant advanced to the next.

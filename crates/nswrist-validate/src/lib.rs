@@ -529,12 +529,12 @@ pub(crate) fn pool(threads: usize) -> Result<rayon::ThreadPool, ValidateError> {
 const PROBE_TRIALS: u64 = 8;
 
 /// Trials per probe: a check of n trials is probed on n / 64 of them (1 to
-/// [`PROBE_TRIALS`]), so a short run spends little on its estimate.
+/// `PROBE_TRIALS`), so a short run spends little on its estimate.
 const TRIALS_PER_PROBE: u64 = 64;
 
 /// (name, trial indices, seconds per trial) of every check of `cfg`, in run order: the
 /// weights of the progress estimate ([`eta::Eta`]). The cost is the mean of up to
-/// [`PROBE_TRIALS`] trials spread evenly over the check's indices (its first trials can be
+/// `PROBE_TRIALS` trials spread evenly over the check's indices (its first trials can be
 /// unlike the rest: starts outside a law's domain cost nothing, the start map comes last),
 /// run on the current rayon pool and dropped; a check of one trial is not probed (0).
 /// Wall-clock figures, never part of a result.

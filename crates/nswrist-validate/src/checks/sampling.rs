@@ -182,7 +182,7 @@ accumulator! {
         pub time_to_converge: Stat,
         /// ∫(|v1| + |v2|) dt, rad.
         pub effort: Stat,
-        /// ln of each figure above, in [`Metric::ALL`] order (a zero is non-finite): the
+        /// ln of each figure above, in `Metric::ALL` order (a zero is non-finite): the
         /// geometric means that the orders and the figures use.
         pub logs: [Stat; 8],
     }
