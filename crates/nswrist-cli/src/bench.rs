@@ -39,20 +39,20 @@ pub fn run(a: &BenchArgs) -> Result<(), Failure> {
         quick: a.quick,
     })?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&b)?);
+        out!("{}", serde_json::to_string_pretty(&b)?);
         return Ok(());
     }
-    println!("median of {} timings per figure (wall clock)", b.repeats);
-    println!("{:<40} {:>14}  {:<24}", "figure", "per operation", "rate");
+    out!("median of {} timings per figure (wall clock)", b.repeats);
+    out!("{:<40} {:>14}  {:<24}", "figure", "per operation", "rate");
     for m in &b.measurements {
-        println!(
+        out!(
             "{:<40} {:>12} s  {:<24}",
             m.name,
             Sig(m.median_seconds).to_string(),
             format!("{} {}/s", Sig(m.per_second.round()), m.unit)
         );
     }
-    println!(
+    out!(
         "speed-up from 1 to 2 threads: {}",
         Sig((b.speedup_1_to_2_threads * 100.0).round() / 100.0)
     );

@@ -104,10 +104,10 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
         eprintln!("nswrist: warning: {w}");
     }
     if a.shared.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        out!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         for line in report.text_lines() {
-            println!("{line}");
+            out!("{line}");
         }
     }
     if let Some(why) = &refusal {
@@ -142,7 +142,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
         );
         nswrist_report::output::write_atomic(out, text.as_bytes())?;
         if !a.shared.json {
-            println!("wrote {}", out.display());
+            out!("wrote {}", out.display());
         }
     }
     Ok(())

@@ -175,10 +175,10 @@ pub fn run(a: &DesignArgs) -> Result<(), Failure> {
     }
     set.commit()?;
     if a.json {
-        println!("{}", serde_json::to_string(&d)?);
+        out!("{}", serde_json::to_string(&d)?);
     } else {
-        print!("{}", nswrist_report::design_markdown(&d));
-        println!("wrote {}/{{{}}}", a.out.display(), names.join(", "));
+        out!(raw "{}", nswrist_report::design_markdown(&d));
+        out!("wrote {}/{{{}}}", a.out.display(), names.join(", "));
     }
     if d.solved {
         Ok(())

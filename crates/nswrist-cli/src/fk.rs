@@ -149,18 +149,22 @@ pub fn run(a: &FkArgs) -> Result<(), crate::Failure> {
         max_iterations: estimator.max_iterations_used(),
     };
     if a.shared.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        out!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
+        out!(
             "{} samples, method {}, at most {} Newton iterations per sample",
-            report.samples, report.method, report.max_iterations
+            report.samples,
+            report.method,
+            report.max_iterations
         );
-        println!(
+        out!(
             "final orientation at t = {t_final} s: alpha = {:.12}, beta = {:.12}, gamma = {:.12} rad",
-            q_final.alpha, q_final.beta, q_final.gamma
+            q_final.alpha,
+            q_final.beta,
+            q_final.gamma
         );
         if let Some(out) = &a.out {
-            println!("wrote {}", out.display());
+            out!("wrote {}", out.display());
         }
     }
     Ok(())

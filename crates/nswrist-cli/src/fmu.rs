@@ -83,7 +83,7 @@ pub fn run(a: &FmuArgs) -> Result<(), Failure> {
     output::check_file_target(&a.out)?;
     let bytes = nswrist_fmu::archive(&text, &so)?;
     output::write_atomic(&a.out, &bytes)?;
-    println!(
+    out!(
         "wrote {} (FMI 2.0 co-simulation of scenario {}, {} samples of {} s; library {})",
         a.out.display(),
         scenario.name,

@@ -77,27 +77,29 @@ fn run_checked(a: &IkArgs) -> anyhow::Result<()> {
         limb_rates,
     };
     if a.shared.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        out!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
+        out!(
             "pose (alpha, beta, gamma) = ({}, {}, {}) rad",
             Sig(q.alpha),
             Sig(q.beta),
             Sig(q.gamma)
         );
-        println!(
+        out!(
             "limb lengths: d1 = {:.9} m, d2 = {:.9} m",
-            report.lengths[0], report.lengths[1]
+            report.lengths[0],
+            report.lengths[1]
         );
-        println!("Jacobian N (eq. 11):");
+        out!("Jacobian N (eq. 11):");
         for row in &report.n {
-            println!("  [{:>13.6e} {:>13.6e} {:>13.6e}]", row[0], row[1], row[2]);
+            out!("  [{:>13.6e} {:>13.6e} {:>13.6e}]", row[0], row[1], row[2]);
         }
-        println!("condition number of D^-1 N: {:.3}", report.condition);
+        out!("condition number of D^-1 N: {:.3}", report.condition);
         if let Some(r) = report.limb_rates {
-            println!(
+            out!(
                 "limb rates: d1_dot = {:.9e} m/s, d2_dot = {:.9e} m/s",
-                r[0], r[1]
+                r[0],
+                r[1]
             );
         }
     }

@@ -8,7 +8,15 @@
 //!   refused, a failed validation, an unidentifiable calibration);
 //! - 2: bad input (flags, files, values, unsafe output paths), with a message naming what
 //!   is wrong, and where: the file and line, or the `--set`;
-//! - 130 or 143: interrupted by SIGINT or SIGTERM; the files in progress are removed.
+//! - 130 or 143: interrupted by SIGINT or SIGTERM; the files in progress are removed;
+//! - 141: stdout closed early (`nswrist scenarios --keys | head`), as a shell reports SIGPIPE.
+
+/// `println!` (`print!` with `raw`) handing a failed write to the caller's `?`: a closed
+/// pipe ends the run with exit code 141 (see `main`), never a panic.
+macro_rules! out {
+    (raw $($arg:tt)*) => {{ use std::io::Write as _; write!(std::io::stdout().lock(), $($arg)*)? }};
+    ($($arg:tt)*) => {{ use std::io::Write as _; writeln!(std::io::stdout().lock(), $($arg)*)? }};
+}
 
 mod args;
 mod bench;
@@ -125,6 +133,12 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     if io { 1 } else { 2 }
 }
 
+/// Whether `e` is a write to a closed stdout (the reader of a pipe left).
+fn stdout_closed(e: &anyhow::Error) -> bool {
+    let io = e.downcast_ref::<std::io::Error>();
+    io.is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
 /// On SIGINT or SIGTERM: remove the temporary files in progress and the folders made for
 /// them, say which outputs were not written, and exit with 130 or 143.
 fn install_signal_handlers() -> std::io::Result<()> {
@@ -224,6 +238,7 @@ fn main() -> ExitCode {
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) if stdout_closed(&e) => ExitCode::from(141),
         Err(Failure::Input(e)) => {
             eprintln!("nswrist: error: {}", nswrist_sim::one_line(e.as_ref()));
             ExitCode::from(exit_code(&e))

@@ -145,10 +145,10 @@ fn plan(a: &PlanArgs) -> anyhow::Result<()> {
     }
     files.commit()?;
     if a.json {
-        println!("{}", output.json);
+        out!("{}", output.json);
     } else {
         for line in &output.lines {
-            println!("{line}");
+            out!("{line}");
         }
     }
     Ok(())

@@ -157,10 +157,10 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     solved(&summary)?;
     out.finish(&summary)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        out!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         for line in nswrist_report::run_summary_lines(&summary, &dir, &names) {
-            println!("{line}");
+            out!("{line}");
         }
     }
     Ok(())
@@ -187,12 +187,12 @@ fn bench(scenario: &Scenario, n: usize, json: bool) -> Result<(), Failure> {
     )?;
     let median = nswrist_bench::median_run_seconds(scenario, n)?;
     if json {
-        println!(
+        out!(
             "{}",
             serde_json::json!({ "runs": n, "median_s": median, "scenario": scenario.name })
         );
     } else {
-        println!("{}: {n} runs, median {median:.6} s per run", scenario.name);
+        out!("{}: {n} runs, median {median:.6} s per run", scenario.name);
     }
     Ok(())
 }
@@ -202,9 +202,13 @@ pub fn scenarios(a: &ScenariosArgs) -> Result<(), Failure> {
     if a.keys {
         let width = KEYS.iter().map(|k| k.key.len()).max().unwrap_or(0);
         for k in KEYS {
-            println!(
+            out!(
                 "{:width$}  {:8}  default {:14}  {}. {}",
-                k.key, k.unit, k.default, k.range, k.about
+                k.key,
+                k.unit,
+                k.default,
+                k.range,
+                k.about
             );
         }
         return Ok(());
@@ -213,12 +217,12 @@ pub fn scenarios(a: &ScenariosArgs) -> Result<(), Failure> {
         let (scenario, source) = load_located(spec, &[])?;
         let sim = Simulation::new(&scenario, nswrist_sim::Record::Summary)
             .map_err(|e| source.locate(e))?;
-        print!("{}", sim.resolved_scenario().to_toml_string()?);
+        out!(raw "{}", sim.resolved_scenario().to_toml_string()?);
         return Ok(());
     }
     let width = BUILTIN.iter().map(|(n, _, _)| n.len()).max().unwrap_or(0);
     for (name, about, _) in BUILTIN {
-        println!("{name:width$}  {about}");
+        out!("{name:width$}  {about}");
     }
     Ok(())
 }

@@ -197,7 +197,7 @@ pub fn run(a: &ValidateArgs) -> Result<(), Failure> {
         let mut text = serde_json::to_string(&partial)?;
         text.push('\n');
         write_atomic(&path, text.as_bytes())?;
-        println!(
+        out!(
             "wrote {} (merge with `nswrist validate merge DIR...`)",
             path.display()
         );
@@ -237,7 +237,7 @@ fn finish(partial: &Partial, out: &Path) -> Result<(), Failure> {
     }
     set.commit()?;
     for line in nswrist_report::validation_summary_lines(&report, out, &names) {
-        println!("{line}");
+        out!("{line}");
     }
     if report.passed {
         Ok(())

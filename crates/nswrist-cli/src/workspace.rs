@@ -159,7 +159,7 @@ pub fn run(a: &WorkspaceArgs) -> Result<(), Failure> {
         file.write_all(b"\n").map_err(|e| file.error(e))?;
         set.stage(file);
         set.commit()?;
-        println!(
+        out!(
             "wrote {} (merge with `nswrist workspace merge DIR...`)",
             path.display()
         );
@@ -197,12 +197,12 @@ fn finish(map: &WorkspaceMap, out: &Path, json: bool) -> Result<(), Failure> {
     set.stage(csv);
     set.commit()?;
     if json {
-        println!("{}", serde_json::to_string(&report)?);
+        out!("{}", serde_json::to_string(&report)?);
     } else {
         for line in nswrist_report::workspace_summary_lines(&report) {
-            println!("{line}");
+            out!("{line}");
         }
-        println!("wrote {}/{{{}}}", out.display(), names.join(", "));
+        out!("wrote {}/{{{}}}", out.display(), names.join(", "));
     }
     Ok(())
 }

@@ -740,3 +740,26 @@ fn workspace_and_design_refuse_hostile_input_before_any_work() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A reader that leaves (`nswrist scenarios --keys | head`) ends the run quietly with
+/// exit code 141, as a shell reports SIGPIPE, and no panic: the read end of the pipe is
+/// closed before the binary starts, so its first write fails.
+#[test]
+fn a_closed_stdout_ends_the_run_quietly_with_141() {
+    for args in [
+        &["scenarios", "--keys"][..],
+        &["ik", "--euler", "0.1,0.2,0.3"],
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let out = Command::new(env!("CARGO_BIN_EXE_nswrist"))
+            .args(args)
+            .stdout(Stdio::from(writer))
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+    }
+}
