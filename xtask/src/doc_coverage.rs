@@ -22,7 +22,7 @@ const FLOORS: [(&str, usize); 12] = [
     ("nswrist-geometry", 36),
     ("nswrist-kinematics", 39),
     ("nswrist-model", 40),
-    ("nswrist-control", 18),
+    ("nswrist-control", 27),
     ("nswrist-plan", 1),
     ("nswrist-sim", 2),
     ("nswrist-calib", 2),

@@ -441,7 +441,7 @@ pub const RESTART_BAND: f64 = 2.0;
 
 /// The stage machine shared by [`HierarchicalSmc`], [`BoundaryLayerSmc`],
 /// [`ImplicitSmc`](crate::ImplicitSmc) and [`SuperTwistingSmc`](crate::SuperTwistingSmc):
-/// the stages, their latched forward-only transitions and u1 are the Theorem's; the
+/// the stages, their latched transitions and u1 are the Theorem's; the
 /// laws differ only in how u2 drives the sliding variable ([`Switch`]). One addition:
 /// when z3 leaves [`RESTART_BAND`]·ε in S3–S4, the Theorem starts again from there.
 #[derive(Clone, Copy, Debug)]
@@ -659,8 +659,10 @@ impl Hierarchy {
 ///
 /// **Sampled use.** "e2 = z2*" and "e2 = 0" count as reached inside a band of one sample
 /// of travel, |s| ≤ k3·Ts (k4·Ts), or when s changes sign between two samples (which
-/// catches a disturbed step across the band). Stages only move forward; a chattering s
-/// never sends the controller back. If |e3(0)| < ε the controller starts in S3.
+/// catches a disturbed step across the band). Stages move forward; a chattering s never
+/// sends the controller back. If |e3(0)| < ε the controller starts in S3. Beyond the
+/// paper: if |e3| leaves [`RESTART_BAND`]·ε in S3–S4 (a fault the chain form does not
+/// model, such as a stuck limb), the Theorem starts again from there.
 ///
 /// **Domain.** Start and goal in |α|, |β| ≤ c, and z2* feasible ([`check_single_pass`]),
 /// checked at [`Controller::start`](crate::Controller::start). **Guarantee.** |α|, |β| ≤ c throughout (up to one
@@ -678,6 +680,18 @@ impl HierarchicalSmc {
     /// [`ControlError::InvalidParameter`] naming the parameter: gains, ε or Ts not
     /// positive and finite, c outside (0, π/2), z2* outside 0 < |z2*| ≤ sin c,
     /// k1·sin²c·Ts ≥ 1 or k2·Ts ≥ 1; [`ControlError::Infeasible`] for a goal outside c.
+    ///
+    /// ```
+    /// use nswrist_control::{ControlError, HierarchicalSmc, SmcParams};
+    /// use nswrist_geometry::Euler;
+    /// // The paper's gains (Section VI) at Ts = 1 ms, to home.
+    /// assert!(HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3).is_ok());
+    /// let slow = SmcParams { k3: -1.0, ..SmcParams::default() };
+    /// assert!(matches!(
+    ///     HierarchicalSmc::new(Euler::ZERO, slow, 1e-3),
+    ///     Err(ControlError::InvalidParameter { parameter: "k3", .. })
+    /// ));
+    /// ```
     pub fn new(goal: Euler, params: SmcParams, ts: f64) -> Result<Self, ControlError> {
         Ok(Self(Hierarchy::new(goal, &params, Switch::Sign, ts)?))
     }
@@ -692,12 +706,40 @@ macro_rules! hierarchy_controller {
     ($law:ident, $name:expr, $control:ident) => {
         impl $law {
             /// The current stage.
+            ///
+            /// ```
+            /// use nswrist_control::{Controller, Stage};
+            /// use nswrist_geometry::Euler;
+            #[doc = concat!("let mut c = nswrist_control::", stringify!($law), "::new(")]
+            #[doc = concat!("    Euler::ZERO, ", stringify!($law), "_params(), 1e-3).unwrap();")]
+            /// // From the paper's start (eq. 25) the Theorem begins with S1.
+            /// c.control(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+            /// assert_eq!(c.stage(), Stage::S1);
+            /// # #[allow(non_snake_case, dead_code)] fn HierarchicalSmc_params() -> nswrist_control::SmcParams { Default::default() }
+            /// # #[allow(non_snake_case, dead_code)] fn BoundaryLayerSmc_params() -> nswrist_control::BoundaryLayerParams { Default::default() }
+            /// # #[allow(non_snake_case, dead_code)] fn ImplicitSmc_params() -> nswrist_control::SmcParams { Default::default() }
+            /// # #[allow(non_snake_case, dead_code)] fn SuperTwistingSmc_params() -> nswrist_control::SuperTwistingParams { Default::default() }
+            /// ```
             pub fn stage(&self) -> $crate::Stage {
                 self.0.stage()
             }
 
             /// The z2* in use (latched at the start for auto; `None` before it, or when the
             /// start skipped S2 under auto).
+            ///
+            /// ```
+            /// use nswrist_control::Controller;
+            /// use nswrist_geometry::Euler;
+            #[doc = concat!("let mut c = nswrist_control::", stringify!($law), "::new(")]
+            #[doc = concat!("    Euler::ZERO, ", stringify!($law), "_params(), 1e-3).unwrap();")]
+            /// c.control(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+            /// // The paper's z2* = 0.2 (Section VI), the default.
+            /// assert_eq!(c.z2_star(), Some(0.2));
+            /// # #[allow(non_snake_case, dead_code)] fn HierarchicalSmc_params() -> nswrist_control::SmcParams { Default::default() }
+            /// # #[allow(non_snake_case, dead_code)] fn BoundaryLayerSmc_params() -> nswrist_control::BoundaryLayerParams { Default::default() }
+            /// # #[allow(non_snake_case, dead_code)] fn ImplicitSmc_params() -> nswrist_control::SmcParams { Default::default() }
+            /// # #[allow(non_snake_case, dead_code)] fn SuperTwistingSmc_params() -> nswrist_control::SuperTwistingParams { Default::default() }
+            /// ```
             pub fn z2_star(&self) -> Option<f64> {
                 self.0.z2_star()
             }
