@@ -95,7 +95,7 @@ pub struct PlanSummary {
     pub from: [f64; 3],
     /// The goal orientation, rad.
     pub to: [f64; 3],
-    /// What the plan optimises ([`Objective::name`]).
+    /// What the plan optimises ([`Objective::name`](nswrist_plan::Objective::name)).
     pub objective: &'static str,
     /// The duration, s.
     pub duration: f64,
