@@ -27,7 +27,8 @@ pub(crate) fn implicit_u2(surface_beta: f64, beta: f64, cos_beta: f64, k: f64, t
 /// implicit (backward-Euler) discretization (Acary & Brogliato 2010; Huber, Acary &
 /// Brogliato 2016).
 ///
-/// The stages, their latched transitions (and the restart of [`RESTART_BAND`](crate::RESTART_BAND)), u1, the feasibility test (eq. 24,
+/// The stages, their latched transitions (with the restart of
+/// [`RESTART_BAND`](crate::RESTART_BAND)), u1, the feasibility test (eq. 24,
 /// [`check_single_pass`](crate::check_single_pass)), the workspace bound and `auto` z2*
 /// are those of [`HierarchicalSmc`](crate::HierarchicalSmc). Only u2 differs.
 ///

@@ -428,22 +428,23 @@ fn beta_cos(z2: f64) -> (f64, f64) {
     (z2.asin(), ((1.0 - z2) * (1.0 + z2)).sqrt())
 }
 
-/// How far z3 may leave Ω1 = {|z3 − z3d| < ε} in S3–S4, in units of ε, before the law
+/// How far the error e3 may leave Ω1 = {|e3| < ε} in S3, in units of ε, before the law
 /// starts the Theorem again from the present state (an addition to the paper).
 ///
-/// In S3–S4 the Theorem keeps z3 where S2 left it: ż3 = z2·v1 (eq. 17), with v1 = 0 in S3
-/// and z2 held near z2d in S4. A motion the chain form does not model breaks this: a limb
-/// stuck while S3 holds v1 = 0 moves α, and with z2 far from zero in S3 the platform's γ
-/// moves too. Without a restart S4 then converges α and β and leaves γ off for ever
-/// (5.0e-3 rad in a validation trial of the `faults` check with a limb stuck for 50 ms).
-/// A fault-free run leaves S3 with |z3 − z3d| < ε and never reaches this band.
+/// S3 holds u1 = 0, so in the chain form ė3 = e2·u1 = 0 (eq. 18) whatever the switch:
+/// e3 keeps the value S2 left, below ε. Only a motion the chain form does not model moves
+/// it there: a limb stuck while S3 holds v1 = 0 moves α, and with z2 far from zero in S3
+/// the platform's γ moves too. Without a restart S4 then converges α and β and leaves γ
+/// off for ever (5.0e-3 rad in a validation trial of the `faults` check with a limb stuck
+/// for 50 ms). S4 is not watched: there ė3 = e2·u1 ≠ 0 by design, and a boundary layer's
+/// residual e2 moves e3 past ε in a fault-free run (see [`BoundaryLayerSmc`]).
 pub const RESTART_BAND: f64 = 2.0;
 
 /// The stage machine shared by [`HierarchicalSmc`], [`BoundaryLayerSmc`],
 /// [`ImplicitSmc`](crate::ImplicitSmc) and [`SuperTwistingSmc`](crate::SuperTwistingSmc):
 /// the stages, their latched transitions and u1 are the Theorem's; the
 /// laws differ only in how u2 drives the sliding variable ([`Switch`]). One addition:
-/// when z3 leaves [`RESTART_BAND`]·ε in S3–S4, the Theorem starts again from there.
+/// when e3 leaves [`RESTART_BAND`]·ε in S3, the Theorem starts again from there.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Hierarchy {
     goal_q: Euler,
@@ -463,7 +464,7 @@ pub(crate) struct Hierarchy {
     surface_beta: [f64; 2],
     /// The super-twisting law's state (unused by the other switches).
     twist: Twist,
-    /// A restart from S3–S4 was refused (the present state is not a start the Theorem
+    /// A restart from S3 was refused (the present state is not a start the Theorem
     /// admits); not tried again until S3 is entered anew.
     restart_refused: bool,
 }
@@ -560,9 +561,7 @@ impl Hierarchy {
         loop {
             let z2s = self.z2_star.unwrap_or(0.0);
             match self.stage {
-                Stage::S3 | Stage::S4
-                    if e.z3.abs() >= RESTART_BAND * g.epsilon && !self.restart_refused =>
-                {
+                Stage::S3 if e.z3.abs() >= RESTART_BAND * g.epsilon && !self.restart_refused => {
                     // The start's checks and plan, from the present state (RESTART_BAND).
                     let restarted = z.to_euler().ok().is_some_and(|q| self.start(&q).is_ok());
                     self.restart_refused = !restarted;
@@ -661,7 +660,7 @@ impl Hierarchy {
 /// of travel, |s| ≤ k3·Ts (k4·Ts), or when s changes sign between two samples (which
 /// catches a disturbed step across the band). Stages move forward; a chattering s never
 /// sends the controller back. If |e3(0)| < ε the controller starts in S3. Beyond the
-/// paper: if |e3| leaves [`RESTART_BAND`]·ε in S3–S4 (a fault the chain form does not
+/// paper: if |e3| leaves [`RESTART_BAND`]·ε in S3 (a fault the chain form does not
 /// model, such as a stuck limb), the Theorem starts again from there.
 ///
 /// **Domain.** Start and goal in |α|, |β| ≤ c, and z2* feasible ([`check_single_pass`]),
@@ -929,7 +928,7 @@ mod tests {
 mod restart_tests {
     use super::*;
 
-    /// In S3–S4 the Theorem leaves z3 alone; a state whose z3 has left the restart band
+    /// In S3 the Theorem leaves z3 alone; a state whose z3 has left the restart band
     /// (as after a stuck limb) starts the Theorem again, one inside it does not.
     #[test]
     fn z3_leaving_the_restart_band_in_s3_starts_the_theorem_again() {
@@ -951,6 +950,25 @@ mod restart_tests {
         assert_eq!(h.stage(), Stage::S1);
         // S1 drives z2 towards z2* = 0.2 from sin 0.1: u2 > 0, and u1 = 0.
         assert!(u.u2 > 0.0 && u.u1 == 0.0, "{u:?}");
+    }
+
+    /// S4 moves e3 by design (ė3 = e2·u1), so it is not watched: e3 past the band there
+    /// keeps the stage.
+    #[test]
+    fn s4_is_not_watched() {
+        let p = SmcParams {
+            z2_star: Z2Star::Value(0.2),
+            ..SmcParams::default()
+        };
+        let mut h = Hierarchy::new(Euler::new(0.0, 0.0, 0.0), &p, Switch::Sign, 1e-3).unwrap();
+        h.start(&Euler::new(-0.3, 0.0, 0.5 * p.epsilon)).unwrap();
+        // β = 0 is on S3's surface: S4 at once.
+        let on_surface = ChainState::from_euler(&Euler::new(-0.3, 0.0, 0.5 * p.epsilon)).unwrap();
+        h.control_z(&on_surface).unwrap();
+        assert_eq!(h.stage(), Stage::S4);
+        let out = ChainState::from_euler(&Euler::new(-0.3, 0.0, 3.0 * p.epsilon)).unwrap();
+        h.control_z(&out).unwrap();
+        assert_eq!(h.stage(), Stage::S4);
     }
 
     /// A restart the Theorem does not admit (the state beyond the workspace bound) is

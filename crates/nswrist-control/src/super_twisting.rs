@@ -151,7 +151,8 @@ impl Twist {
 /// The hierarchical sliding mode of the Theorem with the super-twisting algorithm
 /// (Levant 1993) in place of each sign term.
 ///
-/// The stages, their latched transitions (and the restart of [`RESTART_BAND`](crate::RESTART_BAND)), u1, the feasibility test (eq. 24,
+/// The stages, their latched transitions (with the restart of
+/// [`RESTART_BAND`](crate::RESTART_BAND)), u1, the feasibility test (eq. 24,
 /// [`check_single_pass`](crate::check_single_pass)), the workspace bound and `auto` z2*
 /// are those of [`HierarchicalSmc`](crate::HierarchicalSmc). Only u2 differs.
 ///
