@@ -41,7 +41,8 @@
 //! failed model, say which path the platform took, and on a nonholonomic wrist the path
 //! sets γ (the roller's constraint is not integrable), which no correction of the end
 //! pose by the two lengths recovers. Up to [`REPLAYED`] refused readings are kept for
-//! this; with more, or a missing reading among them, only the widened correction is made. K = P⁻HᵀS⁻¹, δx = K·y, R̂ = exp(\[δθ\]×)·R̂⁻, b̂ += δb, and the Joseph
+//! this; with more, or a missing reading among them, only the widened correction is made.
+//! K = P⁻HᵀS⁻¹, δx = K·y, R̂ = exp(\[δθ\]×)·R̂⁻, b̂ += δb, and the Joseph
 //! form P = (I − KH)P⁻(I − KH)ᵀ + Kσ_d²Kᵀ; the reset Jacobian of the error is I to
 //! first order in δθ (Solà, *Quaternion kinematics for the error-state Kalman filter*,
 //! 2017, §7.2, eq. 285 with its O(δθ) term dropped; §5–7 for the filter as a whole).
@@ -233,7 +234,8 @@ pub struct EstimatorStatus {
     /// The innovation test refused this sample's readings as an outlier.
     pub outlier_rejected: bool,
     /// The readings were taken after `max_rejections` refusals in a row, with the
-    /// uncertainty widened (the model had failed, not the sensor).
+    /// uncertainty widened and the pose carried through the refused readings (the model
+    /// had failed, not the sensor).
     pub reacquired: bool,
     /// Samples in a row, this one included, whose readings did not correct the estimate
     /// (missing or refused); 0 when this sample's did.
@@ -328,16 +330,17 @@ pub struct Predictive {
     samples: u64,
     rejections_in_a_row: u32,
     prediction_only: u32,
-    /// The filter's pose before the first of the refusals in a row.
-    anchor: Rotation3<f64>,
-    /// The refused readings since `anchor`; `None` once a missing one or more than
-    /// [`REPLAYED`] broke the chain.
+    /// The refusals in a row, for a re-acquisition to carry the pose through; `None`
+    /// without refusals, or once a missing reading or more than [`REPLAYED`] broke the
+    /// chain.
     refused: Option<Refused>,
 }
 
-/// The readings refused in a row, oldest first.
+/// The readings refused in a row, oldest first, and where they started.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Refused {
+    /// The filter's pose before the first of them.
+    anchor: Rotation3<f64>,
     readings: [Vector2<f64>; REPLAYED],
     len: usize,
 }
@@ -400,7 +403,6 @@ impl Predictive {
             samples: 0,
             rejections_in_a_row: 0,
             prediction_only: 0,
-            anchor: initial,
             refused: None,
         })
     }
@@ -579,8 +581,8 @@ impl Predictive {
         if nis.is_nan() || nis > self.params.gate {
             if self.rejections_in_a_row + 1 < self.params.max_rejections {
                 if self.rejections_in_a_row == 0 {
-                    self.anchor = *before;
                     self.refused = Some(Refused {
+                        anchor: *before,
                         readings: [Vector2::zeros(); REPLAYED],
                         len: 0,
                     });
@@ -640,11 +642,11 @@ impl Predictive {
         self.p = (p + p.transpose()) * 0.5;
     }
 
-    /// The pose the incremental FK reaches from `anchor` through the refused readings
+    /// The pose the incremental FK reaches from the refusals' anchor through their readings
     /// and `readings`, or `None` when the chain was broken or a step is refused.
     fn replay(&mut self, readings: &Vector2<f64>) -> Option<Rotation3<f64>> {
         let refused = self.refused?;
-        self.fk.restart(self.anchor, self.increment);
+        self.fk.restart(refused.anchor, self.increment);
         for reading in refused.readings.iter().take(refused.len).chain([readings]) {
             self.fk.update(reading).ok()?;
         }
