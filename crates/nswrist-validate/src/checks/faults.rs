@@ -17,8 +17,8 @@ use nswrist_kinematics::orientation_error;
 use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start,
-    fail_with_scenario, paper_law_scenario, paper_z2_for, regulate, regulate_observed,
+    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_paper_start,
+    fail_with_scenario, paper_law_scenario, regulate, regulate_observed,
     smc_params,
 };
 use super::robot_loop::{ESTIMATE_ERROR, NOISE_STD, QUANTIZATION};
@@ -147,11 +147,7 @@ pub fn fault_trial(
     runs.run = RegulationAcc::one();
     let p = smc_params(&cfg.base);
     let goal = cfg.base.goal.to_euler();
-    let found = (0..256).find_map(|_| {
-        let start = draw_start(d, p.c, 0.5);
-        paper_z2_for(&p, &goal, &Euler::from_array(start)).map(|z| (start, z))
-    });
-    let Some((start, z)) = found else {
+    let Some((start, z)) = draw_paper_start(d, &p, &goal) else {
         runs.run.infeasible = 1;
         return acc;
     };
@@ -203,18 +199,22 @@ pub fn fault_trial(
     // estimate has only the start and the commands, so an outlier refused at the first
     // reading leaves the unknown disturbance's one-sample motion, |d(0)|·Ts, whatever the
     // filter (1.1e-4 rad in trial 1261 of seed 2026 at 10⁵ samples, |d(0)| = 0.11 rad/s).
-    let mut settled = (false, 0.0f64);
+    let (mut corrected_once, mut settled_error) = (false, 0.0f64);
     let summary = if fault == FaultCase::Outliers {
         regulate_observed(&mut runs.run, index, &s, criterion, |row| {
             let corrected = !(row.estimation.reading_missing || row.estimation.outlier_rejected);
-            settled.0 |= row.t > 0.0 && corrected;
-            if settled.0 {
+            corrected_once |= row.t > 0.0 && corrected;
+            if corrected_once {
                 let e = orientation_error(
                     &Euler::from_array(row.estimate).rotation(),
                     &Euler::from_array(row.euler).rotation(),
                 );
-                // A NaN error must fail: keep it.
-                settled.1 = if e.is_nan() { e } else { settled.1.max(e) };
+                // A NaN error must fail, so it stays once seen (`max` would drop it).
+                settled_error = if e.is_nan() || settled_error.is_nan() {
+                    f64::NAN
+                } else {
+                    settled_error.max(e)
+                };
             }
         })
     } else {
@@ -225,7 +225,7 @@ pub fn fault_trial(
     };
     let m = &summary.metrics;
     let error = if fault == FaultCase::Outliers {
-        settled.1
+        settled_error
     } else {
         m.max_estimate_error.unwrap_or(f64::NAN)
     };

@@ -30,7 +30,7 @@ use nswrist_sim::{
 
 use super::discontinuous::FINAL_ERROR;
 use super::regulation::{
-    Criterion, RegulationAcc, draw_start, fail_with_scenario, multi_pass_params, paper_z2_for,
+    Criterion, RegulationAcc, draw_paper_start, fail_with_scenario, multi_pass_params, paper_z2_for,
     regulate, regulation_scenario, smc_convergence, smc_params,
 };
 use super::robot_loop::ESTIMATE_ERROR;
@@ -293,10 +293,7 @@ fn random_start(cfg: &Config, k: u64) -> Option<([f64; 3], u64)> {
     let mut d: Stream = trial::stream(cfg.seed, START_STREAM, k);
     let p = smc_params(&cfg.base);
     let goal = cfg.base.goal.to_euler();
-    let start = (0..256).find_map(|_| {
-        let start = draw_start(&mut d, p.c, 0.5);
-        paper_z2_for(&p, &goal, &Euler::from_array(start)).map(|_| start)
-    })?;
+    let (start, _) = draw_paper_start(&mut d, &p, &goal)?;
     Some((start, trial::seed(&mut d)))
 }
 

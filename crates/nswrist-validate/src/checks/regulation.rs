@@ -141,6 +141,18 @@ pub fn stroke_ok(scenario: &Scenario, s: &RunSummary) -> bool {
     })
 }
 
+/// The run of `scenario`, or `None` with the refusal recorded in `acc` as trial `index`.
+fn simulation(acc: &mut RegulationAcc, index: u64, scenario: &Scenario) -> Option<Simulation> {
+    match Simulation::new(scenario, nswrist_sim::Record::Summary) {
+        Ok(s) => Some(s),
+        Err(e) => {
+            let why = format!("start {} refused: {e}", angles(scenario.initial.euler));
+            fail_with_scenario(&mut acc.first_failure, index, scenario, why, &[]);
+            None
+        }
+    }
+}
+
 /// Run one scenario and fold its summary into `acc` under `criterion`; with
 /// `residual_from`, also the max |β| after that time. `None` if the scenario was refused.
 pub fn regulate(
@@ -150,14 +162,7 @@ pub fn regulate(
     criterion: Criterion,
     residual_from: Option<f64>,
 ) -> Option<(RunSummary, Option<f64>)> {
-    let sim = match Simulation::new(scenario, nswrist_sim::Record::Summary) {
-        Ok(s) => s,
-        Err(e) => {
-            let why = format!("start {} refused: {e}", angles(scenario.initial.euler));
-            fail_with_scenario(&mut acc.first_failure, index, scenario, why, &[]);
-            return None;
-        }
-    };
+    let sim = simulation(acc, index, scenario)?;
     let (summary, residual) = match residual_from {
         None => (sim.run().0, None),
         Some(t0) => run_tracking_beta(sim, t0, scenario.sample_time),
@@ -174,14 +179,7 @@ pub fn regulate_observed(
     criterion: Criterion,
     mut observe: impl FnMut(&nswrist_sim::TraceRow),
 ) -> Option<RunSummary> {
-    let mut sim = match Simulation::new(scenario, nswrist_sim::Record::Summary) {
-        Ok(s) => s,
-        Err(e) => {
-            let why = format!("start {} refused: {e}", angles(scenario.initial.euler));
-            fail_with_scenario(&mut acc.first_failure, index, scenario, why, &[]);
-            return None;
-        }
-    };
+    let mut sim = simulation(acc, index, scenario)?;
     loop {
         let step = sim.step();
         if let Some(row) = sim.last_row() {
@@ -436,6 +434,18 @@ pub fn paper_z2_for(p: &SmcParams, goal: &Euler, start: &Euler) -> Option<f64> {
     [z, -z]
         .into_iter()
         .find(|&s| check_single_pass(c, s, goal, start).is_ok())
+}
+
+/// The most starts a trial draws before it gives up as infeasible.
+pub const MAX_START_DRAWS: usize = 256;
+
+/// A start drawn by [`draw_start`] (|γ| ≤ 0.5) until the paper's law is feasible from it
+/// (eq. 24), with that z2*; `None` after [`MAX_START_DRAWS`] draws.
+pub fn draw_paper_start(d: &mut Stream, p: &SmcParams, goal: &Euler) -> Option<([f64; 3], f64)> {
+    (0..MAX_START_DRAWS).find_map(|_| {
+        let start = draw_start(d, p.c, 0.5);
+        paper_z2_for(p, goal, &Euler::from_array(start)).map(|z| (start, z))
+    })
 }
 
 /// A start with |α|, |β| ≤ 0.95c and |γ| ≤ `gamma`.

@@ -3,11 +3,11 @@
 
 use serde_json::json;
 
-use nswrist_geometry::{Euler, Sig};
+use nswrist_geometry::Sig;
 use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2_for,
+    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_paper_start,
     paper_law_scenario, regulate, smc_params, stroke_ok,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
@@ -62,11 +62,7 @@ impl Check for RobotLoop {
             ..RobotAcc::default()
         };
         // Draw until the start is feasible for the paper's law: every trial runs the loop.
-        let found = (0..256).find_map(|_| {
-            let start = draw_start(d, p.c, 0.5);
-            paper_z2_for(&p, &goal, &Euler::from_array(start)).map(|z| (start, z))
-        });
-        let Some((start, z)) = found else {
+        let Some((start, z)) = draw_paper_start(d, &p, &goal) else {
             acc.run.infeasible = 1;
             return acc;
         };
