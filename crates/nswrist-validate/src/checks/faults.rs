@@ -2,7 +2,9 @@
 //! with the predictive estimator (`sensor.fk = "predictive"`): bursts of 20 missing
 //! readings, one outlier of 1 mm in 1,000 readings, and a limb stuck for 50 ms. Under each,
 //! from random starts, the loop converges and the estimate error stays within a stated
-//! bound.
+//! bound: from the filter's first correction on, [`FaultCase::bound`]; before it, while
+//! the filter dead-reckons on the start and the commands alone, the disturbance's bound
+//! times the time, plus [`ESTIMATE_ERROR`].
 //!
 //! # Setup
 //! As `robot-loop`: a start drawn until the paper's law is feasible from it (eq. 24), a
@@ -18,7 +20,7 @@ use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
 
 use super::regulation::{
     CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_paper_start,
-    fail_with_scenario, paper_law_scenario, regulate, regulate_observed,
+    fail_with_scenario, paper_law_scenario, regulate_observed,
     smc_params,
 };
 use super::robot_loop::{ESTIMATE_ERROR, NOISE_STD, QUANTIZATION};
@@ -50,7 +52,8 @@ pub const STUCK_LATEST: f64 = 5.0;
 /// [`MIN_DURATION`]: super::multi_pass::MIN_DURATION
 pub const FAULT_DURATION: f64 = 30.0;
 
-/// The largest estimate error of a run under missing bursts, rad: the filter dead-reckons
+/// The largest estimate error of a run under missing bursts from the filter's first
+/// correction on, rad: the filter dead-reckons
 /// a burst on its bias estimate, and a burst starting as the last one ends doubles the
 /// gap; five times the [`ESTIMATE_ERROR`] of `robot-loop`, a sixth of the incremental
 /// FK's error under the same bursts (it holds the last pose: 3.5e-2 and 4.9e-2 rad in
@@ -59,7 +62,8 @@ pub const BURST_ERROR: AtMost = AtMost(5e-3);
 /// The largest estimate error of a run with outliers from the estimator's first
 /// correction on, rad (issue 27: below 1e-4 rad where the incremental FK's jumps).
 pub const OUTLIER_ERROR: AtMost = AtMost(1e-4);
-/// The largest estimate error of a run with a stuck limb, rad: the filter refuses the
+/// The largest estimate error of a run with a stuck limb (from the first correction on, as
+/// every bound here), rad: the filter refuses the
 /// readings that contradict its model of the drives for `max_rejections` − 1 samples
 /// before it re-acquires, so its error reaches the motion of about three samples at the
 /// platform's reaching speed (≈ 1 rad/s); five times [`ESTIMATE_ERROR`]. The incremental
@@ -121,6 +125,44 @@ accumulator! {
         pub outliers_rejected: Stat,
         /// The longest run of samples without a correction, per run.
         pub longest_prediction_only: Stat,
+        /// Largest estimate error of each run before its first correction, rad.
+        pub unobserved_error: Stat,
+    }
+}
+
+/// The estimate error of one run, split at the estimator's first correction after the
+/// start.
+#[derive(Clone, Copy, Debug, Default)]
+struct ErrorWatch {
+    /// Whether a reading after the start has corrected the estimate.
+    corrected_once: bool,
+    /// The largest error from the first correction on, rad (NaN once one was NaN).
+    settled: f64,
+    /// The largest error before it, rad.
+    unobserved: f64,
+    /// The largest excess of the error before it over the dead reckoning's D·t, rad.
+    unobserved_excess: f64,
+}
+
+impl ErrorWatch {
+    /// Take the error `e` (rad) of the sample at `t` (s), whose reading `corrected` the
+    /// estimate or not, under a disturbance bounded by `disturbance_bound` (rad/s).
+    fn observe(&mut self, t: f64, e: f64, corrected: bool, disturbance_bound: f64) {
+        // A NaN error must fail, so it stays once seen (`max` would drop it).
+        let keep_max = |old: f64, new: f64| {
+            if new.is_nan() || old.is_nan() {
+                f64::NAN
+            } else {
+                old.max(new)
+            }
+        };
+        self.corrected_once |= t > 0.0 && corrected;
+        if self.corrected_once {
+            self.settled = keep_max(self.settled, e);
+        } else {
+            self.unobserved = keep_max(self.unobserved, e);
+            self.unobserved_excess = keep_max(self.unobserved_excess, e - disturbance_bound * t);
+        }
     }
 }
 
@@ -195,40 +237,41 @@ pub fn fault_trial(
     criterion.beta = criterion.beta.map(|b| b + margin);
     criterion.gamma += margin;
     s.convergence.tolerance += margin;
-    // Outliers are judged from the estimator's first correction on: before it the
-    // estimate has only the start and the commands, so an outlier refused at the first
-    // reading leaves the unknown disturbance's one-sample motion, |d(0)|·Ts, whatever the
-    // filter (1.1e-4 rad in trial 1261 of seed 2026 at 10⁵ samples, |d(0)| = 0.11 rad/s).
-    let (mut corrected_once, mut settled_error) = (false, 0.0f64);
-    let summary = if fault == FaultCase::Outliers {
-        regulate_observed(&mut runs.run, index, &s, criterion, |row| {
-            let corrected = !(row.estimation.reading_missing || row.estimation.outlier_rejected);
-            corrected_once |= row.t > 0.0 && corrected;
-            if corrected_once {
-                let e = orientation_error(
-                    &Euler::from_array(row.estimate).rotation(),
-                    &Euler::from_array(row.euler).rotation(),
-                );
-                // A NaN error must fail, so it stays once seen (`max` would drop it).
-                settled_error = if e.is_nan() || settled_error.is_nan() {
-                    f64::NAN
-                } else {
-                    settled_error.max(e)
-                };
-            }
-        })
-    } else {
-        regulate(&mut runs.run, index, &s, criterion, None).map(|(summary, _)| summary)
-    };
+    // The estimate is judged from the estimator's first correction on. Before it the
+    // filter has only the start and the commands, so a burst or an outlier at the first
+    // readings leaves the unknown disturbance's motion, up to |d|·t, whatever the filter
+    // (|d(0)|·20 Ts = 1.2e-2 rad for a burst from sample 1 in trial 1359 of seed 2 at 10⁵
+    // samples; |d(0)|·Ts = 1.1e-4 rad for an outlier in trial 1261 of seed 2026). That
+    // part is judged against the dead reckoning's bound, D·t + ESTIMATE_ERROR.
+    let (disturbance_bound, _) = bounds_of(&s.disturbance);
+    let mut watch = ErrorWatch::default();
+    let summary = regulate_observed(&mut runs.run, index, &s, criterion, |row| {
+        let e = orientation_error(
+            &Euler::from_array(row.estimate).rotation(),
+            &Euler::from_array(row.euler).rotation(),
+        );
+        let corrected = !(row.estimation.reading_missing || row.estimation.outlier_rejected);
+        watch.observe(row.t, e, corrected, disturbance_bound);
+    });
     let Some(summary) = summary else {
         return acc;
     };
     let m = &summary.metrics;
-    let error = if fault == FaultCase::Outliers {
-        settled_error
-    } else {
-        m.max_estimate_error.unwrap_or(f64::NAN)
-    };
+    // A run never corrected has no settled error to judge, and fails.
+    let error = if watch.corrected_once { watch.settled } else { f64::NAN };
+    runs.unobserved_error.push(watch.unobserved);
+    if watch.unobserved_excess > ESTIMATE_ERROR.0 || watch.unobserved_excess.is_nan() {
+        runs.over_bound += 1;
+        let why = format!(
+            "{}: start {}: estimate error before the first correction {} rad above the dead \
+            reckoning's |d|·t + {ESTIMATE_ERROR} rad by {} rad",
+            fault.name(),
+            crate::check::angles(start),
+            Sig(watch.unobserved),
+            Sig(watch.unobserved_excess - ESTIMATE_ERROR.0)
+        );
+        fail_with_scenario(&mut runs.run.first_failure, index, &s, why, &[]);
+    }
     runs.estimate_error.push(error);
     runs.rms_estimate_error
         .push(m.rms_estimate_error.unwrap_or(f64::NAN));
@@ -291,6 +334,7 @@ impl Check for Faults {
             fig["readings_missing"] = r.readings_missing.to_json();
             fig["outliers_rejected"] = r.outliers_rejected.to_json();
             fig["longest_prediction_only"] = r.longest_prediction_only.to_json();
+            fig["unobserved_error"] = r.unobserved_error.to_json();
             figures[fault.name()] = fig;
             passed &= r.run.ran() > 0
                 && r.run.converged == r.run.ran()
@@ -329,8 +373,10 @@ impl Check for Faults {
                     Sig(SMC_BAND_FLOOR)
                 ),
                 format!(
-                    "largest estimate error <= {BURST_ERROR} rad (bursts), {OUTLIER_ERROR} rad \
-                    (outliers, from the first corrected reading on), {STUCK_ERROR} rad (stuck limb)"
+                    "largest estimate error from the first corrected reading on <= \
+                    {BURST_ERROR} rad (bursts), {OUTLIER_ERROR} rad (outliers), {STUCK_ERROR} rad \
+                    (stuck limb); before it (dead reckoning on the start and the commands) \
+                    <= |d|·t + {ESTIMATE_ERROR} rad, |d| the disturbance's bound"
                 ),
                 format!(
                     "{}; runs: 3 x max(samples / 100, 3) (3 x 1 below 100 samples)",
@@ -398,5 +444,44 @@ mod tests {
         let why = section.first_failure.unwrap();
         assert!(why.contains("outliers") && why.contains("estimate error"), "{why}");
         assert!(section.first_failure_scenario.unwrap().contains("fk = \"magnus\""));
+    }
+
+    /// The error before the first correction is judged against the dead reckoning's
+    /// |d|·t, after it against the case's bound; a NaN stays.
+    #[test]
+    fn the_error_watch_splits_at_the_first_correction() {
+        let mut w = ErrorWatch::default();
+        // The start's reading at t = 0 does not count as a correction.
+        w.observe(0.0, 0.0, true, 0.5);
+        w.observe(0.001, 4e-4, false, 0.5);
+        w.observe(0.002, 1e-3, false, 0.5);
+        assert!(!w.corrected_once);
+        assert_eq!(w.unobserved, 1e-3);
+        assert!((w.unobserved_excess - 0.0).abs() < 1e-18, "{}", w.unobserved_excess);
+        w.observe(0.003, 2e-5, true, 0.5);
+        w.observe(0.004, 7e-3, false, 0.5);
+        assert!(w.corrected_once);
+        assert_eq!((w.settled, w.unobserved), (7e-3, 1e-3));
+        w.observe(0.005, f64::NAN, true, 0.5);
+        w.observe(0.006, 0.0, true, 0.5);
+        assert!(w.settled.is_nan());
+    }
+
+    /// Trial 1359 of seed 2 at 10⁵ samples: a burst from sample 1, before the filter
+    /// has seen a reading after the start, leaves |d(0)|·20 Ts = 1.2e-2 rad, above
+    /// [`BURST_ERROR`], whatever the filter; it stays within the dead reckoning's bound,
+    /// and from the first correction on the error is within [`BURST_ERROR`].
+    #[test]
+    fn a_burst_before_the_first_correction_is_judged_as_dead_reckoning() {
+        let cfg = Config::new(100_000, 2).unwrap();
+        let index = 1359;
+        assert_eq!(FaultCase::ALL[(index % 3) as usize], FaultCase::Bursts);
+        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
+        let mut rng = crate::trial::stream(cfg.seed, id, index);
+        let a = fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive);
+        let r = &a.scenarios[0];
+        assert_eq!((r.run.ran(), r.run.converged, r.over_bound), (1, 1, 0));
+        assert!(r.unobserved_error.max > 1e-2, "{:?}", r.unobserved_error);
+        assert!(BURST_ERROR.admits(r.estimate_error.max), "{:?}", r.estimate_error);
     }
 }
