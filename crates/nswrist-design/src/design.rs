@@ -517,8 +517,11 @@ fn search(
     // The default layout (clamped into the box) competes too: the search never returns a
     // layout worse than it when it is feasible.
     let start = spec.layout().scaled(&Geometry::default());
-    let (mut best, mut best_cost) = (start.clone(), cost.value(&start));
-    let mut evaluations = 1;
+    let mut best = Best {
+        cost: cost.value(&start),
+        point: start,
+        evaluations: 1,
+    };
     if spec.iterations > 0 {
         let swarm = ParticleSwarm::new((vec![0.0; n], vec![1.0; n]), spec.particles as usize)
             .with_rng_generator(ChaCha8Rng::seed_from_u64(seed));
@@ -526,14 +529,12 @@ fn search(
             .configure(|s| s.max_iters(spec.iterations))
             .run()
             .map_err(optimiser)?;
-        evaluations += cost_evaluations(&result.problem);
         let state = result.state();
-        if let Some(p) = state.get_best_param() {
-            if state.get_best_cost() < best_cost {
-                best_cost = state.get_best_cost();
-                best = p.position.clone();
-            }
-        }
+        best.offer(
+            cost_evaluations(&result.problem),
+            state.get_best_param().map(|p| p.position.clone()),
+            state.get_best_cost(),
+        );
     }
     if spec.polish_iterations > 0 {
         let cost = Cost {
@@ -542,9 +543,9 @@ fn search(
             rotations: poses,
         };
         // A simplex of 5 % steps along each axis, inside the box.
-        let simplex: Vec<Vec<f64>> = std::iter::once(best.clone())
+        let simplex: Vec<Vec<f64>> = std::iter::once(best.point.clone())
             .chain((0..n).map(|j| {
-                let mut v = best.clone();
+                let mut v = best.point.clone();
                 v[j] = if v[j] > 0.5 { v[j] - 0.05 } else { v[j] + 0.05 };
                 v
             }))
@@ -556,16 +557,34 @@ fn search(
             .configure(|s| s.max_iters(spec.polish_iterations))
             .run()
             .map_err(optimiser)?;
-        evaluations += cost_evaluations(&result.problem);
         let state = result.state();
-        if let Some(p) = state.get_best_param() {
-            if state.get_best_cost() < best_cost {
-                best_cost = state.get_best_cost();
-                best = p.iter().map(|v| v.clamp(0.0, 1.0)).collect();
-            }
+        best.offer(
+            cost_evaluations(&result.problem),
+            state
+                .get_best_param()
+                .map(|p| p.iter().map(|v| v.clamp(0.0, 1.0)).collect()),
+            state.get_best_cost(),
+        );
+    }
+    Ok((best.point, best.cost, best.evaluations))
+}
+
+/// The best point of a search so far, its cost and the evaluations made.
+struct Best {
+    point: Vec<f64>,
+    cost: f64,
+    evaluations: u64,
+}
+
+impl Best {
+    /// Count a solver's `evaluations` and keep its best `point` if its `cost` is lower.
+    fn offer(&mut self, evaluations: u64, point: Option<Vec<f64>>, cost: f64) {
+        self.evaluations += evaluations;
+        if let Some(p) = point.filter(|_| cost < self.cost) {
+            self.point = p;
+            self.cost = cost;
         }
     }
-    Ok((best, best_cost, evaluations))
 }
 
 /// The cost evaluations an argmin run counted on its problem.

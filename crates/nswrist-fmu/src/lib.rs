@@ -984,7 +984,7 @@ pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Fmi2Status {
     })
 }
 
-/// `fmi2GetReal`.
+/// `fmi2GetReal`: the outputs and the Real parameters.
 ///
 /// # Safety
 /// FMI contract: `vr` holds `nvr` references, `value` room for `nvr` values.
@@ -995,22 +995,15 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> Fmi2Status {
-    with_instance(c, |i| {
-        // SAFETY: FMI contract.
-        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
-        else {
-            return i.fail("fmi2GetReal: null array");
-        };
-        for (r, v) in vr.iter().zip(value.iter_mut()) {
-            let r = *r as usize;
-            *v = match (i.outputs.get(r), i.parameter(r, false)) {
-                (Some(x), _) => *x,
-                (None, Some(p)) => i.values[p],
-                (None, None) => return i.fail(&format!("fmi2GetReal: no Real variable {r}")),
-            };
-        }
-        Fmi2Status::Ok
-    })
+    // SAFETY: FMI contract.
+    unsafe {
+        get_values(c, vr, nvr, value, "fmi2GetReal", "Real", |i, r| {
+            i.outputs
+                .get(r)
+                .copied()
+                .or_else(|| i.parameter(r, false).map(|p| i.values[p]))
+        })
+    }
 }
 
 /// `fmi2SetReal`: parameters only, before `fmi2ExitInitializationMode`.
@@ -1024,26 +1017,12 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const f64,
 ) -> Fmi2Status {
-    with_instance(c, |i| {
-        // SAFETY: FMI contract.
-        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
-        else {
-            return i.fail("fmi2SetReal: null array");
-        };
-        if !matches!(i.phase, Phase::Instantiated | Phase::Initializing) {
-            return i.fail("fmi2SetReal: parameters are fixed after initialization");
-        }
-        for (&r, &v) in vr.iter().zip(value) {
-            match i.parameter(r as usize, false) {
-                Some(p) if v.is_finite() => i.values[p] = v,
-                Some(_) => {
-                    return i.fail(&format!("fmi2SetReal: variable {r} = {v} is not finite"));
-                }
-                None => return i.fail(&format!("fmi2SetReal: no Real parameter {r}")),
-            }
-        }
-        Fmi2Status::Ok
-    })
+    // SAFETY: FMI contract.
+    unsafe {
+        set_parameters(c, vr, nvr, value, "fmi2SetReal", false, |v| {
+            v.is_finite().then_some(v)
+        })
+    }
 }
 
 /// `fmi2GetInteger`: the stage, the samples without a correction, the Integer
@@ -1058,20 +1037,83 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut c_int,
 ) -> Fmi2Status {
+    // SAFETY: FMI contract.
+    unsafe {
+        get_values(c, vr, nvr, value, "fmi2GetInteger", "Integer", |i, r| {
+            // A parameter is written by fmi2SetInteger or from the scenario's integer:
+            // whole.
+            i.integers
+                .get(r)
+                .copied()
+                .or_else(|| i.parameter(r, true).map(|p| i.values[p] as c_int))
+        })
+    }
+}
+
+/// Read `nvr` values of one FMI type into `value`: `get(instance, r)` is reference r's
+/// value, or none when the FMU has no `kind` variable r.
+///
+/// # Safety
+/// FMI contract: `vr` holds `nvr` references, `value` room for `nvr` values.
+unsafe fn get_values<T>(
+    c: *mut c_void,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *mut T,
+    what: &str,
+    kind: &str,
+    get: impl Fn(&Instance, usize) -> Option<T>,
+) -> Fmi2Status {
     with_instance(c, |i| {
-        // SAFETY: FMI contract.
+        // SAFETY: FMI contract (the caller's).
         let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
         else {
-            return i.fail("fmi2GetInteger: null array");
+            return i.fail(&format!("{what}: null array"));
         };
         for (&r, v) in vr.iter().zip(value.iter_mut()) {
-            let r = r as usize;
-            *v = match (i.integers.get(r), i.parameter(r, true)) {
-                (Some(x), _) => *x,
-                // Written by fmi2SetInteger or from the scenario's integer: whole.
-                (None, Some(p)) => i.values[p] as c_int,
-                (None, None) => return i.fail(&format!("fmi2GetInteger: no Integer variable {r}")),
+            match get(i, r as usize) {
+                Some(x) => *v = x,
+                None => return i.fail(&format!("{what}: no {kind} variable {r}")),
+            }
+        }
+        Fmi2Status::Ok
+    })
+}
+
+/// Write `nvr` Real or `integer` parameters, before `fmi2ExitInitializationMode`:
+/// `to_real` gives the stored value, or none for a value the parameter cannot take.
+///
+/// # Safety
+/// FMI contract: `vr` and `value` hold `nvr` elements each.
+unsafe fn set_parameters<T: Copy + core::fmt::Display>(
+    c: *mut c_void,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *const T,
+    what: &str,
+    integer: bool,
+    to_real: impl Fn(T) -> Option<f64>,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        // SAFETY: FMI contract (the caller's).
+        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+        else {
+            return i.fail(&format!("{what}: null array"));
+        };
+        if !matches!(i.phase, Phase::Instantiated | Phase::Initializing) {
+            return i.fail(&format!(
+                "{what}: parameters are fixed after initialization"
+            ));
+        }
+        let kind = if integer { "Integer" } else { "Real" };
+        for (&r, &v) in vr.iter().zip(value) {
+            let Some(p) = i.parameter(r as usize, integer) else {
+                return i.fail(&format!("{what}: no {kind} parameter {r}"));
             };
+            let Some(x) = to_real(v) else {
+                return i.fail(&format!("{what}: variable {r} = {v} is not finite"));
+            };
+            i.values[p] = x;
         }
         Fmi2Status::Ok
     })
@@ -1099,23 +1141,12 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const c_int,
 ) -> Fmi2Status {
-    with_instance(c, |i| {
-        // SAFETY: FMI contract.
-        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
-        else {
-            return i.fail("fmi2SetInteger: null array");
-        };
-        if !matches!(i.phase, Phase::Instantiated | Phase::Initializing) {
-            return i.fail("fmi2SetInteger: parameters are fixed after initialization");
-        }
-        for (&r, &v) in vr.iter().zip(value) {
-            match i.parameter(r as usize, true) {
-                Some(p) => i.values[p] = f64::from(v),
-                None => return i.fail(&format!("fmi2SetInteger: no Integer parameter {r}")),
-            }
-        }
-        Fmi2Status::Ok
-    })
+    // SAFETY: FMI contract.
+    unsafe {
+        set_parameters(c, vr, nvr, value, "fmi2SetInteger", true, |v| {
+            Some(f64::from(v))
+        })
+    }
 }
 
 /// `fmi2GetBoolean`: the fault flags.
@@ -1129,20 +1160,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut c_int,
 ) -> Fmi2Status {
-    with_instance(c, |i| {
-        // SAFETY: FMI contract.
-        let (Some(vr), Some(value)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
-        else {
-            return i.fail("fmi2GetBoolean: null array");
-        };
-        for (&r, v) in vr.iter().zip(value.iter_mut()) {
-            match i.booleans.get(r as usize) {
-                Some(&b) => *v = c_int::from(b),
-                None => return i.fail(&format!("fmi2GetBoolean: no Boolean variable {r}")),
-            }
-        }
-        Fmi2Status::Ok
-    })
+    // SAFETY: FMI contract.
+    unsafe {
+        get_values(c, vr, nvr, value, "fmi2GetBoolean", "Boolean", |i, r| {
+            i.booleans.get(r).map(|&b| c_int::from(b))
+        })
+    }
 }
 
 /// `fmi2SetBoolean`: no Boolean inputs or parameters.

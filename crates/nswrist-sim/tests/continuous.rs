@@ -58,7 +58,9 @@ fn paper_discontinuous_matches_the_closed_form() {
         }
     }
     eprintln!("largest error at t = 1, 2, 5, 10 s: {worst:e} rad");
-    assert!(worst <= 1e-8, "{worst:e}");
+    // 8.6e-11 rad seen (README): DOP853's global error at rtol 1e-9, atol 1e-12 over
+    // 48 steps; the tolerance is 10x that.
+    assert!(worst <= 8.7e-10, "{worst:e}");
     // Every sample of the trace, not only those four, is on the closed form.
     let all = trace
         .rows
@@ -69,7 +71,9 @@ fn paper_discontinuous_matches_the_closed_form() {
         })
         .fold(0.0, f64::max);
     eprintln!("largest error over every sample: {all:e} rad");
-    assert!(all <= 1e-8, "{all:e}");
+    // 3.9e-10 rad seen (README): the dense output between steps is order 7, a little
+    // less accurate than the steps; 10x.
+    assert!(all <= 4.0e-9, "{all:e}");
     // The sampled loop differs from it by O(Ts): far more than the tolerance.
     let (_, sampled) = run("paper-discontinuous", &[("disturbance.kind", "none")]);
     let row = sampled.at(1.0).unwrap();
@@ -269,7 +273,9 @@ fn tracking_matches_an_independent_fine_integration() {
         }
     }
     eprintln!("continuous tracking vs RK4 at 1e-5 s: {worst:e} rad");
-    assert!(worst < 1e-7, "{worst:e}");
+    // 6.3e-13 rad seen (README): RK4's error at 1e-5 s is about h⁴ = 1e-20 s⁴ times
+    // the flow's fourth derivative, so the agreement is DOP853's; 10x.
+    assert!(worst < 6.3e-12, "{worst:e}");
     let (sampled, _) = run("plan-track", &[]);
     let gap = (0..3)
         .map(|j| (sampled.final_state.euler[j] - summary.final_state.euler[j]).abs())

@@ -2,9 +2,11 @@
 //! here from the errata alone: its own control laws, its own stage machine, its own RK4
 //! (16 steps per sample, four times finer than the scenarios').
 //!
-//! The tolerances are the claims (1e-3 rad, and 1e-2 rad for sliding mode, whose
-//! stage switches may move by a sample). Seen on 2026-12-14: both agree to 2e-14 rad, the
-//! stage switches falling on the same samples.
+//! Every sample is compared. Seen on 2026-12-24: the two agree to 3.6e-14 rad (the
+//! σ-process) and 2.3e-14 rad (sliding mode), and the sliding mode's stages switch at the
+//! same samples. That agreement is the project's RK4 truncation at 4 steps a sample
+//! against this one's at 16 (h⁴ ≈ 4e-15 s⁴ times the flow's fourth derivative, plus
+//! round-off over 20,000 samples); the tolerances are 10× the agreement seen.
 #![allow(clippy::unwrap_used)]
 
 use nswrist_sim::{Scenario, Simulation, Trace};
@@ -53,12 +55,16 @@ fn project(name: &str) -> Trace {
 }
 
 fn compare(trace: &Trace, reference: &[[f64; 3]], tolerance: f64) {
-    for t in [0.5, 1.0, 2.0, 5.0, 7.0, 10.0, 15.0, 20.0] {
-        let k = (t / TS).round() as usize;
-        let row = &trace.rows[k];
-        for (i, (got, want)) in row.euler.iter().zip(&reference[k]).enumerate() {
+    assert_eq!(trace.rows.len(), reference.len());
+    let mut worst = 0.0f64;
+    for (k, (row, want)) in trace.rows.iter().zip(reference).enumerate() {
+        for (i, (got, want)) in row.euler.iter().zip(want).enumerate() {
             let diff = (got - want).abs();
-            assert!(diff <= tolerance, "t = {t}: angle {i} differs by {diff}");
+            worst = worst.max(diff);
+            assert!(
+                diff <= tolerance,
+                "sample {k}: angle {i} differs by {diff:e}"
+            );
         }
     }
 }
@@ -73,7 +79,7 @@ fn discontinuous_law_matches_an_independent_implementation() {
         let (w2, w3) = (z3 / z1, z2);
         [-k * z1, -k1 * w2 - k2 * w3]
     });
-    compare(&project("paper-discontinuous"), &reference, 1e-3);
+    compare(&project("paper-discontinuous"), &reference, 3.6e-13);
 }
 
 #[test]
@@ -81,6 +87,7 @@ fn sliding_mode_law_matches_an_independent_implementation() {
     let (z2s, k1, k2, k3, k4, eps) = (0.2, 20.0, 2.0, 1.0, 1.0, 1e-3);
     let mut stage = 1;
     let mut last_s = f64::NAN;
+    let mut stages = Vec::new();
     let reference = simulate(|_, x| {
         let (z1, z2, z3) = (x[0], x[1].sin(), x[2]);
         // A sampled "s = 0": within one sample of travel, or crossed since the last sample.
@@ -102,7 +109,14 @@ fn sliding_mode_law_matches_an_independent_implementation() {
             _ => (-k2 * z1, z2, k4),
         };
         last_s = s;
+        stages.push(stage);
         [u1, -gain * s.signum()]
     });
-    compare(&project("paper-smc"), &reference, 1e-2);
+    let trace = project("paper-smc");
+    compare(&trace, &reference, 2.3e-13);
+    // The stage of every sample at which the law ran (the last row only closes the run).
+    for (k, (row, &want)) in trace.rows.iter().zip(&stages).enumerate() {
+        assert_eq!(row.stage, want, "sample {k}");
+    }
+    assert_eq!(stages.last(), Some(&4));
 }

@@ -53,21 +53,21 @@ pub const STUCK_LATEST: f64 = 5.0;
 pub const FAULT_DURATION: f64 = 30.0;
 
 /// The largest estimate error of a run under missing bursts from the filter's first
-/// correction on, rad: the filter dead-reckons
-/// a burst on its bias estimate, and a burst starting as the last one ends doubles the
-/// gap; five times the [`ESTIMATE_ERROR`] of `robot-loop`, a sixth of the incremental
-/// FK's error under the same bursts (it holds the last pose: 3.5e-2 and 4.9e-2 rad in
-/// two trials measured).
+/// correction on, rad: the filter dead-reckons a burst on its bias estimate, and a burst
+/// starting as the last one ends doubles the gap (1.8e-3 rad seen at 10⁵ samples, seeds
+/// 1, 2, 3 and 2026); a sixth of the incremental FK's error under the same bursts (it
+/// holds the last pose: 3.5e-2 and 4.9e-2 rad in two trials measured).
 pub const BURST_ERROR: AtMost = AtMost(5e-3);
 /// The largest estimate error of a run with outliers from the estimator's first
-/// correction on, rad (issue 27: below 1e-4 rad where the incremental FK's jumps).
+/// correction on, rad (issue 27: below 1e-4 rad where the incremental FK's jumps; 1.7e-5
+/// rad seen at 10⁵ samples).
 pub const OUTLIER_ERROR: AtMost = AtMost(1e-4);
-/// The largest estimate error of a run with a stuck limb (from the first correction on, as
-/// every bound here), rad: the filter refuses the
-/// readings that contradict its model of the drives for `max_rejections` − 1 samples
-/// before it re-acquires, so its error reaches the motion of about three samples at the
-/// platform's reaching speed (≈ 1 rad/s); five times [`ESTIMATE_ERROR`]. The incremental
-/// FK, which reads the limbs only, does better here (about 1e-5 rad).
+/// The largest estimate error of a run with a stuck limb from the first correction on,
+/// rad: the filter refuses the readings that contradict its model of the drives for
+/// `max_rejections` − 1 samples before it re-acquires, so its error reaches the motion
+/// of about three samples at the platform's reaching speed (≈ 1 rad/s; 4.5e-3 rad seen
+/// at 10⁵ samples). The incremental FK, which reads the limbs only, does better here
+/// (about 1e-5 rad).
 pub const STUCK_ERROR: AtMost = AtMost(5e-3);
 
 /// The three fault scenarios.

@@ -16,9 +16,13 @@ use crate::stats::Stat;
 use crate::trial::{self, Stream};
 use crate::{Config, Section, accumulator};
 
-/// The largest estimate error of the sensorless FK over a run, rad; also the margin the
-/// convergence band gets on top of the chain plant's.
+/// The margin the convergence band gets on top of the chain plant's for a loop closed
+/// through an estimate, rad (the robot-loop, margins and faults checks).
 pub const ESTIMATE_ERROR: AtMost = AtMost(1e-3);
+/// The largest estimate error of the sensorless FK over a run, rad: 1.2e-5 rad seen at
+/// 2000 samples (seeds 1, 2, 3, 2026) and 1.5e-5 rad at 10⁵ (seed 2026), from 1 µm
+/// quantisation and 1e-7 m noise through cond(D⁻¹N) ≈ 10; within 10× of that.
+pub const FK_ESTIMATE_ERROR: AtMost = AtMost(1e-4);
 /// Limb-length quantisation of the sensor, m.
 pub const QUANTIZATION: f64 = 1e-6;
 /// Standard deviation of the limb reading noise, m.
@@ -86,9 +90,9 @@ impl Check for RobotLoop {
         s.convergence.tolerance += margin;
         if let Some((summary, _)) = regulate(&mut acc.run, index, &s, criterion, None) {
             let m = &summary.metrics;
-            if let Some(e) = m.max_estimate_error {
-                acc.estimate_error.push(e);
-            }
+            // A run without an estimate error must fail, so it counts as NaN.
+            acc.estimate_error
+                .push(m.max_estimate_error.unwrap_or(f64::NAN));
             if let Some([lo, hi]) = m.limb_length_range {
                 acc.limb_min.push(lo);
                 acc.limb_max.push(hi);
@@ -112,7 +116,8 @@ impl Check for RobotLoop {
             passed: r.ran() > 0
                 && r.converged == r.ran()
                 && a.outside_stroke == 0
-                && ESTIMATE_ERROR.admits(a.estimate_error.max),
+                && a.estimate_error.non_finite == 0
+                && FK_ESTIMATE_ERROR.admits(a.estimate_error.max),
             judged: true,
             trials: r.trials,
             figures: fig,
@@ -126,7 +131,7 @@ impl Check for RobotLoop {
                     "100% of the feasible starts converge (final |errors| <= max({}, 2 epsilon) + {ESTIMATE_ERROR})",
                     Sig(SMC_BAND_FLOOR)
                 ),
-                format!("estimate error <= {ESTIMATE_ERROR} rad; every limb inside its stroke"),
+                format!("estimate error <= {FK_ESTIMATE_ERROR} rad; every limb inside its stroke"),
                 format!("{}; runs: samples / 20", power_line(r.ran(), "runs")),
             ],
             ..Section::failure(&r.first_failure)
