@@ -5,6 +5,16 @@ use nalgebra::Vector2;
 use crate::ControlError;
 
 /// What the actuator limits did to one command.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// use nswrist_control::{Actuators, Saturation};
+/// let act = Actuators::new([0.15, 0.6], 1.0).unwrap();
+/// // Limb 1 is 50 µm short of its stroke end: 0.1 m/s for 1 ms would pass it.
+/// let (rates, sat) = act.limit(&Vector2::new(0.59995, 0.35), &Vector2::new(0.1, 0.0), 1e-3);
+/// assert_eq!(sat, Saturation { speed: false, stroke: true });
+/// assert!((rates[0] - 0.05).abs() < 1e-9); // it stops at 0.6 m
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Saturation {
     /// The speed limit scaled the command down.
@@ -15,6 +25,17 @@ pub struct Saturation {
 
 impl Saturation {
     /// True when any limit acted.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::Actuators;
+    /// let act = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// // 0.05 m/s from mid-stroke is within both limits: the command passes unchanged.
+    /// let command = Vector2::new(0.05, -0.02);
+    /// let (rates, sat) = act.limit(&Vector2::new(0.35, 0.35), &command, 1e-3);
+    /// assert!(!sat.any());
+    /// assert_eq!(rates, command);
+    /// ```
     pub fn any(self) -> bool {
         self.speed || self.stroke
     }
@@ -44,6 +65,16 @@ impl Actuators {
     /// # Errors
     /// [`ControlError::InvalidStroke`] unless 0 < min < max, both finite;
     /// [`ControlError::InvalidParameter`] (`max_speed`) unless finite and positive.
+    ///
+    /// ```
+    /// use nswrist_control::{Actuators, ControlError};
+    /// // A 0.15–0.60 m stroke at 1 m/s.
+    /// assert!(Actuators::new([0.15, 0.6], 1.0).is_ok());
+    /// let e = Actuators::new([0.6, 0.15], 1.0).unwrap_err();
+    /// assert_eq!(e, ControlError::InvalidStroke { min: 0.6, max: 0.15 });
+    /// let e = Actuators::new([0.15, 0.6], 0.0).unwrap_err();
+    /// assert_eq!(e.parameter(), Some("max_speed"));
+    /// ```
     pub fn new(stroke: [f64; 2], max_speed: f64) -> Result<Self, ControlError> {
         let [min, max] = stroke;
         if !(min.is_finite() && max.is_finite() && min > 0.0 && min < max) {
@@ -60,16 +91,48 @@ impl Actuators {
     }
 
     /// The stroke [min, max], m.
+    ///
+    /// ```
+    /// use nswrist_control::Actuators;
+    /// use nswrist_geometry::Geometry;
+    /// let act = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let [min, max] = act.stroke();
+    /// // The default layout's limbs are 0.3536 m long at home, inside the stroke.
+    /// let g = Geometry::default();
+    /// let home = (g.platform_joint(0) - g.base_joint(0)).norm();
+    /// assert!(min < home && home < max && (home - 0.3536).abs() < 1e-4);
+    /// ```
     pub fn stroke(&self) -> [f64; 2] {
         self.stroke
     }
 
     /// The speed limit, m/s.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::Actuators;
+    /// let act = Actuators::new([0.15, 0.6], 0.1).unwrap();
+    /// // A limited command has its fastest limb at the limit exactly.
+    /// let (rates, _) = act.limit(&Vector2::new(0.35, 0.35), &Vector2::new(0.3, -0.6), 1e-3);
+    /// assert!((rates.amax() - act.max_speed()).abs() < 1e-15);
+    /// ```
     pub fn max_speed(&self) -> f64 {
         self.max_speed
     }
 
     /// True when both lengths lie within the stroke.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::Actuators;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::limb_lengths;
+    /// let act = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// // The paper's start (1, 0.5, 0.1) is within a 0.15–0.60 m stroke; a 0.1 m limb is not.
+    /// let d = limb_lengths(&Geometry::default(), &Euler::new(1.0, 0.5, 0.1).rotation());
+    /// assert!(act.within_stroke(&d));
+    /// assert!(!act.within_stroke(&Vector2::new(0.1, d[1])));
+    /// ```
     pub fn within_stroke(&self, d: &Vector2<f64>) -> bool {
         d.iter()
             .all(|&x| x >= self.stroke[0] - 1e-12 && x <= self.stroke[1] + 1e-12)
@@ -82,6 +145,18 @@ impl Actuators {
     /// linear in the limb rates) is kept and the platform stays on its nonholonomic path.
     /// The stroke limit then cuts each limb so that it stops at its stroke end within the
     /// sample.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::Actuators;
+    /// let (act, ts) = (Actuators::new([0.15, 0.6], 1.0).unwrap(), 1e-3);
+    /// // Limb 2 is 20 µm above its lower end and commanded down at 0.5 m/s.
+    /// let d = Vector2::new(0.35, 0.15002);
+    /// let (rates, sat) = act.limit(&d, &Vector2::new(0.1, -0.5), ts);
+    /// assert!(sat.stroke && !sat.speed);
+    /// // It ends the sample on its stroke end; limb 1 keeps its command.
+    /// assert!((d[1] + rates[1] * ts - 0.15).abs() < 1e-15 && rates[0] == 0.1);
+    /// ```
     #[inline]
     pub fn limit(
         &self,

@@ -110,6 +110,17 @@ pub trait Controller {
 pub const MAX_CONTINUOUS_STATES: usize = 1;
 
 /// What a controller reports after each sample.
+///
+/// ```
+/// use nswrist_control::{Controller, HierarchicalSmc, SmcParams};
+/// use nswrist_geometry::Euler;
+/// let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3).unwrap();
+/// // From the paper's start (1, 0.5, 0.1) the Theorem starts in S1 with s = e2 − z2*.
+/// c.control(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+/// let status = c.status();
+/// assert_eq!(status.stage, Some(1));
+/// assert!((status.sliding.unwrap() - (0.5f64.sin() - 0.2)).abs() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControllerStatus {
     /// The current stage (S1..S4 of the Theorem as 1..4), if the controller has stages.

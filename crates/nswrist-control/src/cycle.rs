@@ -48,6 +48,22 @@ impl From<Predictive> for PoseEstimator {
 
 impl PoseEstimator {
     /// The estimate of the present pose.
+    ///
+    /// ```
+    /// use nswrist_control::PoseEstimator;
+    /// use nswrist_kinematics::{limb_lengths, orientation_error};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// # let (g, q0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// let mut fk = fk;
+    /// // Ideal readings after 1 ms of α̇ = 1 rad/s on the held arc (eq. 16).
+    /// let q1 = nswrist_model::flow(&q0, nswrist_model::EulerInput::new(1.0, 0.0), 1e-3);
+    /// fk.update(&limb_lengths(&g, &q1.rotation())).unwrap();
+    /// let estimator = PoseEstimator::from(fk);
+    /// // The estimate follows them, γ included (γ̇ = sin β·α̇).
+    /// assert!(orientation_error(estimator.rotation(), &q1.rotation()) < 1e-9);
+    /// ```
     pub fn rotation(&self) -> &Rotation3<f64> {
         match self {
             Self::Incremental(e) => e.rotation(),
@@ -57,6 +73,29 @@ impl PoseEstimator {
 
     /// The pose the controller reads: the present one, or for the predictive filter with
     /// a drive delay the pose where this sample's command takes effect.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{PoseEstimator, Predictive, PredictiveParams};
+    /// use nswrist_kinematics::limb_lengths;
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// # let (g, q0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// // Drives that act two samples late: the controller reads where its command lands.
+    /// let params = PredictiveParams { actuator_delay: 2, ..PredictiveParams::default() };
+    /// let mut f = Predictive::new(g.clone(), q0.rotation(), params, 1e-3).unwrap();
+    /// let d0 = limb_lengths(&g, &q0.rotation());
+    /// let command = Vector2::new(0.01, -0.01);
+    /// f.commanded(&command);
+    /// f.update(&d0).unwrap(); // not yet moved
+    /// let filter = PoseEstimator::from(f);
+    /// let ahead = limb_lengths(&g, filter.control_rotation()) - d0;
+    /// assert!((ahead - command * 1e-3).amax() < 1e-9);
+    /// // The incremental FK has no model of the drives: it reads the present pose.
+    /// let fk = PoseEstimator::from(fk);
+    /// assert_eq!(fk.control_rotation(), fk.rotation());
+    /// ```
     pub fn control_rotation(&self) -> &Rotation3<f64> {
         match self {
             Self::Incremental(e) => e.rotation(),
@@ -68,11 +107,35 @@ impl PoseEstimator {
     ///
     /// # Errors
     /// [`KinematicsError::Geometry`] wrapping gimbal lock.
+    ///
+    /// ```
+    /// use nswrist_control::PoseEstimator;
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// # let (g, q0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// // At the start the estimate is the known start, the paper's (1, 0.5, 0.1).
+    /// let q = PoseEstimator::from(fk).euler().unwrap();
+    /// assert!((q.alpha - 1.0).abs() < 1e-12 && (q.beta - 0.5).abs() < 1e-12);
+    /// assert!((q.gamma - 0.1).abs() < 1e-12);
+    /// ```
     pub fn euler(&self) -> Result<Euler, KinematicsError> {
         Ok(Euler::from_rotation(self.rotation())?)
     }
 
     /// The geometry the readings refer to.
+    ///
+    /// ```
+    /// use nswrist_control::PoseEstimator;
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// # let (g, q0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// let estimator = PoseEstimator::from(fk);
+    /// assert_eq!(estimator.geometry(), &g);
+    /// // Ideal encoders: the readings are the lengths.
+    /// assert_eq!(estimator.geometry().length_offsets(), [0.0, 0.0]);
+    /// ```
     pub fn geometry(&self) -> &Geometry {
         match self {
             Self::Incremental(e) => e.geometry(),
@@ -81,6 +144,16 @@ impl PoseEstimator {
     }
 
     /// The incremental FK, if that is the estimator.
+    ///
+    /// ```
+    /// use nswrist_control::PoseEstimator;
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    /// # let (g, q0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// let estimator = PoseEstimator::from(fk);
+    /// assert!(estimator.incremental().is_some() && estimator.predictive().is_none());
+    /// ```
     pub fn incremental(&self) -> Option<&Estimator> {
         match self {
             Self::Incremental(e) => Some(e),
@@ -89,6 +162,17 @@ impl PoseEstimator {
     }
 
     /// The predictive filter, if that is the estimator.
+    ///
+    /// ```
+    /// use nswrist_control::{PoseEstimator, Predictive, PredictiveParams};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// let r0 = Euler::new(1.0, 0.5, 0.1).rotation();
+    /// let f = Predictive::new(Geometry::default(), r0, PredictiveParams::default(), 1e-3).unwrap();
+    /// let estimator = PoseEstimator::from(f);
+    /// // The encoders' 1 µm, as the filter's defaults assume.
+    /// assert_eq!(estimator.predictive().unwrap().params().length_std, 1e-6);
+    /// assert!(estimator.incremental().is_none());
+    /// ```
     pub fn predictive(&self) -> Option<&Predictive> {
         match self {
             Self::Incremental(_) => None,
@@ -98,6 +182,25 @@ impl PoseEstimator {
 }
 
 /// Why a sample of the [`RobotCycle`] failed; the cycle keeps its last good estimate.
+///
+/// ```
+/// use nswrist_control::{ControlError, CycleError};
+/// # use nalgebra::Vector2;
+/// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+/// # use nswrist_geometry::{Euler, Geometry};
+/// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+/// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.2, 0.5, 0.1), 1e-3);
+/// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+/// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+/// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+/// // The start α = 1.2 is outside the law's bound c = 1: the first sample is refused.
+/// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+/// let e = cycle.step(0.0, &limb_lengths(&g, &q0.rotation())).unwrap_err();
+/// assert!(matches!(
+///     e,
+///     CycleError::Controller(ControlError::Infeasible { quantity: "start alpha", .. })
+/// ));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CycleError {
     /// The incremental FK could not follow the readings, or its estimate has no Euler
@@ -110,6 +213,25 @@ pub enum CycleError {
 }
 
 /// What one sample of the [`RobotCycle`] commands, and why.
+///
+/// ```
+/// # use nalgebra::Vector2;
+/// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+/// # use nswrist_geometry::{Euler, Geometry};
+/// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+/// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+/// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+/// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+/// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+/// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+/// let command = cycle.step(0.0, &limb_lengths(&g, &q0.rotation())).unwrap();
+/// // S1 of the Theorem at the paper's start: α held (u1 = 0), sin β driven down at k3 = 1.
+/// assert_eq!(command.status.stage, Some(1));
+/// assert_eq!((command.inputs.u1, command.inputs.u2), (0.0, -1.0));
+/// assert!((command.euler_rates.v2 - -1.0 / 0.5f64.cos()).abs() < 1e-12);
+/// // Finite limb rates within the 1 m/s limit, which did not act.
+/// assert!(command.rates.amax() < 1.0 && !command.saturation.any());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LimbCommand {
     /// The limb rates to hold until the next sample, after the actuator limits, m/s.
@@ -176,6 +298,21 @@ impl<C: Controller> RobotCycle<C> {
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`] (`sample_time`) unless finite and positive.
+    ///
+    /// ```
+    /// # use nalgebra::Vector2;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let e = RobotCycle::new(fk.clone(), law, RateCommand::Exact, actuators, 0.0).unwrap_err();
+    /// assert_eq!(e.parameter(), Some("sample_time"));
+    /// let cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// assert_eq!(cycle.samples(), 0);
+    /// ```
     pub fn new(
         estimator: impl Into<PoseEstimator>,
         controller: C,
@@ -216,6 +353,30 @@ impl<C: Controller> RobotCycle<C> {
     /// [`CycleError::Estimator`] when the FK cannot follow the readings (no controller
     /// call), [`CycleError::Controller`] when the controller refuses the estimate. A
     /// failed sample counts as taken.
+    ///
+    /// ```
+    /// use nswrist_control::Stage;
+    /// # use nalgebra::Vector2;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// // Ideal limbs for 0.5 s from the paper's start: each reading is the last plus rate·Ts.
+    /// let mut d = limb_lengths(&g, &q0.rotation());
+    /// for k in 0..500 {
+    ///     let command = cycle.step(k as f64 * ts, &d).unwrap();
+    ///     assert!(command.rates.amax() <= 1.0 && command.estimate.beta.abs() <= 1.0);
+    ///     d += command.rates * ts;
+    /// }
+    /// // S1 took sin β from sin 0.5 to z2* = 0.2 at k3 = 1 (0.28 s); S2 now slides on it.
+    /// assert_eq!(cycle.controller().stage(), Stage::S2);
+    /// let beta = cycle.estimator().euler().unwrap().beta;
+    /// assert!((beta.sin() - 0.2).abs() < 2e-3);
+    /// ```
     #[inline]
     pub fn step(&mut self, t: f64, readings: &Vector2<f64>) -> Result<LimbCommand, CycleError> {
         let first = self.samples == 0;
@@ -315,21 +476,90 @@ impl<C: Controller> RobotCycle<C> {
     }
 
     /// The estimator: its rotation is the estimate of the last sample.
+    ///
+    /// ```
+    /// use nswrist_kinematics::orientation_error;
+    /// # use nalgebra::Vector2;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let d0 = limb_lengths(&g, &q0.rotation());
+    /// cycle.step(0.0, &d0).unwrap();
+    /// // Limbs that did not move: the estimate stays at the start.
+    /// cycle.step(ts, &d0).unwrap();
+    /// let estimate = cycle.estimator().rotation();
+    /// assert!(orientation_error(estimate, &q0.rotation()) < 1e-12);
+    /// ```
     pub fn estimator(&self) -> &PoseEstimator {
         &self.estimator
     }
 
     /// The controller.
+    ///
+    /// ```
+    /// use nswrist_control::Controller;
+    /// # use nalgebra::Vector2;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// assert!(!cycle.controller().is_started());
+    /// cycle.step(0.0, &limb_lengths(&g, &q0.rotation())).unwrap();
+    /// // The first sample started the law: the paper's z2* = 0.2 is feasible from there.
+    /// assert!(cycle.controller().is_started());
+    /// assert_eq!(cycle.controller().z2_star(), Some(0.2));
+    /// ```
     pub fn controller(&self) -> &C {
         &self.controller
     }
 
     /// The sample time, s.
+    ///
+    /// ```
+    /// # use nalgebra::Vector2;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, 1e-3).unwrap();
+    /// // The paper's 1 ms: sample k is at t = k·Ts.
+    /// assert_eq!(cycle.sample_time(), 1e-3);
+    /// ```
     pub fn sample_time(&self) -> f64 {
         self.sample_time
     }
 
     /// Samples taken so far.
+    ///
+    /// ```
+    /// # use nalgebra::Vector2;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let d0 = limb_lengths(&g, &q0.rotation());
+    /// cycle.step(0.0, &d0).unwrap();
+    /// // Readings 0.2 m off no pose near the estimate: the FK refuses them, and the
+    /// // failed sample counts as taken.
+    /// assert!(cycle.step(ts, &(d0 + Vector2::new(0.2, -0.2))).is_err());
+    /// assert_eq!(cycle.samples(), 2);
+    /// ```
     pub fn samples(&self) -> u64 {
         self.samples
     }

@@ -18,6 +18,17 @@ pub const E1_FLOOR: f64 = 1e-12;
 /// Parameters of [`Discontinuous`], as in a scenario file (keys `k`, `poles`).
 ///
 /// Defaults: the paper's k = 0.5 and this project's poles (−1, −2) (errata).
+///
+/// ```
+/// use nswrist_control::{ControlError, Discontinuous, DiscontinuousParams};
+/// use nswrist_geometry::Euler;
+/// let p = DiscontinuousParams::default();
+/// assert_eq!((p.k, p.poles), (0.5, [-1.0, -2.0]));
+/// // A double pole is refused by name: the gains need two distinct ones.
+/// let double = DiscontinuousParams { poles: [-1.0, -1.0], ..p };
+/// let e = Discontinuous::new(Euler::ZERO, double, 1e-3).unwrap_err();
+/// assert_eq!(e.parameter(), Some("poles"));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DiscontinuousParams {
@@ -56,6 +67,23 @@ impl Default for DiscontinuousParams {
 /// **Guarantee.** With no disturbance, e → 0 exponentially (e1 at rate k, w at the poles).
 /// Not robust: a disturbance on β̇ stays in β (the paper's Fig. 2).
 ///
+/// ```
+/// use nswrist_control::{Controller, Discontinuous, DiscontinuousParams};
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::flow;
+/// let ts = 1e-3;
+/// let mut c = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), ts).unwrap();
+/// // The paper's start (1, 0.5, 0.1), no disturbance, the exact hold of eq. 16, 20 s.
+/// let mut q = Euler::new(1.0, 0.5, 0.1);
+/// for k in 0..20_000 {
+///     let u = c.control(k as f64 * ts, &q).unwrap();
+///     q = flow(&q, u.to_euler_input(q.beta).unwrap(), ts);
+/// }
+/// // e1 decays as exp(−k·t) = exp(−10); β and γ at the poles −1, −2.
+/// assert!((q.alpha - (-10.0f64).exp()).abs() < 1e-5);
+/// assert!(q.beta.abs() < 1e-3 && q.gamma.abs() < 1e-3);
+/// ```
+///
 /// Reference: eqs. 19–20 (corrected), Section V-A.
 #[derive(Clone, Copy, Debug)]
 pub struct Discontinuous {
@@ -73,6 +101,18 @@ impl Discontinuous {
     /// [`ControlError::InvalidParameter`] for k or Ts not positive and finite, poles not
     /// negative, finite and distinct, k·Ts ≥ 1 or |p|·Ts ≥ 1; a model error for a goal with
     /// |β| ≥ π/2.
+    ///
+    /// ```
+    /// use nswrist_control::{ControlError, Discontinuous, DiscontinuousParams};
+    /// use nswrist_geometry::Euler;
+    /// // The paper's k = 0.5 at Ts = 1 ms; k = 2000 would decay e1 in less than a sample.
+    /// assert!(Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).is_ok());
+    /// let fast = DiscontinuousParams { k: 2000.0, ..DiscontinuousParams::default() };
+    /// assert!(matches!(
+    ///     Discontinuous::new(Euler::ZERO, fast, 1e-3),
+    ///     Err(ControlError::TooFastForSampleTime { parameter: "k", .. })
+    /// ));
+    /// ```
     pub fn new(goal: Euler, params: DiscontinuousParams, ts: f64) -> Result<Self, ControlError> {
         let k = positive("k", params.k)?;
         let ts = positive("sample_time", ts)?;
@@ -114,11 +154,34 @@ impl Discontinuous {
     }
 
     /// The state-feedback gains [K1, K2] of u2 = −K1·w2 − K2·w3.
+    ///
+    /// ```
+    /// use nswrist_control::{Discontinuous, DiscontinuousParams};
+    /// use nswrist_geometry::Euler;
+    /// let c = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+    /// let [k1, k2] = c.gains();
+    /// // The (w2, w3) matrix [[k, −k], [−K1, −K2]] has the poles −1, −2:
+    /// // trace k − K2 = p1 + p2 = −3, determinant −k·(K1 + K2) = p1·p2 = 2.
+    /// let k = 0.5;
+    /// assert!((k - k2 - -3.0).abs() < 1e-12 && (-k * (k1 + k2) - 2.0).abs() < 1e-12);
+    /// ```
     pub const fn gains(&self) -> [f64; 2] {
         self.gains
     }
 
     /// True once |e1| < [`E1_FLOOR`] and the w2 term is dropped.
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, Discontinuous, DiscontinuousParams};
+    /// use nswrist_geometry::Euler;
+    /// let mut c = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+    /// c.control(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+    /// assert!(!c.is_frozen());
+    /// // α within 1e-13 rad of the goal: w2 = e3/e1 is noise, u2 = −K2·e2 alone.
+    /// let u = c.control(55.0, &Euler::new(1e-13, 0.01, 1e-4)).unwrap();
+    /// assert!(c.is_frozen() && c.status().stage == Some(2));
+    /// assert!((u.u2 + c.gains()[1] * 0.01f64.sin()).abs() < 1e-15);
+    /// ```
     pub const fn is_frozen(&self) -> bool {
         self.frozen
     }

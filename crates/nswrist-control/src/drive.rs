@@ -36,6 +36,17 @@ pub struct DriveParams {
 
 impl DriveParams {
     /// True when the drive passes the command through unchanged.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{DriveParams, LimbDrive};
+    /// let ideal = DriveParams::default();
+    /// assert!(ideal.is_ideal());
+    /// // The commanded 0.1 m/s is the limb rate, at once and over the whole sample.
+    /// let mut drive = LimbDrive::new(ideal, 1e-3).unwrap();
+    /// let motion = drive.advance(&Vector2::new(0.1, -0.1));
+    /// assert_eq!(motion.travel(1e-3), Vector2::new(0.1, -0.1) * 1e-3);
+    /// ```
     pub fn is_ideal(&self) -> bool {
         self.lag == 0.0 && self.delay == 0 && self.rate_limit == 0.0
     }
@@ -44,6 +55,17 @@ impl DriveParams {
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`] naming `lag`, `delay` or `rate_limit`.
+    ///
+    /// ```
+    /// use nswrist_control::{DriveParams, MAX_DELAY};
+    /// // A 5 ms lag behind a 2-sample delay and a 20 m/s² rate limiter.
+    /// let drive = DriveParams { lag: 5e-3, delay: 2, rate_limit: 20.0 };
+    /// assert!(drive.validate().is_ok());
+    /// let long = DriveParams { delay: MAX_DELAY + 1, ..drive };
+    /// assert_eq!(long.validate().unwrap_err().parameter(), Some("delay"));
+    /// let negative = DriveParams { lag: -1e-3, ..drive };
+    /// assert_eq!(negative.validate().unwrap_err().parameter(), Some("lag"));
+    /// ```
     pub fn validate(&self) -> Result<(), ControlError> {
         let nonnegative = |parameter, value: f64| {
             if value.is_finite() && value >= 0.0 {
@@ -102,6 +124,15 @@ pub struct LimbMotion {
 
 impl LimbMotion {
     /// Rates held at `rates` (m/s) over the whole sample.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::LimbMotion;
+    /// let m = LimbMotion::held(Vector2::new(0.1, -0.05));
+    /// // The rate is the same throughout, so each limb travels rate·τ.
+    /// assert_eq!(m.rate_at(0.0), m.rate_at(1e-3));
+    /// assert!((m.travel(1e-3) - Vector2::new(1e-4, -5e-5)).amax() < 1e-18);
+    /// ```
     pub fn held(rates: Vector2<f64>) -> Self {
         Self {
             start: rates,
@@ -111,11 +142,31 @@ impl LimbMotion {
     }
 
     /// Rates from `start` towards `target` (m/s) with the time constant `lag` (s).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::LimbMotion;
+    /// // A 5 ms lag from rest towards 0.1 m/s: after 1 ms it has covered 1 − e^(−0.2).
+    /// let m = LimbMotion::lagged(Vector2::zeros(), Vector2::new(0.1, 0.1), 5e-3);
+    /// assert!((m.rate_at(1e-3)[0] - 0.1 * (1.0 - (-0.2f64).exp())).abs() < 1e-15);
+    /// // It starts at rest and never passes the target.
+    /// assert_eq!(m.rate_at(0.0), Vector2::zeros());
+    /// assert!(m.rate_at(1.0)[0] <= 0.1);
+    /// ```
     pub fn lagged(start: Vector2<f64>, target: Vector2<f64>, lag: f64) -> Self {
         Self { start, target, lag }
     }
 
     /// The limb rates τ seconds into the sample, m/s.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::LimbMotion;
+    /// let m = LimbMotion::lagged(Vector2::new(0.2, 0.0), Vector2::new(0.0, 0.2), 2e-3);
+    /// // Halfway after lag·ln 2: the exponential of lag·d̈ = target − ḋ.
+    /// let half = m.rate_at(2e-3 * 2f64.ln());
+    /// assert!((half - Vector2::new(0.1, 0.1)).amax() < 1e-15);
+    /// ```
     #[inline]
     pub fn rate_at(&self, tau: f64) -> Vector2<f64> {
         if self.lag == 0.0 {
@@ -125,6 +176,16 @@ impl LimbMotion {
     }
 
     /// The distance each limb travels in the first τ seconds of the sample, m.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::LimbMotion;
+    /// let m = LimbMotion::lagged(Vector2::new(0.3, -0.2), Vector2::new(-0.1, 0.05), 2e-3);
+    /// // The travel's derivative is the rate (central difference at τ = 0.5 ms).
+    /// let (tau, h) = (5e-4, 1e-7);
+    /// let fd = (m.travel(tau + h) - m.travel(tau - h)) / (2.0 * h);
+    /// assert!((fd - m.rate_at(tau)).amax() < 1e-9);
+    /// ```
     #[inline]
     pub fn travel(&self, tau: f64) -> Vector2<f64> {
         if self.lag == 0.0 {
@@ -136,6 +197,16 @@ impl LimbMotion {
     }
 
     /// This motion with limb `limb` (0 or 1) at rest throughout (a stuck limb).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::LimbMotion;
+    /// let m = LimbMotion::held(Vector2::new(0.1, 0.1)).with_limb_at_rest(1);
+    /// // Limb 2 is stuck; limb 1 moves as commanded.
+    /// assert_eq!(m.travel(1e-3), Vector2::new(0.1 * 1e-3, 0.0));
+    /// // There is no third limb: nothing changes.
+    /// assert_eq!(m.with_limb_at_rest(2), m);
+    /// ```
     pub fn with_limb_at_rest(mut self, limb: usize) -> Self {
         if limb < 2 {
             self.start[limb] = 0.0;
@@ -183,6 +254,17 @@ impl LimbDrive {
     /// # Errors
     /// [`ControlError::InvalidParameter`] for a parameter out of range
     /// ([`DriveParams::validate`]) or a sample time not finite and positive.
+    ///
+    /// ```
+    /// use nswrist_control::{DriveParams, LimbDrive};
+    /// let drive = LimbDrive::new(DriveParams { lag: 5e-3, ..DriveParams::default() }, 1e-3).unwrap();
+    /// // Drives start at rest.
+    /// assert_eq!(drive.rate(), nalgebra::Vector2::zeros());
+    /// let e = LimbDrive::new(DriveParams::default(), f64::NAN).unwrap_err();
+    /// assert_eq!(e.parameter(), Some("sample_time"));
+    /// let e = LimbDrive::new(DriveParams { rate_limit: -1.0, ..DriveParams::default() }, 1e-3);
+    /// assert_eq!(e.unwrap_err().parameter(), Some("rate_limit"));
+    /// ```
     pub fn new(params: DriveParams, sample_time: f64) -> Result<Self, ControlError> {
         params.validate()?;
         let sample_time = crate::error::positive("sample_time", sample_time)?;
@@ -197,17 +279,47 @@ impl LimbDrive {
     }
 
     /// The parameters.
+    ///
+    /// ```
+    /// use nswrist_control::{DriveParams, LimbDrive};
+    /// let params = DriveParams { delay: 3, ..DriveParams::default() };
+    /// let drive = LimbDrive::new(params, 1e-3).unwrap();
+    /// assert_eq!(drive.params(), &params);
+    /// assert!(!drive.params().is_ideal());
+    /// ```
     pub fn params(&self) -> &DriveParams {
         &self.params
     }
 
     /// The limb rates now, m/s.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{DriveParams, LimbDrive};
+    /// let (lag, ts) = (0.01, 1e-3);
+    /// let mut drive = LimbDrive::new(DriveParams { lag, ..DriveParams::default() }, ts).unwrap();
+    /// drive.advance(&Vector2::new(0.1, 0.0));
+    /// // One sample of a 10 ms lag from rest: 0.1·(1 − e^(−Ts/τ)) m/s.
+    /// assert!((drive.rate()[0] - 0.1 * (1.0 - (-ts / lag).exp())).abs() < 1e-15);
+    /// ```
     pub fn rate(&self) -> Vector2<f64> {
         self.rate
     }
 
     /// Take the command of this sample (m/s) and give the limbs' motion over the next
     /// sample: the command of `delay` samples ago, rate-limited, through the lag.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{DriveParams, LimbDrive};
+    /// // 20 m/s² at 1 ms: the target rises by 0.02 m/s a sample towards the 0.1 m/s asked.
+    /// let params = DriveParams { rate_limit: 20.0, ..DriveParams::default() };
+    /// let mut drive = LimbDrive::new(params, 1e-3).unwrap();
+    /// let go = Vector2::new(0.1, -0.1);
+    /// let targets: Vec<f64> = (0..6).map(|_| drive.advance(&go).target[0]).collect();
+    /// let expected = [0.02, 0.04, 0.06, 0.08, 0.1, 0.1];
+    /// assert!(targets.iter().zip(expected).all(|(t, e)| (t - e).abs() < 1e-15));
+    /// ```
     #[inline]
     pub fn advance(&mut self, command: &Vector2<f64>) -> LimbMotion {
         let delay = self.params.delay;
@@ -233,6 +345,17 @@ impl LimbDrive {
 
     /// Stop limb `limb` (0 or 1) where it is: its rate is zero from now on until the next
     /// [`advance`](Self::advance) moves it again (a limb stuck for a sample).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{DriveParams, LimbDrive};
+    /// let mut drive = LimbDrive::new(DriveParams { lag: 0.01, ..DriveParams::default() }, 1e-3).unwrap();
+    /// drive.advance(&Vector2::new(0.1, 0.1));
+    /// let moving = drive.rate();
+    /// drive.stop_limb(0);
+    /// // Limb 1 is stopped; limb 2 keeps its rate.
+    /// assert_eq!(drive.rate(), Vector2::new(0.0, moving[1]));
+    /// ```
     pub fn stop_limb(&mut self, limb: usize) {
         if limb < 2 {
             self.rate[limb] = 0.0;
@@ -242,6 +365,19 @@ impl LimbDrive {
     /// The motions of the next `n` samples (at most [`MAX_DELAY`]) that the commands
     /// already given determine, whatever is commanded from now on: those of the delay
     /// line. For n ≤ `delay` they do not depend on the coming commands.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
+    /// let params = DriveParams { delay: 2, ..DriveParams::default() };
+    /// let mut drive = LimbDrive::new(params, 1e-3).unwrap();
+    /// let go = Vector2::new(0.1, -0.1);
+    /// drive.advance(&go);
+    /// // Two samples are decided: the rest before `go`, then `go`; not a third.
+    /// let mut out = [LimbMotion::default(); MAX_DELAY];
+    /// assert_eq!(drive.committed(5, &mut out), 2);
+    /// assert_eq!((out[0].target, out[1].target), (Vector2::zeros(), go));
+    /// ```
     pub fn committed(&self, n: usize, out: &mut [LimbMotion; MAX_DELAY]) -> usize {
         let n = n.min(self.params.delay);
         let mut copy = *self;

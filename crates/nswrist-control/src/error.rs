@@ -6,6 +6,16 @@ use nswrist_model::ModelError;
 /// Why a controller was refused at construction, at its start, or at a step.
 ///
 /// Every variant names the parameter or the quantity at fault.
+///
+/// ```
+/// use nswrist_control::{ControlError, HierarchicalSmc, SmcParams};
+/// use nswrist_geometry::Euler;
+/// // c = 1.6 rad is beyond π/2: the message names the key and the value.
+/// let params = SmcParams { c: 1.6, ..SmcParams::default() };
+/// let e = HierarchicalSmc::new(Euler::ZERO, params, 1e-3).unwrap_err();
+/// assert!(matches!(e, ControlError::InvalidParameter { parameter: "c", .. }));
+/// assert!(e.to_string().starts_with("`c` = 1.6"), "{e}");
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ControlError {
@@ -95,6 +105,21 @@ pub enum ControlError {
 impl ControlError {
     /// The scenario-file key at fault, for [`ControlError::InvalidParameter`] and
     /// [`ControlError::TooFastForSampleTime`].
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, ControlError, HierarchicalSmc, SmcParams};
+    /// use nswrist_geometry::Euler;
+    /// // k2·Ts = 2 at Ts = 1 ms: the sampled S4 decay would overshoot.
+    /// let fast = SmcParams { k2: 2000.0, ..SmcParams::default() };
+    /// let e = HierarchicalSmc::new(Euler::ZERO, fast, 1e-3).unwrap_err();
+    /// assert!(matches!(e, ControlError::TooFastForSampleTime { .. }));
+    /// assert_eq!(e.parameter(), Some("k2"));
+    /// // A start outside the bound c = 1 is no parameter: it names a quantity instead.
+    /// let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3).unwrap();
+    /// let e = c.start(0.0, &Euler::new(1.2, 0.0, 0.0)).unwrap_err();
+    /// assert_eq!(e.parameter(), None);
+    /// assert!(matches!(e, ControlError::Infeasible { quantity: "start alpha", .. }));
+    /// ```
     pub fn parameter(&self) -> Option<&'static str> {
         match self {
             Self::InvalidParameter { parameter, .. }
