@@ -112,6 +112,16 @@ impl ImplicitSmc {
     ///
     /// # Errors
     /// As [`HierarchicalSmc::new`](crate::HierarchicalSmc::new).
+    ///
+    /// ```
+    /// use nswrist_control::{ImplicitSmc, SmcParams};
+    /// use nswrist_geometry::Euler;
+    /// assert!(ImplicitSmc::new(Euler::ZERO, SmcParams::default(), 1e-3).is_ok());
+    /// // z2* = 0.9 would need sin β beyond sin c = 0.841 in S2.
+    /// let high = SmcParams { z2_star: nswrist_control::Z2Star::Value(0.9), ..SmcParams::default() };
+    /// let e = ImplicitSmc::new(Euler::ZERO, high, 1e-3).unwrap_err();
+    /// assert_eq!(e.parameter(), Some("z2_star"));
+    /// ```
     pub fn new(goal: Euler, params: SmcParams, ts: f64) -> Result<Self, ControlError> {
         let hierarchy = Hierarchy::new(goal, &params, Switch::Implicit { ts }, ts)?;
         Ok(Self(hierarchy))

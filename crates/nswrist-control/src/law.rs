@@ -80,6 +80,24 @@ macro_rules! laws {
         /// A law of this crate, built by [`ControllerSpec::build`]: an enum rather than a
         /// trait object, so a sample makes no virtual call and nothing is on the heap. `R`
         /// is the reference [`Tracking`] follows (any type for the other laws).
+        ///
+        /// ```
+        /// use nswrist_control::{Controller, ControllerSpec, Discontinuous, DiscontinuousParams, Law};
+        /// use nswrist_geometry::Euler;
+        /// # use nswrist_model::ReferencePoint;
+        /// # #[derive(Clone, Copy, Debug)] struct Home;
+        /// # impl nswrist_model::ChainReference for Home {
+        /// #     fn at(&self, _t: f64) -> ReferencePoint { ReferencePoint::default() }
+        /// #     fn peak_u1(&self) -> f64 { 0.0 }
+        /// # }
+        /// let spec = ControllerSpec::Discontinuous(DiscontinuousParams::default());
+        /// let mut law: Law<Home> = spec.build(Euler::ZERO, 1e-3, None).unwrap();
+        /// assert!(matches!(law, Law::Discontinuous(_)));
+        /// // The same inputs, to the bit, as the law built by hand.
+        /// let mut alone = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+        /// let q = Euler::new(1.0, 0.5, 0.1);
+        /// assert_eq!(law.control(0.0, &q).unwrap(), alone.control(0.0, &q).unwrap());
+        /// ```
         #[derive(Clone, Copy, Debug)]
         pub enum Law<R> {
             $( $(#[$doc])* $variant($law), )*
@@ -90,18 +108,46 @@ macro_rules! laws {
             pub const KINDS: [&'static str; [$($name),*].len()] = [$($name),*];
 
             /// The law of `kind` with its default parameters, or `None` for no such kind.
+            ///
+            /// ```
+            /// use nswrist_control::{ControllerSpec, DiscontinuousParams, names};
+            /// let spec = ControllerSpec::default_for(names::DISCONTINUOUS).unwrap();
+            /// // The paper's k = 0.5 with the poles (−1, −2).
+            /// assert_eq!(spec, ControllerSpec::Discontinuous(DiscontinuousParams::default()));
+            /// assert!(ControllerSpec::default_for("sliding").is_none());
+            /// ```
             pub fn default_for(kind: &str) -> Option<Self> {
                 $( if kind == $name { return Some(Self::$variant(<$params>::default())); } )*
                 None
             }
 
             /// The name of this law (its `kind`).
+            ///
+            /// ```
+            /// use nswrist_control::{ControllerSpec, MultiPassParams, names};
+            /// let spec = ControllerSpec::MultiPassSmc(MultiPassParams::default());
+            /// assert_eq!(spec.kind(), names::MULTI_PASS_SMC);
+            /// // Every kind names its own default law.
+            /// for kind in ControllerSpec::KINDS {
+            ///     assert_eq!(ControllerSpec::default_for(kind).unwrap().kind(), kind);
+            /// }
+            /// ```
             pub fn kind(&self) -> &'static str {
                 match self { $( Self::$variant(_) => $name, )* }
             }
 
             /// The workspace bound c (rad) that the parameters set, for the laws that have
             /// one.
+            ///
+            /// ```
+            /// use nswrist_control::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, SmcParams, names};
+            /// // The Theorem's law keeps |α|, |β| ≤ c = 1 rad (the paper's).
+            /// let smc = ControllerSpec::HierarchicalSmc(SmcParams::default());
+            /// assert_eq!(smc.workspace_bound(), Some(1.0));
+            /// // The σ-process has no c of its own: callers use the default bound.
+            /// let sigma = ControllerSpec::default_for(names::DISCONTINUOUS).unwrap();
+            /// assert_eq!(sigma.workspace_bound().unwrap_or(DEFAULT_WORKSPACE_BOUND), 1.5);
+            /// ```
             pub fn workspace_bound(&self) -> Option<f64> {
                 match self { $( Self::$variant($q) => $bound, )* }
             }
@@ -112,6 +158,25 @@ macro_rules! laws {
             /// # Errors
             /// The law's constructor's [`ControlError`] naming the parameter;
             /// [`ControlError::MissingReference`] for tracking without a reference.
+            ///
+            /// ```
+            /// use nswrist_control::{ControlError, ControllerSpec, SmcParams, names};
+            /// use nswrist_geometry::Euler;
+        /// # use nswrist_model::ReferencePoint;
+        /// # #[derive(Clone, Copy, Debug)] struct Home;
+        /// # impl nswrist_model::ChainReference for Home {
+        /// #     fn at(&self, _t: f64) -> ReferencePoint { ReferencePoint::default() }
+        /// #     fn peak_u1(&self) -> f64 { 0.0 }
+        /// # }
+            /// let tracking = ControllerSpec::default_for(names::TRACKING).unwrap();
+            /// let e = tracking.build::<Home>(Euler::ZERO, 1e-3, None).unwrap_err();
+            /// assert_eq!(e, ControlError::MissingReference);
+            /// assert!(tracking.build(Euler::ZERO, 1e-3, Some(Home)).is_ok());
+            /// // A goal outside the bound c = 1 is refused by the law's constructor.
+            /// let smc = ControllerSpec::HierarchicalSmc(SmcParams::default());
+            /// let e = smc.build::<Home>(Euler::new(0.0, 1.2, 0.0), 1e-3, None).unwrap_err();
+            /// assert!(matches!(e, ControlError::Infeasible { quantity: "goal beta", .. }));
+            /// ```
             pub fn build<R: ChainReference>(
                 &self,
                 goal: Euler,
@@ -129,6 +194,20 @@ macro_rules! laws {
             /// Read the parameters of `kind` alone (a table without `kind`) from `d`:
             /// `None` for no such kind. Lets a file reader place an error at its key,
             /// which serde cannot do inside the internally tagged table.
+            ///
+            /// ```
+            /// use nswrist_control::{ControllerSpec, SmcParams, names};
+            /// let table = toml::de::Deserializer::parse("k1 = 10.0\nepsilon = 1e-4").unwrap();
+            /// let spec = ControllerSpec::deserialize_params(names::HIERARCHICAL_SMC, table);
+            /// let want = SmcParams { k1: 10.0, epsilon: 1e-4, ..SmcParams::default() };
+            /// assert_eq!(spec.unwrap().unwrap(), ControllerSpec::HierarchicalSmc(want));
+            /// // A misspelt key is refused by name; an unknown kind is no law.
+            /// let table = toml::de::Deserializer::parse("k5 = 1.0").unwrap();
+            /// let e = ControllerSpec::deserialize_params(names::HIERARCHICAL_SMC, table).unwrap();
+            /// assert!(e.unwrap_err().to_string().contains("unknown field `k5`"));
+            /// let table = toml::de::Deserializer::parse("k1 = 10.0").unwrap();
+            /// assert!(ControllerSpec::deserialize_params("sliding", table).is_none());
+            /// ```
             #[cfg(feature = "std")]
             pub fn deserialize_params<'de, D: serde::Deserializer<'de>>(
                 kind: &str,

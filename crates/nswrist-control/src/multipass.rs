@@ -13,6 +13,17 @@ use crate::{ControlError, Controller, ControllerStatus, SmcParams, Stage, Z2Star
 ///
 /// `gains.z2_star` here caps |z2*| (its sign is chosen per pass); `"auto"` caps it at
 /// sin c only. In a file the keys are flat, as for [`SmcParams`].
+///
+/// ```
+/// use nswrist_control::{MultiPassParams, MultiPassSmc, Z2Star};
+/// use nswrist_geometry::Euler;
+/// let p = MultiPassParams::default();
+/// assert_eq!((p.gains.z2_star, p.margin), (Z2Star::Auto, 0.05));
+/// // A margin as wide as c = 1 leaves no room to sweep.
+/// let wide = MultiPassParams { margin: 1.0, ..p };
+/// let e = MultiPassSmc::new(Euler::ZERO, wide, 1e-3).unwrap_err();
+/// assert_eq!(e.parameter(), Some("margin"));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MultiPassParams {
     /// The gains; `z2_star` is the cap on |z2*| during sweeps and the final pass.
@@ -37,11 +48,27 @@ impl Default for MultiPassParams {
 impl MultiPassParams {
     /// The gains of a single-pass law, swept with `margin` (rad) kept clear of c; its
     /// `z2_star` caps |z2*| (or `auto`).
+    ///
+    /// ```
+    /// use nswrist_control::{MultiPassParams, SmcParams};
+    /// // The paper's gains with |z2*| ≤ 0.2, planned 0.1 rad inside c.
+    /// let p = MultiPassParams::from_single_pass(SmcParams::default(), 0.1);
+    /// assert_eq!((p.gains, p.margin), (SmcParams::default(), 0.1));
+    /// ```
     pub fn from_single_pass(p: SmcParams, margin: f64) -> Self {
         Self { gains: p, margin }
     }
 
     /// The gains of one pass (the Theorem's law with this `z2_star`).
+    ///
+    /// ```
+    /// use nswrist_control::{HierarchicalSmc, MultiPassParams, SmcParams};
+    /// use nswrist_geometry::Euler;
+    /// let p = MultiPassParams::from_single_pass(SmcParams { k1: 10.0, ..SmcParams::default() }, 0.05);
+    /// assert_eq!(p.single_pass().k1, 10.0);
+    /// // They build the Theorem's one-pass law.
+    /// assert!(HierarchicalSmc::new(Euler::ZERO, p.single_pass(), 1e-3).is_ok());
+    /// ```
     pub fn single_pass(&self) -> SmcParams {
         self.gains
     }
@@ -78,6 +105,27 @@ struct Sweep {
 /// brought to the goal (|e3| to about ε) without leaving |α|, |β| ≤ c, robust as
 /// [`HierarchicalSmc`](crate::HierarchicalSmc) to a disturbance on β̇ below k3, k4.
 ///
+/// ```
+/// use nswrist_control::{Controller, ControlError, MultiPassParams, MultiPassSmc, SmcParams, Z2Star, auto_z2_star};
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::flow;
+/// // The errata's start (0, 0, 0.9): no single z2* keeps |α|, |β| ≤ c = 1 …
+/// let (q0, ts) = (Euler::new(0.0, 0.0, 0.9), 1e-3);
+/// let auto = SmcParams { z2_star: Z2Star::Auto, ..SmcParams::default() };
+/// assert!(matches!(auto_z2_star(&auto, &Euler::ZERO, &q0), Err(ControlError::NoSinglePass { .. })));
+/// // … but sweeps of α do, within the bound (the exact hold of eq. 16, 10 s).
+/// let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), ts).unwrap();
+/// let (mut q, mut worst) = (q0, 0.0f64);
+/// for k in 0..10_000 {
+///     let u = c.control(k as f64 * ts, &q).unwrap();
+///     q = flow(&q, u.to_euler_input(q.beta).unwrap(), ts);
+///     worst = worst.max(q.alpha.abs()).max(q.beta.abs());
+/// }
+/// // One sweep; α, β within c − margin = 0.95 plus a sample of travel, never near c.
+/// assert!(c.sweeps() == 1 && worst < 0.96);
+/// assert!(q.alpha.abs() < 1e-3 && q.beta.abs() < 1e-3 && q.gamma.abs() < 2e-3);
+/// ```
+///
 /// Reference: beyond the paper; built on eqs. 22–24 and the errata.
 #[derive(Clone, Copy, Debug)]
 pub struct MultiPassSmc {
@@ -100,6 +148,15 @@ impl MultiPassSmc {
     ///
     /// # Errors
     /// As [`HierarchicalSmc::new`](crate::HierarchicalSmc::new), and `margin` outside (0, c).
+    ///
+    /// ```
+    /// use nswrist_control::{ControlError, MultiPassParams, MultiPassSmc};
+    /// use nswrist_geometry::Euler;
+    /// assert!(MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).is_ok());
+    /// // A goal with β_d = 1.2 lies outside c = 1.
+    /// let e = MultiPassSmc::new(Euler::new(0.0, 1.2, 0.0), MultiPassParams::default(), 1e-3);
+    /// assert!(matches!(e, Err(ControlError::Infeasible { quantity: "goal beta", .. })));
+    /// ```
     pub fn new(goal: Euler, params: MultiPassParams, ts: f64) -> Result<Self, ControlError> {
         let gains = Gains::new(&params.single_pass())?;
         let ts = gains.check_sampled(ts)?;
@@ -133,16 +190,43 @@ impl MultiPassSmc {
     }
 
     /// The current stage of the current pass.
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, MultiPassParams, MultiPassSmc, Stage};
+    /// use nswrist_geometry::Euler;
+    /// let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+    /// // A start already in the band |e3| < ε goes straight to S3, as in the Theorem.
+    /// c.control(0.0, &Euler::new(0.3, 0.2, 1e-4)).unwrap();
+    /// assert_eq!(c.stage(), Stage::S3);
+    /// ```
     pub fn stage(&self) -> Stage {
         self.stage
     }
 
     /// Sweeps begun so far (0 when a single pass sufficed).
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, MultiPassParams, MultiPassSmc};
+    /// use nswrist_geometry::Euler;
+    /// let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+    /// // The paper's start (1, 0.5, 0.1) fits one pass: no sweep.
+    /// c.control(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+    /// assert_eq!(c.sweeps(), 0);
+    /// ```
     pub fn sweeps(&self) -> u32 {
         self.sweeps
     }
 
     /// True while the current pass is a sweep (not the final pass).
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, MultiPassParams, MultiPassSmc};
+    /// use nswrist_geometry::Euler;
+    /// let mut c = MultiPassSmc::new(Euler::ZERO, MultiPassParams::default(), 1e-3).unwrap();
+    /// // From the errata's (0, 0, 0.9) the first pass is a sweep.
+    /// c.control(0.0, &Euler::new(0.0, 0.0, 0.9)).unwrap();
+    /// assert!(c.is_sweeping() && c.sweeps() == 1);
+    /// ```
     pub fn is_sweeping(&self) -> bool {
         self.sweep.is_some()
     }

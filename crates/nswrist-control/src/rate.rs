@@ -8,6 +8,23 @@ use serde::{Deserialize, Serialize};
 
 /// How the robot turns the held inputs v = (v1, v2) into the limb rates held over a sample
 /// (`[actuator] command` in a scenario file: `exact` or `jacobian`).
+///
+/// ```
+/// use nswrist_control::RateCommand;
+/// use nswrist_geometry::{Euler, Geometry};
+/// use nswrist_kinematics::limb_lengths;
+/// use nswrist_model::{EulerInput, flow};
+/// let (g, q, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+/// // v of S1 at the paper's start: v1 = 0, v2 = −k3 / cos β = −1.14 rad/s.
+/// let v = EulerInput::new(0.0, -1.14);
+/// // The secant ends the sample where the exact hold of eq. 16 puts the limbs …
+/// let exact = RateCommand::Exact.limb_rates(&g, &q.rotation(), &q, v, ts);
+/// let end = limb_lengths(&g, &flow(&q, v, ts).rotation());
+/// assert!((limb_lengths(&g, &q.rotation()) + exact * ts - end).amax() < 1e-15);
+/// // … the midpoint tangent within O(Ts³).
+/// let tangent = RateCommand::Jacobian.limb_rates(&g, &q.rotation(), &q, v, ts);
+/// assert!((limb_lengths(&g, &q.rotation()) + tangent * ts - end).amax() < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RateCommand {
@@ -62,6 +79,19 @@ impl RateCommand {
     /// as the closed loop has them for the controller); the same bits. `None` (an
     /// undefined chart) takes the round trip through the angles, which fails as the
     /// estimate did.
+    ///
+    /// ```
+    /// use nswrist_control::RateCommand;
+    /// use nswrist_geometry::{Euler, EulerSinCos, Geometry};
+    /// use nswrist_model::EulerInput;
+    /// let (g, q) = (Geometry::default(), Euler::new(0.3, -0.2, 0.4));
+    /// let (r, v) = (q.rotation(), EulerInput::new(0.5, -0.3));
+    /// let trig = EulerSinCos::from_rotation(&r).unwrap();
+    /// let at = RateCommand::Exact.limb_rates_at(&g, &r, Some(&trig), &q, v, 1e-3);
+    /// // The same bits as the round trip through the angles, and a physical speed.
+    /// assert_eq!(at, RateCommand::Exact.limb_rates(&g, &r, &q, v, 1e-3));
+    /// assert!(at.amax() > 0.0 && at.amax() < 1.0);
+    /// ```
     pub fn limb_rates_at(
         &self,
         geometry: &Geometry,

@@ -15,6 +15,17 @@ use crate::{ControlError, SmcParams};
 /// In a file the keys are flat, as for [`SmcParams`], plus `disturbance_bound` and
 /// `disturbance_rate_bound`. Defaults: the paper's gains and the bounds of its
 /// disturbance 0.2·sin(1 rad/s·t): |d| ≤ 0.2 rad/s, |ḋ| ≤ 0.2 rad/s².
+///
+/// ```
+/// use nswrist_control::{SuperTwistingParams, SuperTwistingSmc};
+/// use nswrist_geometry::Euler;
+/// let p = SuperTwistingParams::default();
+/// assert_eq!((p.disturbance_bound, p.disturbance_rate_bound), (0.2, 0.2));
+/// // A disturbance as large as the input bound k3 = 1 cannot be rejected.
+/// let strong = SuperTwistingParams { disturbance_bound: 1.0, ..p };
+/// let e = SuperTwistingSmc::new(Euler::ZERO, strong, 1e-3).unwrap_err();
+/// assert_eq!(e.parameter(), Some("disturbance_bound"));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SuperTwistingParams {
     /// The gains of the Theorem's law (flat keys in a file); k3, k4 bound |u2|.
@@ -36,6 +47,17 @@ impl Default for SuperTwistingParams {
 }
 
 /// The super-twisting gains of one pair of stages (S1–S2 with k3, S3–S4 with k4).
+///
+/// ```
+/// use nswrist_control::TwistingGains;
+/// // A wider workspace costs gain: tan c grows towards π/2 (k = 1, D = Ḋ = 0.2).
+/// let (narrow, wide) = (TwistingGains::new(1.0, 0.5, 0.2, 0.2), TwistingGains::new(1.0, 1.4, 0.2, 0.2));
+/// assert!(wide.lipschitz > 3.0 * narrow.lipschitz);
+/// // Either way λ²/κ = 6: the setting λ = √(12L), κ = 2L.
+/// for g in [narrow, wide] {
+///     assert!((g.lambda * g.lambda / g.kappa - 6.0).abs() < 1e-12);
+/// }
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwistingGains {
     /// L, the bound of |d/dt (cos β·d)| while |u2| ≤ k and |β| ≤ c, 1/s².
@@ -249,6 +271,19 @@ impl SuperTwistingSmc {
     /// [`ControlError::TooFastForSampleTime`] (`disturbance_rate_bound`) when κ·Ts ≥ k for
     /// either pair of stages (the integral would move by the whole input bound in one
     /// sample).
+    ///
+    /// ```
+    /// use nswrist_control::{ControlError, SuperTwistingParams, SuperTwistingSmc};
+    /// use nswrist_geometry::Euler;
+    /// assert!(SuperTwistingSmc::new(Euler::ZERO, SuperTwistingParams::default(), 1e-3).is_ok());
+    /// // |ḋ| ≤ 1000 rad/s² gives κ·Ts = 2.0 > k3 = 1: w would cross the bound in a sample.
+    /// let jerky = SuperTwistingParams { disturbance_rate_bound: 1000.0, ..Default::default() };
+    /// let e = SuperTwistingSmc::new(Euler::ZERO, jerky, 1e-3).unwrap_err();
+    /// assert!(matches!(
+    ///     e,
+    ///     ControlError::TooFastForSampleTime { parameter: "disturbance_rate_bound", .. }
+    /// ));
+    /// ```
     pub fn new(goal: Euler, params: SuperTwistingParams, ts: f64) -> Result<Self, ControlError> {
         let p = &params.gains;
         let gains = Gains::new(p)?;
@@ -296,6 +331,16 @@ impl SuperTwistingSmc {
     }
 
     /// The super-twisting gains of S1–S2 (with k3) and of S3–S4 (with k4).
+    ///
+    /// ```
+    /// use nswrist_control::{SuperTwistingParams, SuperTwistingSmc, TwistingGains};
+    /// use nswrist_geometry::Euler;
+    /// let c = SuperTwistingSmc::new(Euler::ZERO, SuperTwistingParams::default(), 1e-3).unwrap();
+    /// // The paper's k3 = k4 = 1 and c = 1 with D = Ḋ = 0.2: both pairs alike.
+    /// let want = TwistingGains::new(1.0, 1.0, 0.2, 0.2);
+    /// assert_eq!(c.twisting_gains(), [want, want]);
+    /// assert!(want.kappa * 1e-3 < 1.0); // κ·Ts below k
+    /// ```
     pub fn twisting_gains(&self) -> [TwistingGains; 2] {
         self.1
     }

@@ -15,6 +15,23 @@ use crate::{ControlError, Controller, ControllerStatus};
 ///
 /// Defaults: k1 = 5 /s, k2 = 60 /s, k3 = 20 s, ki = 900 /s² (the (s, ∫s) loop has a double
 /// pole at −30 /s), integral_limit = 1 /s.
+///
+/// ```
+/// use nswrist_control::{ControlError, Tracking, TrackingParams};
+/// # use nswrist_model::{ChainReference, ReferencePoint};
+/// # #[derive(Clone, Copy, Debug)] struct Home;
+/// # impl ChainReference for Home {
+/// #     fn at(&self, _t: f64) -> ReferencePoint { ReferencePoint::default() }
+/// #     fn peak_u1(&self) -> f64 { 0.0 }
+/// # }
+/// let p = TrackingParams::default();
+/// // The (s, ∫s) loop p² + k2·p + ki has its double pole at −30 /s: k2² = 4·ki.
+/// assert_eq!(p.k2 * p.k2, 4.0 * p.ki);
+/// // √ki·Ts = 3.2 at ki = 1e7: the sampled integral loop would be unstable.
+/// let stiff = TrackingParams { ki: 1e7, ..p };
+/// let e = Tracking::new(Home, stiff, 1e-3).unwrap_err();
+/// assert!(matches!(e, ControlError::TooFastForSampleTime { parameter: "ki", .. }));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrackingParams {
@@ -83,6 +100,34 @@ impl Default for TrackingParams {
 /// Reference: Z.-P. Jiang, H. Nijmeijer, "Tracking control of mobile robots: a case study
 /// in backstepping", Automatica 33(7), 1997; "A recursive technique for tracking control of
 /// nonholonomic systems in chained form", IEEE TAC 44(2), 1999. Chain form: eqs. 17–18.
+///
+/// ```
+/// use nswrist_control::{Controller, Tracking, TrackingParams};
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::flow;
+/// # use nswrist_model::{ChainInput, ChainReference, ChainState, ReferencePoint};
+/// # /// α sweeping at 0.3 rad/s with β = 0 (so γ̇ = sin β·α̇ = 0): ż_r = (u1r, u2r, z2r·u1r).
+/// # #[derive(Clone, Copy, Debug)] struct Sweep;
+/// # impl ChainReference for Sweep {
+/// #     fn at(&self, t: f64) -> ReferencePoint {
+/// #         let u = ChainInput::new(0.3, 0.0);
+/// #         ReferencePoint { z: ChainState::new(0.3 * t, 0.0, 0.0), u, u_dot: ChainInput::default() }
+/// #     }
+/// #     fn peak_u1(&self) -> f64 { 0.3 }
+/// # }
+/// let ts = 1e-3;
+/// let mut c = Tracking::new(Sweep, TrackingParams::default(), ts).unwrap();
+/// // Start 0.05 rad off in α and β and 0.01 rad off in γ; the exact hold of eq. 16.
+/// let mut q = Euler::new(0.05, 0.05, 0.01);
+/// for k in 0..4000 {
+///     let u = c.control(k as f64 * ts, &q).unwrap();
+///     q = flow(&q, u.to_euler_input(q.beta).unwrap(), ts);
+/// }
+/// // e1 is gone; s = e2 + k3·u1r·e3 is held at 0 (k3·u1r = 6), and u1r = 0.3 rad/s,
+/// // persistently exciting, decays e3 at k3·u1r² = 1.8 /s: 0.01·e^(−7.2) = 7.5e-6.
+/// let (e1, e2, e3) = (q.alpha - 0.3 * 4.0, q.beta.sin(), q.gamma);
+/// assert!(e1.abs() < 1e-9 && (e2 + 6.0 * e3).abs() < 1e-6 && e3.abs() < 1.5e-5);
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Tracking<R> {
     reference: R,
@@ -100,6 +145,25 @@ impl<R: ChainReference> Tracking<R> {
     /// # Errors
     /// [`ControlError::InvalidParameter`] for a gain or Ts not positive and finite
     /// (ki ≥ 0), k1·Ts, k2·Ts, √ki·Ts or k3·max(u1r)²·Ts not below 1.
+    ///
+    /// ```
+    /// use nswrist_control::{ControlError, Tracking, TrackingParams};
+    /// # use nswrist_model::{ChainInput, ChainReference, ChainState, ReferencePoint};
+    /// # /// α sweeping at 0.3 rad/s with β = 0 (so γ̇ = sin β·α̇ = 0): ż_r = (u1r, u2r, z2r·u1r).
+    /// # #[derive(Clone, Copy, Debug)] struct Sweep;
+    /// # impl ChainReference for Sweep {
+    /// #     fn at(&self, t: f64) -> ReferencePoint {
+    /// #         let u = ChainInput::new(0.3, 0.0);
+    /// #         ReferencePoint { z: ChainState::new(0.3 * t, 0.0, 0.0), u, u_dot: ChainInput::default() }
+    /// #     }
+    /// #     fn peak_u1(&self) -> f64 { 0.3 }
+    /// # }
+    /// assert!(Tracking::new(Sweep, TrackingParams::default(), 1e-3).is_ok());
+    /// // k3·u1r²·Ts = 1.8 at k3 = 2e4: e3 would decay past zero within a sample.
+    /// let fast = TrackingParams { k3: 2e4, ..TrackingParams::default() };
+    /// let e = Tracking::new(Sweep, fast, 1e-3).unwrap_err();
+    /// assert!(matches!(e, ControlError::TooFastForSampleTime { parameter: "k3", .. }));
+    /// ```
     pub fn new(reference: R, params: TrackingParams, ts: f64) -> Result<Self, ControlError> {
         let ts = positive("sample_time", ts)?;
         let k1 = positive("k1", params.k1)?;
@@ -144,11 +208,48 @@ impl<R: ChainReference> Tracking<R> {
     }
 
     /// The reference being tracked.
+    ///
+    /// ```
+    /// use nswrist_control::{Tracking, TrackingParams};
+    /// use nswrist_model::ChainReference;
+    /// # use nswrist_model::{ChainInput, ChainState, ReferencePoint};
+    /// # /// α sweeping at 0.3 rad/s with β = 0 (so γ̇ = sin β·α̇ = 0): ż_r = (u1r, u2r, z2r·u1r).
+    /// # #[derive(Clone, Copy, Debug)] struct Sweep;
+    /// # impl ChainReference for Sweep {
+    /// #     fn at(&self, t: f64) -> ReferencePoint {
+    /// #         let u = ChainInput::new(0.3, 0.0);
+    /// #         ReferencePoint { z: ChainState::new(0.3 * t, 0.0, 0.0), u, u_dot: ChainInput::default() }
+    /// #     }
+    /// #     fn peak_u1(&self) -> f64 { 0.3 }
+    /// # }
+    /// let c = Tracking::new(Sweep, TrackingParams::default(), 1e-3).unwrap();
+    /// assert_eq!(c.reference().peak_u1(), 0.3);
+    /// assert_eq!(c.reference().at(2.0).z.z1, 0.6); // α_r after 2 s, rad
+    /// ```
     pub const fn reference(&self) -> &R {
         &self.reference
     }
 
     /// The surface s = e2 + k3·u1r·e3 at the last sample.
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, Tracking, TrackingParams};
+    /// use nswrist_geometry::Euler;
+    /// # use nswrist_model::{ChainInput, ChainReference, ChainState, ReferencePoint};
+    /// # /// α sweeping at 0.3 rad/s with β = 0 (so γ̇ = sin β·α̇ = 0): ż_r = (u1r, u2r, z2r·u1r).
+    /// # #[derive(Clone, Copy, Debug)] struct Sweep;
+    /// # impl ChainReference for Sweep {
+    /// #     fn at(&self, t: f64) -> ReferencePoint {
+    /// #         let u = ChainInput::new(0.3, 0.0);
+    /// #         ReferencePoint { z: ChainState::new(0.3 * t, 0.0, 0.0), u, u_dot: ChainInput::default() }
+    /// #     }
+    /// #     fn peak_u1(&self) -> f64 { 0.3 }
+    /// # }
+    /// let mut c = Tracking::new(Sweep, TrackingParams::default(), 1e-3).unwrap();
+    /// // On the reference but 0.01 rad off in γ: s = 0 + k3·u1r·e3 = 20·0.3·0.01.
+    /// c.control(0.0, &Euler::new(0.0, 0.0, 0.01)).unwrap();
+    /// assert!((c.surface() - 0.06).abs() < 1e-15);
+    /// ```
     pub const fn surface(&self) -> f64 {
         self.last_s
     }
