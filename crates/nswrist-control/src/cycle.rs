@@ -185,7 +185,6 @@ impl PoseEstimator {
 ///
 /// ```
 /// use nswrist_control::{ControlError, CycleError};
-/// # use nalgebra::Vector2;
 /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
 /// # use nswrist_geometry::{Euler, Geometry};
 /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
@@ -215,7 +214,6 @@ pub enum CycleError {
 /// What one sample of the [`RobotCycle`] commands, and why.
 ///
 /// ```
-/// # use nalgebra::Vector2;
 /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
 /// # use nswrist_geometry::{Euler, Geometry};
 /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
@@ -261,8 +259,7 @@ pub struct LimbCommand {
 /// command the same rates to the bit. No allocation; `no_std` without an allocator.
 ///
 /// ```
-/// use nalgebra::Vector2;
-/// use nswrist_control::{Actuators, Controller, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+/// use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
 /// use nswrist_geometry::{Euler, Geometry};
 /// use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 /// let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
@@ -300,10 +297,9 @@ impl<C: Controller> RobotCycle<C> {
     /// [`ControlError::InvalidParameter`] (`sample_time`) unless finite and positive.
     ///
     /// ```
-    /// # use nalgebra::Vector2;
     /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
     /// # use nswrist_geometry::{Euler, Geometry};
-    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
     /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
@@ -356,7 +352,6 @@ impl<C: Controller> RobotCycle<C> {
     ///
     /// ```
     /// use nswrist_control::Stage;
-    /// # use nalgebra::Vector2;
     /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
     /// # use nswrist_geometry::{Euler, Geometry};
     /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
@@ -479,7 +474,6 @@ impl<C: Controller> RobotCycle<C> {
     ///
     /// ```
     /// use nswrist_kinematics::orientation_error;
-    /// # use nalgebra::Vector2;
     /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
     /// # use nswrist_geometry::{Euler, Geometry};
     /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
@@ -503,7 +497,6 @@ impl<C: Controller> RobotCycle<C> {
     ///
     /// ```
     /// use nswrist_control::Controller;
-    /// # use nalgebra::Vector2;
     /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
     /// # use nswrist_geometry::{Euler, Geometry};
     /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
@@ -525,10 +518,9 @@ impl<C: Controller> RobotCycle<C> {
     /// The sample time, s.
     ///
     /// ```
-    /// # use nalgebra::Vector2;
     /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
     /// # use nswrist_geometry::{Euler, Geometry};
-    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
     /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();

@@ -20,7 +20,7 @@ pub const E1_FLOOR: f64 = 1e-12;
 /// Defaults: the paper's k = 0.5 and this project's poles (−1, −2) (errata).
 ///
 /// ```
-/// use nswrist_control::{ControlError, Discontinuous, DiscontinuousParams};
+/// use nswrist_control::{Discontinuous, DiscontinuousParams};
 /// use nswrist_geometry::Euler;
 /// let p = DiscontinuousParams::default();
 /// assert_eq!((p.k, p.poles), (0.5, [-1.0, -2.0]));

@@ -71,6 +71,18 @@ use crate::ControlError;
 use crate::drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};
 
 /// The 5×5 covariance of the error state (δθ, δb).
+///
+/// ```
+/// use nswrist_control::{Covariance, Predictive, PredictiveParams, START_STD};
+/// use nswrist_geometry::{Euler, Geometry};
+/// let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+/// let f = Predictive::new(Geometry::default(), r0, PredictiveParams::default(), 1e-3).unwrap();
+/// // At the start: the known pose to 1 µrad, the bias to the disturbance's 0.2 rad/s.
+/// let p: &Covariance = f.covariance();
+/// let s2 = START_STD * START_STD;
+/// let b2 = 0.2 * 0.2;
+/// assert_eq!(*p, Covariance::from_diagonal(&[s2, s2, s2, b2, b2].into()));
+/// ```
 pub type Covariance = SMatrix<f64, 5, 5>;
 type Vector5 = SVector<f64, 5>;
 type Observation = SMatrix<f64, 2, 5>;
@@ -145,6 +157,14 @@ impl Default for PredictiveParams {
 
 impl PredictiveParams {
     /// The model of the drives.
+    ///
+    /// ```
+    /// use nswrist_control::{DriveParams, PredictiveParams};
+    /// // Drives with a 5 ms lag behind two samples of delay.
+    /// let p = PredictiveParams { actuator_lag: 5e-3, actuator_delay: 2, ..PredictiveParams::default() };
+    /// assert_eq!(p.drive(), DriveParams { lag: 5e-3, delay: 2, rate_limit: 0.0 });
+    /// assert!(PredictiveParams::default().drive().is_ideal());
+    /// ```
     pub fn drive(&self) -> DriveParams {
         DriveParams {
             lag: self.actuator_lag,
@@ -158,6 +178,17 @@ impl PredictiveParams {
     /// # Errors
     /// [`ControlError::InvalidParameter`] naming the field (the drive's fields as
     /// `actuator_lag`, `actuator_delay`, `actuator_rate_limit`).
+    ///
+    /// ```
+    /// use nswrist_control::PredictiveParams;
+    /// let p = PredictiveParams::default();
+    /// assert!(p.validate().is_ok());
+    /// let e = PredictiveParams { gate: 0.0, ..p }.validate().unwrap_err();
+    /// assert_eq!(e.parameter(), Some("gate"));
+    /// // The drive's fields keep the names of this table.
+    /// let e = PredictiveParams { actuator_delay: 40, ..p }.validate().unwrap_err();
+    /// assert_eq!(e.parameter(), Some("actuator_delay"));
+    /// ```
     pub fn validate(&self) -> Result<(), ControlError> {
         let bad = |parameter, value, reason| {
             Err(ControlError::InvalidParameter {
@@ -227,6 +258,21 @@ impl PredictiveParams {
 }
 
 /// What one sample of an estimator did: the fault flags of the cycle's status.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// use nswrist_control::{Predictive, PredictiveParams};
+/// use nswrist_geometry::{Euler, Geometry};
+/// let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+/// let mut f = Predictive::new(Geometry::default(), r0, PredictiveParams::default(), 1e-3).unwrap();
+/// // Two samples without readings: predictions only, less certain each time.
+/// f.commanded(&Vector2::zeros());
+/// let first = f.update(&Vector2::new(f64::NAN, f64::NAN)).unwrap();
+/// f.commanded(&Vector2::zeros());
+/// let second = f.update(&Vector2::new(f64::NAN, f64::NAN)).unwrap();
+/// assert!(second.reading_missing && second.prediction_only == 2);
+/// assert!(second.uncertainty > first.uncertainty && !second.estimate_lost);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EstimatorStatus {
     /// This sample's readings were missing (a NaN reading): the estimate is a prediction.
@@ -352,6 +398,17 @@ impl Predictive {
     /// # Errors
     /// [`ControlError::InvalidParameter`] naming a parameter out of range, and
     /// `initial` not a rotation (the incremental FK's check).
+    ///
+    /// ```
+    /// use nswrist_control::{Predictive, PredictiveParams};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// let (g, r0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1).rotation());
+    /// let f = Predictive::new(g.clone(), r0, PredictiveParams::default(), 1e-3).unwrap();
+    /// assert_eq!(f.rotation(), &r0); // the known start
+    /// let noiseless = PredictiveParams { length_std: 0.0, ..PredictiveParams::default() };
+    /// let e = Predictive::new(g, r0, noiseless, 1e-3).unwrap_err();
+    /// assert_eq!(e.parameter(), Some("length_std"));
+    /// ```
     pub fn new(
         geometry: Geometry,
         initial: Rotation3<f64>,
@@ -408,37 +465,146 @@ impl Predictive {
     }
 
     /// The present estimate ᵇR̂_p (at the time of this sample).
+    ///
+    /// ```
+    /// use nswrist_kinematics::orientation_error;
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::limb_lengths;
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// # let d0 = limb_lengths(&g, &r0);
+    /// // At rest for 100 samples with exact readings: the estimate stays at the pose.
+    /// for _ in 0..100 {
+    ///     f.commanded(&nalgebra::Vector2::zeros());
+    ///     f.update(&d0).unwrap();
+    /// }
+    /// assert!(orientation_error(f.rotation(), &r0) < 1e-9);
+    /// ```
     pub fn rotation(&self) -> &Rotation3<f64> {
         &self.present
     }
 
     /// The pose the controller reads: the present one predicted through the drive's
     /// delay (the present one without a delay).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// // Ideal drives: the controller reads the present pose.
+    /// f.commanded(&Vector2::new(0.01, -0.01));
+    /// f.update(&Vector2::new(f64::NAN, f64::NAN)).unwrap();
+    /// assert_eq!(f.control_rotation(), f.rotation());
+    /// ```
     pub fn control_rotation(&self) -> &Rotation3<f64> {
         &self.control
     }
 
     /// The filter's pose, at the readings' time (`sensor_delay` samples ago).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::{Predictive, PredictiveParams};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::limb_lengths;
+    /// let (g, r0) = (Geometry::default(), Euler::new(0.3, 0.2, 0.1).rotation());
+    /// // Readings one sample old: the filter lags the present pose by one command.
+    /// let params = PredictiveParams { sensor_delay: 1, ..PredictiveParams::default() };
+    /// let mut f = Predictive::new(g.clone(), r0, params, 1e-3).unwrap();
+    /// let rate = Vector2::new(0.01, 0.01);
+    /// f.commanded(&rate);
+    /// f.update(&limb_lengths(&g, &r0)).unwrap();
+    /// assert_eq!(f.filtered_rotation(), &r0);
+    /// let moved = limb_lengths(&g, f.rotation()) - limb_lengths(&g, &r0);
+    /// assert!((moved - rate * 1e-3).amax() < 1e-9);
+    /// ```
     pub fn filtered_rotation(&self) -> &Rotation3<f64> {
         &self.filtered
     }
 
     /// The horizontal angular-velocity bias b̂ (base frame), rad/s.
+    ///
+    /// ```
+    /// use nalgebra::{Rotation3, Vector2, Vector3};
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::limb_lengths;
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// // Commanded to rest, the platform turns at 0.05 rad/s about y_b (a disturbance).
+    /// let mut r = r0;
+    /// for _ in 0..2000 {
+    ///     f.commanded(&Vector2::zeros());
+    ///     r = Rotation3::new(Vector3::new(0.0, 0.05 * ts, 0.0)) * r;
+    ///     f.update(&limb_lengths(&g, &r)).unwrap();
+    /// }
+    /// // After 2 s the bias has learnt the unexplained motion.
+    /// assert!((f.bias() - Vector2::new(0.0, 0.05)).amax() < 1e-5);
+    /// ```
     pub fn bias(&self) -> Vector2<f64> {
         self.bias
     }
 
     /// The covariance of (δθ, δb) at the filter's time (rad², rad²/s, rad²/s²).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::limb_lengths;
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// # let d0 = limb_lengths(&g, &r0);
+    /// let angle_variance = |f: &Predictive| f.covariance().fixed_view::<3, 3>(0, 0).trace();
+    /// // A sample without readings widens the angle's variance; one with readings narrows it.
+    /// f.commanded(&Vector2::zeros());
+    /// f.update(&Vector2::new(f64::NAN, f64::NAN)).unwrap();
+    /// let predicted = angle_variance(&f);
+    /// f.commanded(&Vector2::zeros());
+    /// f.update(&d0).unwrap();
+    /// assert!(angle_variance(&f) < predicted);
+    /// ```
     pub fn covariance(&self) -> &Covariance {
         &self.p
     }
 
     /// The parameters.
+    ///
+    /// ```
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// // The χ² gate of 13.8: a 0.1 % false-alarm rate with 2 degrees of freedom.
+    /// assert_eq!(f.params().gate, 13.8);
+    /// assert_eq!(f.params(), &PredictiveParams::default());
+    /// ```
     pub fn params(&self) -> &PredictiveParams {
         &self.params
     }
 
     /// The geometry the lengths refer to.
+    ///
+    /// ```
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::limb_lengths;
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// # let d0 = limb_lengths(&g, &r0);
+    /// assert_eq!(f.geometry(), &g);
+    /// // At the start, its lengths at the estimate are the ideal readings.
+    /// assert_eq!(limb_lengths(f.geometry(), f.rotation()), d0);
+    /// ```
     pub fn geometry(&self) -> &Geometry {
         self.fk.geometry()
     }
@@ -446,6 +612,23 @@ impl Predictive {
     /// Take the limb rates (m/s) the cycle holds from this sample to the next: the drive
     /// model turns them into the limbs' motion, which the next [`update`](Self::update)
     /// predicts with.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::limb_lengths;
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// # let d0 = limb_lengths(&g, &r0);
+    /// // Limbs commanded at ±10 mm/s and no reading: the filter predicts through the drives.
+    /// let rate = Vector2::new(0.01, -0.01);
+    /// f.commanded(&rate);
+    /// f.update(&Vector2::new(f64::NAN, f64::NAN)).unwrap();
+    /// let moved = limb_lengths(&g, f.rotation()) - d0;
+    /// assert!((moved - rate * ts).amax() < 1e-9);
+    /// ```
     #[inline]
     pub fn commanded(&mut self, rates: &Vector2<f64>) {
         let motion = self.drive.advance(rates);
@@ -460,6 +643,25 @@ impl Predictive {
     /// [`KinematicsError`] when a prediction cannot be made (the predicted lengths out of
     /// reach, a singular pose, a step beyond the FK's `max_increment`). A failed prediction of the filter leaves it as it was; one of the present
     /// or the controller's pose leaves those as they were.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// # use nswrist_control::{Predictive, PredictiveParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::limb_lengths;
+    /// # let (g, ts) = (Geometry::default(), 1e-3);
+    /// # let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    /// # let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    /// # let d0 = limb_lengths(&g, &r0);
+    /// // The limbs moved as commanded: the readings agree with the prediction.
+    /// let rate = Vector2::new(0.01, -0.01);
+    /// f.commanded(&rate);
+    /// let status = f.update(&(d0 + rate * ts)).unwrap();
+    /// assert!(!status.outlier_rejected && !status.reading_missing);
+    /// assert_eq!(status.prediction_only, 0);
+    /// // The estimate's lengths are the readings, within the encoders' 1 µm.
+    /// assert!((limb_lengths(&g, f.rotation()) - (d0 + rate * ts)).amax() < 1e-6);
+    /// ```
     pub fn update(&mut self, readings: &Vector2<f64>) -> Result<EstimatorStatus, KinematicsError> {
         self.samples += 1;
         let delay = self.params.sensor_delay;

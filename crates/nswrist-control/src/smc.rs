@@ -20,6 +20,19 @@ pub const AUTO_MARGIN_FRACTION: f64 = 0.05;
 const AUTO_GRID: usize = 1000;
 
 /// A stage of the Theorem's proof.
+///
+/// ```
+/// use nswrist_control::{Controller, HierarchicalSmc, SmcParams, Stage};
+/// use nswrist_geometry::Euler;
+/// let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3).unwrap();
+/// // On the surface sin β = z2* = 0.2 with e3 = 0.1 ≥ ε: S1 passes to S2 at once, and
+/// // u1 = −k1·z2*·e3 = −20·0.2·0.1 turns α.
+/// let u = c.control(0.0, &Euler::new(1.0, 0.2f64.asin(), 0.1)).unwrap();
+/// assert_eq!(c.stage(), Stage::S2);
+/// assert!((u.u1 - -0.4).abs() < 1e-12);
+/// // Stages only move forward.
+/// assert!(Stage::S1 < Stage::S2 && Stage::S3 < Stage::S4);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Stage {
     /// S1: u1 = 0, u2 = −k3·sign(e2 − z2*) until e2 = z2*.
@@ -34,6 +47,16 @@ pub enum Stage {
 
 impl Stage {
     /// 1, 2, 3 or 4.
+    ///
+    /// ```
+    /// use nswrist_control::{Controller, HierarchicalSmc, SmcParams, Stage};
+    /// use nswrist_geometry::Euler;
+    /// assert_eq!(Stage::S3.number(), 3);
+    /// // The number is what the controller's status reports.
+    /// let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), 1e-3).unwrap();
+    /// c.control(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+    /// assert_eq!(c.status().stage, Some(c.stage().number()));
+    /// ```
     pub const fn number(self) -> u8 {
         self as u8
     }
@@ -49,6 +72,16 @@ impl Stage {
 ///
 /// Defaults: the paper's c = 1, z2* = 0.2, k1 = 20, k2 = 2, k3 = k4 = 1 and this project's
 /// ε = 1e-3 (errata).
+///
+/// ```
+/// use nswrist_control::{HierarchicalSmc, SmcParams, Z2Star};
+/// use nswrist_geometry::Euler;
+/// let p = SmcParams::default();
+/// assert_eq!((p.c, p.z2_star, p.k1, p.k2, p.k3, p.k4), (1.0, Z2Star::Value(0.2), 20.0, 2.0, 1.0, 1.0));
+/// // A zero band ε is refused by name.
+/// let e = HierarchicalSmc::new(Euler::ZERO, SmcParams { epsilon: 0.0, ..p }, 1e-3).unwrap_err();
+/// assert_eq!(e.parameter(), Some("epsilon"));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmcParams {
     /// Workspace bound c of |α|, |β| ≤ c (eq. 21), rad, in (0, π/2).
@@ -82,6 +115,16 @@ impl Default for SmcParams {
 }
 
 /// Parameters of [`BoundaryLayerSmc`]: the gains of [`SmcParams`] and the layer width `phi`.
+///
+/// ```
+/// use nswrist_control::{BoundaryLayerParams, BoundaryLayerSmc, SmcParams};
+/// use nswrist_geometry::Euler;
+/// let p = BoundaryLayerParams::default();
+/// assert_eq!((p.gains, p.phi), (SmcParams::default(), 0.01));
+/// // φ = 0 would be the sign law again: refused by name.
+/// let e = BoundaryLayerSmc::new(Euler::ZERO, BoundaryLayerParams { phi: 0.0, ..p }, 1e-3);
+/// assert_eq!(e.unwrap_err().parameter(), Some("phi"));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoundaryLayerParams {
     /// The gains of the Theorem's law (flat keys in a file).
@@ -98,6 +141,14 @@ impl Default for BoundaryLayerParams {
 
 impl SmcParams {
     /// The same gains with sign(s) replaced by sat(s/φ), φ > 0.
+    ///
+    /// ```
+    /// use nswrist_control::SmcParams;
+    /// let p = SmcParams { k3: 2.0, ..SmcParams::default() }.with_boundary_layer(0.02);
+    /// assert_eq!((p.gains.k3, p.phi), (2.0, 0.02));
+    /// // The residual under |d| ≤ D = 0.2 is φ·D/k3 = 2e-3 in sin β (Remark 2).
+    /// assert!((p.phi * 0.2 / p.gains.k3 - 2e-3).abs() < 1e-15);
+    /// ```
     pub fn with_boundary_layer(self, phi: f64) -> BoundaryLayerParams {
         BoundaryLayerParams { gains: self, phi }
     }
@@ -105,6 +156,15 @@ impl SmcParams {
 
 impl BoundaryLayerParams {
     /// The same gains with the hard switch sign(s) (the Theorem's law).
+    ///
+    /// ```
+    /// use nswrist_control::{HierarchicalSmc, SmcParams};
+    /// use nswrist_geometry::Euler;
+    /// let gains = SmcParams { k1: 10.0, ..SmcParams::default() };
+    /// let sign = gains.with_boundary_layer(0.05).without_boundary_layer();
+    /// assert_eq!(sign, gains);
+    /// assert!(HierarchicalSmc::new(Euler::ZERO, sign, 1e-3).is_ok());
+    /// ```
     pub fn without_boundary_layer(self) -> SmcParams {
         self.gains
     }
@@ -256,6 +316,16 @@ pub(crate) fn reached(s: f64, prev: f64, band: f64) -> bool {
 }
 
 /// What [`check_single_pass`] and [`auto_z2_star`] predict for one pass S1 → S4.
+///
+/// ```
+/// use nswrist_control::{SmcParams, Z2Star, auto_z2_star};
+/// use nswrist_geometry::Euler;
+/// let auto = SmcParams { z2_star: Z2Star::Auto, ..SmcParams::default() };
+/// let plan = auto_z2_star(&auto, &Euler::ZERO, &Euler::new(1.0, 0.5, 0.1)).unwrap();
+/// // eq. 24 at home: α ends S2 at e1(0) − e3(0)/z2*, within the margin 0.95·c.
+/// assert!((plan.alpha_final - (1.0 - 0.1 / plan.z2_star)).abs() < 1e-12);
+/// assert!(plan.alpha_final.abs() <= 0.95 && plan.sin_beta_s2 == plan.z2_star);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SinglePassPlan {
     /// The level z2* of e2 during S2.
@@ -668,6 +738,29 @@ impl Hierarchy {
 /// sample of chattering in β), e2 → 0 and e1 → 0, |e3| ends at about ε; robust to a
 /// disturbance on β̇ smaller than k3 and k4 (times cos β).
 ///
+/// ```
+/// use nswrist_control::{Controller, HierarchicalSmc, SmcParams, Stage};
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::flow;
+/// let ts = 1e-3;
+/// let mut c = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+/// // The paper's run from (1, 0.5, 0.1), without disturbance, the exact hold of eq. 16.
+/// let (mut q, mut worst, mut s2_at) = (Euler::new(1.0, 0.5, 0.1), 0.0f64, None);
+/// for k in 0..10_000 {
+///     let u = c.control(k as f64 * ts, &q).unwrap();
+///     if c.stage() == Stage::S2 && s2_at.is_none() {
+///         s2_at = Some(k as f64 * ts);
+///     }
+///     q = flow(&q, u.to_euler_input(q.beta).unwrap(), ts);
+///     worst = worst.max(q.alpha.abs()).max(q.beta.abs());
+/// }
+/// // S1 takes sin β from sin 0.5 to 0.2 at k3 = 1, about 0.28 s; the bound c = 1 holds.
+/// assert!((s2_at.unwrap() - 0.28).abs() < 0.01 && worst <= 1.0);
+/// // In S4 at 10 s: α converging, β within one sample of chattering k4·Ts, |γ| < ε.
+/// assert_eq!(c.stage(), Stage::S4);
+/// assert!(q.alpha.abs() < 1e-3 && q.beta.abs() < 1e-3 && q.gamma.abs() < 1e-3);
+/// ```
+///
 /// Reference: eqs. 21–24 (Theorem), errata.
 #[derive(Clone, Copy, Debug)]
 pub struct HierarchicalSmc(Hierarchy);
@@ -795,6 +888,24 @@ hierarchy_controller!(HierarchicalSmc, crate::names::HIERARCHICAL_SMC);
 /// offset of about φ·D/k under a persistent disturbance. In exchange u2 is continuous (no
 /// chattering). With D > k neither variant holds its sliding surface.
 ///
+/// ```
+/// use nswrist_control::{BoundaryLayerParams, BoundaryLayerSmc, Controller, Stage};
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{EulerInput, flow};
+/// let (ts, d) = (1e-3, 0.2); // a constant disturbance of 0.2 rad/s on β̇
+/// let mut c = BoundaryLayerSmc::new(Euler::ZERO, BoundaryLayerParams::default(), ts).unwrap();
+/// let mut q = Euler::new(1.0, 0.5, 0.1);
+/// for k in 0..1500 {
+///     let u = c.control(k as f64 * ts, &q).unwrap();
+///     let v = u.to_euler_input(q.beta).unwrap();
+///     q = flow(&q, EulerInput::new(v.v1, v.v2 + d), ts);
+/// }
+/// // Sliding in S2: s = sin β − 0.2 settles at φ·cos β·d/k3, below φ·D/k3 = 2e-3.
+/// let s = c.status().sliding.unwrap();
+/// assert_eq!(c.stage(), Stage::S2);
+/// assert!(s > 0.0 && s < 2e-3 && (s - 0.01 * q.beta.cos() * d).abs() < 1e-5);
+/// ```
+///
 /// Reference: Remark 2.
 #[derive(Clone, Copy, Debug)]
 pub struct BoundaryLayerSmc(Hierarchy);
@@ -804,6 +915,18 @@ impl BoundaryLayerSmc {
     ///
     /// # Errors
     /// As [`HierarchicalSmc::new`], and `phi` not positive and finite.
+    ///
+    /// ```
+    /// use nswrist_control::{BoundaryLayerSmc, Controller, SmcParams};
+    /// use nswrist_geometry::Euler;
+    /// let p = SmcParams::default().with_boundary_layer(0.01);
+    /// let mut c = BoundaryLayerSmc::new(Euler::ZERO, p, 1e-3).unwrap();
+    /// // Half a layer above the surface sin β = 0.2: u2 = −k3·sat(0.005/0.01) = −0.5.
+    /// let u = c.control(0.0, &Euler::new(1.0, 0.205f64.asin(), 0.1)).unwrap();
+    /// assert!((u.u2 - -0.5).abs() < 1e-12);
+    /// let e = BoundaryLayerSmc::new(Euler::ZERO, SmcParams::default().with_boundary_layer(f64::NAN), 1e-3);
+    /// assert_eq!(e.unwrap_err().parameter(), Some("phi"));
+    /// ```
     pub fn new(goal: Euler, params: BoundaryLayerParams, ts: f64) -> Result<Self, ControlError> {
         let phi = positive("phi", params.phi)?;
         Ok(Self(Hierarchy::new(
