@@ -233,6 +233,24 @@ const D: [[f64; EXTENDED]; 4] = {
 };
 
 /// The work of an integration.
+///
+/// ```
+/// # use nalgebra::Vector3;
+/// # use nswrist_model::Dop853;
+/// // The chain form (eq. 18) under the σ-process's u1 = −k·z1 (k = 0.5), u2 = 0.
+/// let mut f = |_t: f64, z: &Vector3<f64>| {
+///     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+/// };
+/// let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+/// let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+/// while ode.t() < 2.0 {
+///     ode.step(2.0, f64::INFINITY, &mut f).unwrap();
+/// }
+/// // 2 evaluations to start, 11 a tried step, 3 more (dense output) an accepted one.
+/// let s = ode.stats();
+/// assert!(s.accepted > 0);
+/// assert_eq!(s.rhs, 2 + 11 * (s.accepted + s.rejected) + 4 * s.accepted);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OdeStats {
     /// Right-hand-side evaluations.
@@ -244,6 +262,26 @@ pub struct OdeStats {
 }
 
 /// Why an adaptive integration stopped.
+///
+/// ```
+/// # use nalgebra::Vector3;
+/// # use nswrist_geometry::Euler;
+/// # use nswrist_model::{ChainState, Dop853, ModelError, OdeFailure};
+/// // Eq. 16 with v = (0.2, 1) rad/s from β = 1.5: β reaches π/2 after 0.07 s, where
+/// // the chain form (eq. 17) refuses the state, and the integration says so.
+/// let mut f = |_t: f64, x: &Vector3<f64>| {
+///     let z = ChainState::from_euler(&Euler::new(x[0], x[1], x[2]))?;
+///     Ok(Vector3::new(0.2, 1.0, z.z2 * 0.2))
+/// };
+/// let x0 = Vector3::new(0.0, 1.5, 0.0);
+/// let mut ode = Dop853::new(0.0, x0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+/// let failure = (0..1000).find_map(|_| ode.step(1.0, 1.0, &mut f).err());
+/// assert!(matches!(
+///     failure,
+///     Some(OdeFailure::Rhs(ModelError::BetaOutOfChart { field: "beta", .. }))
+/// ));
+/// assert!(ode.t() < std::f64::consts::FRAC_PI_2 - 1.5);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum OdeFailure<E> {
     /// The right-hand side refused a state.
@@ -265,6 +303,24 @@ pub enum OdeFailure<E> {
 /// Error per step (Hairer's): with sᵢ = atol + rtol·max(|xᵢ|, |x̃ᵢ|), e5 and e3 the 5th-
 /// and 3rd-order estimates, ‖e‖ = |h|·Σ(e5ᵢ/sᵢ)² / √(N·(Σ(e5ᵢ/sᵢ)² + 0.01·Σ(e3ᵢ/sᵢ)²)) ≤ 1;
 /// step factor 0.9·‖e‖^(−1/8) within [0.2, 10] (no growth right after a rejection).
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{Dop853, EulerInput, euler_rates, flow};
+/// // Eq. 16 with v held from the paper's start, against its closed-form arc.
+/// let (q0, v) = (Euler::new(1.0, 0.5, 0.1), EulerInput::new(-0.5, 1.0));
+/// let mut f = |_t: f64, x: &Vector3<f64>| {
+///     Ok::<_, ()>(euler_rates(&Euler::new(x[0], x[1], x[2]), v))
+/// };
+/// let x0 = Vector3::new(q0.alpha, q0.beta, q0.gamma);
+/// let mut ode = Dop853::new(0.0, x0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+/// while ode.t() < 1.0 {
+///     ode.step(1.0, f64::INFINITY, &mut f).unwrap();
+/// }
+/// let arc = flow(&q0, v, 1.0);
+/// assert!((ode.x()[1] - arc.beta).abs() < 1e-9 && (ode.x()[2] - arc.gamma).abs() < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dop853<const N: usize> {
     rtol: f64,
@@ -288,6 +344,23 @@ impl<const N: usize> Dop853<N> {
     ///
     /// # Errors
     /// The right-hand side's error at (t0, x0), or [`OdeFailure::NonFinite`].
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_model::{ChainState, Dop853, ModelError, OdeFailure};
+    /// // Eq. 16 through the chain form: the right-hand side refuses |β| ≥ π/2 (eq. 17).
+    /// let mut f = |_t: f64, x: &Vector3<f64>| {
+    ///     let z = ChainState::from_euler(&Euler::new(x[0], x[1], x[2]))?;
+    ///     Ok(Vector3::new(0.2, 1.0, z.z2 * 0.2))
+    /// };
+    /// let ode = Dop853::new(0.0, Vector3::new(1.0, 0.5, 0.1), 1e-9, 1e-12, 0.1, &mut f).unwrap();
+    /// assert_eq!((ode.t(), ode.stats().rhs), (0.0, 2));
+    /// assert!(matches!(
+    ///     Dop853::new(0.0, Vector3::new(0.0, 1.6, 0.0), 1e-9, 1e-12, 0.1, &mut f),
+    ///     Err(OdeFailure::Rhs(ModelError::BetaOutOfChart { field: "beta", .. }))
+    /// ));
+    /// ```
     pub fn new<E>(
         t0: f64,
         x0: SVector<f64, N>,
@@ -344,28 +417,117 @@ impl<const N: usize> Dop853<N> {
     }
 
     /// The time reached, s.
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_model::Dop853;
+    /// # // The chain form (eq. 18) under u1 = −k·z1 (k = 0.5), u2 = 0: z1 = e^(−kt),
+    /// # // and ż3 = z2·ż1 keeps z3 − z2·z1 constant.
+    /// # let mut f = |_t: f64, z: &Vector3<f64>| {
+    /// #     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+    /// # };
+    /// # let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+    /// # let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+    /// while ode.t() < 2.0 {
+    ///     ode.step(2.0, f64::INFINITY, &mut f).unwrap();
+    /// }
+    /// // The last step ends on t_stop, where z1 = e^(−0.5·2).
+    /// assert_eq!(ode.t(), 2.0);
+    /// assert!((ode.x()[0] - (-1.0f64).exp()).abs() < 1e-10);
+    /// ```
     pub fn t(&self) -> f64 {
         self.t
     }
 
     /// The state at [`Self::t`].
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_model::Dop853;
+    /// // The chain form (eq. 18) under u1 = −k·z1 (k = 0.5), u2 = 0: z1 = e^(−kt),
+    /// // and ż3 = z2·ż1 keeps z3 − z2·z1 constant.
+    /// let mut f = |_t: f64, z: &Vector3<f64>| {
+    ///     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+    /// };
+    /// let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+    /// let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+    /// while ode.t() < 3.0 {
+    ///     ode.step(3.0, f64::INFINITY, &mut f).unwrap();
+    /// }
+    /// let z = ode.x();
+    /// assert!((z[2] - z[1] * z[0] - (z0[2] - z0[1] * z0[0])).abs() < 1e-10);
+    /// ```
     pub fn x(&self) -> &SVector<f64, N> {
         &self.x
     }
 
     /// The rate f(t, x) at [`Self::t`] (the next step's first stage).
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_model::Dop853;
+    /// # // The chain form (eq. 18) under u1 = −k·z1 (k = 0.5), u2 = 0: z1 = e^(−kt),
+    /// # // and ż3 = z2·ż1 keeps z3 − z2·z1 constant.
+    /// # let mut f = |_t: f64, z: &Vector3<f64>| {
+    /// #     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+    /// # };
+    /// # let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+    /// # let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+    /// ode.step(1.0, f64::INFINITY, &mut f).unwrap();
+    /// // ż1 = u1 = −0.5·z1 at the point reached, to the bit.
+    /// assert_eq!(*ode.rate(), f(ode.t(), ode.x()).unwrap());
+    /// assert_eq!(ode.rate()[0], -0.5 * ode.x()[0]);
+    /// ```
     pub fn rate(&self) -> &SVector<f64, N> {
         &self.f
     }
 
     /// The work so far: 2 right-hand sides to start, then 11 a tried step and 3 more an
     /// accepted one (its dense output).
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_model::Dop853;
+    /// # // The chain form (eq. 18) under u1 = −k·z1 (k = 0.5), u2 = 0: z1 = e^(−kt),
+    /// # // and ż3 = z2·ż1 keeps z3 − z2·z1 constant.
+    /// # let mut f = |_t: f64, z: &Vector3<f64>| {
+    /// #     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+    /// # };
+    /// # let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+    /// # let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+    /// assert_eq!(ode.stats().rhs, 2);
+    /// // A tolerance 10⁴ times tighter takes more accepted steps over the same 2 s.
+    /// let mut tight = Dop853::new(0.0, z0, 1e-14, 1e-16, 1.0, &mut f).unwrap();
+    /// for ode in [&mut ode, &mut tight] {
+    ///     while ode.t() < 2.0 {
+    ///         ode.step(2.0, f64::INFINITY, &mut f).unwrap();
+    ///     }
+    /// }
+    /// assert!(tight.stats().accepted > ode.stats().accepted);
+    /// ```
     pub fn stats(&self) -> OdeStats {
         self.stats
     }
 
     /// The order-7 interpolant of the last accepted step at `t` in [t_old, t]; the
     /// current state if no step has been taken.
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_model::Dop853;
+    /// # // The chain form (eq. 18) under u1 = −k·z1 (k = 0.5), u2 = 0: z1 = e^(−kt),
+    /// # // and ż3 = z2·ż1 keeps z3 − z2·z1 constant.
+    /// # let mut f = |_t: f64, z: &Vector3<f64>| {
+    /// #     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+    /// # };
+    /// # let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+    /// # let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+    /// assert_eq!(ode.dense(0.3), z0); // no step yet
+    /// ode.step(10.0, f64::INFINITY, &mut f).unwrap();
+    /// // Halfway through the step, the interpolant against z1 = e^(−0.5·t).
+    /// let t = 0.5 * ode.t();
+    /// assert!((ode.dense(t)[0] - (-0.5 * t).exp()).abs() < 1e-10);
+    /// ```
     pub fn dense(&self, t: f64) -> SVector<f64, N> {
         if self.h_old == 0.0 {
             return self.x;
@@ -382,6 +544,22 @@ impl<const N: usize> Dop853<N> {
     ///
     /// # Errors
     /// The right-hand side's error, a step below round-off, or a non-finite stage.
+    ///
+    /// ```
+    /// # use nalgebra::Vector3;
+    /// # use nswrist_model::Dop853;
+    /// # // The chain form (eq. 18) under u1 = −k·z1 (k = 0.5), u2 = 0: z1 = e^(−kt),
+    /// # // and ż3 = z2·ż1 keeps z3 − z2·z1 constant.
+    /// # let mut f = |_t: f64, z: &Vector3<f64>| {
+    /// #     Ok::<_, ()>(Vector3::new(-0.5 * z[0], 0.0, -0.5 * z[1] * z[0]))
+    /// # };
+    /// # let z0 = Vector3::new(1.0, 0.5f64.sin(), 0.1);
+    /// # let mut ode = Dop853::new(0.0, z0, 1e-10, 1e-12, 1.0, &mut f).unwrap();
+    /// ode.step(10.0, 1e-3, &mut f).unwrap(); // h_max = 1 ms
+    /// assert!(ode.t() > 0.0 && ode.t() <= 1e-3);
+    /// ode.step(0.0015, 1.0, &mut f).unwrap(); // t_stop = 1.5 ms
+    /// assert_eq!(ode.t(), 0.0015);
+    /// ```
     pub fn step<E>(
         &mut self,
         t_stop: f64,

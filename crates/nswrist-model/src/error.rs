@@ -5,6 +5,15 @@ use nswrist_geometry::Sig;
 /// Why a coordinate change of the model layer was refused.
 ///
 /// Every variant names the field at fault; none carries a formatted string.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{ChainState, ModelError};
+/// // β = 1.6 rad is past π/2, outside the chart of the chain form (eq. 17).
+/// let err = ChainState::from_euler(&Euler::new(1.0, 1.6, 0.1)).unwrap_err();
+/// assert_eq!(err, ModelError::BetaOutOfChart { field: "beta", value: 1.6 });
+/// assert!(err.to_string().starts_with("`beta` = 1.6 rad"), "{err}");
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelError {

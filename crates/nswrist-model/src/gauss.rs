@@ -23,6 +23,16 @@ pub const MAX_GAUSS_POINTS: usize = 16;
 /// the Tricomi estimate cos(π(i − ¼)/(n + ½)) to the last bit; the weights are
 /// 2 / ((1 − x²) Pₙ′(x)²). No table is copied from elsewhere: the tests check exactness
 /// for every monomial up to degree 2n − 1 and the error formula above.
+///
+/// ```
+/// use nswrist_model::GaussLegendre;
+/// // The γ integral of eq. 16 over the paper's sample (1 ms) with β̇ = 1 rad/s from
+/// // β = 0.5: ∫₀ʰ sin(β + τ) dτ = 2 sin(β + h/2) sin(h/2), to round-off with 3 points.
+/// let (beta, h) = (0.5f64, 1e-3f64);
+/// let exact = 2.0 * (beta + 0.5 * h).sin() * (0.5 * h).sin();
+/// let gauss = GaussLegendre::new(3).unwrap().integrate(0.0, h, |t| (beta + t).sin());
+/// assert!((gauss - exact).abs() < 1e-18);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaussLegendre {
     n: usize,
@@ -48,6 +58,16 @@ impl GaussLegendre {
     ///
     /// # Errors
     /// [`ModelError::OutOfRange`] (`points`) outside that range.
+    ///
+    /// ```
+    /// use nswrist_model::{GaussLegendre, MAX_GAUSS_POINTS, ModelError};
+    /// assert_eq!(GaussLegendre::new(MAX_GAUSS_POINTS).unwrap().points(), 16);
+    /// assert!(matches!(
+    ///     GaussLegendre::new(0),
+    ///     Err(ModelError::OutOfRange { field: "points", .. })
+    /// ));
+    /// assert!(GaussLegendre::new(MAX_GAUSS_POINTS + 1).is_err());
+    /// ```
     pub fn new(n: usize) -> Result<Self, ModelError> {
         if !(1..=MAX_GAUSS_POINTS).contains(&n) {
             return Err(ModelError::OutOfRange {
@@ -99,21 +119,51 @@ impl GaussLegendre {
     }
 
     /// The number of points n.
+    ///
+    /// ```
+    /// use nswrist_model::GaussLegendre;
+    /// let g = GaussLegendre::new(5).unwrap();
+    /// assert_eq!((g.points(), g.nodes().len(), g.weights().len()), (5, 5, 5));
+    /// ```
     pub fn points(&self) -> usize {
         self.n
     }
 
     /// The nodes on [−1, 1], ascending.
+    ///
+    /// ```
+    /// use nswrist_model::GaussLegendre;
+    /// // The 2-point rule's nodes are the roots ±1/√3 of P₂(x) = (3x² − 1)/2.
+    /// let x = GaussLegendre::new(2).unwrap().nodes().to_vec();
+    /// let root = 1.0 / 3f64.sqrt();
+    /// assert!((x[0] + root).abs() < 1e-15 && (x[1] - root).abs() < 1e-15);
+    /// ```
     pub fn nodes(&self) -> &[f64] {
         &self.nodes[..self.n]
     }
 
     /// The weights (they add up to 2).
+    ///
+    /// ```
+    /// use nswrist_model::GaussLegendre;
+    /// // The 3-point rule: 5/9, 8/9, 5/9.
+    /// let w = GaussLegendre::new(3).unwrap().weights().to_vec();
+    /// assert!((w[1] - 8.0 / 9.0).abs() < 1e-15 && (w[0] - 5.0 / 9.0).abs() < 1e-15);
+    /// assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-15);
+    /// ```
     pub fn weights(&self) -> &[f64] {
         &self.weights[..self.n]
     }
 
     /// ∫ₐᵇ f(x) dx by this rule.
+    ///
+    /// ```
+    /// use nswrist_model::GaussLegendre;
+    /// // n points integrate degree 2n − 1 exactly, not degree 2n.
+    /// let g = GaussLegendre::new(3).unwrap();
+    /// assert!((g.integrate(0.0, 1.0, |x| x.powi(5)) - 1.0 / 6.0).abs() < 1e-15);
+    /// assert!((g.integrate(0.0, 1.0, |x| x.powi(6)) - 1.0 / 7.0).abs() > 1e-5);
+    /// ```
     pub fn integrate(&self, a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
         let mut sum = 0.0;
@@ -125,6 +175,19 @@ impl GaussLegendre {
 
     /// (n!)⁴ / ((2n + 1)((2n)!)³): the error of the n-point rule over an interval of
     /// length L is this times L^(2n+1) · f⁽²ⁿ⁾(ξ) for some ξ in it.
+    ///
+    /// ```
+    /// use nswrist_model::GaussLegendre;
+    /// // n = 1 is the midpoint rule, whose error is L³/24 · f″(ξ).
+    /// assert!((GaussLegendre::error_factor(1) - 1.0 / 24.0).abs() < 1e-17);
+    /// // ∫₀ᴸ sin(β + rτ) dτ with |f⁽⁴⁾| ≤ r⁴: the 2-point error is within the bound.
+    /// let (beta, r, l) = (0.5f64, 3.0f64, 0.5f64);
+    /// let exact = (beta.cos() - (beta + r * l).cos()) / r;
+    /// let two = GaussLegendre::new(2).unwrap();
+    /// let err = (two.integrate(0.0, l, |t| (beta + r * t).sin()) - exact).abs();
+    /// let bound = GaussLegendre::error_factor(2) * l.powi(5) * r.powi(4);
+    /// assert!(err <= bound && err > 0.1 * bound);
+    /// ```
     pub fn error_factor(n: usize) -> f64 {
         let mut factorial_n = 1.0;
         let mut factorial_2n = 1.0;

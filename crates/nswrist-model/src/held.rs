@@ -54,9 +54,29 @@ pub const PHASE_BLOCK: usize = 64;
 const TAYLOR_TURN: f64 = 1.0 / 64.0;
 
 /// The disturbance phases (sin θⱼ, cos θⱼ) of the sinusoids at one time.
+///
+/// ```
+/// use nswrist_model::{PhaseCache, PhaseTable, Phases};
+/// // The paper's disturbance 0.2 sin(1 rad/s · t) at 1 kHz: a point on the unit circle.
+/// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0)]).unwrap();
+/// let phases: Phases = table.phases(5000, &mut PhaseCache::default());
+/// let (s, c) = phases[0];
+/// assert!((s * s + c * c - 1.0).abs() < 1e-15 && (s - 5f64.sin()).abs() < 1e-14);
+/// ```
 pub type Phases = [(f64, f64); MAX_HELD_SINUSOIDS];
 
 /// The exact phases at the start of the last block [`HeldFlow::phases`] was asked for.
+///
+/// One cache per stream of samples; a warm cache gives the bits of a cold one.
+///
+/// ```
+/// use nswrist_model::{PhaseCache, PhaseTable};
+/// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0), (0.05, 37.0, 2.0)]).unwrap();
+/// let mut warm = PhaseCache::default();
+/// for k in 0..200 {
+///     assert_eq!(table.phases(k, &mut warm), table.phases(k, &mut PhaseCache::default()));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhaseCache {
     block: u64,
@@ -81,6 +101,14 @@ const TABULATED: usize = MAX_RULE * (MAX_RULE + 1) / 2;
 const QUADRATURE_TARGET: f64 = 1.0 / (1u64 << 56) as f64;
 
 /// Which rule a sample used (for tests and diagnostics).
+///
+/// ```
+/// use nswrist_model::{HeldFlow, HeldRule};
+/// // A 0.5 s sample with β turning at 1000 rad/s needs more than 8 points: it is split.
+/// let flow = HeldFlow::new(0.5, 0.0, &[]).unwrap();
+/// let HeldRule { points, parts } = flow.rule(1e3);
+/// assert!(points == 8 && parts > 1);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct HeldRule {
     /// Gauss–Legendre points per part.
@@ -90,6 +118,18 @@ pub struct HeldRule {
 }
 
 /// The held-input flow over one sample of length h, tabulated for one disturbance.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{EulerInput, HeldFlow};
+/// // The paper's disturbance d(t) = 0.2 sin t on β̇ (Section VI) over a 1 ms sample:
+/// // β gains v2·h + 0.2 (cos t − cos(t + h)) exactly.
+/// let (h, t) = (1e-3, 2.0f64);
+/// let flow = HeldFlow::new(h, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+/// let q = flow.advance(&Euler::new(1.0, 0.5, 0.1), t, EulerInput::new(-0.5, 1.0));
+/// let beta = 0.5 + 1.0 * h + 0.2 * (t.cos() - (t + h).cos());
+/// assert!((q.beta - beta).abs() < 1e-15 && (q.alpha - (1.0 - 0.5 * h)).abs() < 1e-15);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldFlow {
     h: f64,
@@ -142,6 +182,15 @@ impl PhaseTable {
     /// # Errors
     /// [`ModelError::NonFinite`] (`h`, `sinusoids`) for a non-finite value or h ≤ 0;
     /// [`ModelError::OutOfRange`] (`sinusoids`) for more than [`MAX_HELD_SINUSOIDS`].
+    ///
+    /// ```
+    /// use nswrist_model::{ModelError, PhaseTable};
+    /// assert!(PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0)]).is_ok());
+    /// let zero_period = PhaseTable::new(0.0, &[(0.2, 1.0, 0.0)]);
+    /// assert!(matches!(zero_period, Err(ModelError::NonFinite { field: "h" })));
+    /// let nine = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0); 9]);
+    /// assert!(matches!(nine, Err(ModelError::OutOfRange { field: "sinusoids", .. })));
+    /// ```
     pub fn new(h: f64, sinusoids: &[(f64, f64, f64)]) -> Result<Self, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::NonFinite { field: "h" });
@@ -175,6 +224,12 @@ impl PhaseTable {
     }
 
     /// The sinusoids (a, ω, φ).
+    ///
+    /// ```
+    /// use nswrist_model::PhaseTable;
+    /// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// assert_eq!(table.sinusoids(), &[(0.2, 1.0, 0.3)]);
+    /// ```
     pub fn sinusoids(&self) -> &[(f64, f64, f64)] {
         &self.sinusoids[..self.count]
     }
@@ -182,6 +237,15 @@ impl PhaseTable {
     /// The phases (sin θⱼ, cos θⱼ) at the start of sample `k` (t = k·h), entries beyond
     /// the sinusoids unused: a few ulp from `sin_cos(ωⱼ·k·h + φⱼ)`, whatever k, since
     /// nothing accumulates from block to block.
+    ///
+    /// ```
+    /// use nswrist_model::{PhaseCache, PhaseTable};
+    /// // 0.2 sin(t + 0.3) at 1 kHz, a million samples (1000 s) in: no drift.
+    /// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// let (s, c) = table.phases(1_000_000, &mut PhaseCache::default())[0];
+    /// let exact = (1.0f64 * (1_000_000.0 * 1e-3) + 0.3).sin_cos();
+    /// assert!((s - exact.0).abs() < 1e-12 && (c - exact.1).abs() < 1e-12);
+    /// ```
     #[inline]
     pub fn phases(&self, k: u64, cache: &mut PhaseCache) -> Phases {
         self.phases_of::<MAX_HELD_SINUSOIDS>(k, cache)
@@ -189,6 +253,14 @@ impl PhaseTable {
 
     /// [`PhaseTable::phases`] of the first `M` sinusoids (`M` ≥ their count, or the
     /// entries beyond `M` are dropped).
+    ///
+    /// ```
+    /// use nswrist_model::{PhaseCache, PhaseTable};
+    /// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// let mut cache = PhaseCache::default();
+    /// let one: [(f64, f64); 1] = table.phases_of(777, &mut cache);
+    /// assert_eq!(one[0], table.phases(777, &mut cache)[0]);
+    /// ```
     #[inline]
     pub fn phases_of<const M: usize>(&self, k: u64, cache: &mut PhaseCache) -> [(f64, f64); M] {
         let block = k / PHASE_BLOCK as u64;
@@ -251,6 +323,15 @@ impl HeldFlow {
     /// [`ModelError::NonFinite`] (`h`, `offset`, `sinusoids`) for a non-finite value or
     /// h ≤ 0; [`ModelError::OutOfRange`] (`sinusoids`) for more than
     /// [`MAX_HELD_SINUSOIDS`].
+    ///
+    /// ```
+    /// use nswrist_model::{HeldFlow, ModelError};
+    /// assert!(HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).is_ok());
+    /// let bad_offset = HeldFlow::new(1e-3, f64::NAN, &[]);
+    /// assert!(matches!(bad_offset, Err(ModelError::NonFinite { field: "offset" })));
+    /// let bad_h = HeldFlow::new(-1e-3, 0.0, &[]);
+    /// assert!(matches!(bad_h, Err(ModelError::NonFinite { field: "h" })));
+    /// ```
     pub fn new(h: f64, offset: f64, sinusoids: &[(f64, f64, f64)]) -> Result<Self, ModelError> {
         // The table checks h and the sinusoids.
         let table = PhaseTable::new(h, sinusoids)?;
@@ -307,11 +388,24 @@ impl HeldFlow {
     }
 
     /// The sample length h, s.
+    ///
+    /// ```
+    /// use nswrist_model::HeldFlow;
+    /// assert_eq!(HeldFlow::new(1e-3, 0.0, &[]).unwrap().h(), 1e-3);
+    /// ```
     pub fn h(&self) -> f64 {
         self.h
     }
 
     /// The rule a sample with this v2 uses.
+    ///
+    /// ```
+    /// use nswrist_model::{HeldFlow, HeldRule};
+    /// // At the paper's Ts = 1 ms and |v2| = 1 rad/s, 3 points reach round-off.
+    /// let flow = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+    /// assert_eq!(flow.rule(1.0), HeldRule { points: 3, parts: 1 });
+    /// assert!(flow.rule(100.0).points > 3);
+    /// ```
     #[inline]
     pub fn rule(&self, v2: f64) -> HeldRule {
         let a = Float::abs(v2);
@@ -339,6 +433,12 @@ impl HeldFlow {
     }
 
     /// The number of sinusoids of the disturbance.
+    ///
+    /// ```
+    /// use nswrist_model::HeldFlow;
+    /// let flow = HeldFlow::new(1e-3, 0.05, &[(0.2, 1.0, 0.0), (0.05, 5.0, 2.0)]).unwrap();
+    /// assert_eq!(flow.sinusoids(), 2);
+    /// ```
     pub fn sinusoids(&self) -> usize {
         self.count
     }
@@ -346,6 +446,14 @@ impl HeldFlow {
     /// The phases (sin θⱼ, cos θⱼ), θⱼ = ωⱼ·t + φⱼ, at the start of sample `k`
     /// (t = k·h), entries beyond [`HeldFlow::sinusoids`] unused: those of its
     /// [`PhaseTable`].
+    ///
+    /// ```
+    /// use nswrist_model::{HeldFlow, PhaseCache};
+    /// let flow = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// let (s, c) = flow.phases(1234, &mut PhaseCache::default())[0];
+    /// let exact = (1.0f64 * 1.234 + 0.3).sin_cos();
+    /// assert!((s - exact.0).abs() < 1e-15 && (c - exact.1).abs() < 1e-15);
+    /// ```
     #[inline]
     pub fn phases(&self, k: u64, cache: &mut PhaseCache) -> Phases {
         self.table.phases(k, cache)
@@ -358,6 +466,16 @@ impl HeldFlow {
 
     /// The state after one sample from `q` at time `t` with `v` held, the phases and
     /// sin β0, cos β0 computed here (any β0).
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{EulerInput, HeldFlow, flow};
+    /// // A constant disturbance c on β̇ is the arc of eq. 16 with v2 + c.
+    /// let (q, v, c) = (Euler::new(1.0, 0.5, 0.1), EulerInput::new(-0.5, 1.0), 0.05);
+    /// let held = HeldFlow::new(1e-3, c, &[]).unwrap().advance(&q, 0.0, v);
+    /// let arc = flow(&q, EulerInput::new(v.v1, v.v2 + c), 1e-3);
+    /// assert!((held.beta - arc.beta).abs() < 1e-15 && (held.gamma - arc.gamma).abs() < 1e-16);
+    /// ```
     #[inline]
     pub fn advance(&self, q: &Euler, t: f64, v: EulerInput) -> Euler {
         let mut phases = [(0.0, 1.0); MAX_HELD_SINUSOIDS];
@@ -377,6 +495,20 @@ impl HeldFlow {
     /// cos β0·V): about an ulp a sample, so a caller that feeds it back must recompute it
     /// exactly now and then ([`ChartPoint::new`]). A sample too fast for the Taylor
     /// integrand returns `sin_cos` of the new β.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_model::{ChartPoint, EulerInput, HeldFlow, PhaseCache};
+    /// let flow = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+    /// let (q, v, k) = (Euler::new(1.0, 0.5, 0.1), EulerInput::new(-0.5, 1.0), 2000);
+    /// let p = ChartPoint::new(&q).unwrap();
+    /// let (next, (sin, cos)) = flow.advance_at(&p, k, &mut PhaseCache::default(), v);
+    /// // The same state as `advance` at t = k·h, and the pair of the new β.
+    /// let direct = flow.advance(&q, k as f64 * 1e-3, v);
+    /// assert!((next.beta - direct.beta).abs() < 4e-16);
+    /// assert!((next.gamma - direct.gamma).abs() < 4e-16);
+    /// assert!((sin - next.beta.sin()).abs() < 1e-15 && (cos - next.beta.cos()).abs() < 1e-15);
+    /// ```
     #[inline]
     pub fn advance_at(
         &self,

@@ -9,6 +9,18 @@ use core::ops::{Add, Mul};
 /// end. `half_steps` (0, 1 or 2) says which, so a caller that tabulated an input at
 /// t0, t0 + h/2 and t0 + h (e.g. a disturbance sampled once per stage time) can index its
 /// table without comparing floats.
+///
+/// ```
+/// use nalgebra::Vector1;
+/// use nswrist_model::rk4_step;
+/// // A disturbance on β̇ tabulated once a stage time, d(t) = 0.2 sin t: RK4 on
+/// // β̇ = d(t) is Simpson's rule, with error h⁵/2880·max|d⁗| per step.
+/// let (t0, h) = (1.0f64, 0.1f64);
+/// let table = [0.0, 0.5, 1.0].map(|s: f64| 0.2 * (t0 + s * h).sin());
+/// let beta = rk4_step(Vector1::new(0.5), t0, h, |stage, _| Vector1::new(table[stage.half_steps]));
+/// let exact = 0.5 + 0.2 * (t0.cos() - (t0 + h).cos());
+/// assert!((beta[0] - exact).abs() < 0.2 * h.powi(5) / 2880.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RkStage {
     /// The stage time t0 + half_steps·h/2, s (computed as t0 + h/2 and t0 + h).
@@ -56,6 +68,22 @@ where
 ///
 /// # Errors
 /// The error of `f`, unchanged.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use nswrist_geometry::Euler;
+/// use nswrist_model::{ChainState, ModelError, try_rk4_step};
+/// // Eq. 16 through the chain form, which refuses |β| ≥ π/2 (eq. 17): from β = 1.5 a
+/// // 0.1 s step at β̇ = 1 rad/s leaves the chart at its end stage.
+/// let rhs = |_, x: &Vector3<f64>| {
+///     let z = ChainState::from_euler(&Euler::new(x[0], x[1], x[2]))?;
+///     Ok::<_, ModelError>(Vector3::new(0.2, 1.0, z.z2 * 0.2))
+/// };
+/// let inside = try_rk4_step(Vector3::new(0.0, 0.5, 0.0), 0.0, 0.1, rhs).unwrap();
+/// assert!((inside[1] - 0.6).abs() < 1e-15);
+/// let refused = try_rk4_step(Vector3::new(0.0, 1.5, 0.0), 0.0, 0.1, rhs);
+/// assert!(matches!(refused, Err(ModelError::BetaOutOfChart { field: "beta", .. })));
+/// ```
 pub fn try_rk4_step<S, F, E>(x: S, t0: f64, h: f64, mut f: F) -> Result<S, E>
 where
     S: Copy + Add<Output = S> + Mul<f64, Output = S>,
