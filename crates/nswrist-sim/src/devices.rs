@@ -30,6 +30,13 @@ pub enum EstimatorKind {
 
 impl EstimatorKind {
     /// The incremental FK's method, `None` for the predictive filter.
+    ///
+    /// ```
+    /// use nswrist_kinematics::FkMethod;
+    /// use nswrist_sim::EstimatorKind;
+    /// assert_eq!(EstimatorKind::default().fk_method(), Some(FkMethod::Magnus));
+    /// assert_eq!(EstimatorKind::Predictive.fk_method(), None);
+    /// ```
     pub fn fk_method(self) -> Option<FkMethod> {
         match self {
             Self::Screw => Some(FkMethod::Screw),
@@ -49,6 +56,15 @@ impl From<FkMethod> for EstimatorKind {
 }
 
 /// The file form of the limb sensors (`[sensor]`, robot plant only).
+///
+/// ```
+/// use nswrist_sim::{Scenario, SensorSpec};
+/// // The default is an ideal sensor: no noise, no quantisation, no delay.
+/// assert_eq!(Scenario::builtin("robot-smc").unwrap().sensor, SensorSpec::default());
+/// let spec: SensorSpec = toml::from_str("noise_std = 1e-5\nseed = 7").unwrap();
+/// assert_eq!((spec.noise_std, spec.seed, spec.quantization), (1e-5, 7, 0.0));
+/// assert!(toml::from_str::<SensorSpec>("noise = 1e-5").is_err()); // unknown key
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorSpec {
@@ -90,6 +106,19 @@ impl Default for SensorSpec {
 }
 
 /// Limb-length sensors: true length, plus seeded Gaussian noise, then quantised.
+///
+/// ```
+/// use nalgebra::Rotation3;
+/// use nswrist_geometry::Geometry;
+/// use nswrist_sim::{Sensor, SensorSpec};
+/// // At home both limbs of the default wrist are √0.125 ≈ 0.35355 m (eq. 5); a 0.1 mm
+/// // encoder reads 0.3536 m.
+/// let spec = SensorSpec { quantization: 1e-4, ..SensorSpec::default() };
+/// let mut sensor = Sensor::new(&spec).unwrap();
+/// let (truth, reading) = sensor.read(&Geometry::default(), &Rotation3::identity());
+/// assert!((truth[0] - 0.125f64.sqrt()).abs() < 1e-15);
+/// assert!((reading[0] - 0.3536).abs() < 1e-12 && (reading[1] - 0.3536).abs() < 1e-12);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Sensor {
     quantization: f64,
@@ -103,6 +132,12 @@ impl Sensor {
     /// # Errors
     /// [`SimError::InvalidParameter`] naming `sensor.quantization` or `sensor.noise_std`
     /// when negative or not finite.
+    ///
+    /// ```
+    /// use nswrist_sim::{Sensor, SensorSpec};
+    /// let e = Sensor::new(&SensorSpec { noise_std: -1e-5, ..SensorSpec::default() }).unwrap_err();
+    /// assert_eq!(e.key().as_deref(), Some("sensor.noise_std"));
+    /// ```
     pub fn new(spec: &SensorSpec) -> Result<Self, SimError> {
         for (name, v) in [
             ("sensor.quantization", spec.quantization),
@@ -126,6 +161,19 @@ impl Sensor {
     /// The true limb lengths of `wrist` at `rotation` (eq. 5), m, and what the encoders
     /// read: the true length less its zero offset, plus noise, quantised. The estimator
     /// adds the offsets of its model geometry back.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::limb_lengths;
+    /// use nswrist_sim::{Sensor, SensorSpec};
+    /// // Seeded noise of 10 µm at the paper's start: the same seed, the same readings.
+    /// let spec = SensorSpec { noise_std: 1e-5, seed: 3, ..SensorSpec::default() };
+    /// let (wrist, r) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1).rotation());
+    /// let (truth, reading) = Sensor::new(&spec).unwrap().read(&wrist, &r);
+    /// assert_eq!(truth, limb_lengths(&wrist, &r));
+    /// assert_eq!(reading, Sensor::new(&spec).unwrap().read(&wrist, &r).1);
+    /// assert!((reading - truth).amax() < 5e-5 && reading != truth);
+    /// ```
     pub fn read(
         &mut self,
         wrist: &nswrist_geometry::Geometry,
@@ -140,6 +188,15 @@ impl Sensor {
     }
 
     /// The reading of the lengths `d` the encoders see, m: plus noise, quantised.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_sim::{Sensor, SensorSpec};
+    /// // A 1 µm encoder rounds to the nearest micrometre.
+    /// let spec = SensorSpec { quantization: 1e-6, ..SensorSpec::default() };
+    /// let r = Sensor::new(&spec).unwrap().read_lengths(&Vector2::new(0.3536004, 0.2119996));
+    /// assert!((r[0] - 0.353600).abs() < 1e-15 && (r[1] - 0.212000).abs() < 1e-15);
+    /// ```
     pub fn read_lengths(&mut self, d: &Vector2<f64>) -> Vector2<f64> {
         let mut r = *d;
         if self.noise_std > 0.0 {
@@ -157,6 +214,13 @@ impl Sensor {
 }
 
 /// The file form of the actuators (`[actuator]`, robot plant only).
+///
+/// ```
+/// use nswrist_sim::{ActuatorSpec, Scenario};
+/// let spec: ActuatorSpec = toml::from_str("stroke = [0.2, 0.5]\nmax_speed = 0.25").unwrap();
+/// assert_eq!((spec.stroke, spec.max_speed, spec.lag), ([0.2, 0.5], 0.25, 0.0));
+/// assert_eq!(Scenario::builtin("robot-smc").unwrap().actuator, ActuatorSpec::default());
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuatorSpec {
@@ -196,6 +260,17 @@ impl ActuatorSpec {
     /// # Errors
     /// [`SimError::InvalidSetting`] naming `actuator.stroke` (need 0 < min < max, finite)
     /// or [`SimError::InvalidParameter`] naming `actuator.max_speed` (need > 0).
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_sim::ActuatorSpec;
+    /// // The default 0.15–0.60 m stroke holds the home lengths, 0.3536 m.
+    /// let actuators = ActuatorSpec::default().actuators().unwrap();
+    /// assert!(actuators.within_stroke(&Vector2::new(0.3536, 0.3536)));
+    /// assert!(!actuators.within_stroke(&Vector2::new(0.3536, 0.7)));
+    /// let reversed = ActuatorSpec { stroke: [0.6, 0.15], ..ActuatorSpec::default() };
+    /// assert_eq!(reversed.actuators().unwrap_err().key().as_deref(), Some("actuator.stroke"));
+    /// ```
     pub fn actuators(&self) -> Result<Actuators, SimError> {
         Actuators::new(self.stroke, self.max_speed).map_err(|e| match e {
             ControlError::InvalidStroke { min, max } => SimError::InvalidSetting {

@@ -10,6 +10,19 @@ use crate::SimError;
 pub const RANDOM_COMPONENTS: usize = 8;
 
 /// The file form of a disturbance (`[disturbance]` table, keyed by `kind`).
+///
+/// ```
+/// use nswrist_sim::{DisturbanceSpec, Scenario};
+/// // Section VI's 0.2 sin(1 rad/s · t) on v2.
+/// let text = "kind = 'sine'\namplitude = 0.2\nfrequency = 1.0";
+/// let d: DisturbanceSpec = toml::from_str(text).unwrap();
+/// assert_eq!(d, Scenario::builtin("paper-smc").unwrap().disturbance);
+/// // A scenario refuses a key its kind does not read.
+/// let set = [("disturbance.kind", "none"), ("disturbance.value", "1.0")];
+/// let set = set.map(|(k, v)| (k.to_string(), v.to_string()));
+/// let e = Scenario::load("paper-smc", &set).unwrap_err();
+/// assert_eq!(e.key().as_deref(), Some("disturbance.value"), "{e}");
+/// ```
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum DisturbanceSpec {
@@ -50,6 +63,15 @@ impl DisturbanceSpec {
 
     /// The disturbance of `kind` with its defaults: the paper's bound 0.2 rad/s, at
     /// 1 rad/s for the sine and a 5 rad/s bandwidth for the random signal.
+    ///
+    /// ```
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec};
+    /// for kind in DisturbanceSpec::KINDS {
+    ///     let d = Disturbance::new(&DisturbanceSpec::default_for(kind).unwrap()).unwrap();
+    ///     assert!(d.bound() == 0.0 || d.bound() == 0.2, "{kind}");
+    /// }
+    /// assert_eq!(DisturbanceSpec::default_for("gust"), None);
+    /// ```
     pub fn default_for(kind: &str) -> Option<Self> {
         Some(match kind {
             "none" => Self::None,
@@ -70,6 +92,13 @@ impl DisturbanceSpec {
 }
 
 /// A disturbance ready to evaluate: d(t) in rad/s on β̇.
+///
+/// ```
+/// use nswrist_sim::{Disturbance, DisturbanceSpec};
+/// let d = Disturbance::new(&DisturbanceSpec::default_for("sine").unwrap()).unwrap();
+/// // 0.2 sin t peaks at t = π/2.
+/// assert!((d.at(std::f64::consts::FRAC_PI_2) - 0.2).abs() < 1e-16 && d.bound() == 0.2);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disturbance {
     /// (weight, angular frequency, phase) of each sinusoid, plus a constant offset.
@@ -85,6 +114,13 @@ impl Disturbance {
     /// # Errors
     /// [`SimError::InvalidParameter`] for a non-finite or negative amplitude, a non-finite
     /// frequency or phase, or a non-positive bandwidth.
+    ///
+    /// ```
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec};
+    /// let spec = DisturbanceSpec::Random { amplitude: 0.2, bandwidth: 0.0, seed: 1 };
+    /// let e = Disturbance::new(&spec).unwrap_err();
+    /// assert_eq!(e.key().as_deref(), Some("disturbance.bandwidth"));
+    /// ```
     pub fn new(spec: &DisturbanceSpec) -> Result<Self, SimError> {
         let mut d = Self {
             components: [(0.0, 0.0, 0.0); RANDOM_COMPONENTS],
@@ -143,6 +179,12 @@ impl Disturbance {
     }
 
     /// d(t) in rad/s.
+    ///
+    /// ```
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec};
+    /// let d = Disturbance::new(&DisturbanceSpec::Constant { value: -0.1 }).unwrap();
+    /// assert_eq!((d.at(0.0), d.at(7.5)), (-0.1, -0.1));
+    /// ```
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         let mut d = self.offset;
@@ -157,6 +199,17 @@ impl Disturbance {
     /// One `sin_cos` pair per sinusoid, then exact angle-addition steps: over the few
     /// points of one sample the round-off stays at a few ulps, and each call starts afresh
     /// from t0, so nothing accumulates along a run.
+    ///
+    /// ```
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec};
+    /// // The three stage times of one RK4 step of 1 ms at t = 2 s.
+    /// let d = Disturbance::new(&DisturbanceSpec::default_for("random").unwrap()).unwrap();
+    /// let mut out = [0.0; 3];
+    /// d.fill(2.0, 0.5e-3, &mut out);
+    /// for (j, x) in out.iter().enumerate() {
+    ///     assert!((x - d.at(2.0 + j as f64 * 0.5e-3)).abs() < 1e-15);
+    /// }
+    /// ```
     #[inline]
     pub fn fill(&self, t0: f64, step: f64, out: &mut [f64]) {
         out.fill(self.offset);
@@ -178,6 +231,15 @@ impl Disturbance {
     }
 
     /// A bound on |d(t)| over all t, rad/s.
+    ///
+    /// ```
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec};
+    /// // The random signal's weights add up to its amplitude: |d| ≤ 0.2 at every t.
+    /// let spec = DisturbanceSpec::Random { amplitude: 0.2, bandwidth: 5.0, seed: 42 };
+    /// let d = Disturbance::new(&spec).unwrap();
+    /// assert_eq!(d.bound(), 0.2);
+    /// assert!((0..2000).all(|i| d.at(i as f64 * 0.01).abs() <= d.bound()));
+    /// ```
     pub fn bound(&self) -> f64 {
         self.bound
     }

@@ -9,6 +9,16 @@ use nswrist_model::ModelError;
 ///
 /// Errors *during* a run are not errors: they end the run with a
 /// [`StopReason`](crate::StopReason).
+///
+/// ```
+/// use nswrist_sim::{Scenario, SimError};
+/// // The paper's start, α = 1 rad, is outside a workspace bound of 0.8 rad (eq. 21).
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.workspace_bound = Some(0.8);
+/// let e = s.validate().unwrap_err();
+/// assert!(matches!(e, SimError::OutsideWorkspace { which: "initial", alpha: 1.0, .. }));
+/// assert_eq!(e.key().as_deref(), Some("initial.euler"));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
@@ -107,6 +117,13 @@ pub enum SimError {
 
 impl SimError {
     /// The dotted scenario key this error is about, when it is about one.
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.sample_time = 0.0;
+    /// assert_eq!(s.validate().unwrap_err().key().as_deref(), Some("sample_time"));
+    /// ```
     pub fn key(&self) -> Option<String> {
         match self {
             Self::Scenario { key, .. } => key.clone(),
@@ -129,6 +146,14 @@ impl SimError {
 /// An error and its causes on one line, `outer: inner: ...`, each cause once (a layer's
 /// message may already quote the error it wraps), newlines folded: the one line the CLI
 /// prints and the Python package raises.
+///
+/// ```
+/// use nswrist_sim::{Scenario, one_line};
+/// let set = [("duration".to_string(), "-1".to_string())];
+/// let (s, source) = Scenario::load("paper-smc", &set).unwrap();
+/// let e = source.locate(s.validate().unwrap_err());
+/// assert_eq!(one_line(&e), "--set duration=-1: `duration` = -1: must be finite and positive");
+/// ```
 pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
     let mut line = String::new();
     let mut cause = Some(e);

@@ -14,6 +14,16 @@ use crate::trace::{Trace, TraceColumns, TraceRow};
 use crate::valid::ValidScenario;
 
 /// What [`Simulation::run`] keeps of the rows.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 0.1;
+/// let (_, none) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let (summary, all) = Simulation::new(&s, Record::Trace).unwrap().run();
+/// assert!(none.rows.is_empty());
+/// assert_eq!((all.rows.len(), summary.samples), (101, 101)); // t = 0, 1 ms, …, 0.1 s
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Record {
     /// The summary only: no row is completed or kept (the Monte Carlo case, the fast
@@ -31,6 +41,17 @@ pub enum Record {
 /// commanded from them (robot plant), are held until the next sample, and the plant is
 /// integrated in between by the exact held-input flow (chain plant, `integrator =
 /// "exact"`) or by `substeps` RK4 steps.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// // The σ-process law (eqs. 19–20) holds u1 = −k·α over each sample of Ts on α̇ = v1,
+/// // so α(k·Ts) = (1 − k·Ts)^k·α(0): k = 0.5, Ts = 1 ms, 500 samples from α = 1.
+/// let mut s = Scenario::builtin("paper-discontinuous").unwrap();
+/// s.duration = 0.5;
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let alpha = summary.final_state.euler[0];
+/// assert!((alpha - (1.0 - 0.5e-3f64).powi(500)).abs() < 1e-12);
+/// ```
 pub struct Simulation {
     scenario: Scenario,
     sample_time: f64,
@@ -74,11 +95,35 @@ impl Simulation {
     ///
     /// # Errors
     /// [`SimError`] naming the key at fault ([`SimError::key`]).
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let s = Scenario::builtin("paper-smc").unwrap();
+    /// assert_eq!(Simulation::new(&s, Record::Summary).unwrap().samples(), 20_000);
+    /// // |z2*| ≤ sin c keeps |β| ≤ c (the Theorem): z2* = 0.9 > sin 1 is refused before
+    /// // the run, naming its key.
+    /// let set = [("controller.z2_star".to_string(), "0.9".to_string())];
+    /// let s = Scenario::load("paper-smc", &set).unwrap().0;
+    /// let e = Simulation::new(&s, Record::Summary).unwrap_err();
+    /// assert_eq!(e.key().as_deref(), Some("controller.z2_star"), "{e}");
+    /// ```
     pub fn new(scenario: &Scenario, record: Record) -> Result<Self, SimError> {
         Ok(Self::from_valid(scenario.validate()?, record))
     }
 
     /// The loop of a validated scenario: assembly only, nothing is checked or built.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// // Validate once, run many times: the same scenario gives the same numbers.
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.duration = 0.2;
+    /// let valid = s.validate().unwrap();
+    /// let (a, _) = Simulation::from_valid(valid.clone(), Record::Summary).run();
+    /// let (b, _) = Simulation::from_valid(valid, Record::Summary).run();
+    /// assert_eq!(a, b);
+    /// assert!(a.final_state.euler[1] > 0.2 && a.final_state.euler[1] < 0.5); // β falls
+    /// ```
     pub fn from_valid(valid: ValidScenario, record: Record) -> Self {
         let s = &valid.scenario;
         Self {
@@ -110,26 +155,74 @@ impl Simulation {
     }
 
     /// The scenario as run: geometry filled in, everything explicit.
+    ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_sim::{Integrator, Record, Scenario, Simulation};
+    /// let s = Scenario::builtin("paper-smc").unwrap();
+    /// assert!(s.geometry.is_none() && s.integrator.is_none());
+    /// let sim = Simulation::new(&s, Record::Summary).unwrap();
+    /// let resolved = sim.resolved_scenario();
+    /// assert_eq!(resolved.geometry, Some(Geometry::default()));
+    /// assert_eq!(resolved.integrator, Some(Integrator::Exact));
+    /// ```
     pub fn resolved_scenario(&self) -> &Scenario {
         &self.scenario
     }
 
     /// The sample index k of the next step.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let mut sim = Simulation::new(&Scenario::builtin("paper-smc").unwrap(), Record::Summary)
+    ///     .unwrap();
+    /// assert_eq!(sim.sample_index(), 0);
+    /// sim.step();
+    /// sim.step();
+    /// assert_eq!(sim.sample_index(), 2); // the next sample is at t = 2 ms
+    /// ```
     pub fn sample_index(&self) -> usize {
         self.k
     }
 
     /// The number of samples after t = 0 that a run to `duration` takes.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.duration = 0.3; // 0.3 / 1e-3 is 299.99999999999994 in floats: still 300 samples
+    /// assert_eq!(Simulation::new(&s, Record::Summary).unwrap().samples(), 300);
+    /// ```
     pub fn samples(&self) -> usize {
         self.samples
     }
 
     /// The columns this run's trace rows carry.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let robot = Scenario::builtin("robot-smc").unwrap();
+    /// let columns = Simulation::new(&robot, Record::Summary).unwrap().columns();
+    /// assert!(columns.robot && columns.staged);
+    /// assert!(columns.header().starts_with("t,alpha,beta,gamma,"));
+    /// assert!(columns.names().any(|n| n == "d1")); // the limb lengths
+    /// ```
     pub fn columns(&self) -> TraceColumns {
         self.columns
     }
 
     /// The true orientation now.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let mut sim = Simulation::new(&Scenario::builtin("paper-smc").unwrap(), Record::Summary)
+    ///     .unwrap();
+    /// assert_eq!(sim.true_orientation().to_array(), [1.0, 0.5, 0.1]);
+    /// sim.step();
+    /// // The exact flow of eq. 16 over 1 ms: α moves by v1·Ts.
+    /// let v1 = sim.last_row().unwrap().v[0];
+    /// assert!((sim.true_orientation().alpha - (1.0 + v1 * 1e-3)).abs() < 1e-15);
+    /// ```
     pub fn true_orientation(&self) -> Euler {
         self.blocks.truth()
     }
@@ -139,6 +232,17 @@ impl Simulation {
     ///
     /// It takes `&mut self` because the row's chain state `z` and disturbance `d(t)` are
     /// computed here, on the first read of each row, and not by `step`.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let mut sim = Simulation::new(&Scenario::builtin("paper-smc").unwrap(), Record::Summary)
+    ///     .unwrap();
+    /// assert!(sim.last_row().is_none());
+    /// sim.step();
+    /// let row = sim.last_row().unwrap();
+    /// // The row of t = 0: the start, its chain state z2 = sin β (eq. 17), d(0) = 0.
+    /// assert_eq!((row.t, row.z[1], row.disturbance), (0.0, 0.5f64.sin(), 0.0));
+    /// ```
     pub fn last_row(&mut self) -> Option<&TraceRow> {
         if !self.fresh_row {
             return None;
@@ -163,6 +267,20 @@ impl Simulation {
 
     /// Take the sample at t = k·Ts, in the order of the block diagram: truth, sensor and
     /// estimator, controller, rate command and actuators, then the plant over [t, t + Ts].
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation, Step, StopReason};
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.duration = 0.003; // three samples of 1 ms after t = 0
+    /// let mut sim = Simulation::new(&s, Record::Summary).unwrap();
+    /// let mut advanced = 0;
+    /// while let Step::Advanced = sim.step() {
+    ///     advanced += 1;
+    /// }
+    /// assert_eq!(advanced, 3);
+    /// // Once stopped, every call says why.
+    /// assert_eq!(sim.step(), Step::Stopped(StopReason::DurationReached));
+    /// ```
     pub fn step(&mut self) -> Step {
         if let Some(step) = self.step_unsampled() {
             return step;
@@ -356,6 +474,19 @@ impl Simulation {
 
     /// Run to the end and return the summary and the trace (empty unless
     /// [`Record::Trace`]).
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// // Section VI: sliding mode from (1, 0.5, 0.1). In stage S1 β goes to
+    /// // arcsin z2* = arcsin 0.2 ≈ 0.201 rad in about 0.3 s, where stage S2 begins.
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.duration = 0.5;
+    /// let (summary, trace) = Simulation::new(&s, Record::Trace).unwrap().run();
+    /// let s2 = summary.metrics.stages.iter().find(|e| e.stage == 2).unwrap();
+    /// assert!(s2.t > 0.2 && s2.t < 0.35, "S2 at {} s", s2.t);
+    /// let beta = trace.at(0.4).unwrap().euler[1];
+    /// assert!((beta - 0.2f64.asin()).abs() < 0.01);
+    /// ```
     pub fn run(mut self) -> (RunSummary, Trace) {
         let mut trace = Trace {
             rows: Vec::new(),
@@ -389,6 +520,23 @@ impl Simulation {
     ///
     /// # Errors
     /// The first error of `sink`, which ends the run there.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.duration = 0.5;
+    /// // The largest |β| of the rows as they stream, against the summary's.
+    /// let mut max_beta = 0.0f64;
+    /// let summary = Simulation::new(&s, Record::Summary).unwrap().run_with(|row| {
+    ///     max_beta = max_beta.max(row.euler[1].abs());
+    ///     Ok::<(), ()>(())
+    /// });
+    /// assert_eq!(max_beta, summary.unwrap().metrics.max_abs_beta);
+    /// // A sink's error ends the run there.
+    /// let sim = Simulation::new(&s, Record::Summary).unwrap();
+    /// let ended = sim.run_with(|row| if row.t >= 0.1 { Err(row.t) } else { Ok(()) });
+    /// assert!(matches!(ended, Err(t) if (t - 0.1).abs() < 1e-12));
+    /// ```
     pub fn run_with<E>(
         mut self,
         mut sink: impl FnMut(&TraceRow) -> Result<(), E>,

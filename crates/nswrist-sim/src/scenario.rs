@@ -48,6 +48,16 @@ pub enum Integrator {
 
 impl Integrator {
     /// The integrator a plant uses when the scenario names none.
+    ///
+    /// ```
+    /// use nswrist_sim::{Integrator, PlantKind, Simulation, Record, Scenario};
+    /// assert_eq!(Integrator::default_for(PlantKind::Chain), Integrator::Exact);
+    /// assert_eq!(Integrator::default_for(PlantKind::Robot), Integrator::Rk4);
+    /// // A run resolves it.
+    /// let s = Scenario::builtin("robot-smc").unwrap();
+    /// let sim = Simulation::new(&s, Record::Summary).unwrap();
+    /// assert_eq!(sim.resolved_scenario().integrator, Some(Integrator::Rk4));
+    /// ```
     pub fn default_for(plant: PlantKind) -> Self {
         match plant {
             PlantKind::Chain => Self::Exact,
@@ -99,6 +109,12 @@ pub struct Pose {
 
 impl Pose {
     /// As [`Euler`].
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let q = Scenario::builtin("paper-smc").unwrap().initial.to_euler();
+    /// assert_eq!((q.alpha, q.beta, q.gamma), (1.0, 0.5, 0.1)); // Section VI's start
+    /// ```
     pub fn to_euler(self) -> Euler {
         Euler::from_array(self.euler)
     }
@@ -148,6 +164,27 @@ fn check_params(kind: &str, params: &str) -> Option<toml::de::Error> {
 }
 
 /// A whole run: what the file says, after parsing; [`Scenario::validate`] checks it.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// // The σ-process law (eqs. 19–20, k = 0.5) from the paper's start, for 0.5 s at 1 kHz.
+/// let text = r#"
+/// name = "sigma"
+/// duration = 0.5
+/// sample_time = 1e-3
+/// [initial]
+/// euler = [1.0, 0.5, 0.1]
+/// [controller]
+/// kind = "discontinuous"
+/// k = 0.5
+/// poles = [-1.0, -2.0]
+/// "#;
+/// let scenario = Scenario::from_toml_str(text, "sigma.toml", &[]).unwrap();
+/// let (summary, _) = Simulation::new(&scenario, Record::Summary).unwrap().run();
+/// // u1 = −k·α held over each sample: α(k·Ts) = (1 − k·Ts)^k·α(0).
+/// let alpha = summary.final_state.euler[0];
+/// assert!((alpha - (1.0 - 0.5e-3f64).powi(500)).abs() < 1e-12);
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -292,6 +329,19 @@ impl Scenario {
     ///
     /// # Errors
     /// [`SimError::UnknownScenario`] listing the names that exist.
+    ///
+    /// ```
+    /// use nswrist_sim::{BUILTIN, ControllerSpec, Scenario, SimError};
+    /// // Section VI's sliding-mode gains: c = 1, z2* = 0.2, k1 = 20, k2 = 2, k3 = k4 = 1.
+    /// let s = Scenario::builtin("paper-smc").unwrap();
+    /// assert_eq!((s.initial.euler, s.sample_time), ([1.0, 0.5, 0.1], 1e-3));
+    /// assert!(matches!(s.controller, ControllerSpec::HierarchicalSmc(_)));
+    /// assert!(BUILTIN.iter().all(|(name, _, _)| Scenario::builtin(name).is_ok()));
+    /// let Err(SimError::UnknownScenario { known, .. }) = Scenario::builtin("paper") else {
+    ///     panic!("a name that is not built in")
+    /// };
+    /// assert!(known.contains("paper-smc"));
+    /// ```
     pub fn builtin(name: &str) -> Result<Self, SimError> {
         let (_, _, text) = BUILTIN.iter().find(|(n, _, _)| *n == name).ok_or_else(|| {
             SimError::UnknownScenario {
@@ -314,6 +364,17 @@ impl Scenario {
     /// [`SimError::Input`] (not a regular file, too large, not UTF-8, unreadable),
     /// [`SimError::ScenarioFileMissing`] (a path ending in `.toml` or holding a `/`),
     /// [`SimError::UnknownScenario`], or an error of [`Scenario::parse`].
+    ///
+    /// ```
+    /// use nswrist_sim::{Scenario, SimError};
+    /// // No file of that name here: a built-in name, with a `--set` on top.
+    /// let set = [("controller.k1".to_string(), "10".to_string())];
+    /// let (s, source) = Scenario::load("paper-smc", &set).unwrap();
+    /// assert_eq!(s.duration, 20.0);
+    /// assert_eq!(source.override_of("controller.k1"), Some(&set[0]));
+    /// let missing = Scenario::load("no/such/run.toml", &[]);
+    /// assert!(matches!(missing, Err(SimError::ScenarioFileMissing { .. })));
+    /// ```
     pub fn load(
         spec: &str,
         overrides: &[(String, String)],
@@ -339,6 +400,23 @@ impl Scenario {
     ///
     /// # Errors
     /// As [`Scenario::parse`].
+    ///
+    /// ```
+    /// use nswrist_sim::{Scenario, SimError};
+    /// let text = "name = \"x\"\nduration = 1.0\nsample_time = 1e-3\n\
+    ///             [initial]\neuler = [1.0, 0.5, 0.1]\n\
+    ///             [controller]\nkind = \"sigma-process\"\n";
+    /// // An unknown law is refused at its key and line.
+    /// let Err(SimError::Scenario { line, key, .. }) = Scenario::from_toml_str(text, "x.toml", &[])
+    /// else {
+    ///     panic!("`sigma-process` is not a controller kind")
+    /// };
+    /// assert_eq!((line, key.as_deref()), (Some(7), Some("controller.kind")));
+    /// // The law of eqs. 19–20 is `discontinuous`.
+    /// let law = "discontinuous\"\nk = 0.5\npoles = [-1.0, -2.0]";
+    /// let text = text.replace("sigma-process\"", law);
+    /// assert_eq!(Scenario::from_toml_str(&text, "x.toml", &[]).unwrap().duration, 1.0);
+    /// ```
     pub fn from_toml_str(
         text: &str,
         origin: &str,
@@ -360,6 +438,18 @@ impl Scenario {
     /// # Errors
     /// [`SimError::Scenario`] with the line and the dotted key when the file is at fault,
     /// or naming the `--set` override.
+    ///
+    /// ```
+    /// use nswrist_sim::{BUILTIN, Scenario, one_line};
+    /// let (_, _, text) = BUILTIN[0]; // paper-smc
+    /// let set = [("controller.k1".to_string(), "-20".to_string())];
+    /// let (scenario, source) = Scenario::parse(text, "paper-smc", &set).unwrap();
+    /// assert_eq!(source.line_of("controller.k2"), Some(20));
+    /// // A negative gain parses, and the check after it is placed at the `--set`.
+    /// let e = source.locate(scenario.validate().unwrap_err());
+    /// assert_eq!(e.key().as_deref(), Some("controller.k1"));
+    /// assert!(one_line(&e).starts_with("--set controller.k1=-20: "), "{}", one_line(&e));
+    /// ```
     pub fn parse(
         text: &str,
         origin: &str,
@@ -434,6 +524,13 @@ impl Scenario {
     ///
     /// # Errors
     /// [`SimError::Scenario`] if a value cannot be written as TOML (non-finite numbers).
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let s = Scenario::builtin("robot-smc").unwrap();
+    /// let text = s.to_toml_string().unwrap();
+    /// assert_eq!(Scenario::from_toml_str(&text, "robot-smc", &[]).unwrap(), s);
+    /// ```
     pub fn to_toml_string(&self) -> Result<String, SimError> {
         toml::to_string(self).map_err(|e| SimError::Scenario {
             origin: self.name.clone(),
@@ -452,6 +549,17 @@ impl Scenario {
     /// # Errors
     /// [`SimError::InvalidSetting`] naming the first key that differs from its default and
     /// why it is not read.
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// // Sensor noise on the chain plant, whose controller reads the true state.
+    /// let set = [("sensor.noise_std".to_string(), "1e-5".to_string())];
+    /// let s = Scenario::load("paper-smc", &set).unwrap().0;
+    /// let e = s.check_unused_keys().unwrap_err();
+    /// assert_eq!(e.key().as_deref(), Some("sensor.noise_std"));
+    /// // On the robot plant it is read.
+    /// assert!(Scenario::load("robot-smc", &set).unwrap().0.check_unused_keys().is_ok());
+    /// ```
     pub fn check_unused_keys(&self) -> Result<(), SimError> {
         let refuse = |parameter: String, value: String, reason: String| {
             Err(SimError::InvalidSetting {
@@ -535,6 +643,14 @@ impl Scenario {
 
     /// The workspace bound in force: `workspace_bound`, else the controller's `c`, else
     /// [`DEFAULT_WORKSPACE_BOUND`].
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// assert_eq!(s.effective_workspace_bound(), 1.0); // the Theorem's c
+    /// s.workspace_bound = Some(1.2);
+    /// assert_eq!(s.effective_workspace_bound(), 1.2);
+    /// ```
     pub fn effective_workspace_bound(&self) -> f64 {
         self.workspace_bound
             .or(self.controller.workspace_bound())

@@ -8,6 +8,15 @@ use std::ops::Range;
 use crate::SimError;
 
 /// The origin of every key of one parsed scenario: a line of its text, or an override.
+///
+/// ```
+/// use nswrist_sim::{BUILTIN, Scenario};
+/// let (_, _, text) = BUILTIN[0]; // paper-smc
+/// let (s, source) = Scenario::parse(text, "paper-smc.toml", &[]).unwrap();
+/// s.validate().unwrap();
+/// assert_eq!(source.origin(), "paper-smc.toml");
+/// assert_eq!(source.line_of("controller.z2_star"), Some(18));
+/// ```
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ScenarioSource {
     origin: String,
@@ -40,11 +49,25 @@ impl ScenarioSource {
     }
 
     /// The file or scenario name.
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// assert_eq!(Scenario::load("robot-smc", &[]).unwrap().1.origin(), "robot-smc");
+    /// ```
     pub fn origin(&self) -> &str {
         &self.origin
     }
 
     /// The line of `key` in the text, or of its nearest enclosing table.
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let source = Scenario::load("paper-smc", &[]).unwrap().1;
+    /// assert_eq!(source.line_of("duration"), Some(4));
+    /// // A key the file does not write is placed at its table, `[controller]`.
+    /// assert_eq!(source.line_of("controller.z2_band"), source.line_of("controller"));
+    /// assert_eq!(source.line_of("controller"), Some(15));
+    /// ```
     pub fn line_of(&self, key: &str) -> Option<usize> {
         let mut k = key;
         loop {
@@ -56,6 +79,18 @@ impl ScenarioSource {
     }
 
     /// The override that set `key` (or a table holding it), if any: the last one wins.
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let set = [
+    ///     ("controller.k1".to_string(), "10".to_string()),
+    ///     ("controller.k1".to_string(), "15".to_string()),
+    /// ];
+    /// let (s, source) = Scenario::load("paper-smc", &set).unwrap();
+    /// assert_eq!(source.override_of("controller.k1"), Some(&set[1]));
+    /// assert_eq!(source.override_of("controller.k2"), None);
+    /// assert!(toml::to_string(&s.controller).unwrap().contains("k1 = 15.0"));
+    /// ```
     pub fn override_of(&self, key: &str) -> Option<&(String, String)> {
         self.overrides.iter().rev().find(|(k, _)| {
             key == k
@@ -68,6 +103,15 @@ impl ScenarioSource {
     /// The override to blame for an error at `key`: the one that set it or a table
     /// holding it ([`Self::override_of`]), else, for a key the text does not hold, the
     /// one that created it (`--set a.b.c=1` creates the table `a`).
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// // `[plan]` is not in the file: the `--set` that created it is to blame for it.
+    /// let set = [("plan.duration".to_string(), "6.0".to_string())];
+    /// let source = Scenario::load("paper-smc", &set).unwrap().1;
+    /// assert_eq!(source.override_at("plan"), Some(&set[0]));
+    /// assert_eq!(source.override_of("plan"), None);
+    /// ```
     pub fn override_at(&self, key: &str) -> Option<&(String, String)> {
         self.override_of(key).or_else(|| {
             if self.lines.iter().any(|(name, _)| name == key) {
@@ -83,6 +127,19 @@ impl ScenarioSource {
     /// `e` with the place of the value at fault: `--set key=value` when an override set
     /// it, else `file:line`. Errors that already carry a place, or name no key, are
     /// returned as they are.
+    ///
+    /// ```
+    /// use nswrist_sim::{Scenario, SimError};
+    /// // k3 must exceed the disturbance bound; -1 is refused at the line of `k3`.
+    /// let text = Scenario::builtin("paper-smc").unwrap().to_toml_string().unwrap();
+    /// let text = text.replace("k3 = 1.0", "k3 = -1.0");
+    /// let (s, source) = Scenario::parse(&text, "smc.toml", &[]).unwrap();
+    /// let SimError::Located { origin, line, .. } = source.locate(s.validate().unwrap_err())
+    /// else {
+    ///     panic!("a located error")
+    /// };
+    /// assert_eq!((origin.as_str(), line), ("smc.toml", source.line_of("controller.k3")));
+    /// ```
     pub fn locate(&self, e: SimError) -> SimError {
         if matches!(e, SimError::Scenario { .. } | SimError::Located { .. }) {
             return e;

@@ -14,6 +14,17 @@ use crate::scenario::PlantKind;
 pub const WORKSPACE_TOLERANCE: f64 = 1e-6;
 
 /// Why a run stopped.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation, StopReason};
+/// // A band of 1.1 rad holds every error of the paper's start: with `stop`, the run
+/// // ends once it has held for 50 ms, long before its 20 s.
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// (s.convergence.tolerance, s.convergence.hold, s.convergence.stop) = (1.1, 0.05, true);
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// assert_eq!(summary.stop_reason, StopReason::Converged);
+/// assert!((summary.t_end - 0.05).abs() < 1e-12);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
@@ -37,6 +48,15 @@ pub enum StopReason {
 
 impl StopReason {
     /// The kebab-case name used in files.
+    ///
+    /// ```
+    /// use nswrist_sim::StopReason;
+    /// // The same name as the summary's JSON.
+    /// use StopReason::{DurationReached, LeftWorkspace, SolverFailed};
+    /// for r in [DurationReached, LeftWorkspace, SolverFailed] {
+    ///     assert_eq!(serde_json::to_string(&r).unwrap(), format!("\"{}\"", r.as_str()));
+    /// }
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             Self::DurationReached => "duration-reached",
@@ -59,6 +79,15 @@ pub(crate) fn outside_detail(alpha: f64, beta: f64, bound: f64) -> String {
 }
 
 /// What one call of [`Simulation::step`](crate::Simulation::step) did.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation, Step, StopReason};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 1e-3; // one sample after t = 0
+/// let mut sim = Simulation::new(&s, Record::Summary).unwrap();
+/// assert_eq!(sim.step(), Step::Advanced);
+/// assert_eq!(sim.step(), Step::Stopped(StopReason::DurationReached));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Step {
     /// One sample was taken and the plant advanced to the next.
@@ -68,6 +97,18 @@ pub enum Step {
 }
 
 /// The outcome of a whole run.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation, StopReason};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 0.25;
+/// let (r, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// assert_eq!((r.stop_reason, r.samples, r.t_end), (StopReason::DurationReached, 251, 0.25));
+/// // The goal is home: the final error is the final state.
+/// assert_eq!(r.final_state.error, r.final_state.euler);
+/// // |α(T) − α(0)| ≤ ∫|v1| dt ≤ the control effort (α̇ = v1, eq. 16).
+/// assert!(r.metrics.control_effort >= (r.final_state.euler[0] - 1.0).abs());
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunSummary {
     /// The scenario name.
@@ -98,6 +139,20 @@ pub struct RunSummary {
 }
 
 /// The work of the continuous mode's adaptive integrator over a run.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// let set = [
+///     ("mode".to_string(), "continuous".to_string()),
+///     ("duration".to_string(), "0.5".to_string()),
+/// ];
+/// let s = Scenario::load("paper-discontinuous", &set).unwrap().0;
+/// let (r, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let work = r.ode.unwrap();
+/// assert!(work.accepted > 0 && work.rhs > 11 * work.accepted);
+/// // u1 = −k·α in continuous time: α(t) = e^(−k t) with k = 0.5.
+/// assert!((r.final_state.euler[0] - (-0.25f64).exp()).abs() < 1e-7);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct OdeSummary {
     /// Right-hand-side evaluations (each one controller evaluation).
@@ -109,6 +164,17 @@ pub struct OdeSummary {
 }
 
 /// The state at the end of a run.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// // On the robot plant the controller reads the incremental FK's estimate (eqs. 6–7),
+/// // which stays within a microradian of the truth over 0.2 s of ideal sensors.
+/// let mut s = Scenario::builtin("robot-smc").unwrap();
+/// s.duration = 0.2;
+/// let (r, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let (truth, estimate) = (r.final_state.euler, r.final_state.estimate.unwrap());
+/// assert!(truth.iter().zip(estimate).all(|(t, e)| (t - e).abs() < 1e-6));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FinalState {
     /// True (α, β, γ), rad.
