@@ -7,6 +7,16 @@ use nswrist_model::ModelError;
 ///
 /// Every variant names the parameter or the quantity at fault; only a refused request
 /// carries a formatted string (its reason, with the values).
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{PlanError, PlanLimits, Planner};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// // The paper's move needs more than 1.1 s at |v1| ≤ 1 rad/s, |v̇1| ≤ 10 rad/s².
+/// let e = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 1.0).unwrap_err();
+/// assert!(matches!(e, PlanError::TooShort { duration: 1.0, shortest, .. } if shortest > 1.1));
+/// assert!(e.to_string().contains("the shortest feasible duration is"), "{e}");
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {

@@ -12,6 +12,15 @@ use crate::sweep::Sweep;
 /// The stroke and the speed limit of both limbs, with the joints they act between.
 ///
 /// Copied out of a [`Geometry`] so that a [`Planner`](crate::Planner) stays `Copy`.
+///
+/// ```
+/// use nswrist_geometry::Geometry;
+/// use nswrist_plan::{LimbLimits, PlanError};
+/// let limbs = LimbLimits::new(&Geometry::default(), [0.15, 0.6], 0.05).unwrap();
+/// assert_eq!((limbs.stroke(), limbs.speed_max()), ([0.15, 0.6], 0.05));
+/// let e = LimbLimits::new(&Geometry::default(), [0.6, 0.15], 0.05).unwrap_err();
+/// assert!(matches!(e, PlanError::InvalidParameter { parameter: "stroke_max", .. }));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LimbLimits {
     base: [Vector3<f64>; 2],
@@ -70,6 +79,23 @@ impl LimbLimits {
 
     /// Limb lengths d_i = |R·B_i − A_i| (eq. 5) and rates
     /// ḋ_i = (R·B_i − A_i)·(ω × R·B_i)/d_i, ω the base-frame angular velocity (eqs. 12, 15).
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{LimbLimits, PlanLimits, Planner};
+    /// let limbs = LimbLimits::new(&Geometry::default(), [0.15, 0.6], 0.05).unwrap();
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // ḋ against a central difference of the lengths (eq. 5) along the plan.
+    /// let (t, h) = (2.0, 1e-6);
+    /// let (d_plus, _) = limbs.at(&plan.sample(t + h));
+    /// let (d_minus, _) = limbs.at(&plan.sample(t - h));
+    /// let (_, d_dot) = limbs.at(&plan.sample(t));
+    /// assert!((d_dot[0] - (d_plus[0] - d_minus[0]) / (2.0 * h)).abs() < 1e-8);
+    /// // At rest at the end: the home lengths √0.125 m, not moving.
+    /// let (d, d_dot) = limbs.at(&plan.sample(6.0));
+    /// assert!((d[1] - 0.125f64.sqrt()).abs() < 1e-12 && d_dot == [0.0, 0.0]);
+    /// ```
     pub fn at(&self, r: &Reference) -> ([f64; 2], [f64; 2]) {
         let rot = r.euler.rotation();
         let w = angular_velocity(&r.euler, r.v);

@@ -26,6 +26,13 @@ pub enum Objective {
 
 impl Objective {
     /// The name used in files and on the command line.
+    ///
+    /// ```
+    /// use nswrist_plan::Objective;
+    /// for o in [Objective::Feasible, Objective::Energy, Objective::Time] {
+    ///     assert_eq!(toml::Value::try_from(o).unwrap().as_str(), Some(o.name()));
+    /// }
+    /// ```
     pub const fn name(self) -> &'static str {
         match self {
             Self::Feasible => "feasible",
@@ -251,6 +258,18 @@ impl Planner {
     /// # Errors
     /// As [`Self::plan`]: for [`Objective::Energy`], [`PlanError::TooShort`] when `duration`
     /// is below the feasible plan's shortest duration (its initial guess).
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{Objective, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(0.5, 0.2, 0.05), Euler::ZERO);
+    /// // The least-time plan lies between the bound of α alone, 0.5 + 0.1 s, and the
+    /// // feasible family's shortest.
+    /// let fast = planner.solve(&q0, &home, 1.0, Objective::Time).unwrap();
+    /// let feasible = planner.shortest_duration(&q0, &home).unwrap();
+    /// assert!(fast.duration() >= 0.6 && fast.duration() <= feasible);
+    /// ```
     pub fn solve(
         &self,
         start: &Euler,

@@ -12,6 +12,17 @@ use crate::{Objective, PlanLimits};
 pub const MAX_SWEEPS: usize = 8;
 
 /// The reference at one instant: state, inputs and their rates, in both coordinates.
+///
+/// ```
+/// # use nswrist_geometry::Euler;
+/// # use nswrist_plan::{PlanLimits, Planner};
+/// # let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// let r = plan.sample(2.0);
+/// // Both coordinates agree: z2 = sin β, u1 = v1, u2 = cos β·v2 (eq. 17).
+/// assert!((r.z.z2 - r.euler.beta.sin()).abs() < 1e-15 && r.u.u1 == r.v.v1);
+/// assert!((r.u.u2 - r.euler.beta.cos() * r.v.v2).abs() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Reference {
     /// The time, s.
@@ -54,6 +65,17 @@ impl Reference {
 }
 
 /// The largest values along a plan (sampled densely at construction).
+///
+/// ```
+/// # use nswrist_geometry::Euler;
+/// # use nswrist_plan::{PlanLimits, Planner};
+/// # let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// let p = plan.peaks();
+/// // No sample of a fine grid exceeds them (to the plan's own tolerance).
+/// let worst = (0..=6000).map(|k| plan.sample(k as f64 * 1e-3).v.v1.abs()).fold(0.0, f64::max);
+/// assert!(worst <= p.v1 * (1.0 + 1e-9) && p.v1 <= 1.0 && p.alpha <= 1.0);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct PlanPeaks {
     /// max |α|, rad.
@@ -76,6 +98,18 @@ pub struct PlanPeaks {
 /// [`Planner::solve`](crate::Planner::solve) (any [`Objective`]); evaluated in closed form by
 /// [`Plan::sample`] (no allocation, no search beyond the ≤ [`MAX_SWEEPS`] sweeps).
 /// Before t = 0 it rests at the start, after t = [`Plan::duration`] at the goal.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{PlanLimits, Planner};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// // The nonholonomic constraint γ̇ = sin β·α̇ (eq. 16) by a central difference.
+/// let (t, h) = (2.5, 1e-5);
+/// let dgamma = (plan.sample(t + h).euler.gamma - plan.sample(t - h).euler.gamma) / (2.0 * h);
+/// let r = plan.sample(t);
+/// assert!((dgamma - r.euler.beta.sin() * r.v.v1).abs() < 1e-8);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Plan {
     pub(crate) start: ChainState,
@@ -94,42 +128,130 @@ pub struct Plan {
 
 impl Plan {
     /// The planned duration T, s.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// assert_eq!(plan.duration(), 6.0);
+    /// assert_eq!(plan.sample(6.0).euler.to_array(), [0.0, 0.0, 0.0]);
+    /// ```
     pub const fn duration(&self) -> f64 {
         self.duration
     }
 
     /// The shortest duration of this path under the limits, s (≤ [`Self::duration`]).
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// let shortest = plan.shortest_duration();
+    /// assert!(shortest > plan.lower_bound_duration() && shortest <= 6.0);
+    /// let q0 = Euler::new(1.0, 0.5, 0.1);
+    /// assert!(planner.plan(&q0, &Euler::ZERO, shortest).is_ok());
+    /// assert!(planner.plan(&q0, &Euler::ZERO, 0.99 * shortest).is_err());
+    /// ```
     pub const fn shortest_duration(&self) -> f64 {
         self.shortest
     }
 
     /// The limits the plan respects.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// assert_eq!(plan.limits(), &PlanLimits::default());
+    /// assert!(plan.peaks().v2 <= plan.limits().v2_max);
+    /// ```
     pub const fn limits(&self) -> &PlanLimits {
         &self.limits
     }
 
     /// The sweeps of α, in time order (empty when start = goal).
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // α falls monotonically from 1 to 0: one sweep, over the whole 6 s.
+    /// let sweeps = plan.sweeps();
+    /// assert_eq!(sweeps.len(), 1);
+    /// assert_eq!((sweeps[0].alpha0, sweeps[0].delta, sweeps[0].duration), (1.0, -1.0, 6.0));
+    /// ```
     pub fn sweeps(&self) -> &[Sweep] {
         &self.sweeps[..self.count]
     }
 
     /// The start in chain coordinates.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// assert_eq!(plan.start().to_array(), [1.0, 0.5f64.sin(), 0.1]); // eq. 17
+    /// ```
     pub const fn start(&self) -> ChainState {
         self.start
     }
 
     /// The goal in chain coordinates.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// assert_eq!(plan.goal(), nswrist_model::ChainState::ZERO);
+    /// assert_eq!(plan.sample(7.0).z, plan.goal()); // at rest after T
+    /// ```
     pub const fn goal(&self) -> ChainState {
         self.goal
     }
 
     /// The largest |α|, |β|, |v1|, |v2| along the plan.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // The largest |β| is at least the start's 0.5 rad, and within c = 1.
+    /// assert!(plan.peaks().beta >= 0.5 && plan.peaks().beta <= 1.0);
+    /// ```
     pub const fn peaks(&self) -> &PlanPeaks {
         &self.peaks
     }
 
     /// The reference at time `t` (s); at rest at the start for t ≤ 0 and at the goal for
     /// t ≥ T. Closed form: O([`MAX_SWEEPS`]), no allocation.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // ż3 = z2·u1 (eq. 18) by a central difference, and rest at both ends.
+    /// let (t, h) = (2.0, 1e-5);
+    /// let dz3 = (plan.sample(t + h).z.z3 - plan.sample(t - h).z.z3) / (2.0 * h);
+    /// let r = plan.sample(t);
+    /// assert!((dz3 - r.z.z2 * r.u.u1).abs() < 1e-8);
+    /// assert_eq!((plan.sample(-1.0).u.u1, plan.sample(6.0).u.u2), (0.0, 0.0));
+    /// ```
     pub fn sample(&self, t: f64) -> Reference {
         if self.count == 0 || t.is_nan() || t <= 0.0 {
             return Reference::at_rest(t, self.start);
@@ -146,23 +268,66 @@ impl Plan {
     }
 
     /// The objective the plan was made for.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// assert_eq!(plan.objective().name(), "feasible");
+    /// ```
     pub const fn objective(&self) -> Objective {
         self.objective
     }
 
     /// Iterations of the optimiser (Nelder–Mead steps summed over the sweeps); 0 for a
     /// [`Objective::Feasible`] plan.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{Objective, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, q1) = (Euler::new(0.5, 0.2, 0.05), Euler::ZERO);
+    /// assert_eq!(planner.plan(&q0, &q1, 3.0).unwrap().iterations(), 0);
+    /// assert!(planner.solve(&q0, &q1, 3.0, Objective::Time).unwrap().iterations() > 0);
+    /// ```
     pub const fn iterations(&self) -> usize {
         self.iterations
     }
 
     /// A valid lower bound on the duration of any motion from the start to the goal under
     /// the limits, s: the rate- and acceleration-limited motion of α alone, and of β alone.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // α must move by 1 rad at |α̇| ≤ 1 rad/s, |α̈| ≤ 10 rad/s²: at least
+    /// // 1/1 + 1/10 = 1.1 s (accelerate, coast, brake).
+    /// assert!((plan.lower_bound_duration() - 1.1).abs() < 1e-9);
+    /// ```
     pub const fn lower_bound_duration(&self) -> f64 {
         self.lower_bound
     }
 
     /// ∫₀ᵀ (v1² + v2²) dt, rad²/s.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // Section VI's move, (1, 0.5, 0.1) to home, in 6 s.
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // Cauchy–Schwarz: ∫v² ≥ (∫v)²/T, so at least (Δα² + Δβ²)/T = 1.25/6.
+    /// assert!(plan.energy() >= 1.25 / 6.0);
+    /// // Against the trapezoid rule on a 1 ms grid.
+    /// let v2 = |k: i32| { let v = plan.sample(k as f64 * 1e-3).v; v.v1 * v.v1 + v.v2 * v.v2 };
+    /// let trapezoid: f64 = (0..6000).map(|k| 0.5e-3 * (v2(k) + v2(k + 1))).sum();
+    /// assert!((trapezoid - plan.energy()).abs() < 1e-6 * plan.energy());
+    /// ```
     pub const fn energy(&self) -> f64 {
         self.energy
     }

@@ -27,6 +27,13 @@ const SAME_POSE: f64 = 1e-12;
 /// `a1_max`, `a2_max`, `margin`).
 ///
 /// Defaults: c = 1 rad (the paper's), |v1|, |v2| ≤ 1 rad/s, |v̇1|, |v̇2| ≤ 10 rad/s².
+///
+/// ```
+/// use nswrist_plan::PlanLimits;
+/// let l: PlanLimits = toml::from_str("v1_max = 0.5\nmargin = 0.02").unwrap();
+/// assert_eq!((l.c, l.v1_max, l.v2_max, l.margin), (1.0, 0.5, 1.0, 0.02));
+/// assert!(toml::from_str::<PlanLimits>("v_max = 0.5").is_err()); // unknown key
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlanLimits {
@@ -68,6 +75,16 @@ pub const DEFAULT_ACCEL: f64 = 10.0;
 
 /// A `[plan]` table of a scenario: the duration, the limits and the objective. The start and
 /// the goal are the scenario's `[initial]` and `[goal]`.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::PlanSpec;
+/// // The `[plan]` of the plan-track scenario: 6 s, the default limits.
+/// let spec: PlanSpec = toml::from_str("duration = 6.0").unwrap();
+/// let plan = spec.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO).unwrap();
+/// assert_eq!(plan.duration(), 6.0);
+/// assert!(plan.peaks().v1 <= spec.v1_max);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanSpec {
@@ -116,6 +133,12 @@ fn default_rate() -> f64 {
 
 impl PlanSpec {
     /// The limits of this table.
+    ///
+    /// ```
+    /// use nswrist_plan::{PlanLimits, PlanSpec};
+    /// let spec: PlanSpec = toml::from_str("duration = 6.0\nv2_max = 0.5").unwrap();
+    /// assert_eq!(spec.limits(), PlanLimits { v2_max: 0.5, ..PlanLimits::default() });
+    /// ```
     pub const fn limits(&self) -> PlanLimits {
         PlanLimits {
             c: self.c,
@@ -131,6 +154,16 @@ impl PlanSpec {
     ///
     /// # Errors
     /// As [`Planner::new`] and [`Planner::solve`].
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{PlanError, PlanSpec};
+    /// // 1 s is too short for the paper's move at |v1| ≤ 1 rad/s (α alone needs 1.1 s).
+    /// let spec: PlanSpec = toml::from_str("duration = 1.0").unwrap();
+    /// let e = spec.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO).unwrap_err();
+    /// let PlanError::TooShort { shortest, .. } = e else { panic!("{e}") };
+    /// assert!(shortest > 1.1);
+    /// ```
     pub fn plan(&self, start: &Euler, goal: &Euler) -> Result<Plan, PlanError> {
         Planner::new(self.limits())?.solve(start, goal, self.duration, self.objective)
     }
@@ -182,6 +215,18 @@ impl Knots {
 /// candidate's sweeps, each lasting its own shortest duration. Planning from it at any
 /// duration ([`Self::plan`], [`Self::solve`]) repeats no search, and gives what the
 /// planner's own [`Planner::plan`] and [`Planner::solve`] give.
+///
+/// ```
+/// # use nswrist_geometry::Euler;
+/// # use nswrist_plan::{PlanLimits, Planner};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO); // Section VI's move
+/// let path = planner.path(&q0, &home).unwrap();
+/// // One search, any duration: the plans of the planner, bit for bit.
+/// for t in [2.0, 6.0, 20.0] {
+///     assert_eq!(path.plan(t).unwrap(), planner.plan(&q0, &home, t).unwrap());
+/// }
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Path {
     pub(crate) planner: Planner,
@@ -207,11 +252,31 @@ pub(crate) fn check_duration(duration: f64) -> Result<(), PlanError> {
 
 impl Path {
     /// The planner that searched this path.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO); // Section VI's move
+    /// assert_eq!(planner.path(&q0, &home).unwrap().planner(), &planner);
+    /// ```
     pub const fn planner(&self) -> &Planner {
         &self.planner
     }
 
     /// The shortest duration T* (s) of the path under the limits; 0 when start = goal.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO); // Section VI's move
+    /// // One quintic sweep of Δα = 1 rad: peak |α̇| = 15/8 rad/s per second of sweep, so
+    /// // at |v1| ≤ 1 rad/s it takes at least 15/8 s.
+    /// let shortest = planner.path(&q0, &home).unwrap().shortest_duration();
+    /// assert!(shortest >= 15.0 / 8.0 - 1e-12);
+    /// assert_eq!(planner.path(&home, &home).unwrap().shortest_duration(), 0.0);
+    /// ```
     pub fn shortest_duration(&self) -> f64 {
         self.timed.map_or(0.0, |(_, _, shortest)| shortest)
     }
@@ -222,6 +287,18 @@ impl Path {
     /// # Errors
     /// As [`Planner::plan`], except the errors of the search ([`PlanError::OutsideWorkspace`],
     /// [`PlanError::NoPath`]), which [`Planner::path`] reported.
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO); // Section VI's move
+    /// let path = planner.path(&q0, &home).unwrap();
+    /// // Stretching a plan k times divides its rates by k.
+    /// let (fast, slow) = (path.plan(2.0).unwrap(), path.plan(6.0).unwrap());
+    /// assert!((fast.peaks().v1 - 3.0 * slow.peaks().v1).abs() < 1e-9);
+    /// assert!(path.plan(0.5).is_err()); // below T*
+    /// ```
     pub fn plan(&self, duration: f64) -> Result<Plan, PlanError> {
         check_duration(duration)?;
         let (zs, zg) = (self.start, self.goal);
@@ -290,6 +367,15 @@ impl Planner {
     /// # Errors
     /// [`PlanError::InvalidParameter`] naming `c` (outside (0, π/2)), `margin` (outside
     /// [0, c)), `v1_max`, `v2_max`, `a1_max` or `a2_max` (not positive and finite).
+    ///
+    /// ```
+    /// use nswrist_plan::{PlanError, PlanLimits, Planner};
+    /// // The chain form needs |β| < π/2, so c ≥ π/2 is refused by name.
+    /// let e = Planner::new(PlanLimits { c: 1.6, ..PlanLimits::default() }).unwrap_err();
+    /// assert!(matches!(e, PlanError::InvalidParameter { parameter: "c", .. }));
+    /// let e = Planner::new(PlanLimits { v1_max: 0.0, ..PlanLimits::default() }).unwrap_err();
+    /// assert!(matches!(e, PlanError::InvalidParameter { parameter: "v1_max", .. }));
+    /// ```
     pub fn new(limits: PlanLimits) -> Result<Self, PlanError> {
         let c = limits.c;
         if !(c.is_finite() && c > 0.0 && c < std::f64::consts::FRAC_PI_2) {
@@ -330,6 +416,19 @@ impl Planner {
     /// The same planner, also keeping the limb lengths in a stroke and their rates under a
     /// speed limit along every plan (through IK): the shortest durations account for the
     /// limb speed, and a path whose limbs leave the stroke is refused.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{LimbLimits, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+    /// // Limbs no faster than 5 cm/s make the paper's move slower.
+    /// let limbs = LimbLimits::new(&Geometry::default(), [0.15, 0.6], 0.05).unwrap();
+    /// let slow = planner.with_limbs(limbs);
+    /// let t_free = planner.shortest_duration(&q0, &home).unwrap();
+    /// assert!(slow.shortest_duration(&q0, &home).unwrap() > t_free);
+    /// assert_eq!(slow.limbs(), Some(&limbs));
+    /// ```
     #[must_use]
     pub const fn with_limbs(self, limbs: LimbLimits) -> Self {
         Self {
@@ -339,11 +438,22 @@ impl Planner {
     }
 
     /// The limb limits, if any.
+    ///
+    /// ```
+    /// use nswrist_plan::{PlanLimits, Planner};
+    /// assert_eq!(Planner::new(PlanLimits::default()).unwrap().limbs(), None);
+    /// ```
     pub const fn limbs(&self) -> Option<&LimbLimits> {
         self.limbs.as_ref()
     }
 
     /// The limits.
+    ///
+    /// ```
+    /// use nswrist_plan::{PlanLimits, Planner};
+    /// let limits = PlanLimits { c: 0.8, ..PlanLimits::default() };
+    /// assert_eq!(Planner::new(limits).unwrap().limits().c, 0.8);
+    /// ```
     pub const fn limits(&self) -> &PlanLimits {
         &self.limits
     }
@@ -353,6 +463,20 @@ impl Planner {
     ///
     /// # Errors
     /// As [`Self::plan`], without [`PlanError::TooShort`].
+    ///
+    /// ```
+    /// # use nswrist_geometry::Euler;
+    /// # use nswrist_plan::{PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO); // Section VI's move
+    /// let shortest = planner.shortest_duration(&q0, &home).unwrap();
+    /// // No shorter than the α-only bound 1.1 s; planning in it meets a limit with equality.
+    /// assert!(shortest > 1.1);
+    /// let plan = planner.plan(&q0, &home, shortest).unwrap();
+    /// let p = plan.peaks();
+    /// let ratio = (p.v1 / 1.0).max(p.v2 / 1.0).max(p.a1 / 10.0).max(p.a2 / 10.0);
+    /// assert!((ratio - 1.0).abs() < 1e-6, "{ratio}");
+    /// ```
     pub fn shortest_duration(&self, start: &Euler, goal: &Euler) -> Result<f64, PlanError> {
         Ok(self.path(start, goal)?.shortest_duration())
     }
@@ -363,6 +487,15 @@ impl Planner {
     ///
     /// # Errors
     /// As [`Self::shortest_duration`].
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{PlanError, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// // A goal with β = 1.2 rad lies outside |β| ≤ c = 1.
+    /// let e = planner.path(&Euler::new(1.0, 0.5, 0.1), &Euler::new(0.0, 1.2, 0.0)).unwrap_err();
+    /// assert!(matches!(e, PlanError::OutsideWorkspace { which: "goal", .. }), "{e}");
+    /// ```
     pub fn path(&self, start: &Euler, goal: &Euler) -> Result<Path, PlanError> {
         let (zs, zg) = self.endpoints(start, goal)?;
         let timed = self.best(zs, zg)?.map(|(knots, _)| self.timed(&knots));
@@ -382,6 +515,17 @@ impl Planner {
     /// - [`PlanError::NoPath`] when no path of the family keeps |β| ≤ c;
     /// - [`PlanError::TooShort`] with the shortest feasible duration when the rate limits
     ///   cannot be met in `duration`.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{PlanLimits, Planner, replay};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+    /// // Replayed through eq. 16 by RK4, the plan's rates land on its own poses.
+    /// assert!(replay(&plan, 2000).max_error < 1e-10);
+    /// let e = planner.plan(&Euler::ZERO, &Euler::new(0.5, 0.0, 0.0), -1.0).unwrap_err();
+    /// assert!(e.to_string().starts_with("`duration` = -1"), "{e}");
+    /// ```
     pub fn plan(&self, start: &Euler, goal: &Euler, duration: f64) -> Result<Plan, PlanError> {
         check_duration(duration)?;
         self.path(start, goal)?.plan(duration)

@@ -56,6 +56,18 @@ pub const MIN_RESAMPLES: usize = 20_000;
 pub const MAX_RESAMPLES: usize = 400_000;
 
 /// What to plan: the flags of `nswrist plan` (and the arguments of `nswrist.plan`).
+///
+/// ```
+/// use nswrist_geometry::{Euler, Geometry};
+/// use nswrist_plan::{Objective, PlanRequest};
+/// let request = PlanRequest {
+///     time: Some(6.0),
+///     ..PlanRequest::new(Euler::new(1.0, 0.5, 0.1), Euler::ZERO, Objective::Feasible)
+/// };
+/// let plan = request.solve(&Geometry::default()).unwrap();
+/// // 6 s at 1000 rows per second: 6001 rows, t = 0 to 6 s.
+/// assert_eq!(plan.table(&Geometry::default(), request.rate).len(), 6001);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanRequest {
     /// The start orientation.
@@ -80,6 +92,14 @@ pub struct PlanRequest {
 impl PlanRequest {
     /// A request from `start` to `goal` for `objective`, with the defaults of `nswrist
     /// plan`: no duration, 1000 rows per second, the default limits, no limb limits.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{Objective, PlanLimits, PlanRequest};
+    /// let r = PlanRequest::new(Euler::new(1.0, 0.5, 0.1), Euler::ZERO, Objective::Time);
+    /// assert_eq!((r.time, r.rate, r.limits), (None, 1000.0, PlanLimits::default()));
+    /// assert_eq!(r.check(), Ok(1.0)); // the time objective finds its own duration
+    /// ```
     pub fn new(start: Euler, goal: Euler, objective: Objective) -> Self {
         Self {
             start,
@@ -99,6 +119,14 @@ impl PlanRequest {
     /// [`PlanError::Request`] for a rate or a duration that is not positive and finite, a
     /// duration missing (feasible, energy) or given (time), a table of more than
     /// [`MAX_ROWS`] rows, or one of `stroke` and `limb_speed_max` without the other.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{Objective, PlanRequest};
+    /// let r = PlanRequest::new(Euler::new(1.0, 0.5, 0.1), Euler::ZERO, Objective::Energy);
+    /// assert!(r.check().unwrap_err().to_string().contains("--time is required"));
+    /// assert_eq!(PlanRequest { time: Some(6.0), ..r }.check(), Ok(6.0));
+    /// ```
     pub fn check(&self) -> Result<f64, PlanError> {
         let refuse = |flag: &'static str, reason: String| Err(PlanError::Request { flag, reason });
         if !(self.rate.is_finite() && self.rate > 0.0) {
@@ -149,6 +177,18 @@ impl PlanRequest {
     ///
     /// # Errors
     /// As [`Planner::new`] and [`LimbLimits::new`].
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{Objective, PlanRequest};
+    /// let r = PlanRequest {
+    ///     stroke: Some([0.15, 0.6]),
+    ///     limb_speed_max: Some(0.05), // m/s
+    ///     ..PlanRequest::new(Euler::new(1.0, 0.5, 0.1), Euler::ZERO, Objective::Feasible)
+    /// };
+    /// let planner = r.planner(&Geometry::default()).unwrap();
+    /// assert_eq!(planner.limbs().unwrap().speed_max(), 0.05);
+    /// ```
     pub fn planner(&self, geometry: &Geometry) -> Result<Planner, PlanError> {
         let planner = Planner::new(self.limits)?;
         Ok(match (self.stroke, self.limb_speed_max) {
@@ -193,6 +233,16 @@ fn check_rows(time: f64, rate: f64) -> Result<(), PlanError> {
 
 /// The checks of a plan that do not trust its construction ([`replay`], [`limit_ratio`]),
 /// at the resolution of [`verify`].
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{PlanLimits, Planner, replay_steps, resample_count, verify};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(0.5, 0.2, 0.05), &Euler::ZERO, 3.0).unwrap();
+/// let v = verify(&plan);
+/// assert_eq!((v.replay.steps, v.samples), (replay_steps(3.0), resample_count(3.0)));
+/// assert!(v.replay.max_error < 1e-12 && v.limit_ratio <= 1.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Verification {
     /// The RK4 replay through α̇ = v1, β̇ = v2, γ̇ = sin β·v1.
@@ -206,12 +256,25 @@ pub struct Verification {
 
 /// The RK4 steps of the replay of a plan of `duration` s: [`REPLAY_RATE`] per second,
 /// within [[`MIN_REPLAY_STEPS`], [`MAX_REPLAY_STEPS`]].
+///
+/// ```
+/// use nswrist_plan::{MAX_REPLAY_STEPS, MIN_REPLAY_STEPS, replay_steps};
+/// assert_eq!(replay_steps(6.0), 24_000); // 4000 a second
+/// assert_eq!((replay_steps(0.1), replay_steps(1e9)), (MIN_REPLAY_STEPS, MAX_REPLAY_STEPS));
+/// ```
 pub fn replay_steps(duration: f64) -> usize {
     budget(duration, REPLAY_RATE, MIN_REPLAY_STEPS, MAX_REPLAY_STEPS)
 }
 
 /// The resampled instants of the limit check of a plan of `duration` s:
 /// [`RESAMPLE_RATE`] per second, within [[`MIN_RESAMPLES`], [`MAX_RESAMPLES`]].
+///
+/// ```
+/// use nswrist_plan::{MAX_RESAMPLES, MIN_RESAMPLES, resample_count};
+/// assert_eq!(resample_count(6.0), 120_000); // 20 000 a second
+/// assert_eq!((resample_count(0.5), resample_count(f64::NAN)), (MIN_RESAMPLES, MIN_RESAMPLES));
+/// assert_eq!(resample_count(1e9), MAX_RESAMPLES);
+/// ```
 pub fn resample_count(duration: f64) -> usize {
     budget(duration, RESAMPLE_RATE, MIN_RESAMPLES, MAX_RESAMPLES)
 }
@@ -227,6 +290,15 @@ fn budget(duration: f64, rate: f64, min: usize, max: usize) -> usize {
 /// Replay `plan` by RK4 in [`replay_steps`] steps and resample its limits at
 /// [`resample_count`] instants: at most [`MAX_REPLAY_STEPS`] and [`MAX_RESAMPLES`],
 /// whatever its duration.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{LIMIT_TOLERANCE, PlanLimits, Planner, verify};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// let v = verify(&plan);
+/// assert!(v.replay.max_error < 1e-12 && v.limit_ratio <= 1.0 + LIMIT_TOLERANCE);
+/// ```
 pub fn verify(plan: &Plan) -> Verification {
     let samples = resample_count(plan.duration());
     Verification {

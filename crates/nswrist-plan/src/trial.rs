@@ -14,6 +14,17 @@ use crate::{Objective, Plan, PlanError, PlanLimits, Planner};
 pub const LIMIT_TOLERANCE: f64 = 1e-9;
 
 /// How far a replay of a plan's rates drifts from the plan's own pose.
+///
+/// ```
+/// # use nswrist_geometry::Euler;
+/// # use nswrist_plan::{PlanLimits, Planner, replay};
+/// # let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// // RK4's error falls like h⁴: 200 steps drift far more than 800.
+/// let (coarse, fine) = (replay(&plan, 200), replay(&plan, 800));
+/// assert_eq!(fine.steps, 800);
+/// assert!(fine.max_error < coarse.max_error / 50.0 && coarse.end_error <= coarse.max_error);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Replay {
     /// max over the steps of |(α, β, γ)_replayed − (α, β, γ)_plan|∞, rad.
@@ -30,6 +41,15 @@ pub struct Replay {
 ///
 /// A plan that meets the nonholonomic constraint exactly leaves only the integrator's
 /// O(h⁴) error; one that does not drifts in γ. Allocates nothing.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{PlanLimits, Planner, replay};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// let r = replay(&plan, 2000);
+/// assert!(r.max_error < 1e-10, "{:e}", r.max_error);
+/// ```
 pub fn replay(plan: &Plan, steps: usize) -> Replay {
     let steps = steps.max(1);
     let t_end = plan.duration();
@@ -66,6 +86,17 @@ pub fn replay(plan: &Plan, steps: usize) -> Replay {
 /// |v̇2|/a2_max over `samples` + 1 uniform instants of [0, T] of `plan.sample` (not the
 /// plan's own peaks). The bounds of |α|, |β| are c − margin, or the start's and the goal's
 /// own values where those are larger. ≤ 1 + [`LIMIT_TOLERANCE`] when every limit holds.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{LIMIT_TOLERANCE, PlanLimits, Planner, limit_ratio};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+/// // At its shortest duration a plan meets a rate or acceleration limit with equality.
+/// let shortest = planner.shortest_duration(&q0, &home).unwrap();
+/// let ratio = limit_ratio(&planner.plan(&q0, &home, shortest).unwrap(), 5000);
+/// assert!(ratio <= 1.0 + LIMIT_TOLERANCE && ratio > 0.99);
+/// ```
 pub fn limit_ratio(plan: &Plan, samples: usize) -> f64 {
     let l = plan.limits();
     let inner = l.c - l.margin;
