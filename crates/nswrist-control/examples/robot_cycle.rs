@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &geometry,
         &q0,
         FkMethod::Magnus,
-        RateCommand::Exact,
+        RateCommand::Secant,
         controller,
         ts,
     )?;

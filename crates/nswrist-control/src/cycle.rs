@@ -193,7 +193,7 @@ impl PoseEstimator {
 /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
 /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
 /// // The start α = 1.2 is outside the law's bound c = 1: the first sample is refused.
-/// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+/// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
 /// let e = cycle.step(0.0, &limb_lengths(&g, &q0.rotation())).unwrap_err();
 /// assert!(matches!(
 ///     e,
@@ -221,7 +221,7 @@ pub enum CycleError {
 /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
 /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
 /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-/// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+/// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
 /// let command = cycle.step(0.0, &limb_lengths(&g, &q0.rotation())).unwrap();
 /// // S1 of the Theorem at the paper's start: α held (u1 = 0), sin β driven down at k3 = 1.
 /// assert_eq!(command.status.stage, Some(1));
@@ -266,7 +266,7 @@ pub struct LimbCommand {
 /// let estimator = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
 /// let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
 /// let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-/// let mut cycle = RobotCycle::new(estimator, law, RateCommand::Exact, actuators, ts).unwrap();
+/// let mut cycle = RobotCycle::new(estimator, law, RateCommand::Secant, actuators, ts).unwrap();
 /// // Ideal limbs: each reading is the last one plus rate · Ts.
 /// let mut readings = limb_lengths(&g, &q0.rotation());
 /// for k in 0..100 {
@@ -304,9 +304,9 @@ impl<C: Controller> RobotCycle<C> {
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-    /// let e = RobotCycle::new(fk.clone(), law, RateCommand::Exact, actuators, 0.0).unwrap_err();
+    /// let e = RobotCycle::new(fk.clone(), law, RateCommand::Secant, actuators, 0.0).unwrap_err();
     /// assert_eq!(e.parameter(), Some("sample_time"));
-    /// let cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
     /// assert_eq!(cycle.samples(), 0);
     /// ```
     pub fn new(
@@ -359,7 +359,7 @@ impl<C: Controller> RobotCycle<C> {
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
     /// // Ideal limbs for 0.5 s from the paper's start: each reading is the last plus rate·Ts.
     /// let mut d = limb_lengths(&g, &q0.rotation());
     /// for k in 0..500 {
@@ -423,8 +423,9 @@ impl<C: Controller> RobotCycle<C> {
         if report.estimate_lost {
             return Ok(self.hold(estimate, report));
         }
-        let point = ChartPoint::with_trig(&estimate, trig.sin[1], trig.cos[1])
-            .map_err(ControlError::from)?;
+        let (sin_beta, cos_beta) = trig.beta();
+        let point =
+            ChartPoint::with_trig(&estimate, sin_beta, cos_beta).map_err(ControlError::from)?;
         let inputs = self.controller.control_at(t, &point)?;
         let euler_rates = inputs.to_euler_input_at(&point);
         let status = self.controller.status();
@@ -481,7 +482,7 @@ impl<C: Controller> RobotCycle<C> {
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
     /// let d0 = limb_lengths(&g, &q0.rotation());
     /// cycle.step(0.0, &d0).unwrap();
     /// // Limbs that did not move: the estimate stays at the start.
@@ -504,7 +505,7 @@ impl<C: Controller> RobotCycle<C> {
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
     /// assert!(!cycle.controller().is_started());
     /// cycle.step(0.0, &limb_lengths(&g, &q0.rotation())).unwrap();
     /// // The first sample started the law: the paper's z2* = 0.2 is feasible from there.
@@ -525,7 +526,7 @@ impl<C: Controller> RobotCycle<C> {
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-    /// let cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, 1e-3).unwrap();
+    /// let cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, 1e-3).unwrap();
     /// // The paper's 1 ms: sample k is at t = k·Ts.
     /// assert_eq!(cycle.sample_time(), 1e-3);
     /// ```
@@ -544,7 +545,7 @@ impl<C: Controller> RobotCycle<C> {
     /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
     /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
-    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Exact, actuators, ts).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts).unwrap();
     /// let d0 = limb_lengths(&g, &q0.rotation());
     /// cycle.step(0.0, &d0).unwrap();
     /// // Readings 0.2 m off no pose near the estimate: the FK refuses them, and the

@@ -18,13 +18,16 @@ use serde::{Deserialize, Serialize};
 /// // v of S1 at the paper's start: v1 = 0, v2 = −k3 / cos β = −1.14 rad/s.
 /// let v = EulerInput::new(0.0, -1.14);
 /// // The secant ends the sample where the exact hold of eq. 16 puts the limbs …
-/// let exact = RateCommand::Exact.limb_rates(&g, &q.rotation(), &q, v, ts);
+/// let exact = RateCommand::Secant.limb_rates(&g, &q.rotation(), &q, v, ts);
 /// let end = limb_lengths(&g, &flow(&q, v, ts).rotation());
 /// assert!((limb_lengths(&g, &q.rotation()) + exact * ts - end).amax() < 1e-15);
 /// // … the midpoint tangent within O(Ts³).
-/// let tangent = RateCommand::Jacobian.limb_rates(&g, &q.rotation(), &q, v, ts);
+/// let tangent = RateCommand::Tangent.limb_rates(&g, &q.rotation(), &q, v, ts);
 /// assert!((limb_lengths(&g, &q.rotation()) + tangent * ts - end).amax() < 1e-9);
 /// ```
+///
+/// In a scenario, `actuator.command = "secant"` or `"tangent"`; the names of earlier
+/// versions, `"exact"` and `"jacobian"`, are read as aliases.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RateCommand {
@@ -32,13 +35,15 @@ pub enum RateCommand {
     /// exact motion of eq. 16 with v held ([`nswrist_model::flow`]) and IK is eq. 5. The
     /// limbs then end each sample where the chain model would put them.
     #[default]
-    Exact,
+    #[serde(alias = "exact")]
+    Secant,
     /// The tangent: ḋ = D⁻¹N·ω with ω = E·G·v (eqs. 9–15), at the middle of the held arc
     /// of eq. 16 (the pose [`nswrist_model::flow`] reaches in Ts/2): by the midpoint rule
     /// it differs from the secant by O(Ts²), so over a sample the limbs end O(Ts³) from
     /// where the chain model puts them. At the start of the arc it would differ by O(Ts),
     /// and from the paper's start α = c one sample of it crosses the bound by 2e-6 rad.
-    Jacobian,
+    #[serde(alias = "jacobian")]
+    Tangent,
 }
 
 impl RateCommand {
@@ -52,8 +57,8 @@ impl RateCommand {
     /// use nswrist_model::EulerInput;
     /// let (g, q) = (Geometry::default(), Euler::new(0.2, 0.1, 0.0));
     /// let v = EulerInput::new(0.1, -0.2);
-    /// let exact = RateCommand::Exact.limb_rates(&g, &q.rotation(), &q, v, 1e-3);
-    /// let tangent = RateCommand::Jacobian.limb_rates(&g, &q.rotation(), &q, v, 1e-3);
+    /// let exact = RateCommand::Secant.limb_rates(&g, &q.rotation(), &q, v, 1e-3);
+    /// let tangent = RateCommand::Tangent.limb_rates(&g, &q.rotation(), &q, v, 1e-3);
     /// // Secant and tangent agree to O(Ts).
     /// assert!((exact - tangent).amax() < 1e-3 * 0.1);
     /// ```
@@ -68,8 +73,8 @@ impl RateCommand {
         ts: f64,
     ) -> Vector2<f64> {
         let trig = match self {
-            Self::Exact => EulerSinCos::from_rotation(rotation).ok(),
-            Self::Jacobian => None,
+            Self::Secant => EulerSinCos::from_rotation(rotation).ok(),
+            Self::Tangent => None,
         };
         self.limb_rates_at(geometry, rotation, trig.as_ref(), euler, v, ts)
     }
@@ -87,9 +92,9 @@ impl RateCommand {
     /// let (g, q) = (Geometry::default(), Euler::new(0.3, -0.2, 0.4));
     /// let (r, v) = (q.rotation(), EulerInput::new(0.5, -0.3));
     /// let trig = EulerSinCos::from_rotation(&r).unwrap();
-    /// let at = RateCommand::Exact.limb_rates_at(&g, &r, Some(&trig), &q, v, 1e-3);
+    /// let at = RateCommand::Secant.limb_rates_at(&g, &r, Some(&trig), &q, v, 1e-3);
     /// // The same bits as the round trip through the angles, and a physical speed.
-    /// assert_eq!(at, RateCommand::Exact.limb_rates(&g, &r, &q, v, 1e-3));
+    /// assert_eq!(at, RateCommand::Secant.limb_rates(&g, &r, &q, v, 1e-3));
     /// assert!(at.amax() > 0.0 && at.amax() < 1.0);
     /// ```
     pub fn limb_rates_at(
@@ -102,13 +107,13 @@ impl RateCommand {
         ts: f64,
     ) -> Vector2<f64> {
         match self {
-            Self::Exact => {
+            Self::Secant => {
                 let target = trig
                     .map(|start| held_arc_end(start, v, ts))
                     .unwrap_or_else(|| flow(euler, v, ts).rotation());
                 (limb_lengths(geometry, &target) - limb_lengths(geometry, rotation)) / ts
             }
-            Self::Jacobian => {
+            Self::Tangent => {
                 let middle = flow(euler, v, 0.5 * ts);
                 Jacobian::at(geometry, &middle.rotation()).limb_rates(&angular_velocity(&middle, v))
             }
@@ -133,7 +138,7 @@ fn held_arc_end(start: &EulerSinCos, v: EulerInput, ts: f64) -> Rotation3<f64> {
     let (da, db) = (v.v1 * ts, v.v2 * ts);
     let half = 0.5 * db;
     let (s_half, c_half, sinc_half) = sin_cos_sinc(half);
-    let (sb, cb) = (start.sin[1], start.cos[1]);
+    let (sb, cb) = start.beta();
     // sin(β + Δβ/2) by angle addition.
     let dg = da * (sb * c_half + cb * s_half) * sinc_half;
     let (sa, ca, _) = sin_cos_sinc(da);
@@ -193,7 +198,7 @@ mod tests {
         let (g, v) = (Geometry::default(), EulerInput::new(0.1, 0.1));
         let by_trip =
             (limb_lengths(&g, &flow(&q, v, 1e-3).rotation()) - limb_lengths(&g, &lock)) / 1e-3;
-        let exact = RateCommand::Exact;
+        let exact = RateCommand::Secant;
         assert_eq!(exact.limb_rates(&g, &lock, &q, v, 1e-3), by_trip);
         assert_eq!(exact.limb_rates_at(&g, &lock, None, &q, v, 1e-3), by_trip);
     }
@@ -211,7 +216,7 @@ mod tests {
             let q = Euler::from_rotation(&r).unwrap();
             let trig = EulerSinCos::from_rotation(&r).unwrap();
             let v = EulerInput::new(v1, v2);
-            for command in [RateCommand::Exact, RateCommand::Jacobian] {
+            for command in [RateCommand::Secant, RateCommand::Tangent] {
                 let plain = command.limb_rates(&geometry, &r, &q, v, 1e-3);
                 let at = command.limb_rates_at(&geometry, &r, Some(&trig), &q, v, 1e-3);
                 prop_assert_eq!(plain.map(f64::to_bits), at.map(f64::to_bits));
@@ -228,7 +233,7 @@ mod tests {
         let v = EulerInput::new(0.5, -0.3);
         let ts = 1e-3;
         let r = q.rotation();
-        let exact = RateCommand::Exact.limb_rates(&g, &r, &q, v, ts);
+        let exact = RateCommand::Secant.limb_rates(&g, &r, &q, v, ts);
         let end = limb_lengths(&g, &r) + exact * ts;
         let arc_end = limb_lengths(&g, &flow(&q, v, ts).rotation());
         assert!(
@@ -241,12 +246,12 @@ mod tests {
         let fd = (limb_lengths(&g, &flow(&q, v, mid + h).rotation())
             - limb_lengths(&g, &flow(&q, v, mid - h).rotation()))
             / (2.0 * h);
-        let tangent = RateCommand::Jacobian.limb_rates(&g, &r, &q, v, ts);
+        let tangent = RateCommand::Tangent.limb_rates(&g, &r, &q, v, ts);
         assert!((tangent - fd).amax() < 1e-9, "{:e}", (tangent - fd).amax());
         // And they differ by O(Ts²) (the midpoint rule): halving Ts quarters the gap.
         let gap = |ts: f64| {
-            (RateCommand::Exact.limb_rates(&g, &r, &q, v, ts)
-                - RateCommand::Jacobian.limb_rates(&g, &r, &q, v, ts))
+            (RateCommand::Secant.limb_rates(&g, &r, &q, v, ts)
+                - RateCommand::Tangent.limb_rates(&g, &r, &q, v, ts))
             .amax()
         };
         let ratio = gap(2e-3) / gap(1e-3);

@@ -14,7 +14,7 @@ use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
 fn a_sample_of_the_robot_cycle_allocates_nothing() {
     let (geometry, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
     let r0 = q0.rotation();
-    for command in [RateCommand::Exact, RateCommand::Jacobian] {
+    for command in [RateCommand::Secant, RateCommand::Tangent] {
         for method in FkMethod::ALL {
             let estimator =
                 Estimator::new(geometry.clone(), r0, method, EstimatorOptions::default()).unwrap();
@@ -59,7 +59,7 @@ fn the_first_sample_is_the_start_and_failures_name_their_block() {
     let controller = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
     let actuators = Actuators::new([0.15, 0.60], 1.0).unwrap();
     let mut robot =
-        RobotCycle::new(estimator, controller, RateCommand::Exact, actuators, ts).unwrap();
+        RobotCycle::new(estimator, controller, RateCommand::Secant, actuators, ts).unwrap();
     let far = nalgebra::Vector2::new(0.55, 0.1);
     let first = robot.step(0.0, &far).unwrap();
     assert_eq!(
@@ -76,7 +76,7 @@ fn the_first_sample_is_the_start_and_failures_name_their_block() {
     let bad = RobotCycle::new(
         robot.estimator().clone(),
         *robot.controller(),
-        RateCommand::Exact,
+        RateCommand::Secant,
         actuators,
         0.0,
     );

@@ -68,8 +68,8 @@ pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cyc
         return Err(NswristError::InvalidParameter);
     }
     let command = match c.command {
-        NswristCommand::Exact => RateCommand::Exact,
-        NswristCommand::Jacobian => RateCommand::Jacobian,
+        NswristCommand::Exact => RateCommand::Secant,
+        NswristCommand::Jacobian => RateCommand::Tangent,
     };
     let actuators =
         Actuators::new(c.stroke, c.max_speed).map_err(|_| NswristError::InvalidParameter)?;

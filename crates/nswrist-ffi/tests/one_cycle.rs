@@ -51,8 +51,8 @@ fn config_of(s: &Scenario) -> NswristConfig {
             None => NswristFk::Predictive,
         },
         command: match s.actuator.command {
-            nswrist_sim::RateCommand::Exact => NswristCommand::Exact,
-            nswrist_sim::RateCommand::Jacobian => NswristCommand::Jacobian,
+            nswrist_sim::RateCommand::Secant => NswristCommand::Exact,
+            nswrist_sim::RateCommand::Tangent => NswristCommand::Jacobian,
         },
         stroke: s.actuator.stroke,
         max_speed: s.actuator.max_speed,
@@ -221,7 +221,7 @@ fn the_same_with_the_screw_fk_and_the_tangent_command() {
     three_front_ends_agree("robot-smc", &[("sensor.fk", "screw")]);
     // From the paper's start α(0) = c: the tangent, taken at the middle of the held arc,
     // no longer crosses the bound.
-    three_front_ends_agree("robot-smc", &[("actuator.command", "jacobian")]);
+    three_front_ends_agree("robot-smc", &[("actuator.command", "tangent")]);
 }
 
 /// The predictive estimator through the simulator's dropouts (bursts of up to 20

@@ -210,6 +210,42 @@ impl EulerSinCos {
         }
     }
 
+    /// (sin α, cos α).
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let (s, c) = EulerSinCos::of(&Euler::new(1.0, 0.5, 0.1)).alpha();
+    /// assert_eq!((s, c), 1.0f64.sin_cos());
+    /// ```
+    #[inline]
+    pub fn alpha(&self) -> (f64, f64) {
+        (self.sin[0], self.cos[0])
+    }
+
+    /// (sin β, cos β): what a chart point at this orientation needs.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let (s, c) = EulerSinCos::of(&Euler::new(1.0, 0.5, 0.1)).beta();
+    /// assert_eq!((s, c), 0.5f64.sin_cos());
+    /// ```
+    #[inline]
+    pub fn beta(&self) -> (f64, f64) {
+        (self.sin[1], self.cos[1])
+    }
+
+    /// (sin γ, cos γ).
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, EulerSinCos};
+    /// let (s, c) = EulerSinCos::of(&Euler::new(1.0, 0.5, 0.1)).gamma();
+    /// assert_eq!((s, c), 0.1f64.sin_cos());
+    /// ```
+    #[inline]
+    pub fn gamma(&self) -> (f64, f64) {
+        (self.sin[2], self.cos[2])
+    }
+
     /// Those of the angles [`Euler::from_rotation`] extracts from `r` (eq. 8, + root),
     /// read off its entries: one square root and one division.
     ///

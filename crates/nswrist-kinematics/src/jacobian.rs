@@ -126,21 +126,22 @@ impl Jacobian {
         (n, limbs)
     }
 
-    /// N of eq. 11 (rows 1–2 in m²).
+    /// N of eq. 11 (rows 1–2 in m²), by value as every accessor of the type (a 3×3
+    /// matrix is `Copy`).
     ///
     /// ```
     /// use nalgebra::Rotation3;
     /// use nswrist_geometry::Geometry;
     /// use nswrist_kinematics::Jacobian;
     /// let g = Geometry::default();
-    /// let n = *Jacobian::at(&g, &Rotation3::identity()).n();
+    /// let n = Jacobian::at(&g, &Rotation3::identity()).n();
     /// // Row 1 is (A_1 × B_1)ᵀ at home; row 3 is k_bᵀ, the roller's constraint.
     /// let row1 = g.base_joint(0).cross(&g.platform_joint(0));
     /// assert!((n.row(0).transpose() - row1).amax() < 1e-15);
     /// assert_eq!(n.row(2), nalgebra::RowVector3::new(0.0, 0.0, 1.0));
     /// ```
-    pub fn n(&self) -> &Matrix3<f64> {
-        &self.n
+    pub fn n(&self) -> Matrix3<f64> {
+        self.n
     }
 
     /// D = diag(d₁, d₂, 1) of eq. 10 (m, m, 1).

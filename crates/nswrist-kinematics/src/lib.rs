@@ -72,7 +72,7 @@ pub(crate) mod test_support {
 
     /// det of the horizontal 2×2 block of N at a pose.
     pub fn horizontal_det(g: &Geometry, r: &Rotation3<f64>) -> f64 {
-        let n = *Jacobian::at(g, r).n();
+        let n = Jacobian::at(g, r).n();
         n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)]
     }
 

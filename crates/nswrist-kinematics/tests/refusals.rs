@@ -166,7 +166,7 @@ fn non_convergence_is_refused() {
 /// (det < 0 at α = 1.5 as at home, > 0 at α = 1.75 for the default geometry).
 fn singular_pose(g: &Geometry) -> Rotation3<f64> {
     let det = |a: f64| {
-        let n = *Jacobian::at(g, &Euler::new(a, 0.0, 0.0).rotation()).n();
+        let n = Jacobian::at(g, &Euler::new(a, 0.0, 0.0).rotation()).n();
         n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)]
     };
     let (mut lo, mut hi) = (1.5, 1.75);

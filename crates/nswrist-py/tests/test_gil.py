@@ -1,4 +1,12 @@
-"""The GIL is released during runs: two runs in two threads overlap in time."""
+"""The GIL is released during runs: Python code runs to its end while a run is inside.
+
+A thread starts a long run and flags when it is done; meanwhile the main thread counts
+to `COUNT` in Python. With the GIL held, the main thread could count only between the
+run's Python lines: one switch interval (5 ms) at most before the run's thread takes the
+GIL back and flags `done`, far less than the count takes, so `done` would be set before
+the count ends. Released, the count (about 50 ms) ends long before the run (about 1 s).
+The test compares the order of two events, not durations.
+"""
 
 import threading
 import time
@@ -7,51 +15,36 @@ import numpy as np
 
 import nswrist
 
+# Python increments the main thread makes while the run is inside; well beyond one
+# switch interval of work.
+COUNT = 1_000_000
 
-def overlap_of(task):
-    barrier = threading.Barrier(2)
-    spans = [None, None]
 
-    def work(k):
-        barrier.wait()
-        start = time.perf_counter()
+def main_thread_counts_inside(task):
+    entered, done = threading.Event(), threading.Event()
+
+    def run():
+        entered.set()
         task()
-        spans[k] = (start, time.perf_counter())
+        done.set()
 
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    (s0, e0), (s1, e1) = spans
-    shorter = min(e0 - s0, e1 - s1)
-    return (min(e0, e1) - max(s0, s1)) / shorter
-
-
-def test_two_simulations_overlap():
-    # With the GIL held, the second call could only start once the first returned:
-    # overlap <= 0. Released, both are inside the run together, even on one core.
-    overlap = overlap_of(lambda: nswrist.simulate("paper-smc", duration=40.0))
-    assert overlap > 0.5, overlap
-
-
-def test_python_thread_runs_during_a_run():
-    ticks = [0]
-    stop = threading.Event()
-
-    def ticker():
-        while not stop.is_set():
-            ticks[0] += 1
-
-    t = threading.Thread(target=ticker)
+    t = threading.Thread(target=run)
     t.start()
-    try:
-        time.sleep(0.01)
-        before = ticks[0]
-        nswrist.Estimator([0.0, 0.0, 0.0]).track(np.tile(nswrist.ik([0.0, 0.0, 0.0]), (300_000, 1)))
-        nswrist.simulate("paper-smc", duration=20.0)
-        during = ticks[0] - before
-    finally:
-        stop.set()
-        t.join()
-    assert during > 1000, during
+    entered.wait()
+    # Give the run's thread the GIL so that it enters the call (sleep releases it).
+    time.sleep(0.05)
+    n = 0
+    for _ in range(COUNT):
+        n += 1
+    inside = not done.is_set()
+    t.join()
+    return inside
+
+
+def test_python_runs_during_a_simulation():
+    assert main_thread_counts_inside(lambda: nswrist.simulate("paper-smc", duration=600.0))
+
+
+def test_python_runs_during_an_estimator_track():
+    readings = np.tile(nswrist.ik([0.0, 0.0, 0.0]), (3_000_000, 1))
+    assert main_thread_counts_inside(lambda: nswrist.Estimator([0.0, 0.0, 0.0]).track(readings))

@@ -246,7 +246,7 @@ impl Default for ActuatorSpec {
         Self {
             stroke: [0.15, 0.60],
             max_speed: 1.0,
-            command: RateCommand::Exact,
+            command: RateCommand::Secant,
             lag: 0.0,
             delay: 0,
             rate_limit: 0.0,

@@ -445,9 +445,9 @@ pub const KEYS: &[KeyDoc] = &[
     key(
         "actuator.command",
         "-",
-        "exact",
-        "exact | jacobian",
-        "Limb-rate command: the secant over one sample, or the tangent",
+        "secant",
+        "secant | tangent",
+        "Limb-rate command: the secant over one sample, or the tangent (\"exact\" and \"jacobian\" are read as aliases)",
     ),
     key(
         "actuator.lag",

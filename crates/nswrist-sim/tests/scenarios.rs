@@ -419,3 +419,24 @@ fn resolved_scenario_round_trips() {
     let back = Scenario::from_toml_str(&text, "resolved", &[]).unwrap();
     assert_eq!(&back, sim.resolved_scenario());
 }
+
+/// `actuator.command` takes the names of earlier versions, "exact" and "jacobian", as
+/// aliases of "secant" and "tangent", and nothing else.
+#[test]
+fn rate_command_aliases() {
+    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let command = |value: &str| {
+        let set = vec![("actuator.command".to_string(), value.to_string())];
+        Scenario::from_toml_str(text, "robot-smc", &set).map(|s| s.actuator.command)
+    };
+    use nswrist_sim::RateCommand::{Secant, Tangent};
+    assert_eq!(command("secant").unwrap(), Secant);
+    assert_eq!(command("exact").unwrap(), Secant);
+    assert_eq!(command("tangent").unwrap(), Tangent);
+    assert_eq!(command("jacobian").unwrap(), Tangent);
+    let e = command("midpoint").unwrap_err().to_string();
+    assert!(
+        e.contains("actuator.command") || e.contains("command"),
+        "{e}"
+    );
+}
