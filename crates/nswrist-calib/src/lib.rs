@@ -2,6 +2,10 @@
 //! offsets to measured poses and limb readings, and say how well the data identify each
 //! parameter.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! The sensorless FK integrates limb lengths through the geometry, so joints a few
 //! millimetres off and encoder zero offsets become orientation error the estimator
 //! cannot see. Given N measured poses (α_k, β_k, γ_k) and the two readings taken at each,

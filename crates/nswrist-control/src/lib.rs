@@ -5,6 +5,10 @@
 //! extension beyond the paper, and the tracking of a reference trajectory ([`nswrist_model::ChainReference`], which the planner
 //! `nswrist-plan` implements; this crate does not depend on it).
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! Every controller implements [`Controller`]: it takes the estimated absolute orientation
 //! q = (α, β, γ) and returns chain-form inputs u = (u1, u2) for one sample; the caller turns
 //! them into v1 = u1, v2 = u2 / cos β ([`nswrist_model::ChainInput::to_euler_input`]).

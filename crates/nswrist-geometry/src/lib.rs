@@ -1,6 +1,10 @@
 //! Geometry of the nS-2SPU underactuated parallel wrist: joint layout, frames and the
 //! fixed XYZ Euler convention.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! The wrist is a platform on a passive sphere at O, steered by two prismatic (SPU)
 //! limbs. A roller on the sphere forbids rotation about the base z axis.
 //! This crate says *where things are*; the kinematics crate says how they move.

@@ -3,6 +3,10 @@
 //! incremental forward kinematics that tracks the orientation from the two limb
 //! lengths alone.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! The nonholonomic spherical joint forbids rotation about the base z axis
 //! (k_bᵀ ω = 0, ω in the base frame), so two lengths cannot fix an orientation, but they
 //! do fix each small horizontal *increment*: from a known start, the orientation is

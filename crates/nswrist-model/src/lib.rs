@@ -1,5 +1,9 @@
 //! Nonholonomic Euler kinematics of the nS-2SPU wrist and its chain form.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! The passive sphere-and-roller joint forbids rotation about the base z axis
 //! (k_bᵀ ω = 0). In fixed XYZ Euler angles q = (α, β, γ) this constraint is one row,
 //! and its null space gives a driftless two-input system, which a change of coordinates

@@ -2,6 +2,10 @@
 //! nonholonomic constraint exactly, stay in the workspace and meet rate and acceleration
 //! limits -- feasible, least energy in a chosen time, or least time.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! The wrist can follow only paths with γ̇ = sin β · α̇ (eq. 16). In chain form
 //! (eqs. 17–18), ż1 = u1, ż2 = u2, ż3 = z2·u1 with z = (α, sin β, γ), and the system is
 //! differentially flat with flat outputs (z1, z3) wherever u1 ≠ 0: z2 = ż3/ż1, u2 = ż2

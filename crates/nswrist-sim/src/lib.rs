@@ -1,6 +1,10 @@
 //! Sampled-data closed-loop simulation of the nS-2SPU wrist: plants, disturbances,
 //! sensors, actuators, scenarios, traces and metrics.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! A [`Scenario`] (one TOML document) says what to run; a [`Simulation`] runs it.
 //! At each sample t = k·Ts the controller reads its estimate and sets (u1, u2); the Euler
 //! rates v = (v1, v2) = (u1, u2 / cos β̂) of eq. 17 at that estimate (chain plant), or the

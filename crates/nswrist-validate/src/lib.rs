@@ -4,6 +4,10 @@
 //! period (`sampling`: orders in Ts, the chattering-free laws' claims); throughput is
 //! reported, never judged.
 //!
+//! Equation, Theorem and Remark numbers refer to *Motion Control of an Underactuated
+//! Parallel Robot with First Order Nonholonomic Constraint*, the paper nswrist implements
+//! (with the project's errata applied).
+//!
 //! A validation is a registry of checks ([`checks::REGISTRY`]). A check ([`Check`]) says
 //! how many trials it runs, what one trial does with its own seeded stream
 //! ([`trial::stream`]`(seed, stream id, index)`, the stream id being the check's position
