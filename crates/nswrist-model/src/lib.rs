@@ -48,7 +48,7 @@
 //!   (Remark 1); e obeys the chain form again.
 //! - [`ChainReference`]: a reference trajectory z_r(t), u_r(t), u̇_r(t) in chain form,
 //!   provided by the planner and followed by the tracking controller.
-//! - [`rk4_step`] / [`try_rk4_step`]: the project's one fixed-step integrator, classical
+//! - [`rk4_step`] / [`rk4_step_staged`] / [`try_rk4_step_staged`]: the project's one fixed-step integrator, classical
 //!   RK4 on any fixed-size state, with the stage time given to the right-hand side.
 //! - [`golden_section`]: the project's one golden-section search.
 //! - [`GaussLegendre`]: n-point Gauss–Legendre rules (nodes by Newton on Pₙ) and their
@@ -97,7 +97,7 @@ pub use kinematics::{
     null_space,
 };
 pub use reference::{ChainReference, ReferencePoint};
-pub use rk4::{RkStage, rk4_step, try_rk4_step};
+pub use rk4::{RkStage, rk4_step, rk4_step_staged, try_rk4_step_staged};
 pub use search::golden_section;
 pub use sigma::SigmaState;
 

@@ -12,12 +12,14 @@ use core::ops::{Add, Mul};
 ///
 /// ```
 /// use nalgebra::Vector1;
-/// use nswrist_model::rk4_step;
+/// use nswrist_model::rk4_step_staged;
 /// // A disturbance on β̇ tabulated once a stage time, d(t) = 0.2 sin t: RK4 on
 /// // β̇ = d(t) is Simpson's rule, with error h⁵/2880·max|d⁗| per step.
 /// let (t0, h) = (1.0f64, 0.1f64);
 /// let table = [0.0, 0.5, 1.0].map(|s: f64| 0.2 * (t0 + s * h).sin());
-/// let beta = rk4_step(Vector1::new(0.5), t0, h, |stage, _| Vector1::new(table[stage.half_steps]));
+/// let beta = rk4_step_staged(Vector1::new(0.5), t0, h, |stage, _| {
+///     Vector1::new(table[stage.half_steps])
+/// });
 /// let exact = 0.5 + 0.2 * (t0.cos() - (t0 + h).cos());
 /// assert!((beta[0] - exact).abs() < 0.2 * h.powi(5) / 2880.0);
 /// ```
@@ -54,17 +56,38 @@ pub struct RkStage {
 pub fn rk4_step<S, F>(x: S, t0: f64, h: f64, mut f: F) -> S
 where
     S: Copy + Add<Output = S> + Mul<f64, Output = S>,
+    F: FnMut(f64, &S) -> S,
+{
+    rk4_step_staged(x, t0, h, |stage, x| f(stage.time, x))
+}
+
+/// [`rk4_step`] with the right-hand side told the stage ([`RkStage`]) as well as its
+/// time, for an input tabulated at the stage times. The same arithmetic, so the same
+/// bits as [`rk4_step`] on the same times.
+///
+/// ```
+/// use nalgebra::Vector1;
+/// use nswrist_model::{rk4_step, rk4_step_staged};
+/// // ẋ = −2x: the stage's time is the one rk4_step gives.
+/// let plain = rk4_step(Vector1::new(1.0), 0.0, 0.1, |_, x| *x * -2.0);
+/// let staged = rk4_step_staged(Vector1::new(1.0), 0.0, 0.1, |_, x| *x * -2.0);
+/// assert_eq!(plain, staged);
+/// assert!((plain[0] - (-0.2f64).exp()).abs() < 0.2f64.powi(5) / 120.0);
+/// ```
+pub fn rk4_step_staged<S, F>(x: S, t0: f64, h: f64, mut f: F) -> S
+where
+    S: Copy + Add<Output = S> + Mul<f64, Output = S>,
     F: FnMut(RkStage, &S) -> S,
 {
-    let result: Result<S, Infallible> = try_rk4_step(x, t0, h, |s, x| Ok(f(s, x)));
+    let result: Result<S, Infallible> = try_rk4_step_staged(x, t0, h, |s, x| Ok(f(s, x)));
     match result {
         Ok(x) => x,
         Err(never) => match never {},
     }
 }
 
-/// [`rk4_step`] with a fallible right-hand side: the first error of a stage is returned
-/// and the remaining stages are not evaluated.
+/// [`rk4_step_staged`] with a fallible right-hand side: the first error of a stage is
+/// returned and the remaining stages are not evaluated.
 ///
 /// # Errors
 /// The error of `f`, unchanged.
@@ -72,19 +95,19 @@ where
 /// ```
 /// use nalgebra::Vector3;
 /// use nswrist_geometry::Euler;
-/// use nswrist_model::{ChainState, ModelError, try_rk4_step};
+/// use nswrist_model::{ChainState, ModelError, try_rk4_step_staged};
 /// // Eq. 16 through the chain form, which refuses |β| ≥ π/2 (eq. 17): from β = 1.5 a
 /// // 0.1 s step at β̇ = 1 rad/s leaves the chart at its end stage.
 /// let rhs = |_, x: &Vector3<f64>| {
 ///     let z = ChainState::from_euler(&Euler::new(x[0], x[1], x[2]))?;
 ///     Ok::<_, ModelError>(Vector3::new(0.2, 1.0, z.z2 * 0.2))
 /// };
-/// let inside = try_rk4_step(Vector3::new(0.0, 0.5, 0.0), 0.0, 0.1, rhs).unwrap();
+/// let inside = try_rk4_step_staged(Vector3::new(0.0, 0.5, 0.0), 0.0, 0.1, rhs).unwrap();
 /// assert!((inside[1] - 0.6).abs() < 1e-15);
-/// let refused = try_rk4_step(Vector3::new(0.0, 1.5, 0.0), 0.0, 0.1, rhs);
+/// let refused = try_rk4_step_staged(Vector3::new(0.0, 1.5, 0.0), 0.0, 0.1, rhs);
 /// assert!(matches!(refused, Err(ModelError::BetaOutOfChart { field: "beta", .. })));
 /// ```
-pub fn try_rk4_step<S, F, E>(x: S, t0: f64, h: f64, mut f: F) -> Result<S, E>
+pub fn try_rk4_step_staged<S, F, E>(x: S, t0: f64, h: f64, mut f: F) -> Result<S, E>
 where
     S: Copy + Add<Output = S> + Mul<f64, Output = S>,
     F: FnMut(RkStage, &S) -> Result<S, E>,
@@ -119,7 +142,7 @@ mod tests {
     fn integrate<S, F>(mut x: S, t0: f64, h: f64, n: usize, mut f: F) -> S
     where
         S: Copy + Add<Output = S> + Mul<f64, Output = S>,
-        F: FnMut(RkStage, &S) -> S,
+        F: FnMut(f64, &S) -> S,
     {
         for j in 0..n {
             x = rk4_step(x, t0 + j as f64 * h, h, &mut f);
@@ -153,9 +176,7 @@ mod tests {
     fn time_dependent_rhs_sees_the_stage_times() {
         let err = |n: usize| {
             let h = 3.0 / n as f64;
-            (integrate(Vector1::new(0.0), 0.5, h, n, |s, _| {
-                Vector1::new(s.time.cos())
-            })[0]
+            (integrate(Vector1::new(0.0), 0.5, h, n, |t, _| Vector1::new(t.cos()))[0]
                 - (3.5f64.sin() - 0.5f64.sin()))
             .abs()
         };
@@ -167,7 +188,7 @@ mod tests {
     fn stages_are_start_middle_middle_end() {
         let mut seen = [(0.0, 0usize); 4];
         let mut n = 0;
-        let _ = rk4_step(Vector1::new(0.0), 1.0, 0.5, |s, _| {
+        let _ = rk4_step_staged(Vector1::new(0.0), 1.0, 0.5, |s, _| {
             seen[n] = (s.time, s.half_steps);
             n += 1;
             Vector1::new(0.0)
@@ -178,14 +199,15 @@ mod tests {
     #[test]
     fn fallible_rhs_stops_at_the_first_error() {
         let mut calls = 0;
-        let r: Result<Vector1<f64>, usize> = try_rk4_step(Vector1::new(0.0), 0.0, 1.0, |s, _| {
-            calls += 1;
-            if s.half_steps == 1 {
-                Err(calls)
-            } else {
-                Ok(Vector1::new(1.0))
-            }
-        });
+        let r: Result<Vector1<f64>, usize> =
+            try_rk4_step_staged(Vector1::new(0.0), 0.0, 1.0, |s, _| {
+                calls += 1;
+                if s.half_steps == 1 {
+                    Err(calls)
+                } else {
+                    Ok(Vector1::new(1.0))
+                }
+            });
         assert_eq!(r, Err(2));
         assert_eq!(calls, 2);
     }

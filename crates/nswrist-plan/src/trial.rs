@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use nswrist_geometry::Euler;
-use nswrist_model::{RkStage, rk4_step};
+use nswrist_model::rk4_step;
 use serde::Serialize;
 
 use crate::{Objective, Plan, PlanError, PlanLimits, Planner};
@@ -54,8 +54,8 @@ pub fn replay(plan: &Plan, steps: usize) -> Replay {
     let steps = steps.max(1);
     let t_end = plan.duration();
     let h = t_end / steps as f64;
-    let rhs = |stage: RkStage, q: &Vector3<f64>| {
-        let v = plan.sample(stage.time).v;
+    let rhs = |t: f64, q: &Vector3<f64>| {
+        let v = plan.sample(t).v;
         Vector3::new(v.v1, v.v2, q[1].sin() * v.v1)
     };
     let s = plan.sample(0.0).euler;

@@ -11,10 +11,7 @@ pub(crate) fn rk4_step<const N: usize>(
     h: f64,
 ) -> [f64; N] {
     let x = SVector::<f64, N>::from(*x);
-    nswrist_model::rk4_step(x, t, h, |stage, x| {
-        SVector::from(f(stage.time, &(*x).into()))
-    })
-    .into()
+    nswrist_model::rk4_step(x, t, h, |t, x| SVector::from(f(t, &(*x).into()))).into()
 }
 
 #[cfg(test)]

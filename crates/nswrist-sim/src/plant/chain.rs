@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use nswrist_geometry::Euler;
-use nswrist_model::{ChartPoint, EulerInput, HeldFlow, ModelError, PhaseCache, rk4_step};
+use nswrist_model::{ChartPoint, EulerInput, HeldFlow, ModelError, PhaseCache, rk4_step_staged};
 
 use super::stage_disturbances;
 use crate::SimError;
@@ -42,7 +42,7 @@ impl ChainPlant {
             let chunk = stage_disturbances(disturbance, start, h, remaining, &mut d) / 2;
             for j in 0..chunk {
                 // The stage times are start + (2j + half_steps)·h/2; d was tabulated there.
-                q = rk4_step(q, 0.0, h, |stage, q| {
+                q = rk4_step_staged(q, 0.0, h, |stage, q| {
                     Self::rate(q, v, d[2 * j + stage.half_steps])
                 });
             }

@@ -6,7 +6,7 @@ use nswrist_geometry::Geometry;
 use nswrist_kinematics::{
     HorizontalBlock, KinematicsError, limb_lengths, orthonormalized, sin_cos_sinc,
 };
-use nswrist_model::{MAX_HELD_SINUSOIDS, PhaseCache, PhaseTable, try_rk4_step};
+use nswrist_model::{MAX_HELD_SINUSOIDS, PhaseCache, PhaseTable, try_rk4_step_staged};
 
 use super::stage_disturbances;
 use crate::SimError;
@@ -145,7 +145,7 @@ impl RobotPlant {
         let at = |tau: f64| start + limb_rates * tau;
         for j in 0..d.len() / 2 {
             let tau = j as f64 * h;
-            r = try_rk4_step(r, tau, h, |stage, r| {
+            r = try_rk4_step_staged(r, tau, h, |stage, r| {
                 field.rate(r, at(stage.time), d[2 * j + stage.half_steps])
             })?;
         }
@@ -195,7 +195,7 @@ impl RobotPlant {
         let start = limb_lengths(g, &self.rotation);
         for j in 0..d.len() / 2 {
             let tau = j as f64 * h;
-            r = try_rk4_step(r, tau, h, |stage, r| {
+            r = try_rk4_step_staged(r, tau, h, |stage, r| {
                 let field = Field {
                     geometry: g,
                     joints,
