@@ -4,7 +4,8 @@ A thread starts a long run and flags when it is done; meanwhile the main thread 
 to `COUNT` in Python. With the GIL held, the main thread could count only between the
 run's Python lines: one switch interval (5 ms) at most before the run's thread takes the
 GIL back and flags `done`, far less than the count takes, so `done` would be set before
-the count ends. Released, the count (about 50 ms) ends long before the run (about 1 s).
+the count ends. Released, the count (about 27 ms here) ends long before the run (0.9 s
+for the simulation, 0.28 s for the estimator).
 The test compares the order of two events, not durations.
 """
 
@@ -15,9 +16,9 @@ import numpy as np
 
 import nswrist
 
-# Python increments the main thread makes while the run is inside; well beyond one
-# switch interval of work.
-COUNT = 1_000_000
+# Python increments the main thread makes while the run is inside: about five switch
+# intervals of work.
+COUNT = 500_000
 
 
 def main_thread_counts_inside(task):
@@ -42,7 +43,7 @@ def main_thread_counts_inside(task):
 
 
 def test_python_runs_during_a_simulation():
-    assert main_thread_counts_inside(lambda: nswrist.simulate("paper-smc", duration=600.0))
+    assert main_thread_counts_inside(lambda: nswrist.simulate("paper-smc", duration=2400.0))
 
 
 def test_python_runs_during_an_estimator_track():
