@@ -8,6 +8,16 @@ use crate::Unidentified;
 ///
 /// Every variant names the row (0-based index into the measurements), the field or the
 /// parameter at fault. Limbs are numbered 1 and 2.
+///
+/// ```
+/// use nswrist_calib::{CalibError, CalibOptions, Measurement, calibrate};
+/// use nswrist_geometry::{Euler, Geometry};
+/// let home = Measurement { euler: Euler::new(0.0, 0.0, 0.0), readings: [0.3536, 0.3536] };
+/// // Three poses cannot fix 14 parameters (each limb needs 7 + 1).
+/// let e = calibrate(&Geometry::default(), &[home; 3], &CalibOptions::default()).unwrap_err();
+/// assert_eq!(e, CalibError::TooFewPoses { found: 3, min: 8 });
+/// assert!(e.is_bad_input() && e.row().is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum CalibError {
@@ -139,6 +149,17 @@ pub enum CalibError {
 
 impl CalibError {
     /// The 0-based measurement row the error is about, if any (a CLI maps it to a line).
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibError, CalibOptions, Measurement, calibrate};
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// let home = Measurement { euler: Euler::new(0.0, 0.0, 0.0), readings: [0.3536, 0.3536] };
+    /// let mut data = [home; 10];
+    /// data[6].euler.alpha = 1.6; // beyond the default bound of 1.5 rad
+    /// let e = calibrate(&Geometry::default(), &data, &CalibOptions::default()).unwrap_err();
+    /// assert!(matches!(e, CalibError::OutsideWorkspace { alpha: 1.6, .. }), "{e}");
+    /// assert_eq!(e.row(), Some(6));
+    /// ```
     pub fn row(&self) -> Option<usize> {
         match self {
             Self::NonFinite { row, .. }
@@ -172,6 +193,14 @@ impl CalibError {
     /// Whether the data or the options given are at fault (bad input: the CLI exits 2,
     /// Python raises `ValueError`). Otherwise the fit ran and could not complete, or the
     /// data do not identify every parameter (a failed run: exit 1, `RuntimeError`).
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibError, CalibOptions};
+    /// let options = CalibOptions { max_std: 0.0, ..CalibOptions::default() };
+    /// assert!(options.validate().unwrap_err().is_bad_input());
+    /// // A fit that ran out of iterations is not the caller's input at fault.
+    /// assert!(!CalibError::NotConverged { iterations: 100, rms: 1e-3 }.is_bad_input());
+    /// ```
     pub fn is_bad_input(&self) -> bool {
         // No wildcard: a new variant must be classified here.
         match self {

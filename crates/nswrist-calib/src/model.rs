@@ -27,6 +27,18 @@ pub const PARAMETER_NAMES: [&str; PARAMETERS] = [
 ];
 
 /// One measured pose and the two limb readings taken there.
+///
+/// ```
+/// use nswrist_calib::{Measurement, parameters, residuals};
+/// use nswrist_geometry::{Euler, Geometry};
+/// let g = Geometry::default();
+/// let euler = Euler::new(1.0, 0.5, 0.1);
+/// let d = nswrist_kinematics::limb_lengths(&g, &euler.rotation());
+/// // Readings the nominal wrist would give, limb 2 read 1 mm long.
+/// let m = Measurement { euler, readings: [d[0], d[1] + 1e-3] };
+/// let r = residuals(&parameters(&g), &[m]);
+/// assert!(r[0].abs() < 1e-15 && (r[1] + 1e-3).abs() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Measurement {
     /// The measured orientation (fixed XYZ Euler angles α, β, γ), rad.
@@ -36,6 +48,17 @@ pub struct Measurement {
 }
 
 /// The parameter vector p of a geometry (order of [`PARAMETER_NAMES`]), m.
+///
+/// ```
+/// use nswrist_calib::{PARAMETER_NAMES, parameters};
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default().with_length_offsets([1e-3, -2e-3]).unwrap();
+/// let p = parameters(&g);
+/// // A_1 = (0.2 cos 45°, 0.2 sin 45°, −0.3) m, and the offsets last.
+/// assert!((p[0] - 0.2 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15);
+/// assert_eq!((PARAMETER_NAMES[2], p[2]), ("base_joints[0][2]", -0.3));
+/// assert_eq!(p[12..], [1e-3, -2e-3]);
+/// ```
 pub fn parameters(g: &Geometry) -> [f64; PARAMETERS] {
     let mut p = [0.0; PARAMETERS];
     for i in 0..2 {
@@ -51,6 +74,16 @@ pub fn parameters(g: &Geometry) -> [f64; PARAMETERS] {
 ///
 /// # Errors
 /// The validation errors of [`Geometry::new`] and [`Geometry::with_length_offsets`].
+///
+/// ```
+/// use nswrist_calib::{geometry, parameters};
+/// use nswrist_geometry::{Geometry, GeometryError};
+/// let mut p = parameters(&Geometry::default());
+/// p[13] = 2e-3; // o_2 = 2 mm
+/// assert_eq!(geometry(&p).unwrap().length_offsets(), [0.0, 2e-3]);
+/// p.copy_within(0..3, 6); // B_1 = A_1: no limb 1 left at home
+/// assert!(matches!(geometry(&p), Err(GeometryError::DegenerateLimb { limb: 1, .. })));
+/// ```
 pub fn geometry(p: &[f64; PARAMETERS]) -> Result<Geometry, GeometryError> {
     let v = |k: usize| Vector3::new(p[k], p[k + 1], p[k + 2]);
     Geometry::new([v(0), v(3)], [v(6), v(9)])?.with_length_offsets([p[12], p[13]])
@@ -86,6 +119,16 @@ impl Joints {
 /// The stacked residuals r (m), row 2k + i for pose k and limb i + 1:
 ///
 /// r_{k,i} = |R(α_k, β_k, γ_k)·B_i − A_i| − (reading_{k,i} + o_i).
+///
+/// ```
+/// use nswrist_calib::{Measurement, parameters, residuals};
+/// use nswrist_geometry::{Euler, Geometry};
+/// // At home both limbs are √(0.05² + 0.35²) = 0.35355 m long.
+/// let home = Measurement { euler: Euler::new(0.0, 0.0, 0.0), readings: [0.35, 0.36] };
+/// let r = residuals(&parameters(&Geometry::default()), &[home]);
+/// let d = 0.05f64.hypot(0.35);
+/// assert!((r[0] - (d - 0.35)).abs() < 1e-15 && (r[1] - (d - 0.36)).abs() < 1e-15);
+/// ```
 pub fn residuals(p: &[f64; PARAMETERS], data: &[Measurement]) -> Vec<f64> {
     let joints = Joints::new(p);
     let mut r = Vec::with_capacity(2 * data.len());
@@ -105,6 +148,20 @@ pub fn residuals(p: &[f64; PARAMETERS], data: &[Measurement]) -> Vec<f64> {
 ///
 /// # Errors
 /// `(row, limb)` of a pose where |R·B_i − A_i| < [`MIN_JOINT_DISTANCE`].
+///
+/// ```
+/// use nswrist_calib::{Measurement, jacobian, parameters, residuals};
+/// use nswrist_geometry::{Euler, Geometry};
+/// let m = [Measurement { euler: Euler::new(1.0, 0.5, 0.1), readings: [0.35, 0.36] }];
+/// let p = parameters(&Geometry::default());
+/// let j = jacobian(&p, &m).unwrap();
+/// // ∂r_1/∂A_1,z by a central difference, and ∂r_2/∂o_2 = −1.
+/// let h = 1e-6;
+/// let (mut plus, mut minus) = (p, p);
+/// (plus[2], minus[2]) = (p[2] + h, p[2] - h);
+/// let fd = (residuals(&plus, &m)[0] - residuals(&minus, &m)[0]) / (2.0 * h);
+/// assert!((j[0][2] - fd).abs() < 1e-8 && j[1][13] == -1.0);
+/// ```
 pub fn jacobian(
     p: &[f64; PARAMETERS],
     data: &[Measurement],

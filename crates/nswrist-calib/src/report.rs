@@ -70,6 +70,20 @@ pub struct CalibReport {
 
 impl CalibReport {
     /// The report of `fit` of `poses` measured poses, against the `nominal` geometry.
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibOptions, CalibReport, Noise, PoseBox, calibrate, synthetic_data};
+    /// use nswrist_geometry::Geometry;
+    /// let nominal = Geometry::default();
+    /// let truth = Geometry::default().with_length_offsets([1e-3, 0.0]).unwrap();
+    /// let exact = Noise { reading_std: 0.0, angle_std: 0.0 };
+    /// let data = synthetic_data(&truth, &PoseBox::WORKSPACE, 40, exact, 1, 0);
+    /// let fit = calibrate(&nominal, &data, &CalibOptions::default()).unwrap();
+    /// let report = CalibReport::new(&fit, &nominal, data.len());
+    /// // The correction is fitted − nominal: o_1 gains 1 mm, A_1,x nothing.
+    /// assert!((report.correction["length_offsets[0]"] - 1e-3).abs() < 1e-12);
+    /// assert!(report.correction["base_joints[0][0]"].abs() < 1e-12);
+    /// ```
     pub fn new(fit: &Calibration, nominal: &Geometry, poses: usize) -> Self {
         let g = &fit.geometry;
         let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
@@ -110,6 +124,20 @@ impl CalibReport {
 
     /// The report as text, one line an entry (what `nswrist calibrate` prints): the
     /// residuals, the rank, a row a parameter, and the verdict.
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibOptions, CalibReport, Noise, PoseBox, calibrate, synthetic_data};
+    /// use nswrist_geometry::Geometry;
+    /// let g = Geometry::default();
+    /// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 8, Noise::ISSUE, 1, 0);
+    /// let fit = calibrate(&g, &data, &CalibOptions::default()).unwrap();
+    /// let lines = CalibReport::new(&fit, &g, data.len()).text_lines();
+    /// // Two summary lines, a header, 14 parameters and the verdict.
+    /// assert_eq!(lines.len(), 18);
+    /// assert!(lines[0].starts_with("8 poses"));
+    /// assert!(lines[15].starts_with("length_offsets[0]") && lines[15].ends_with("> max-std"));
+    /// assert!(lines[17].starts_with("NOT IDENTIFIED"));
+    /// ```
     pub fn text_lines(&self) -> Vec<String> {
         let mut lines = vec![
             format!(

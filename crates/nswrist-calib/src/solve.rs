@@ -22,6 +22,19 @@ pub const MAX_POSES: usize = 100_000;
 const NAMED_SHARE: f64 = 0.9;
 
 /// Tuning of [`calibrate`]. Validated by [`calibrate`].
+///
+/// ```
+/// use nswrist_calib::{CalibError, CalibOptions, Noise, PoseBox, calibrate, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default();
+/// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 40, Noise::ISSUE, 1, 0);
+/// // Poses reach 1 rad; a bound of 0.5 rad refuses the first row beyond it.
+/// let narrow = CalibOptions { workspace_bound: 0.5, ..CalibOptions::default() };
+/// let e = calibrate(&g, &data, &narrow).unwrap_err();
+/// assert!(matches!(e, CalibError::OutsideWorkspace { bound: 0.5, .. }), "{e}");
+/// let first = data.iter().position(|m| m.euler.alpha.abs().max(m.euler.beta.abs()) > 0.5);
+/// assert_eq!(e.row(), first);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CalibOptions {
     /// The most Levenberg–Marquardt iterations, in 1..=1000. Default 100.
@@ -65,6 +78,17 @@ impl CalibOptions {
     ///
     /// # Errors
     /// [`CalibError::InvalidOption`] naming the first field out of range.
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibError, CalibOptions};
+    /// assert!(CalibOptions::default().validate().is_ok());
+    /// // κ = 1 would hold every direction but the strongest at nominal.
+    /// let options = CalibOptions { max_condition: 1.0, ..CalibOptions::default() };
+    /// let Err(CalibError::InvalidOption { option, value, .. }) = options.validate() else {
+    ///     panic!("κ = 1 accepted");
+    /// };
+    /// assert_eq!((option, value), ("max_condition", 1.0));
+    /// ```
     pub fn validate(&self) -> Result<(), CalibError> {
         let bad = |option, value, expected| {
             Err(CalibError::InvalidOption {
@@ -116,6 +140,20 @@ impl CalibOptions {
 }
 
 /// One parameter of a weak direction and its component in the right singular vector.
+///
+/// ```
+/// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, perturbed_geometry, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let nominal = Geometry::default();
+/// let truth = perturbed_geometry(&nominal, 4e-3, 1e-3, 11, 0).unwrap();
+/// // A ±0.05 rad patch: the limbs barely turn, so some combinations blur.
+/// let patch = PoseBox { centre: [0.3, 0.2, 0.1], half_width: [0.05; 3] };
+/// let data = synthetic_data(&truth, &patch, 300, Noise::ISSUE, 11, 1);
+/// let id = calibrate(&nominal, &data, &CalibOptions::default()).unwrap().identifiability;
+/// // The named components of the weakest direction cover ≥ 90 % of the unit vector.
+/// let share: f64 = id.warnings[0].components.iter().map(|c| c.weight * c.weight).sum();
+/// assert!((0.9..=1.0 + 1e-12).contains(&share), "{share}");
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Component {
     /// The parameter, as in [`PARAMETER_NAMES`].
@@ -129,6 +167,22 @@ pub struct Component {
 ///
 /// [`calibrate`] takes no step along such a direction (truncated SVD): the parameters
 /// keep their nominal values along it, and its `std` says how little the data know.
+///
+/// ```
+/// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, perturbed_geometry, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let nominal = Geometry::default();
+/// let truth = perturbed_geometry(&nominal, 4e-3, 1e-3, 11, 0).unwrap();
+/// // A ±0.05 rad patch: the limbs barely turn, so some combinations blur.
+/// let patch = PoseBox { centre: [0.3, 0.2, 0.1], half_width: [0.05; 3] };
+/// let data = synthetic_data(&truth, &patch, 300, Noise::ISSUE, 11, 1);
+/// let id = calibrate(&nominal, &data, &CalibOptions::default()).unwrap().identifiability;
+/// assert_eq!(id.warnings.len(), 14 - id.rank);
+/// let weakest = &id.warnings[0];
+/// // Weak means σ_max/σ_k beyond κ = 1e3, and the message says what to do.
+/// assert!(weakest.condition > 1e3 && weakest.std > 1e-3, "{weakest}");
+/// assert!(weakest.to_string().contains("spread over more of the workspace"));
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WeakDirection {
     /// σ_k (dimensionless, it scales with √(2N)).
@@ -161,6 +215,18 @@ impl std::fmt::Display for WeakDirection {
 
 /// A parameter the data do not identify: its std exceeds
 /// [`CalibOptions::max_std`].
+///
+/// ```
+/// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default();
+/// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 40, Noise::ISSUE, 1, 0);
+/// // Ask for 1 µm: the noise of 40 poses leaves every parameter above it.
+/// let strict = CalibOptions { max_std: 1e-6, ..CalibOptions::default() };
+/// let id = calibrate(&g, &data, &strict).unwrap().identifiability;
+/// let worst = id.unidentified.iter().find(|u| u.parameter == "length_offsets[0]").unwrap();
+/// assert!(worst.std > 1e-6 && worst.to_string().starts_with("length_offsets[0] (std "));
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Unidentified {
     /// The parameter, as in [`PARAMETER_NAMES`].
@@ -176,6 +242,18 @@ impl std::fmt::Display for Unidentified {
 }
 
 /// How well each parameter is identified, from the SVD J = U Σ Vᵀ at the solution.
+///
+/// ```
+/// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default();
+/// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 100, Noise::ISSUE, 1, 0);
+/// let id = calibrate(&g, &data, &CalibOptions::default()).unwrap().identifiability;
+/// // std_j = √cov_jj, and the condition is σ_1/σ_14.
+/// assert!((id.std[12] - id.covariance[12][12].sqrt()).abs() < 1e-18);
+/// assert_eq!(id.condition, id.singular_values[0] / id.singular_values[13]);
+/// assert_eq!((id.rank, id.dof), (14, 2 * 100 - 14));
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Identifiability {
     /// σ_1 ≥ … ≥ σ_14 of the stacked Jacobian (dimensionless).
@@ -206,12 +284,37 @@ pub struct Identifiability {
 
 impl Identifiability {
     /// Every parameter identified: full rank and every std at most `max_std`.
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, synthetic_data};
+    /// use nswrist_geometry::Geometry;
+    /// let g = Geometry::default();
+    /// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 300, Noise::ISSUE, 1, 0);
+    /// let fit = |n| calibrate(&g, &data[..n], &CalibOptions::default()).unwrap();
+    /// // 300 spread poses identify the wrist; 8 leave the offsets' std near a millimetre.
+    /// assert!(fit(300).identifiability.is_identified());
+    /// assert!(!fit(8).identifiability.is_identified());
+    /// ```
     pub fn is_identified(&self) -> bool {
         self.rank == PARAMETERS && self.unidentified.is_empty()
     }
 }
 
 /// The result of [`calibrate`].
+///
+/// ```
+/// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let nominal = Geometry::default();
+/// let truth = Geometry::default().with_length_offsets([1e-3, -1.2e-3]).unwrap();
+/// let exact = Noise { reading_std: 0.0, angle_std: 0.0 };
+/// let data = synthetic_data(&truth, &PoseBox::WORKSPACE, 40, exact, 1, 0);
+/// let fit = calibrate(&nominal, &data, &CalibOptions::default()).unwrap();
+/// // At nominal each residual is its limb's offset: rms = √((o_1² + o_2²)/2).
+/// let expected = ((1e-3f64.powi(2) + 1.2e-3f64.powi(2)) / 2.0).sqrt();
+/// assert!((fit.rms_residual_nominal - expected).abs() < 1e-12);
+/// assert!(fit.rms_residual < 1e-12 && fit.parameters.len() == 14);
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Calibration {
     /// The fitted geometry, offsets included.
@@ -236,6 +339,20 @@ impl Calibration {
     /// # Errors
     /// [`CalibError::NotIdentifiable`] with the rank and the parameters whose std exceeds
     /// the limit.
+    ///
+    /// ```
+    /// use nswrist_calib::{CalibError, CalibOptions, Noise, PoseBox, calibrate, synthetic_data};
+    /// use nswrist_geometry::Geometry;
+    /// let g = Geometry::default();
+    /// // Poses turning about x alone cannot show every joint coordinate.
+    /// let alpha_only = PoseBox { centre: [0.0; 3], half_width: [1.0, 0.0, 0.0] };
+    /// let data = synthetic_data(&g, &alpha_only, 50, Noise::ISSUE, 3, 1);
+    /// let fit = calibrate(&g, &data, &CalibOptions::default()).unwrap();
+    /// let Err(CalibError::NotIdentifiable { rank, .. }) = fit.identified() else {
+    ///     panic!("a one-axis sweep passed as identified");
+    /// };
+    /// assert!(rank < 14);
+    /// ```
     pub fn identified(self) -> Result<Self, CalibError> {
         let id = &self.identifiability;
         if id.is_identified() {
@@ -456,6 +573,21 @@ fn numerical_rank(s: &[f64], rows: usize, max_condition: f64) -> usize {
 /// - during it: [`CalibError::Diverged`], [`CalibError::NotConverged`],
 ///   [`CalibError::DegenerateLimb`], [`CalibError::Decomposition`];
 /// - after it: [`CalibError::Geometry`] when the fitted layout is invalid.
+///
+/// ```
+/// use nswrist_calib::{CalibOptions, Noise, PoseBox, calibrate, perturbed_geometry, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let nominal = Geometry::default();
+/// let truth = perturbed_geometry(&nominal, 4e-3, 1e-3, 5, 0).unwrap();
+/// let exact = Noise { reading_std: 0.0, angle_std: 0.0 };
+/// let data = synthetic_data(&truth, &PoseBox::WORKSPACE, 40, exact, 5, 1);
+/// let fit = calibrate(&nominal, &data, &CalibOptions::default()).unwrap().identified().unwrap();
+/// // Joints up to 4 mm off, fitted from exact data to round-off.
+/// let true_offsets = truth.length_offsets();
+/// let fitted = fit.geometry.length_offsets();
+/// assert!((0..2).all(|i| (fitted[i] - true_offsets[i]).abs() < 1e-10));
+/// assert!((fit.geometry.base_joint(0) - truth.base_joint(0)).norm() < 1e-10);
+/// ```
 pub fn calibrate(
     nominal: &Geometry,
     data: &[Measurement],

@@ -11,6 +11,18 @@ use crate::model::{Measurement, PARAMETERS, geometry, parameters};
 use crate::{CalibError, CalibOptions, calibrate};
 
 /// Measurement noise of synthetic data.
+///
+/// ```
+/// use nswrist_calib::{Noise, PoseBox, parameters, residuals, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default();
+/// let noise = Noise { reading_std: 1e-5, angle_std: 0.0 };
+/// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 500, noise, 3, 0);
+/// // At the true wrist the residuals are the reading noise: rms ≈ 1e-5 m.
+/// let r = residuals(&parameters(&g), &data);
+/// let rms = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+/// assert!((rms / 1e-5 - 1.0).abs() < 0.1, "{rms}");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Noise {
     /// Standard deviation of each limb reading, m.
@@ -28,6 +40,16 @@ impl Noise {
 }
 
 /// A box of poses, uniform in each Euler angle: centre ± half-width, rad.
+///
+/// ```
+/// use nswrist_calib::{Noise, PoseBox, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let exact = Noise { reading_std: 0.0, angle_std: 0.0 };
+/// let patch = PoseBox { centre: [1.0, 0.5, 0.1], half_width: [0.05; 3] };
+/// let data = synthetic_data(&Geometry::default(), &patch, 50, exact, 1, 0);
+/// assert!(data.iter().all(|m| (m.euler.alpha - 1.0).abs() <= 0.05
+///     && (m.euler.beta - 0.5).abs() <= 0.05 && (m.euler.gamma - 0.1).abs() <= 0.05));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PoseBox {
     /// (α, β, γ) at the centre, rad.
@@ -67,6 +89,20 @@ fn gaussian(rng: &mut ChaCha8Rng, std: f64) -> f64 {
 /// `count` measurements of the wrist `truth`: true poses uniform in `poses`; the measured
 /// pose is the true one plus N(0, angle_std²) per angle, and the reading of limb i is
 /// |R·B_i − A_i| − o_i + N(0, reading_std²). Deterministic in (`seed`, `stream`).
+///
+/// ```
+/// use nswrist_calib::{Noise, PoseBox, synthetic_data};
+/// use nswrist_geometry::Geometry;
+/// let g = Geometry::default().with_length_offsets([1e-3, -1e-3]).unwrap();
+/// let exact = Noise { reading_std: 0.0, angle_std: 0.0 };
+/// let data = synthetic_data(&g, &PoseBox::WORKSPACE, 20, exact, 7, 0);
+/// // A reading is the true length less its offset.
+/// let d = nswrist_kinematics::limb_lengths(&g, &data[0].euler.rotation());
+/// assert!((data[0].readings[0] - (d[0] - 1e-3)).abs() < 1e-15);
+/// // Same seed and stream, same data; another stream, other poses.
+/// assert_eq!(data, synthetic_data(&g, &PoseBox::WORKSPACE, 20, exact, 7, 0));
+/// assert_ne!(data, synthetic_data(&g, &PoseBox::WORKSPACE, 20, exact, 7, 1));
+/// ```
 pub fn synthetic_data(
     truth: &Geometry,
     poses: &PoseBox,
@@ -100,6 +136,17 @@ pub fn synthetic_data(
 ///
 /// # Errors
 /// The validation errors of the geometry, as [`CalibError::Geometry`].
+///
+/// ```
+/// use nswrist_calib::{parameters, perturbed_geometry};
+/// use nswrist_geometry::Geometry;
+/// let nominal = Geometry::default();
+/// let g = perturbed_geometry(&nominal, 4e-3, 1e-3, 2026, 0).unwrap();
+/// let (p, q) = (parameters(&g), parameters(&nominal));
+/// // Joints within ±4 mm, offsets within ±1 mm, and something moved.
+/// assert!((0..12).all(|j| (p[j] - q[j]).abs() <= 4e-3));
+/// assert!((12..14).all(|j| (p[j] - q[j]).abs() <= 1e-3) && p != q);
+/// ```
 pub fn perturbed_geometry(
     nominal: &Geometry,
     joint: f64,
@@ -123,6 +170,15 @@ pub const TRIAL_JOINT_ERROR: f64 = 4e-3;
 pub const TRIAL_OFFSET_ERROR: f64 = 1e-3;
 
 /// The outcome of one [`recovery_trial`].
+///
+/// ```
+/// use nswrist_calib::{Noise, recovery_trial};
+/// let t = recovery_trial(2026, 3, Noise::ISSUE).unwrap();
+/// assert_eq!((t.seed, t.trial, t.errors.len()), (2026, 3, 14));
+/// // The worst error is the largest |fitted − true| of the 14, and it is sub-millimetre.
+/// let worst = t.errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+/// assert!(t.max_abs_error == worst && worst < 2e-4);
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RecoveryTrial {
     /// The study seed.
