@@ -36,6 +36,15 @@ impl LimbLimits {
     /// # Errors
     /// [`PlanError::InvalidParameter`] naming `stroke_min`, `stroke_max` (not finite, or
     /// not 0 ≤ min < max) or `limb_speed_max` (not positive and finite).
+    ///
+    /// ```
+    /// use nswrist_geometry::Geometry;
+    /// use nswrist_plan::{LimbLimits, PlanError};
+    /// let g = Geometry::default();
+    /// assert!(LimbLimits::new(&g, [0.15, 0.6], 0.05).is_ok());
+    /// let e = LimbLimits::new(&g, [0.15, 0.6], 0.0).unwrap_err();
+    /// assert!(matches!(e, PlanError::InvalidParameter { parameter: "limb_speed_max", .. }));
+    /// ```
     pub fn new(geometry: &Geometry, stroke: [f64; 2], speed_max: f64) -> Result<Self, PlanError> {
         let [lo, hi] = stroke;
         if !(lo.is_finite() && lo >= 0.0) {
@@ -68,11 +77,36 @@ impl LimbLimits {
     }
 
     /// The stroke [min, max], m.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{LimbLimits, PlanError, PlanLimits, Planner};
+    /// // Both limbs are √0.125 = 0.354 m at home: a stroke from 0.36 m cannot reach it.
+    /// let limbs = LimbLimits::new(&Geometry::default(), [0.36, 0.6], 0.05).unwrap();
+    /// let planner = Planner::new(PlanLimits::default()).unwrap().with_limbs(limbs);
+    /// let e = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 10.0).unwrap_err();
+    /// let [stroke_min, stroke_max] = limbs.stroke();
+    /// assert_eq!(e, PlanError::LimbStroke { stroke_min, stroke_max });
+    /// ```
     pub const fn stroke(&self) -> [f64; 2] {
         self.stroke
     }
 
     /// The limit on |ḋ|, m/s.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{LimbLimits, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+    /// let shortest = |speed| {
+    ///     let limbs = LimbLimits::new(&Geometry::default(), [0.15, 0.6], speed).unwrap();
+    ///     assert_eq!(limbs.speed_max(), speed);
+    ///     planner.with_limbs(limbs).shortest_duration(&q0, &home).unwrap()
+    /// };
+    /// // Where the limb speed binds, rates scale like 1/T: a 5× slower limb, a 5× longer plan.
+    /// assert!((shortest(0.01) / shortest(0.05) - 5.0).abs() < 1e-9);
+    /// ```
     pub const fn speed_max(&self) -> f64 {
         self.speed_max
     }

@@ -11,6 +11,22 @@ use crate::sweep::{PATH_LEN, SPEED_LEN, Sweep};
 use crate::{LimbLimits, PlanError, PlanLimits, Planner};
 
 /// What a plan optimises.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{Basis, Objective, PlanLimits, Planner};
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let path = planner.path(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO).unwrap(); // Section VI
+/// let small = Basis { path: 1, speed: 1 }; // a small basis keeps the example quick
+/// let plan = |o| path.solve_with(6.0, o, small).unwrap();
+/// let (feasible, energy) = (plan(Objective::Feasible), plan(Objective::Energy));
+/// // Less energy than the feasible plan in the same 6 s, never below (Δα² + Δβ²)/T.
+/// assert!(energy.energy() < feasible.energy() && energy.energy() >= 1.25 / 6.0);
+/// // The least time lies between α alone (1 s at 1 rad/s plus a 0.1 s ramp) and T*.
+/// let time = plan(Objective::Time);
+/// assert!(time.duration() >= 1.1 && time.duration() <= path.shortest_duration());
+/// assert_eq!(time.objective(), Objective::Time);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Objective {
@@ -53,6 +69,17 @@ pub const MAX_SPEED_BASIS: usize = SPEED_LEN - 1;
 /// over `path` shifted Legendre polynomials Lₖ, which keeps g and g' at both ends; the speed
 /// polynomial is P ∝ 1 + Σⱼ θⱼ·Lⱼ(2τ − 1), j = 1..=`speed`; the ramp width r is one more
 /// unknown. The default comes from the refinement study in the crate docs.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{Basis, MAX_SPEED_BASIS, Objective, PlanError, PlanLimits, Planner};
+/// assert_eq!(Basis::default(), Basis { path: 3, speed: 3 });
+/// let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+/// let rich = Basis { path: 3, speed: MAX_SPEED_BASIS + 1 };
+/// let e = planner.solve_with(&q0, &home, 6.0, Objective::Energy, rich).unwrap_err();
+/// assert!(matches!(e, PlanError::InvalidParameter { parameter: "basis.speed", value: 9.0, .. }));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Basis {
@@ -285,6 +312,19 @@ impl Planner {
     /// # Errors
     /// As [`Self::solve`]; [`PlanError::InvalidParameter`] naming `basis.path` or
     /// `basis.speed` beyond [`MAX_PATH_BASIS`], [`MAX_SPEED_BASIS`].
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{Basis, Objective, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(1.0, 0.5, 0.1), Euler::ZERO);
+    /// // K = J = 0: only the ramp width is free. The refinement study's first row.
+    /// let bare = Basis { path: 0, speed: 0 };
+    /// let plan = planner.solve_with(&q0, &home, 6.0, Objective::Energy, bare).unwrap();
+    /// assert!((plan.energy() - 0.253182).abs() < 1e-6, "{}", plan.energy());
+    /// // Between the feasible plan's 0.339784 rad²/s and (Δα² + Δβ²)/T = 1.25/6.
+    /// assert!(plan.energy() < 0.339784 && plan.energy() > 1.25 / 6.0);
+    /// ```
     pub fn solve_with(
         &self,
         start: &Euler,
@@ -305,6 +345,19 @@ impl Path {
     /// # Errors
     /// As [`Planner::solve`], except the errors of the search, which [`Planner::path`]
     /// reported.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{Objective, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let (q0, home) = (Euler::new(0.5, 0.2, 0.05), Euler::ZERO);
+    /// // One search, then plans of any duration and objective along it.
+    /// let path = planner.path(&q0, &home).unwrap();
+    /// let fast = path.solve(1.0, Objective::Time).unwrap();
+    /// // α alone needs 0.5 s at 1 rad/s plus a 0.1 s ramp; T* is the feasible family's.
+    /// assert!(fast.duration() >= 0.6 && fast.duration() <= path.shortest_duration());
+    /// assert_eq!(path.solve(6.0, Objective::Feasible).unwrap().duration(), 6.0);
+    /// ```
     pub fn solve(&self, duration: f64, objective: Objective) -> Result<Plan, PlanError> {
         self.solve_with(duration, objective, Basis::default())
     }
@@ -313,6 +366,19 @@ impl Path {
     ///
     /// # Errors
     /// As [`Planner::solve_with`], except the errors of the search.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_plan::{Basis, Objective, PlanLimits, Planner};
+    /// let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let path = planner.path(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO).unwrap();
+    /// let least = |k| path.solve_with(1.0, Objective::Time, Basis { path: k, speed: k });
+    /// // The refinement study: 1.456 s with the ramp alone, 1.148 s with K = J = 1,
+    /// // against T* = 1.875 s and the bound 1.1 s.
+    /// let (t0, t1) = (least(0).unwrap().duration(), least(1).unwrap().duration());
+    /// assert!((t0 - 1.45632).abs() < 1e-5 && (t1 - 1.14813).abs() < 1e-5);
+    /// assert!(1.1 <= t1 && t1 < t0 && t0 < path.shortest_duration());
+    /// ```
     pub fn solve_with(
         &self,
         duration: f64,

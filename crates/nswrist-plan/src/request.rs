@@ -204,6 +204,26 @@ impl PlanRequest {
     ///
     /// # Errors
     /// As [`Self::check`], [`Self::planner`] and [`Planner::solve`].
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{Objective, PlanError, PlanRequest};
+    /// let g = Geometry::default();
+    /// // Section VI's move in 6 s, with limbs no faster than 5 cm/s.
+    /// let request = PlanRequest {
+    ///     time: Some(6.0),
+    ///     stroke: Some([0.15, 0.6]),
+    ///     limb_speed_max: Some(0.05),
+    ///     ..PlanRequest::new(Euler::new(1.0, 0.5, 0.1), Euler::ZERO, Objective::Feasible)
+    /// };
+    /// let Err(PlanError::TooShort { shortest, .. }) = request.solve(&g) else {
+    ///     panic!("6 s accepted at 5 cm/s");
+    /// };
+    /// // At the limb-speed bound the fastest row's held rate is the limit.
+    /// let plan = PlanRequest { time: Some(shortest), ..request }.solve(&g).unwrap();
+    /// let fastest = plan.table(&g, 1000.0).iter().fold(0.0f64, |m, r| m.max(r[8].abs()).max(r[9].abs()));
+    /// assert!(fastest <= 0.05 * (1.0 + 1e-6) && fastest > 0.049, "{fastest}");
+    /// ```
     pub fn solve(&self, geometry: &Geometry) -> Result<Plan, PlanError> {
         let time = self.check()?;
         let planner = self.planner(geometry)?;

@@ -83,6 +83,20 @@ pub(crate) const QUINTIC_PEAK_ACCEL: f64 = 5.773_502_691_896_258;
 /// W and W' vanish at both ends, so the sweep starts and ends at rest with zero
 /// acceleration. With r = ½ and P ≡ 15/8 this is the quintic σ(τ) of the feasible planner
 /// (ψ(2τ) = 16τ²(1 − τ)² on [0, ½]).
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_plan::{PlanLimits, Planner};
+/// # let planner = Planner::new(PlanLimits::default()).unwrap();
+/// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 6.0).unwrap();
+/// let s = plan.sweeps()[0];
+/// // The cubic Hermite g of the feasible plan: g(0) = γ_start, g(1) = γ_goal and
+/// // g'(0)/Δ = sin β_start (eq. 16: dγ/dα = sin β).
+/// assert!((s.coeffs[0] - 0.1).abs() < 1e-15 && s.coeffs.iter().sum::<f64>().abs() < 1e-15);
+/// assert!((s.coeffs[1] / s.delta - 0.5f64.sin()).abs() < 1e-15);
+/// // The quintic time scaling: r = ½ and P ≡ 15/8.
+/// assert_eq!((s.ramp, s.speed[0]), (0.5, 1.875));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Sweep {
     /// Start time of the sweep, s.

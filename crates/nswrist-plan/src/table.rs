@@ -21,6 +21,20 @@ impl Plan {
     ///
     /// `rate` must be positive and finite (rows per second); the caller bounds the row
     /// count.
+    ///
+    /// ```
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_plan::{PlanLimits, Planner};
+    /// # let planner = Planner::new(PlanLimits::default()).unwrap();
+    /// let plan = planner.plan(&Euler::new(1.0, 0.5, 0.1), &Euler::ZERO, 2.0).unwrap();
+    /// let g = Geometry::default();
+    /// let rows = plan.table(&g, 100.0);
+    /// assert_eq!(rows.len(), 201); // t = 0, 0.01, ..., 2 s
+    /// // d1 is eq. 5 at the row's pose, and holding ḋ1 for 10 ms reaches the next row.
+    /// let d = nswrist_kinematics::limb_lengths(&g, &plan.sample(rows[50][0]).euler.rotation());
+    /// assert!((rows[50][6] - d[0]).abs() < 1e-15);
+    /// assert!((rows[50][6] + rows[50][8] / 100.0 - rows[51][6]).abs() < 1e-15);
+    /// ```
     pub fn table(&self, geometry: &Geometry, rate: f64) -> Vec<[f64; 12]> {
         let n = (self.duration() * rate - 1e-9).ceil().max(0.0) as usize;
         // One pass, each row's sample and lengths computed once: the next row's lengths

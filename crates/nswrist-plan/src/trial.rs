@@ -125,6 +125,23 @@ pub fn limit_ratio(plan: &Plan, samples: usize) -> f64 {
 
 /// The three objectives on one start and goal, judged by [`replay`] and [`limit_ratio`] at
 /// the resolution of [`crate::verify`].
+///
+/// ```
+/// # use nswrist_plan::PlanningOutcome;
+/// // What `planning_trial` gives on Section VI's move at twice T* (rounded; the trial
+/// // itself takes ~0.2 s, too long for a doc example).
+/// let outcome = PlanningOutcome {
+///     feasible_shortest: 1.875, duration: 3.75,
+///     feasible_energy: 0.5437, energy: 0.3913, energy_ratio: 0.7198,
+///     time_duration: 1.1437, lower_bound: 1.1, time_ratio: 1.0397,
+///     energy_replay: 5.0e-12, time_replay: 2.0e-12,
+///     energy_limit_ratio: 1.0, time_limit_ratio: 1.0, feasible_limit_ratio: 1.0,
+///     iterations: [1932, 3156],
+/// };
+/// assert!(outcome.passes(1e-9));
+/// // A least-time plan faster than α alone allows (1 s at 1 rad/s plus a 0.1 s ramp) fails.
+/// assert!(!PlanningOutcome { time_duration: 1.09, ..outcome }.passes(1e-9));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PlanningOutcome {
     /// The feasible plan's shortest duration T*, s.
@@ -162,6 +179,23 @@ impl PlanningOutcome {
     /// feasible plan at the same duration, the time plan is no longer than T* (and no
     /// shorter than the lower bound), both replay within `replay_tolerance` rad, and every
     /// limit holds on the dense resampling of all three plans.
+    ///
+    /// ```
+    /// # use nswrist_plan::{LIMIT_TOLERANCE, PlanningOutcome};
+    /// # let outcome = PlanningOutcome {
+    /// #     feasible_shortest: 1.875, duration: 3.75,
+    /// #     feasible_energy: 0.5437, energy: 0.3913, energy_ratio: 0.7198,
+    /// #     time_duration: 1.1437, lower_bound: 1.1, time_ratio: 1.0397,
+    /// #     energy_replay: 5.0e-12, time_replay: 2.0e-12,
+    /// #     energy_limit_ratio: 1.0, time_limit_ratio: 1.0, feasible_limit_ratio: 1.0,
+    /// #     iterations: [1932, 3156],
+    /// # };
+    /// // Section VI's trial (as in [`PlanningOutcome`]): replays to 5e-12 rad.
+    /// assert!(outcome.passes(1e-9) && !outcome.passes(1e-12));
+    /// // A limit met with equality passes; one exceeded beyond the rounding does not.
+    /// let over = PlanningOutcome { time_limit_ratio: 1.0 + 10.0 * LIMIT_TOLERANCE, ..outcome };
+    /// assert!(!over.passes(1e-9));
+    /// ```
     pub fn passes(&self, replay_tolerance: f64) -> bool {
         let limits_hold = [
             self.energy_limit_ratio,
