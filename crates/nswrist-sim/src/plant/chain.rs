@@ -11,6 +11,17 @@ use crate::scenario::{MAX_CHAIN_SUBSTEPS, MAX_SUBSTEPS};
 
 /// The paper's model: Euler kinematics (eq. 16) with the disturbance on v2,
 /// α̇ = v1, β̇ = v2 + d(t), γ̇ = sin β · v1.
+///
+/// ```
+/// use nswrist_geometry::Euler;
+/// use nswrist_sim::{ChainPlant, Disturbance, DisturbanceSpec};
+/// let d = Disturbance::new(&DisturbanceSpec::Constant { value: 0.2 }).unwrap();
+/// let mut plant = ChainPlant { q: Euler::new(1.0, 0.5, 0.1) };
+/// // At rest (v = 0) only the disturbance turns β: β̇ = d = 0.2 rad/s for 0.1 s.
+/// plant.advance(0.0, 1e-3, 100, [0.0, 0.0], &d);
+/// assert!((plant.q.beta - 0.52).abs() < 1e-14);
+/// assert_eq!((plant.q.alpha, plant.q.gamma), (1.0, 0.1));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChainPlant {
     /// The true orientation.
@@ -25,6 +36,17 @@ impl ChainPlant {
 
     /// Advance by `substeps` (at most [`MAX_CHAIN_SUBSTEPS`]) RK4 steps of `h` seconds
     /// from time `t` with `v` = (v1, v2) held.
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_sim::{ChainPlant, Disturbance, DisturbanceSpec};
+    /// let none = Disturbance::new(&DisturbanceSpec::None).unwrap();
+    /// let mut plant = ChainPlant { q: Euler::new(1.0, 0.5, 0.1) };
+    /// // v = (−0.5, 0) held for 1 ms in 4 steps: β stays, so γ̇ = sin β · v1 is constant.
+    /// plant.advance(0.0, 0.25e-3, 4, [-0.5, 0.0], &none);
+    /// assert!((plant.q.alpha - (1.0 - 0.5e-3)).abs() < 1e-15);
+    /// assert!((plant.q.gamma - (0.1 - 0.5e-3 * 0.5f64.sin())).abs() < 1e-15);
+    /// ```
     pub fn advance(
         &mut self,
         t: f64,
@@ -54,6 +76,20 @@ impl ChainPlant {
 
     /// Advance over one sample of [`ExactHold::sample_time`] from time `t` with `v` held,
     /// by the exact held-input flow (`integrator = "exact"`).
+    ///
+    /// ```
+    /// use nswrist_geometry::Euler;
+    /// use nswrist_sim::{ChainPlant, Disturbance, DisturbanceSpec, ExactHold};
+    /// // Section VI's disturbance 0.2 sin t, one sample of Ts = 1 ms.
+    /// let d = Disturbance::new(&DisturbanceSpec::default_for("sine").unwrap()).unwrap();
+    /// let hold = ExactHold::new(1e-3, &d).unwrap();
+    /// let start = ChainPlant { q: Euler::new(1.0, 0.5, 0.1) };
+    /// let (mut exact, mut rk4) = (start, start);
+    /// exact.advance_exact(&hold, 0.3, [-0.5, 0.8]);
+    /// // RK4 on 64 substeps agrees to round-off.
+    /// rk4.advance(0.3, 1e-3 / 64.0, 64, [-0.5, 0.8], &d);
+    /// assert!((exact.q.beta - rk4.q.beta).abs() < 1e-15 && (exact.q.gamma - rk4.q.gamma).abs() < 1e-15);
+    /// ```
     #[inline]
     pub fn advance_exact(&mut self, hold: &ExactHold, t: f64, v: [f64; 2]) {
         self.q = hold.flow.advance(&self.q, t, EulerInput::new(v[0], v[1]));

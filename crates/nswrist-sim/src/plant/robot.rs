@@ -25,6 +25,25 @@ use crate::scenario::MAX_SUBSTEPS;
 /// robot runs, one step a sample differs from RK4 at 64 substeps by at most 1.6e-15 rad
 /// per sample and 1.8e-13 rad over a 20 s run (test `robot_accuracy`), so the robot
 /// scenarios take `substeps = 1`.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// use nswrist_geometry::{Euler, Geometry};
+/// use nswrist_kinematics::limb_lengths;
+/// use nswrist_sim::{Disturbance, DisturbanceSpec, RobotPlant};
+/// let none = Disturbance::new(&DisturbanceSpec::None).unwrap();
+/// let rotation = Euler::new(1.0, 0.5, 0.1).rotation();
+/// let mut plant = RobotPlant { geometry: Geometry::default(), rotation };
+/// let before = limb_lengths(&plant.geometry, &plant.rotation);
+/// // Limb 1 extends at 1 cm/s, limb 2 retracts at 1 cm/s, for 10 ms in 1 ms steps.
+/// let rates = Vector2::new(0.01, -0.01);
+/// for k in 0..10 {
+///     plant.advance(k as f64 * 1e-3, 1e-3, 1, &rates, &none).unwrap();
+/// }
+/// // The platform turned so that the lengths (eq. 5) moved by ḋ·t.
+/// let after = limb_lengths(&plant.geometry, &plant.rotation);
+/// assert!((after - before - rates * 0.01).amax() < 1e-12);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotPlant {
     /// The true geometry of the wrist.
@@ -83,6 +102,23 @@ impl RobotPlant {
     /// # Errors
     /// A non-finite limb rate or a singular Jacobian on the way, as
     /// [`SimError::Kinematics`].
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec, RobotPlant};
+    /// let d = Disturbance::new(&DisturbanceSpec::default_for("sine").unwrap()).unwrap();
+    /// let rotation = Euler::new(1.0, 0.5, 0.1).rotation();
+    /// let start = RobotPlant { geometry: Geometry::default(), rotation };
+    /// let rates = Vector2::new(0.02, 0.01);
+    /// // One RK4 step of Ts = 1 ms is at round-off already: 16 substeps agree.
+    /// let (mut one, mut many) = (start.clone(), start);
+    /// one.advance(0.3, 1e-3, 1, &rates, &d).unwrap();
+    /// many.advance(0.3, 1e-3 / 16.0, 16, &rates, &d).unwrap();
+    /// assert!(one.rotation.angle_to(&many.rotation) < 1e-14);
+    /// // A non-finite rate is refused, not integrated.
+    /// assert!(one.advance(0.3, 1e-3, 1, &Vector2::new(f64::NAN, 0.0), &d).is_err());
+    /// ```
     pub fn advance(
         &mut self,
         t: f64,
@@ -162,6 +198,25 @@ impl RobotPlant {
     ///
     /// # Errors
     /// As [`RobotPlant::advance`].
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::LimbMotion;
+    /// use nswrist_geometry::{Euler, Geometry};
+    /// use nswrist_kinematics::limb_lengths;
+    /// use nswrist_sim::{Disturbance, DisturbanceSpec, RobotPlant};
+    /// let none = Disturbance::new(&DisturbanceSpec::None).unwrap();
+    /// let rotation = Euler::new(1.0, 0.5, 0.1).rotation();
+    /// let mut plant = RobotPlant { geometry: Geometry::default(), rotation };
+    /// let before = limb_lengths(&plant.geometry, &plant.rotation);
+    /// // Drives with a 5 ms lag, from rest towards 2 cm/s, over one 1 ms sample in 8 steps
+    /// // (one RK4 step is 1e-11 m off: its h⁵ error against the 5 ms time constant).
+    /// let m = LimbMotion::lagged(Vector2::zeros(), Vector2::new(0.02, -0.02), 5e-3);
+    /// plant.advance_motion(0.0, 1e-3 / 8.0, 8, &m, &none).unwrap();
+    /// // The limbs travelled what the lag lets them: eq. 5 agrees with the travel.
+    /// let after = limb_lengths(&plant.geometry, &plant.rotation);
+    /// assert!((after - before - m.travel(1e-3)).amax() < 1e-14);
+    /// ```
     pub fn advance_motion(
         &mut self,
         t: f64,
