@@ -34,6 +34,18 @@ struct Open {
 ///
 /// # Errors
 /// [`SimError::Scenario`] with the line of the fault.
+///
+/// ```
+/// use nswrist_sim::SimError;
+/// use nswrist_sim::bounds::{MAX_NESTING, check_toml_bounds};
+/// assert!(check_toml_bounds("[initial]\neuler = [1.0, 0.5, 0.1]\n", "s.toml").is_ok());
+/// // 17 nested arrays on line 2: refused there, before any parser recurses.
+/// let deep = format!("name = \"deep\"\nx = {}{}\n", "[".repeat(MAX_NESTING + 1), "]".repeat(MAX_NESTING + 1));
+/// let Err(SimError::Scenario { line, .. }) = check_toml_bounds(&deep, "deep.toml") else {
+///     panic!("17 levels accepted");
+/// };
+/// assert_eq!(line, Some(2));
+/// ```
 pub fn check_toml_bounds(text: &str, origin: &str) -> Result<(), SimError> {
     let b = text.as_bytes();
     let mut line = 1usize;

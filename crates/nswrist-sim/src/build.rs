@@ -9,6 +9,16 @@ use crate::SimError;
 use crate::scenario::{ControllerSpec, Scenario};
 
 /// The controller of a run: any law of `nswrist-control`, tracking a planned reference.
+///
+/// ```
+/// use nswrist_control::Controller;
+/// use nswrist_sim::{RunLaw, Scenario, build_controller};
+/// let s = Scenario::builtin("paper-discontinuous").unwrap();
+/// let mut law: RunLaw = build_controller(&s).unwrap();
+/// // The σ-process law (eqs. 19–20): u1 = −k·α, k = 0.5, at Section VI's start.
+/// let u = law.control(0.0, &s.initial.to_euler()).unwrap();
+/// assert_eq!(u.u1, -0.5);
+/// ```
 pub type RunLaw = Law<Plan>;
 
 thread_local! {

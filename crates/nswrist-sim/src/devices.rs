@@ -16,6 +16,19 @@ use rand_distr::StandardNormal;
 
 /// The estimator that turns the readings into the estimate (`sensor.fk`): the
 /// incremental FK by one of its methods, or the predictive filter.
+///
+/// ```
+/// use nswrist_sim::{EstimatorKind, Record, Scenario, Simulation};
+/// let run = |fk: &str| {
+///     let set = [("duration", "0.05"), ("sensor.fk", fk)].map(|(k, v)| (k.to_string(), v.to_string()));
+///     let s = Scenario::load("robot-smc", &set).unwrap().0;
+///     assert_eq!(s.sensor.fk, if fk == "screw" { EstimatorKind::Screw } else { EstimatorKind::Magnus });
+///     Simulation::new(&s, Record::Summary).unwrap().run().0.metrics.max_estimate_error.unwrap()
+/// };
+/// // Both readings of eqs. 6–7 track the pose from the limb lengths alone.
+/// let (screw, magnus) = (run("screw"), run("magnus"));
+/// assert!(screw < 1e-5 && magnus < 1e-5, "{screw} {magnus}");
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EstimatorKind {

@@ -82,6 +82,20 @@ impl RawGeometry {
 ///   unknown key, a wrong type, or a count other than two joints per body, three
 ///   coordinates per joint and two offsets;
 /// - [`SimError::Geometry`] for a layout [`Geometry::new`] refuses.
+///
+/// ```
+/// use nswrist_sim::geometry_from_toml_str;
+/// let text = "base_joints = [[0.1414, 0.1414, -0.3], [0.1414, -0.1414, -0.3]]
+/// platform_joints = [[0.106, 0.106, 0.05], [0.106, -0.106, 0.05]]
+/// length_offsets = [0.001, -0.0005]";
+/// let g = geometry_from_toml_str(text, "wrist.toml").unwrap();
+/// assert_eq!(g.length_offsets(), [0.001, -0.0005]);
+/// // A third base joint is refused by key, at its line.
+/// let three = text.replace("-0.3]]", "-0.3], [0.0, 0.2, -0.3]]");
+/// let e = geometry_from_toml_str(&three, "wrist.toml").unwrap_err();
+/// assert_eq!(e.key().as_deref(), Some("base_joints"));
+/// assert!(e.to_string().starts_with("wrist.toml:1:"), "{e}");
+/// ```
 pub fn geometry_from_toml_str(text: &str, origin: &str) -> Result<Geometry, SimError> {
     crate::bounds::check_toml_bounds(text, origin)?;
     let raw: RawGeometry =
@@ -113,6 +127,15 @@ fn layout_key(e: &GeometryError) -> &'static str {
 
 /// The TOML text of a geometry, which [`geometry_from_toml_str`] reads back exactly.
 /// Zero length offsets are not written.
+///
+/// ```
+/// use nswrist_geometry::Geometry;
+/// use nswrist_sim::{geometry_from_toml_str, geometry_to_toml_string};
+/// let g = Geometry::default().with_length_offsets([1e-3, -1.2e-3]).unwrap();
+/// let text = geometry_to_toml_string(&g);
+/// assert_eq!(geometry_from_toml_str(&text, "fitted.toml").unwrap(), g); // bit for bit
+/// assert!(!geometry_to_toml_string(&Geometry::default()).contains("length_offsets"));
+/// ```
 pub fn geometry_to_toml_string(geometry: &Geometry) -> String {
     // Two arrays of finite floats always serialise.
     toml::to_string(&GeometrySpec::from(geometry.clone())).unwrap_or_default()

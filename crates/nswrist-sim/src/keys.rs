@@ -3,6 +3,16 @@
 //! file format really has.
 
 /// One scenario key.
+///
+/// ```
+/// use nswrist_sim::{ConvergenceSpec, KEYS};
+/// let doc = |key: &str| KEYS.iter().find(|k| k.key == key).unwrap();
+/// assert_eq!((doc("sample_time").unit, doc("sample_time").default), ("s", "required"));
+/// // The documented defaults are the ones the file format uses.
+/// let defaults = ConvergenceSpec::default();
+/// assert_eq!(doc("convergence.tolerance").default.parse(), Ok(defaults.tolerance));
+/// assert_eq!(doc("convergence.hold").default.parse(), Ok(defaults.hold));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct KeyDoc {
     /// The dotted key, e.g. `controller.k1`.

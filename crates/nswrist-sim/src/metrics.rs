@@ -8,6 +8,17 @@ use crate::SimError;
 use crate::scenario::{Mode, Scenario};
 
 /// The moment a controller entered a stage.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation, StageEntry};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 1.0;
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// // The Theorem's law starts in S1 and leaves it once z2 reaches z2* = 0.2.
+/// let stages = &summary.metrics.stages;
+/// assert_eq!(stages[0], StageEntry { stage: 1, t: 0.0 });
+/// assert!(stages.len() >= 2 && stages[1].stage == 2 && stages[1].t > 0.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct StageEntry {
     /// The stage number (1 to 4 for the hierarchical law).
@@ -17,6 +28,21 @@ pub struct StageEntry {
 }
 
 /// Metrics of one run.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// let mut s = Scenario::builtin("paper-discontinuous").unwrap();
+/// s.duration = 0.5;
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let m = &summary.metrics;
+/// // u1 = −k·α held (k = 0.5): α only decays, so max |α| is the start's, and
+/// // ∫|v1| dt = Σ Ts·k·α_n telescopes to α(0) − α(T).
+/// let alpha_end = (1.0 - 0.5e-3f64).powi(500);
+/// assert_eq!(m.max_abs_alpha, 1.0);
+/// assert!(m.control_effort > 1.0 - alpha_end);
+/// // Still 0.78 rad from the goal, and the chain plant has no estimate.
+/// assert_eq!((m.time_to_converge, m.max_estimate_error), (None, None));
+/// ```
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Metrics {
     /// The first time after which every |error| of (α, β, γ) stays within the band
@@ -54,6 +80,20 @@ pub struct Metrics {
 /// Figures of the steady state: the samples of the last `convergence.steady_window`
 /// seconds of the run (sample times t ≥ t_last − window), what chattering costs and what
 /// accuracy it buys.
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// let set = [("duration", "0.2"), ("convergence.steady_window", "0.05")];
+/// let set = set.map(|(k, v)| (k.to_string(), v.to_string()));
+/// let s = Scenario::load("paper-discontinuous", &set).unwrap().0;
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let f = summary.metrics.steady.unwrap();
+/// // v1 = −k·α with α ≈ e^(−k t): it never changes sign, and its variation per second
+/// // is |v̇1| = k²·α, here at the window's centre t ≈ 0.175 s.
+/// assert_eq!(f.sign_changes_v1, 0.0);
+/// let expected = 0.25 * (-0.5f64 * 0.175).exp();
+/// assert!((f.variation_v1 / expected - 1.0).abs() < 1e-3, "{}", f.variation_v1);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct SteadyFigures {
     /// The first sample time of the window, s.
@@ -174,6 +214,18 @@ impl SteadyAccumulator {
 
 /// What the estimator did over a run (robot plant, with the predictive filter or
 /// imperfect devices).
+///
+/// ```
+/// use nswrist_sim::{Record, Scenario, Simulation};
+/// let set = [("duration", "0.05"), ("sensor.fk", "predictive")];
+/// let set = set.map(|(k, v)| (k.to_string(), v.to_string()));
+/// let s = Scenario::load("robot-smc", &set).unwrap().0;
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// let e = summary.metrics.estimation.unwrap();
+/// // Perfect sensors: every reading taken, none refused; the filter's own std is tiny.
+/// assert_eq!((e.readings_missing, e.outliers_rejected, e.estimate_lost), (0, 0, 0));
+/// assert!(e.max_uncertainty > 0.0 && e.max_uncertainty < 1e-4, "{}", e.max_uncertainty);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct EstimationMetrics {
     /// Samples whose readings were missing.

@@ -23,6 +23,20 @@ pub const MAX_SAMPLES: f64 = 1e8;
 pub use nswrist_control::DEFAULT_WORKSPACE_BOUND;
 
 /// Which plant the loop integrates.
+///
+/// ```
+/// use nswrist_sim::{PlantKind, Record, Scenario, Simulation};
+/// let run = |name| {
+///     let mut s = Scenario::builtin(name).unwrap();
+///     s.duration = 0.01;
+///     Simulation::new(&s, Record::Summary).unwrap().run().0
+/// };
+/// let (robot, chain) = (run("robot-smc"), run("paper-smc"));
+/// assert_eq!((robot.plant, chain.plant), (PlantKind::Robot, PlantKind::Chain));
+/// // Only the robot plant estimates its pose, from the limb lengths.
+/// assert!(robot.metrics.max_estimate_error.unwrap() < 1e-6);
+/// assert_eq!(chain.metrics.max_estimate_error, None);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
@@ -34,6 +48,17 @@ pub enum PlantKind {
 }
 
 /// How the plant is integrated between two samples (`integrator`).
+///
+/// ```
+/// use nswrist_sim::{Integrator, Record, Scenario, Simulation};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 0.2;
+/// let run = |s: &Scenario| Simulation::new(s, Record::Summary).unwrap().run().0.final_state.euler;
+/// let exact = run(&Scenario { integrator: Some(Integrator::Exact), ..s.clone() });
+/// let rk4 = run(&Scenario { integrator: Some(Integrator::Rk4), substeps: 16, ..s });
+/// // The closed-form flow and 16 RK4 steps a sample agree to round-off.
+/// assert!((0..3).all(|i| (exact[i] - rk4[i]).abs() < 1e-12), "{exact:?} {rk4:?}");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Integrator {
@@ -100,6 +125,16 @@ impl Default for OdeSpec {
 }
 
 /// An orientation table (`[initial]`, `[goal]`).
+///
+/// ```
+/// use nswrist_sim::{Pose, Scenario};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// assert_eq!(s.goal, Pose { euler: [0.0; 3] });
+/// // A goal beyond the workspace |α|, |β| ≤ c = 1 rad is refused, naming its key.
+/// s.goal = Pose { euler: [1.2, 0.0, 0.0] };
+/// let e = s.validate().unwrap_err();
+/// assert_eq!(e.key().as_deref(), Some("goal.euler"), "{e}");
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Pose {
@@ -121,6 +156,18 @@ impl Pose {
 }
 
 /// When the run counts as converged (`[convergence]`).
+///
+/// ```
+/// use nswrist_sim::{ConvergenceSpec, Record, Scenario, Simulation};
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// // Section VI's start is within 1 rad of home in every angle: a 2 rad band holds from
+/// // t = 0, so a run that stops once converged ends after the 50 ms hold.
+/// s.convergence = ConvergenceSpec { tolerance: 2.0, hold: 0.05, stop: true, ..Default::default() };
+/// let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+/// assert_eq!(summary.stop_reason.as_str(), "converged");
+/// assert!((summary.t_end - 0.05).abs() < 1.5e-3, "{}", summary.t_end);
+/// assert_eq!(summary.metrics.time_to_converge, Some(0.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConvergenceSpec {

@@ -48,11 +48,30 @@ pub struct ValidScenario {
 
 impl ValidScenario {
     /// The scenario as it runs: geometry and integrator filled in, everything explicit.
+    ///
+    /// ```
+    /// use nswrist_sim::{Integrator, Scenario};
+    /// let s = Scenario::builtin("paper-smc").unwrap();
+    /// assert_eq!(s.integrator, None);
+    /// // The chain plant's default is the exact held-input flow.
+    /// let valid = s.validate().unwrap();
+    /// assert_eq!(valid.scenario().integrator, Some(Integrator::Exact));
+    /// ```
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
     }
 
     /// The number of samples after t = 0 that a run to `duration` takes.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// s.duration = 0.25; // at Ts = 1 ms
+    /// let valid = s.validate().unwrap();
+    /// assert_eq!(valid.samples(), 250);
+    /// let (summary, _) = Simulation::from_valid(valid, Record::Summary).run();
+    /// assert_eq!(summary.samples, 251); // and t = 0 itself
+    /// ```
     pub fn samples(&self) -> usize {
         self.samples
     }
@@ -109,6 +128,18 @@ impl Scenario {
     ///
     /// # Errors
     /// [`SimError`] naming the key at fault ([`SimError::key`]).
+    ///
+    /// ```
+    /// use nswrist_sim::Scenario;
+    /// let mut s = Scenario::builtin("paper-smc").unwrap();
+    /// assert!(s.validate().is_ok());
+    /// s.sample_time = -1e-3;
+    /// assert_eq!(s.validate().unwrap_err().key().as_deref(), Some("sample_time"));
+    /// // A chain run still checks the robot's tables.
+    /// let set = [("sensor.noise_std".to_string(), "-1".to_string())];
+    /// let e = Scenario::load("paper-smc", &set).unwrap().0.validate().unwrap_err();
+    /// assert_eq!(e.key().as_deref(), Some("sensor.noise_std"), "{e}");
+    /// ```
     pub fn validate(&self) -> Result<ValidScenario, SimError> {
         let s = self;
         positive("duration", s.duration)?;
