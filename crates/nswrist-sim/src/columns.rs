@@ -37,6 +37,19 @@ const QUOTED: usize = 40;
 
 /// Why a CSV record was refused; each variant names the file, and the line where it has
 /// one.
+///
+/// ```
+/// use nswrist_sim::columns::{ColumnsError, read_columns};
+/// # let dir = std::env::temp_dir().join(format!("nswrist-doc-columns-error-{}", std::process::id()));
+/// # std::fs::create_dir_all(&dir).unwrap();
+/// let path = dir.join("poses.csv");
+/// std::fs::write(&path, "alpha,beta,gamma\n1.0,0.5,0.1\n").unwrap();
+/// // A calibration record needs the limb readings too.
+/// let e = read_columns(&path, "--poses", ["alpha", "beta", "gamma", "d1", "d2"], 10).unwrap_err();
+/// assert!(matches!(e, ColumnsError::Header { .. }));
+/// assert!(e.to_string().ends_with(":1: the header must name the columns `alpha,beta,gamma,d1,d2`, found `alpha,beta,gamma`"));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ColumnsError {
@@ -362,6 +375,29 @@ impl<R> std::fmt::Debug for LineBounded<R> {
 
 /// The rows of a CSV file as finite numbers from the columns named `keys`, in file order,
 /// each with its file line.
+///
+/// ```
+/// use nswrist_sim::columns::Columns;
+/// # use nswrist_sim::{Record, Scenario, Simulation};
+/// # let dir = std::env::temp_dir().join(format!("nswrist-doc-{}-{}", "columns", std::process::id()));
+/// # std::fs::create_dir_all(&dir).unwrap();
+/// # let path = dir.join("trace.csv");
+/// // A `nswrist simulate` trace of Section VI's run, 10 ms.
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 0.01;
+/// let (_, trace) = Simulation::new(&s, Record::Trace).unwrap().run();
+/// trace.write_csv(std::fs::File::create(&path).unwrap()).unwrap();
+/// // Read back by name, in any order: the numbers are the run's, bit for bit.
+/// let mut rows = Columns::open(&path, "--trace", ["beta", "t"], 100).unwrap();
+/// let mut n = 0;
+/// while let Some((line, [beta, t])) = rows.next_row().unwrap() {
+///     let r = &trace.rows[n];
+///     assert_eq!((line, beta, t), (n as u64 + 2, r.euler[1], r.t));
+///     n += 1;
+/// }
+/// assert_eq!(n, 11);
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 #[derive(Debug)]
 pub struct Columns<const N: usize> {
     reader: csv::Reader<LineBounded<Input>>,
@@ -380,6 +416,13 @@ impl<const N: usize> Columns<N> {
     /// # Errors
     /// [`ColumnsError::Input`] when the file cannot be read, [`ColumnsError::Read`] for
     /// an unreadable header, [`ColumnsError::Header`] when a column is missing.
+    ///
+    /// ```
+    /// use nswrist_sim::columns::{Columns, ColumnsError};
+    /// // The flag that named a missing file heads the message.
+    /// let e = Columns::open(std::path::Path::new("missing.csv"), "--lengths", ["t"], 10).unwrap_err();
+    /// assert!(matches!(e, ColumnsError::Input { ref flag, .. } if flag == "--lengths"));
+    /// ```
     pub fn open(
         path: &Path,
         flag: &str,
@@ -425,6 +468,20 @@ impl<const N: usize> Columns<N> {
     }
 
     /// The file's name, as messages give it.
+    ///
+    /// ```
+    /// use nswrist_sim::columns::Columns;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-doc-name-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// let path = dir.join("lengths.csv");
+    /// std::fs::write(&path, "t,d1,d2\n0,0.3536,inf\n").unwrap();
+    /// let mut rows = Columns::open(&path, "--lengths", ["t", "d1", "d2"], 10).unwrap();
+    /// // Every fault is placed at name:line.
+    /// let e = rows.next_row().unwrap_err();
+    /// assert_eq!(e.to_string(), format!("{}:2: `d2` is not finite: `inf`", rows.name()));
+    /// assert_eq!(rows.name(), path.display().to_string());
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -434,6 +491,20 @@ impl<const N: usize> Columns<N> {
     /// # Errors
     /// [`ColumnsError::Read`], [`ColumnsError::TooManyRows`],
     /// [`ColumnsError::NotNumber`], [`ColumnsError::NotFinite`].
+    ///
+    /// ```
+    /// use nswrist_sim::columns::{Columns, ColumnsError};
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-doc-next-row-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// let path = dir.join("lengths.csv");
+    /// std::fs::write(&path, "t,d1,d2\n0,0.3536,0.3536\n0.001,0.3537,0.3535\n0.002,0.3538,0.3534\n").unwrap();
+    /// // At most two rows: the third is refused at its line (4), not read into memory.
+    /// let mut rows = Columns::open(&path, "--lengths", ["t", "d1", "d2"], 2).unwrap();
+    /// assert_eq!(rows.next_row().unwrap(), Some((2, [0.0, 0.3536, 0.3536])));
+    /// assert_eq!(rows.next_row().unwrap(), Some((3, [0.001, 0.3537, 0.3535])));
+    /// assert!(matches!(rows.next_row(), Err(ColumnsError::TooManyRows { line: 4, max: 2, .. })));
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn next_row(&mut self) -> Result<Option<(u64, [f64; N])>, ColumnsError> {
         let more = self
             .reader
@@ -478,6 +549,24 @@ impl<const N: usize> Columns<N> {
 ///
 /// # Errors
 /// As [`Columns::open`] and [`Columns::next_row`].
+///
+/// ```
+/// use nswrist_sim::columns::read_columns;
+/// # use nswrist_sim::{Record, Scenario, Simulation};
+/// # let dir = std::env::temp_dir().join(format!("nswrist-doc-{}-{}", "read-columns", std::process::id()));
+/// # std::fs::create_dir_all(&dir).unwrap();
+/// # let path = dir.join("trace.csv");
+/// // A `nswrist simulate` trace of Section VI's run, 10 ms.
+/// let mut s = Scenario::builtin("paper-smc").unwrap();
+/// s.duration = 0.01;
+/// let (_, trace) = Simulation::new(&s, Record::Trace).unwrap().run();
+/// trace.write_csv(std::fs::File::create(&path).unwrap()).unwrap();
+/// // z2 = sin β in every row (eq. 17).
+/// let rows = read_columns(&path, "--trace", ["beta", "z2"], 100).unwrap();
+/// assert_eq!(rows.len(), 11);
+/// assert!(rows.iter().all(|(_, [beta, z2])| *z2 == beta.sin()));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn read_columns<const N: usize>(
     path: &Path,
     flag: &str,

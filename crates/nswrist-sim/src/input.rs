@@ -20,6 +20,14 @@ use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
 use std::path::Path;
 
 /// What an input file holds; each kind has its own size limit.
+///
+/// ```
+/// use nswrist_sim::input::{InputError, InputKind, read_text};
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+/// // The kind names the file in every refusal.
+/// let e = read_text(&path, InputKind::Scenario).unwrap_err();
+/// assert!(matches!(e, InputError::NotRegular { what: "scenario file", found: "directory", .. }));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum InputKind {
@@ -43,6 +51,13 @@ impl InputKind {
     /// A scenario or geometry file is a page of keys (the built-in ones are about 1 KiB);
     /// a CSV record may be a long simulation trace; a partial result holds fixed-size
     /// accumulators and a failing trial's scenario.
+    ///
+    /// ```
+    /// use nswrist_sim::input::InputKind;
+    /// // A geometry file is a page of keys: 64 KiB; a scenario 1 MiB; a CSV trace 1 GiB.
+    /// assert_eq!(InputKind::Geometry.limit(), 65_536);
+    /// assert!(InputKind::Scenario.limit() < InputKind::Csv.limit());
+    /// ```
     pub const fn limit(self) -> u64 {
         match self {
             Self::Scenario => 1 << 20,
@@ -57,6 +72,11 @@ impl InputKind {
     }
 
     /// The kind in a message: "scenario file".
+    ///
+    /// ```
+    /// use nswrist_sim::input::InputKind;
+    /// assert_eq!(InputKind::Csv.what(), "CSV file");
+    /// ```
     pub const fn what(self) -> &'static str {
         match self {
             Self::Scenario => "scenario file",
@@ -70,6 +90,12 @@ impl InputKind {
 }
 
 /// Why an input file was not read.
+///
+/// ```
+/// use nswrist_sim::input::{InputError, InputKind, read_bytes};
+/// let e = read_bytes(std::path::Path::new("no-such-geometry.toml"), InputKind::Geometry).unwrap_err();
+/// assert_eq!(e.to_string(), "geometry file no-such-geometry.toml does not exist");
+/// ```
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum InputError {
@@ -124,6 +150,16 @@ pub enum InputError {
 }
 
 /// An open input file: a regular file, read at most up to its kind's limit.
+///
+/// ```
+/// use std::io::Read;
+/// use nswrist_sim::input::{Input, InputKind};
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-smc.toml");
+/// // Read it like any reader: here the first line, Section VI's comment.
+/// let mut head = [0u8; 15];
+/// Input::open(&path, InputKind::Scenario).unwrap().read_exact(&mut head).unwrap();
+/// assert_eq!(&head, b"# Section VI of");
+/// ```
 #[derive(Debug)]
 pub struct Input {
     reader: std::io::Take<File>,
@@ -138,6 +174,13 @@ impl Input {
     /// # Errors
     /// [`InputError::Missing`], [`InputError::NotRegular`], [`InputError::TooLarge`],
     /// [`InputError::Io`].
+    ///
+    /// ```
+    /// use nswrist_sim::input::{Input, InputError, InputKind};
+    /// // A FIFO would block a plain open; this one returns at once, refused.
+    /// let e = Input::open(std::path::Path::new("/dev/null"), InputKind::Csv).unwrap_err();
+    /// assert!(matches!(e, InputError::NotRegular { found: "character device", .. }));
+    /// ```
     pub fn open(path: &Path, kind: InputKind) -> Result<Self, InputError> {
         let shown = path.display().to_string();
         let what = kind.what();
@@ -199,6 +242,13 @@ impl Input {
     ///
     /// # Errors
     /// [`InputError::TooLarge`], [`InputError::Io`].
+    ///
+    /// ```
+    /// use nswrist_sim::input::{Input, InputKind};
+    /// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-smc.toml");
+    /// let bytes = Input::open(&path, InputKind::Scenario).unwrap().read_all().unwrap();
+    /// assert_eq!(bytes, std::fs::read(&path).unwrap());
+    /// ```
     pub fn read_all(mut self) -> Result<Vec<u8>, InputError> {
         let mut bytes = Vec::new();
         self.read_to_end(&mut bytes).map_err(|e| self.error(&e))?;
@@ -207,6 +257,14 @@ impl Input {
 
     /// The error of an I/O failure while reading: [`InputError::TooLarge`] when the file
     /// passed its limit (see [`Read`] on [`Input`]), else [`InputError::Io`].
+    ///
+    /// ```
+    /// use nswrist_sim::input::{Input, InputError, InputKind};
+    /// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-smc.toml");
+    /// let input = Input::open(&path, InputKind::Geometry).unwrap();
+    /// let grew = std::io::Error::from(std::io::ErrorKind::FileTooLarge);
+    /// assert!(matches!(input.error(&grew), InputError::TooLarge { limit: 65_536, .. }));
+    /// ```
     pub fn error(&self, e: &std::io::Error) -> InputError {
         if e.kind() == std::io::ErrorKind::FileTooLarge {
             InputError::TooLarge {
@@ -247,6 +305,12 @@ impl Read for Input {
 ///
 /// # Errors
 /// As [`Input::open`] and [`Input::read_all`].
+///
+/// ```
+/// use nswrist_sim::input::{InputKind, read_bytes};
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-smc.toml");
+/// assert!(read_bytes(&path, InputKind::Scenario).unwrap().starts_with(b"# Section VI"));
+/// ```
 pub fn read_bytes(path: &Path, kind: InputKind) -> Result<Vec<u8>, InputError> {
     Input::open(path, kind)?.read_all()
 }
@@ -255,6 +319,16 @@ pub fn read_bytes(path: &Path, kind: InputKind) -> Result<Vec<u8>, InputError> {
 ///
 /// # Errors
 /// As [`read_bytes`], and [`InputError::NotUtf8`].
+///
+/// ```
+/// use nswrist_sim::Scenario;
+/// use nswrist_sim::input::{InputKind, read_text};
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-smc.toml");
+/// // The file behind the built-in scenario of the same name.
+/// let text = read_text(&path, InputKind::Scenario).unwrap();
+/// let s = Scenario::from_toml_str(&text, "paper-smc.toml", &[]).unwrap();
+/// assert_eq!(s, Scenario::builtin("paper-smc").unwrap());
+/// ```
 pub fn read_text(path: &Path, kind: InputKind) -> Result<String, InputError> {
     let bytes = read_bytes(path, kind)?;
     String::from_utf8(bytes).map_err(|e| InputError::NotUtf8 {
