@@ -19,9 +19,9 @@ use serde_json::Value;
 /// with the examples that lift it; issue 24 aims geometry, kinematics, model and control
 /// at every item.
 const FLOORS: [(&str, usize); 12] = [
-    ("nswrist-geometry", 36),
+    ("nswrist-geometry", 39),
     ("nswrist-kinematics", 39),
-    ("nswrist-model", 77),
+    ("nswrist-model", 78),
     ("nswrist-control", 119),
     ("nswrist-plan", 60),
     ("nswrist-sim", 113),
