@@ -148,7 +148,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     crate::warn_stale(out.removed_stale());
     let names = out.names().to_vec();
     let summary = sim
-        .run_with(|row| out.push(row))
+        .try_run_with(|row| out.push(row))
         .map_err(|e| OutputError::Io {
             path: dir.join(RUN_FILES[0]),
             source: e,

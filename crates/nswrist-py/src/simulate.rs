@@ -173,7 +173,7 @@ pub fn run_scenario<'py>(
     };
     let (rows, summary) = py.detach(|| {
         let mut rows: Vec<TraceRow> = Vec::with_capacity(sim.samples() + 1);
-        let summary = sim.run_with(|row| {
+        let summary = sim.try_run_with(|row| {
             rows.push(*row);
             match files.as_mut() {
                 Some(f) => f.push(row),

@@ -62,7 +62,7 @@ pub fn trace_stride(rate: Option<f64>, sample_time: f64) -> Result<usize, Report
 /// use nswrist_sim::{Record, Scenario, Simulation};
 /// let sim = Simulation::new(&Scenario::builtin("paper-smc")?, Record::Summary)?;
 /// let mut out = RunOutput::for_simulation("out/paper-smc".as_ref(), &sim, None)?;
-/// let summary = sim.run_with(|row| out.push(row))?;
+/// let summary = sim.try_run_with(|row| out.push(row))?;
 /// out.finish(&summary)?; // the seven files appear together
 /// # Ok(()) }
 /// ```
@@ -277,7 +277,7 @@ pub fn write_run(
     let mut out = RunOutput::for_simulation(dir, &sim, trace_rate)?;
     let trace_path = dir.join(RUN_FILES[0]);
     let summary = sim
-        .run_with(|row| out.push(row))
+        .try_run_with(|row| out.push(row))
         .map_err(|e| io(&trace_path, e))?;
     let names = out.names().to_vec();
     out.finish(&summary)?;

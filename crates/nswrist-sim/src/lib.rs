@@ -97,7 +97,10 @@ mod summary;
 mod trace;
 mod valid;
 
-pub use build::{RunLaw, build_controller, plans_made_on_this_thread};
+pub use build::{RunLaw, build_controller};
+// A test's counter (a continuous tracking run plans once), not API.
+#[doc(hidden)]
+pub use build::plans_made_on_this_thread;
 pub use devices::{ActuatorSpec, EstimatorKind, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::{SimError, one_line};
@@ -106,7 +109,11 @@ pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{EstimationMetrics, Metrics, StageEntry, SteadyFigures};
 pub use nswrist_control::{Actuators, RateCommand, Saturation};
-pub use plant::{ChainPlant, ExactHold, RobotPlant, TRIG_RESYNC};
+pub use plant::{ChainPlant, RobotPlant};
+// The exact hold's speed machinery (its trigonometric recurrences and their resync),
+// public for the tests that pin its bits, not API.
+#[doc(hidden)]
+pub use plant::{ExactHold, TRIG_RESYNC};
 pub use run::{Record, Simulation};
 pub use scenario::{
     BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, Integrator,

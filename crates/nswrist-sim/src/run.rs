@@ -507,19 +507,12 @@ impl Simulation {
             return (self.finish(), trace);
         }
         trace.rows.reserve_exact(self.samples + 1);
-        let summary = self.run_with(|row| {
-            trace.rows.push(*row);
-            Ok::<(), std::convert::Infallible>(())
-        });
-        let Ok(summary) = summary;
+        let summary = self.run_with(|row| trace.rows.push(*row));
         (summary, trace)
     }
 
-    /// Run to the end, handing every row to `sink` as it is taken, and return the summary.
-    /// Memory does not depend on the duration.
-    ///
-    /// # Errors
-    /// The first error of `sink`, which ends the run there.
+    /// Run to the end, handing every row to `observe` as it is taken, and return the
+    /// summary. Memory does not depend on the duration.
     ///
     /// ```
     /// use nswrist_sim::{Record, Scenario, Simulation};
@@ -527,17 +520,36 @@ impl Simulation {
     /// s.duration = 0.5;
     /// // The largest |β| of the rows as they stream, against the summary's.
     /// let mut max_beta = 0.0f64;
-    /// let summary = Simulation::new(&s, Record::Summary).unwrap().run_with(|row| {
-    ///     max_beta = max_beta.max(row.euler[1].abs());
-    ///     Ok::<(), ()>(())
-    /// });
-    /// assert_eq!(max_beta, summary.unwrap().metrics.max_abs_beta);
-    /// // A sink's error ends the run there.
+    /// let summary = Simulation::new(&s, Record::Summary)
+    ///     .unwrap()
+    ///     .run_with(|row| max_beta = max_beta.max(row.euler[1].abs()));
+    /// assert_eq!(max_beta, summary.metrics.max_abs_beta);
+    /// ```
+    pub fn run_with(self, mut observe: impl FnMut(&TraceRow)) -> RunSummary {
+        let summary = self.try_run_with(|row| {
+            observe(row);
+            Ok::<(), std::convert::Infallible>(())
+        });
+        match summary {
+            Ok(summary) => summary,
+            Err(never) => match never {},
+        }
+    }
+
+    /// [`Simulation::run_with`] with a fallible `sink` (e.g. a file writer): the first
+    /// error of `sink` ends the run there.
+    ///
+    /// # Errors
+    /// The first error of `sink`, unchanged.
+    ///
+    /// ```
+    /// use nswrist_sim::{Record, Scenario, Simulation};
+    /// let s = Scenario::builtin("paper-smc").unwrap();
     /// let sim = Simulation::new(&s, Record::Summary).unwrap();
-    /// let ended = sim.run_with(|row| if row.t >= 0.1 { Err(row.t) } else { Ok(()) });
+    /// let ended = sim.try_run_with(|row| if row.t >= 0.1 { Err(row.t) } else { Ok(()) });
     /// assert!(matches!(ended, Err(t) if (t - 0.1).abs() < 1e-12));
     /// ```
-    pub fn run_with<E>(
+    pub fn try_run_with<E>(
         mut self,
         mut sink: impl FnMut(&TraceRow) -> Result<(), E>,
     ) -> Result<RunSummary, E> {

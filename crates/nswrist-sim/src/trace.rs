@@ -331,7 +331,7 @@ impl Trace {
 /// let sim = Simulation::new(&s, Record::Summary).unwrap();
 /// // Stream the rows as the run makes them: nothing is kept but the bytes.
 /// let mut out = TraceWriter::new(Vec::new(), sim.columns()).unwrap();
-/// let summary = sim.run_with(|row| out.write(row)).unwrap();
+/// let summary = sim.try_run_with(|row| out.write(row)).unwrap();
 /// assert_eq!(out.rows(), summary.samples as u64);
 /// let text = String::from_utf8(out.finish().unwrap()).unwrap();
 /// assert!(text.lines().nth(1).unwrap().starts_with("0.0,1.0,0.5,0.1,")); // Section VI's start

@@ -162,11 +162,7 @@ fn trace_or_not_the_summary_is_the_same() {
         let mut streamed = 0usize;
         let by_rows = Simulation::new(&s, nswrist_sim::Record::Summary)
             .unwrap()
-            .run_with(|_| {
-                streamed += 1;
-                Ok::<(), ()>(())
-            })
-            .unwrap();
+            .run_with(|_| streamed += 1);
         assert_eq!(with_trace, without, "{set:?}");
         assert_eq!(with_trace, by_rows, "{set:?}");
         assert!(empty.rows.is_empty());

@@ -101,6 +101,7 @@ impl ChainPlant {
     /// form, with no transcendental function for β while |β̇| ≤ 1/(64·Ts). Within
     /// round-off of `advance_exact` (tested).
     #[inline]
+    #[doc(hidden)]
     pub fn advance_exact_at(
         &mut self,
         hold: &mut ExactHold,
