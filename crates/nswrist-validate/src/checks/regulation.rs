@@ -350,7 +350,7 @@ pub fn multi_pass_params(p: &SmcParams) -> MultiPassParams {
 }
 
 /// The paper's |z2*| of the base scenario (0.2 unless it names a number).
-fn paper_z2(p: &SmcParams) -> f64 {
+pub(crate) fn paper_z2(p: &SmcParams) -> f64 {
     match p.z2_star {
         Z2Star::Value(z) => z.abs(),
         Z2Star::Auto => 0.2,
