@@ -111,8 +111,9 @@ impl Check for Tracking {
         });
         Section {
             name: Self::NAME,
-            passed: tr.found > 0
-                && tr.passed == tr.found
+            passed: tr.trials > 0
+                && tr.found == tr.trials
+                && tr.passed == tr.trials
                 && tr.left_workspace == 0
                 && plan_beats_paper,
             judged: true,
@@ -139,7 +140,7 @@ impl Check for Tracking {
                     "start and goal |alpha|, |beta| <= 0.95, |gamma| <= 1; plan in {TRACKING_TIME} s, else in 1.5 x the shortest time; chain plant, d = 0.2 sin t"
                 ),
                 format!(
-                    "every found plan is tracked to <= {TRACKED_ERROR} rad at T inside the bounds, v2 changing sign at most {TRACKING_MAX_SIGN_CHANGES} times a second"
+                    "every pair is planned (a pair without a plan fails), and tracked to <= {TRACKED_ERROR} rad at T inside the bounds, v2 changing sign at most {TRACKING_MAX_SIGN_CHANGES} times a second"
                 ),
                 "regulator for comparison: multi-pass SMC on the same pair".into(),
                 format!(
@@ -147,7 +148,7 @@ impl Check for Tracking {
                 ),
                 format!(
                     "{}; pairs: samples / 20, at most {MAX_PAIRS}",
-                    power_line(tr.found, "planned pairs")
+                    power_line(tr.trials, "pairs")
                 ),
             ],
             ..Section::failure(&tr.first_failure)
@@ -221,10 +222,14 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
         trials: 1,
         ..TrackingAcc::default()
     };
-    let Ok(base) = Scenario::builtin("plan-track") else {
-        return acc;
-    };
-    let Some(spec) = base.plan else {
+    // The built-in scenario and its plan table exist in every build; were one missing,
+    // the pair fails rather than passing unplanned.
+    let Some((base, spec)) = Scenario::builtin("plan-track")
+        .ok()
+        .and_then(|b| b.plan.map(|spec| (b, spec)))
+    else {
+        acc.first_failure
+            .set(index, "the built-in plan-track scenario or its [plan] table is missing".into());
         return acc;
     };
     let draw = |d: &mut Stream| {
@@ -236,8 +241,13 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
     };
     let (a, b) = (draw(d), draw(d));
     let (qa, qb) = (Euler::from_array(a), Euler::from_array(b));
-    let Ok(planner) = nswrist_plan::Planner::new(spec.limits()) else {
-        return acc;
+    let planner = match nswrist_plan::Planner::new(spec.limits()) {
+        Ok(p) => p,
+        Err(e) => {
+            acc.first_failure
+                .set(index, format!("plan-track's [plan] limits refused: {e}"));
+            return acc;
+        }
     };
     // The `nswrist plan` run of the pair under plan-track's limits.
     let plan_inputs = |why: &str, time: f64| {
