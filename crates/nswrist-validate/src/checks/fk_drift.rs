@@ -27,6 +27,29 @@ pub const MAX_MOTION_CONDITION: f64 = 1e3;
 pub const ORDER_SCREW: Within = Within(1.8, 2.2);
 /// The mean fitted order the magnus method must show.
 pub const ORDER_MAGNUS: Within = Within(2.6, 3.4);
+/// The band every trial's fitted screw order must lie in (theory 2). Measured
+/// (`validate`, fk-drift alone, seeds 1 / 2026): 1.99985–2.00002 / 1.99992–2.00002 over 40
+/// trials at 2000 samples, 1.9961–2.0106 / 1.9691–2.0229 over 2000 trials at 10⁵; the
+/// band is about 4× the largest deviation seen, and an order-1 or order-3 method is far
+/// outside it.
+pub const TRIAL_ORDER_SCREW: Within = Within(1.9, 2.1);
+/// The band a trial's fitted magnus order should lie in (theory 3).
+///
+/// The final error is a third-order term plus higher ones, and on some motions the
+/// third-order coefficient nearly cancels at one of the three periods, so the slope of
+/// three points is not the order there: trial 805 of seed 2026 at 10⁵ samples ends at
+/// 5.5e-11, 1.5e-10 and 2.8e-11 rad at T = 20, 10 and 5 ms (slope 0.48). Measured (seeds
+/// 1 / 2026): all 40 trials in 2.80–3.31 / 2.97–3.08 at 2000 samples; at 10⁵, 1986 / 1984 of
+/// 2000 in this band (0.7% and 0.8% outside, from 0.48 to 7.09), so at most
+/// [`MAGNUS_OUTSIDE_SHARE`] of the trials, or [`MAGNUS_OUTSIDE_FLOOR`], may fall outside.
+pub const TRIAL_ORDER_MAGNUS: Within = Within(2.5, 3.5);
+/// The share of trials whose magnus order may lie outside [`TRIAL_ORDER_MAGNUS`]: 2.5× the
+/// 0.8% seen at 10⁵ samples (an outside count of 40 of 2000 against 16 expected has
+/// Poisson probability below 1e-6).
+pub const MAGNUS_OUTSIDE_SHARE: f64 = 0.02;
+/// The outside count always allowed, for short runs: at 40 trials and the 0.8% rate, 4 or
+/// more outside has probability 4e-4.
+pub const MAGNUS_OUTSIDE_FLOOR: u64 = 3;
 
 /// The figure of the drift against the sample period.
 pub const DRIFT_FIGURE: Figure = Figure {
@@ -53,6 +76,8 @@ accumulator! {
         pub log_error_screw: [Stat; 3],
         /// ln(final error) per period of [`DRIFT_PERIODS`], magnus.
         pub log_error_magnus: [Stat; 3],
+        /// Trials whose magnus order lies outside [`TRIAL_ORDER_MAGNUS`].
+        pub magnus_outside: u64,
         /// Trials in which an FK step was refused.
         pub refused: u64,
         /// Motions drawn again because they passed an ill-conditioned FK Newton matrix.
@@ -73,6 +98,11 @@ fn slope(x: &[f64], y: &[f64]) -> f64 {
 
 fn order_ok(s: &Stat, range: Within) -> bool {
     s.count > 0 && s.non_finite == 0 && range.admits(s.mean())
+}
+
+/// The magnus trials that may lie outside [`TRIAL_ORDER_MAGNUS`] among `n`.
+fn magnus_outside_allowed(n: u64) -> u64 {
+    ((MAGNUS_OUTSIDE_SHARE * n as f64).floor() as u64).max(MAGNUS_OUTSIDE_FLOOR)
 }
 
 impl Check for FkDrift {
@@ -185,7 +215,22 @@ impl Check for FkDrift {
                         FkMethod::Screw => (&mut acc.order_screw, &mut acc.log_error_screw),
                         _ => (&mut acc.order_magnus, &mut acc.log_error_magnus),
                     };
-                    orders.push(slope(&log_t, &log_e));
+                    let order = slope(&log_t, &log_e);
+                    orders.push(order);
+                    if method == FkMethod::Screw && !TRIAL_ORDER_SCREW.admits(order) {
+                        // A screw trial outside its band fails the check on its own.
+                        let waves = [[a1, w1, p1], [a2, w2, p2]];
+                        let why = format!(
+                            "screw fitted order {} outside {TRIAL_ORDER_SCREW} (final errors {} rad at T = 0.02, 0.01, 0.005 s)",
+                            nswrist_geometry::Sig(order),
+                            log_e.map(|l| nswrist_geometry::Sig(l.exp()).to_string()).join(", ")
+                        );
+                        let inputs = drift_inputs(index, q0, waves, &why);
+                        acc.first_failure.set_with(index, why, inputs);
+                    } else if method == FkMethod::Magnus && !TRIAL_ORDER_MAGNUS.admits(order) {
+                        // Counted towards MAGNUS_OUTSIDE_SHARE.
+                        acc.magnus_outside += 1;
+                    }
                     for (s, e) in logs.iter_mut().zip(log_e) {
                         s.push(e);
                     }
@@ -213,7 +258,12 @@ impl Check for FkDrift {
             name: Self::NAME,
             passed: f.refused == 0
                 && order_ok(&f.order_screw, ORDER_SCREW)
-                && order_ok(&f.order_magnus, ORDER_MAGNUS),
+                && order_ok(&f.order_magnus, ORDER_MAGNUS)
+                && f.order_screw.count == f.trials
+                && TRIAL_ORDER_SCREW.admits(f.order_screw.min)
+                && TRIAL_ORDER_SCREW.admits(f.order_screw.max)
+                && f.order_magnus.count == f.trials
+                && f.magnus_outside <= magnus_outside_allowed(f.trials),
             judged: true,
             trials: f.trials,
             figures: json!({
@@ -221,12 +271,18 @@ impl Check for FkDrift {
                 "order_magnus": f.order_magnus.to_json(),
                 "screw": geo(&f.log_error_screw),
                 "magnus": geo(&f.log_error_magnus),
+                "magnus_outside_band": f.magnus_outside,
                 "refused": f.refused,
                 "redrawn": f.redrawn,
             }),
             thresholds: vec![
                 format!("mean fitted order of screw in {ORDER_SCREW}"),
                 format!("mean fitted order of magnus in {ORDER_MAGNUS}"),
+                format!("every trial's fitted order of screw in {TRIAL_ORDER_SCREW}"),
+                format!(
+                    "trials' fitted orders of magnus in {TRIAL_ORDER_MAGNUS}, but at most max({}% of the trials, {MAGNUS_OUTSIDE_FLOOR}) (near-cancellations of the third-order term)",
+                    MAGNUS_OUTSIDE_SHARE * 100.0
+                ),
                 "no FK step refused".into(),
                 "motions inside |alpha|, |beta| <= c by construction (the workspace bound of the base scenario), gamma0 in [-pi, pi]".into(),
                 format!(
