@@ -23,7 +23,19 @@ pub const DISCONTINUOUS_MAX_BETA: f64 = 1.2;
 /// The final |α| and |γ| errors every run must end below, rad.
 pub const FINAL_ERROR: AtMost = AtMost(1e-3);
 /// The bound on β's residual over the last [`RESIDUAL_WINDOW`] s, rad.
-pub const BETA_RESIDUAL: AtMost = AtMost(0.5);
+///
+/// Once α has converged the σ-process is the linear loop of the corrected eq. 20,
+/// ẇ2 = k(w2 − w3), ẇ3 = −K1 w2 − K2 w3 + d (w3 = sin β; the disturbance enters as
+/// cos β·d ≤ d), whose gain from d to w3 is G(s) = (s − k)/((s − p1)(s − p2)). With the
+/// default k = 0.5, p = (−1, −2): |G(jω)|² = (ω² + 0.25)/((2 − ω²)² + 9ω²), largest at
+/// ω = 1.19 rad/s, 0.357 ([`residual_gain`]); so a sine of amplitude ≤ 0.2 leaves
+/// |sin β| ≤ 0.0714, |β| ≤ 0.0714 rad once the transient (slowest pole e^(−t)) has died.
+/// Measured largest residual (`validate`, discontinuous alone, seeds 1 / 2026): 0.0710 /
+/// 0.0703 rad at 2000 samples, 0.07126 / 0.07129 rad at 10⁵. The bound is 1.4× that, a
+/// margin for the nonlinear terms the linear loop leaves out.
+pub const BETA_RESIDUAL: AtMost = AtMost(0.1);
+/// The largest disturbance amplitude a trial draws, rad/s.
+pub const DISTURBANCE_AMPLITUDE: f64 = 0.2;
 /// The window of β's residual at the end of a run, s.
 pub const RESIDUAL_WINDOW: f64 = 5.0;
 
@@ -67,6 +79,23 @@ pub fn sigma_transient_peak(p: &DiscontinuousParams, z2d: f64, e: &ChainState) -
     peak
 }
 
+/// sup over ω in `frequencies` (rad/s) of |G(jω)|, the gain from a disturbance on β̇ to
+/// w3 = sin β of the σ-process's linear (w2, w3) loop, G(s) = (s − k)/((s − p1)(s − p2)),
+/// on a grid of 10⁵ points.
+pub fn residual_gain(p: &DiscontinuousParams, frequencies: std::ops::RangeInclusive<f64>) -> f64 {
+    let (lo, hi) = (*frequencies.start(), *frequencies.end());
+    let n = 100_000;
+    (0..=n)
+        .map(|i| {
+            let w = lo + (hi - lo) * i as f64 / n as f64;
+            // |jω − a|² = ω² + a² for real a.
+            let num = w * w + p.k * p.k;
+            let den = (w * w + p.poles[0] * p.poles[0]) * (w * w + p.poles[1] * p.poles[1]);
+            (num / den).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
 impl Check for Discontinuous {
     type Acc = DiscontinuousAcc;
     const NAME: &'static str = "discontinuous";
@@ -82,7 +111,7 @@ impl Check for Discontinuous {
         let alpha = trial::uniform(d, 0.05, 0.95) * if trial::coin(d) { 1.0 } else { -1.0 };
         let start = [alpha, trial::symmetric(d, 0.95), trial::symmetric(d, 0.5)];
         let disturbance = DisturbanceSpec::Sine {
-            amplitude: trial::uniform(d, 0.0, 0.2),
+            amplitude: trial::uniform(d, 0.0, DISTURBANCE_AMPLITUDE),
             frequency: trial::uniform(d, 0.2, 3.0),
             phase: trial::uniform(d, 0.0, std::f64::consts::TAU),
         };
@@ -159,5 +188,25 @@ impl Check for Discontinuous {
             label: "discontinuous",
             histogram: a.run.time_histogram.clone(),
         }]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bound's derivation: the loop's worst gain over the drawn frequencies (0.2 to 3
+    /// rad/s) is 0.357 at the default gains, so the steady residual is at most
+    /// asin(0.2 · 0.357) = 0.0714 rad, under the bound with a margin of 1.4; a run of the
+    /// paper's frequency 1 rad/s has gain √1.25/√10 = 0.354.
+    #[test]
+    fn the_residual_bound_follows_from_the_loop_gain() {
+        let p = DiscontinuousParams::default();
+        assert_eq!((p.k, p.poles), (0.5, [-1.0, -2.0]));
+        let g = residual_gain(&p, 0.2..=3.0);
+        assert!((g - 0.356822).abs() < 1e-5, "{g}");
+        assert!((residual_gain(&p, 1.0..=1.0) - (1.25f64 / 10.0).sqrt()).abs() < 1e-15);
+        let steady = (DISTURBANCE_AMPLITUDE * g).asin();
+        assert!(BETA_RESIDUAL.admits(1.35 * steady) && !BETA_RESIDUAL.admits(1.45 * steady));
     }
 }
