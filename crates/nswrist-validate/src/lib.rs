@@ -128,6 +128,32 @@ pub enum Fault {
     WrongZ2Sign,
 }
 
+/// A fault a unit test of this crate injects into the one thing a check guards, to show
+/// that the check fails under it (and passes without it). No run outside these tests can
+/// set one: [`Config`] holds it only under `cfg(test)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) enum Sabotage {
+    /// `kinematics`: the one-step FK estimate turned by 1e-8 rad about the base z axis.
+    FkEstimateOff,
+    /// `kinematics`: the limb rates of N scaled by 1 + 1e-5.
+    JacobianScaled,
+    /// `fk-drift`: the magnus method without its vertical (Magnus) term, i.e. screw.
+    MagnusTermDropped,
+    /// `multi-pass`: one pass of the paper's law with z2* = +|z2*| instead of the passes.
+    OnePassOnly,
+    /// `tracking`: the tracking law without its integral action (ki = 0).
+    TrackingWithoutIntegral,
+    /// `calibration`: the fit's result replaced by the nominal layout it started from.
+    CalibrationSkipped,
+    /// `determinism`: every trial's stream seeded with the thread count as well.
+    ThreadDependentStream,
+    /// `planning`: the energy plan's replay 1e-8 rad off eq. 16.
+    EnergyPlanOffConstraint,
+    /// `margins`: the predictive filter assumes the drives have no delay.
+    FilterIgnoresDriveDelay,
+}
+
 /// Parse the shard `I/N` of a run ([`Shard::parse`]).
 ///
 /// # Errors
@@ -165,6 +191,9 @@ pub struct Config {
     pub map_side: usize,
     /// Whether to run the wall-clock `throughput` check.
     pub timing: bool,
+    /// The unit tests' injected fault.
+    #[cfg(test)]
+    pub(crate) sabotage: Option<Sabotage>,
 }
 
 impl Config {
@@ -182,9 +211,22 @@ impl Config {
             fault: None,
             map_side: 25,
             timing: true,
+            #[cfg(test)]
+            sabotage: None,
         };
         cfg.check()?;
         Ok(cfg)
+    }
+
+    /// Whether a unit test injected `fault` (never outside this crate's tests).
+    pub(crate) fn sabotaged(&self, fault: Sabotage) -> bool {
+        #[cfg(test)]
+        return self.sabotage == Some(fault);
+        #[cfg(not(test))]
+        {
+            let _ = fault;
+            false
+        }
     }
 
     /// [`Config::new`] in quick mode or not: quick takes the coarse 11 × 11 start map.
@@ -495,7 +537,11 @@ pub(crate) fn drive<C: Check>(
             .map(|(a, b)| {
                 let mut acc = C::Acc::default();
                 for i in (a..b).filter(|&i| cfg.shard.owns(i)) {
-                    let mut rng = trial::stream(cfg.seed, id, i);
+                    let mut seed = cfg.seed;
+                    if cfg.sabotaged(Sabotage::ThreadDependentStream) {
+                        seed ^= rayon::current_num_threads() as u64;
+                    }
+                    let mut rng = trial::stream(seed, id, i);
                     acc.merge(&check.trial(cfg, i, &mut rng));
                 }
                 // Progress per chunk, so long batches still report (the count only).

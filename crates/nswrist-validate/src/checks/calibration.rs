@@ -11,7 +11,7 @@ use super::regulation::{geometry_of, scenario_repro, share};
 use crate::check::{AtMost, Check, power_line};
 use crate::stats::{FirstFailure, Repro, Stat};
 use crate::trial::{self, Stream};
-use crate::{Config, Section, accumulator};
+use crate::{Config, Sabotage, Section, accumulator};
 
 /// The most standard deviations a fitted parameter may lie from the truth.
 pub const CALIBRATION_MAX_SIGMAS: AtMost = AtMost(5.0);
@@ -40,7 +40,12 @@ impl Check for Calibration {
     }
 
     fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> CalibrationAcc {
-        one_wrist(&geometry_of(&cfg.base), index, d)
+        one_wrist(
+            &geometry_of(&cfg.base),
+            index,
+            d,
+            cfg.sabotaged(Sabotage::CalibrationSkipped),
+        )
     }
 
     fn judge(&self, ca: &CalibrationAcc) -> Section {
@@ -128,7 +133,9 @@ accumulator! {
 /// noise in [2e-6, 2e-5] m and angle noise in [2e-5, 2e-4] rad, 300 poses over the
 /// workspace; then `robot-smc-miscalibrated` on that wrist with the nominal and with the
 /// fitted geometry.
-fn one_wrist(nominal: &Geometry, index: u64, d: &mut Stream) -> CalibrationAcc {
+/// With `skip_fit` (a unit test's fault) the fit's result is replaced by the nominal
+/// layout it started from.
+fn one_wrist(nominal: &Geometry, index: u64, d: &mut Stream, skip_fit: bool) -> CalibrationAcc {
     use nswrist_calib::{
         CalibOptions, Noise, PoseBox, TRIAL_JOINT_ERROR, TRIAL_OFFSET_ERROR, TRIAL_POSES,
         calibrate, parameters, perturbed_geometry, synthetic_data,
@@ -161,7 +168,7 @@ fn one_wrist(nominal: &Geometry, index: u64, d: &mut Stream) -> CalibrationAcc {
         }
     };
     let data = synthetic_data(&truth, &PoseBox::WORKSPACE, TRIAL_POSES, noise, seed, 1);
-    let fit = match calibrate(&nominal, &data, &CalibOptions::default()) {
+    let mut fit = match calibrate(&nominal, &data, &CalibOptions::default()) {
         Ok(f) => f,
         Err(e) => {
             acc.failed_fits = 1;
@@ -170,6 +177,10 @@ fn one_wrist(nominal: &Geometry, index: u64, d: &mut Stream) -> CalibrationAcc {
             return acc;
         }
     };
+    if skip_fit {
+        fit.parameters = parameters(&nominal).to_vec();
+        fit.geometry = nominal.clone();
+    }
     let true_p = parameters(&truth);
     let (mut worst_n, mut worst_abs) = (0.0f64, 0.0f64);
     for ((f, t), s) in fit
@@ -262,4 +273,26 @@ fn one_wrist(nominal: &Geometry, index: u64, d: &mut Stream) -> CalibrationAcc {
             .set_with(index, why, repro.unwrap_or(inputs));
     }
     acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A calibration that returns the nominal layout it started from is thousands of its
+    /// standard deviations from the truth and leaves the closed loop miscalibrated: the
+    /// check fails; the fit passes it.
+    #[test]
+    fn a_skipped_fit_fails_calibration() {
+        let cfg = Config::new(1, 1).unwrap();
+        let (good, bad) = crate::checks::judged_with_and_without(
+            Calibration::NAME,
+            &cfg,
+            crate::Sabotage::CalibrationSkipped,
+        );
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        let worst = bad.figures["max_normalized_error"]["max"].as_f64().unwrap();
+        assert!(worst > 100.0 * CALIBRATION_MAX_SIGMAS.0, "{worst}");
+    }
 }

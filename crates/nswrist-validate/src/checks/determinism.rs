@@ -85,3 +85,22 @@ impl Check for Determinism {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Trials whose stream depends on the thread count give other bytes on 1 and 2
+    /// threads: the check fails; seeded by (seed, check, index) alone they pass.
+    #[test]
+    fn a_thread_dependent_stream_fails_determinism() {
+        let cfg = Config::new(1, 1).unwrap();
+        let (good, bad) = crate::checks::judged_with_and_without(
+            Determinism::NAME,
+            &cfg,
+            crate::Sabotage::ThreadDependentStream,
+        );
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+    }
+}

@@ -13,7 +13,7 @@ use crate::check::{Band, Check, Figure, Plot, Within};
 use crate::ode::rk4_step;
 use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
-use crate::{Config, Section, accumulator};
+use crate::{Config, Sabotage, Section, accumulator};
 
 /// Sample periods of the check, s.
 pub const DRIFT_PERIODS: [f64; 3] = [0.02, 0.01, 0.005];
@@ -196,7 +196,12 @@ impl Check for FkDrift {
             let mut out = [0.0; 3];
             for (slot, &period) in out.iter_mut().zip(&DRIFT_PERIODS) {
                 let stride = (period / finest).round() as usize;
-                let mut est = Estimator::new(g.clone(), start, method, EstimatorOptions::default())
+                let run_as = if method == FkMethod::Magnus && cfg.sabotaged(Sabotage::MagnusTermDropped) {
+                    FkMethod::Screw
+                } else {
+                    method
+                };
+                let mut est = Estimator::new(g.clone(), start, run_as, EstimatorOptions::default())
                     .map_err(|e| e.to_string())?;
                 for k in (stride..=n).step_by(stride) {
                     let r = Euler::from_array(truth[k]).rotation();
@@ -344,6 +349,24 @@ fn drift_inputs(index: u64, q0: [f64; 3], waves: [[f64; 3]; 2], why: &str) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The magnus method without its vertical term (the screw method under its name) is
+    /// second order: its mean order leaves [`ORDER_MAGNUS`] and every trial leaves
+    /// [`TRIAL_ORDER_MAGNUS`], so the check fails; it passes with the term.
+    #[test]
+    fn magnus_without_its_term_fails_fk_drift() {
+        let cfg = Config::new(1, 1).unwrap();
+        let (good, bad) = crate::checks::judged_with_and_without(
+            FkDrift::NAME,
+            &cfg,
+            crate::Sabotage::MagnusTermDropped,
+        );
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        assert_eq!(bad.figures["magnus_outside_band"], bad.trials);
+        let mean = bad.figures["order_magnus"]["mean"].as_f64().unwrap();
+        assert!((mean - 2.0).abs() < 0.05, "{mean}");
+    }
 
     /// Trial 255 of seed 2026 (a 10⁵-sample run) first drew a motion whose samples all had
     /// a condition below 1e3 but which crossed the singular set 2.8 ms after one of them;

@@ -13,7 +13,7 @@ use super::regulation::{geometry_of, smc_params};
 use crate::check::{AtMost, Check, angles};
 use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
-use crate::{Config, Section, accumulator};
+use crate::{Config, Sabotage, Section, accumulator};
 
 /// The largest orientation error after IK then one FK step, rad.
 pub const FK_ROUND_TRIP: AtMost = AtMost(1e-10);
@@ -72,7 +72,11 @@ impl Check for Kinematics {
             .and_then(|mut e| e.update(&limb_lengths(&g, &r1)).map(|_| e))
         {
             Ok(e) => {
-                let err = orientation_error(e.rotation(), &r1);
+                let mut estimate = *e.rotation();
+                if cfg.sabotaged(Sabotage::FkEstimateOff) {
+                    estimate = Rotation3::new(Vector3::new(0.0, 0.0, 1e-8)) * estimate;
+                }
+                let err = orientation_error(&estimate, &r1);
                 acc.fk_error.push(err);
                 (!FK_ROUND_TRIP.admits(err))
                     .then(|| format!("FK error {} rad at {}", Sig(err), angles(q0.to_array())))
@@ -90,7 +94,10 @@ impl Check for Kinematics {
         let w = Vector3::new(trial::symmetric(d, 1.0), trial::symmetric(d, 1.0), 0.0);
         let h = 1e-6;
         let jac = Jacobian::at(&g, &r0);
-        let analytic = jac.limb_rates(&w);
+        let mut analytic = jac.limb_rates(&w);
+        if cfg.sabotaged(Sabotage::JacobianScaled) {
+            analytic *= 1.0 + 1e-5;
+        }
         let plus = limb_lengths(&g, &(Rotation3::new(w * h) * r0));
         let minus = limb_lengths(&g, &(Rotation3::new(w * -h) * r0));
         let numeric: Vector2<f64> = (plus - minus) / (2.0 * h);
@@ -201,5 +208,26 @@ mod tests {
         };
         assert!(text.contains("cat > kinematics-trial-4-geometry.toml <<'EOF'\nbase_joints = [["), "{text}");
         assert!(text.ends_with(" --geometry kinematics-trial-4-geometry.toml\n"), "{text}");
+    }
+}
+
+#[cfg(test)]
+mod fault_tests {
+    use super::*;
+    use crate::Sabotage;
+    use crate::checks::judged_with_and_without;
+
+    /// An FK estimate 1e-8 rad off (100× the round-trip bound) or a Jacobian 1e-5 off
+    /// (10× the relative bound) fails the check, which passes without them.
+    #[test]
+    fn a_wrong_fk_or_jacobian_fails_kinematics() {
+        let cfg = Config::new(4, 1).unwrap();
+        for fault in [Sabotage::FkEstimateOff, Sabotage::JacobianScaled] {
+            let (good, bad) = judged_with_and_without(Kinematics::NAME, &cfg, fault);
+            assert!(good.passed, "{:?}", good.figures);
+            assert!(!bad.passed, "{fault:?}: {:?}", bad.figures);
+        }
+        let (_, bad) = judged_with_and_without(Kinematics::NAME, &cfg, Sabotage::FkEstimateOff);
+        assert!(bad.first_failure.unwrap().contains("FK error 1e-08 rad"));
     }
 }

@@ -357,6 +357,9 @@ pub fn robot_scenario(
         seed: sensor_seed,
         ..SensorSpec::default()
     };
+    if cfg.sabotaged(crate::Sabotage::FilterIgnoresDriveDelay) {
+        s.estimator.actuator_delay = Some(0);
+    }
     let margin = ESTIMATE_ERROR.0;
     let criterion = if law == Law::Discontinuous {
         s.workspace_bound = Some(nswrist_sim::DEFAULT_WORKSPACE_BOUND);
@@ -756,6 +759,22 @@ mod tests {
         }
         assert_eq!(largest_passing_log(lo, hi, 6, |_| true), Some(hi));
         assert_eq!(largest_passing_log(lo, hi, 6, |x| x < lo), None);
+    }
+
+    /// A predictive filter that assumes drives without delay no longer predicts through
+    /// the real one: from the paper's start it fails below the claimed drive delay and
+    /// the check fails; told the delay, it passes.
+    #[test]
+    fn a_filter_blind_to_the_drive_delay_fails_margins() {
+        let cfg = Config::new(24, 1).unwrap();
+        let (good, bad) = crate::checks::judged_with_and_without(
+            Margins::NAME,
+            &cfg,
+            crate::Sabotage::FilterIgnoresDriveDelay,
+        );
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        assert!(bad.first_failure.unwrap().contains("actuator delay margin"));
     }
 
     /// Indices 0 and 1 are the judged cells; every cell of a start appears once.

@@ -45,6 +45,25 @@ pub fn find(name: &str) -> Option<(u64, &'static dyn Entry)> {
         .map(|i| (i as u64, REGISTRY[i]))
 }
 
+/// One check's section over all its trials under `cfg`, and the same with `fault`
+/// injected: what each check's fault test compares.
+#[cfg(test)]
+pub(crate) fn judged_with_and_without(
+    name: &str,
+    cfg: &crate::Config,
+    fault: crate::Sabotage,
+) -> (crate::Section, crate::Section) {
+    let section = |cfg: &crate::Config| {
+        let (id, entry) = find(name).expect("a registered check");
+        let n = entry.trials(cfg);
+        let acc = entry.run(cfg, id, n, &|_, _, _| {}).expect("stored");
+        entry.judge(&acc)
+    };
+    let mut broken = cfg.clone();
+    broken.sabotage = Some(fault);
+    (section(cfg), section(&broken))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

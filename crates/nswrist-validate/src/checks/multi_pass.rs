@@ -10,7 +10,7 @@ use super::regulation::{
 use super::smc_theorem::DISTURBANCE_SHARE;
 use crate::check::{Check, Plot};
 use crate::trial::Stream;
-use crate::{Config, Section};
+use crate::{Config, Sabotage, Section};
 
 /// The shortest run of a multi-pass trial, s.
 pub const MIN_DURATION: f64 = 30.0;
@@ -35,7 +35,13 @@ impl Check for MultiPass {
         let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
         let mut acc = RegulationAcc::one();
         let params = multi_pass_params(&p);
-        let law = ControllerSpec::MultiPassSmc(params);
+        let mut law = ControllerSpec::MultiPassSmc(params);
+        if cfg.sabotaged(Sabotage::OnePassOnly) {
+            law = ControllerSpec::HierarchicalSmc(nswrist_control::SmcParams {
+                z2_star: nswrist_control::Z2Star::Value(super::regulation::paper_z2(&p)),
+                ..p
+            });
+        }
         let (mut s, criterion) = smc_scenario(cfg, Self::NAME, start, law, &p);
         s.disturbance = disturbance;
         s.duration = s.duration.max(MIN_DURATION);
@@ -66,5 +72,26 @@ impl Check for MultiPass {
             label: "multi-pass SMC",
             histogram: m.time_histogram.clone(),
         }]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One pass of the paper's law where the starts (|γ| up to 1) need several: some
+    /// starts are refused by eq. 24 or leave the bound, and the check fails; the passes
+    /// converge from the same starts.
+    #[test]
+    fn one_pass_where_several_are_needed_fails_multi_pass() {
+        let cfg = Config::new(8, 1).unwrap();
+        let (good, bad) = crate::checks::judged_with_and_without(
+            MultiPass::NAME,
+            &cfg,
+            crate::Sabotage::OnePassOnly,
+        );
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        assert!(bad.first_failure.is_some());
     }
 }

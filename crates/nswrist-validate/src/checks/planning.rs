@@ -11,7 +11,7 @@ use super::regulation::share;
 use crate::check::{AtMost, Check, angles, power_line};
 use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
-use crate::{Config, Section, accumulator};
+use crate::{Config, Sabotage, Section, accumulator};
 
 /// energy / feasible energy of the energy plan at the feasible plan's duration.
 pub const ENERGY_RATIO: AtMost = AtMost(1.0);
@@ -264,7 +264,7 @@ impl Check for Planning {
         pairs(cfg)
     }
 
-    fn trial(&self, _cfg: &Config, index: u64, d: &mut Stream) -> PlanningAcc {
+    fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> PlanningAcc {
         let mut acc = PlanningAcc {
             trials: 1,
             ..PlanningAcc::default()
@@ -284,7 +284,12 @@ impl Check for Planning {
             PlanLimits::default(),
             stretch,
         ) {
-            Ok(o) => fold(&mut acc, index, (a, b), &o),
+            Ok(mut o) => {
+                if cfg.sabotaged(Sabotage::EnergyPlanOffConstraint) {
+                    o.energy_replay += 1e-8;
+                }
+                fold(&mut acc, index, (a, b), &o);
+            }
             Err(e) => {
                 let why = format!(
                     "{} -> {} at {stretch} T*: not planned: {e}",
@@ -364,6 +369,25 @@ impl Check for Planning {
 mod tests {
     use super::*;
     use crate::stats::Merge;
+
+    /// An energy plan 1e-8 rad off eq. 16 (10× [`REPLAY_ERROR`]) fails the check, naming
+    /// the replay error; the planner's own plan of the same pair passes. (One pair each:
+    /// a pair is three planner searches.)
+    #[test]
+    fn a_plan_off_the_constraint_fails_planning() {
+        let cfg = Config::new(1, 1).unwrap();
+        let (id, _) = crate::checks::find(Planning::NAME).unwrap();
+        let section = |cfg: &Config| {
+            Planning.judge(&Planning.trial(cfg, 0, &mut crate::trial::stream(1, id, 0)))
+        };
+        let good = section(&cfg);
+        assert!(good.passed, "{:?}", good.figures);
+        let mut broken = cfg.clone();
+        broken.sabotage = Some(crate::Sabotage::EnergyPlanOffConstraint);
+        let bad = section(&broken);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        assert!(bad.first_failure.unwrap().contains("replay error"));
+    }
 
     /// Trials that failed at 10⁵ samples: with a time plan a few ulps longer than T*
     /// (printed as 6.64179 s, 8.74667 s and 7.55395 s both), and (seed 3, trial 700) with

@@ -15,7 +15,7 @@ use super::regulation::{
 use crate::check::{AtMost, Check, angles, power_line};
 use crate::stats::{FirstFailure, Repro, Stat, comment};
 use crate::trial::{self, Stream};
-use crate::{Config, Section, accumulator};
+use crate::{Config, Sabotage, Section, accumulator};
 
 /// The fixed plan time the check tries first, s.
 pub const TRACKING_TIME: f64 = 6.0;
@@ -298,6 +298,12 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
         duration: t_plan,
         ..spec
     });
+    if let (true, ControllerSpec::Tracking(p)) = (
+        cfg.sabotaged(Sabotage::TrackingWithoutIntegral),
+        &mut s.controller,
+    ) {
+        p.ki = 0.0;
+    }
     let run = match Simulation::new(&s, nswrist_sim::Record::Summary) {
         Ok(sim) => sim.run().0,
         Err(e) => {
@@ -363,4 +369,25 @@ fn random_pair(cfg: &Config, index: u64, d: &mut Stream) -> TrackingAcc {
         }
     }
     acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Without its integral action the tracking law leaves an error of about |d|/k2 under
+    /// the 0.2 rad/s disturbance, above [`TRACKED_ERROR`]: the check fails naming the
+    /// error at T; with it every pair is tracked.
+    #[test]
+    fn tracking_without_integral_action_fails_tracking() {
+        let cfg = Config::new(1, 1).unwrap();
+        let (good, bad) = crate::checks::judged_with_and_without(
+            Tracking::NAME,
+            &cfg,
+            crate::Sabotage::TrackingWithoutIntegral,
+        );
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        assert!(bad.first_failure.unwrap().contains("at T"));
+    }
 }
