@@ -25,8 +25,10 @@ impl Stream {
     }
 }
 
-/// Pairs in the trial (each solves three plans).
-const PAIRS: usize = 200;
+/// Pairs in the trial (each solves three plans, 0.2 to 0.7 s a pair here): a smoke test
+/// of every judgement; the statistics over 1,000 pairs and more are the `planning` check
+/// of `nswrist validate`.
+const PAIRS: usize = 20;
 
 #[test]
 fn every_pair_passes_every_planning_judgement() {

@@ -313,7 +313,15 @@ impl MetricsAccumulator {
     /// sample is at `t_last` (s), toward a goal with sin β_d = `sin_beta_goal`.
     fn with_steady(mut self, window: f64, t_last: f64, sin_beta_goal: f64) -> Self {
         let from = (t_last - window).max(0.0);
-        let from = (from / self.sample_time).ceil() * self.sample_time;
+        // The first sample at or after `from`: a quotient a few ulp above a whole number
+        // ((0.2 − 0.05)/1e-3 = 150.00000000000003) is that sample, not the next.
+        let k = from / self.sample_time;
+        let k = if (k - k.round()).abs() <= 1e-9 * k.max(1.0) {
+            k.round()
+        } else {
+            k.ceil()
+        };
+        let from = k * self.sample_time;
         self.steady = Some(SteadyAccumulator {
             figures: SteadyFigures {
                 from,
@@ -490,6 +498,34 @@ mod tests {
         assert_eq!(f.sign_changes_v2, 3.0 / 1.5);
         assert_eq!(f.sign_changes_v1, 0.0);
         assert_eq!(f.max_step_v2, 2.0);
+    }
+
+    /// A window whose start falls on a sample in exact arithmetic starts there, although
+    /// (0.2 − 0.05)/1e-3 = 150.00000000000003 in floating point; one just past a sample
+    /// starts at the next.
+    #[test]
+    fn the_window_starts_at_the_sample_it_falls_on() {
+        let from = |window: f64, t_last: f64| {
+            let m =
+                MetricsAccumulator::new(1e-3, 0.01, false, false).with_steady(window, t_last, 0.0);
+            m.finish(t_last).steady.unwrap().from
+        };
+        assert!(((0.2f64 - 0.05) / 1e-3).ceil() == 151.0);
+        assert!(
+            (from(0.05, 0.2) - 0.150).abs() < 1e-15,
+            "{}",
+            from(0.05, 0.2)
+        );
+        assert!(
+            (from(0.0496, 0.2) - 0.151).abs() < 1e-15,
+            "{}",
+            from(0.0496, 0.2)
+        );
+        assert!(
+            (from(2.0, 20.0) - 18.0).abs() < 1e-12,
+            "{}",
+            from(2.0, 20.0)
+        );
     }
 
     /// Without a window the metrics carry no steady figures (and the summary no key).
