@@ -31,7 +31,7 @@
 //! three screw unknowns with the constraint s_x² + s_y² = 1. The constraint acts on ω in
 //! the base frame, so the left (base-frame) increment is the one that is horizontal; and
 //! two unknowns for two lengths need neither a constraint nor a Lagrange multiplier, so a
-//! step is a closed-form 2×2 solve and no SVD (≈ 130 ns, no allocation; see BENCHMARKS.md).
+//! step is a closed-form 2×2 solve and no SVD (about 90 ns, no allocation; see BENCHMARKS.md).
 //!
 //! # Algorithms
 //! - [`limb_lengths`]: inverse kinematics d_i = |R B_i − A_i| (eq. 5).
