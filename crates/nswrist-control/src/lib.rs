@@ -137,6 +137,29 @@
 //! c.start(0.0, &Euler::new(1.0, 0.5, 0.1)).unwrap();
 //! assert!((c.z2_star().unwrap() - 0.597).abs() < 0.01);
 //! ```
+//!
+//! A first program: the paper's 20 s run (Section VI) on the chain model, the Theorem's
+//! law closing the loop every 1 ms through the exact held-input flow of eq. 16, with the
+//! disturbance d = 0.2 sin t on β̇ held over each sample:
+//!
+//! ```
+//! use nswrist_control::{Controller, HierarchicalSmc, SmcParams, Stage};
+//! use nswrist_geometry::Euler;
+//! use nswrist_model::{EulerInput, flow};
+//! let ts = 1e-3;
+//! let mut law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+//! let mut q = Euler::new(1.0, 0.5, 0.1);
+//! law.start(0.0, &q).unwrap();
+//! for k in 0..20_000 {
+//!     let t = k as f64 * ts;
+//!     let v = law.control(t, &q).unwrap().to_euler_input(q.beta).unwrap();
+//!     q = flow(&q, EulerInput::new(v.v1, v.v2 + 0.2 * t.sin()), ts);
+//! }
+//! assert_eq!(law.stage(), Stage::S4);
+//! // S4 drives α by u1 = −k2·e1 (5e-13 rad at 20 s); β chatters within one sample of
+//! // travel, (k4 + |d|)·Ts; γ keeps the |e3| < ε that S2 left (7.6e-4 and 9.6e-4 rad).
+//! assert!(q.alpha.abs() < 5e-12 && q.beta.abs() < 1.2e-3 && q.gamma.abs() < 1e-3, "{q:?}");
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 

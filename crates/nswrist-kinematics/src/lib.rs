@@ -46,6 +46,41 @@
 //! - [`orthonormalized`]: one Newton step to the nearest rotation, R (3I − RᵀR) / 2.
 //! - [`sin_cos_sinc`]: sine, cosine and sinc of the small angles of one sample, by series.
 //! - Errors: [`KinematicsError`], wrapping [`nswrist_geometry::GeometryError`].
+//!
+//! # First programs
+//! The limb lengths at a pose (IK, eq. 5), and the condition of the Jacobian there:
+//!
+//! ```
+//! use nswrist_geometry::{Euler, Geometry};
+//! use nswrist_kinematics::{Jacobian, limb_lengths};
+//! let (g, q) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
+//! let d = limb_lengths(&g, &q.rotation());
+//! assert!((d[0] - 0.368466).abs() < 1e-6 && (d[1] - 0.211969).abs() < 1e-6, "{d}");
+//! // Eq. 5 is the distance from each base joint A_i to its platform joint R·B_i.
+//! let by_hand = |i| (q.rotation() * g.platform_joint(i) - g.base_joint(i)).norm();
+//! assert!((d[0] - by_hand(0)).abs() < 1e-15 && (d[1] - by_hand(1)).abs() < 1e-15);
+//! assert!((Jacobian::at(&g, &q.rotation()).condition() - 14.86).abs() < 0.01);
+//! ```
+//!
+//! The orientation from the two lengths alone: 2 s of a tilt about the base x axis (a
+//! horizontal ω, as the roller allows) read at 1 kHz, followed by the incremental FK:
+//!
+//! ```
+//! use nswrist_geometry::{Euler, Geometry};
+//! use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths, orientation_error};
+//! use nalgebra::{Rotation3, Vector3};
+//! let g = Geometry::default();
+//! let truth = |t: f64| Rotation3::new(Vector3::x() * 0.3 * t) * Euler::new(0.2, 0.1, 0.0).rotation();
+//! let mut fk = Estimator::new(g.clone(), truth(0.0), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+//! let mut worst = 0.0f64;
+//! for k in 1..=2000 {
+//!     let t = k as f64 * 1e-3;
+//!     fk.update(&limb_lengths(&g, &truth(t))).unwrap();
+//!     worst = worst.max(orientation_error(fk.rotation(), &truth(t)));
+//! }
+//! // 1.0e-13 rad: the Magnus step drifts as Ts³ (see [`FkMethod`]).
+//! assert!(worst < 1e-12, "{worst:e}");
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
