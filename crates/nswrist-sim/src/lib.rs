@@ -74,6 +74,23 @@
 //! - [`bounds`]: the nesting and array bounds of a TOML text, checked before parsing.
 //! - [`input`]: bounded reads of input files (regular files only, a size limit per kind);
 //!   [`columns`]: numeric CSV records read by column name, bounded, placed at `file:line`.
+//!
+//! # A first run
+//! The paper's sliding-mode run (Section VI), shortened to 12 s, and what its summary says:
+//!
+//! ```
+//! use nswrist_sim::{Record, Scenario, Simulation, StopReason};
+//! let mut s = Scenario::builtin("paper-smc").unwrap();
+//! s.duration = 12.0;
+//! let (summary, trace) = Simulation::new(&s, Record::Trace).unwrap().run();
+//! assert_eq!(summary.stop_reason, StopReason::DurationReached);
+//! assert_eq!(trace.rows.len(), 12_001); // t = 0, 1 ms, …, 12 s
+//! // The Theorem's four stages, in order, and |α|, |β| within c = 1 throughout.
+//! let stages: Vec<u8> = summary.metrics.stages.iter().map(|e| e.stage).collect();
+//! assert_eq!(stages, [1, 2, 3, 4]);
+//! assert!(summary.metrics.max_abs_alpha <= 1.0 && summary.metrics.max_abs_beta <= 1.0);
+//! assert!(summary.metrics.time_to_converge.is_some_and(|t| t < 12.0));
+//! ```
 #![deny(missing_docs)]
 
 mod blocks;

@@ -51,6 +51,24 @@
 //! - [`checks`]: the checks and their registry.
 //! - [`Report`]: the JSON and Markdown report.
 //! - [`eta`]: the time left of a run, each check weighed by its cost per trial.
+//!
+//! # A first check
+//! One check of the registry, run and judged on its own (what `nswrist validate` does for
+//! each): `kinematics` compares one FK step with the true pose and eq. 9 with a central
+//! difference at 5 × 200 random poses.
+//!
+//! ```
+//! use nswrist_validate::{Config, checks};
+//! let cfg = Config::new(200, 1).unwrap();
+//! let (id, check) = checks::find("kinematics").unwrap();
+//! let trials = check.trials(&cfg);
+//! let section = check.judge(&check.run(&cfg, id, trials, &|_, _, _| {}).unwrap());
+//! assert!(section.passed, "{:?}", section.first_failure);
+//! assert_eq!((section.name, section.trials), ("kinematics", 1000));
+//! // The same seed gives the same figures, to the bit.
+//! let again = check.judge(&check.run(&cfg, id, trials, &|_, _, _| {}).unwrap());
+//! assert_eq!(section.figures, again.figures);
+//! ```
 #![deny(missing_docs)]
 
 pub mod check;
