@@ -24,7 +24,7 @@ const FLOORS: [(&str, usize); 12] = [
     ("nswrist-model", 78),
     ("nswrist-control", 119),
     ("nswrist-plan", 60),
-    ("nswrist-sim", 113),
+    ("nswrist-sim", 118),
     ("nswrist-calib", 28),
     ("nswrist-validate", 5),
     ("nswrist-design", 8),

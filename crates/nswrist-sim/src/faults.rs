@@ -25,6 +25,20 @@ pub const MAX_BURST: usize = 1000;
 
 /// Scheduled faults of the robot plant (`[fault]`): a limb that does not move, and an
 /// encoder whose reading does not change, each over an interval of time.
+///
+/// ```
+/// use nswrist_sim::{FaultSpec, Scenario};
+/// // Limb 1 stuck for 50 ms from t = 2 s on the robot plant (the `faults` check's case).
+/// let set = [("fault.stuck_limb", "1"), ("fault.stuck_from", "2"), ("fault.stuck_until", "2.05")]
+///     .map(|(k, v)| (k.to_string(), v.to_string()));
+/// let text = Scenario::builtin("robot-smc").unwrap().to_toml_string().unwrap();
+/// let s = Scenario::from_toml_str(&text, "robot-smc", &set).unwrap();
+/// assert_eq!(s.fault, FaultSpec { stuck_limb: 1, stuck_from: 2.0, stuck_until: 2.05, ..FaultSpec::default() });
+/// // Limb 3 does not exist: refused by key.
+/// let bad = [("fault.stuck_limb".to_string(), "3".to_string())];
+/// let e = Scenario::from_toml_str(&text, "robot-smc", &bad).and_then(|s| s.validate().map(|_| ()));
+/// assert!(e.unwrap_err().to_string().contains("fault.stuck_limb"));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FaultSpec {
@@ -53,6 +67,15 @@ pub struct FaultSpec {
 /// with `sensor.fk = "predictive"`): the fields of
 /// [`PredictiveParams`], where the model of the plant's devices defaults to the plant's
 /// own (`sensor_delay`, `actuator_*`) and `length_std` to the sensor's noise.
+///
+/// ```
+/// use nswrist_sim::EstimatorSpec;
+/// // The defaults are the filter's, with the device model left to the plant.
+/// let spec = EstimatorSpec::default();
+/// let p = nswrist_control::PredictiveParams::default();
+/// assert_eq!((spec.gate, spec.max_rejections), (p.gate, p.max_rejections));
+/// assert_eq!((spec.length_std, spec.sensor_delay, spec.actuator_lag), (None, None, None));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EstimatorSpec {
@@ -112,6 +135,20 @@ impl Default for EstimatorSpec {
 
 impl EstimatorSpec {
     /// This table with every absent value taken from the sensor and the actuators.
+    ///
+    /// ```
+    /// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec};
+    /// // 1 µm quantisation and 1e-7 m noise: σ_d = √(σ² + q²/12) = 2.9e-7 m; a 2-sample
+    /// // sensor delay and a 5 ms drive lag come from the plant.
+    /// let sensor = SensorSpec { quantization: 1e-6, noise_std: 1e-7, delay: 2, ..SensorSpec::default() };
+    /// let actuator = ActuatorSpec { lag: 5e-3, ..ActuatorSpec::default() };
+    /// let r = EstimatorSpec::default().resolved(&sensor, &actuator);
+    /// let sigma = (1e-14f64 + 1e-12 / 12.0).sqrt();
+    /// assert_eq!((r.length_std, r.sensor_delay, r.actuator_lag), (Some(sigma), Some(2), Some(5e-3)));
+    /// // A value the table gives is kept.
+    /// let given = EstimatorSpec { sensor_delay: Some(0), ..EstimatorSpec::default() };
+    /// assert_eq!(given.resolved(&sensor, &actuator).sensor_delay, Some(0));
+    /// ```
     pub fn resolved(&self, sensor: &SensorSpec, actuator: &ActuatorSpec) -> Self {
         let from_sensor = (sensor.noise_std * sensor.noise_std
             + sensor.quantization * sensor.quantization / 12.0)
@@ -131,6 +168,17 @@ impl EstimatorSpec {
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] naming `estimator.<field>`.
+    ///
+    /// ```
+    /// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec};
+    /// let (sensor, actuator) = (SensorSpec::default(), ActuatorSpec::default());
+    /// let p = EstimatorSpec::default().params(&sensor, &actuator).unwrap();
+    /// // A noiseless sensor still gives the filter σ_d = LENGTH_STD_FLOOR.
+    /// assert_eq!(p.length_std, nswrist_sim::LENGTH_STD_FLOOR);
+    /// let bad = EstimatorSpec { gate: -1.0, ..EstimatorSpec::default() };
+    /// let e = bad.params(&sensor, &actuator).unwrap_err().to_string();
+    /// assert!(e.contains("estimator.gate"), "{e}");
+    /// ```
     pub fn params(
         &self,
         sensor: &SensorSpec,
