@@ -94,7 +94,8 @@ fn continuous_scenario() -> Result<Scenario, SimError> {
 
 /// Built-in `name` (never a file of that name) with `--set` overrides.
 fn builtin_with(name: &str, overrides: &[(&str, &str)]) -> Result<Scenario, SimError> {
-    let Some((_, _, text)) = BUILTIN.iter().find(|b| b.0 == name) else {
+    let Some(&nswrist_sim::Builtin { toml: text, .. }) = BUILTIN.iter().find(|b| b.name == name)
+    else {
         // Names the built-ins that exist.
         return Scenario::builtin(name);
     };
@@ -242,7 +243,7 @@ pub fn timings(options: &Options) -> Result<Timings, BenchError> {
     let r = options.repeats.max(1);
     let (steps, runs) = if options.quick { (200, 8) } else { (5000, 200) };
     let mut out = Vec::new();
-    for (name, _, _) in BUILTIN {
+    for &nswrist_sim::Builtin { name, .. } in BUILTIN {
         let scenario = Scenario::builtin(name)?;
         Simulation::new(&scenario, Record::Summary)?;
         out.push(measure(format!("run {name}"), "run", 1, r, || {

@@ -70,9 +70,9 @@ const OFFSET_GEOMETRY: &str = "base_joints = [[0.1414213562373095, 0.14142135623
 fn robot_smc_with(tables: &str) -> Scenario {
     let text = nswrist_sim::BUILTIN
         .iter()
-        .find(|b| b.0 == "robot-smc")
+        .find(|b| b.name == "robot-smc")
         .unwrap()
-        .2;
+        .toml;
     Scenario::from_toml_str(&format!("{text}\n{tables}"), "test", &[]).unwrap()
 }
 
@@ -118,9 +118,9 @@ fn true_geometry_round_trips_and_is_validated() {
     let bad = OFFSET_GEOMETRY.replace("0.001, -0.001", "0.001, 0.5");
     let text = nswrist_sim::BUILTIN
         .iter()
-        .find(|b| b.0 == "robot-smc")
+        .find(|b| b.name == "robot-smc")
         .unwrap()
-        .2;
+        .toml;
     let e = Scenario::from_toml_str(&format!("{text}\n[true_geometry]\n{bad}"), "bad.toml", &[])
         .unwrap_err()
         .to_string();

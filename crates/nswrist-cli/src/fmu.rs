@@ -37,7 +37,8 @@ fn scenario_text(spec: &str) -> anyhow::Result<String> {
     if path.symlink_metadata().is_ok() {
         return Ok(read_text(path, InputKind::Scenario)?);
     }
-    if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
+    if let Some(&nswrist_sim::Builtin { toml: text, .. }) = BUILTIN.iter().find(|b| b.name == spec)
+    {
         return Ok((*text).to_string());
     }
     // The same message as `simulate` for an unknown name or a missing file.

@@ -220,8 +220,8 @@ pub fn scenarios(a: &ScenariosArgs) -> Result<(), Failure> {
         out!(raw "{}", sim.resolved_scenario().to_toml_string()?);
         return Ok(());
     }
-    let width = BUILTIN.iter().map(|(n, _, _)| n.len()).max().unwrap_or(0);
-    for (name, about, _) in BUILTIN {
+    let width = BUILTIN.iter().map(|b| b.name.len()).max().unwrap_or(0);
+    for &nswrist_sim::Builtin { name, about, .. } in BUILTIN {
         out!("{name:width$}  {about}");
     }
     Ok(())

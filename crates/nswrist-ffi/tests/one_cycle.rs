@@ -114,7 +114,11 @@ fn ffi_step(cycle: *mut NswristCycle, t: f64, d: Option<[f64; 2]>) -> ([f64; 2],
 /// The scenario's trace against the C ABI and the example, sample by sample; returns the
 /// number of samples compared.
 fn three_front_ends_agree(name: &str, overrides: &[(&str, &str)]) -> usize {
-    let text = nswrist_sim::BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+    let text = nswrist_sim::BUILTIN
+        .iter()
+        .find(|b| b.name == name)
+        .unwrap()
+        .toml;
     let overrides: Vec<(String, String)> = overrides
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))

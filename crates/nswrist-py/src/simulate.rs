@@ -37,7 +37,7 @@ fn from_table(json: &str, overrides: &[(String, String)]) -> PyResult<(Scenario,
 /// The built-in scenarios: (name, description, TOML text).
 #[pyfunction]
 pub fn builtin_scenarios() -> Vec<(&'static str, &'static str, &'static str)> {
-    BUILTIN.to_vec()
+    BUILTIN.iter().map(|b| (b.name, b.about, b.toml)).collect()
 }
 
 /// What a run's files need beside its trace: the resolved scenario, the summary and

@@ -295,8 +295,8 @@ mod tests {
         let base = std::env::temp_dir().join(format!("nswrist-run-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&base);
         let scenario = Scenario::from_toml_str(
-            nswrist_sim::BUILTIN[0].2,
-            nswrist_sim::BUILTIN[0].0,
+            nswrist_sim::BUILTIN[0].toml,
+            nswrist_sim::BUILTIN[0].name,
             &[("duration".into(), "0.5".into())],
         )
         .unwrap();

@@ -26,9 +26,9 @@ fn robot_step(bencher: divan::Bencher<'_, '_>) {
     // A long run, so that no bench iteration meets the end of it.
     let text = nswrist_sim::BUILTIN
         .iter()
-        .find(|b| b.0 == "robot-smc")
+        .find(|b| b.name == "robot-smc")
         .unwrap()
-        .2;
+        .toml;
     let overrides = [("duration".to_string(), "1e4".to_string())];
     let scenario = Scenario::from_toml_str(text, "robot-smc", &overrides).unwrap();
     let mut sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();

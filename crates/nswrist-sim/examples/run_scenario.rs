@@ -18,7 +18,7 @@ fn main() {
         .filter_map(|a| a.split_once('='))
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == name).unwrap().toml;
     let scenario = Scenario::from_toml_str(text, name, &overrides).unwrap();
     let mut times = Vec::with_capacity(n);
     for _ in 0..n {

@@ -251,7 +251,10 @@ mod tests {
 
     #[test]
     fn every_builtin_scenario_is_within_bounds() {
-        for (name, _, text) in crate::BUILTIN {
+        for &crate::Builtin {
+            name, toml: text, ..
+        } in crate::BUILTIN
+        {
             assert_eq!(check(text), Ok(()), "{name}");
         }
         // Strings and comments hold anything.

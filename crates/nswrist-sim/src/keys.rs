@@ -694,7 +694,7 @@ mod tests {
             let value: toml::Value = toml::Value::try_from(&resolved).unwrap();
             leaves("", &value, &mut out);
         };
-        for (_, _, text) in BUILTIN {
+        for &crate::Builtin { toml: text, .. } in BUILTIN {
             let base = Scenario::from_toml_str(text, "builtin", &[]).unwrap();
             add(&base);
             for kind in ControllerSpec::KINDS {

@@ -133,7 +133,7 @@ pub use plant::{ChainPlant, RobotPlant};
 pub use plant::{ExactHold, TRIG_RESYNC};
 pub use run::{Record, Simulation};
 pub use scenario::{
-    BUILTIN, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, Integrator,
+    BUILTIN, Builtin, ControllerSpec, ConvergenceSpec, DEFAULT_WORKSPACE_BOUND, Integrator,
     MAX_CHAIN_SUBSTEPS, MAX_NAME_LEN, MAX_SAMPLES, MAX_SUBSTEPS, PlantKind, Pose, Scenario,
 };
 pub use source::ScenarioSource;

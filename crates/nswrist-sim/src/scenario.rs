@@ -312,63 +312,89 @@ fn default_substeps() -> usize {
     4
 }
 
-/// The built-in scenarios: (name, one-line description, TOML text).
-pub const BUILTIN: &[(&str, &str, &str)] = &[
-    (
-        "paper-smc",
-        "Section VI: hierarchical sliding mode from (1, 0.5, 0.1), 0.2 sin t on v2, chain plant",
-        include_str!("../scenarios/paper-smc.toml"),
-    ),
-    (
-        "paper-discontinuous",
-        "Section VI: the sigma-process law, k = 0.5, poles (-1, -2), chain plant",
-        include_str!("../scenarios/paper-discontinuous.toml"),
-    ),
-    (
-        "robot-smc",
-        "paper-smc on the robot plant: limb actuators, length sensors, magnus FK",
-        include_str!("../scenarios/robot-smc.toml"),
-    ),
-    (
-        "auto-smc",
-        "paper-smc with z2_star = \"auto\": the fastest feasible z2*",
-        include_str!("../scenarios/auto-smc.toml"),
-    ),
-    (
-        "multi-pass-smc",
-        "multi-pass sliding mode from (0, 0, 0.9), a start no single z2* can reach",
-        include_str!("../scenarios/multi-pass-smc.toml"),
-    ),
-    (
-        "boundary-layer-smc",
-        "paper-smc with sign() replaced by a boundary layer (Remark 2): no chattering",
-        include_str!("../scenarios/boundary-layer-smc.toml"),
-    ),
-    (
-        "plan-track",
-        "a planned 6 s motion from (1, 0.5, 0.1) to home, tracked under 0.2 sin t: no chattering",
-        include_str!("../scenarios/plan-track.toml"),
-    ),
-    (
-        "robot-plan-track",
-        "plan-track on the robot plant: limb actuators, length sensors, magnus FK",
-        include_str!("../scenarios/robot-plan-track.toml"),
-    ),
-    (
-        "robot-smc-miscalibrated",
-        "robot-smc on a wrist built with joints a few mm off and 1 mm encoder offsets",
-        include_str!("../scenarios/robot-smc-miscalibrated.toml"),
-    ),
-    (
-        "paper-implicit-smc",
-        "paper-smc with the implicit discretization of sign(s): no chattering, O(Ts) accuracy",
-        include_str!("../scenarios/paper-implicit-smc.toml"),
-    ),
-    (
-        "paper-super-twisting",
-        "paper-smc with the super-twisting algorithm: a continuous u2, O(Ts^2) in s",
-        include_str!("../scenarios/paper-super-twisting.toml"),
-    ),
+/// A built-in scenario: its name, what it shows in one line, and its TOML text.
+///
+/// ```
+/// use nswrist_sim::{BUILTIN, Builtin, Scenario};
+/// let paper = Builtin::find("paper-smc").unwrap();
+/// assert!(paper.about.starts_with("Section VI"));
+/// assert_eq!(Scenario::from_toml_str(paper.toml, paper.name, &[]).unwrap().name, "paper-smc");
+/// assert!(Builtin::find("no-such-run").is_none() && BUILTIN.len() > 5);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Builtin {
+    /// Its name, as `--scenario` takes it.
+    pub name: &'static str,
+    /// What it shows, in one line.
+    pub about: &'static str,
+    /// The scenario file.
+    pub toml: &'static str,
+}
+
+impl Builtin {
+    /// The built-in scenario called `name`.
+    pub fn find(name: &str) -> Option<&'static Builtin> {
+        BUILTIN.iter().find(|b| b.name == name)
+    }
+}
+
+/// The built-in scenarios.
+pub const BUILTIN: &[Builtin] = &[
+    Builtin {
+        name: "paper-smc",
+        about: "Section VI: hierarchical sliding mode from (1, 0.5, 0.1), 0.2 sin t on v2, chain plant",
+        toml: include_str!("../scenarios/paper-smc.toml"),
+    },
+    Builtin {
+        name: "paper-discontinuous",
+        about: "Section VI: the sigma-process law, k = 0.5, poles (-1, -2), chain plant",
+        toml: include_str!("../scenarios/paper-discontinuous.toml"),
+    },
+    Builtin {
+        name: "robot-smc",
+        about: "paper-smc on the robot plant: limb actuators, length sensors, magnus FK",
+        toml: include_str!("../scenarios/robot-smc.toml"),
+    },
+    Builtin {
+        name: "auto-smc",
+        about: "paper-smc with z2_star = \"auto\": the fastest feasible z2*",
+        toml: include_str!("../scenarios/auto-smc.toml"),
+    },
+    Builtin {
+        name: "multi-pass-smc",
+        about: "multi-pass sliding mode from (0, 0, 0.9), a start no single z2* can reach",
+        toml: include_str!("../scenarios/multi-pass-smc.toml"),
+    },
+    Builtin {
+        name: "boundary-layer-smc",
+        about: "paper-smc with sign() replaced by a boundary layer (Remark 2): no chattering",
+        toml: include_str!("../scenarios/boundary-layer-smc.toml"),
+    },
+    Builtin {
+        name: "plan-track",
+        about: "a planned 6 s motion from (1, 0.5, 0.1) to home, tracked under 0.2 sin t: no chattering",
+        toml: include_str!("../scenarios/plan-track.toml"),
+    },
+    Builtin {
+        name: "robot-plan-track",
+        about: "plan-track on the robot plant: limb actuators, length sensors, magnus FK",
+        toml: include_str!("../scenarios/robot-plan-track.toml"),
+    },
+    Builtin {
+        name: "robot-smc-miscalibrated",
+        about: "robot-smc on a wrist built with joints a few mm off and 1 mm encoder offsets",
+        toml: include_str!("../scenarios/robot-smc-miscalibrated.toml"),
+    },
+    Builtin {
+        name: "paper-implicit-smc",
+        about: "paper-smc with the implicit discretization of sign(s): no chattering, O(Ts) accuracy",
+        toml: include_str!("../scenarios/paper-implicit-smc.toml"),
+    },
+    Builtin {
+        name: "paper-super-twisting",
+        about: "paper-smc with the super-twisting algorithm: a continuous u2, O(Ts^2) in s",
+        toml: include_str!("../scenarios/paper-super-twisting.toml"),
+    },
 ];
 
 impl Scenario {
@@ -383,23 +409,25 @@ impl Scenario {
     /// let s = Scenario::builtin("paper-smc").unwrap();
     /// assert_eq!((s.initial.euler, s.sample_time), ([1.0, 0.5, 0.1], 1e-3));
     /// assert!(matches!(s.controller, ControllerSpec::HierarchicalSmc(_)));
-    /// assert!(BUILTIN.iter().all(|(name, _, _)| Scenario::builtin(name).is_ok()));
+    /// assert!(BUILTIN.iter().all(|b| Scenario::builtin(b.name).is_ok()));
     /// let Err(SimError::UnknownScenario { known, .. }) = Scenario::builtin("paper") else {
     ///     panic!("a name that is not built in")
     /// };
     /// assert!(known.contains("paper-smc"));
     /// ```
     pub fn builtin(name: &str) -> Result<Self, SimError> {
-        let (_, _, text) = BUILTIN.iter().find(|(n, _, _)| *n == name).ok_or_else(|| {
-            SimError::UnknownScenario {
-                name: name.into(),
-                known: BUILTIN
-                    .iter()
-                    .map(|(n, _, _)| *n)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            }
-        })?;
+        let &Builtin { toml: text, .. } =
+            BUILTIN
+                .iter()
+                .find(|b| b.name == name)
+                .ok_or_else(|| SimError::UnknownScenario {
+                    name: name.into(),
+                    known: BUILTIN
+                        .iter()
+                        .map(|b| b.name)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })?;
         Self::from_toml_str(text, name, &[])
     }
 
@@ -433,7 +461,7 @@ impl Scenario {
             let text = crate::input::read_text(path, crate::input::InputKind::Scenario)?;
             return Self::parse(&text, &path.display().to_string(), overrides);
         }
-        if let Some((_, _, text)) = BUILTIN.iter().find(|(n, _, _)| *n == spec) {
+        if let Some(&Builtin { toml: text, .. }) = BUILTIN.iter().find(|b| b.name == spec) {
             return Self::parse(text, spec, overrides);
         }
         if spec.ends_with(".toml") || spec.contains('/') {
@@ -488,7 +516,7 @@ impl Scenario {
     ///
     /// ```
     /// use nswrist_sim::{BUILTIN, Scenario, one_line};
-    /// let (_, _, text) = BUILTIN[0]; // paper-smc
+    /// let &Builtin { toml: text, .. } = BUILTIN[0]; // paper-smc
     /// let set = [("controller.k1".to_string(), "-20".to_string())];
     /// let (scenario, source) = Scenario::parse(text, "paper-smc", &set).unwrap();
     /// assert_eq!(source.line_of("controller.k2"), Some(20));

@@ -17,7 +17,7 @@ fn a_step_allocates_nothing() {
         std::hint::black_box(vec![1u8; 64]);
     });
     assert!(count >= 1);
-    for (name, _, _) in BUILTIN {
+    for &nswrist_sim::Builtin { name, .. } in BUILTIN {
         let scenario = Scenario::builtin(name).unwrap();
         let mut sim = Simulation::new(&scenario, nswrist_sim::Record::Summary).unwrap();
         let mut steps = 0;

@@ -16,7 +16,7 @@ fn rk4_and_continuous_steps_allocate_nothing() {
             [("mode", "continuous"), ("ode.rtol", "1e-12")],
         ),
     ] {
-        let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+        let text = BUILTIN.iter().find(|b| b.name == name).unwrap().toml;
         let set: Vec<(String, String)> = set
             .iter()
             .map(|(k, v)| (k.to_string(), v.to_string()))

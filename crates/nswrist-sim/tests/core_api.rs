@@ -10,7 +10,7 @@ use nswrist_sim::{BUILTIN, ControllerSpec, Scenario};
 #[test]
 fn controller_kinds_are_the_control_crate_names() {
     let mut seen = Vec::new();
-    for (name, _, _) in BUILTIN {
+    for &nswrist_sim::Builtin { name, .. } in BUILTIN {
         let s = Scenario::builtin(name).unwrap();
         let text = s.to_toml_string().unwrap();
         let table: toml::Table = toml::from_str(&text).unwrap();
@@ -24,7 +24,7 @@ fn controller_kinds_are_the_control_crate_names() {
         assert!(seen.iter().any(|s| s == name), "no built-in uses {name}");
     }
     // A kind that is no controller is refused by name.
-    let text = BUILTIN[0].2.replace("hierarchical-smc", "sliding");
+    let text = BUILTIN[0].toml.replace("hierarchical-smc", "sliding");
     let e = Scenario::from_toml_str(&text, "bad.toml", &[]).unwrap_err();
     assert!(e.to_string().contains("sliding"), "{e}");
     let _ = ControllerSpec::Tracking(Default::default()).kind();
@@ -32,7 +32,7 @@ fn controller_kinds_are_the_control_crate_names() {
 
 #[test]
 fn sensor_fk_is_the_kinematics_method_or_the_filter() {
-    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == "robot-smc").unwrap().toml;
     for m in FkMethod::ALL {
         let s = Scenario::from_toml_str(text, "robot", &[("sensor.fk".into(), m.name().into())])
             .unwrap();
@@ -53,7 +53,7 @@ fn sensor_fk_is_the_kinematics_method_or_the_filter() {
 /// A scenario's `[geometry]` goes through the geometry file's count checks.
 #[test]
 fn scenario_geometry_with_three_joints_is_refused_by_key() {
-    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == "robot-smc").unwrap().toml;
     let g = nswrist_sim::geometry_to_toml_string(&nswrist_geometry::Geometry::default());
     let ok = format!("{text}\n[geometry]\n{g}");
     assert!(Scenario::from_toml_str(&ok, "ok.toml", &[]).is_ok());

@@ -6,7 +6,7 @@ use nswrist_sim::{BUILTIN, Record, RunSummary, Scenario, Simulation};
 
 /// `robot-smc` with the `overrides`, run to its end (20 s) without a trace.
 fn run(overrides: &[(&str, &str)]) -> RunSummary {
-    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == "robot-smc").unwrap().toml;
     let overrides: Vec<(String, String)> = overrides
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))

@@ -25,7 +25,10 @@ fn epsilon(s: &Scenario) -> Option<f64> {
 fn exact_agrees_with_rk4_at_256_substeps_on_every_chain_scenario() {
     let mut smooth = 0;
     let mut switching = 0;
-    for (name, _, text) in BUILTIN {
+    for &nswrist_sim::Builtin {
+        name, toml: text, ..
+    } in BUILTIN
+    {
         let scenario = Scenario::from_toml_str(text, name, &[]).unwrap();
         if scenario.plant != PlantKind::Chain {
             continue;
@@ -93,9 +96,9 @@ fn exact_agrees_with_rk4_at_256_substeps_on_every_chain_scenario() {
 fn every_disturbance_kind_agrees_with_rk4() {
     let text = BUILTIN
         .iter()
-        .find(|b| b.0 == "paper-discontinuous")
+        .find(|b| b.name == "paper-discontinuous")
         .unwrap()
-        .2;
+        .toml;
     for kind in ["none", "sine", "constant", "random"] {
         let set = [("disturbance.kind", kind)];
         let mut exact_set = set.to_vec();
@@ -122,7 +125,7 @@ fn every_disturbance_kind_agrees_with_rk4() {
 
 #[test]
 fn the_robot_plant_refuses_exact_by_key() {
-    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == "robot-smc").unwrap().toml;
     let overrides = vec![("integrator".to_string(), "exact".to_string())];
     let (scenario, source) = Scenario::parse(text, "robot-smc", &overrides).unwrap();
     let e = Simulation::new(&scenario, nswrist_sim::Record::Summary)

@@ -81,7 +81,7 @@ proptest! {
         edit in edits(),
         second in proptest::option::of((0usize..200, edits())),
     ) {
-        let (name, _, text) = BUILTIN[which];
+        let nswrist_sim::Builtin { name, toml: text, .. } = BUILTIN[which];
         let mut text = mutate(text, line, &edit);
         if let Some((line, edit)) = &second {
             text = mutate(&text, *line, edit);

@@ -51,7 +51,7 @@ fn mutated_builtin() -> impl Strategy<Value = String> {
         text(),
     )
         .prop_map(|(b, at, junk)| {
-            let lines: Vec<&str> = nswrist_sim::BUILTIN[b].2.lines().collect();
+            let lines: Vec<&str> = nswrist_sim::BUILTIN[b].toml.lines().collect();
             let k = at.index(lines.len());
             let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
             out[k] = junk;
@@ -97,7 +97,7 @@ proptest! {
         ],
         value in text(),
     ) {
-        let text = nswrist_sim::BUILTIN[0].2;
+        let text = nswrist_sim::BUILTIN[0].toml;
         let overrides = [(key.clone(), value.clone())];
         match Scenario::parse(text, "paper-smc", &overrides) {
             Err(e) => {
@@ -138,8 +138,12 @@ fn any_depth_of_nesting_is_refused_without_overflowing_the_stack() {
             assert!(e.to_string().contains("nested deeper than 16"), "{n}: {e}");
         }
         let key = vec!["a"; n].join(".");
-        let e = Scenario::parse(nswrist_sim::BUILTIN[0].2, "paper-smc", &[(key, "1".into())])
-            .unwrap_err();
+        let e = Scenario::parse(
+            nswrist_sim::BUILTIN[0].toml,
+            "paper-smc",
+            &[(key, "1".into())],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("at most 8 dotted parts"), "{n}: {e}");
     }
 }

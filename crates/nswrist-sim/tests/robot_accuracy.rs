@@ -14,7 +14,7 @@ const REFERENCE_SUBSTEPS: usize = 64;
 /// with the reference, both from the reference state. Global error: the largest angle
 /// between the two integrations run open loop through the whole run.
 fn replay_errors(name: &str, substeps: Option<usize>) -> (usize, f64, f64) {
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == name).unwrap().toml;
     let scenario = Scenario::from_toml_str(text, name, &[]).unwrap();
     let (_, trace) = Simulation::new(&scenario, nswrist_sim::Record::Trace)
         .unwrap()

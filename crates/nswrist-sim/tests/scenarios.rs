@@ -4,7 +4,7 @@
 use nswrist_sim::{BUILTIN, RunSummary, Scenario, SimError, Simulation, StopReason, Trace};
 
 fn run(name: &str, overrides: &[(&str, &str)]) -> (RunSummary, Trace) {
-    let text = BUILTIN.iter().find(|b| b.0 == name).unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == name).unwrap().toml;
     let overrides: Vec<(String, String)> = overrides
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
@@ -110,9 +110,9 @@ fn snapshot(s: &RunSummary, trace: &Trace) -> Snapshot {
 
 #[test]
 fn builtin_summaries_snapshot() {
-    for (name, _, _) in BUILTIN {
+    for &nswrist_sim::Builtin { name, .. } in BUILTIN {
         let (s, trace) = run(name, &[]);
-        insta::assert_yaml_snapshot!(*name, snapshot(&s, &trace));
+        insta::assert_yaml_snapshot!(name, snapshot(&s, &trace));
     }
 }
 
@@ -327,9 +327,9 @@ fn a_steady_window_is_refused_when_not_positive_or_in_continuous_mode() {
     assert_eq!(e.key().as_deref(), Some("convergence.steady_window"), "{e}");
     let text = BUILTIN
         .iter()
-        .find(|b| b.0 == "paper-discontinuous")
+        .find(|b| b.name == "paper-discontinuous")
         .unwrap()
-        .2;
+        .toml;
     let s = Scenario::from_toml_str(
         text,
         "c.toml",
@@ -350,7 +350,7 @@ fn refusal(text: &str) -> SimError {
 }
 
 fn paper_text() -> String {
-    BUILTIN[0].2.to_string()
+    BUILTIN[0].toml.to_string()
 }
 
 #[test]
@@ -424,7 +424,7 @@ fn resolved_scenario_round_trips() {
 /// aliases of "secant" and "tangent", and nothing else.
 #[test]
 fn rate_command_aliases() {
-    let text = BUILTIN.iter().find(|b| b.0 == "robot-smc").unwrap().2;
+    let text = BUILTIN.iter().find(|b| b.name == "robot-smc").unwrap().toml;
     let command = |value: &str| {
         let set = vec![("actuator.command".to_string(), value.to_string())];
         Scenario::from_toml_str(text, "robot-smc", &set).map(|s| s.actuator.command)

@@ -127,7 +127,11 @@ fn plans_that_cannot_be_run_are_refused_before_the_run() {
         matches!(e, SimError::InvalidSetting { ref parameter, .. } if parameter == "plan"),
         "{e}"
     );
-    let text = BUILTIN.iter().find(|b| b.0 == "plan-track").unwrap().2;
+    let text = BUILTIN
+        .iter()
+        .find(|b| b.name == "plan-track")
+        .unwrap()
+        .toml;
     let (head, tail) = text.split_once("[plan]").unwrap();
     let without = format!("{head}{}", &tail[tail.find("[controller]").unwrap()..]);
     let s = Scenario::from_toml_str(&without, "no-plan.toml", &[]).unwrap();
@@ -142,7 +146,11 @@ fn plans_that_cannot_be_run_are_refused_before_the_run() {
 
 #[test]
 fn a_bad_tracking_key_is_located() {
-    let text = BUILTIN.iter().find(|b| b.0 == "plan-track").unwrap().2;
+    let text = BUILTIN
+        .iter()
+        .find(|b| b.name == "plan-track")
+        .unwrap()
+        .toml;
     let text = text.replace("k3 = 20.0", "k3 = 20.0\nk4 = 1.0");
     let e = Scenario::from_toml_str(&text, "bad.toml", &[]).unwrap_err();
     let SimError::Scenario { key, line, .. } = &e else {
@@ -168,7 +176,11 @@ fn a_tracking_scenario_round_trips() {
 /// via point sits at α = ±(c − margin)) and ends within 1e-3 rad of its goal.
 #[test]
 fn random_plans_are_tracked_on_both_plants() {
-    let text = BUILTIN.iter().find(|b| b.0 == "plan-track").unwrap().2;
+    let text = BUILTIN
+        .iter()
+        .find(|b| b.name == "plan-track")
+        .unwrap()
+        .toml;
     let mut state: u64 = 12345;
     let mut uniform = |lo: f64, hi: f64| {
         state = state

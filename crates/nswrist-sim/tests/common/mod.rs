@@ -6,9 +6,9 @@ use nswrist_sim::{BUILTIN, Scenario, SimError};
 pub fn builtin_with(name: &str, overrides: &[(&str, &str)]) -> Result<Scenario, SimError> {
     let text = BUILTIN
         .iter()
-        .find(|b| b.0 == name)
+        .find(|b| b.name == name)
         .unwrap_or_else(|| panic!("no built-in scenario {name}"))
-        .2;
+        .toml;
     let overrides: Vec<(String, String)> = overrides
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
