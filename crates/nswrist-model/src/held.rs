@@ -53,12 +53,47 @@ pub const PHASE_BLOCK: usize = 64;
 /// The largest |δ| = |β(τ) − β0| over a sample for which the Taylor integrand is used.
 const TAYLOR_TURN: f64 = 1.0 / 64.0;
 
+/// One sinusoid a sin(ω t + φ) of a disturbance on β̇: amplitude a (rad/s), angular
+/// frequency ω (rad/s) and phase φ (rad).
+///
+/// ```
+/// use nswrist_model::Sinusoid;
+/// // The paper's disturbance, 0.2 sin t (Section VI).
+/// let d = Sinusoid::new(0.2, 1.0, 0.0);
+/// assert_eq!(d.at(std::f64::consts::FRAC_PI_2), 0.2);
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sinusoid {
+    /// a, rad/s.
+    pub amplitude: f64,
+    /// ω, rad/s.
+    pub frequency: f64,
+    /// φ, rad.
+    pub phase: f64,
+}
+
+impl Sinusoid {
+    /// a sin(ω t + φ).
+    pub const fn new(amplitude: f64, frequency: f64, phase: f64) -> Self {
+        Self {
+            amplitude,
+            frequency,
+            phase,
+        }
+    }
+
+    /// Its value at time `t` (s), rad/s.
+    pub fn at(&self, t: f64) -> f64 {
+        self.amplitude * Float::sin(self.frequency * t + self.phase)
+    }
+}
+
 /// The disturbance phases (sin θⱼ, cos θⱼ) of the sinusoids at one time.
 ///
 /// ```
-/// use nswrist_model::{PhaseCache, PhaseTable, Phases};
+/// use nswrist_model::{PhaseCache, PhaseTable, Phases, Sinusoid};
 /// // The paper's disturbance 0.2 sin(1 rad/s · t) at 1 kHz: a point on the unit circle.
-/// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0)]).unwrap();
+/// let table = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.0)]).unwrap();
 /// let phases: Phases = table.phases(5000, &mut PhaseCache::default());
 /// let (s, c) = phases[0];
 /// assert!((s * s + c * c - 1.0).abs() < 1e-15 && (s - 5f64.sin()).abs() < 1e-14);
@@ -70,8 +105,8 @@ pub type Phases = [(f64, f64); MAX_HELD_SINUSOIDS];
 /// One cache per stream of samples; a warm cache gives the bits of a cold one.
 ///
 /// ```
-/// use nswrist_model::{PhaseCache, PhaseTable};
-/// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0), (0.05, 37.0, 2.0)]).unwrap();
+/// use nswrist_model::{PhaseCache, PhaseTable, Sinusoid};
+/// let table = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.0), Sinusoid::new(0.05, 37.0, 2.0)]).unwrap();
 /// let mut warm = PhaseCache::default();
 /// for k in 0..200 {
 ///     assert_eq!(table.phases(k, &mut warm), table.phases(k, &mut PhaseCache::default()));
@@ -121,11 +156,11 @@ pub struct HeldRule {
 ///
 /// ```
 /// use nswrist_geometry::Euler;
-/// use nswrist_model::{EulerInput, HeldFlow};
+/// use nswrist_model::{EulerInput, HeldFlow, Sinusoid};
 /// // The paper's disturbance d(t) = 0.2 sin t on β̇ (Section VI) over a 1 ms sample:
 /// // β gains v2·h + 0.2 (cos t − cos(t + h)) exactly.
 /// let (h, t) = (1e-3, 2.0f64);
-/// let flow = HeldFlow::new(h, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+/// let flow = HeldFlow::new(h, 0.0, &[Sinusoid::new(0.2, 1.0, 0.0)]).unwrap();
 /// let q = flow.advance(&Euler::new(1.0, 0.5, 0.1), t, EulerInput::new(-0.5, 1.0));
 /// let beta = 0.5 + 1.0 * h + 0.2 * (t.cos() - (t + h).cos());
 /// assert!((q.beta - beta).abs() < 1e-15 && (q.alpha - (1.0 - 0.5 * h)).abs() < 1e-15);
@@ -134,7 +169,7 @@ pub struct HeldRule {
 pub struct HeldFlow {
     h: f64,
     offset: f64,
-    sinusoids: [(f64, f64, f64); MAX_HELD_SINUSOIDS],
+    sinusoids: [Sinusoid; MAX_HELD_SINUSOIDS],
     count: usize,
     /// |c| + Σ|aⱼ| + max|ωⱼ|: the part of ν that does not depend on v2.
     rate_floor: f64,
@@ -160,8 +195,8 @@ pub struct HeldFlow {
 /// ([`HeldFlow`]) and the robot plant's disturbance both take their phases from one.
 ///
 /// ```
-/// use nswrist_model::{PhaseCache, PhaseTable};
-/// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+/// use nswrist_model::{PhaseCache, PhaseTable, Sinusoid};
+/// let table = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.3)]).unwrap();
 /// let mut cache = PhaseCache::default();
 /// let (s, c) = table.phases(1234, &mut cache)[0];
 /// let exact = (1.0f64 * 1.234 + 0.3).sin_cos();
@@ -170,7 +205,7 @@ pub struct HeldFlow {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PhaseTable {
     h: f64,
-    sinusoids: [(f64, f64, f64); MAX_HELD_SINUSOIDS],
+    sinusoids: [Sinusoid; MAX_HELD_SINUSOIDS],
     count: usize,
     /// Per sinusoid, sin_cos(ωⱼ·i·h) for i in 0..PHASE_BLOCK.
     turn: [[(f64, f64); PHASE_BLOCK]; MAX_HELD_SINUSOIDS],
@@ -184,14 +219,14 @@ impl PhaseTable {
     /// [`ModelError::OutOfRange`] (`sinusoids`) for more than [`MAX_HELD_SINUSOIDS`].
     ///
     /// ```
-    /// use nswrist_model::{ModelError, PhaseTable};
-    /// assert!(PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0)]).is_ok());
-    /// let zero_period = PhaseTable::new(0.0, &[(0.2, 1.0, 0.0)]);
+    /// use nswrist_model::{ModelError, PhaseTable, Sinusoid};
+    /// assert!(PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.0)]).is_ok());
+    /// let zero_period = PhaseTable::new(0.0, &[Sinusoid::new(0.2, 1.0, 0.0)]);
     /// assert!(matches!(zero_period, Err(ModelError::NonFinite { field: "h" })));
-    /// let nine = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.0); 9]);
+    /// let nine = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.0); 9]);
     /// assert!(matches!(nine, Err(ModelError::OutOfRange { field: "sinusoids", .. })));
     /// ```
-    pub fn new(h: f64, sinusoids: &[(f64, f64, f64)]) -> Result<Self, ModelError> {
+    pub fn new(h: f64, sinusoids: &[Sinusoid]) -> Result<Self, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::NonFinite { field: "h" });
         }
@@ -202,15 +237,21 @@ impl PhaseTable {
                 range: "0 to 8",
             });
         }
-        let mut list = [(0.0, 0.0, 0.0); MAX_HELD_SINUSOIDS];
-        for (slot, &(a, w, p)) in list.iter_mut().zip(sinusoids) {
+        let mut list = [Sinusoid::default(); MAX_HELD_SINUSOIDS];
+        for (slot, &sinusoid) in list.iter_mut().zip(sinusoids) {
+            let Sinusoid {
+                amplitude: a,
+                frequency: w,
+                phase: p,
+            } = sinusoid;
             if !(a.is_finite() && w.is_finite() && p.is_finite()) {
                 return Err(ModelError::NonFinite { field: "sinusoids" });
             }
-            *slot = (a, w, p);
+            *slot = sinusoid;
         }
         let mut turn = [[(0.0, 1.0); PHASE_BLOCK]; MAX_HELD_SINUSOIDS];
-        for (table, &(_, w, _)) in turn.iter_mut().zip(&list[..sinusoids.len()]) {
+        for (table, &Sinusoid { frequency: w, .. }) in turn.iter_mut().zip(&list[..sinusoids.len()])
+        {
             for (i, entry) in table.iter_mut().enumerate() {
                 *entry = Float::sin_cos(w * (i as f64 * h));
             }
@@ -226,11 +267,11 @@ impl PhaseTable {
     /// The sinusoids (a, ω, φ).
     ///
     /// ```
-    /// use nswrist_model::PhaseTable;
-    /// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
-    /// assert_eq!(table.sinusoids(), &[(0.2, 1.0, 0.3)]);
+    /// use nswrist_model::{PhaseTable, Sinusoid};
+    /// let table = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.3)]).unwrap();
+    /// assert_eq!(table.sinusoids(), &[Sinusoid::new(0.2, 1.0, 0.3)]);
     /// ```
-    pub fn sinusoids(&self) -> &[(f64, f64, f64)] {
+    pub fn sinusoids(&self) -> &[Sinusoid] {
         &self.sinusoids[..self.count]
     }
 
@@ -239,9 +280,9 @@ impl PhaseTable {
     /// nothing accumulates from block to block.
     ///
     /// ```
-    /// use nswrist_model::{PhaseCache, PhaseTable};
+    /// use nswrist_model::{PhaseCache, PhaseTable, Sinusoid};
     /// // 0.2 sin(t + 0.3) at 1 kHz, a million samples (1000 s) in: no drift.
-    /// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// let table = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.3)]).unwrap();
     /// let (s, c) = table.phases(1_000_000, &mut PhaseCache::default())[0];
     /// let exact = (1.0f64 * (1_000_000.0 * 1e-3) + 0.3).sin_cos();
     /// assert!((s - exact.0).abs() < 1e-12 && (c - exact.1).abs() < 1e-12);
@@ -255,8 +296,8 @@ impl PhaseTable {
     /// entries beyond `M` are dropped).
     ///
     /// ```
-    /// use nswrist_model::{PhaseCache, PhaseTable};
-    /// let table = PhaseTable::new(1e-3, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// use nswrist_model::{PhaseCache, PhaseTable, Sinusoid};
+    /// let table = PhaseTable::new(1e-3, &[Sinusoid::new(0.2, 1.0, 0.3)]).unwrap();
     /// let mut cache = PhaseCache::default();
     /// let one: [(f64, f64); 1] = table.phases_of(777, &mut cache);
     /// assert_eq!(one[0], table.phases(777, &mut cache)[0]);
@@ -266,7 +307,15 @@ impl PhaseTable {
         let block = k / PHASE_BLOCK as u64;
         if cache.block != block {
             let t0 = (block * PHASE_BLOCK as u64) as f64 * self.h;
-            for (b, &(_, w, p)) in cache.base.iter_mut().zip(&self.sinusoids[..self.count]) {
+            for (
+                b,
+                &Sinusoid {
+                    frequency: w,
+                    phase: p,
+                    ..
+                },
+            ) in cache.base.iter_mut().zip(&self.sinusoids[..self.count])
+            {
                 *b = Float::sin_cos(w * t0 + p);
             }
             cache.block = block;
@@ -325,14 +374,14 @@ impl HeldFlow {
     /// [`MAX_HELD_SINUSOIDS`].
     ///
     /// ```
-    /// use nswrist_model::{HeldFlow, ModelError};
-    /// assert!(HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).is_ok());
+    /// use nswrist_model::{HeldFlow, ModelError, Sinusoid};
+    /// assert!(HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(0.2, 1.0, 0.0)]).is_ok());
     /// let bad_offset = HeldFlow::new(1e-3, f64::NAN, &[]);
     /// assert!(matches!(bad_offset, Err(ModelError::NonFinite { field: "offset" })));
     /// let bad_h = HeldFlow::new(-1e-3, 0.0, &[]);
     /// assert!(matches!(bad_h, Err(ModelError::NonFinite { field: "h" })));
     /// ```
-    pub fn new(h: f64, offset: f64, sinusoids: &[(f64, f64, f64)]) -> Result<Self, ModelError> {
+    pub fn new(h: f64, offset: f64, sinusoids: &[Sinusoid]) -> Result<Self, ModelError> {
         // The table checks h and the sinusoids.
         let table = PhaseTable::new(h, sinusoids)?;
         if !offset.is_finite() {
@@ -340,7 +389,12 @@ impl HeldFlow {
         }
         let list = table.sinusoids;
         let (mut amplitude, mut frequency) = (Float::abs(offset), 0.0f64);
-        for &(a, w, _) in table.sinusoids() {
+        for &Sinusoid {
+            amplitude: a,
+            frequency: w,
+            ..
+        } in table.sinusoids()
+        {
             amplitude += Float::abs(a);
             frequency = frequency.max(Float::abs(w));
         }
@@ -361,13 +415,29 @@ impl HeldFlow {
                 let k = first_node(n) + i;
                 tau[k] = 0.5 * h * (1.0 + x);
                 weight[k] = 0.5 * h * w;
-                for (c, &(a, w, _)) in coef[k].iter_mut().zip(&list[..sinusoids.len()]) {
+                for (
+                    c,
+                    &Sinusoid {
+                        amplitude: a,
+                        frequency: w,
+                        ..
+                    },
+                ) in coef[k].iter_mut().zip(&list[..sinusoids.len()])
+                {
                     *c = factors(a, w, tau[k]);
                 }
             }
         }
         let mut end = [(0.0, 0.0); MAX_HELD_SINUSOIDS];
-        for (c, &(a, w, _)) in end.iter_mut().zip(&list[..sinusoids.len()]) {
+        for (
+            c,
+            &Sinusoid {
+                amplitude: a,
+                frequency: w,
+                ..
+            },
+        ) in end.iter_mut().zip(&list[..sinusoids.len()])
+        {
             *c = factors(a, w, h);
         }
         Ok(Self {
@@ -400,9 +470,9 @@ impl HeldFlow {
     /// The rule a sample with this v2 uses.
     ///
     /// ```
-    /// use nswrist_model::{HeldFlow, HeldRule};
+    /// use nswrist_model::{HeldFlow, HeldRule, Sinusoid};
     /// // At the paper's Ts = 1 ms and |v2| = 1 rad/s, 3 points reach round-off.
-    /// let flow = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+    /// let flow = HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(0.2, 1.0, 0.0)]).unwrap();
     /// assert_eq!(flow.rule(1.0), HeldRule { points: 3, parts: 1 });
     /// assert!(flow.rule(100.0).points > 3);
     /// ```
@@ -435,8 +505,8 @@ impl HeldFlow {
     /// The number of sinusoids of the disturbance.
     ///
     /// ```
-    /// use nswrist_model::HeldFlow;
-    /// let flow = HeldFlow::new(1e-3, 0.05, &[(0.2, 1.0, 0.0), (0.05, 5.0, 2.0)]).unwrap();
+    /// use nswrist_model::{HeldFlow, Sinusoid};
+    /// let flow = HeldFlow::new(1e-3, 0.05, &[Sinusoid::new(0.2, 1.0, 0.0), Sinusoid::new(0.05, 5.0, 2.0)]).unwrap();
     /// assert_eq!(flow.sinusoids(), 2);
     /// ```
     pub fn sinusoids(&self) -> usize {
@@ -448,8 +518,8 @@ impl HeldFlow {
     /// [`PhaseTable`].
     ///
     /// ```
-    /// use nswrist_model::{HeldFlow, PhaseCache};
-    /// let flow = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.3)]).unwrap();
+    /// use nswrist_model::{HeldFlow, PhaseCache, Sinusoid};
+    /// let flow = HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(0.2, 1.0, 0.3)]).unwrap();
     /// let (s, c) = flow.phases(1234, &mut PhaseCache::default())[0];
     /// let exact = (1.0f64 * 1.234 + 0.3).sin_cos();
     /// assert!((s - exact.0).abs() < 1e-15 && (c - exact.1).abs() < 1e-15);
@@ -479,7 +549,15 @@ impl HeldFlow {
     #[inline]
     pub fn advance(&self, q: &Euler, t: f64, v: EulerInput) -> Euler {
         let mut phases = [(0.0, 1.0); MAX_HELD_SINUSOIDS];
-        for (ph, &(_, w, p)) in phases.iter_mut().zip(&self.sinusoids[..self.count]) {
+        for (
+            ph,
+            &Sinusoid {
+                frequency: w,
+                phase: p,
+                ..
+            },
+        ) in phases.iter_mut().zip(&self.sinusoids[..self.count])
+        {
             *ph = Float::sin_cos(w * t + p);
         }
         // The unused entries add exact zeros (their coefficients are 0).
@@ -498,8 +576,8 @@ impl HeldFlow {
     ///
     /// ```
     /// use nswrist_geometry::Euler;
-    /// use nswrist_model::{ChartPoint, EulerInput, HeldFlow, PhaseCache};
-    /// let flow = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+    /// use nswrist_model::{ChartPoint, EulerInput, HeldFlow, PhaseCache, Sinusoid};
+    /// let flow = HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(0.2, 1.0, 0.0)]).unwrap();
     /// let (q, v, k) = (Euler::new(1.0, 0.5, 0.1), EulerInput::new(-0.5, 1.0), 2000);
     /// let p = ChartPoint::new(&q).unwrap();
     /// let (next, (sin, cos)) = flow.advance_at(&p, k, &mut PhaseCache::default(), v);
@@ -609,7 +687,12 @@ impl HeldFlow {
             let start = j as f64 * step;
             sum += self.rule8.integrate(start, start + step, |tau| {
                 let mut d = self.offset * tau;
-                for &(a, w, p) in &self.sinusoids[..self.count] {
+                for &Sinusoid {
+                    amplitude: a,
+                    frequency: w,
+                    phase: p,
+                } in &self.sinusoids[..self.count]
+                {
                     let (f, g) = factors(a, w, tau);
                     let (s, c) = Float::sin_cos(w * t + p);
                     d += c * f + s * g;
@@ -627,19 +710,12 @@ mod tests {
 
     /// A reference by composite 16-point Gauss–Legendre over 64 parts, D(τ) by its own
     /// 16-point quadrature of d (independent of the closed form above).
-    fn reference(
-        q: &Euler,
-        t: f64,
-        h: f64,
-        v: EulerInput,
-        offset: f64,
-        s: &[(f64, f64, f64)],
-    ) -> Euler {
+    fn reference(q: &Euler, t: f64, h: f64, v: EulerInput, offset: f64, s: &[Sinusoid]) -> Euler {
         let g = GaussLegendre::new(16).unwrap();
         let d = |t: f64| {
             offset
                 + s.iter()
-                    .map(|&(a, w, p)| a * (w * t + p).sin())
+                    .map(|c| c.amplitude * (c.frequency * t + c.phase).sin())
                     .sum::<f64>()
         };
         let big_d = |tau: f64| {
@@ -694,10 +770,10 @@ mod tests {
     fn sinusoids_and_offset_match_an_independent_quadrature() {
         let q = Euler::new(0.3, 0.5, -0.1);
         let s = [
-            (0.2, 1.0, 0.3),
-            (0.05, 5.0, 2.0),
-            (0.01, 0.0, 1.0),
-            (0.03, -3.0, 0.0),
+            Sinusoid::new(0.2, 1.0, 0.3),
+            Sinusoid::new(0.05, 5.0, 2.0),
+            Sinusoid::new(0.01, 0.0, 1.0),
+            Sinusoid::new(0.03, -3.0, 0.0),
         ];
         for &(h, v2) in &[
             (1e-3, 1.0),
@@ -726,7 +802,7 @@ mod tests {
     /// worse than round-off where the bound says so.
     #[test]
     fn rule_choice_and_the_error_of_one_point_fewer() {
-        let f = HeldFlow::new(1e-3, 0.0, &[(0.2, 1.0, 0.0)]).unwrap();
+        let f = HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(0.2, 1.0, 0.0)]).unwrap();
         assert_eq!(
             f.rule(1.0),
             HeldRule {
@@ -764,10 +840,10 @@ mod tests {
     #[test]
     fn phases_by_block_match_the_direct_sin_cos() {
         let s = [
-            (0.2, 1.0, 0.0),
-            (0.05, 37.0, 2.0),
-            (0.01, -3.0, 0.5),
-            (0.3, 0.0, 1.0),
+            Sinusoid::new(0.2, 1.0, 0.0),
+            Sinusoid::new(0.05, 37.0, 2.0),
+            Sinusoid::new(0.01, -3.0, 0.5),
+            Sinusoid::new(0.3, 0.0, 1.0),
         ];
         let h = 1e-3;
         let f = HeldFlow::new(h, 0.0, &s).unwrap();
@@ -778,7 +854,15 @@ mod tests {
             let got = f.phases(k, &mut warm);
             let cold = f.phases(k, &mut PhaseCache::default());
             assert_eq!(got, cold, "k {k}: a warm cache gives other bits");
-            for (j, &(_, w, p)) in s.iter().enumerate() {
+            for (
+                j,
+                &Sinusoid {
+                    frequency: w,
+                    phase: p,
+                    ..
+                },
+            ) in s.iter().enumerate()
+            {
                 let theta = w * (k as f64 * h) + p;
                 let (sin, cos) = theta.sin_cos();
                 let tol = 4.0 * f64::EPSILON + 2.0 * theta.abs() * f64::EPSILON;
@@ -798,7 +882,7 @@ mod tests {
     /// independent quadrature.
     #[test]
     fn advance_at_matches_advance_and_the_reference() {
-        let s = [(0.2, 1.0, 0.0)];
+        let s = [Sinusoid::new(0.2, 1.0, 0.0)];
         let h = 1e-3;
         let f = HeldFlow::new(h, 0.05, &s).unwrap();
         let mut cache = PhaseCache::default();
@@ -837,7 +921,7 @@ mod tests {
     /// as a `sin` per node on both sides of that limit.
     #[test]
     fn taylor_integrand_is_as_exact_as_a_sine_per_node() {
-        let (h, offset, s) = (1e-3, 0.1, [(0.2, 1.0, 0.3)]);
+        let (h, offset, s) = (1e-3, 0.1, [Sinusoid::new(0.2, 1.0, 0.3)]);
         let f = HeldFlow::new(h, offset, &s).unwrap();
         let limit = 1.0 / (64.0 * h) - 0.3;
         assert!((f.taylor_v2_limit - limit).abs() < 1e-12);
@@ -867,7 +951,7 @@ mod tests {
     fn refuses_bad_input() {
         assert!(HeldFlow::new(0.0, 0.0, &[]).is_err());
         assert!(HeldFlow::new(1e-3, f64::NAN, &[]).is_err());
-        assert!(HeldFlow::new(1e-3, 0.0, &[(1.0, f64::INFINITY, 0.0)]).is_err());
-        assert!(HeldFlow::new(1e-3, 0.0, &[(0.0, 0.0, 0.0); 9]).is_err());
+        assert!(HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(1.0, f64::INFINITY, 0.0)]).is_err());
+        assert!(HeldFlow::new(1e-3, 0.0, &[Sinusoid::new(0.0, 0.0, 0.0); 9]).is_err());
     }
 }

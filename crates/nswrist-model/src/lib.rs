@@ -90,7 +90,7 @@ pub use error::ModelError;
 pub use gauss::{GaussLegendre, MAX_GAUSS_POINTS};
 pub use goal::ChainGoal;
 pub use held::{
-    HeldFlow, HeldRule, MAX_HELD_SINUSOIDS, PHASE_BLOCK, PhaseCache, PhaseTable, Phases,
+    HeldFlow, HeldRule, MAX_HELD_SINUSOIDS, PHASE_BLOCK, PhaseCache, PhaseTable, Phases, Sinusoid,
 };
 pub use kinematics::{
     EulerInput, angular_velocity, angular_velocity_matrix, constraint_row, euler_rates, flow,

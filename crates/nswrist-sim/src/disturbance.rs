@@ -1,5 +1,6 @@
 //! Disturbances on v2: β̇ = v2 + d(t) (design notes; the paper's Section VI).
 
+use nswrist_model::Sinusoid;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -101,8 +102,8 @@ impl DisturbanceSpec {
 /// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disturbance {
-    /// (weight, angular frequency, phase) of each sinusoid, plus a constant offset.
-    components: [(f64, f64, f64); RANDOM_COMPONENTS],
+    /// The sinusoids, plus a constant offset.
+    components: [Sinusoid; RANDOM_COMPONENTS],
     count: usize,
     offset: f64,
     bound: f64,
@@ -123,7 +124,7 @@ impl Disturbance {
     /// ```
     pub fn new(spec: &DisturbanceSpec) -> Result<Self, SimError> {
         let mut d = Self {
-            components: [(0.0, 0.0, 0.0); RANDOM_COMPONENTS],
+            components: [Sinusoid::default(); RANDOM_COMPONENTS],
             count: 0,
             offset: 0.0,
             bound: 0.0,
@@ -138,7 +139,7 @@ impl Disturbance {
                 check_amplitude(amplitude)?;
                 finite("disturbance.frequency", frequency)?;
                 finite("disturbance.phase", phase)?;
-                d.components[0] = (amplitude, frequency, phase);
+                d.components[0] = Sinusoid::new(amplitude, frequency, phase);
                 d.count = 1;
                 d.bound = amplitude;
             }
@@ -169,7 +170,7 @@ impl Disturbance {
                 for (c, w) in d.components.iter_mut().zip(weights) {
                     let frequency = bandwidth * (1.0 - rng.random::<f64>()); // in (0, bandwidth]
                     let phase = std::f64::consts::TAU * rng.random::<f64>();
-                    *c = (amplitude * w / total, frequency, phase);
+                    *c = Sinusoid::new(amplitude * w / total, frequency, phase);
                 }
                 d.count = RANDOM_COMPONENTS;
                 d.bound = amplitude;
@@ -188,7 +189,12 @@ impl Disturbance {
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         let mut d = self.offset;
-        for &(a, w, p) in &self.components[..self.count] {
+        for &Sinusoid {
+            amplitude: a,
+            frequency: w,
+            phase: p,
+        } in &self.components[..self.count]
+        {
             d += a * (w * t + p).sin();
         }
         d
@@ -213,7 +219,12 @@ impl Disturbance {
     #[inline]
     pub fn fill(&self, t0: f64, step: f64, out: &mut [f64]) {
         out.fill(self.offset);
-        for &(a, w, p) in &self.components[..self.count] {
+        for &Sinusoid {
+            amplitude: a,
+            frequency: w,
+            phase: p,
+        } in &self.components[..self.count]
+        {
             let (mut s, mut c) = (w * t0 + p).sin_cos();
             let (sd, cd) = (w * step).sin_cos();
             for d in out.iter_mut() {
@@ -226,7 +237,7 @@ impl Disturbance {
     /// The sinusoids (amplitude, angular frequency, phase) and the constant offset of
     /// d(t) = offset + Σ a sin(ω t + φ): what the exact-hold integrator integrates in
     /// closed form.
-    pub(crate) fn parts(&self) -> (&[(f64, f64, f64)], f64) {
+    pub(crate) fn parts(&self) -> (&[Sinusoid], f64) {
         (&self.components[..self.count], self.offset)
     }
 
@@ -322,7 +333,11 @@ mod tests {
             .map(|k| a.at(k as f64 * 1e-3).abs())
             .fold(0.0, f64::max);
         assert!(peak <= 0.3 && peak > 0.05, "peak {peak}");
-        assert!(a.components.iter().all(|c| c.1 > 0.0 && c.1 <= 2.0));
+        assert!(
+            a.components
+                .iter()
+                .all(|c| c.frequency > 0.0 && c.frequency <= 2.0)
+        );
     }
 
     #[test]

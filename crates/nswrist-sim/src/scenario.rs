@@ -516,7 +516,7 @@ impl Scenario {
     ///
     /// ```
     /// use nswrist_sim::{BUILTIN, Scenario, one_line};
-    /// let &Builtin { toml: text, .. } = BUILTIN[0]; // paper-smc
+    /// let text = BUILTIN[0].toml; // paper-smc
     /// let set = [("controller.k1".to_string(), "-20".to_string())];
     /// let (scenario, source) = Scenario::parse(text, "paper-smc", &set).unwrap();
     /// assert_eq!(source.line_of("controller.k2"), Some(20));

@@ -11,7 +11,7 @@ use crate::SimError;
 ///
 /// ```
 /// use nswrist_sim::{BUILTIN, Scenario};
-/// let &Builtin { toml: text, .. } = BUILTIN[0]; // paper-smc
+/// let text = BUILTIN[0].toml; // paper-smc
 /// let (s, source) = Scenario::parse(text, "paper-smc.toml", &[]).unwrap();
 /// s.validate().unwrap();
 /// assert_eq!(source.origin(), "paper-smc.toml");

@@ -6,7 +6,7 @@ use nswrist_geometry::Geometry;
 use nswrist_kinematics::{
     HorizontalBlock, KinematicsError, limb_lengths, orthonormalized, sin_cos_sinc,
 };
-use nswrist_model::{MAX_HELD_SINUSOIDS, PhaseCache, PhaseTable, try_rk4_step_staged};
+use nswrist_model::{MAX_HELD_SINUSOIDS, PhaseCache, PhaseTable, Sinusoid, try_rk4_step_staged};
 
 use super::stage_disturbances;
 use crate::SimError;
@@ -288,7 +288,15 @@ impl SampledDisturbance {
         let (components, offset) = disturbance.parts();
         let table = PhaseTable::new(h, components).ok()?;
         let mut half_turn = [(0.0, 0.0, 1.0); MAX_HELD_SINUSOIDS];
-        for (slot, &(a, w, _)) in half_turn.iter_mut().zip(components) {
+        for (
+            slot,
+            &Sinusoid {
+                amplitude: a,
+                frequency: w,
+                ..
+            },
+        ) in half_turn.iter_mut().zip(components)
+        {
             let (sd, cd, _) = sin_cos_sinc(w * (0.5 * h));
             *slot = (a, sd, cd);
         }
@@ -341,7 +349,12 @@ fn add_sinusoids(out: &mut [f64; 3], half_turn: &[(f64, f64, f64)], phases: &[(f
 fn sample_disturbances(disturbance: &Disturbance, t0: f64, step: f64, out: &mut [f64; 3]) {
     let (components, offset) = disturbance.parts();
     *out = [offset; 3];
-    for &(a, w, p) in components {
+    for &Sinusoid {
+        amplitude: a,
+        frequency: w,
+        phase: p,
+    } in components
+    {
         let (mut s, mut c) = (w * t0 + p).sin_cos();
         let (sd, cd, _) = sin_cos_sinc(w * step);
         for d in out.iter_mut() {
@@ -384,7 +397,10 @@ mod tests {
             let mut sampled = SampledDisturbance::new(&d, h).unwrap();
             let bound = d.bound().max(1.0);
             let (components, _) = d.parts();
-            let rate: f64 = components.iter().map(|&(a, w, _)| (a * w).abs()).sum();
+            let rate: f64 = components
+                .iter()
+                .map(|c| (c.amplitude * c.frequency).abs())
+                .sum();
             let mut worst = 0.0f64;
             for k in (0..20_000u64).chain(1_000_000..1_000_200) {
                 let t = k as f64 * h;
