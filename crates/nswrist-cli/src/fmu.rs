@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use nswrist_fmu::MODEL_IDENTIFIER;
-use nswrist_sim::BUILTIN;
+use nswrist_sim::Builtin;
 use nswrist_sim::input::{InputError, InputKind, read_bytes, read_text};
 
 use crate::Failure;
@@ -37,9 +37,8 @@ fn scenario_text(spec: &str) -> anyhow::Result<String> {
     if path.symlink_metadata().is_ok() {
         return Ok(read_text(path, InputKind::Scenario)?);
     }
-    if let Some(&nswrist_sim::Builtin { toml: text, .. }) = BUILTIN.iter().find(|b| b.name == spec)
-    {
-        return Ok((*text).to_string());
+    if let Some(builtin) = Builtin::find(spec) {
+        return Ok(builtin.toml.to_string());
     }
     // The same message as `simulate` for an unknown name or a missing file.
     crate::simulate::load(spec, &[])?;
