@@ -9,7 +9,7 @@ use nswrist_model::{ChainGoal, ChainState};
 use nswrist_sim::{ControllerSpec, ConvergenceSpec, DisturbanceSpec};
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, Criterion, RegulationAcc, regulate, regulation_scenario,
+    Criterion, RegulationAcc, regulate, regulation_scenario,
 };
 use crate::check::{AtMost, Check, Plot};
 use crate::ode::rk4_step;
@@ -183,11 +183,7 @@ impl Check for Discontinuous {
     }
 
     fn plots(&self, a: &DiscontinuousAcc) -> Vec<Plot> {
-        vec![Plot::Histogram {
-            figure: CONVERGENCE_FIGURE,
-            label: "discontinuous",
-            histogram: a.run.time_histogram.clone(),
-        }]
+        vec![a.run.convergence_plot("discontinuous")]
     }
 }
 

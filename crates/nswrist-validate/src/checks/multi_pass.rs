@@ -4,7 +4,7 @@
 use nswrist_sim::ControllerSpec;
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, draw_disturbance, draw_start, multi_pass_params, regulate,
+    RegulationAcc, draw_disturbance, draw_start, multi_pass_params, regulate,
     smc_params, smc_scenario,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
@@ -67,11 +67,7 @@ impl Check for MultiPass {
     }
 
     fn plots(&self, m: &RegulationAcc) -> Vec<Plot> {
-        vec![Plot::Histogram {
-            figure: CONVERGENCE_FIGURE,
-            label: "multi-pass SMC",
-            histogram: m.time_histogram.clone(),
-        }]
+        vec![m.convergence_plot("multi-pass SMC")]
     }
 }
 

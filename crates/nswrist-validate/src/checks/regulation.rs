@@ -11,7 +11,7 @@ use nswrist_sim::{
     Simulation, Step, StopReason,
 };
 
-use crate::check::{Figure, angles};
+use crate::check::{Figure, Plot, angles};
 use crate::stats::{FirstFailure, Histogram, Repro, Stat, comment};
 use crate::trial::{self, Stream};
 use crate::{Config, accumulator};
@@ -23,6 +23,17 @@ pub const CONVERGENCE_FIGURE: Figure = Figure {
     x_label: "time to converge [s]",
     y_label: "trials",
 };
+
+impl RegulationAcc {
+    /// The runs' times to converge as the `label` series of [`CONVERGENCE_FIGURE`].
+    pub fn convergence_plot(&self, label: &'static str) -> Plot {
+        Plot::Histogram {
+            figure: CONVERGENCE_FIGURE,
+            label,
+            histogram: self.time_histogram.clone(),
+        }
+    }
+}
 
 /// Bins of the convergence-time histograms: 0–20 s in 0.5 s steps.
 fn time_histogram() -> Histogram {

@@ -7,7 +7,7 @@ use nswrist_geometry::Sig;
 use nswrist_sim::{EstimatorKind, PlantKind, SensorSpec};
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_paper_start,
+    RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_paper_start,
     paper_law_scenario, regulate, smc_params, stroke_ok,
 };
 use super::smc_theorem::DISTURBANCE_SHARE;
@@ -139,10 +139,6 @@ impl Check for RobotLoop {
     }
 
     fn plots(&self, a: &RobotAcc) -> Vec<Plot> {
-        vec![Plot::Histogram {
-            figure: CONVERGENCE_FIGURE,
-            label: "robot loop",
-            histogram: a.run.time_histogram.clone(),
-        }]
+        vec![a.run.convergence_plot("robot loop")]
     }
 }

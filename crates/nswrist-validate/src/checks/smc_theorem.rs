@@ -10,7 +10,7 @@ use nswrist_geometry::{Euler, Sig, WorkspaceBound};
 use nswrist_sim::DisturbanceSpec;
 
 use super::regulation::{
-    CONVERGENCE_FIGURE, RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2,
+    RegulationAcc, SMC_BAND_FLOOR, draw_disturbance, draw_start, paper_z2,
     paper_z2_for, paper_law_scenario, regulate, share, smc_params,
 };
 use crate::check::{AtMost, CellValue, Check, Figure, Plot, angles};
@@ -175,11 +175,7 @@ impl Check for SmcTheorem {
             (x.max(c.alpha.abs()), y.max(c.gamma.abs()))
         });
         vec![
-            Plot::Histogram {
-                figure: CONVERGENCE_FIGURE,
-                label: "hierarchical SMC (smc-theorem)",
-                histogram: a.run.time_histogram.clone(),
-            },
+            a.run.convergence_plot("hierarchical SMC (smc-theorem)"),
             Plot::Grid {
                 figure: MAP_FIGURE,
                 dx: 2.0 * amax / (side - 1) as f64,
