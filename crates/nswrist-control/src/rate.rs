@@ -165,7 +165,11 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(54),
+            ..ProptestConfig::default()
+        })]
         /// The arc end by angle addition against the round trip through the angles
         /// (atan2 of eq. 8, eq. 16 in closed form, sin_cos of eq. 1): the same rotation,
         /// on both sides of the series limit.
@@ -204,6 +208,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(55),
+            ..ProptestConfig::default()
+        })]
         /// The form with the sines and cosines handed in gives the same bits, for both
         /// commands.
         #[test]

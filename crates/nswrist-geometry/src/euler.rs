@@ -452,6 +452,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(41),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn eq1_matches_composed_elementary_rotations(
             a in -3.0..3.0f64, b in -1.5..1.5f64, g in -3.0..3.0f64
@@ -474,6 +479,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(42),
+            ..ProptestConfig::default()
+        })]
         /// The sines and cosines read off a rotation are those of the angles eq. 8
         /// extracts (libm's sin and cos of the atan2 results: an independent path), and
         /// rebuild the same rotation.
@@ -513,7 +523,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(4096))]
+        #![proptest_config(ProptestConfig {
+            cases: 4096,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(43),
+            ..ProptestConfig::default()
+        })]
         /// The quotient path against libm's atan2 (the independent check): at most 2 ulp
         /// apart, over every direction and over moduli from tiny to huge.
         #[test]

@@ -777,7 +777,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(128))]
+        #![proptest_config(ProptestConfig {
+            cases: 128,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(44),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn newton_matrix_matches_finite_difference(
             hx in -0.05..0.05f64, hy in -0.05..0.05f64,
@@ -935,7 +939,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(45),
+            ..ProptestConfig::default()
+        })]
         /// The chordal measure against the independent angle of R_a R_bᵀ (atan2 of the
         /// skew part and the trace): the same angle, from tiny to near π.
         #[test]

@@ -57,7 +57,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(46),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn eq5_matches_expanded_eq4(
             a in -1.0..1.0f64, b in -1.0..1.0f64, g in -std::f64::consts::PI..std::f64::consts::PI

@@ -490,7 +490,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(49),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn n_matches_central_difference_of_ik(q in pose(), omega in unit_ball()) {
             // Any ω, not only horizontal ones: eq. 9 is plain rigid-body kinematics.

@@ -204,7 +204,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(47),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn exp_matches_nalgebra_on_both_branches(
             dir in vec3(), scale in prop_oneof![1e-9..1e-3f64, 1e-3..0.02f64, 0.02..2.0f64]
@@ -301,6 +305,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(48),
+            ..ProptestConfig::default()
+        })]
         /// The series against libm, the independent check.
         #[test]
         fn series_sin_cos_sinc_are_libm_to_round_off(x in -SERIES_LIMIT..SERIES_LIMIT) {

@@ -25,6 +25,7 @@ fn method() -> impl Strategy<Value = FkMethod> {
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(50),
         failure_persistence: Some(Box::new(
             proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
         )),

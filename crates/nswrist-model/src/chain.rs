@@ -483,6 +483,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(51),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn state_map_round_trips(a in -3.0..3.0f64, b in -1.55..1.55f64, g in -3.0..3.0f64) {
             let q = Euler::new(a, b, g);

@@ -113,6 +113,11 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(53),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn error_coordinates_round_trip(
             a in -1.5..1.5f64, b in -1.5..1.5f64, g in -3.0..3.0f64,

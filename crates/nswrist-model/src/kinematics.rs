@@ -215,6 +215,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(52),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn e_matches_finite_difference_of_eq1(
             a in -3.0..3.0f64, b in -1.5..1.5f64, g in -3.0..3.0f64,
