@@ -543,7 +543,14 @@ mod tests {
 
     #[test]
     fn quotient_arctangent_keeps_the_quadrants_and_axes() {
+        // x = ±0 must take atan2: y / 0 is NaN at y = 0, and y / −0 flips the sign of
+        // the ±π/2 atan2 gives.
         for (y, x) in [
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (1.0, -0.0),
+            (-1.0, -0.0),
             (0.0, 1.0),
             (-0.0, 1.0),
             (1.0, 0.0),
@@ -566,6 +573,19 @@ mod tests {
                 "({y}, {x}): {got} vs {reference}"
             );
         }
+    }
+
+    /// A rotation of +90° about x written with r33 = −0 (as a user's matrix may be): eq. 8
+    /// gives α = atan2(r32, r33) = atan2(1, −0) = +π/2, the angle the matrix rotates by.
+    #[test]
+    fn a_negative_zero_entry_keeps_the_angle() {
+        let m = Matrix3::new(1.0, 0.0, 0.0, 0.0, -0.0, -1.0, 0.0, 1.0, -0.0);
+        let r = Rotation3::from_matrix_unchecked(m);
+        let q = Euler::from_rotation(&r).unwrap();
+        assert_eq!(q.alpha, std::f64::consts::FRAC_PI_2);
+        assert_eq!((q.beta, q.gamma), (0.0, 0.0));
+        // The independent check: Eq. 1 of the angles read off is the matrix itself.
+        assert!((q.rotation().matrix() - m).abs().max() < 1e-15);
     }
 
     #[test]
