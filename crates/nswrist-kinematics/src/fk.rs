@@ -1058,4 +1058,45 @@ mod tests {
         assert_eq!(e.max_iterations_used(), used);
         assert!((e.euler().unwrap().alpha - 0.1).abs() < 1e-15);
     }
+
+    /// `last_iterations` is the count of the step just accepted: at least one Newton
+    /// iteration from rest to a moved pose (the zero predictor misses it by far more
+    /// than the tolerance), none when the same lengths come again after a reset.
+    #[test]
+    fn last_iterations_is_the_count_of_the_last_step() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let mut e = Estimator::new(
+            g.clone(),
+            start,
+            FkMethod::Magnus,
+            EstimatorOptions::default(),
+        )
+        .unwrap();
+        let truth = Rotation3::new(Vector3::new(0.02, -0.01, 0.0)) * start;
+        let step = e.update(&limb_lengths(&g, &truth)).unwrap();
+        assert!(step.iterations >= 1);
+        assert_eq!(e.last_iterations(), step.iterations);
+        e.reset(truth);
+        let again = e.update(&limb_lengths(&g, &truth)).unwrap();
+        assert_eq!((again.iterations, e.last_iterations()), (0, 0));
+    }
+
+    /// `method` is the one given to `new`, for both: with Screw the accepted increment
+    /// has no vertical part (eqs. 6–7), with Magnus it has, after a second step.
+    #[test]
+    fn method_is_the_one_given() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        for method in [FkMethod::Screw, FkMethod::Magnus] {
+            let mut e =
+                Estimator::new(g.clone(), start, method, EstimatorOptions::default()).unwrap();
+            assert_eq!(e.method(), method);
+            let first = Rotation3::new(Vector3::new(0.02, 0.0, 0.0)) * start;
+            let second = Rotation3::new(Vector3::new(0.0, 0.02, 0.0)) * first;
+            e.update(&limb_lengths(&g, &first)).unwrap();
+            let step = e.update(&limb_lengths(&g, &second)).unwrap();
+            assert_eq!(step.increment.z == 0.0, method == FkMethod::Screw);
+        }
+    }
 }
