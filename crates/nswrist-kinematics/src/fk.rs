@@ -1099,4 +1099,61 @@ mod tests {
             assert_eq!(step.increment.z == 0.0, method == FkMethod::Screw);
         }
     }
+
+    /// `max_increment` bounds the accepted |φ| inclusively: a step of exactly the bound
+    /// is accepted (the bound set to the |φ| an unbounded run accepts, the same solve),
+    /// and one between the bound and twice it (so the in-loop guard lets it through) is
+    /// refused once converged.
+    #[test]
+    fn the_increment_bound_is_inclusive_and_checked_at_convergence() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let truth = Rotation3::new(Vector3::new(0.03, -0.02, 0.0)) * start;
+        let lengths = limb_lengths(&g, &truth);
+        let with_bound = |max_increment| {
+            let options = EstimatorOptions {
+                max_increment,
+                ..EstimatorOptions::default()
+            };
+            let mut e = Estimator::new(g.clone(), start, FkMethod::Magnus, options).unwrap();
+            e.update(&lengths)
+        };
+        let angle = with_bound(0.1).unwrap().increment.norm();
+        assert!((angle - 0.03f64.hypot(0.02)).abs() < 1e-9);
+        assert_eq!(with_bound(angle).unwrap().increment.norm(), angle);
+        let tight = 0.75 * angle;
+        assert!(matches!(
+            with_bound(tight),
+            Err(KinematicsError::IncrementTooLarge { angle: a, max }) if a == angle && max == tight
+        ));
+    }
+
+    /// A Newton iterate beyond twice `max_increment` is refused early, as divergence:
+    /// the refusal names that iterate's angle (above 2·max), not the converged |φ| that
+    /// a run with a wide bound accepts.
+    #[test]
+    fn an_iterate_beyond_twice_the_bound_is_refused_before_converging() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let truth = Rotation3::new(Vector3::new(0.4, -0.3, 0.0)) * start;
+        let lengths = limb_lengths(&g, &truth);
+        let with_bound = |max_increment| {
+            let options = EstimatorOptions {
+                max_increment,
+                ..EstimatorOptions::default()
+            };
+            let mut e = Estimator::new(g.clone(), start, FkMethod::Magnus, options).unwrap();
+            e.update(&lengths)
+        };
+        let converged = with_bound(1.5).unwrap().increment.norm();
+        let max = 0.1;
+        match with_bound(max) {
+            Err(KinematicsError::IncrementTooLarge { angle, max: m }) => {
+                assert_eq!(m, max);
+                assert!(angle > 2.0 * max, "{angle}");
+                assert!((angle - converged).abs() > 1e-9, "{angle} vs {converged}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }
