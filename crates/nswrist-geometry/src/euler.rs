@@ -452,6 +452,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(41),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn eq1_matches_composed_elementary_rotations(
             a in -3.0..3.0f64, b in -1.5..1.5f64, g in -3.0..3.0f64
@@ -474,6 +479,11 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(42),
+            ..ProptestConfig::default()
+        })]
         /// The sines and cosines read off a rotation are those of the angles eq. 8
         /// extracts (libm's sin and cos of the atan2 results: an independent path), and
         /// rebuild the same rotation.
@@ -513,7 +523,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(4096))]
+        #![proptest_config(ProptestConfig {
+            cases: 4096,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(43),
+            ..ProptestConfig::default()
+        })]
         /// The quotient path against libm's atan2 (the independent check): at most 2 ulp
         /// apart, over every direction and over moduli from tiny to huge.
         #[test]
@@ -529,7 +543,14 @@ mod tests {
 
     #[test]
     fn quotient_arctangent_keeps_the_quadrants_and_axes() {
+        // x = ±0 must take atan2: y / 0 is NaN at y = 0, and y / −0 flips the sign of
+        // the ±π/2 atan2 gives.
         for (y, x) in [
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (1.0, -0.0),
+            (-1.0, -0.0),
             (0.0, 1.0),
             (-0.0, 1.0),
             (1.0, 0.0),
@@ -552,6 +573,19 @@ mod tests {
                 "({y}, {x}): {got} vs {reference}"
             );
         }
+    }
+
+    /// A rotation of +90° about x written with r33 = −0 (as a user's matrix may be): eq. 8
+    /// gives α = atan2(r32, r33) = atan2(1, −0) = +π/2, the angle the matrix rotates by.
+    #[test]
+    fn a_negative_zero_entry_keeps_the_angle() {
+        let m = Matrix3::new(1.0, 0.0, 0.0, 0.0, -0.0, -1.0, 0.0, 1.0, -0.0);
+        let r = Rotation3::from_matrix_unchecked(m);
+        let q = Euler::from_rotation(&r).unwrap();
+        assert_eq!(q.alpha, std::f64::consts::FRAC_PI_2);
+        assert_eq!((q.beta, q.gamma), (0.0, 0.0));
+        // The independent check: Eq. 1 of the angles read off is the matrix itself.
+        assert!((q.rotation().matrix() - m).abs().max() < 1e-15);
     }
 
     #[test]

@@ -777,7 +777,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(128))]
+        #![proptest_config(ProptestConfig {
+            cases: 128,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(44),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn newton_matrix_matches_finite_difference(
             hx in -0.05..0.05f64, hy in -0.05..0.05f64,
@@ -935,7 +939,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(45),
+            ..ProptestConfig::default()
+        })]
         /// The chordal measure against the independent angle of R_a R_bᵀ (atan2 of the
         /// skew part and the trace): the same angle, from tiny to near π.
         #[test]
@@ -1049,5 +1057,103 @@ mod tests {
         assert_eq!(e.last_increment(), Vector3::zeros());
         assert_eq!(e.max_iterations_used(), used);
         assert!((e.euler().unwrap().alpha - 0.1).abs() < 1e-15);
+    }
+
+    /// `last_iterations` is the count of the step just accepted: at least one Newton
+    /// iteration from rest to a moved pose (the zero predictor misses it by far more
+    /// than the tolerance), none when the same lengths come again after a reset.
+    #[test]
+    fn last_iterations_is_the_count_of_the_last_step() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let mut e = Estimator::new(
+            g.clone(),
+            start,
+            FkMethod::Magnus,
+            EstimatorOptions::default(),
+        )
+        .unwrap();
+        let truth = Rotation3::new(Vector3::new(0.02, -0.01, 0.0)) * start;
+        let step = e.update(&limb_lengths(&g, &truth)).unwrap();
+        assert!(step.iterations >= 1);
+        assert_eq!(e.last_iterations(), step.iterations);
+        e.reset(truth);
+        let again = e.update(&limb_lengths(&g, &truth)).unwrap();
+        assert_eq!((again.iterations, e.last_iterations()), (0, 0));
+    }
+
+    /// `method` is the one given to `new`, for both: with Screw the accepted increment
+    /// has no vertical part (eqs. 6–7), with Magnus it has, after a second step.
+    #[test]
+    fn method_is_the_one_given() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        for method in [FkMethod::Screw, FkMethod::Magnus] {
+            let mut e =
+                Estimator::new(g.clone(), start, method, EstimatorOptions::default()).unwrap();
+            assert_eq!(e.method(), method);
+            let first = Rotation3::new(Vector3::new(0.02, 0.0, 0.0)) * start;
+            let second = Rotation3::new(Vector3::new(0.0, 0.02, 0.0)) * first;
+            e.update(&limb_lengths(&g, &first)).unwrap();
+            let step = e.update(&limb_lengths(&g, &second)).unwrap();
+            assert_eq!(step.increment.z == 0.0, method == FkMethod::Screw);
+        }
+    }
+
+    /// `max_increment` bounds the accepted |φ| inclusively: a step of exactly the bound
+    /// is accepted (the bound set to the |φ| an unbounded run accepts, the same solve),
+    /// and one between the bound and twice it (so the in-loop guard lets it through) is
+    /// refused once converged.
+    #[test]
+    fn the_increment_bound_is_inclusive_and_checked_at_convergence() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let truth = Rotation3::new(Vector3::new(0.03, -0.02, 0.0)) * start;
+        let lengths = limb_lengths(&g, &truth);
+        let with_bound = |max_increment| {
+            let options = EstimatorOptions {
+                max_increment,
+                ..EstimatorOptions::default()
+            };
+            let mut e = Estimator::new(g.clone(), start, FkMethod::Magnus, options).unwrap();
+            e.update(&lengths)
+        };
+        let angle = with_bound(0.1).unwrap().increment.norm();
+        assert!((angle - 0.03f64.hypot(0.02)).abs() < 1e-9);
+        assert_eq!(with_bound(angle).unwrap().increment.norm(), angle);
+        let tight = 0.75 * angle;
+        assert!(matches!(
+            with_bound(tight),
+            Err(KinematicsError::IncrementTooLarge { angle: a, max }) if a == angle && max == tight
+        ));
+    }
+
+    /// A Newton iterate beyond twice `max_increment` is refused early, as divergence:
+    /// the refusal names that iterate's angle (above 2·max), not the converged |φ| that
+    /// a run with a wide bound accepts.
+    #[test]
+    fn an_iterate_beyond_twice_the_bound_is_refused_before_converging() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let truth = Rotation3::new(Vector3::new(0.4, -0.3, 0.0)) * start;
+        let lengths = limb_lengths(&g, &truth);
+        let with_bound = |max_increment| {
+            let options = EstimatorOptions {
+                max_increment,
+                ..EstimatorOptions::default()
+            };
+            let mut e = Estimator::new(g.clone(), start, FkMethod::Magnus, options).unwrap();
+            e.update(&lengths)
+        };
+        let converged = with_bound(1.5).unwrap().increment.norm();
+        let max = 0.1;
+        match with_bound(max) {
+            Err(KinematicsError::IncrementTooLarge { angle, max: m }) => {
+                assert_eq!(m, max);
+                assert!(angle > 2.0 * max, "{angle}");
+                assert!((angle - converged).abs() > 1e-9, "{angle} vs {converged}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }
