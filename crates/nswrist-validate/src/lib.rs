@@ -174,6 +174,8 @@ pub(crate) enum Sabotage {
     EnergyPlanOffConstraint,
     /// `margins`: the predictive filter assumes the drives have no delay.
     FilterIgnoresDriveDelay,
+    /// `sampling`: the super-twisting column runs the first-order sign law instead.
+    TwistIsSign,
 }
 
 /// Parse the shard `I/N` of a run ([`Shard::parse`]).

@@ -42,7 +42,7 @@ use super::smc_theorem::DISTURBANCE_SHARE;
 use crate::check::{AtLeast, AtMost, Band, Check, Figure, Plot, power_line};
 use crate::stats::{FirstFailure, Stat};
 use crate::trial::Stream;
-use crate::{Config, Section, Table, accumulator};
+use crate::{Config, Sabotage, Section, Table, accumulator};
 
 /// The sample periods, s, longest first.
 pub const PERIODS: [f64; 5] = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4];
@@ -483,7 +483,14 @@ impl Check for Sampling {
         };
         let outcomes: Vec<[Outcome; 5]> = LAWS
             .iter()
-            .map(|&law| PERIODS.map(|ts| run_one(cfg, &case, law, &p, ts)))
+            .map(|&law| {
+                let law = if law == Law::SuperTwisting && cfg.sabotaged(Sabotage::TwistIsSign) {
+                    Law::Hierarchical
+                } else {
+                    law
+                };
+                PERIODS.map(|ts| run_one(cfg, &case, law, &p, ts))
+            })
             .collect();
         let cells = if index == 0 {
             &mut acc.paper
@@ -911,6 +918,22 @@ fn tables(a: &SamplingAcc) -> Vec<Table> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sign law in the super-twisting column: its v2 jumps by about 2k every sample,
+    /// far beyond the super-twisting bound on the step, and the check fails; the true
+    /// column passes on the same two trials.
+    #[test]
+    fn the_sign_law_in_place_of_super_twisting_fails_sampling() {
+        let cfg = Config::with_mode(8, 1, true).unwrap();
+        let (good, bad) =
+            crate::checks::judged_with_and_without(Sampling::NAME, &cfg, Sabotage::TwistIsSign);
+        assert!(good.passed, "{:?}", good.figures);
+        assert!(!bad.passed, "{:?}", bad.figures);
+        // The column is the hierarchical law itself, so its variation of v2 is that law's.
+        let share = bad.figures["super_twisting"]["variation_share_1ms_paper"].as_f64();
+        assert_eq!(share, Some(1.0), "{:?}", bad.figures);
+        assert!(!TWIST_VARIATION_SHARE.admits(1.0));
+    }
 
     /// The fitted order is the exponent of a power law, and ignores what cannot be logged.
     #[test]
