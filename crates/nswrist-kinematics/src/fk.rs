@@ -1100,6 +1100,20 @@ mod tests {
         }
     }
 
+    /// One Magnus step from `start` to `lengths` under `max_increment`.
+    fn first_step_within(
+        g: &Geometry,
+        start: Rotation3<f64>,
+        lengths: &Vector2<f64>,
+        max_increment: f64,
+    ) -> Result<FkStep, KinematicsError> {
+        let options = EstimatorOptions {
+            max_increment,
+            ..EstimatorOptions::default()
+        };
+        Estimator::new(g.clone(), start, FkMethod::Magnus, options)?.update(lengths)
+    }
+
     /// `max_increment` bounds the accepted |φ| inclusively: a step of exactly the bound
     /// is accepted (the bound set to the |φ| an unbounded run accepts, the same solve),
     /// and one between the bound and twice it (so the in-loop guard lets it through) is
@@ -1110,14 +1124,7 @@ mod tests {
         let start = Euler::new(0.3, -0.2, 0.1).rotation();
         let truth = Rotation3::new(Vector3::new(0.03, -0.02, 0.0)) * start;
         let lengths = limb_lengths(&g, &truth);
-        let with_bound = |max_increment| {
-            let options = EstimatorOptions {
-                max_increment,
-                ..EstimatorOptions::default()
-            };
-            let mut e = Estimator::new(g.clone(), start, FkMethod::Magnus, options).unwrap();
-            e.update(&lengths)
-        };
+        let with_bound = |max_increment| first_step_within(&g, start, &lengths, max_increment);
         let angle = with_bound(0.1).unwrap().increment.norm();
         assert!((angle - 0.03f64.hypot(0.02)).abs() < 1e-9);
         assert_eq!(with_bound(angle).unwrap().increment.norm(), angle);
@@ -1137,14 +1144,7 @@ mod tests {
         let start = Euler::new(0.3, -0.2, 0.1).rotation();
         let truth = Rotation3::new(Vector3::new(0.4, -0.3, 0.0)) * start;
         let lengths = limb_lengths(&g, &truth);
-        let with_bound = |max_increment| {
-            let options = EstimatorOptions {
-                max_increment,
-                ..EstimatorOptions::default()
-            };
-            let mut e = Estimator::new(g.clone(), start, FkMethod::Magnus, options).unwrap();
-            e.update(&lengths)
-        };
+        let with_bound = |max_increment| first_step_within(&g, start, &lengths, max_increment);
         let converged = with_bound(1.5).unwrap().increment.norm();
         let max = 0.1;
         match with_bound(max) {
