@@ -21,10 +21,10 @@ use serde_json::Value;
 const FLOORS: [(&str, usize); 12] = [
     ("nswrist-geometry", 39),
     ("nswrist-kinematics", 39),
-    ("nswrist-model", 78),
+    ("nswrist-model", 81),
     ("nswrist-control", 119),
     ("nswrist-plan", 60),
-    ("nswrist-sim", 118),
+    ("nswrist-sim", 119),
     ("nswrist-calib", 28),
     ("nswrist-validate", 5),
     ("nswrist-design", 8),

@@ -74,6 +74,12 @@ pub struct Sinusoid {
 
 impl Sinusoid {
     /// a sin(ω t + φ).
+    ///
+    /// ```
+    /// use nswrist_model::Sinusoid;
+    /// let d = Sinusoid::new(0.05, 37.0, 2.0);
+    /// assert_eq!((d.amplitude, d.frequency, d.phase), (0.05, 37.0, 2.0));
+    /// ```
     pub const fn new(amplitude: f64, frequency: f64, phase: f64) -> Self {
         Self {
             amplitude,
@@ -83,6 +89,14 @@ impl Sinusoid {
     }
 
     /// Its value at time `t` (s), rad/s.
+    ///
+    /// ```
+    /// use nswrist_model::Sinusoid;
+    /// // At its phase's zero crossing, and bounded by its amplitude.
+    /// let d = Sinusoid::new(0.2, 2.0, 0.5);
+    /// assert!(d.at(-0.25).abs() < 1e-17);
+    /// assert!((0..1000).all(|i| d.at(i as f64 * 0.01).abs() <= 0.2));
+    /// ```
     pub fn at(&self, t: f64) -> f64 {
         self.amplitude * Float::sin(self.frequency * t + self.phase)
     }
