@@ -1156,4 +1156,27 @@ mod tests {
             other => panic!("{other:?}"),
         }
     }
+
+    /// An iterate of exactly twice the bound is not refused early: the guard is strict.
+    /// The first Newton iterate's angle a1 is what a tiny bound's refusal names; under a
+    /// bound of a1/2 (2·max = a1 exactly) the solve goes on, so its refusal names another
+    /// angle (a later iterate's, or the converged one, above the bound).
+    #[test]
+    fn an_iterate_of_exactly_twice_the_bound_goes_on() {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let truth = Rotation3::new(Vector3::new(0.4, -0.3, 0.0)) * start;
+        let lengths = limb_lengths(&g, &truth);
+        let refused_at = |max_increment| match first_step_within(&g, start, &lengths, max_increment)
+        {
+            Err(KinematicsError::IncrementTooLarge { angle, .. }) => angle,
+            other => panic!("{other:?}"),
+        };
+        let first = refused_at(1e-6);
+        assert!(first > 0.1, "{first}");
+        let half = first / 2.0;
+        assert_eq!(2.0 * half, first);
+        let later = refused_at(half);
+        assert_ne!(later, first);
+    }
 }
