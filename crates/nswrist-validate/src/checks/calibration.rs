@@ -285,13 +285,7 @@ mod tests {
     #[test]
     fn a_skipped_fit_fails_calibration() {
         let cfg = Config::new(1, 1).unwrap();
-        let (good, bad) = crate::checks::judged_with_and_without(
-            Calibration::NAME,
-            &cfg,
-            crate::Sabotage::CalibrationSkipped,
-        );
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        let bad = crate::checks::fails_under(Calibration::NAME, &cfg, crate::Sabotage::CalibrationSkipped);
         let worst = bad.figures["max_normalized_error"]["max"].as_f64().unwrap();
         assert!(worst > 100.0 * CALIBRATION_MAX_SIGMAS.0, "{worst}");
     }

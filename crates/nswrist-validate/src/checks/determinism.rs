@@ -95,12 +95,6 @@ mod tests {
     #[test]
     fn a_thread_dependent_stream_fails_determinism() {
         let cfg = Config::new(1, 1).unwrap();
-        let (good, bad) = crate::checks::judged_with_and_without(
-            Determinism::NAME,
-            &cfg,
-            crate::Sabotage::ThreadDependentStream,
-        );
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        crate::checks::fails_under(Determinism::NAME, &cfg, crate::Sabotage::ThreadDependentStream);
     }
 }

@@ -356,13 +356,7 @@ mod tests {
     #[test]
     fn magnus_without_its_term_fails_fk_drift() {
         let cfg = Config::new(1, 1).unwrap();
-        let (good, bad) = crate::checks::judged_with_and_without(
-            FkDrift::NAME,
-            &cfg,
-            crate::Sabotage::MagnusTermDropped,
-        );
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        let bad = crate::checks::fails_under(FkDrift::NAME, &cfg, crate::Sabotage::MagnusTermDropped);
         assert_eq!(bad.figures["magnus_outside_band"], bad.trials);
         let mean = bad.figures["order_magnus"]["mean"].as_f64().unwrap();
         assert!((mean - 2.0).abs() < 0.05, "{mean}");

@@ -215,19 +215,15 @@ mod tests {
 mod fault_tests {
     use super::*;
     use crate::Sabotage;
-    use crate::checks::judged_with_and_without;
+    use crate::checks::fails_under;
 
     /// An FK estimate 1e-8 rad off (100× the round-trip bound) or a Jacobian 1e-5 off
     /// (10× the relative bound) fails the check, which passes without them.
     #[test]
     fn a_wrong_fk_or_jacobian_fails_kinematics() {
         let cfg = Config::new(4, 1).unwrap();
-        for fault in [Sabotage::FkEstimateOff, Sabotage::JacobianScaled] {
-            let (good, bad) = judged_with_and_without(Kinematics::NAME, &cfg, fault);
-            assert!(good.passed, "{:?}", good.figures);
-            assert!(!bad.passed, "{fault:?}: {:?}", bad.figures);
-        }
-        let (_, bad) = judged_with_and_without(Kinematics::NAME, &cfg, Sabotage::FkEstimateOff);
+        fails_under(Kinematics::NAME, &cfg, Sabotage::JacobianScaled);
+        let bad = fails_under(Kinematics::NAME, &cfg, Sabotage::FkEstimateOff);
         assert!(bad.first_failure.unwrap().contains("FK error 1e-08 rad"));
     }
 }

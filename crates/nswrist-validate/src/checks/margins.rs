@@ -767,13 +767,7 @@ mod tests {
     #[test]
     fn a_filter_blind_to_the_drive_delay_fails_margins() {
         let cfg = Config::new(24, 1).unwrap();
-        let (good, bad) = crate::checks::judged_with_and_without(
-            Margins::NAME,
-            &cfg,
-            crate::Sabotage::FilterIgnoresDriveDelay,
-        );
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        let bad = crate::checks::fails_under(Margins::NAME, &cfg, crate::Sabotage::FilterIgnoresDriveDelay);
         assert!(bad.first_failure.unwrap().contains("actuator delay margin"));
     }
 

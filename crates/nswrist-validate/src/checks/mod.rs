@@ -45,10 +45,24 @@ pub fn find(name: &str) -> Option<(u64, &'static dyn Entry)> {
         .map(|i| (i as u64, REGISTRY[i]))
 }
 
-/// One check's section over all its trials under `cfg`, and the same with `fault`
-/// injected: what each check's fault test compares.
+/// The section of check `name` with `fault` injected, after asserting that the check
+/// passes under `cfg` without it and fails with it: each check's fault test.
 #[cfg(test)]
-pub(crate) fn judged_with_and_without(
+pub(crate) fn fails_under(
+    name: &str,
+    cfg: &crate::Config,
+    fault: crate::Sabotage,
+) -> crate::Section {
+    let (good, bad) = judged_with_and_without(name, cfg, fault);
+    assert!(good.passed, "{name} without {fault:?}: {:?}", good.figures);
+    assert!(!bad.passed, "{name} with {fault:?}: {:?}", bad.figures);
+    bad
+}
+
+/// One check's section over all its trials under `cfg`, and the same with `fault`
+/// injected.
+#[cfg(test)]
+fn judged_with_and_without(
     name: &str,
     cfg: &crate::Config,
     fault: crate::Sabotage,

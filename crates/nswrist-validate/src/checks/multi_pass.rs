@@ -81,13 +81,7 @@ mod tests {
     #[test]
     fn one_pass_where_several_are_needed_fails_multi_pass() {
         let cfg = Config::new(8, 1).unwrap();
-        let (good, bad) = crate::checks::judged_with_and_without(
-            MultiPass::NAME,
-            &cfg,
-            crate::Sabotage::OnePassOnly,
-        );
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        let bad = crate::checks::fails_under(MultiPass::NAME, &cfg, crate::Sabotage::OnePassOnly);
         assert!(bad.first_failure.is_some());
     }
 }

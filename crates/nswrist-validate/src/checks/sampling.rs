@@ -925,10 +925,7 @@ mod tests {
     #[test]
     fn the_sign_law_in_place_of_super_twisting_fails_sampling() {
         let cfg = Config::with_mode(8, 1, true).unwrap();
-        let (good, bad) =
-            crate::checks::judged_with_and_without(Sampling::NAME, &cfg, Sabotage::TwistIsSign);
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        let bad = crate::checks::fails_under(Sampling::NAME, &cfg, Sabotage::TwistIsSign);
         // The column is the hierarchical law itself, so its variation of v2 is that law's.
         let share = bad.figures["super_twisting"]["variation_share_1ms_paper"].as_f64();
         assert_eq!(share, Some(1.0), "{:?}", bad.figures);

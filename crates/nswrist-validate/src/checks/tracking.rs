@@ -381,13 +381,7 @@ mod tests {
     #[test]
     fn tracking_without_integral_action_fails_tracking() {
         let cfg = Config::new(1, 1).unwrap();
-        let (good, bad) = crate::checks::judged_with_and_without(
-            Tracking::NAME,
-            &cfg,
-            crate::Sabotage::TrackingWithoutIntegral,
-        );
-        assert!(good.passed, "{:?}", good.figures);
-        assert!(!bad.passed, "{:?}", bad.figures);
+        let bad = crate::checks::fails_under(Tracking::NAME, &cfg, crate::Sabotage::TrackingWithoutIntegral);
         assert!(bad.first_failure.unwrap().contains("at T"));
     }
 }
