@@ -436,7 +436,7 @@ fn rate_command_aliases() {
     assert_eq!(command("jacobian").unwrap(), Tangent);
     let e = command("midpoint").unwrap_err().to_string();
     assert!(
-        e.contains("actuator.command") || e.contains("command"),
+        e.contains("actuator.command") && e.contains("`tangent`"),
         "{e}"
     );
 }

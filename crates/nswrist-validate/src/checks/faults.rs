@@ -457,13 +457,16 @@ mod tests {
         w.observe(0.002, 1e-3, false, 0.5);
         assert!(!w.corrected_once);
         assert_eq!(w.unobserved, 1e-3);
-        assert!((w.unobserved_excess - 0.0).abs() < 1e-18, "{}", w.unobserved_excess);
-        w.observe(0.003, 2e-5, true, 0.5);
-        w.observe(0.004, 7e-3, false, 0.5);
+        assert!(w.unobserved_excess.abs() < 1e-18, "{}", w.unobserved_excess);
+        // 2.6e-3 rad at 3 ms is 1.1e-3 rad beyond the dead reckoning's 0.5 rad/s · 3 ms.
+        w.observe(0.003, 2.6e-3, false, 0.5);
+        assert!((w.unobserved_excess - 1.1e-3).abs() < 1e-15, "{}", w.unobserved_excess);
+        w.observe(0.004, 2e-5, true, 0.5);
+        w.observe(0.005, 7e-3, false, 0.5);
         assert!(w.corrected_once);
-        assert_eq!((w.settled, w.unobserved), (7e-3, 1e-3));
-        w.observe(0.005, f64::NAN, true, 0.5);
-        w.observe(0.006, 0.0, true, 0.5);
+        assert_eq!((w.settled, w.unobserved), (7e-3, 2.6e-3));
+        w.observe(0.006, f64::NAN, true, 0.5);
+        w.observe(0.007, 0.0, true, 0.5);
         assert!(w.settled.is_nan());
     }
 
