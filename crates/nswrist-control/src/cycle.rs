@@ -6,6 +6,7 @@ use nswrist_geometry::{Euler, Geometry};
 use nswrist_kinematics::{Estimator, KinematicsError, limb_lengths};
 use nswrist_model::{ChainInput, ChartPoint, EulerInput};
 
+use crate::guard::{DriveGuard, DriveGuardParams, DriveStatus};
 use crate::predictive::{EstimatorStatus, Predictive};
 use crate::{Actuators, ControlError, Controller, ControllerStatus, RateCommand, Saturation};
 
@@ -247,6 +248,9 @@ pub struct LimbCommand {
     /// What the estimator did: a missing or refused reading, the samples without a
     /// correction, a lost estimate.
     pub estimator: EstimatorStatus,
+    /// What the drive-fault guard saw and did ([`RobotCycle::with_drive_guard`]; all
+    /// zero without one).
+    pub drive: DriveStatus,
 }
 
 /// The robot-side cycle of the wrist: it owns the estimator (the incremental FK of
@@ -286,6 +290,7 @@ pub struct RobotCycle<C> {
     samples: u64,
     /// Samples in a row whose readings were missing (incremental FK).
     missing_in_a_row: u32,
+    guard: Option<DriveGuard>,
 }
 
 impl<C: Controller> RobotCycle<C> {
@@ -325,7 +330,61 @@ impl<C: Controller> RobotCycle<C> {
             sample_time,
             samples: 0,
             missing_in_a_row: 0,
+            guard: None,
         })
+    }
+
+    /// The cycle with a drive-fault guard ([`DriveGuardParams`]): while a limb's readings
+    /// do not follow its command, the other limb is held at zero (module docs of
+    /// `guard`: a parity-space residual against the drives' model and the disturbance on
+    /// β̇). Off by default, so a cycle without it commands what it always did.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a parameter out of range, or `sensor_delay`
+    /// when the predictive filter's readings are late: the guard compares each reading
+    /// with the travel of the sample just past.
+    ///
+    /// ```
+    /// use nalgebra::Vector2;
+    /// use nswrist_control::DriveGuardParams;
+    /// # use nswrist_control::{Actuators, HierarchicalSmc, RateCommand, RobotCycle, SmcParams};
+    /// # use nswrist_geometry::{Euler, Geometry};
+    /// # use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
+    /// # let (g, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    /// # let fk = Estimator::new(g.clone(), q0.rotation(), FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    /// # let law = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    /// # let actuators = Actuators::new([0.15, 0.6], 1.0).unwrap();
+    /// let mut cycle = RobotCycle::new(fk, law, RateCommand::Secant, actuators, ts)
+    ///     .unwrap()
+    ///     .with_drive_guard(DriveGuardParams::default())
+    ///     .unwrap();
+    /// let mut d = limb_lengths(&g, &q0.rotation());
+    /// let mut command = cycle.step(0.0, &d).unwrap();
+    /// // Limb 1 is stuck: the readings show only limb 2's travel. One sample is not
+    /// // enough (an outlier looks the same); two in a row trip the guard.
+    /// for k in 1..=2 {
+    ///     assert!(!command.drive.fault);
+    ///     d[1] += command.rates[1] * ts;
+    ///     command = cycle.step(k as f64 * ts, &d).unwrap();
+    /// }
+    /// assert!(command.drive.fault && command.drive.limb == 1);
+    /// // Limb 2 is held; limb 1 keeps the law's command, to show when it moves again.
+    /// assert_eq!(command.rates[1], 0.0);
+    /// assert_ne!(command.rates[0], 0.0);
+    /// ```
+    pub fn with_drive_guard(mut self, params: DriveGuardParams) -> Result<Self, ControlError> {
+        if let PoseEstimator::Predictive(p) = &self.estimator {
+            if p.params().sensor_delay > 0 {
+                return Err(ControlError::InvalidParameter {
+                    parameter: "sensor_delay",
+                    value: p.params().sensor_delay as f64,
+                    reason: "must be 0 with the drive-fault guard, which compares each \
+                             reading with the sample just past",
+                });
+            }
+        }
+        self.guard = Some(DriveGuard::new(params, self.sample_time)?);
+        Ok(self)
     }
 
     /// The sample at time `t` (s, the controller's clock): the encoder `readings` (m,
@@ -376,6 +435,39 @@ impl<C: Controller> RobotCycle<C> {
     pub fn step(&mut self, t: f64, readings: &Vector2<f64>) -> Result<LimbCommand, CycleError> {
         let first = self.samples == 0;
         self.samples += 1;
+        let drive = self
+            .guard
+            .as_mut()
+            .map_or(DriveStatus::default(), |g| g.observe(readings));
+        let mut command = self
+            .estimate(first, readings)
+            .and_then(|(missing, report)| self.command_at(t, readings, missing, report));
+        // A failed sample holds zero rates.
+        let mut held = command.as_ref().map_or(Vector2::zeros(), |c| c.rates);
+        let mut believed = held;
+        if let Some(guard) = &mut self.guard {
+            held = guard.hold(&held);
+            believed = guard.believed(&held);
+            guard.commanded(&held, self.estimator.geometry(), self.estimator.rotation());
+            if let Ok(c) = &mut command {
+                c.rates = held;
+                c.drive = drive;
+            }
+        }
+        if let PoseEstimator::Predictive(p) = &mut self.estimator {
+            p.commanded(&believed);
+        }
+        command
+    }
+
+    /// Advance the estimator to the readings (not at the first sample): whether they
+    /// were missing, and what the estimator did.
+    #[inline(always)]
+    fn estimate(
+        &mut self,
+        first: bool,
+        readings: &Vector2<f64>,
+    ) -> Result<(bool, EstimatorStatus), CycleError> {
         let mut report = EstimatorStatus::default();
         let mut missing = false;
         if !first {
@@ -391,21 +483,10 @@ impl<C: Controller> RobotCycle<C> {
                         self.missing_in_a_row = 0;
                     }
                 }
-                PoseEstimator::Predictive(p) => match p.update(readings) {
-                    Ok(status) => report = status,
-                    Err(e) => {
-                        p.commanded(&Vector2::zeros());
-                        return Err(e.into());
-                    }
-                },
+                PoseEstimator::Predictive(p) => report = p.update(readings)?,
             }
         }
-        let command = self.command_at(t, readings, missing, report);
-        if let PoseEstimator::Predictive(p) = &mut self.estimator {
-            let held = command.as_ref().map_or(Vector2::zeros(), |c| c.rates);
-            p.commanded(&held);
-        }
-        command
+        Ok((missing, report))
     }
 
     /// The controller, the rate command and the limits at the estimate of this sample.
@@ -454,6 +535,7 @@ impl<C: Controller> RobotCycle<C> {
             saturation,
             status,
             estimator: report,
+            drive: DriveStatus::default(),
         })
     }
 
@@ -468,6 +550,7 @@ impl<C: Controller> RobotCycle<C> {
             saturation: Saturation::default(),
             status: self.controller.status(),
             estimator: report,
+            drive: DriveStatus::default(),
         }
     }
 
