@@ -77,6 +77,8 @@ pub(crate) struct Actuation {
     pub saturated: bool,
     /// What the estimator did at this sample.
     pub estimator: EstimatorStatus,
+    /// What the drive-fault guard saw.
+    pub drive: nswrist_control::DriveStatus,
 }
 
 /// The RK4 integration of one sample: `substeps` steps of `substep` seconds.
@@ -259,6 +261,7 @@ impl RobotLoop {
         row.set_inputs(command.inputs, command.euler_rates);
         row.limb_rates = command.rates.into();
         row.estimation = command.estimator;
+        row.drive = command.drive;
         // Everything up to the limits used the estimate and the model geometry: all the
         // controller knows.
         let estimate_chord2 =
@@ -269,6 +272,7 @@ impl RobotLoop {
                 estimate_chord2,
                 saturated: command.saturation.any(),
                 estimator: command.estimator,
+                drive: command.drive,
             }),
         })
     }

@@ -264,6 +264,7 @@ impl StepObserver {
             rms_estimate_error: None,
             estimation: None,
             saturation_time: None,
+            drive_fault_time: None,
             limb_length_range: None,
             stages: self.stages,
             // Refused with `mode = "continuous"` (MetricsAccumulator::for_scenario).

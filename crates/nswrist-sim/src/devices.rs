@@ -250,6 +250,12 @@ pub struct ActuatorSpec {
     pub delay: usize,
     /// The largest change of the commanded rate, m/s² (0: none).
     pub rate_limit: f64,
+    /// The drive-fault guard's tolerance, m a sample (0: no guard): while a limb's
+    /// readings do not follow its command, the other limb is held
+    /// ([`RobotCycle::with_drive_guard`](nswrist_control::RobotCycle::with_drive_guard)).
+    pub guard: f64,
+    /// Samples in a row over the guard's tolerance before it holds the drives.
+    pub guard_after: u32,
 }
 
 impl Default for ActuatorSpec {
@@ -263,6 +269,8 @@ impl Default for ActuatorSpec {
             lag: 0.0,
             delay: 0,
             rate_limit: 0.0,
+            guard: 0.0,
+            guard_after: 2,
         }
     }
 }

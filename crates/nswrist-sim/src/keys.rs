@@ -481,6 +481,20 @@ pub const KEYS: &[KeyDoc] = &[
         "robot: largest change of the commanded limb rate (0: none)",
     ),
     key(
+        "actuator.guard",
+        "m",
+        "0",
+        ">= 0, finite",
+        "robot: drive-fault guard tolerance (0: off); a sample whose readings stray more than this from the drives' travel, across the disturbance's direction, holds the other limb",
+    ),
+    key(
+        "actuator.guard_after",
+        "samples",
+        "2",
+        "1 to 1000",
+        "robot: samples in a row over actuator.guard, each explained by the same limb at rest, before the guard holds the drives",
+    ),
+    key(
         "sensor.delay",
         "samples",
         "0",

@@ -68,6 +68,10 @@ pub struct Metrics {
     pub estimation: Option<EstimationMetrics>,
     /// Robot plant: time during which an actuator limit acted, s.
     pub saturation_time: Option<f64>,
+    /// Robot plant with the drive-fault guard (`actuator.guard`): time during which it
+    /// held the drives, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_fault_time: Option<f64>,
     /// Robot plant: shortest and longest true limb length seen, m.
     pub limb_length_range: Option<[f64; 2]>,
     /// Stage entry times, in order.
@@ -401,6 +405,21 @@ impl MetricsAccumulator {
         if let Some(r) = &mut m.limb_length_range {
             r[0] = r[0].min(lengths[0].min(lengths[1]));
             r[1] = r[1].max(lengths[0].max(lengths[1]));
+        }
+    }
+
+    /// Report the drive-fault guard's figures ([`Metrics::drive_fault_time`]) when `on`.
+    pub fn with_drive_guard(mut self, on: bool) -> Self {
+        if on {
+            self.metrics.drive_fault_time = Some(0.0);
+        }
+        self
+    }
+
+    /// Record what the drive-fault guard did at one robot sample.
+    pub fn observe_drive(&mut self, s: &nswrist_control::DriveStatus) {
+        if let (true, Some(t)) = (s.fault, &mut self.metrics.drive_fault_time) {
+            *t += self.sample_time;
         }
     }
 

@@ -137,7 +137,8 @@ impl Simulation {
                 valid.samples,
                 valid.columns.robot,
                 valid.columns.estimation,
-            ),
+            )
+            .with_drive_guard(valid.columns.drive_guard),
             scenario: valid.scenario,
             disturbance: valid.disturbance,
             rk4: valid.rk4,
@@ -344,6 +345,9 @@ impl Simulation {
             if self.columns.estimation {
                 self.metrics.observe_estimator(&a.estimator);
             }
+            if self.columns.drive_guard {
+                self.metrics.observe_drive(&a.drive);
+            }
         }
     }
 
@@ -493,6 +497,7 @@ impl Simulation {
             robot: self.columns.robot,
             staged: self.columns.staged,
             estimation: self.columns.estimation,
+            drive_guard: self.columns.drive_guard,
         };
         if self.record == Record::Summary {
             // No row is read, so none is completed.

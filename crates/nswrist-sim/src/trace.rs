@@ -45,6 +45,8 @@ pub struct TraceRow {
     pub stage: u8,
     /// Robot plant: what the estimator did (the `estimation` columns).
     pub estimation: nswrist_control::EstimatorStatus,
+    /// Robot plant with the drive-fault guard: what it saw (the `drive_guard` columns).
+    pub drive: nswrist_control::DriveStatus,
 }
 
 impl TraceRow {
@@ -149,7 +151,13 @@ pub struct TraceColumns {
     /// devices): `reading_missing`, `outlier_rejected`, `prediction_only`,
     /// `estimate_lost`, `uncertainty`, after the stage.
     pub estimation: bool,
+    /// The drive-fault guard's status (robot plant with `actuator.guard` set):
+    /// `drive_fault`, `failed_limb`, `drive_residual`, last.
+    pub drive_guard: bool,
 }
+
+/// The names of the `drive_guard` columns.
+const DRIVE_GUARD: [&str; 3] = ["drive_fault", "failed_limb", "drive_residual"];
 
 /// The names of the `estimation` columns.
 const ESTIMATION: [&str; 5] = [
@@ -197,10 +205,12 @@ impl TraceColumns {
         let robot: &[&str] = if self.robot { &ROBOT } else { &[] };
         let stage: &[&str] = if self.staged { &["stage"] } else { &[] };
         let estimation: &[&str] = if self.estimation { &ESTIMATION } else { &[] };
+        let guard: &[&str] = if self.drive_guard { &DRIVE_GUARD } else { &[] };
         BASE.into_iter()
             .chain(robot.iter().copied())
             .chain(stage.iter().copied())
             .chain(estimation.iter().copied())
+            .chain(guard.iter().copied())
     }
 
     /// The CSV header line, without the line end.
@@ -239,6 +249,8 @@ pub struct Trace {
     pub staged: bool,
     /// Whether the estimation columns are meaningful.
     pub estimation: bool,
+    /// Whether the drive-guard columns are meaningful.
+    pub drive_guard: bool,
 }
 
 impl Trace {
@@ -258,6 +270,7 @@ impl Trace {
             robot: self.robot,
             staged: self.staged,
             estimation: self.estimation,
+            drive_guard: self.drive_guard,
         }
     }
 
@@ -439,6 +452,19 @@ impl<W: Write> TraceWriter<W> {
                 .write_field(buffer.format(e.uncertainty))
                 .map_err(into_io)?;
         }
+        if self.columns.drive_guard {
+            let d = &r.drive;
+            let mut digits = itoa::Buffer::new();
+            self.csv
+                .write_field(if d.fault { "1" } else { "0" })
+                .map_err(into_io)?;
+            self.csv
+                .write_field(digits.format(d.limb))
+                .map_err(into_io)?;
+            self.csv
+                .write_field(buffer.format(d.residual))
+                .map_err(into_io)?;
+        }
         self.csv.write_record(None::<&[u8]>).map_err(into_io)?;
         self.rows += 1;
         Ok(())
@@ -504,6 +530,7 @@ mod tests {
             robot: false,
             staged: true,
             estimation: false,
+            drive_guard: false,
         };
         trace.rows[0].stage = 3;
         let mut bytes = Vec::new();
@@ -528,11 +555,14 @@ mod tests {
     fn header_matches_fields() {
         for robot in [false, true] {
             for staged in [false, true] {
-                for estimation in [false, true] {
+                for (estimation, drive_guard) in
+                    [(false, false), (true, false), (false, true), (true, true)]
+                {
                     let columns = TraceColumns {
                         robot,
                         staged,
                         estimation,
+                        drive_guard,
                     };
                     let mut w = TraceWriter::new(Vec::new(), columns).unwrap();
                     w.write(&TraceRow::default()).unwrap();
@@ -544,6 +574,7 @@ mod tests {
                         12 + 7 * usize::from(robot)
                             + usize::from(staged)
                             + 5 * usize::from(estimation)
+                            + 3 * usize::from(drive_guard)
                     );
                 }
             }

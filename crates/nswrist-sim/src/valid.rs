@@ -10,8 +10,8 @@ use crate::SimError;
 use crate::blocks::{Blocks, ChainLoop, Rk4Hold, RobotLoop};
 use crate::build::build_controller;
 use crate::continuous::{Continuous, Limits};
-use crate::devices::EstimatorKind;
 use crate::devices::Sensor;
+use crate::devices::{ActuatorSpec, EstimatorKind};
 use crate::disturbance::Disturbance;
 use crate::faults::PlantFaults;
 use crate::plant::{ChainPlant, ExactHold, RobotPlant, SampledDisturbance};
@@ -263,6 +263,7 @@ impl Scenario {
             robot,
             staged: controller.status().stage.is_some(),
             estimation: robot && (filtered || faults.is_some()),
+            drive_guard: robot && s.actuator.guard != 0.0,
         };
 
         let geometry = s.geometry.clone().unwrap_or_default();
@@ -290,13 +291,16 @@ impl Scenario {
                 }
                 None => Predictive::new(geometry.clone(), r0, predictive, s.sample_time)?.into(),
             };
-            let cycle = RobotCycle::new(
+            let mut cycle = RobotCycle::new(
                 estimator,
                 controller,
                 s.actuator.command,
                 actuators,
                 s.sample_time,
             )?;
+            if let Some(params) = drive_guard(s, &predictive)? {
+                cycle = cycle.with_drive_guard(params)?;
+            }
             let sampled = match s.substeps {
                 1 => SampledDisturbance::new(&disturbance, s.sample_time),
                 _ => None,
@@ -347,4 +351,56 @@ impl Scenario {
             columns,
         })
     }
+}
+
+/// The drive-fault guard of a robot run (`actuator.guard`, `actuator.guard_after`;
+/// `None` at 0), on the drives' model the filter predicts with.
+fn drive_guard(
+    s: &Scenario,
+    predictive: &nswrist_control::PredictiveParams,
+) -> Result<Option<nswrist_control::DriveGuardParams>, SimError> {
+    let a = &s.actuator;
+    if a.guard == 0.0 {
+        if a.guard_after != ActuatorSpec::default().guard_after {
+            return Err(SimError::InvalidSetting {
+                parameter: "actuator.guard_after".into(),
+                value: a.guard_after.to_string(),
+                reason: "is read only with a drive-fault guard (actuator.guard > 0)".into(),
+            });
+        }
+        return Ok(None);
+    }
+    if s.sensor.delay > 0 {
+        return Err(SimError::InvalidSetting {
+            parameter: "sensor.delay".into(),
+            value: s.sensor.delay.to_string(),
+            reason: "must be 0 with the drive-fault guard (actuator.guard), which compares each reading with the sample just past".into(),
+        });
+    }
+    let params = nswrist_control::DriveGuardParams {
+        tolerance: a.guard,
+        trip_after: a.guard_after,
+        drive: predictive.drive(),
+    };
+    params.validate().map_err(|e| match e {
+        nswrist_control::ControlError::InvalidParameter {
+            parameter,
+            value,
+            reason,
+        } => SimError::InvalidParameter {
+            reason: if parameter == "tolerance" {
+                "must be finite and positive, m a sample (0: no guard)"
+            } else {
+                reason
+            },
+            parameter: match parameter {
+                "tolerance" => "actuator.guard".into(),
+                "trip_after" => "actuator.guard_after".into(),
+                other => format!("estimator.actuator_{other}"),
+            },
+            value,
+        },
+        other => other.into(),
+    })?;
+    Ok(Some(params))
 }
