@@ -131,6 +131,14 @@ typedef struct NswristConfig {
   // How many samples old the readings are, 0 ..= 32 (`sensor.delay`), as
   // `actuator_lag` is read.
   uint32_t sensor_delay;
+  // The drive-fault guard's tolerance, m a sample (0: no guard; `actuator.guard`):
+  // while a limb's readings do not follow its command, the other limb is held
+  // (`nswrist_control::RobotCycle::with_drive_guard`). It compares the readings with
+  // the drives' model above, and needs `sensor_delay` = 0.
+  double drive_guard;
+  // Samples in a row, each explained by the same limb at rest, before the guard holds
+  // the drives, 1 ..= 1000 (`actuator.guard_after`).
+  uint32_t drive_guard_after;
 } NswristConfig;
 
 // What one sample did.
@@ -160,6 +168,13 @@ typedef struct NswristStatus {
   // The predicted standard deviation of the estimate's angle, rad (the predictive
   // filter's √trace P_δθ; 0 for the incremental FK).
   double uncertainty;
+  // The drive-fault guard holds the drives: limb `failed_limb` did not follow its
+  // command, so the other limb's rate is zero.
+  bool drive_fault;
+  // The limb the guard judged failed, 1 or 2; 0 when none.
+  uint32_t failed_limb;
+  // The guard's residual this sample, m (0 without a guard).
+  double drive_residual;
 } NswristStatus;
 
 #ifdef __cplusplus

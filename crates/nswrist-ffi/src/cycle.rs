@@ -5,8 +5,8 @@
 
 use nalgebra::{Vector2, Vector3};
 use nswrist_control::{
-    Actuators, Controller, CycleError, DriveParams, Law, MAX_DELAY, PoseEstimator, Predictive,
-    RateCommand, RobotCycle,
+    Actuators, Controller, CycleError, DriveGuardParams, DriveParams, Law, MAX_DELAY,
+    PoseEstimator, Predictive, RateCommand, RobotCycle,
 };
 use nswrist_geometry::{Euler, Geometry, WorkspaceBound};
 use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod, limb_lengths};
@@ -29,6 +29,7 @@ pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cyc
         c.max_speed,
         c.actuator_lag,
         c.actuator_rate_limit,
+        c.drive_guard,
     ];
     if !finite(&numbers)
         || !finite(&c.goal)
@@ -127,7 +128,24 @@ pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cyc
                 .into()
         }
     };
-    RobotCycle::new(estimator, law, command, actuators, c.sample_time)
+    let cycle = RobotCycle::new(estimator, law, command, actuators, c.sample_time)
+        .map_err(|_| NswristError::InvalidParameter)?;
+    if c.drive_guard == 0.0 {
+        return Ok(cycle);
+    }
+    if c.sensor_delay > 0 {
+        return Err(NswristError::InvalidParameter);
+    }
+    let guard = DriveGuardParams {
+        tolerance: c.drive_guard,
+        trip_after: c.drive_guard_after,
+        drive: match cycle.estimator().predictive() {
+            Some(p) => p.params().drive(),
+            None => drive,
+        },
+    };
+    cycle
+        .with_drive_guard(guard)
         .map_err(|_| NswristError::InvalidParameter)
 }
 
@@ -163,6 +181,9 @@ pub(crate) fn step(
             estimate_lost: command.estimator.estimate_lost,
             prediction_only: command.estimator.prediction_only,
             uncertainty: command.estimator.uncertainty,
+            drive_fault: command.drive.fault,
+            failed_limb: u32::from(command.drive.limb),
+            drive_residual: command.drive.residual,
         },
     ))
 }

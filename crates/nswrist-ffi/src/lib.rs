@@ -195,6 +195,14 @@ pub struct NswristConfig {
     /// How many samples old the readings are, 0 ..= 32 (`sensor.delay`), as
     /// `actuator_lag` is read.
     pub sensor_delay: u32,
+    /// The drive-fault guard's tolerance, m a sample (0: no guard; `actuator.guard`):
+    /// while a limb's readings do not follow its command, the other limb is held
+    /// (`nswrist_control::RobotCycle::with_drive_guard`). It compares the readings with
+    /// the drives' model above, and needs `sensor_delay` = 0.
+    pub drive_guard: f64,
+    /// Samples in a row, each explained by the same limb at rest, before the guard holds
+    /// the drives, 1 ..= 1000 (`actuator.guard_after`).
+    pub drive_guard_after: u32,
 }
 
 /// What one sample did.
@@ -226,6 +234,13 @@ pub struct NswristStatus {
     /// The predicted standard deviation of the estimate's angle, rad (the predictive
     /// filter's √trace P_δθ; 0 for the incremental FK).
     pub uncertainty: f64,
+    /// The drive-fault guard holds the drives: limb `failed_limb` did not follow its
+    /// command, so the other limb's rate is zero.
+    pub drive_fault: bool,
+    /// The limb the guard judged failed, 1 or 2; 0 when none.
+    pub failed_limb: u32,
+    /// The guard's residual this sample, m (0 without a guard).
+    pub drive_residual: f64,
 }
 
 /// An opaque cycle: made by [`nswrist_cycle_new`], freed by [`nswrist_cycle_free`].
@@ -268,6 +283,8 @@ impl Default for NswristConfig {
             actuator_rate_limit: 0.0,
             actuator_delay: 0,
             sensor_delay: 0,
+            drive_guard: 0.0,
+            drive_guard_after: 2,
         }
     }
 }

@@ -60,6 +60,8 @@ fn config_of(s: &Scenario) -> NswristConfig {
         actuator_rate_limit: s.actuator.rate_limit,
         actuator_delay: s.actuator.delay as u32,
         sensor_delay: s.sensor.delay as u32,
+        drive_guard: s.actuator.guard,
+        drive_guard_after: s.actuator.guard_after,
         ..NswristConfig::default()
     };
     // The resolved scenario: its `[estimator]` table has every value explicit.
@@ -143,8 +145,9 @@ fn three_front_ends_agree(name: &str, overrides: &[(&str, &str)]) -> usize {
     let q0 = s.initial.to_euler();
     let mut law = build_controller(&s).unwrap();
     law.start(0.0, &q0).unwrap();
-    // The example runs the incremental FK only.
-    let mut example = s.sensor.fk.fk_method().map(|method| {
+    // The example runs the incremental FK only, without a drive-fault guard.
+    let guarded = s.actuator.guard != 0.0;
+    let mut example = s.sensor.fk.fk_method().filter(|_| !guarded).map(|method| {
         robot_cycle::robot(
             &geometry,
             &q0,
@@ -193,6 +196,17 @@ fn three_front_ends_agree(name: &str, overrides: &[(&str, &str)]) -> usize {
             flags.uncertainty,
         );
         assert_eq!(got, want, "fault flags, {what}");
+        let drive = (
+            status.drive_fault,
+            status.failed_limb,
+            status.drive_residual,
+        );
+        let want = (
+            row.drive.fault,
+            u32::from(row.drive.limb),
+            row.drive.residual,
+        );
+        assert_eq!(drive, want, "drive guard, {what}");
     }
     unsafe { nswrist_cycle_free(cycle) };
     rows.len()
@@ -253,6 +267,32 @@ fn the_same_with_the_predictive_estimator_through_dropouts_and_imperfect_drives(
     three_front_ends_agree("robot-smc", &drives);
 }
 
+/// A limb stuck for 50 ms under the drive-fault guard, with either estimator: the C ABI
+/// holds the other limb where the simulator does and reports the same status.
+#[test]
+fn the_same_with_a_stuck_limb_under_the_drive_guard() {
+    for fk in ["magnus", "predictive"] {
+        let stuck = [
+            ("sensor.fk", fk),
+            ("fault.stuck_limb", "1"),
+            ("fault.stuck_from", "0.5"),
+            ("fault.stuck_until", "0.55"),
+            ("actuator.guard", "1e-5"),
+            ("duration", "2"),
+        ];
+        three_front_ends_agree("robot-smc", &stuck);
+        // Not vacuous: the guard held the drives for the stuck time, to two samples.
+        let overrides: Vec<_> = stuck
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let s = Scenario::load("robot-smc", &overrides).unwrap().0;
+        let (summary, _) = Simulation::new(&s, Record::Summary).unwrap().run();
+        let held = summary.metrics.drive_fault_time.unwrap();
+        assert!((held - 0.05).abs() <= 2.5e-3, "{fk}: {held}");
+    }
+}
+
 /// A change of a configuration.
 type Edit = fn(&mut NswristConfig);
 
@@ -271,7 +311,8 @@ fn the_drive_fields_are_checked() {
         ),
         (0.0, 0.0, 0, 0)
     );
-    let cases: [(Edit, NswristError); 6] = [
+    assert_eq!((good.drive_guard, good.drive_guard_after), (0.0, 2));
+    let cases: [(Edit, NswristError); 10] = [
         (|c| c.actuator_lag = -1e-3, NswristError::InvalidParameter),
         (|c| c.actuator_lag = f64::NAN, NswristError::NotFinite),
         (
@@ -280,6 +321,23 @@ fn the_drive_fields_are_checked() {
         ),
         (|c| c.actuator_delay = 33, NswristError::InvalidParameter),
         (|c| c.sensor_delay = 33, NswristError::InvalidParameter),
+        (|c| c.drive_guard = -1e-5, NswristError::InvalidParameter),
+        (|c| c.drive_guard = f64::NAN, NswristError::NotFinite),
+        (
+            |c| {
+                c.drive_guard = 1e-5;
+                c.drive_guard_after = 0;
+            },
+            NswristError::InvalidParameter,
+        ),
+        // The guard compares each reading with the sample just past.
+        (
+            |c| {
+                c.drive_guard = 1e-5;
+                c.sensor_delay = 1;
+            },
+            NswristError::InvalidParameter,
+        ),
         // The estimator's table without the predictive estimator.
         (
             |c| set(c, "estimator.lost_bound", 0.01),

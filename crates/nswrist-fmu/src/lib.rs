@@ -17,10 +17,10 @@
 //! - Real outputs 0..=7: `alpha`, `beta`, `gamma` (true, rad), `d1`, `d2` (true limb
 //!   lengths, m; 0 on the chain plant), `v1`, `v2` (Euler rates held, rad/s),
 //!   `uncertainty` (the predictive estimator's, rad; 0 otherwise);
-//! - Integer outputs 0, 1: `stage`, `prediction_only` (samples in a row without a
-//!   correction);
-//! - Boolean outputs 0..=2: the fault flags `reading_missing`, `outlier_rejected`,
-//!   `estimate_lost` (the robot cycle's status, [`BOOLEAN_OUTPUTS`]);
+//! - Integer outputs 0..=2: `stage`, `prediction_only` (samples in a row without a
+//!   correction), `failed_limb` (the limb the drive-fault guard judged failed, 0: none);
+//! - Boolean outputs 0..=3: the fault flags `reading_missing`, `outlier_rejected`,
+//!   `estimate_lost`, `drive_fault` (the robot cycle's status, [`BOOLEAN_OUTPUTS`]);
 //! - parameters from 100, one value-reference space for both types: every number of the
 //!   scenario's `[controller]` table (`controller.k1`, …), `goal.alpha`, `goal.beta`,
 //!   `goal.gamma`, and `disturbance.amplitude` when the disturbance has one; on the robot
@@ -62,16 +62,20 @@ pub const REAL_OUTPUTS: [(&str, &str); 8] = [
 ];
 
 /// The Integer outputs, in value-reference order.
-pub const INTEGER_OUTPUTS: [(&str, &str); 2] = [
+pub const INTEGER_OUTPUTS: [(&str, &str); 3] = [
     ("stage", "the controller's stage (0 when it has none)"),
     (
         "prediction_only",
         "samples in a row, this one included, whose readings did not correct the estimate (missing or refused)",
     ),
+    (
+        "failed_limb",
+        "the limb the drive-fault guard judged failed, 1 or 2 (0: none, or no guard)",
+    ),
 ];
 
 /// The Boolean outputs (the robot cycle's fault flags), in value-reference order.
-pub const BOOLEAN_OUTPUTS: [(&str, &str); 3] = [
+pub const BOOLEAN_OUTPUTS: [(&str, &str); 4] = [
     ("reading_missing", "this sample's readings were missing"),
     (
         "outlier_rejected",
@@ -81,14 +85,20 @@ pub const BOOLEAN_OUTPUTS: [(&str, &str); 3] = [
         "estimate_lost",
         "the predicted uncertainty passed estimator.lost_bound: the rates are zero",
     ),
+    (
+        "drive_fault",
+        "the drive-fault guard (actuator.guard) holds the other limb: failed_limb did not follow its command",
+    ),
 ];
 
 /// The keys of the robot plant's devices that are parameters of its FMU (the drives and
 /// the sensor's faults), when the scenario's value is a number.
-pub const DEVICE_PARAMETERS: [&str; 8] = [
+pub const DEVICE_PARAMETERS: [&str; 10] = [
     "actuator.lag",
     "actuator.delay",
     "actuator.rate_limit",
+    "actuator.guard",
+    "actuator.guard_after",
     "sensor.delay",
     "sensor.dropout",
     "sensor.dropout_burst",
@@ -568,8 +578,8 @@ pub struct Instance {
     phase: Phase,
     sim: Option<Simulation>,
     outputs: [f64; 8],
-    integers: [i32; 2],
-    booleans: [bool; 3],
+    integers: [i32; 3],
+    booleans: [bool; 4],
     time: f64,
     ts: f64,
 }
@@ -668,8 +678,14 @@ impl Instance {
             self.integers = [
                 i32::from(row.stage),
                 i32::try_from(e.prediction_only).unwrap_or(i32::MAX),
+                i32::from(row.drive.limb),
             ];
-            self.booleans = [e.reading_missing, e.outlier_rejected, e.estimate_lost];
+            self.booleans = [
+                e.reading_missing,
+                e.outlier_rejected,
+                e.estimate_lost,
+                row.drive.fault,
+            ];
             self.time = row.t;
             let t = row.t;
             if let Step::Stopped(reason) = step {
@@ -813,8 +829,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
             phase: Phase::Instantiated,
             sim: None,
             outputs: [0.0; 8],
-            integers: [0; 2],
-            booleans: [false; 3],
+            integers: [0; 3],
+            booleans: [false; 4],
             time: 0.0,
             ts: 0.0,
         };
@@ -977,8 +993,8 @@ pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Fmi2Status {
         i.sim = None;
         i.phase = Phase::Instantiated;
         i.outputs = [0.0; 8];
-        i.integers = [0; 2];
-        i.booleans = [false; 3];
+        i.integers = [0; 3];
+        i.booleans = [false; 4];
         i.time = 0.0;
         Fmi2Status::Ok
     })

@@ -53,9 +53,9 @@ pub struct RunRecord {
 /// A float column of trace.csv: its name, how to read it from a row and how to set it.
 type Field = (&'static str, fn(&TraceRow) -> f64, fn(&mut TraceRow, f64));
 
-/// Every float column of trace.csv (`stage` and `prediction_only` are integers, the
+/// Every float column of trace.csv (`stage` and the [`COUNTS`] are integers, the
 /// fault flags [`FLAGS`] booleans).
-const FIELDS: [Field; 20] = [
+const FIELDS: [Field; 21] = [
     ("t", |r| r.t, |r, x| r.t = x),
     ("alpha", |r| r.euler[0], |r, x| r.euler[0] = x),
     ("beta", |r| r.euler[1], |r, x| r.euler[1] = x),
@@ -80,14 +80,20 @@ const FIELDS: [Field; 20] = [
         |r| r.estimation.uncertainty,
         |r, x| r.estimation.uncertainty = x,
     ),
+    (
+        "drive_residual",
+        |r| r.drive.residual,
+        |r, x| r.drive.residual = x,
+    ),
 ];
 
 /// A flag column of trace.csv (0 or 1 there, a NumPy bool here): its name, how to read
 /// it from a row and how to set it.
 type Flag = (&'static str, fn(&TraceRow) -> bool, fn(&mut TraceRow, bool));
 
-/// The estimator's fault flags among the `estimation` columns.
-const FLAGS: [Flag; 3] = [
+/// The estimator's fault flags among the `estimation` columns, and the drive-fault
+/// guard's.
+const FLAGS: [Flag; 4] = [
     (
         "reading_missing",
         |r| r.estimation.reading_missing,
@@ -103,13 +109,41 @@ const FLAGS: [Flag; 3] = [
         |r| r.estimation.estimate_lost,
         |r, x| r.estimation.estimate_lost = x,
     ),
+    ("drive_fault", |r| r.drive.fault, |r, x| r.drive.fault = x),
 ];
 
-/// The integer column of the `estimation` columns: samples without a correction.
-const PREDICTION_ONLY: &str = "prediction_only";
+/// A count column of trace.csv (an int64 array here): its name, its range, how to read
+/// it from a row and how to set it (the value within the range).
+type Count = (
+    &'static str,
+    core::ops::RangeInclusive<i64>,
+    fn(&TraceRow) -> i64,
+    fn(&mut TraceRow, i64),
+);
+
+/// The count columns: samples without a correction, and the limb the guard judged
+/// failed.
+const COUNTS: [Count; 2] = [
+    (
+        "prediction_only",
+        0..=u32::MAX as i64,
+        |r| i64::from(r.estimation.prediction_only),
+        |r, x| r.estimation.prediction_only = x as u32,
+    ),
+    (
+        "failed_limb",
+        0..=2,
+        |r| i64::from(r.drive.limb),
+        |r, x| r.drive.limb = x as u8,
+    ),
+];
 
 fn flag(name: &str) -> Option<&'static Flag> {
     FLAGS.iter().find(|f| f.0 == name)
+}
+
+fn count(name: &str) -> Option<&'static Count> {
+    COUNTS.iter().find(|c| c.0 == name)
 }
 
 fn field(name: &str) -> PyResult<&'static Field> {
@@ -198,12 +232,9 @@ pub fn run_scenario<'py>(
             trace.set_item(name, PyArray1::from_vec(py, stage))?;
             continue;
         }
-        if name == PREDICTION_ONLY {
-            let count: Vec<i64> = rows
-                .iter()
-                .map(|r| i64::from(r.estimation.prediction_only))
-                .collect();
-            trace.set_item(name, PyArray1::from_vec(py, count))?;
+        if let Some((_, _, get, _)) = count(name) {
+            let values: Vec<i64> = rows.iter().map(get).collect();
+            trace.set_item(name, PyArray1::from_vec(py, values))?;
             continue;
         }
         if let Some((_, get, _)) = flag(name) {
@@ -238,7 +269,7 @@ pub fn write_run(
     let mut floats: Vec<(&'static Field, Vec<f64>)> = Vec::new();
     let mut flags: Vec<(&'static Flag, Vec<bool>)> = Vec::new();
     let mut stage: Option<Vec<u8>> = None;
-    let mut prediction_only: Option<Vec<u32>> = None;
+    let mut counts: Vec<(&'static Count, Vec<i64>)> = Vec::new();
     let mut rows: Option<usize> = None;
     for name in record.columns.names() {
         let column = trace
@@ -257,18 +288,23 @@ pub fn write_run(
             let len = values.len();
             stage = Some(values);
             len
-        } else if name == PREDICTION_ONLY {
+        } else if let Some(c) = count(name) {
             let a: PyReadonlyArray1<'_, i64> = column.extract().map_err(|_| {
-                bad("trace: `prediction_only` must be a one-dimensional int64 array")
+                bad(format!(
+                    "trace: `{name}` must be a one-dimensional int64 array"
+                ))
             })?;
-            let values = a
-                .as_array()
-                .iter()
-                .map(|&s| u32::try_from(s))
-                .collect::<Result<Vec<u32>, _>>()
-                .map_err(|_| bad("trace: a `prediction_only` is outside 0..=4294967295"))?;
+            let values = a.as_array().to_vec();
+            let range = &c.1;
+            if let Some(v) = values.iter().find(|v| !range.contains(v)) {
+                return Err(bad(format!(
+                    "trace: a `{name}` of {v} is outside {}..={}",
+                    range.start(),
+                    range.end()
+                )));
+            }
             let len = values.len();
-            prediction_only = Some(values);
+            counts.push((c, values));
             len
         } else if let Some(f) = flag(name) {
             let a: PyReadonlyArray1<'_, bool> = column.extract().map_err(|_| {
@@ -317,8 +353,8 @@ pub fn write_run(
             for ((_, _, set), values) in &flags {
                 set(&mut row, values[k]);
             }
-            if let Some(p) = &prediction_only {
-                row.estimation.prediction_only = p[k];
+            for ((_, _, _, set), values) in &counts {
+                set(&mut row, values[k]);
             }
             files.push(&row).map_err(|e| {
                 ReportError::Output(nswrist_report::OutputError::Io {

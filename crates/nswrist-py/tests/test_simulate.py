@@ -20,7 +20,7 @@ def read_trace(path: pathlib.Path):
 
 
 # The estimator's fault flags among trace.csv's columns (0 or 1 there, bools here).
-FLAGS = ("reading_missing", "outlier_rejected", "estimate_lost")
+FLAGS = ("reading_missing", "outlier_rejected", "estimate_lost", "drive_fault")
 
 # robot-smc with the predictive estimator through dropouts (bursts up to 20 samples) and
 # single outliers of 1 mm, on drives with a lag, a delay and a rate limit.
@@ -39,13 +39,22 @@ IMPERFECT_ROBOT = {
     "actuator.rate_limit": 20.0,
 }
 
+# limb 1 stuck for 50 ms under the drive-fault guard.
+STUCK_UNDER_GUARD = {
+    "fault.stuck_limb": 1,
+    "fault.stuck_from": 0.5,
+    "fault.stuck_until": 0.55,
+    "actuator.guard": 1e-5,
+    "duration": 2.0,
+}
+
 
 def assert_same_trace(run: nswrist.Run, out: pathlib.Path):
     header, columns = read_trace(out / "trace.csv")
     assert list(run.trace) == header
     for name in header:
         got = run.trace[name]
-        if name in ("stage", "prediction_only"):
+        if name in ("stage", "prediction_only", "failed_limb"):
             assert got.dtype == np.int64
             want = np.array([int(x) for x in columns[name]], dtype=np.int64)
         elif name in FLAGS:
@@ -73,6 +82,7 @@ def assert_same_trace(run: nswrist.Run, out: pathlib.Path):
         ("robot-smc", {"controller.kind": "super-twisting-smc", "duration": 8}),
         ("robot-smc", PREDICTIVE_DROPOUTS),
         ("robot-smc", IMPERFECT_ROBOT),
+        ("robot-smc", STUCK_UNDER_GUARD),
     ],
 )
 def test_simulate_equals_cli_bit_for_bit(cli, tmp_path, scenario, sets):
@@ -145,6 +155,7 @@ def test_scenarios_lists_builtins():
         ("plan-track", {"duration": 3}, None),
         ("plan-track", {"duration": 3, "mode": "continuous"}, 250),
         ("robot-smc", {**IMPERFECT_ROBOT, "duration": 3}, None),
+        ("robot-smc", STUCK_UNDER_GUARD, None),
     ],
 )
 def test_written_files_equal_the_clis_bytes(cli, tmp_path, scenario, sets, rate):
@@ -223,8 +234,10 @@ def test_a_run_through_dropouts_reports_its_faults():
         sensor__dropout_burst=20,
     )
     t = run.trace
-    for name in FLAGS:
+    for name in FLAGS[:3]:
         assert t[name].dtype == np.bool_, name
+    # No drive-fault guard: no columns of it.
+    assert "drive_fault" not in t and "failed_limb" not in t
     assert t["prediction_only"].dtype == np.int64
     assert t["uncertainty"].dtype == np.float64
     missing = int(t["reading_missing"].sum())
@@ -245,6 +258,19 @@ def test_a_run_through_dropouts_reports_its_faults():
     assert 'fk = "predictive"' in run.scenario and "dropout_burst = 20" in run.scenario
     frame = run.to_pandas()
     assert frame["reading_missing"].sum() == missing
+
+
+def test_the_drive_guard_holds_the_other_limb_while_one_is_stuck():
+    run = nswrist.simulate("robot-smc", STUCK_UNDER_GUARD)
+    t = run.trace
+    held = t["drive_fault"]
+    assert t["failed_limb"].dtype == np.int64 and t["drive_residual"].dtype == np.float64
+    # Tripped on the second stuck sample, cleared on the first free one.
+    assert 47 <= int(held.sum()) <= 50
+    assert set(t["failed_limb"][held]) == {1} and not t["failed_limb"][~held].any()
+    assert (t["d2_dot"][held] == 0.0).all()
+    assert run.summary["drive_fault_time"] == pytest.approx(held.sum() * 1e-3, abs=1e-12)
+    assert "drive_fault_time" not in nswrist.simulate("robot-smc", duration=0.1).summary
 
 
 def test_a_small_lost_bound_loses_the_estimate_and_commands_zero_rates():

@@ -218,6 +218,33 @@ def test_dropouts_set_as_parameters_give_the_runs_flags_as_set_does():
     assert max(abs(changed[-1][n]) for n in ANGLES) < 1e-2
 
 
+# A limb stuck for 50 ms with the drive-fault guard set as parameters: the FMU's
+# drive_fault and failed_limb are nswrist simulate's with the same --set, and the guard
+# held the drives for the stuck time.
+def test_the_drive_guard_is_a_parameter_and_its_flags_outputs():
+    md = read_model_description(str(fmu_of("robot-smc")))
+    by_name = {v.name: v for v in md.modelVariables}
+    assert (by_name["drive_fault"].causality, by_name["drive_fault"].type) == ("output", "Boolean")
+    assert (by_name["failed_limb"].causality, by_name["failed_limb"].type) == ("output", "Integer")
+    assert (by_name["actuator.guard"].type, float(by_name["actuator.guard"].start)) == ("Real", 0.0)
+    assert (by_name["actuator.guard_after"].type, int(by_name["actuator.guard_after"].start)) == ("Integer", 2)
+    sets = ["actuator.guard=1e-05", "fault.stuck_limb=1", "fault.stuck_from=0.5", "fault.stuck_until=0.55"]
+    path = OUT / "robot-stuck.toml"
+    text = subprocess.run([NSWRIST, "scenarios", "--show", "robot-smc"], check=True, capture_output=True, text=True).stdout
+    text = text.replace("stuck_limb = 0", "stuck_limb = 1").replace("stuck_from = 0.0", "stuck_from = 0.5")
+    text = text.replace("stuck_until = 0.0", "stuck_until = 0.55")
+    path.write_text(text)
+    fmu = OUT / "robot-stuck.fmu"
+    subprocess.run([NSWRIST, "fmu", "--scenario", str(path), "--out", str(fmu)], check=True)
+    got = simulate(fmu, outputs=OUTPUTS + ["drive_fault", "failed_limb"], start_values={"actuator.guard": 1e-5}, stop_time=1.0)
+    rows = trace_of("robot-smc", *sets)
+    assert [int(s["drive_fault"]) for s in got] == [int(r["drive_fault"]) for r in rows[: len(got)]]
+    assert [int(s["failed_limb"]) for s in got] == [int(r["failed_limb"]) for r in rows[: len(got)]]
+    held = sum(int(s["drive_fault"]) for s in got)
+    assert 47 <= held <= 50, held
+    assert {int(s["failed_limb"]) for s in got if s["drive_fault"]} == {1}
+
+
 def test_a_bad_new_parameter_is_refused_at_initialization():
     with pytest.raises(Exception):
         simulate(fmu_of(ROBOT_PREDICTIVE), start_values={"actuator.delay": 99})

@@ -61,10 +61,14 @@ class Run:
             (``sensor.dropout``, ``actuator.lag``, ...) also the estimator's status:
             the fault flags ``reading_missing``, ``outlier_rejected`` and
             ``estimate_lost`` as bools, ``prediction_only`` (samples in a row without
-            a correction) as integers and ``uncertainty`` in rad.
+            a correction) as integers and ``uncertainty`` in rad. With the
+            drive-fault guard (``actuator.guard``) its status: ``drive_fault`` as
+            bools, ``failed_limb`` (1 or 2, 0: none) as integers and
+            ``drive_residual`` in m.
         summary: summary.json as a dict (its ``estimation`` entry counts the faults:
             ``readings_missing``, ``outliers_rejected``, ``longest_prediction_only``,
-            ``estimate_lost``, ...).
+            ``estimate_lost``, ...; ``drive_fault_time`` is the time, s, the guard
+            held the drives).
         scenario: the resolved scenario (every key explicit) as TOML text, as
             scenario.toml.
     """
