@@ -1,5 +1,6 @@
 //! `faults`: the faults a real wrist meets, survived by the paper's law on the robot plant
-//! with the predictive estimator (`sensor.fk = "predictive"`): bursts of 20 missing
+//! with the predictive estimator (`sensor.fk = "predictive"`) and the drive-fault guard
+//! ([`DRIVE_GUARD`], which must hold the drives in no run without a drive fault): bursts of 20 missing
 //! readings, one outlier of 1 mm in 1,000 readings, and a limb stuck for 50 ms. Under each,
 //! from random starts, the loop converges and the estimate error stays within a stated
 //! bound: from the filter's first correction on, [`FaultCase::bound`]; before it, while
@@ -45,6 +46,13 @@ pub const STUCK_FOR: f64 = 0.05;
 /// The limb sticks at a time drawn in [0.5, this] s: inside the reaching phase of the
 /// paper's law, which converges in about 8 s.
 pub const STUCK_LATEST: f64 = 5.0;
+
+/// The drive-fault guard's tolerance, m a sample (`actuator.guard`, on in every case, as
+/// on a real robot): ten quanta of the 1 µm encoders, where the residual of a run without
+/// a drive fault stays within 1.5e-6 m (trial 2120 of seed 2 at 10⁵ samples). Without it a
+/// limb stuck while the law holds α near the bound lets the free limb alone turn α out of
+/// the workspace (that trial: α from −0.991 past −1 in 20 ms).
+pub const DRIVE_GUARD: f64 = 1e-5;
 
 /// The shortest run of a fault trial, s: a limb stuck in the reaching phase sets the
 /// paper's law back by a few seconds (as `multi-pass`'s [`MIN_DURATION`]).
@@ -127,6 +135,8 @@ accumulator! {
         pub longest_prediction_only: Stat,
         /// Largest estimate error of each run before its first correction, rad.
         pub unobserved_error: Stat,
+        /// Time the drive-fault guard held the drives, per run, s.
+        pub drive_fault_time: Stat,
     }
 }
 
@@ -174,13 +184,15 @@ accumulator! {
     }
 }
 
-/// Trial `index` of the check under `estimator` (the check runs the predictive filter;
-/// another estimator shows what the filter buys).
+/// Trial `index` of the check under `estimator` with the drive-fault guard's tolerance
+/// `guard` (m; the check runs the predictive filter and [`DRIVE_GUARD`]; another
+/// estimator, or `guard = 0`, shows what each buys).
 pub fn fault_trial(
     cfg: &Config,
     index: u64,
     d: &mut Stream,
     estimator: EstimatorKind,
+    guard: f64,
 ) -> FaultsAcc {
     let which = (index % 3) as usize;
     let fault = FaultCase::ALL[which];
@@ -216,6 +228,7 @@ pub fn fault_trial(
         s.estimator.bias_std = bound.max(defaults.bias_std);
         s.estimator.bias_rate = rate.max(defaults.bias_rate);
     }
+    s.actuator.guard = guard;
     match fault {
         FaultCase::Bursts => {
             s.sensor.dropout = BURST_RATE;
@@ -273,6 +286,9 @@ pub fn fault_trial(
         fail_with_scenario(&mut runs.run.first_failure, index, &s, why, &[]);
     }
     runs.estimate_error.push(error);
+    if let Some(t) = m.drive_fault_time {
+        runs.drive_fault_time.push(t);
+    }
     runs.rms_estimate_error
         .push(m.rms_estimate_error.unwrap_or(f64::NAN));
     if let Some(e) = &m.estimation {
@@ -318,7 +334,7 @@ impl Check for Faults {
     }
 
     fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> FaultsAcc {
-        fault_trial(cfg, index, d, EstimatorKind::Predictive)
+        fault_trial(cfg, index, d, EstimatorKind::Predictive, DRIVE_GUARD)
     }
 
     fn judge(&self, a: &FaultsAcc) -> Section {
@@ -335,8 +351,12 @@ impl Check for Faults {
             fig["outliers_rejected"] = r.outliers_rejected.to_json();
             fig["longest_prediction_only"] = r.longest_prediction_only.to_json();
             fig["unobserved_error"] = r.unobserved_error.to_json();
+            fig["drive_fault_time"] = r.drive_fault_time.to_json();
             figures[fault.name()] = fig;
+            // The guard must not hold the drives where no drive failed.
+            let false_alarm = *fault != FaultCase::Stuck && r.drive_fault_time.max > 0.0;
             passed &= r.run.ran() > 0
+                && !false_alarm
                 && r.run.converged == r.run.ran()
                 && r.over_bound == 0
                 && r.estimate_error.non_finite == 0
@@ -360,11 +380,13 @@ impl Check for Faults {
                 format!(
                     "bursts: {BURST} missing samples starting at a rate of {} per sample; \
                     outliers: {} m on one limb at a rate of {} per reading; stuck limb: limb 1 \
-                    or 2 at rest for {} s from a time in [0.5, {STUCK_LATEST}] s",
+                    or 2 at rest for {} s from a time in [0.5, {STUCK_LATEST}] s; the \
+                    drive-fault guard on at actuator.guard = {} m",
                     Sig(BURST_RATE),
                     Sig(OUTLIER_SIZE),
                     Sig(OUTLIER_RATE),
-                    Sig(STUCK_FOR)
+                    Sig(STUCK_FOR),
+                    Sig(DRIVE_GUARD)
                 ),
                 format!(
                     "100% of the runs converge within max(base duration, {FAULT_DURATION} s) \
@@ -378,6 +400,9 @@ impl Check for Faults {
                     (stuck limb); before it (dead reckoning on the start and the commands) \
                     <= |d|·t + {ESTIMATE_ERROR} rad, |d| the disturbance's bound"
                 ),
+                "the drive-fault guard holds the drives in no run of bursts or outliers \
+                (drive_fault_time max 0)"
+                    .to_string(),
                 format!(
                     "{}; runs: 3 x max(samples / 100, 3) (3 x 1 below 100 samples)",
                     power_line(ran, "runs")
@@ -416,7 +441,7 @@ mod tests {
         let (id, _) = crate::checks::find(Faults::NAME).unwrap();
         let run = |estimator| {
             let mut rng = crate::trial::stream(cfg.seed, id, outliers);
-            fault_trial(&cfg, outliers, &mut rng, estimator)
+            fault_trial(&cfg, outliers, &mut rng, estimator, DRIVE_GUARD)
         };
         let filter = run(EstimatorKind::Predictive);
         let f = &filter.scenarios[1];
@@ -481,10 +506,60 @@ mod tests {
         assert_eq!(FaultCase::ALL[(index % 3) as usize], FaultCase::Bursts);
         let (id, _) = crate::checks::find(Faults::NAME).unwrap();
         let mut rng = crate::trial::stream(cfg.seed, id, index);
-        let a = fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive);
+        let a = fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive, DRIVE_GUARD);
         let r = &a.scenarios[0];
         assert_eq!((r.run.ran(), r.run.converged, r.over_bound), (1, 1, 0));
         assert!(r.unobserved_error.max > 1e-2, "{:?}", r.unobserved_error);
         assert!(BURST_ERROR.admits(r.estimate_error.max), "{:?}", r.estimate_error);
+    }
+
+    /// Trial 2120 of seed 2 at 10⁵ samples: limb 1 sticks while the law holds α at
+    /// −0.991, 9 mrad from the bound. Without the drive-fault guard the free limb alone
+    /// turns α past −1 in 20 ms (the filter takes the stuck limb into its bias, so its
+    /// status cannot flag it); with it the other limb is held until limb 1 moves again,
+    /// and the run converges.
+    #[test]
+    fn the_drive_guard_keeps_a_stuck_limb_inside_the_workspace() {
+        let cfg = Config::new(100_000, 2).unwrap();
+        let index = 2120;
+        assert_eq!(FaultCase::ALL[(index % 3) as usize], FaultCase::Stuck);
+        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
+        let run = |guard| {
+            let mut rng = crate::trial::stream(cfg.seed, id, index);
+            fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive, guard).scenarios[2]
+                .clone()
+        };
+        let unguarded = run(0.0);
+        assert_eq!((unguarded.run.ran(), unguarded.run.converged), (1, 0));
+        assert_eq!(unguarded.run.left_workspace, 1);
+        let guarded = run(DRIVE_GUARD);
+        assert_eq!((guarded.run.ran(), guarded.run.converged), (1, 1));
+        assert_eq!(guarded.over_bound, 0);
+        // It held for the 50 ms the limb was stuck, to a sample or two.
+        let held = guarded.drive_fault_time.max;
+        assert!((held - STUCK_FOR).abs() <= 2e-3, "{held}");
+    }
+
+    /// A run of bursts or outliers where the guard held the drives fails the section: a
+    /// false alarm; in the stuck-limb scenario holding is what the guard is for.
+    #[test]
+    fn a_guard_holding_without_a_drive_fault_fails() {
+        let cfg = Config::new(300, 1).unwrap();
+        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
+        let mut acc = FaultsAcc::default();
+        for index in 0..3 {
+            let mut rng = crate::trial::stream(cfg.seed, id, index);
+            let a = fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive, DRIVE_GUARD);
+            acc.merge(&a);
+        }
+        assert!(Faults.judge(&acc).passed);
+        let mut stuck = acc.clone();
+        stuck.scenarios[2].drive_fault_time.push(0.05);
+        assert!(Faults.judge(&stuck).passed);
+        for case in [0, 1] {
+            let mut alarm = acc.clone();
+            alarm.scenarios[case].drive_fault_time.push(1e-3);
+            assert!(!Faults.judge(&alarm).passed, "{:?}", FaultCase::ALL[case]);
+        }
     }
 }
