@@ -22,7 +22,7 @@ const FLOORS: [(&str, usize); 12] = [
     ("nswrist-geometry", 39),
     ("nswrist-kinematics", 39),
     ("nswrist-model", 81),
-    ("nswrist-control", 119),
+    ("nswrist-control", 123),
     ("nswrist-plan", 60),
     ("nswrist-sim", 119),
     ("nswrist-calib", 28),
