@@ -257,6 +257,15 @@ mod tests {
     use nswrist_geometry::Euler;
     use nswrist_kinematics::limb_lengths;
 
+    /// The test pose, its lengths, and `guard` after its first readings there.
+    fn started(mut guard: DriveGuard) -> (Geometry, Euler, Vector2<f64>, DriveGuard) {
+        let g = Geometry::default();
+        let q = Euler::new(0.4, 0.3, -0.2);
+        let d0 = limb_lengths(&g, &q.rotation());
+        guard.observe(&d0);
+        (g, q, d0, guard)
+    }
+
     /// A guard that trips at the first residual over the tolerance.
     fn guard() -> DriveGuard {
         let params = DriveGuardParams {
@@ -330,12 +339,8 @@ mod tests {
     /// probe moves the readings as commanded.
     #[test]
     fn the_probe_holds_the_other_limb_and_clears_when_it_moves() {
-        let g = Geometry::default();
-        let q = Euler::new(0.4, 0.3, -0.2);
-        let d0 = limb_lengths(&g, &q.rotation());
+        let (g, q, d0, mut guard) = started(guard());
         let rates = Vector2::new(0.05, -0.03);
-        let mut guard = guard();
-        guard.observe(&d0);
         guard.commanded(&rates, &g, &q.rotation());
         let d1 = d0 + Vector2::new(0.0, rates[1] * 1e-3);
         assert_eq!(guard.observe(&d1).limb, 1);
@@ -356,11 +361,7 @@ mod tests {
     /// A missing reading gives no residual, before and after it, and keeps the state.
     #[test]
     fn a_missing_reading_is_no_evidence() {
-        let g = Geometry::default();
-        let q = Euler::new(0.4, 0.3, -0.2);
-        let d0 = limb_lengths(&g, &q.rotation());
-        let mut guard = guard();
-        guard.observe(&d0);
+        let (g, q, d0, mut guard) = started(guard());
         guard.commanded(&Vector2::new(0.05, 0.0), &g, &q.rotation());
         let s = guard.observe(&Vector2::repeat(f64::NAN));
         assert_eq!(s, DriveStatus::default());
@@ -407,11 +408,7 @@ mod tests {
     /// nothing turned it the wrong way; the guard does not trip.
     #[test]
     fn both_limbs_at_rest_are_no_single_drive_fault() {
-        let g = Geometry::default();
-        let q = Euler::new(0.4, 0.3, -0.2);
-        let d0 = limb_lengths(&g, &q.rotation());
-        let mut guard = guard();
-        guard.observe(&d0);
+        let (g, q, d0, mut guard) = started(guard());
         for _ in 0..3 {
             guard.commanded(&Vector2::new(0.05, -0.03), &g, &q.rotation());
             let s = guard.observe(&d0);

@@ -454,16 +454,12 @@ impl<W: Write> TraceWriter<W> {
         }
         if self.columns.drive_guard {
             let d = &r.drive;
-            let mut digits = itoa::Buffer::new();
-            self.csv
-                .write_field(if d.fault { "1" } else { "0" })
-                .map_err(into_io)?;
-            self.csv
-                .write_field(digits.format(d.limb))
-                .map_err(into_io)?;
-            self.csv
-                .write_field(buffer.format(d.residual))
-                .map_err(into_io)?;
+            // The limb is 0, 1 or 2.
+            let limb = ["0", "1", "2"][usize::from(d.limb.min(2))];
+            let fault = if d.fault { "1" } else { "0" };
+            for field in [fault, limb, buffer.format(d.residual)] {
+                self.csv.write_field(field).map_err(into_io)?;
+            }
         }
         self.csv.write_record(None::<&[u8]>).map_err(into_io)?;
         self.rows += 1;

@@ -495,19 +495,25 @@ mod tests {
         assert!(w.settled.is_nan());
     }
 
+    /// Trial `index` of seed 2 at 10⁵ samples, of scenario `case`, with the guard at
+    /// `guard` m.
+    fn trial_of_seed_2(index: u64, case: FaultCase, guard: f64) -> FaultRuns {
+        let cfg = Config::new(100_000, 2).unwrap();
+        let which = (index % 3) as usize;
+        assert_eq!(FaultCase::ALL[which], case);
+        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
+        let mut rng = crate::trial::stream(cfg.seed, id, index);
+        fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive, guard).scenarios[which]
+            .clone()
+    }
+
     /// Trial 1359 of seed 2 at 10⁵ samples: a burst from sample 1, before the filter
     /// has seen a reading after the start, leaves |d(0)|·20 Ts = 1.2e-2 rad, above
     /// [`BURST_ERROR`], whatever the filter; it stays within the dead reckoning's bound,
     /// and from the first correction on the error is within [`BURST_ERROR`].
     #[test]
     fn a_burst_before_the_first_correction_is_judged_as_dead_reckoning() {
-        let cfg = Config::new(100_000, 2).unwrap();
-        let index = 1359;
-        assert_eq!(FaultCase::ALL[(index % 3) as usize], FaultCase::Bursts);
-        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
-        let mut rng = crate::trial::stream(cfg.seed, id, index);
-        let a = fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive, DRIVE_GUARD);
-        let r = &a.scenarios[0];
+        let r = trial_of_seed_2(1359, FaultCase::Bursts, DRIVE_GUARD);
         assert_eq!((r.run.ran(), r.run.converged, r.over_bound), (1, 1, 0));
         assert!(r.unobserved_error.max > 1e-2, "{:?}", r.unobserved_error);
         assert!(BURST_ERROR.admits(r.estimate_error.max), "{:?}", r.estimate_error);
@@ -520,15 +526,7 @@ mod tests {
     /// and the run converges.
     #[test]
     fn the_drive_guard_keeps_a_stuck_limb_inside_the_workspace() {
-        let cfg = Config::new(100_000, 2).unwrap();
-        let index = 2120;
-        assert_eq!(FaultCase::ALL[(index % 3) as usize], FaultCase::Stuck);
-        let (id, _) = crate::checks::find(Faults::NAME).unwrap();
-        let run = |guard| {
-            let mut rng = crate::trial::stream(cfg.seed, id, index);
-            fault_trial(&cfg, index, &mut rng, EstimatorKind::Predictive, guard).scenarios[2]
-                .clone()
-        };
+        let run = |guard| trial_of_seed_2(2120, FaultCase::Stuck, guard);
         let unguarded = run(0.0);
         assert_eq!((unguarded.run.ran(), unguarded.run.converged), (1, 0));
         assert_eq!(unguarded.run.left_workspace, 1);
