@@ -109,6 +109,9 @@ for p in "${packages[@]}"; do
   bad=$(awk '$3 > 102400 { print "  over 100 kB: " $6 " (" $3 " B)" }
              $6 ~ /\/(tests|benches|proptest-regressions|snapshots)\// || $6 ~ /\.snap$/ {
                print "  not for the package: " $6 }' <<<"$listing")
+  for license in LICENSE-MIT LICENSE-APACHE; do
+    grep -q "/$license\$" <<<"$listing" || bad+="  no $license (license = \"MIT OR Apache-2.0\")"$'\n'
+  done
   files=$(wc -l <<<"$listing")
   echo "$p: $(stat -c %s "$crate") B compressed, $files files"
   if [ -n "$bad" ]; then
