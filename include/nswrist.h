@@ -7,12 +7,18 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#define NSWRIST_COMMAND_EXACT NSWRIST_COMMAND_SECANT
+#define NSWRIST_COMMAND_JACOBIAN NSWRIST_COMMAND_TANGENT
 
 // The version of this ABI: the layout of [`NswristConfig`] and [`NswristStatus`] and the
 // set of functions. Compare [`nswrist_abi_version`] with it to check that a header and
 // a library match. 1: the cycle with the incremental FK; 2: the predictive estimator,
-// the drives' fields, missing readings and the fault flags of the status.
-#define NSWRIST_ABI_VERSION 2
+// the drives' fields, missing readings and the fault flags of the status; 3: the
+// drive-fault guard (`drive_guard`, `drive_guard_after` in the configuration;
+// `drive_fault`, `failed_limb`, `drive_residual` in the status) and the rate commands
+// named as in Rust and the scenario files (`NSWRIST_COMMAND_SECANT`, `_TANGENT`; the
+// old names stay as macros of the same values).
+#define NSWRIST_ABI_VERSION 3
 
 // The most controller, plan and estimator settings a configuration holds.
 #define NSWRIST_MAX_SETTINGS 32
@@ -63,10 +69,10 @@ typedef enum NswristFk {
 
 // How the Euler rates become limb rates.
 typedef enum NswristCommand {
-  // The secant over one sample (the default).
-  NSWRIST_COMMAND_EXACT = 0,
-  // The tangent ḋ = D⁻¹N·ω (eqs. 10–15).
-  NSWRIST_COMMAND_JACOBIAN = 1,
+  // The secant over one sample (the default; `NSWRIST_COMMAND_EXACT` before ABI 3).
+  NSWRIST_COMMAND_SECANT = 0,
+  // The tangent ḋ = D⁻¹N·ω (eqs. 10–15; `NSWRIST_COMMAND_JACOBIAN` before ABI 3).
+  NSWRIST_COMMAND_TANGENT = 1,
 } NswristCommand;
 
 // An opaque cycle: made by [`nswrist_cycle_new`], freed by [`nswrist_cycle_free`].

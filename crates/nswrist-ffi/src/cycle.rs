@@ -69,8 +69,8 @@ pub(crate) fn new(c: &NswristConfig, settings: &[(String, Value)]) -> Result<Cyc
         return Err(NswristError::InvalidParameter);
     }
     let command = match c.command {
-        NswristCommand::Exact => RateCommand::Secant,
-        NswristCommand::Jacobian => RateCommand::Tangent,
+        NswristCommand::Secant => RateCommand::Secant,
+        NswristCommand::Tangent => RateCommand::Tangent,
     };
     let actuators =
         Actuators::new(c.stroke, c.max_speed).map_err(|_| NswristError::InvalidParameter)?;

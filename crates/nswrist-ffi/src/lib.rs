@@ -114,17 +114,21 @@ pub enum NswristFk {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NswristCommand {
-    /// The secant over one sample (the default).
-    Exact = 0,
-    /// The tangent ḋ = D⁻¹N·ω (eqs. 10–15).
-    Jacobian = 1,
+    /// The secant over one sample (the default; `NSWRIST_COMMAND_EXACT` before ABI 3).
+    Secant = 0,
+    /// The tangent ḋ = D⁻¹N·ω (eqs. 10–15; `NSWRIST_COMMAND_JACOBIAN` before ABI 3).
+    Tangent = 1,
 }
 
 /// The version of this ABI: the layout of [`NswristConfig`] and [`NswristStatus`] and the
 /// set of functions. Compare [`nswrist_abi_version`] with it to check that a header and
 /// a library match. 1: the cycle with the incremental FK; 2: the predictive estimator,
-/// the drives' fields, missing readings and the fault flags of the status.
-pub const NSWRIST_ABI_VERSION: u32 = 2;
+/// the drives' fields, missing readings and the fault flags of the status; 3: the
+/// drive-fault guard (`drive_guard`, `drive_guard_after` in the configuration;
+/// `drive_fault`, `failed_limb`, `drive_residual` in the status) and the rate commands
+/// named as in Rust and the scenario files (`NSWRIST_COMMAND_SECANT`, `_TANGENT`; the
+/// old names stay as macros of the same values).
+pub const NSWRIST_ABI_VERSION: u32 = 3;
 
 /// The most controller, plan and estimator settings a configuration holds.
 pub const NSWRIST_MAX_SETTINGS: usize = 32;
@@ -274,7 +278,7 @@ impl Default for NswristConfig {
             start: [1.0, 0.5, 0.1],
             sample_time: 1e-3,
             fk: NswristFk::Magnus,
-            command: NswristCommand::Exact,
+            command: NswristCommand::Secant,
             stroke: [0.15, 0.60],
             max_speed: 1.0,
             settings: [empty; NSWRIST_MAX_SETTINGS],

@@ -51,8 +51,8 @@ fn config_of(s: &Scenario) -> NswristConfig {
             None => NswristFk::Predictive,
         },
         command: match s.actuator.command {
-            nswrist_sim::RateCommand::Secant => NswristCommand::Exact,
-            nswrist_sim::RateCommand::Tangent => NswristCommand::Jacobian,
+            nswrist_sim::RateCommand::Secant => NswristCommand::Secant,
+            nswrist_sim::RateCommand::Tangent => NswristCommand::Tangent,
         },
         stroke: s.actuator.stroke,
         max_speed: s.actuator.max_speed,

@@ -320,6 +320,8 @@ static void error_codes(void) {
   check(nswrist_config_set_text(&c, "controller.kind", NULL) == NSWRIST_ERROR_NULL_POINTER,
         "config_set_text(text = NULL) -> NULL_POINTER");
   check(nswrist_abi_version() == NSWRIST_ABI_VERSION, "abi_version() == NSWRIST_ABI_VERSION of the header");
+  check(NSWRIST_COMMAND_EXACT == NSWRIST_COMMAND_SECANT && NSWRIST_COMMAND_JACOBIAN == NSWRIST_COMMAND_TANGENT,
+        "the rate commands' names before ABI 3 are the same values");
 
   struct {
     const char *name;
