@@ -189,13 +189,8 @@ impl Disturbance {
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         let mut d = self.offset;
-        for &Sinusoid {
-            amplitude: a,
-            frequency: w,
-            phase: p,
-        } in &self.components[..self.count]
-        {
-            d += a * (w * t + p).sin();
+        for s in &self.components[..self.count] {
+            d += s.at(t);
         }
         d
     }
