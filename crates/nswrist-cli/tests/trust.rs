@@ -256,8 +256,9 @@ fn errors_blame_the_key_and_value_the_user_gave() {
             "controller: `k1` = 20: k1*sin^2(c)*sample_time = 1416.15 must be below 1 at sample_time = 100 s",
         ),
         (
+            // c is a WorkspaceBound: refused where the file is read, with the key's place.
             &["simulate", "--set", "controller.c=0"],
-            "`controller.c` = 0",
+            "--set controller.c=0: key `controller.c`: `c` = 0 is outside (0, π/2)",
         ),
         (
             &[

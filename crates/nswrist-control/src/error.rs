@@ -10,11 +10,11 @@ use nswrist_model::ModelError;
 /// ```
 /// use nswrist_control::{ControlError, HierarchicalSmc, SmcParams};
 /// use nswrist_geometry::Euler;
-/// // c = 1.6 rad is beyond π/2: the message names the key and the value.
-/// let params = SmcParams { c: 1.6, ..SmcParams::default() };
+/// // A negative k1: the message names the key and the value.
+/// let params = SmcParams { k1: -2.0, ..SmcParams::default() };
 /// let e = HierarchicalSmc::new(Euler::ZERO, params, 1e-3).unwrap_err();
-/// assert!(matches!(e, ControlError::InvalidParameter { parameter: "c", .. }));
-/// assert!(e.to_string().starts_with("`c` = 1.6"), "{e}");
+/// assert!(matches!(e, ControlError::InvalidParameter { parameter: "k1", .. }));
+/// assert!(e.to_string().starts_with("`k1` = -2"), "{e}");
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]

@@ -277,15 +277,15 @@ laws! {
     /// The hierarchical sliding-mode law (eqs. 21–24, the Theorem).
     HierarchicalSmc(HierarchicalSmc, SmcParams) = names::HIERARCHICAL_SMC,
         build: |goal, p, ts, _reference| HierarchicalSmc::new(goal, p, ts),
-        bound: |p| Some(p.c);
+        bound: |p| Some(p.c.value());
     /// Sliding mode with a boundary layer (Remark 2).
     BoundaryLayerSmc(BoundaryLayerSmc, BoundaryLayerParams) = names::BOUNDARY_LAYER_SMC,
         build: |goal, p, ts, _reference| BoundaryLayerSmc::new(goal, p, ts),
-        bound: |p| Some(p.gains.c);
+        bound: |p| Some(p.gains.c.value());
     /// Multi-pass hierarchical sliding mode (beyond the paper).
     MultiPassSmc(MultiPassSmc, MultiPassParams) = names::MULTI_PASS_SMC,
         build: |goal, p, ts, _reference| MultiPassSmc::new(goal, p, ts),
-        bound: |p| Some(p.gains.c);
+        bound: |p| Some(p.gains.c.value());
     /// Tracking of a reference (Jiang–Nijmeijer backstepping with integral action); the
     /// reference carries its own goal and bound.
     Tracking(Tracking<R>, TrackingParams) = names::TRACKING,
@@ -297,9 +297,9 @@ laws! {
     /// The hierarchical sliding mode with the implicit discretization of sign(s).
     ImplicitSmc(ImplicitSmc, SmcParams) = names::IMPLICIT_SMC,
         build: |goal, p, ts, _reference| ImplicitSmc::new(goal, p, ts),
-        bound: |p| Some(p.c);
+        bound: |p| Some(p.c.value());
     /// The hierarchical sliding mode with the super-twisting algorithm on each stage.
     SuperTwistingSmc(SuperTwistingSmc, SuperTwistingParams) = names::SUPER_TWISTING_SMC,
         build: |goal, p, ts, _reference| SuperTwistingSmc::new(goal, p, ts),
-        bound: |p| Some(p.gains.c);
+        bound: |p| Some(p.gains.c.value());
 }

@@ -292,11 +292,11 @@ mod tests {
                 .unwrap();
             assert_eq!(law.name(), kind);
             let c = match spec {
-                ControllerSpec::HierarchicalSmc(p) => Some(p.c),
-                ControllerSpec::BoundaryLayerSmc(p) => Some(p.gains.c),
-                ControllerSpec::MultiPassSmc(p) => Some(p.gains.c),
-                ControllerSpec::ImplicitSmc(p) => Some(p.c),
-                ControllerSpec::SuperTwistingSmc(p) => Some(p.gains.c),
+                ControllerSpec::HierarchicalSmc(p) => Some(p.c.value()),
+                ControllerSpec::BoundaryLayerSmc(p) => Some(p.gains.c.value()),
+                ControllerSpec::MultiPassSmc(p) => Some(p.gains.c.value()),
+                ControllerSpec::ImplicitSmc(p) => Some(p.c.value()),
+                ControllerSpec::SuperTwistingSmc(p) => Some(p.gains.c.value()),
                 _ => None,
             };
             assert_eq!(spec.workspace_bound(), c, "{kind}");

@@ -346,7 +346,7 @@ mod tests {
     #[test]
     fn round_trip_keeps_non_default_gains() {
         let g = SmcParams {
-            c: 0.8,
+            c: nswrist_geometry::WorkspaceBound::new(0.8).unwrap(),
             z2_star: Z2Star::Value(-0.25),
             k1: 7.0,
             k2: 3.0,

@@ -77,15 +77,15 @@ impl Stage {
 /// use nswrist_control::{HierarchicalSmc, SmcParams, Z2Star};
 /// use nswrist_geometry::Euler;
 /// let p = SmcParams::default();
-/// assert_eq!((p.c, p.z2_star, p.k1, p.k2, p.k3, p.k4), (1.0, Z2Star::Value(0.2), 20.0, 2.0, 1.0, 1.0));
+/// assert_eq!((p.c.value(), p.z2_star, p.k1, p.k2, p.k3, p.k4), (1.0, Z2Star::Value(0.2), 20.0, 2.0, 1.0, 1.0));
 /// // A zero band ε is refused by name.
 /// let e = HierarchicalSmc::new(Euler::ZERO, SmcParams { epsilon: 0.0, ..p }, 1e-3).unwrap_err();
 /// assert_eq!(e.parameter(), Some("epsilon"));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmcParams {
-    /// Workspace bound c of |α|, |β| ≤ c (eq. 21), rad, in (0, π/2).
-    pub c: f64,
+    /// Workspace bound c of |α|, |β| ≤ c (eq. 21), rad: valid by construction.
+    pub c: WorkspaceBound,
     /// The level of sin β during S2, or auto.
     pub z2_star: Z2Star,
     /// S2 gain of u1 = −k1·z2*·e3, 1/s.
@@ -103,7 +103,7 @@ pub struct SmcParams {
 impl Default for SmcParams {
     fn default() -> Self {
         Self {
-            c: 1.0,
+            c: WorkspaceBound::PAPER,
             z2_star: Z2Star::default(),
             k1: 20.0,
             k2: 2.0,
@@ -183,13 +183,8 @@ pub(crate) struct Gains {
 
 impl Gains {
     pub(crate) fn new(p: &SmcParams) -> Result<Self, ControlError> {
-        let c = WorkspaceBound::new(p.c).map_err(|_| ControlError::InvalidParameter {
-            parameter: "c",
-            value: p.c,
-            reason: "must lie in (0, π/2)",
-        })?;
         Ok(Self {
-            c,
+            c: p.c,
             k1: positive("k1", p.k1)?,
             k2: positive("k2", p.k2)?,
             k3: positive("k3", p.k3)?,
@@ -1003,7 +998,7 @@ mod tests {
     #[test]
     fn boundary_layer_conversions_round_trip() {
         let p = SmcParams {
-            c: 0.8,
+            c: WorkspaceBound::new(0.8).unwrap(),
             z2_star: Z2Star::Value(-0.3),
             k1: 7.0,
             k2: 3.0,

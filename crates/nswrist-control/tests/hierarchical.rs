@@ -221,12 +221,24 @@ fn feasibility_helper_names_what_fails() {
     assert!(ctl.start(0.0, &PAPER_START).is_err());
 }
 
+/// c is a `WorkspaceBound`: one outside (0, π/2) cannot be built, and a file that gives
+/// one is refused at parsing, naming the key.
+#[test]
+fn a_bound_outside_the_open_quarter_turn_is_refused_at_parsing() {
+    for c in ["0.0", "1.6", "-1.0", "nan"] {
+        let e = toml::from_str::<SmcParams>(&format!("c = {c}\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`c`"), "{c}: {e}");
+    }
+    let p: SmcParams = toml::from_str("c = 0.8\n").unwrap();
+    assert_eq!(p.c.value(), 0.8);
+}
+
 #[test]
 fn invalid_parameters_are_refused_by_name() {
     let d = SmcParams::default();
-    let cases: [(SmcParams, f64, &str); 12] = [
-        (SmcParams { c: 0.0, ..d }, TS, "c"),
-        (SmcParams { c: 1.6, ..d }, TS, "c"),
+    let cases: [(SmcParams, f64, &str); 10] = [
         (
             SmcParams {
                 z2_star: Z2Star::Value(0.0),

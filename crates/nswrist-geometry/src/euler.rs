@@ -343,6 +343,14 @@ fn checked_cos_beta(m: &Matrix3<f64>) -> Result<f64, GeometryError> {
 pub struct WorkspaceBound(f64);
 
 impl WorkspaceBound {
+    /// The paper's c = 1 rad (Section VI).
+    ///
+    /// ```
+    /// use nswrist_geometry::WorkspaceBound;
+    /// assert_eq!(WorkspaceBound::PAPER, WorkspaceBound::new(1.0).unwrap());
+    /// ```
+    pub const PAPER: Self = Self(1.0);
+
     /// Validate c ∈ (0, π/2), in radians.
     ///
     /// # Errors

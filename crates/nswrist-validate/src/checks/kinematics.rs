@@ -52,7 +52,7 @@ impl Check for Kinematics {
 
     fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> KinematicsAcc {
         let g = geometry_of(&cfg.base);
-        let c = smc_params(&cfg.base).c;
+        let c = smc_params(&cfg.base).c.value();
         // The design workspace of the default geometry (design notes): |α|, |β| ≤ c, |γ| ≤ 1.
         let q0 = Euler::new(
             trial::symmetric(d, c),

@@ -31,7 +31,7 @@ impl Check for MultiPass {
     /// 0.8 min(k3, k4).
     fn trial(&self, cfg: &Config, index: u64, d: &mut Stream) -> RegulationAcc {
         let p = smc_params(&cfg.base);
-        let start = draw_start(d, p.c, 1.0);
+        let start = draw_start(d, p.c.value(), 1.0);
         let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
         let mut acc = RegulationAcc::one();
         let params = multi_pass_params(&p);

@@ -5,7 +5,7 @@
 use serde_json::{Value, json};
 
 use nswrist_control::{MultiPassParams, SmcParams, Z2Star, check_single_pass};
-use nswrist_geometry::{Euler, Geometry, Sig, WorkspaceBound};
+use nswrist_geometry::{Euler, Geometry, Sig};
 use nswrist_sim::{
     ControllerSpec, ConvergenceSpec, DisturbanceSpec, PlantKind, Pose, RunSummary, Scenario,
     Simulation, Step, StopReason,
@@ -440,7 +440,7 @@ pub fn smc_convergence(p: &SmcParams) -> (ConvergenceSpec, Criterion) {
 
 /// The sign of ±|z2*| that satisfies eq. 24 from `start`, if any.
 pub fn paper_z2_for(p: &SmcParams, goal: &Euler, start: &Euler) -> Option<f64> {
-    let c = WorkspaceBound::new(p.c).ok()?;
+    let c = p.c;
     let z = paper_z2(p);
     [z, -z]
         .into_iter()
@@ -454,7 +454,7 @@ pub const MAX_START_DRAWS: usize = 256;
 /// (eq. 24), with that z2*; `None` after [`MAX_START_DRAWS`] draws.
 pub fn draw_paper_start(d: &mut Stream, p: &SmcParams, goal: &Euler) -> Option<([f64; 3], f64)> {
     (0..MAX_START_DRAWS).find_map(|_| {
-        let start = draw_start(d, p.c, 0.5);
+        let start = draw_start(d, p.c.value(), 0.5);
         paper_z2_for(p, goal, &Euler::from_array(start)).map(|z| (start, z))
     })
 }

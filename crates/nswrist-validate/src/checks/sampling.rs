@@ -261,7 +261,7 @@ impl Case {
 
     /// A random start and disturbance, z2* = auto.
     fn random(p: &SmcParams, d: &mut Stream) -> Self {
-        let start = draw_start(d, p.c, 0.5);
+        let start = draw_start(d, p.c.value(), 0.5);
         let bound = DISTURBANCE_SHARE * p.k3.min(p.k4);
         Self {
             start,
@@ -708,7 +708,7 @@ fn twist_kappa(s: &Scenario) -> f64 {
         ControllerSpec::SuperTwistingSmc(p) => {
             TwistingGains::new(
                 p.gains.k4,
-                p.gains.c,
+                p.gains.c.value(),
                 p.disturbance_bound,
                 p.disturbance_rate_bound,
             )

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use nswrist_control::{auto_z2_star, check_single_pass};
-use nswrist_geometry::{Euler, Sig, WorkspaceBound};
+use nswrist_geometry::{Euler, Sig};
 use nswrist_sim::DisturbanceSpec;
 
 use super::regulation::{
@@ -201,7 +201,7 @@ impl Check for SmcTheorem {
 /// with |α|, |β| ≤ 0.95c, |γ| ≤ 0.5 under a random disturbance below 0.8 min(k3, k4).
 fn random_start(cfg: &Config, index: u64, d: &mut Stream) -> SmcAcc {
     let p = smc_params(&cfg.base);
-    let start = draw_start(d, p.c, START_GAMMA);
+    let start = draw_start(d, p.c.value(), START_GAMMA);
     let disturbance = draw_disturbance(d, DISTURBANCE_SHARE * p.k3.min(p.k4));
     let goal = cfg.base.goal.to_euler();
     let mut acc = SmcAcc {
@@ -215,9 +215,8 @@ fn random_start(cfg: &Config, index: u64, d: &mut Stream) -> SmcAcc {
     // eq. 24 by this check's own formula against the code under test, for both signs.
     let magnitude = paper_z2(&p);
     for z in [magnitude, -magnitude] {
-        let ours = single_pass_stays_inside(p.c, z, goal.to_array(), start);
-        let tested = WorkspaceBound::new(p.c)
-            .is_ok_and(|c| check_single_pass(c, z, &goal, &q0).is_ok());
+        let ours = single_pass_stays_inside(p.c.value(), z, goal.to_array(), start);
+        let tested = check_single_pass(p.c, z, &goal, &q0).is_ok();
         if ours != tested {
             acc.feasibility_disagreements += 1;
             acc.run.first_failure.set(
@@ -233,7 +232,7 @@ fn random_start(cfg: &Config, index: u64, d: &mut Stream) -> SmcAcc {
             );
         }
     }
-    let prob = feasible_probability(p.c, magnitude, goal.to_array(), start[0], START_GAMMA);
+    let prob = feasible_probability(p.c.value(), magnitude, goal.to_array(), start[0], START_GAMMA);
     acc.feasible_probability.push(prob);
     acc.feasible_variance.push(prob * (1.0 - prob));
     let Some(mut z) = paper_z2_for(&p, &goal, &q0) else {
@@ -255,7 +254,7 @@ fn random_start(cfg: &Config, index: u64, d: &mut Stream) -> SmcAcc {
 pub fn map_cell(cfg: &Config, side: u64, index: u64, trial: u64) -> (MapCell, FirstFailure) {
     let p = smc_params(&cfg.base);
     let lerp = |i: u64, a: f64| -a + 2.0 * a * i as f64 / (side - 1) as f64;
-    let alpha = lerp(index % side, 0.95 * p.c);
+    let alpha = lerp(index % side, 0.95 * p.c.value());
     let gamma = lerp(index / side, 1.0);
     let goal = cfg.base.goal.to_euler();
     let q0 = Euler::new(alpha, 0.0, gamma);
@@ -381,7 +380,7 @@ mod tests {
         assert!(!single_pass_stays_inside(1.0, 0.2, [0.3, 0.5, 0.0], [1.0, 0.5, 0.1]));
         // β1 beyond c: sin 0.9 + 0.2 = 0.983 > sin 1.
         assert!(!single_pass_stays_inside(1.0, 0.2, [0.0, 0.9, 0.0], [0.0, 0.9, 0.0]));
-        let c = WorkspaceBound::new(1.0).unwrap();
+        let c = nswrist_geometry::WorkspaceBound::PAPER;
         let mut rng = crate::trial::stream(3, 2, 0);
         for _ in 0..2000 {
             let start = draw_start(&mut rng, 1.0, 1.0);
