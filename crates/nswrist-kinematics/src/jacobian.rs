@@ -455,7 +455,17 @@ mod tests {
         ] {
             let j = Jacobian::at(&g, &q.rotation());
             let cond = condition2(&j.horizontal().scaled());
-            for max in [2.0, 5.0, 10.0, 30.0, 1e3] {
+            // Bounds a hair either side of the block's own condition as well: the test's
+            // threshold is max + 1/max exactly, not within 1 of it.
+            for max in [
+                2.0,
+                5.0,
+                10.0,
+                30.0,
+                1e3,
+                cond * (1.0 - 1e-6),
+                cond * (1.0 + 1e-6),
+            ] {
                 assert_eq!(
                     j.horizontal().exceeds_condition(max),
                     cond > max,
