@@ -121,7 +121,7 @@ pub const SERIES_LIMIT: f64 = 1.0 / 32.0;
 
 /// (sin x, cos x, sin x / x), x in rad. For |x| ≤ [`SERIES_LIMIT`] (the angles one
 /// sample turns through: rates times Ts) by their Taylor series, whose first dropped
-/// terms are below x⁸/9! ≈ 2.4e-18 relative (sinc) and x¹⁰/10! ≈ 2.5e-22 (cos), at a
+/// terms are below x¹⁰/11! ≈ 2.3e-23 relative (sinc) and x¹⁰/10! ≈ 2.5e-22 (cos), at a
 /// fraction of libm's cost; else by libm.
 ///
 /// ```
@@ -134,14 +134,27 @@ pub const SERIES_LIMIT: f64 = 1.0 / 32.0;
 pub fn sin_cos_sinc(x: f64) -> (f64, f64, f64) {
     if x.abs() <= SERIES_LIMIT {
         let x2 = x * x;
-        // Products with the rounded reciprocals (`R6`, ...), not divisions.
-        let sinc = 1.0 - x2 * R6 * (1.0 - x2 * R20 * (1.0 - x2 * R42 * (1.0 - x2 * R72)));
-        let cos = 1.0 - 0.5 * x2 * (1.0 - x2 * R12 * (1.0 - x2 * R30 * (1.0 - x2 * R56)));
-        (x * sinc, cos, sinc)
+        let sinc = sinc_series(x2);
+        (x * sinc, cos_series(x2), sinc)
     } else {
         let (s, c) = x.sin_cos();
         (s, c, s / x)
     }
+}
+
+/// sin x / x to x⁸/9! from x² (Horner, with the rounded reciprocals `R6`, ..., not
+/// divisions). Up to [`SERIES_LIMIT`] the x⁸ term is at most 2.4e-18, 0.02 ulp: it keeps
+/// the sum correctly rounded where it is, and its own factor (1 − x²/72) is below
+/// round-off.
+#[inline(always)]
+fn sinc_series(x2: f64) -> f64 {
+    1.0 - x2 * R6 * (1.0 - x2 * R20 * (1.0 - x2 * R42 * (1.0 - x2 * R72)))
+}
+
+/// cos x to x⁸/8! from x² (Horner, as [`sinc_series`]).
+#[inline(always)]
+fn cos_series(x2: f64) -> f64 {
+    1.0 - 0.5 * x2 * (1.0 - x2 * R12 * (1.0 - x2 * R30 * (1.0 - x2 * R56)))
 }
 
 /// The 2-norm condition number σ_max / σ_min of a 2×2 matrix, in closed form
@@ -326,6 +339,37 @@ mod tests {
             prop_assume!(x.abs() > SERIES_LIMIT);
             let (s, c) = x.sin_cos();
             prop_assert_eq!(sin_cos_sinc(x), (s, c, s / x));
+        }
+    }
+
+    /// Near the series limit the sums are correctly rounded: the same bits as the true
+    /// values (60-digit Taylor sums in Python's `decimal`, parsed here, which rounds to
+    /// nearest). Each x⁸ term moves its sum by about one ulp there, so this catches what
+    /// the tolerance of libm's comparison above cannot.
+    #[test]
+    fn the_series_are_correctly_rounded_near_their_limit() {
+        let cases = [
+            (
+                1.0 / 32.0,
+                "0.999837247530434519666595880239",
+                "0.999511758485136369241229325396",
+            ),
+            (
+                0.03,
+                "0.999850006749855358961979295286",
+                "0.999550033748987516305460401427",
+            ),
+        ];
+        for (x, sinc, cos) in cases {
+            let (sinc, cos): (f64, f64) = (sinc.parse().unwrap(), cos.parse().unwrap());
+            for x in [x, -x] {
+                let (_, c, s) = sin_cos_sinc(x);
+                assert_eq!(
+                    (s.to_bits(), c.to_bits()),
+                    (sinc.to_bits(), cos.to_bits()),
+                    "{x}"
+                );
+            }
         }
     }
 
