@@ -46,6 +46,44 @@ fn a_sample_of_the_robot_cycle_allocates_nothing() {
 /// The first sample reads the known start (no FK update: any readings give the start's
 /// estimate), later ones follow the readings; a failed FK keeps the last good estimate
 /// and reports the estimator, without calling the controller.
+/// The drive-fault guard's path allocates nothing either, through a stuck limb (held,
+/// probed, cleared).
+#[test]
+fn a_guarded_sample_allocates_nothing() {
+    let (geometry, q0, ts) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1), 1e-3);
+    let r0 = q0.rotation();
+    let estimator = Estimator::new(
+        geometry.clone(),
+        r0,
+        FkMethod::Magnus,
+        EstimatorOptions::default(),
+    )
+    .unwrap();
+    let mut controller = HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), ts).unwrap();
+    controller.start(0.0, &q0).unwrap();
+    let actuators = Actuators::new([0.15, 0.60], 1.0).unwrap();
+    let mut robot = RobotCycle::new(estimator, controller, RateCommand::Secant, actuators, ts)
+        .unwrap()
+        .with_drive_guard(nswrist_control::DriveGuardParams::default())
+        .unwrap();
+    let mut readings = limb_lengths(&geometry, &r0);
+    let mut held = 0;
+    let counted = allocation_counter::measure(|| {
+        for k in 0..2000 {
+            let c = robot.step(k as f64 * ts, &readings).unwrap();
+            held += usize::from(c.drive.fault);
+            // Limb 1 stuck from 1.0 s to 1.05 s.
+            let stuck = (1000..1050).contains(&k);
+            readings += c
+                .rates
+                .component_mul(&nalgebra::Vector2::new(f64::from(u8::from(!stuck)), 1.0))
+                * ts;
+        }
+    });
+    assert_eq!(counted.count_total, 0);
+    assert!((48..=50).contains(&held), "{held}");
+}
+
 #[test]
 fn the_first_sample_is_the_start_and_failures_name_their_block() {
     let (geometry, q0, ts) = (Geometry::default(), Euler::new(0.3, 0.2, 0.1), 1e-3);
