@@ -80,3 +80,48 @@ fn the_guard_needs_readings_of_this_sample() {
         .unwrap();
     assert_eq!(e.parameter(), Some("tolerance"));
 }
+
+/// The stroke limit acts on the true lengths: the readings plus the encoders' zero offsets
+/// when they are there, the estimate's lengths when they are missing. A limb whose
+/// stroke ends half a step away stops there in either case.
+#[test]
+fn the_stroke_limit_reads_the_lengths_with_their_offsets_or_the_estimate() {
+    let q0 = Euler::new(1.0, 0.5, 0.1);
+    let offsets = [0.01, -0.02];
+    let g = Geometry::default().with_length_offsets(offsets).unwrap();
+    let lengths = limb_lengths(&g, &q0.rotation());
+    let readings = lengths - nalgebra::Vector2::new(offsets[0], offsets[1]);
+    // The command at the start without a stroke in the way.
+    let cycle = |stroke: [f64; 2]| {
+        let fk = Estimator::new(
+            g.clone(),
+            q0.rotation(),
+            FkMethod::Magnus,
+            EstimatorOptions::default(),
+        )
+        .unwrap();
+        let actuators = Actuators::new(stroke, 1.0).unwrap();
+        RobotCycle::new(fk, law(), RateCommand::Secant, actuators, TS).unwrap()
+    };
+    let free = cycle([0.15, 0.6]).step(0.0, &readings).unwrap().rates;
+    // At the paper's start both limbs extend: the stroke's upper end half a step ahead of
+    // the longer limb.
+    assert!(free[0] > 0.0 && free[1] > 0.0, "{free}");
+    let j = usize::from(lengths[1] > lengths[0]);
+    let top = lengths[j] + 0.5 * free[j] * TS;
+    let mut c = cycle([0.15, top]);
+    let first = c.step(0.0, &readings).unwrap();
+    assert!(first.saturation.stroke);
+    let reached = lengths + first.rates * TS;
+    assert!((reached[j] - top).abs() < 1e-12, "{j}: {reached} vs {top}");
+    assert_eq!(first.rates[1 - j], free[1 - j]);
+    // The next readings missing: the limit reads the estimate's lengths, which the
+    // incremental FK holds at the start, and cuts the same way.
+    let second = c.step(TS, &nalgebra::Vector2::repeat(f64::NAN)).unwrap();
+    assert!(second.estimator.reading_missing && second.saturation.stroke);
+    assert!(
+        second.rates.iter().all(|r| r.is_finite()),
+        "{}",
+        second.rates
+    );
+}
