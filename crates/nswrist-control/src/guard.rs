@@ -416,6 +416,15 @@ mod tests {
         }
     }
 
+    /// Before the first command the guard has no direction of the disturbance, and so no
+    /// residual: two readings are no evidence yet, whatever they are.
+    #[test]
+    fn no_command_yet_is_no_evidence() {
+        let (_, _, d0, mut guard) = started(guard());
+        let s = guard.observe(&(d0 + Vector2::new(1e-3, 0.0)));
+        assert_eq!(s, DriveStatus::default());
+    }
+
     /// `trip_after` samples over the tolerance in a row, not fewer.
     #[test]
     fn it_trips_after_the_set_count() {
