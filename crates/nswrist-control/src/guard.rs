@@ -33,7 +33,8 @@
 //!
 //! Limits: the readings must be of this sample (no sensor delay), and the drives'
 //! model must be the drives': a lag, delay or rate limit left out of it is a mismatch
-//! the guard sees as a fault.
+//! the guard sees as a fault. A limb whose modelled travel is within `tolerance` (a rate
+//! limiter averaging a chattering command to a few mm/s) cannot be seen stuck.
 
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
