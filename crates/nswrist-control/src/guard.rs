@@ -426,6 +426,24 @@ mod tests {
         assert_eq!(s, DriveStatus::default());
     }
 
+    /// The count is of one limb: a sample explained by limb 1 at rest, then one by limb 2,
+    /// restart it, so a guard of `trip_after = 2` does not trip; a second sample of limb 2
+    /// does.
+    #[test]
+    fn the_count_restarts_when_the_limb_changes() {
+        let (g, q, mut d, mut guard) =
+            started(DriveGuard::new(DriveGuardParams::default(), 1e-3).unwrap());
+        let rates = Vector2::new(0.05, -0.03);
+        let mut faults = Vec::new();
+        for at_rest in [0, 1, 1] {
+            guard.commanded(&rates, &g, &q.rotation());
+            d[1 - at_rest] += rates[1 - at_rest] * 1e-3;
+            let s = guard.observe(&d);
+            faults.push((s.fault, s.limb));
+        }
+        assert_eq!(faults, [(false, 0), (false, 0), (true, 2)]);
+    }
+
     /// `trip_after` samples over the tolerance in a row, not fewer.
     #[test]
     fn it_trips_after_the_set_count() {
