@@ -262,65 +262,6 @@ fn the_repository_data_are_identified_and_written() {
     assert!(fitted.exists());
 }
 
-/// The README's calibration recipe, command for command: fit the repository's poses, run
-/// the robot loop on the wrist they were measured on (`calibration-wrist.toml`) with the
-/// nominal model and with the fitted one; the final distance to the goal, above 1e-2 rad
-/// with the nominal model, falls more than tenfold.
-#[test]
-fn the_readme_recipe_brings_the_wrist_ten_times_closer_to_the_goal() {
-    let dir = scratch("readme-recipe");
-    let fitted = dir.join("fitted.toml");
-    let out = nswrist(&[
-        "calibrate",
-        "--data",
-        &data_file("calibration-poses.csv"),
-        "--json",
-        "--out",
-        s(&fitted),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let wrist = data_file("calibration-wrist.toml");
-    let distance = |name: &str, extra: &[&str]| {
-        let folder = dir.join(name);
-        let mut args = vec![
-            "simulate",
-            "--scenario",
-            "robot-smc-miscalibrated",
-            "--true-geometry",
-            &wrist,
-            "--out",
-            s(&folder),
-        ];
-        args.extend_from_slice(extra);
-        let out = nswrist(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let text = std::fs::read_to_string(folder.join("summary.json")).unwrap();
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-        let q: Vec<f64> = v["final"]["euler"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        let scenario = std::fs::read_to_string(folder.join("scenario.toml")).unwrap();
-        let scenario = nswrist_sim::Scenario::from_toml_str(&scenario, name, &[]).unwrap();
-        let at = nswrist_geometry::Euler::new(q[0], q[1], q[2]).rotation();
-        nswrist_kinematics::orientation_error(&at, &scenario.goal.to_euler().rotation())
-    };
-    let before = distance("nominal", &[]);
-    let after = distance("fitted", &["--geometry", s(&fitted)]);
-    assert!(before > 1e-2, "{before}");
-    assert!(10.0 * after < before, "{after} vs {before}");
-}
-
 #[test]
 fn a_bad_max_std_is_bad_input() {
     let csv = data_file("calibration-poses.csv");

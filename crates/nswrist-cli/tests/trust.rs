@@ -768,6 +768,9 @@ fn the_readme_calibration_tour_ends_closer_to_the_goal() {
     };
     let nominal = worst(&run(&[]));
     let calibrated = worst(&run(&["--geometry", fitted.to_str().unwrap()]));
+    // The README's claim: above 1e-2 rad with the nominal model, more than tenfold less
+    // with the fitted one (4.9e-2 and 1.8e-4 rad here).
     assert!(nominal > 1e-2, "nominal {nominal}");
     assert!(calibrated < 1e-3, "calibrated {calibrated}");
+    assert!(10.0 * calibrated < nominal, "{calibrated} vs {nominal}");
 }
