@@ -15,6 +15,17 @@ fn law() -> HierarchicalSmc {
     HierarchicalSmc::new(Euler::ZERO, SmcParams::default(), TS).unwrap()
 }
 
+/// The incremental FK (Magnus) at the start `q0`.
+fn fk(g: &Geometry, q0: &Euler) -> Estimator {
+    Estimator::new(
+        g.clone(),
+        q0.rotation(),
+        FkMethod::Magnus,
+        EstimatorOptions::default(),
+    )
+    .unwrap()
+}
+
 fn actuators() -> Actuators {
     Actuators::new([0.15, 0.6], 1.0).unwrap()
 }
@@ -26,14 +37,8 @@ fn one_missing_reading_is_a_missing_sample() {
     let (g, q0) = (Geometry::default(), Euler::new(1.0, 0.5, 0.1));
     let d0 = limb_lengths(&g, &q0.rotation());
     for limb in 0..2 {
-        let fk = Estimator::new(
-            g.clone(),
-            q0.rotation(),
-            FkMethod::Magnus,
-            EstimatorOptions::default(),
-        )
-        .unwrap();
-        let mut cycle = RobotCycle::new(fk, law(), RateCommand::Secant, actuators(), TS).unwrap();
+        let mut cycle =
+            RobotCycle::new(fk(&g, &q0), law(), RateCommand::Secant, actuators(), TS).unwrap();
         cycle.step(0.0, &d0).unwrap();
         let mut readings = d0;
         readings[limb] = f64::NAN;
@@ -68,7 +73,7 @@ fn the_guard_needs_readings_of_this_sample() {
         assert_eq!(e.parameter(), Some("sensor_delay"), "{e}");
     }
     // The guard's own parameters are checked too.
-    let fk = Estimator::new(g.clone(), r0, FkMethod::Magnus, EstimatorOptions::default()).unwrap();
+    let fk = fk(&g, &Euler::new(1.0, 0.5, 0.1));
     let bad = DriveGuardParams {
         tolerance: -1.0,
         ..DriveGuardParams::default()
@@ -93,15 +98,8 @@ fn the_stroke_limit_reads_the_lengths_with_their_offsets_or_the_estimate() {
     let readings = lengths - nalgebra::Vector2::new(offsets[0], offsets[1]);
     // The command at the start without a stroke in the way.
     let cycle = |stroke: [f64; 2]| {
-        let fk = Estimator::new(
-            g.clone(),
-            q0.rotation(),
-            FkMethod::Magnus,
-            EstimatorOptions::default(),
-        )
-        .unwrap();
         let actuators = Actuators::new(stroke, 1.0).unwrap();
-        RobotCycle::new(fk, law(), RateCommand::Secant, actuators, TS).unwrap()
+        RobotCycle::new(fk(&g, &q0), law(), RateCommand::Secant, actuators, TS).unwrap()
     };
     let free = cycle([0.15, 0.6]).step(0.0, &readings).unwrap().rates;
     // At the paper's start both limbs extend: the stroke's upper end half a step ahead of
