@@ -24,7 +24,7 @@ const FLOORS: [(&str, usize); 12] = [
     ("nswrist-model", 81),
     ("nswrist-control", 123),
     ("nswrist-plan", 60),
-    ("nswrist-sim", 119),
+    ("nswrist-sim", 128),
     ("nswrist-calib", 28),
     ("nswrist-validate", 5),
     ("nswrist-design", 8),

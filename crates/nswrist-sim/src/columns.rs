@@ -136,6 +136,13 @@ pub enum ColumnsError {
 }
 
 /// Why a row of a limb-length record is refused.
+///
+/// ```
+/// use nswrist_sim::columns::LengthFault;
+/// // Time must increase: a repeated time names both.
+/// let fault = LengthFault::NotIncreasing { t: 0.001, previous: 0.001 };
+/// assert_eq!(fault.to_string(), "`t` = 0.001 does not increase (previous 0.001)");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum LengthFault {
     /// A reading that is not positive.
@@ -181,6 +188,13 @@ pub const MAX_RECORD_TIME: f64 = 1e9;
 pub const START_TOLERANCE: f64 = 1e-4;
 
 /// One row of a limb-length record.
+///
+/// ```
+/// use nswrist_sim::columns::LengthSample;
+/// // Line 2 of a file: the first row after the header, at t = 0 with both limbs 0.35 m.
+/// let s = LengthSample { line: 2, t: 0.0, lengths: [0.35, 0.35] };
+/// assert_eq!(s.lengths[0], 0.35);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LengthSample {
     /// The file line.
@@ -221,6 +235,19 @@ impl LengthRecord {
     ///
     /// # Errors
     /// As [`Columns::open`].
+    ///
+    /// ```
+    /// use nswrist_sim::columns::LengthRecord;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-lengths-open-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// # let path = dir.join("lengths.csv");
+    /// // A missing file is refused, naming the flag that gave it.
+    /// let e = LengthRecord::open(&path, "--lengths").unwrap_err();
+    /// assert!(e.to_string().contains("--lengths"), "{e}");
+    /// std::fs::write(&path, "t,d1,d2\n0,0.35,0.35\n").unwrap();
+    /// assert!(LengthRecord::open(&path, "--lengths").is_ok());
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn open(path: &Path, flag: &str) -> Result<Self, ColumnsError> {
         Ok(Self {
             columns: Columns::open(path, flag, ["t", "d1", "d2"], MAX_RECORD_ROWS)?,
@@ -230,11 +257,36 @@ impl LengthRecord {
     }
 
     /// The file's name, as messages give it.
+    ///
+    /// ```
+    /// use nswrist_sim::columns::LengthRecord;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-lengths-name-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// # let path = dir.join("lengths.csv");
+    /// std::fs::write(&path, "t,d1,d2\n0,0.35,0.35\n").unwrap();
+    /// let record = LengthRecord::open(&path, "--lengths").unwrap();
+    /// assert!(record.name().ends_with("lengths.csv"));
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn name(&self) -> &str {
         self.columns.name()
     }
 
     /// The rows read so far.
+    ///
+    /// ```
+    /// use nswrist_sim::columns::LengthRecord;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-lengths-rows-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// # let path = dir.join("lengths.csv");
+    /// std::fs::write(&path, "t,d1,d2\n0,0.35,0.35\n0.001,0.351,0.349\n").unwrap();
+    /// let mut record = LengthRecord::open(&path, "--lengths").unwrap();
+    /// record.start([0.35, 0.35]).unwrap();
+    /// assert_eq!(record.rows(), 1);
+    /// record.next_sample().unwrap();
+    /// assert_eq!(record.rows(), 2);
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn rows(&self) -> u64 {
         self.rows
     }
@@ -245,6 +297,19 @@ impl LengthRecord {
     /// # Errors
     /// As [`Self::next_sample`]; [`ColumnsError::TooFewRows`] for a record without
     /// rows, [`LengthFault::NotTheStart`] for a first row elsewhere.
+    ///
+    /// ```
+    /// use nswrist_sim::columns::LengthRecord;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-lengths-start-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// # let path = dir.join("lengths.csv");
+    /// // The first row is 1 mm from the initial pose's readings: refused.
+    /// std::fs::write(&path, "t,d1,d2\n0,0.351,0.35\n").unwrap();
+    /// let mut record = LengthRecord::open(&path, "--lengths").unwrap();
+    /// let e = record.start([0.35, 0.35]).unwrap_err();
+    /// assert!(e.to_string().contains("the first row must be the initial pose"), "{e}");
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn start(&mut self, expected: [f64; 2]) -> Result<LengthSample, ColumnsError> {
         let first = self
             .next_sample()?
@@ -273,6 +338,20 @@ impl LengthRecord {
     /// # Errors
     /// As [`Columns::next_row`]; [`ColumnsError::BadLengths`] for a row that breaks a
     /// rule of the record.
+    ///
+    /// ```
+    /// use nswrist_sim::columns::LengthRecord;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-lengths-next-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// # let path = dir.join("lengths.csv");
+    /// std::fs::write(&path, "t,d1,d2\n0,0.35,0.35\n0.001,-0.1,0.35\n").unwrap();
+    /// let mut record = LengthRecord::open(&path, "--lengths").unwrap();
+    /// record.start([0.35, 0.35]).unwrap();
+    /// // A negative reading: refused with its file and line.
+    /// let e = record.next_sample().unwrap_err().to_string();
+    /// assert!(e.contains("lengths.csv:3") && e.contains("must be positive"), "{e}");
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn next_sample(&mut self) -> Result<Option<LengthSample>, ColumnsError> {
         let Some((line, [t, d1, d2])) = self.columns.next_row()? else {
             return Ok(None);
@@ -307,6 +386,20 @@ impl LengthRecord {
     ///
     /// # Errors
     /// [`ColumnsError::TooFewRows`].
+    ///
+    /// ```
+    /// use nswrist_sim::columns::LengthRecord;
+    /// # let dir = std::env::temp_dir().join(format!("nswrist-lengths-finish-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// # let path = dir.join("lengths.csv");
+    /// // The initial pose alone: nothing to replay.
+    /// std::fs::write(&path, "t,d1,d2\n0,0.35,0.35\n").unwrap();
+    /// let mut record = LengthRecord::open(&path, "--lengths").unwrap();
+    /// record.start([0.35, 0.35]).unwrap();
+    /// assert_eq!(record.next_sample().unwrap(), None);
+    /// assert!(record.finish().is_err());
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn finish(&self) -> Result<(), ColumnsError> {
         if self.rows < 2 {
             return Err(ColumnsError::TooFewRows {

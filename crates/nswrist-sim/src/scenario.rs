@@ -333,6 +333,14 @@ pub struct Builtin {
 
 impl Builtin {
     /// The built-in scenario called `name`.
+    ///
+    /// ```
+    /// use nswrist_sim::Builtin;
+    /// // The README's first command runs this one: the paper's Section VI.
+    /// let b = Builtin::find("paper-smc").unwrap();
+    /// assert!(b.toml.contains("hierarchical-smc"));
+    /// assert!(Builtin::find("no-such-run").is_none());
+    /// ```
     pub fn find(name: &str) -> Option<&'static Builtin> {
         BUILTIN.iter().find(|b| b.name == name)
     }
