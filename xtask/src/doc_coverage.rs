@@ -26,7 +26,7 @@ const FLOORS: [(&str, usize); 12] = [
     ("nswrist-plan", 60),
     ("nswrist-sim", 128),
     ("nswrist-calib", 28),
-    ("nswrist-validate", 5),
+    ("nswrist-validate", 9),
     ("nswrist-design", 8),
     ("nswrist-report", 1),
     ("nswrist-ffi", 0),

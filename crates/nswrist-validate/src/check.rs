@@ -133,11 +133,26 @@ impl<C: Check> Entry for C {
 
 /// An upper limit: a figure passes when it is at most the limit (NaN never passes).
 /// The judge calls [`AtMost::admits`] and the report's text prints the same value.
+///
+/// ```
+/// use nswrist_validate::check::AtMost;
+/// // The faults check's bound on the estimate error with outliers, rad.
+/// let bound = AtMost(1e-4);
+/// assert_eq!(bound.to_string(), "0.0001");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AtMost(pub f64);
 
 impl AtMost {
     /// Whether `x` is within the limit.
+    ///
+    /// ```
+    /// use nswrist_validate::check::AtMost;
+    /// let bound = AtMost(1e-4);
+    /// assert!(bound.admits(1e-4) && bound.admits(1.2e-5));
+    /// // Above the limit, and NaN, fail.
+    /// assert!(!bound.admits(1.1e-4) && !bound.admits(f64::NAN));
+    /// ```
     pub fn admits(self, x: f64) -> bool {
         x <= self.0
     }
@@ -150,11 +165,24 @@ impl fmt::Display for AtMost {
 }
 
 /// A lower limit: a figure passes when it is at least the limit (NaN never passes).
+///
+/// ```
+/// use nswrist_validate::check::AtLeast;
+/// // A share of runs that must converge.
+/// let share = AtLeast(0.99);
+/// assert_eq!(share.to_string(), "0.99");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AtLeast(pub f64);
 
 impl AtLeast {
     /// Whether `x` reaches the limit.
+    ///
+    /// ```
+    /// use nswrist_validate::check::AtLeast;
+    /// let share = AtLeast(0.99);
+    /// assert!(share.admits(1.0) && !share.admits(0.98) && !share.admits(f64::NAN));
+    /// ```
     pub fn admits(self, x: f64) -> bool {
         x >= self.0
     }
