@@ -14,18 +14,6 @@ from conftest import cli_error
         (lambda: nswrist.simulate("nope"), ["simulate", "--scenario", "nope"]),
         (lambda: nswrist.simulate("missing/dir.toml"), ["simulate", "--scenario", "missing/dir.toml"]),
         (
-            lambda: nswrist.simulate("paper-smc", sample_time=-1.0),
-            ["simulate", "--set", "sample_time=-1.0"],
-        ),
-        (
-            lambda: nswrist.simulate("paper-smc", controller__c=True),
-            ["simulate", "--set", "controller.c=true"],
-        ),
-        (
-            lambda: nswrist.simulate("paper-smc", no_such_key=1),
-            ["simulate", "--set", "no_such_key=1"],
-        ),
-        (
             lambda: nswrist.Geometry.from_toml("/nonexistent/g.toml"),
             ["ik", "--euler", "0,0,0", "--geometry", "/nonexistent/g.toml"],
         ),
@@ -54,6 +42,48 @@ def test_same_message_as_cli(cli, python_call, cli_args):
     assert "\n" not in str(e.value)
 
 
+@pytest.mark.parametrize(
+    "python_call, cli_args, python_origin",
+    [
+        (
+            lambda: nswrist.simulate("paper-smc", sample_time=-1.0),
+            ["simulate", "--set", "sample_time=-1.0"],
+            "sample_time=-1.0",
+        ),
+        (
+            lambda: nswrist.simulate("paper-smc", controller__c=True),
+            ["simulate", "--set", "controller.c=true"],
+            "controller__c=True",
+        ),
+        (
+            lambda: nswrist.simulate("paper-smc", controller__k1=-1),
+            ["simulate", "--set", "controller.k1=-1"],
+            "controller__k1=-1",
+        ),
+        (
+            lambda: nswrist.simulate("paper-smc", {"controller.c": 2.0}),
+            ["simulate", "--set", "controller.c=2.0"],
+            "overrides['controller.c']=2.0",
+        ),
+        (
+            lambda: nswrist.simulate("paper-smc", no_such_key=1),
+            ["simulate", "--set", "no_such_key=1"],
+            "no_such_key=1",
+        ),
+    ],
+)
+def test_an_override_is_named_as_python_wrote_it(cli, python_call, cli_args, python_origin):
+    # The CLI's message with its `--set KEY=VALUE` replaced by the keyword (or the
+    # overrides entry) and the Python value.
+    with pytest.raises(ValueError) as e:
+        python_call()
+    cli_message = cli_error(cli, *cli_args)
+    origin = "--set " + cli_args[-1]
+    assert cli_message.startswith(origin + ":"), cli_message
+    assert str(e.value) == python_origin + cli_message[len(origin):]
+    assert "--set" not in str(e.value)
+
+
 def test_scenario_file_errors_name_the_line(cli, tmp_path):
     text = nswrist.simulate("paper-smc", duration=1.0).scenario
     bad = tmp_path / "bad.toml"
@@ -79,7 +109,7 @@ def test_scenario_file_errors_name_the_line(cli, tmp_path):
         (lambda: nswrist.Estimator([0, 0, 0]).track([[0.3, 0.3], [np.nan, 1]]), "readings[0]: forward kinematics failed"),
         (lambda: nswrist.simulate(42), "scenario: a int is not a name, a path or a dict"),
         (lambda: nswrist.simulate({"name": "x", "duration": "long"}), "duration"),
-        (lambda: nswrist.simulate("paper-smc", duration=object()), "--set duration"),
+        (lambda: nswrist.simulate("paper-smc", duration=object()), "duration: a object is not a scenario value"),
         (lambda: nswrist.plan([0, 0, 0], [0.1, 0, 0], time=1.0, objective="fast"), "objective: `fast`"),
         (lambda: nswrist.plan([0, 0, 0], [0.1, 0, 0], time=1.0, stroke=(0.2, 0.5)), "go together"),
         (lambda: nswrist.calibrate(np.zeros((3, 3)), np.zeros((2, 2))), "3 poses but 2 pairs"),

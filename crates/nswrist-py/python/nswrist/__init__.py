@@ -131,8 +131,9 @@ class Run:
         )
 
 
-def _override_text(key: str, value: Any) -> str:
-    """A Python value as the text of a ``--set KEY=VALUE``."""
+def _override_text(key: str, value: Any, name: str) -> str:
+    """A Python value as the text of a ``--set KEY=VALUE``; ``name`` is how the caller
+    wrote the key, for the message."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):
@@ -140,12 +141,12 @@ def _override_text(key: str, value: Any) -> str:
     if isinstance(value, str):
         return value
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_override_text(key, v) for v in value) + "]"
+        return "[" + ", ".join(_override_text(key, v, name) for v in value) + "]"
     try:  # NumPy scalars and 0-d arrays
-        return _override_text(key, value.item())
+        return _override_text(key, value.item(), name)
     except AttributeError:
         raise ValueError(
-            f"--set {key}: a {type(value).__name__} is not a scenario value "
+            f"{name}: a {type(value).__name__} is not a scenario value "
             "(give a number, a string, a bool or a list)"
         ) from None
 
@@ -186,10 +187,14 @@ def simulate(
     refused. The GIL is released during the run.
     """
     pairs: List[Tuple[str, str]] = []
-    for key, value in list((overrides or {}).items()) + [
-        (k.replace("__", "."), v) for k, v in set_keys.items()
-    ]:
-        pairs.append((str(key), _override_text(str(key), value)))
+    # Each override's name as the caller wrote it, for the messages.
+    origins: List[Tuple[str, str]] = []
+    given = [(str(k), v, f"overrides[{str(k)!r}]") for k, v in (overrides or {}).items()]
+    given += [(k.replace("__", "."), v, k) for k, v in set_keys.items()]
+    for key, value, name in given:
+        text = _override_text(key, value, name)
+        pairs.append((key, text))
+        origins.append((f"--set {key}={text}", f"{name}={value!r}"))
     if isinstance(scenario, Mapping):
         spec, table = None, _json.dumps(scenario, allow_nan=False)
     elif isinstance(scenario, (str, _os.PathLike)):
@@ -198,16 +203,28 @@ def simulate(
         raise ValueError(
             f"scenario: a {type(scenario).__name__} is not a name, a path or a dict"
         )
-    trace, summary, resolved, record = _nswrist.run_scenario(
-        spec,
-        table,
-        pairs,
-        geometry,
-        true_geometry,
-        None if out is None else _os.fspath(out),
-        _rate(trace_rate),
-    )
+    try:
+        trace, summary, resolved, record = _nswrist.run_scenario(
+            spec,
+            table,
+            pairs,
+            geometry,
+            true_geometry,
+            None if out is None else _os.fspath(out),
+            _rate(trace_rate),
+        )
+    except ValueError as e:
+        raise ValueError(_python_origin(str(e), origins)) from None
     return Run(trace, _json.loads(summary), resolved, record)
+
+
+def _python_origin(message: str, origins: List[Tuple[str, str]]) -> str:
+    """The message with an override's CLI form (``--set controller.k1=-1``) replaced by
+    the Python the caller wrote (``controller__k1=-1``)."""
+    for cli, python in origins:
+        if message.startswith(cli + ":"):
+            return python + message[len(cli):]
+    return message
 
 
 def _rate(trace_rate: Any) -> Optional[float]:
