@@ -814,6 +814,32 @@ mod tests {
         ));
     }
 
+    /// ẋ = 0: every stage is zero, so both error sums are exactly zero; the step is
+    /// accepted with error 0 (not 0/0), and the state stays put.
+    #[test]
+    fn a_resting_state_has_no_error_and_is_accepted() {
+        let mut rest = |_t: f64, _x: &Vector1<f64>| Ok::<_, ()>(Vector1::new(0.0));
+        let mut ode = Dop853::new(0.0, Vector1::new(0.3), 1e-8, 1e-10, 0.5, &mut rest).unwrap();
+        ode.step(1.0, f64::INFINITY, &mut rest).unwrap();
+        assert!(
+            ode.t() > 0.0 && ode.x()[0] == 0.3,
+            "{} {}",
+            ode.t(),
+            ode.x()[0]
+        );
+        assert_eq!(ode.stats().rejected, 0);
+    }
+
+    /// A state that overflows is refused even where its error estimate is finite: with
+    /// x_new infinite the scale atol + rtol·|x_new| is infinite and the error 0.
+    #[test]
+    fn a_state_that_overflows_is_refused() {
+        let mut huge = |_t: f64, _x: &Vector1<f64>| Ok::<_, ()>(Vector1::new(1e308));
+        let mut ode = Dop853::new(0.0, Vector1::new(1.7e308), 1e-8, 1e-10, 1.0, &mut huge).unwrap();
+        let e = ode.step(10.0, f64::INFINITY, &mut huge).unwrap_err();
+        assert!(matches!(e, OdeFailure::NonFinite { .. }), "{e:?}");
+    }
+
     fn rotation(x: &Vector2<f64>) -> Vector2<f64> {
         Vector2::new(-0.3 * x[0] - 2.0 * x[1], 2.0 * x[0] - 0.3 * x[1])
     }
