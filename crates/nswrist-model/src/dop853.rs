@@ -840,6 +840,54 @@ mod tests {
         assert!(matches!(e, OdeFailure::NonFinite { .. }), "{e:?}");
     }
 
+    /// One step of ẋ = λx against the error norm and step-size rule of Hairer, Nørsett
+    /// and Wanner (§II.10, DOP853), computed here from the tableau: the stages by forward
+    /// substitution, err = |h|·e5 / √((e5 + 0.01·e3)·N) with e5, e3 the squared scaled
+    /// error sums, then h ← h·clamp(0.9·err^(−1/8), 0.2, 10).
+    #[test]
+    fn the_first_step_follows_the_error_norm_and_the_step_rule() {
+        let (lambda, x0, rtol, atol) = (-0.7, 1.0, 1e-8, 1e-10);
+        let mut g = |_t: f64, x: &Vector1<f64>| Ok::<_, ()>(x * lambda);
+        let mut ode = Dop853::new(0.0, Vector1::new(x0), rtol, atol, 1.0, &mut g).unwrap();
+        // A first step long enough that the rule is not clamped (the start's is cautious).
+        ode.h = 0.4;
+        let h = ode.h;
+        let mut k = [0.0; STAGES + 1];
+        let mut points = [0.0; STAGES + 1];
+        for s in 0..=STAGES {
+            let xs = x0 + h * (0..s).map(|j| A[s][j] * k[j]).sum::<f64>();
+            points[s] = xs;
+            if s < STAGES {
+                k[s] = lambda * xs;
+            }
+        }
+        let x_new = points[STAGES];
+        let sc = atol + rtol * x0.abs().max(x_new.abs());
+        let a: f64 = (0..STAGES).map(|s| E5[s] * k[s]).sum::<f64>() / sc;
+        let b: f64 = (0..STAGES).map(|s| E3[s] * k[s]).sum::<f64>() / sc;
+        let (e5, e3) = (a * a, b * b);
+        let err = h.abs() * e5 / ((e5 + 0.01 * e3) * 1.0).sqrt();
+        assert!(err > 1e-6 && err < 1.0, "{err}");
+        let factor = 0.9 * err.powf(-1.0 / 8.0);
+        assert!(factor > 0.2 && factor < 10.0, "{factor}");
+        ode.step(1.0, f64::INFINITY, &mut g).unwrap();
+        assert_eq!(ode.stats().accepted, 1);
+        assert!(
+            (ode.x()[0] - x_new).abs() <= 1e-15,
+            "{} vs {x_new}",
+            ode.x()[0]
+        );
+        // The error sums cancel (Σ E·k over nearly equal stages), so this order of the
+        // sums and the step's agree to about 1e-8 relative (5e-9 seen): 1e-6 allows that,
+        // while a wrong norm or exponent moves h by percents or more.
+        assert!(
+            (ode.h / (h * factor) - 1.0).abs() < 1e-6,
+            "{} vs {}",
+            ode.h,
+            h * factor
+        );
+    }
+
     fn rotation(x: &Vector2<f64>) -> Vector2<f64> {
         Vector2::new(-0.3 * x[0] - 2.0 * x[1], 2.0 * x[0] - 0.3 * x[1])
     }
