@@ -784,6 +784,19 @@ mod tests {
             let d = ode.dense(t)[0];
             assert!((d - t.powi(7)).abs() < 1e-13, "t {t}: {d} vs {}", t.powi(7));
         }
+        // The same from t = 0.5 in one step of 0.5: the dense stages are taken at
+        // t + c·h, which neither t = 0, h = 1 nor the even integrand could tell from t − c·h
+        // or t + c/h.
+        let mut ode =
+            Dop853::new(0.5, Vector1::new(0.5f64.powi(7)), 1e3, 1e3, 0.5, &mut f).unwrap();
+        ode.h = 0.5;
+        ode.step(1.0, 1.0, &mut f).unwrap();
+        assert_eq!(ode.t(), 1.0);
+        for i in 0..=20 {
+            let t = 0.5 + f64::from(i) / 40.0;
+            let d = ode.dense(t)[0];
+            assert!((d - t.powi(7)).abs() < 1e-13, "t {t}: {d} vs {}", t.powi(7));
+        }
     }
 
     #[test]
