@@ -370,10 +370,16 @@ fn drive_guard(
         }
         return Ok(None);
     }
-    if s.sensor.delay > 0 {
+    // The guard compares each reading with the sample just past: readings late in fact
+    // (`sensor.delay`) or in the filter's model (`estimator.sensor_delay`) are refused.
+    let late = [
+        ("sensor.delay", s.sensor.delay),
+        ("estimator.sensor_delay", predictive.sensor_delay),
+    ];
+    if let Some((key, delay)) = late.into_iter().find(|(_, delay)| *delay > 0) {
         return Err(SimError::InvalidSetting {
-            parameter: "sensor.delay".into(),
-            value: s.sensor.delay.to_string(),
+            parameter: key.into(),
+            value: delay.to_string(),
             reason: "must be 0 with the drive-fault guard (actuator.guard), which compares each reading with the sample just past".into(),
         });
     }
@@ -382,25 +388,25 @@ fn drive_guard(
         trip_after: a.guard_after,
         drive: predictive.drive(),
     };
-    params.validate().map_err(|e| match e {
-        nswrist_control::ControlError::InvalidParameter {
-            parameter,
+    // The drives' model was checked with the estimator's table; name the guard's keys.
+    if let Err(nswrist_control::ControlError::InvalidParameter {
+        parameter,
+        value,
+        reason,
+    }) = params.validate()
+    {
+        let (key, reason) = match parameter {
+            "tolerance" => (
+                "actuator.guard",
+                "must be finite and positive, m a sample (0: no guard)",
+            ),
+            _ => ("actuator.guard_after", reason),
+        };
+        return Err(SimError::InvalidParameter {
+            parameter: key.into(),
             value,
             reason,
-        } => SimError::InvalidParameter {
-            reason: if parameter == "tolerance" {
-                "must be finite and positive, m a sample (0: no guard)"
-            } else {
-                reason
-            },
-            parameter: match parameter {
-                "tolerance" => "actuator.guard".into(),
-                "trip_after" => "actuator.guard_after".into(),
-                other => format!("estimator.actuator_{other}"),
-            },
-            value,
-        },
-        other => other.into(),
-    })?;
+        });
+    }
     Ok(Some(params))
 }

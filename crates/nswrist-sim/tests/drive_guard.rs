@@ -15,7 +15,14 @@ fn load(sets: &[(&str, &str)]) -> Scenario {
 
 #[test]
 fn bad_guard_settings_name_their_key() {
-    let cases: [(&[(&str, &str)], &str); 5] = [
+    let late_model = [
+        ("actuator.guard", "1e-5"),
+        ("sensor.fk", "predictive"),
+        ("estimator.sensor_delay", "1"),
+    ];
+    let cases: [(&[(&str, &str)], &str); 6] = [
+        // The filter's model of late readings is refused by its own key.
+        (&late_model, "estimator.sensor_delay"),
         (&[("actuator.guard", "-1e-5")], "actuator.guard"),
         (&[("actuator.guard", "nan")], "actuator.guard"),
         (
