@@ -36,13 +36,9 @@
 //! the guard sees as a fault. A limb whose modelled travel is within `tolerance` (a rate
 //! limiter averaging a chattering command to a few mm/s) cannot be seen stuck.
 
-#[cfg(not(feature = "std"))]
-use num_traits::Float as _;
-
 use nalgebra::{Rotation3, Vector2, Vector3};
 use nswrist_geometry::Geometry;
 use nswrist_kinematics::Jacobian;
-use serde::{Deserialize, Serialize};
 
 use crate::ControlError;
 use crate::drive::{DriveParams, LimbDrive};
@@ -59,8 +55,7 @@ use crate::drive::{DriveParams, LimbDrive};
 /// let off = DriveGuardParams { tolerance: 0.0, ..p };
 /// assert_eq!(off.validate().unwrap_err().parameter(), Some("tolerance"));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveGuardParams {
     /// The residual above which a sample's readings do not follow the drives, m; finite
     /// and > 0. Above the readings' noise (twice the quantum, plus 3σ of the noise).
@@ -69,7 +64,6 @@ pub struct DriveGuardParams {
     /// before the guard trips, 1 ..= 1000.
     pub trip_after: u32,
     /// The model of the drives that the readings are compared with.
-    #[serde(skip)]
     pub drive: DriveParams,
 }
 

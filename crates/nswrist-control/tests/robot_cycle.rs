@@ -72,12 +72,12 @@ fn a_guarded_sample_allocates_nothing() {
         for k in 0..2000 {
             let c = robot.step(k as f64 * ts, &readings).unwrap();
             held += usize::from(c.drive.fault);
+            let mut travel = c.rates * ts;
             // Limb 1 stuck from 1.0 s to 1.05 s.
-            let stuck = (1000..1050).contains(&k);
-            readings += c
-                .rates
-                .component_mul(&nalgebra::Vector2::new(f64::from(u8::from(!stuck)), 1.0))
-                * ts;
+            if (1000..1050).contains(&k) {
+                travel[0] = 0.0;
+            }
+            readings += travel;
         }
     });
     assert_eq!(counted.count_total, 0);
