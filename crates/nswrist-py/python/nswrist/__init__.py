@@ -131,7 +131,7 @@ class Run:
         )
 
 
-def _override_text(key: str, value: Any, name: str) -> str:
+def _override_text(value: Any, name: str) -> str:
     """A Python value as the text of a ``--set KEY=VALUE``; ``name`` is how the caller
     wrote the key, for the message."""
     if isinstance(value, bool):
@@ -141,9 +141,9 @@ def _override_text(key: str, value: Any, name: str) -> str:
     if isinstance(value, str):
         return value
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_override_text(key, v, name) for v in value) + "]"
+        return "[" + ", ".join(_override_text(v, name) for v in value) + "]"
     try:  # NumPy scalars and 0-d arrays
-        return _override_text(key, value.item(), name)
+        return _override_text(value.item(), name)
     except AttributeError:
         raise ValueError(
             f"{name}: a {type(value).__name__} is not a scenario value "
@@ -192,7 +192,7 @@ def simulate(
     given = [(str(k), v, f"overrides[{str(k)!r}]") for k, v in (overrides or {}).items()]
     given += [(k.replace("__", "."), v, k) for k, v in set_keys.items()]
     for key, value, name in given:
-        text = _override_text(key, value, name)
+        text = _override_text(value, name)
         pairs.append((key, text))
         origins.append((f"--set {key}={text}", f"{name}={value!r}"))
     if isinstance(scenario, Mapping):
