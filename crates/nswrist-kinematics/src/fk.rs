@@ -1100,18 +1100,20 @@ mod tests {
         }
     }
 
-    /// One Magnus step from `start` to `lengths` under `max_increment`.
+    /// One Magnus step under `max_increment` from (0.3, −0.2, 0.1) on the default wrist to
+    /// the lengths of that pose turned by `turn` (base frame, rad).
     fn first_step_within(
-        g: &Geometry,
-        start: Rotation3<f64>,
-        lengths: &Vector2<f64>,
+        turn: Vector3<f64>,
         max_increment: f64,
     ) -> Result<FkStep, KinematicsError> {
+        let g = Geometry::default();
+        let start = Euler::new(0.3, -0.2, 0.1).rotation();
+        let lengths = limb_lengths(&g, &(Rotation3::new(turn) * start));
         let options = EstimatorOptions {
             max_increment,
             ..EstimatorOptions::default()
         };
-        Estimator::new(g.clone(), start, FkMethod::Magnus, options)?.update(lengths)
+        Estimator::new(g, start, FkMethod::Magnus, options)?.update(&lengths)
     }
 
     /// `max_increment` bounds the accepted |φ| inclusively: a step of exactly the bound
@@ -1120,11 +1122,8 @@ mod tests {
     /// refused once converged.
     #[test]
     fn the_increment_bound_is_inclusive_and_checked_at_convergence() {
-        let g = Geometry::default();
-        let start = Euler::new(0.3, -0.2, 0.1).rotation();
-        let truth = Rotation3::new(Vector3::new(0.03, -0.02, 0.0)) * start;
-        let lengths = limb_lengths(&g, &truth);
-        let with_bound = |max_increment| first_step_within(&g, start, &lengths, max_increment);
+        let turn = Vector3::new(0.03, -0.02, 0.0);
+        let with_bound = |max_increment| first_step_within(turn, max_increment);
         let angle = with_bound(0.1).unwrap().increment.norm();
         assert!((angle - 0.03f64.hypot(0.02)).abs() < 1e-9);
         assert_eq!(with_bound(angle).unwrap().increment.norm(), angle);
@@ -1140,11 +1139,8 @@ mod tests {
     /// a run with a wide bound accepts.
     #[test]
     fn an_iterate_beyond_twice_the_bound_is_refused_before_converging() {
-        let g = Geometry::default();
-        let start = Euler::new(0.3, -0.2, 0.1).rotation();
-        let truth = Rotation3::new(Vector3::new(0.4, -0.3, 0.0)) * start;
-        let lengths = limb_lengths(&g, &truth);
-        let with_bound = |max_increment| first_step_within(&g, start, &lengths, max_increment);
+        let turn = Vector3::new(0.4, -0.3, 0.0);
+        let with_bound = |max_increment| first_step_within(turn, max_increment);
         let converged = with_bound(1.5).unwrap().increment.norm();
         let max = 0.1;
         match with_bound(max) {
@@ -1163,12 +1159,8 @@ mod tests {
     /// angle (a later iterate's, or the converged one, above the bound).
     #[test]
     fn an_iterate_of_exactly_twice_the_bound_goes_on() {
-        let g = Geometry::default();
-        let start = Euler::new(0.3, -0.2, 0.1).rotation();
-        let truth = Rotation3::new(Vector3::new(0.4, -0.3, 0.0)) * start;
-        let lengths = limb_lengths(&g, &truth);
-        let refused_at = |max_increment| match first_step_within(&g, start, &lengths, max_increment)
-        {
+        let turn = Vector3::new(0.4, -0.3, 0.0);
+        let refused_at = |max_increment| match first_step_within(turn, max_increment) {
             Err(KinematicsError::IncrementTooLarge { angle, .. }) => angle,
             other => panic!("{other:?}"),
         };
