@@ -1,11 +1,11 @@
 //! `faults`: the faults a real wrist meets, survived by the paper's law on the robot plant
 //! with the predictive estimator (`sensor.fk = "predictive"`) and the drive-fault guard
-//! ([`DRIVE_GUARD`], which must hold the drives in no run without a drive fault): bursts of 20 missing
-//! readings, one outlier of 1 mm in 1,000 readings, and a limb stuck for 50 ms. Under each,
-//! from random starts, the loop converges and the estimate error stays within a stated
-//! bound: from the filter's first correction on, [`FaultCase::bound`]; before it, while
-//! the filter dead-reckons on the start and the commands alone, the disturbance's bound
-//! times the time, plus [`ESTIMATE_ERROR`].
+//! ([`DRIVE_GUARD`], which must hold the drives in no run without a drive fault): bursts
+//! of 20 missing readings, one outlier of 1 mm in 1,000 readings, and a limb stuck for
+//! 50 ms. Under each, from random starts, the loop converges and the estimate error stays
+//! within a stated bound: from the filter's first correction on, [`FaultCase::bound`];
+//! before it, while the filter dead-reckons on the start and the commands alone, the
+//! disturbance's bound times the time, plus [`ESTIMATE_ERROR`].
 //!
 //! # Setup
 //! As `robot-loop`: a start drawn until the paper's law is feasible from it (eq. 24), a
