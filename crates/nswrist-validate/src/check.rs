@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use nswrist_geometry::Sig;
 
-use crate::stats::{Histogram, Merge};
+use crate::stats::{Histogram, Merge, Stat};
 use crate::trial::Stream;
 use crate::{Config, Progress, Section, ValidateError};
 
@@ -155,6 +155,23 @@ impl AtMost {
     /// ```
     pub fn admits(self, x: f64) -> bool {
         x <= self.0
+    }
+
+    /// Whether every value a statistic saw is within the limit: none was NaN or infinite,
+    /// and its largest is admitted.
+    ///
+    /// ```
+    /// use nswrist_validate::check::AtMost;
+    /// use nswrist_validate::stats::Stat;
+    /// let mut errors = Stat::default();
+    /// errors.push(2e-6);
+    /// errors.push(7e-6);
+    /// assert!(AtMost(1e-5).admits_all(&errors));
+    /// errors.push(f64::NAN);
+    /// assert!(!AtMost(1e-5).admits_all(&errors));
+    /// ```
+    pub fn admits_all(self, s: &Stat) -> bool {
+        s.non_finite == 0 && self.admits(s.max)
     }
 }
 

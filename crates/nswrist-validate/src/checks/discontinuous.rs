@@ -162,10 +162,8 @@ impl Check for Discontinuous {
         fig["beta_residual_histogram"] = json!(a.beta_histogram);
         Section {
             name: Self::NAME,
-            passed: d.ran() > 0
-                && d.converged == d.ran()
-                && a.beta_residual.non_finite == 0
-                && BETA_RESIDUAL.admits(a.beta_residual.max),
+            passed: d.all_converged()
+                && BETA_RESIDUAL.admits_all(&a.beta_residual),
             judged: true,
             trials: d.trials,
             figures: fig,

@@ -355,12 +355,10 @@ impl Check for Faults {
             figures[fault.name()] = fig;
             // The guard must not hold the drives where no drive failed.
             let false_alarm = *fault != FaultCase::Stuck && r.drive_fault_time.max > 0.0;
-            passed &= r.run.ran() > 0
+            passed &= r.run.all_converged()
                 && !false_alarm
-                && r.run.converged == r.run.ran()
                 && r.over_bound == 0
-                && r.estimate_error.non_finite == 0
-                && fault.bound().admits(r.estimate_error.max);
+                && fault.bound().admits_all(&r.estimate_error);
             ran += r.run.ran();
             crate::stats::Merge::merge(&mut first, &r.run.first_failure);
         }

@@ -84,6 +84,12 @@ impl RegulationAcc {
         self.trials - self.infeasible
     }
 
+    /// At least one run was attempted, and every attempted run converged: the part of a
+    /// regulation claim every section judges.
+    pub fn all_converged(&self) -> bool {
+        self.ran() > 0 && self.converged == self.ran()
+    }
+
     /// The figures every regulation section reports.
     pub fn figures(&self) -> Value {
         json!({

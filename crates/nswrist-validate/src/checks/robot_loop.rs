@@ -49,8 +49,8 @@ accumulator! {
 }
 
 impl Check for RobotLoop {
-    type Acc = RobotAcc;
     const NAME: &'static str = "robot-loop";
+    type Acc = RobotAcc;
 
     fn trials(&self, cfg: &Config) -> u64 {
         (cfg.samples / 20).max(4)
@@ -113,11 +113,9 @@ impl Check for RobotLoop {
         fig["outside_stroke"] = json!(a.outside_stroke);
         Section {
             name: Self::NAME,
-            passed: r.ran() > 0
-                && r.converged == r.ran()
+            passed: r.all_converged()
                 && a.outside_stroke == 0
-                && a.estimate_error.non_finite == 0
-                && FK_ESTIMATE_ERROR.admits(a.estimate_error.max),
+                && FK_ESTIMATE_ERROR.admits_all(&a.estimate_error),
             judged: true,
             trials: r.trials,
             figures: fig,

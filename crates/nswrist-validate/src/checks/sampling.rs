@@ -593,10 +593,8 @@ impl Check for Sampling {
             && IMPLICIT_VARIATION.admits(implicit_variation)
             && twist_orders.iter().all(|&o| TWIST_ORDER.admits(o))
             && a.twist_step.count > 0
-            && a.twist_step.non_finite == 0
-            && TWIST_STEP.admits(a.twist_step.max)
-            && a.twist_share.non_finite == 0
-            && TWIST_VARIATION_SHARE.admits(a.twist_share.max)
+            && TWIST_STEP.admits_all(&a.twist_step)
+            && TWIST_VARIATION_SHARE.admits_all(&a.twist_share)
             && TWIST_VARIATION_SHARE.admits(paper_share);
         let figures = json!({
             "random_trials": a.trials,

@@ -141,8 +141,7 @@ impl Check for SmcTheorem {
         fig["feasible_deviation_sigmas"] = serde_json::json!(sigmas);
         Section {
             name: Self::NAME,
-            passed: s.ran() > 0
-                && s.converged == s.ran()
+            passed: s.all_converged()
                 && s.left_workspace == 0
                 && map_ok
                 && a.feasibility_disagreements == 0
