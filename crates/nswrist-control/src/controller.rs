@@ -74,17 +74,11 @@ pub trait Controller {
     }
 
     /// The continuous-time law at (t, p) with its own states `w` (as many as
-    /// [`Controller::continuous_states`]): the inputs, and the rates of `w` written to
-    /// `w_rate`. Only called when `continuous_states` is `Some`. Default: a memoryless law,
+    /// [`Controller::continuous_states`]): the inputs, and the states' rates written into
+    /// `w`. Only called when `continuous_states` is `Some`. Default: a memoryless law,
     /// [`Controller::control_at`].
-    fn control_continuous(
-        &mut self,
-        t: f64,
-        p: &ChartPoint,
-        w: &[f64],
-        w_rate: &mut [f64],
-    ) -> Result<ChainInput, ControlError> {
-        let _ = (w, w_rate);
+    fn control_continuous(&mut self, t: f64, p: &ChartPoint, w: LawStates<'_>) -> ControlResult {
+        let _ = w;
         self.control_at(t, p)
     }
 
@@ -108,6 +102,92 @@ pub trait Controller {
 
 /// The most states a law integrates in continuous time ([`Controller::continuous_states`]).
 pub const MAX_CONTINUOUS_STATES: usize = 1;
+
+/// What [`Controller::control`] and its kin return: the inputs in chain form, or why the
+/// law refused.
+///
+/// ```
+/// use nswrist_control::{ControlResult, Controller, Discontinuous, DiscontinuousParams};
+/// use nswrist_geometry::Euler;
+/// let mut law = Discontinuous::new(Euler::ZERO, DiscontinuousParams::default(), 1e-3).unwrap();
+/// let u: ControlResult = law.control(0.0, &Euler::new(0.4, 0.2, 0.1));
+/// assert!(u.unwrap().u1 < 0.0); // α is driven back to 0
+/// ```
+pub type ControlResult = Result<ChainInput, ControlError>;
+
+/// A law's own continuous-time states and their rates, one rate a state: what
+/// [`Controller::control_continuous`] reads and writes. The two slices always have the
+/// same length (built from two of different lengths, the shorter one's).
+///
+/// ```
+/// use nswrist_control::LawStates;
+/// let w = [0.5]; // the integral of a tracking law's sliding variable, rad·s
+/// let mut rate = [0.0; 4];
+/// let mut states = LawStates::new(&w, &mut rate);
+/// assert_eq!(states.values(), &[0.5]);
+/// states.rates_mut()[0] = -0.25;
+/// assert_eq!(rate, [-0.25, 0.0, 0.0, 0.0]);
+/// ```
+#[derive(Debug)]
+pub struct LawStates<'a> {
+    values: &'a [f64],
+    rates: &'a mut [f64],
+}
+
+impl<'a> LawStates<'a> {
+    /// The states `values` with the slice their rates are written to, both cut to the
+    /// shorter length.
+    ///
+    /// ```
+    /// use nswrist_control::LawStates;
+    /// let mut rate = [0.0; 2];
+    /// assert_eq!(LawStates::new(&[1.0, 2.0, 3.0], &mut rate).values(), &[1.0, 2.0]);
+    /// ```
+    pub fn new(values: &'a [f64], rates: &'a mut [f64]) -> Self {
+        let n = values.len().min(rates.len());
+        Self {
+            values: &values[..n],
+            rates: &mut rates[..n],
+        }
+    }
+
+    /// No states: the form of a law without any.
+    ///
+    /// ```
+    /// use nswrist_control::LawStates;
+    /// assert!(LawStates::none().values().is_empty());
+    /// ```
+    pub fn none() -> Self {
+        Self {
+            values: &[],
+            rates: &mut [],
+        }
+    }
+
+    /// The states, in the law's order.
+    ///
+    /// ```
+    /// use nswrist_control::LawStates;
+    /// let mut rate = [0.0];
+    /// assert_eq!(LawStates::new(&[0.1], &mut rate).values().first(), Some(&0.1));
+    /// ```
+    pub fn values(&self) -> &[f64] {
+        self.values
+    }
+
+    /// The states' rates, for the law to write (one a state, in the same order).
+    ///
+    /// ```
+    /// use nswrist_control::LawStates;
+    /// let mut rate = [0.0];
+    /// let mut w = LawStates::new(&[0.1], &mut rate);
+    /// w.rates_mut()[0] = 3.0;
+    /// assert_eq!(rate, [3.0]);
+    /// ```
+    pub fn rates_mut(&mut self) -> &mut [f64] {
+        self.rates
+    }
+}
 
 /// What a controller reports after each sample.
 ///

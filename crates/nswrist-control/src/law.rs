@@ -9,10 +9,10 @@ use nswrist_geometry::Euler;
 use nswrist_model::{ChainInput, ChainReference, ChainState, ChartPoint};
 
 use crate::{
-    BoundaryLayerParams, BoundaryLayerSmc, ControlError, Controller, ControllerStatus,
-    Discontinuous, DiscontinuousParams, HierarchicalSmc, ImplicitSmc, MultiPassParams,
-    MultiPassSmc, SmcParams, SuperTwistingParams, SuperTwistingSmc, Tracking, TrackingParams,
-    names,
+    BoundaryLayerParams, BoundaryLayerSmc, ControlError, ControlResult, Controller,
+    ControllerStatus, Discontinuous, DiscontinuousParams, HierarchicalSmc, ImplicitSmc, LawStates,
+    MultiPassParams, MultiPassSmc, SmcParams, SuperTwistingParams, SuperTwistingSmc, Tracking,
+    TrackingParams, names,
 };
 
 /// The workspace bound |α|, |β| ≤ c used when the law has no `c` of its own, rad.
@@ -239,14 +239,8 @@ macro_rules! laws {
                 match self { $( Self::$variant(c) => c.continuous_states(), )* }
             }
 
-            fn control_continuous(
-                &mut self,
-                t: f64,
-                p: &ChartPoint,
-                w: &[f64],
-                w_rate: &mut [f64],
-            ) -> Result<ChainInput, ControlError> {
-                match self { $( Self::$variant(c) => c.control_continuous(t, p, w, w_rate), )* }
+            fn control_continuous(&mut self, t: f64, p: &ChartPoint, w: LawStates<'_>) -> ControlResult {
+                match self { $( Self::$variant(c) => c.control_continuous(t, p, w), )* }
             }
 
             fn is_started(&self) -> bool {

@@ -183,7 +183,9 @@ mod tracking;
 mod z2star;
 
 pub use actuators::{Actuators, Saturation};
-pub use controller::{Controller, ControllerStatus, MAX_CONTINUOUS_STATES};
+pub use controller::{
+    ControlResult, Controller, ControllerStatus, LawStates, MAX_CONTINUOUS_STATES,
+};
 pub use cycle::{CycleError, LimbCommand, PoseEstimator, RobotCycle};
 pub use discontinuous::{Discontinuous, DiscontinuousParams, E1_FLOOR};
 pub use drive::{DriveParams, LimbDrive, LimbMotion, MAX_DELAY};

@@ -8,7 +8,7 @@ use num_traits::Float as _;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, sampled};
-use crate::{ControlError, Controller, ControllerStatus};
+use crate::{ControlError, ControlResult, Controller, ControllerStatus, LawStates};
 
 /// Parameters of [`Tracking`], as in a scenario's `[controller]` table with
 /// `kind = "tracking"` (keys `k1`, `k2`, `k3`, `ki`, `integral_limit`).
@@ -325,18 +325,17 @@ impl<R: ChainReference> Controller for Tracking<R> {
         &mut self,
         t: f64,
         p: &ChartPoint,
-        w: &[f64],
-        w_rate: &mut [f64],
-    ) -> Result<ChainInput, ControlError> {
+        mut w: LawStates<'_>,
+    ) -> ControlResult {
         self.start_once(t, p.euler())?;
         let feed = self.reference.at(t - self.t0).u;
         let (ki, limit) = (self.p.ki, self.p.integral_limit);
-        let integral = match w.first() {
+        let integral = match w.values().first() {
             Some(&w0) if ki > 0.0 => w0.clamp(-limit / ki, limit / ki),
             _ => 0.0,
         };
         let (u, s) = self.law(t, &p.chain_state(), feed, integral);
-        if let Some(rate) = w_rate.first_mut() {
+        if let Some(rate) = w.rates_mut().first_mut() {
             let bound = if ki > 0.0 { limit / ki } else { 0.0 };
             let held =
                 ki <= 0.0 || (integral >= bound && s > 0.0) || (integral <= -bound && s < 0.0);

@@ -22,7 +22,7 @@
 //! the same steps, so they report the same bits.
 
 use nalgebra::Vector5;
-use nswrist_control::{ControlError, Controller};
+use nswrist_control::{ControlError, Controller, LawStates};
 use nswrist_geometry::{Euler, Sig};
 use nswrist_model::{ChainInput, ChartPoint, Dop853, EulerInput, OdeFailure, golden_section};
 
@@ -53,7 +53,11 @@ fn closed_loop_rate(
         .map_err(|e| ControlError::from(e).to_string())?;
     let mut w_rate = [0.0; LAW_STATES];
     let u = controller
-        .control_continuous(t, &point, &x.as_slice()[4..4 + n], &mut w_rate[..n])
+        .control_continuous(
+            t,
+            &point,
+            LawStates::new(&x.as_slice()[4..4 + n], &mut w_rate),
+        )
         .map_err(|e| e.to_string())?;
     let v = u.to_euler_input_at(&point);
     Ok(State::new(
@@ -463,7 +467,7 @@ impl Continuous {
             let n = law_states(law).min(w.len());
             let mut rate = [0.0; LAW_STATES];
             let u = law
-                .control_continuous(t, &p, &w[..n], &mut rate[..n])
+                .control_continuous(t, &p, LawStates::new(&w[..n], &mut rate))
                 .ok()?;
             Some((u, u.to_euler_input_at(&p)))
         });

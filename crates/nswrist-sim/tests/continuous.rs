@@ -246,7 +246,9 @@ fn tracking_matches_an_independent_fine_integration() {
         let p = nswrist_model::ChartPoint::new(&nswrist_geometry::Euler::new(x[0], x[1], x[2]))
             .unwrap();
         let mut w_rate = [0.0];
-        let u = law.control_continuous(t, &p, &x[3..], &mut w_rate).unwrap();
+        let u = law
+            .control_continuous(t, &p, nswrist_control::LawStates::new(&x[3..], &mut w_rate))
+            .unwrap();
         let v = u.to_euler_input_at(&p);
         [v.v1, v.v2 + 0.2 * t.sin(), p.sin_beta() * v.v1, w_rate[0]]
     };
