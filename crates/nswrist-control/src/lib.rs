@@ -195,7 +195,8 @@ pub use implicit::ImplicitSmc;
 pub use law::{ControllerSpec, DEFAULT_WORKSPACE_BOUND, Law};
 pub use multipass::{MultiPassParams, MultiPassSmc};
 pub use predictive::{
-    Covariance, EstimatorStatus, Predictive, PredictiveParams, REPLAYED, START_STD, length_jacobian,
+    Covariance, EstimatorStatus, Predictive, PredictiveParams, PredictiveTable, REPLAYED,
+    START_STD, length_jacobian,
 };
 pub use rate::RateCommand;
 pub use smc::{

@@ -155,6 +155,113 @@ impl Default for PredictiveParams {
     }
 }
 
+/// A predictive estimator's table as a file gives it (the `[estimator]` table of a
+/// scenario): each field of [`PredictiveParams`] the table names, the others absent.
+/// [`PredictiveTable::over`] fills the absent ones from a complete set, such as the
+/// defaults or the plant's own devices.
+///
+/// ```
+/// use nswrist_control::{PredictiveParams, PredictiveTable};
+/// // A table that tightens the gate and models readings two samples late.
+/// let table = PredictiveTable { gate: Some(9.2), sensor_delay: Some(2), ..PredictiveTable::default() };
+/// let p = table.over(&PredictiveParams::default());
+/// assert_eq!((p.gate, p.sensor_delay, p.rate_std), (9.2, 2, 1e-3));
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PredictiveTable {
+    /// σ_d of a reading, m ([`PredictiveParams::length_std`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length_std: Option<f64>,
+    /// σ_ω, rad/s ([`PredictiveParams::rate_std`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate_std: Option<f64>,
+    /// The bias's standard deviation at the start, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bias_std: Option<f64>,
+    /// σ_ḃ, rad/s².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bias_rate: Option<f64>,
+    /// The χ² gate (2 degrees of freedom).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gate: Option<f64>,
+    /// Refusals in a row before re-acquiring.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_rejections: Option<u32>,
+    /// The predicted standard deviation at which the estimate is lost, rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lost_bound: Option<f64>,
+    /// The readings' delay the filter assumes, samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_delay: Option<usize>,
+    /// The drives' lag the filter assumes, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_lag: Option<f64>,
+    /// The drives' delay the filter assumes, samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_delay: Option<usize>,
+    /// The drives' rate limit the filter assumes, m/s².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_rate_limit: Option<f64>,
+}
+
+impl PredictiveTable {
+    /// The parameters this table gives, with `base`'s value for every field it leaves
+    /// out. Not validated ([`PredictiveParams::validate`] is).
+    ///
+    /// ```
+    /// use nswrist_control::{PredictiveParams, PredictiveTable};
+    /// let base = PredictiveParams { actuator_lag: 5e-3, ..PredictiveParams::default() };
+    /// // An empty table is the base itself; a given value wins over the base's.
+    /// assert_eq!(PredictiveTable::default().over(&base), base);
+    /// let table = PredictiveTable { actuator_lag: Some(0.0), ..PredictiveTable::default() };
+    /// assert_eq!(table.over(&base).actuator_lag, 0.0);
+    /// ```
+    pub fn over(&self, base: &PredictiveParams) -> PredictiveParams {
+        PredictiveParams {
+            length_std: self.length_std.unwrap_or(base.length_std),
+            rate_std: self.rate_std.unwrap_or(base.rate_std),
+            bias_std: self.bias_std.unwrap_or(base.bias_std),
+            bias_rate: self.bias_rate.unwrap_or(base.bias_rate),
+            gate: self.gate.unwrap_or(base.gate),
+            max_rejections: self.max_rejections.unwrap_or(base.max_rejections),
+            lost_bound: self.lost_bound.unwrap_or(base.lost_bound),
+            sensor_delay: self.sensor_delay.unwrap_or(base.sensor_delay),
+            actuator_lag: self.actuator_lag.unwrap_or(base.actuator_lag),
+            actuator_delay: self.actuator_delay.unwrap_or(base.actuator_delay),
+            actuator_rate_limit: self.actuator_rate_limit.unwrap_or(base.actuator_rate_limit),
+        }
+    }
+}
+
+impl From<PredictiveParams> for PredictiveTable {
+    /// The table that gives every field, as `p` has it.
+    ///
+    /// ```
+    /// use nswrist_control::{PredictiveParams, PredictiveTable};
+    /// let p = PredictiveParams { sensor_delay: 3, ..PredictiveParams::default() };
+    /// let table = PredictiveTable::from(p);
+    /// assert_eq!((table.sensor_delay, table.gate), (Some(3), Some(13.8)));
+    /// // Over any base it gives `p` back.
+    /// assert_eq!(table.over(&PredictiveParams { gate: 1.0, ..p }), p);
+    /// ```
+    fn from(p: PredictiveParams) -> Self {
+        Self {
+            length_std: Some(p.length_std),
+            rate_std: Some(p.rate_std),
+            bias_std: Some(p.bias_std),
+            bias_rate: Some(p.bias_rate),
+            gate: Some(p.gate),
+            max_rejections: Some(p.max_rejections),
+            lost_bound: Some(p.lost_bound),
+            sensor_delay: Some(p.sensor_delay),
+            actuator_lag: Some(p.actuator_lag),
+            actuator_delay: Some(p.actuator_delay),
+            actuator_rate_limit: Some(p.actuator_rate_limit),
+        }
+    }
+}
+
 impl PredictiveParams {
     /// The model of the drives.
     ///

@@ -180,8 +180,30 @@ pub fn parameters(scenario_text: &str) -> Result<Vec<Parameter>, FmuError> {
     let scenario =
         Scenario::from_toml_str(scenario_text, "fmu", &[]).map_err(FmuError::Scenario)?;
     let resolved = scenario.to_toml_string().map_err(FmuError::Scenario)?;
-    let table: toml::Table = toml::from_str(&resolved)
+    let mut table: toml::Table = toml::from_str(&resolved)
         .map_err(|e| FmuError::Unsupported(format!("resolved scenario: {e}")))?;
+    if scenario.sensor.fk == nswrist_sim::EstimatorKind::Predictive {
+        // The filter's own parameters at their defaults where not given; its model of the
+        // devices only where given, else it follows the plant's parameters.
+        let own = nswrist_sim::EstimatorSpec {
+            length_std: None,
+            sensor_delay: None,
+            actuator_lag: None,
+            actuator_delay: None,
+            actuator_rate_limit: None,
+            ..nswrist_control::PredictiveParams::default().into()
+        };
+        let defaults = toml::Table::try_from(own)
+            .map_err(|e| FmuError::Unsupported(format!("estimator defaults: {e}")))?;
+        if let toml::Value::Table(given) = table
+            .entry("estimator")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+        {
+            for (key, value) in defaults {
+                given.entry(key).or_insert(value);
+            }
+        }
+    }
     let mut out = Vec::new();
     let mut numbers = |table_name: &str, only: Option<&[&str]>| {
         if let Some(toml::Value::Table(t)) = table.get(table_name) {

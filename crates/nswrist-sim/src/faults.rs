@@ -64,143 +64,86 @@ pub struct FaultSpec {
 }
 
 /// The predictive estimator's parameters as a scenario gives them (`[estimator]`, read
-/// with `sensor.fk = "predictive"`): the fields of
-/// [`PredictiveParams`], where the model of the plant's devices defaults to the plant's
-/// own (`sensor_delay`, `actuator_*`) and `length_std` to the sensor's noise.
+/// with `sensor.fk = "predictive"`): every field of [`PredictiveParams`] is optional.
+/// [`resolve_estimator`] takes the absent device model (`length_std`, `sensor_delay`,
+/// `actuator_*`) from the plant's own devices, and [`estimator_params`] the rest from
+/// the filter's defaults.
 ///
 /// ```
 /// use nswrist_sim::EstimatorSpec;
-/// // The defaults are the filter's, with the device model left to the plant.
+/// // An empty table: the filter's defaults, with the device model left to the plant.
 /// let spec = EstimatorSpec::default();
-/// let p = nswrist_control::PredictiveParams::default();
-/// assert_eq!((spec.gate, spec.max_rejections), (p.gate, p.max_rejections));
-/// assert_eq!((spec.length_std, spec.sensor_delay, spec.actuator_lag), (None, None, None));
+/// assert_eq!((spec.gate, spec.length_std, spec.sensor_delay), (None, None, None));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EstimatorSpec {
-    /// σ_d of a reading, m; absent: √(noise_std² + quantization²/12), at least
-    /// [`LENGTH_STD_FLOOR`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub length_std: Option<f64>,
-    /// σ_ω, rad/s.
-    pub rate_std: f64,
-    /// The bias's standard deviation at the start, rad/s.
-    pub bias_std: f64,
-    /// σ_ḃ, rad/s².
-    pub bias_rate: f64,
-    /// The χ² gate (2 degrees of freedom).
-    pub gate: f64,
-    /// Refusals in a row before re-acquiring.
-    pub max_rejections: u32,
-    /// The predicted standard deviation at which the estimate is lost, rad.
-    pub lost_bound: f64,
-    /// The readings' delay the filter assumes, samples; absent: `sensor.delay`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sensor_delay: Option<usize>,
-    /// The drives' lag the filter assumes, s; absent: `actuator.lag`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub actuator_lag: Option<f64>,
-    /// The drives' delay the filter assumes, samples; absent: `actuator.delay`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub actuator_delay: Option<usize>,
-    /// The drives' rate limit the filter assumes, m/s²; absent: `actuator.rate_limit`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub actuator_rate_limit: Option<f64>,
-}
+pub type EstimatorSpec = nswrist_control::PredictiveTable;
 
 /// The least `length_std` the filter is given when it takes it from the sensor, m: the
 /// readings of a noiseless sensor are still rounded to about 1e-16 m, and the filter's
 /// prediction is a few 1e-15 m from the plant's RK4.
 pub const LENGTH_STD_FLOOR: f64 = 1e-9;
 
-impl Default for EstimatorSpec {
-    fn default() -> Self {
-        let p = PredictiveParams::default();
-        Self {
-            length_std: None,
-            rate_std: p.rate_std,
-            bias_std: p.bias_std,
-            bias_rate: p.bias_rate,
-            gate: p.gate,
-            max_rejections: p.max_rejections,
-            lost_bound: p.lost_bound,
-            sensor_delay: None,
-            actuator_lag: None,
-            actuator_delay: None,
-            actuator_rate_limit: None,
-        }
-    }
+/// `spec` with every absent value of the device model taken from the sensor and the
+/// actuators, and every other absent value from the filter's defaults: the table a run
+/// reports in its resolved scenario, with every field given.
+///
+/// ```
+/// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec, resolve_estimator};
+/// // 1 µm quantisation and 1e-7 m noise: σ_d = √(σ² + q²/12) = 2.9e-7 m; a 2-sample
+/// // sensor delay and a 5 ms drive lag come from the plant.
+/// let sensor = SensorSpec { quantization: 1e-6, noise_std: 1e-7, delay: 2, ..SensorSpec::default() };
+/// let actuator = ActuatorSpec { lag: 5e-3, ..ActuatorSpec::default() };
+/// let r = resolve_estimator(&EstimatorSpec::default(), &sensor, &actuator);
+/// let sigma = (1e-14f64 + 1e-12 / 12.0).sqrt();
+/// assert_eq!((r.length_std, r.sensor_delay, r.actuator_lag), (Some(sigma), Some(2), Some(5e-3)));
+/// assert_eq!(r.gate, Some(nswrist_control::PredictiveParams::default().gate));
+/// // A value the table gives is kept.
+/// let given = EstimatorSpec { sensor_delay: Some(0), ..EstimatorSpec::default() };
+/// assert_eq!(resolve_estimator(&given, &sensor, &actuator).sensor_delay, Some(0));
+/// ```
+pub fn resolve_estimator(
+    spec: &EstimatorSpec,
+    sensor: &SensorSpec,
+    actuator: &ActuatorSpec,
+) -> EstimatorSpec {
+    let from_sensor = (sensor.noise_std * sensor.noise_std
+        + sensor.quantization * sensor.quantization / 12.0)
+        .sqrt()
+        .max(LENGTH_STD_FLOOR);
+    let plant = PredictiveParams {
+        length_std: from_sensor,
+        sensor_delay: sensor.delay,
+        actuator_lag: actuator.lag,
+        actuator_delay: actuator.delay,
+        actuator_rate_limit: actuator.rate_limit,
+        ..PredictiveParams::default()
+    };
+    EstimatorSpec::from(spec.over(&plant))
 }
 
-impl EstimatorSpec {
-    /// This table with every absent value taken from the sensor and the actuators.
-    ///
-    /// ```
-    /// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec};
-    /// // 1 µm quantisation and 1e-7 m noise: σ_d = √(σ² + q²/12) = 2.9e-7 m; a 2-sample
-    /// // sensor delay and a 5 ms drive lag come from the plant.
-    /// let sensor = SensorSpec { quantization: 1e-6, noise_std: 1e-7, delay: 2, ..SensorSpec::default() };
-    /// let actuator = ActuatorSpec { lag: 5e-3, ..ActuatorSpec::default() };
-    /// let r = EstimatorSpec::default().resolved(&sensor, &actuator);
-    /// let sigma = (1e-14f64 + 1e-12 / 12.0).sqrt();
-    /// assert_eq!((r.length_std, r.sensor_delay, r.actuator_lag), (Some(sigma), Some(2), Some(5e-3)));
-    /// // A value the table gives is kept.
-    /// let given = EstimatorSpec { sensor_delay: Some(0), ..EstimatorSpec::default() };
-    /// assert_eq!(given.resolved(&sensor, &actuator).sensor_delay, Some(0));
-    /// ```
-    pub fn resolved(&self, sensor: &SensorSpec, actuator: &ActuatorSpec) -> Self {
-        let from_sensor = (sensor.noise_std * sensor.noise_std
-            + sensor.quantization * sensor.quantization / 12.0)
-            .sqrt()
-            .max(LENGTH_STD_FLOOR);
-        Self {
-            length_std: Some(self.length_std.unwrap_or(from_sensor)),
-            sensor_delay: Some(self.sensor_delay.unwrap_or(sensor.delay)),
-            actuator_lag: Some(self.actuator_lag.unwrap_or(actuator.lag)),
-            actuator_delay: Some(self.actuator_delay.unwrap_or(actuator.delay)),
-            actuator_rate_limit: Some(self.actuator_rate_limit.unwrap_or(actuator.rate_limit)),
-            ..*self
-        }
-    }
-
-    /// The filter's parameters (absent values from the sensor and actuators), checked.
-    ///
-    /// # Errors
-    /// [`SimError::InvalidParameter`] naming `estimator.<field>`.
-    ///
-    /// ```
-    /// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec};
-    /// let (sensor, actuator) = (SensorSpec::default(), ActuatorSpec::default());
-    /// let p = EstimatorSpec::default().params(&sensor, &actuator).unwrap();
-    /// // A noiseless sensor still gives the filter σ_d = LENGTH_STD_FLOOR.
-    /// assert_eq!(p.length_std, nswrist_sim::LENGTH_STD_FLOOR);
-    /// let bad = EstimatorSpec { gate: -1.0, ..EstimatorSpec::default() };
-    /// let e = bad.params(&sensor, &actuator).unwrap_err().to_string();
-    /// assert!(e.contains("estimator.gate"), "{e}");
-    /// ```
-    pub fn params(
-        &self,
-        sensor: &SensorSpec,
-        actuator: &ActuatorSpec,
-    ) -> Result<PredictiveParams, SimError> {
-        let r = self.resolved(sensor, actuator);
-        let p = PredictiveParams {
-            length_std: r.length_std.unwrap_or_default(),
-            rate_std: r.rate_std,
-            bias_std: r.bias_std,
-            bias_rate: r.bias_rate,
-            gate: r.gate,
-            max_rejections: r.max_rejections,
-            lost_bound: r.lost_bound,
-            sensor_delay: r.sensor_delay.unwrap_or_default(),
-            actuator_lag: r.actuator_lag.unwrap_or_default(),
-            actuator_delay: r.actuator_delay.unwrap_or_default(),
-            actuator_rate_limit: r.actuator_rate_limit.unwrap_or_default(),
-        };
-        p.validate().map_err(|e| named("estimator", e))?;
-        Ok(p)
-    }
+/// The filter's parameters of `spec` (absent values from the sensor, the actuators and
+/// the filter's defaults, as [`resolve_estimator`]), checked.
+///
+/// # Errors
+/// [`SimError::InvalidParameter`] naming `estimator.<field>`.
+///
+/// ```
+/// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec, estimator_params};
+/// let (sensor, actuator) = (SensorSpec::default(), ActuatorSpec::default());
+/// let p = estimator_params(&EstimatorSpec::default(), &sensor, &actuator).unwrap();
+/// // A noiseless sensor still gives the filter σ_d = LENGTH_STD_FLOOR.
+/// assert_eq!(p.length_std, nswrist_sim::LENGTH_STD_FLOOR);
+/// let bad = EstimatorSpec { gate: Some(-1.0), ..EstimatorSpec::default() };
+/// let e = estimator_params(&bad, &sensor, &actuator).unwrap_err().to_string();
+/// assert!(e.contains("estimator.gate"), "{e}");
+/// ```
+pub fn estimator_params(
+    spec: &EstimatorSpec,
+    sensor: &SensorSpec,
+    actuator: &ActuatorSpec,
+) -> Result<PredictiveParams, SimError> {
+    let p = resolve_estimator(spec, sensor, actuator).over(&PredictiveParams::default());
+    p.validate().map_err(|e| named("estimator", e))?;
+    Ok(p)
 }
 
 /// A control-layer refusal of a parameter as the scenario key `table.parameter`.
@@ -707,19 +650,17 @@ mod tests {
             let e = PlantFaults::new(&s, &a, &f, 1e-3).unwrap_err();
             assert_eq!(e.key().as_deref(), Some(key), "{e}");
         }
-        let e = EstimatorSpec {
-            gate: 0.0,
+        let gate = EstimatorSpec {
+            gate: Some(0.0),
             ..EstimatorSpec::default()
-        }
-        .params(&s, &a)
-        .unwrap_err();
+        };
+        let e = estimator_params(&gate, &s, &a).unwrap_err();
         assert_eq!(e.key().as_deref(), Some("estimator.gate"));
-        let e = EstimatorSpec {
+        let delay = EstimatorSpec {
             actuator_delay: Some(99),
             ..EstimatorSpec::default()
-        }
-        .params(&s, &a)
-        .unwrap_err();
+        };
+        let e = estimator_params(&delay, &s, &a).unwrap_err();
         assert_eq!(e.key().as_deref(), Some("estimator.actuator_delay"));
         // Absent values come from the plant.
         let noisy = SensorSpec {
@@ -728,12 +669,11 @@ mod tests {
             delay: 2,
             ..s
         };
-        let p = EstimatorSpec::default().params(&noisy, &a).unwrap();
+        let p = estimator_params(&EstimatorSpec::default(), &noisy, &a).unwrap();
         assert!((p.length_std - (9e-12f64 + 1.2e-5f64.powi(2) / 12.0).sqrt()).abs() < 1e-18);
         assert_eq!(p.sensor_delay, 2);
         assert_eq!(
-            EstimatorSpec::default()
-                .params(&SensorSpec::default(), &a)
+            estimator_params(&EstimatorSpec::default(), &SensorSpec::default(), &a)
                 .unwrap()
                 .length_std,
             LENGTH_STD_FLOOR

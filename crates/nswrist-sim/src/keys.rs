@@ -702,9 +702,8 @@ mod tests {
                 .geometry
                 .map(|g| g.with_length_offsets([1e-3, -1e-3]).unwrap());
             resolved.true_geometry = resolved.geometry.clone();
-            resolved.estimator = resolved
-                .estimator
-                .resolved(&resolved.sensor, &resolved.actuator);
+            resolved.estimator =
+                crate::resolve_estimator(&resolved.estimator, &resolved.sensor, &resolved.actuator);
             let value: toml::Value = toml::Value::try_from(&resolved).unwrap();
             leaves("", &value, &mut out);
         };

@@ -121,7 +121,9 @@ pub use build::plans_made_on_this_thread;
 pub use devices::{ActuatorSpec, EstimatorKind, Sensor, SensorSpec};
 pub use disturbance::{Disturbance, DisturbanceSpec, RANDOM_COMPONENTS};
 pub use error::{SimError, one_line};
-pub use faults::{EstimatorSpec, FaultSpec, LENGTH_STD_FLOOR, MAX_BURST};
+pub use faults::{
+    EstimatorSpec, FaultSpec, LENGTH_STD_FLOOR, MAX_BURST, estimator_params, resolve_estimator,
+};
 pub use geometry_file::{geometry_from_toml_str, geometry_to_toml_string};
 pub use keys::{KEYS, KeyDoc};
 pub use metrics::{EstimationMetrics, Metrics, StageEntry, SteadyFigures};

@@ -247,7 +247,7 @@ impl Scenario {
         let sensor = Sensor::new(&s.sensor)?;
         let actuators = s.actuator.actuators()?;
         let faults = PlantFaults::new(&s.sensor, &s.actuator, &s.fault, s.sample_time)?;
-        let predictive = s.estimator.params(&s.sensor, &s.actuator)?;
+        let predictive = crate::estimator_params(&s.estimator, &s.sensor, &s.actuator)?;
         let filtered = s.sensor.fk == EstimatorKind::Predictive;
         let mut controller = build_controller(s)?;
         controller.start(0.0, &initial)?;
@@ -335,7 +335,7 @@ impl Scenario {
         scenario.geometry = Some(geometry);
         scenario.integrator = Some(integrator);
         if filtered {
-            scenario.estimator = s.estimator.resolved(&s.sensor, &s.actuator);
+            scenario.estimator = crate::resolve_estimator(&s.estimator, &s.sensor, &s.actuator);
         }
         Ok(ValidScenario {
             scenario,

@@ -225,8 +225,8 @@ pub fn fault_trial(
         // The filter's process noise covers the disturbance drawn (its bound and rate).
         let (bound, rate) = bounds_of(&s.disturbance);
         let defaults = nswrist_control::PredictiveParams::default();
-        s.estimator.bias_std = bound.max(defaults.bias_std);
-        s.estimator.bias_rate = rate.max(defaults.bias_rate);
+        s.estimator.bias_std = Some(bound.max(defaults.bias_std));
+        s.estimator.bias_rate = Some(rate.max(defaults.bias_rate));
     }
     s.actuator.guard = guard;
     match fault {
