@@ -539,22 +539,25 @@ pub fn archive(scenario_text: &str, library: &[u8]) -> Result<Vec<u8>, FmuError>
 
 // ---- The C side of FMI 2.0 ----------------------------------------------------------
 
-/// `fmi2Status`.
+/// `fmi2Status`, whose values are the standard's in its order: fmi2OK = 0 up to
+/// fmi2Pending = 5 (the implicit discriminants; a test checks each).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Fmi2Status {
-    /// fmi2OK
-    Ok = 0,
-    /// fmi2Warning
-    Warning = 1,
-    /// fmi2Discard
-    Discard = 2,
-    /// fmi2Error
-    Error = 3,
-    /// fmi2Fatal
-    Fatal = 4,
-    /// fmi2Pending
-    Pending = 5,
+    /// fmi2OK: done.
+    Ok,
+    /// fmi2Warning; never returned here.
+    Warning,
+    /// fmi2Discard: the run had stopped (its stop reason reached, or the step past its
+    /// last sample), so the step was not taken; the outputs stay those of the last sample.
+    Discard,
+    /// fmi2Error: a null instance, a call in the wrong state, or a value or scenario
+    /// refused; the message goes to the logger. The instance may be reset.
+    Error,
+    /// fmi2Fatal: a panic was caught at the boundary; the instance must be freed.
+    Fatal,
+    /// fmi2Pending; never returned here (no asynchronous step).
+    Pending,
 }
 
 type Fmi2Logger = unsafe extern "C" fn(
@@ -912,182 +915,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
     let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
 }
 
-/// `fmi2SetDebugLogging`.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
-    c: *mut c_void,
-    logging_on: c_int,
-    _n_categories: usize,
-    _categories: *const *const c_char,
-) -> Fmi2Status {
-    with_instance(c, |i| {
-        i.logging = logging_on != 0;
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2SetupExperiment`: the start time must be 0 (the scenario's clock).
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetupExperiment(
-    c: *mut c_void,
-    _tolerance_defined: c_int,
-    _tolerance: f64,
-    start_time: f64,
-    _stop_time_defined: c_int,
-    _stop_time: f64,
-) -> Fmi2Status {
-    with_instance(c, |i| {
-        if start_time != 0.0 {
-            return i.fail(&format!(
-                "start time {start_time} s: the scenario's clock starts at 0"
-            ));
-        }
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2EnterInitializationMode`.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Fmi2Status {
-    with_instance(c, |i| {
-        if i.phase != Phase::Instantiated {
-            return i.fail("fmi2EnterInitializationMode: not in the instantiated state");
-        }
-        i.phase = Phase::Initializing;
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2ExitInitializationMode`: builds the simulation and takes the sample at t = 0.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Fmi2Status {
-    with_instance(c, |i| {
-        if i.phase != Phase::Initializing {
-            return i.fail("fmi2ExitInitializationMode: not in initialization mode");
-        }
-        let sim = i
-            .scenario()
-            .and_then(|s| Simulation::new(&s, Record::Summary).map(|sim| (s.sample_time, sim)));
-        match sim {
-            Ok((ts, sim)) => {
-                i.ts = ts;
-                i.sim = Some(sim);
-                i.phase = Phase::Running;
-                i.sample()
-            }
-            Err(e) => i.fail(&format!("the scenario with these parameters: {e}")),
-        }
-    })
-}
-
-/// `fmi2Terminate`.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Fmi2Status {
-    with_instance(c, |i| {
-        i.phase = Phase::Terminated;
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2Reset`: back to the instantiated state with the start values.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Fmi2Status {
-    with_instance(c, |i| {
-        i.values = i.params.iter().map(|p| p.start).collect();
-        i.sim = None;
-        i.phase = Phase::Instantiated;
-        i.outputs = [0.0; 8];
-        i.integers = [0; 3];
-        i.booleans = [false; 4];
-        i.time = 0.0;
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2GetReal`: the outputs and the Real parameters.
-///
-/// # Safety
-/// FMI contract: `vr` holds `nvr` references, `value` room for `nvr` values.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: *mut c_void,
-    vr: *const c_uint,
-    nvr: usize,
-    value: *mut f64,
-) -> Fmi2Status {
-    // SAFETY: FMI contract.
-    unsafe {
-        get_values(c, vr, nvr, value, "fmi2GetReal", "Real", |i, r| {
-            i.outputs
-                .get(r)
-                .copied()
-                .or_else(|| i.parameter(r, false).map(|p| i.values[p]))
-        })
-    }
-}
-
-/// `fmi2SetReal`: parameters only, before `fmi2ExitInitializationMode`.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: *mut c_void,
-    vr: *const c_uint,
-    nvr: usize,
-    value: *const f64,
-) -> Fmi2Status {
-    // SAFETY: FMI contract.
-    unsafe {
-        set_parameters(c, vr, nvr, value, "fmi2SetReal", false, |v| {
-            v.is_finite().then_some(v)
-        })
-    }
-}
-
-/// `fmi2GetInteger`: the stage, the samples without a correction, the Integer
-/// parameters.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: *mut c_void,
-    vr: *const c_uint,
-    nvr: usize,
-    value: *mut c_int,
-) -> Fmi2Status {
-    // SAFETY: FMI contract.
-    unsafe {
-        get_values(c, vr, nvr, value, "fmi2GetInteger", "Integer", |i, r| {
-            // A parameter is written by fmi2SetInteger or from the scenario's integer:
-            // whole.
-            i.integers
-                .get(r)
-                .copied()
-                .or_else(|| i.parameter(r, true).map(|p| i.values[p] as c_int))
-        })
-    }
-}
-
 /// Read `nvr` values of one FMI type into `value`: `get(instance, r)` is reference r's
 /// value, or none when the FMU has no `kind` variable r.
 ///
@@ -1158,6 +985,152 @@ unsafe fn set_parameters<T: Copy + core::fmt::Display>(
 }
 
 /// Refuse a get or set of a type this FMU has no variables of.
+/// The FMI life cycle of an instance: each step checks the state it is called in, and a
+/// refusal's message is logged by [`entry`] with the name of the call.
+impl Instance {
+    /// The Real output or parameter of reference `r`.
+    fn real_value(&self, r: usize) -> Option<f64> {
+        self.outputs
+            .get(r)
+            .copied()
+            .or_else(|| self.parameter(r, false).map(|p| self.values[p]))
+    }
+
+    /// The Integer output or parameter of reference `r`: a parameter is written by
+    /// fmi2SetInteger or from the scenario's integer, so whole.
+    fn integer_value(&self, r: usize) -> Option<c_int> {
+        self.integers
+            .get(r)
+            .copied()
+            .or_else(|| self.parameter(r, true).map(|p| self.values[p] as c_int))
+    }
+
+    /// The Boolean output of reference `r`.
+    fn boolean_value(&self, r: usize) -> Option<c_int> {
+        self.booleans.get(r).map(|&b| c_int::from(b))
+    }
+
+    fn setup_experiment(&mut self, start_time: f64) -> Result<Fmi2Status, String> {
+        if start_time != 0.0 {
+            return Err(format!(
+                "start time {start_time} s: the scenario's clock starts at 0"
+            ));
+        }
+        Ok(Fmi2Status::Ok)
+    }
+
+    fn require(&self, phase: Phase, otherwise: &str) -> Result<(), String> {
+        if self.phase == phase {
+            Ok(())
+        } else {
+            Err(otherwise.to_string())
+        }
+    }
+
+    fn enter_initialization(&mut self) -> Result<Fmi2Status, String> {
+        self.require(Phase::Instantiated, "not in the instantiated state")?;
+        self.phase = Phase::Initializing;
+        Ok(Fmi2Status::Ok)
+    }
+
+    /// Builds the simulation and takes the sample at t = 0.
+    fn exit_initialization(&mut self) -> Result<Fmi2Status, String> {
+        self.require(Phase::Initializing, "not in initialization mode")?;
+        let s = self
+            .scenario()
+            .map_err(|e| format!("the scenario with these parameters: {e}"))?;
+        let sim = Simulation::new(&s, Record::Summary)
+            .map_err(|e| format!("the scenario with these parameters: {e}"))?;
+        self.ts = s.sample_time;
+        self.sim = Some(sim);
+        self.phase = Phase::Running;
+        Ok(self.sample())
+    }
+
+    fn terminate(&mut self) -> Result<Fmi2Status, String> {
+        self.phase = Phase::Terminated;
+        Ok(Fmi2Status::Ok)
+    }
+
+    /// Back to the instantiated state with the start values.
+    fn reset(&mut self) -> Result<Fmi2Status, String> {
+        self.values = self.params.iter().map(|p| p.start).collect();
+        self.sim = None;
+        self.phase = Phase::Instantiated;
+        self.outputs = [0.0; 8];
+        self.integers = [0; 3];
+        self.booleans = [false; 4];
+        self.time = 0.0;
+        Ok(Fmi2Status::Ok)
+    }
+
+    /// One sample, from the communication point `current` by the sample time `step`.
+    fn do_step(&mut self, current: f64, step: f64) -> Result<Fmi2Status, String> {
+        match self.phase {
+            Phase::Running => {}
+            Phase::Stopped => {
+                self.log(Fmi2Status::Discard, "the run has stopped");
+                return Ok(Fmi2Status::Discard);
+            }
+            _ => return Err("not initialized".into()),
+        }
+        if (step - self.ts).abs() > 1e-9 * self.ts {
+            return Err(format!(
+                "communication step {step} s: this FMU steps by its sample time {} s",
+                self.ts
+            ));
+        }
+        if (current - self.time).abs() > 1e-6 * self.ts {
+            return Err(format!(
+                "communication point {current} s: the FMU is at {} s",
+                self.time
+            ));
+        }
+        Ok(self.sample())
+    }
+}
+
+/// Run `step` of an FMI entry point named `what` on the instance `c`: a refusal is
+/// logged as `what: message` and returned as fmi2Error.
+fn entry(
+    c: *mut c_void,
+    what: &str,
+    step: impl FnOnce(&mut Instance) -> Result<Fmi2Status, String>,
+) -> Fmi2Status {
+    with_instance(c, |i| {
+        step(i).unwrap_or_else(|e| i.fail(&format!("{what}: {e}")))
+    })
+}
+
+/// Write the status value `read` of the instance to `value` when `kind` is the one
+/// status kind `known` this FMU gives, else refuse.
+///
+/// # Safety
+/// `value` is null or writable (FMI contract).
+unsafe fn status_value<T>(
+    c: *mut c_void,
+    what: &str,
+    kind: c_int,
+    (known, name): (c_int, &str),
+    value: *mut T,
+    read: impl FnOnce(&Instance) -> T,
+) -> Fmi2Status {
+    entry(c, what, |i| {
+        if kind != known || value.is_null() {
+            return Err(format!("only {name} (kind {known}), into a non-null value"));
+        }
+        // SAFETY: non-null, writable (caller).
+        unsafe { value.write(read(i)) };
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+fn unsupported(c: *mut c_void, what: &str) -> Fmi2Status {
+    with_instance(c, |i| {
+        i.fail(&format!("{what} is not supported by this FMU"))
+    })
+}
+
 fn no_variables(c: *mut c_void, nvr: usize, what: &str) -> Fmi2Status {
     with_instance(c, |i| {
         if nvr == 0 {
@@ -1168,335 +1141,147 @@ fn no_variables(c: *mut c_void, nvr: usize, what: &str) -> Fmi2Status {
     })
 }
 
-/// `fmi2SetInteger`: the Integer parameters, before `fmi2ExitInitializationMode`.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: *mut c_void,
-    vr: *const c_uint,
-    nvr: usize,
-    value: *const c_int,
-) -> Fmi2Status {
-    // SAFETY: FMI contract.
-    unsafe {
-        set_parameters(c, vr, nvr, value, "fmi2SetInteger", true, |v| {
-            Some(f64::from(v))
-        })
-    }
-}
-
-/// `fmi2GetBoolean`: the fault flags.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: *mut c_void,
-    vr: *const c_uint,
-    nvr: usize,
-    value: *mut c_int,
-) -> Fmi2Status {
-    // SAFETY: FMI contract.
-    unsafe {
-        get_values(c, vr, nvr, value, "fmi2GetBoolean", "Boolean", |i, r| {
-            i.booleans.get(r).map(|&b| c_int::from(b))
-        })
-    }
-}
-
-/// `fmi2SetBoolean`: no Boolean inputs or parameters.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    nvr: usize,
-    _value: *const c_int,
-) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2SetBoolean")
-}
-
-/// `fmi2GetString`: no String variables.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    nvr: usize,
-    _value: *mut *const c_char,
-) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2GetString")
-}
-
-/// `fmi2SetString`: no String variables.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    nvr: usize,
-    _value: *const *const c_char,
-) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2SetString")
-}
-
-fn unsupported(c: *mut c_void, what: &str) -> Fmi2Status {
-    with_instance(c, |i| {
-        i.fail(&format!("{what} is not supported by this FMU"))
-    })
-}
-
-/// `fmi2GetFMUstate`: not supported (canGetAndSetFMUstate is false).
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, _state: *mut *mut c_void) -> Fmi2Status {
-    unsupported(c, "fmi2GetFMUstate")
-}
-
-/// `fmi2SetFMUstate`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, _state: *mut c_void) -> Fmi2Status {
-    unsupported(c, "fmi2SetFMUstate")
-}
-
-/// `fmi2FreeFMUstate`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, _state: *mut *mut c_void) -> Fmi2Status {
-    unsupported(c, "fmi2FreeFMUstate")
-}
-
-/// `fmi2SerializedFMUstateSize`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: *mut c_void,
-    _state: *mut c_void,
-    _size: *mut usize,
-) -> Fmi2Status {
-    unsupported(c, "fmi2SerializedFMUstateSize")
-}
-
-/// `fmi2SerializeFMUstate`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: *mut c_void,
-    _state: *mut c_void,
-    _bytes: *mut c_char,
-    _size: usize,
-) -> Fmi2Status {
-    unsupported(c, "fmi2SerializeFMUstate")
-}
-
-/// `fmi2DeSerializeFMUstate`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: *mut c_void,
-    _bytes: *const c_char,
-    _size: usize,
-    _state: *mut *mut c_void,
-) -> Fmi2Status {
-    unsupported(c, "fmi2DeSerializeFMUstate")
-}
-
-/// `fmi2GetDirectionalDerivative`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: *mut c_void,
-    _unknown: *const c_uint,
-    _n_unknown: usize,
-    _known: *const c_uint,
-    _n_known: usize,
-    _dv_known: *const f64,
-    _dv_unknown: *mut f64,
-) -> Fmi2Status {
-    unsupported(c, "fmi2GetDirectionalDerivative")
-}
-
-/// `fmi2SetRealInputDerivatives`: the FMU has no inputs.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    nvr: usize,
-    _order: *const c_int,
-    _value: *const f64,
-) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2SetRealInputDerivatives")
-}
-
-/// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder is 0).
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    nvr: usize,
-    _order: *const c_int,
-    _value: *mut f64,
-) -> Fmi2Status {
-    no_variables(c, nvr, "fmi2GetRealOutputDerivatives")
-}
-
-/// `fmi2DoStep`: one sample; the step must be the scenario's sample time.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DoStep(
-    c: *mut c_void,
-    current: f64,
-    step: f64,
-    _no_set_prior: c_int,
-) -> Fmi2Status {
-    with_instance(c, |i| {
-        match i.phase {
-            Phase::Running => {}
-            Phase::Stopped => {
-                i.log(Fmi2Status::Discard, "the run has stopped");
-                return Fmi2Status::Discard;
-            }
-            _ => return i.fail("fmi2DoStep: not initialized"),
+/// The entry points whose work is one call: the life cycle, the status queries, and
+/// those that refuse. What this FMU does not support (its model description's capability
+/// flags say so: no FMU state, no directional or output derivatives, no asynchronous
+/// step) is refused with a message naming the call; what acts on variables it has none of
+/// (no inputs, no String variables, no Boolean parameters) accepts only an empty list.
+/// Each row gives the name of the call to its body, for the messages.
+macro_rules! entry_points {
+    ($( $doc:literal fn $name:ident($c:ident $(, $arg:ident: $ty:ty)*) => $body:expr; )*) => {$(
+        #[doc = $doc]
+        ///
+        /// # Safety
+        /// FMI contract.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name($c: *mut c_void $(, $arg: $ty)*) -> Fmi2Status {
+            ($body)(stringify!($name))
         }
-        if (step - i.ts).abs() > 1e-9 * i.ts {
-            return i.fail(&format!(
-                "communication step {step} s: this FMU steps by its sample time {} s",
-                i.ts
-            ));
-        }
-        if (current - i.time).abs() > 1e-6 * i.ts {
-            return i.fail(&format!(
-                "communication point {current} s: the FMU is at {} s",
-                i.time
-            ));
-        }
-        i.sample()
-    })
+    )*};
 }
 
-/// `fmi2CancelStep`: steps are synchronous, nothing to cancel.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> Fmi2Status {
-    unsupported(c, "fmi2CancelStep")
-}
-
-/// `fmi2GetStatus`: not supported (steps are synchronous).
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(
-    c: *mut c_void,
-    _kind: c_int,
-    _value: *mut c_int,
-) -> Fmi2Status {
-    unsupported(c, "fmi2GetStatus")
-}
-
-/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` (kind 2) gives the time of the last
-/// sample.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(
-    c: *mut c_void,
-    kind: c_int,
-    value: *mut f64,
-) -> Fmi2Status {
-    with_instance(c, |i| {
-        if kind != 2 || value.is_null() {
-            return i.fail("fmi2GetRealStatus: only fmi2LastSuccessfulTime");
-        }
-        // SAFETY: non-null, writable (FMI contract).
-        unsafe { value.write(i.time) };
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2GetIntegerStatus`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
-    c: *mut c_void,
-    _kind: c_int,
-    _value: *mut c_int,
-) -> Fmi2Status {
-    unsupported(c, "fmi2GetIntegerStatus")
-}
-
-/// `fmi2GetBooleanStatus`: `fmi2Terminated` (kind 3) is true once the run has stopped.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
-    c: *mut c_void,
-    kind: c_int,
-    value: *mut c_int,
-) -> Fmi2Status {
-    with_instance(c, |i| {
-        if kind != 3 || value.is_null() {
-            return i.fail("fmi2GetBooleanStatus: only fmi2Terminated");
-        }
-        // SAFETY: non-null, writable (FMI contract).
-        unsafe { value.write(c_int::from(i.phase == Phase::Stopped)) };
-        Fmi2Status::Ok
-    })
-}
-
-/// `fmi2GetStringStatus`: not supported.
-///
-/// # Safety
-/// FMI contract.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(
-    c: *mut c_void,
-    _kind: c_int,
-    _value: *mut *const c_char,
-) -> Fmi2Status {
-    unsupported(c, "fmi2GetStringStatus")
+entry_points! {
+    "`fmi2GetReal`: the outputs and the Real parameters (`vr` holds `nvr` references,
+    `value` room for `nvr` values)."
+    fn fmi2GetReal(c, vr: *const c_uint, nvr: usize, value: *mut f64)
+        // SAFETY: FMI contract.
+        => |what| unsafe { get_values(c, vr, nvr, value, what, "Real", Instance::real_value) };
+    "`fmi2SetReal`: parameters only, before `fmi2ExitInitializationMode`."
+    fn fmi2SetReal(c, vr: *const c_uint, nvr: usize, value: *const f64)
+        // SAFETY: FMI contract.
+        => |what| unsafe {
+            set_parameters(c, vr, nvr, value, what, false, |v| v.is_finite().then_some(v))
+        };
+    "`fmi2GetInteger`: the stage, the samples without a correction, the Integer parameters."
+    fn fmi2GetInteger(c, vr: *const c_uint, nvr: usize, value: *mut c_int)
+        // SAFETY: FMI contract.
+        => |what| unsafe {
+            get_values(c, vr, nvr, value, what, "Integer", Instance::integer_value)
+        };
+    "`fmi2SetInteger`: the Integer parameters, before `fmi2ExitInitializationMode`."
+    fn fmi2SetInteger(c, vr: *const c_uint, nvr: usize, value: *const c_int)
+        // SAFETY: FMI contract.
+        => |what| unsafe {
+            set_parameters(c, vr, nvr, value, what, true, |v| Some(f64::from(v)))
+        };
+    "`fmi2GetBoolean`: the fault flags."
+    fn fmi2GetBoolean(c, vr: *const c_uint, nvr: usize, value: *mut c_int)
+        // SAFETY: FMI contract.
+        => |what| unsafe {
+            get_values(c, vr, nvr, value, what, "Boolean", Instance::boolean_value)
+        };
+    "`fmi2SetDebugLogging`: logging on or off (every category)."
+    fn fmi2SetDebugLogging(c, on: c_int, _n_categories: usize, _categories: *const *const c_char)
+        => |_| with_instance(c, |i| { i.logging = on != 0; Fmi2Status::Ok });
+    "`fmi2SetupExperiment`: the start time must be 0 (the scenario's clock)."
+    fn fmi2SetupExperiment(
+        c, _tolerance_defined: c_int, _tolerance: f64, start_time: f64, _stop_time_defined: c_int,
+        _stop_time: f64
+    ) => |what| entry(c, what, |i| i.setup_experiment(start_time));
+    "`fmi2EnterInitializationMode`."
+    fn fmi2EnterInitializationMode(c) => |what| entry(c, what, Instance::enter_initialization);
+    "`fmi2ExitInitializationMode`: builds the simulation and takes the sample at t = 0."
+    fn fmi2ExitInitializationMode(c) => |what| entry(c, what, Instance::exit_initialization);
+    "`fmi2Terminate`."
+    fn fmi2Terminate(c) => |what| entry(c, what, Instance::terminate);
+    "`fmi2Reset`: back to the instantiated state with the start values."
+    fn fmi2Reset(c) => |what| entry(c, what, Instance::reset);
+    "`fmi2DoStep`: one sample; the communication step must be the sample time."
+    fn fmi2DoStep(c, current: f64, step: f64, _no_set_prior: c_int)
+        => |what| entry(c, what, |i| i.do_step(current, step));
+    "`fmi2GetRealStatus`: `fmi2LastSuccessfulTime` (kind 2) gives the time of the last sample."
+    fn fmi2GetRealStatus(c, kind: c_int, value: *mut f64)
+        // SAFETY: FMI contract.
+        => |what| unsafe {
+            status_value(c, what, kind, (2, "fmi2LastSuccessfulTime"), value, |i| i.time)
+        };
+    "`fmi2GetBooleanStatus`: `fmi2Terminated` (kind 3) is true once the run has stopped."
+    fn fmi2GetBooleanStatus(c, kind: c_int, value: *mut c_int)
+        // SAFETY: FMI contract.
+        => |what| unsafe {
+            let stopped = |i: &Instance| c_int::from(i.phase == Phase::Stopped);
+            status_value(c, what, kind, (3, "fmi2Terminated"), value, stopped)
+        };
+    "`fmi2GetFMUstate`: not supported (canGetAndSetFMUstate is false)."
+    fn fmi2GetFMUstate(c, _state: *mut *mut c_void) => |what| unsupported(c, what);
+    "`fmi2SetFMUstate`: not supported."
+    fn fmi2SetFMUstate(c, _state: *mut c_void) => |what| unsupported(c, what);
+    "`fmi2FreeFMUstate`: not supported."
+    fn fmi2FreeFMUstate(c, _state: *mut *mut c_void) => |what| unsupported(c, what);
+    "`fmi2SerializedFMUstateSize`: not supported."
+    fn fmi2SerializedFMUstateSize(c, _state: *mut c_void, _size: *mut usize)
+        => |what| unsupported(c, what);
+    "`fmi2SerializeFMUstate`: not supported."
+    fn fmi2SerializeFMUstate(c, _state: *mut c_void, _bytes: *mut c_char, _size: usize)
+        => |what| unsupported(c, what);
+    "`fmi2DeSerializeFMUstate`: not supported."
+    fn fmi2DeSerializeFMUstate(c, _bytes: *const c_char, _size: usize, _state: *mut *mut c_void)
+        => |what| unsupported(c, what);
+    "`fmi2GetDirectionalDerivative`: not supported."
+    fn fmi2GetDirectionalDerivative(
+        c, _unknown: *const c_uint, _n_unknown: usize, _known: *const c_uint, _n_known: usize,
+        _dv_known: *const f64, _dv_unknown: *mut f64
+    ) => |what| unsupported(c, what);
+    "`fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder is 0)."
+    fn fmi2GetRealOutputDerivatives(
+        c, _vr: *const c_uint, nvr: usize, _order: *const c_int, _value: *mut f64
+    )
+        => |what| no_variables(c, nvr, what);
+    "`fmi2CancelStep`: steps are synchronous, nothing to cancel."
+    fn fmi2CancelStep(c) => |what| unsupported(c, what);
+    "`fmi2GetStatus`: not supported (steps are synchronous)."
+    fn fmi2GetStatus(c, _kind: c_int, _value: *mut c_int) => |what| unsupported(c, what);
+    "`fmi2GetIntegerStatus`: not supported."
+    fn fmi2GetIntegerStatus(c, _kind: c_int, _value: *mut c_int) => |what| unsupported(c, what);
+    "`fmi2GetStringStatus`: not supported."
+    fn fmi2GetStringStatus(c, _kind: c_int, _value: *mut *const c_char)
+        => |what| unsupported(c, what);
+    "`fmi2SetRealInputDerivatives`: the FMU has no inputs."
+    fn fmi2SetRealInputDerivatives(
+        c, _vr: *const c_uint, nvr: usize, _order: *const c_int, _value: *const f64
+    )
+        => |what| no_variables(c, nvr, what);
+    "`fmi2SetBoolean`: no Boolean inputs or parameters."
+    fn fmi2SetBoolean(c, _vr: *const c_uint, nvr: usize, _value: *const c_int)
+        => |what| no_variables(c, nvr, what);
+    "`fmi2GetString`: no String variables."
+    fn fmi2GetString(c, _vr: *const c_uint, nvr: usize, _value: *mut *const c_char)
+        => |what| no_variables(c, nvr, what);
+    "`fmi2SetString`: no String variables."
+    fn fmi2SetString(c, _vr: *const c_uint, nvr: usize, _value: *const *const c_char)
+        => |what| no_variables(c, nvr, what);
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn status_values_are_the_standards() {
+        use Fmi2Status::*;
+        let values = [Ok, Warning, Discard, Error, Fatal, Pending].map(|s| s as c_int);
+        assert_eq!(values, [0, 1, 2, 3, 4, 5]);
+    }
 
     #[test]
     fn resource_uris_decode() {
