@@ -281,14 +281,9 @@ fn bad_input_exits_2_with_one_line() {
     );
 }
 
-const FILES: [&str; 6] = [
-    "trace.csv",
-    "summary.json",
-    "scenario.toml",
-    "states.svg",
-    "inputs.svg",
-    "report.html",
-];
+/// The run's files as the report crate lists them; the test reads `trace.csv` and
+/// `summary.json` by name below, and that no other file is left.
+use nswrist_report::RUN_FILES as FILES;
 
 #[test]
 fn simulate_writes_its_files_and_repeats_byte_for_byte() {
