@@ -961,6 +961,74 @@ mod tests {
         }
     }
 
+    /// Beyond the 8-point rule's |v2| a sample is split into equal parts: as many as
+    /// x / x_max rounded up, x = (|v2| + floor)·h, and the split sample (with its own
+    /// time, for the disturbance) is within round-off of the independent quadrature.
+    #[test]
+    fn a_split_sample_has_the_parts_of_its_turn_and_matches_the_reference() {
+        let s = [Sinusoid::new(0.2, 1.0, 0.3), Sinusoid::new(0.05, 5.0, 2.0)];
+        let (h, offset) = (1e-3, 0.07);
+        let f = HeldFlow::new(h, offset, &s).unwrap();
+        let reach = f.v2_limit[MAX_RULE - 1] + f.rate_floor;
+        // x / x_max = 2.02: three parts.
+        let v2 = 2.02 * reach - f.rate_floor;
+        assert_eq!(
+            f.rule(v2),
+            HeldRule {
+                points: MAX_RULE,
+                parts: 3
+            }
+        );
+        assert_eq!(f.rule(-v2).parts, 3);
+        assert_eq!(f.rule(0.99 * reach - f.rate_floor).parts, 1);
+        let q = Euler::new(0.3, 0.5, -0.1);
+        let v = EulerInput::new(0.9, v2);
+        let mut cache = PhaseCache::default();
+        for k in [0u64, 1700, 123_400] {
+            let t = k as f64 * h;
+            let got = f.advance(&q, t, v);
+            let want = reference(&q, t, h, v, offset, &s);
+            let scale = 1.0 + (v2.abs() + 1.0) * h;
+            assert!(
+                diff(&got, &want) < 2e-15 * scale,
+                "t {t}: {:e}",
+                diff(&got, &want)
+            );
+            // The sample-indexed form takes its time from k.
+            let p = ChartPoint::new(&q).unwrap();
+            let (at, _) = f.advance_at(&p, k, &mut cache, v);
+            assert!(diff(&at, &got) <= 4e-16, "k {k}: {:e}", diff(&at, &got));
+        }
+    }
+
+    /// Rules of more than 4 points, summed by the general loop, on the Taylor integrand:
+    /// every |v2| of a grid that takes them is within round-off of the reference. They
+    /// need a disturbance fast against the sample (ω·h ≈ 0.1): the rule's reach grows
+    /// with ω, the Taylor limit (1/64 rad a sample) does not.
+    #[test]
+    fn rules_beyond_four_points_on_the_taylor_integrand_match_the_reference() {
+        let (h, offset, s) = (1e-3, 0.05, [Sinusoid::new(0.2, 100.0, 0.3)]);
+        let f = HeldFlow::new(h, offset, &s).unwrap();
+        let q = Euler::new(0.2, -0.3, 0.4);
+        let mut checked = 0;
+        for i in 0..=200 {
+            let v2 = f.taylor_v2_limit * f64::from(i) / 200.0;
+            if f.rule(v2).points <= 4 {
+                continue;
+            }
+            let v = EulerInput::new(0.8, v2);
+            let got = f.advance(&q, 1.3, v);
+            let want = reference(&q, 1.3, h, v, offset, &s);
+            assert!(
+                diff(&got, &want) <= 3e-16,
+                "v2 {v2}: {:e}",
+                diff(&got, &want)
+            );
+            checked += 1;
+        }
+        assert!(checked > 10, "{checked}");
+    }
+
     #[test]
     fn refuses_bad_input() {
         assert!(HeldFlow::new(0.0, 0.0, &[]).is_err());
