@@ -303,8 +303,9 @@ pub struct Scenario {
     /// Robot plant: scheduled faults (a limb stuck, an encoder frozen).
     #[serde(default)]
     pub fault: FaultSpec,
-    /// Robot plant, `sensor.fk = "predictive"`: the filter's parameters.
-    #[serde(default)]
+    /// Robot plant, `sensor.fk = "predictive"`: the filter's parameters. Not written
+    /// when no key is given (a resolved predictive run gives them all).
+    #[serde(default, skip_serializing_if = "is_empty_table")]
     pub estimator: EstimatorSpec,
 }
 
@@ -752,6 +753,11 @@ impl Scenario {
 
 /// The first key (in the table's order) where `value` differs from `default`, with its
 /// value as TOML.
+/// True for an `[estimator]` table that gives no key.
+fn is_empty_table(table: &EstimatorSpec) -> bool {
+    *table == EstimatorSpec::default()
+}
+
 fn first_difference<T: Serialize>(value: &T, default: &T) -> Option<(String, String)> {
     let (Ok(a), Ok(b)) = (toml::Table::try_from(value), toml::Table::try_from(default)) else {
         return None;
