@@ -1037,6 +1037,44 @@ mod tests {
         assert_eq!((x1[0], x1[0]), (x2[0], x2[1]));
     }
 
+    /// After a rejection the accepted step's own factor, when below 1, shrinks the next
+    /// step (h·min(factor, 1)): on Van der Pol's oscillator (μ = 5) the error estimate
+    /// scales as h⁸, so a retry lands near err = 0.9⁸ and its factor near 1, on both
+    /// sides. Every such step is checked, and some must shrink.
+    #[test]
+    fn an_accepted_retry_with_a_factor_below_one_shrinks_the_next_step() {
+        let mu = 5.0;
+        let mut g = |_: f64, x: &nalgebra::Vector2<f64>| {
+            Ok::<_, ()>(nalgebra::Vector2::new(
+                x[1],
+                mu * (1.0 - x[0] * x[0]) * x[1] - x[0],
+            ))
+        };
+        let x0 = nalgebra::Vector2::new(2.0, 0.0);
+        let mut ode = Dop853::new(0.0, x0, 1e-9, 1e-12, 1.0, &mut g).unwrap();
+        let (mut retries, mut shrunk) = (0, 0);
+        for _ in 0..STEP_BUDGET {
+            if ode.t() >= 30.0 {
+                break;
+            }
+            let before = ode.stats().rejected;
+            ode.step(30.0, 1.0, &mut g).unwrap();
+            if ode.stats().rejected > before && ode.t() < 30.0 {
+                assert!(
+                    ode.h <= ode.h_old,
+                    "t = {}: {} after {}",
+                    ode.t(),
+                    ode.h,
+                    ode.h_old
+                );
+                retries += 1;
+                shrunk += usize::from(ode.h < ode.h_old);
+            }
+        }
+        assert!(ode.t() >= 30.0);
+        assert!(shrunk > 0 && retries > shrunk, "{shrunk} of {retries}");
+    }
+
     /// After a step that needed a rejection the next step is no longer than it (the
     /// step-size control of Hairer, Nørsett & Wanner, §II.4): at the jump of
     /// ẋ = sign(1 − t) rejections occur.
