@@ -1037,70 +1037,54 @@ mod tests {
         assert_eq!((x1[0], x1[0]), (x2[0], x2[1]));
     }
 
-    /// After a rejection the accepted step's own factor, when below 1, shrinks the next
-    /// step (h·min(factor, 1)): on Van der Pol's oscillator (μ = 5) the error estimate
-    /// scales as h⁸, so a retry lands near err = 0.9⁸ and its factor near 1, on both
-    /// sides. Every such step is checked, and some must shrink.
-    #[test]
-    fn an_accepted_retry_with_a_factor_below_one_shrinks_the_next_step() {
-        let mu = 5.0;
-        let mut g = |_: f64, x: &nalgebra::Vector2<f64>| {
-            Ok::<_, ()>(nalgebra::Vector2::new(
-                x[1],
-                mu * (1.0 - x[0] * x[0]) * x[1] - x[0],
-            ))
-        };
-        let x0 = nalgebra::Vector2::new(2.0, 0.0);
-        let mut ode = Dop853::new(0.0, x0, 1e-9, 1e-12, 1.0, &mut g).unwrap();
+    /// Integrate to `t_end`, asserting after every step that needed a rejection that the
+    /// next step is no longer than it (the step-size control of Hairer, Nørsett & Wanner,
+    /// §II.4: h·min(factor, 1)). Returns (such steps, those of them that shrank).
+    fn retries_to<const N: usize>(
+        ode: &mut Dop853<N>,
+        t_end: f64,
+        g: &mut impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, ()>,
+    ) -> (usize, usize) {
         let (mut retries, mut shrunk) = (0, 0);
         for _ in 0..STEP_BUDGET {
-            if ode.t() >= 30.0 {
+            if ode.t() >= t_end {
                 break;
             }
             let before = ode.stats().rejected;
-            ode.step(30.0, 1.0, &mut g).unwrap();
-            if ode.stats().rejected > before && ode.t() < 30.0 {
-                assert!(
-                    ode.h <= ode.h_old,
-                    "t = {}: {} after {}",
-                    ode.t(),
-                    ode.h,
-                    ode.h_old
-                );
+            ode.step(t_end, 1.0, g).unwrap();
+            if ode.stats().rejected > before && ode.t() < t_end {
+                let (t, h, h_old) = (ode.t(), ode.h, ode.h_old);
+                assert!(h <= h_old, "t = {t}: {h} after {h_old}");
                 retries += 1;
-                shrunk += usize::from(ode.h < ode.h_old);
+                shrunk += usize::from(h < h_old);
             }
         }
-        assert!(ode.t() >= 30.0);
-        assert!(shrunk > 0 && retries > shrunk, "{shrunk} of {retries}");
+        assert!(ode.t() >= t_end);
+        (retries, shrunk)
     }
 
-    /// After a step that needed a rejection the next step is no longer than it (the
-    /// step-size control of Hairer, Nørsett & Wanner, §II.4): at the jump of
-    /// ẋ = sign(1 − t) rejections occur.
+    /// No growth right after a rejection: at the jump of ẋ = sign(1 − t) rejections occur.
     #[test]
     fn no_growth_right_after_a_rejection() {
         let mut g =
             |t: f64, _: &Vector1<f64>| Ok::<_, ()>(Vector1::new(if t < 1.0 { 1.0 } else { -1.0 }));
         let mut ode = Dop853::new(0.0, Vector1::new(0.0), 1e-10, 1e-13, 1.0, &mut g).unwrap();
-        let mut checked = 0;
-        for _ in 0..STEP_BUDGET {
-            if ode.t() >= 2.0 {
-                break;
-            }
-            let before = ode.stats().rejected;
-            ode.step(2.0, 1.0, &mut g).unwrap();
-            if ode.stats().rejected > before {
-                assert!(
-                    ode.h <= ode.h_old,
-                    "t = {}: {} after {}",
-                    ode.t(),
-                    ode.h,
-                    ode.h_old
-                );
-                checked += 1;
-            }
-        }
-        assert!(checked > 0);
+        assert!(retries_to(&mut ode, 2.0, &mut g).0 > 0);
+    }
+
+    /// After a rejection the accepted step's own factor, when below 1, shrinks the next
+    /// step: on Van der Pol's oscillator (μ = 5) the error estimate scales as h⁸, so a
+    /// retry lands near err = 0.9⁸ and its factor near 1, on both sides; some must shrink.
+    #[test]
+    fn an_accepted_retry_with_a_factor_below_one_shrinks_the_next_step() {
+        let mu = 5.0;
+        let mut g = |_: f64, x: &nalgebra::Vector2<f64>| {
+            let (p, v) = (x[0], x[1]);
+            Ok::<_, ()>(nalgebra::Vector2::new(v, mu * (1.0 - p * p) * v - p))
+        };
+        let x0 = nalgebra::Vector2::new(2.0, 0.0);
+        let mut ode = Dop853::new(0.0, x0, 1e-9, 1e-12, 1.0, &mut g).unwrap();
+        let (retries, shrunk) = retries_to(&mut ode, 30.0, &mut g);
+        assert!(shrunk > 0 && retries > shrunk, "{shrunk} of {retries}");
     }
 }
