@@ -219,6 +219,28 @@ mod tests {
         assert!((g.weights()[0] - 5.0 / 9.0).abs() < 3.4e-16);
     }
 
+    /// The nodes are symmetric to the bit, and an odd rule's middle node is +0 exactly
+    /// (the root of P_n at 0, not Newton's approximation of it).
+    #[test]
+    fn nodes_are_exactly_symmetric_with_zero_in_the_middle() {
+        for n in 1..=MAX_GAUSS_POINTS {
+            let g = GaussLegendre::compute(n);
+            let (x, w) = (g.nodes(), g.weights());
+            for i in 0..n {
+                assert_eq!(x[i], -x[n - 1 - i], "n {n} node {i}");
+                assert_eq!(w[i], w[n - 1 - i], "n {n} weight {i}");
+            }
+            if n % 2 == 1 {
+                assert_eq!(
+                    x[n / 2].to_bits(),
+                    0.0f64.to_bits(),
+                    "n {n}: {:e}",
+                    x[n / 2]
+                );
+            }
+        }
+    }
+
     /// The rules `new` hands out (cached with `std`) are the ones `compute` makes, bit
     /// for bit, whatever the order of first use.
     #[test]

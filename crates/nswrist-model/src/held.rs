@@ -1029,6 +1029,14 @@ mod tests {
         assert!(checked > 10, "{checked}");
     }
 
+    /// The node tables hold the rules 1 ..= MAX_RULE one after the other, and nothing
+    /// more.
+    #[test]
+    fn the_tables_hold_exactly_the_rules() {
+        assert_eq!(TABULATED, first_node(MAX_RULE) + MAX_RULE);
+        assert_eq!((first_node(1), first_node(2), first_node(3)), (0, 1, 3));
+    }
+
     #[test]
     fn refuses_bad_input() {
         assert!(HeldFlow::new(0.0, 0.0, &[]).is_err());
