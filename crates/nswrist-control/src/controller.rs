@@ -230,5 +230,40 @@ mod tests {
         assert!(!crate::names::ALL.contains(&c.name()));
         assert_eq!(c.status(), ControllerStatus::default());
         assert_eq!(c.start(0.0, &Euler::new(9.0, 9.0, 9.0)), Ok(()));
+        // No continuous-time form unless the law says so: a continuous run refuses it.
+        assert_eq!(c.continuous_states(), None);
+    }
+
+    /// A law that overrides `start` but keeps the default `is_started` (true) is never
+    /// started lazily: `control`, `control_at` and `control_continuous` leave its start
+    /// to the caller.
+    struct Counting {
+        starts: usize,
+    }
+
+    impl Controller for Counting {
+        fn control_chain(&mut self, _t: f64, _z: &ChainState) -> Result<ChainInput, ControlError> {
+            Ok(ChainInput::new(1.0, -1.0))
+        }
+
+        fn start(&mut self, _t0: f64, _q0: &Euler) -> Result<(), ControlError> {
+            self.starts += 1;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_default_is_started_leaves_the_start_to_the_caller() {
+        let mut c = Counting { starts: 0 };
+        let q = Euler::new(0.3, 0.2, 0.1);
+        let p = ChartPoint::new(&q).unwrap();
+        assert!(c.is_started());
+        c.control(0.0, &q).unwrap();
+        c.control_at(1e-3, &p).unwrap();
+        let u = c.control_continuous(2e-3, &p, LawStates::none()).unwrap();
+        assert_eq!((u.u1, u.u2), (1.0, -1.0));
+        assert_eq!(c.starts, 0);
+        c.start_once(0.0, &q).unwrap();
+        assert_eq!(c.starts, 0);
     }
 }
