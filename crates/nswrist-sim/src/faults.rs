@@ -84,7 +84,10 @@ pub const LENGTH_STD_FLOOR: f64 = 1e-9;
 
 /// `spec` with every absent value of the device model taken from the sensor and the
 /// actuators, and every other absent value from the filter's defaults: the table a run
-/// reports in its resolved scenario, with every field given.
+/// reports in its resolved scenario, with every field given. The device model:
+/// `length_std` = √(noise_std² + quantization²/12), at least [`LENGTH_STD_FLOOR`];
+/// `sensor_delay` = `sensor.delay`; `actuator_lag`, `actuator_delay` and
+/// `actuator_rate_limit` = the actuator's `lag`, `delay` and `rate_limit`.
 ///
 /// ```
 /// use nswrist_sim::{ActuatorSpec, EstimatorSpec, SensorSpec, resolve_estimator};
