@@ -334,3 +334,96 @@ fn the_integral_term_saturates_at_its_limit() {
     let want = -k.k2 * e2 - k.integral_limit;
     assert!((u.u2 - want).abs() < 1e-12, "{} vs {want}", u.u2);
 }
+
+/// The continuous-time law against its formula, written out here from the reference at
+/// t − t0 (no mid-sample hold): u1 = u1r − k1·e1, s = e2 + k3·u1r·e3,
+/// u2 = u2r − k3·(u̇1r·e3 + u1r·ė3) − u1r·e3 − k2·s − ki·∫s, with ∫s = w held within
+/// ±limit/ki, and ẇ = s except where the bound holds it (s pushing further out) or ki = 0.
+/// The formula repeats the law's operations in its order, so the bits are compared.
+#[test]
+fn the_continuous_law_is_its_formula_with_the_anti_windup_of_the_sampled_one() {
+    use nswrist_control::LawStates;
+    use nswrist_model::{ChainReference, ChainState, ChartPoint};
+    let p = plan(Euler::new(0.3, 0.2, 0.1), Euler::new(-0.2, 0.1, 0.3), 4.0);
+    let params = TrackingParams {
+        ki: 2.0,
+        integral_limit: 0.5,
+        ..TrackingParams::default()
+    };
+    let bound = params.integral_limit / params.ki;
+    let (t0, t) = (0.5, 1.7);
+    // Two poses whose sliding variables have opposite signs, so that both sides of the
+    // anti-windup are reached.
+    let poses = [Euler::new(0.25, 0.18, 0.12), Euler::new(0.25, -0.3, -0.2)];
+    let formula = |params: TrackingParams, q: &Euler, w0: f64| {
+        let r = p.at(t - t0);
+        let (z, zr, ur) = (ChainState::from_euler(q).unwrap(), r.z, r.u);
+        let (e1, e2, e3) = (z.z1 - zr.z1, z.z2 - zr.z2, z.z3 - zr.z3);
+        let u1 = ur.u1 - params.k1 * e1;
+        let s = e2 + params.k3 * ur.u1 * e3;
+        let e3_dot = z.z2 * u1 - zr.z2 * ur.u1;
+        let integral = if params.ki > 0.0 {
+            w0.clamp(-bound, bound)
+        } else {
+            0.0
+        };
+        let u2 = ur.u2
+            - params.k3 * (r.u_dot.u1 * e3 + ur.u1 * e3_dot)
+            - ur.u1 * e3
+            - params.k2 * s
+            - params.ki * integral;
+        (u1, u2, s)
+    };
+    let signs = poses.map(|q| formula(params, &q, 0.0).2.signum());
+    assert_eq!(signs, [1.0, -1.0], "the poses must give s of both signs");
+    for q in &poses {
+        let point = ChartPoint::new(q).unwrap();
+        let s = formula(params, q, 0.0).2;
+        // Inside the bound; at it with s pushing out (held) and pulling in (free).
+        for (w0, held) in [
+            (0.1 * bound, false),
+            (3.0 * bound * s.signum(), true),
+            (-3.0 * bound * s.signum(), false),
+        ] {
+            let mut c = Tracking::new(p, params, TS).unwrap();
+            assert_eq!(c.continuous_states(), Some(1));
+            c.start(t0, q).unwrap();
+            let mut rate = [f64::NAN];
+            let u = c
+                .control_continuous(t, &point, LawStates::new(&[w0], &mut rate))
+                .unwrap();
+            let (u1, u2, s) = formula(params, q, w0);
+            // The same operations in the same order: the same bits.
+            assert_eq!((u.u1, u.u2), (u1, u2), "w0 {w0}");
+            assert_eq!(rate[0], if held { 0.0 } else { s }, "w0 {w0}");
+            assert_eq!(c.surface(), s);
+        }
+    }
+    let q = poses[0];
+    let point = ChartPoint::new(&q).unwrap();
+    // Without the integral term: no ∫s in the law, and w does not move.
+    let plain = TrackingParams { ki: 0.0, ..params };
+    let mut c = Tracking::new(p, plain, TS).unwrap();
+    c.start(t0, &q).unwrap();
+    let mut rate = [f64::NAN];
+    let u = c
+        .control_continuous(t, &point, LawStates::new(&[0.3], &mut rate))
+        .unwrap();
+    let (_, u2, _) = formula(plain, &q, 0.3);
+    assert_eq!((u.u2, rate[0]), (u2, 0.0));
+    // Not started: the first call starts the law at its own t (the reference from 0).
+    let mut c = Tracking::new(p, params, TS).unwrap();
+    assert!(!c.is_started());
+    let mut rate = [0.0];
+    let u = c
+        .control_continuous(t, &point, LawStates::new(&[0.0], &mut rate))
+        .unwrap();
+    assert!(c.is_started());
+    let mut d = Tracking::new(p, params, TS).unwrap();
+    d.start(t, &q).unwrap();
+    let mut rate_d = [0.0];
+    let v = d
+        .control_continuous(t, &point, LawStates::new(&[0.0], &mut rate_d))
+        .unwrap();
+    assert_eq!((u.u1, u.u2, rate[0]), (v.u1, v.u2, rate_d[0]));
+}
