@@ -366,6 +366,87 @@ mod tests {
         }
     }
 
+    /// Gains with exact λ = 2, κ = 1, so that ±λ·√|s| at s = ±0.25 is exactly ±1.
+    fn exact_gains() -> TwistGains {
+        let g = TwistingGains {
+            lipschitz: 0.5,
+            lambda: 2.0,
+            kappa: 1.0,
+        };
+        TwistGains {
+            gains: [g, g],
+            ts: 1e-3,
+            band: [1e-3; 2],
+        }
+    }
+
+    /// A state with w and the guard's side, and β's guard level where `beta` = 0 gives
+    /// guard = `guard` (cos β = 1, Ts = 1e-3).
+    fn twist(w: f64, side: f64, guard: f64) -> Twist {
+        Twist {
+            w,
+            u2: 0.0,
+            side,
+            guard_beta: guard * 1e-3,
+        }
+    }
+
+    /// One step by its formula: u2 = −λ·√|s|·sign(s) + w limited to ±k (and by the guard
+    /// on the side the stage started on), w ← w − κ·Ts·sign(s) unless u2 is limited and
+    /// that would push it further in; a restart keeps u2 continuous.
+    #[test]
+    fn one_step_is_its_formula_with_the_guard_and_the_conditional_integration() {
+        let g = exact_gains();
+        let step = |t: &mut Twist, s: f64, k: f64| t.step(&g, 0, s, k, 0.0, 1.0);
+        // Free: u2 = −2·0.5 + 0.3 = −0.7, w ← 0.3 − 1e-3.
+        let mut t = twist(0.3, 0.0, 0.0);
+        assert_eq!(step(&mut t, 0.25, 1.5), -0.7);
+        assert_eq!(t.w, 0.3 - 1e-3);
+        // On the surface (side 0) the guard does not bind, above or below the raw u2.
+        for guard in [0.9, -0.9] {
+            let mut t = twist(0.3, 0.0, guard);
+            assert_eq!(step(&mut t, 0.25, 1.5), -0.7, "guard {guard}");
+        }
+        // Started above: u2 ≥ the guard; below: u2 ≤ it.
+        assert_eq!(step(&mut twist(0.3, 1.0, -0.2), 0.25, 1.5), -0.2);
+        assert_eq!(step(&mut twist(0.3, -1.0, -0.9), 0.25, 1.5), -0.9);
+        // Limited at +k with w rising (s < 0): w is held; with w falling it integrates.
+        let mut t = twist(3.0, 0.0, 0.0);
+        assert_eq!(step(&mut t, -0.25, 1.5), 1.5);
+        assert_eq!(t.w, 3.0);
+        let mut t = twist(3.0, 0.0, 0.0);
+        assert_eq!(step(&mut t, 0.25, 1.5), 1.5);
+        assert_eq!(t.w, 3.0 - 1e-3);
+        // Limited at −k with w falling (s > 0): held; rising: integrates.
+        let mut t = twist(-3.0, 0.0, 0.0);
+        assert_eq!(step(&mut t, 0.25, 1.5), -1.5);
+        assert_eq!(t.w, -3.0);
+        let mut t = twist(-3.0, 0.0, 0.0);
+        assert_eq!(step(&mut t, -0.25, 1.5), -1.5);
+        assert_eq!(t.w, -3.0 + 1e-3);
+        // Exactly at the limit is not beyond it: w integrates.
+        let mut t = twist(0.5, 0.0, 0.0);
+        assert_eq!(step(&mut t, -0.25, 1.5), 1.5);
+        assert_eq!(t.w, 0.5 + 1e-3);
+        let mut t = twist(-0.5, 0.0, 0.0);
+        assert_eq!(step(&mut t, 0.25, 1.5), -1.5);
+        assert_eq!(t.w, -0.5 - 1e-3);
+        // On the surface (s = 0): u2 = w, and w stays.
+        let mut t = twist(0.4, 0.0, 0.0);
+        assert_eq!(step(&mut t, 0.0, 1.5), 0.4);
+        assert_eq!(t.w, 0.4);
+        t.restart(&g, 0, 0.0, 0.0);
+        assert_eq!(t.w, 0.4);
+        // A restart keeps u2: w = u2_prev + λ·√|s|·sign(s), so the next raw u2 is u2_prev.
+        let mut t = twist(0.0, 0.0, 0.0);
+        step(&mut t, 0.25, 1.5);
+        let before = t.u2;
+        t.restart(&g, 1, 0.25, 0.0);
+        assert_eq!(t.w, before + 1.0);
+        let mut free = Twist { side: 0.0, ..t };
+        assert_eq!(step(&mut free, 0.25, 1.5), before);
+    }
+
     /// L by hand for the paper: 0.2 + 0.2·(tan 1 + 0.2·sin 1).
     #[test]
     fn lipschitz_bound_by_hand() {

@@ -190,3 +190,14 @@ fn object_safe_and_named() {
     let c: Box<dyn Controller + Send> = Box::new(paper());
     assert_eq!(c.name(), "discontinuous");
 }
+
+/// The σ-process has a continuous-time form without states of its own (memoryless), so
+/// a continuous run integrates none for it; the switching laws have none at all.
+#[test]
+fn the_sigma_process_is_memoryless_in_continuous_time() {
+    use nswrist_control::{ControllerSpec, names};
+    assert_eq!(paper().continuous_states(), Some(0));
+    let smc = ControllerSpec::default_for(names::HIERARCHICAL_SMC).unwrap();
+    let law: nswrist_control::Law<nswrist_plan::Plan> = smc.build(Euler::ZERO, 1e-3, None).unwrap();
+    assert_eq!(law.continuous_states(), None);
+}
