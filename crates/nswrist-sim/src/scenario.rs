@@ -686,8 +686,11 @@ impl Scenario {
             }
         }
         if self.sensor.fk != EstimatorKind::Predictive {
-            if let Some((key, value)) = first_difference(&self.estimator, &EstimatorSpec::default())
-            {
+            // A key that repeats the filter's default changes nothing, and resolved
+            // scenarios written before the table's fields were optional list six of them.
+            let defaults = nswrist_control::PredictiveParams::default();
+            let given = EstimatorSpec::from(self.estimator.over(&defaults));
+            if let Some((key, value)) = first_difference(&given, &EstimatorSpec::from(defaults)) {
                 return refuse(
                     format!("estimator.{key}"),
                     value,

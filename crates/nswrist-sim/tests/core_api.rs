@@ -66,3 +66,30 @@ fn scenario_geometry_with_three_joints_is_refused_by_key() {
         "{msg}"
     );
 }
+
+/// Without the predictive filter an `[estimator]` key is refused unless it repeats the
+/// filter's default (as the six defaults in scenarios written by earlier versions do).
+#[test]
+fn estimator_keys_without_the_filter_are_refused_unless_defaults() {
+    let text = BUILTIN.iter().find(|b| b.name == "robot-smc").unwrap().toml;
+    let set = |pairs: &[(&str, &str)]| -> Vec<(String, String)> {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    };
+    let old_file = format!(
+        "{text}\n[estimator]\nrate_std = 0.001\nbias_std = 0.2\nbias_rate = 1.0\ngate = 13.8\nmax_rejections = 3\nlost_bound = 0.05\n"
+    );
+    let old = Scenario::from_toml_str(&old_file, "old.toml", &[]).unwrap();
+    assert_eq!(old.check_unused_keys(), Ok(()));
+    for (key, value) in [("estimator.gate", "20.0"), ("estimator.sensor_delay", "2")] {
+        let s = Scenario::from_toml_str(text, "robot", &set(&[(key, value)])).unwrap();
+        let e = s.check_unused_keys().unwrap_err();
+        assert_eq!(e.key().as_deref(), Some(key), "{e}");
+    }
+    let predictive = set(&[("sensor.fk", "predictive"), ("estimator.gate", "20.0")]);
+    let s = Scenario::from_toml_str(text, "robot", &predictive).unwrap();
+    assert_eq!(s.check_unused_keys(), Ok(()));
+    assert_eq!(s.estimator.gate, Some(20.0));
+}
