@@ -985,8 +985,8 @@ unsafe fn set_parameters<T: Copy + core::fmt::Display>(
 }
 
 /// Refuse a get or set of a type this FMU has no variables of.
-/// The FMI life cycle of an instance: each step checks the state it is called in, and a
-/// refusal's message is logged by [`entry`] with the name of the call.
+/// What the entry points do to an instance: its values, and the FMI life cycle, whose
+/// steps check the state they are called in (a refusal is logged by [`entry`]).
 impl Instance {
     /// The Real output or parameter of reference `r`.
     fn real_value(&self, r: usize) -> Option<f64> {
@@ -1036,12 +1036,11 @@ impl Instance {
     /// Builds the simulation and takes the sample at t = 0.
     fn exit_initialization(&mut self) -> Result<Fmi2Status, String> {
         self.require(Phase::Initializing, "not in initialization mode")?;
-        let s = self
+        let (ts, sim) = self
             .scenario()
+            .and_then(|s| Simulation::new(&s, Record::Summary).map(|sim| (s.sample_time, sim)))
             .map_err(|e| format!("the scenario with these parameters: {e}"))?;
-        let sim = Simulation::new(&s, Record::Summary)
-            .map_err(|e| format!("the scenario with these parameters: {e}"))?;
-        self.ts = s.sample_time;
+        self.ts = ts;
         self.sim = Some(sim);
         self.phase = Phase::Running;
         Ok(self.sample())
