@@ -205,6 +205,35 @@ mod tests {
         let (r, sat) = act.limit(&Vector2::new(0.3, 0.3), &Vector2::new(0.05, -0.02), 1e-3);
         assert!(!sat.any());
         assert_eq!(r, Vector2::new(0.05, -0.02));
+        // 0.1 m/s for 1 ms from 0.45 m ends at 0.4501 m, well inside: no cut (the travel
+        // is rate·Ts, 0.1 mm, not rate + Ts).
+        let (r, sat) = act.limit(&Vector2::new(0.45, 0.25), &Vector2::new(0.1, -0.04), 1e-3);
+        assert!(!sat.any());
+        assert_eq!(r, Vector2::new(0.1, -0.04));
+        // A limb at rest on either stroke end, not commanded past it, is not cut.
+        let (r, sat) = act.limit(&Vector2::new(0.5, 0.2), &Vector2::zeros(), 1e-3);
+        assert!(!sat.any());
+        assert_eq!(r, Vector2::zeros());
+    }
+
+    #[test]
+    fn any_limit_that_acted_is_reported() {
+        let speed = Saturation {
+            speed: true,
+            stroke: false,
+        };
+        let stroke = Saturation {
+            speed: false,
+            stroke: true,
+        };
+        assert!(speed.any() && stroke.any());
+        assert!(!Saturation::default().any());
+        // The same from the limits: the speed alone, then a stroke end alone.
+        let act = Actuators::new([0.2, 0.5], 0.1).unwrap();
+        let (_, sat) = act.limit(&Vector2::new(0.3, 0.3), &Vector2::new(0.4, -0.2), 1e-3);
+        assert_eq!(sat, speed);
+        let (_, sat) = act.limit(&Vector2::new(0.49995, 0.3), &Vector2::new(0.1, 0.0), 1e-3);
+        assert_eq!(sat, stroke);
     }
 
     #[test]

@@ -523,5 +523,29 @@ mod tests {
                 .parameter(),
             Some("sample_time")
         );
+        // The bounds themselves are admitted: the longest delay line, no lag, no limiter.
+        let longest = DriveParams {
+            delay: MAX_DELAY,
+            lag: 0.0,
+            rate_limit: 0.0,
+        };
+        assert_eq!(longest.validate(), Ok(()));
+        assert!(LimbDrive::new(longest, 1e-3).is_ok());
+    }
+
+    #[test]
+    fn stopping_a_limb_that_does_not_exist_changes_nothing() {
+        let params = DriveParams {
+            lag: 0.01,
+            ..DriveParams::default()
+        };
+        let mut d = LimbDrive::new(params, 1e-3).unwrap();
+        d.advance(&Vector2::new(0.1, -0.1));
+        let before = d.rate();
+        assert!(before.iter().all(|&r| r != 0.0));
+        d.stop_limb(2);
+        assert_eq!(d.rate(), before);
+        d.stop_limb(1);
+        assert_eq!(d.rate(), Vector2::new(before[0], 0.0));
     }
 }

@@ -403,6 +403,26 @@ mod tests {
         }
     }
 
+    /// From the errata's (0, 0, 0.9) to the home pose the two sweeps tie exactly: α(0) = 0
+    /// and z2d = 0, so both have the level min(cap, sin(c − m)) and the travel c − m. The
+    /// first σ, +1, is kept (a later σ must do strictly better), so the run is the same
+    /// whatever the order of equal candidates would be: e2 at +level, α towards −sign(e3).
+    #[test]
+    fn of_two_equal_sweeps_the_first_sign_is_kept() {
+        let mut params = MultiPassParams::default();
+        params.gains.z2_star = Z2Star::Value(0.2);
+        let inner = 1.0 - params.margin;
+        let q0 = Euler::new(0.0, 0.0, 0.9);
+        let e = error_of(&q0);
+        assert_eq!(e.z1, 0.0);
+        let mut c = MultiPassSmc::new(Euler::ZERO, params, 1e-3).unwrap();
+        c.start(0.0, &q0).unwrap();
+        let sweep = c.sweep.expect("a sweep, not a single pass");
+        assert_eq!(c.target, 0.2);
+        assert_eq!(sweep.dir, -e.z3.signum());
+        assert_eq!(sweep.edge, -e.z3.signum() * inner);
+    }
+
     /// The planner picks the σ with the largest level·travel (the type's docs), where the
     /// level min(cap, sin(c − m) − σ·z2d) depends on σ once the goal has z2d ≠ 0. Goal
     /// β_d = asin 0.7: the level is 0.2 for σ = −1 but only sin 0.95 − 0.7 ≈ 0.113 for

@@ -293,14 +293,23 @@ mod tests {
             p.disturbance_bound,
             SuperTwistingParams::default().disturbance_bound
         );
+        // A gain and an extra key side by side: each has a slot of its own.
+        let p: SuperTwistingParams = toml::from_str("c = 0.9\ndisturbance_bound = 0.2\n").unwrap();
+        assert_eq!((p.gains.c.value(), p.disturbance_bound), (0.9, 0.2));
         let p = SuperTwistingParams {
+            gains: SmcParams {
+                k1: 30.0,
+                ..SmcParams::default()
+            },
             disturbance_bound: 0.3,
             disturbance_rate_bound: 0.9,
-            ..SuperTwistingParams::default()
         };
         let text = toml::to_string(&p).unwrap();
         assert_eq!(text.lines().count(), 9, "{text}");
-        assert!(text.contains("disturbance_bound = 0.3"), "{text}");
+        assert!(
+            text.contains("disturbance_bound = 0.3") && text.contains("k1 = 30.0"),
+            "{text}"
+        );
         assert_eq!(toml::from_str::<SuperTwistingParams>(&text).unwrap(), p);
         let e = toml::from_str::<SuperTwistingParams>("phi = 0.1\n").unwrap_err();
         assert!(e.message().contains("unknown field `phi`"), "{e}");

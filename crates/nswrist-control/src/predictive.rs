@@ -1022,3 +1022,49 @@ fn inverse2(s: &Matrix2<f64>) -> Option<Matrix2<f64>> {
     }
     Some(Matrix2::new(s[(1, 1)], -s[(0, 1)], -s[(1, 0)], s[(0, 0)]) / det)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn motion(k: usize) -> LimbMotion {
+        LimbMotion::held(Vector2::new(k as f64, -(k as f64)))
+    }
+
+    /// The ring keeps the newest `MAX_DELAY + 1` motions, oldest first, across the wrap of
+    /// its head; past its capacity a push drops the oldest.
+    #[test]
+    fn the_ring_of_motions_keeps_the_newest_in_order() {
+        let capacity = MAX_DELAY + 1;
+        let mut ring = Motions {
+            items: [LimbMotion::default(); MAX_DELAY + 1],
+            head: 0,
+            len: 0,
+        };
+        assert_eq!(ring.pop(), None);
+        // Push and pop in step, so the head wraps twice with three motions held.
+        for k in 0..3 {
+            ring.push(motion(k));
+        }
+        for k in 3..(2 * capacity + 5) {
+            ring.push(motion(k));
+            assert_eq!(ring.pop(), Some(motion(k - 3)), "{k}");
+            for i in 0..3 {
+                assert_eq!(ring.get(i), motion(k - 2 + i), "{k}: {i}");
+            }
+        }
+        // Seven more than it holds: the first seven of them are gone.
+        let mut full = Motions { len: 0, ..ring };
+        for k in 0..capacity + 7 {
+            full.push(motion(100 + k));
+        }
+        assert_eq!(full.len, capacity);
+        for i in 0..capacity {
+            assert_eq!(full.get(i), motion(107 + i), "{i}");
+        }
+        for i in 0..capacity {
+            assert_eq!(full.pop(), Some(motion(107 + i)), "{i}");
+        }
+        assert_eq!(full.pop(), None);
+    }
+}

@@ -216,3 +216,334 @@ fn after_a_stuck_limb_the_estimate_follows_the_readings_path() {
     assert!(reacquired >= 1, "{reacquired}");
     assert!(worst_after < 1e-6, "{worst_after:e}");
 }
+
+/// Every field is refused by its own name outside its range, and admitted at the edges
+/// of it: zero where "not negative" is the rule, 1 and 1000 rejections, a 1 rad lost
+/// bound, the longest delays.
+#[test]
+fn every_field_is_checked_against_its_own_range() {
+    let base = PredictiveParams::default();
+    let refused = |p: PredictiveParams| p.validate().unwrap_err().parameter().unwrap();
+    for bad in [0.0, -1e-5, f64::NAN, f64::INFINITY] {
+        assert_eq!(
+            refused(PredictiveParams {
+                length_std: bad,
+                ..base
+            }),
+            "length_std"
+        );
+        assert_eq!(refused(PredictiveParams { gate: bad, ..base }), "gate");
+        assert_eq!(
+            refused(PredictiveParams {
+                lost_bound: bad,
+                ..base
+            }),
+            "lost_bound"
+        );
+    }
+    for bad in [-1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(
+            refused(PredictiveParams {
+                rate_std: bad,
+                ..base
+            }),
+            "rate_std"
+        );
+        assert_eq!(
+            refused(PredictiveParams {
+                bias_std: bad,
+                ..base
+            }),
+            "bias_std"
+        );
+        assert_eq!(
+            refused(PredictiveParams {
+                bias_rate: bad,
+                ..base
+            }),
+            "bias_rate"
+        );
+        let lag = PredictiveParams {
+            actuator_lag: bad,
+            ..base
+        };
+        assert_eq!(refused(lag), "actuator_lag");
+        let limit = PredictiveParams {
+            actuator_rate_limit: bad,
+            ..base
+        };
+        assert_eq!(refused(limit), "actuator_rate_limit");
+    }
+    for bad in [0, 1001] {
+        let p = PredictiveParams {
+            max_rejections: bad,
+            ..base
+        };
+        assert_eq!(refused(p), "max_rejections");
+    }
+    assert_eq!(
+        refused(PredictiveParams {
+            lost_bound: 1.0 + 1e-12,
+            ..base
+        }),
+        "lost_bound"
+    );
+    let past = nswrist_control::MAX_DELAY + 1;
+    assert_eq!(
+        refused(PredictiveParams {
+            sensor_delay: past,
+            ..base
+        }),
+        "sensor_delay"
+    );
+    assert_eq!(
+        refused(PredictiveParams {
+            actuator_delay: past,
+            ..base
+        }),
+        "actuator_delay"
+    );
+    let edges = PredictiveParams {
+        rate_std: 0.0,
+        bias_std: 0.0,
+        bias_rate: 0.0,
+        max_rejections: 1,
+        lost_bound: 1.0,
+        sensor_delay: nswrist_control::MAX_DELAY,
+        actuator_lag: 0.0,
+        actuator_delay: nswrist_control::MAX_DELAY,
+        actuator_rate_limit: 0.0,
+        ..base
+    };
+    assert_eq!(edges.validate(), Ok(()));
+    assert_eq!(
+        PredictiveParams {
+            max_rejections: 1000,
+            ..base
+        }
+        .validate(),
+        Ok(())
+    );
+}
+
+/// Readings three samples old on a path whose commands change every sample: the filter
+/// runs at the readings' time and the present pose is predicted through the three
+/// motions since, taken from the ring in their order, for 80 samples (the ring of 33
+/// wraps twice). With exact readings and ideal drives, the truth's lengths are the start's
+/// plus the commanded travels.
+#[test]
+fn delayed_readings_on_a_varying_path_keep_the_present_pose() {
+    let (g, ts) = (Geometry::default(), 1e-3);
+    let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    let delay = 3;
+    let params = PredictiveParams {
+        sensor_delay: delay,
+        ..PredictiveParams::default()
+    };
+    let mut f = Predictive::new(g.clone(), r0, params, ts).unwrap();
+    let mut truth = vec![limb_lengths(&g, &r0)];
+    let (mut worst_present, mut worst_filtered) = (0.0f64, 0.0f64);
+    for k in 0..80 {
+        let t = k as f64;
+        let rate = Vector2::new(0.02 * (0.3 * t).sin(), 0.015 * (0.17 * t + 1.0).cos());
+        f.commanded(&rate);
+        let now = truth[k] + rate * ts;
+        truth.push(now);
+        let reading = truth[(k + 1).saturating_sub(delay)];
+        let status = f.update(&reading).unwrap();
+        assert!(
+            !status.outlier_rejected && !status.reading_missing,
+            "{k}: {status:?}"
+        );
+        worst_present = worst_present.max((limb_lengths(&g, f.rotation()) - now).amax());
+        worst_filtered =
+            worst_filtered.max((limb_lengths(&g, f.filtered_rotation()) - reading).amax());
+    }
+    // Seen: 2.2e-16 and 1.1e-16 m, an ulp of 0.35 m (the FK converges to round-off); the
+    // bound is 10× that. A motion taken from the wrong slot of the ring is off by its
+    // travel, about 1e-5 m.
+    assert!(worst_present < 2e-15, "present {worst_present:e}");
+    assert!(worst_filtered < 2e-15, "filtered {worst_filtered:e}");
+}
+
+/// A reading is missing when either length is not finite, not only both.
+#[test]
+fn one_non_finite_length_makes_the_readings_missing() {
+    let (g, ts) = (Geometry::default(), 1e-3);
+    let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    let d0 = limb_lengths(&g, &r0);
+    let mut f = Predictive::new(g, r0, PredictiveParams::default(), ts).unwrap();
+    for (k, reading) in [
+        Vector2::new(f64::NAN, d0[1]),
+        Vector2::new(d0[0], f64::INFINITY),
+        Vector2::new(f64::NEG_INFINITY, f64::NAN),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        f.commanded(&Vector2::zeros());
+        let status = f.update(&reading).unwrap();
+        assert!(status.reading_missing && !status.outlier_rejected, "{k}");
+        assert_eq!(status.prediction_only, k as u32 + 1);
+    }
+    f.commanded(&Vector2::zeros());
+    assert_eq!(f.update(&d0).unwrap().prediction_only, 0);
+}
+
+/// The status's uncertainty is √trace of the present angle covariance (without a delay,
+/// the filter's own), and the estimate is lost only once it is strictly above the bound.
+#[test]
+fn the_estimate_is_lost_strictly_past_its_bound() {
+    let (g, ts) = (Geometry::default(), 1e-3);
+    let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    let missing = Vector2::new(f64::NAN, f64::NAN);
+    let run = |lost_bound: f64| {
+        let params = PredictiveParams {
+            lost_bound,
+            ..PredictiveParams::default()
+        };
+        let mut f = Predictive::new(g.clone(), r0, params, ts).unwrap();
+        (0..40)
+            .map(|_| {
+                f.commanded(&Vector2::zeros());
+                let status = f.update(&missing).unwrap();
+                let p = f.covariance();
+                let trace = p[(0, 0)] + p[(1, 1)] + p[(2, 2)];
+                assert_eq!(status.uncertainty, trace.sqrt());
+                status
+            })
+            .collect::<Vec<_>>()
+    };
+    let free = run(1.0);
+    assert!(free.iter().all(|s| !s.estimate_lost));
+    // Without readings the variance grows every sample; take the 20th's as the bound.
+    assert!(free.windows(2).all(|w| w[1].uncertainty > w[0].uncertainty));
+    let bound = free[19].uncertainty;
+    let bounded = run(bound);
+    for (k, s) in bounded.iter().enumerate() {
+        assert_eq!(s.estimate_lost, k > 19, "{k}: {} vs {bound}", s.uncertainty);
+    }
+}
+
+/// The readings are the lengths less the encoders' offsets: with offsets of 1 and −0.5 mm
+/// exact readings agree with the prediction (no refusal) and keep the pose.
+#[test]
+fn readings_are_taken_with_the_geometrys_length_offsets() {
+    let ts = 1e-3;
+    let g = Geometry::default()
+        .with_length_offsets([1e-3, -5e-4])
+        .unwrap();
+    let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    let offsets = Vector2::new(1e-3, -5e-4);
+    let mut f = Predictive::new(g.clone(), r0, PredictiveParams::default(), ts).unwrap();
+    assert_eq!(f.geometry(), &g);
+    let mut d = limb_lengths(&g, &r0);
+    let rate = Vector2::new(0.01, -0.005);
+    for k in 0..20 {
+        f.commanded(&rate);
+        d += rate * ts;
+        let status = f.update(&(d - offsets)).unwrap();
+        assert!(!status.outlier_rejected, "{k}");
+        // Seen: at most 1.1e-16 m (an ulp); readings taken without the offsets would be
+        // refused, 1 mm from the prediction.
+        assert!((limb_lengths(&g, f.rotation()) - d).amax() < 2e-15, "{k}");
+    }
+}
+
+/// A push the commands do not explain: at rest, the readings walk 0.2 mm and −0.1 mm a
+/// sample. The first `max_rejections − 1` = 2 are refused; the third is taken as a
+/// re-acquisition (the module's model): the pose is the plain incremental FK's through
+/// the three readings from the last corrected pose, and the covariance is the
+/// prediction's, widened by a² (angles) and (a / (3·Ts))² (bias), a = |H_h⁻¹y|, then
+/// corrected. The correction is recomputed here in the simple form P = (I − KH)P⁻, the
+/// filter's being Joseph's. Offsets of 1 and −0.5 mm, so the readings are not the lengths.
+#[test]
+fn a_re_acquisition_replays_the_readings_path_and_widens_the_covariance() {
+    use nalgebra::{Matrix2, SMatrix};
+    use nswrist_kinematics::{Estimator, EstimatorOptions, FkMethod};
+    let ts = 1e-3;
+    let offsets = Vector2::new(1e-3, -5e-4);
+    let g = Geometry::default()
+        .with_length_offsets([offsets[0], offsets[1]])
+        .unwrap();
+    let r0 = Euler::new(0.3, 0.2, 0.1).rotation();
+    let params = PredictiveParams::default();
+    assert_eq!(params.max_rejections, 3);
+    let mut f = Predictive::new(g.clone(), r0, params, ts).unwrap();
+    let step = Vector2::new(2e-4, -1e-4);
+    let start = limb_lengths(&g, &r0) - offsets;
+    let readings: Vec<_> = (1..=3).map(|k| start + step * k as f64).collect();
+    let mut before = (f.covariance().clone_owned(), *f.filtered_rotation());
+    for (k, reading) in readings.iter().enumerate() {
+        before = (f.covariance().clone_owned(), *f.filtered_rotation());
+        f.commanded(&Vector2::zeros());
+        let status = f.update(reading).unwrap();
+        let last = k == 2;
+        assert_eq!(status.outlier_rejected, !last, "{k}: {status:?}");
+        assert_eq!(status.reacquired, last, "{k}");
+        assert_eq!(status.prediction_only, if last { 0 } else { k as u32 + 1 });
+    }
+    // The plain estimator over the same readings.
+    let mut plain =
+        Estimator::new(g.clone(), r0, FkMethod::Screw, EstimatorOptions::default()).unwrap();
+    for reading in &readings {
+        plain.update(reading).unwrap();
+    }
+    let replayed = *plain.rotation();
+    let off = left_error(f.filtered_rotation(), &replayed).norm();
+    // Seen: 3.7e-14 rad (the correction after the replay, y ≈ 0); bound 10× that. Without
+    // the replay, the prior corrected by the two lengths is 4.9e-11 rad away here: this
+    // straight path in length space sets little γ, but some.
+    assert!(off < 4e-13, "from the replayed pose: {off:e} rad");
+
+    // The covariance: predicted (at rest, no bias yet: R̂⁻ is the pose before), widened.
+    let (p_before, prior) = before;
+    let (w, b) = (params.rate_std * ts, params.bias_rate * ts);
+    let mut fm = SMatrix::<f64, 5, 5>::identity();
+    fm[(0, 3)] = ts;
+    fm[(1, 4)] = ts;
+    let mut p = fm * p_before * fm.transpose();
+    for (i, q) in [w * w, w * w, 1e-6 * w * w, b * b, b * b]
+        .into_iter()
+        .enumerate()
+    {
+        p[(i, i)] += q;
+    }
+    let h_prior = length_jacobian(&Jacobian::at(&g, &prior));
+    let y = readings[2] + offsets - limb_lengths(&g, &prior);
+    let horizontal = h_prior.fixed_view::<2, 2>(0, 0).into_owned();
+    let angle = (horizontal.try_inverse().unwrap() * y).norm();
+    let rate = angle / (3.0 * ts);
+    for i in 0..2 {
+        p[(i, i)] += angle * angle;
+        p[(i + 3, i + 3)] += rate * rate;
+    }
+    let mut h = SMatrix::<f64, 2, 5>::zeros();
+    h.fixed_view_mut::<2, 3>(0, 0)
+        .copy_from(&length_jacobian(&Jacobian::at(&g, &replayed)));
+    let r = params.length_std * params.length_std;
+    let s = h * p * h.transpose() + Matrix2::identity() * r;
+    let k = p * h.transpose() * s.try_inverse().unwrap();
+    let expected = (SMatrix::<f64, 5, 5>::identity() - k * h) * p;
+    // Entry by entry, relative to √(P_ii·P_jj) (the bias's variances are some 1e12 times
+    // the angles'): seen at most 5.6e-11, the two forms' round-off; bound 10× that.
+    let got = f.covariance();
+    for i in 0..5 {
+        for j in 0..5 {
+            let scale = (expected[(i, i)] * expected[(j, j)]).sqrt();
+            let rel = (got[(i, j)] - expected[(i, j)]).abs() / scale;
+            assert!(
+                rel < 6e-10,
+                "P[{i}][{j}]: {:e} vs {:e}",
+                got[(i, j)],
+                expected[(i, j)]
+            );
+        }
+    }
+    assert!(
+        got[(3, 3)] > 0.5 * rate * rate,
+        "{:e} vs rate² {:e}",
+        got[(3, 3)],
+        rate * rate
+    );
+}
