@@ -1031,6 +1031,27 @@ mod tests {
         LimbMotion::held(Vector2::new(k as f64, -(k as f64)))
     }
 
+    /// The 2×2 inverse against nalgebra's LU inverse, and `None` for a singular or
+    /// non-finite matrix.
+    #[test]
+    fn inverse2_inverts_symmetric_positive_matrices_only() {
+        let s = Matrix2::new(2.5e-12, 0.8e-12, 0.8e-12, 1.1e-12);
+        let inv = inverse2(&s).unwrap();
+        let lu = s.try_inverse().unwrap();
+        assert!((inv - lu).amax() < 1e-12 * lu.amax(), "{inv} vs {lu}");
+        assert!((inv * s - Matrix2::identity()).amax() < 1e-15);
+        for bad in [
+            Matrix2::new(1.0, 2.0, 2.0, 4.0),
+            Matrix2::new(0.0, 0.0, 0.0, 0.0),
+            Matrix2::new(1.0, 0.0, 0.0, -1.0),
+            Matrix2::new(f64::NAN, 0.0, 0.0, 1.0),
+            Matrix2::new(f64::INFINITY, 0.0, 0.0, 1.0),
+            Matrix2::new(1e200, 0.0, 0.0, 1e200),
+        ] {
+            assert_eq!(inverse2(&bad), None, "{bad}");
+        }
+    }
+
     /// The ring keeps the newest `MAX_DELAY + 1` motions, oldest first, across the wrap of
     /// its head; past its capacity a push drops the oldest.
     #[test]

@@ -1029,6 +1029,20 @@ mod tests {
         assert!(search_z2_star(&e, &zd, 0.5, 0.5, alpha_at_cap.abs() - 1e-9, &g).is_none());
     }
 
+    /// Of candidates of equal estimated time the first found is kept, so the plan does
+    /// not depend on how ties fall: with e1 = e2 = 0 the time of −z2* is that of z2* to
+    /// the bit, and the positive one (searched first) wins.
+    #[test]
+    fn of_equally_fast_z2_stars_the_first_is_kept() {
+        let g = Gains::new(&SmcParams::default()).unwrap();
+        let e = ChainState::new(0.0, 0.0, 0.3);
+        let zd = ChainState::new(0.0, 0.0, 0.0);
+        let plan = search_z2_star(&e, &zd, 0.8, 0.8, 0.95, &g).unwrap();
+        assert!(plan.z2_star > 0.0, "{}", plan.z2_star);
+        let t = estimated_time(plan.z2_star, &e, &g);
+        assert_eq!(estimated_time(-plan.z2_star, &e, &g), t);
+    }
+
     /// check_single_pass accepts |z2d + z2*| = sin c exactly (the bound is ≤).
     #[test]
     fn single_pass_accepts_sin_beta_on_the_bound() {
@@ -1045,6 +1059,39 @@ mod tests {
 #[cfg(test)]
 mod restart_tests {
     use super::*;
+
+    /// With a memoryless switch (sign, saturation) the smooth laws' path gives the sign
+    /// law's input, u2 = −k·switch(s), in every stage: the two paths differ only in u2's
+    /// law, never in the stages or u1.
+    #[test]
+    fn the_smooth_path_with_a_memoryless_switch_is_the_sign_law() {
+        let p = SmcParams {
+            z2_star: Z2Star::Value(0.2),
+            ..SmcParams::default()
+        };
+        for switch in [Switch::Sign, Switch::Saturation { phi: 0.05 }] {
+            let mut sign = Hierarchy::new(Euler::ZERO, &p, switch, 1e-3).unwrap();
+            sign.start(&Euler::new(0.5, 0.1, 0.1)).unwrap();
+            let mut smooth = sign;
+            let mut stages = [false; 4];
+            // S1 (e2 below z2*), S2, S3 (e3 in Ω1, e2 away from 0), S4.
+            for q in [
+                Euler::new(0.5, 0.1, 0.1),
+                Euler::new(0.5, 0.2f64.asin(), 0.1),
+                Euler::new(0.4, 0.15, 1e-4),
+                Euler::new(0.3, 0.0, 1e-4),
+                Euler::new(0.2, -0.03, 1e-4),
+            ] {
+                let z = ChainState::from_euler(&q).unwrap();
+                let want = sign.control_z(&z).unwrap();
+                let got = smooth.control_z_smooth(&z).unwrap();
+                assert_eq!((got.u1, got.u2), (want.u1, want.u2), "{q:?}");
+                assert_eq!(smooth.stage(), sign.stage());
+                stages[sign.stage().number() as usize - 1] = true;
+            }
+            assert_eq!(stages, [true; 4], "{switch:?}");
+        }
+    }
 
     /// In S3 the Theorem leaves z3 alone; a state whose z3 has left the restart band
     /// (as after a stuck limb) starts the Theorem again, one inside it does not.

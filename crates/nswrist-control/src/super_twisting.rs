@@ -487,6 +487,24 @@ mod tests {
         assert!(worst > 0.5 * g.lipschitz, "{worst} vs {}", g.lipschitz);
     }
 
+    /// A start below the surface sin β = z2* = 0.2 (s = e2 − z2* = −0.1, not e2 ± z2*):
+    /// the guard bounds u2 from above only, far above, so the first input is +λ·√0.1 with
+    /// w = 0, below k3 = 1. Taken for a start above the surface, the guard would hold u2
+    /// at k3 instead.
+    #[test]
+    fn a_start_below_the_surface_guards_the_crossing_above() {
+        use crate::Controller;
+        let mut c =
+            SuperTwistingSmc::new(Euler::ZERO, SuperTwistingParams::default(), 1e-3).unwrap();
+        let u = c
+            .control(0.0, &Euler::new(1.0, 0.1f64.asin(), 0.1))
+            .unwrap();
+        let lambda = c.twisting_gains()[0].lambda;
+        let want = lambda * 0.1f64.sqrt();
+        assert!(want < 1.0, "{want}");
+        assert!((u.u2 - want).abs() < 1e-12, "{} vs {want}", u.u2);
+    }
+
     /// A restart keeps u2: the input is continuous when the sliding variable changes.
     #[test]
     fn restart_is_continuous() {
