@@ -984,7 +984,6 @@ unsafe fn set_parameters<T: Copy + core::fmt::Display>(
     })
 }
 
-/// Refuse a get or set of a type this FMU has no variables of.
 /// What the entry points do to an instance: its values, and the FMI life cycle, whose
 /// steps check the state they are called in (a refusal is logged by [`entry`]).
 impl Instance {
@@ -1130,6 +1129,7 @@ fn unsupported(c: *mut c_void, what: &str) -> Fmi2Status {
     })
 }
 
+/// Refuse a get or set of a type this FMU has no variables of.
 fn no_variables(c: *mut c_void, nvr: usize, what: &str) -> Fmi2Status {
     with_instance(c, |i| {
         if nvr == 0 {
