@@ -409,6 +409,14 @@ struct Motions {
 }
 
 impl Motions {
+    fn new() -> Self {
+        Self {
+            items: [LimbMotion::default(); MAX_DELAY + 1],
+            head: 0,
+            len: 0,
+        }
+    }
+
     fn push(&mut self, m: LimbMotion) {
         let tail = (self.head + self.len) % self.items.len();
         self.items[tail] = m;
@@ -555,11 +563,7 @@ impl Predictive {
             bias: Vector2::zeros(),
             p,
             q: Vector5::new(w * w, w * w, 1e-6 * w * w, b * b, b * b),
-            since: Motions {
-                items: [LimbMotion::default(); MAX_DELAY + 1],
-                head: 0,
-                len: 0,
-            },
+            since: Motions::new(),
             drive,
             increment: Vector3::zeros(),
             present: initial,
@@ -1057,11 +1061,7 @@ mod tests {
     #[test]
     fn the_ring_of_motions_keeps_the_newest_in_order() {
         let capacity = MAX_DELAY + 1;
-        let mut ring = Motions {
-            items: [LimbMotion::default(); MAX_DELAY + 1],
-            head: 0,
-            len: 0,
-        };
+        let mut ring = Motions::new();
         assert_eq!(ring.pop(), None);
         // Push and pop in step, so the head wraps twice with three motions held.
         for k in 0..3 {

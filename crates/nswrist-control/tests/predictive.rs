@@ -473,9 +473,10 @@ fn a_re_acquisition_replays_the_readings_path_and_widens_the_covariance() {
     let step = Vector2::new(2e-4, -1e-4);
     let start = limb_lengths(&g, &r0) - offsets;
     let readings: Vec<_> = (1..=3).map(|k| start + step * k as f64).collect();
-    let mut before = (f.covariance().clone_owned(), *f.filtered_rotation());
+    // The filter's covariance and pose before each sample.
+    let mut before = Vec::new();
     for (k, reading) in readings.iter().enumerate() {
-        before = (f.covariance().clone_owned(), *f.filtered_rotation());
+        before.push((f.covariance().clone_owned(), *f.filtered_rotation()));
         f.commanded(&Vector2::zeros());
         let status = f.update(reading).unwrap();
         let last = k == 2;
@@ -497,7 +498,7 @@ fn a_re_acquisition_replays_the_readings_path_and_widens_the_covariance() {
     assert!(off < 4e-13, "from the replayed pose: {off:e} rad");
 
     // The covariance: predicted (at rest, no bias yet: R̂⁻ is the pose before), widened.
-    let (p_before, prior) = before;
+    let (p_before, prior) = before[2];
     let (w, b) = (params.rate_std * ts, params.bias_rate * ts);
     let mut fm = SMatrix::<f64, 5, 5>::identity();
     fm[(0, 3)] = ts;
